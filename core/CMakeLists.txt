@@ -1,0 +1,26 @@
+# skinning_core: Qt-free library with I/O, skeleton, animation, rotations and the
+# plugin interfaces and loader. Shared, so run-time plugins link against it.
+add_library(skinning_core SHARED
+  src/error.cpp
+  src/mesh.cpp
+  src/skeleton.cpp
+  src/rotation.cpp
+  src/animation.cpp
+  src/character.cpp
+  src/synthetic.cpp
+  src/io/text_reader.cpp
+  src/io/dmat.cpp
+  src/io/obj.cpp
+  src/io/skeleton_io.cpp
+  src/plugin/parameters.cpp
+  src/plugin/plugin_manager.cpp
+  src/geometry/sparse_cholesky.cpp)
+target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore ${CMAKE_DL_LIBS})
+target_compile_definitions(skinning_core PRIVATE
+  SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" _USE_MATH_DEFINES)
+target_compile_options(skinning_core PRIVATE -Wall -Wextra)
+if(SKINNING_HAVE_CHOLMOD)
+  target_link_libraries(skinning_core PRIVATE SuiteSparse::CHOLMOD)
+  target_compile_definitions(skinning_core PRIVATE SKINNING_HAVE_CHOLMOD)
+endif()

@@ -1,0 +1,54 @@
+#pragma once
+// A rigged character as found in a dataset folder:
+//
+//   rest.obj        rest shape S = (V, F)
+//   rest.skel       skeleton (or rest.tgf)
+//   pose.dmat       animation: K*L relative rotations [x y z w], frame-major (optional)
+//   rootpos.dmat    L x 3 world positions of the root (optional)
+//   handles.dmat    #V x 1 reference handles: bone index or -1 (optional; read by
+//                   the `file` handle selector)
+//   egJ.obj/.dmat   example shapes S_j with their poses P_j (optional)
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "skinning/animation.h"
+#include "skinning/mesh.h"
+#include "skinning/skeleton.h"
+
+namespace skinning {
+
+// An example shape in a known pose (context-aware deformation, section 8).
+struct ExamplePose {
+  std::string name;          // e.g. "eg0"
+  Eigen::MatrixXd V;         // #V x 3, same triangulation as the rest mesh
+  PoseParameters pose;       // K relative rotations
+};
+
+struct Character {
+  std::filesystem::path directory;
+  Mesh mesh;
+  Skeleton skeleton;
+  std::optional<Animation> animation;
+  std::vector<ExamplePose> examples;
+
+  // Loads the folder. Throws FileError for a missing rest.obj/rest.skel and for
+  // any malformed file; examples whose vertex count differs from the rest mesh
+  // are an error too.
+  static Character load(const std::filesystem::path& directory);
+
+  std::filesystem::path handlesPath() const { return directory / "handles.dmat"; }
+};
+
+// Reads a handle file: #V x 1 integers, each a bone index in [0, K) or -1.
+// Throws FileError for a wrong size or an index out of range.
+Eigen::VectorXi loadHandles(const std::filesystem::path& path, Eigen::Index vertexCount, int boneCount);
+
+// Number of handle vertices per bone (K entries).
+std::vector<int> handleCounts(const Eigen::VectorXi& handles, int boneCount);
+
+// Per-face weights h_k(f): the mean of the three vertex weights; #F x K.
+Eigen::MatrixXd faceWeights(const Eigen::MatrixXi& F, const Eigen::MatrixXd& W);
+
+}  // namespace skinning

@@ -1,0 +1,34 @@
+#pragma once
+// Triangle meshes at the algorithm level: libigl-style Eigen matrices.
+//
+//   V  #V x 3  vertex positions (double), row i is the i-th `v` line of the OBJ file
+//   F  #F x 3  vertex indices of the triangles (0-based, counter-clockwise)
+//
+// OpenMesh is used at the boundary (reading, topology validation); see
+// mesh_openmesh.h for the conversion.
+#include <Eigen/Core>
+
+namespace skinning {
+
+struct Mesh {
+  Eigen::MatrixXd V;
+  Eigen::MatrixXi F;
+
+  Eigen::Index vertexCount() const { return V.rows(); }
+  Eigen::Index faceCount() const { return F.rows(); }
+};
+
+// Connected components over the faces (a vertex in no face is a component of its own).
+struct Components {
+  Eigen::VectorXi label;  // #V, component index of each vertex, 0..count-1
+  int count = 0;
+};
+Components connectedComponents(const Mesh& mesh);
+
+// Twice the area of each triangle, #F x 1.
+Eigen::VectorXd doubleAreas(const Mesh& mesh);
+
+// Length of the bounding-box diagonal of V (0 for an empty mesh).
+double boundingBoxDiagonal(const Eigen::MatrixXd& V);
+
+}  // namespace skinning

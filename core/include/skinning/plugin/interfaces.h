@@ -1,0 +1,77 @@
+#pragma once
+// The three kinds of method plugins. Each is small on purpose: a plugin is one
+// method, configured by its declared parameters (see registry.h), and pure
+// computation: no GUI, no global state.
+//
+// Lifecycle of a character session (who calls what):
+//   handles = HandleSelector::select(character)                  once
+//   W       = WeightSolver::solve(character, handles)            once
+//   Deformer::bind({rest mesh, skeleton, W, handles, examples})  once: precompute
+//   for each frame: pose = forwardKinematics(...);
+//                   Deformer::deform(pose, V)                     fast, per frame
+//
+// RULE: any change to these classes, to registry.h or to parameters.h must bump
+// SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
+#include <functional>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skinning/animation.h"
+#include "skinning/character.h"
+#include "skinning/error.h"
+
+namespace skinning {
+
+// Reports progress in [0, 1] with a stage label; returns false to request
+// cancellation (the method then throws skinning::Cancelled). May be empty.
+using ProgressCallback = std::function<bool(double fraction, std::string_view stage)>;
+
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+};
+
+// Chooses the handle vertices H_k of each bone (section 4.1).
+class HandleSelector {
+ public:
+  virtual ~HandleSelector() = default;
+  // Returns #V integers: the bone that vertex i is a handle of, or -1. Handles are
+  // disjoint by construction (one bone per vertex). Throws Error on failure.
+  virtual Eigen::VectorXi select(const Character& character) = 0;
+};
+
+// Computes skinning weights from handles (section 4.2).
+class WeightSolver {
+ public:
+  virtual ~WeightSolver() = default;
+  // handles: #V bone indices or -1. Returns #V x K weights: finite, in [0, 1],
+  // rows summing to 1, exactly 1 (0) on the bone's own (other bones') handles.
+  virtual Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi& handles,
+                                const ProgressCallback& progress = {}) = 0;
+};
+
+struct BindInput {
+  const Mesh& rest;                         // rest shape S_0
+  const Skeleton& skeleton;
+  const Eigen::MatrixXd& weights;           // #V x K
+  const Eigen::VectorXi& handles;           // #V, bone index or -1
+  const std::vector<ExamplePose>& examples;  // may be empty
+};
+
+// Deforms the rest mesh to a skeleton pose (sections 5-8).
+class Deformer {
+ public:
+  virtual ~Deformer() = default;
+  // Precomputes everything that does not depend on the pose (factorizations,
+  // sparse weights, example data). Throws Error for unusable input.
+  virtual void bind(const BindInput& input, const ProgressCallback& progress = {}) = 0;
+  // V: resized to #V x 3 and filled with the deformed positions. Requires bind().
+  virtual void deform(const SkeletonPose& pose, Eigen::MatrixXd& V) = 0;
+  // Deformers that learn from example shapes return them unposed (#V x 3 each,
+  // in the order of BindInput::examples); others return nothing.
+  virtual std::vector<Eigen::MatrixXd> unposedExamples() const { return {}; }
+};
+
+}  // namespace skinning

@@ -1,0 +1,108 @@
+#pragma once
+// The registry of method plugins, and the entry point every plugin library exports.
+//
+// A plugin library defines a function `void registerPlugins(skinning::Registry&)`
+// that adds one PluginInfo per method, and exports it with
+//     SKINNING_PLUGIN(registerPlugins)
+// The loader (plugin_manager.h) checks the library's API version before calling it.
+// Tests may call the same function on a Registry of their own.
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "skinning/plugin/interfaces.h"
+#include "skinning/plugin/parameters.h"
+
+// Bump whenever interfaces.h, parameters.h or this file change in any way.
+#define SKINNING_PLUGIN_API_VERSION 1
+
+namespace skinning {
+
+// What a method needs, so hosts can disable what cannot apply.
+struct Capabilities {
+  bool needsExamples = false;   // Deformer needs BindInput::examples
+};
+
+template <class Interface>
+struct PluginInfo {
+  std::string name;          // unique per kind, e.g. "lbs"
+  std::string description;   // one line
+  std::vector<ParameterSpec> parameters;
+  Capabilities capabilities;
+  std::function<std::unique_ptr<Interface>(const ParameterSet&)> create;
+  std::string library;       // filled in by the registry: the file it came from
+
+  ParameterSet defaults() const { return ParameterSet(parameters); }
+};
+
+using HandleSelectorInfo = PluginInfo<HandleSelector>;
+using WeightSolverInfo = PluginInfo<WeightSolver>;
+using DeformerInfo = PluginInfo<Deformer>;
+
+template <class Interface>
+class PluginList {
+ public:
+  const std::vector<PluginInfo<Interface>>& all() const { return plugins_; }
+  // nullptr if absent.
+  const PluginInfo<Interface>* find(const std::string& name) const {
+    for (const auto& p : plugins_)
+      if (p.name == name) return &p;
+    return nullptr;
+  }
+  // Throws Error naming the known plugins if absent.
+  const PluginInfo<Interface>& get(const std::string& name, const char* kind) const {
+    if (const auto* p = find(name)) return *p;
+    std::string known;
+    for (const auto& p : plugins_) known += (known.empty() ? "" : ", ") + p.name;
+    throw Error(std::string("no ") + kind + " plugin named '" + name + "' (loaded: " +
+                (known.empty() ? "none" : known) + ")");
+  }
+  // Creates an instance with parameters given as "key=value" strings.
+  std::unique_ptr<Interface> create(const std::string& name, const std::vector<std::string>& assignments,
+                                    const char* kind) const {
+    const auto& info = get(name, kind);
+    ParameterSet params = info.defaults();
+    for (const auto& a : assignments) params.assign(a);
+    return info.create(params);
+  }
+  void add(PluginInfo<Interface> info, const std::string& library, const char* kind) {
+    if (find(info.name)) throw Error(std::string("duplicate ") + kind + " plugin '" + info.name + "'");
+    if (!info.create) throw Error(std::string(kind) + " plugin '" + info.name + "' has no factory");
+    info.library = library;
+    plugins_.push_back(std::move(info));
+  }
+  void clear() { plugins_.clear(); }
+
+ private:
+  std::vector<PluginInfo<Interface>> plugins_;
+};
+
+class Registry {
+ public:
+  void add(HandleSelectorInfo info) { handleSelectors.add(std::move(info), currentLibrary, "handle selector"); }
+  void add(WeightSolverInfo info) { weightSolvers.add(std::move(info), currentLibrary, "weight solver"); }
+  void add(DeformerInfo info) { deformers.add(std::move(info), currentLibrary, "deformer"); }
+
+  PluginList<HandleSelector> handleSelectors;
+  PluginList<WeightSolver> weightSolvers;
+  PluginList<Deformer> deformers;
+  std::string currentLibrary;  // set by the loader while a library registers
+};
+
+// Layout of the exported entry; apiVersion stays the first member forever.
+struct PluginEntry {
+  int apiVersion;
+  void (*registerPlugins)(Registry&);
+};
+
+}  // namespace skinning
+
+#define SKINNING_PLUGIN_ENTRY_SYMBOL "skinning_plugin_entry"
+
+#define SKINNING_PLUGIN(registerFunction)                                                   \
+  extern "C" __attribute__((visibility("default"))) const skinning::PluginEntry*            \
+  skinning_plugin_entry() {                                                                 \
+    static const skinning::PluginEntry entry{SKINNING_PLUGIN_API_VERSION, &registerFunction}; \
+    return &entry;                                                                          \
+  }

@@ -1,0 +1,200 @@
+#include "skinning/animation.h"
+
+#include <cmath>
+
+#include "skinning/error.h"
+#include "skinning/io/dmat.h"
+
+namespace skinning {
+namespace {
+
+std::vector<Eigen::Quaterniond> quaternionRows(const std::filesystem::path& path, const Eigen::MatrixXd& Q) {
+  std::vector<Eigen::Quaterniond> result(static_cast<std::size_t>(Q.rows()));
+  int nonUnit = 0;
+  double smallest = 1.0, largest = 1.0;
+  for (Eigen::Index r = 0; r < Q.rows(); ++r) {
+    bool unit = true;
+    const Eigen::Quaterniond q = quaternionFromXYZW(Q.row(r).transpose());
+    result[r] = normalizedOrThrow(q, path.string() + ": row " + std::to_string(r), &unit);
+    if (!unit) {
+      ++nonUnit;
+      smallest = std::min(smallest, q.norm());
+      largest = std::max(largest, q.norm());
+    }
+  }
+  if (nonUnit > 0)
+    warn(path.string() + ": " + std::to_string(nonUnit) + " of " + std::to_string(Q.rows()) +
+         " quaternions were not unit (norms " + std::to_string(smallest) + " to " + std::to_string(largest) +
+         ") and were normalized");
+  return result;
+}
+
+}  // namespace
+
+PoseParameters PoseParameters::rest(int boneCount) {
+  PoseParameters p;
+  p.local.assign(static_cast<std::size_t>(boneCount), Eigen::Quaterniond::Identity());
+  return p;
+}
+
+SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& parameters) {
+  const int K = skeleton.boneCount();
+  if (static_cast<int>(parameters.local.size()) != K)
+    throw Error("forward kinematics: pose has " + std::to_string(parameters.local.size()) + " rotations for " +
+                std::to_string(K) + " bones");
+  SkeletonPose pose;
+  pose.parameters = parameters;
+  pose.bones.resize(static_cast<std::size_t>(K));
+  // Relative to the object origin first; the world translation is added at the end.
+  for (int b : skeleton.topologicalOrder()) {
+    const Eigen::Vector3d head = skeleton.heads().row(b).transpose();
+    const int p = skeleton.parent(b);
+    const Eigen::Quaterniond parentRotation = p >= 0 ? pose.bones[p].rotation : Eigen::Quaterniond::Identity();
+    const Eigen::Vector3d movedHead = p >= 0 ? pose.bones[p].apply(head) : head;
+    RigidTransform& T = pose.bones[b];
+    T.rotation = (parentRotation * parameters.local[b]).normalized();
+    T.translation = movedHead - T.rotation * head;
+  }
+  for (auto& T : pose.bones) T.translation += parameters.worldTranslation;
+  return pose;
+}
+
+void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::MatrixXd& heads, Eigen::MatrixXd& tails) {
+  const int K = skeleton.boneCount();
+  heads.resize(K, 3);
+  tails.resize(K, 3);
+  for (int b = 0; b < K; ++b) {
+    heads.row(b) = pose.bones[b].apply(skeleton.heads().row(b).transpose()).transpose();
+    tails.row(b) = pose.bones[b].apply(skeleton.tails().row(b).transpose()).transpose();
+  }
+}
+
+Mesh skeletonMesh(const Eigen::MatrixXd& heads, const Eigen::MatrixXd& tails, double radius, int sides) {
+  const int K = static_cast<int>(heads.rows());
+  const int rings = 6;                          // latitude rings of each joint sphere
+  const int sphereVerts = 2 + (rings - 1) * sides;
+  const int sphereFaces = 2 * sides * (rings - 1);
+  Mesh m;
+  m.V.resize(K * (2 * sides + 2 * sphereVerts), 3);
+  m.F.resize(K * (2 * sides + 2 * sphereFaces), 3);
+  int v = 0, f = 0;
+  auto sphere = [&](const Eigen::Vector3d& c, double r) {
+    const int base = v;
+    m.V.row(v++) = (c + Eigen::Vector3d(0, 0, r)).transpose();
+    for (int i = 1; i < rings; ++i) {
+      const double theta = M_PI * i / rings;
+      for (int j = 0; j < sides; ++j) {
+        const double phi = 2 * M_PI * j / sides;
+        m.V.row(v++) = (c + r * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                                                 std::cos(theta)))
+                           .transpose();
+      }
+    }
+    const int south = v;
+    m.V.row(v++) = (c - Eigen::Vector3d(0, 0, r)).transpose();
+    auto ring = [&](int i, int j) { return base + 1 + (i - 1) * sides + (j % sides); };
+    for (int j = 0; j < sides; ++j) m.F.row(f++) << base, ring(1, j), ring(1, j + 1);
+    for (int i = 1; i + 1 < rings; ++i)
+      for (int j = 0; j < sides; ++j) {
+        m.F.row(f++) << ring(i, j), ring(i + 1, j), ring(i + 1, j + 1);
+        m.F.row(f++) << ring(i, j), ring(i + 1, j + 1), ring(i, j + 1);
+      }
+    for (int j = 0; j < sides; ++j) m.F.row(f++) << south, ring(rings - 1, j + 1), ring(rings - 1, j);
+  };
+  for (int b = 0; b < K; ++b) {
+    const Eigen::Vector3d h = heads.row(b).transpose(), t = tails.row(b).transpose();
+    Eigen::Vector3d axis = t - h;
+    const double length = axis.norm();
+    axis = length > 0 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d u = axis.unitOrthogonal(), w = axis.cross(u);
+    const int base = v;
+    for (int end = 0; end < 2; ++end)
+      for (int j = 0; j < sides; ++j) {
+        const double phi = 2 * M_PI * j / sides;
+        // Bones taper from head to tail, so their direction is visible.
+        const double r = radius * (end == 0 ? 1.0 : 0.5);
+        m.V.row(v++) = ((end == 0 ? h : t) + r * (std::cos(phi) * u + std::sin(phi) * w)).transpose();
+      }
+    for (int j = 0; j < sides; ++j) {
+      const int a = base + j, b2 = base + (j + 1) % sides;
+      m.F.row(f++) << a, b2, b2 + sides;
+      m.F.row(f++) << a, b2 + sides, a + sides;
+    }
+    sphere(h, 1.6 * radius);
+    sphere(t, 1.2 * radius);
+  }
+  return m;
+}
+
+Animation::Animation(int boneCount, std::vector<Eigen::Quaterniond> rotations, Eigen::MatrixXd worldTranslations)
+    : boneCount_(boneCount), rotations_(std::move(rotations)), worldTranslations_(std::move(worldTranslations)) {
+  if (boneCount_ <= 0) throw Error("animation: no bones");
+  if (rotations_.empty() || rotations_.size() % boneCount_ != 0)
+    throw Error("animation: " + std::to_string(rotations_.size()) + " rotations is not a positive multiple of " +
+                std::to_string(boneCount_) + " bones");
+  frameCount_ = static_cast<int>(rotations_.size()) / boneCount_;
+  if (worldTranslations_.size() == 0) worldTranslations_ = Eigen::MatrixXd::Zero(frameCount_, 3);
+  if (worldTranslations_.rows() != frameCount_ || worldTranslations_.cols() != 3)
+    throw Error("animation: expected " + std::to_string(frameCount_) + " x 3 world translations");
+}
+
+Animation Animation::load(const Skeleton& skeleton, const std::filesystem::path& posePath,
+                          const std::filesystem::path& rootposPath) {
+  const int K = skeleton.boneCount();
+  const Eigen::MatrixXd Q = io::readDmat(posePath);
+  if (Q.cols() != 4)
+    throw FileError(posePath.string(), 0, "expected 4 columns [x y z w], found " + std::to_string(Q.cols()));
+  if (Q.rows() == 0 || Q.rows() % K != 0)
+    throw FileError(posePath.string(), 0,
+                    std::to_string(Q.rows()) + " rotations is not a positive multiple of the skeleton's " +
+                        std::to_string(K) + " bones");
+  const int L = static_cast<int>(Q.rows() / K);
+  Eigen::MatrixXd world = Eigen::MatrixXd::Zero(L, 3);
+  if (!rootposPath.empty()) {
+    const Eigen::MatrixXd R = io::readDmat(rootposPath);
+    io::expectShape(rootposPath, R.rows(), R.cols(), L, 3);
+    if (!R.isZero(0.0)) world = R.rowwise() - skeleton.heads().row(skeleton.primaryRoot());
+  }
+  return Animation(K, quaternionRows(posePath, Q), world);
+}
+
+PoseParameters Animation::frame(int l) const {
+  PoseParameters p;
+  p.local.assign(rotations_.begin() + static_cast<std::ptrdiff_t>(l) * boneCount_,
+                 rotations_.begin() + static_cast<std::ptrdiff_t>(l + 1) * boneCount_);
+  p.worldTranslation = worldTranslations_.row(l).transpose();
+  return p;
+}
+
+PoseParameters Animation::sample(double t, double duration, bool loop) const {
+  if (frameCount_ == 1 || !(duration > 0)) return frame(0);
+  if (!std::isfinite(t)) throw Error("animation: sample time is not finite");
+  if (loop) {
+    t = std::fmod(t, duration);
+    if (t < 0) t += duration;
+  }
+  t = std::clamp(t, 0.0, duration);
+  const double position = t / duration * (frameCount_ - 1);
+  const int l0 = std::min(static_cast<int>(std::floor(position)), frameCount_ - 2);
+  const double s = position - l0;
+  PoseParameters p;
+  p.local.resize(static_cast<std::size_t>(boneCount_));
+  for (int b = 0; b < boneCount_; ++b) p.local[b] = slerpShortest(rotation(l0, b), rotation(l0 + 1, b), s);
+  p.worldTranslation = ((1 - s) * worldTranslations_.row(l0) + s * worldTranslations_.row(l0 + 1)).transpose();
+  return p;
+}
+
+double Animation::durationForFrameRate(double rate) const {
+  if (!(rate > 0)) throw Error("animation: reference frame rate must be positive");
+  return (frameCount_ - 1) / rate;
+}
+
+PoseParameters loadPose(const Skeleton& skeleton, const std::filesystem::path& path) {
+  const Eigen::MatrixXd Q = io::readDmat(path);
+  io::expectShape(path, Q.rows(), Q.cols(), skeleton.boneCount(), 4);
+  PoseParameters p;
+  p.local = quaternionRows(path, Q);
+  return p;
+}
+
+}  // namespace skinning

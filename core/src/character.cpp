@@ -1,0 +1,74 @@
+#include "skinning/character.h"
+
+#include <algorithm>
+
+#include "skinning/error.h"
+#include "skinning/io/dmat.h"
+#include "skinning/io/obj.h"
+#include "skinning/io/skeleton_io.h"
+
+namespace skinning {
+
+Character Character::load(const std::filesystem::path& directory) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(directory)) throw FileError(directory.string(), 0, "not a dataset folder");
+  Character c;
+  c.directory = directory;
+  c.mesh = io::readObj(directory / "rest.obj").mesh;
+  if (fs::exists(directory / "rest.skel"))
+    c.skeleton = io::readSkel(directory / "rest.skel");
+  else if (fs::exists(directory / "rest.tgf"))
+    c.skeleton = io::readTgf(directory / "rest.tgf");
+  else
+    throw FileError((directory / "rest.skel").string(), 0, "cannot open file (no rest.skel or rest.tgf)");
+
+  if (fs::exists(directory / "pose.dmat")) {
+    const fs::path rootpos = directory / "rootpos.dmat";
+    c.animation = Animation::load(c.skeleton, directory / "pose.dmat", fs::exists(rootpos) ? rootpos : fs::path());
+  }
+
+  std::vector<fs::path> exampleMeshes;
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("eg", 0) == 0 && entry.path().extension() == ".obj") exampleMeshes.push_back(entry.path());
+  }
+  std::sort(exampleMeshes.begin(), exampleMeshes.end());
+  for (const auto& objPath : exampleMeshes) {
+    fs::path posePath = objPath;
+    posePath.replace_extension(".dmat");
+    if (!fs::exists(posePath)) throw FileError(posePath.string(), 0, "example pose missing for " + objPath.string());
+    ExamplePose example;
+    example.name = objPath.stem().string();
+    example.V = io::readObj(objPath).mesh.V;
+    io::expectShape(objPath, example.V.rows(), 3, c.mesh.vertexCount(), 3);
+    example.pose = loadPose(c.skeleton, posePath);
+    c.examples.push_back(std::move(example));
+  }
+  return c;
+}
+
+Eigen::VectorXi loadHandles(const std::filesystem::path& path, Eigen::Index vertexCount, int boneCount) {
+  const Eigen::MatrixXi H = io::readDmatInt(path);
+  io::expectShape(path, H.rows(), H.cols(), vertexCount, 1);
+  for (Eigen::Index i = 0; i < H.rows(); ++i)
+    if (H(i, 0) < -1 || H(i, 0) >= boneCount)
+      throw FileError(path.string(), 0,
+                      "vertex " + std::to_string(i) + " names bone " + std::to_string(H(i, 0)) +
+                          ", outside -1.." + std::to_string(boneCount - 1));
+  return H.col(0);
+}
+
+std::vector<int> handleCounts(const Eigen::VectorXi& handles, int boneCount) {
+  std::vector<int> counts(static_cast<std::size_t>(boneCount), 0);
+  for (Eigen::Index i = 0; i < handles.size(); ++i)
+    if (handles(i) >= 0 && handles(i) < boneCount) ++counts[handles(i)];
+  return counts;
+}
+
+Eigen::MatrixXd faceWeights(const Eigen::MatrixXi& F, const Eigen::MatrixXd& W) {
+  Eigen::MatrixXd H(F.rows(), W.cols());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) H.row(f) = (W.row(F(f, 0)) + W.row(F(f, 1)) + W.row(F(f, 2))) / 3.0;
+  return H;
+}
+
+}  // namespace skinning

@@ -1,0 +1,94 @@
+#include "skinning/io/dmat.h"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+
+#include "skinning/error.h"
+#include "skinning/io/text_reader.h"
+
+namespace skinning::io {
+namespace {
+
+// Largest matrix a text .dmat may declare; guards against garbage headers that
+// would otherwise allocate absurd amounts of memory.
+constexpr long long kMaxEntries = 1LL << 31;
+
+Eigen::MatrixXd parseDmat(TextReader& reader) {
+  while (reader.nextLine() && reader.tokens().empty()) {
+  }
+  if (reader.tokens().empty()) reader.fail("empty file: expected a header 'COLS ROWS'");
+  if (reader.tokens().size() != 2)
+    reader.fail("header must be 'COLS ROWS', found " + std::to_string(reader.tokens().size()) + " fields");
+  const long long cols = reader.toInteger(reader.tokens()[0]);
+  const long long rows = reader.toInteger(reader.tokens()[1]);
+  if (cols == 0 && rows == 0) reader.fail("binary .dmat files are not supported; write it as text");
+  if (cols < 0 || rows < 0) reader.fail("negative matrix size in header");
+  if (cols > 0 && rows > kMaxEntries / cols) reader.fail("matrix size in header is implausibly large");
+
+  Eigen::MatrixXd M(rows, cols);
+  const long long total = rows * cols;
+  long long read = 0;
+  while (read < total && reader.nextLine()) {
+    for (auto token : reader.tokens()) {
+      if (read == total) reader.fail("more values than the header's " + std::to_string(total));
+      M(static_cast<Eigen::Index>(read % rows), static_cast<Eigen::Index>(read / rows)) = reader.toDouble(token);
+      ++read;
+    }
+  }
+  if (read < total)
+    reader.fail("file ends after " + std::to_string(read) + " of " + std::to_string(total) +
+                " values (header says " + std::to_string(cols) + " columns x " + std::to_string(rows) + " rows)");
+  while (reader.nextLine())
+    if (!reader.tokens().empty())
+      reader.fail("more values than the header's " + std::to_string(total));
+  return M;
+}
+
+template <typename Matrix>
+void writeMatrix(const std::filesystem::path& path, const Matrix& M) {
+  std::ofstream out(path);
+  if (!out) throw Error(path.string() + ": cannot open for writing");
+  out << M.cols() << ' ' << M.rows() << '\n' << std::setprecision(17);
+  for (Eigen::Index c = 0; c < M.cols(); ++c)
+    for (Eigen::Index r = 0; r < M.rows(); ++r) out << M(r, c) << '\n';
+  if (!out) throw Error(path.string() + ": write failed");
+}
+
+}  // namespace
+
+Eigen::MatrixXd readDmat(const std::filesystem::path& path) {
+  TextReader reader(path);
+  return parseDmat(reader);
+}
+
+Eigen::MatrixXi readDmatInt(const std::filesystem::path& path) {
+  TextReader reader(path);
+  Eigen::MatrixXd M = parseDmat(reader);
+  Eigen::MatrixXi I(M.rows(), M.cols());
+  for (Eigen::Index c = 0; c < M.cols(); ++c)
+    for (Eigen::Index r = 0; r < M.rows(); ++r) {
+      const double v = M(r, c);
+      if (v != std::round(v) || std::abs(v) > 2147483647.0)
+        throw FileError(path.string(), 0,
+                        "value " + std::to_string(v) + " at row " + std::to_string(r) + ", column " +
+                            std::to_string(c) + " is not an integer");
+      I(r, c) = static_cast<int>(v);
+    }
+  return I;
+}
+
+void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols,
+                 Eigen::Index expectedRows, Eigen::Index expectedCols) {
+  if ((expectedRows >= 0 && rows != expectedRows) || (expectedCols >= 0 && cols != expectedCols)) {
+    auto dim = [](Eigen::Index d) { return d < 0 ? std::string("any") : std::to_string(d); };
+    throw FileError(path.string(), 0,
+                    "expected a " + dim(expectedRows) + " x " + dim(expectedCols) + " matrix (rows x columns), found " +
+                        std::to_string(rows) + " x " + std::to_string(cols));
+  }
+}
+
+void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXd& M) { writeMatrix(path, M); }
+void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXi& M) { writeMatrix(path, M); }
+
+}  // namespace skinning::io

@@ -1,0 +1,56 @@
+#include "test_data.h"
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <mutex>
+
+namespace skinning::test {
+namespace fs = std::filesystem;
+
+fs::path sharedDataDir() {
+  if (const char* env = std::getenv("SKINNING_SHARED_DATA"); env && *env) return env;
+  return SKINNING_DEFAULT_SHARED_DATA;
+}
+
+fs::path projectDataDir() { return SKINNING_PROJECT_DATA; }
+
+std::vector<std::string> availableDatasets() {
+  std::vector<std::string> names;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(sharedDataDir(), ec))
+    if (fs::exists(e.path() / "rest.obj")) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+namespace {
+std::mutex& cacheMutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
+const Character* dataset(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Character>> cache;
+  std::lock_guard<std::mutex> lock(cacheMutex());
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second.get();
+  const fs::path dir = sharedDataDir() / name;
+  std::unique_ptr<Character> loaded;
+  if (fs::exists(dir / "rest.obj")) loaded = std::make_unique<Character>(Character::load(dir));
+  return (cache[name] = std::move(loaded)).get();
+}
+
+const Eigen::VectorXi& referenceHandles(const std::string& name) {
+  static std::map<std::string, Eigen::VectorXi> cache;
+  const Character* c = dataset(name);
+  if (!c) throw std::runtime_error("dataset " + name + " not present");
+  std::lock_guard<std::mutex> lock(cacheMutex());
+  auto it = cache.find(name);
+  if (it == cache.end())
+    it = cache.emplace(name, loadHandles(c->handlesPath(), c->mesh.vertexCount(), c->skeleton.boneCount())).first;
+  return it->second;
+}
+
+}  // namespace skinning::test

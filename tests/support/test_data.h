@@ -1,0 +1,34 @@
+#pragma once
+// Test access to the reference datasets in ../shared/data.
+//
+// The folder comes from the environment variable SKINNING_SHARED_DATA, else the
+// path configured at build time. Datasets are loaded once per test process and
+// shared. Tests that need one use SKINNING_REQUIRE_DATASET, which skips the test
+// with a clear message when ../shared is absent.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "skinning/character.h"
+
+namespace skinning::test {
+
+std::filesystem::path sharedDataDir();
+// The project's own data/ folder (default character).
+std::filesystem::path projectDataDir();
+// Names of the datasets present (sub-folders with a rest.obj), sorted.
+std::vector<std::string> availableDatasets();
+// The loaded dataset, or nullptr when it is not present.
+const Character* dataset(const std::string& name);
+// Reference handles of a dataset (handles.dmat); the dataset must be present.
+const Eigen::VectorXi& referenceHandles(const std::string& name);
+
+}  // namespace skinning::test
+
+#define SKINNING_REQUIRE_DATASET(variable, name)                                                      \
+  const ::skinning::Character* variable = ::skinning::test::dataset(name);                           \
+  if (!variable)                                                                                     \
+  GTEST_SKIP() << "dataset '" << (name) << "' not found in " << ::skinning::test::sharedDataDir() \
+               << " (is ../shared beside the checkout?)"
