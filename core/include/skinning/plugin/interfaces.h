@@ -13,7 +13,9 @@
 // RULE: any change to these classes, to registry.h or to parameters.h must bump
 // SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
 #include <functional>
+#include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,6 +25,10 @@
 #include "skinning/error.h"
 
 namespace skinning {
+
+// Named numbers a method measured during its last solve or bind (for example
+// "partition of unity error before clamping", "stitching residual"); hosts print them.
+using Statistics = std::vector<std::pair<std::string, double>>;
 
 // Reports progress in [0, 1] with a stage label; returns false to request
 // cancellation (the method then throws skinning::Cancelled). May be empty.
@@ -50,6 +56,8 @@ class WeightSolver {
   // rows summing to 1, exactly 1 (0) on the bone's own (other bones') handles.
   virtual Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi& handles,
                                 const ProgressCallback& progress = {}) = 0;
+  // Measurements of the last solve(); empty by default.
+  virtual Statistics statistics() const { return {}; }
 };
 
 struct BindInput {
@@ -72,6 +80,8 @@ class Deformer {
   // Deformers that learn from example shapes return them unposed (#V x 3 each,
   // in the order of BindInput::examples); others return nothing.
   virtual std::vector<Eigen::MatrixXd> unposedExamples() const { return {}; }
+  // Measurements of bind() and the last deform(); empty by default.
+  virtual Statistics statistics() const { return {}; }
 };
 
 }  // namespace skinning
