@@ -17,7 +17,10 @@ SyntheticCharacter makeTube(const TubeOptions& o) {
   for (int r = 0; r < rings; ++r)
     for (int s = 0; s < o.sides; ++s) {
       const double phi = 2.0 * M_PI * s / o.sides;
-      mesh.V.row(r * o.sides + s) << o.length * r / (rings - 1), o.radius * std::cos(phi), o.radius * std::sin(phi);
+      const double x = o.length * r / (rings - 1);
+      const double wave = std::sin(M_PI * x * o.bones / o.length);
+      const double radius = o.radius * (1.0 + o.bulge * wave * wave);
+      mesh.V.row(r * o.sides + s) << x, radius * std::cos(phi), radius * std::sin(phi);
     }
   const int capStart = rings * o.sides, capEnd = capStart + 1;
   mesh.V.row(capStart) << 0.0, 0.0, 0.0;

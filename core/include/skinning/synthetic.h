@@ -18,6 +18,9 @@ struct TubeOptions {
   int sides = 24;
   double length = 4.0;
   double radius = 0.35;
+  // Radius grows by this fraction at the middle of each bone (0: a plain cylinder),
+  // so the segments show where the joints are.
+  double bulge = 0.0;
   double handleFraction = 0.3;
   int frames = 5;
   double maxBendDegrees = 60.0;
