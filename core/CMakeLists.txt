@@ -14,7 +14,9 @@ add_library(skinning_core SHARED
   src/io/skeleton_io.cpp
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp
-  src/geometry/sparse_cholesky.cpp)
+  src/geometry/sparse_cholesky.cpp
+  src/geometry/laplacian.cpp
+  src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE

@@ -1,0 +1,257 @@
+#include "harmonic_weight_solver.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include "skinning/geometry/laplacian.h"
+#include "skinning/geometry/sparse_cholesky.h"
+
+namespace skinning::plugins {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+void checkHandles(const Eigen::VectorXi& handles, Eigen::Index vertexCount, int boneCount) {
+  if (boneCount <= 0) throw Error("harmonic weights: the skeleton has no bones");
+  if (handles.size() != vertexCount)
+    throw Error("harmonic weights: " + std::to_string(handles.size()) + " handle entries for a mesh of " +
+                std::to_string(vertexCount) + " vertices (one bone index or -1 per vertex)");
+  for (Eigen::Index v = 0; v < handles.size(); ++v)
+    if (handles(v) < -1 || handles(v) >= boneCount)
+      throw Error("harmonic weights: vertex " + std::to_string(v) + " is a handle of bone " +
+                  std::to_string(handles(v)) + ", outside -1.." + std::to_string(boneCount - 1));
+  if ((handles.array() < 0).all()) throw Error("harmonic weights: no handle vertices (select handles first)");
+}
+
+// Connected components over the triangles the Laplacian uses (degenerate ones
+// connect nothing, so they must not join components here either).
+Components laplacianComponents(const Mesh& mesh) {
+  const std::vector<bool> degenerate = degenerateTriangles(mesh.V, mesh.F);
+  const auto kept = static_cast<Eigen::Index>(std::count(degenerate.begin(), degenerate.end(), false));
+  if (kept == mesh.faceCount()) return connectedComponents(mesh);
+  Mesh nondegenerate;
+  nondegenerate.V = mesh.V;
+  nondegenerate.F.resize(kept, 3);
+  for (Eigen::Index f = 0, row = 0; f < mesh.faceCount(); ++f)
+    if (!degenerate[f]) nondegenerate.F.row(row++) = mesh.F.row(f);
+  return connectedComponents(nondegenerate);
+}
+
+// The vertex with anchored[s] set that is nearest to any vertex of `component`.
+// Brute force over the candidates that can be nearest: with c the component's
+// centroid and r its radius around c, the nearest pair is at most U = |s0 - c| + r
+// apart (s0 the anchored vertex nearest to c), so only anchored vertices within
+// U + r of c need a look.
+int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& component,
+                          const std::vector<char>& anchored) {
+  Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
+  for (int v : component) centroid += V.row(v);
+  centroid /= double(component.size());
+  double radius = 0;
+  for (int v : component) radius = std::max(radius, (V.row(v) - centroid).norm());
+
+  double nearestToCentroid = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = 0; s < V.rows(); ++s)
+    if (anchored[s]) nearestToCentroid = std::min(nearestToCentroid, (V.row(s) - centroid).squaredNorm());
+  const double reach = std::sqrt(nearestToCentroid) + 2 * radius;
+
+  int best = -1;
+  double bestDistance = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = 0; s < V.rows(); ++s) {
+    if (!anchored[s] || (V.row(s) - centroid).norm() > reach) continue;
+    for (int v : component) {
+      const double d = (V.row(s) - V.row(v)).squaredNorm();
+      if (d < bestDistance) bestDistance = d, best = static_cast<int>(s);
+    }
+  }
+  return best;
+}
+
+double partitionOfUnityError(const Eigen::MatrixXd& W) {
+  return W.rows() ? (W.rowwise().sum().array() - 1.0).abs().maxCoeff() : 0.0;
+}
+
+// Clamps W to [0, 1] and renormalizes its rows; returns the largest violation.
+double clampAndRenormalize(Eigen::MatrixXd& W) {
+  const double violation = W.size() ? std::max({0.0, -W.minCoeff(), W.maxCoeff() - 1.0}) : 0.0;
+  for (Eigen::Index v = 0; v < W.rows(); ++v) {
+    Eigen::Index strongest;
+    W.row(v).maxCoeff(&strongest);
+    W.row(v) = W.row(v).cwiseMax(0.0).cwiseMin(1.0);
+    const double sum = W.row(v).sum();
+    if (sum > 0)
+      W.row(v) /= sum;
+    else
+      W.row(v).setZero(), W(v, strongest) = 1.0;  // cannot happen for a partition of unity; stay safe
+  }
+  return violation;
+}
+
+// Keeps the `count` largest weights of each row, renormalized.
+void keepLargestInfluences(Eigen::MatrixXd& W, int count) {
+  if (count <= 0 || count >= W.cols()) return;
+  std::vector<int> order(static_cast<std::size_t>(W.cols()));
+  for (Eigen::Index v = 0; v < W.rows(); ++v) {
+    std::iota(order.begin(), order.end(), 0);
+    std::nth_element(order.begin(), order.begin() + count, order.end(),
+                     [&](int a, int b) { return W(v, a) > W(v, b); });
+    for (auto it = order.begin() + count; it != order.end(); ++it) W(v, *it) = 0.0;
+    W.row(v) /= W.row(v).sum();
+  }
+}
+
+std::string joinIndices(const std::vector<int>& indices, std::size_t shown = 20) {
+  std::string text;
+  for (std::size_t i = 0; i < std::min(shown, indices.size()); ++i) text += (i ? ", " : "") + std::to_string(indices[i]);
+  if (indices.size() > shown) text += ", ...";
+  return text;
+}
+
+}  // namespace
+
+HarmonicWeightSolver::HarmonicWeightSolver(HarmonicOptions options) : options_(options) {
+  if (options_.maxInfluences < 0) throw Error("harmonic weights: max-influences must be 0 (all) or positive");
+}
+
+Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Eigen::VectorXi& handles,
+                                            const ProgressCallback& progress) {
+  const auto start = Clock::now();
+  auto stage = [&](double fraction, const char* name) {
+    if (progress && !progress(fraction, name)) throw Cancelled();
+  };
+  statistics_.clear();
+  const Mesh& mesh = character.mesh;
+  const Eigen::Index n = mesh.vertexCount();
+  const int K = character.skeleton.boneCount();
+  checkHandles(handles, n, K);
+
+  // Partition the vertices: fixed (handles), free (solved), and the vertices of
+  // components without handles (decided afterwards).
+  stage(0.0, "components");
+  const Components components = laplacianComponents(mesh);
+  std::vector<char> componentHasHandle(static_cast<std::size_t>(components.count), 0);
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (handles(v) >= 0) componentHasHandle[components.label(v)] = 1;
+  Eigen::VectorXi freeIndex = Eigen::VectorXi::Constant(n, -1), fixedIndex = Eigen::VectorXi::Constant(n, -1);
+  std::vector<int> fixedBone;
+  std::vector<std::vector<int>> handleless(static_cast<std::size_t>(components.count));
+  int freeCount = 0;
+  for (Eigen::Index v = 0; v < n; ++v) {
+    if (handles(v) >= 0) {
+      fixedIndex(v) = static_cast<int>(fixedBone.size());
+      fixedBone.push_back(handles(v));
+    } else if (componentHasHandle[components.label(v)]) {
+      freeIndex(v) = freeCount++;
+    } else {
+      handleless[components.label(v)].push_back(static_cast<int>(v));
+    }
+  }
+
+  stage(0.1, "Laplacian");
+  auto t = Clock::now();
+  const LaplacianBlocks blocks = cotangentLaplacianBlocks(mesh.V, mesh.F, freeIndex, fixedIndex);
+  const double laplacianMs = millisecondsSince(t);
+
+  stage(0.3, "factorization");
+  t = Clock::now();
+  SparseCholesky cholesky;
+  cholesky.factor(blocks.Aff, "harmonic weights: cotangent Laplacian of the " + std::to_string(freeCount) +
+                                  " free vertices");
+  const double factorMs = millisecondsSince(t);
+
+  // Right-hand sides -A_fc W_c, with W_c the 0/1 indicator of each bone's handle.
+  stage(0.7, "solve");
+  t = Clock::now();
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(freeCount, K);
+  for (Eigen::Index c = 0; c < blocks.Afc.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(blocks.Afc, c); it; ++it)
+      X(it.row(), fixedBone[c]) -= it.value();
+  cholesky.solveInPlace(X);
+  const double solveMs = millisecondsSince(t);
+
+  stage(0.9, "assembling weights");
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, K);
+  std::vector<char> anchored(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index v = 0; v < n; ++v) {
+    if (fixedIndex(v) >= 0)
+      W(v, handles(v)) = 1.0;
+    else if (freeIndex(v) >= 0)
+      W.row(v) = X.row(freeIndex(v));
+    anchored[v] = freeIndex(v) >= 0 || fixedIndex(v) >= 0;
+  }
+  int handlelessComponents = 0, handlelessVertices = 0;
+  for (const auto& component : handleless) {
+    if (component.empty()) continue;
+    ++handlelessComponents;
+    handlelessVertices += static_cast<int>(component.size());
+    const int source = nearestAnchoredVertex(mesh.V, component, anchored);
+    for (int v : component) W.row(v) = W.row(source);
+  }
+  if (handlelessComponents > 0)
+    warn("harmonic weights: " + std::to_string(handlelessComponents) + " of " + std::to_string(components.count) +
+         " connected components (" + std::to_string(handlelessVertices) +
+         " vertices) contain no handle vertex; each takes the weights of the nearest vertex of a component with "
+         "handles");
+
+  std::vector<int> bonesWithoutHandles;
+  const std::vector<int> counts = handleCounts(handles, K);
+  for (int k = 0; k < K; ++k)
+    if (counts[k] == 0) bonesWithoutHandles.push_back(k);
+  if (!bonesWithoutHandles.empty())
+    warn("harmonic weights: " + std::to_string(bonesWithoutHandles.size()) +
+         " bone(s) have no handle vertex and get zero weight everywhere: " + joinIndices(bonesWithoutHandles));
+  if (blocks.degenerateFaces > 0)
+    warn("harmonic weights: skipped " + std::to_string(blocks.degenerateFaces) + " degenerate (zero-area) triangles");
+
+  const double unityBefore = partitionOfUnityError(W);
+  const double violation = clampAndRenormalize(W);
+  keepLargestInfluences(W, options_.maxInfluences);
+  const double unityAfter = partitionOfUnityError(W);
+  if (!W.allFinite()) throw Error("harmonic weights: the solve produced non-finite weights");
+  stage(1.0, "done");
+
+  statistics_ = {{"vertices", double(n)},
+                 {"bones", double(K)},
+                 {"free vertices", double(freeCount)},
+                 {"handle vertices", double(fixedBone.size())},
+                 {"bones without handles", double(bonesWithoutHandles.size())},
+                 {"connected components", double(components.count)},
+                 {"handle-less components", double(handlelessComponents)},
+                 {"handle-less component vertices", double(handlelessVertices)},
+                 {"degenerate faces", double(blocks.degenerateFaces)},
+                 {"partition of unity error before clamping", unityBefore},
+                 {"largest clamping violation", violation},
+                 {"partition of unity error after clamping", unityAfter},
+                 {"laplacian ms", laplacianMs},
+                 {"factor ms", factorMs},
+                 {"solve ms", solveMs},
+                 {"total ms", millisecondsSince(start)}};
+  return W;
+}
+
+WeightSolverInfo HarmonicWeightSolver::info() {
+  WeightSolverInfo info;
+  info.name = "harmonic";
+  info.description = "Harmonic weights: cotangent Laplace equation with the handles as Dirichlet constraints";
+  info.parameters = {ParameterSpec::integer(
+      "max-influences", 0, 0, 64,
+      "Keep only the N largest weights per vertex and renormalize (production skinning stores 4 to 8); "
+      "0 keeps all")};
+  info.create = [](const ParameterSet& p) {
+    HarmonicOptions options;
+    options.maxInfluences = static_cast<int>(p.integer("max-influences"));
+    return std::make_unique<HarmonicWeightSolver>(options);
+  };
+  return info;
+}
+
+}  // namespace skinning::plugins

@@ -1,0 +1,62 @@
+#pragma once
+// Weight solver `harmonic`: bounded harmonic skinning weights (assignment
+// section 4.2, after Weber et al. 2007, "Context-aware skeletal shape deformation").
+//
+// For each bone k, w_k solves the Laplace equation L w_k = 0 with the cotangent
+// Laplacian L (geometry/laplacian.h) on the vertices outside all handles, with
+// Dirichlet values w_k = 1 on the handle H_k and w_k = 0 on every other handle.
+// L is assembled once, straight into its free/fixed blocks; the free block is
+// factored once (SparseCholesky) and the K bones are solved together as K
+// right-hand sides.
+//
+// Inputs : V #V x 3 and F #F x 3 (character.mesh), K bones (character.skeleton),
+//          handles #V bone indices or -1.
+// Output : W #V x K, finite, in [0, 1], rows summing to 1, exactly 1 (0) on the
+//          bone's own (other bones') handle vertices.
+//
+// Real meshes, and what happens:
+//   - A connected component (over the non-degenerate triangles) with no handle
+//     vertex would make the system singular. It is left out of the solve and
+//     takes, as a whole, the weight row of the nearest vertex (Euclidean) of a
+//     component that has handles: it moves as one piece with the surface it sits
+//     next to. warn() says how many components and vertices.
+//   - A bone without handle vertices gets zero weight everywhere (warn()).
+//   - Degenerate (zero-area) triangles are skipped and counted.
+//   - Obtuse triangles can make the harmonic solution leave [0, 1] slightly; the
+//     weights are clamped to [0, 1] and the rows renormalized; the largest
+//     violation before clamping is reported in statistics().
+//   - If the factorization fails, solve() throws skinning::Error saying so.
+// Optionally only the largest `maxInfluences` weights of each vertex are kept
+// (rows renormalized), as production skinning stores 4 to 8 per vertex.
+#include "skinning/plugin/registry.h"
+
+namespace skinning::plugins {
+
+struct HarmonicOptions {
+  int maxInfluences = 0;  // keep the N largest weights per vertex; 0 keeps all
+};
+
+class HarmonicWeightSolver : public WeightSolver {
+ public:
+  explicit HarmonicWeightSolver(HarmonicOptions options = {});
+
+  // See the file comment. Throws Error for handles of the wrong size or with a
+  // bone index outside [-1, K), for a selection without any handle vertex, and
+  // when the factorization fails; Cancelled if progress returns false.
+  Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi& handles,
+                        const ProgressCallback& progress = {}) override;
+
+  // Of the last solve(): "partition of unity error before clamping" (max_v
+  // |sum_k w_k(v) - 1| of the harmonic solution), "largest clamping violation",
+  // "partition of unity error after clamping", vertex, component and bone
+  // counts, and the times "laplacian ms", "factor ms", "solve ms", "total ms".
+  Statistics statistics() const override { return statistics_; }
+
+  static WeightSolverInfo info();
+
+ private:
+  HarmonicOptions options_;
+  Statistics statistics_;
+};
+
+}  // namespace skinning::plugins
