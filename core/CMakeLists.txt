@@ -8,6 +8,7 @@ add_library(skinning_core SHARED
   src/animation.cpp
   src/character.cpp
   src/synthetic.cpp
+  src/session.cpp
   src/io/text_reader.cpp
   src/io/dmat.cpp
   src/io/obj.cpp
@@ -15,6 +16,7 @@ add_library(skinning_core SHARED
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp
   src/geometry/sparse_cholesky.cpp
+  src/geometry/sparse_weights.cpp
   src/geometry/laplacian.cpp
   src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
