@@ -1,0 +1,213 @@
+#include "skinning/geometry/sparse_weights.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "skinning/geometry/simd.h"
+#include "skinning/error.h"
+
+namespace skinning {
+
+SparseWeights SparseWeights::fromDense(const Eigen::MatrixXd& W, const SparseWeightOptions& options,
+                                       SparseWeightReport* report) {
+  const Eigen::Index n = W.rows();
+  const int K = static_cast<int>(W.cols());
+  if (K == 0 && n > 0) throw Error("sparse weights: the weight matrix has no columns (no bones)");
+  if (!W.allFinite()) throw Error("sparse weights: the weight matrix contains NaN or infinite entries");
+  if (options.fallbackBone >= K || options.fallbackBone < -1)
+    throw Error("sparse weights: fallback bone " + std::to_string(options.fallbackBone) + " is outside 0.." +
+                std::to_string(K - 1));
+  if (options.maxInfluences < 0) throw Error("sparse weights: maxInfluences must be >= 0");
+
+  SparseWeightReport r;
+  SparseWeights s;
+  s.boneCount_ = K;
+  s.start_.assign(1, 0);
+  s.start_.reserve(static_cast<std::size_t>(n) + 1);
+  std::vector<int> order(static_cast<std::size_t>(K));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double rowSum = W.row(i).sum();
+    int count = 0;
+    for (int k = 0; k < K; ++k)
+      if (std::abs(W(i, k)) > options.threshold) order[count++] = k;
+    if (count == 0) {
+      if (options.fallbackBone < 0)
+        throw Error("sparse weights: vertex " + std::to_string(i) + " has no bone influence");
+      ++r.zeroWeightVertices;
+      s.bone_.push_back(options.fallbackBone);
+      s.weight_.push_back(1.0);
+      s.start_.push_back(static_cast<int>(s.bone_.size()));
+      continue;
+    }
+    r.maxRowSumError = std::max(r.maxRowSumError, std::abs(rowSum - 1.0));
+    // Largest first (stable, so equal weights keep the bone order).
+    std::stable_sort(order.begin(), order.begin() + count, [&](int a, int b) { return W(i, a) > W(i, b); });
+    int kept = count;
+    if (options.maxInfluences > 0 && count > options.maxInfluences) {
+      kept = options.maxInfluences;
+      ++r.truncatedVertices;
+    }
+    double keptSum = 0.0;
+    for (int j = 0; j < kept; ++j) keptSum += W(i, order[j]);
+    r.maxDroppedWeight = std::max(r.maxDroppedWeight, std::abs(rowSum - keptSum));
+    const double targetSum = options.normalizeRows ? 1.0 : rowSum;
+    if (options.normalizeRows && std::abs(rowSum - 1.0) > 1e-9) ++r.renormalizedVertices;
+    if (!(keptSum > 1e-12) && (options.normalizeRows || kept < count))
+      throw Error("sparse weights: the influences of vertex " + std::to_string(i) + " sum to " +
+                  std::to_string(keptSum) + "; they cannot be normalized");
+    const double scale = kept < count || options.normalizeRows ? targetSum / keptSum : 1.0;
+    for (int j = 0; j < kept; ++j) {
+      s.bone_.push_back(order[j]);
+      s.weight_.push_back(W(i, order[j]) * scale);
+    }
+    s.start_.push_back(static_cast<int>(s.bone_.size()));
+  }
+  r.averageInfluences = n > 0 ? static_cast<double>(s.bone_.size()) / static_cast<double>(n) : 0.0;
+  if (report) *report = r;
+  return s;
+}
+
+SparseWeights bindWeights(const Eigen::MatrixXd& W, Eigen::Index vertexCount, const Skeleton& skeleton,
+                          int maxInfluences, const std::string& who, SparseWeightReport* report) {
+  const int K = skeleton.boneCount();
+  if (W.rows() != vertexCount || W.cols() != K)
+    throw Error(who + ": weights are " + std::to_string(W.rows()) + " x " + std::to_string(W.cols()) +
+                ", expected #V x K = " + std::to_string(vertexCount) + " x " + std::to_string(K));
+  SparseWeightOptions options;
+  options.maxInfluences = maxInfluences;
+  options.fallbackBone = skeleton.primaryRoot();
+  SparseWeightReport r;
+  SparseWeights s = SparseWeights::fromDense(W, options, &r);
+  if (r.zeroWeightVertices > 0)
+    warn(who + ": " + std::to_string(r.zeroWeightVertices) +
+         " vertices have no bone influence (all weights zero); they follow the root bone " +
+         std::to_string(options.fallbackBone));
+  if (r.renormalizedVertices > 0)
+    warn(who + ": the weights of " + std::to_string(r.renormalizedVertices) +
+         " vertices did not sum to 1 (largest error " + std::to_string(r.maxRowSumError) + "); they were rescaled");
+  if (report) *report = r;
+  return s;
+}
+
+Eigen::MatrixXd SparseWeights::toDense() const {
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(vertexCount(), boneCount_);
+  for (Eigen::Index i = 0; i < vertexCount(); ++i)
+    for (int j = begin(i); j < end(i); ++j) W(i, bone_[j]) += weight_[j];
+  return W;
+}
+
+void packBoneMatrices(const std::vector<RigidTransform>& bones, BoneMatrices& packed) {
+  packed.resize(12 * bones.size());
+  for (std::size_t k = 0; k < bones.size(); ++k) {
+    Eigen::Map<Eigen::Matrix<double, 3, 4>> M(packed.data() + 12 * k);
+    M.leftCols<3>() = bones[k].rotation.toRotationMatrix();
+    M.col(3) = bones[k].translation;
+  }
+}
+
+namespace {
+
+using simd::v4d;
+
+// Sum of w * M over one row, with two independent accumulator sets so the
+// fused multiply-adds of consecutive influences do not wait on each other.
+SKINNING_SIMD_CLONES
+void linearBlendKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* M,
+                       const double* X, const double* Y, const double* Z, double* OX, double* OY, double* OZ) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
+    int j = start[i];
+    const int e = start[i + 1];
+    for (; j + 1 < e; j += 2) {
+      const double* m = M + 12 * bone[j];
+      const double* p = M + 12 * bone[j + 1];
+      const double wj = w[j], wp = w[j + 1];
+      a0 += wj * SKINNING_LOAD4(m);
+      a1 += wj * SKINNING_LOAD4(m + 4);
+      a2 += wj * SKINNING_LOAD4(m + 8);
+      b0 += wp * SKINNING_LOAD4(p);
+      b1 += wp * SKINNING_LOAD4(p + 4);
+      b2 += wp * SKINNING_LOAD4(p + 8);
+    }
+    if (j < e) {
+      const double* m = M + 12 * bone[j];
+      a0 += w[j] * SKINNING_LOAD4(m);
+      a1 += w[j] * SKINNING_LOAD4(m + 4);
+      a2 += w[j] * SKINNING_LOAD4(m + 8);
+    }
+    a0 += b0;
+    a1 += b1;
+    a2 += b2;
+    // Column-major [R | t]: a0 = R00 R10 R20 R01, a1 = R11 R21 R02 R12, a2 = R22 t0 t1 t2.
+    const double x = X[i], y = Y[i], z = Z[i];
+    OX[i] = a0[0] * x + a0[3] * y + a1[2] * z + a2[1];
+    OY[i] = a0[1] * x + a1[0] * y + a1[3] * z + a2[2];
+    OZ[i] = a0[2] * x + a1[1] * y + a2[0] * z + a2[3];
+  }
+}
+
+SKINNING_SIMD_CLONES
+void blendTableKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* T,
+                      double* out) {
+  for (Eigen::Index i = 0; i < n; ++i) {
+    v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
+    int j = start[i];
+    const int e = start[i + 1];
+    for (; j + 1 < e; j += 2) {
+      const double* m = T + 12 * bone[j];
+      const double* p = T + 12 * bone[j + 1];
+      const double wj = w[j], wp = w[j + 1];
+      a0 += wj * SKINNING_LOAD4(m);
+      a1 += wj * SKINNING_LOAD4(m + 4);
+      a2 += wj * SKINNING_LOAD4(m + 8);
+      b0 += wp * SKINNING_LOAD4(p);
+      b1 += wp * SKINNING_LOAD4(p + 4);
+      b2 += wp * SKINNING_LOAD4(p + 8);
+    }
+    if (j < e) {
+      const double* m = T + 12 * bone[j];
+      a0 += w[j] * SKINNING_LOAD4(m);
+      a1 += w[j] * SKINNING_LOAD4(m + 4);
+      a2 += w[j] * SKINNING_LOAD4(m + 8);
+    }
+    SKINNING_STORE4(out + 12 * i, a0 + b0);
+    SKINNING_STORE4(out + 12 * i + 4, a1 + b1);
+    SKINNING_STORE4(out + 12 * i + 8, a2 + b2);
+  }
+}
+
+void checkBones(const SparseWeights& W, const BoneMatrices& bones, const char* what) {
+  if (bones.size() != 12 * static_cast<std::size_t>(W.boneCount()))
+    throw Error(std::string(what) + ": " + std::to_string(bones.size() / 12) + " bone transforms for weights of " +
+                std::to_string(W.boneCount()) + " bones");
+}
+
+}  // namespace
+
+void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen::MatrixXd& P, Eigen::MatrixXd& out) {
+  checkBones(W, bones, "linear blend");
+  const Eigen::Index n = W.vertexCount();
+  if (P.rows() != n || P.cols() != 3)
+    throw Error("linear blend: expected " + std::to_string(n) + " x 3 points, got " + std::to_string(P.rows()) +
+                " x " + std::to_string(P.cols()));
+  if (&out == &P) throw Error("linear blend: output must not alias the input points");
+  out.resize(n, 3);
+  linearBlendKernel(n, W.starts(), W.bones(), W.weights(), bones.data(), P.col(0).data(), P.col(1).data(),
+                    P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
+}
+
+Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneMatrices& bones, Eigen::Index i) {
+  checkBones(W, bones, "blended transform");
+  Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
+  for (int j = W.begin(i); j < W.end(i); ++j)
+    A += W.weight(j) * Eigen::Map<const Eigen::Matrix<double, 3, 4>>(bones.data() + 12 * W.bone(j));
+  return A;
+}
+
+void blendTable12(const SparseWeights& W, const double* table, double* out) {
+  blendTableKernel(W.vertexCount(), W.starts(), W.bones(), W.weights(), table, out);
+}
+
+}  // namespace skinning

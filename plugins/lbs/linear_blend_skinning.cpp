@@ -1,0 +1,52 @@
+#include "linear_blend_skinning.h"
+
+#include <chrono>
+
+namespace skinning::plugins {
+
+LinearBlendSkinning::LinearBlendSkinning(int maxInfluences) : maxInfluences_(maxInfluences) {
+  if (maxInfluences < 0) throw Error("lbs: max-influences must be >= 0");
+}
+
+void LinearBlendSkinning::bind(const BindInput& input, const ProgressCallback&) {
+  const auto start = std::chrono::steady_clock::now();
+  bound_ = false;
+  weights_ = bindWeights(input.weights, input.rest.vertexCount(), input.skeleton, maxInfluences_, "lbs", &report_);
+  rest_ = input.rest.V;
+  bones_.assign(12 * static_cast<std::size_t>(input.skeleton.boneCount()), 0.0);
+  bound_ = true;
+  bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+void LinearBlendSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  if (!bound_) throw Error("lbs: deform() called before bind()");
+  if (static_cast<int>(pose.bones.size()) != weights_.boneCount())
+    throw Error("lbs: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +
+                std::to_string(weights_.boneCount()));
+  packBoneMatrices(pose.bones, bones_);
+  linearBlend(weights_, bones_, rest_, V);
+}
+
+Statistics LinearBlendSkinning::statistics() const {
+  return {{"influences per vertex", report_.averageInfluences},
+          {"zero-weight vertices", report_.zeroWeightVertices},
+          {"truncated vertices", report_.truncatedVertices},
+          {"largest dropped weight", report_.maxDroppedWeight},
+          {"bind ms", bindMs_}};
+}
+
+DeformerInfo LinearBlendSkinning::info() {
+  DeformerInfo info;
+  info.name = "lbs";
+  info.description = "Linear blend skinning: each vertex follows the weighted sum of its bones' transforms (eq. 3)";
+  info.parameters = {ParameterSpec::integer(
+      "max-influences", 0, 0, 64,
+      "Keep only the N largest weights of each vertex (renormalized); 0 keeps every non-zero weight")};
+  info.capabilities.needsExamples = false;
+  info.create = [](const ParameterSet& p) {
+    return std::make_unique<LinearBlendSkinning>(static_cast<int>(p.integer("max-influences")));
+  };
+  return info;
+}
+
+}  // namespace skinning::plugins

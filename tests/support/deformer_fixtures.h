@@ -1,0 +1,80 @@
+#pragma once
+// Header-only helpers of the deformer test suites (plugins/lbs, dqs, perface,
+// context) and bench_deformers: analytic weights on the synthetic tube, rigid
+// poses and small distance measures.
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "skinning/animation.h"
+#include "skinning/synthetic.h"
+
+namespace skinning::test {
+
+// Piecewise-linear partition of unity along the tube's axis: bone k owns its
+// segment, and across each joint the weight ramps linearly from one bone to the
+// next over [joint - halfWidth, joint + halfWidth] (halfWidth in units of x,
+// at most half a bone). #V x K, rows sum to 1, entries in [0, 1].
+inline Eigen::MatrixXd tubeRampWeights(const SyntheticCharacter& tube, double halfWidth) {
+  const auto& V = tube.character.mesh.V;
+  const Skeleton& s = tube.character.skeleton;
+  const int K = s.boneCount();
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(V.rows(), K);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const double x = V(i, 0);
+    // right(j): the share of bones j+1.. at the joint between bones j and j+1.
+    auto right = [&](int j) {
+      if (j < 0) return 1.0;
+      if (j >= K - 1) return 0.0;
+      const double joint = s.tails()(j, 0);
+      return std::clamp((x - joint + halfWidth) / (2.0 * halfWidth), 0.0, 1.0);
+    };
+    for (int k = 0; k < K; ++k) W(i, k) = right(k - 1) - right(k);
+  }
+  return W;
+}
+
+inline SkeletonPose restPose(const Skeleton& skeleton) {
+  return forwardKinematics(skeleton, PoseParameters::rest(skeleton.boneCount()));
+}
+
+// Every bone moved by the same rigid transform T.
+inline SkeletonPose uniformPose(int boneCount, const RigidTransform& T) {
+  SkeletonPose pose;
+  pose.parameters = PoseParameters::rest(boneCount);
+  pose.bones.assign(static_cast<std::size_t>(boneCount), T);
+  return pose;
+}
+
+inline RigidTransform someRigidMotion() {
+  RigidTransform T;
+  T.rotation = Eigen::Quaterniond(Eigen::AngleAxisd(1.1, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  T.translation = Eigen::Vector3d(0.7, -1.3, 2.1);
+  return T;
+}
+
+inline Eigen::MatrixXd applyRigid(const RigidTransform& T, const Eigen::MatrixXd& V) {
+  Eigen::MatrixXd out(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) out.row(i) = T.apply(V.row(i).transpose()).transpose();
+  return out;
+}
+
+// Largest distance between corresponding rows.
+inline double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).rowwise().norm().maxCoeff();
+}
+inline double rmsRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return std::sqrt((A - B).rowwise().squaredNorm().mean());
+}
+
+// A tube bent at every joint about +z by `degrees` (local rotations).
+inline PoseParameters bentTube(int boneCount, double degrees) {
+  PoseParameters p = PoseParameters::rest(boneCount);
+  for (int k = 1; k < boneCount; ++k)
+    p.local[k] = Eigen::Quaterniond(Eigen::AngleAxisd(degrees * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  return p;
+}
+
+}  // namespace skinning::test
