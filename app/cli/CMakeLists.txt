@@ -1,5 +1,8 @@
-# The `skinning` command-line tool (no Qt).
-add_executable(skinning main.cpp arguments.cpp)
-target_link_libraries(skinning PRIVATE skinning_core)
+# The `skinning` command-line tool (no Qt). Its argument parser is shared with the viewer.
+add_library(skinning_arguments STATIC arguments.cpp)
+target_link_libraries(skinning_arguments PUBLIC skinning_core)
+
+add_executable(skinning main.cpp)
+target_link_libraries(skinning PRIVATE skinning_core skinning_arguments)
 target_compile_definitions(skinning PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 add_dependencies(skinning skinning_all_plugins)

@@ -40,6 +40,20 @@ Eigen::VectorXd doubleAreas(const Mesh& mesh) {
   return A;
 }
 
+Eigen::MatrixXd vertexNormals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Eigen::RowVector3d n = (b - a).cross(c - a).transpose();  // length = twice the area
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += n;
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i) {
+    const double length = N.row(i).norm();
+    if (length > 0) N.row(i) /= length;
+  }
+  return N;
+}
+
 double boundingBoxDiagonal(const Eigen::MatrixXd& V) {
   if (V.rows() == 0) return 0.0;
   return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();

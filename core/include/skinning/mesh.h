@@ -28,6 +28,9 @@ Components connectedComponents(const Mesh& mesh);
 // Twice the area of each triangle, #F x 1.
 Eigen::VectorXd doubleAreas(const Mesh& mesh);
 
+// Unit area-weighted vertex normals, #V x 3 (zero rows for vertices in no face).
+Eigen::MatrixXd vertexNormals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
 // Length of the bounding-box diagonal of V (0 for an empty mesh).
 double boundingBoxDiagonal(const Eigen::MatrixXd& V);
 

@@ -1,0 +1,30 @@
+# skinning-viewer: the Qt 6 host (the only part of the project that uses Qt).
+find_package(Qt6 REQUIRED COMPONENTS Widgets OpenGLWidgets OpenGL Concurrent)
+find_package(GIF REQUIRED)
+set(CMAKE_AUTOMOC ON)
+# Everything but main() is a library, so the GUI test drives the same window.
+add_library(skinning_viewer_lib STATIC main_window.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp)
+target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
+  Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
+target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(skinning-viewer main.cpp)
+target_link_libraries(skinning-viewer PRIVATE skinning_viewer_lib skinning_arguments)
+target_compile_definitions(skinning-viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+add_dependencies(skinning-viewer skinning_all_plugins)
+
+# GUI test: needs a display, so ctest runs it under xvfb-run (TOOLCHAIN.md).
+if(SKINNING_BUILD_TESTS)
+  find_program(XVFB_RUN xvfb-run)
+  add_executable(test_viewer test_viewer.cpp)
+  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
+  target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+  add_dependencies(test_viewer skinning_all_plugins)
+  if(XVFB_RUN)
+    add_test(NAME viewer.renders_default_character
+      COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer>)
+    set_tests_properties(viewer.renders_default_character PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 120)
+  else()
+    message(WARNING "xvfb-run not found: the viewer test is not registered")
+  endif()
+endif()

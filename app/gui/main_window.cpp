@@ -1,0 +1,417 @@
+#include "main_window.h"
+
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QPainter>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSlider>
+#include <QSpinBox>
+#include <QSplitter>
+#include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrent>
+
+#include "colors.h"
+#include "skinning/error.h"
+
+namespace skinning::gui {
+
+// Everything computed off the GUI thread for one method setup.
+struct MainWindow::Pipeline {
+  std::unique_ptr<Session> a, b;  // b: the comparison deformer (same handles and weights)
+  QString error;
+  QStringList report;
+};
+
+namespace {
+constexpr int kSliderSteps = 1000;
+
+QString summary(const Statistics& stats) {
+  QStringList parts;
+  for (const auto& [name, value] : stats) parts << QString("%1 %2").arg(QString::fromStdString(name)).arg(value, 0, 'g', 4);
+  return parts.join(", ");
+}
+}  // namespace
+
+MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
+    : plugins_(plugins), settings_(settings) {
+  setWindowTitle("skinning viewer");
+  viewA_ = new MeshView(&camera_);
+  viewB_ = new MeshView(&camera_);
+  auto* views = new QSplitter;
+  views->addWidget(viewA_);
+  views->addWidget(viewB_);
+  log_ = new QPlainTextEdit;
+  log_->setReadOnly(true);
+  log_->setMaximumBlockCount(500);
+  log_->setMaximumHeight(150);
+  auto* right = new QSplitter(Qt::Vertical);
+  right->addWidget(views);
+  right->addWidget(log_);
+  right->setStretchFactor(0, 5);
+  right->setStretchFactor(1, 1);
+  auto* main = new QSplitter;
+  main->addWidget(buildControls());
+  main->addWidget(right);
+  main->setStretchFactor(1, 1);
+  setCentralWidget(main);
+  resize(1280, 800);
+
+  setWarningSink([this](const std::string& message) {
+    QMetaObject::invokeMethod(this, [this, m = QString::fromStdString(message)] { appendLog("warning: " + m); },
+                              Qt::QueuedConnection);
+  });
+  for (const auto& failure : plugins_.failures())
+    appendLog(QString("plugin refused: %1: %2").arg(QString::fromStdString(failure.file),
+                                                     QString::fromStdString(failure.reason)));
+  connect(&watcher_, &QFutureWatcher<Pipeline*>::finished, this, &MainWindow::pipelineFinished);
+  connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
+  camera_.setAngles(settings_.yaw, settings_.pitch);
+  populateMethods();
+  loadDataset(settings_.dataset);
+}
+
+MainWindow::~MainWindow() {
+  setWarningSink({});
+  watcher_.waitForFinished();
+}
+
+QWidget* MainWindow::buildControls() {
+  auto* panel = new QWidget;
+  auto* layout = new QVBoxLayout(panel);
+
+  auto* data = new QGroupBox("Character");
+  auto* dataLayout = new QVBoxLayout(data);
+  datasetLabel_ = new QLabel;
+  datasetLabel_->setWordWrap(true);
+  auto* open = new QPushButton("Open folder...");
+  connect(open, &QPushButton::clicked, this, &MainWindow::chooseDataset);
+  dataLayout->addWidget(datasetLabel_);
+  dataLayout->addWidget(open);
+  layout->addWidget(data);
+
+  auto methodBox = [&](const QString& title, QComboBox*& combo, ParameterForm*& form, QCheckBox** enable = nullptr) {
+    auto* box = new QGroupBox(title);
+    auto* l = new QVBoxLayout(box);
+    if (enable) {
+      *enable = new QCheckBox("show beside the first");
+      l->addWidget(*enable);
+    }
+    combo = new QComboBox;
+    form = new ParameterForm;
+    l->addWidget(combo);
+    l->addWidget(form);
+    layout->addWidget(box);
+    connect(form, &ParameterForm::edited, this, &MainWindow::rebuild);
+  };
+  methodBox("Handle selection", handlesCombo_, handlesForm_);
+  methodBox("Skinning weights", solverCombo_, solverForm_);
+  methodBox("Deformer", deformerCombo_, deformerForm_);
+  methodBox("Compare with", compareCombo_, compareForm_, &compareCheck_);
+  connect(compareCheck_, &QCheckBox::toggled, this, &MainWindow::rebuild);
+
+  auto* display = new QGroupBox("Display");
+  auto* displayLayout = new QFormLayout(display);
+  colorCombo_ = new QComboBox;
+  colorCombo_->addItems({"shading", "handles", "weights", "bones"});
+  colorCombo_->setToolTip("shading: plain; handles: handle vertices by bone; weights: w_k of the chosen bone; "
+                          "bones: bone colors blended by the weights");
+  boneSpin_ = new QSpinBox;
+  skeletonCheck_ = new QCheckBox("skeleton");
+  displayLayout->addRow("color", colorCombo_);
+  displayLayout->addRow("bone", boneSpin_);
+  displayLayout->addRow(skeletonCheck_);
+  connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
+  connect(boneSpin_, &QSpinBox::valueChanged, this, &MainWindow::refreshFrame);
+  connect(skeletonCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
+  layout->addWidget(display);
+
+  auto* animation = new QGroupBox("Animation");
+  auto* animationLayout = new QFormLayout(animation);
+  playButton_ = new QPushButton("Play");
+  playButton_->setCheckable(true);
+  timeSlider_ = new QSlider(Qt::Horizontal);
+  timeSlider_->setRange(0, kSliderSteps);
+  durationSpin_ = new QDoubleSpinBox;
+  durationSpin_->setRange(0.1, 600);
+  durationSpin_->setSuffix(" s");
+  durationSpin_->setToolTip("Total duration D: reference frame l is shown at l * D / (L - 1), SLERP in between");
+  loopCheck_ = new QCheckBox("loop");
+  loopCheck_->setChecked(true);
+  animationLayout->addRow(playButton_);
+  animationLayout->addRow("time", timeSlider_);
+  animationLayout->addRow("duration", durationSpin_);
+  animationLayout->addRow(loopCheck_);
+  connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
+    playButton_->setText(on ? "Pause" : "Play");
+    if (on) timer_.start(33); else timer_.stop();
+  });
+  connect(timeSlider_, &QSlider::valueChanged, this, [this](int v) {
+    time_ = duration() * v / kSliderSteps;
+    refreshFrame();
+  });
+  connect(durationSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::refreshFrame);
+  layout->addWidget(animation);
+
+  statusLabel_ = new QLabel;
+  statusLabel_->setWordWrap(true);
+  layout->addWidget(statusLabel_);
+  layout->addStretch();
+
+  auto* scroll = new QScrollArea;
+  scroll->setWidget(panel);
+  scroll->setWidgetResizable(true);
+  scroll->setMinimumWidth(330);
+  return scroll;
+}
+
+void MainWindow::populateMethods() {
+  const Registry& r = plugins_.registry();
+  auto fill = [this](QComboBox* combo, ParameterForm* form, const auto& list, const MethodChoice& initial,
+                    const char* kind) {
+    for (const auto& p : list.all()) {
+      combo->addItem(QString::fromStdString(p.name));
+      combo->setItemData(combo->count() - 1, QString::fromStdString(p.description), Qt::ToolTipRole);
+    }
+    auto showParams = [combo, form, &list] {
+      const auto* info = list.find(combo->currentText().toStdString());
+      form->setSpecs(info ? info->parameters : std::vector<ParameterSpec>{});
+    };
+    if (!list.find(initial.name)) {
+      // Same message as the CLI: names the kind and the loaded plugins.
+      try {
+        list.get(initial.name, kind);
+      } catch (const std::exception& e) {
+        configurationError_ = e.what();
+        appendLog(QString("error: ") + e.what());
+      }
+    }
+    combo->setCurrentText(QString::fromStdString(initial.name));
+    showParams();
+    for (const auto& a : initial.parameters) {
+      try {
+        const auto eq = a.find('=');
+        if (eq == std::string::npos) throw Error("parameter '" + a + "' must be written key=value");
+        form->setValue(a.substr(0, eq), a.substr(eq + 1));
+      } catch (const std::exception& e) {
+        configurationError_ = QString::fromStdString(initial.name) + ": " + e.what();
+        appendLog("error: " + configurationError_);
+      }
+    }
+    connect(combo, &QComboBox::currentIndexChanged, this, [this, showParams] {
+      showParams();
+      rebuild();
+    });
+  };
+  fill(handlesCombo_, handlesForm_, r.handleSelectors, settings_.handles, "handle selector");
+  fill(solverCombo_, solverForm_, r.weightSolvers, settings_.solver, "weight solver");
+  fill(deformerCombo_, deformerForm_, r.deformers, settings_.deformer, "deformer");
+  fill(compareCombo_, compareForm_, r.deformers,
+       settings_.compare.value_or(MethodChoice{r.deformers.find("dqs") ? "dqs" : deformerCombo_->currentText().toStdString(), {}}),
+       "deformer");
+  compareCheck_->setChecked(settings_.compare.has_value());
+  colorCombo_->setCurrentText(settings_.colorMode);
+  skeletonCheck_->setChecked(settings_.showSkeleton);
+}
+
+void MainWindow::chooseDataset() {
+  const QString dir = QFileDialog::getExistingDirectory(this, "Open a character folder", settings_.dataset);
+  if (!dir.isEmpty()) loadDataset(dir);
+}
+
+void MainWindow::loadDataset(const QString& dir) {
+  try {
+    auto loaded = std::make_shared<Character>(Character::load(dir.toStdString()));
+    character_ = std::move(loaded);
+  } catch (const std::exception& e) {
+    lastError_ = e.what();
+    appendLog(QString("error: ") + e.what());
+    return;
+  }
+  settings_.dataset = dir;
+  const Character& c = *character_;
+  datasetLabel_->setText(QString("%1\n%2 vertices, %3 faces, %4 bones, %5 reference frames, %6 examples")
+                             .arg(dir)
+                             .arg(c.mesh.vertexCount())
+                             .arg(c.mesh.faceCount())
+                             .arg(c.skeleton.boneCount())
+                             .arg(c.animation ? c.animation->frameCount() : 0)
+                             .arg(c.examples.size()));
+  boneSpin_->setRange(0, c.skeleton.boneCount() - 1);
+  boneSpin_->setValue(std::min(settings_.bone, c.skeleton.boneCount() - 1));
+  const int L = c.animation ? c.animation->frameCount() : 1;
+  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration : std::max(1, L - 1));
+  // Frame what the animation sweeps: the rest mesh and the posed joints of every
+  // reference frame, so the character stays in view while it plays.
+  Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
+  const double margin = 0.1 * (hi - lo).minCoeff();
+  for (int l = 0; c.animation && l < c.animation->frameCount(); ++l) {
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, forwardKinematics(c.skeleton, c.animation->frame(l)), heads, tails);
+    for (const Eigen::MatrixXd* J : {&heads, &tails}) {
+      lo = lo.cwiseMin(J->colwise().minCoeff().transpose() - Eigen::Vector3d::Constant(margin));
+      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose() + Eigen::Vector3d::Constant(margin));
+    }
+  }
+  camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
+  appendLog("loaded " + dir);
+  rebuild();
+}
+
+MethodChoice MainWindow::choice(QComboBox* combo, ParameterForm* form) const {
+  return {combo->currentText().toStdString(), form->assignments()};
+}
+
+void MainWindow::rebuild() {
+  if (!character_) return;
+  if (busy_) {
+    rebuildPending_ = true;
+    return;
+  }
+  busy_ = true;
+  lastError_.clear();
+  statusLabel_->setText("computing handles, weights and binding...");
+  const MethodChoice handles = choice(handlesCombo_, handlesForm_), solver = choice(solverCombo_, solverForm_),
+                     deformer = choice(deformerCombo_, deformerForm_);
+  std::optional<MethodChoice> compare;
+  if (compareCheck_->isChecked()) compare = choice(compareCombo_, compareForm_);
+  const Registry& registry = plugins_.registry();
+  std::shared_ptr<Character> character = character_;
+  watcher_.setFuture(QtConcurrent::run([=, &registry]() -> Pipeline* {
+    auto p = std::make_unique<Pipeline>();
+    try {
+      p->a = std::make_unique<Session>(registry, *character);
+      p->a->selectHandles(handles);
+      p->report << QString("handles %1: %2 vertices, %3 ms")
+                       .arg(QString::fromStdString(handles.name))
+                       .arg((p->a->handles().array() >= 0).count())
+                       .arg(p->a->handlesMilliseconds(), 0, 'f', 2);
+      p->a->solveWeights(solver);
+      p->report << QString("weights %1: %2 ms; %3")
+                       .arg(QString::fromStdString(solver.name))
+                       .arg(p->a->weightsMilliseconds(), 0, 'f', 2)
+                       .arg(summary(p->a->weightSolver()->statistics()));
+      p->a->bindDeformer(deformer);
+      p->report << QString("bind %1: %2 ms; %3")
+                       .arg(QString::fromStdString(deformer.name))
+                       .arg(p->a->bindMilliseconds(), 0, 'f', 2)
+                       .arg(summary(p->a->deformer().statistics()));
+      if (compare) {
+        p->b = std::make_unique<Session>(registry, *character);
+        p->b->setHandles(p->a->handles());
+        p->b->setWeights(p->a->weights());
+        p->b->bindDeformer(*compare);
+        p->report << QString("bind %1: %2 ms; %3")
+                         .arg(QString::fromStdString(compare->name))
+                         .arg(p->b->bindMilliseconds(), 0, 'f', 2)
+                         .arg(summary(p->b->deformer().statistics()));
+      }
+    } catch (const std::exception& e) {
+      p->error = e.what();
+    }
+    return p.release();
+  }));
+}
+
+void MainWindow::pipelineFinished() {
+  std::unique_ptr<Pipeline> result(watcher_.result());
+  busy_ = false;
+  for (const auto& line : result->report) appendLog(line);
+  if (!result->error.isEmpty()) {
+    lastError_ = result->error;
+    appendLog("error: " + result->error);
+    statusLabel_->setText("error: " + result->error);
+  } else {
+    pipeline_ = std::move(result);
+    statusLabel_->setText("ready");
+  }
+  if (rebuildPending_) {
+    rebuildPending_ = false;
+    rebuild();
+    return;
+  }
+  viewB_->setVisible(pipeline_ && pipeline_->b);
+  refreshFrame();
+}
+
+bool MainWindow::waitUntilReady() {
+  while (busy_ || rebuildPending_) QApplication::processEvents(QEventLoop::WaitForMoreEvents, 50);
+  QApplication::processEvents();
+  return pipeline_ && lastError_.isEmpty() && configurationError_.isEmpty();
+}
+
+double MainWindow::duration() const { return durationSpin_->value(); }
+
+void MainWindow::tick() {
+  time_ += 0.033;
+  if (time_ > duration()) time_ = loopCheck_->isChecked() ? 0.0 : duration();
+  const QSignalBlocker block(timeSlider_);
+  timeSlider_->setValue(static_cast<int>(kSliderSteps * time_ / duration()));
+  refreshFrame();
+}
+
+void MainWindow::refreshFrame() {
+  if (!pipeline_ || !character_) return;
+  const Character& c = *character_;
+  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration(), loopCheck_->isChecked())
+                                                : PoseParameters::rest(c.skeleton.boneCount());
+  const QString mode = colorCombo_->currentText();
+  const Session& a = *pipeline_->a;
+  Eigen::MatrixXd C;
+  if (mode == "handles") C = handleColors(a.handles());
+  else if (mode == "weights") C = weightColors(a.weights().col(boneSpin_->value()));
+  else if (mode == "bones") C = blendedBoneColors(a.weights());
+  else C = uniformColors(c.mesh.vertexCount());
+
+  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
+  Mesh bones;
+  if (skeletonCheck_->isChecked()) {
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, pose, heads, tails);
+    bones = skeletonMesh(heads, tails, 0.006 * boundingBoxDiagonal(c.mesh.V));
+  }
+  auto show = [&](Session& s, MeshView* view) {
+    Eigen::MatrixXd V;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      s.deformer().deform(pose, V);
+    } catch (const std::exception& e) {
+      appendLog(QString("error: ") + e.what());
+      return;
+    }
+    const double ms = millisecondsSince(start);
+    view->setMesh(V, c.mesh.F, C);
+    view->setSkeleton(bones.V, bones.F);
+    const QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
+    view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
+  };
+  show(*pipeline_->a, viewA_);
+  if (pipeline_->b) show(*pipeline_->b, viewB_);
+}
+
+QImage MainWindow::renderAt(double t) {
+  time_ = t;
+  refreshFrame();
+  QApplication::processEvents();
+  QImage a = viewA_->grabFramebuffer();
+  if (!pipeline_ || !pipeline_->b) return a;
+  QImage b = viewB_->grabFramebuffer();
+  QImage both(a.width() + b.width(), std::max(a.height(), b.height()), QImage::Format_RGB32);
+  both.fill(Qt::white);
+  QPainter painter(&both);
+  painter.drawImage(0, 0, a);
+  painter.drawImage(a.width(), 0, b);
+  return both;
+}
+
+void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }
+
+}  // namespace skinning::gui
