@@ -50,34 +50,42 @@ std::vector<BoneHandleComparison> compareHandles(const Eigen::VectorXi& selected
   return result;
 }
 
-std::string formatHandleComparison(const std::vector<BoneHandleComparison>& comparison) {
-  std::string text = " bone  selected  reference  intersection   union     IoU  coverage\n";
-  BoneHandleComparison all;
+HandleComparisonSummary summarizeHandleComparison(const std::vector<BoneHandleComparison>& comparison) {
+  HandleComparisonSummary summary;
   double iouSum = 0, coverageSum = 0;
-  int withReference = 0;
-  std::string empty;
   for (std::size_t k = 0; k < comparison.size(); ++k) {
     const auto& c = comparison[k];
-    text += row(std::to_string(k).c_str(), c);
-    all.selected += c.selected;
-    all.reference += c.reference;
-    all.intersection += c.intersection;
-    all.unionCount += c.unionCount;
+    summary.pooled.selected += c.selected;
+    summary.pooled.reference += c.reference;
+    summary.pooled.intersection += c.intersection;
+    summary.pooled.unionCount += c.unionCount;
     if (c.reference > 0) {
-      ++withReference;
+      ++summary.bonesWithReference;
       iouSum += c.iou;
       coverageSum += c.coverage;
     }
-    if (c.selected == 0) empty += (empty.empty() ? "" : ", ") + std::to_string(k);
+    if (c.selected == 0) summary.emptyBones.push_back(static_cast<int>(k));
   }
-  all.iou = ratio(all.intersection, all.unionCount);
-  all.coverage = ratio(all.intersection, all.reference);
-  text += row("all", all);
+  summary.pooled.iou = ratio(summary.pooled.intersection, summary.pooled.unionCount);
+  summary.pooled.coverage = ratio(summary.pooled.intersection, summary.pooled.reference);
+  if (summary.bonesWithReference > 0) {
+    summary.meanIou = iouSum / summary.bonesWithReference;
+    summary.meanCoverage = coverageSum / summary.bonesWithReference;
+  }
+  return summary;
+}
+
+std::string formatHandleComparison(const std::vector<BoneHandleComparison>& comparison) {
+  std::string text = " bone  selected  reference  intersection   union     IoU  coverage\n";
+  for (std::size_t k = 0; k < comparison.size(); ++k) text += row(std::to_string(k).c_str(), comparison[k]);
+  const HandleComparisonSummary summary = summarizeHandleComparison(comparison);
+  text += row("all", summary.pooled);
   char line[160];
   std::snprintf(line, sizeof line, "mean over the %d bones with reference handles: IoU %.3f, coverage %.3f\n",
-                withReference, withReference ? iouSum / withReference : 1.0,
-                withReference ? coverageSum / withReference : 1.0);
+                summary.bonesWithReference, summary.meanIou, summary.meanCoverage);
   text += line;
+  std::string empty;
+  for (int k : summary.emptyBones) empty += (empty.empty() ? "" : ", ") + std::to_string(k);
   text += "bones with no selected vertex: " + (empty.empty() ? std::string("none") : empty) + "\n";
   return text;
 }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "skinning/geometry/laplacian.h"
@@ -62,12 +63,12 @@ int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& comp
   double nearestToCentroid = std::numeric_limits<double>::infinity();
   for (Eigen::Index s = 0; s < V.rows(); ++s)
     if (anchored[s]) nearestToCentroid = std::min(nearestToCentroid, (V.row(s) - centroid).squaredNorm());
-  const double reach = std::sqrt(nearestToCentroid) + 2 * radius;
+  const double reach = std::sqrt(nearestToCentroid) + 2 * radius, reachSquared = reach * reach;
 
   int best = -1;
   double bestDistance = std::numeric_limits<double>::infinity();
   for (Eigen::Index s = 0; s < V.rows(); ++s) {
-    if (!anchored[s] || (V.row(s) - centroid).norm() > reach) continue;
+    if (!anchored[s] || (V.row(s) - centroid).squaredNorm() > reachSquared) continue;
     for (int v : component) {
       const double d = (V.row(s) - V.row(v)).squaredNorm();
       if (d < bestDistance) bestDistance = d, best = static_cast<int>(s);
@@ -76,23 +77,38 @@ int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& comp
   return best;
 }
 
+// sum_k W(v, k) for each row v, column by column (W is column-major).
+Eigen::VectorXd rowSums(const Eigen::MatrixXd& W) {
+  Eigen::VectorXd sums = Eigen::VectorXd::Zero(W.rows());
+  for (Eigen::Index k = 0; k < W.cols(); ++k) sums += W.col(k);
+  return sums;
+}
+
 double partitionOfUnityError(const Eigen::MatrixXd& W) {
-  return W.rows() ? (W.rowwise().sum().array() - 1.0).abs().maxCoeff() : 0.0;
+  return W.rows() ? (rowSums(W).array() - 1.0).abs().maxCoeff() : 0.0;
 }
 
 // Clamps W to [0, 1] and renormalizes its rows; returns the largest violation.
 double clampAndRenormalize(Eigen::MatrixXd& W) {
-  const double violation = W.size() ? std::max({0.0, -W.minCoeff(), W.maxCoeff() - 1.0}) : 0.0;
-  for (Eigen::Index v = 0; v < W.rows(); ++v) {
-    Eigen::Index strongest;
-    W.row(v).maxCoeff(&strongest);
-    W.row(v) = W.row(v).cwiseMax(0.0).cwiseMin(1.0);
-    const double sum = W.row(v).sum();
-    if (sum > 0)
-      W.row(v) /= sum;
-    else
-      W.row(v).setZero(), W(v, strongest) = 1.0;  // cannot happen for a partition of unity; stay safe
+  if (W.size() == 0) return 0.0;
+  const double violation = std::max({0.0, -W.minCoeff(), W.maxCoeff() - 1.0});
+  // A row without a positive entry cannot occur for a partition of unity; should
+  // one appear anyway, it goes entirely to its largest weight.
+  std::vector<std::pair<Eigen::Index, Eigen::Index>> nonPositiveRows;
+  if (violation > 0) {
+    Eigen::VectorXd rowMax = W.col(0);
+    for (Eigen::Index k = 1; k < W.cols(); ++k) rowMax = rowMax.cwiseMax(W.col(k));
+    for (Eigen::Index v = 0; v < W.rows(); ++v)
+      if (!(rowMax(v) > 0)) {
+        Eigen::Index strongest;
+        W.row(v).maxCoeff(&strongest);
+        nonPositiveRows.emplace_back(v, strongest);
+      }
   }
+  W.array() = W.array().max(0.0).min(1.0);
+  for (const auto& [v, strongest] : nonPositiveRows) W(v, strongest) = 1.0;
+  const Eigen::ArrayXd inverseSums = rowSums(W).array().inverse();
+  for (Eigen::Index k = 0; k < W.cols(); ++k) W.col(k).array() *= inverseSums;
   return violation;
 }
 
@@ -179,15 +195,12 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   const double solveMs = millisecondsSince(t);
 
   stage(0.9, "assembling weights");
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, K);
+  Eigen::MatrixXd W(n, K);
+  for (int k = 0; k < K; ++k)
+    for (Eigen::Index v = 0; v < n; ++v)
+      W(v, k) = freeIndex(v) >= 0 ? X(freeIndex(v), k) : (handles(v) == k ? 1.0 : 0.0);
   std::vector<char> anchored(static_cast<std::size_t>(n), 0);
-  for (Eigen::Index v = 0; v < n; ++v) {
-    if (fixedIndex(v) >= 0)
-      W(v, handles(v)) = 1.0;
-    else if (freeIndex(v) >= 0)
-      W.row(v) = X.row(freeIndex(v));
-    anchored[v] = freeIndex(v) >= 0 || fixedIndex(v) >= 0;
-  }
+  for (Eigen::Index v = 0; v < n; ++v) anchored[v] = freeIndex(v) >= 0 || fixedIndex(v) >= 0;
   int handlelessComponents = 0, handlelessVertices = 0;
   for (const auto& component : handleless) {
     if (component.empty()) continue;

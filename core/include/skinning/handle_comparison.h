@@ -29,6 +29,16 @@ struct BoneHandleComparison {
 std::vector<BoneHandleComparison> compareHandles(const Eigen::VectorXi& selected, const Eigen::VectorXi& reference,
                                                  int boneCount);
 
+// Over all bones of a comparison.
+struct HandleComparisonSummary {
+  BoneHandleComparison pooled;    // counts summed over the bones; iou and coverage of the sums
+  int bonesWithReference = 0;     // bones with a non-empty reference handle
+  double meanIou = 1.0;           // means over the bones with a reference handle
+  double meanCoverage = 1.0;
+  std::vector<int> emptyBones;    // bones whose selection is empty
+};
+HandleComparisonSummary summarizeHandleComparison(const std::vector<BoneHandleComparison>& comparison);
+
 // The comparison as a text table: one line per bone, then a line "all" pooling
 // the counts over all bones, the mean IoU and coverage over the bones that have
 // reference handles, and the bones whose selection is empty.

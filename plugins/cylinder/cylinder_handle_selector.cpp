@@ -1,0 +1,74 @@
+#include "cylinder_handle_selector.h"
+
+#include <chrono>
+
+#include "bone_proximity.h"
+#include "handle_claims.h"
+
+namespace skinning::plugins {
+namespace {
+
+// Whether `point` is where another bone starts or ends (a joint), up to `tolerance`.
+bool isJoint(const Skeleton& skeleton, int bone, const Eigen::RowVector3d& point, double tolerance) {
+  for (int j = 0; j < skeleton.boneCount(); ++j)
+    if (j != bone && ((skeleton.heads().row(j) - point).norm() <= tolerance ||
+                      (skeleton.tails().row(j) - point).norm() <= tolerance))
+      return true;
+  return false;
+}
+
+}  // namespace
+
+CylinderHandleSelector::CylinderHandleSelector(CylinderOptions options) : options_(options) {
+  if (!(options_.radius >= 1.0)) throw Error("cylinder handles: radius must be at least 1");
+  if (!(options_.trim >= 0.0 && options_.trim <= 0.45)) throw Error("cylinder handles: trim must be in [0, 0.45]");
+}
+
+Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::MatrixXd& V = character.mesh.V;
+  const Skeleton& skeleton = character.skeleton;
+  if (V.rows() == 0) throw Error("cylinder handles: the mesh has no vertices");
+  if (skeleton.boneCount() == 0) throw Error("cylinder handles: the skeleton has no bones");
+
+  const BoneProximity proximity(V);
+  HandleClaims claims(V.rows());
+  int trimmedEnds = 0;
+  for (int k = 0; k < skeleton.boneCount(); ++k) {
+    const Eigen::Vector3d a = skeleton.heads().row(k), b = skeleton.tails().row(k);
+    const double tolerance = 1e-6 * (b - a).norm();
+    const bool trimHead = options_.trim > 0 && isJoint(skeleton, k, a.transpose(), tolerance);
+    const bool trimTail = options_.trim > 0 && isJoint(skeleton, k, b.transpose(), tolerance);
+    trimmedEnds += trimHead + trimTail;
+    const double from = trimHead ? options_.trim : 0.0, to = trimTail ? 1.0 - options_.trim : 1.0;
+    // Inside the capsule and projecting between the (trimmed) ends = inside the cylinder.
+    const Eigen::Vector3d middle = 0.5 * (a + b);
+    const double radius = options_.radius * proximity.nearestVertexDistance(middle, middle);
+    for (const auto& hit : proximity.verticesWithin(a, b, radius))
+      if (hit.along >= from && hit.along <= to) claims.claim(hit.vertex, k, hit.distance);
+  }
+
+  statistics_ = reportSelection("cylinder", claims.handles(), skeleton.boneCount());
+  statistics_.emplace_back("contested vertices", double(claims.contested()));
+  statistics_.emplace_back("trimmed joint ends", double(trimmedEnds));
+  statistics_.emplace_back(
+      "select ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+  return claims.handles();
+}
+
+HandleSelectorInfo CylinderHandleSelector::info() {
+  HandleSelectorInfo info;
+  info.name = "cylinder";
+  info.description = "Vertices inside a cylinder around each bone, trimmed at the joints";
+  info.parameters = {
+      ParameterSpec::number("radius", 2.0, 1.0, 100.0,
+                            "Cylinder radius, relative to the distance from the bone to its nearest vertex"),
+      ParameterSpec::number("trim", 0.1, 0.0, 0.45,
+                            "Fraction of the bone length cut off at each end that is a joint (0: no trimming)")};
+  info.create = [](const ParameterSet& p) {
+    return std::make_unique<CylinderHandleSelector>(CylinderOptions{p.number("radius"), p.number("trim")});
+  };
+  return info;
+}
+
+}  // namespace skinning::plugins

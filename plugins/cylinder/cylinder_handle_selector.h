@@ -1,0 +1,43 @@
+#pragma once
+// Handle selector `cylinder` (assignment section 4.1, "a cylinder around the
+// bone"): for each bone k with segment from head a to tail b, let d_k be the
+// distance from the bone's midpoint to its nearest mesh vertex (the thickness
+// of the limb around the bone; the distance from the whole segment would be
+// ~0 for a bone whose end touches the surface, as at a finger tip or in the
+// cylinder dataset). H_k is every vertex whose projection onto the bone's axis
+// falls inside the segment and whose distance to the axis is at most radius * d_k. The ends of the cylinder that
+// touch another bone (joints) are trimmed by `trim` times the bone length, so
+// the handles of neighbouring bones do not meet at the joint; free ends (a
+// finger tip) are not trimmed. A vertex claimed by several bones goes to the
+// nearest one. Queries go through the kd-tree of the geometric selector
+// (bone_proximity.h).
+//
+// Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
+// Output: #V bone indices or -1.
+#include "skinning/plugin/registry.h"
+
+namespace skinning::plugins {
+
+struct CylinderOptions {
+  double radius = 2.0;  // cylinder radius relative to d_k (midpoint distance), >= 1
+  double trim = 0.1;    // fraction of the bone length removed at each joint end, in [0, 0.45]
+};
+
+class CylinderHandleSelector : public HandleSelector {
+ public:
+  explicit CylinderHandleSelector(CylinderOptions options = {});
+  // Throws Error for a mesh without vertices or a skeleton without bones; warns
+  // about bones that got no vertex (a short bone whose trimmed cylinder is empty).
+  Eigen::VectorXi select(const Character& character) override;
+  // Of the last select(): per-bone counts ("bone k vertices"), "handle vertices",
+  // "bones without handles", "contested vertices", "trimmed joint ends", "select ms".
+  Statistics statistics() const { return statistics_; }
+
+  static HandleSelectorInfo info();
+
+ private:
+  CylinderOptions options_;
+  Statistics statistics_;
+};
+
+}  // namespace skinning::plugins

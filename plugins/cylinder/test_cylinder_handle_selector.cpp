@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+
+#include "cylinder_handle_selector.h"
+#include "skinning/handle_comparison.h"
+#include "skinning/synthetic.h"
+#include "test_data.h"
+
+using namespace skinning;
+using plugins::CylinderHandleSelector;
+using plugins::CylinderOptions;
+
+namespace {
+
+double statistic(const Statistics& statistics, const std::string& name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  ADD_FAILURE() << "no statistic '" << name << "'";
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+// The definition by brute force: inside bone k's cylinder (radius relative to
+// the distance from its midpoint to the nearest vertex, trimmed at joint ends),
+// nearest claiming bone wins.
+Eigen::VectorXi bruteForceCylinder(const Character& c, double radiusFactor, double trim) {
+  const Eigen::MatrixXd& V = c.mesh.V;
+  const Skeleton& s = c.skeleton;
+  Eigen::VectorXi H = Eigen::VectorXi::Constant(V.rows(), -1);
+  Eigen::VectorXd best = Eigen::VectorXd::Constant(V.rows(), std::numeric_limits<double>::infinity());
+  auto isJoint = [&](int k, const Eigen::RowVector3d& p) {
+    for (int j = 0; j < s.boneCount(); ++j)
+      if (j != k && ((s.heads().row(j) - p).norm() < 1e-9 || (s.tails().row(j) - p).norm() < 1e-9)) return true;
+    return false;
+  };
+  for (int k = 0; k < s.boneCount(); ++k) {
+    const Eigen::RowVector3d a = s.heads().row(k), b = s.tails().row(k), middle = 0.5 * (a + b);
+    const double radius = radiusFactor * (V.rowwise() - middle).rowwise().norm().minCoeff();
+    const double from = isJoint(k, a) ? trim : 0.0, to = isJoint(k, b) ? 1.0 - trim : 1.0;
+    for (Eigen::Index v = 0; v < V.rows(); ++v) {
+      const double t = (V.row(v) - a).dot(b - a) / (b - a).squaredNorm();
+      const double d = (V.row(v) - (a + t * (b - a))).norm();
+      if (t >= from && t <= to && d <= radius && d < best(v)) best(v) = d, H(v) = k;
+    }
+  }
+  return H;
+}
+
+}  // namespace
+
+TEST(CylinderHandleSelector, TrimsTheTubeAtTheJointsButNotAtTheFreeEnds) {
+  const SyntheticCharacter tube = makeTube();  // 4 bones of length 1 along x, radius 0.35
+  CylinderHandleSelector selector(CylinderOptions{2.0, 0.2});
+  const Eigen::VectorXi H = selector.select(tube.character);
+  const Eigen::MatrixXd& V = tube.character.mesh.V;
+  int nearJoint = 0, wrongBone = 0;
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (H(v) < 0) continue;
+    const double x = V(v, 0);
+    for (double joint : {1.0, 2.0, 3.0})
+      if (std::abs(x - joint) < 0.2 - 1e-9) ++nearJoint;
+    if (x < H(v) - 1e-9 || x > H(v) + 1 + 1e-9) ++wrongBone;
+  }
+  EXPECT_EQ(nearJoint, 0);
+  EXPECT_EQ(wrongBone, 0);
+  // The free ends keep their vertices: the first ring and the cap centre (x = 0)
+  // belong to bone 0, the last ones (x = 4) to bone 3.
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    if (V(v, 0) == 0.0) EXPECT_EQ(H(v), 0) << "vertex " << v;
+    if (V(v, 0) == 4.0) EXPECT_EQ(H(v), 3) << "vertex " << v;
+  }
+  EXPECT_EQ(statistic(selector.statistics(), "trimmed joint ends"), 6);
+  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 0);
+  EXPECT_EQ(H, bruteForceCylinder(tube.character, 2.0, 0.2));
+}
+
+TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
+  const SyntheticCharacter tube = makeTube();
+  CylinderHandleSelector selector(CylinderOptions{2.0, 0.0});
+  const Eigen::VectorXi H = selector.select(tube.character);
+  for (Eigen::Index v = 0; v < H.size(); ++v)
+    if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) EXPECT_EQ(H(v), 1);
+  EXPECT_EQ(statistic(selector.statistics(), "contested vertices"), 3 * 24);  // three joint rings
+  EXPECT_EQ((H.array() >= 0).count(), H.size());                           // the whole tube
+}
+
+TEST(CylinderHandleSelector, MatchesTheDefinitionOnTheHand) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  EXPECT_EQ(CylinderHandleSelector().select(*hand), bruteForceCylinder(*hand, 2.0, 0.1));
+  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{3.0, 0.25}).select(*hand), bruteForceCylinder(*hand, 3.0, 0.25));
+}
+
+TEST(CylinderHandleSelector, ParametersAndErrors) {
+  Registry registry;
+  registry.add(CylinderHandleSelector::info());
+  const auto& info = registry.handleSelectors.get("cylinder", "handle selector");
+  ASSERT_EQ(info.parameters.size(), 2u);
+  EXPECT_EQ(info.parameters[0].name, "radius");
+  EXPECT_EQ(info.parameters[1].name, "trim");
+  EXPECT_THROW(registry.handleSelectors.create("cylinder", {"trim=0.5"}, "handle selector"), Error);
+  EXPECT_THROW(registry.handleSelectors.create("cylinder", {"radius=0.9"}, "handle selector"), Error);
+  EXPECT_THROW(CylinderHandleSelector(CylinderOptions{2.0, -0.1}), Error);
+  const SyntheticCharacter tube = makeTube();
+  const Eigen::VectorXi H =
+      registry.handleSelectors.create("cylinder", {"radius=1.5", "trim=0.3"}, "handle selector")->select(tube.character);
+  EXPECT_EQ(H, bruteForceCylinder(tube.character, 1.5, 0.3));
+}
+
+// Prints the comparison with the reference handles for every dataset present
+// (docs/handle_selection.md quotes these tables) and checks the two datasets
+// whose reference handles are cylinder-like.
+TEST(CylinderHandleSelector, ComparisonWithReferenceHandles) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  for (const std::string& name : test::availableDatasets()) {
+    const Character* c = test::dataset(name);
+    const auto comparison =
+        compareHandles(CylinderHandleSelector().select(*c), test::referenceHandles(name), c->skeleton.boneCount());
+    std::cout << "== cylinder vs file: " << name << "\n" << formatHandleComparison(comparison);
+    const HandleComparisonSummary summary = summarizeHandleComparison(comparison);
+    if (name == "hand") {
+      EXPECT_GT(summary.meanIou, 0.7);
+      EXPECT_GT(summary.meanCoverage, 0.85);
+      EXPECT_TRUE(summary.emptyBones.empty());
+    }
+    if (name == "cylinder") EXPECT_GT(summary.meanIou, 0.8);
+  }
+}

@@ -1,0 +1,39 @@
+#pragma once
+// Handle selector `geometric` (assignment section 4.1, "geometric selection"):
+// for each bone k with segment s_k, let d_k be the distance from s_k to its
+// nearest mesh vertex; H_k is every vertex v with dist(v, s_k) <= factor * d_k
+// (a capsule around the bone; up to a relative 1e-9, so that the nearest vertex
+// always qualifies). A vertex claimed by several bones goes to the
+// nearest one, so handles are disjoint. Distances come from a kd-tree over the
+// vertices (bone_proximity.h), not from a scan over all vertex-bone pairs.
+//
+// Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
+// Output: #V bone indices or -1.
+#include "skinning/plugin/registry.h"
+
+namespace skinning::plugins {
+
+struct GeometricOptions {
+  double factor = 1.5;  // capsule radius relative to d_k, >= 1 (1 keeps only the nearest vertices)
+};
+
+class GeometricHandleSelector : public HandleSelector {
+ public:
+  explicit GeometricHandleSelector(GeometricOptions options = {});
+  // Throws Error for a mesh without vertices or a skeleton without bones.
+  // Warns about bones that got no vertex (possible only when a nearer bone took
+  // all of theirs).
+  Eigen::VectorXi select(const Character& character) override;
+  // Of the last select(): per-bone counts ("bone k vertices"), "handle vertices",
+  // "bones without handles", "contested vertices" (claimed by several bones),
+  // "select ms".
+  Statistics statistics() const { return statistics_; }
+
+  static HandleSelectorInfo info();
+
+ private:
+  GeometricOptions options_;
+  Statistics statistics_;
+};
+
+}  // namespace skinning::plugins

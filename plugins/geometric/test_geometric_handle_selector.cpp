@@ -1,0 +1,173 @@
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <iostream>
+#include <random>
+#include <set>
+
+#include "bone_proximity.h"
+#include "geometric_handle_selector.h"
+#include "skinning/handle_comparison.h"
+#include "skinning/synthetic.h"
+#include "test_data.h"
+
+using namespace skinning;
+using plugins::BoneProximity;
+using plugins::GeometricHandleSelector;
+using plugins::GeometricOptions;
+
+namespace {
+
+double segmentDistance(const Eigen::RowVector3d& p, const Eigen::RowVector3d& a, const Eigen::RowVector3d& b) {
+  const double t = std::clamp((p - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * (b - a))).norm();
+}
+
+// The definition, by brute force over all vertex-bone pairs.
+Eigen::VectorXi bruteForceGeometric(const Character& c, double factor) {
+  const Eigen::MatrixXd& V = c.mesh.V;
+  const int K = c.skeleton.boneCount();
+  Eigen::MatrixXd D(V.rows(), K);
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    for (int k = 0; k < K; ++k) D(v, k) = segmentDistance(V.row(v), c.skeleton.heads().row(k), c.skeleton.tails().row(k));
+  const Eigen::RowVectorXd nearest = D.colwise().minCoeff();
+  Eigen::VectorXi H = Eigen::VectorXi::Constant(V.rows(), -1);
+  for (Eigen::Index v = 0; v < V.rows(); ++v) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < K; ++k)
+      if (D(v, k) <= factor * nearest(k) * (1 + 1e-9) && D(v, k) < best) best = D(v, k), H(v) = k;
+  }
+  return H;
+}
+
+// The tube with its end bones shortened so that the caps are farther from them than the wall.
+Character insetTube(int bones) {
+  TubeOptions options;
+  options.bones = bones;
+  Character c = makeTube(options).character;
+  Eigen::MatrixXd heads = c.skeleton.heads(), tails = c.skeleton.tails();
+  heads(0, 0) = 0.5;
+  tails(bones - 1, 0) = options.length - 0.5;
+  c.skeleton = Skeleton(heads, tails, c.skeleton.edges());
+  return c;
+}
+
+double statistic(const Statistics& statistics, const std::string& name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  ADD_FAILURE() << "no statistic '" << name << "'";
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
+
+TEST(BoneProximity, AgreesWithBruteForceOnRandomSegments) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  const Eigen::MatrixXd& V = hand->mesh.V;
+  const BoneProximity proximity(V);
+  std::mt19937 random(3);
+  std::uniform_real_distribution<double> coordinate(-0.6, 0.6);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d a(coordinate(random), coordinate(random), coordinate(random));
+    const Eigen::Vector3d b(coordinate(random), coordinate(random), coordinate(random));
+    double nearest = std::numeric_limits<double>::infinity();
+    for (Eigen::Index v = 0; v < V.rows(); ++v) nearest = std::min(nearest, segmentDistance(V.row(v), a, b));
+    EXPECT_NEAR(proximity.nearestVertexDistance(a, b), nearest, 1e-12);
+    const double radius = 2.0 * nearest + 0.01;
+    std::set<int> expected, found;
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      if (segmentDistance(V.row(v), a, b) <= radius) expected.insert(int(v));
+    for (const auto& hit : proximity.verticesWithin(a, b, radius)) {
+      found.insert(hit.vertex);
+      EXPECT_NEAR(hit.distance, segmentDistance(V.row(hit.vertex), a, b), 1e-12);
+      const double along = (V.row(hit.vertex).transpose() - a).dot(b - a) / (b - a).squaredNorm();
+      EXPECT_NEAR(hit.along, along, 1e-12);
+    }
+    EXPECT_EQ(found, expected) << "trial " << trial;
+    EXPECT_FALSE(expected.empty());
+  }
+}
+
+TEST(GeometricHandleSelector, MatchesTheDefinitionOnTheTube) {
+  const Character tube = insetTube(4);
+  GeometricHandleSelector selector;
+  const Eigen::VectorXi H = selector.select(tube);
+  EXPECT_EQ(H, bruteForceGeometric(tube, 1.5));
+  // Every bone gets a handle: the rings around it (radius 0.35, nearest vertex
+  // 0.35 away, so the capsule of radius 0.525 holds the tube's wall along the bone).
+  const std::vector<int> counts = handleCounts(H, 4);
+  for (int k = 0; k < 4; ++k) EXPECT_GT(counts[k], 24) << "bone " << k;
+  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 0);
+  EXPECT_EQ(statistic(selector.statistics(), "bone 2 vertices"), counts[2]);
+  EXPECT_GT(statistic(selector.statistics(), "contested vertices"), 0);  // rings at the joints
+}
+
+TEST(GeometricHandleSelector, MatchesTheDefinitionOnTheHand) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  for (double factor : {1.0, 1.5, 3.0}) {
+    const Eigen::VectorXi H = GeometricHandleSelector(GeometricOptions{factor}).select(*hand);
+    EXPECT_EQ(H, bruteForceGeometric(*hand, factor)) << "factor " << factor;
+  }
+}
+
+TEST(GeometricHandleSelector, LargerFactorSelectsMore) {
+  const Character tube = insetTube(3);
+  const auto count = [&](double factor) {
+    return (GeometricHandleSelector(GeometricOptions{factor}).select(tube).array() >= 0).count();
+  };
+  EXPECT_LT(count(1.0), count(1.5));
+  EXPECT_LT(count(1.5), count(3.0));
+}
+
+TEST(GeometricHandleSelector, BoneThatGetsNoVertexIsReported) {
+  // Two bones on the same segment: every vertex ties and goes to bone 0.
+  const Character tube = insetTube(1);
+  Character twin = tube;
+  Eigen::MatrixXd heads(2, 3), tails(2, 3);
+  heads << tube.skeleton.heads(), tube.skeleton.heads();
+  tails << tube.skeleton.tails(), tube.skeleton.tails();
+  twin.skeleton = Skeleton(heads, tails, Eigen::MatrixXi(0, 2));
+  WarningCollector warnings;
+  GeometricHandleSelector selector;
+  const Eigen::VectorXi H = selector.select(twin);
+  EXPECT_GT((H.array() == 0).count(), 0);
+  EXPECT_EQ((H.array() == 1).count(), 0);
+  EXPECT_TRUE(warnings.contains("geometric handles: 1 of 2 bones got no vertex: 1"));
+  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 1);
+}
+
+TEST(GeometricHandleSelector, ParametersAndErrors) {
+  Registry registry;
+  registry.add(GeometricHandleSelector::info());
+  const auto& info = registry.handleSelectors.get("geometric", "handle selector");
+  ASSERT_EQ(info.parameters.size(), 1u);
+  EXPECT_EQ(info.parameters[0].name, "factor");
+  EXPECT_EQ(std::get<double>(info.parameters[0].defaultValue), 1.5);
+  EXPECT_THROW(registry.handleSelectors.create("geometric", {"factor=0.5"}, "handle selector"), Error);
+  const Character tube = insetTube(2);
+  const Eigen::VectorXi wide = registry.handleSelectors.create("geometric", {"factor=3"}, "handle selector")->select(tube);
+  EXPECT_EQ(wide, bruteForceGeometric(tube, 3.0));
+  Character empty = tube;
+  empty.mesh = Mesh{};
+  EXPECT_THROW(GeometricHandleSelector().select(empty), Error);
+}
+
+// Prints the comparison with the reference handles for every dataset present
+// (docs/handle_selection.md quotes these tables) and checks the hand, where the
+// method does reasonably: the handles are thin capsules along the bones, so
+// they cover part of the (much thicker) reference handles.
+TEST(GeometricHandleSelector, ComparisonWithReferenceHandles) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  for (const std::string& name : test::availableDatasets()) {
+    const Character* c = test::dataset(name);
+    const auto comparison =
+        compareHandles(GeometricHandleSelector().select(*c), test::referenceHandles(name), c->skeleton.boneCount());
+    std::cout << "== geometric vs file: " << name << "\n" << formatHandleComparison(comparison);
+    if (name == "hand") {
+      const HandleComparisonSummary summary = summarizeHandleComparison(comparison);
+      EXPECT_GT(summary.meanCoverage, 0.4);
+      EXPECT_GT(summary.meanIou, 0.3);
+      EXPECT_TRUE(summary.emptyBones.empty());
+    }
+  }
+}
