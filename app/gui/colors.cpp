@@ -11,10 +11,13 @@ Eigen::RowVector3d boneColor(int bone) {
   return {c.redF(), c.greenF(), c.blueF()};
 }
 
-Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles) {
+Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone) {
   Eigen::MatrixXd C(handles.size(), 3);
-  for (Eigen::Index i = 0; i < handles.size(); ++i)
-    C.row(i) = handles(i) >= 0 ? boneColor(handles(i)) : Eigen::RowVector3d(0.82, 0.82, 0.82);
+  for (Eigen::Index i = 0; i < handles.size(); ++i) {
+    const bool shown = handles(i) >= 0 && (onlyBone < 0 || handles(i) == onlyBone);
+    C.row(i) = shown ? (onlyBone < 0 ? boneColor(handles(i)) : Eigen::RowVector3d(0.85, 0.1, 0.1))
+                     : Eigen::RowVector3d(0.82, 0.82, 0.82);
+  }
   return C;
 }
 

@@ -4,7 +4,7 @@
 //
 //   skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]
 //                   [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]
-//                   [--color shading|handles|weights|bones] [--bone K] [--no-skeleton]
+//                   [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh]
 //                   [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]
 //                   [--screenshot FILE.png | --record FILE.gif [--frames N]]
 #include <QApplication>
@@ -33,11 +33,11 @@ int main(int argc, char** argv) {
                               {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param",
                                "solver-param", "color", "bone", "duration", "time", "yaw", "pitch", "size",
                                "screenshot", "record", "frames"},
-                              {"no-skeleton"});
+                              {"no-skeleton", "no-mesh"});
     if (args.helpRequested()) {
       std::cout << "usage: skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
                    "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-                   "       [--color shading|handles|weights|bones] [--bone K] [--no-skeleton] [--duration D]\n"
+                   "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh] [--duration D]\n"
                    "       [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]\n"
                    "       [--screenshot FILE.png | --record FILE.gif [--frames N]]\n";
       return 0;
@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     settings.yaw = args.number("yaw", 0.0);
     settings.pitch = args.number("pitch", 10.0);
     settings.showSkeleton = !args.has("no-skeleton");
+    settings.showMesh = !args.has("no-mesh");
 
     PluginManager plugins;
     plugins.loadDefaultPaths();

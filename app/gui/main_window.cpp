@@ -121,17 +121,20 @@ QWidget* MainWindow::buildControls() {
   auto* display = new QGroupBox("Display");
   auto* displayLayout = new QFormLayout(display);
   colorCombo_ = new QComboBox;
-  colorCombo_->addItems({"shading", "handles", "weights", "bones"});
-  colorCombo_->setToolTip("shading: plain; handles: handle vertices by bone; weights: w_k of the chosen bone; "
-                          "bones: bone colors blended by the weights");
+  colorCombo_->addItems({"shading", "handles", "handle", "weights", "bones"});
+  colorCombo_->setToolTip("shading: plain; handles: handle vertices colored by bone; handle: the chosen bone's "
+                          "handle only; weights: w_k of the chosen bone; bones: bone colors blended by the weights");
   boneSpin_ = new QSpinBox;
   skeletonCheck_ = new QCheckBox("skeleton");
+  meshCheck_ = new QCheckBox("mesh");
   displayLayout->addRow("color", colorCombo_);
   displayLayout->addRow("bone", boneSpin_);
   displayLayout->addRow(skeletonCheck_);
+  displayLayout->addRow(meshCheck_);
   connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
   connect(boneSpin_, &QSpinBox::valueChanged, this, &MainWindow::refreshFrame);
   connect(skeletonCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
+  connect(meshCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
   layout->addWidget(display);
 
   auto* animation = new QGroupBox("Animation");
@@ -220,6 +223,7 @@ void MainWindow::populateMethods() {
   compareCheck_->setChecked(settings_.compare.has_value());
   colorCombo_->setCurrentText(settings_.colorMode);
   skeletonCheck_->setChecked(settings_.showSkeleton);
+  meshCheck_->setChecked(settings_.showMesh);
 }
 
 void MainWindow::chooseDataset() {
@@ -367,6 +371,7 @@ void MainWindow::refreshFrame() {
   const Session& a = *pipeline_->a;
   Eigen::MatrixXd C;
   if (mode == "handles") C = handleColors(a.handles());
+  else if (mode == "handle") C = handleColors(a.handles(), boneSpin_->value());
   else if (mode == "weights") C = weightColors(a.weights().col(boneSpin_->value()));
   else if (mode == "bones") C = blendedBoneColors(a.weights());
   else C = uniformColors(c.mesh.vertexCount());
@@ -388,7 +393,10 @@ void MainWindow::refreshFrame() {
       return;
     }
     const double ms = millisecondsSince(start);
-    view->setMesh(V, c.mesh.F, C);
+    if (meshCheck_->isChecked())
+      view->setMesh(V, c.mesh.F, C);
+    else
+      view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);
     const QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
     view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));

@@ -35,11 +35,12 @@ struct ViewerSettings {
   MethodChoice solver{"harmonic", {}};
   MethodChoice deformer{"lbs", {}};
   std::optional<MethodChoice> compare;  // second deformer, shown beside the first
-  QString colorMode = "shading";        // shading | handles | weights | bones
+  QString colorMode = "shading";        // shading | handles | handle | weights | bones
   int bone = 0;
   double duration = 0;                  // 0: one second per reference frame
   double time = 0;
   bool showSkeleton = true;
+  bool showMesh = true;
   double yaw = 0, pitch = 10;
 };
 
@@ -88,7 +89,7 @@ class MainWindow : public QMainWindow {
   QLabel* datasetLabel_;
   QComboBox *handlesCombo_, *solverCombo_, *deformerCombo_, *compareCombo_, *colorCombo_;
   ParameterForm *handlesForm_, *solverForm_, *deformerForm_, *compareForm_;
-  QCheckBox *compareCheck_, *skeletonCheck_, *loopCheck_;
+  QCheckBox *compareCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_;
   QSpinBox* boneSpin_;
   QDoubleSpinBox* durationSpin_;
   QSlider* timeSlider_;
