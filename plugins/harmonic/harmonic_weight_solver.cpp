@@ -48,10 +48,10 @@ Components laplacianComponents(const Mesh& mesh) {
 }
 
 // The vertex with anchored[s] set that is nearest to any vertex of `component`.
-// Brute force over the candidates that can be nearest: with c the component's
-// centroid and r its radius around c, the nearest pair is at most U = |s0 - c| + r
-// apart (s0 the anchored vertex nearest to c), so only anchored vertices within
-// U + r of c need a look.
+// With c the component's centroid and r its radius around c, |s - c| - r is a
+// lower bound of the distance from s to the component; anchored vertices are
+// visited by increasing bound, and only until the bound exceeds the best
+// distance found.
 int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& component,
                           const std::vector<char>& anchored) {
   Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
@@ -60,18 +60,18 @@ int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& comp
   double radius = 0;
   for (int v : component) radius = std::max(radius, (V.row(v) - centroid).norm());
 
-  double nearestToCentroid = std::numeric_limits<double>::infinity();
+  std::vector<std::pair<double, int>> candidates;  // (lower bound, anchored vertex)
   for (Eigen::Index s = 0; s < V.rows(); ++s)
-    if (anchored[s]) nearestToCentroid = std::min(nearestToCentroid, (V.row(s) - centroid).squaredNorm());
-  const double reach = std::sqrt(nearestToCentroid) + 2 * radius, reachSquared = reach * reach;
+    if (anchored[s]) candidates.emplace_back(std::max(0.0, (V.row(s) - centroid).norm() - radius), int(s));
+  std::sort(candidates.begin(), candidates.end());
 
   int best = -1;
   double bestDistance = std::numeric_limits<double>::infinity();
-  for (Eigen::Index s = 0; s < V.rows(); ++s) {
-    if (!anchored[s] || (V.row(s) - centroid).squaredNorm() > reachSquared) continue;
+  for (const auto& [bound, s] : candidates) {
+    if (bound * bound >= bestDistance) break;
     for (int v : component) {
       const double d = (V.row(s) - V.row(v)).squaredNorm();
-      if (d < bestDistance) bestDistance = d, best = static_cast<int>(s);
+      if (d < bestDistance) bestDistance = d, best = s;
     }
   }
   return best;
@@ -158,15 +158,17 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   for (Eigen::Index v = 0; v < n; ++v)
     if (handles(v) >= 0) componentHasHandle[components.label(v)] = 1;
   Eigen::VectorXi freeIndex = Eigen::VectorXi::Constant(n, -1), fixedIndex = Eigen::VectorXi::Constant(n, -1);
-  std::vector<int> fixedBone;
+  std::vector<int> fixedBone, fixedVertices, freeVertices;
   std::vector<std::vector<int>> handleless(static_cast<std::size_t>(components.count));
   int freeCount = 0;
   for (Eigen::Index v = 0; v < n; ++v) {
     if (handles(v) >= 0) {
       fixedIndex(v) = static_cast<int>(fixedBone.size());
       fixedBone.push_back(handles(v));
+      fixedVertices.push_back(static_cast<int>(v));
     } else if (componentHasHandle[components.label(v)]) {
       freeIndex(v) = freeCount++;
+      freeVertices.push_back(static_cast<int>(v));
     } else {
       handleless[components.label(v)].push_back(static_cast<int>(v));
     }
@@ -194,11 +196,20 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   cholesky.solveInPlace(X);
   const double solveMs = millisecondsSince(t);
 
+  if (!X.allFinite()) throw Error("harmonic weights: the solve produced non-finite weights");
+
+  // Handle rows are exact (one-hot) and handle-less components copy other rows,
+  // so only the solved rows can miss the partition of unity, leave [0, 1] or
+  // have more than maxInfluences weights: check and fix those alone.
   stage(0.9, "assembling weights");
-  Eigen::MatrixXd W(n, K);
+  const double unityBefore = partitionOfUnityError(X);
+  const double violation = clampAndRenormalize(X);
+  keepLargestInfluences(X, options_.maxInfluences);
+  const double unityAfter = partitionOfUnityError(X);
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, K);
+  for (std::size_t c = 0; c < fixedVertices.size(); ++c) W(fixedVertices[c], fixedBone[c]) = 1.0;
   for (int k = 0; k < K; ++k)
-    for (Eigen::Index v = 0; v < n; ++v)
-      W(v, k) = freeIndex(v) >= 0 ? X(freeIndex(v), k) : (handles(v) == k ? 1.0 : 0.0);
+    for (int i = 0; i < freeCount; ++i) W(freeVertices[i], k) = X(i, k);
   std::vector<char> anchored(static_cast<std::size_t>(n), 0);
   for (Eigen::Index v = 0; v < n; ++v) anchored[v] = freeIndex(v) >= 0 || fixedIndex(v) >= 0;
   int handlelessComponents = 0, handlelessVertices = 0;
@@ -225,11 +236,6 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   if (blocks.degenerateFaces > 0)
     warn("harmonic weights: skipped " + std::to_string(blocks.degenerateFaces) + " degenerate (zero-area) triangles");
 
-  const double unityBefore = partitionOfUnityError(W);
-  const double violation = clampAndRenormalize(W);
-  keepLargestInfluences(W, options_.maxInfluences);
-  const double unityAfter = partitionOfUnityError(W);
-  if (!W.allFinite()) throw Error("harmonic weights: the solve produced non-finite weights");
   stage(1.0, "done");
 
   statistics_ = {{"vertices", double(n)},
