@@ -1,5 +1,37 @@
+# Core unit tests. They link skinning_core only (no CGAL, no plugins), so they
+# also build in the SKINNING_CORE_ONLY configuration used for the sanitizer run.
+
+# Test plugins for test_plugin_loading.cpp: a good one, a duplicate of it, one
+# reporting the wrong API version, one without the entry point and one throwing
+# while registering. They go to a test-only directory, never bin/plugins, so
+# the real tools do not see them.
+set(SKINNING_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/test_plugins)
+set(test_plugins good good_twin mismatch noentry throwing)
+set(test_plugin_sources good_plugin twin_plugin mismatch_plugin noentry_plugin throwing_plugin)
+foreach(name source IN ZIP_LISTS test_plugins test_plugin_sources)
+  add_library(skinning_plugin_test_${name} MODULE test_plugins/${source}.cpp)
+  target_link_libraries(skinning_plugin_test_${name} PRIVATE skinning_core)
+  set_target_properties(skinning_plugin_test_${name} PROPERTIES
+    PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${SKINNING_TEST_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  list(APPEND test_plugin_targets skinning_plugin_test_${name})
+endforeach()
+
 add_executable(test_core
-  test_smoke.cpp)
+  test_dmat.cpp
+  test_obj.cpp
+  test_skeleton.cpp
+  test_io_robustness.cpp
+  test_rotation.cpp
+  test_animation.cpp
+  test_kinematics.cpp
+  test_character.cpp
+  test_parameters.cpp
+  test_plugin_loading.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
+target_compile_definitions(test_core PRIVATE
+  SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"
+  SKINNING_PLUGIN_OUTPUT_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}")
+target_compile_options(test_core PRIVATE -Wall -Wextra)
+add_dependencies(test_core ${test_plugin_targets})
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60
-  PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}")
+  PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 120)

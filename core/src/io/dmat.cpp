@@ -1,8 +1,10 @@
 #include "skinning/io/dmat.h"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
+#include <vector>
 
 #include "skinning/error.h"
 #include "skinning/io/text_reader.h"
@@ -14,7 +16,9 @@ namespace {
 // would otherwise allocate absurd amounts of memory.
 constexpr long long kMaxEntries = 1LL << 31;
 
-Eigen::MatrixXd parseDmat(TextReader& reader) {
+// Reads the header and the values; with `integers`, every value must be an integer
+// (reported at its line like any other malformed value).
+Eigen::MatrixXd parseDmat(TextReader& reader, bool integers) {
   while (reader.nextLine() && reader.tokens().empty()) {
   }
   if (reader.tokens().empty()) reader.fail("empty file: expected a header 'COLS ROWS'");
@@ -26,23 +30,30 @@ Eigen::MatrixXd parseDmat(TextReader& reader) {
   if (cols < 0 || rows < 0) reader.fail("negative matrix size in header");
   if (cols > 0 && rows > kMaxEntries / cols) reader.fail("matrix size in header is implausibly large");
 
-  Eigen::MatrixXd M(rows, cols);
+  // Values are collected as they are read, so a garbage header on a short file
+  // costs nothing: the matrix is only allocated once the values are all there.
   const long long total = rows * cols;
-  long long read = 0;
-  while (read < total && reader.nextLine()) {
+  std::vector<double> values;
+  values.reserve(static_cast<std::size_t>(std::min(total, 1LL << 20)));
+  while (static_cast<long long>(values.size()) < total && reader.nextLine()) {
     for (auto token : reader.tokens()) {
-      if (read == total) reader.fail("more values than the header's " + std::to_string(total));
-      M(static_cast<Eigen::Index>(read % rows), static_cast<Eigen::Index>(read / rows)) = reader.toDouble(token);
-      ++read;
+      if (static_cast<long long>(values.size()) == total)
+        reader.fail("more values than the header's " + std::to_string(total));
+      const double v = reader.toDouble(token);
+      if (integers && (v != std::round(v) || std::abs(v) > 2147483647.0))
+        reader.fail("not an integer: '" + std::string(token) + "'");
+      values.push_back(v);
     }
   }
-  if (read < total)
-    reader.fail("file ends after " + std::to_string(read) + " of " + std::to_string(total) +
+  if (static_cast<long long>(values.size()) < total)
+    reader.fail("file ends after " + std::to_string(values.size()) + " of " + std::to_string(total) +
                 " values (header says " + std::to_string(cols) + " columns x " + std::to_string(rows) + " rows)");
   while (reader.nextLine())
     if (!reader.tokens().empty())
       reader.fail("more values than the header's " + std::to_string(total));
-  return M;
+  // Column-major, like the file.
+  return Eigen::Map<const Eigen::MatrixXd>(values.data(), static_cast<Eigen::Index>(rows),
+                                           static_cast<Eigen::Index>(cols));
 }
 
 template <typename Matrix>
@@ -59,23 +70,12 @@ void writeMatrix(const std::filesystem::path& path, const Matrix& M) {
 
 Eigen::MatrixXd readDmat(const std::filesystem::path& path) {
   TextReader reader(path);
-  return parseDmat(reader);
+  return parseDmat(reader, false);
 }
 
 Eigen::MatrixXi readDmatInt(const std::filesystem::path& path) {
   TextReader reader(path);
-  Eigen::MatrixXd M = parseDmat(reader);
-  Eigen::MatrixXi I(M.rows(), M.cols());
-  for (Eigen::Index c = 0; c < M.cols(); ++c)
-    for (Eigen::Index r = 0; r < M.rows(); ++r) {
-      const double v = M(r, c);
-      if (v != std::round(v) || std::abs(v) > 2147483647.0)
-        throw FileError(path.string(), 0,
-                        "value " + std::to_string(v) + " at row " + std::to_string(r) + ", column " +
-                            std::to_string(c) + " is not an integer");
-      I(r, c) = static_cast<int>(v);
-    }
-  return I;
+  return parseDmat(reader, true).cast<int>();
 }
 
 void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols,

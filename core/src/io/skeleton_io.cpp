@@ -22,17 +22,23 @@ Eigen::MatrixXi toEdges(const std::vector<Eigen::Vector2i>& rows) {
   return E;
 }
 
-// Runs the hierarchy validation; errors not tied to an edge are reported at the file.
+// Runs the hierarchy validation. Errors about an edge are reported at the line
+// that declared it (edgeLines, one per edge), others at the file.
 Skeleton build(const std::string& file, const std::vector<Eigen::Vector3d>& heads,
                const std::vector<Eigen::Vector3d>& tails, const std::vector<Eigen::Vector2i>& edges,
-               const std::vector<std::string>& locations) {
+               const std::vector<int>& edgeLines) {
   if (heads.empty()) throw FileError(file, 0, "no bones defined");
+  std::vector<std::string> locations;
+  for (int line : edgeLines) locations.push_back(file + ":" + std::to_string(line));
   try {
     return Skeleton(toMatrix(heads), toMatrix(tails), toEdges(edges), locations);
-  } catch (const FileError&) {
-    throw;
   } catch (const Error& e) {
-    throw FileError(file, 0, e.what());
+    const std::string what = e.what();
+    for (std::size_t i = 0; i < locations.size(); ++i) {
+      const std::string prefix = locations[i] + ": ";
+      if (what.rfind(prefix, 0) == 0) throw FileError(file, edgeLines[i], what.substr(prefix.size()));
+    }
+    throw FileError(file, 0, what);
   }
 }
 
@@ -48,7 +54,7 @@ Skeleton readSkel(const std::filesystem::path& path) {
   TextReader r(path);
   std::vector<Eigen::Vector3d> heads, tails;
   std::vector<Eigen::Vector2i> edges;
-  std::vector<std::string> locations;
+  std::vector<int> edgeLines;
   while (r.nextLine()) {
     const auto& t = r.tokens();
     if (t.empty() || t[0][0] == '#') continue;
@@ -56,15 +62,17 @@ Skeleton readSkel(const std::filesystem::path& path) {
       if (t.size() != 7) r.fail("bone line must be 'b hx hy hz tx ty tz', found " + std::to_string(t.size() - 1) + " numbers");
       heads.emplace_back(r.toDouble(t[1]), r.toDouble(t[2]), r.toDouble(t[3]));
       tails.emplace_back(r.toDouble(t[4]), r.toDouble(t[5]), r.toDouble(t[6]));
+      if (heads.back() == tails.back())
+        r.fail("bone " + std::to_string(heads.size() - 1) + " has zero length (head equals tail)");
     } else if (t[0] == "p") {
       if (t.size() != 3) r.fail("hierarchy line must be 'p PARENT CHILD'");
       edges.emplace_back(toIndex(r, t[1]), toIndex(r, t[2]));
-      locations.push_back(r.name() + ":" + std::to_string(r.lineNumber()));
+      edgeLines.push_back(r.lineNumber());
     } else {
       r.fail("unknown statement '" + std::string(t[0]) + "' (expected 'b', 'p' or a '#' comment)");
     }
   }
-  return build(r.name(), heads, tails, edges, locations);
+  return build(r.name(), heads, tails, edges, edgeLines);
 }
 
 Skeleton readTgf(const std::filesystem::path& path) {
@@ -88,6 +96,9 @@ Skeleton readTgf(const std::filesystem::path& path) {
       if (t.size() < 2) r.fail("bone line must be 'head tail [flags]'");
       const int a = toIndex(r, t[0]), b = toIndex(r, t[1]);
       if (!joints.count(a) || !joints.count(b)) r.fail("bone names a joint that is not defined");
+      if (joints[a] == joints[b])
+        r.fail("bone " + std::to_string(bones.size()) + " has zero length (joints " + std::to_string(a) + " and " +
+               std::to_string(b) + " coincide)");
       bones.push_back({Eigen::Vector2i(a, b), r.lineNumber()});
     }
   }
@@ -101,15 +112,15 @@ Skeleton readTgf(const std::filesystem::path& path) {
     boneEndingAt[bones[k].first.y()] = static_cast<int>(k);
   }
   std::vector<Eigen::Vector2i> edges;
-  std::vector<std::string> locations;
+  std::vector<int> edgeLines;
   for (std::size_t k = 0; k < bones.size(); ++k) {
     auto it = boneEndingAt.find(bones[k].first.x());
     if (it != boneEndingAt.end()) {
       edges.emplace_back(it->second, static_cast<int>(k));
-      locations.push_back(r.name() + ":" + std::to_string(bones[k].second));
+      edgeLines.push_back(bones[k].second);
     }
   }
-  return build(r.name(), heads, tails, edges, locations);
+  return build(r.name(), heads, tails, edges, edgeLines);
 }
 
 Skeleton readSkeleton(const std::filesystem::path& path) {

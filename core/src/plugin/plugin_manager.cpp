@@ -95,6 +95,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
   // Register into a scratch registry first so a failing library adds nothing.
   Registry scratch;
   scratch.currentLibrary = name;
+  std::string failure;
   try {
     entry->registerPlugins(scratch);
     auto checkNew = [&](const auto& list, const auto& existing, const char* kind) {
@@ -106,7 +107,14 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     checkNew(scratch.weightSolvers, registry_.weightSolvers, "weight solver");
     checkNew(scratch.deformers, registry_.deformers, "deformer");
   } catch (const std::exception& e) {
-    failures_.push_back({name, std::string("registration failed: ") + e.what()});
+    failure = std::string("registration failed: ") + e.what();
+  } catch (...) {
+    failure = "registration failed: unknown exception";
+  }
+  if (!failure.empty()) {
+    // Unload only here, after the exception is destroyed: its type and vtable may
+    // live in the library.
+    failures_.push_back({name, failure});
     scratch.handleSelectors.clear();  // their code lives in the library
     scratch.weightSolvers.clear();
     scratch.deformers.clear();

@@ -1,0 +1,97 @@
+#pragma once
+// Helpers shared by the core suites: scratch files and checks of error messages.
+#include <atomic>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <string>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "skinning/error.h"
+
+namespace skinning::test {
+
+// A fresh directory under the system temp folder, removed with the object.
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path_ = std::filesystem::temp_directory_path() /
+            ("skinning_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+
+  const std::filesystem::path& path() const { return path_; }
+  // Writes `content` (bytes, as is) to path()/name and returns that path.
+  std::filesystem::path write(const std::string& name, const std::string& content) const {
+    const std::filesystem::path p = path_ / name;
+    std::ofstream out(p, std::ios::binary);
+    out << content;
+    return p;
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+inline std::string readFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Success when `f` throws a skinning::Error whose message contains `fragment`.
+inline ::testing::AssertionResult throwsError(const std::function<void()>& f, const std::string& fragment) {
+  try {
+    f();
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.find(fragment) == std::string::npos)
+      return ::testing::AssertionFailure() << "message '" << what << "' lacks '" << fragment << "'";
+    return ::testing::AssertionSuccess() << what;
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw a non-skinning exception: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "no error thrown (expected one mentioning '" << fragment << "')";
+}
+
+// Success when `f` throws a FileError naming the file `fileName` (by its last
+// component), at line `line` (0: the error is about the whole file), with a
+// message containing `problem`; what() must read "PATH:LINE: ..." accordingly.
+inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f, const std::string& fileName,
+                                                  int line, const std::string& problem) {
+  try {
+    f();
+  } catch (const FileError& e) {
+    const std::string what = e.what();
+    if (std::filesystem::path(e.file()).filename() != fileName)
+      return ::testing::AssertionFailure() << "error names file '" << e.file() << "', expected '" << fileName
+                                           << "': " << what;
+    if (e.line() != line)
+      return ::testing::AssertionFailure() << "error at line " << e.line() << ", expected " << line << ": " << what;
+    const std::string prefix = e.file() + (line > 0 ? ":" + std::to_string(line) + ": " : ": ");
+    if (what.rfind(prefix, 0) != 0)
+      return ::testing::AssertionFailure() << "message does not start with '" << prefix << "': " << what;
+    if (what.find(problem) == std::string::npos)
+      return ::testing::AssertionFailure() << "message lacks '" << problem << "': " << what;
+    return ::testing::AssertionSuccess() << what;
+  } catch (const std::exception& e) {
+    return ::testing::AssertionFailure() << "threw something else than a FileError: " << e.what();
+  }
+  return ::testing::AssertionFailure() << "no error thrown (expected " << fileName << ":" << line << ": " << problem
+                                       << ")";
+}
+
+}  // namespace skinning::test

@@ -1,0 +1,236 @@
+// OBJ reading: double precision in file order, face formats, rejected faces and
+// every validation error.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include "core_test_util.h"
+#include "skinning/error.h"
+#include "skinning/io/obj.h"
+#include "skinning/synthetic.h"
+#include "test_data.h"
+
+using namespace skinning;
+using skinning::test::TempDir;
+using skinning::test::throwsFileError;
+
+namespace {
+
+// An independent parse: the `v` lines' coordinates with strtod, and the `f` lines'
+// vertex indices (0-based, before the first '/'), in file order.
+struct PlainObj {
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::vector<int>> f;
+};
+
+PlainObj parsePlain(const std::filesystem::path& path) {
+  PlainObj obj;
+  std::ifstream in(path);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("v ", 0) == 0) {
+      const char* s = line.c_str() + 2;
+      char* end = nullptr;
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k) {
+        p[k] = std::strtod(s, &end);
+        s = end;
+      }
+      obj.v.push_back(p);
+    } else if (line.rfind("f ", 0) == 0) {
+      std::istringstream tokens(line.substr(2));
+      std::string t;
+      std::vector<int> face;
+      while (tokens >> t) face.push_back(std::atoi(t.substr(0, t.find('/')).c_str()) - 1);
+      obj.f.push_back(face);
+    }
+  }
+  return obj;
+}
+
+void expectSameAsPlainParse(const std::filesystem::path& path) {
+  const PlainObj plain = parsePlain(path);
+  const io::ObjReadResult r = io::readObj(path);
+  ASSERT_EQ(r.mesh.vertexCount(), static_cast<Eigen::Index>(plain.v.size()));
+  Eigen::Index mismatches = 0;
+  for (std::size_t i = 0; i < plain.v.size(); ++i)
+    for (int k = 0; k < 3; ++k)
+      if (r.mesh.V(static_cast<Eigen::Index>(i), k) != plain.v[i][k]) ++mismatches;  // bit-exact
+  EXPECT_EQ(mismatches, 0) << "coordinates differing from strtod of the v lines";
+  EXPECT_TRUE(r.rejectedFaces.empty());
+  // Triangles in file order (all dataset faces are triangles).
+  ASSERT_EQ(r.mesh.faceCount(), static_cast<Eigen::Index>(plain.f.size()));
+  for (std::size_t f = 0; f < plain.f.size(); ++f) {
+    ASSERT_EQ(plain.f[f].size(), 3u);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(r.mesh.F(static_cast<Eigen::Index>(f), k), plain.f[f][k]) << "face " << f;
+  }
+}
+
+}  // namespace
+
+TEST(Obj, PositionsInDoublePrecisionAndFileOrderWithTexturesAndNormals) {
+  TempDir dir;
+  // Values that float would round (0.1234567890123456789 etc.), vt/vn between the
+  // v lines, and every face syntax.
+  const auto p = dir.write("mixed.obj",
+                           "# comment\nmtllib x.mtl\no thing\n"
+                           "v 0.12345678901234567 -1.0000000000000002 3e-310\n"
+                           "vt 0.5 0.5\nvn 0 0 1\n"
+                           "v 1.1 2.2 3.3\n"
+                           "v -7.000000000000001 1e20 0.30000000000000004\n"
+                           "vt 0 1\nvn 0 1 0\ns 1\ng group\nusemtl m\n"
+                           "v 4 5 6\n"
+                           "f 1/1/1 2/2/1 3/1/2\n"
+                           "f 1//1 3//2 4//1\n"
+                           "f 2/1 4/2 3/1\n");
+  expectSameAsPlainParse(p);
+  const io::ObjReadResult r = io::readObj(p);
+  EXPECT_EQ(r.mesh.V(0, 0), 0.12345678901234567);
+  EXPECT_NE(r.mesh.V(0, 0), static_cast<double>(static_cast<float>(0.12345678901234567)));
+  EXPECT_EQ(r.mesh.V(0, 2), 3e-310);  // subnormal kept
+  EXPECT_EQ(r.mesh.V(2, 2), 0.30000000000000004);
+  Eigen::MatrixXi F(3, 3);
+  F << 0, 1, 2, 0, 2, 3, 1, 3, 2;
+  EXPECT_EQ(r.mesh.F, F);
+}
+
+TEST(Obj, BigVegasPositionsMatchAnIndependentStrtodParse) {
+  SKINNING_REQUIRE_DATASET(vegas, "big_vegas");
+  (void)vegas;
+  const auto path = skinning::test::sharedDataDir() / "big_vegas" / "rest.obj";
+  const PlainObj plain = parsePlain(path);
+  ASSERT_EQ(plain.v.size(), 3504u);  // the count; faces there are `f a/b/c`
+  expectSameAsPlainParse(path);
+}
+
+TEST(Obj, PolygonsAreSplitIntoFansAndNegativeIndicesAreRelative) {
+  TempDir dir;
+  const auto p = dir.write("quad.obj",
+                           "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
+                           "f 1 2 3 4\n"
+                           "f -5 -2 -1 -4\n");
+  const io::ObjReadResult r = io::readObj(p);
+  Eigen::MatrixXi F(4, 3);
+  F << 0, 1, 2, 0, 2, 3, 1, 4, 5, 1, 5, 2;
+  EXPECT_EQ(r.mesh.F, F);
+  EXPECT_TRUE(r.rejectedFaces.empty());
+}
+
+TEST(Obj, FaceRepeatingAVertexIsRejectedWithItsLine) {
+  TempDir dir;
+  const auto p = dir.write("rep.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 1 3\nf 2 4 3\n");
+  WarningCollector warnings;
+  const io::ObjReadResult r = io::readObj(p);
+  EXPECT_EQ(r.mesh.vertexCount(), 4);  // nothing appended, nothing dropped
+  ASSERT_EQ(r.rejectedFaces.size(), 1u);
+  EXPECT_EQ(r.rejectedFaces[0].line, 6);
+  EXPECT_EQ(r.rejectedFaces[0].reason, "repeats a vertex");
+  ASSERT_EQ(r.mesh.faceCount(), 2);
+  EXPECT_EQ(r.mesh.F.row(1), Eigen::RowVector3i(1, 3, 2));
+  EXPECT_TRUE(warnings.contains(p.string() + ":6: face left out: repeats a vertex"));
+}
+
+TEST(Obj, NonManifoldFaceIsRejectedWithItsLine) {
+  TempDir dir;
+  // Three triangles on the edge 1-2: the third makes it a complex edge.
+  const auto p = dir.write("fan.obj",
+                           "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\n"
+                           "f 1 2 3\n"
+                           "f 2 1 4\n"
+                           "# the offending one\n"
+                           "f 1 2 5\n");
+  WarningCollector warnings;
+  const io::ObjReadResult r = io::readObj(p);
+  EXPECT_EQ(r.mesh.vertexCount(), 5);
+  EXPECT_EQ(r.mesh.faceCount(), 2);
+  ASSERT_EQ(r.rejectedFaces.size(), 1u);
+  EXPECT_EQ(r.rejectedFaces[0].line, 9);
+  EXPECT_NE(r.rejectedFaces[0].reason.find("non-manifold"), std::string::npos);
+  EXPECT_TRUE(warnings.contains(":9: face left out"));
+}
+
+TEST(Obj, ZeroAreaFacesAreKeptButCounted) {
+  TempDir dir;
+  const auto p = dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 2 1 4\n");
+  WarningCollector warnings;
+  const io::ObjReadResult r = io::readObj(p);
+  EXPECT_EQ(r.mesh.faceCount(), 2);
+  EXPECT_EQ(r.zeroAreaFaces, 1);
+  EXPECT_TRUE(warnings.contains("1 faces have zero area"));
+}
+
+TEST(Obj, MissingFile) {
+  TempDir dir;
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.path() / "nope.obj"); }, "nope.obj", 0, "cannot open file"));
+}
+
+TEST(Obj, MalformedVertexLines) {
+  TempDir dir;
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("a.obj", "v 0 0 0\nv 1 2\n")); }, "a.obj", 2,
+                              "vertex needs 3 coordinates, found 2"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("b.obj", "\n\nv 1 2 x3\n")); }, "b.obj", 3,
+                              "not a number: 'x3'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("c.obj", "v 1 nan 0\n")); }, "c.obj", 1,
+                              "NaN or infinite value: 'nan'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("d.obj", "v 1 0 -inf\n")); }, "d.obj", 1,
+                              "NaN or infinite"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", "v 1 0 1e999\n")); }, "e.obj", 1,
+                              "out of range"));
+}
+
+TEST(Obj, MalformedFaceLines) {
+  TempDir dir;
+  const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("a.obj", tri + "f 1 2\n")); }, "a.obj", 4,
+                              "face needs at least 3 vertices, found 2"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("b.obj", tri + "f 1 2 9\n")); }, "b.obj", 4,
+                              "vertex index 9 out of range (3 vertices defined so far)"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("c.obj", tri + "f 0 1 2\n")); }, "c.obj", 4,
+                              "vertex index 0 out of range"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("d.obj", tri + "f -4 1 2\n")); }, "d.obj", 4,
+                              "vertex index -4 out of range"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", tri + "f 1 2 x\n")); }, "e.obj", 4,
+                              "not an integer: 'x'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("f.obj", tri + "f 1 /2/2 3\n")); }, "f.obj", 4,
+                              "face entry '/2/2' has no vertex index"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("g.obj", tri + "f 1 2 3.5\n")); }, "g.obj", 4,
+                              "not an integer: '3.5'"));
+  // A face may only name vertices defined above it.
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("h.obj", "v 0 0 0\nf 1 2 3\nv 1 0 0\nv 0 1 0\n")); },
+                              "h.obj", 2, "vertex index 2 out of range (1 vertices defined so far)"));
+}
+
+TEST(Obj, EmptyFileGivesAnEmptyMesh) {
+  TempDir dir;
+  const io::ObjReadResult r = io::readObj(dir.write("empty.obj", ""));
+  EXPECT_EQ(r.mesh.vertexCount(), 0);
+  EXPECT_EQ(r.mesh.faceCount(), 0);
+}
+
+TEST(Obj, WriteReadRoundTripIsExactAndKeepsOrder) {
+  TempDir dir;
+  const SyntheticCharacter tube = makeTube();
+  const Mesh& m = tube.character.mesh;
+  const auto p = dir.path() / "tube.obj";
+  io::writeObj(p, m.V, m.F);
+  const io::ObjReadResult r = io::readObj(p);
+  EXPECT_EQ(r.mesh.V, m.V);
+  EXPECT_EQ(r.mesh.F, m.F);
+  EXPECT_TRUE(r.rejectedFaces.empty());  // the tube is a closed, consistently oriented manifold
+  EXPECT_EQ(r.zeroAreaFaces, 0);
+}
+
+TEST(Obj, WritesPolylinesAsLStatements) {
+  TempDir dir;
+  Eigen::MatrixXd V(3, 3);
+  V << 0, 0, 0, 1, 0, 0, 2, 0, 0;
+  Eigen::MatrixXi E(2, 2);
+  E << 0, 1, 1, 2;
+  const auto p = dir.path() / "lines.obj";
+  io::writeObj(p, V, Eigen::MatrixXi(0, 3), E);
+  const std::string text = skinning::test::readFile(p);
+  EXPECT_NE(text.find("l 1 2\nl 2 3\n"), std::string::npos) << text;
+  EXPECT_EQ(io::readObj(p).mesh.V, V);  // `l` lines are ignored on reading
+}
