@@ -17,6 +17,8 @@ add_library(skinning_core SHARED
   src/plugin/plugin_manager.cpp
   src/geometry/sparse_cholesky.cpp
   src/geometry/sparse_weights.cpp
+  src/geometry/face_rotations.cpp
+  src/geometry/poisson_stitching.cpp
   src/geometry/laplacian.cpp
   src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -78,3 +78,29 @@ inline PoseParameters bentTube(int boneCount, double degrees) {
 }
 
 }  // namespace skinning::test
+
+#ifdef SKINNING_HAVE_HARMONIC
+#include <map>
+#include <mutex>
+
+#include "harmonic_weight_solver.h"
+#include "test_data.h"
+
+namespace skinning::test {
+
+// Harmonic weights from the reference handles of a dataset, solved once per
+// process (the dataset must be present: use SKINNING_REQUIRE_DATASET first).
+inline const Eigen::MatrixXd& harmonicWeights(const std::string& name) {
+  static std::map<std::string, Eigen::MatrixXd> cache;
+  static std::mutex mutex;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = cache.find(name);
+  if (it == cache.end()) {
+    plugins::HarmonicWeightSolver solver;
+    it = cache.emplace(name, solver.solve(*dataset(name), referenceHandles(name))).first;
+  }
+  return it->second;
+}
+
+}  // namespace skinning::test
+#endif

@@ -1,0 +1,186 @@
+#include "skinning/geometry/face_rotations.h"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "skinning/error.h"
+#include "skinning/geometry/simd.h"
+
+namespace skinning {
+namespace {
+
+// Unique entries of a symmetric 4 x 4 matrix in (x, y, z, w) coefficient order:
+// xx xy xz xw yy yz yw zz zw ww, padded to 12 doubles for the blend kernel.
+constexpr int kUnique = 10;
+constexpr int kRow = 12;
+
+constexpr int kMaxIterations = 64;
+constexpr int kSquareEvery = 3;
+constexpr double kConvergedStep2 = 1e-28;  // squared change of the iterate
+
+// Power iteration on the 4 x 4 row-major A (overwritten by its normalized
+// powers). x: start on input, eigenvector on output. Returns the number of
+// products, or -1 if it did not converge.
+inline int powerIterate(double A[16], double x[4]) {
+  double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
+  if (!(n > 0)) {
+    x[0] = x[1] = x[2] = 0;
+    x[3] = 1;
+    n = 1;
+  }
+  for (int c = 0; c < 4; ++c) x[c] /= n;
+  for (int it = 1; it <= kMaxIterations; ++it) {
+    double y[4];
+    for (int r = 0; r < 4; ++r) y[r] = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3] * x[3];
+    const double n2 = y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3];
+    if (!(n2 > 1e-300)) return -1;  // start orthogonal to the range: let the fallback decide
+    const double inv = 1.0 / std::sqrt(n2);
+    double step2 = 0;
+    for (int c = 0; c < 4; ++c) {
+      y[c] *= inv;
+      step2 += (y[c] - x[c]) * (y[c] - x[c]);
+      x[c] = y[c];
+    }
+    if (step2 < kConvergedStep2) return it;
+    if (it % kSquareEvery == 0) {
+      // A <- A^2 / trace(A^2): squares the convergence ratio lambda_2 / lambda_1.
+      double S[16];
+      double trace = 0;
+      for (int r = 0; r < 4; ++r)
+        for (int c = r; c < 4; ++c) {
+          const double v = A[4 * r] * A[c] + A[4 * r + 1] * A[4 + c] + A[4 * r + 2] * A[8 + c] + A[4 * r + 3] * A[12 + c];
+          S[4 * r + c] = S[4 * c + r] = v;
+          if (r == c) trace += v;
+        }
+      if (!(trace > 1e-300)) return -1;
+      const double s = 1.0 / trace;
+      for (int k = 0; k < 16; ++k) A[k] = S[k] * s;
+    }
+  }
+  return -1;
+}
+
+inline void unpack(const double m[kUnique], double A[16]) {
+  A[0] = m[0], A[1] = A[4] = m[1], A[2] = A[8] = m[2], A[3] = A[12] = m[3];
+  A[5] = m[4], A[6] = A[9] = m[5], A[7] = A[13] = m[6];
+  A[10] = m[7], A[11] = A[14] = m[8];
+  A[15] = m[9];
+}
+
+// Fallback: the full symmetric eigen-decomposition.
+inline void eigenSolve(const double m[kUnique], double x[4]) {
+  double A[16];
+  unpack(m, A);
+  const Eigen::Matrix4d M = Eigen::Map<const Eigen::Matrix4d>(A);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> solver(M);
+  const Eigen::Vector4d v = solver.eigenvectors().col(3);
+  for (int c = 0; c < 4; ++c) x[c] = v[c];
+}
+
+struct FaceStats {
+  long long iterations = 0;
+  int fallbacks = 0;
+};
+
+SKINNING_SIMD_CLONES
+FaceStats faceKernel(Eigen::Index faces, const int* F /* column-major #F x 3 */, const double* vertexTable,
+                     const double* boneQuaternions /* 4 K */, const int* dominant, double* out /* 4 #F */) {
+  FaceStats stats;
+  for (Eigen::Index f = 0; f < faces; ++f) {
+    const double* a = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[f]);
+    const double* b = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[faces + f]);
+    const double* c = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[2 * faces + f]);
+    double m[kRow];
+    SKINNING_STORE4(m, SKINNING_LOAD4(a) + SKINNING_LOAD4(b) + SKINNING_LOAD4(c));
+    SKINNING_STORE4(m + 4, SKINNING_LOAD4(a + 4) + SKINNING_LOAD4(b + 4) + SKINNING_LOAD4(c + 4));
+    SKINNING_STORE4(m + 8, SKINNING_LOAD4(a + 8) + SKINNING_LOAD4(b + 8) + SKINNING_LOAD4(c + 8));
+    double A[16];
+    unpack(m, A);
+    double x[4];
+    const double* start = boneQuaternions + 4 * dominant[f];
+    for (int k = 0; k < 4; ++k) x[k] = start[k];
+    const int it = powerIterate(A, x);
+    if (it < 0) {
+      eigenSolve(m, x);
+      ++stats.fallbacks;
+    } else {
+      stats.iterations += it;
+    }
+    const double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
+    const double s = (x[3] < 0 ? -1.0 : 1.0) / n;
+    double* o = out + 4 * f;
+    for (int k = 0; k < 4; ++k) o[k] = x[k] * s;
+  }
+  return stats;
+}
+
+}  // namespace
+
+Eigen::Vector4d dominantEigenvector(const Eigen::Matrix4d& M, const Eigen::Vector4d& start, int* iterations) {
+  double A[16];
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) A[4 * r + c] = 0.5 * (M(r, c) + M(c, r));
+  double x[4] = {start[0], start[1], start[2], start[3]};
+  const int it = powerIterate(A, x);
+  if (it < 0) {
+    const double m[kUnique] = {M(0, 0), M(0, 1), M(0, 2), M(0, 3), M(1, 1), M(1, 2), M(1, 3), M(2, 2), M(2, 3), M(3, 3)};
+    eigenSolve(m, x);
+  }
+  if (iterations) *iterations = it;
+  return Eigen::Vector4d(x[0], x[1], x[2], x[3]).normalized();
+}
+
+void FaceRotationBlender::bind(const Eigen::MatrixXi& F, SparseWeights W) {
+  const Eigen::Index n = W.vertexCount();
+  if (F.rows() > 0 && (F.cols() != 3 || F.minCoeff() < 0 || F.maxCoeff() >= n))
+    throw Error("face rotations: F must be #F x 3 with indices in [0, " + std::to_string(n) + ")");
+  F_ = F;
+  W_ = std::move(W);
+  const int K = W_.boneCount();
+  // Dominant bone of each face: the largest h_k(f) = mean of the vertex weights.
+  dominant_.assign(static_cast<std::size_t>(F.rows()), 0);
+  std::vector<double> h(static_cast<std::size_t>(K), 0.0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int c = 0; c < 3; ++c)
+      for (int j = W_.begin(F(f, c)); j < W_.end(F(f, c)); ++j) h[W_.bone(j)] += W_.weight(j);
+    int best = 0;
+    for (int k = 1; k < K; ++k)
+      if (h[k] > h[best]) best = k;
+    dominant_[f] = best;
+    for (int c = 0; c < 3; ++c)
+      for (int j = W_.begin(F(f, c)); j < W_.end(F(f, c)); ++j) h[W_.bone(j)] = 0.0;
+  }
+  boneTable_.assign(kRow * static_cast<std::size_t>(K), 0.0);
+  quaternions_.assign(4 * static_cast<std::size_t>(K), 0.0);
+  vertexTable_.assign(kRow * static_cast<std::size_t>(n), 0.0);
+}
+
+void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::vector<Eigen::Quaterniond>& out) {
+  const int K = W_.boneCount();
+  if (static_cast<int>(bones.size()) != K)
+    throw Error("face rotations: " + std::to_string(bones.size()) + " bone transforms for weights of " +
+                std::to_string(K) + " bones");
+  std::vector<double>& quaternions = quaternions_;
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Vector4d q = bones[k].rotation.coeffs().normalized();
+    double* t = boneTable_.data() + kRow * k;
+    t[0] = q[0] * q[0], t[1] = q[0] * q[1], t[2] = q[0] * q[2], t[3] = q[0] * q[3];
+    t[4] = q[1] * q[1], t[5] = q[1] * q[2], t[6] = q[1] * q[3];
+    t[7] = q[2] * q[2], t[8] = q[2] * q[3];
+    t[9] = q[3] * q[3];
+    for (int c = 0; c < 4; ++c) quaternions[4 * k + c] = q[c];
+  }
+  blendTable12(W_, boneTable_.data(), vertexTable_.data());
+  out.resize(static_cast<std::size_t>(F_.rows()));
+  static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double));
+  const FaceStats stats = faceKernel(F_.rows(), F_.data(), vertexTable_.data(), quaternions.data(), dominant_.data(),
+                                     reinterpret_cast<double*>(out.data()));
+  fallbacks_ = stats.fallbacks;
+  const Eigen::Index solved = F_.rows() - stats.fallbacks;
+  meanIterations_ = solved > 0 ? static_cast<double>(stats.iterations) / static_cast<double>(solved) : 0.0;
+}
+
+}  // namespace skinning
