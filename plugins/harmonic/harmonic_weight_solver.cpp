@@ -48,10 +48,10 @@ Components laplacianComponents(const Mesh& mesh) {
 }
 
 // The vertex with anchored[s] set that is nearest to any vertex of `component`.
-// With c the component's centroid and r its radius around c, |s - c| - r is a
-// lower bound of the distance from s to the component; anchored vertices are
-// visited by increasing bound, and only until the bound exceeds the best
-// distance found.
+// With c the component's centroid and r its radius around c, the distance from
+// s to the component lies in [|s - c| - r, |s - c| + r]. Only the anchored
+// vertices whose lower bound is below the smallest upper bound can be nearest;
+// they are visited by increasing lower bound until it exceeds the best distance.
 int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& component,
                           const std::vector<char>& anchored) {
   Eigen::RowVector3d centroid = Eigen::RowVector3d::Zero();
@@ -60,15 +60,19 @@ int nearestAnchoredVertex(const Eigen::MatrixXd& V, const std::vector<int>& comp
   double radius = 0;
   for (int v : component) radius = std::max(radius, (V.row(v) - centroid).norm());
 
+  const Eigen::VectorXd toCentroid = (V.rowwise() - centroid).rowwise().norm();
+  double upper = std::numeric_limits<double>::infinity();
+  for (Eigen::Index s = 0; s < V.rows(); ++s)
+    if (anchored[s]) upper = std::min(upper, toCentroid(s) + radius);
   std::vector<std::pair<double, int>> candidates;  // (lower bound, anchored vertex)
   for (Eigen::Index s = 0; s < V.rows(); ++s)
-    if (anchored[s]) candidates.emplace_back(std::max(0.0, (V.row(s) - centroid).norm() - radius), int(s));
+    if (anchored[s] && toCentroid(s) - radius <= upper) candidates.emplace_back(toCentroid(s) - radius, int(s));
   std::sort(candidates.begin(), candidates.end());
 
   int best = -1;
   double bestDistance = std::numeric_limits<double>::infinity();
   for (const auto& [bound, s] : candidates) {
-    if (bound * bound >= bestDistance) break;
+    if (bound > 0 && bound * bound >= bestDistance) break;
     for (int v : component) {
       const double d = (V.row(s) - V.row(v)).squaredNorm();
       if (d < bestDistance) bestDistance = d, best = s;
