@@ -35,7 +35,12 @@ struct Command {
 };
 
 void printStatistics(const Statistics& stats, const std::string& indent = "  ") {
+  const auto flags = std::cout.flags();
+  const auto precision = std::cout.precision(6);
+  std::cout << std::defaultfloat;
   for (const auto& [name, value] : stats) std::cout << indent << name << ": " << value << '\n';
+  std::cout.flags(flags);
+  std::cout.precision(precision);
 }
 
 std::string datasetArgument(const Arguments& args) {
