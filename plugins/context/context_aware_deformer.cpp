@@ -26,6 +26,19 @@ void polarDecomposition(const Eigen::Matrix3d& T, Eigen::Matrix3d& Q, Eigen::Mat
   S = 0.5 * (S + S.transpose()).eval();
 }
 
+// exp of the pure quaternion (0, v): (cos |v|, sin |v| v / |v|). For the small
+// angles of blended nuance rotations, Taylor series in |v|^2 (no square root, sine
+// or cosine; truncation error below 1e-17 for |v| < 0.25); the library functions
+// otherwise.
+Eigen::Quaterniond expSmall(const Eigen::Vector3d& v) {
+  const double x2 = v.squaredNorm();
+  if (x2 >= 0.0625) return quaternionExp(v);
+  // cos x = sum (-1)^k x^2k / (2k)!,  sin x / x = sum (-1)^k x^2k / (2k+1)!
+  const double c = 1 - x2 / 2 * (1 - x2 / 12 * (1 - x2 / 30 * (1 - x2 / 56 * (1 - x2 / 90 * (1 - x2 / 132 * (1 - x2 / 182))))));
+  const double s = 1 - x2 / 6 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110 * (1 - x2 / 156 * (1 - x2 / 210))))));
+  return Eigen::Quaterniond(c, s * v.x(), s * v.y(), s * v.z());
+}
+
 }  // namespace
 
 ContextAwareDeformer::ContextAwareDeformer(ContextOptions options) : options_(options) {
@@ -291,7 +304,7 @@ void ContextAwareDeformer::deformFace(const SkeletonPose& pose, Eigen::MatrixXd&
       }
       Eigen::Matrix3d stretch;
       stretch << s[0], s[3], s[4], s[3], s[1], s[5], s[4], s[5], s[2];
-      targets_[f].noalias() = (faceRotations_[f] * quaternionExp(omega)).toRotationMatrix() * stretch;
+      targets_[f].noalias() = (faceRotations_[f] * expSmall(omega)).toRotationMatrix() * stretch;
     }
   } else {
     for (Eigen::Index f = 0; f < m; ++f) {

@@ -1,5 +1,6 @@
 #include "skinning/geometry/face_rotations.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -19,45 +20,49 @@ constexpr int kRow = 12;
 
 constexpr int kMaxIterations = 64;
 constexpr int kSquareEvery = 3;
-constexpr double kConvergedStep2 = 1e-28;  // squared change of the iterate
+constexpr double kConvergedStep2 = 1e-28;  // squared sine of the last step's angle
 
 // Power iteration on the 4 x 4 row-major A (overwritten by its normalized
-// powers). x: start on input, eigenvector on output. Returns the number of
-// products, or -1 if it did not converge.
+// powers). x: start on input (non-zero), eigenvector (not normalized) on output.
+// Returns the number of products, or -1 if it did not converge.
+//
+// The iterate is not normalized every step: the next product only waits for the
+// previous one (a short chain of multiply-adds), while the convergence test --
+// the part of y orthogonal to x, relative to |y| -- runs beside it. A's largest
+// eigenvalue is at most trace(A) <= 3 (three vertices' weights of sum 1), so
+// between the normalizations at each squaring the iterate cannot overflow.
 inline int powerIterate(double A[16], double x[4]) {
-  double n = std::sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3]);
-  if (!(n > 0)) {
-    x[0] = x[1] = x[2] = 0;
-    x[3] = 1;
-    n = 1;
-  }
-  for (int c = 0; c < 4; ++c) x[c] /= n;
   for (int it = 1; it <= kMaxIterations; ++it) {
     double y[4];
     for (int r = 0; r < 4; ++r) y[r] = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3] * x[3];
-    const double n2 = y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3];
-    if (!(n2 > 1e-300)) return -1;  // start orthogonal to the range: let the fallback decide
-    const double inv = 1.0 / std::sqrt(n2);
-    double step2 = 0;
-    for (int c = 0; c < 4; ++c) {
-      y[c] *= inv;
-      step2 += (y[c] - x[c]) * (y[c] - x[c]);
-      x[c] = y[c];
+    const double xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
+    const double xy = x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
+    const double yy = y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3];
+    if (!(yy > 1e-200 * xx)) return -1;  // start orthogonal to the range: let the fallback decide
+    const double c = xy / xx;
+    double orthogonal2 = 0;
+    for (int k = 0; k < 4; ++k) {
+      const double e = y[k] - c * x[k];
+      orthogonal2 += e * e;
+      x[k] = y[k];
     }
-    if (step2 < kConvergedStep2) return it;
+    if (orthogonal2 <= kConvergedStep2 * yy) return it;
     if (it % kSquareEvery == 0) {
       // A <- A^2 / trace(A^2): squares the convergence ratio lambda_2 / lambda_1.
       double S[16];
       double trace = 0;
       for (int r = 0; r < 4; ++r)
-        for (int c = r; c < 4; ++c) {
-          const double v = A[4 * r] * A[c] + A[4 * r + 1] * A[4 + c] + A[4 * r + 2] * A[8 + c] + A[4 * r + 3] * A[12 + c];
-          S[4 * r + c] = S[4 * c + r] = v;
-          if (r == c) trace += v;
+        for (int c2 = r; c2 < 4; ++c2) {
+          const double v =
+              A[4 * r] * A[c2] + A[4 * r + 1] * A[4 + c2] + A[4 * r + 2] * A[8 + c2] + A[4 * r + 3] * A[12 + c2];
+          S[4 * r + c2] = S[4 * c2 + r] = v;
+          if (r == c2) trace += v;
         }
       if (!(trace > 1e-300)) return -1;
       const double s = 1.0 / trace;
       for (int k = 0; k < 16; ++k) A[k] = S[k] * s;
+      const double n = 1.0 / std::sqrt(yy);
+      for (int k = 0; k < 4; ++k) x[k] *= n;
     }
   }
   return -1;
@@ -87,9 +92,16 @@ struct FaceStats {
 
 SKINNING_SIMD_CLONES
 FaceStats faceKernel(Eigen::Index faces, const int* F /* column-major #F x 3 */, const double* vertexTable,
-                     const double* boneQuaternions /* 4 K */, const int* dominant, double* out /* 4 #F */) {
+                     const double* boneQuaternions /* 4 K */, const int* dominant, const unsigned char* single,
+                     double* out /* 4 #F */) {
   FaceStats stats;
   for (Eigen::Index f = 0; f < faces; ++f) {
+    if (single[f]) {  // one bone: its rotation, exactly
+      const double* q = boneQuaternions + 4 * dominant[f];
+      const double s = q[3] < 0 ? -1.0 : 1.0;
+      for (int k = 0; k < 4; ++k) out[4 * f + k] = s * q[k];
+      continue;
+    }
     const double* a = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[f]);
     const double* b = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[faces + f]);
     const double* c = vertexTable + kRow * static_cast<std::ptrdiff_t>(F[2 * faces + f]);
@@ -123,7 +135,10 @@ Eigen::Vector4d dominantEigenvector(const Eigen::Matrix4d& M, const Eigen::Vecto
   double A[16];
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c) A[4 * r + c] = 0.5 * (M(r, c) + M(c, r));
-  double x[4] = {start[0], start[1], start[2], start[3]};
+  const double norm = start.norm();
+  double x[4] = {1, 0, 0, 0};
+  if (norm > 0)
+    for (int k = 0; k < 4; ++k) x[k] = start[k] / norm;
   const int it = powerIterate(A, x);
   if (it < 0) {
     const double m[kUnique] = {M(0, 0), M(0, 1), M(0, 2), M(0, 3), M(1, 1), M(1, 2), M(1, 3), M(2, 2), M(2, 3), M(3, 3)};
@@ -142,6 +157,7 @@ void FaceRotationBlender::bind(const Eigen::MatrixXi& F, SparseWeights W) {
   const int K = W_.boneCount();
   // Dominant bone of each face: the largest h_k(f) = mean of the vertex weights.
   dominant_.assign(static_cast<std::size_t>(F.rows()), 0);
+  single_.assign(static_cast<std::size_t>(F.rows()), 0);
   std::vector<double> h(static_cast<std::size_t>(K), 0.0);
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     for (int c = 0; c < 3; ++c)
@@ -150,9 +166,12 @@ void FaceRotationBlender::bind(const Eigen::MatrixXi& F, SparseWeights W) {
     for (int k = 1; k < K; ++k)
       if (h[k] > h[best]) best = k;
     dominant_[f] = best;
+    single_[f] = h[best] == 3.0 && W_.end(F(f, 0)) - W_.begin(F(f, 0)) == 1 &&
+                 W_.end(F(f, 1)) - W_.begin(F(f, 1)) == 1 && W_.end(F(f, 2)) - W_.begin(F(f, 2)) == 1;
     for (int c = 0; c < 3; ++c)
       for (int j = W_.begin(F(f, c)); j < W_.end(F(f, c)); ++j) h[W_.bone(j)] = 0.0;
   }
+  singleBoneFaces_ = static_cast<int>(std::count(single_.begin(), single_.end(), 1));
   boneTable_.assign(kRow * static_cast<std::size_t>(K), 0.0);
   quaternions_.assign(4 * static_cast<std::size_t>(K), 0.0);
   vertexTable_.assign(kRow * static_cast<std::size_t>(n), 0.0);
@@ -177,9 +196,9 @@ void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::v
   out.resize(static_cast<std::size_t>(F_.rows()));
   static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double));
   const FaceStats stats = faceKernel(F_.rows(), F_.data(), vertexTable_.data(), quaternions.data(), dominant_.data(),
-                                     reinterpret_cast<double*>(out.data()));
+                                     single_.data(), reinterpret_cast<double*>(out.data()));
   fallbacks_ = stats.fallbacks;
-  const Eigen::Index solved = F_.rows() - stats.fallbacks;
+  const Eigen::Index solved = F_.rows() - stats.fallbacks - singleBoneFaces_;
   meanIterations_ = solved > 0 ? static_cast<double>(stats.iterations) / static_cast<double>(solved) : 0.0;
 }
 

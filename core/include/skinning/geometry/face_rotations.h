@@ -12,7 +12,8 @@
 //      entries; #V rows instead of #F: h is the mean of vertex weights, so M_f is
 //      the mean of its vertices' M_v -- exactly),
 //   2. M_f = (M_a + M_b + M_c) / 3,
-//   3. the dominant eigenvector of M_f (positive semi-definite) by power
+//   3. the dominant eigenvector of M_f (positive semi-definite) -- for a face
+//      whose vertices follow one bone only, that bone's q -- by power
 //      iteration warm-started at the face's dominant bone's quaternion, squaring
 //      the matrix every few steps so slow cases converge fast too, with Eigen's
 //      SelfAdjointEigenSolver as the fallback if it has not converged in time.
@@ -48,20 +49,25 @@ class FaceRotationBlender {
   const SparseWeights& weights() const { return W_; }
   // The bone with the largest h_k(f) of each face (#F).
   const std::vector<int>& dominantBones() const { return dominant_; }
-  // Of the last blend(): mean matrix-vector products per face, and the number of
-  // faces that needed the fallback eigen-solver.
+  // Of the last blend(): mean matrix-vector products per face (over the faces
+  // that need the iteration), and the number of faces that needed the fallback
+  // eigen-solver. Faces whose vertices all follow a single bone (inside a
+  // handle) take that bone's rotation directly.
   double meanIterations() const { return meanIterations_; }
   int fallbacks() const { return fallbacks_; }
+  int singleBoneFaces() const { return singleBoneFaces_; }
 
  private:
   Eigen::MatrixXi F_;
   SparseWeights W_;
   std::vector<int> dominant_;
+  std::vector<unsigned char> single_;  // faces whose three vertices follow one bone only
   std::vector<double> boneTable_;    // 12 K: unique entries of q_k q_k^T (padded)
   std::vector<double> quaternions_;  // 4 K: q_k (warm starts)
   std::vector<double> vertexTable_;  // 12 #V: M_v
   double meanIterations_ = 0;
   int fallbacks_ = 0;
+  int singleBoneFaces_ = 0;
 };
 
 }  // namespace skinning

@@ -1,0 +1,143 @@
+// Benchmarks of the deformers on the reference datasets (single thread). Run with
+// --benchmark_repetitions=5 --benchmark_report_aggregates_only=true and read the
+// medians (the machines are shared and noisy).
+//
+//   BM_Deform/<dataset>/<method>  one deform() of a bound deformer (bind is done
+//                                 once, outside the timing loop), milliseconds
+//   BM_Bind/<dataset>/<method>    one bind() (sparse weights, factorization,
+//                                 example unposing), milliseconds
+//
+// Weights: harmonic weights from the reference handles, solved once per dataset.
+// The pose: the middle reference frame of the dataset's animation. Counters carry
+// a few of the deformer's statistics (stitching residual, influences per vertex).
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+
+#include "context_aware_deformer.h"
+#include "dual_quaternion_skinning.h"
+#include "harmonic_weight_solver.h"
+#include "linear_blend_skinning.h"
+#include "per_face_skinning.h"
+
+namespace {
+
+using namespace skinning;
+
+struct Prepared {
+  Character character;
+  Eigen::VectorXi handles;
+  Eigen::MatrixXd weights;
+  SkeletonPose pose;
+};
+
+const Prepared* prepare(const std::string& name) {
+  static std::map<std::string, std::unique_ptr<Prepared>> cache;
+  auto it = cache.find(name);
+  if (it != cache.end()) return it->second.get();
+  const char* env = std::getenv("SKINNING_SHARED_DATA");
+  const std::filesystem::path dir = std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / name;
+  std::unique_ptr<Prepared> p;
+  if (std::filesystem::exists(dir / "rest.obj")) {
+    const WarningSink quiet = setWarningSink([](const std::string&) {});
+    p = std::make_unique<Prepared>();
+    p->character = Character::load(dir);
+    const Character& c = p->character;
+    p->handles = loadHandles(c.handlesPath(), c.mesh.vertexCount(), c.skeleton.boneCount());
+    plugins::HarmonicWeightSolver solver;
+    p->weights = solver.solve(c, p->handles);
+    const PoseParameters frame =
+        c.animation ? c.animation->frame(c.animation->frameCount() / 2) : PoseParameters::rest(c.skeleton.boneCount());
+    p->pose = forwardKinematics(c.skeleton, frame);
+    setWarningSink(quiet);
+  }
+  return (cache[name] = std::move(p)).get();
+}
+
+struct Method {
+  std::string label;
+  const DeformerInfo info;
+  std::vector<std::string> parameters;
+};
+
+const std::vector<Method>& methods() {
+  static const std::vector<Method> all = {
+      {"lbs", plugins::LinearBlendSkinning::info(), {}},
+      {"lbs(max-influences=8)", plugins::LinearBlendSkinning::info(), {"max-influences=8"}},
+      {"dqs", plugins::DualQuaternionSkinning::info(), {}},
+      {"perface", plugins::PerFaceSkinning::info(), {}},
+      {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
+      {"context(face-linear)", plugins::ContextAwareDeformer::info(), {"mode=face-linear"}},
+      {"context(face-polar)", plugins::ContextAwareDeformer::info(), {"mode=face-polar"}},
+  };
+  return all;
+}
+
+std::unique_ptr<Deformer> create(const Method& m) {
+  ParameterSet p = m.info.defaults();
+  for (const auto& a : m.parameters) p.assign(a);
+  return m.info.create(p);
+}
+
+double statistic(const Statistics& statistics, const std::string& name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  return -1.0;
+}
+
+void BM_Deform(benchmark::State& state, const std::string& dataset, const Method& method) {
+  const Prepared* p = prepare(dataset);
+  if (!p) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
+  const Character& c = p->character;
+  if (method.info.capabilities.needsExamples && c.examples.empty())
+    return state.SkipWithError("no example shapes in this dataset");
+  const WarningSink quiet = setWarningSink([](const std::string&) {});
+  auto deformer = create(method);
+  deformer->bind({c.mesh, c.skeleton, p->weights, p->handles, c.examples});
+  setWarningSink(quiet);
+  Eigen::MatrixXd V;
+  deformer->deform(p->pose, V);  // warm-up, sizes V
+  for (auto _ : state) {
+    deformer->deform(p->pose, V);
+    benchmark::DoNotOptimize(V.data());
+    benchmark::ClobberMemory();
+  }
+  const Statistics s = deformer->statistics();
+  if (const double r = statistic(s, "stitching residual"); r >= 0) state.counters["residual"] = r;
+  if (const double r = statistic(s, "influences per vertex"); r >= 0) state.counters["nnz/v"] = r;
+}
+
+void BM_Bind(benchmark::State& state, const std::string& dataset, const Method& method) {
+  const Prepared* p = prepare(dataset);
+  if (!p) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
+  const Character& c = p->character;
+  if (method.info.capabilities.needsExamples && c.examples.empty())
+    return state.SkipWithError("no example shapes in this dataset");
+  const WarningSink quiet = setWarningSink([](const std::string&) {});
+  for (auto _ : state) {
+    auto deformer = create(method);
+    deformer->bind({c.mesh, c.skeleton, p->weights, p->handles, c.examples});
+    benchmark::DoNotOptimize(deformer.get());
+  }
+  setWarningSink(quiet);
+}
+
+const bool registered = [] {
+  for (const std::string dataset : {"context-aware", "doozy"})
+    for (const Method& m : methods()) {
+      benchmark::RegisterBenchmark(("BM_Deform/" + dataset + "/" + m.label).c_str(), BM_Deform, dataset, m)
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("BM_Bind/" + dataset + "/" + m.label).c_str(), BM_Bind, dataset, m)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(2);
+    }
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
