@@ -5,7 +5,7 @@
 //   skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]
 //                   [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]
 //                   [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh]
-//                   [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]
+//                   [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH] [--obj FILE.obj]
 //                   [--screenshot FILE.png | --record FILE.gif [--frames N]]
 #include <QApplication>
 #include <QDir>
@@ -32,13 +32,13 @@ int main(int argc, char** argv) {
     const cli::Arguments args(argc, argv, 1,
                               {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param",
                                "solver-param", "color", "bone", "duration", "time", "yaw", "pitch", "size",
-                               "screenshot", "record", "frames"},
+                               "screenshot", "record", "frames", "obj"},
                               {"no-skeleton", "no-mesh"});
     if (args.helpRequested()) {
       std::cout << "usage: skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
                    "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
                    "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh] [--duration D]\n"
-                   "       [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]\n"
+                   "       [--time T] [--yaw DEG] [--pitch DEG] [--size WxH] [--obj FILE.obj (shown instead of the deformation)]\n"
                    "       [--screenshot FILE.png | --record FILE.gif [--frames N]]\n";
       return 0;
     }
@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     settings.pitch = args.number("pitch", 10.0);
     settings.showSkeleton = !args.has("no-skeleton");
     settings.showMesh = !args.has("no-mesh");
+    settings.staticMesh = QString::fromStdString(args.value("obj", ""));
 
     PluginManager plugins;
     plugins.loadDefaultPaths();

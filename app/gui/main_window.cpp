@@ -5,6 +5,7 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
@@ -21,6 +22,8 @@
 
 #include "colors.h"
 #include "skinning/error.h"
+#include "skinning/io/dmat.h"
+#include "skinning/io/obj.h"
 
 namespace skinning::gui {
 
@@ -242,6 +245,17 @@ void MainWindow::loadDataset(const QString& dir) {
   }
   settings_.dataset = dir;
   const Character& c = *character_;
+  staticV_.resize(0, 3);
+  if (!settings_.staticMesh.isEmpty()) {
+    try {
+      staticV_ = io::readObj(settings_.staticMesh.toStdString()).mesh.V;
+      io::expectShape(settings_.staticMesh.toStdString(), staticV_.rows(), staticV_.cols(), c.mesh.vertexCount(), 3);
+    } catch (const std::exception& e) {
+      configurationError_ = e.what();
+      appendLog(QString("error: ") + e.what());
+      staticV_.resize(0, 3);
+    }
+  }
   datasetLabel_->setText(QString("%1\n%2 vertices, %3 faces, %4 bones, %5 reference frames, %6 examples")
                              .arg(dir)
                              .arg(c.mesh.vertexCount())
@@ -387,7 +401,10 @@ void MainWindow::refreshFrame() {
     Eigen::MatrixXd V;
     const auto start = std::chrono::steady_clock::now();
     try {
-      s.deformer().deform(pose, V);
+      if (staticV_.rows() > 0)
+        V = staticV_;
+      else
+        s.deformer().deform(pose, V);
     } catch (const std::exception& e) {
       appendLog(QString("error: ") + e.what());
       return;
@@ -398,7 +415,8 @@ void MainWindow::refreshFrame() {
     else
       view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);
-    const QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
+    QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
+    if (staticV_.rows() > 0) name = QFileInfo(settings_.staticMesh).fileName();
     view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
   };
   show(*pipeline_->a, viewA_);

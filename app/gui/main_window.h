@@ -42,6 +42,7 @@ struct ViewerSettings {
   bool showSkeleton = true;
   bool showMesh = true;
   double yaw = 0, pitch = 10;
+  QString staticMesh;                   // an OBJ (same vertex count) shown instead of the deformed mesh
 };
 
 class MainWindow : public QMainWindow {
@@ -81,6 +82,7 @@ class MainWindow : public QMainWindow {
   bool busy_ = false, rebuildPending_ = false;
   QString lastError_, configurationError_;
   double time_ = 0;
+  Eigen::MatrixXd staticV_;  // from ViewerSettings::staticMesh
   QTimer timer_;
 
   OrbitCamera camera_;
