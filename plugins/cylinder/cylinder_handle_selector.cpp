@@ -1,9 +1,6 @@
 #include "cylinder_handle_selector.h"
 
-#include <chrono>
-
 #include "bone_proximity.h"
-#include "handle_claims.h"
 
 namespace skinning::plugins {
 namespace {
@@ -25,35 +22,31 @@ CylinderHandleSelector::CylinderHandleSelector(CylinderOptions options) : option
 }
 
 Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
-  const auto start = std::chrono::steady_clock::now();
-  const Eigen::MatrixXd& V = character.mesh.V;
   const Skeleton& skeleton = character.skeleton;
-  if (V.rows() == 0) throw Error("cylinder handles: the mesh has no vertices");
-  if (skeleton.boneCount() == 0) throw Error("cylinder handles: the skeleton has no bones");
-
-  const BoneProximity proximity(V);
-  HandleClaims claims(V.rows());
+  const CylinderOptions options = options_;
   int trimmedEnds = 0;
-  for (int k = 0; k < skeleton.boneCount(); ++k) {
-    const Eigen::Vector3d a = skeleton.heads().row(k), b = skeleton.tails().row(k);
+  auto cylinder = [&](int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const BoneProximity& proximity,
+                      HandleClaims& claims) {
     const double tolerance = 1e-6 * (b - a).norm();
-    const bool trimHead = options_.trim > 0 && isJoint(skeleton, k, a.transpose(), tolerance);
-    const bool trimTail = options_.trim > 0 && isJoint(skeleton, k, b.transpose(), tolerance);
+    const bool trimHead = options.trim > 0 && isJoint(skeleton, bone, a.transpose(), tolerance);
+    const bool trimTail = options.trim > 0 && isJoint(skeleton, bone, b.transpose(), tolerance);
     trimmedEnds += trimHead + trimTail;
-    const double from = trimHead ? options_.trim : 0.0, to = trimTail ? 1.0 - options_.trim : 1.0;
+    const double from = trimHead ? options.trim : 0.0, to = trimTail ? 1.0 - options.trim : 1.0;
     // Inside the capsule and projecting between the (trimmed) ends = inside the cylinder.
     const Eigen::Vector3d middle = 0.5 * (a + b);
-    const double radius = options_.radius * proximity.nearestVertexDistance(middle, middle);
+    const double radius = options.radius * proximity.nearestVertexDistance(middle, middle);
     for (const auto& hit : proximity.verticesWithin(a, b, radius))
-      if (hit.along >= from && hit.along <= to) claims.claim(hit.vertex, k, hit.distance);
-  }
+      if (hit.along >= from && hit.along <= to) claims.claim(hit.vertex, bone, hit.distance);
+  };
+  const Eigen::VectorXi handles = selectAroundBones(character, "cylinder", cylinder, report_);
+  trimmedJointEnds_ = trimmedEnds;
+  return handles;
+}
 
-  statistics_ = reportSelection("cylinder", claims.handles(), skeleton.boneCount());
-  statistics_.emplace_back("contested vertices", double(claims.contested()));
-  statistics_.emplace_back("trimmed joint ends", double(trimmedEnds));
-  statistics_.emplace_back(
-      "select ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  return claims.handles();
+Statistics CylinderHandleSelector::statistics() const {
+  Statistics statistics = report_.statistics();
+  statistics.emplace_back("trimmed joint ends", double(trimmedJointEnds_));
+  return statistics;
 }
 
 HandleSelectorInfo CylinderHandleSelector::info() {

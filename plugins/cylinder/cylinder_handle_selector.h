@@ -14,6 +14,7 @@
 //
 // Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
 // Output: #V bone indices or -1.
+#include "handle_claims.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
@@ -29,15 +30,19 @@ class CylinderHandleSelector : public HandleSelector {
   // Throws Error for a mesh without vertices or a skeleton without bones; warns
   // about bones that got no vertex (a short bone whose trimmed cylinder is empty).
   Eigen::VectorXi select(const Character& character) override;
-  // Of the last select(): per-bone counts ("bone k vertices"), "handle vertices",
-  // "bones without handles", "contested vertices", "trimmed joint ends", "select ms".
-  Statistics statistics() const { return statistics_; }
+  // What the last select() chose (per-bone counts, empty bones, contested
+  // vertices, duration) and how many bone ends it trimmed as joints;
+  // statistics() gives the same as named numbers ("trimmed joint ends" included).
+  const SelectionReport& report() const { return report_; }
+  int trimmedJointEnds() const { return trimmedJointEnds_; }
+  Statistics statistics() const;
 
   static HandleSelectorInfo info();
 
  private:
   CylinderOptions options_;
-  Statistics statistics_;
+  SelectionReport report_;
+  int trimmedJointEnds_ = 0;
 };
 
 }  // namespace skinning::plugins

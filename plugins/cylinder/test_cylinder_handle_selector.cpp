@@ -14,13 +14,6 @@ using plugins::CylinderOptions;
 
 namespace {
 
-double statistic(const Statistics& statistics, const std::string& name) {
-  for (const auto& [key, value] : statistics)
-    if (key == name) return value;
-  ADD_FAILURE() << "no statistic '" << name << "'";
-  return std::numeric_limits<double>::quiet_NaN();
-}
-
 // The definition by brute force: inside bone k's cylinder (radius relative to
 // the distance from its midpoint to the nearest vertex, trimmed at joint ends),
 // nearest claiming bone wins.
@@ -70,8 +63,8 @@ TEST(CylinderHandleSelector, TrimsTheTubeAtTheJointsButNotAtTheFreeEnds) {
     if (V(v, 0) == 0.0) EXPECT_EQ(H(v), 0) << "vertex " << v;
     if (V(v, 0) == 4.0) EXPECT_EQ(H(v), 3) << "vertex " << v;
   }
-  EXPECT_EQ(statistic(selector.statistics(), "trimmed joint ends"), 6);
-  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 0);
+  EXPECT_EQ(selector.trimmedJointEnds(), 6);
+  EXPECT_TRUE(selector.report().emptyBones.empty());
   EXPECT_EQ(H, bruteForceCylinder(tube.character, 2.0, 0.2));
 }
 
@@ -81,7 +74,7 @@ TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
   const Eigen::VectorXi H = selector.select(tube.character);
   for (Eigen::Index v = 0; v < H.size(); ++v)
     if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) EXPECT_EQ(H(v), 1);
-  EXPECT_EQ(statistic(selector.statistics(), "contested vertices"), 3 * 24);  // three joint rings
+  EXPECT_EQ(selector.report().contested, 3 * 24);  // three joint rings
   EXPECT_EQ((H.array() >= 0).count(), H.size());                           // the whole tube
 }
 

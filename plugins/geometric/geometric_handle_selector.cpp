@@ -1,9 +1,6 @@
 #include "geometric_handle_selector.h"
 
-#include <chrono>
-
 #include "bone_proximity.h"
-#include "handle_claims.h"
 
 namespace skinning::plugins {
 
@@ -12,26 +9,14 @@ GeometricHandleSelector::GeometricHandleSelector(GeometricOptions options) : opt
 }
 
 Eigen::VectorXi GeometricHandleSelector::select(const Character& character) {
-  const auto start = std::chrono::steady_clock::now();
-  const Eigen::MatrixXd& V = character.mesh.V;
-  const Skeleton& skeleton = character.skeleton;
-  if (V.rows() == 0) throw Error("geometric handles: the mesh has no vertices");
-  if (skeleton.boneCount() == 0) throw Error("geometric handles: the skeleton has no bones");
-
-  const BoneProximity proximity(V);
-  HandleClaims claims(V.rows());
-  for (int k = 0; k < skeleton.boneCount(); ++k) {
-    const Eigen::Vector3d a = skeleton.heads().row(k), b = skeleton.tails().row(k);
+  const double factor = options_.factor;
+  auto capsule = [factor](int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                          const BoneProximity& proximity, HandleClaims& claims) {
     // The relative tolerance keeps the nearest vertex itself inside for factor = 1.
-    const double radius = options_.factor * proximity.nearestVertexDistance(a, b) * (1.0 + 1e-9);
-    for (const auto& hit : proximity.verticesWithin(a, b, radius)) claims.claim(hit.vertex, k, hit.distance);
-  }
-
-  statistics_ = reportSelection("geometric", claims.handles(), skeleton.boneCount());
-  statistics_.emplace_back("contested vertices", double(claims.contested()));
-  statistics_.emplace_back(
-      "select ms", std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
-  return claims.handles();
+    const double radius = factor * proximity.nearestVertexDistance(a, b) * (1.0 + 1e-9);
+    for (const auto& hit : proximity.verticesWithin(a, b, radius)) claims.claim(hit.vertex, bone, hit.distance);
+  };
+  return selectAroundBones(character, "geometric", capsule, report_);
 }
 
 HandleSelectorInfo GeometricHandleSelector::info() {

@@ -9,6 +9,7 @@
 //
 // Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
 // Output: #V bone indices or -1.
+#include "handle_claims.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
@@ -24,16 +25,16 @@ class GeometricHandleSelector : public HandleSelector {
   // Warns about bones that got no vertex (possible only when a nearer bone took
   // all of theirs).
   Eigen::VectorXi select(const Character& character) override;
-  // Of the last select(): per-bone counts ("bone k vertices"), "handle vertices",
-  // "bones without handles", "contested vertices" (claimed by several bones),
-  // "select ms".
-  Statistics statistics() const { return statistics_; }
+  // What the last select() chose (per-bone counts, empty bones, contested
+  // vertices, duration); statistics() gives the same as named numbers.
+  const SelectionReport& report() const { return report_; }
+  Statistics statistics() const { return report_.statistics(); }
 
   static HandleSelectorInfo info();
 
  private:
   GeometricOptions options_;
-  Statistics statistics_;
+  SelectionReport report_;
 };
 
 }  // namespace skinning::plugins

@@ -1,9 +1,9 @@
 #include "handle_claims.h"
 
+#include <chrono>
 #include <limits>
-#include <vector>
 
-#include "skinning/character.h"
+#include "bone_proximity.h"
 
 namespace skinning::plugins {
 
@@ -24,25 +24,45 @@ void HandleClaims::claim(int vertex, int bone, double distance) {
   }
 }
 
-Statistics reportSelection(const std::string& selector, const Eigen::VectorXi& handles, int boneCount) {
-  const std::vector<int> counts = handleCounts(handles, boneCount);
-  Statistics statistics;
+Statistics SelectionReport::statistics() const {
+  Statistics statistics{{"handle vertices", double(handleVertices)},
+                        {"bones without handles", double(emptyBones.size())},
+                        {"contested vertices", double(contested)},
+                        {"select ms", milliseconds}};
+  for (std::size_t k = 0; k < boneVertices.size(); ++k)
+    statistics.emplace_back("bone " + std::to_string(k) + " vertices", double(boneVertices[k]));
+  return statistics;
+}
+
+Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
+                                  const BoneClaimer& claimBone, SelectionReport& report) {
+  const auto start = std::chrono::steady_clock::now();
+  const Eigen::MatrixXd& V = character.mesh.V;
+  const Skeleton& skeleton = character.skeleton;
+  const int boneCount = skeleton.boneCount();
+  if (V.rows() == 0) throw Error(selector + " handles: the mesh has no vertices");
+  if (boneCount == 0) throw Error(selector + " handles: the skeleton has no bones");
+
+  const BoneProximity proximity(V);
+  HandleClaims claims(V.rows());
+  for (int k = 0; k < boneCount; ++k) claimBone(k, skeleton.heads().row(k), skeleton.tails().row(k), proximity, claims);
+
+  report = SelectionReport{};
+  report.boneVertices = handleCounts(claims.handles(), boneCount);
+  report.contested = claims.contested();
   std::string empty;
-  int emptyCount = 0, total = 0;
   for (int k = 0; k < boneCount; ++k) {
-    total += counts[k];
-    if (counts[k] == 0) {
+    report.handleVertices += report.boneVertices[k];
+    if (report.boneVertices[k] == 0) {
+      report.emptyBones.push_back(k);
       empty += (empty.empty() ? "" : ", ") + std::to_string(k);
-      ++emptyCount;
     }
   }
-  statistics.emplace_back("handle vertices", double(total));
-  statistics.emplace_back("bones without handles", double(emptyCount));
-  for (int k = 0; k < boneCount; ++k) statistics.emplace_back("bone " + std::to_string(k) + " vertices", counts[k]);
-  if (emptyCount > 0)
-    warn(selector + " handles: " + std::to_string(emptyCount) + " of " + std::to_string(boneCount) +
+  if (!report.emptyBones.empty())
+    warn(selector + " handles: " + std::to_string(report.emptyBones.size()) + " of " + std::to_string(boneCount) +
          " bones got no vertex: " + empty);
-  return statistics;
+  report.milliseconds = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return claims.handles();
 }
 
 }  // namespace skinning::plugins

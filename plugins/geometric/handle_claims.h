@@ -2,11 +2,13 @@
 // Shared by the distance-based handle selectors (`geometric`, `cylinder`):
 // turning overlapping per-bone claims into disjoint handles, and reporting what
 // was selected.
+#include <functional>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "skinning/character.h"
 #include "skinning/plugin/interfaces.h"
 
 namespace skinning::plugins {
@@ -29,9 +31,32 @@ class HandleClaims {
   int contested_ = 0;
 };
 
-// The selection's numbers: "handle vertices", "bones without handles" and
-// "bone k vertices" for each bone k. Warns (warn()) naming the bones that got
-// no vertex, prefixed by `selector`.
-Statistics reportSelection(const std::string& selector, const Eigen::VectorXi& handles, int boneCount);
+// What a selection chose.
+struct SelectionReport {
+  std::vector<int> boneVertices;  // K: handle vertices of each bone
+  std::vector<int> emptyBones;    // bones that got no vertex
+  int handleVertices = 0;
+  int contested = 0;              // vertices claimed by several bones
+  double milliseconds = 0;        // duration of select()
+
+  // "handle vertices", "bones without handles", "contested vertices",
+  // "select ms" and "bone k vertices" for each bone k.
+  Statistics statistics() const;
+};
+
+class BoneProximity;
+
+// Claims the vertices of one bone (head a, tail b) into `claims`, using the
+// kd-tree `proximity` over the mesh vertices.
+using BoneClaimer = std::function<void(int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const BoneProximity& proximity, HandleClaims& claims)>;
+
+// The common frame of a distance-based selector: checks the character (Error,
+// prefixed by `selector`, for a mesh without vertices or a skeleton without
+// bones), builds the kd-tree, lets every bone claim, and fills `report`,
+// warning (warn()) about the bones that got no vertex. Returns #V bone
+// indices or -1.
+Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
+                                  const BoneClaimer& claimBone, SelectionReport& report);
 
 }  // namespace skinning::plugins

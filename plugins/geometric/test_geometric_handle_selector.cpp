@@ -52,13 +52,6 @@ Character insetTube(int bones) {
   return c;
 }
 
-double statistic(const Statistics& statistics, const std::string& name) {
-  for (const auto& [key, value] : statistics)
-    if (key == name) return value;
-  ADD_FAILURE() << "no statistic '" << name << "'";
-  return std::numeric_limits<double>::quiet_NaN();
-}
-
 }  // namespace
 
 TEST(BoneProximity, AgreesWithBruteForceOnRandomSegments) {
@@ -97,9 +90,16 @@ TEST(GeometricHandleSelector, MatchesTheDefinitionOnTheTube) {
   // 0.35 away, so the capsule of radius 0.525 holds the tube's wall along the bone).
   const std::vector<int> counts = handleCounts(H, 4);
   for (int k = 0; k < 4; ++k) EXPECT_GT(counts[k], 24) << "bone " << k;
-  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 0);
-  EXPECT_EQ(statistic(selector.statistics(), "bone 2 vertices"), counts[2]);
-  EXPECT_GT(statistic(selector.statistics(), "contested vertices"), 0);  // rings at the joints
+  EXPECT_TRUE(selector.report().emptyBones.empty());
+  EXPECT_EQ(selector.report().boneVertices, counts);
+  EXPECT_EQ(selector.report().handleVertices, (H.array() >= 0).count());
+  EXPECT_GT(selector.report().contested, 0);  // rings at the joints
+  // The same numbers, named, for hosts.
+  const Statistics statistics = selector.statistics();
+  const auto named = std::find_if(statistics.begin(), statistics.end(),
+                                  [](const auto& entry) { return entry.first == "bone 2 vertices"; });
+  ASSERT_NE(named, statistics.end());
+  EXPECT_EQ(named->second, counts[2]);
 }
 
 TEST(GeometricHandleSelector, MatchesTheDefinitionOnTheHand) {
@@ -133,7 +133,7 @@ TEST(GeometricHandleSelector, BoneThatGetsNoVertexIsReported) {
   EXPECT_GT((H.array() == 0).count(), 0);
   EXPECT_EQ((H.array() == 1).count(), 0);
   EXPECT_TRUE(warnings.contains("geometric handles: 1 of 2 bones got no vertex: 1"));
-  EXPECT_EQ(statistic(selector.statistics(), "bones without handles"), 1);
+  EXPECT_EQ(selector.report().emptyBones, std::vector<int>{1});
 }
 
 TEST(GeometricHandleSelector, ParametersAndErrors) {

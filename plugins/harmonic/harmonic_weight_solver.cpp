@@ -148,11 +148,14 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   auto stage = [&](double fraction, const char* name) {
     if (progress && !progress(fraction, name)) throw Cancelled();
   };
-  statistics_.clear();
+  report_ = HarmonicReport{};
+  HarmonicReport r;
   const Mesh& mesh = character.mesh;
   const Eigen::Index n = mesh.vertexCount();
   const int K = character.skeleton.boneCount();
   checkHandles(handles, n, K);
+  r.vertices = static_cast<int>(n);
+  r.bones = K;
 
   // Partition the vertices: fixed (handles), free (solved), and the vertices of
   // components without handles (decided afterwards).
@@ -181,14 +184,14 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   stage(0.1, "Laplacian");
   auto t = Clock::now();
   const LaplacianBlocks blocks = cotangentLaplacianBlocks(mesh.V, mesh.F, freeIndex, fixedIndex);
-  const double laplacianMs = millisecondsSince(t);
+  r.laplacianMs = millisecondsSince(t);
 
   stage(0.3, "factorization");
   t = Clock::now();
   SparseCholesky cholesky;
   cholesky.factor(blocks.Aff, "harmonic weights: cotangent Laplacian of the " + std::to_string(freeCount) +
                                   " free vertices");
-  const double factorMs = millisecondsSince(t);
+  r.factorMs = millisecondsSince(t);
 
   // Right-hand sides -A_fc W_c, with W_c the 0/1 indicator of each bone's handle.
   stage(0.7, "solve");
@@ -198,7 +201,7 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
     for (Eigen::SparseMatrix<double>::InnerIterator it(blocks.Afc, c); it; ++it)
       X(it.row(), fixedBone[c]) -= it.value();
   cholesky.solveInPlace(X);
-  const double solveMs = millisecondsSince(t);
+  r.solveMs = millisecondsSince(t);
 
   if (!X.allFinite()) throw Error("harmonic weights: the solve produced non-finite weights");
 
@@ -206,59 +209,67 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   // so only the solved rows can miss the partition of unity, leave [0, 1] or
   // have more than maxInfluences weights: check and fix those alone.
   stage(0.9, "assembling weights");
-  const double unityBefore = partitionOfUnityError(X);
-  const double violation = clampAndRenormalize(X);
+  r.unityErrorBeforeClamping = partitionOfUnityError(X);
+  r.largestClampingViolation = clampAndRenormalize(X);
   keepLargestInfluences(X, options_.maxInfluences);
-  const double unityAfter = partitionOfUnityError(X);
+  r.unityErrorAfterClamping = partitionOfUnityError(X);
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, K);
   for (std::size_t c = 0; c < fixedVertices.size(); ++c) W(fixedVertices[c], fixedBone[c]) = 1.0;
   for (int k = 0; k < K; ++k)
     for (int i = 0; i < freeCount; ++i) W(freeVertices[i], k) = X(i, k);
   std::vector<char> anchored(static_cast<std::size_t>(n), 0);
   for (Eigen::Index v = 0; v < n; ++v) anchored[v] = freeIndex(v) >= 0 || fixedIndex(v) >= 0;
-  int handlelessComponents = 0, handlelessVertices = 0;
   for (const auto& component : handleless) {
     if (component.empty()) continue;
-    ++handlelessComponents;
-    handlelessVertices += static_cast<int>(component.size());
+    ++r.handlelessComponents;
+    r.handlelessVertices += static_cast<int>(component.size());
     const int source = nearestAnchoredVertex(mesh.V, component, anchored);
     for (int v : component) W.row(v) = W.row(source);
   }
-  if (handlelessComponents > 0)
-    warn("harmonic weights: " + std::to_string(handlelessComponents) + " of " + std::to_string(components.count) +
-         " connected components (" + std::to_string(handlelessVertices) +
+  if (r.handlelessComponents > 0)
+    warn("harmonic weights: " + std::to_string(r.handlelessComponents) + " of " + std::to_string(components.count) +
+         " connected components (" + std::to_string(r.handlelessVertices) +
          " vertices) contain no handle vertex; each takes the weights of the nearest vertex of a component with "
          "handles");
 
-  std::vector<int> bonesWithoutHandles;
   const std::vector<int> counts = handleCounts(handles, K);
   for (int k = 0; k < K; ++k)
-    if (counts[k] == 0) bonesWithoutHandles.push_back(k);
-  if (!bonesWithoutHandles.empty())
-    warn("harmonic weights: " + std::to_string(bonesWithoutHandles.size()) +
-         " bone(s) have no handle vertex and get zero weight everywhere: " + joinIndices(bonesWithoutHandles));
+    if (counts[k] == 0) r.bonesWithoutHandles.push_back(k);
+  if (!r.bonesWithoutHandles.empty())
+    warn("harmonic weights: " + std::to_string(r.bonesWithoutHandles.size()) +
+         " bone(s) have no handle vertex and get zero weight everywhere: " + joinIndices(r.bonesWithoutHandles));
   if (blocks.degenerateFaces > 0)
     warn("harmonic weights: skipped " + std::to_string(blocks.degenerateFaces) + " degenerate (zero-area) triangles");
 
   stage(1.0, "done");
 
-  statistics_ = {{"vertices", double(n)},
-                 {"bones", double(K)},
-                 {"free vertices", double(freeCount)},
-                 {"handle vertices", double(fixedBone.size())},
-                 {"bones without handles", double(bonesWithoutHandles.size())},
-                 {"connected components", double(components.count)},
-                 {"handle-less components", double(handlelessComponents)},
-                 {"handle-less component vertices", double(handlelessVertices)},
-                 {"degenerate faces", double(blocks.degenerateFaces)},
-                 {"partition of unity error before clamping", unityBefore},
-                 {"largest clamping violation", violation},
-                 {"partition of unity error after clamping", unityAfter},
-                 {"laplacian ms", laplacianMs},
-                 {"factor ms", factorMs},
-                 {"solve ms", solveMs},
-                 {"total ms", millisecondsSince(start)}};
+  r.freeVertices = freeCount;
+  r.handleVertices = static_cast<int>(fixedBone.size());
+  r.components = components.count;
+  r.degenerateFaces = blocks.degenerateFaces;
+  r.totalMs = millisecondsSince(start);
+  report_ = std::move(r);
   return W;
+}
+
+Statistics HarmonicWeightSolver::statistics() const {
+  const HarmonicReport& r = report_;
+  return {{"vertices", double(r.vertices)},
+          {"bones", double(r.bones)},
+          {"free vertices", double(r.freeVertices)},
+          {"handle vertices", double(r.handleVertices)},
+          {"bones without handles", double(r.bonesWithoutHandles.size())},
+          {"connected components", double(r.components)},
+          {"handle-less components", double(r.handlelessComponents)},
+          {"handle-less component vertices", double(r.handlelessVertices)},
+          {"degenerate faces", double(r.degenerateFaces)},
+          {"partition of unity error before clamping", r.unityErrorBeforeClamping},
+          {"largest clamping violation", r.largestClampingViolation},
+          {"partition of unity error after clamping", r.unityErrorAfterClamping},
+          {"laplacian ms", r.laplacianMs},
+          {"factor ms", r.factorMs},
+          {"solve ms", r.solveMs},
+          {"total ms", r.totalMs}};
 }
 
 WeightSolverInfo HarmonicWeightSolver::info() {

@@ -28,12 +28,30 @@
 //   - If the factorization fails, solve() throws skinning::Error saying so.
 // Optionally only the largest `maxInfluences` weights of each vertex are kept
 // (rows renormalized), as production skinning stores 4 to 8 per vertex.
+#include <vector>
+
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
 
 struct HarmonicOptions {
   int maxInfluences = 0;  // keep the N largest weights per vertex; 0 keeps all
+};
+
+// What the last solve() measured.
+struct HarmonicReport {
+  int vertices = 0, bones = 0;
+  int freeVertices = 0;               // solved for
+  int handleVertices = 0;             // fixed (Dirichlet)
+  std::vector<int> bonesWithoutHandles;
+  int components = 0;                 // connected components over non-degenerate triangles
+  int handlelessComponents = 0;       // components without a handle vertex, and their vertices
+  int handlelessVertices = 0;
+  int degenerateFaces = 0;            // skipped by the Laplacian
+  double unityErrorBeforeClamping = 0;  // max_v |sum_k w_k(v) - 1| of the harmonic solution
+  double largestClampingViolation = 0;  // max distance of a weight outside [0, 1] before clamping
+  double unityErrorAfterClamping = 0;   // of the returned weights
+  double laplacianMs = 0, factorMs = 0, solveMs = 0, totalMs = 0;
 };
 
 class HarmonicWeightSolver : public WeightSolver {
@@ -46,17 +64,18 @@ class HarmonicWeightSolver : public WeightSolver {
   Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi& handles,
                         const ProgressCallback& progress = {}) override;
 
-  // Of the last solve(): "partition of unity error before clamping" (max_v
-  // |sum_k w_k(v) - 1| of the harmonic solution), "largest clamping violation",
-  // "partition of unity error after clamping", vertex, component and bone
-  // counts, and the times "laplacian ms", "factor ms", "solve ms", "total ms".
-  Statistics statistics() const override { return statistics_; }
+  const HarmonicReport& report() const { return report_; }
+  // The report as named numbers: "partition of unity error before clamping",
+  // "largest clamping violation", "partition of unity error after clamping",
+  // vertex, component and bone counts, and the times "laplacian ms",
+  // "factor ms", "solve ms", "total ms".
+  Statistics statistics() const override;
 
   static WeightSolverInfo info();
 
  private:
   HarmonicOptions options_;
-  Statistics statistics_;
+  HarmonicReport report_;
 };
 
 }  // namespace skinning::plugins

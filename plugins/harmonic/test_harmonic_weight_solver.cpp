@@ -9,16 +9,10 @@
 
 using namespace skinning;
 using plugins::HarmonicOptions;
+using plugins::HarmonicReport;
 using plugins::HarmonicWeightSolver;
 
 namespace {
-
-double statistic(const Statistics& statistics, const std::string& name) {
-  for (const auto& [key, value] : statistics)
-    if (key == name) return value;
-  ADD_FAILURE() << "no statistic '" << name << "'";
-  return std::numeric_limits<double>::quiet_NaN();
-}
 
 // Checks the contract of WeightSolver::solve: finite, in [0, 1], rows sum to 1,
 // exactly one-hot on handle vertices.
@@ -69,12 +63,19 @@ TEST(HarmonicWeightSolver, TubeWeightsArePartitionOfUnityAndOneHotOnHandles) {
   HarmonicWeightSolver solver;
   const Eigen::MatrixXd W = solver.solve(tube.character, tube.handles);
   expectValidWeights(W, tube.handles, 4);
-  const Statistics s = solver.statistics();
-  EXPECT_LT(statistic(s, "partition of unity error before clamping"), 1e-9);
-  EXPECT_LT(statistic(s, "largest clamping violation"), 1e-9);  // the tube's triangles are not obtuse
-  EXPECT_EQ(statistic(s, "free vertices") + statistic(s, "handle vertices"), tube.character.mesh.vertexCount());
-  EXPECT_EQ(statistic(s, "handle-less components"), 0);
-  EXPECT_GE(statistic(s, "total ms"), statistic(s, "factor ms"));
+  const HarmonicReport& r = solver.report();
+  EXPECT_LT(r.unityErrorBeforeClamping, 1e-9);
+  EXPECT_LT(r.largestClampingViolation, 1e-9);  // the tube's triangles are not obtuse
+  EXPECT_EQ(r.freeVertices + r.handleVertices, tube.character.mesh.vertexCount());
+  EXPECT_EQ(r.handlelessComponents, 0);
+  EXPECT_GE(r.totalMs, r.factorMs);
+  // The same numbers, named, for hosts.
+  const Statistics statistics = solver.statistics();
+  const auto named = std::find_if(statistics.begin(), statistics.end(), [](const auto& entry) {
+    return entry.first == "partition of unity error before clamping";
+  });
+  ASSERT_NE(named, statistics.end());
+  EXPECT_EQ(named->second, r.unityErrorBeforeClamping);
   // Between handles the weights really blend: a vertex midway between the
   // handles of bones 1 and 2 (at x = 2) is shared about equally.
   for (Eigen::Index v = 0; v < W.rows(); ++v)
@@ -115,9 +116,9 @@ TEST_P(HarmonicOnReferenceHandles, PartitionOfUnityBeforeClampingAndExactHandles
   HarmonicWeightSolver solver;
   const Eigen::MatrixXd W = solver.solve(*character, handles);
   expectValidWeights(W, handles, character->skeleton.boneCount());
-  EXPECT_LT(statistic(solver.statistics(), "partition of unity error before clamping"), 1e-9);
+  EXPECT_LT(solver.report().unityErrorBeforeClamping, 1e-9);
   // Obtuse triangles let the harmonic solution leave [0, 1] a little before clamping.
-  const double violation = statistic(solver.statistics(), "largest clamping violation");
+  const double violation = solver.report().largestClampingViolation;
   EXPECT_LT(violation, 0.3);
   RecordProperty("largest_clamping_violation", std::to_string(violation));
 }
@@ -176,8 +177,8 @@ TEST(HarmonicWeightSolver, HandlelessComponentTakesTheWeightsOfTheNearestVertexW
   expectValidWeights(W, handles, 4);
   EXPECT_TRUE(warnings.contains("1 of 2 connected components (4 vertices) contain no handle vertex"))
       << (warnings.warnings().empty() ? "no warning" : warnings.warnings().front());
-  EXPECT_EQ(statistic(solver.statistics(), "handle-less components"), 1);
-  EXPECT_EQ(statistic(solver.statistics(), "handle-less component vertices"), 4);
+  EXPECT_EQ(solver.report().handlelessComponents, 1);
+  EXPECT_EQ(solver.report().handlelessVertices, 4);
   // The tetrahedron moves with the end of the tube: mostly bone 3, as one piece.
   const Eigen::Index first = tube.character.mesh.vertexCount();
   EXPECT_GT(W(first, 3), 0.9);
@@ -195,7 +196,7 @@ TEST(HarmonicWeightSolver, BoneWithoutHandlesGetsZeroWeightWithAWarning) {
   expectValidWeights(W, handles, 4);
   EXPECT_EQ(W.col(2).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_TRUE(warnings.contains("1 bone(s) have no handle vertex and get zero weight everywhere: 2"));
-  EXPECT_EQ(statistic(solver.statistics(), "bones without handles"), 1);
+  EXPECT_EQ(solver.report().bonesWithoutHandles, std::vector<int>{2});
   // The gap is shared by the neighbours: at x = 2.5 (middle of bone 2) bones 1 and 3 split it.
   for (Eigen::Index v = 0; v < W.rows(); ++v)
     if (std::abs(tube.character.mesh.V(v, 0) - 2.5) < 1e-9) EXPECT_NEAR(W(v, 1), 0.5, 0.02);
@@ -218,10 +219,10 @@ TEST(HarmonicWeightSolver, DegenerateTrianglesAndIsolatedVerticesGiveFiniteWeigh
   HarmonicWeightSolver solver;
   const Eigen::MatrixXd W = solver.solve(c, handles);
   expectValidWeights(W, handles, 4);
-  EXPECT_EQ(statistic(solver.statistics(), "degenerate faces"), 1);
+  EXPECT_EQ(solver.report().degenerateFaces, 1);
   // The collinear vertices are joined to the tube only by the degenerate triangle:
   // they are a handle-less component for the Laplacian, as is the isolated vertex.
-  EXPECT_EQ(statistic(solver.statistics(), "handle-less components"), 3);
+  EXPECT_EQ(solver.report().handlelessComponents, 3);
   EXPECT_TRUE(warnings.contains("degenerate"));
 }
 
@@ -232,9 +233,9 @@ TEST(HarmonicWeightSolver, DoozyHandlelessComponentsMoveWithANearbyBone) {
   HarmonicWeightSolver solver;
   const Eigen::MatrixXd W = solver.solve(*doozy, handles);
   expectValidWeights(W, handles, doozy->skeleton.boneCount());
-  EXPECT_EQ(statistic(solver.statistics(), "connected components"), 36);
-  EXPECT_EQ(statistic(solver.statistics(), "handle-less components"), 2);
-  EXPECT_EQ(statistic(solver.statistics(), "handle-less component vertices"), 281);
+  EXPECT_EQ(solver.report().components, 36);
+  EXPECT_EQ(solver.report().handlelessComponents, 2);
+  EXPECT_EQ(solver.report().handlelessVertices, 281);
   EXPECT_TRUE(warnings.contains("2 of 36 connected components (281 vertices)"));
   // Each of those components is rigidly attached: one weight row for all its
   // vertices, dominated by a bone that passes near it.

@@ -35,12 +35,6 @@ const Character* loadDataset(const std::string& name) {
   return slot.get();
 }
 
-double statistic(const Statistics& statistics, const std::string& name) {
-  for (const auto& [key, value] : statistics)
-    if (key == name) return value;
-  return 0.0;
-}
-
 void BM_HarmonicWeights(benchmark::State& state, const std::string& dataset) {
   const Character* character = loadDataset(dataset);
   if (!character) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
@@ -52,10 +46,9 @@ void BM_HarmonicWeights(benchmark::State& state, const std::string& dataset) {
   for (auto _ : state) {
     Eigen::MatrixXd W = solver.solve(*character, handles);
     benchmark::DoNotOptimize(W.data());
-    const Statistics s = solver.statistics();
-    laplacian += statistic(s, "laplacian ms");
-    factor += statistic(s, "factor ms");
-    solve += statistic(s, "solve ms");
+    laplacian += solver.report().laplacianMs;
+    factor += solver.report().factorMs;
+    solve += solver.report().solveMs;
   }
   setWarningSink(quiet);
   state.counters["laplacian_ms"] = benchmark::Counter(laplacian, benchmark::Counter::kAvgIterations);
