@@ -237,13 +237,23 @@ void checkWeights(const Eigen::MatrixXd& W, const Character& c, const Eigen::Vec
   EXPECT_EQ(otherNotZero, 0) << "handle vertices have weight exactly 0 on the other bones";
 }
 
+// The loaded plugin named by the test parameter, of one kind.
+const PluginList<HandleSelector>& pluginsOf(const HandleSelector*) { return manager().registry().handleSelectors; }
+const PluginList<WeightSolver>& pluginsOf(const WeightSolver*) { return manager().registry().weightSolvers; }
+const PluginList<Deformer>& pluginsOf(const Deformer*) { return manager().registry().deformers; }
+
+template <class Interface>
+class PluginConformance : public ::testing::TestWithParam<std::string> {
+ protected:
+  const PluginInfo<Interface>& info() const {
+    return pluginsOf(static_cast<const Interface*>(nullptr)).get(GetParam(), "conformance");
+  }
+  std::unique_ptr<Interface> make() const { return info().create(info().defaults()); }
+};
+
 // ---- HandleSelector --------------------------------------------------------------------
 
-class HandleSelectorConformance : public ::testing::TestWithParam<std::string> {
- protected:
-  const HandleSelectorInfo& info() const { return manager().registry().handleSelectors.get(GetParam(), "handle selector"); }
-  std::unique_ptr<HandleSelector> make() const { return info().create(info().defaults()); }
-};
+class HandleSelectorConformance : public PluginConformance<HandleSelector> {};
 
 TEST_P(HandleSelectorConformance, DeclarationIsConsistent) {
   SKIP_IF_NONE_LOADED("handle selector");
@@ -271,11 +281,7 @@ INSTANTIATE_TEST_SUITE_P(Plugins, HandleSelectorConformance,
 
 // ---- WeightSolver ----------------------------------------------------------------------
 
-class WeightSolverConformance : public ::testing::TestWithParam<std::string> {
- protected:
-  const WeightSolverInfo& info() const { return manager().registry().weightSolvers.get(GetParam(), "weight solver"); }
-  std::unique_ptr<WeightSolver> make() const { return info().create(info().defaults()); }
-};
+class WeightSolverConformance : public PluginConformance<WeightSolver> {};
 
 TEST_P(WeightSolverConformance, DeclarationIsConsistent) {
   SKIP_IF_NONE_LOADED("weight solver");
@@ -326,10 +332,8 @@ INSTANTIATE_TEST_SUITE_P(Plugins, WeightSolverConformance,
 
 // ---- Deformer ----------------------------------------------------------------------------
 
-class DeformerConformance : public ::testing::TestWithParam<std::string> {
+class DeformerConformance : public PluginConformance<Deformer> {
  protected:
-  const DeformerInfo& info() const { return manager().registry().deformers.get(GetParam(), "deformer"); }
-  std::unique_ptr<Deformer> make() const { return info().create(info().defaults()); }
   bool needsExamples() const { return info().capabilities.needsExamples; }
   // Per-face methods solve a Poisson system, which reproduces positions only to
   // the solver's accuracy; they are recognized by their declaration.

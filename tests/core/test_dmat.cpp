@@ -95,6 +95,12 @@ TEST(Dmat, NonNumberNamesLineAndToken) {
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "bad.dmat", 3, "not a number: 'abc'"));
   const auto q = dir.write("glued.dmat", "1 2\n1,5\n2\n");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(q); }, "glued.dmat", 2, "not a number: '1,5'"));
+  const auto r = dir.write("signs.dmat", "1 2\n+1\n+-1\n");
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(r); }, "signs.dmat", 3, "not a number: '+-1'"));
+  const auto s = dir.write("plus.dmat", "1 1\n+\n");
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(s); }, "plus.dmat", 2, "not a number: '+'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("header.dmat", "++1 1\n0\n")); }, "header.dmat", 1,
+                              "not an integer: '++1'"));
 }
 
 TEST(Dmat, NanAndInfinityAreRejected) {

@@ -43,7 +43,8 @@ double TextReader::toDouble(std::string_view token) const {
   double value = 0;
   const char* first = token.data();
   const char* last = token.data() + token.size();
-  if (first != last && *first == '+') ++first;
+  // from_chars takes no '+'; skip one, but not in front of another sign ("+-1").
+  if (first != last && *first == '+' && (last - first == 1 || (first[1] != '-' && first[1] != '+'))) ++first;
   auto [ptr, ec] = std::from_chars(first, last, value);
   if (ec == std::errc::result_out_of_range) fail("number out of range: '" + std::string(token) + "'");
   if (ec != std::errc() || ptr != last) fail("not a number: '" + std::string(token) + "'");
@@ -55,7 +56,7 @@ long long TextReader::toInteger(std::string_view token) const {
   long long value = 0;
   const char* first = token.data();
   const char* last = token.data() + token.size();
-  if (first != last && *first == '+') ++first;
+  if (first != last && *first == '+' && (last - first == 1 || (first[1] != '-' && first[1] != '+'))) ++first;
   auto [ptr, ec] = std::from_chars(first, last, value);
   if (ec == std::errc::result_out_of_range) fail("integer out of range: '" + std::string(token) + "'");
   if (ec != std::errc() || ptr != last) fail("not an integer: '" + std::string(token) + "'");
