@@ -21,8 +21,12 @@ double millisecondsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-void checkHandles(const Eigen::VectorXi& handles, Eigen::Index vertexCount, int boneCount) {
+void checkInput(const Eigen::MatrixXd& V, const Eigen::VectorXi& handles, int boneCount) {
+  const Eigen::Index vertexCount = V.rows();
   if (boneCount <= 0) throw Error("harmonic weights: the skeleton has no bones");
+  for (Eigen::Index v = 0; v < vertexCount; ++v)
+    if (!V.row(v).allFinite())
+      throw Error("harmonic weights: vertex " + std::to_string(v) + " has a non-finite coordinate");
   if (handles.size() != vertexCount)
     throw Error("harmonic weights: " + std::to_string(handles.size()) + " handle entries for a mesh of " +
                 std::to_string(vertexCount) + " vertices (one bone index or -1 per vertex)");
@@ -153,7 +157,7 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   const Mesh& mesh = character.mesh;
   const Eigen::Index n = mesh.vertexCount();
   const int K = character.skeleton.boneCount();
-  checkHandles(handles, n, K);
+  checkInput(mesh.V, handles, K);
   r.vertices = static_cast<int>(n);
   r.bones = K;
 

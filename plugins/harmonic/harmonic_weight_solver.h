@@ -1,5 +1,5 @@
 #pragma once
-// Weight solver `harmonic`: bounded harmonic skinning weights (assignment
+// Weight solver `harmonic`: harmonic skinning weights (assignment
 // section 4.2, after Weber et al. 2007, "Context-aware skeletal shape deformation").
 //
 // For each bone k, w_k solves the Laplace equation L w_k = 0 with the cotangent
@@ -22,7 +22,8 @@
 //     next to. warn() says how many components and vertices.
 //   - A bone without handle vertices gets zero weight everywhere (warn()).
 //   - Degenerate (zero-area) triangles are skipped and counted.
-//   - Obtuse triangles can make the harmonic solution leave [0, 1] slightly; the
+//   - Obtuse triangles can make the harmonic solution leave [0, 1] (by up to 0.35
+//     on doozy); the
 //     weights are clamped to [0, 1] and the rows renormalized; the largest
 //     violation before clamping is reported in statistics().
 //   - If the factorization fails, solve() throws skinning::Error saying so.
@@ -59,8 +60,10 @@ class HarmonicWeightSolver : public WeightSolver {
   explicit HarmonicWeightSolver(HarmonicOptions options = {});
 
   // See the file comment. Throws Error for handles of the wrong size or with a
-  // bone index outside [-1, K), for a selection without any handle vertex, and
-  // when the factorization fails; Cancelled if progress returns false.
+  // bone index outside [-1, K), for a selection without any handle vertex, for
+  // a non-finite vertex coordinate, and when the factorization fails; Cancelled
+  // if progress returns false (stages "components", "Laplacian",
+  // "factorization", "solve", "assembling weights", "done").
   Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi& handles,
                         const ProgressCallback& progress = {}) override;
 

@@ -303,6 +303,14 @@ TEST(HarmonicWeightSolver, BadInputIsAClearError) {
   outOfRange(3) = 4;
   EXPECT_NE(message(outOfRange).find("outside -1..3"), std::string::npos);
   EXPECT_THROW(HarmonicWeightSolver(HarmonicOptions{.maxInfluences = -1}), Error);
+  Character broken = tube.character;
+  broken.mesh.V(7, 1) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    solver.solve(broken, tube.handles);
+    ADD_FAILURE() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("vertex 7 has a non-finite coordinate"), std::string::npos);
+  }
 }
 
 TEST(HarmonicWeightSolver, ProgressCanCancel) {
