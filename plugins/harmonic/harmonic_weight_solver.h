@@ -22,10 +22,9 @@
 //     next to. warn() says how many components and vertices.
 //   - A bone without handle vertices gets zero weight everywhere (warn()).
 //   - Degenerate (zero-area) triangles are skipped and counted.
-//   - Obtuse triangles can make the harmonic solution leave [0, 1] (by up to 0.35
-//     on doozy); the
-//     weights are clamped to [0, 1] and the rows renormalized; the largest
-//     violation before clamping is reported in statistics().
+//   - Obtuse triangles can make the harmonic solution leave [0, 1] (by up to
+//     0.35 on doozy); the weights are clamped to [0, 1] and the rows
+//     renormalized; the largest violation before clamping is reported.
 //   - If the factorization fails, solve() throws skinning::Error saying so.
 // Optionally only the largest `maxInfluences` weights of each vertex are kept
 // (rows renormalized), as production skinning stores 4 to 8 per vertex.
