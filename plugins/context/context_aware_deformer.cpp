@@ -6,6 +6,8 @@
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
+#include "skinning/geometry/simd.h"
+
 namespace skinning::plugins {
 namespace {
 
@@ -26,17 +28,86 @@ void polarDecomposition(const Eigen::Matrix3d& T, Eigen::Matrix3d& Q, Eigen::Mat
   S = 0.5 * (S + S.transpose()).eval();
 }
 
-// exp of the pure quaternion (0, v): (cos |v|, sin |v| v / |v|). For the small
-// angles of blended nuance rotations, Taylor series in |v|^2 (no square root, sine
-// or cosine; truncation error below 1e-17 for |v| < 0.25); the library functions
-// otherwise.
-Eigen::Quaterniond expSmall(const Eigen::Vector3d& v) {
-  const double x2 = v.squaredNorm();
-  if (x2 >= 0.0625) return quaternionExp(v);
-  // cos x = sum (-1)^k x^2k / (2k)!,  sin x / x = sum (-1)^k x^2k / (2k+1)!
-  const double c = 1 - x2 / 2 * (1 - x2 / 12 * (1 - x2 / 30 * (1 - x2 / 56 * (1 - x2 / 90 * (1 - x2 / 132 * (1 - x2 / 182))))));
-  const double s = 1 - x2 / 6 * (1 - x2 / 20 * (1 - x2 / 42 * (1 - x2 / 72 * (1 - x2 / 110 * (1 - x2 / 156 * (1 - x2 / 210))))));
-  return Eigen::Quaterniond(c, s * v.x(), s * v.y(), s * v.z());
+// Eq. (10) for every face: R(q_f) exp(sum_j a_j log Q_jf) (s0 I + sum_j a_j S_jf),
+// s0 the rest pose's share. q: 4 per face (x y z w); L: 3 per face and example;
+// S: 6 per face and example (xx yy zz xy xz yz); out: 9 per face (column-major).
+//
+// The exponential of the blended log-rotation (0, v) is (cos |v|, sin |v| v / |v|);
+// for the small angles of nuance rotations (|v| < 0.25) from Taylor series in
+// |v|^2, truncated below 1e-17 (no square root, sine or cosine), otherwise from
+// quaternionExp().
+SKINNING_SIMD_CLONES
+void polarBlendKernel(Eigen::Index faces, int J, const double* a, double s0, const double* q, const double* L,
+                      const double* S, double* out) {
+  // cos x = sum_k (-1)^k x^2k / (2k)!,  sin x / x = sum_k (-1)^k x^2k / (2k + 1)!
+  static constexpr double cosine[8] = {1.0, -1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800,
+                                       1.0 / 479001600, -1.0 / 87178291200};
+  static constexpr double sinc[8] = {1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800,
+                                     1.0 / 6227020800, -1.0 / 1307674368000};
+  for (Eigen::Index f = 0; f < faces; ++f) {
+    const double* l = L + 3 * J * f;
+    const double* st = S + 6 * J * f;
+    double v[3] = {0, 0, 0};
+    double m[6] = {s0, s0, s0, 0, 0, 0};
+    for (int j = 0; j < J; ++j) {
+      for (int c = 0; c < 3; ++c) v[c] += a[j] * l[3 * j + c];
+      for (int c = 0; c < 6; ++c) m[c] += a[j] * st[6 * j + c];
+    }
+    const double x2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    double ew, es;  // exp = (ew, es v)
+    if (x2 < 0.0625) {
+      ew = cosine[7], es = sinc[7];
+      for (int k = 6; k >= 0; --k) {
+        ew = ew * x2 + cosine[k];
+        es = es * x2 + sinc[k];
+      }
+    } else {
+      const Eigen::Quaterniond e = quaternionExp(Eigen::Vector3d(v[0], v[1], v[2]));
+      const double x = std::sqrt(x2);
+      ew = e.w();
+      es = e.vec().norm() / x;
+    }
+    // p = q_f * exp: Hamilton product of (qv, qw) and (es v, ew).
+    const double* qf = q + 4 * f;
+    const double ex = es * v[0], ey = es * v[1], ez = es * v[2];
+    const double px = qf[3] * ex + qf[0] * ew + (qf[1] * ez - qf[2] * ey);
+    const double py = qf[3] * ey + qf[1] * ew + (qf[2] * ex - qf[0] * ez);
+    const double pz = qf[3] * ez + qf[2] * ew + (qf[0] * ey - qf[1] * ex);
+    const double pw = qf[3] * ew - (qf[0] * ex + qf[1] * ey + qf[2] * ez);
+    // R(p) for a unit p, then R * stretch (symmetric).
+    const double xx = px * px, yy = py * py, zz = pz * pz;
+    const double xy = px * py, xz = px * pz, yz = py * pz, wx = pw * px, wy = pw * py, wz = pw * pz;
+    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz),     2 * (xz - wy),      // column 0
+                         2 * (xy - wz),     1 - 2 * (xx + zz), 2 * (yz + wx),      // column 1
+                         2 * (xz + wy),     2 * (yz - wx),     1 - 2 * (xx + yy)};  // column 2
+    const double M[9] = {m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2]};  // column-major, symmetric
+    double* o = out + 9 * f;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) o[3 * c + r] = R[r] * M[3 * c] + R[3 + r] * M[3 * c + 1] + R[6 + r] * M[3 * c + 2];
+  }
+}
+
+// Eq. (9) for every face: R(q_f) (s0 I + sum_j a_j T_jf). T: 9 per face and
+// example (column-major); out: 9 per face.
+SKINNING_SIMD_CLONES
+void linearBlendKernel(Eigen::Index faces, int J, const double* a, double s0, const double* q, const double* T,
+                       double* out) {
+  for (Eigen::Index f = 0; f < faces; ++f) {
+    const double* t = T + 9 * J * f;
+    double M[9] = {s0, 0, 0, 0, s0, 0, 0, 0, s0};
+    for (int j = 0; j < J; ++j)
+      for (int c = 0; c < 9; ++c) M[c] += a[j] * t[9 * j + c];
+    const double* qf = q + 4 * f;
+    const double px = qf[0], py = qf[1], pz = qf[2], pw = qf[3];
+    const double xx = px * px, yy = py * py, zz = pz * pz;
+    const double xy = px * py, xz = px * pz, yz = py * pz, wx = pw * px, wy = pw * py, wz = pw * pz;
+    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz),     2 * (xz - wy),
+                         2 * (xy - wz),     1 - 2 * (xx + zz), 2 * (yz + wx),
+                         2 * (xz + wy),     2 * (yz - wx),     1 - 2 * (xx + yy)};
+    double* o = out + 9 * f;
+    for (int c = 0; c < 3; ++c)
+      for (int r = 0; r < 3; ++r) o[3 * c + r] = R[r] * M[3 * c] + R[3 + r] * M[3 * c + 1] + R[6 + r] * M[3 * c + 2];
+  }
 }
 
 }  // namespace
@@ -292,28 +363,12 @@ void ContextAwareDeformer::deformFace(const SkeletonPose& pose, Eigen::MatrixXd&
   // The rest pose's share: its nuance is the identity (no rotation, no stretch).
   const double identityShare = 1.0 - weights_.sum();
   blender_.blend(pose.bones, faceRotations_);
-  if (options_.mode == ContextOptions::Mode::FacePolar) {
-    for (Eigen::Index f = 0; f < m; ++f) {
-      const double* L = logRotations_.data() + 3 * f * J;
-      const double* S = stretches_.data() + 6 * f * J;
-      Eigen::Vector3d omega = Eigen::Vector3d::Zero();
-      double s[6] = {identityShare, identityShare, identityShare, 0, 0, 0};
-      for (int j = 0; j < J; ++j) {
-        for (int c = 0; c < 3; ++c) omega[c] += a[j] * L[3 * j + c];
-        for (int c = 0; c < 6; ++c) s[c] += a[j] * S[6 * j + c];
-      }
-      Eigen::Matrix3d stretch;
-      stretch << s[0], s[3], s[4], s[3], s[1], s[5], s[4], s[5], s[2];
-      targets_[f].noalias() = (faceRotations_[f] * expSmall(omega)).toRotationMatrix() * stretch;
-    }
-  } else {
-    for (Eigen::Index f = 0; f < m; ++f) {
-      const double* T = gradients_.data() + 9 * f * J;
-      Eigen::Matrix3d blend = identityShare * Eigen::Matrix3d::Identity();
-      for (int j = 0; j < J; ++j) blend += a[j] * Eigen::Map<const Eigen::Matrix3d>(T + 9 * j);
-      targets_[f].noalias() = faceRotations_[f].toRotationMatrix() * blend;
-    }
-  }
+  static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double) && sizeof(Eigen::Matrix3d) == 9 * sizeof(double));
+  const double* q = faceRotations_.front().coeffs().data();
+  if (options_.mode == ContextOptions::Mode::FacePolar)
+    polarBlendKernel(m, J, a, identityShare, q, logRotations_.data(), stretches_.data(), targets_.front().data());
+  else
+    linearBlendKernel(m, J, a, identityShare, q, gradients_.data(), targets_.front().data());
   const std::vector<int>& fixed = stitching_.fixedVertices();
   for (std::size_t r = 0; r < fixed.size(); ++r) {
     Eigen::Vector3d p = rest_.V.row(fixed[r]).transpose();
@@ -366,6 +421,7 @@ DeformerInfo ContextAwareDeformer::info() {
                             "examples up to the stitching residual) or from its per-face unposed gradients before "
                             "stitching (exact at the examples)")};
   info.capabilities.needsExamples = true;
+  info.capabilities.leastSquaresFit = true;  // in the per-face modes; the vertex mode is exact
   info.create = [](const ParameterSet& p) {
     ContextOptions o;
     const std::string& mode = p.text("mode");

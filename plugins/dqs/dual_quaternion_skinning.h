@@ -45,7 +45,11 @@ class DualQuaternionSkinning : public Deformer {
   Eigen::MatrixXd rest_;  // #V x 3
   SparseWeights weights_;
   SparseWeightReport report_;
-  std::vector<double> dualQuaternions_;  // per frame: 8 K (real x y z w, dual x y z w)
+  struct alignas(64) Packed {
+    double value[8];  // real x y z w, dual x y z w: one cache line per bone
+  };
+  std::vector<Packed> dualQuaternions_;  // per frame: K
+  BoneMatrices matrices_;                // per frame: K rigid transforms, for single-influence vertices
   std::vector<double> signs_;            // per frame: K x K, signs_[d K + k] = s for dominant bone d
   int degenerate_ = 0;
   double bindMs_ = 0;

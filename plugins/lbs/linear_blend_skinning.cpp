@@ -13,7 +13,7 @@ void LinearBlendSkinning::bind(const BindInput& input, const ProgressCallback&) 
   bound_ = false;
   weights_ = bindWeights(input.weights, input.rest.vertexCount(), input.skeleton, maxInfluences_, "lbs", &report_);
   rest_ = input.rest.V;
-  bones_.assign(12 * static_cast<std::size_t>(input.skeleton.boneCount()), 0.0);
+  bones_.assign(static_cast<std::size_t>(input.skeleton.boneCount()), PackedRow{});
   bound_ = true;
   bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }

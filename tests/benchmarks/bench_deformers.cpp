@@ -8,6 +8,10 @@
 //                                 example unposing), milliseconds
 //
 // Weights: harmonic weights from the reference handles, solved once per dataset.
+// They are sparse by nature (a free region only sees the handles around it: about
+// 2 influences per vertex on context-aware). The "[dense W]" variants blend them
+// with 1% of uniform weight, so every vertex has all K influences: the worst case,
+// comparable to skinning with a dense #V x K weight matrix.
 // The pose: the middle reference frame of the dataset's animation. Counters carry
 // a few of the deformer's statistics (stitching residual, influences per vertex).
 #include <benchmark/benchmark.h>
@@ -31,7 +35,7 @@ using namespace skinning;
 struct Prepared {
   Character character;
   Eigen::VectorXi handles;
-  Eigen::MatrixXd weights;
+  Eigen::MatrixXd weights, denseWeights;
   SkeletonPose pose;
 };
 
@@ -50,6 +54,7 @@ const Prepared* prepare(const std::string& name) {
     p->handles = loadHandles(c.handlesPath(), c.mesh.vertexCount(), c.skeleton.boneCount());
     plugins::HarmonicWeightSolver solver;
     p->weights = solver.solve(c, p->handles);
+    p->denseWeights = (0.99 * p->weights).array() + 0.01 / c.skeleton.boneCount();
     const PoseParameters frame =
         c.animation ? c.animation->frame(c.animation->frameCount() / 2) : PoseParameters::rest(c.skeleton.boneCount());
     p->pose = forwardKinematics(c.skeleton, frame);
@@ -62,13 +67,17 @@ struct Method {
   std::string label;
   const DeformerInfo info;
   std::vector<std::string> parameters;
+  bool dense = false;  // bind with the dense weights
 };
 
 const std::vector<Method>& methods() {
   static const std::vector<Method> all = {
       {"lbs", plugins::LinearBlendSkinning::info(), {}},
       {"lbs(max-influences=8)", plugins::LinearBlendSkinning::info(), {"max-influences=8"}},
+      {"lbs[dense W]", plugins::LinearBlendSkinning::info(), {}, true},
+      {"lbs(max-influences=8)[dense W]", plugins::LinearBlendSkinning::info(), {"max-influences=8"}, true},
       {"dqs", plugins::DualQuaternionSkinning::info(), {}},
+      {"dqs[dense W]", plugins::DualQuaternionSkinning::info(), {}, true},
       {"perface", plugins::PerFaceSkinning::info(), {}},
       {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
       {"context(face-linear)", plugins::ContextAwareDeformer::info(), {"mode=face-linear"}},
@@ -97,7 +106,7 @@ void BM_Deform(benchmark::State& state, const std::string& dataset, const Method
     return state.SkipWithError("no example shapes in this dataset");
   const WarningSink quiet = setWarningSink([](const std::string&) {});
   auto deformer = create(method);
-  deformer->bind({c.mesh, c.skeleton, p->weights, p->handles, c.examples});
+  deformer->bind({c.mesh, c.skeleton, method.dense ? p->denseWeights : p->weights, p->handles, c.examples});
   setWarningSink(quiet);
   Eigen::MatrixXd V;
   deformer->deform(p->pose, V);  // warm-up, sizes V
@@ -120,7 +129,7 @@ void BM_Bind(benchmark::State& state, const std::string& dataset, const Method& 
   const WarningSink quiet = setWarningSink([](const std::string&) {});
   for (auto _ : state) {
     auto deformer = create(method);
-    deformer->bind({c.mesh, c.skeleton, p->weights, p->handles, c.examples});
+    deformer->bind({c.mesh, c.skeleton, method.dense ? p->denseWeights : p->weights, p->handles, c.examples});
     benchmark::DoNotOptimize(deformer.get());
   }
   setWarningSink(quiet);

@@ -172,7 +172,7 @@ void FaceRotationBlender::bind(const Eigen::MatrixXi& F, SparseWeights W) {
       for (int j = W_.begin(F(f, c)); j < W_.end(F(f, c)); ++j) h[W_.bone(j)] = 0.0;
   }
   singleBoneFaces_ = static_cast<int>(std::count(single_.begin(), single_.end(), 1));
-  boneTable_.assign(kRow * static_cast<std::size_t>(K), 0.0);
+  boneTable_.assign(static_cast<std::size_t>(K), PackedRow{});
   quaternions_.assign(4 * static_cast<std::size_t>(K), 0.0);
   vertexTable_.assign(kRow * static_cast<std::size_t>(n), 0.0);
 }
@@ -185,14 +185,14 @@ void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::v
   std::vector<double>& quaternions = quaternions_;
   for (int k = 0; k < K; ++k) {
     const Eigen::Vector4d q = bones[k].rotation.coeffs().normalized();
-    double* t = boneTable_.data() + kRow * k;
+    double* t = boneTable_[k].value;
     t[0] = q[0] * q[0], t[1] = q[0] * q[1], t[2] = q[0] * q[2], t[3] = q[0] * q[3];
     t[4] = q[1] * q[1], t[5] = q[1] * q[2], t[6] = q[1] * q[3];
     t[7] = q[2] * q[2], t[8] = q[2] * q[3];
     t[9] = q[3] * q[3];
     for (int c = 0; c < 4; ++c) quaternions[4 * k + c] = q[c];
   }
-  blendTable12(W_, boneTable_.data(), vertexTable_.data());
+  blendTable(W_, boneTable_, vertexTable_.data());
   out.resize(static_cast<std::size_t>(F_.rows()));
   static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double));
   const FaceStats stats = faceKernel(F_.rows(), F_.data(), vertexTable_.data(), quaternions.data(), dominant_.data(),

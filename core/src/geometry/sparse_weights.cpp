@@ -99,52 +99,62 @@ Eigen::MatrixXd SparseWeights::toDense() const {
 }
 
 void packBoneMatrices(const std::vector<RigidTransform>& bones, BoneMatrices& packed) {
-  packed.resize(12 * bones.size());
+  packed.resize(bones.size());
   for (std::size_t k = 0; k < bones.size(); ++k) {
-    Eigen::Map<Eigen::Matrix<double, 3, 4>> M(packed.data() + 12 * k);
+    Eigen::Map<Eigen::Matrix<double, 3, 4>> M(packed[k].value);
     M.leftCols<3>() = bones[k].rotation.toRotationMatrix();
     M.col(3) = bones[k].translation;
+    std::fill(packed[k].value + 12, packed[k].value + 16, 0.0);
   }
 }
 
 namespace {
 
 using simd::v4d;
+using simd::v8d;
 
-// Sum of w * M over one row, with two independent accumulator sets so the
-// fused multiply-adds of consecutive influences do not wait on each other.
+// Sum of w * M over one row: the 12 doubles of a slot as one 8-wide and one
+// 4-wide vector, with four independent accumulator sets so the fused
+// multiply-adds of consecutive influences do not wait on each other.
+struct Accumulator {
+  v8d a = {0, 0, 0, 0, 0, 0, 0, 0};
+  v4d b = {0, 0, 0, 0};
+  void add(double w, const double* slot) {
+    a += w * SKINNING_LOAD8(slot);
+    b += w * SKINNING_LOAD4(slot + 8);
+  }
+  void add(const Accumulator& o) {
+    a += o.a;
+    b += o.b;
+  }
+};
+
+__attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const int* bone, const double* w,
+                                                           const double* table) {
+  Accumulator s0, s1, s2, s3;
+  for (; j + 3 < e; j += 4) {
+    s0.add(w[j], table + 16 * static_cast<unsigned>(bone[j]));
+    s1.add(w[j + 1], table + 16 * static_cast<unsigned>(bone[j + 1]));
+    s2.add(w[j + 2], table + 16 * static_cast<unsigned>(bone[j + 2]));
+    s3.add(w[j + 3], table + 16 * static_cast<unsigned>(bone[j + 3]));
+  }
+  for (; j < e; ++j) s0.add(w[j], table + 16 * static_cast<unsigned>(bone[j]));
+  s0.add(s1);
+  s2.add(s3);
+  s0.add(s2);
+  return s0;
+}
+
 SKINNING_SIMD_CLONES
 void linearBlendKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* M,
                        const double* X, const double* Y, const double* Z, double* OX, double* OY, double* OZ) {
   for (Eigen::Index i = 0; i < n; ++i) {
-    v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
-    int j = start[i];
-    const int e = start[i + 1];
-    for (; j + 1 < e; j += 2) {
-      const double* m = M + 12 * bone[j];
-      const double* p = M + 12 * bone[j + 1];
-      const double wj = w[j], wp = w[j + 1];
-      a0 += wj * SKINNING_LOAD4(m);
-      a1 += wj * SKINNING_LOAD4(m + 4);
-      a2 += wj * SKINNING_LOAD4(m + 8);
-      b0 += wp * SKINNING_LOAD4(p);
-      b1 += wp * SKINNING_LOAD4(p + 4);
-      b2 += wp * SKINNING_LOAD4(p + 8);
-    }
-    if (j < e) {
-      const double* m = M + 12 * bone[j];
-      a0 += w[j] * SKINNING_LOAD4(m);
-      a1 += w[j] * SKINNING_LOAD4(m + 4);
-      a2 += w[j] * SKINNING_LOAD4(m + 8);
-    }
-    a0 += b0;
-    a1 += b1;
-    a2 += b2;
-    // Column-major [R | t]: a0 = R00 R10 R20 R01, a1 = R11 R21 R02 R12, a2 = R22 t0 t1 t2.
+    const Accumulator s = blendRow(start[i], start[i + 1], bone, w, M);
+    // Column-major [R | t]: a = R00 R10 R20 R01 R11 R21 R02 R12, b = R22 t0 t1 t2.
     const double x = X[i], y = Y[i], z = Z[i];
-    OX[i] = a0[0] * x + a0[3] * y + a1[2] * z + a2[1];
-    OY[i] = a0[1] * x + a1[0] * y + a1[3] * z + a2[2];
-    OZ[i] = a0[2] * x + a1[1] * y + a2[0] * z + a2[3];
+    OX[i] = s.a[0] * x + s.a[3] * y + s.a[6] * z + s.b[1];
+    OY[i] = s.a[1] * x + s.a[4] * y + s.a[7] * z + s.b[2];
+    OZ[i] = s.a[2] * x + s.a[5] * y + s.b[0] * z + s.b[3];
   }
 }
 
@@ -152,35 +162,15 @@ SKINNING_SIMD_CLONES
 void blendTableKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* T,
                       double* out) {
   for (Eigen::Index i = 0; i < n; ++i) {
-    v4d a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0;
-    int j = start[i];
-    const int e = start[i + 1];
-    for (; j + 1 < e; j += 2) {
-      const double* m = T + 12 * bone[j];
-      const double* p = T + 12 * bone[j + 1];
-      const double wj = w[j], wp = w[j + 1];
-      a0 += wj * SKINNING_LOAD4(m);
-      a1 += wj * SKINNING_LOAD4(m + 4);
-      a2 += wj * SKINNING_LOAD4(m + 8);
-      b0 += wp * SKINNING_LOAD4(p);
-      b1 += wp * SKINNING_LOAD4(p + 4);
-      b2 += wp * SKINNING_LOAD4(p + 8);
-    }
-    if (j < e) {
-      const double* m = T + 12 * bone[j];
-      a0 += w[j] * SKINNING_LOAD4(m);
-      a1 += w[j] * SKINNING_LOAD4(m + 4);
-      a2 += w[j] * SKINNING_LOAD4(m + 8);
-    }
-    SKINNING_STORE4(out + 12 * i, a0 + b0);
-    SKINNING_STORE4(out + 12 * i + 4, a1 + b1);
-    SKINNING_STORE4(out + 12 * i + 8, a2 + b2);
+    const Accumulator s = blendRow(start[i], start[i + 1], bone, w, T);
+    SKINNING_STORE8(out + 12 * i, s.a);
+    SKINNING_STORE4(out + 12 * i + 8, s.b);
   }
 }
 
-void checkBones(const SparseWeights& W, const BoneMatrices& bones, const char* what) {
-  if (bones.size() != 12 * static_cast<std::size_t>(W.boneCount()))
-    throw Error(std::string(what) + ": " + std::to_string(bones.size() / 12) + " bone transforms for weights of " +
+void checkBones(const SparseWeights& W, const std::vector<PackedRow>& bones, const char* what) {
+  if (bones.size() != static_cast<std::size_t>(W.boneCount()))
+    throw Error(std::string(what) + ": " + std::to_string(bones.size()) + " bone rows for weights of " +
                 std::to_string(W.boneCount()) + " bones");
 }
 
@@ -194,7 +184,7 @@ void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen:
                 " x " + std::to_string(P.cols()));
   if (&out == &P) throw Error("linear blend: output must not alias the input points");
   out.resize(n, 3);
-  linearBlendKernel(n, W.starts(), W.bones(), W.weights(), bones.data(), P.col(0).data(), P.col(1).data(),
+  linearBlendKernel(n, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(), P.col(1).data(),
                     P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
 }
 
@@ -202,12 +192,13 @@ Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneM
   checkBones(W, bones, "blended transform");
   Eigen::Matrix<double, 3, 4> A = Eigen::Matrix<double, 3, 4>::Zero();
   for (int j = W.begin(i); j < W.end(i); ++j)
-    A += W.weight(j) * Eigen::Map<const Eigen::Matrix<double, 3, 4>>(bones.data() + 12 * W.bone(j));
+    A += W.weight(j) * Eigen::Map<const Eigen::Matrix<double, 3, 4>>(bones[W.bone(j)].value);
   return A;
 }
 
-void blendTable12(const SparseWeights& W, const double* table, double* out) {
-  blendTableKernel(W.vertexCount(), W.starts(), W.bones(), W.weights(), table, out);
+void blendTable(const SparseWeights& W, const std::vector<PackedRow>& table, double* out) {
+  checkBones(W, table, "blend table");
+  blendTableKernel(W.vertexCount(), W.starts(), W.bones(), W.weights(), table.data()->value, out);
 }
 
 }  // namespace skinning

@@ -62,7 +62,7 @@ class FaceRotationBlender {
   SparseWeights W_;
   std::vector<int> dominant_;
   std::vector<unsigned char> single_;  // faces whose three vertices follow one bone only
-  std::vector<double> boneTable_;    // 12 K: unique entries of q_k q_k^T (padded)
+  std::vector<PackedRow> boneTable_;  // K: unique entries of q_k q_k^T
   std::vector<double> quaternions_;  // 4 K: q_k (warm starts)
   std::vector<double> vertexTable_;  // 12 #V: M_v
   double meanIterations_ = 0;

@@ -8,7 +8,9 @@
 //          sorted by decreasing weight, so the first one is the dominant bone.
 //
 // Bone transforms are handed to the kernels packed as BoneMatrices: per bone the
-// 3 x 4 affine matrix [R | t] of x -> R x + t, column-major, in 12 doubles.
+// 3 x 4 affine matrix [R | t] of x -> R x + t, column-major, in one 64-byte
+// aligned slot of 16 doubles (the kernels' loads then never straddle cache lines
+// and a slot's address is a shift of the bone index).
 #include <string>
 #include <vector>
 
@@ -84,8 +86,13 @@ class SparseWeights {
 SparseWeights bindWeights(const Eigen::MatrixXd& W, Eigen::Index vertexCount, const Skeleton& skeleton,
                           int maxInfluences, const std::string& who, SparseWeightReport* report = nullptr);
 
-// K bone transforms packed as 12 doubles each: [R | t] column-major.
-using BoneMatrices = std::vector<double>;
+// One packed slot: 12 doubles of [R | t] column-major (or of any per-bone row
+// for blendTable), then 4 of padding.
+struct alignas(64) PackedRow {
+  double value[16];
+};
+// K bone transforms, one slot each.
+using BoneMatrices = std::vector<PackedRow>;
 void packBoneMatrices(const std::vector<RigidTransform>& bones, BoneMatrices& packed);
 
 // Eq. (3): out.row(i) = (sum_k w_ik [R_k | t_k]) [P.row(i), 1]^T.
@@ -98,8 +105,9 @@ void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen:
 Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneMatrices& bones, Eigen::Index i);
 
 // out (#V x 12, row-major storage: 12 consecutive doubles per vertex) =
-// sum_k w_ik table_k for a table of K rows of 12 doubles. The generic blend of
-// per-bone quantities (e.g. the quaternion outer products of eq. 5).
-void blendTable12(const SparseWeights& W, const double* table, double* out);
+// sum_k w_ik table_k for a table of K rows (the first 12 doubles of each slot).
+// The generic blend of per-bone quantities (e.g. the quaternion outer products
+// of eq. 5).
+void blendTable(const SparseWeights& W, const std::vector<PackedRow>& table, double* out);
 
 }  // namespace skinning
