@@ -220,6 +220,7 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
   std::cout << "handle selector " << name << ": " << (session.handles().array() >= 0).count() << " of "
             << session.handles().size() << " vertices in " << std::fixed << std::setprecision(2)
             << session.handlesMilliseconds() << " ms\n" << std::defaultfloat;
+  printStatistics(session.handleSelector()->statistics());
   if (auto other = args.value("compare-to")) {
     Session reference(plugins.registry(), session.character());
     reference.selectHandles({*other, {}});

@@ -17,6 +17,7 @@ void Session::selectHandles(const MethodChoice& method) {
   Eigen::VectorXi handles = selector->select(character_);
   handlesMs_ = millisecondsSince(start);
   setHandles(std::move(handles));
+  selector_ = std::move(selector);
 }
 
 void Session::setHandles(Eigen::VectorXi handles) {
@@ -27,6 +28,7 @@ void Session::setHandles(Eigen::VectorXi handles) {
   if (handles.size() > 0 && (handles.minCoeff() < -1 || handles.maxCoeff() >= K))
     throw Error("handles: bone index outside -1.." + std::to_string(K - 1));
   handles_ = std::move(handles);
+  selector_.reset();
   weights_.resize(0, 0);
   solver_.reset();
   deformer_.reset();

@@ -35,7 +35,7 @@ class CylinderHandleSelector : public HandleSelector {
   // statistics() gives the same as named numbers ("trimmed joint ends" included).
   const SelectionReport& report() const { return report_; }
   int trimmedJointEnds() const { return trimmedJointEnds_; }
-  Statistics statistics() const;
+  Statistics statistics() const override;
 
   static HandleSelectorInfo info();
 

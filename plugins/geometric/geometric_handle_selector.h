@@ -28,7 +28,7 @@ class GeometricHandleSelector : public HandleSelector {
   // What the last select() chose (per-bone counts, empty bones, contested
   // vertices, duration); statistics() gives the same as named numbers.
   const SelectionReport& report() const { return report_; }
-  Statistics statistics() const { return report_.statistics(); }
+  Statistics statistics() const override { return report_.statistics(); }
 
   static HandleSelectorInfo info();
 

@@ -64,6 +64,7 @@ DeformerInfo PerFaceSkinning::info() {
   info.description =
       "Per-face blend skinning: Markley-averaged bone rotations per face (eq. 5), Poisson-stitched (eq. 6)";
   info.capabilities.needsExamples = false;
+  info.capabilities.leastSquaresFit = true;
   info.create = [](const ParameterSet&) { return std::make_unique<PerFaceSkinning>(); };
   return info;
 }

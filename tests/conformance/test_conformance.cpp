@@ -335,13 +335,9 @@ INSTANTIATE_TEST_SUITE_P(Plugins, WeightSolverConformance,
 class DeformerConformance : public PluginConformance<Deformer> {
  protected:
   bool needsExamples() const { return info().capabilities.needsExamples; }
-  // Per-face methods solve a Poisson system, which reproduces positions only to
-  // the solver's accuracy; they are recognized by their declaration.
-  double restTolerance() const {
-    const std::string text = lower(info().name + " " + info().description);
-    const bool perFace = text.find("face") != std::string::npos || text.find("poisson") != std::string::npos;
-    return perFace ? 1e-6 : 1e-9;
-  }
+  // Methods that fit their output in the least-squares sense (Poisson stitching)
+  // reproduce positions only to the solver's accuracy; they declare it.
+  double restTolerance() const { return info().capabilities.leastSquaresFit ? 1e-6 : 1e-9; }
 
   // A bound deformer on the tube (synthetic weights) or a dataset.
   struct Bound {

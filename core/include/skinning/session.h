@@ -45,6 +45,7 @@ class Session {
   const Eigen::VectorXi& handles() const { return handles_; }
   const Eigen::MatrixXd& weights() const { return weights_; }
   Deformer& deformer();
+  const HandleSelector* handleSelector() const { return selector_.get(); }
   const WeightSolver* weightSolver() const { return solver_.get(); }
 
   // Forward kinematics, then the bound deformer. V: #V x 3.
@@ -61,6 +62,7 @@ class Session {
   Character character_;
   Eigen::VectorXi handles_;
   Eigen::MatrixXd weights_;
+  std::unique_ptr<HandleSelector> selector_;
   std::unique_ptr<WeightSolver> solver_;
   std::unique_ptr<Deformer> deformer_;
   double handlesMs_ = 0, weightsMs_ = 0, bindMs_ = 0;

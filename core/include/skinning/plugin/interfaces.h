@@ -46,6 +46,8 @@ class HandleSelector {
   // Returns #V integers: the bone that vertex i is a handle of, or -1. Handles are
   // disjoint by construction (one bone per vertex). Throws Error on failure.
   virtual Eigen::VectorXi select(const Character& character) = 0;
+  // Measurements of the last select() (e.g. bones that got no vertex); empty by default.
+  virtual Statistics statistics() const { return {}; }
 };
 
 // Computes skinning weights from handles (section 4.2).

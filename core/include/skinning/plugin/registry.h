@@ -15,13 +15,16 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 1
+#define SKINNING_PLUGIN_API_VERSION 2
 
 namespace skinning {
 
 // What a method needs, so hosts can disable what cannot apply.
 struct Capabilities {
-  bool needsExamples = false;   // Deformer needs BindInput::examples
+  bool needsExamples = false;    // Deformer needs BindInput::examples
+  // The output is a least-squares fit (e.g. Poisson stitching): exact
+  // contracts (rest pose, examples) hold only up to the fit's residual.
+  bool leastSquaresFit = false;
 };
 
 template <class Interface>
