@@ -379,7 +379,8 @@ void MainWindow::tick() {
 void MainWindow::refreshFrame() {
   if (!pipeline_ || !character_) return;
   const Character& c = *character_;
-  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration(), loopCheck_->isChecked())
+  // tick() wraps time_ itself when looping, so t = D shows the last frame here.
+  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration())
                                                 : PoseParameters::rest(c.skeleton.boneCount());
   const QString mode = colorCombo_->currentText();
   const Session& a = *pipeline_->a;
@@ -416,8 +417,10 @@ void MainWindow::refreshFrame() {
       view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);
     QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
-    if (staticV_.rows() > 0) name = QFileInfo(settings_.staticMesh).fileName();
-    view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
+    if (staticV_.rows() > 0)
+      view->setCaption(QFileInfo(settings_.staticMesh).fileName());
+    else
+      view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
   };
   show(*pipeline_->a, viewA_);
   if (pipeline_->b) show(*pipeline_->b, viewB_);

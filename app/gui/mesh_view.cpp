@@ -13,7 +13,7 @@ void OrbitCamera::frame(const Eigen::Vector3d& center, double radius) {
   center_ = center;
   radius_ = std::max(radius, 1e-9);
   // The bounding sphere fits the 35-degree field of view with a margin.
-  distance_ = 0.9 * radius_ / std::sin(17.5 * M_PI / 180.0);
+  distance_ = radius_ / std::sin(17.5 * M_PI / 180.0);
   emit changed();
 }
 

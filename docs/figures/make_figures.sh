@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Renders every "Required Output" figure and animation of the task into this
+# folder, from the reference datasets in ../shared/data, with the project's own
+# viewer (headless under Xvfb) and CLI. docs/results.md shows and discusses them.
+#
+# usage: docs/figures/make_figures.sh [BUILD_DIR]      (default: build)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/../.." && pwd)
+build=${1:-$root/build}
+data=${SKINNING_SHARED_DATA:-$root/../shared/data}
+out=$root/docs/figures
+viewer=$build/bin/skinning-viewer
+cli=$build/bin/skinning
+[ -x "$viewer" ] || { echo "build the viewer first (./run build)"; exit 1; }
+[ -d "$data/hand" ] || { echo "no datasets in $data"; exit 1; }
+export QT_QPA_PLATFORM=xcb
+xrun() { xvfb-run -a -s "-screen 0 1600x1000x24" "$@" 2>&1 | grep -v XDG_RUNTIME_DIR; }
+size=${SIZE:-760x520}
+shot() { local name=$1; shift; xrun "$viewer" "$@" --size "$size" --screenshot "$out/$name.png"; }
+gif()  { local name=$1; shift; xrun "$viewer" "$@" --size "$size" --record "$out/$name.gif"; }
+
+# 3. Skeleton animation, two durations (20 frames per second in both GIFs).
+gif skeleton_hand_1s      "$data/hand" --no-mesh --duration 1 --frames 21 --pitch 0
+gif skeleton_hand_3s      "$data/hand" --no-mesh --duration 3 --frames 61 --pitch 0
+gif skeleton_vegas_4s     "$data/big_vegas" --no-mesh --duration 4 --frames 61 --pitch 0
+gif skeleton_vegas_8s     "$data/big_vegas" --no-mesh --duration 8 --frames 121 --pitch 0
+
+# 4.1 Handles: all bones by bone ID for each selector, and three single bones
+#     (reference `file` beside `geometric`).
+for h in file geometric cylinder; do
+  shot handles_hand_$h "$data/hand" --handles $h --color handles --no-skeleton --pitch 0
+done
+for b in 2 7 13; do
+  shot handle_hand_bone${b}_file      "$data/hand" --handles file      --color handle --bone $b --pitch 0
+  shot handle_hand_bone${b}_geometric "$data/hand" --handles geometric --color handle --bone $b --pitch 0
+done
+"$cli" handles "$data/hand" --handles geometric --compare-to file > "$out/handles_hand_geometric_vs_file.txt"
+"$cli" handles "$data/hand" --handles cylinder --compare-to file > "$out/handles_hand_cylinder_vs_file.txt"
+
+# 4.2 Harmonic weights of three bones.
+for b in 2 7 13; do
+  shot weights_hand_bone$b "$data/hand" --color weights --bone $b --no-skeleton --pitch 0
+done
+shot weights_hand_blended "$data/hand" --color bones --no-skeleton --pitch 0
+
+# 5-7. LBS, DQS (beside LBS), per-face (beside LBS).
+gif lbs_hand            "$data/hand" --deformer lbs --duration 2 --frames 31 --pitch 0
+gif dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 2 --frames 31 --yaw 90
+shot dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 1 --time 0.9 --yaw 90
+gif dqs_vs_lbs_vegas    "$data/big_vegas" --deformer lbs --compare dqs --duration 6 --frames 61 --pitch 0
+gif perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --duration 2 --frames 31 --pitch 0
+shot perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --duration 1 --time 1 --pitch 0
+gif perface_vs_dqs_doozy "$data/doozy" --deformer dqs --compare perface --duration 6 --frames 61 --pitch 0
+
+# 8. Context-aware deformation: unposed examples (per-vertex and per-face), the
+#    animation with context beside plain LBS, eq. 9 beside eq. 10.
+ca="$data/context-aware"
+tmp=$(mktemp -d)
+"$cli" unpose "$ca" --deformer context --param mode=vertex --out-dir "$tmp/vertex" > "$out/unpose_vertex.txt"
+"$cli" unpose "$ca" --deformer context --param mode=face-polar --out-dir "$tmp/face" > "$out/unpose_face.txt"
+for j in 0 1 2 3; do
+  shot unposed_vertex_eg$j "$ca" --obj "$tmp/vertex/eg${j}_unposed.obj" --no-skeleton --pitch 0
+  shot unposed_face_eg$j   "$ca" --obj "$tmp/face/eg${j}_unposed.obj" --no-skeleton --pitch 0
+  shot example_eg$j        "$ca" --obj "$ca/eg$j.obj" --no-skeleton --pitch 0
+done
+rm -rf "$tmp"
+gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param mode=vertex --duration 8 --frames 81 --pitch 0
+gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
+gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
+echo "figures written to $out"
