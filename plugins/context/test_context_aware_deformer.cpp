@@ -281,6 +281,9 @@ TEST(ContextAwareDeformerData, ReproducesEachExampleAtItsPose) {
     if (m > 0) std::cout << ", unposing residual " << statistic(stats, "unposing residual");
     std::cout << ", bind " << statistic(stats, "bind ms") << " ms\n";
     EXPECT_NEAR(statistic(stats, "example reproduction error"), worstRms, 1e-12);
+    Eigen::MatrixXd V;
+    deformer->deform(restPose(c->skeleton), V);
+    EXPECT_LT(maxRowDistance(V, c->mesh.V) / diagonal, 1e-10) << kModeNames[m] << " at the rest pose";
     if (m == 0 || nuance == Options::Nuance::PerFace) {
       EXPECT_LT(worstMax, 1e-10) << kModeNames[m];
     } else {

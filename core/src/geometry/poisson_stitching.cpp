@@ -233,7 +233,8 @@ std::vector<int> rootHandleVertices(const Skeleton& skeleton, const Eigen::Vecto
   for (int r : skeleton.roots())
     if (count[r] == 0)
       warn(who + ": root bone " + std::to_string(r) +
-           " has no handle vertices; the parts of the mesh it carries are pinned by their centroid instead");
+           " has no handle vertices, so it fixes nothing in the Poisson solve (mesh components without a fixed "
+           "vertex are pinned by their centroid)");
   return vertices;
 }
 
