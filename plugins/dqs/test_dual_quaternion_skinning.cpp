@@ -10,13 +10,7 @@ using namespace skinning::test;
 
 namespace {
 
-struct Tube {
-  explicit Tube(TubeOptions o = {}, double halfWidth = 0.3) : tube(makeTube(o)), W(tubeRampWeights(tube, halfWidth)) {}
-  SyntheticCharacter tube;
-  Eigen::MatrixXd W;
-  const Character& c() const { return tube.character; }
-  BindInput input() const { return {c().mesh, c().skeleton, W, tube.handles, c().examples}; }
-};
+using Tube = RampTube;
 
 // Eq. (4) written out with the core DualQuaternion type, signs aligned to the
 // vertex's dominant bone.
@@ -56,23 +50,12 @@ double ringArea(const Eigen::MatrixXd& V, int ring, int sides) {
 
 }  // namespace
 
-TEST(DualQuaternionSkinning, RestPoseGivesTheRestMesh) {
+TEST(DualQuaternionSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
   Tube t;
   plugins::DualQuaternionSkinning dqs;
   dqs.bind(t.input());
-  Eigen::MatrixXd V;
-  dqs.deform(restPose(t.c().skeleton), V);
-  EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-14);
-}
-
-TEST(DualQuaternionSkinning, UniformRigidMotionMovesTheMeshRigidly) {
-  Tube t;
-  plugins::DualQuaternionSkinning dqs;
-  dqs.bind(t.input());
-  const RigidTransform T = someRigidMotion();
-  Eigen::MatrixXd V;
-  dqs.deform(uniformPose(t.c().skeleton.boneCount(), T), V);
-  EXPECT_LT(maxRowDistance(V, applyRigid(T, t.c().mesh.V)), 1e-13);
+  EXPECT_LT(restPoseError(dqs, t.c().mesh, t.c().skeleton), 1e-14);
+  EXPECT_LT(rigidMotionError(dqs, t.c().mesh, t.c().skeleton), 1e-13);
 }
 
 TEST(DualQuaternionSkinning, AgreesWithTheWrittenOutBlend) {

@@ -9,12 +9,7 @@ using namespace skinning::test;
 
 namespace {
 
-struct Tube {
-  SyntheticCharacter tube = makeTube();
-  Eigen::MatrixXd W = tubeRampWeights(tube, 0.3);
-  const Character& c() const { return tube.character; }
-  BindInput input() const { return {c().mesh, c().skeleton, W, tube.handles, c().examples}; }
-};
+using Tube = RampTube;
 
 // Eq. (3) written out with dense weights, the reference for the sparse kernel.
 Eigen::MatrixXd denseLbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
@@ -27,23 +22,12 @@ Eigen::MatrixXd denseLbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, con
 
 }  // namespace
 
-TEST(LinearBlendSkinning, RestPoseGivesTheRestMesh) {
+TEST(LinearBlendSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
   Tube t;
   plugins::LinearBlendSkinning lbs;
   lbs.bind(t.input());
-  Eigen::MatrixXd V;
-  lbs.deform(restPose(t.c().skeleton), V);
-  EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-14);
-}
-
-TEST(LinearBlendSkinning, UniformRigidMotionMovesTheMeshRigidly) {
-  Tube t;
-  plugins::LinearBlendSkinning lbs;
-  lbs.bind(t.input());
-  const RigidTransform T = someRigidMotion();
-  Eigen::MatrixXd V;
-  lbs.deform(uniformPose(t.c().skeleton.boneCount(), T), V);
-  EXPECT_LT(maxRowDistance(V, applyRigid(T, t.c().mesh.V)), 1e-13);
+  EXPECT_LT(restPoseError(lbs, t.c().mesh, t.c().skeleton), 1e-14);
+  EXPECT_LT(rigidMotionError(lbs, t.c().mesh, t.c().skeleton), 1e-13);
 }
 
 TEST(LinearBlendSkinning, SparseKernelAgreesWithDenseEquation3) {

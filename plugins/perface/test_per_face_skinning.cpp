@@ -16,13 +16,7 @@ using namespace skinning::test;
 
 namespace {
 
-struct Tube {
-  explicit Tube(TubeOptions o = {}) : tube(makeTube(o)), W(tubeRampWeights(tube, 0.3)) {}
-  SyntheticCharacter tube;
-  Eigen::MatrixXd W;
-  const Character& c() const { return tube.character; }
-  BindInput input() const { return {c().mesh, c().skeleton, W, tube.handles, c().examples}; }
-};
+using Tube = RampTube;
 
 // Two tubes side by side (the second shifted by +2 in y), as one mesh.
 // secondHasRoot: the second tube gets a skeleton chain (and handles) of its own;
@@ -194,23 +188,12 @@ TEST(PoissonStitching, RejectsBadInput) {
 
 // ---- the perface deformer ----------------------------------------------------
 
-TEST(PerFaceSkinning, RestPoseGivesTheRestMesh) {
+TEST(PerFaceSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
   Tube t;
   plugins::PerFaceSkinning deformer;
   deformer.bind(t.input());
-  Eigen::MatrixXd V;
-  deformer.deform(restPose(t.c().skeleton), V);
-  EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-11);
-}
-
-TEST(PerFaceSkinning, UniformRigidMotionMovesTheMeshRigidly) {
-  Tube t;
-  plugins::PerFaceSkinning deformer;
-  deformer.bind(t.input());
-  const RigidTransform T = someRigidMotion();
-  Eigen::MatrixXd V;
-  deformer.deform(uniformPose(t.c().skeleton.boneCount(), T), V);
-  EXPECT_LT(maxRowDistance(V, applyRigid(T, t.c().mesh.V)), 1e-10);
+  EXPECT_LT(restPoseError(deformer, t.c().mesh, t.c().skeleton), 1e-11);
+  EXPECT_LT(rigidMotionError(deformer, t.c().mesh, t.c().skeleton), 1e-10);
 }
 
 TEST(PerFaceSkinning, FaceRotationsAreUnitAndTheRootHandleFollowsTheRoot) {

@@ -47,7 +47,7 @@ const Prepared* prepare(const std::string& name) {
   const std::filesystem::path dir = std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / name;
   std::unique_ptr<Prepared> p;
   if (std::filesystem::exists(dir / "rest.obj")) {
-    const WarningSink quiet = setWarningSink([](const std::string&) {});
+    const WarningSink previous = setWarningSink([](const std::string&) {});
     p = std::make_unique<Prepared>();
     p->character = Character::load(dir);
     const Character& c = p->character;
@@ -58,7 +58,7 @@ const Prepared* prepare(const std::string& name) {
     const PoseParameters frame =
         c.animation ? c.animation->frame(c.animation->frameCount() / 2) : PoseParameters::rest(c.skeleton.boneCount());
     p->pose = forwardKinematics(c.skeleton, frame);
-    setWarningSink(quiet);
+    setWarningSink(previous);
   }
   return (cache[name] = std::move(p)).get();
 }
@@ -98,16 +98,33 @@ double statistic(const Statistics& statistics, const std::string& name) {
   return -1.0;
 }
 
-void BM_Deform(benchmark::State& state, const std::string& dataset, const Method& method) {
+// The prepared dataset, or nullptr after marking the benchmark skipped (dataset
+// absent, or no examples for a method that needs them).
+const Prepared* usable(benchmark::State& state, const std::string& dataset, const Method& method) {
   const Prepared* p = prepare(dataset);
-  if (!p) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
-  const Character& c = p->character;
-  if (method.info.capabilities.needsExamples && c.examples.empty())
-    return state.SkipWithError("no example shapes in this dataset");
-  const WarningSink quiet = setWarningSink([](const std::string&) {});
+  if (!p) {
+    state.SkipWithError(("dataset " + dataset + " not found").c_str());
+    return nullptr;
+  }
+  if (method.info.capabilities.needsExamples && p->character.examples.empty()) {
+    state.SkipWithError("no example shapes in this dataset");
+    return nullptr;
+  }
+  return p;
+}
+
+BindInput bindInput(const Prepared& p, const Method& method) {
+  const Character& c = p.character;
+  return {c.mesh, c.skeleton, method.dense ? p.denseWeights : p.weights, p.handles, c.examples};
+}
+
+void BM_Deform(benchmark::State& state, const std::string& dataset, const Method& method) {
+  const Prepared* p = usable(state, dataset, method);
+  if (!p) return;
+  const WarningSink previous = setWarningSink([](const std::string&) {});
   auto deformer = create(method);
-  deformer->bind({c.mesh, c.skeleton, method.dense ? p->denseWeights : p->weights, p->handles, c.examples});
-  setWarningSink(quiet);
+  deformer->bind(bindInput(*p, method));
+  setWarningSink(previous);
   Eigen::MatrixXd V;
   deformer->deform(p->pose, V);  // warm-up, sizes V
   for (auto _ : state) {
@@ -121,18 +138,15 @@ void BM_Deform(benchmark::State& state, const std::string& dataset, const Method
 }
 
 void BM_Bind(benchmark::State& state, const std::string& dataset, const Method& method) {
-  const Prepared* p = prepare(dataset);
-  if (!p) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
-  const Character& c = p->character;
-  if (method.info.capabilities.needsExamples && c.examples.empty())
-    return state.SkipWithError("no example shapes in this dataset");
-  const WarningSink quiet = setWarningSink([](const std::string&) {});
+  const Prepared* p = usable(state, dataset, method);
+  if (!p) return;
+  const WarningSink previous = setWarningSink([](const std::string&) {});
   for (auto _ : state) {
     auto deformer = create(method);
-    deformer->bind({c.mesh, c.skeleton, method.dense ? p->denseWeights : p->weights, p->handles, c.examples});
+    deformer->bind(bindInput(*p, method));
     benchmark::DoNotOptimize(deformer.get());
   }
-  setWarningSink(quiet);
+  setWarningSink(previous);
 }
 
 const bool registered = [] {

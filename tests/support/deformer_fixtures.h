@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/animation.h"
+#include "skinning/plugin/interfaces.h"
 #include "skinning/synthetic.h"
 
 namespace skinning::test {
@@ -67,6 +68,33 @@ inline double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B)
 }
 inline double rmsRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return std::sqrt((A - B).rowwise().squaredNorm().mean());
+}
+
+// The synthetic tube with tubeRampWeights, ready to bind a deformer to.
+struct RampTube {
+  explicit RampTube(const TubeOptions& options = {}, double halfWidth = 0.3)
+      : tube(makeTube(options)), W(tubeRampWeights(tube, halfWidth)) {}
+  const Character& c() const { return tube.character; }
+  BindInput input() const { return {c().mesh, c().skeleton, W, tube.handles, c().examples}; }
+  SyntheticCharacter tube;
+  Eigen::MatrixXd W;
+};
+
+// Largest vertex distance from the rest mesh when a bound deformer is posed at
+// the rest pose.
+inline double restPoseError(Deformer& deformer, const Mesh& rest, const Skeleton& skeleton) {
+  Eigen::MatrixXd V;
+  deformer.deform(restPose(skeleton), V);
+  return maxRowDistance(V, rest.V);
+}
+
+// Largest vertex distance from the rigidly moved rest mesh when every bone of a
+// bound deformer moves by someRigidMotion().
+inline double rigidMotionError(Deformer& deformer, const Mesh& rest, const Skeleton& skeleton) {
+  const RigidTransform T = someRigidMotion();
+  Eigen::MatrixXd V;
+  deformer.deform(uniformPose(skeleton.boneCount(), T), V);
+  return maxRowDistance(V, applyRigid(T, rest.V));
 }
 
 // A tube bent at every joint about +z by `degrees` (local rotations).
