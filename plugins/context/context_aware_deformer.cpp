@@ -398,7 +398,8 @@ Statistics ContextAwareDeformer::statistics() const {
 DeformerInfo ContextAwareDeformer::info() {
   DeformerInfo info;
   info.name = "context";
-  info.description = "Context-aware deformation: skinning corrected by example shapes blended in pose space (eqs. 7-10)";
+  info.description =
+      "Context-aware deformation: skinning corrected by example shapes blended in pose space (eqs. 7-10)";
   info.parameters = {
       ParameterSpec::choice("mode", "vertex", {"vertex", "face-linear", "face-polar"},
                             "vertex: per-vertex displacements (eq. 7); face-linear: per-face deformation gradients "

@@ -70,7 +70,8 @@ struct TubeWithExamples {
   std::vector<Eigen::MatrixXd> bulges;
 };
 
-std::unique_ptr<plugins::ContextAwareDeformer> make(Options::Mode mode, Options::Nuance nuance = Options::Nuance::Stitched) {
+std::unique_ptr<plugins::ContextAwareDeformer> make(Options::Mode mode,
+                                                    Options::Nuance nuance = Options::Nuance::Stitched) {
   Options o;
   o.mode = mode;
   o.nuance = nuance;

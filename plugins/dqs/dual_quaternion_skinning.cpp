@@ -113,8 +113,8 @@ void DualQuaternionSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V
   V.resize(n, 3);
   packBoneMatrices(pose.bones, matrices_);
   degenerate_ = dqsKernel(n, K, weights_.starts(), weights_.bones(), weights_.weights(), dualQuaternions_.data()->value,
-                          signs_.data(), matrices_.data()->value, rest_.col(0).data(), rest_.col(1).data(), rest_.col(2).data(),
-                          V.col(0).data(), V.col(1).data(), V.col(2).data());
+                          signs_.data(), matrices_.data()->value, rest_.col(0).data(), rest_.col(1).data(),
+                          rest_.col(2).data(), V.col(0).data(), V.col(1).data(), V.col(2).data());
 }
 
 Statistics DualQuaternionSkinning::statistics() const {

@@ -134,7 +134,8 @@ TEST(DualQuaternionSkinning, KeepsTheJointCrossSectionWhereLbsCollapses) {
     Eigen::Vector3d axis;
     double degrees, maxLbsRatio, minRatioOfRatios;
   };
-  for (const Case& test : {Case{Eigen::Vector3d::UnitZ(), 90.0, 0.75, 1.3}, Case{Eigen::Vector3d::UnitX(), 170.0, 0.1, 10.0}}) {
+  for (const Case& test :
+       {Case{Eigen::Vector3d::UnitZ(), 90.0, 0.75, 1.3}, Case{Eigen::Vector3d::UnitX(), 170.0, 0.1, 10.0}}) {
     PoseParameters p = PoseParameters::rest(2);
     p.local[1] = Eigen::Quaterniond(Eigen::AngleAxisd(test.degrees * M_PI / 180.0, test.axis));
     const SkeletonPose pose = forwardKinematics(t.c().skeleton, p);

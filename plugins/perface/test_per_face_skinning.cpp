@@ -241,7 +241,8 @@ TEST(PerFaceSkinning, StaysConnectedAndCloseToLbsOnASmoothBend) {
   linearBlend(SparseWeights::fromDense(t.W), bones, c.mesh.V, Vlbs);
   EXPECT_LT(rmsRowDistance(V, Vlbs), 0.03 * boundingBoxDiagonal(c.mesh.V));
   const auto stats = deformer.statistics();
-  const auto residual = std::find_if(stats.begin(), stats.end(), [](auto& s) { return s.first == "stitching residual"; });
+  const auto residual =
+      std::find_if(stats.begin(), stats.end(), [](auto& s) { return s.first == "stitching residual"; });
   ASSERT_NE(residual, stats.end());
   EXPECT_GT(residual->second, 0.0);
   EXPECT_LT(residual->second, 0.2);

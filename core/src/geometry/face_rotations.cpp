@@ -34,7 +34,8 @@ constexpr double kConvergedStep2 = 1e-28;  // squared sine of the last step's an
 inline int powerIterate(double A[16], double x[4]) {
   for (int it = 1; it <= kMaxIterations; ++it) {
     double y[4];
-    for (int r = 0; r < 4; ++r) y[r] = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3] * x[3];
+    for (int r = 0; r < 4; ++r)
+      y[r] = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3] * x[3];
     const double xx = x[0] * x[0] + x[1] * x[1] + x[2] * x[2] + x[3] * x[3];
     const double xy = x[0] * y[0] + x[1] * y[1] + x[2] * y[2] + x[3] * y[3];
     const double yy = y[0] * y[0] + y[1] * y[1] + y[2] * y[2] + y[3] * y[3];
@@ -141,7 +142,8 @@ Eigen::Vector4d dominantEigenvector(const Eigen::Matrix4d& M, const Eigen::Vecto
     for (int k = 0; k < 4; ++k) x[k] = start[k] / norm;
   const int it = powerIterate(A, x);
   if (it < 0) {
-    const double m[kUnique] = {M(0, 0), M(0, 1), M(0, 2), M(0, 3), M(1, 1), M(1, 2), M(1, 3), M(2, 2), M(2, 3), M(3, 3)};
+    const double m[kUnique] = {M(0, 0), M(0, 1), M(0, 2), M(0, 3), M(1, 1),
+                               M(1, 2), M(1, 3), M(2, 2), M(2, 3), M(3, 3)};
     eigenSolve(m, x);
   }
   if (iterations) *iterations = it;

@@ -37,7 +37,8 @@ void assembleRightHandSide(Eigen::Index faces, const int* F, const double* T, co
 void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
   const Eigen::Index n = rest.vertexCount();
   const Eigen::Index m = rest.faceCount();
-  if (rest.V.cols() != 3 || (m > 0 && rest.F.cols() != 3)) throw Error("Poisson stitching: V and F must have 3 columns");
+  if (rest.V.cols() != 3 || (m > 0 && rest.F.cols() != 3))
+    throw Error("Poisson stitching: V and F must have 3 columns");
   if (m > 0 && (rest.F.minCoeff() < 0 || rest.F.maxCoeff() >= n))
     throw Error("Poisson stitching: a face index is outside [0, " + std::to_string(n) + ")");
   F_ = rest.F;
