@@ -115,6 +115,24 @@ TEST(FaceRotations, PowerIterationMatchesTheEigenSolver) {
   EXPECT_LT(worst, 1e-10);
 }
 
+// The start (the dominant bone) orthogonal to the answer: 40% of the weight on
+// the identity, 60% on two bones with the same rotation of 180 degrees. Power
+// iteration alone would stay at the identity, an eigenvector of eigenvalue 0.4
+// < 0.6; the certificate sends it to the eigen-solver.
+TEST(FaceRotations, StartOrthogonalToTheAnswerIsCaught) {
+  const Eigen::Quaterniond identity = Eigen::Quaterniond::Identity();
+  const Eigen::Quaterniond half(Eigen::AngleAxisd(M_PI, Eigen::Vector3d(1, 2, 2).normalized()));
+  const std::vector<Eigen::Quaterniond> q = {identity, half, half};
+  const std::vector<double> w = {0.4, 0.3, 0.3};
+  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
+  for (int i = 0; i < 3; ++i) M += w[i] * q[i].coeffs() * q[i].coeffs().transpose();
+  int iterations = 0;
+  const Eigen::Vector4d x = dominantEigenvector(M, identity.coeffs(), &iterations);
+  EXPECT_EQ(iterations, -1);
+  EXPECT_LT(quaternionDistance(Eigen::Quaterniond(x), half), 1e-12);
+  EXPECT_LT(quaternionDistance(markleyAverage(q, w), half), 1e-12);
+}
+
 TEST(FaceRotations, BlenderAgreesWithMarkleyAverageOfFaceWeights) {
   Tube t;
   const Character& c = t.c();

@@ -76,6 +76,25 @@ inline void unpack(const double m[kUnique], double A[16]) {
   A[15] = m[9];
 }
 
+// Power iteration converges to the eigenvector of the largest eigenvalue unless
+// the start is orthogonal to it (then to another one). A certificate that the
+// result is the largest: its Rayleigh quotient is at least half the trace, so
+// no other eigenvalue (they are >= 0 and sum to the rest of the trace) exceeds
+// it. Faces with widely disagreeing bone rotations may fail this and take the
+// fallback.
+inline bool certified(const double m[kUnique], const double x[4]) {
+  double A[16];
+  unpack(m, A);
+  double xMx = 0, xx = 0;
+  for (int r = 0; r < 4; ++r) {
+    const double y = A[4 * r] * x[0] + A[4 * r + 1] * x[1] + A[4 * r + 2] * x[2] + A[4 * r + 3] * x[3];
+    xMx += x[r] * y;
+    xx += x[r] * x[r];
+  }
+  const double trace = m[0] + m[4] + m[7] + m[9];
+  return xMx >= 0.5 * trace * xx;
+}
+
 // Fallback: the full symmetric eigen-decomposition.
 inline void eigenSolve(const double m[kUnique], double x[4]) {
   double A[16];
@@ -116,7 +135,7 @@ FaceStats faceKernel(Eigen::Index faces, const int* F /* column-major #F x 3 */,
     const double* start = boneQuaternions + 4 * dominant[f];
     for (int k = 0; k < 4; ++k) x[k] = start[k];
     const int it = powerIterate(A, x);
-    if (it < 0) {
+    if (it < 0 || !certified(m, x)) {
       eigenSolve(m, x);
       ++stats.fallbacks;
     } else {
@@ -133,18 +152,18 @@ FaceStats faceKernel(Eigen::Index faces, const int* F /* column-major #F x 3 */,
 }  // namespace
 
 Eigen::Vector4d dominantEigenvector(const Eigen::Matrix4d& M, const Eigen::Vector4d& start, int* iterations) {
+  const Eigen::Matrix4d S = 0.5 * (M + M.transpose());
+  const double m[kUnique] = {S(0, 0), S(0, 1), S(0, 2), S(0, 3), S(1, 1), S(1, 2), S(1, 3), S(2, 2), S(2, 3), S(3, 3)};
   double A[16];
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) A[4 * r + c] = 0.5 * (M(r, c) + M(c, r));
+  unpack(m, A);
   const double norm = start.norm();
   double x[4] = {1, 0, 0, 0};
   if (norm > 0)
     for (int k = 0; k < 4; ++k) x[k] = start[k] / norm;
-  const int it = powerIterate(A, x);
-  if (it < 0) {
-    const double m[kUnique] = {M(0, 0), M(0, 1), M(0, 2), M(0, 3), M(1, 1),
-                               M(1, 2), M(1, 3), M(2, 2), M(2, 3), M(3, 3)};
+  int it = powerIterate(A, x);
+  if (it < 0 || !certified(m, x)) {
     eigenSolve(m, x);
+    it = -1;
   }
   if (iterations) *iterations = it;
   return Eigen::Vector4d(x[0], x[1], x[2], x[3]).normalized();

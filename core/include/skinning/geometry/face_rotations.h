@@ -15,8 +15,10 @@
 //   3. the dominant eigenvector of M_f (positive semi-definite) -- for a face
 //      whose vertices follow one bone only, that bone's q -- by power
 //      iteration warm-started at the face's dominant bone's quaternion, squaring
-//      the matrix every few steps so slow cases converge fast too, with Eigen's
-//      SelfAdjointEigenSolver as the fallback if it has not converged in time.
+//      the matrix every few steps so slow cases converge fast too; the result
+//      is accepted when its Rayleigh quotient is at least half the trace (then
+//      it is certainly the largest eigenvalue), otherwise -- or if it has not
+//      converged in time -- Eigen's SelfAdjointEigenSolver decides.
 // The result agrees with markleyAverage() (rotation.h) to ~1e-12 wherever the
 // largest eigenvalue is simple (it is not unique otherwise).
 #include <vector>
@@ -29,9 +31,10 @@
 namespace skinning {
 
 // Unit eigenvector of the largest eigenvalue of the symmetric positive
-// semi-definite M, by power iteration from `start` (any vector not orthogonal to
-// the answer; normalized here). iterations (optional) receives the number of
-// matrix-vector products, or -1 when the fallback eigen-solver was used.
+// semi-definite M, by power iteration from `start` (normalized here), certified
+// or replaced by the eigen-solver as described above. iterations (optional)
+// receives the number of matrix-vector products, or -1 when the fallback
+// eigen-solver was used.
 // The sign of the result is unspecified.
 Eigen::Vector4d dominantEigenvector(const Eigen::Matrix4d& M, const Eigen::Vector4d& start, int* iterations = nullptr);
 
