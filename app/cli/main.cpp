@@ -37,7 +37,7 @@ struct Command {
 void printStatistics(const Statistics& stats, const std::string& indent = "  ") {
   const auto flags = std::cout.flags();
   const auto precision = std::cout.precision(6);
-  std::cout << std::defaultfloat;
+  std::cout << std::defaultfloat << std::setprecision(6);
   for (const auto& [name, value] : stats) std::cout << indent << name << ": " << value << '\n';
   std::cout.flags(flags);
   std::cout.precision(precision);
@@ -65,7 +65,7 @@ void prepareWeights(Session& session, const Arguments& args, const std::string& 
   session.solveWeights({solver, args.all(solverParamOption)});
   std::cout << "weights: " << solver << " in " << std::fixed << std::setprecision(1)
             << session.weightsMilliseconds() << " ms, partition-of-unity error " << std::scientific
-            << std::setprecision(2) << partitionOfUnityError(session.weights()) << std::defaultfloat << '\n';
+            << std::setprecision(2) << partitionOfUnityError(session.weights()) << std::defaultfloat << std::setprecision(6) << '\n';
   printStatistics(session.weightSolver()->statistics());
 }
 
@@ -219,7 +219,7 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
   const std::vector<int> counts = handleCounts(session.handles(), K);
   std::cout << "handle selector " << name << ": " << (session.handles().array() >= 0).count() << " of "
             << session.handles().size() << " vertices in " << std::fixed << std::setprecision(2)
-            << session.handlesMilliseconds() << " ms\n" << std::defaultfloat;
+            << session.handlesMilliseconds() << " ms\n" << std::defaultfloat << std::setprecision(6);
   printStatistics(session.handleSelector()->statistics());
   if (auto other = args.value("compare-to")) {
     Session reference(plugins.registry(), session.character());
@@ -256,7 +256,7 @@ int cmdWeights(const Arguments& args, PluginManager& plugins) {
 
 void printDeformerSummary(Session& session, const std::string& name) {
   std::cout << "deformer: " << name << " bound in " << std::fixed << std::setprecision(1)
-            << session.bindMilliseconds() << " ms\n" << std::defaultfloat;
+            << session.bindMilliseconds() << " ms\n" << std::defaultfloat << std::setprecision(6);
   printStatistics(session.deformer().statistics());
 }
 
@@ -349,14 +349,14 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
     s.selectHandles({info.name, {}});
     std::cout << "  " << std::left << std::setw(10) << info.name << std::right << (s.handles().array() >= 0).count()
               << " handle vertices in " << std::fixed << std::setprecision(2) << s.handlesMilliseconds() << " ms\n"
-              << std::defaultfloat;
+              << std::defaultfloat << std::setprecision(6);
   }
   session.selectHandles({selector, {}});
   std::cout << "  using '" << selector << "'\n\n-- weights\n";
   session.solveWeights({"harmonic", {}});
   std::cout << "  harmonic: " << std::fixed << std::setprecision(2) << session.weightsMilliseconds()
             << " ms, partition-of-unity error " << std::scientific << partitionOfUnityError(session.weights())
-            << std::defaultfloat << '\n';
+            << std::defaultfloat << std::setprecision(6) << '\n';
   printStatistics(session.weightSolver()->statistics(), "    ");
   fs::create_directories(out);
   io::writeDmat(out / "weights.dmat", session.weights());
@@ -387,7 +387,7 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
     std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "bind " << std::fixed
               << std::setprecision(2) << session.bindMilliseconds() << " ms, " << std::setprecision(3)
               << total / static_cast<double>(frames) << " ms per frame (FK + deform)\n"
-              << std::defaultfloat;
+              << std::defaultfloat << std::setprecision(6);
   }
   std::cout << "\ndone: frames are OBJ files under " << out.string() << '\n';
   return 0;
