@@ -48,6 +48,15 @@ std::string datasetArgument(const Arguments& args) {
   return args.positional()[0];
 }
 
+// --duration D, or --rate R (reference frames per second), else the default.
+double animationDuration(const Arguments& args, const Animation& animation) {
+  if (args.has("duration") && args.has("rate")) throw Error("give --duration or --rate, not both");
+  if (args.has("rate")) return animation.durationForFrameRate(args.number("rate", 30.0));
+  const double D = args.number("duration", animation.defaultDuration());
+  if (!(D > 0)) throw Error("--duration must be positive");
+  return D;
+}
+
 double partitionOfUnityError(const Eigen::MatrixXd& W) {
   return W.rows() == 0 ? 0.0 : (W.rowwise().sum().array() - 1.0).abs().maxCoeff();
 }
@@ -167,7 +176,7 @@ int cmdInfo(const Arguments& args, PluginManager&) {
 int cmdSkeleton(const Arguments& args, PluginManager&) {
   const Character c = Character::load(datasetArgument(args));
   if (!c.animation) throw Error("dataset has no pose.dmat");
-  const double duration = args.number("duration", static_cast<double>(std::max(1, c.animation->frameCount() - 1)));
+  const double duration = animationDuration(args, *c.animation);
   const bool loop = args.has("loop");
   const bool asMesh = args.has("mesh");
   const double radius = 0.01 * boundingBoxDiagonal(c.mesh.V);
@@ -275,7 +284,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     return 0;
   }
   if (!c.animation) throw Error("dataset has no pose.dmat; use --pose FILE");
-  const double duration = args.number("duration", static_cast<double>(std::max(1, c.animation->frameCount() - 1)));
+  const double duration = animationDuration(args, *c.animation);
   const bool loop = args.has("loop");
   if (auto dir = args.value("out-dir")) {
     const long long frames = args.integer("frames", 30);
@@ -361,7 +370,7 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   fs::create_directories(out);
   io::writeDmat(out / "weights.dmat", session.weights());
 
-  const double duration = static_cast<double>(std::max(1, c.animation->frameCount() - 1));
+  const double duration = c.animation->defaultDuration();
   std::cout << "\n-- deformers (" << frames << " frames over " << duration << " s, written to " << out.string()
             << ")\n";
   Eigen::MatrixXd V;
@@ -407,9 +416,9 @@ std::vector<Command> commands() {
       {"info", "skinning info DIR",
        "counts of a dataset: vertices, faces, components, bones, roots, frames, handles per bone", {}, {}, cmdInfo},
       {"skeleton",
-       "skinning skeleton DIR [--duration D] [--loop] [--mesh] (--time T --out joints.obj | --frames N --out-dir DIR)",
+       "skinning skeleton DIR [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N --out-dir DIR)",
        "posed skeleton (joints as OBJ vertices, bones as 'l' lines; --mesh: cylinders and spheres)",
-       {"duration", "time", "out", "frames", "out-dir"}, {"loop", "mesh"}, cmdSkeleton},
+       {"duration", "rate", "time", "out", "frames", "out-dir"}, {"loop", "mesh"}, cmdSkeleton},
       {"handles", "skinning handles DIR [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
        "select handle vertices; per-bone counts or a comparison table (IoU, coverage)",
        {"handles", "param", "compare-to", "out"}, {}, cmdHandles},
@@ -419,9 +428,10 @@ std::vector<Command> commands() {
        cmdWeights},
       {"deform",
        "skinning deform DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
-       "                (--duration D [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | --pose POSE.dmat --out FILE.obj)",
+       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | --pose POSE.dmat --out FILE.obj)\n"
+       "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames per second",
        "deform the mesh along the animation or to one pose",
-       concat(kWeightOptions, {"deformer", "param", "duration", "time", "out", "frames", "out-dir", "pose"}), {"loop"},
+       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose"}), {"loop"},
        cmdDeform},
       {"unpose",
        "skinning unpose DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer context] [--param mode=...] --out-dir DIR",

@@ -57,7 +57,12 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   log_->setMaximumBlockCount(500);
   log_->setMaximumHeight(150);
   auto* right = new QSplitter(Qt::Vertical);
-  right->addWidget(views);
+  auto* viewer = new QWidget;
+  auto* viewerLayout = new QVBoxLayout(viewer);
+  viewerLayout->setContentsMargins(0, 0, 0, 0);
+  viewerLayout->addWidget(views, 1);
+  viewerLayout->addWidget(buildAnimationBar());
+  right->addWidget(viewer);
   right->addWidget(log_);
   right->setStretchFactor(0, 5);
   right->setStretchFactor(1, 1);
@@ -140,33 +145,6 @@ QWidget* MainWindow::buildControls() {
   connect(meshCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
   layout->addWidget(display);
 
-  auto* animation = new QGroupBox("Animation");
-  auto* animationLayout = new QFormLayout(animation);
-  playButton_ = new QPushButton("Play");
-  playButton_->setCheckable(true);
-  timeSlider_ = new QSlider(Qt::Horizontal);
-  timeSlider_->setRange(0, kSliderSteps);
-  durationSpin_ = new QDoubleSpinBox;
-  durationSpin_->setRange(0.1, 600);
-  durationSpin_->setSuffix(" s");
-  durationSpin_->setToolTip("Total duration D: reference frame l is shown at l * D / (L - 1), SLERP in between");
-  loopCheck_ = new QCheckBox("loop");
-  loopCheck_->setChecked(true);
-  animationLayout->addRow(playButton_);
-  animationLayout->addRow("time", timeSlider_);
-  animationLayout->addRow("duration", durationSpin_);
-  animationLayout->addRow(loopCheck_);
-  connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
-    playButton_->setText(on ? "Pause" : "Play");
-    if (on) timer_.start(33); else timer_.stop();
-  });
-  connect(timeSlider_, &QSlider::valueChanged, this, [this](int v) {
-    time_ = duration() * v / kSliderSteps;
-    refreshFrame();
-  });
-  connect(durationSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::refreshFrame);
-  layout->addWidget(animation);
-
   statusLabel_ = new QLabel;
   statusLabel_->setWordWrap(true);
   layout->addWidget(statusLabel_);
@@ -177,6 +155,38 @@ QWidget* MainWindow::buildControls() {
   scroll->setWidgetResizable(true);
   scroll->setMinimumWidth(330);
   return scroll;
+}
+
+QWidget* MainWindow::buildAnimationBar() {
+  // Under the views, like a video player: play, time, duration, loop.
+  auto* bar = new QWidget;
+  auto* layout = new QHBoxLayout(bar);
+  layout->setContentsMargins(6, 2, 6, 2);
+  playButton_ = new QPushButton("Play");
+  playButton_->setCheckable(true);
+  timeSlider_ = new QSlider(Qt::Horizontal);
+  timeSlider_->setRange(0, kSliderSteps);
+  durationSpin_ = new QDoubleSpinBox;
+  durationSpin_->setRange(0.1, 600);
+  durationSpin_->setPrefix("duration ");
+  durationSpin_->setSuffix(" s");
+  durationSpin_->setToolTip("Total duration D: reference frame l is shown at l * D / (L - 1), SLERP in between");
+  loopCheck_ = new QCheckBox("loop");
+  loopCheck_->setChecked(true);
+  layout->addWidget(playButton_);
+  layout->addWidget(timeSlider_, 1);
+  layout->addWidget(durationSpin_);
+  layout->addWidget(loopCheck_);
+  connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
+    playButton_->setText(on ? "Pause" : "Play");
+    if (on) timer_.start(33); else timer_.stop();
+  });
+  connect(timeSlider_, &QSlider::valueChanged, this, [this](int v) {
+    time_ = duration() * v / kSliderSteps;
+    refreshFrame();
+  });
+  connect(durationSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::refreshFrame);
+  return bar;
 }
 
 void MainWindow::populateMethods() {
@@ -265,8 +275,7 @@ void MainWindow::loadDataset(const QString& dir) {
                              .arg(c.examples.size()));
   boneSpin_->setRange(0, c.skeleton.boneCount() - 1);
   boneSpin_->setValue(std::min(settings_.bone, c.skeleton.boneCount() - 1));
-  const int L = c.animation ? c.animation->frameCount() : 1;
-  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration : std::max(1, L - 1));
+  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration : c.animation ? c.animation->defaultDuration() : 2.0);
   // Frame what the animation sweeps: the rest mesh and the posed joints of every
   // reference frame, so the character stays in view while it plays.
   Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
@@ -282,6 +291,22 @@ void MainWindow::loadDataset(const QString& dir) {
   camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
   appendLog("loaded " + dir);
   rebuild();
+}
+
+QString MainWindow::methodLabel(QComboBox* combo, ParameterForm* form) const {
+  // The plugin name and the parameters that differ from its declared defaults.
+  const auto* info = plugins_.registry().deformers.find(combo->currentText().toStdString());
+  QStringList changed;
+  if (info) {
+    const ParameterSet defaults = info->defaults();
+    for (const auto& a : form->assignments()) {
+      const auto eq = a.find('=');
+      ParameterSet current = defaults;
+      current.set(a.substr(0, eq), a.substr(eq + 1));
+      if (current.toText(a.substr(0, eq)) != defaults.toText(a.substr(0, eq))) changed << QString::fromStdString(a);
+    }
+  }
+  return changed.isEmpty() ? combo->currentText() : combo->currentText() + " (" + changed.join(", ") + ")";
 }
 
 MethodChoice MainWindow::choice(QComboBox* combo, ParameterForm* form) const {
@@ -416,11 +441,14 @@ void MainWindow::refreshFrame() {
     else
       view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);
-    QString name = view == viewA_ ? deformerCombo_->currentText() : compareCombo_->currentText();
+    const bool isA = view == viewA_;
+    const QString name = methodLabel(isA ? deformerCombo_ : compareCombo_, isA ? deformerForm_ : compareForm_);
     if (staticV_.rows() > 0)
       view->setCaption(QFileInfo(settings_.staticMesh).fileName());
+    else if (!meshCheck_->isChecked())
+      view->setCaption(QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3));
     else
-      view->setCaption(QString("%1   %2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
+      view->setCaption(QString("%1\n%2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
   };
   show(*pipeline_->a, viewA_);
   if (pipeline_->b) show(*pipeline_->b, viewB_);

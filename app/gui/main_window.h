@@ -37,7 +37,7 @@ struct ViewerSettings {
   std::optional<MethodChoice> compare;  // second deformer, shown beside the first
   QString colorMode = "shading";        // shading | handles | handle | weights | bones
   int bone = 0;
-  double duration = 0;                  // 0: one second per reference frame
+  double duration = 0;                  // 0: Animation::defaultDuration()
   double time = 0;
   bool showSkeleton = true;
   bool showMesh = true;
@@ -69,10 +69,12 @@ class MainWindow : public QMainWindow {
  private:
   struct Pipeline;
   QWidget* buildControls();
+  QWidget* buildAnimationBar();
   void loadDataset(const QString& dir);
   void populateMethods();
   void appendLog(const QString& line);
   MethodChoice choice(QComboBox* combo, ParameterForm* form) const;
+  QString methodLabel(QComboBox* combo, ParameterForm* form) const;
 
   PluginManager& plugins_;
   ViewerSettings settings_;

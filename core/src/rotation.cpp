@@ -64,7 +64,7 @@ Eigen::Quaterniond normalizedOrThrow(const Eigen::Quaterniond& q, const std::str
   const double n = q.norm();
   if (!std::isfinite(n)) throw Error(where + ": quaternion has a NaN or infinite component");
   if (n < 1e-12) throw Error(where + ": zero quaternion is not a rotation");
-  if (wasUnit) *wasUnit = std::abs(n - 1.0) <= 1e-6;
+  if (wasUnit) *wasUnit = std::abs(n - 1.0) <= 1e-5;  // file round-off (7-8 digits) is not worth a warning
   return scale(q, 1.0 / n);
 }
 

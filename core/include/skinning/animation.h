@@ -11,6 +11,7 @@
 //   all zeros means "no translation".
 // - FK: R_b = R_parent(b) * q_b, and x' = R_b (x - h_b) + X_parent(h_b) + world,
 //   with X_parent the parent's rigid transform (identity for roots).
+#include <algorithm>
 #include <filesystem>
 #include <vector>
 
@@ -70,6 +71,9 @@ class Animation {
   PoseParameters sample(double t, double duration, bool loop = false) const;
   // Duration for a given reference-frame rate (frames per second): (L - 1) / rate.
   double durationForFrameRate(double referenceFramesPerSecond) const;
+  // What hosts use when the user gives none: 30 reference frames per second
+  // (motion capture), but at least 2 seconds (short clips such as hand's 2 frames).
+  double defaultDuration() const { return std::max(2.0, (frameCount_ - 1) / 30.0); }
 
  private:
   int boneCount_;

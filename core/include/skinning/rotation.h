@@ -31,7 +31,7 @@ Eigen::Quaterniond quaternionFromXYZW(const Eigen::Vector4d& xyzw);
 Eigen::Vector4d quaternionToXYZW(const Eigen::Quaterniond& q);
 
 // Returns q / |q|. Throws Error (message prefixed by `where`) for a zero or
-// non-finite quaternion; `wasUnit` reports whether |q| was 1 within 1e-6.
+// non-finite quaternion; `wasUnit` reports whether |q| was 1 within 1e-5.
 Eigen::Quaterniond normalizedOrThrow(const Eigen::Quaterniond& q, const std::string& where, bool* wasUnit = nullptr);
 
 // ---- interpolation and averaging --------------------------------------------
