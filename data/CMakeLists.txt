@@ -6,3 +6,12 @@ add_custom_target(regenerate_default_character
   COMMAND make_default_character ${CMAKE_CURRENT_SOURCE_DIR}/default
   DEPENDS make_default_character
   COMMENT "Writing data/default")
+
+# The committed files must be what the generator writes (so data/default is
+# regenerable, not hand-edited).
+if(SKINNING_BUILD_TESTS)
+  add_test(NAME default_character.is_regenerable
+    COMMAND ${CMAKE_COMMAND} -DGENERATOR=$<TARGET_FILE:make_default_character>
+            -DCOMMITTED=${CMAKE_CURRENT_SOURCE_DIR}/default -DSCRATCH=${CMAKE_CURRENT_BINARY_DIR}/default_check
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/generator/compare_generated.cmake)
+endif()

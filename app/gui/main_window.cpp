@@ -418,7 +418,8 @@ void MainWindow::refreshFrame() {
 
   const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
   Mesh bones;
-  if (skeletonCheck_->isChecked()) {
+  // A static mesh (--obj) has no known pose: the animation's skeleton would not match it.
+  if (skeletonCheck_->isChecked() && staticV_.rows() == 0) {
     Eigen::MatrixXd heads, tails;
     posedBones(c.skeleton, pose, heads, tails);
     bones = skeletonMesh(heads, tails, 0.006 * boundingBoxDiagonal(c.mesh.V));

@@ -67,4 +67,6 @@ rm -rf "$tmp"
 gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param mode=vertex --duration 8 --frames 81 --pitch 0
 gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
 gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
+# The project's own character (data/default): context from its generated examples.
+gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --duration 2 --frames 41
 echo "figures written to $out"
