@@ -15,6 +15,10 @@ Character Character::load(const std::filesystem::path& directory) {
   Character c;
   c.directory = directory;
   c.mesh = io::readObj(directory / "rest.obj").mesh;
+  if (c.mesh.faceCount() == 0)
+    throw FileError((directory / "rest.obj").string(), 0,
+                    "the rest mesh has no faces (" + std::to_string(c.mesh.vertexCount()) +
+                        " vertices): a truncated file, or not a triangle mesh");
   if (fs::exists(directory / "rest.skel"))
     c.skeleton = io::readSkel(directory / "rest.skel");
   else if (fs::exists(directory / "rest.tgf"))

@@ -1,5 +1,7 @@
 #include "skinning/skeleton.h"
 
+#include <algorithm>
+
 #include "skinning/error.h"
 
 namespace skinning {
@@ -25,6 +27,7 @@ Skeleton::Skeleton(Eigen::MatrixXd heads, Eigen::MatrixXd tails, const Eigen::Ma
   }
 
   parent_ = Eigen::VectorXi::Constant(K, -1);
+  std::vector<Eigen::Index> parentEdge(K, -1);  // the edge that gave each bone its parent
   for (Eigen::Index e = 0; e < edges.rows(); ++e) {
     const int p = edges(e, 0), c = edges(e, 1);
     if (p < 0 || p >= K || c < 0 || c >= K)
@@ -35,6 +38,7 @@ Skeleton::Skeleton(Eigen::MatrixXd heads, Eigen::MatrixXd tails, const Eigen::Ma
       throw Error(where(e) + "bone " + std::to_string(c) + " has two parents (" + std::to_string(parent_(c)) +
                   " and " + std::to_string(p) + ")");
     parent_(c) = p;
+    parentEdge[c] = e;
   }
 
   // Topological order by repeatedly emitting children of emitted bones; bones
@@ -49,12 +53,24 @@ Skeleton::Skeleton(Eigen::MatrixXd heads, Eigen::MatrixXd tails, const Eigen::Ma
   for (std::size_t i = 0; i < order_.size(); ++i)
     for (int c : children[order_[i]]) order_.push_back(c);
   if (static_cast<int>(order_.size()) != K) {
+    // Every unreached bone leads, through its parents, into a cycle: walk up from
+    // the first one until a bone repeats, then name exactly the bones on the loop
+    // and the edge that closes it.
     std::vector<bool> reached(K, false);
     for (int b : order_) reached[b] = true;
+    int b = 0;
+    while (reached[b]) ++b;
+    std::vector<int> seen(K, 0);
+    while (!seen[b]) {
+      seen[b] = 1;
+      b = parent_(b);
+    }
+    std::vector<int> loop;
+    for (int c = b; loop.empty() || c != b; c = parent_(c)) loop.push_back(c);
+    std::sort(loop.begin(), loop.end());
     std::string cycle;
-    for (int b = 0; b < K; ++b)
-      if (!reached[b]) cycle += (cycle.empty() ? "" : ", ") + std::to_string(b);
-    throw Error("skeleton: the bone hierarchy has a cycle through bones " + cycle);
+    for (int c : loop) cycle += (cycle.empty() ? "" : ", ") + std::to_string(c);
+    throw Error(where(parentEdge[loop.front()]) + "the bone hierarchy has a cycle through bones " + cycle);
   }
 }
 

@@ -69,6 +69,8 @@ TEST(Skeleton, EdgesRoundTrip) {
 TEST(Skeleton, CycleIsAnErrorNamingItsBones) {
   EXPECT_TRUE(throwsError([] { chain(4, edgeList({{0, 1}, {2, 3}, {3, 2}})); }, "cycle through bones 2, 3"));
   EXPECT_TRUE(throwsError([] { chain(3, edgeList({{0, 1}, {1, 2}, {2, 0}})); }, "cycle through bones 0, 1, 2"));
+  // Bones hanging off a cycle are not on it.
+  EXPECT_TRUE(throwsError([] { chain(5, edgeList({{1, 2}, {2, 1}, {2, 3}, {3, 4}})); }, "cycle through bones 1, 2"));
 }
 
 TEST(Skeleton, BoneWithTwoParentsIsAnError) {
@@ -170,8 +172,8 @@ TEST(SkelFile, InvalidHierarchyNamesTheEdgeLine) {
                               "edge (1, 5) names a bone outside 0..2"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", bones + "p 0 2\n# x\np 1 2\n")); }, "b.skel",
                               6, "bone 2 has two parents (0 and 1)"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("c.skel", bones + "p 1 2\np 2 1\n")); }, "c.skel", 0,
-                              "cycle through bones 1, 2"));
+  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("c.skel", bones + "p 1 2\np 2 1\n")); }, "c.skel", 5,
+                              "cycle through bones 1, 2"));  // the line of the edge giving the lowest cycle bone its parent
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("d.skel", bones + "b 4 4 4 4 4 4\n")); }, "d.skel", 4,
                               "bone 3 has zero length"));
 }
@@ -228,5 +230,5 @@ TEST(TgfFile, CycleThroughJointsIsReported) {
   TempDir dir;
   // 1 -> 2 -> 1: bone 0 ends where bone 1 starts and vice versa.
   EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("cyc.tgf", "1 0 0 0\n2 0 0 1\n#\n1 2\n2 1\n")); },
-                              "cyc.tgf", 0, "cycle through bones 0, 1"));
+                              "cyc.tgf", 4, "cycle through bones 0, 1"));
 }
