@@ -64,6 +64,11 @@ double partitionOfUnityError(const Eigen::MatrixXd& W) {
 // Handles from --handles NAME (+ --handles-param), weights from --weights FILE or
 // --solver NAME (+ --solver-param); shared by the commands that need weights.
 void prepareWeights(Session& session, const Arguments& args, const std::string& solverParamOption) {
+  // Check every method and parameter of the command line before any work starts.
+  const Registry& r = session.registry();
+  r.handleSelectors.parameters(args.value("handles", "file"), args.all("handles-param"), "handle selector");
+  if (!args.has("weights"))
+    r.weightSolvers.parameters(args.value("solver", "harmonic"), args.all(solverParamOption), "weight solver");
   session.selectHandles({args.value("handles", "file"), args.all("handles-param")});
   if (auto file = args.value("weights")) {
     session.setWeights(io::readDmat(*file));
@@ -72,9 +77,9 @@ void prepareWeights(Session& session, const Arguments& args, const std::string& 
   }
   const std::string solver = args.value("solver", "harmonic");
   session.solveWeights({solver, args.all(solverParamOption)});
-  std::cout << "weights: " << solver << " in " << std::fixed << std::setprecision(1)
-            << session.weightsMilliseconds() << " ms, partition-of-unity error " << std::scientific
-            << std::setprecision(2) << partitionOfUnityError(session.weights()) << std::defaultfloat << std::setprecision(6) << '\n';
+  std::cout << "weights: " << solver << " in " << std::fixed << std::setprecision(1) << session.weightsMilliseconds()
+            << " ms, partition-of-unity error " << std::scientific << std::setprecision(2)
+            << partitionOfUnityError(session.weights()) << std::defaultfloat << std::setprecision(6) << '\n';
   printStatistics(session.weightSolver()->statistics());
 }
 
@@ -89,8 +94,7 @@ int cmdPlugins(const Arguments&, PluginManager& plugins) {
   list(r.handleSelectors.all(), "handle-selector");
   list(r.weightSolvers.all(), "weight-solver");
   list(r.deformers.all(), "deformer");
-  if (r.handleSelectors.all().empty() && r.weightSolvers.all().empty() && r.deformers.all().empty())
-  {
+  if (r.handleSelectors.all().empty() && r.weightSolvers.all().empty() && r.deformers.all().empty()) {
     std::cout << "no plugins found; searched:\n";
     for (const auto& dir : PluginManager::defaultSearchPath()) std::cout << "  " << dir.string() << '\n';
   }
@@ -116,8 +120,8 @@ int cmdDescribe(const Arguments& args, PluginManager& plugins) {
         if (s.type == ParameterType::Choice) {
           std::cout << " one of:";
           for (const auto& c : s.choices) std::cout << ' ' << c;
-        } else if ((s.type == ParameterType::Number || s.type == ParameterType::Integer) &&
-                   std::isfinite(s.minimum) && std::isfinite(s.maximum)) {
+        } else if ((s.type == ParameterType::Number || s.type == ParameterType::Integer) && std::isfinite(s.minimum) &&
+                   std::isfinite(s.maximum)) {
           std::cout << " in [" << s.minimum << ", " << s.maximum << "]";
         }
         std::cout << "\n      " << s.help << '\n';
@@ -228,7 +232,8 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
   const std::vector<int> counts = handleCounts(session.handles(), K);
   std::cout << "handle selector " << name << ": " << (session.handles().array() >= 0).count() << " of "
             << session.handles().size() << " vertices in " << std::fixed << std::setprecision(2)
-            << session.handlesMilliseconds() << " ms\n" << std::defaultfloat << std::setprecision(6);
+            << session.handlesMilliseconds() << " ms\n"
+            << std::defaultfloat << std::setprecision(6);
   printStatistics(session.handleSelector()->statistics());
   if (auto other = args.value("compare-to")) {
     Session reference(plugins.registry(), session.character());
@@ -264,15 +269,17 @@ int cmdWeights(const Arguments& args, PluginManager& plugins) {
 }
 
 void printDeformerSummary(Session& session, const std::string& name) {
-  std::cout << "deformer: " << name << " bound in " << std::fixed << std::setprecision(1)
-            << session.bindMilliseconds() << " ms\n" << std::defaultfloat << std::setprecision(6);
+  std::cout << "deformer: " << name << " bound in " << std::fixed << std::setprecision(1) << session.bindMilliseconds()
+            << " ms\n"
+            << std::defaultfloat << std::setprecision(6);
   printStatistics(session.deformer().statistics());
 }
 
 int cmdDeform(const Arguments& args, PluginManager& plugins) {
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
-  prepareWeights(session, args, "solver-param");
   const std::string deformer = args.value("deformer", "lbs");
+  plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
+  prepareWeights(session, args, "solver-param");
   session.bindDeformer({deformer, args.all("param")});
   printDeformerSummary(session, deformer);
   const Character& c = session.character();
@@ -300,8 +307,8 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
       std::snprintf(name, sizeof name, "frame_%04lld.obj", i);
       io::writeObj(fs::path(*dir) / name, V, c.mesh.F);
     }
-    std::cout << "wrote " << frames << " frames over " << duration << " s to " << *dir << " (FK + deform "
-              << std::fixed << std::setprecision(3) << total / static_cast<double>(frames) << " ms per frame)\n";
+    std::cout << "wrote " << frames << " frames over " << duration << " s to " << *dir << " (FK + deform " << std::fixed
+              << std::setprecision(3) << total / static_cast<double>(frames) << " ms per frame)\n";
   } else {
     const double t = args.number("time", 0.0);
     session.deform(c.animation->sample(t, duration, loop), V);
@@ -313,8 +320,9 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
 
 int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
-  prepareWeights(session, args, "solver-param");
   const std::string deformer = args.value("deformer", "context");
+  plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
+  prepareWeights(session, args, "solver-param");
   session.bindDeformer({deformer, args.all("param")});
   printDeformerSummary(session, deformer);
   const auto unposed = session.deformer().unposedExamples();
@@ -333,7 +341,8 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
 fs::path defaultCharacterDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& candidate : {exe.parent_path() / "../share/skinning/default", fs::path(SKINNING_SOURCE_DATA_DIR) / "default"})
+  for (const fs::path& candidate :
+       {exe.parent_path() / "../share/skinning/default", fs::path(SKINNING_SOURCE_DATA_DIR) / "default"})
     if (fs::exists(candidate / "rest.obj")) return candidate;
   throw Error("default character not found (expected data/default/rest.obj in the source tree)");
 }
@@ -376,8 +385,7 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   Eigen::MatrixXd V;
   for (const auto& info : plugins.registry().deformers.all()) {
     if (info.capabilities.needsExamples && c.examples.empty()) {
-      std::cout << "  " << std::left << std::setw(10) << info.name << std::right
-                << "skipped (needs example poses)\n";
+      std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "skipped (needs example poses)\n";
       continue;
     }
     session.bindDeformer({info.name, {}});
@@ -411,35 +419,61 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 
 std::vector<Command> commands() {
   return {
-      {"plugins", "skinning plugins", "list the loaded plugins (kind, name, library) and the refused libraries", {}, {}, cmdPlugins},
+      {"plugins",
+       "skinning plugins",
+       "list the loaded plugins (kind, name, library) and the refused libraries",
+       {},
+       {},
+       cmdPlugins},
       {"describe", "skinning describe [NAME...]", "describe plugins and their parameters", {}, {}, cmdDescribe},
-      {"info", "skinning info DIR",
-       "counts of a dataset: vertices, faces, components, bones, roots, frames, handles per bone", {}, {}, cmdInfo},
+      {"info",
+       "skinning info DIR",
+       "counts of a dataset: vertices, faces, components, bones, roots, frames, handles per bone",
+       {},
+       {},
+       cmdInfo},
       {"skeleton",
-       "skinning skeleton DIR [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N --out-dir DIR)",
+       "skinning skeleton DIR [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N "
+       "--out-dir DIR)",
        "posed skeleton (joints as OBJ vertices, bones as 'l' lines; --mesh: cylinders and spheres)",
-       {"duration", "rate", "time", "out", "frames", "out-dir"}, {"loop", "mesh"}, cmdSkeleton},
-      {"handles", "skinning handles DIR [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
+       {"duration", "rate", "time", "out", "frames", "out-dir"},
+       {"loop", "mesh"},
+       cmdSkeleton},
+      {"handles",
+       "skinning handles DIR [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
        "select handle vertices; per-bone counts or a comparison table (IoU, coverage)",
-       {"handles", "param", "compare-to", "out"}, {}, cmdHandles},
+       {"handles", "param", "compare-to", "out"},
+       {},
+       cmdHandles},
       {"weights",
        "skinning weights DIR [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat",
-       "solve skinning weights and write them (#V x K .dmat)", {"handles", "handles-param", "solver", "param", "out"}, {},
+       "solve skinning weights and write them (#V x K .dmat)",
+       {"handles", "handles-param", "solver", "param", "out"},
+       {},
        cmdWeights},
       {"deform",
        "skinning deform DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
-       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | --pose POSE.dmat --out FILE.obj)\n"
-       "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames per second",
+       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | "
+       "--pose POSE.dmat --out FILE.obj)\n"
+       "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "
+       "per second",
        "deform the mesh along the animation or to one pose",
-       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose"}), {"loop"},
+       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose"}),
+       {"loop"},
        cmdDeform},
       {"unpose",
-       "skinning unpose DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer context] [--param mode=...] --out-dir DIR",
+       "skinning unpose DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer context] [--param "
+       "mode=...] --out-dir DIR",
        "write the unposed example shapes of a deformer that learns from examples",
-       concat(kWeightOptions, {"deformer", "param", "out-dir"}), {}, cmdUnpose},
-      {"demo", "skinning demo [DIR] [--out-dir DIR] [--frames N]",
+       concat(kWeightOptions, {"deformer", "param", "out-dir"}),
+       {},
+       cmdUnpose},
+      {"demo",
+       "skinning demo [DIR] [--out-dir DIR] [--frames N]",
        "headless demo: every selector, harmonic weights, every deformer along the animation (default: data/default)",
-       {"out-dir", "frames"}, {}, cmdDemo},
+       {"out-dir", "frames"},
+       {},
+       cmdDemo},
   };
 }
 

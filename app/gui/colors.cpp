@@ -23,8 +23,8 @@ Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone) {
 
 Eigen::MatrixXd weightColors(const Eigen::VectorXd& w) {
   // A short perceptual ramp: dark blue, purple, orange, yellow.
-  static const Eigen::RowVector3d stops[] = {{0.05, 0.03, 0.35}, {0.50, 0.10, 0.55}, {0.93, 0.40, 0.20},
-                                             {0.99, 0.93, 0.35}};
+  static const Eigen::RowVector3d stops[] = {
+      {0.05, 0.03, 0.35}, {0.50, 0.10, 0.55}, {0.93, 0.40, 0.20}, {0.99, 0.93, 0.35}};
   Eigen::MatrixXd C(w.size(), 3);
   for (Eigen::Index i = 0; i < w.size(); ++i) {
     const double x = std::clamp(w(i), 0.0, 1.0) * 3.0;
@@ -40,8 +40,6 @@ Eigen::MatrixXd blendedBoneColors(const Eigen::MatrixXd& W) {
   return W * palette;
 }
 
-Eigen::MatrixXd uniformColors(Eigen::Index n) {
-  return Eigen::RowVector3d(0.72, 0.78, 0.86).replicate(n, 1);
-}
+Eigen::MatrixXd uniformColors(Eigen::Index n) { return Eigen::RowVector3d(0.72, 0.78, 0.86).replicate(n, 1); }
 
 }  // namespace skinning::gui

@@ -19,7 +19,8 @@ struct GifWriter::Impl {
 
 namespace {
 int writeToFile(GifFileType* gif, const GifByteType* data, int length) {
-  return static_cast<int>(std::fwrite(data, 1, static_cast<std::size_t>(length), static_cast<std::FILE*>(gif->UserData)));
+  return static_cast<int>(
+      std::fwrite(data, 1, static_cast<std::size_t>(length), static_cast<std::FILE*>(gif->UserData)));
 }
 }  // namespace
 
@@ -82,8 +83,8 @@ void GifWriter::add(const QImage& input) {
   const bool ok = EGifPutImageDesc(impl_->gif, 0, 0, impl_->width, impl_->height, false, map) != GIF_ERROR;
   bool linesOk = ok;
   for (int y = 0; linesOk && y < impl_->height; ++y)
-    linesOk = EGifPutLine(impl_->gif, indices.data() + static_cast<std::size_t>(y) * impl_->width, impl_->width) !=
-              GIF_ERROR;
+    linesOk =
+        EGifPutLine(impl_->gif, indices.data() + static_cast<std::size_t>(y) * impl_->width, impl_->width) != GIF_ERROR;
   GifFreeMapObject(map);
   if (!linesOk) throw Error("GIF: writing a frame failed");
 }

@@ -29,16 +29,18 @@ int main(int argc, char** argv) {
   QSurfaceFormat::setDefaultFormat(format);
   QApplication app(argc, argv);
   try {
-    const cli::Arguments args(argc, argv, 1,
-                              {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param",
-                               "solver-param", "color", "bone", "duration", "time", "yaw", "pitch", "size",
-                               "screenshot", "record", "frames", "obj"},
-                              {"no-skeleton", "no-mesh"});
+    const cli::Arguments args(
+        argc, argv, 1,
+        {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "color",
+         "bone", "duration", "time", "yaw", "pitch", "size", "screenshot", "record", "frames", "obj"},
+        {"no-skeleton", "no-mesh"});
     if (args.helpRequested()) {
       std::cout << "usage: skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
                    "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-                   "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh] [--duration D]\n"
-                   "       [--time T] [--yaw DEG] [--pitch DEG] [--size WxH] [--obj FILE.obj (shown instead of the deformation)]\n"
+                   "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh] "
+                   "[--duration D]\n"
+                   "       [--time T] [--yaw DEG] [--pitch DEG] [--size WxH] [--obj FILE.obj (shown instead of the "
+                   "deformation)]\n"
                    "       [--screenshot FILE.png | --record FILE.gif [--frames N]]\n";
       return 0;
     }

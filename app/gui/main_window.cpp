@@ -39,7 +39,8 @@ constexpr int kSliderSteps = 1000;
 
 QString summary(const Statistics& stats) {
   QStringList parts;
-  for (const auto& [name, value] : stats) parts << QString("%1 %2").arg(QString::fromStdString(name)).arg(value, 0, 'g', 4);
+  for (const auto& [name, value] : stats)
+    parts << QString("%1 %2").arg(QString::fromStdString(name)).arg(value, 0, 'g', 4);
   return parts.join(", ");
 }
 }  // namespace
@@ -74,12 +75,12 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   resize(1280, 800);
 
   setWarningSink([this](const std::string& message) {
-    QMetaObject::invokeMethod(this, [this, m = QString::fromStdString(message)] { appendLog("warning: " + m); },
-                              Qt::QueuedConnection);
+    QMetaObject::invokeMethod(
+        this, [this, m = QString::fromStdString(message)] { appendLog("warning: " + m); }, Qt::QueuedConnection);
   });
   for (const auto& failure : plugins_.failures())
-    appendLog(QString("plugin refused: %1: %2").arg(QString::fromStdString(failure.file),
-                                                     QString::fromStdString(failure.reason)));
+    appendLog(QString("plugin refused: %1: %2")
+                  .arg(QString::fromStdString(failure.file), QString::fromStdString(failure.reason)));
   connect(&watcher_, &QFutureWatcher<Pipeline*>::finished, this, &MainWindow::pipelineFinished);
   connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
   camera_.setAngles(settings_.yaw, settings_.pitch);
@@ -130,8 +131,9 @@ QWidget* MainWindow::buildControls() {
   auto* displayLayout = new QFormLayout(display);
   colorCombo_ = new QComboBox;
   colorCombo_->addItems({"shading", "handles", "handle", "weights", "bones"});
-  colorCombo_->setToolTip("shading: plain; handles: handle vertices colored by bone; handle: the chosen bone's "
-                          "handle only; weights: w_k of the chosen bone; bones: bone colors blended by the weights");
+  colorCombo_->setToolTip(
+      "shading: plain; handles: handle vertices colored by bone; handle: the chosen bone's "
+      "handle only; weights: w_k of the chosen bone; bones: bone colors blended by the weights");
   boneSpin_ = new QSpinBox;
   skeletonCheck_ = new QCheckBox("skeleton");
   meshCheck_ = new QCheckBox("mesh");
@@ -179,7 +181,10 @@ QWidget* MainWindow::buildAnimationBar() {
   layout->addWidget(loopCheck_);
   connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
     playButton_->setText(on ? "Pause" : "Play");
-    if (on) timer_.start(33); else timer_.stop();
+    if (on)
+      timer_.start(33);
+    else
+      timer_.stop();
   });
   connect(timeSlider_, &QSlider::valueChanged, this, [this](int v) {
     time_ = duration() * v / kSliderSteps;
@@ -192,7 +197,7 @@ QWidget* MainWindow::buildAnimationBar() {
 void MainWindow::populateMethods() {
   const Registry& r = plugins_.registry();
   auto fill = [this](QComboBox* combo, ParameterForm* form, const auto& list, const MethodChoice& initial,
-                    const char* kind) {
+                     const char* kind) {
     for (const auto& p : list.all()) {
       combo->addItem(QString::fromStdString(p.name));
       combo->setItemData(combo->count() - 1, QString::fromStdString(p.description), Qt::ToolTipRole);
@@ -231,7 +236,8 @@ void MainWindow::populateMethods() {
   fill(solverCombo_, solverForm_, r.weightSolvers, settings_.solver, "weight solver");
   fill(deformerCombo_, deformerForm_, r.deformers, settings_.deformer, "deformer");
   fill(compareCombo_, compareForm_, r.deformers,
-       settings_.compare.value_or(MethodChoice{r.deformers.find("dqs") ? "dqs" : deformerCombo_->currentText().toStdString(), {}}),
+       settings_.compare.value_or(
+           MethodChoice{r.deformers.find("dqs") ? "dqs" : deformerCombo_->currentText().toStdString(), {}}),
        "deformer");
   compareCheck_->setChecked(settings_.compare.has_value());
   colorCombo_->setCurrentText(settings_.colorMode);
@@ -275,7 +281,9 @@ void MainWindow::loadDataset(const QString& dir) {
                              .arg(c.examples.size()));
   boneSpin_->setRange(0, c.skeleton.boneCount() - 1);
   boneSpin_->setValue(std::min(settings_.bone, c.skeleton.boneCount() - 1));
-  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration : c.animation ? c.animation->defaultDuration() : 2.0);
+  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration
+                          : c.animation          ? c.animation->defaultDuration()
+                                                 : 2.0);
   // Frame what the animation sweeps: the rest mesh and the posed joints of every
   // reference frame, so the character stays in view while it plays.
   Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
@@ -405,16 +413,21 @@ void MainWindow::refreshFrame() {
   if (!pipeline_ || !character_) return;
   const Character& c = *character_;
   // tick() wraps time_ itself when looping, so t = D shows the last frame here.
-  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration())
-                                                : PoseParameters::rest(c.skeleton.boneCount());
+  const PoseParameters parameters =
+      c.animation ? c.animation->sample(time_, duration()) : PoseParameters::rest(c.skeleton.boneCount());
   const QString mode = colorCombo_->currentText();
   const Session& a = *pipeline_->a;
   Eigen::MatrixXd C;
-  if (mode == "handles") C = handleColors(a.handles());
-  else if (mode == "handle") C = handleColors(a.handles(), boneSpin_->value());
-  else if (mode == "weights") C = weightColors(a.weights().col(boneSpin_->value()));
-  else if (mode == "bones") C = blendedBoneColors(a.weights());
-  else C = uniformColors(c.mesh.vertexCount());
+  if (mode == "handles")
+    C = handleColors(a.handles());
+  else if (mode == "handle")
+    C = handleColors(a.handles(), boneSpin_->value());
+  else if (mode == "weights")
+    C = weightColors(a.weights().col(boneSpin_->value()));
+  else if (mode == "bones")
+    C = blendedBoneColors(a.weights());
+  else
+    C = uniformColors(c.mesh.vertexCount());
 
   const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
   Mesh bones;

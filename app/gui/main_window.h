@@ -37,12 +37,12 @@ struct ViewerSettings {
   std::optional<MethodChoice> compare;  // second deformer, shown beside the first
   QString colorMode = "shading";        // shading | handles | handle | weights | bones
   int bone = 0;
-  double duration = 0;                  // 0: Animation::defaultDuration()
+  double duration = 0;  // 0: Animation::defaultDuration()
   double time = 0;
   bool showSkeleton = true;
   bool showMesh = true;
   double yaw = 0, pitch = 10;
-  QString staticMesh;                   // an OBJ (same vertex count) shown instead of the deformed mesh
+  QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
 };
 
 class MainWindow : public QMainWindow {

@@ -31,7 +31,8 @@ double coverage(const QImage& image, int x0, int x1) {
     for (int x = x0; x < x1; x += 2, ++total) {
       const QColor c = image.pixelColor(x, y);
       if (std::abs(c.red() - background.red()) + std::abs(c.green() - background.green()) +
-              std::abs(c.blue() - background.blue()) > 40)
+              std::abs(c.blue() - background.blue()) >
+          40)
         ++covered;
     }
   return total ? static_cast<double>(covered) / total : 0.0;
@@ -95,7 +96,7 @@ TEST(ParameterForm, BuildsOneFieldPerDeclaredParameterAndValidates) {
   EXPECT_EQ(values[1], "count=3");
   EXPECT_EQ(values[2], "trim=true");
   EXPECT_EQ(values[3], "mode=b");
-  EXPECT_THROW(form.setValue("factor", "9"), Error);     // out of range
+  EXPECT_THROW(form.setValue("factor", "9"), Error);  // out of range
   EXPECT_THROW(form.setValue("unknown", "1"), Error);
 }
 

@@ -9,14 +9,14 @@
 // usage: make_default_character OUT_DIR
 #include <cmath>
 #include <filesystem>
-#include <string>
 #include <iostream>
+#include <string>
 
+#include "skinning/animation.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/skeleton_io.h"
-#include "skinning/animation.h"
 #include "skinning/synthetic.h"
 
 namespace {
@@ -57,8 +57,8 @@ Eigen::MatrixXd exampleShape(const skinning::Character& c, const std::vector<dou
       continue;
     }
     const Eigen::Vector3d head = c.skeleton.heads().row(joint).transpose();
-    const skinning::RigidTransform partial{Eigen::Quaterniond(Eigen::AngleAxisd(s * bend[joint], Eigen::Vector3d::UnitZ())),
-                                           Eigen::Vector3d::Zero()};
+    const skinning::RigidTransform partial{
+        Eigen::Quaterniond(Eigen::AngleAxisd(s * bend[joint], Eigen::Vector3d::UnitZ())), Eigen::Vector3d::Zero()};
     const Eigen::Vector3d aroundJoint = partial.apply(p - head) + head;
     V.row(i) = pose.bones[joint - 1].apply(aroundJoint).transpose();
   }

@@ -15,7 +15,7 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 2
+#define SKINNING_PLUGIN_API_VERSION 3
 
 namespace skinning {
 
@@ -61,13 +61,19 @@ class PluginList {
     throw Error(std::string("no ") + kind + " plugin named '" + name + "' (loaded: " +
                 (known.empty() ? "none" : known) + ")");
   }
+  // The plugin's parameters set from "key=value" strings; throws Error for an
+  // unknown plugin, an unknown key or a bad value (hosts check a whole command
+  // line this way before any work starts).
+  ParameterSet parameters(const std::string& name, const std::vector<std::string>& assignments,
+                          const char* kind) const {
+    ParameterSet params = get(name, kind).defaults();
+    for (const auto& a : assignments) params.assign(a);
+    return params;
+  }
   // Creates an instance with parameters given as "key=value" strings.
   std::unique_ptr<Interface> create(const std::string& name, const std::vector<std::string>& assignments,
                                     const char* kind) const {
-    const auto& info = get(name, kind);
-    ParameterSet params = info.defaults();
-    for (const auto& a : assignments) params.assign(a);
-    return info.create(params);
+    return get(name, kind).create(parameters(name, assignments, kind));
   }
   void add(PluginInfo<Interface> info, const std::string& library, const char* kind) {
     if (find(info.name)) throw Error(std::string("duplicate ") + kind + " plugin '" + info.name + "'");
