@@ -141,8 +141,8 @@ QWidget* MainWindow::buildControls() {
   displayLayout->addRow("bone", boneSpin_);
   displayLayout->addRow(skeletonCheck_);
   displayLayout->addRow(meshCheck_);
-  connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
-  connect(boneSpin_, &QSpinBox::valueChanged, this, &MainWindow::refreshFrame);
+  connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
+  connect(boneSpin_, &QSpinBox::valueChanged, this, &MainWindow::recolor);
   connect(skeletonCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
   connect(meshCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
   layout->addWidget(display);
@@ -390,7 +390,7 @@ void MainWindow::pipelineFinished() {
     return;
   }
   viewB_->setVisible(pipeline_ && pipeline_->b);
-  refreshFrame();
+  recolor();
 }
 
 bool MainWindow::waitUntilReady() {
@@ -409,25 +409,31 @@ void MainWindow::tick() {
   refreshFrame();
 }
 
+void MainWindow::recolor() {
+  // Colors depend on the display mode and the weights, not on the frame.
+  if (!pipeline_ || !character_) return;
+  const Character& c = *character_;
+  const QString mode = colorCombo_->currentText();
+  const Session& a = *pipeline_->a;
+  if (mode == "handles")
+    colors_ = handleColors(a.handles());
+  else if (mode == "handle")
+    colors_ = handleColors(a.handles(), boneSpin_->value());
+  else if (mode == "weights")
+    colors_ = weightColors(a.weights().col(boneSpin_->value()));
+  else if (mode == "bones")
+    colors_ = blendedBoneColors(a.weights());
+  else
+    colors_ = uniformColors(c.mesh.vertexCount());
+  refreshFrame();
+}
+
 void MainWindow::refreshFrame() {
   if (!pipeline_ || !character_) return;
   const Character& c = *character_;
   // tick() wraps time_ itself when looping, so t = D shows the last frame here.
   const PoseParameters parameters =
       c.animation ? c.animation->sample(time_, duration()) : PoseParameters::rest(c.skeleton.boneCount());
-  const QString mode = colorCombo_->currentText();
-  const Session& a = *pipeline_->a;
-  Eigen::MatrixXd C;
-  if (mode == "handles")
-    C = handleColors(a.handles());
-  else if (mode == "handle")
-    C = handleColors(a.handles(), boneSpin_->value());
-  else if (mode == "weights")
-    C = weightColors(a.weights().col(boneSpin_->value()));
-  else if (mode == "bones")
-    C = blendedBoneColors(a.weights());
-  else
-    C = uniformColors(c.mesh.vertexCount());
 
   const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
   Mesh bones;
@@ -451,7 +457,7 @@ void MainWindow::refreshFrame() {
     }
     const double ms = millisecondsSince(start);
     if (meshCheck_->isChecked())
-      view->setMesh(V, c.mesh.F, C);
+      view->setMesh(V, c.mesh.F, colors_);
     else
       view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);

@@ -64,6 +64,7 @@ class MainWindow : public QMainWindow {
   void rebuild();
   void pipelineFinished();
   void tick();
+  void recolor();
   void refreshFrame();
 
  private:
@@ -85,6 +86,7 @@ class MainWindow : public QMainWindow {
   QString lastError_, configurationError_;
   double time_ = 0;
   Eigen::MatrixXd staticV_;  // from ViewerSettings::staticMesh
+  Eigen::MatrixXd colors_;   // #V x 3, for the current display mode
   QTimer timer_;
 
   OrbitCamera camera_;
