@@ -275,6 +275,25 @@ void printDeformerSummary(Session& session, const std::string& name) {
   printStatistics(session.deformer().statistics());
 }
 
+// Deforms `frames` evenly spaced instants of [0, duration] and writes them as
+// DIR/frame_NNNN.obj; returns the mean milliseconds of FK + deform per frame.
+double writeFrames(Session& session, double duration, long long frames, bool loop, const fs::path& dir) {
+  const Character& c = session.character();
+  fs::create_directories(dir);
+  Eigen::MatrixXd V;
+  double total = 0;
+  for (long long i = 0; i < frames; ++i) {
+    const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+    const auto start = std::chrono::steady_clock::now();
+    session.deform(c.animation->sample(t, duration, loop), V);
+    total += millisecondsSince(start);
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%04lld.obj", i);
+    io::writeObj(dir / name, V, c.mesh.F);
+  }
+  return total / static_cast<double>(frames);
+}
+
 int cmdDeform(const Arguments& args, PluginManager& plugins) {
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
   const std::string deformer = args.value("deformer", "lbs");
@@ -296,19 +315,10 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
   if (auto dir = args.value("out-dir")) {
     const long long frames = args.integer("frames", 30);
     if (frames < 1) throw Error("--frames must be at least 1");
-    fs::create_directories(*dir);
-    double total = 0;
-    for (long long i = 0; i < frames; ++i) {
-      const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
-      const auto start = std::chrono::steady_clock::now();
-      session.deform(c.animation->sample(t, duration, loop), V);
-      total += millisecondsSince(start);
-      char name[64];
-      std::snprintf(name, sizeof name, "frame_%04lld.obj", i);
-      io::writeObj(fs::path(*dir) / name, V, c.mesh.F);
-    }
+    const double msPerFrame = writeFrames(session, duration, frames, loop, *dir);
     std::cout << "wrote " << frames << " frames over " << duration << " s to " << *dir << " (FK + deform " << std::fixed
-              << std::setprecision(3) << total / static_cast<double>(frames) << " ms per frame)\n";
+              << std::setprecision(3) << msPerFrame << " ms per frame)\n"
+              << std::defaultfloat << std::setprecision(6);
   } else {
     const double t = args.number("time", 0.0);
     session.deform(c.animation->sample(t, duration, loop), V);
@@ -382,28 +392,16 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   const double duration = c.animation->defaultDuration();
   std::cout << "\n-- deformers (" << frames << " frames over " << duration << " s, written to " << out.string()
             << ")\n";
-  Eigen::MatrixXd V;
   for (const auto& info : plugins.registry().deformers.all()) {
     if (info.capabilities.needsExamples && c.examples.empty()) {
       std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "skipped (needs example poses)\n";
       continue;
     }
     session.bindDeformer({info.name, {}});
-    const fs::path frameDir = out / info.name;
-    fs::create_directories(frameDir);
-    double total = 0;
-    for (long long i = 0; i < frames; ++i) {
-      const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
-      const auto start = std::chrono::steady_clock::now();
-      session.deform(c.animation->sample(t, duration), V);
-      total += millisecondsSince(start);
-      char name[64];
-      std::snprintf(name, sizeof name, "frame_%04lld.obj", i);
-      io::writeObj(frameDir / name, V, c.mesh.F);
-    }
+    const double msPerFrame = writeFrames(session, duration, frames, false, out / info.name);
     std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "bind " << std::fixed
-              << std::setprecision(2) << session.bindMilliseconds() << " ms, " << std::setprecision(3)
-              << total / static_cast<double>(frames) << " ms per frame (FK + deform)\n"
+              << std::setprecision(2) << session.bindMilliseconds() << " ms, " << std::setprecision(3) << msPerFrame
+              << " ms per frame (FK + deform)\n"
               << std::defaultfloat << std::setprecision(6);
   }
   std::cout << "\ndone: frames are OBJ files under " << out.string() << '\n';
