@@ -10,6 +10,8 @@ add_library(skinning_core SHARED
   src/synthetic.cpp
   src/session.cpp
   src/io/text_reader.cpp
+  src/io/output_file.cpp
+  src/io/number_parsing.cpp
   src/io/dmat.cpp
   src/io/obj.cpp
   src/io/skeleton_io.cpp

@@ -1,9 +1,9 @@
 #include "arguments.h"
 
 #include <algorithm>
-#include <charconv>
 
 #include "skinning/error.h"
+#include "skinning/io/number_parsing.h"
 
 namespace skinning::cli {
 
@@ -45,12 +45,14 @@ std::string Arguments::value(const std::string& option, const std::string& fallb
   return value(option).value_or(fallback);
 }
 
+// Numbers follow the file readers' rules (io/number_parsing.h): "+1" is a number,
+// "inf" and "nan" are not, and a value too large says so.
 double Arguments::number(const std::string& option, double fallback) const {
   auto v = value(option);
   if (!v) return fallback;
   double x = 0;
-  auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-  if (ec != std::errc() || p != v->data() + v->size()) throw Error("--" + option + ": '" + *v + "' is not a number");
+  const io::NumberStatus status = io::parseDouble(*v, x);
+  if (status != io::NumberStatus::Ok) throw Error("--" + option + ": " + io::describe(status, *v, false));
   return x;
 }
 
@@ -58,8 +60,17 @@ long long Arguments::integer(const std::string& option, long long fallback) cons
   auto v = value(option);
   if (!v) return fallback;
   long long x = 0;
-  auto [p, ec] = std::from_chars(v->data(), v->data() + v->size(), x);
-  if (ec != std::errc() || p != v->data() + v->size()) throw Error("--" + option + ": '" + *v + "' is not an integer");
+  const io::NumberStatus status = io::parseInteger(*v, x);
+  if (status != io::NumberStatus::Ok) throw Error("--" + option + ": " + io::describe(status, *v, true));
+  return x;
+}
+
+long long Arguments::integer(const std::string& option, long long fallback, long long minimum,
+                             long long maximum) const {
+  const long long x = integer(option, fallback);
+  if (x < minimum || x > maximum)
+    throw Error("--" + option + ": " + std::to_string(x) + " is outside [" + std::to_string(minimum) + ", " +
+                std::to_string(maximum) + "]");
   return x;
 }
 

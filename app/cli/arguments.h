@@ -20,8 +20,12 @@ class Arguments {
   bool helpRequested() const { return help_; }
   std::optional<std::string> value(const std::string& option) const;
   std::string value(const std::string& option, const std::string& fallback) const;
+  // Values of numeric options; throw Error naming the option for text that is not
+  // a finite number (or an integer), and for one that is too large.
   double number(const std::string& option, double fallback) const;
   long long integer(const std::string& option, long long fallback) const;
+  // Same, and throws Error unless minimum <= value <= maximum.
+  long long integer(const std::string& option, long long fallback, long long minimum, long long maximum) const;
   std::vector<std::string> all(const std::string& option) const;
   // Throws Error if the option is missing.
   std::string required(const std::string& option) const;

@@ -2,6 +2,8 @@
 // run time (see core/include/skinning/plugin/plugin_manager.h) and drives a
 // skinning::Session; `skinning COMMAND --help` describes each one.
 #include <algorithm>
+#include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -12,10 +14,12 @@
 #include <sstream>
 
 #include "arguments.h"
+#include "progress.h"
 #include "skinning/error.h"
 #include "skinning/handle_comparison.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
+#include "skinning/io/output_file.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/session.h"
 
@@ -43,6 +47,40 @@ void printStatistics(const Statistics& stats, const std::string& indent = "  ") 
   std::cout.precision(precision);
 }
 
+// More frames than any animation needs; a typo such as --frames 1000000000 is an
+// error instead of a full disk.
+constexpr long long kMaxFrames = 100000;
+
+std::string formatNumber(double x) {
+  std::ostringstream out;
+  out << std::setprecision(6) << x;
+  return out.str();
+}
+
+// Output options are checked before any work: --out must be a file that can be
+// written, --out-dir a folder that can be written or created, and only one of them.
+void checkOutputOptions(const Arguments& args) {
+  if (args.has("out") && args.has("out-dir")) throw Error("give --out FILE or --out-dir DIR, not both");
+  if (auto out = args.value("out")) io::checkWritableFile(*out);
+  if (auto dir = args.value("out-dir")) io::checkWritableDirectory(*dir);
+}
+
+long long frameCount(const Arguments& args, long long fallback, long long minimum) {
+  return args.integer("frames", fallback, minimum, kMaxFrames);
+}
+
+// Refuses to start writing `frames` OBJ files of the mesh when the file system
+// holding `dir` clearly has no room for them (the writer needs about 60 bytes a
+// vertex and 25 a face).
+void checkRoomForFrames(const fs::path& dir, long long frames, const Mesh& mesh) {
+  const double bytes = static_cast<double>(frames) *
+                       (60.0 * static_cast<double>(mesh.vertexCount()) + 25.0 * static_cast<double>(mesh.faceCount()));
+  const long long available = io::availableBytes(dir);
+  if (available >= 0 && bytes > static_cast<double>(available))
+    throw Error(dir.string() + ": " + std::to_string(frames) + " frames need about " + formatNumber(bytes / 1e6) +
+                " MB, only " + formatNumber(static_cast<double>(available) / 1e6) + " MB are free there");
+}
+
 std::string datasetArgument(const Arguments& args) {
   if (args.positional().size() != 1) throw Error("expected exactly one dataset folder (DIR)");
   return args.positional()[0];
@@ -51,10 +89,27 @@ std::string datasetArgument(const Arguments& args) {
 // --duration D, or --rate R (reference frames per second), else the default.
 double animationDuration(const Arguments& args, const Animation& animation) {
   if (args.has("duration") && args.has("rate")) throw Error("give --duration or --rate, not both");
-  if (args.has("rate")) return animation.durationForFrameRate(args.number("rate", 30.0));
+  if (args.has("rate")) {
+    const double rate = args.number("rate", 30.0);
+    if (!(rate > 0)) throw Error("--rate must be positive");
+    const double D = animation.durationForFrameRate(rate);
+    if (!(D > 0))
+      throw Error("--rate " + formatNumber(rate) + " gives a duration of " + formatNumber(D) +
+                  " s for " + std::to_string(animation.frameCount()) + " reference frames; it must be positive");
+    return D;
+  }
   const double D = args.number("duration", animation.defaultDuration());
   if (!(D > 0)) throw Error("--duration must be positive");
   return D;
+}
+
+// --time T, which must lie in the animation's [0, D].
+double timeArgument(const Arguments& args, double duration) {
+  const double t = args.number("time", 0.0);
+  if (t < 0 || t > duration)
+    throw Error("--time " + formatNumber(t) + " is outside the animation, which lasts [0, " + formatNumber(duration) +
+                "] s");
+  return t;
 }
 
 double partitionOfUnityError(const Eigen::MatrixXd& W) {
@@ -76,7 +131,10 @@ void prepareWeights(Session& session, const Arguments& args, const std::string& 
     return;
   }
   const std::string solver = args.value("solver", "harmonic");
-  session.solveWeights({solver, args.all(solverParamOption)});
+  {
+    cli::ProgressPrinter progress("weights: " + solver);
+    session.solveWeights({solver, args.all(solverParamOption)}, progress.callback());
+  }
   std::cout << "weights: " << solver << " in " << std::fixed << std::setprecision(1) << session.weightsMilliseconds()
             << " ms, partition-of-unity error " << std::scientific << std::setprecision(2)
             << partitionOfUnityError(session.weights()) << std::defaultfloat << std::setprecision(6) << '\n';
@@ -107,6 +165,14 @@ int cmdPlugins(const Arguments&, PluginManager& plugins) {
 
 int cmdDescribe(const Arguments& args, PluginManager& plugins) {
   const Registry& r = plugins.registry();
+  for (const auto& name : args.positional())
+    if (!r.handleSelectors.find(name) && !r.weightSolvers.find(name) && !r.deformers.find(name)) {
+      std::string known;
+      for (const auto& p : r.handleSelectors.all()) known += " " + p.name;
+      for (const auto& p : r.weightSolvers.all()) known += " " + p.name;
+      for (const auto& p : r.deformers.all()) known += " " + p.name;
+      throw Error("no plugin named '" + name + "' (loaded:" + (known.empty() ? " none" : known) + ")");
+    }
   auto describe = [&](const auto& all, const char* kind) {
     for (const auto& p : all) {
       if (!args.positional().empty() &&
@@ -177,14 +243,40 @@ int cmdInfo(const Arguments& args, PluginManager&) {
   return 0;
 }
 
+// Options that only apply to one output form are refused with the other, instead
+// of being silently ignored.
+void checkFrameOptions(const Arguments& args) {
+  if (!args.has("out") && !args.has("out-dir")) throw Error("give --out FILE (one instant) or --out-dir DIR (frames)");
+  if (args.has("out-dir") && args.has("time")) throw Error("--time applies to --out; --out-dir writes --frames frames");
+  if (args.has("out") && args.has("frames")) throw Error("--frames applies to --out-dir; --out writes one instant");
+}
+
+// Writes `frames` evenly spaced instants of [0, duration] as DIR/PREFIXNNNN.obj,
+// all or nothing (an earlier run's frames are replaced only when every new one is
+// written); `write(t, out)` writes one instant.
+void writeFrameFolder(const fs::path& dir, const std::string& prefix, long long frames, double duration,
+                      const std::function<void(double, std::ostream&)>& write) {
+  io::OutputFolder folder(dir, prefix, ".obj");
+  for (long long i = 0; i < frames; ++i) {
+    const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+    char name[64];
+    std::snprintf(name, sizeof name, "%s%04lld.obj", prefix.c_str(), i);
+    folder.write(name, [&](std::ostream& out) { write(t, out); });
+  }
+  if (const int stale = folder.commit())
+    std::cout << "removed " << stale << " " << prefix << "*.obj files of an earlier run from " << dir.string() << '\n';
+}
+
 int cmdSkeleton(const Arguments& args, PluginManager&) {
+  checkOutputOptions(args);
+  checkFrameOptions(args);
   const Character c = Character::load(datasetArgument(args));
   if (!c.animation) throw Error("dataset has no pose.dmat");
   const double duration = animationDuration(args, *c.animation);
   const bool loop = args.has("loop");
   const bool asMesh = args.has("mesh");
   const double radius = 0.01 * boundingBoxDiagonal(c.mesh.V);
-  auto write = [&](double t, const fs::path& out) {
+  auto write = [&](double t, std::ostream& out) {
     const SkeletonPose pose = forwardKinematics(c.skeleton, c.animation->sample(t, duration, loop));
     Eigen::MatrixXd heads, tails;
     posedBones(c.skeleton, pose, heads, tails);
@@ -204,20 +296,13 @@ int cmdSkeleton(const Arguments& args, PluginManager&) {
     io::writeObj(out, J, Eigen::MatrixXi(0, 3), E);
   };
   if (auto dir = args.value("out-dir")) {
-    const long long frames = args.integer("frames", 30);
-    if (frames < 1) throw Error("--frames must be at least 1");
-    fs::create_directories(*dir);
-    for (long long i = 0; i < frames; ++i) {
-      const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
-      char name[64];
-      std::snprintf(name, sizeof name, "skeleton_%04lld.obj", i);
-      write(t, fs::path(*dir) / name);
-    }
+    const long long frames = frameCount(args, 30, 1);
+    writeFrameFolder(*dir, "skeleton_", frames, duration, write);
     std::cout << "wrote " << frames << " skeleton frames over " << duration << " s to " << *dir << '\n';
   } else {
-    const double t = args.number("time", 0.0);
+    const double t = timeArgument(args, duration);
     const std::string out = args.required("out");
-    write(t, out);
+    io::writeFileAtomically(out, [&](std::ostream& stream) { write(t, stream); });
     std::cout << "wrote skeleton at t = " << t << " s of " << duration << " s (" << c.skeleton.boneCount()
               << " bones) to " << out << '\n';
   }
@@ -225,6 +310,7 @@ int cmdSkeleton(const Arguments& args, PluginManager&) {
 }
 
 int cmdHandles(const Arguments& args, PluginManager& plugins) {
+  checkOutputOptions(args);
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
   const std::string name = args.value("handles", "file");
   session.selectHandles({name, args.all("param")});
@@ -259,9 +345,10 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
 }
 
 int cmdWeights(const Arguments& args, PluginManager& plugins) {
+  const std::string out = args.required("out");
+  checkOutputOptions(args);
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
   prepareWeights(session, args, "param");
-  const std::string out = args.required("out");
   io::writeDmat(out, session.weights());
   std::cout << "wrote " << session.weights().rows() << " x " << session.weights().cols() << " weights to " << out
             << '\n';
@@ -275,52 +362,68 @@ void printDeformerSummary(Session& session, const std::string& name) {
   printStatistics(session.deformer().statistics());
 }
 
+// Binds the deformer, reporting progress of a long bind.
+void bindDeformer(Session& session, const MethodChoice& method) {
+  cli::ProgressPrinter progress("bind: " + method.name);
+  session.bindDeformer(method, progress.callback());
+}
+
 // Deforms `frames` evenly spaced instants of [0, duration] and writes them as
-// DIR/frame_NNNN.obj; returns the mean milliseconds of FK + deform per frame.
+// DIR/frame_NNNN.obj (all or nothing, see writeFrameFolder); returns the mean
+// milliseconds of FK + deform per frame.
 double writeFrames(Session& session, double duration, long long frames, bool loop, const fs::path& dir) {
   const Character& c = session.character();
-  fs::create_directories(dir);
+  checkRoomForFrames(dir, frames, c.mesh);
   Eigen::MatrixXd V;
   double total = 0;
-  for (long long i = 0; i < frames; ++i) {
-    const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+  writeFrameFolder(dir, "frame_", frames, duration, [&](double t, std::ostream& out) {
     const auto start = std::chrono::steady_clock::now();
     session.deform(c.animation->sample(t, duration, loop), V);
     total += millisecondsSince(start);
-    char name[64];
-    std::snprintf(name, sizeof name, "frame_%04lld.obj", i);
-    io::writeObj(dir / name, V, c.mesh.F);
-  }
+    io::writeObj(out, V, c.mesh.F);
+  });
   return total / static_cast<double>(frames);
 }
 
 int cmdDeform(const Arguments& args, PluginManager& plugins) {
+  checkOutputOptions(args);
+  if (args.has("pose")) {
+    if (args.has("out-dir") || args.has("time") || args.has("frames"))
+      throw Error("--pose writes one shape to --out; --time, --frames and --out-dir do not apply");
+    args.required("out");
+  } else {
+    checkFrameOptions(args);
+  }
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
   const std::string deformer = args.value("deformer", "lbs");
   plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
-  prepareWeights(session, args, "solver-param");
-  session.bindDeformer({deformer, args.all("param")});
-  printDeformerSummary(session, deformer);
   const Character& c = session.character();
+  double duration = 0;
+  if (!args.has("pose")) {
+    if (!c.animation) throw Error("dataset has no pose.dmat; use --pose FILE");
+    duration = animationDuration(args, *c.animation);
+    if (!args.has("out-dir")) timeArgument(args, duration);  // checked before the solve
+  }
+  const PoseParameters pose = args.has("pose") ? loadPose(c.skeleton, args.required("pose")) : PoseParameters();
+  prepareWeights(session, args, "solver-param");
+  bindDeformer(session, {deformer, args.all("param")});
+  printDeformerSummary(session, deformer);
   Eigen::MatrixXd V;
   if (auto posePath = args.value("pose")) {
-    session.deform(loadPose(c.skeleton, *posePath), V);
+    session.deform(pose, V);
     io::writeObj(args.required("out"), V, c.mesh.F);
     std::cout << "wrote " << args.required("out") << " deformed to the pose in " << *posePath << '\n';
     return 0;
   }
-  if (!c.animation) throw Error("dataset has no pose.dmat; use --pose FILE");
-  const double duration = animationDuration(args, *c.animation);
   const bool loop = args.has("loop");
   if (auto dir = args.value("out-dir")) {
-    const long long frames = args.integer("frames", 30);
-    if (frames < 1) throw Error("--frames must be at least 1");
+    const long long frames = frameCount(args, 30, 1);
     const double msPerFrame = writeFrames(session, duration, frames, loop, *dir);
     std::cout << "wrote " << frames << " frames over " << duration << " s to " << *dir << " (FK + deform " << std::fixed
               << std::setprecision(3) << msPerFrame << " ms per frame)\n"
               << std::defaultfloat << std::setprecision(6);
   } else {
-    const double t = args.number("time", 0.0);
+    const double t = timeArgument(args, duration);
     session.deform(c.animation->sample(t, duration, loop), V);
     io::writeObj(args.required("out"), V, c.mesh.F);
     std::cout << "wrote " << args.required("out") << " at t = " << t << " s of " << duration << " s\n";
@@ -329,21 +432,25 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
 }
 
 int cmdUnpose(const Arguments& args, PluginManager& plugins) {
+  const fs::path dir = args.required("out-dir");
+  checkOutputOptions(args);
   Session session(plugins.registry(), Character::load(datasetArgument(args)));
   const std::string deformer = args.value("deformer", "context");
   plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
   prepareWeights(session, args, "solver-param");
-  session.bindDeformer({deformer, args.all("param")});
+  bindDeformer(session, {deformer, args.all("param")});
   printDeformerSummary(session, deformer);
-  const auto unposed = session.deformer().unposedExamples();
+  const auto unposed = session.unposedExamples();
   if (unposed.empty()) throw Error("deformer '" + deformer + "' does not unpose examples");
-  const fs::path dir = args.required("out-dir");
-  fs::create_directories(dir);
+  io::OutputFolder folder(dir, "eg", "_unposed.obj");  // example names are eg*
+  for (std::size_t j = 0; j < unposed.size(); ++j)
+    folder.write(session.character().examples[j].name + "_unposed.obj",
+                 [&](std::ostream& out) { io::writeObj(out, unposed[j], session.character().mesh.F); });
+  folder.commit();
   for (std::size_t j = 0; j < unposed.size(); ++j) {
-    const fs::path out = dir / (session.character().examples[j].name + "_unposed.obj");
-    io::writeObj(out, unposed[j], session.character().mesh.F);
     const double rms = std::sqrt((unposed[j] - session.character().mesh.V).rowwise().squaredNorm().mean());
-    std::cout << "wrote " << out.string() << " (RMS distance to the rest shape " << rms << ")\n";
+    std::cout << "wrote " << (dir / (session.character().examples[j].name + "_unposed.obj")).string()
+              << " (RMS distance to the rest shape " << rms << ")\n";
   }
   return 0;
 }
@@ -360,7 +467,17 @@ fs::path defaultCharacterDir() {
 int cmdDemo(const Arguments& args, PluginManager& plugins) {
   const fs::path dir = args.positional().empty() ? defaultCharacterDir() : fs::path(args.positional()[0]);
   const fs::path out = args.value("out-dir", "demo-output");
-  const long long frames = args.integer("frames", 24);
+  io::checkWritableDirectory(out);
+  const long long frames = frameCount(args, 24, 1);
+  // A method that fails is reported and the demo goes on with the others; the
+  // exit status says that something failed.
+  std::vector<std::string> failed;
+  auto report = [&](const std::string& what) {
+    const std::string message = currentExceptionMessage();
+    std::cout << "FAILED: " << message << '\n';
+    std::cerr << "skinning demo: error: " << what << ": " << message << '\n';
+    failed.push_back(what);
+  };
   std::cout << "== skinning demo on " << fs::weakly_canonical(dir).string() << "\n\n-- plugins\n";
   cmdPlugins(args, plugins);
   Session session(plugins.registry(), Character::load(dir));
@@ -373,21 +490,30 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   std::cout << "\n-- handles\n";
   const std::string selector = fs::exists(c.handlesPath()) ? "file" : "geometric";
   for (const auto& info : plugins.registry().handleSelectors.all()) {
-    Session s(plugins.registry(), c);
-    s.selectHandles({info.name, {}});
-    std::cout << "  " << std::left << std::setw(10) << info.name << std::right << (s.handles().array() >= 0).count()
-              << " handle vertices in " << std::fixed << std::setprecision(2) << s.handlesMilliseconds() << " ms\n"
-              << std::defaultfloat << std::setprecision(6);
+    std::cout << "  " << std::left << std::setw(10) << info.name << std::right << std::flush;
+    try {
+      Session s(plugins.registry(), c);
+      s.selectHandles({info.name, {}});
+      std::cout << (s.handles().array() >= 0).count() << " handle vertices in " << std::fixed << std::setprecision(2)
+                << s.handlesMilliseconds() << " ms\n"
+                << std::defaultfloat << std::setprecision(6);
+    } catch (...) {
+      report("handle selector '" + info.name + "'");
+    }
   }
   session.selectHandles({selector, {}});
   std::cout << "  using '" << selector << "'\n\n-- weights\n";
-  session.solveWeights({"harmonic", {}});
+  {
+    cli::ProgressPrinter progress("weights: harmonic");
+    session.solveWeights({"harmonic", {}}, progress.callback());
+  }
   std::cout << "  harmonic: " << std::fixed << std::setprecision(2) << session.weightsMilliseconds()
             << " ms, partition-of-unity error " << std::scientific << partitionOfUnityError(session.weights())
             << std::defaultfloat << std::setprecision(6) << '\n';
   printStatistics(session.weightSolver()->statistics(), "    ");
   fs::create_directories(out);
   io::writeDmat(out / "weights.dmat", session.weights());
+  checkRoomForFrames(out, frames * static_cast<long long>(plugins.registry().deformers.all().size()), c.mesh);
 
   const double duration = c.animation->defaultDuration();
   std::cout << "\n-- deformers (" << frames << " frames over " << duration << " s, written to " << out.string()
@@ -397,12 +523,21 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
       std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "skipped (needs example poses)\n";
       continue;
     }
-    session.bindDeformer({info.name, {}});
-    const double msPerFrame = writeFrames(session, duration, frames, false, out / info.name);
-    std::cout << "  " << std::left << std::setw(10) << info.name << std::right << "bind " << std::fixed
-              << std::setprecision(2) << session.bindMilliseconds() << " ms, " << std::setprecision(3) << msPerFrame
-              << " ms per frame (FK + deform)\n"
-              << std::defaultfloat << std::setprecision(6);
+    std::cout << "  " << std::left << std::setw(10) << info.name << std::right << std::flush;
+    try {
+      bindDeformer(session, {info.name, {}});
+      const double msPerFrame = writeFrames(session, duration, frames, false, out / info.name);
+      std::cout << "bind " << std::fixed << std::setprecision(2) << session.bindMilliseconds() << " ms, "
+                << std::setprecision(3) << msPerFrame << " ms per frame (FK + deform)\n"
+                << std::defaultfloat << std::setprecision(6);
+    } catch (...) {
+      report("deformer '" + info.name + "'");
+    }
+  }
+  if (!failed.empty()) {
+    std::string list;
+    for (const auto& f : failed) list += (list.empty() ? "" : ", ") + f;
+    throw Error(std::to_string(failed.size()) + " method(s) failed: " + list + " (the others ran; see above)");
   }
   std::cout << "\ndone: frames are OBJ files under " << out.string() << '\n';
   return 0;
@@ -497,17 +632,22 @@ int main(int argc, char** argv) {
     printUsage();
     return 2;
   }
+  // Exceeding a file-size limit (ulimit -f) is a failed write, not a killed process.
+  std::signal(SIGXFSZ, SIG_IGN);
+  // The plugins outlive everything they made, including the exception being
+  // reported below (its code may live in a plugin library).
+  PluginManager plugins;
   try {
     Arguments args(argc, argv, 2, it->valueOptions, it->flags);
     if (args.helpRequested()) {
       std::cout << "usage: " << it->usage << "\n\n" << it->summary << '\n';
       return 0;
     }
-    PluginManager plugins;
     plugins.loadDefaultPaths();
     return it->run(args, plugins);
-  } catch (const std::exception& e) {
-    std::cerr << "skinning " << name << ": error: " << e.what() << '\n';
+  } catch (...) {
+    std::cout.flush();
+    std::cerr << "skinning " << name << ": error: " << currentExceptionMessage() << '\n';
     return 1;
   }
 }

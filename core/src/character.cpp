@@ -8,6 +8,23 @@
 #include "skinning/io/skeleton_io.h"
 
 namespace skinning {
+namespace {
+
+// Whether an optional file of the folder is there. Input: its path. Output: true
+// for a file, false when nothing of that name exists; a directory of that name
+// (or a path that cannot be examined) throws FileError rather than being taken
+// for the file or for its absence.
+bool optionalFile(const std::filesystem::path& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::file_status status = fs::status(path, ec);
+  if (status.type() == fs::file_type::not_found) return false;
+  if (status.type() == fs::file_type::none) throw FileError(path.string(), 0, "cannot examine: " + ec.message());
+  if (fs::is_directory(status)) throw FileError(path.string(), 0, "is a directory, expected a file");
+  return true;
+}
+
+}  // namespace
 
 Character Character::load(const std::filesystem::path& directory) {
   namespace fs = std::filesystem;
@@ -19,16 +36,16 @@ Character Character::load(const std::filesystem::path& directory) {
     throw FileError((directory / "rest.obj").string(), 0,
                     "the rest mesh has no faces (" + std::to_string(c.mesh.vertexCount()) +
                         " vertices): a truncated file, or not a triangle mesh");
-  if (fs::exists(directory / "rest.skel"))
+  if (optionalFile(directory / "rest.skel"))
     c.skeleton = io::readSkel(directory / "rest.skel");
-  else if (fs::exists(directory / "rest.tgf"))
+  else if (optionalFile(directory / "rest.tgf"))
     c.skeleton = io::readTgf(directory / "rest.tgf");
   else
     throw FileError((directory / "rest.skel").string(), 0, "cannot open file (no rest.skel or rest.tgf)");
 
-  if (fs::exists(directory / "pose.dmat")) {
+  if (optionalFile(directory / "pose.dmat")) {
     const fs::path rootpos = directory / "rootpos.dmat";
-    c.animation = Animation::load(c.skeleton, directory / "pose.dmat", fs::exists(rootpos) ? rootpos : fs::path());
+    c.animation = Animation::load(c.skeleton, directory / "pose.dmat", optionalFile(rootpos) ? rootpos : fs::path());
   }
 
   std::vector<fs::path> exampleMeshes;
@@ -38,9 +55,10 @@ Character Character::load(const std::filesystem::path& directory) {
   }
   std::sort(exampleMeshes.begin(), exampleMeshes.end());
   for (const auto& objPath : exampleMeshes) {
+    if (!optionalFile(objPath)) throw FileError(objPath.string(), 0, "cannot open file");  // a dangling link
     fs::path posePath = objPath;
     posePath.replace_extension(".dmat");
-    if (!fs::exists(posePath)) throw FileError(posePath.string(), 0, "example pose missing for " + objPath.string());
+    if (!optionalFile(posePath)) throw FileError(posePath.string(), 0, "example pose missing for " + objPath.string());
     ExamplePose example;
     example.name = objPath.stem().string();
     example.V = io::readObj(objPath).mesh.V;

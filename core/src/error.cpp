@@ -1,6 +1,7 @@
 #include "skinning/error.h"
 
 #include <iostream>
+#include <new>
 #include <mutex>
 
 namespace skinning {
@@ -18,6 +19,22 @@ std::string locate(const std::string& file, int line, const std::string& message
   return file + ": " + message;
 }
 }  // namespace
+
+Error::~Error() = default;
+FileError::~FileError() = default;
+Cancelled::~Cancelled() = default;
+
+std::string currentExceptionMessage() {
+  try {
+    throw;
+  } catch (const std::bad_alloc&) {
+    return "out of memory";
+  } catch (const std::exception& e) {
+    return e.what();
+  } catch (...) {
+    return "an exception that is not a std::exception (no message)";
+  }
+}
 
 FileError::FileError(std::string file, int line, const std::string& message)
     : Error(locate(file, line, message)), file_(std::move(file)), line_(line) {}

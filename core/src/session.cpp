@@ -1,8 +1,35 @@
 #include "skinning/session.h"
 
+#include <new>
+
 #include "skinning/error.h"
 
 namespace skinning {
+namespace {
+
+// Runs one call into a plugin. Errors of the framework's own types pass through
+// (their types live in core); anything else the plugin throws becomes an Error
+// that names the plugin, so hosts never hold an exception whose type lives in a
+// plugin library, and a user always learns which method failed.
+template <class F>
+auto callPlugin(const char* kind, const std::string& name, const std::string& what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const Error&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw Error(std::string(kind) + " '" + name + "': out of memory while " + what);
+  } catch (...) {
+    throw Error(std::string(kind) + " '" + name + "' failed while " + what + ": " + currentExceptionMessage());
+  }
+}
+
+std::string sizeText(const Character& c) {
+  return std::to_string(c.mesh.vertexCount()) + " vertices, " + std::to_string(c.mesh.faceCount()) + " faces, " +
+         std::to_string(c.skeleton.boneCount()) + " bones";
+}
+
+}  // namespace
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -12,9 +39,12 @@ Session::Session(const Registry& registry, Character character)
     : registry_(registry), character_(std::move(character)) {}
 
 void Session::selectHandles(const MethodChoice& method) {
-  auto selector = registry_.handleSelectors.create(method.name, method.parameters, "handle selector");
+  auto selector = callPlugin("handle selector", method.name, "being created", [&] {
+    return registry_.handleSelectors.create(method.name, method.parameters, "handle selector");
+  });
   const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXi handles = selector->select(character_);
+  Eigen::VectorXi handles = callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character_) + ")",
+                                       [&] { return selector->select(character_); });
   handlesMs_ = millisecondsSince(start);
   setHandles(std::move(handles));
   selector_ = std::move(selector);
@@ -36,9 +66,12 @@ void Session::setHandles(Eigen::VectorXi handles) {
 
 void Session::solveWeights(const MethodChoice& method, const ProgressCallback& progress) {
   if (!hasHandles()) throw Error("solve weights: select handles first");
-  auto solver = registry_.weightSolvers.create(method.name, method.parameters, "weight solver");
+  auto solver = callPlugin("weight solver", method.name, "being created", [&] {
+    return registry_.weightSolvers.create(method.name, method.parameters, "weight solver");
+  });
   const auto start = std::chrono::steady_clock::now();
-  Eigen::MatrixXd W = solver->solve(character_, handles_, progress);
+  Eigen::MatrixXd W = callPlugin("weight solver", method.name, "solving weights (" + sizeText(character_) + ")",
+                                 [&] { return solver->solve(character_, handles_, progress); });
   weightsMs_ = millisecondsSince(start);
   setWeights(std::move(W));
   solver_ = std::move(solver);
@@ -62,11 +95,16 @@ void Session::bindDeformer(const MethodChoice& method, const ProgressCallback& p
   if (info.capabilities.needsExamples && character_.examples.empty())
     throw Error("deformer '" + method.name + "' needs example poses (eg*.obj / eg*.dmat in " +
                 character_.directory.string() + "), and this character has none");
-  auto deformer = registry_.deformers.create(method.name, method.parameters, "deformer");
+  auto deformer = callPlugin("deformer", method.name, "being created", [&] {
+    return registry_.deformers.create(method.name, method.parameters, "deformer");
+  });
   const auto start = std::chrono::steady_clock::now();
-  deformer->bind({character_.mesh, character_.skeleton, weights_, handles_, character_.examples}, progress);
+  callPlugin("deformer", method.name, "binding (" + sizeText(character_) + ")", [&] {
+    deformer->bind({character_.mesh, character_.skeleton, weights_, handles_, character_.examples}, progress);
+  });
   bindMs_ = millisecondsSince(start);
   deformer_ = std::move(deformer);
+  deformerName_ = method.name;
 }
 
 Deformer& Session::deformer() {
@@ -78,6 +116,39 @@ SkeletonPose Session::pose(const PoseParameters& parameters) const {
   return forwardKinematics(character_.skeleton, parameters);
 }
 
-void Session::deform(const PoseParameters& parameters, Eigen::MatrixXd& V) { deformer().deform(pose(parameters), V); }
+void Session::deform(const PoseParameters& parameters, Eigen::MatrixXd& V) { deform(pose(parameters), V); }
+
+std::vector<Eigen::MatrixXd> Session::unposedExamples() {
+  Deformer& d = deformer();
+  auto unposed = callPlugin("deformer", deformerName_, "unposing the examples", [&] { return d.unposedExamples(); });
+  if (unposed.empty()) return unposed;
+  if (unposed.size() != character_.examples.size())
+    throw Error("deformer '" + deformerName_ + "' returned " + std::to_string(unposed.size()) +
+                " unposed examples for " + std::to_string(character_.examples.size()) + " examples");
+  for (std::size_t j = 0; j < unposed.size(); ++j)
+    if (unposed[j].rows() != character_.mesh.vertexCount() || unposed[j].cols() != 3 || !unposed[j].allFinite())
+      throw Error("deformer '" + deformerName_ + "' returned an unposed " + character_.examples[j].name +
+                  " that is not a finite " + std::to_string(character_.mesh.vertexCount()) + " x 3 matrix");
+  return unposed;
+}
+
+void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  Deformer& d = deformer();
+  callPlugin("deformer", deformerName_, "deforming", [&] { d.deform(pose, V); });
+  const Eigen::Index n = character_.mesh.vertexCount();
+  if (V.rows() != n || V.cols() != 3)
+    throw Error("deformer '" + deformerName_ + "' returned a " + std::to_string(V.rows()) + " x " +
+                std::to_string(V.cols()) + " matrix, expected " + std::to_string(n) + " x 3 (one row per vertex)");
+  if (!V.allFinite()) {
+    Eigen::Index bad = 0, first = -1;
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (!V.row(i).allFinite()) {
+        if (first < 0) first = i;
+        ++bad;
+      }
+    throw Error("deformer '" + deformerName_ + "' returned NaN or infinite coordinates for " + std::to_string(bad) +
+                " of " + std::to_string(n) + " vertices (first: vertex " + std::to_string(first) + ")");
+  }
+}
 
 }  // namespace skinning

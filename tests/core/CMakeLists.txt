@@ -21,6 +21,7 @@ add_executable(test_core
   test_obj.cpp
   test_skeleton.cpp
   test_io_robustness.cpp
+  test_number_parsing.cpp
   test_rotation.cpp
   test_animation.cpp
   test_kinematics.cpp
@@ -33,6 +34,12 @@ target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"
   SKINNING_PLUGIN_OUTPUT_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}")
 target_compile_options(test_core PRIVATE -Wall -Wextra)
+if(SKINNING_HAVE_CHOLMOD)
+  # test_sparse_cholesky.cpp replaces CHOLMOD's allocator to provoke out-of-memory.
+  find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)
+  target_link_libraries(test_core PRIVATE SuiteSparse::CHOLMOD ${SUITESPARSECONFIG_LIBRARY})
+  target_compile_definitions(test_core PRIVATE SKINNING_HAVE_CHOLMOD)
+endif()
 add_dependencies(test_core ${test_plugin_targets})
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 120)

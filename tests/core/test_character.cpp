@@ -97,6 +97,70 @@ TEST(Character, MissingOrInconsistentFilesAreErrors) {
                               "3 rotations is not a positive multiple of the skeleton's 4 bones"));
 }
 
+TEST(Character, DirectoryInPlaceOfAFileIsAnError) {
+  const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 2, .ringsPerBone = 2, .sides = 4, .frames = 2});
+  // Each file of the folder replaced by a directory of its name, alone.
+  for (const std::string name :
+       {"rest.obj", "rest.skel", "pose.dmat", "rootpos.dmat", "eg0.obj", "eg0.dmat", "handles.dmat"}) {
+    SCOPED_TRACE(name);
+    TempDir dir;
+    writeTubeFolder(tube, dir.path());
+    std::filesystem::remove(dir.path() / name);
+    std::filesystem::create_directory(dir.path() / name);
+    if (name == "handles.dmat") {
+      const Character c = Character::load(dir.path());
+      EXPECT_TRUE(throwsFileError([&] { loadHandles(c.handlesPath(), c.mesh.vertexCount(), c.skeleton.boneCount()); },
+                                  name, 0, "is a directory, expected a file"));
+    } else {
+      EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, name, 0, "is a directory, expected a file"));
+    }
+  }
+  // A directory rest.skel is not skipped in favour of rest.tgf; a directory rest.tgf is reported too.
+  TempDir dir;
+  writeTubeFolder(tube, dir.path());
+  dir.write("rest.tgf", "1 0 0 0\n2 1 0 0\n3 2 0 0\n#\n1 2\n2 3\n");
+  std::filesystem::remove(dir.path() / "rest.skel");
+  std::filesystem::create_directory(dir.path() / "rest.skel");
+  EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, "rest.skel", 0, "is a directory"));
+  std::filesystem::remove(dir.path() / "rest.skel");
+  std::filesystem::remove(dir.path() / "rest.tgf");
+  std::filesystem::create_directory(dir.path() / "rest.tgf");
+  EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, "rest.tgf", 0, "is a directory"));
+  // An example directory without a pose is reported as a directory, not as a missing pose.
+  std::filesystem::remove(dir.path() / "rest.tgf");
+  writeTubeFolder(tube, dir.path());
+  std::filesystem::create_directory(dir.path() / "eg1.obj");
+  EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, "eg1.obj", 0, "is a directory"));
+}
+
+TEST(Character, FilesInAnyLineEndingLoadLikeLf) {
+  // The whole folder converted to CRLF, to CR only and given byte-order marks.
+  const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 3, .ringsPerBone = 2, .sides = 4, .frames = 3});
+  TempDir reference;
+  writeTubeFolder(tube, reference.path());
+  const Character expected = Character::load(reference.path());
+  for (const std::string ending : {"\r\n", "\r"}) {
+    SCOPED_TRACE(::testing::PrintToString(ending));
+    TempDir dir;
+    for (const auto& entry : std::filesystem::directory_iterator(reference.path())) {
+      std::string text;
+      for (char ch : skinning::test::readFile(entry.path())) text += ch == '\n' ? ending : std::string(1, ch);
+      dir.write(entry.path().filename().string(), "\xEF\xBB\xBF" + text);
+    }
+    const Character c = Character::load(dir.path());
+    EXPECT_EQ(c.mesh.V, expected.mesh.V);
+    EXPECT_EQ(c.mesh.F, expected.mesh.F);
+    EXPECT_EQ(c.skeleton.heads(), expected.skeleton.heads());
+    EXPECT_EQ(c.skeleton.parents(), expected.skeleton.parents());
+    ASSERT_TRUE(c.animation.has_value());
+    EXPECT_EQ(c.animation->frameCount(), expected.animation->frameCount());
+    EXPECT_EQ(c.animation->frame(2).worldTranslation, expected.animation->frame(2).worldTranslation);
+    ASSERT_EQ(c.examples.size(), 1u);
+    EXPECT_EQ(c.examples[0].V, expected.examples[0].V);
+    EXPECT_EQ(loadHandles(c.handlesPath(), c.mesh.vertexCount(), c.skeleton.boneCount()), tube.handles);
+  }
+}
+
 TEST(Handles, WrongSizeOrBoneOutOfRangeIsAnError) {
   TempDir dir;
   const auto ok = dir.write("h.dmat", "1 4\n-1\n0\n2\n1\n");

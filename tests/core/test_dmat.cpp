@@ -10,6 +10,17 @@ using namespace skinning;
 using skinning::test::TempDir;
 using skinning::test::throwsFileError;
 
+namespace {
+
+// `text` (LF line endings) with each "\n" replaced by `ending`.
+std::string withLineEnding(const std::string& text, const std::string& ending) {
+  std::string out;
+  for (char c : text) out += c == '\n' ? ending : std::string(1, c);
+  return out;
+}
+
+}  // namespace
+
 TEST(Dmat, ReadsHeaderColsRowsAndColumnMajorValues) {
   TempDir dir;
   const auto p = dir.write("m.dmat", "3 2\n1\n2\n3\n4\n5\n6\n");
@@ -31,6 +42,58 @@ TEST(Dmat, AcceptsAnyWhitespaceCrLfAndSignedExponents) {
   EXPECT_EQ(M(1, 0), -0.2);
   EXPECT_EQ(M(0, 1), 3.0);
   EXPECT_EQ(M(1, 1), 42.5);
+}
+
+TEST(Dmat, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
+  TempDir dir;
+  Eigen::MatrixXd M(3, 4);
+  M << 0.1, -2, 3e-5, 4, 5, 6.25, -7, 8, 9, 10, 11, 1.0 / 3.0;
+  io::writeDmat(dir.path() / "lf.dmat", M);
+  const std::string lf = skinning::test::readFile(dir.path() / "lf.dmat");
+  ASSERT_EQ(io::readDmat(dir.path() / "lf.dmat"), M);
+  std::string mixed;  // CR, CRLF and LF in turn
+  int k = 0;
+  const std::string endings[] = {"\r", "\r\n", "\n"};
+  for (char c : lf) mixed += c != '\n' ? std::string(1, c) : endings[k++ % 3];
+  const std::vector<std::pair<std::string, std::string>> variants = {
+      {"bom.dmat", "\xEF\xBB\xBF" + lf},
+      {"crlf.dmat", withLineEnding(lf, "\r\n")},
+      {"cr.dmat", withLineEnding(lf, "\r")},
+      {"bom-cr.dmat", "\xEF\xBB\xBF" + withLineEnding(lf, "\r")},
+      {"mixed.dmat", mixed},
+  };
+  for (const auto& [name, content] : variants) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(io::readDmat(dir.write(name, content)), M);
+  }
+  // The integer reader too: a mark in front of the header used to make it "not an integer".
+  const Eigen::MatrixXi I = io::readDmatInt(dir.write("h.dmat", std::string("\xEF\xBB\xBF") + "1 3\r-1\r0\r2\r"));
+  EXPECT_EQ(I, Eigen::Vector3i(-1, 0, 2));
+}
+
+TEST(Dmat, ErrorLinesAreCountedInEveryLineEnding) {
+  TempDir dir;
+  for (const std::string ending : {"\n", "\r\n", "\r"}) {
+    SCOPED_TRACE(::testing::PrintToString(ending));
+    EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("e.dmat", withLineEnding("1 3\n1\nabc\n3\n", ending))); },
+                                "e.dmat", 3, "not a number: 'abc'"));
+    EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("t.dmat", withLineEnding("2 3\n1 2\n3 4\n5", ending))); },
+                                "t.dmat", 4, "file ends after 5 of 6 values"));
+    EXPECT_TRUE(
+        throwsFileError([&] { io::readDmat(dir.write("b.dmat", "\xEF\xBB\xBF" + withLineEnding("\n\n", ending))); },
+                        "b.dmat", 2, "empty file"));
+  }
+  // A byte-order mark alone is an empty file, not a header.
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("m.dmat", "\xEF\xBB\xBF")); }, "m.dmat", 0, "empty file"));
+}
+
+TEST(Dmat, DirectoryInPlaceOfTheFileIsAnError) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.path() / "pose.dmat");
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.path() / "pose.dmat"); }, "pose.dmat", 0,
+                              "is a directory, expected a file"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(dir.path() / "pose.dmat"); }, "pose.dmat", 0,
+                              "is a directory, expected a file"));
 }
 
 TEST(Dmat, EmptyMatrixWithRowsOrColumnsZero) {
@@ -85,8 +148,8 @@ TEST(Dmat, MalformedHeaders) {
                               "binary .dmat files are not supported"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("f.dmat", "99999999999 99999999999\n")); }, "f.dmat",
                               1, "implausibly large"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("g.dmat", "1 99999999999999999999999\n")); }, "g.dmat",
-                              1, "integer out of range"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("g.dmat", "1 99999999999999999999999\n")); }, "g.dmat", 1,
+                              "integer too large: '99999999999999999999999'"));
 }
 
 TEST(Dmat, NonNumberNamesLineAndToken) {

@@ -1,17 +1,27 @@
 // Every reader (OBJ, .skel, .tgf, .dmat) fed truncated files, random bytes and
 // mutated valid files: each call must either succeed or throw skinning::Error;
 // never crash, hang or throw anything else. Seeded and bounded, so it is fast
-// and reproducible; the failing input is written next to the message.
+// and reproducible; the failing input is written next to the message. One test
+// (TimedMutationLoop) runs for a time budget instead of a count: about 2 s, or
+// SKINNING_FUZZ_SECONDS; its inputs are the same sequence on every run, only how
+// far it gets depends on the machine.
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <cstdint>
+#include <cstdlib>
 #include <functional>
+#include <iostream>
+#include <map>
 #include <random>
 
 #include "core_test_util.h"
 #include "skinning/animation.h"
 #include "skinning/io/dmat.h"
+#include "skinning/io/number_parsing.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/skeleton_io.h"
+#include "skinning/io/text_reader.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
 
@@ -51,6 +61,10 @@ const Reader& reader(const std::string& name) {
 // the input) unless it succeeds or throws skinning::Error.
 Outcome feed(const Reader& r, const TempDir& dir, const std::string& content, const std::string& label,
              Eigen::Index* count = nullptr) {
+  // Removed first: rewriting a file in place (O_TRUNC) makes ext4 flush it to
+  // disk on close, which made every input cost milliseconds of waiting.
+  std::error_code ignored;
+  fs::remove(dir.path() / ("input" + r.extension), ignored);
   const fs::path p = dir.write("input" + r.extension, content);
   try {
     const Eigen::Index n = r.read(p);
@@ -191,7 +205,213 @@ std::string mutate(std::string s, std::mt19937& rng) {
   return s;
 }
 
+const std::string kByteOrderMark = "\xEF\xBB\xBF";
+
+// `text` (LF line endings) with each "\n" replaced by `ending`.
+std::string withLineEnding(const std::string& text, const std::string& ending) {
+  std::string out;
+  for (char c : text) out += c == '\n' ? ending : std::string(1, c);
+  return out;
+}
+
+// The encodings a reader must take like the LF file: a byte-order mark, CRLF,
+// CR only and all three endings mixed. Input: LF text. Output: (name, text) pairs,
+// the LF text itself first.
+std::vector<std::pair<std::string, std::string>> encodingVariants(const std::string& lf) {
+  std::string mixed;
+  const std::string endings[] = {"\r\n", "\r", "\n"};
+  int k = 0;
+  for (char c : lf) mixed += c != '\n' ? std::string(1, c) : endings[k++ % 3];
+  return {{"lf", lf},
+          {"bom", kByteOrderMark + lf},
+          {"crlf", withLineEnding(lf, "\r\n")},
+          {"cr", withLineEnding(lf, "\r")},
+          {"bom-crlf", kByteOrderMark + withLineEnding(lf, "\r\n")},
+          {"mixed", mixed}};
+}
+
+// The time-bounded loop's inputs: a fixed sequence for a fixed seed. Input i
+// mutates seed file i mod n (every reader's seed in every encoding variant, in
+// turn), once or stacked, and sometimes inserts a line-ending or encoding byte
+// sequence on top, so the same seed always yields the same inputs in the same order.
+class MutationStream {
+ public:
+  struct Input {
+    const Reader* reader;
+    std::string label;
+    std::string content;
+  };
+
+  MutationStream(const std::map<std::string, std::string>& seeds, std::uint32_t seed) : rng_(seed), seed_(seed) {
+    for (const auto& [name, content] : seeds)
+      for (auto& [variant, text] : encodingVariants(content)) files_.push_back({&reader(name), variant, text});
+  }
+
+  std::size_t fileCount() const { return files_.size(); }
+
+  Input next() {
+    static const std::vector<std::string> extras = {
+        "\r", "\r\n", "\n\r", kByteOrderMark, "\xFF\xFE",           "\xEF\xBB",
+        "\t", "\v",   "+",    "+-",           std::string(1, '\0'), "1e-400"};
+    const File& file = files_[index_ % files_.size()];
+    std::string content = mutate(file.content, rng_);
+    if (std::uniform_int_distribution<int>(0, 3)(rng_) == 0) content = mutate(content, rng_);
+    if (std::uniform_int_distribution<int>(0, 2)(rng_) == 0) {
+      const std::size_t at = std::uniform_int_distribution<std::size_t>(0, content.size())(rng_);
+      content.insert(at, extras[std::uniform_int_distribution<std::size_t>(0, extras.size() - 1)(rng_)]);
+    }
+    Input input{file.reader,
+                file.reader->name + "/" + file.variant + " mutation #" + std::to_string(index_) + " of seed " +
+                    std::to_string(seed_),
+                std::move(content)};
+    ++index_;
+    return input;
+  }
+
+ private:
+  struct File {
+    const Reader* reader;
+    std::string variant;
+    std::string content;
+  };
+  std::vector<File> files_;
+  std::mt19937 rng_;
+  std::uint32_t seed_;
+  std::size_t index_ = 0;
+};
+
+// The time budget: SKINNING_FUZZ_SECONDS, or 2 when it is unset or empty.
+// Output: the seconds; `problem` is set (and 2 returned) when the variable is
+// not a non-negative number.
+double fuzzSeconds(std::string& problem) {
+  const char* text = std::getenv("SKINNING_FUZZ_SECONDS");
+  if (!text || !*text) return 2.0;
+  double seconds = 0;
+  const io::NumberStatus status = io::parseDouble(text, seconds);
+  if (status != io::NumberStatus::Ok)
+    problem = "SKINNING_FUZZ_SECONDS: " + io::describe(status, text, false);
+  else if (seconds < 0)
+    problem = "SKINNING_FUZZ_SECONDS: negative: '" + std::string(text) + "'";
+  return problem.empty() ? seconds : 2.0;
+}
+
 }  // namespace
+
+TEST(TextReader, LineBreaksAndByteOrderMark) {
+  // LF, CRLF and CR each end one line; "\r\r\n" and "\n\r" are two breaks; a
+  // final break adds no line; a mark is skipped at the start only.
+  io::TextReader r("mem", kByteOrderMark + "a\nb c\r\nd\re\r\r\nf\n\rg\n");
+  std::vector<std::pair<int, std::string>> lines;
+  while (r.nextLine()) {
+    std::string joined;
+    for (auto t : r.tokens()) joined.append(joined.empty() ? "" : "|").append(t);
+    lines.emplace_back(r.lineNumber(), joined);
+  }
+  const std::vector<std::pair<int, std::string>> expected = {{1, "a"}, {2, "b|c"}, {3, "d"}, {4, "e"},
+                                                             {5, ""},  {6, "f"},   {7, ""},  {8, "g"}};
+  EXPECT_EQ(lines, expected);
+  io::TextReader middle("mem", "a\n" + kByteOrderMark + "b\r");
+  ASSERT_TRUE(middle.nextLine());
+  ASSERT_TRUE(middle.nextLine());
+  ASSERT_EQ(middle.tokens().size(), 1u);
+  EXPECT_EQ(middle.tokens()[0], kByteOrderMark + "b");
+  EXPECT_FALSE(middle.nextLine());
+  io::TextReader onlyMark("mem", kByteOrderMark);
+  EXPECT_FALSE(onlyMark.nextLine());
+  EXPECT_EQ(onlyMark.lineNumber(), 0);
+  io::TextReader onlyBreaks("mem", "\r\r\n\n");
+  int count = 0;
+  while (onlyBreaks.nextLine()) ++count;
+  EXPECT_EQ(count, 3);
+}
+
+TEST(TextReader, Utf16AndDirectoriesAreRefusedAsFiles) {
+  TempDir dir;
+  for (const std::string mark : {"\xFF\xFE", "\xFE\xFF"}) {
+    EXPECT_TRUE(skinning::test::throwsFileError([&] { io::TextReader("u.txt", mark + "x"); }, "u.txt", 0,
+                                                "UTF-16 text is not supported"));
+    EXPECT_TRUE(skinning::test::throwsFileError([&] { io::TextReader r(dir.write("u.dmat", mark + "1 1\n0\n")); },
+                                                "u.dmat", 0, "UTF-16 text is not supported"));
+  }
+  std::filesystem::create_directory(dir.path() / "sub.skel");
+  EXPECT_TRUE(skinning::test::throwsFileError([&] { io::TextReader r(dir.path() / "sub.skel"); }, "sub.skel", 0,
+                                              "is a directory, expected a file"));
+  // Before the check, a directory read as an empty file; every reader now says what it is.
+  for (const Reader& r : readers()) {
+    SCOPED_TRACE(r.name);
+    const std::filesystem::path p = dir.path() / ("folder-" + r.name + r.extension);
+    std::filesystem::create_directory(p);
+    EXPECT_TRUE(skinning::test::throwsFileError([&] { r.read(p); }, p.filename().string(), 0,
+                                                "is a directory, expected a file"));
+  }
+}
+
+TEST(ReaderRobustness, EncodingVariantsOfTheSeedsReadLikeTheSeeds) {
+  TempDir seedsDir, dir;
+  WarningCollector quiet;
+  for (const auto& [name, content] : syntheticSeeds(seedsDir)) {
+    const Reader& r = reader(name);
+    Eigen::Index expected = -1;
+    ASSERT_EQ(feed(r, dir, content, name + " seed", &expected), Outcome::Success) << name;
+    for (const auto& [variant, text] : encodingVariants(content)) {
+      Eigen::Index count = -1;
+      EXPECT_EQ(feed(r, dir, text, name + "/" + variant, &count), Outcome::Success) << name << "/" << variant;
+      EXPECT_EQ(count, expected) << name << "/" << variant;
+    }
+  }
+}
+
+TEST(ReaderRobustness, MutationStreamIsReproducible) {
+  TempDir seedsDir;
+  const auto seeds = syntheticSeeds(seedsDir);
+  MutationStream a(seeds, 16), b(seeds, 16), other(seeds, 17);
+  int differences = 0;
+  for (int i = 0; i < 300; ++i) {
+    const MutationStream::Input x = a.next(), y = b.next(), z = other.next();
+    ASSERT_EQ(x.reader, y.reader) << i;
+    ASSERT_EQ(x.label, y.label) << i;
+    ASSERT_EQ(x.content, y.content) << x.label;
+    EXPECT_EQ(x.reader, z.reader) << i;  // the order of the seed files does not depend on the seed
+    if (x.content != z.content) ++differences;
+  }
+  EXPECT_GT(differences, 250) << "another seed gives other inputs";
+}
+
+TEST(ReaderRobustness, TimedMutationLoop) {
+  // Fixed seed, time budget: the inputs are the same sequence on every run; a
+  // slow machine only stops earlier in it. At least one round over the seed files.
+  std::string problem;
+  const double budget = fuzzSeconds(problem);
+  ASSERT_TRUE(problem.empty()) << problem;
+  TempDir seedsDir, dir;
+  WarningCollector quiet;
+  MutationStream stream(syntheticSeeds(seedsDir), 16);
+  std::map<std::string, std::pair<long, long>> perReader;  // reader -> (inputs, refused)
+  const auto start = std::chrono::steady_clock::now();
+  const auto deadline =
+      start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(budget));
+  long inputs = 0;
+  while (inputs < static_cast<long>(stream.fileCount()) || std::chrono::steady_clock::now() < deadline) {
+    const MutationStream::Input input = stream.next();
+    auto& [tried, refused] = perReader[input.reader->name];
+    ++tried;
+    if (feed(*input.reader, dir, input.content, input.label) == Outcome::Error) ++refused;
+    ++inputs;
+    if (::testing::Test::HasFailure()) break;  // the first bad input is reported; do not flood
+  }
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  RecordProperty("inputs", std::to_string(inputs));
+  RecordProperty("seconds", std::to_string(elapsed));
+  std::cout << "[ fuzz     ] " << inputs << " inputs in " << elapsed << " s (budget " << budget
+            << " s, SKINNING_FUZZ_SECONDS):";
+  for (const auto& [name, counts] : perReader)
+    std::cout << " " << name << " " << counts.first << " (" << counts.second << " refused)";
+  std::cout << std::endl;
+  for (const auto& [name, counts] : perReader) {
+    EXPECT_GT(counts.second, 0) << name << ": some mutations must be refused";
+  }
+  EXPECT_EQ(perReader.size(), readers().size()) << "every reader was fed";
+}
 
 TEST(ReaderRobustness, TruncatedSyntheticFiles) {
   TempDir dir;
@@ -277,6 +497,7 @@ TEST(ReaderRobustness, AnimationLoadOnMutatedPoses) {
   WarningCollector quiet;  // non-unit quaternions from mutations warn
   int successes = 0;
   for (int i = 0; i < 300; ++i) {
+    fs::remove(dir.path() / "pose.dmat");  // see feed()
     const auto p = dir.write("pose.dmat", mutate(seed, rng));
     try {
       const Animation loaded = Animation::load(tube.character.skeleton, p, {});

@@ -68,6 +68,13 @@ void expectSameAsPlainParse(const std::filesystem::path& path) {
   }
 }
 
+// `text` (LF line endings) with each "\n" replaced by `ending`.
+std::string withLineEnding(const std::string& text, const std::string& ending) {
+  std::string out;
+  for (char c : text) out += c == '\n' ? ending : std::string(1, c);
+  return out;
+}
+
 }  // namespace
 
 TEST(Obj, PositionsInDoublePrecisionAndFileOrderWithTexturesAndNormals) {
@@ -200,6 +207,74 @@ TEST(Obj, MalformedFaceLines) {
   // A face may only name vertices defined above it.
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("h.obj", "v 0 0 0\nf 1 2 3\nv 1 0 0\nv 0 1 0\n")); },
                               "h.obj", 2, "vertex index 2 out of range (1 vertices defined so far)"));
+}
+
+TEST(Obj, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
+  TempDir dir;
+  const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 2, .ringsPerBone = 2, .sides = 4});
+  io::writeObj(dir.path() / "lf.obj", tube.character.mesh.V, tube.character.mesh.F);
+  // The first statement is a `v` line, the one a byte-order mark used to hide;
+  // a rejected face at the end checks the line numbers too.
+  const std::string lf = skinning::test::readFile(dir.path() / "lf.obj") + "# end\nvt 0 0\nf 1/1 1/1 2/1\n";
+  ASSERT_EQ(lf.rfind("v ", 0), 0u);
+  WarningCollector quiet;
+  const io::ObjReadResult expected = io::readObj(dir.write("lf.obj", lf));
+  ASSERT_EQ(expected.mesh.V, tube.character.mesh.V);
+  ASSERT_EQ(expected.rejectedFaces.size(), 1u);
+  const std::string endings[] = {"\n", "\r\n", "\r"};
+  std::string mixed;  // LF, CRLF and CR in turn
+  int k = 0;
+  for (char c : lf) mixed += c != '\n' ? std::string(1, c) : endings[k++ % 3];
+  const std::vector<std::pair<std::string, std::string>> variants = {
+      {"bom.obj", "\xEF\xBB\xBF" + lf},
+      {"crlf.obj", withLineEnding(lf, "\r\n")},
+      {"cr.obj", withLineEnding(lf, "\r")},
+      {"bom-cr.obj", "\xEF\xBB\xBF" + withLineEnding(lf, "\r")},
+      {"mixed.obj", mixed},
+      {"no-final-break.obj", withLineEnding(lf.substr(0, lf.size() - 1), "\r\n")},
+  };
+  for (const auto& [name, content] : variants) {
+    SCOPED_TRACE(name);
+    const io::ObjReadResult r = io::readObj(dir.write(name, content));
+    EXPECT_EQ(r.mesh.V, expected.mesh.V);
+    EXPECT_EQ(r.mesh.F, expected.mesh.F);
+    ASSERT_EQ(r.rejectedFaces.size(), 1u);
+    EXPECT_EQ(r.rejectedFaces[0].line, expected.rejectedFaces[0].line);
+  }
+}
+
+TEST(Obj, ErrorLinesAreCountedInEveryLineEnding) {
+  TempDir dir;
+  const std::string lf = "v 0 0 0\n\nv 1 x 0\nv 0 1 0\n";
+  for (const std::string ending : {"\n", "\r\n", "\r"}) {
+    SCOPED_TRACE(::testing::PrintToString(ending));
+    EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", withLineEnding(lf, ending))); }, "e.obj", 3,
+                                "not a number: 'x'"));
+    EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", "\xEF\xBB\xBF" + withLineEnding(lf, ending))); },
+                                "e.obj", 3, "not a number: 'x'"));
+  }
+  // "\r\r\n" is two breaks (a CR, then a CRLF); "\n\r" is two as well.
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("f.obj", "v 0 0 0\r\r\nv 1 x 0\n")); }, "f.obj", 3,
+                              "not a number: 'x'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("g.obj", "v 0 0 0\n\rv 1 x 0\n")); }, "g.obj", 3,
+                              "not a number: 'x'"));
+  // A byte-order mark in front of the first vertex no longer hides it.
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("h.obj", "\xEF\xBB\xBFv 0 0 0\nv 1 2\n")); }, "h.obj", 2,
+                              "vertex needs 3 coordinates, found 2"));
+  EXPECT_EQ(io::readObj(dir.write("i.obj", "\xEF\xBB\xBFv 0 0 0\n")).mesh.vertexCount(), 1);
+  // Only a byte-order mark at the start is one: elsewhere it is an unknown token.
+  EXPECT_EQ(io::readObj(dir.write("j.obj", "v 0 0 0\n\xEF\xBB\xBFv 0 0 0\n")).mesh.vertexCount(), 1);
+}
+
+TEST(Obj, Utf16AndDirectoriesAreRefused) {
+  TempDir dir;
+  std::string utf16le = "\xFF\xFE";  // "v 1" as Windows tools write it: a mark, two bytes per character
+  for (char c : std::string("v 1\n")) utf16le += std::string(1, c) + '\0';
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readObj(dir.write("u.obj", utf16le)); }, "u.obj", 0, "UTF-16 text is not supported"));
+  std::filesystem::create_directory(dir.path() / "d.obj");
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readObj(dir.path() / "d.obj"); }, "d.obj", 0, "is a directory, expected a file"));
 }
 
 TEST(Obj, EmptyFileGivesAnEmptyMesh) {

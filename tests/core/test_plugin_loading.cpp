@@ -138,7 +138,7 @@ TEST(PluginLoading, SingleLibraryRefusalsReturnFalse) {
   EXPECT_TRUE(contains(m.failures()[2].reason, "cannot load: ")) << m.failures()[2].reason;
   EXPECT_TRUE(contains(m.failures()[2].file, "skinning_plugin_test_absent.so"));
   EXPECT_TRUE(m.libraries().empty());
-  // The same file twice: the second is skipped silently (first wins).
+  // The very same file twice: the second is skipped silently.
   EXPECT_TRUE(m.loadLibrary(testPlugin("good")));
   EXPECT_FALSE(m.loadLibrary(testPlugin("good")));
   EXPECT_EQ(m.failures().size(), 3u);
@@ -155,7 +155,7 @@ TEST(PluginLoading, GarbageFileNamedLikeAPluginIsRefusedAndOtherFilesAreIgnored)
   EXPECT_TRUE(m.libraries().empty());
   ASSERT_EQ(m.failures().size(), 1u);
   EXPECT_EQ(fs::path(m.failures()[0].file).filename(), "skinning_plugin_garbage.so");
-  EXPECT_TRUE(contains(m.failures()[0].reason, "cannot load: ")) << m.failures()[0].reason;
+  EXPECT_TRUE(contains(m.failures()[0].reason, "not an ELF shared library")) << m.failures()[0].reason;
   // A directory that does not exist loads nothing and does not throw.
   EXPECT_NO_THROW(m.loadDirectory(dir.path() / "missing"));
 }
@@ -192,13 +192,20 @@ TEST(PluginSearchPath, LoadDefaultPathsUsesTheVariableAndTheFirstCopyWins) {
   const auto* selector = m.registry().handleSelectors.find("test_constant");
   ASSERT_NE(selector, nullptr);
   EXPECT_EQ(fs::path(selector->library).parent_path(), first.path()) << selector->library;
-  // The refusals of the test directory, once each, and no duplicate complaint
-  // about the second copy of the good plugin.
-  int mismatchCount = 0;
+  // The refusals of the test directory, once each; the second copy of the good
+  // plugin is reported as shadowed by the first, which is named as the one used.
+  int mismatchCount = 0, shadowedCount = 0;
   for (const auto& f : m.failures()) {
     if (fs::path(f.file).filename() == "skinning_plugin_test_mismatch.so") ++mismatchCount;
-    EXPECT_FALSE(contains(f.file, "skinning_plugin_test_good.so")) << f.file << ": " << f.reason;
+    if (fs::path(f.file).filename() == "skinning_plugin_test_good.so") {
+      ++shadowedCount;
+      EXPECT_EQ(fs::path(f.file).parent_path(), kTestPlugins);
+      EXPECT_TRUE(contains(f.reason, "shadowed")) << f.reason;
+      EXPECT_TRUE(contains(f.reason, (first.path() / "skinning_plugin_test_good.so").string() + " (earlier on the "
+                                     "search path), which is the one used")) << f.reason;
+    }
   }
+  EXPECT_EQ(shadowedCount, 1);
   EXPECT_EQ(mismatchCount, 1);
 }
 
@@ -245,4 +252,22 @@ TEST(Registry, DuplicatesAndMissingFactoriesAreRefused) {
   noFactory.name = "empty";
   EXPECT_TRUE(throwsError([&] { r.add(noFactory); }, "deformer plugin 'empty' has no factory"));
   EXPECT_EQ(r.deformers.all().size(), 1u);
+}
+
+// An interrupted copy leaves a truncated library behind; mapping it would crash
+// the host with SIGBUS on first use. It must be refused before dlopen, whether
+// cut in its segments (20 000 bytes) or only in its trailing section headers (90%).
+TEST(PluginLoading, TruncatedLibrariesAreRefusedBeforeMapping) {
+  TempDir dir;
+  const std::string whole = skinning::test::readFile(testPlugin("good"));
+  ASSERT_GT(whole.size(), 40000u);
+  dir.write("skinning_plugin_cut_early.so", whole.substr(0, 20000));
+  dir.write("skinning_plugin_cut_late.so", whole.substr(0, whole.size() * 9 / 10));
+  dir.write("skinning_plugin_cut_header.so", whole.substr(0, 40));
+  PluginManager m;
+  m.loadDirectory(dir.path());
+  EXPECT_TRUE(m.libraries().empty());
+  ASSERT_EQ(m.failures().size(), 3u);
+  for (const auto& f : m.failures()) EXPECT_TRUE(contains(f.reason, "truncated")) << f.file << ": " << f.reason;
+  EXPECT_EQ(checkElfLibrary(testPlugin("good")), "");
 }

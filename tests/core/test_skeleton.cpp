@@ -24,6 +24,13 @@ Skeleton chain(int K, const Eigen::MatrixXi& edges) {
   return Skeleton(heads, tails, edges);
 }
 
+// `text` (LF line endings) with each "\n" replaced by `ending`.
+std::string withLineEnding(const std::string& text, const std::string& ending) {
+  std::string out;
+  for (char c : text) out += c == '\n' ? ending : std::string(1, c);
+  return out;
+}
+
 Eigen::MatrixXi edgeList(std::initializer_list<std::pair<int, int>> pairs) {
   Eigen::MatrixXi E(static_cast<Eigen::Index>(pairs.size()), 2);
   int i = 0;
@@ -165,6 +172,59 @@ TEST(SkelFile, MalformedLinesNameFileLineAndProblem) {
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.path() / "absent.skel"); }, "absent.skel", 0, "cannot open"));
 }
 
+TEST(SkelFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
+  TempDir dir;
+  const Skeleton s = makeTube(TubeOptions{.bones = 4}).character.skeleton;
+  io::writeSkel(dir.path() / "lf.skel", s);
+  // Starts with a comment, so also check a mark in front of a `b` line.
+  const std::string written = skinning::test::readFile(dir.path() / "lf.skel");
+  const std::string lf = written.substr(written.find('\n') + 1);
+  ASSERT_EQ(lf.rfind("b ", 0), 0u);
+  for (const std::string& text : {written, lf}) {
+    const std::vector<std::pair<std::string, std::string>> variants = {
+        {"lf.skel", text},
+        {"bom.skel", "\xEF\xBB\xBF" + text},
+        {"crlf.skel", withLineEnding(text, "\r\n")},
+        {"cr.skel", withLineEnding(text, "\r")},
+        {"bom-crlf.skel", "\xEF\xBB\xBF" + withLineEnding(text, "\r\n")},
+    };
+    for (const auto& [name, content] : variants) {
+      SCOPED_TRACE(name);
+      const Skeleton r = io::readSkel(dir.write(name, content));
+      EXPECT_EQ(r.heads(), s.heads());
+      EXPECT_EQ(r.tails(), s.tails());
+      EXPECT_EQ(r.parents(), s.parents());
+    }
+  }
+}
+
+TEST(SkelFile, ErrorLinesAreCountedInEveryLineEnding) {
+  TempDir dir;
+  const std::string lf = "b 0 0 0 1 0 0\n# c\nb 1 0 0 2 y 0\n";
+  const std::string hierarchy = "b 0 0 0 1 0 0\nb 1 0 0 2 0 0\n\np 0 1\np 1 0\n";
+  for (const std::string ending : {"\n", "\r\n", "\r"}) {
+    SCOPED_TRACE(::testing::PrintToString(ending));
+    EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("e.skel", withLineEnding(lf, ending))); }, "e.skel", 3,
+                                "not a number: 'y'"));
+    // Errors found after reading (the hierarchy) name the edge's line too.
+    EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("h.skel", withLineEnding(hierarchy, ending))); }, "h.skel",
+                                5, "cycle through bones 0, 1"));
+  }
+  // Mixed: CR, CRLF, LF.
+  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("m.skel", "b 0 0 0 1 0 0\r# c\r\nb 1 0 0 2 y 0\n")); },
+                              "m.skel", 3, "not a number: 'y'"));
+}
+
+TEST(SkelFile, DirectoryInPlaceOfTheFileIsAnError) {
+  TempDir dir;
+  std::filesystem::create_directory(dir.path() / "rest.skel");
+  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.path() / "rest.skel"); }, "rest.skel", 0,
+                              "is a directory, expected a file"));
+  std::filesystem::create_directory(dir.path() / "rest.tgf");
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readTgf(dir.path() / "rest.tgf"); }, "rest.tgf", 0, "is a directory, expected a file"));
+}
+
 TEST(SkelFile, InvalidHierarchyNamesTheEdgeLine) {
   TempDir dir;
   const std::string bones = "b 0 0 0 1 0 0\nb 1 0 0 2 0 0\nb 2 0 0 3 0 0\n";
@@ -224,6 +284,25 @@ TEST(TgfFile, MalformedLinesNameFileLineAndProblem) {
                               "no bones defined"));
   EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("h.tgf", "1 0 0 0\n2 0 0 0\n#\n1 2\n")); }, "h.tgf", 4,
                               "bone 0 has zero length"));
+}
+
+TEST(TgfFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
+  TempDir dir;
+  const std::string lf = "1 0 0 0\n2 0 1 0\n3 0 2 0\n4 1 1 0\n#\n2 3 1 0\n1 2 1 0\n2 4 1 0\n#\n";
+  const Skeleton expected = io::readTgf(dir.write("lf.tgf", lf));
+  ASSERT_EQ(expected.boneCount(), 3);
+  for (const std::string& content : {"\xEF\xBB\xBF" + lf, withLineEnding(lf, "\r\n"), withLineEnding(lf, "\r")}) {
+    SCOPED_TRACE(::testing::PrintToString(content));
+    const Skeleton r = io::readTgf(dir.write("v.tgf", content));
+    EXPECT_EQ(r.heads(), expected.heads());
+    EXPECT_EQ(r.tails(), expected.tails());
+    EXPECT_EQ(r.parents(), expected.parents());
+  }
+  // Line numbers of errors found while reading and after it, with CR only.
+  EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("e.tgf", "1 0 0 0\r#\r1 7\r")); }, "e.tgf", 3,
+                              "bone names a joint that is not defined"));
+  EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("f.tgf", "1 0 0 0\r2 0 0 1\r3 1 0 0\r#\r1 2\r3 2\r")); },
+                              "f.tgf", 6, "two bones end at joint 2"));
 }
 
 TEST(TgfFile, CycleThroughJointsIsReported) {

@@ -57,3 +57,53 @@ TEST(SparseCholesky, WrongRightHandSideSizeIsAnError) {
   solver.factor(tridiagonal(5, 3.0, 1.0));
   EXPECT_THROW(solver.solve(Eigen::MatrixXd::Ones(4, 1)), skinning::Error);
 }
+
+#ifdef SKINNING_HAVE_CHOLMOD
+#include <SuiteSparse_config.h>
+
+namespace {
+// CHOLMOD allocates through SuiteSparse_config.malloc_func: refuse every block
+// above a size, as an exhausted address space (ulimit -v) would.
+std::size_t gLargestAllowed = 0;
+void* limitedMalloc(std::size_t size) { return size > gLargestAllowed ? nullptr : std::malloc(size); }
+
+// 2D grid Laplacian plus identity: n*n unknowns, positive definite, with fill-in.
+Eigen::SparseMatrix<double> grid(int n) {
+  std::vector<Eigen::Triplet<double>> t;
+  auto id = [n](int i, int j) { return i * n + j; };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      t.emplace_back(id(i, j), id(i, j), 5.0);
+      if (i + 1 < n) t.emplace_back(id(i, j), id(i + 1, j), -1.0), t.emplace_back(id(i + 1, j), id(i, j), -1.0);
+      if (j + 1 < n) t.emplace_back(id(i, j), id(i, j + 1), -1.0), t.emplace_back(id(i, j + 1), id(i, j), -1.0);
+    }
+  Eigen::SparseMatrix<double> A(n * n, n * n);
+  A.setFromTriplets(t.begin(), t.end());
+  return A;
+}
+}  // namespace
+
+// Was: "CHOLMOD error: out of memory", then SIGSEGV in Eigen's wrapper.
+TEST(SparseCholesky, OutOfMemoryInTheFactorizationIsAnErrorNamingTheSystemAndItsSize) {
+  const auto A = grid(120);  // 14 400 unknowns
+  auto* const original = SuiteSparse_config.malloc_func;
+  for (std::size_t limit : {std::size_t(1) << 12, std::size_t(1) << 17}) {  // fails in analysis, then in factoring
+    gLargestAllowed = limit;
+    SuiteSparse_config.malloc_func = limitedMalloc;
+    std::string message;
+    try {
+      SparseCholesky solver;
+      solver.factor(A, "grid system");
+    } catch (const skinning::Error& e) {
+      message = e.what();
+    }
+    SuiteSparse_config.malloc_func = original;
+    EXPECT_NE(message.find("grid system: out of memory while"), std::string::npos) << limit << ": " << message;
+    EXPECT_NE(message.find("14400 x 14400 system"), std::string::npos) << message;
+  }
+  SparseCholesky solver;  // and the solver works again once memory is back
+  solver.factor(A, "grid system");
+  const Eigen::VectorXd x = Eigen::VectorXd::Ones(A.rows());
+  EXPECT_LT((solver.solve(A * x) - x).cwiseAbs().maxCoeff(), 1e-10);
+}
+#endif

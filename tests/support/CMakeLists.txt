@@ -5,3 +5,12 @@ target_link_libraries(skinning_test_support PUBLIC skinning_core GTest::gtest)
 target_compile_definitions(skinning_test_support PRIVATE
   SKINNING_DEFAULT_SHARED_DATA="${SKINNING_SHARED_DATA_DIR}"
   SKINNING_PROJECT_DATA="${CMAKE_SOURCE_DIR}/data")
+
+# skinning_plugin_faulty.so: methods of every kind that fail on demand (see the
+# source). Its own folder, never bin/plugins: the host tests (tests/cli, the
+# viewer test) name it in SKINNING_PLUGIN_PATH; the real tools never see it.
+set(SKINNING_FAULTY_PLUGIN_DIR ${CMAKE_BINARY_DIR}/test-plugins/faulty CACHE INTERNAL "")
+add_library(skinning_plugin_faulty MODULE faulty_plugin/faulty_plugin.cpp)
+target_link_libraries(skinning_plugin_faulty PRIVATE skinning_core)
+set_target_properties(skinning_plugin_faulty PROPERTIES
+  PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${SKINNING_FAULTY_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)

@@ -7,6 +7,10 @@
 // (a non-unit quaternion that was normalized, a bone without handle vertices) are
 // reported through warn(); the default sink prints to stderr, tests and the GUI
 // install their own.
+//
+// The error types have out-of-line virtual destructors (error.cpp), so their
+// vtables and type information live in core: an Error thrown by a plugin stays
+// valid whatever happens to the plugin's library.
 #include <functional>
 #include <stdexcept>
 #include <string>
@@ -17,12 +21,14 @@ namespace skinning {
 class Error : public std::runtime_error {
  public:
   explicit Error(const std::string& message) : std::runtime_error(message) {}
+  ~Error() override;
 };
 
 // Error located in a file: what() reads "FILE:LINE: MESSAGE" (LINE omitted when 0).
 class FileError : public Error {
  public:
   FileError(std::string file, int line, const std::string& message);
+  ~FileError() override;
   const std::string& file() const { return file_; }
   int line() const { return line_; }
 
@@ -30,6 +36,18 @@ class FileError : public Error {
   std::string file_;
   int line_;
 };
+
+// Thrown by a method whose progress callback asked it to stop.
+class Cancelled : public Error {
+ public:
+  Cancelled() : Error("cancelled") {}
+  ~Cancelled() override;
+};
+
+// The message of the exception being handled, for hosts that catch anything:
+// what() of a std::exception (with "out of memory" for std::bad_alloc), or a
+// fixed text for a thrown non-exception. Call only inside a catch block.
+std::string currentExceptionMessage();
 
 using WarningSink = std::function<void(const std::string&)>;
 

@@ -33,6 +33,9 @@ class Session {
   // Each step invalidates the ones after it. Throw Error on unknown plugins or
   // parameters and on failures of the method; the session keeps its previous
   // state for the step that failed.
+  // Whatever a plugin throws reaches the caller as a skinning::Error (type in
+  // core) naming the plugin; std::bad_alloc says what was being computed and for
+  // how large a mesh.
   void selectHandles(const MethodChoice& method);
   void setHandles(Eigen::VectorXi handles);  // e.g. loaded from a file
   void solveWeights(const MethodChoice& method, const ProgressCallback& progress = {});
@@ -48,9 +51,15 @@ class Session {
   const HandleSelector* handleSelector() const { return selector_.get(); }
   const WeightSolver* weightSolver() const { return solver_.get(); }
 
-  // Forward kinematics, then the bound deformer. V: #V x 3.
+  // Forward kinematics, then the bound deformer. V: #V x 3. The deformer's output
+  // is checked: a wrong shape or a NaN/infinite coordinate is an Error naming the
+  // plugin (the check is one pass over V, cheap next to any deformer).
   SkeletonPose pose(const PoseParameters& parameters) const;
   void deform(const PoseParameters& parameters, Eigen::MatrixXd& V);
+  void deform(const SkeletonPose& pose, Eigen::MatrixXd& V);
+  const std::string& deformerName() const { return deformerName_; }
+  // The bound deformer's unposed examples (see Deformer), checked like deform().
+  std::vector<Eigen::MatrixXd> unposedExamples();
 
   // Wall-clock milliseconds of the last selectHandles / solveWeights / bindDeformer.
   double handlesMilliseconds() const { return handlesMs_; }
@@ -65,6 +74,7 @@ class Session {
   std::unique_ptr<HandleSelector> selector_;
   std::unique_ptr<WeightSolver> solver_;
   std::unique_ptr<Deformer> deformer_;
+  std::string deformerName_;
   double handlesMs_ = 0, weightsMs_ = 0, bindMs_ = 0;
 };
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "skinning/error.h"
+#include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
 
 namespace skinning::io {
@@ -57,13 +58,10 @@ Eigen::MatrixXd parseDmat(TextReader& reader, bool integers) {
 }
 
 template <typename Matrix>
-void writeMatrix(const std::filesystem::path& path, const Matrix& M) {
-  std::ofstream out(path);
-  if (!out) throw Error(path.string() + ": cannot open for writing");
+void writeMatrix(std::ostream& out, const Matrix& M) {
   out << M.cols() << ' ' << M.rows() << '\n' << std::setprecision(17);
   for (Eigen::Index c = 0; c < M.cols(); ++c)
     for (Eigen::Index r = 0; r < M.rows(); ++r) out << M(r, c) << '\n';
-  if (!out) throw Error(path.string() + ": write failed");
 }
 
 }  // namespace
@@ -88,7 +86,13 @@ void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::In
   }
 }
 
-void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXd& M) { writeMatrix(path, M); }
-void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXi& M) { writeMatrix(path, M); }
+void writeDmat(std::ostream& out, const Eigen::MatrixXd& M) { writeMatrix(out, M); }
+void writeDmat(std::ostream& out, const Eigen::MatrixXi& M) { writeMatrix(out, M); }
+void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXd& M) {
+  writeFileAtomically(path, [&](std::ostream& out) { writeMatrix(out, M); });
+}
+void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXi& M) {
+  writeFileAtomically(path, [&](std::ostream& out) { writeMatrix(out, M); });
+}
 
 }  // namespace skinning::io

@@ -4,10 +4,10 @@
 #include <OpenMesh/Core/System/omstream.hh>
 
 #include <cstdio>
-#include <fstream>
 #include <iomanip>
 
 #include "skinning/error.h"
+#include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
 
 namespace skinning::io {
@@ -110,16 +110,17 @@ ObjReadResult readObj(const std::filesystem::path& path) {
   return result;
 }
 
-void writeObj(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
-              const Eigen::MatrixXi& edges) {
-  std::ofstream out(path);
-  if (!out) throw Error(path.string() + ": cannot open for writing");
+void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXi& edges) {
   out << std::setprecision(17);
   for (Eigen::Index i = 0; i < V.rows(); ++i) out << "v " << V(i, 0) << ' ' << V(i, 1) << ' ' << V(i, 2) << '\n';
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     out << "f " << F(f, 0) + 1 << ' ' << F(f, 1) + 1 << ' ' << F(f, 2) + 1 << '\n';
   for (Eigen::Index e = 0; e < edges.rows(); ++e) out << "l " << edges(e, 0) + 1 << ' ' << edges(e, 1) + 1 << '\n';
-  if (!out) throw Error(path.string() + ": write failed");
+}
+
+void writeObj(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+              const Eigen::MatrixXi& edges) {
+  writeFileAtomically(path, [&](std::ostream& out) { writeObj(out, V, F, edges); });
 }
 
 }  // namespace skinning::io

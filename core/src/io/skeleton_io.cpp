@@ -5,6 +5,7 @@
 #include <map>
 
 #include "skinning/error.h"
+#include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
 
 namespace skinning::io {
@@ -129,8 +130,10 @@ Skeleton readSkeleton(const std::filesystem::path& path) {
 }
 
 void writeSkel(const std::filesystem::path& path, const Skeleton& s) {
-  std::ofstream out(path);
-  if (!out) throw Error(path.string() + ": cannot open for writing");
+  writeFileAtomically(path, [&](std::ostream& out) { writeSkel(out, s); });
+}
+
+void writeSkel(std::ostream& out, const Skeleton& s) {
   out << "# Skeleton: " << s.boneCount() << " bones (b head tail), hierarchy (p parent child)\n"
       << std::setprecision(17);
   for (int b = 0; b < s.boneCount(); ++b)
@@ -138,7 +141,6 @@ void writeSkel(const std::filesystem::path& path, const Skeleton& s) {
         << ' ' << s.tails()(b, 1) << ' ' << s.tails()(b, 2) << '\n';
   const Eigen::MatrixXi E = s.edges();
   for (Eigen::Index e = 0; e < E.rows(); ++e) out << "p " << E(e, 0) << ' ' << E(e, 1) << '\n';
-  if (!out) throw Error(path.string() + ": write failed");
 }
 
 }  // namespace skinning::io

@@ -1,16 +1,83 @@
 #include "skinning/plugin/plugin_manager.h"
 
 #include <dlfcn.h>
+#include <elf.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <set>
 
 #include "skinning/error.h"
 
 namespace skinning {
 namespace fs = std::filesystem;
+
+namespace {
+
+// The ELF machine this program runs on, so a library for another one is named as such.
+#if defined(__x86_64__)
+constexpr Elf64_Half kHostMachine = EM_X86_64;
+#elif defined(__aarch64__)
+constexpr Elf64_Half kHostMachine = EM_AARCH64;
+#else
+constexpr Elf64_Half kHostMachine = EM_NONE;  // not checked
+#endif
+
+template <class T>
+bool readAt(std::ifstream& in, std::uint64_t offset, T& value) {
+  in.seekg(static_cast<std::streamoff>(offset));
+  in.read(reinterpret_cast<char*>(&value), sizeof value);
+  return static_cast<bool>(in);
+}
+
+bool rangeFits(std::uint64_t offset, std::uint64_t size, std::uint64_t fileSize) {
+  return offset <= fileSize && size <= fileSize - offset;
+}
+
+}  // namespace
+
+std::string checkElfLibrary(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) return "cannot load: no such file";
+  if (!fs::is_regular_file(file, ec)) return "not a regular file";
+  const std::uint64_t size = fs::file_size(file, ec);
+  if (ec) return "cannot read the file size: " + ec.message();
+  std::ifstream in(file, std::ios::binary);
+  if (!in) return "cannot open the file";
+  char magic[SELFMAG] = {};
+  if (size < SELFMAG || !readAt(in, 0, magic) || std::memcmp(magic, ELFMAG, SELFMAG) != 0)
+    return "not an ELF shared library (bad magic number)";
+  Elf64_Ehdr header{};
+  if (size < sizeof header || !readAt(in, 0, header))
+    return "truncated: " + std::to_string(size) + " bytes, too short for an ELF header";
+  if (header.e_ident[EI_CLASS] != ELFCLASS64 || header.e_ident[EI_DATA] != ELFDATA2LSB)
+    return "not a 64-bit little-endian ELF library";
+  if (header.e_type != ET_DYN) return "not a shared library (ELF type " + std::to_string(header.e_type) + ")";
+  if (kHostMachine != EM_NONE && header.e_machine != kHostMachine)
+    return "built for another processor (ELF machine " + std::to_string(header.e_machine) + ")";
+  if (header.e_phentsize != sizeof(Elf64_Phdr) || header.e_phnum == 0) return "corrupt ELF header (program headers)";
+  if (!rangeFits(header.e_phoff, std::uint64_t(header.e_phnum) * sizeof(Elf64_Phdr), size))
+    return "truncated: the program headers lie beyond the end of the file (" + std::to_string(size) + " bytes)";
+  for (int i = 0; i < header.e_phnum; ++i) {
+    Elf64_Phdr ph{};
+    if (!readAt(in, header.e_phoff + std::uint64_t(i) * sizeof ph, ph)) return "cannot read program header";
+    if (ph.p_type != PT_NULL && !rangeFits(ph.p_offset, ph.p_filesz, size))
+      return "truncated: segment " + std::to_string(i) + " needs bytes up to " +
+             std::to_string(ph.p_offset + ph.p_filesz) + ", the file has " + std::to_string(size) +
+             " (an interrupted copy or install?)";
+  }
+  // The section headers are not needed to run, but they are the last thing a
+  // linker writes: a file cut anywhere short of them is incomplete.
+  if (header.e_shnum > 0 &&
+      (header.e_shentsize != sizeof(Elf64_Shdr) ||
+       !rangeFits(header.e_shoff, std::uint64_t(header.e_shnum) * sizeof(Elf64_Shdr), size)))
+    return "truncated: the section headers lie beyond the end of the file (" + std::to_string(size) +
+           " bytes; an interrupted copy or install?)";
+  return {};
+}
 
 PluginManager::~PluginManager() {
   // Factories live in the libraries: drop them before unloading.
@@ -68,8 +135,19 @@ void PluginManager::loadDirectory(const fs::path& directory) {
 bool PluginManager::loadLibrary(const fs::path& file) {
   const std::string name = file.string();
   const std::string stem = file.filename().string();
-  for (const auto& loaded : libraryFiles_)
-    if (fs::path(loaded).filename() == stem) return false;  // same plugin found twice on the path: first wins
+  for (const auto& loaded : libraryFiles_) {
+    if (loaded == name) return false;  // the very same file again: nothing to report
+    if (fs::path(loaded).filename() == stem) {
+      failures_.push_back({name, "shadowed: a library of the same file name was loaded first from " + loaded +
+                                     " (earlier on the search path), which is the one used"});
+      return false;
+    }
+  }
+  // dlopen maps the file: a truncated one would load and crash later (SIGBUS).
+  if (const std::string problem = checkElfLibrary(file); !problem.empty()) {
+    failures_.push_back({name, problem});
+    return false;
+  }
 
   void* handle = dlopen(name.c_str(), RTLD_NOW | RTLD_LOCAL);
   if (!handle) {
@@ -101,7 +179,8 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     auto checkNew = [&](const auto& list, const auto& existing, const char* kind) {
       for (const auto& p : list.all())
         if (const auto* other = existing.find(p.name))
-          throw Error(std::string(kind) + " '" + p.name + "' is already provided by " + other->library);
+          throw Error(std::string(kind) + " '" + p.name + "' is already provided by " + other->library +
+                      " (loaded first, earlier on the search path), which is the one used");
     };
     checkNew(scratch.handleSelectors, registry_.handleSelectors, "handle selector");
     checkNew(scratch.weightSolvers, registry_.weightSolvers, "weight solver");

@@ -2,6 +2,7 @@
 // libigl's text .dmat matrices: a header line "COLS ROWS", then COLS*ROWS numbers
 // in column-major order (any whitespace between them).
 #include <filesystem>
+#include <ostream>
 
 #include <Eigen/Core>
 
@@ -20,8 +21,11 @@ Eigen::MatrixXi readDmatInt(const std::filesystem::path& path);
 void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols,
                  Eigen::Index expectedRows, Eigen::Index expectedCols);
 
-// Writes M as a text .dmat with full double precision. Throws Error on I/O failure.
+// Writes M as a text .dmat with full double precision. The path versions are
+// all-or-nothing (output_file.h) and throw Error naming the file on failure.
 void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXd& M);
 void writeDmat(const std::filesystem::path& path, const Eigen::MatrixXi& M);
+void writeDmat(std::ostream& out, const Eigen::MatrixXd& M);
+void writeDmat(std::ostream& out, const Eigen::MatrixXi& M);
 
 }  // namespace skinning::io

@@ -10,6 +10,7 @@
 // reported with its line number instead of silently duplicating or dropping
 // vertices as OpenMesh's own reader does.
 #include <filesystem>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -33,8 +34,12 @@ struct ObjReadResult {
 // zero-area faces are returned and also reported through warn().
 ObjReadResult readObj(const std::filesystem::path& path);
 
-// Writes V and F (and optional `l` polylines as 2-column index pairs) as OBJ.
+// Writes V (#V x 3) and F (#F x 3, 0-based), and optional `l` polylines as
+// 2-column index pairs, as OBJ with full double precision. The path version is
+// all-or-nothing (output_file.h) and throws Error naming the file on failure.
 void writeObj(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+              const Eigen::MatrixXi& edges = Eigen::MatrixXi());
+void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
               const Eigen::MatrixXi& edges = Eigen::MatrixXi());
 
 }  // namespace skinning::io

@@ -9,6 +9,7 @@
 // bone lines "a b [flags...]" (head joint a, tail joint b), optionally another "#"
 // section. A bone's parent is the bone whose tail joint is its head joint.
 #include <filesystem>
+#include <ostream>
 
 #include "skinning/skeleton.h"
 
@@ -21,6 +22,8 @@ Skeleton readTgf(const std::filesystem::path& path);
 // Chooses the reader by extension (.skel or .tgf).
 Skeleton readSkeleton(const std::filesystem::path& path);
 
+// Writes a .skel; the path version is all-or-nothing (output_file.h).
 void writeSkel(const std::filesystem::path& path, const Skeleton& skeleton);
+void writeSkel(std::ostream& out, const Skeleton& skeleton);
 
 }  // namespace skinning::io

@@ -2,10 +2,13 @@
 // Line-oriented text parsing shared by every reader (OBJ, .skel, .tgf, .dmat).
 //
 // TextReader loads a whole file and hands out its lines one by one, split into
-// whitespace-separated tokens. Numbers are parsed locale-independently with
-// std::from_chars in double precision; every failure throws a FileError naming the
-// file, the line and the offending token, so readers never have to format
-// positions themselves.
+// whitespace-separated tokens (spaces, tabs, '\v', '\f'). Any of LF, CRLF and a
+// lone CR (old Mac files) ends a line, also mixed in one file; CRLF counts as one
+// line break, so line numbers match what an editor shows. A UTF-8 byte-order mark
+// at the start of the content is skipped; UTF-16 content (a FF FE or FE FF mark)
+// is refused. Numbers are parsed locale-independently in double precision
+// (number_parsing.h); every failure throws a FileError naming the file, the line
+// and the offending token, so readers never have to format positions themselves.
 #include <cstddef>
 #include <filesystem>
 #include <string>
@@ -16,19 +19,23 @@ namespace skinning::io {
 
 class TextReader {
  public:
-  // Throws FileError if the file cannot be opened.
+  // Reads the whole file. Throws FileError(path, 0, ...) if `path` is a directory
+  // ("is a directory, expected a file"), cannot be opened or read, or is UTF-16.
   explicit TextReader(const std::filesystem::path& path);
-  // Parses text that did not come from disk; `name` is used in messages.
+  // Parses text that did not come from disk; `name` is used in messages. Throws
+  // FileError(name, 0, ...) for UTF-16 content.
   TextReader(std::string name, std::string content);
 
   // Advances to the next line; false at end of file. Tokens of the line are in tokens().
   bool nextLine();
   const std::vector<std::string_view>& tokens() const { return tokens_; }
+  // 1-based number of the current line (0 before the first nextLine()).
   int lineNumber() const { return line_; }
   const std::string& name() const { return name_; }
 
-  // Conversions of a token of the current line; they throw FileError on garbage,
-  // NaN, infinity or (for integers) out-of-range values.
+  // Conversions of a token of the current line (parseDouble / parseInteger of
+  // number_parsing.h); they throw FileError at the current line on garbage, NaN,
+  // infinity or out-of-range values, with describe()'s message.
   double toDouble(std::string_view token) const;
   long long toInteger(std::string_view token) const;
 
@@ -36,6 +43,9 @@ class TextReader {
   [[noreturn]] void fail(const std::string& message) const;
 
  private:
+  // Skips a UTF-8 byte-order mark; refuses UTF-16.
+  void checkEncoding();
+
   std::string name_;
   std::string content_;
   std::size_t pos_ = 0;

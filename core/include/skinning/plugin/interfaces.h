@@ -34,11 +34,6 @@ using Statistics = std::vector<std::pair<std::string, double>>;
 // cancellation (the method then throws skinning::Cancelled). May be empty.
 using ProgressCallback = std::function<bool(double fraction, std::string_view stage)>;
 
-class Cancelled : public Error {
- public:
-  Cancelled() : Error("cancelled") {}
-};
-
 // Chooses the handle vertices H_k of each bone (section 4.1).
 class HandleSelector {
  public:

@@ -5,12 +5,16 @@
 //   1. the directories in the environment variable SKINNING_PLUGIN_PATH (':'-separated)
 //   2. <directory of the executable>/plugins and the executable's directory
 //   3. the build tree's plugin directory (compiled in)
-// A library that fails to load, lacks the entry point, was built against another
-// SKINNING_PLUGIN_API_VERSION or throws while registering is recorded in
-// failures() (file and reason) and skipped; the others still load.
+// A library that is not a complete ELF shared library (e.g. truncated by an
+// interrupted copy), fails to load, lacks the entry point, was built against
+// another SKINNING_PLUGIN_API_VERSION or throws while registering is recorded in
+// failures() (file and reason) and skipped; the others still load. So is a
+// library that registers a name already taken, or has the file name of one
+// already loaded: the first one on the search path wins, and the reason says so.
 //
-// Objects created by a plugin must be destroyed before the manager, which closes
-// the libraries in its destructor.
+// Objects created by a plugin, and exceptions it threw, must be destroyed before
+// the manager, which closes the libraries in its destructor: hosts create the
+// manager outside the try block that reports errors.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -18,6 +22,11 @@
 #include "skinning/plugin/registry.h"
 
 namespace skinning {
+
+// Empty if `file` looks like a complete ELF shared library for this machine
+// (header, and every program and section header's file range inside the file);
+// otherwise the reason it must not be mapped.
+std::string checkElfLibrary(const std::filesystem::path& file);
 
 struct PluginLoadFailure {
   std::string file;

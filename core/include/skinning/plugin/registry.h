@@ -15,7 +15,7 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 3
+#define SKINNING_PLUGIN_API_VERSION 4
 
 namespace skinning {
 

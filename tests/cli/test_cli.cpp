@@ -1,0 +1,394 @@
+// The `skinning` command-line tool run as a user runs it: the real binary, in a
+// child process, on the project's default character (and on copies of the course
+// datasets where a case needs one). Each test asserts the exit status, the
+// message and the state of the output files afterwards. Faults of plugins come
+// from the test-only plugin skinning_plugin_faulty.so (tests/support/faulty_plugin).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "run_process.h"
+#include "test_data.h"
+
+namespace fs = std::filesystem;
+using skinning::test::ProcessOptions;
+using skinning::test::ProcessResult;
+using skinning::test::runProcess;
+
+namespace {
+
+// A scratch folder, removed with the object.
+class Scratch {
+ public:
+  Scratch() {
+    static int counter = 0;
+    path_ = fs::temp_directory_path() / ("skinning_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~Scratch() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+  const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+std::string readFile(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void writeFile(const fs::path& p, const std::string& content) { std::ofstream(p, std::ios::binary) << content; }
+
+const fs::path kDefault = skinning::test::projectDataDir() / "default";
+
+ProcessResult skinningCli(std::vector<std::string> args, ProcessOptions options = {}) {
+  args.insert(args.begin(), SKINNING_CLI);
+  // The tool's own plugins only, unless a test names more.
+  if (!options.environment.count("SKINNING_PLUGIN_PATH")) options.environment["SKINNING_PLUGIN_PATH"] = std::nullopt;
+  return runProcess(args, options);
+}
+
+ProcessOptions withFaultyPlugin() {
+  ProcessOptions o;
+  o.environment["SKINNING_PLUGIN_PATH"] = SKINNING_FAULTY_PLUGIN_DIR;
+  return o;
+}
+
+// Files in `dir` (names), sorted; hidden ones included.
+std::vector<std::string> listing(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// A clean failure: exit status 1, no signal, one "skinning CMD: error: ..." line
+// on stderr that contains `fragment`.
+::testing::AssertionResult failsCleanly(const ProcessResult& r, const std::string& command,
+                                        const std::string& fragment) {
+  if (r.crashed() || r.exitCode != 1) return ::testing::AssertionFailure() << "expected exit 1: " << r.describe();
+  const std::string prefix = "skinning " + command + ": error: ";
+  if (r.err.find(prefix) == std::string::npos)
+    return ::testing::AssertionFailure() << "no '" << prefix << "' line: " << r.describe();
+  if (r.err.find(fragment) == std::string::npos)
+    return ::testing::AssertionFailure() << "message lacks '" << fragment << "': " << r.describe();
+  return ::testing::AssertionSuccess();
+}
+
+::testing::AssertionResult succeeds(const ProcessResult& r) {
+  if (r.crashed() || r.exitCode != 0) return ::testing::AssertionFailure() << r.describe();
+  return ::testing::AssertionSuccess();
+}
+
+fs::path copyDataset(const fs::path& from, const fs::path& to) {
+  fs::copy(from, to, fs::copy_options::recursive);
+  return to;
+}
+
+}  // namespace
+
+// ---- 1. Errors thrown inside plugins ------------------------------------------
+
+TEST(CliPluginFaults, HarmonicErrorOnAHandleFileWithoutHandlesIsAMessage) {
+  // Was: "skinning weights: error: " and SIGSEGV (the library was unloaded while
+  // the exception was being reported).
+  Scratch s;
+  const fs::path dir = copyDataset(kDefault, s / "no_handles");
+  const int n = 2082;
+  std::string all = "1 " + std::to_string(n) + "\n";
+  for (int i = 0; i < n; ++i) all += "-1\n";
+  writeFile(dir / "handles.dmat", all);
+  const ProcessResult r = skinningCli({"weights", dir.string(), "--out", (s / "W.dmat").string()});
+  EXPECT_TRUE(failsCleanly(r, "weights", "no handle vertices"));
+  EXPECT_FALSE(fs::exists(s / "W.dmat"));
+}
+
+TEST(CliPluginFaults, ContextWithADuplicatedExampleIsAMessage) {
+  Scratch s;
+  const fs::path dir = copyDataset(kDefault, s / "dup");
+  fs::copy_file(dir / "eg0.obj", dir / "eg4.obj");
+  fs::copy_file(dir / "eg0.dmat", dir / "eg4.dmat");
+  const ProcessResult r =
+      skinningCli({"deform", dir.string(), "--deformer", "context", "--time", "0", "--out", (s / "o.obj").string()});
+  EXPECT_TRUE(failsCleanly(r, "deform", "context"));
+  EXPECT_FALSE(fs::exists(s / "o.obj"));
+}
+
+// Every kind of throw from every entry point: a message naming the plugin, exit 1.
+TEST(CliPluginFaults, EveryThrowFromEveryEntryPointIsACleanMessage) {
+  Scratch s;
+  const std::string out = (s / "out.obj").string();
+  for (const std::string fault : {"error", "std", "custom", "int", "bad_alloc"}) {
+    SCOPED_TRACE(fault);
+    const std::string param = "fault=" + fault;
+    const std::string expected = fault == "error" ? "faulty plugin: fault 'error' in"
+                                 : fault == "bad_alloc" ? "out of memory while"
+                                 : fault == "int"       ? "not a std::exception"
+                                                        : "faulty plugin: fault '" + fault + "'";
+    EXPECT_TRUE(failsCleanly(
+        skinningCli({"handles", kDefault.string(), "--handles", "faulty", "--param", param}, withFaultyPlugin()),
+        "handles", expected));
+    EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", param, "--out",
+                                          (s / "W.dmat").string()},
+                                         withFaultyPlugin()),
+                             "weights", expected));
+    EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", param,
+                                          "--time", "0", "--out", out},
+                                         withFaultyPlugin()),
+                             "deform", expected));
+    EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", param,
+                                          "--param", "stage=deform", "--time", "0", "--out", out},
+                                         withFaultyPlugin()),
+                             "deform", expected));
+    EXPECT_FALSE(fs::exists(out));
+    EXPECT_FALSE(fs::exists(s / "W.dmat"));
+  }
+  // Non-framework exceptions name the plugin and the step.
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=std",
+                                        "--time", "0", "--out", out},
+                                       withFaultyPlugin()),
+                           "deform", "deformer 'faulty' failed while binding"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=bad_alloc",
+                                        "--out", (s / "W.dmat").string()},
+                                       withFaultyPlugin()),
+                           "weights", "weight solver 'faulty': out of memory while solving weights (2082 vertices"));
+}
+
+TEST(CliPluginFaults, TheDemoReportsAFailingMethodRunsTheOthersAndExitsOne) {
+  Scratch s;
+  const ProcessResult r = skinningCli({"demo", "--out-dir", (s / "demo").string(), "--frames", "2"}, withFaultyPlugin());
+  EXPECT_TRUE(failsCleanly(r, "demo", "2 method(s) failed: handle selector 'faulty', deformer 'faulty'"));
+  EXPECT_NE(r.out.find("FAILED: faulty plugin: fault 'error' in select"), std::string::npos) << r.out;
+  for (const std::string d : {"lbs", "dqs", "perface", "context", "rigid"}) {
+    EXPECT_TRUE(fs::exists(s / "demo" / d / "frame_0001.obj")) << d;
+  }
+  EXPECT_FALSE(fs::exists(s / "demo" / "faulty"));
+}
+
+// ---- 4. The output of deform() is checked ------------------------------------
+
+TEST(CliPluginFaults, NanOrWrongSizedDeformerOutputIsAnErrorAndNothingIsWritten) {
+  Scratch s;
+  const std::string out = (s / "out.obj").string();
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=nan",
+                                        "--param", "stage=deform", "--time", "0.5", "--out", out},
+                                       withFaultyPlugin()),
+                           "deform",
+                           "deformer 'faulty' returned NaN or infinite coordinates for 1 of 2082 vertices (first: "
+                           "vertex 2081)"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param",
+                                        "fault=wrong-size", "--param", "stage=deform", "--time", "0.5", "--out", out},
+                                       withFaultyPlugin()),
+                           "deform", "deformer 'faulty' returned a 1041 x 3 matrix, expected 2082 x 3"));
+  EXPECT_FALSE(fs::exists(out));
+  // Wrong-sized handles and weights, and NaN weights, are refused as well.
+  EXPECT_TRUE(failsCleanly(skinningCli({"handles", kDefault.string(), "--handles", "faulty", "--param",
+                                        "fault=wrong-size"},
+                                       withFaultyPlugin()),
+                           "handles", "handles: expected 2082 entries, got 2083"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=nan",
+                                        "--out", (s / "W.dmat").string()},
+                                       withFaultyPlugin()),
+                           "weights", "NaN"));
+}
+
+// ---- 2. Truncated and duplicate plugin libraries -------------------------------
+
+TEST(CliPluginFiles, TruncatedLibrariesAreRefusedAndShadowNothing) {
+  Scratch s;
+  const std::string lbs = readFile(fs::path(SKINNING_PLUGIN_OUTPUT_DIR) / "skinning_plugin_lbs.so");
+  ASSERT_GT(lbs.size(), 40000u);
+  writeFile(s / "skinning_plugin_lbs_trunc.so", lbs.substr(0, 20000));
+  writeFile(s / "skinning_plugin_lbs.so", lbs.substr(0, lbs.size() * 9 / 10));  // same name as the real one
+  ProcessOptions o;
+  o.environment["SKINNING_PLUGIN_PATH"] = s.path().string();
+  const ProcessResult plugins = skinningCli({"plugins"}, o);
+  ASSERT_TRUE(succeeds(plugins));
+  EXPECT_NE(plugins.out.find((s / "skinning_plugin_lbs_trunc.so").string() + ": truncated: segment"), std::string::npos)
+      << plugins.out;
+  EXPECT_NE(plugins.out.find((s / "skinning_plugin_lbs.so").string() + ": truncated: the section headers"),
+            std::string::npos)
+      << plugins.out;
+  // The real lbs is loaded and used.
+  EXPECT_TRUE(std::regex_search(plugins.out, std::regex("deformer +lbs +" + std::string(SKINNING_PLUGIN_OUTPUT_DIR))))
+      << plugins.out;
+  EXPECT_TRUE(succeeds(skinningCli({"info", kDefault.string()}, o)));
+  EXPECT_TRUE(succeeds(
+      skinningCli({"deform", kDefault.string(), "--deformer", "lbs", "--time", "0", "--out", (s / "o.obj").string()}, o)));
+}
+
+TEST(CliPluginFiles, TwoLibrariesWithTheSameMethodNameAreReportedWithTheWinner) {
+  Scratch s;
+  fs::copy_file(fs::path(SKINNING_PLUGIN_OUTPUT_DIR) / "skinning_plugin_lbs.so", s / "skinning_plugin_lbs_copy.so");
+  ProcessOptions o;
+  o.environment["SKINNING_PLUGIN_PATH"] = s.path().string();
+  const ProcessResult r = skinningCli({"plugins"}, o);
+  ASSERT_TRUE(succeeds(r));
+  // The copy comes first on the search path, so it is the one used.
+  EXPECT_NE(r.out.find("deformer 'lbs' is already provided by " + (s / "skinning_plugin_lbs_copy.so").string() +
+                       " (loaded first, earlier on the search path), which is the one used"),
+            std::string::npos)
+      << r.out;
+}
+
+// ---- 6, 7, 8, 9. Outputs --------------------------------------------------------
+
+TEST(CliOutputs, AFullDeviceIsAFailedWrite) {
+  const ProcessResult r = skinningCli({"skeleton", kDefault.string(), "--out", "/dev/full"});
+  EXPECT_TRUE(failsCleanly(r, "skeleton", "/dev/full: write failed: No space left on device"));
+  EXPECT_TRUE(succeeds(skinningCli({"skeleton", kDefault.string(), "--out", "/dev/null"})));
+}
+
+TEST(CliOutputs, AFailedWriteLeavesThePreviousFileUntouchedAndNoTemporary) {
+  Scratch s;
+  const fs::path out = s / "frame.obj";
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--time", "1", "--out", out.string()})));
+  const std::string good = readFile(out);
+  ASSERT_GT(good.size(), 50000u);
+  ProcessOptions limited;
+  limited.fileSizeLimitBytes = 20000;  // ulimit -f: the new file cannot be written whole
+  for (const std::string cmd : {"deform", "weights"}) {
+    SCOPED_TRACE(cmd);
+    const ProcessResult r =
+        cmd == "deform" ? skinningCli({"deform", kDefault.string(), "--time", "0", "--out", out.string()}, limited)
+                        : skinningCli({"weights", kDefault.string(), "--out", out.string()}, limited);
+    EXPECT_TRUE(failsCleanly(r, cmd, out.string() + ": write failed: File too large"));
+    EXPECT_EQ(readFile(out), good);
+    EXPECT_EQ(listing(s.path()), std::vector<std::string>{"frame.obj"});
+  }
+}
+
+TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
+  Scratch s;
+  const fs::path dir = s / "frames";
+  fs::create_directories(dir);
+  writeFile(dir / "notes.txt", "mine");
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--frames", "5", "--out-dir", dir.string()})));
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "frame_0002.obj",
+                                                    "frame_0003.obj", "frame_0004.obj", "notes.txt"}));
+  const ProcessResult second = skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir", dir.string()});
+  ASSERT_TRUE(succeeds(second));
+  EXPECT_NE(second.out.find("removed 3 frame_*.obj files of an earlier run"), std::string::npos) << second.out;
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "notes.txt"}));
+  // A run that fails half-way changes nothing.
+  const std::string before = readFile(dir / "frame_0001.obj");
+  ProcessOptions limited;
+  limited.fileSizeLimitBytes = 20000;
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--frames", "4", "--out-dir", dir.string()}, limited), "deform",
+      "File too large"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=nan",
+                                        "--param", "stage=deform", "--frames", "4", "--out-dir", dir.string()},
+                                       withFaultyPlugin()),
+                           "deform", "NaN"));
+  EXPECT_EQ(listing(dir), (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "notes.txt"}));
+  EXPECT_EQ(readFile(dir / "frame_0001.obj"), before);
+  // Skeleton frames follow the same rule.
+  ASSERT_TRUE(succeeds(skinningCli({"skeleton", kDefault.string(), "--frames", "3", "--out-dir", dir.string()})));
+  ASSERT_TRUE(succeeds(skinningCli({"skeleton", kDefault.string(), "--frames", "1", "--out-dir", dir.string()})));
+  EXPECT_EQ(listing(dir),
+            (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "notes.txt", "skeleton_0000.obj"}));
+}
+
+TEST(CliOutputs, OutputPathsAreCheckedBeforeAnyWork) {
+  Scratch s;
+  writeFile(s / "a_file", "x");
+  for (const std::string& bad : {(s / "missing" / "W.dmat").string(), (s / "a_file" / "W.dmat").string()}) {
+    SCOPED_TRACE(bad);
+    const ProcessResult weights = skinningCli({"weights", kDefault.string(), "--out", bad});
+    EXPECT_TRUE(failsCleanly(weights, "weights", bad));
+    EXPECT_EQ(weights.out.find("weights: harmonic"), std::string::npos) << "solved before checking: " << weights.out;
+    const ProcessResult deform = skinningCli({"deform", kDefault.string(), "--time", "0", "--out", bad});
+    EXPECT_TRUE(failsCleanly(deform, "deform", bad));
+    EXPECT_EQ(deform.out.find("deformer:"), std::string::npos) << deform.out;
+  }
+  EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--out", s.path().string()}), "weights",
+                           "is a directory"));
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir", (s / "a_file" / "frames").string()}),
+      "deform", "is not a folder"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir",
+                                        (s / "a_file").string()}),
+                           "deform", "exists and is not a folder"));
+}
+
+// ---- 10. Command line -------------------------------------------------------------
+
+TEST(CliArguments, TimesOutsideTheAnimationAreRefused) {
+  Scratch s;
+  const std::string out = (s / "o.obj").string();
+  for (const std::string t : {"-5", "100"}) {
+    EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", t, "--out", out}),
+                             "deform", "--time " + t + " is outside the animation, which lasts [0, 2] s"));
+    EXPECT_TRUE(failsCleanly(skinningCli({"skeleton", kDefault.string(), "--duration", "2", "--time", t, "--out", out}),
+                             "skeleton", "is outside the animation"));
+  }
+  EXPECT_FALSE(fs::exists(out));
+  const ProcessResult plus = skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", "+1", "--out", out});
+  EXPECT_TRUE(succeeds(plus));
+  EXPECT_NE(plus.out.find("at t = 1 s of 2 s"), std::string::npos) << plus.out;
+  EXPECT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", "2", "--out", out})));
+}
+
+TEST(CliArguments, NonFiniteAndOutOfRangeNumbersAreRefused) {
+  Scratch s;
+  const std::string out = (s / "o.obj").string();
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--duration", "inf", "--time", "0", "--out", out}),
+                           "deform", "--duration: NaN or infinite value: 'inf'"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--rate", "inf", "--time", "0", "--out", out}),
+                           "deform", "--rate: NaN or infinite value: 'inf'"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--rate", "0", "--time", "0", "--out", out}),
+                           "deform", "--rate must be positive"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--duration", "0", "--time", "0", "--out", out}),
+                           "deform", "--duration must be positive"));
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--frames", "1000000000", "--out-dir", (s / "f").string()}), "deform",
+      "--frames: 1000000000 is outside [1, 100000]"));
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--frames", "99999999999999999999", "--out-dir", (s / "f").string()}),
+      "deform", "--frames: integer too large: '99999999999999999999'"));
+  EXPECT_FALSE(fs::exists(s / "f"));
+}
+
+TEST(CliArguments, OptionsThatWouldBeIgnoredAreRefused) {
+  Scratch s;
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--out", (s / "o.obj").string(), "--out-dir",
+                                        (s / "f").string()}),
+                           "deform", "give --out FILE or --out-dir DIR, not both"));
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--time", "1", "--frames", "3", "--out-dir", (s / "f").string()}),
+      "deform", "--time applies to --out"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"describe", "nosuch"}), "describe", "no plugin named 'nosuch' (loaded:"));
+  EXPECT_TRUE(succeeds(skinningCli({"describe", "lbs"})));
+}
+
+// ---- 11, 12. Unusual but legal input; directories in place of files ------------------
+
+TEST(CliInput, ByteOrderMarkAndCarriageReturnsAreRead) {
+  Scratch s;
+  const fs::path dir = copyDataset(kDefault, s / "windows");
+  std::string obj = readFile(dir / "rest.obj");
+  std::string cr;
+  for (char c : obj) cr += c == '\n' ? '\r' : c;
+  writeFile(dir / "rest.obj", "\xEF\xBB\xBF" + cr);
+  const ProcessResult r = skinningCli({"info", dir.string()});
+  ASSERT_TRUE(succeeds(r));
+  EXPECT_NE(r.out.find("vertices:             2082\nfaces:                4160"), std::string::npos) << r.out;
+}
+
+TEST(CliInput, ADirectoryInPlaceOfAFileIsNamedAsSuch) {
+  Scratch s;
+  const fs::path dir = copyDataset(kDefault, s / "dirs");
+  fs::remove(dir / "rest.skel");
+  fs::create_directory(dir / "rest.skel");
+  EXPECT_TRUE(failsCleanly(skinningCli({"info", dir.string()}), "info", "rest.skel: is a directory"));
+}
