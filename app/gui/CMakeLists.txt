@@ -13,18 +13,26 @@ target_link_libraries(skinning-viewer PRIVATE skinning_viewer_lib skinning_argum
 target_compile_definitions(skinning-viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 add_dependencies(skinning-viewer skinning_all_plugins)
 
-# GUI test: needs a display, so ctest runs it under xvfb-run (TOOLCHAIN.md).
+# GUI test: needs a display, so ctest runs it under xvfb-run (TOOLCHAIN.md). It
+# drives the window in process and runs the real skinning-viewer binary for the
+# command-line behaviour; the faulty test plugin is put on SKINNING_PLUGIN_PATH
+# by the test itself (so running the executable by hand works the same).
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
-  target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
-  add_dependencies(test_viewer skinning_all_plugins)
+  target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data"
+    SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
+    SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
+  add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning_plugin_faulty)
   if(XVFB_RUN)
-    add_test(NAME viewer.renders_default_character
-      COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer>)
-    set_tests_properties(viewer.renders_default_character PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 120)
+    # Two entries, so ctest -j can run the in-process and the command-line halves side by side.
+    add_test(NAME viewer.window
+      COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=-ViewerCommandLine.*)
+    add_test(NAME viewer.command_line
+      COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=ViewerCommandLine.*)
+    set_tests_properties(viewer.window viewer.command_line PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 120)
   else()
-    message(WARNING "xvfb-run not found: the viewer test is not registered")
+    message(WARNING "xvfb-run not found: the viewer tests are not registered")
   endif()
 endif()

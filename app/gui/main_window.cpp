@@ -19,6 +19,7 @@
 #include <QSplitter>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
+#include <algorithm>
 
 #include "colors.h"
 #include "skinning/error.h"
@@ -29,9 +30,13 @@ namespace skinning::gui {
 
 // Everything computed off the GUI thread for one method setup.
 struct MainWindow::Pipeline {
-  std::unique_ptr<Session> a, b;  // b: the comparison deformer (same handles and weights)
+  std::shared_ptr<Character> character;  // the one it was set up for
+  std::unique_ptr<Session> a, b;         // b: the comparison deformer (same handles and weights)
   QString error;
   QStringList report;
+  // First error of each view's deformer on a frame; that view is not deformed
+  // again for the lifetime of this pipeline.
+  QString frameErrorA, frameErrorB;
 };
 
 namespace {
@@ -50,10 +55,13 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   setWindowTitle("skinning viewer");
   viewA_ = new MeshView(&camera_);
   viewB_ = new MeshView(&camera_);
+  viewA_->setObjectName("viewA");
+  viewB_->setObjectName("viewB");
   auto* views = new QSplitter;
   views->addWidget(viewA_);
   views->addWidget(viewB_);
   log_ = new QPlainTextEdit;
+  log_->setObjectName("log");
   log_->setReadOnly(true);
   log_->setMaximumBlockCount(500);
   log_->setMaximumHeight(150);
@@ -85,12 +93,20 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
   camera_.setAngles(settings_.yaw, settings_.pitch);
   populateMethods();
-  loadDataset(settings_.dataset);
+  time_ = settings_.time;
+  if (settings_.character)
+    setCharacter(settings_.dataset, std::move(settings_.character));
+  else
+    loadDataset(settings_.dataset);
+  const QSignalBlocker block(timeSlider_);
+  timeSlider_->setValue(static_cast<int>(kSliderSteps * std::clamp(time_ / duration(), 0.0, 1.0)));
 }
 
 MainWindow::~MainWindow() {
   setWarningSink({});
   watcher_.waitForFinished();
+  // A set-up still running when the window closes: its result was never taken.
+  if (busy_ && watcher_.future().resultCount() > 0) delete watcher_.result();
 }
 
 QWidget* MainWindow::buildControls() {
@@ -107,24 +123,29 @@ QWidget* MainWindow::buildControls() {
   dataLayout->addWidget(open);
   layout->addWidget(data);
 
-  auto methodBox = [&](const QString& title, QComboBox*& combo, ParameterForm*& form, QCheckBox** enable = nullptr) {
+  // name: the object name prefix of the combo box and the form (for tests and scripts).
+  auto methodBox = [&](const QString& title, const QString& name, QComboBox*& combo, ParameterForm*& form,
+                       QCheckBox** enable = nullptr) {
     auto* box = new QGroupBox(title);
     auto* l = new QVBoxLayout(box);
     if (enable) {
       *enable = new QCheckBox("show beside the first");
+      (*enable)->setObjectName(name + "Check");
       l->addWidget(*enable);
     }
     combo = new QComboBox;
     form = new ParameterForm;
+    combo->setObjectName(name + "Combo");
+    form->setObjectName(name + "Form");
     l->addWidget(combo);
     l->addWidget(form);
     layout->addWidget(box);
     connect(form, &ParameterForm::edited, this, &MainWindow::rebuild);
   };
-  methodBox("Handle selection", handlesCombo_, handlesForm_);
-  methodBox("Skinning weights", solverCombo_, solverForm_);
-  methodBox("Deformer", deformerCombo_, deformerForm_);
-  methodBox("Compare with", compareCombo_, compareForm_, &compareCheck_);
+  methodBox("Handle selection", "handles", handlesCombo_, handlesForm_);
+  methodBox("Skinning weights", "solver", solverCombo_, solverForm_);
+  methodBox("Deformer", "deformer", deformerCombo_, deformerForm_);
+  methodBox("Compare with", "compare", compareCombo_, compareForm_, &compareCheck_);
   connect(compareCheck_, &QCheckBox::toggled, this, &MainWindow::rebuild);
 
   auto* display = new QGroupBox("Display");
@@ -148,6 +169,7 @@ QWidget* MainWindow::buildControls() {
   layout->addWidget(display);
 
   statusLabel_ = new QLabel;
+  statusLabel_->setObjectName("status");
   statusLabel_->setWordWrap(true);
   layout->addWidget(statusLabel_);
   layout->addStretch();
@@ -167,9 +189,10 @@ QWidget* MainWindow::buildAnimationBar() {
   playButton_ = new QPushButton("Play");
   playButton_->setCheckable(true);
   timeSlider_ = new QSlider(Qt::Horizontal);
+  timeSlider_->setObjectName("timeSlider");
   timeSlider_->setRange(0, kSliderSteps);
   durationSpin_ = new QDoubleSpinBox;
-  durationSpin_->setRange(0.1, 600);
+  durationSpin_->setRange(kMinDuration, kMaxDuration);
   durationSpin_->setPrefix("duration ");
   durationSpin_->setSuffix(" s");
   durationSpin_->setToolTip("Total duration D: reference frame l is shown at l * D / (L - 1), SLERP in between");
@@ -206,25 +229,30 @@ void MainWindow::populateMethods() {
       const auto* info = list.find(combo->currentText().toStdString());
       form->setSpecs(info ? info->parameters : std::vector<ParameterSpec>{});
     };
-    if (!list.find(initial.name)) {
+    // The first configuration error is the one reported by lastError().
+    auto configurationError = [this](const QString& message) {
+      if (configurationError_.isEmpty()) configurationError_ = message;
+      appendLog("error: " + message);
+    };
+    const bool known = list.find(initial.name) != nullptr;
+    if (!known) {
       // Same message as the CLI: names the kind and the loaded plugins.
       try {
         list.get(initial.name, kind);
-      } catch (const std::exception& e) {
-        configurationError_ = e.what();
-        appendLog(QString("error: ") + e.what());
+      } catch (...) {
+        configurationError(QString::fromStdString(currentExceptionMessage()));
       }
     }
     combo->setCurrentText(QString::fromStdString(initial.name));
     showParams();
-    for (const auto& a : initial.parameters) {
+    // The parameters of an unknown plugin cannot be checked (nor given to the one shown instead).
+    for (const auto& a : known ? initial.parameters : std::vector<std::string>{}) {
       try {
         const auto eq = a.find('=');
         if (eq == std::string::npos) throw Error("parameter '" + a + "' must be written key=value");
         form->setValue(a.substr(0, eq), a.substr(eq + 1));
-      } catch (const std::exception& e) {
-        configurationError_ = QString::fromStdString(initial.name) + ": " + e.what();
-        appendLog("error: " + configurationError_);
+      } catch (...) {
+        configurationError(QString::fromStdString(initial.name + ": " + currentExceptionMessage()));
       }
     }
     connect(combo, &QComboBox::currentIndexChanged, this, [this, showParams] {
@@ -250,15 +278,31 @@ void MainWindow::chooseDataset() {
   if (!dir.isEmpty()) loadDataset(dir);
 }
 
+double MainWindow::initialDuration(const Character& c, double requested) {
+  const double D = requested > 0 ? requested : c.animation ? c.animation->defaultDuration() : 2.0;
+  return std::clamp(D, kMinDuration, kMaxDuration);
+}
+
 void MainWindow::loadDataset(const QString& dir) {
+  std::shared_ptr<Character> loaded;
   try {
-    auto loaded = std::make_shared<Character>(Character::load(dir.toStdString()));
-    character_ = std::move(loaded);
-  } catch (const std::exception& e) {
-    lastError_ = e.what();
-    appendLog(QString("error: ") + e.what());
+    loaded = std::make_shared<Character>(Character::load(dir.toStdString()));
+  } catch (...) {
+    // The current character (if any) stays.
+    lastError_ = QString::fromStdString(currentExceptionMessage());
+    appendLog("error: " + lastError_);
+    statusLabel_->setText("error: " + lastError_);
     return;
   }
+  setCharacter(dir, std::move(loaded));
+}
+
+void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> character) {
+  // The results of the previous character do not fit this one (vertex count, bones).
+  character_ = std::move(character);
+  pipeline_.reset();
+  colors_.resize(0, 3);
+  viewB_->setVisible(false);
   settings_.dataset = dir;
   const Character& c = *character_;
   staticV_.resize(0, 3);
@@ -266,9 +310,10 @@ void MainWindow::loadDataset(const QString& dir) {
     try {
       staticV_ = io::readObj(settings_.staticMesh.toStdString()).mesh.V;
       io::expectShape(settings_.staticMesh.toStdString(), staticV_.rows(), staticV_.cols(), c.mesh.vertexCount(), 3);
-    } catch (const std::exception& e) {
-      configurationError_ = e.what();
-      appendLog(QString("error: ") + e.what());
+    } catch (...) {
+      const QString message = QString::fromStdString(currentExceptionMessage());
+      if (configurationError_.isEmpty()) configurationError_ = message;
+      appendLog("error: " + message);
       staticV_.resize(0, 3);
     }
   }
@@ -281,9 +326,7 @@ void MainWindow::loadDataset(const QString& dir) {
                              .arg(c.examples.size()));
   boneSpin_->setRange(0, c.skeleton.boneCount() - 1);
   boneSpin_->setValue(std::min(settings_.bone, c.skeleton.boneCount() - 1));
-  durationSpin_->setValue(settings_.duration > 0 ? settings_.duration
-                          : c.animation          ? c.animation->defaultDuration()
-                                                 : 2.0);
+  durationSpin_->setValue(initialDuration(c, settings_.duration));
   // Frame what the animation sweeps: the rest mesh and the posed joints of every
   // reference frame, so the character stays in view while it plays.
   Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
@@ -338,6 +381,7 @@ void MainWindow::rebuild() {
   std::shared_ptr<Character> character = character_;
   watcher_.setFuture(QtConcurrent::run([=, &registry]() -> Pipeline* {
     auto p = std::make_unique<Pipeline>();
+    p->character = character;
     try {
       p->a = std::make_unique<Session>(registry, *character);
       p->a->selectHandles(handles);
@@ -365,24 +409,33 @@ void MainWindow::rebuild() {
                          .arg(p->b->bindMilliseconds(), 0, 'f', 2)
                          .arg(summary(p->b->deformer().statistics()));
       }
-    } catch (const std::exception& e) {
-      p->error = e.what();
+    } catch (...) {
+      // Session turns whatever a plugin throws into an Error naming it; anything
+      // else (statistics(), Qt) is caught here too: no exception leaves the thread.
+      p->error = QString::fromStdString(currentExceptionMessage());
     }
     return p.release();
   }));
+  if (!pipeline_) refreshFrame();  // "computing..." over the rest mesh
 }
 
 void MainWindow::pipelineFinished() {
   std::unique_ptr<Pipeline> result(watcher_.result());
   busy_ = false;
-  for (const auto& line : result->report) appendLog(line);
-  if (!result->error.isEmpty()) {
-    lastError_ = result->error;
-    appendLog("error: " + result->error);
-    statusLabel_->setText("error: " + result->error);
-  } else {
-    pipeline_ = std::move(result);
-    statusLabel_->setText("ready");
+  // A result for a character replaced in the meantime is dropped (a rebuild is pending).
+  if (result->character == character_) {
+    for (const auto& line : result->report) appendLog(line);
+    if (!result->error.isEmpty()) {
+      // The methods on screen are not the ones chosen any more: show the rest mesh
+      // and the error until the user changes a method or a parameter.
+      pipeline_.reset();
+      lastError_ = result->error;
+      appendLog("error: " + result->error);
+      statusLabel_->setText("error: " + result->error + "\nChange a method or a parameter to retry.");
+    } else {
+      pipeline_ = std::move(result);
+      statusLabel_->setText("ready");
+    }
   }
   if (rebuildPending_) {
     rebuildPending_ = false;
@@ -401,6 +454,10 @@ bool MainWindow::waitUntilReady() {
 
 double MainWindow::duration() const { return durationSpin_->value(); }
 
+bool MainWindow::frameFailed() const {
+  return pipeline_ && (!pipeline_->frameErrorA.isEmpty() || !pipeline_->frameErrorB.isEmpty());
+}
+
 void MainWindow::tick() {
   time_ += 0.033;
   if (time_ > duration()) time_ = loopCheck_->isChecked() ? 0.0 : duration();
@@ -411,8 +468,13 @@ void MainWindow::tick() {
 
 void MainWindow::recolor() {
   // Colors depend on the display mode and the weights, not on the frame.
-  if (!pipeline_ || !character_) return;
+  if (!character_) return;
   const Character& c = *character_;
+  if (!pipeline_) {
+    colors_ = uniformColors(c.mesh.vertexCount());
+    refreshFrame();
+    return;
+  }
   const QString mode = colorCombo_->currentText();
   const Session& a = *pipeline_->a;
   if (mode == "handles")
@@ -429,49 +491,93 @@ void MainWindow::recolor() {
 }
 
 void MainWindow::refreshFrame() {
-  if (!pipeline_ || !character_) return;
+  if (!character_) return;
   const Character& c = *character_;
-  // tick() wraps time_ itself when looping, so t = D shows the last frame here.
-  const PoseParameters parameters =
-      c.animation ? c.animation->sample(time_, duration()) : PoseParameters::rest(c.skeleton.boneCount());
-
-  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
-  Mesh bones;
+  const bool staticMesh = staticV_.rows() > 0;
   // A static mesh (--obj) has no known pose: the animation's skeleton would not match it.
-  if (skeletonCheck_->isChecked() && staticV_.rows() == 0) {
-    Eigen::MatrixXd heads, tails;
-    posedBones(c.skeleton, pose, heads, tails);
-    bones = skeletonMesh(heads, tails, 0.006 * boundingBoxDiagonal(c.mesh.V));
+  const bool showSkeleton = skeletonCheck_->isChecked() && !staticMesh;
+  const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
+  auto skeleton = [&](const PoseParameters& parameters) {
+    Mesh bones;
+    if (showSkeleton) {
+      Eigen::MatrixXd heads, tails;
+      posedBones(c.skeleton, forwardKinematics(c.skeleton, parameters), heads, tails);
+      bones = skeletonMesh(heads, tails, 0.006 * boundingBoxDiagonal(c.mesh.V));
+    }
+    return bones;
+  };
+  auto showRest = [&](MeshView* view, const Eigen::MatrixXd& colors) {
+    if (meshCheck_->isChecked())
+      view->setMesh(c.mesh.V, c.mesh.F, colors);
+    else
+      view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
+    const Mesh bones = skeleton(rest);
+    view->setSkeleton(bones.V, bones.F);
+  };
+
+  if (!pipeline_) {
+    // Being set up, or the set-up failed: the rest mesh and what is going on.
+    showRest(viewA_, uniformColors(c.mesh.vertexCount()));
+    if (busy_)
+      viewA_->setCaption("computing handles, weights and binding...");
+    else if (!lastError_.isEmpty())
+      viewA_->setCaption("set-up failed: " + lastError_ + "\nChange a method or a parameter to retry.", Qt::red);
+    else
+      viewA_->setCaption({});
+    return;
   }
-  auto show = [&](Session& s, MeshView* view) {
+
+  // tick() wraps time_ itself when looping, so t = D shows the last frame here.
+  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration()) : rest;
+  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
+  const Mesh bones = skeleton(parameters);
+  auto show = [&](Session& s, MeshView* view, QString& failure) {
+    const bool isA = view == viewA_;
+    const QString name = methodLabel(isA ? deformerCombo_ : compareCombo_, isA ? deformerForm_ : compareForm_);
     Eigen::MatrixXd V;
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      if (staticV_.rows() > 0)
-        V = staticV_;
-      else
-        s.deformer().deform(pose, V);
-    } catch (const std::exception& e) {
-      appendLog(QString("error: ") + e.what());
+    double ms = 0;
+    if (staticMesh) {
+      V = staticV_;
+    } else if (failure.isEmpty()) {
+      const auto start = std::chrono::steady_clock::now();
+      try {
+        s.deform(pose, V);  // checks the shape and that every coordinate is finite
+        ms = millisecondsSince(start);
+      } catch (...) {
+        failure = QString::fromStdString(currentExceptionMessage());
+        reportFrameError(failure);
+      }
+    }
+    if (!staticMesh && !failure.isEmpty()) {
+      // Stopped: the rest pose, and the error, until the pipeline is rebuilt.
+      showRest(view, colors_);
+      view->setCaption(QString("%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
+                               "to retry.")
+                           .arg(name, failure),
+                       Qt::red);
       return;
     }
-    const double ms = millisecondsSince(start);
     if (meshCheck_->isChecked())
       view->setMesh(V, c.mesh.F, colors_);
     else
       view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
     view->setSkeleton(bones.V, bones.F);
-    const bool isA = view == viewA_;
-    const QString name = methodLabel(isA ? deformerCombo_ : compareCombo_, isA ? deformerForm_ : compareForm_);
-    if (staticV_.rows() > 0)
+    if (staticMesh)
       view->setCaption(QFileInfo(settings_.staticMesh).fileName());
     else if (!meshCheck_->isChecked())
       view->setCaption(QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3));
     else
       view->setCaption(QString("%1\n%2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
   };
-  show(*pipeline_->a, viewA_);
-  if (pipeline_->b) show(*pipeline_->b, viewB_);
+  show(*pipeline_->a, viewA_, pipeline_->frameErrorA);
+  if (pipeline_->b) show(*pipeline_->b, viewB_, pipeline_->frameErrorB);
+}
+
+void MainWindow::reportFrameError(const QString& message) {
+  // Called once per view and pipeline: the view is not deformed again.
+  lastError_ = message;
+  appendLog("error: " + message + " (the view shows the rest pose until the methods are set up again)");
+  statusLabel_->setText("error: " + message + "\nChange a method or a parameter to retry.");
 }
 
 QImage MainWindow::renderAt(double t) {

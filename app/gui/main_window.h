@@ -6,6 +6,14 @@
 //
 // Setting up a method (handles -> weights -> bind) runs off the GUI thread; the
 // per-frame work (FK + deform) runs on it, since it takes milliseconds.
+//
+// No fault of a plugin stops the window. A failed set-up (select, solve, bind)
+// is reported in the log and the status line, and the view shows the rest mesh
+// with the error until a method or a parameter changes (which rebuilds). A
+// deformer that fails on a frame (throws, or returns NaN or the wrong shape,
+// checked by Session::deform) is reported once; its view then shows the rest
+// mesh with the error in its caption and is not deformed again until the
+// pipeline is rebuilt. The other view keeps playing.
 #include <QFutureWatcher>
 #include <QMainWindow>
 #include <QTimer>
@@ -43,7 +51,13 @@ struct ViewerSettings {
   bool showMesh = true;
   double yaw = 0, pitch = 10;
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
+  // The character of `dataset`, if the host loaded it already (to check its
+  // options against it); otherwise the window loads `dataset`.
+  std::shared_ptr<Character> character;
 };
+
+// Range of the animation duration (seconds) the window accepts.
+inline constexpr double kMinDuration = 0.1, kMaxDuration = 600.0;
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -53,11 +67,18 @@ class MainWindow : public QMainWindow {
 
   // Blocks (processing events) until the pipeline is set up; false on error.
   bool waitUntilReady();
-  // The first configuration error (unknown plugin, bad parameter), else the last pipeline error.
+  // The first configuration error (unknown plugin, bad parameter), else the last
+  // error of the pipeline: set-up, or a deformer that failed on a frame.
   QString lastError() const { return configurationError_.isEmpty() ? lastError_ : configurationError_; }
-  // Shows time t (seconds) and returns the views as one image.
+  // Shows time t (seconds) and returns the views as one image. A deformer that
+  // fails makes lastError() non-empty (hosts that write images check it).
   QImage renderAt(double t);
+  // True once a view's deformer failed on a frame (until the pipeline is rebuilt).
+  bool frameFailed() const;
   double duration() const;
+  // The duration the window starts with for character c: `requested` if positive,
+  // else the animation's default; within [kMinDuration, kMaxDuration].
+  static double initialDuration(const Character& c, double requested);
 
  private slots:
   void chooseDataset();
@@ -72,6 +93,8 @@ class MainWindow : public QMainWindow {
   QWidget* buildControls();
   QWidget* buildAnimationBar();
   void loadDataset(const QString& dir);
+  void setCharacter(const QString& dir, std::shared_ptr<Character> character);
+  void reportFrameError(const QString& message);
   void populateMethods();
   void appendLog(const QString& line);
   MethodChoice choice(QComboBox* combo, ParameterForm* form) const;

@@ -95,6 +95,13 @@ MeshView::~MeshView() {
 
 void MeshView::fill(Buffers& b, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd* C,
                     const Eigen::Vector3f& uniformColor) {
+  // Faces that index past V would make the GPU read outside the buffer: draw nothing.
+  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows() || F.cols() != 3 || V.cols() != 3)) {
+    b.data.clear();
+    b.triangles.clear();
+    b.dirty = true;
+    return;
+  }
   const Eigen::MatrixXd N = vertexNormals(V, F);  // the mesh deforms every frame
   b.data.resize(static_cast<std::size_t>(V.rows()) * 9);
   for (Eigen::Index i = 0; i < V.rows(); ++i) {
@@ -121,8 +128,9 @@ void MeshView::setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   update();
 }
 
-void MeshView::setCaption(const QString& caption) {
+void MeshView::setCaption(const QString& caption, const QColor& color) {
   caption_ = caption;
+  captionColor_ = color;
   update();
 }
 
@@ -179,9 +187,9 @@ void MeshView::paintGL() {
   program_.release();
   if (!caption_.isEmpty()) {
     QPainter painter(this);
-    painter.setPen(Qt::black);
+    painter.setPen(captionColor_);
     painter.setFont(QFont("Sans", 11));
-    painter.drawText(rect().adjusted(10, 8, -10, -8), Qt::AlignTop | Qt::AlignLeft, caption_);
+    painter.drawText(rect().adjusted(10, 8, -10, -8), Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap, caption_);
   }
 }
 

@@ -5,6 +5,7 @@
 // Inputs per frame: V (#V x 3), the fixed F (#F x 3) and C (#V x 3 colors in
 // [0, 1]); the skeleton as a triangle mesh (core's skeletonMesh). Several views
 // share one OrbitCamera so side-by-side comparisons stay aligned.
+#include <QColor>
 #include <QMatrix4x4>
 #include <QOpenGLBuffer>
 #include <QOpenGLFunctions_3_3_Core>
@@ -45,7 +46,9 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   // F changes only with the character; V and C per frame.
   void setMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C);
   void setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);  // empty hides it
-  void setCaption(const QString& caption);
+  // Drawn over the top-left corner, wrapped to the view's width; errors in red.
+  void setCaption(const QString& caption, const QColor& color = Qt::black);
+  const QString& caption() const { return caption_; }
 
  protected:
   void initializeGL() override;
@@ -73,6 +76,7 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   QOpenGLShaderProgram program_;
   Buffers mesh_, skeleton_;
   QString caption_;
+  QColor captionColor_ = Qt::black;
   QPoint lastMouse_;
   bool initialized_ = false;
 };

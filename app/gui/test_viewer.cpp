@@ -1,15 +1,39 @@
 // Drives the real viewer window on the default character under Xvfb: the
 // pipeline sets up, frames render, side-by-side comparison shows two meshes, the
 // parameter form follows the plugin's declaration, and bad input is reported.
+// With the faulty test plugin (tests/support/faulty_plugin): no fault of a plugin
+// crashes the window, each is reported once, and the window stays usable.
+// ViewerCommandLine.* run the real skinning-viewer binary: option checking
+// before the display is opened, headless errors, and checked, atomic writes.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <QApplication>
+#include <QComboBox>
+#include <QLabel>
+#include <QPainter>
+#include <QPlainTextEdit>
 #include <QSurfaceFormat>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "main_window.h"
+#include "mesh_view.h"
 #include "parameter_form.h"
 
+extern char** environ;
+
 using namespace skinning;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -100,7 +124,420 @@ TEST(ParameterForm, BuildsOneFieldPerDeclaredParameterAndValidates) {
   EXPECT_THROW(form.setValue("unknown", "1"), Error);
 }
 
+// ---------------------------------------------------------------------------
+// Plugin faults, in the window.
+
+int occurrences(const QString& text, const QString& fragment) { return static_cast<int>(text.count(fragment)); }
+
+template <class T>
+T* widget(gui::MainWindow& window, const QString& name) {
+  T* w = window.findChild<T*>(name);
+  EXPECT_NE(w, nullptr) << "no widget named " << name.toStdString();
+  return w;
+}
+
+// Saves the whole window (controls, views, log) when SKINNING_VIEWER_TEST_SNAPSHOTS
+// names a folder, to look at the error states.
+void snapshot(gui::MainWindow& window, const QString& name) {
+  const char* dir = std::getenv("SKINNING_VIEWER_TEST_SNAPSHOTS");
+  if (!dir) return;
+  // QWidget::grab() leaves out what the views paint over OpenGL (the captions):
+  // draw their framebuffers over it.
+  QImage image = window.grab().toImage();
+  QPainter painter(&image);
+  for (auto* view : window.findChildren<gui::MeshView*>())
+    if (view->isVisible()) painter.drawImage(view->mapTo(&window, QPoint(0, 0)), view->grabFramebuffer());
+  painter.end();
+  image.save(QString::fromLocal8Bit(dir) + "/" + name + ".png");
+}
+
+// Switches `kind` (handles | solver | deformer) to the faulty plugin with each
+// fault that throws: the window reports it, still draws (the rest mesh with the
+// error), and the good method sets up again.
+void expectEveryThrownFaultIsReportedAndRecovered(const QString& kind, const QString& good,
+                                                  const std::vector<std::string>& extra = {}) {
+  gui::MainWindow window(plugins(), defaults());
+  window.resize(1000, 700);
+  window.show();
+  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+  auto* combo = widget<QComboBox>(window, kind + "Combo");
+  auto* form = widget<gui::ParameterForm>(window, kind + "Form");
+  auto* status = widget<QLabel>(window, "status");
+  auto* log = widget<QPlainTextEdit>(window, "log");
+  ASSERT_TRUE(combo && form && status && log);
+  ASSERT_GE(combo->findText("faulty"), 0) << "the faulty plugin is not loaded (SKINNING_PLUGIN_PATH)";
+  for (const char* fault : {"error", "custom", "int", "bad_alloc"}) {
+    SCOPED_TRACE(std::string(kind.toStdString()) + " fault=" + fault);
+    combo->setCurrentText("faulty");
+    form->setValue("fault", fault);
+    for (const auto& assignment : extra)
+      form->setValue(assignment.substr(0, assignment.find('=')), assignment.substr(assignment.find('=') + 1));
+    EXPECT_FALSE(window.waitUntilReady());
+    EXPECT_TRUE(window.lastError().contains("faulty")) << window.lastError().toStdString();
+    EXPECT_TRUE(status->text().contains("faulty")) << status->text().toStdString();
+    EXPECT_TRUE(log->toPlainText().contains("error: " + window.lastError()));
+    const QImage image = window.renderAt(0.5);
+    EXPECT_GT(coverage(image, 0, image.width()), 0.02) << "the rest mesh is shown";
+    EXPECT_TRUE(widget<gui::MeshView>(window, "viewA")->caption().contains("faulty"));
+    if (std::string(fault) == "int") snapshot(window, "setup_error_" + kind);
+
+    combo->setCurrentText(good);
+    ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+    EXPECT_TRUE(window.lastError().isEmpty());
+    EXPECT_EQ(status->text(), "ready");
+    EXPECT_NE(window.renderAt(0.0), window.renderAt(window.duration() * 0.5)) << "animates again";
+  }
+}
+
+TEST(ViewerFaults, HandleSelectorFaultsAreReportedAndTheWindowStaysUsable) {
+  expectEveryThrownFaultIsReportedAndRecovered("handles", "file");
+}
+
+TEST(ViewerFaults, WeightSolverFaultsAreReportedAndTheWindowStaysUsable) {
+  expectEveryThrownFaultIsReportedAndRecovered("solver", "harmonic");
+}
+
+TEST(ViewerFaults, DeformerBindFaultsAreReportedAndTheWindowStaysUsable) {
+  expectEveryThrownFaultIsReportedAndRecovered("deformer", "rigid", {"stage=bind"});
+}
+
+// A deformer that binds but fails on every frame: reported once, its view shows
+// the rest pose with the error, the other view keeps playing, and choosing
+// another deformer brings the view back.
+TEST(ViewerFaults, DeformerFailingOnFramesIsReportedOnceAndTheOtherViewKeepsPlaying) {
+  for (const std::string fault : {"nan", "wrong-size", "error", "int"}) {
+    SCOPED_TRACE("fault=" + fault);
+    gui::ViewerSettings s = defaults();
+    s.deformer = MethodChoice{"faulty", {"fault=" + fault, "stage=deform"}};
+    s.compare = MethodChoice{"rigid", {}};
+    gui::MainWindow window(plugins(), s);
+    window.resize(1200, 600);
+    window.show();
+    // Binding works; the first frame, drawn as soon as the set-up is done, fails.
+    EXPECT_FALSE(window.waitUntilReady());
+    auto* viewA = widget<gui::MeshView>(window, "viewA");
+    auto* viewB = widget<gui::MeshView>(window, "viewB");
+    auto* log = widget<QPlainTextEdit>(window, "log");
+    auto* status = widget<QLabel>(window, "status");
+    ASSERT_TRUE(viewA && viewB && log && status);
+    std::vector<QImage> left, right;
+    for (int i = 0; i < 6; ++i) {
+      window.renderAt(window.duration() * i / 5.0);
+      left.push_back(viewA->grabFramebuffer());
+      right.push_back(viewB->grabFramebuffer());
+    }
+    EXPECT_TRUE(window.lastError().contains("faulty")) << window.lastError().toStdString();
+    EXPECT_EQ(occurrences(log->toPlainText(), "error: "), 1) << log->toPlainText().toStdString();
+    EXPECT_EQ(occurrences(log->toPlainText(), window.lastError()), 1);
+    EXPECT_TRUE(status->text().contains(window.lastError()));
+    EXPECT_TRUE(viewA->caption().contains("deformation failed"))
+        << "a frame error, not a set-up error: " << viewA->caption().toStdString();
+    EXPECT_TRUE(viewA->caption().contains(window.lastError()));
+    EXPECT_GT(coverage(left[3], 0, left[3].width()), 0.02) << "the failing view shows the rest mesh";
+    EXPECT_EQ(left[1], left[4]) << "the failing view is not deformed any more";
+    EXPECT_NE(right[0], right[3]) << "the other view keeps playing";
+    if (fault == "nan") snapshot(window, "deform_error_nan");
+
+    widget<QComboBox>(window, "deformerCombo")->setCurrentText("rigid");
+    ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+    window.renderAt(0.0);
+    const QImage a0 = viewA->grabFramebuffer();
+    window.renderAt(window.duration() * 0.5);
+    EXPECT_NE(a0, viewA->grabFramebuffer()) << "rebuilt: the view deforms again";
+    EXPECT_TRUE(window.lastError().isEmpty()) << window.lastError().toStdString();
+    EXPECT_FALSE(viewA->caption().contains("failed"));
+  }
+}
+
+// ---------------------------------------------------------------------------
+// The skinning-viewer binary.
+
+struct RunResult {
+  int exitCode = -1;   // the exit status, or 128 + signal
+  std::string output;  // stdout and stderr
+};
+
+struct RunOptions {
+  bool withoutDisplay = false;   // DISPLAY, WAYLAND_DISPLAY and QT_QPA_PLATFORM removed
+  long long fileSizeLimit = -1;  // RLIMIT_FSIZE in bytes (ulimit -f)
+  bool unprivileged = false;     // run as nobody if we are root (so permissions apply)
+};
+
+RunResult runViewer(const std::vector<std::string>& arguments, const RunOptions& options = {}) {
+  std::vector<std::string> args = {SKINNING_VIEWER_BINARY};
+  args.insert(args.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> environment;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    if (options.withoutDisplay && (name == "DISPLAY" || name == "WAYLAND_DISPLAY" || name == "QT_QPA_PLATFORM"))
+      continue;
+    environment.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
+  int out[2];
+  if (pipe(out) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    // Only async-signal-safe calls between fork and exec (the test has Qt threads).
+    dup2(out[1], 1);
+    dup2(out[1], 2);
+    close(out[0]);
+    close(out[1]);
+    if (options.fileSizeLimit >= 0) {
+      const rlimit limit{static_cast<rlim_t>(options.fileSizeLimit), static_cast<rlim_t>(options.fileSizeLimit)};
+      setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    if (options.unprivileged && geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(126);
+    alarm(60);  // a hang fails the test instead of blocking it
+    execve(argv[0], argv.data(), envp.data());
+    _exit(127);
+  }
+  close(out[1]);
+  RunResult result;
+  char buffer[4096];
+  for (ssize_t n; (n = read(out[0], buffer, sizeof buffer)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    result.output.append(buffer, static_cast<std::size_t>(n));
+  }
+  close(out[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+std::string describe(const std::vector<std::string>& arguments, const RunResult& r) {
+  std::string line = "skinning-viewer";
+  for (const auto& a : arguments) line += " " + a;
+  return line + "\nexit " + std::to_string(r.exitCode) + ", output:\n" + r.output;
+}
+
+// A fresh folder, removed at the end; readable by everyone (for unprivileged runs).
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    std::string pattern = (fs::temp_directory_path() / "skinning-viewer-test-XXXXXX").string();
+    path_ = mkdtemp(pattern.data()) ? fs::path(pattern) : fs::path();
+    fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                               fs::perms::others_read | fs::perms::others_exec);
+  }
+  ~ScratchFolder() {
+    std::error_code ec;
+    for (const auto& entry : fs::recursive_directory_iterator(path_, ec))
+      if (entry.is_directory(ec)) fs::permissions(entry.path(), fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(path_, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+  const fs::path& path() const { return path_; }
+  // Names of the files in the folder (to find left-over temporaries).
+  std::vector<std::string> files() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(path_)) names.push_back(entry.path().filename().string());
+    return names;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+const std::string kDefault = SKINNING_SOURCE_DATA_DIR "/default";
+// Methods that set up in no time (the faulty plugin's working variants), for runs
+// that test writing rather than the methods.
+const std::vector<std::string> kFast = {"--handles",  "faulty", "--handles-param", "fault=none",
+                                        "--solver",   "faulty", "--solver-param",  "fault=none",
+                                        "--deformer", "rigid",  "--size",          "640x400"};
+
+std::vector<std::string> fast(std::vector<std::string> extra) {
+  std::vector<std::string> args = {kDefault};
+  args.insert(args.end(), kFast.begin(), kFast.end());
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST(ViewerCommandLine, HelpNeedsNoDisplay) {
+  for (const char* help : {"--help", "-h"}) {
+    const std::vector<std::string> args = {help};
+    const RunResult r = runViewer(args, {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 0) << describe(args, r);
+    EXPECT_NE(r.output.find("usage: skinning-viewer"), std::string::npos) << describe(args, r);
+  }
+}
+
+TEST(ViewerCommandLine, RejectsBadOptionsNamingTheOptionAndTheRange) {
+  const std::string gif = (fs::temp_directory_path() / "skinning-viewer-never-written.gif").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> expected;  // fragments of the message
+  };
+  const std::vector<Case> cases = {
+      {{"--size", "30000x30000"}, {"--size 30000x30000", "[64, 8192]"}},
+      {{"--size", "64x99999999999999999999"}, {"--size", "[64, 8192]"}},
+      {{"--size", "axb"}, {"--size 'axb'", "WIDTHxHEIGHT"}},
+      {{"--size", "800"}, {"--size '800'", "WIDTHxHEIGHT"}},
+      {{"--size", "800x"}, {"--size '800x'", "WIDTHxHEIGHT"}},
+      {{"--size", "-800x600"}, {"--size '-800x600'"}},
+      {{"--size", "800x600x2"}, {"--size '800x600x2'"}},
+      {{"--size", "8e2x600"}, {"--size '8e2x600'"}},
+      {{"--bone", "99"}, {"--bone", "99", "[0, "}},
+      {{"--bone", "-1"}, {"--bone", "[0, "}},
+      {{"--bone", "2.5"}, {"--bone"}},
+      {{"--color", "bogus"}, {"--color 'bogus'", "shading|handles|handle|weights|bones"}},
+      {{"--duration", "-1"}, {"--duration -1", "[0.1, 600]"}},
+      {{"--duration", "0"}, {"--duration 0", "[0.1, 600]"}},
+      {{"--duration", "inf"}, {"--duration"}},
+      {{"--duration", "nan"}, {"--duration"}},
+      {{"--time", "-0.5"}, {"--time -0.5", "[0, "}},
+      {{"--duration", "2", "--time", "2.5"}, {"--time 2.5", "[0, 2]"}},
+      {{"--time", "1e9"}, {"--time", "[0, "}},
+      {{"--pitch", "120"}, {"--pitch 120", "[-89, 89]"}},
+      {{"--frames", "1", "--record", gif}, {"--frames", "[2, "}},
+      {{"--no-such-option"}, {"unknown option --no-such-option"}},
+      {{"--size"}, {"--size needs a value"}},
+      {{kDefault, kDefault}, {"at most one"}},
+      {{"/no/such/character"}, {"/no/such/character"}},
+  };
+  for (const Case& c : cases) {
+    // Without a display: every option is checked before it is needed.
+    const RunResult r = runViewer(c.args, {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(c.args, r);
+    EXPECT_NE(r.output.find("skinning-viewer: error: "), std::string::npos) << describe(c.args, r);
+    for (const auto& fragment : c.expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
+    EXPECT_EQ(r.output.find("stoi"), std::string::npos) << describe(c.args, r);
+  }
+  EXPECT_FALSE(fs::exists(gif));
+}
+
+TEST(ViewerCommandLine, ScreenshotIntoAMissingFolderFailsBeforeRendering) {
+  ScratchFolder dir;
+  const std::string target = (dir / "missing/shot.png").string();
+  const std::vector<std::string> args = {kDefault, "--screenshot", target};
+  // No display: the path is refused before the window (and any rendering) exists.
+  const RunResult r = runViewer(args, {.withoutDisplay = true});
+  EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+  EXPECT_NE(r.output.find(target), std::string::npos) << describe(args, r);
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << describe(args, r);
+  EXPECT_TRUE(dir.files().empty());
+}
+
+TEST(ViewerCommandLine, ScreenshotIntoAReadOnlyFolderFailsBeforeRendering) {
+  ScratchFolder dir;
+  const fs::path readOnly = dir / "read-only";
+  fs::create_directory(readOnly);
+  fs::permissions(readOnly, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                                fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  for (const char* option : {"--screenshot", "--record"}) {
+    const std::string target = (readOnly / (std::string(option) == "--record" ? "a.gif" : "a.png")).string();
+    const std::vector<std::string> args = {kDefault, option, target};
+    const RunResult r = runViewer(args, {.withoutDisplay = true, .unprivileged = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+    EXPECT_NE(r.output.find("cannot write in folder " + readOnly.string()), std::string::npos) << describe(args, r);
+    EXPECT_TRUE(fs::is_empty(readOnly));
+  }
+}
+
+TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
+  ScratchFolder dir;
+  const std::vector<std::string> shot = fast({"--time", "1", "--screenshot", (dir / "shot.png").string()});
+  RunResult r = runViewer(shot);
+  ASSERT_EQ(r.exitCode, 0) << describe(shot, r);
+  const std::string png = readFile(dir / "shot.png");
+  EXPECT_EQ(png.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_NE(png.find("IEND"), std::string::npos);
+  QImage image;
+  EXPECT_TRUE(image.loadFromData(reinterpret_cast<const uchar*>(png.data()), static_cast<int>(png.size()), "PNG"));
+  EXPECT_GT(coverage(image, 0, image.width()), 0.02);
+
+  const std::vector<std::string> record = fast({"--frames", "3", "--record", (dir / "anim.gif").string()});
+  r = runViewer(record);
+  ASSERT_EQ(r.exitCode, 0) << describe(record, r);
+  const std::string gif = readFile(dir / "anim.gif");
+  EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+  EXPECT_EQ(gif.back(), '\x3b') << "the GIF trailer ends the file";
+  EXPECT_EQ(dir.files().size(), 2u) << "no temporary files left";
+}
+
+TEST(ViewerCommandLine, ScreenshotToAFullDeviceFails) {
+  const std::vector<std::string> args = fast({"--screenshot", "/dev/full"});
+  const RunResult r = runViewer(args);
+  EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+  EXPECT_NE(r.output.find("skinning-viewer: error: /dev/full"), std::string::npos) << describe(args, r);
+  EXPECT_EQ(r.output.find("wrote"), std::string::npos) << describe(args, r);
+}
+
+TEST(ViewerCommandLine, AFailedRecordLeavesThePreviousFileByteIdentical) {
+  ScratchFolder dir;
+  const fs::path target = dir / "anim.gif";
+  const std::string previous = "GIF89a: the previous recording, which must survive\n";
+  std::ofstream(target, std::ios::binary) << previous;
+
+  // The write fails: the file-size limit (ulimit -f) is far below the GIF's size.
+  const std::vector<std::string> limited = fast({"--frames", "4", "--record", target.string()});
+  RunResult r = runViewer(limited, {.fileSizeLimit = 4096});
+  EXPECT_EQ(r.exitCode, 1) << describe(limited, r);
+  EXPECT_NE(r.output.find("skinning-viewer: error: " + target.string()), std::string::npos) << describe(limited, r);
+  EXPECT_EQ(readFile(target), previous);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"}) << "no temporary files left";
+
+  // The deformer fails on a frame: nothing is written.
+  const std::vector<std::string> faulty = {kDefault,  "--deformer",   "faulty",       "--param", "fault=nan",
+                                           "--param", "stage=deform", "--size",       "640x400", "--frames",
+                                           "4",       "--record",     target.string()};
+  r = runViewer(faulty);
+  EXPECT_EQ(r.exitCode, 1) << describe(faulty, r);
+  EXPECT_NE(r.output.find("deformer 'faulty'"), std::string::npos) << describe(faulty, r);
+  EXPECT_EQ(readFile(target), previous);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"});
+}
+
+TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
+  ScratchFolder dir;
+  const std::string shot = (dir / "x.png").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {{kDefault, "--deformer", "faulty", "--param", "fault=nan", "--param", "stage=deform", "--screenshot", shot},
+       {"deformer 'faulty'", "NaN"}},
+      {fast({"--deformer", "faulty", "--param", "fault=wrong-size", "--param", "stage=deform", "--screenshot", shot}),
+       {"deformer 'faulty'"}},
+      {fast({"--deformer", "faulty", "--param", "fault=int", "--screenshot", shot}), {"setting up", "faulty"}},
+      {{kDefault, "--handles", "faulty", "--handles-param", "fault=custom", "--screenshot", shot},
+       {"setting up", "faulty"}},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = runViewer(c.args);
+    EXPECT_EQ(r.exitCode, 1) << describe(c.args, r);
+    EXPECT_NE(r.output.find("skinning-viewer: error: "), std::string::npos) << describe(c.args, r);
+    for (const auto& fragment : c.expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
+    EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
+  }
+}
+
 int main(int argc, char** argv) {
+  // The faulty test plugin, for this process and the viewers it runs.
+  std::string path = SKINNING_FAULTY_PLUGIN_DIR;
+  if (const char* previous = std::getenv("SKINNING_PLUGIN_PATH"); previous && *previous)
+    path += std::string(":") + previous;
+  setenv("SKINNING_PLUGIN_PATH", path.c_str(), 1);
   QSurfaceFormat format;
   format.setVersion(3, 3);
   format.setProfile(QSurfaceFormat::CoreProfile);
