@@ -1,12 +1,28 @@
 #include "progress.h"
 
 #include <cstdio>
+#include <cstdlib>
+
+#include "skinning/error.h"
+#include "skinning/io/number_parsing.h"
 
 namespace skinning::cli {
+namespace {
+std::chrono::milliseconds intervalFromEnvironment() {
+  const char* text = std::getenv("SKINNING_PROGRESS_INTERVAL");
+  double seconds = 3.0;
+  if (text && *text) {
+    const io::NumberStatus status = io::parseDouble(text, seconds);
+    if (status != io::NumberStatus::Ok || seconds < 0)
+      throw Error("SKINNING_PROGRESS_INTERVAL must be a number of seconds >= 0, not '" + std::string(text) + "'");
+  }
+  return std::chrono::milliseconds(static_cast<long long>(seconds * 1000.0));
+}
+}  // namespace
 
-ProgressPrinter::ProgressPrinter(std::string step, std::chrono::milliseconds interval)
-    : step_(std::move(step)), interval_(interval), start_(std::chrono::steady_clock::now()) {
-  thread_ = std::thread([this] { run(); });
+ProgressPrinter::ProgressPrinter(std::string step)
+    : step_(std::move(step)), interval_(intervalFromEnvironment()), start_(std::chrono::steady_clock::now()) {
+  if (interval_.count() > 0) thread_ = std::thread([this] { run(); });
 }
 
 ProgressPrinter::~ProgressPrinter() {
@@ -15,7 +31,7 @@ ProgressPrinter::~ProgressPrinter() {
     done_ = true;
   }
   wake_.notify_all();
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
 }
 
 ProgressCallback ProgressPrinter::callback() {
@@ -31,7 +47,9 @@ void ProgressPrinter::run() {
   std::unique_lock<std::mutex> lock(mutex_);
   while (!wake_.wait_for(lock, interval_, [this] { return done_; })) {
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    std::string line = step_ + ": still working after " + std::to_string(static_cast<long long>(seconds)) + " s";
+    char elapsed[32];
+    std::snprintf(elapsed, sizeof elapsed, "%.1f", seconds);
+    std::string line = step_ + ": still working after " + elapsed + " s";
     if (!stage_.empty()) line += " (" + stage_;
     if (!stage_.empty() && fraction_ >= 0)
       line += ", " + std::to_string(static_cast<int>(100 * fraction_)) + "%";

@@ -1,9 +1,9 @@
 #pragma once
 // Progress of a long step on the command line: while a ProgressPrinter lives, a
-// background thread prints a line to stderr every `interval` (after the first
-// one), with the stage the method last reported through the callback and the
-// elapsed time, so a user can tell a long solve from a hung one. Short steps
-// print nothing.
+// background thread prints a line to stderr every interval (3 s, or
+// $SKINNING_PROGRESS_INTERVAL seconds; 0 turns the lines off), with the stage the
+// method last reported through the callback and the elapsed time, so a user can
+// tell a long solve from a hung one. Steps shorter than one interval print nothing.
 //
 //   ProgressPrinter printer("weights: harmonic");
 //   session.solveWeights(choice, printer.callback());
@@ -19,7 +19,7 @@ namespace skinning::cli {
 
 class ProgressPrinter {
  public:
-  explicit ProgressPrinter(std::string step, std::chrono::milliseconds interval = std::chrono::seconds(3));
+  explicit ProgressPrinter(std::string step);
   ~ProgressPrinter();
   ProgressPrinter(const ProgressPrinter&) = delete;
   ProgressPrinter& operator=(const ProgressPrinter&) = delete;

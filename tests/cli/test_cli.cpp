@@ -392,3 +392,32 @@ TEST(CliInput, ADirectoryInPlaceOfAFileIsNamedAsSuch) {
   fs::create_directory(dir / "rest.skel");
   EXPECT_TRUE(failsCleanly(skinningCli({"info", dir.string()}), "info", "rest.skel: is a directory"));
 }
+
+// ---- 3. Long solves report progress ------------------------------------------------
+
+TEST(CliProgress, LongSolvesAndBindsPrintALineEveryInterval) {
+  Scratch s;
+  ProcessOptions o = withFaultyPlugin();
+  o.environment["SKINNING_PROGRESS_INTERVAL"] = "0.25";
+  const ProcessResult r = skinningCli({"deform", kDefault.string(), "--solver", "faulty", "--solver-param",
+                                       "fault=slow", "--deformer", "faulty", "--param", "fault=slow", "--time", "0",
+                                       "--out", (s / "o.obj").string()},
+                                      o);
+  ASSERT_TRUE(succeeds(r));
+  std::size_t weightLines = 0, bindLines = 0;
+  for (std::size_t at = 0; (at = r.err.find("weights: faulty: still working after ", at)) != std::string::npos; ++at)
+    ++weightLines;
+  for (std::size_t at = 0; (at = r.err.find("bind: faulty: still working after ", at)) != std::string::npos; ++at)
+    ++bindLines;
+  // 1.2 s each at one line per 0.25 s: about 4 lines, at least 2 even on a busy machine.
+  EXPECT_GE(weightLines, 2u) << r.err;
+  EXPECT_GE(bindLines, 2u) << r.err;
+  EXPECT_NE(r.err.find("(slow test stage, "), std::string::npos) << r.err;
+  // Quick steps print nothing, and 0 turns the lines off.
+  o.environment["SKINNING_PROGRESS_INTERVAL"] = "0";
+  const ProcessResult quiet = skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=slow",
+                                           "--out", (s / "W.dmat").string()},
+                                          o);
+  ASSERT_TRUE(succeeds(quiet));
+  EXPECT_EQ(quiet.err.find("still working"), std::string::npos) << quiet.err;
+}

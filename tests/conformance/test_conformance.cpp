@@ -67,11 +67,6 @@ std::string sci(double v) {
   return buffer;
 }
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
 #define SKIP_IF_NONE_LOADED(kind)                                                                        \
   if (GetParam().empty())                                                                                \
   GTEST_SKIP() << "no " kind " plugin loaded from " << kPluginDir << " (" << manager().failures().size() \

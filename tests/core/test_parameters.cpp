@@ -94,11 +94,16 @@ TEST(Parameters, RangesAreInclusiveAndEnforced) {
 
 TEST(Parameters, UnparsableValuesAreErrors) {
   ParameterSet p = example();
-  EXPECT_TRUE(throwsError([&] { p.assign("factor=abc"); }, "parameter 'factor': 'abc' is not a number"));
-  EXPECT_TRUE(throwsError([&] { p.assign("factor=2x"); }, "is not a number"));
-  EXPECT_TRUE(throwsError([&] { p.assign("factor="); }, "is not a number"));
-  EXPECT_TRUE(throwsError([&] { p.assign("factor=nan"); }, "must be finite"));
-  EXPECT_TRUE(throwsError([&] { p.assign("iterations=2.5"); }, "parameter 'iterations': '2.5' is not an integer"));
+  EXPECT_TRUE(throwsError([&] { p.assign("factor=abc"); }, "parameter 'factor': not a number: 'abc'"));
+  EXPECT_TRUE(throwsError([&] { p.assign("factor=2x"); }, "not a number: '2x'"));
+  EXPECT_TRUE(throwsError([&] { p.assign("factor="); }, "not a number: ''"));
+  EXPECT_TRUE(throwsError([&] { p.assign("factor=nan"); }, "parameter 'factor': NaN or infinite value: 'nan'"));
+  EXPECT_TRUE(throwsError([&] { p.assign("iterations=99999999999999999999"); }, "integer too large"));
+  // The same rules as the file readers and the command line: one leading '+' is a sign.
+  p.assign("iterations=+7");
+  EXPECT_EQ(p.integer("iterations"), 7);
+  EXPECT_TRUE(throwsError([&] { p.assign("iterations=+-7"); }, "not an integer: '+-7'"));
+  EXPECT_TRUE(throwsError([&] { p.assign("iterations=2.5"); }, "parameter 'iterations': not an integer: '2.5'"));
   EXPECT_TRUE(throwsError([&] { p.assign("clamp=maybe"); }, "parameter 'clamp': 'maybe' is not true or false"));
   EXPECT_TRUE(throwsError([&] { p.assign("solver=lu"); }, "parameter 'solver' must be one of: cholmod, eigen"));
 }

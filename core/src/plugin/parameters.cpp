@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "skinning/error.h"
+#include "skinning/io/number_parsing.h"
 
 namespace skinning {
 
@@ -104,17 +105,18 @@ void ParameterSet::set(const std::string& name, const std::string& text) {
   const ParameterSpec& s = spec(name);
   auto bad = [&](const char* what) { throw Error("parameter '" + name + "': '" + text + "' is not " + what); };
   switch (s.type) {
+    // The same number rules as the file readers and the command line.
     case ParameterType::Number: {
       double v = 0;
-      auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || p != text.data() + text.size()) bad("a number");
+      const io::NumberStatus status = io::parseDouble(text, v);
+      if (status != io::NumberStatus::Ok) throw Error("parameter '" + name + "': " + io::describe(status, text, false));
       set(name, ParameterValue(v));
       break;
     }
     case ParameterType::Integer: {
       long long v = 0;
-      auto [p, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (ec != std::errc() || p != text.data() + text.size()) bad("an integer");
+      const io::NumberStatus status = io::parseInteger(text, v);
+      if (status != io::NumberStatus::Ok) throw Error("parameter '" + name + "': " + io::describe(status, text, true));
       set(name, ParameterValue(v));
       break;
     }

@@ -11,11 +11,14 @@
 //   bad_alloc  throws std::bad_alloc
 //   nan        returns NaN values          (weight solver, deformer)
 //   wrong-size returns the wrong row count (all kinds)
+//   slow       works, after 1.2 s of reported progress (weight solver, deformer bind)
 //   none       works (a trivial but valid result)
 // The deformer's `stage` says where it fails: bind or deform.
+#include <chrono>
 #include <limits>
 #include <new>
 #include <stdexcept>
+#include <thread>
 
 #include "skinning/plugin/registry.h"
 
@@ -41,7 +44,15 @@ void raise(const std::string& fault, const std::string& where) {
   if (fault == "bad_alloc") throw std::bad_alloc();
 }
 
-const std::vector<std::string> kFaults = {"error", "std", "custom", "int", "bad_alloc", "nan", "wrong-size", "none"};
+const std::vector<std::string> kFaults = {"error", "std", "custom", "int", "bad_alloc", "nan", "wrong-size", "slow", "none"};
+
+// Takes 1.2 s, reporting progress every 0.1 s like a long factorization would.
+void workSlowly(const ProgressCallback& progress) {
+  for (int i = 0; i < 12; ++i) {
+    if (progress && !progress(i / 12.0, "slow test stage")) throw Cancelled();
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
 
 ParameterSpec faultParameter() {
   return ParameterSpec::choice("fault", "error", kFaults, "how the method fails (none: it works)");
@@ -65,8 +76,9 @@ class FaultySelector : public HandleSelector {
 class FaultySolver : public WeightSolver {
  public:
   explicit FaultySolver(std::string fault) : fault_(std::move(fault)) {}
-  Eigen::MatrixXd solve(const Character& c, const Eigen::VectorXi&, const ProgressCallback&) override {
+  Eigen::MatrixXd solve(const Character& c, const Eigen::VectorXi&, const ProgressCallback& progress) override {
     raise(fault_, "solve");
+    if (fault_ == "slow") workSlowly(progress);
     const int K = c.skeleton.boneCount();
     Eigen::MatrixXd W = Eigen::MatrixXd::Constant(c.mesh.vertexCount() - (fault_ == "wrong-size" ? 1 : 0), K, 1.0 / K);
     if (fault_ == "nan" && W.size() > 0) W(0, 0) = std::numeric_limits<double>::quiet_NaN();
@@ -80,8 +92,9 @@ class FaultySolver : public WeightSolver {
 class FaultyDeformer : public Deformer {
  public:
   FaultyDeformer(std::string fault, std::string stage) : fault_(std::move(fault)), stage_(std::move(stage)) {}
-  void bind(const BindInput& input, const ProgressCallback&) override {
+  void bind(const BindInput& input, const ProgressCallback& progress) override {
     if (stage_ == "bind") raise(fault_, "bind");
+    if (fault_ == "slow") workSlowly(progress);
     rest_ = input.rest.V;
   }
   void deform(const SkeletonPose&, Eigen::MatrixXd& V) override {

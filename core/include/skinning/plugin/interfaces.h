@@ -10,7 +10,7 @@
 //   for each frame: pose = forwardKinematics(...);
 //                   Deformer::deform(pose, V)                     fast, per frame
 //
-// RULE: any change to these classes, to registry.h or to parameters.h must bump
+// RULE: any change to these classes, to registry.h, parameters.h or error.h must bump
 // SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
 #include <functional>
 #include <string>

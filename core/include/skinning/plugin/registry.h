@@ -14,7 +14,7 @@
 #include "skinning/plugin/interfaces.h"
 #include "skinning/plugin/parameters.h"
 
-// Bump whenever interfaces.h, parameters.h or this file change in any way.
+// Bump whenever interfaces.h, parameters.h, error.h or this file change in any way.
 #define SKINNING_PLUGIN_API_VERSION 4
 
 namespace skinning {
