@@ -6,6 +6,7 @@ add_library(skinning_core SHARED
   src/skeleton.cpp
   src/rotation.cpp
   src/animation.cpp
+  src/node_animation.cpp
   src/character.cpp
   src/synthetic.cpp
   src/session.cpp

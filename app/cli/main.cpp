@@ -82,8 +82,21 @@ void checkRoomForFrames(const fs::path& dir, long long frames, const Mesh& mesh)
 }
 
 std::string datasetArgument(const Arguments& args) {
-  if (args.positional().size() != 1) throw Error("expected exactly one dataset folder (DIR)");
+  if (args.positional().size() != 1) throw Error("expected exactly one character: a dataset folder or a file");
   return args.positional()[0];
+}
+
+// The character named on the command line: a course folder or a file (glTF, ...),
+// with the clip chosen by --animation N|NAME|all.
+Character characterArgument(const Arguments& args, const PluginManager& plugins) {
+  return loadCharacter(plugins.registry(), datasetArgument(args), args.value("animation", "all"));
+}
+
+// A character without any animation cannot be played.
+const Animation& animationOf(const Character& c) {
+  if (!c.animation)
+    throw Error(c.directory.string() + " has no animation (no pose.dmat, or no clip in the file); use --pose FILE");
+  return *c.animation;
 }
 
 // --duration D, or --rate R (reference frames per second), else the default.
@@ -118,13 +131,26 @@ double partitionOfUnityError(const Eigen::MatrixXd& W) {
 
 // Handles from --handles NAME (+ --handles-param), weights from --weights FILE or
 // --solver NAME (+ --solver-param); shared by the commands that need weights.
+// The handle selector when none is given: the reference handles of a dataset
+// folder that has them, else the project's own selector.
+std::string defaultHandles(const Character& c) {
+  std::error_code ec;
+  return fs::is_regular_file(c.handlesPath(), ec) ? "file" : "cylinder";
+}
+
 void prepareWeights(Session& session, const Arguments& args, const std::string& solverParamOption) {
   // Check every method and parameter of the command line before any work starts.
   const Registry& r = session.registry();
-  r.handleSelectors.parameters(args.value("handles", "file"), args.all("handles-param"), "handle selector");
-  if (!args.has("weights"))
-    r.weightSolvers.parameters(args.value("solver", "harmonic"), args.all(solverParamOption), "weight solver");
-  session.selectHandles({args.value("handles", "file"), args.all("handles-param")});
+  const std::string handles = args.value("handles", defaultHandles(session.character()));
+  r.handleSelectors.parameters(handles, args.all("handles-param"), "handle selector");
+  const std::string solverName = args.value("solver", "harmonic");
+  const bool ownWeights = !args.has("weights") &&
+                          r.weightSolvers.get(solverName, "weight solver").capabilities.usesCharacterWeights;
+  if (!args.has("weights")) r.weightSolvers.parameters(solverName, args.all(solverParamOption), "weight solver");
+  if (ownWeights && !args.has("handles"))
+    session.setHandles(Eigen::VectorXi::Constant(session.character().mesh.vertexCount(), -1));  // not needed
+  else
+    session.selectHandles({handles, args.all("handles-param")});
   if (auto file = args.value("weights")) {
     session.setWeights(io::readDmat(*file));
     std::cout << "weights: read " << *file << '\n';
@@ -152,6 +178,12 @@ int cmdPlugins(const Arguments&, PluginManager& plugins) {
   list(r.handleSelectors.all(), "handle-selector");
   list(r.weightSolvers.all(), "weight-solver");
   list(r.deformers.all(), "deformer");
+  for (const auto& p : r.characterReaders.all()) {
+    std::string extensions;
+    for (const auto& e : p.fileExtensions) extensions += (extensions.empty() ? "" : " ") + e;
+    std::cout << std::left << std::setw(16) << "reader" << std::setw(12) << p.name << p.library << " (" << extensions
+              << ")\n";
+  }
   if (r.handleSelectors.all().empty() && r.weightSolvers.all().empty() && r.deformers.all().empty()) {
     std::cout << "no plugins found; searched:\n";
     for (const auto& dir : PluginManager::defaultSearchPath()) std::cout << "  " << dir.string() << '\n';
@@ -200,9 +232,9 @@ int cmdDescribe(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
-int cmdInfo(const Arguments& args, PluginManager&) {
+int cmdInfo(const Arguments& args, PluginManager& plugins) {
   const fs::path dir = datasetArgument(args);
-  const Character c = Character::load(dir);
+  const Character c = characterArgument(args, plugins);
   const Components components = connectedComponents(c.mesh);
   const int K = c.skeleton.boneCount();
   std::cout << "dataset:              " << dir.string() << '\n'
@@ -214,8 +246,26 @@ int cmdInfo(const Arguments& args, PluginManager&) {
   for (std::size_t i = 0; i < c.skeleton.roots().size(); ++i) std::cout << (i ? " " : "") << c.skeleton.roots()[i];
   std::cout << ")\n"
             << "reference frames:     " << (c.animation ? c.animation->frameCount() : 0) << '\n'
-            << "example poses:        " << c.examples.size() << '\n';
-  if (!fs::exists(c.handlesPath())) {
+            << "example poses:        " << c.examples.size() << '\n'
+            << "weights:              "
+            << (c.weights ? "present (" + std::to_string(c.weights->cols()) + " bones; --solver file uses them)"
+                          : std::string("none of its own"))
+            << '\n';
+  if (!c.clips.empty()) {
+    std::cout << "animation clips:      " << c.clips.size() << '\n';
+    for (std::size_t i = 0; i < c.clips.size(); ++i)
+      std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatNumber(c.clips[i].clip->duration())
+                << " s, " << c.clips[i].clip->keyTimes().size() << " keys\n";
+    std::cout << "playing:              " << args.value("animation", "all") << " ("
+              << formatNumber(c.animation->defaultDuration()) << " s)\n";
+  }
+  if (!c.boneNames.empty()) {
+    std::cout << "bone names:          ";
+    for (int k = 0; k < K; ++k) std::cout << ' ' << k << ':' << c.boneNames[static_cast<std::size_t>(k)];
+    std::cout << '\n';
+  }
+  std::error_code ec;
+  if (!fs::is_regular_file(c.handlesPath(), ec)) {
     std::cout << "handles:              none (no handles.dmat)\n";
     return 0;
   }
@@ -267,12 +317,11 @@ void writeFrameFolder(const fs::path& dir, const std::string& prefix, long long 
     std::cout << "removed " << stale << " " << prefix << "*.obj files of an earlier run from " << dir.string() << '\n';
 }
 
-int cmdSkeleton(const Arguments& args, PluginManager&) {
+int cmdSkeleton(const Arguments& args, PluginManager& plugins) {
   checkOutputOptions(args);
   checkFrameOptions(args);
-  const Character c = Character::load(datasetArgument(args));
-  if (!c.animation) throw Error("dataset has no pose.dmat");
-  const double duration = animationDuration(args, *c.animation);
+  const Character c = characterArgument(args, plugins);
+  const double duration = animationDuration(args, animationOf(c));
   const bool loop = args.has("loop");
   const bool asMesh = args.has("mesh");
   const double radius = 0.01 * boundingBoxDiagonal(c.mesh.V);
@@ -311,8 +360,8 @@ int cmdSkeleton(const Arguments& args, PluginManager&) {
 
 int cmdHandles(const Arguments& args, PluginManager& plugins) {
   checkOutputOptions(args);
-  Session session(plugins.registry(), Character::load(datasetArgument(args)));
-  const std::string name = args.value("handles", "file");
+  Session session(plugins.registry(), characterArgument(args, plugins));
+  const std::string name = args.value("handles", defaultHandles(session.character()));
   session.selectHandles({name, args.all("param")});
   const int K = session.character().skeleton.boneCount();
   const std::vector<int> counts = handleCounts(session.handles(), K);
@@ -347,7 +396,7 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
 int cmdWeights(const Arguments& args, PluginManager& plugins) {
   const std::string out = args.required("out");
   checkOutputOptions(args);
-  Session session(plugins.registry(), Character::load(datasetArgument(args)));
+  Session session(plugins.registry(), characterArgument(args, plugins));
   prepareWeights(session, args, "param");
   io::writeDmat(out, session.weights());
   std::cout << "wrote " << session.weights().rows() << " x " << session.weights().cols() << " weights to " << out
@@ -394,14 +443,13 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
   } else {
     checkFrameOptions(args);
   }
-  Session session(plugins.registry(), Character::load(datasetArgument(args)));
+  Session session(plugins.registry(), characterArgument(args, plugins));
   const std::string deformer = args.value("deformer", "lbs");
   plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
   const Character& c = session.character();
   double duration = 0;
   if (!args.has("pose")) {
-    if (!c.animation) throw Error("dataset has no pose.dmat; use --pose FILE");
-    duration = animationDuration(args, *c.animation);
+    duration = animationDuration(args, animationOf(c));
     if (!args.has("out-dir")) timeArgument(args, duration);  // checked before the solve
   }
   const PoseParameters pose = args.has("pose") ? loadPose(c.skeleton, args.required("pose")) : PoseParameters();
@@ -434,7 +482,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
 int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   const fs::path dir = args.required("out-dir");
   checkOutputOptions(args);
-  Session session(plugins.registry(), Character::load(datasetArgument(args)));
+  Session session(plugins.registry(), characterArgument(args, plugins));
   const std::string deformer = args.value("deformer", "context");
   plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
   prepareWeights(session, args, "solver-param");
@@ -480,12 +528,12 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   };
   std::cout << "== skinning demo on " << fs::weakly_canonical(dir).string() << "\n\n-- plugins\n";
   cmdPlugins(args, plugins);
-  Session session(plugins.registry(), Character::load(dir));
+  Session session(plugins.registry(), loadCharacter(plugins.registry(), dir));
   const Character& c = session.character();
   std::cout << "\n-- character: " << c.mesh.vertexCount() << " vertices, " << c.mesh.faceCount() << " faces, "
             << c.skeleton.boneCount() << " bones, " << (c.animation ? c.animation->frameCount() : 0)
             << " reference frames, " << c.examples.size() << " example poses\n";
-  if (!c.animation) throw Error("the demo needs an animation (pose.dmat)");
+  animationOf(c);  // the demo plays the animation
 
   std::cout << "\n-- handles\n";
   const std::string selector = fs::exists(c.handlesPath()) ? "file" : "geometric";
@@ -543,7 +591,8 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
-const std::vector<std::string> kWeightOptions = {"handles", "handles-param", "solver", "solver-param", "weights"};
+const std::vector<std::string> kWeightOptions = {"handles", "handles-param", "solver", "solver-param", "weights",
+                                                 "animation"};
 
 std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -560,32 +609,32 @@ std::vector<Command> commands() {
        cmdPlugins},
       {"describe", "skinning describe [NAME...]", "describe plugins and their parameters", {}, {}, cmdDescribe},
       {"info",
-       "skinning info DIR",
-       "counts of a dataset: vertices, faces, components, bones, roots, frames, handles per bone",
-       {},
+       "skinning info DIR|MODEL [--animation N|NAME|all]",
+       "counts of a character: vertices, faces, components, bones, roots, frames, clips, weights, handles per bone",
+       {"animation"},
        {},
        cmdInfo},
       {"skeleton",
-       "skinning skeleton DIR [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N "
+       "skinning skeleton DIR|MODEL [--animation N|NAME|all] [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N "
        "--out-dir DIR)",
        "posed skeleton (joints as OBJ vertices, bones as 'l' lines; --mesh: cylinders and spheres)",
-       {"duration", "rate", "time", "out", "frames", "out-dir"},
+       {"duration", "rate", "time", "out", "frames", "out-dir", "animation"},
        {"loop", "mesh"},
        cmdSkeleton},
       {"handles",
-       "skinning handles DIR [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
+       "skinning handles DIR|MODEL [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
        "select handle vertices; per-bone counts or a comparison table (IoU, coverage)",
-       {"handles", "param", "compare-to", "out"},
+       {"handles", "param", "compare-to", "out", "animation"},
        {},
        cmdHandles},
       {"weights",
-       "skinning weights DIR [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat",
+       "skinning weights DIR|MODEL [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat",
        "solve skinning weights and write them (#V x K .dmat)",
-       {"handles", "handles-param", "solver", "param", "out"},
+       {"handles", "handles-param", "solver", "param", "out", "animation"},
        {},
        cmdWeights},
       {"deform",
-       "skinning deform DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
+       "skinning deform DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
        "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | "
        "--pose POSE.dmat --out FILE.obj)\n"
        "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "

@@ -40,7 +40,7 @@ constexpr double kMaxPitch = 89.0;
 const std::vector<std::string> kColorModes = {"shading", "handles", "handle", "weights", "bones"};
 
 constexpr const char* kUsage =
-    "usage: skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
+    "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
     "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]\n"
@@ -109,6 +109,7 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
   settings.showSkeleton = !args.has("no-skeleton");
   settings.showMesh = !args.has("no-mesh");
   settings.staticMesh = QString::fromStdString(args.value("obj", ""));
+  settings.animation = args.value("animation", "all");
   if (auto size = args.value("size")) parseSize(*size);
   args.integer("frames", 48, 2, kMaxFrames);
   if (args.has("frames") && !args.has("record")) throw Error("--frames is only used with --record FILE.gif");
@@ -120,8 +121,9 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
 }
 
 // Loads the character and checks the options that depend on it (--bone, --time).
-void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& settings) {
-  settings.character = std::make_shared<Character>(Character::load(settings.dataset.toStdString()));
+void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& settings, const Registry& registry) {
+  settings.character = std::make_shared<Character>(
+      loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
   const Character& c = *settings.character;
   const int bones = c.skeleton.boneCount();
   if (bones < 1) throw Error(settings.dataset.toStdString() + ": the character has no bones");
@@ -151,7 +153,8 @@ void checkFrame(const gui::MainWindow& window, const QImage& image, double t) {
 
 int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   gui::ViewerSettings settings = parseSettings(args);
-  checkAgainstCharacter(args, settings);
+  plugins.loadDefaultPaths();  // character readers are plugins too
+  checkAgainstCharacter(args, settings, plugins.registry());
   const auto screenshot = args.value("screenshot");
   const auto record = args.value("record");
 
@@ -167,7 +170,6 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   char* qtArgv[] = {program, nullptr};
   QApplication app(qtArgc, qtArgv);
 
-  plugins.loadDefaultPaths();
   gui::MainWindow window(plugins, settings);
   if (auto size = args.value("size")) window.resize(parseSize(*size));
   window.show();
@@ -218,7 +220,7 @@ int main(int argc, char** argv) {
     const cli::Arguments args(
         argc, argv, 1,
         {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "color",
-         "bone", "duration", "time", "yaw", "pitch", "size", "screenshot", "record", "frames", "obj"},
+         "bone", "duration", "time", "yaw", "pitch", "size", "screenshot", "record", "frames", "obj", "animation"},
         {"no-skeleton", "no-mesh"});
     if (args.helpRequested()) {
       std::cout << kUsage;

@@ -119,8 +119,14 @@ QWidget* MainWindow::buildControls() {
   datasetLabel_->setWordWrap(true);
   auto* open = new QPushButton("Open folder...");
   connect(open, &QPushButton::clicked, this, &MainWindow::chooseDataset);
+  auto* openFile = new QPushButton("Open file...");
+  openFile->setToolTip("A character file that a loaded reader plugin takes (glTF, ...); every clip plays together");
+  connect(openFile, &QPushButton::clicked, this, &MainWindow::chooseFile);
   dataLayout->addWidget(datasetLabel_);
-  dataLayout->addWidget(open);
+  auto* buttons = new QHBoxLayout;
+  buttons->addWidget(open);
+  buttons->addWidget(openFile);
+  dataLayout->addLayout(buttons);
   layout->addWidget(data);
 
   // name: the object name prefix of the combo box and the form (for tests and scripts).
@@ -278,6 +284,19 @@ void MainWindow::chooseDataset() {
   if (!dir.isEmpty()) loadDataset(dir);
 }
 
+void MainWindow::chooseFile() {
+  QStringList patterns;
+  for (const auto& reader : plugins_.registry().characterReaders.all())
+    for (const auto& e : reader.fileExtensions) patterns << "*" + QString::fromStdString(e);
+  if (patterns.isEmpty()) {
+    appendLog("error: no character reader plugin is loaded (see 'skinning plugins')");
+    return;
+  }
+  const QString file = QFileDialog::getOpenFileName(this, "Open a character file", QFileInfo(settings_.dataset).path(),
+                                                    "Characters (" + patterns.join(' ') + ")");
+  if (!file.isEmpty()) loadDataset(file);
+}
+
 double MainWindow::initialDuration(const Character& c, double requested) {
   const double D = requested > 0 ? requested : c.animation ? c.animation->defaultDuration() : 2.0;
   return std::clamp(D, kMinDuration, kMaxDuration);
@@ -286,7 +305,7 @@ double MainWindow::initialDuration(const Character& c, double requested) {
 void MainWindow::loadDataset(const QString& dir) {
   std::shared_ptr<Character> loaded;
   try {
-    loaded = std::make_shared<Character>(Character::load(dir.toStdString()));
+    loaded = std::make_shared<Character>(loadCharacter(plugins_.registry(), dir.toStdString(), settings_.animation));
   } catch (...) {
     // The current character (if any) stays.
     lastError_ = QString::fromStdString(currentExceptionMessage());

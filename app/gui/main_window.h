@@ -38,7 +38,8 @@ namespace skinning::gui {
 
 // Initial state, also used by the headless --screenshot/--record modes.
 struct ViewerSettings {
-  QString dataset;
+  QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)
+  std::string animation = "all";    // clip of an imported file: "all", an index or a name
   MethodChoice handles{"file", {}};
   MethodChoice solver{"harmonic", {}};
   MethodChoice deformer{"lbs", {}};
@@ -82,6 +83,7 @@ class MainWindow : public QMainWindow {
 
  private slots:
   void chooseDataset();
+  void chooseFile();
   void rebuild();
   void pipelineFinished();
   void tick();

@@ -37,26 +37,67 @@ PoseParameters PoseParameters::rest(int boneCount) {
   return p;
 }
 
+bool PoseParameters::hasStretch(double tolerance) const {
+  for (const auto& S : stretch)
+    if ((S - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > tolerance) return true;
+  return false;
+}
+
 SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& parameters) {
   const int K = skeleton.boneCount();
   if (static_cast<int>(parameters.local.size()) != K)
     throw Error("forward kinematics: pose has " + std::to_string(parameters.local.size()) + " rotations for " +
                 std::to_string(K) + " bones");
+  if (!parameters.translation.empty() && static_cast<int>(parameters.translation.size()) != K)
+    throw Error("forward kinematics: pose has " + std::to_string(parameters.translation.size()) +
+                " joint translations for " + std::to_string(K) + " bones");
+  if (!parameters.stretch.empty() && static_cast<int>(parameters.stretch.size()) != K)
+    throw Error("forward kinematics: pose has " + std::to_string(parameters.stretch.size()) + " joint stretches for " +
+                std::to_string(K) + " bones");
   SkeletonPose pose;
   pose.parameters = parameters;
   pose.bones.resize(static_cast<std::size_t>(K));
+  pose.affine.resize(static_cast<std::size_t>(K));
+  pose.stretched = parameters.hasStretch();
   // Relative to the object origin first; the world translation is added at the end.
   for (int b : skeleton.topologicalOrder()) {
     const Eigen::Vector3d head = skeleton.heads().row(b).transpose();
+    const Eigen::Vector3d movedRestHead = parameters.translation.empty() ? head : Eigen::Vector3d(head + parameters.translation[b]);
     const int p = skeleton.parent(b);
-    const Eigen::Quaterniond parentRotation = p >= 0 ? pose.bones[p].rotation : Eigen::Quaterniond::Identity();
-    const Eigen::Vector3d movedHead = p >= 0 ? pose.bones[p].apply(head) : head;
+    Eigen::Matrix<double, 3, 4>& X = pose.affine[b];
     RigidTransform& T = pose.bones[b];
-    T.rotation = (parentRotation * parameters.local[b]).normalized();
+    if (!pose.stretched) {
+      // Rigid: the same arithmetic as the course's FK, so its results are unchanged.
+      const Eigen::Quaterniond parentRotation = p >= 0 ? pose.bones[p].rotation : Eigen::Quaterniond::Identity();
+      const Eigen::Vector3d movedHead = p >= 0 ? pose.bones[p].apply(movedRestHead) : movedRestHead;
+      T.rotation = (parentRotation * parameters.local[b]).normalized();
+      T.translation = movedHead - T.rotation * head;
+      X.leftCols<3>() = T.rotation.toRotationMatrix();
+      X.col(3) = T.translation;
+      continue;
+    }
+    const Eigen::Matrix3d parentA = p >= 0 ? Eigen::Matrix3d(pose.affine[p].leftCols<3>()) : Eigen::Matrix3d::Identity();
+    const Eigen::Vector3d movedHead =
+        p >= 0 ? Eigen::Vector3d(pose.affine[p].leftCols<3>() * movedRestHead + pose.affine[p].col(3)) : movedRestHead;
+    const Eigen::Matrix3d S = parameters.stretch.empty() ? Eigen::Matrix3d::Identity() : parameters.stretch[b];
+    const Eigen::Matrix3d A = parentA * parameters.local[b].toRotationMatrix() * S;
+    X.leftCols<3>() = A;
+    X.col(3) = movedHead - A * head;
+    T.rotation = rotationOfPolarDecomposition(A);
     T.translation = movedHead - T.rotation * head;
   }
-  for (auto& T : pose.bones) T.translation += parameters.worldTranslation;
+  for (int b = 0; b < K; ++b) {
+    pose.bones[b].translation += parameters.worldTranslation;
+    pose.affine[b].col(3) += parameters.worldTranslation;
+  }
   return pose;
+}
+
+void StretchWarning::check(const SkeletonPose& pose, const std::string& deformer) {
+  if (!pose.stretched || warned_) return;
+  warned_ = true;
+  warn(deformer + ": the pose scales some joints; this deformer follows only their rigid part (rotation and "
+       "translation), linear blend skinning follows the full transform");
 }
 
 void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::MatrixXd& heads, Eigen::MatrixXd& tails) {
@@ -64,8 +105,9 @@ void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::Matri
   heads.resize(K, 3);
   tails.resize(K, 3);
   for (int b = 0; b < K; ++b) {
-    heads.row(b) = pose.bones[b].apply(skeleton.heads().row(b).transpose()).transpose();
-    tails.row(b) = pose.bones[b].apply(skeleton.tails().row(b).transpose()).transpose();
+    const auto& X = pose.affine[b];
+    heads.row(b) = (X.leftCols<3>() * skeleton.heads().row(b).transpose() + X.col(3)).transpose();
+    tails.row(b) = (X.leftCols<3>() * skeleton.tails().row(b).transpose() + X.col(3)).transpose();
   }
 }
 
@@ -138,6 +180,27 @@ Animation::Animation(int boneCount, std::vector<Eigen::Quaterniond> rotations, E
     throw Error("animation: expected " + std::to_string(frameCount_) + " x 3 world translations");
 }
 
+PoseClip::~PoseClip() = default;
+
+Animation::Animation(std::shared_ptr<const PoseClip> clip) : clip_(std::move(clip)) {
+  if (!clip_) throw Error("animation: no clip");
+  boneCount_ = clip_->boneCount();
+  keyTimes_ = clip_->keyTimes();
+  if (keyTimes_.empty()) keyTimes_ = {0.0};
+  frameCount_ = static_cast<int>(keyTimes_.size());
+  worldTranslations_ = Eigen::MatrixXd::Zero(frameCount_, 3);
+  rotations_.reserve(static_cast<std::size_t>(frameCount_) * boneCount_);
+  for (double t : keyTimes_) {
+    const PoseParameters p = clip_->at(t);
+    rotations_.insert(rotations_.end(), p.local.begin(), p.local.end());
+  }
+}
+
+double Animation::defaultDuration() const {
+  if (clip_) return clip_->duration() > 0 ? clip_->duration() : 2.0;
+  return std::max(2.0, (frameCount_ - 1) / 30.0);
+}
+
 Animation Animation::load(const Skeleton& skeleton, const std::filesystem::path& posePath,
                           const std::filesystem::path& rootposPath) {
   const int K = skeleton.boneCount();
@@ -159,6 +222,7 @@ Animation Animation::load(const Skeleton& skeleton, const std::filesystem::path&
 }
 
 PoseParameters Animation::frame(int l) const {
+  if (clip_) return clip_->at(keyTimes_[static_cast<std::size_t>(l)]);
   PoseParameters p;
   p.local.assign(rotations_.begin() + static_cast<std::ptrdiff_t>(l) * boneCount_,
                  rotations_.begin() + static_cast<std::ptrdiff_t>(l + 1) * boneCount_);
@@ -174,6 +238,7 @@ PoseParameters Animation::sample(double t, double duration, bool loop) const {
     if (t < 0) t += duration;
   }
   t = std::clamp(t, 0.0, duration);
+  if (clip_) return clip_->at(t * clip_->duration() / duration);
   const double position = t / duration * (frameCount_ - 1);
   const int l0 = std::min(static_cast<int>(std::floor(position)), frameCount_ - 2);
   const double s = position - l0;

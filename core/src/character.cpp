@@ -66,6 +66,11 @@ Character Character::load(const std::filesystem::path& directory) {
     example.pose = loadPose(c.skeleton, posePath);
     c.examples.push_back(std::move(example));
   }
+  if (optionalFile(directory / "W.dmat")) {
+    Eigen::MatrixXd W = io::readDmat(directory / "W.dmat");
+    io::expectShape(directory / "W.dmat", W.rows(), W.cols(), c.mesh.vertexCount(), c.skeleton.boneCount());
+    c.weights = std::move(W);
+  }
   return c;
 }
 

@@ -1,8 +1,12 @@
 #include "skinning/session.h"
 
+#include <algorithm>
+#include <cctype>
 #include <new>
 
 #include "skinning/error.h"
+#include "skinning/io/number_parsing.h"
+#include "skinning/node_animation.h"
 
 namespace skinning {
 namespace {
@@ -30,6 +34,74 @@ std::string sizeText(const Character& c) {
 }
 
 }  // namespace
+
+Character loadCharacter(const Registry& registry, const std::filesystem::path& path, const std::string& animation,
+                        const std::string& reader) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec) && reader.empty()) return Character::load(path);
+  if (!fs::exists(path, ec)) throw FileError(path.string(), 0, "no such file or folder");
+  std::string extension = path.extension().string();
+  for (char& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const CharacterReaderInfo* chosen = nullptr;
+  if (!reader.empty()) {
+    chosen = &registry.characterReaders.get(reader, "character reader");
+  } else {
+    std::string known;
+    for (const auto& info : registry.characterReaders.all()) {
+      for (const auto& e : info.fileExtensions) known += " " + e;
+      const bool takes = std::find(info.fileExtensions.begin(), info.fileExtensions.end(), extension) !=
+                         info.fileExtensions.end();
+      if (takes && (!chosen || info.fileExtensions.size() < chosen->fileExtensions.size())) chosen = &info;
+    }
+    if (!chosen)
+      throw FileError(path.string(), 0,
+                      "no character reader for '" + extension + "' files (loaded readers take:" +
+                          (known.empty() ? " none" : known) + "; a course dataset is a folder)");
+  }
+  auto instance = callPlugin("character reader", chosen->name, "being created",
+                             [&] { return chosen->create(chosen->defaults()); });
+  Character c = callPlugin("character reader", chosen->name, "reading " + path.string(),
+                           [&] { return instance->read(path); });
+  const int K = c.skeleton.boneCount();
+  if (c.weights && (c.weights->rows() != c.mesh.vertexCount() || c.weights->cols() != K || !c.weights->allFinite()))
+    throw Error("character reader '" + chosen->name + "' returned weights that are not a finite #V x K matrix");
+  for (const auto& clip : c.clips)
+    if (!clip.clip || clip.clip->boneCount() != K)
+      throw Error("character reader '" + chosen->name + "' returned clip '" + clip.name + "' for another skeleton");
+  c.animation.reset();
+  if (c.clips.empty()) return c;
+  if (animation.empty() || animation == "all") {
+    if (c.clips.size() == 1) {
+      c.animation = Animation(c.clips.front().clip);
+      return c;
+    }
+    std::vector<std::shared_ptr<const NodeAnimation>> nodeClips;
+    for (const auto& clip : c.clips)
+      if (auto n = std::dynamic_pointer_cast<const NodeAnimation>(clip.clip)) nodeClips.push_back(n);
+    if (nodeClips.size() != c.clips.size())
+      throw Error(path.string() + ": --animation all needs clips of one node hierarchy; choose one by index or name");
+    c.animation = Animation(NodeAnimation::combine(nodeClips, c.skeleton));
+    return c;
+  }
+  long long index = -1;
+  if (io::parseInteger(animation, index) == io::NumberStatus::Ok) {
+    if (index < 0 || index >= static_cast<long long>(c.clips.size()))
+      throw Error(path.string() + ": animation " + animation + " does not exist (the file has " +
+                  std::to_string(c.clips.size()) + " clips, 0.." + std::to_string(c.clips.size() - 1) + ")");
+    c.animation = Animation(c.clips[static_cast<std::size_t>(index)].clip);
+    return c;
+  }
+  std::string names;
+  for (const auto& clip : c.clips) {
+    if (clip.name == animation) {
+      c.animation = Animation(clip.clip);
+      return c;
+    }
+    names += (names.empty() ? "" : ", ") + ("'" + clip.name + "'");
+  }
+  throw Error(path.string() + ": no animation named '" + animation + "' (clips: " + names + ")");
+}
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

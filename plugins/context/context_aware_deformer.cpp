@@ -335,6 +335,7 @@ void ContextAwareDeformer::bindFaceMode(const BindInput& input) {
 }
 
 void ContextAwareDeformer::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  stretchWarning_.check(pose, "context");
   if (!bound_) throw Error("context: deform() called before bind()");
   if (static_cast<int>(pose.bones.size()) != sparse_.boneCount())
     throw Error("context: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +

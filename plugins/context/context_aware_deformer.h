@@ -84,6 +84,7 @@ class ContextAwareDeformer : public Deformer {
   static DeformerInfo info();
 
  private:
+  StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
   bool faceMode() const { return options_.mode != ContextOptions::Mode::Vertex; }
   double poseDistance(const SkeletonPose& a, const SkeletonPose& b) const;
   double kernel(double r) const;

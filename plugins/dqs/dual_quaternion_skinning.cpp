@@ -93,6 +93,7 @@ void DualQuaternionSkinning::bind(const BindInput& input, const ProgressCallback
 }
 
 void DualQuaternionSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  stretchWarning_.check(pose, "dqs");
   if (!bound_) throw Error("dqs: deform() called before bind()");
   const int K = weights_.boneCount();
   if (static_cast<int>(pose.bones.size()) != K)

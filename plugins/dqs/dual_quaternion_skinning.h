@@ -41,6 +41,7 @@ class DualQuaternionSkinning : public Deformer {
   static DeformerInfo info();
 
  private:
+  StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
   DualQuaternionOptions options_;
   Eigen::MatrixXd rest_;  // #V x 3
   SparseWeights weights_;

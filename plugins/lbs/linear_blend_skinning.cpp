@@ -23,7 +23,7 @@ void LinearBlendSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   if (static_cast<int>(pose.bones.size()) != weights_.boneCount())
     throw Error("lbs: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +
                 std::to_string(weights_.boneCount()));
-  packBoneMatrices(pose.bones, bones_);
+  packBoneMatrices(pose, bones_);  // the full affine transforms: LBS follows scaling joints
   linearBlend(weights_, bones_, rest_, V);
 }
 

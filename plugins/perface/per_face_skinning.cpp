@@ -28,6 +28,7 @@ void PerFaceSkinning::bind(const BindInput& input, const ProgressCallback& progr
 }
 
 void PerFaceSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  stretchWarning_.check(pose, "perface");
   if (!bound_) throw Error("perface: deform() called before bind()");
   if (static_cast<int>(pose.bones.size()) != blender_.weights().boneCount())
     throw Error("perface: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +

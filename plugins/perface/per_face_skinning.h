@@ -42,6 +42,7 @@ class PerFaceSkinning : public Deformer {
   static DeformerInfo info();
 
  private:
+  StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
   Mesh rest_;
   FaceRotationBlender blender_;
   PoissonStitching stitching_;

@@ -24,6 +24,7 @@ void RigidSkinning::bind(const BindInput& input, const ProgressCallback&) {
 }
 
 void RigidSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  stretchWarning_.check(pose, "rigid");
   // Rotation matrices once per frame, not once per vertex.
   std::vector<Eigen::Matrix3d> R(pose.bones.size());
   for (std::size_t k = 0; k < R.size(); ++k) R[k] = pose.bones[k].rotation.toRotationMatrix();

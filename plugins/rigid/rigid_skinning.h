@@ -21,6 +21,7 @@ class RigidSkinning : public Deformer {
   static DeformerInfo info();
 
  private:
+  StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
   Eigen::MatrixXd rest_;      // #V x 3 rest positions
   Eigen::VectorXi bone_;      // #V, the bone each vertex follows
   int unweighted_ = 0;        // vertices whose weights are all zero

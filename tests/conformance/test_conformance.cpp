@@ -276,7 +276,30 @@ INSTANTIATE_TEST_SUITE_P(Plugins, HandleSelectorConformance,
 
 // ---- WeightSolver ----------------------------------------------------------------------
 
-class WeightSolverConformance : public PluginConformance<WeightSolver> {};
+class WeightSolverConformance : public PluginConformance<WeightSolver> {
+ protected:
+  bool usesCharacterWeights() const { return info().capabilities.usesCharacterWeights; }
+  // A solver that returns the character's own weights gets a character that has
+  // some (smooth along the tube's axis), and is not held to the handle contract.
+  Character prepared(const Character& c) const {
+    Character copy = c;
+    if (!usesCharacterWeights()) return copy;
+    const int K = c.skeleton.boneCount();
+    Eigen::MatrixXd W(c.mesh.vertexCount(), K);
+    for (Eigen::Index i = 0; i < W.rows(); ++i)
+      for (int k = 0; k < K; ++k) W(i, k) = 1.0 / (1.0 + (c.mesh.V.row(i) - c.skeleton.heads().row(k)).squaredNorm());
+    copy.weights = W;
+    return copy;
+  }
+  Eigen::VectorXi contractHandles(const Eigen::VectorXi& handles) const {
+    return usesCharacterWeights() ? Eigen::VectorXi::Constant(handles.size(), -1) : handles;
+  }
+  void solveAndCheck(const Character& c, const Eigen::VectorXi& handles, const ProgressCallback& progress = {}) {
+    const Character input = prepared(c);
+    const Eigen::MatrixXd W = make()->solve(input, handles, progress);
+    checkWeights(W, input, contractHandles(handles));
+  }
+};
 
 TEST_P(WeightSolverConformance, DeclarationIsConsistent) {
   SKIP_IF_NONE_LOADED("weight solver");
@@ -286,8 +309,7 @@ TEST_P(WeightSolverConformance, DeclarationIsConsistent) {
 TEST_P(WeightSolverConformance, PartitionOfUnityOnTheTube) {
   SKIP_IF_NONE_LOADED("weight solver");
   ProgressLog progress;
-  const Eigen::MatrixXd W = make()->solve(tube().character(), tube().tube.handles, progress.callback());
-  checkWeights(W, tube().character(), tube().tube.handles);
+  solveAndCheck(tube().character(), tube().tube.handles, progress.callback());
   progress.expectValid();
 }
 
@@ -298,14 +320,14 @@ TEST_P(WeightSolverConformance, BonesWithoutHandlesAreAllowed) {
   Eigen::VectorXi handles = tube().tube.handles;
   for (Eigen::Index i = 0; i < handles.size(); ++i)
     if (handles(i) == 1) handles(i) = -1;
-  checkWeights(make()->solve(tube().character(), handles), tube().character(), handles);
+  solveAndCheck(tube().character(), handles);
 }
 
 TEST_P(WeightSolverConformance, PartitionOfUnityOnTheHand) {
   SKIP_IF_NONE_LOADED("weight solver");
   SKINNING_REQUIRE_DATASET(hand, "hand");
   const Eigen::VectorXi& handles = skinning::test::referenceHandles("hand");
-  checkWeights(make()->solve(*hand, handles), *hand, handles);
+  solveAndCheck(*hand, handles);
 }
 
 TEST_P(WeightSolverConformance, CancellationIsHonoured) {
@@ -314,7 +336,7 @@ TEST_P(WeightSolverConformance, CancellationIsHonoured) {
   progress.answer = false;
   bool cancelled = false;
   try {
-    make()->solve(tube().character(), tube().tube.handles, progress.callback());
+    make()->solve(prepared(tube().character()), tube().tube.handles, progress.callback());
   } catch (const Cancelled&) {
     cancelled = true;
   }

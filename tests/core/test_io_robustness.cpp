@@ -1,4 +1,4 @@
-// Every reader (OBJ, .skel, .tgf, .dmat) fed truncated files, random bytes and
+// Every reader (OBJ, .skel, .tgf, .dmat text and binary) fed truncated files, random bytes and
 // mutated valid files: each call must either succeed or throw skinning::Error;
 // never crash, hang or throw anything else. Seeded and bounded, so it is fast
 // and reproducible; the failing input is written next to the message. One test
@@ -38,6 +38,9 @@ struct Reader {
   std::string extension;
   // Reads the file; returns a count of the items read (vertices, bones, values).
   std::function<Eigen::Index(const fs::path&)> read;
+  // Its seed is a binary .dmat: raw bytes after the headers, so line-ending
+  // conversions corrupt it and any cut into the data must be refused.
+  bool binary = false;
 };
 
 std::vector<Reader> readers() {
@@ -47,6 +50,8 @@ std::vector<Reader> readers() {
       {"tgf", ".tgf", [](const fs::path& p) { return Eigen::Index(io::readTgf(p).boneCount()); }},
       {"dmat", ".dmat", [](const fs::path& p) { return io::readDmat(p).size(); }},
       {"dmat-int", ".dmat", [](const fs::path& p) { return io::readDmatInt(p).size(); }},
+      {"dmat-binary", ".dmat", [](const fs::path& p) { return io::readDmat(p).size(); }, true},
+      {"dmat-int-binary", ".dmat", [](const fs::path& p) { return io::readDmatInt(p).size(); }, true},
   };
 }
 
@@ -91,12 +96,16 @@ std::map<std::string, std::string> syntheticSeeds(const TempDir& dir) {
   for (int i = 0; i < 4; ++i) Q.row(i) = quaternionToXYZW(c.animation->rotation(i / 2, i % 2));
   io::writeDmat(dir.path() / "s.dmat", Q);
   io::writeDmat(dir.path() / "h.dmat", Eigen::MatrixXi(tube.handles));
+  io::writeDmatBinary(dir.path() / "sb.dmat", Q);
+  io::writeDmatBinary(dir.path() / "hb.dmat", Eigen::MatrixXi(tube.handles).cast<double>());
   return {
       {"obj", "# seed\nvt 0 0\n" + skinning::test::readFile(dir.path() / "s.obj") + "f 1/1/1 2/1/1 3/1/1\n"},
       {"skel", skinning::test::readFile(dir.path() / "s.skel")},
       {"tgf", "1 0 0 0\n2 0 1 0\n3 0 2 0\n4 1 1 0\n#\n1 2 1 0\n2 3 1 0\n2 4 0 1\n#\n"},
       {"dmat", skinning::test::readFile(dir.path() / "s.dmat")},
       {"dmat-int", skinning::test::readFile(dir.path() / "h.dmat")},
+      {"dmat-binary", skinning::test::readFile(dir.path() / "sb.dmat")},
+      {"dmat-int-binary", skinning::test::readFile(dir.path() / "hb.dmat")},
   };
 }
 
@@ -143,13 +152,19 @@ void checkTruncations(const Reader& r, const std::string& content, const std::st
   WarningCollector quiet;  // rejected faces of cut files
   const bool deep = r.name != "obj" || content.size() <= 256 * 1024;
   const std::size_t lastValue = lastTokenStart(content);
+  // Binary: every cut after "0 0\n" and before the end loses header or data bytes
+  // ("0 0" and "0 0\n" alone are an empty text matrix, as in libigl).
+  const std::size_t binaryStart = content.find('\n') + 1;
   for (std::size_t offset : truncationOffsets(content.size(), deep, rng)) {
     const std::string prefix = content.substr(0, offset);
     const std::string where = label + " truncated at " + std::to_string(offset);
     Eigen::Index count = -1;
     const Outcome outcome = feed(r, dir, prefix, where, &count);
-    if (r.extension == ".dmat" && offset < lastValue) {
+    if (r.extension == ".dmat" && !r.binary && offset < lastValue) {
       EXPECT_EQ(outcome, Outcome::Error) << where << ": a .dmat missing values must be refused";
+    }
+    if (r.binary && offset > binaryStart) {
+      EXPECT_EQ(outcome, Outcome::Error) << where << ": a binary .dmat missing bytes must be refused";
     }
     if (outcome != Outcome::Success) continue;
     if (r.name == "obj") {
@@ -230,6 +245,15 @@ std::vector<std::pair<std::string, std::string>> encodingVariants(const std::str
           {"mixed", mixed}};
 }
 
+// The variants of encodingVariants() that `r` must read like its seed: all of them
+// for text, the LF file and the byte-order mark for binary (converting the line
+// endings of a binary .dmat corrupts it; the reader refuses those).
+std::vector<std::pair<std::string, std::string>> variantsFor(const Reader& r, const std::string& lf) {
+  auto variants = encodingVariants(lf);
+  if (r.binary) variants.resize(2);
+  return variants;
+}
+
 // The time-bounded loop's inputs: a fixed sequence for a fixed seed. Input i
 // mutates seed file i mod n (every reader's seed in every encoding variant, in
 // turn), once or stacked, and sometimes inserts a line-ending or encoding byte
@@ -244,7 +268,7 @@ class MutationStream {
 
   MutationStream(const std::map<std::string, std::string>& seeds, std::uint32_t seed) : rng_(seed), seed_(seed) {
     for (const auto& [name, content] : seeds)
-      for (auto& [variant, text] : encodingVariants(content)) files_.push_back({&reader(name), variant, text});
+      for (auto& [variant, text] : variantsFor(reader(name), content)) files_.push_back({&reader(name), variant, text});
   }
 
   std::size_t fileCount() const { return files_.size(); }
@@ -353,7 +377,7 @@ TEST(ReaderRobustness, EncodingVariantsOfTheSeedsReadLikeTheSeeds) {
     const Reader& r = reader(name);
     Eigen::Index expected = -1;
     ASSERT_EQ(feed(r, dir, content, name + " seed", &expected), Outcome::Success) << name;
-    for (const auto& [variant, text] : encodingVariants(content)) {
+    for (const auto& [variant, text] : variantsFor(r, content)) {
       Eigen::Index count = -1;
       EXPECT_EQ(feed(r, dir, text, name + "/" + variant, &count), Outcome::Success) << name << "/" << variant;
       EXPECT_EQ(count, expected) << name << "/" << variant;
@@ -459,9 +483,12 @@ TEST(ReaderRobustness, RandomBytes) {
   std::mt19937 rng(13);
   for (const Reader& r : readers()) {
     int errors = 0;
-    for (int i = 0; i < 300; ++i)
-      if (feed(r, dir, randomBytes(rng, 600), r.name + " random input #" + std::to_string(i)) == Outcome::Error)
-        ++errors;
+    for (int i = 0; i < 300; ++i) {
+      // Binary readers: every other input behind the "0 0" marker, so the random
+      // bytes reach the second header and the data.
+      const std::string input = (r.binary && i % 2 ? "0 0\n" : "") + randomBytes(rng, 600);
+      if (feed(r, dir, input, r.name + " random input #" + std::to_string(i)) == Outcome::Error) ++errors;
+    }
     // The OBJ reader skips statements it does not know, so random bytes often
     // read as an empty mesh; the other formats have no such statements.
     if (r.name != "obj") {

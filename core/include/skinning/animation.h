@@ -13,6 +13,8 @@
 //   with X_parent the parent's rigid transform (identity for roots).
 #include <algorithm>
 #include <filesystem>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -23,22 +25,50 @@
 
 namespace skinning {
 
-// The pose parameters P of one instant: per-bone relative rotations (unit) and
-// the world translation of the whole skeleton.
+// The pose parameters P of one instant, per bone b relative to its parent, in
+// rest (bind) coordinates, about the bone's rest head h_b:
+//   L_b(x) = h_b + t_b + q_b * S_b * (x - h_b)
+// q_b a unit rotation, t_b the displacement of the head (a translating joint such
+// as a hip; zero in the course's datasets), S_b a symmetric positive stretch
+// (joints that scale; identity in the course's datasets). Forward kinematics
+// composes X_b = X_parent(b) o L_b, X_root = L_root, then adds worldTranslation.
+// `translation` and `stretch` are either empty (all zero / identity) or K long.
 struct PoseParameters {
   std::vector<Eigen::Quaterniond> local;  // K
+  std::vector<Eigen::Vector3d> translation;  // K or empty
+  std::vector<Eigen::Matrix3d> stretch;      // K or empty
   Eigen::Vector3d worldTranslation = Eigen::Vector3d::Zero();
 
   static PoseParameters rest(int boneCount);
+  // True when some stretch differs from the identity by more than `tolerance`.
+  bool hasStretch(double tolerance = 1e-9) const;
 };
 
 // The result of forward kinematics; what deformers consume.
+//   affine  K transforms X_b(x) = A x + c as [A | c], exactly what the pose does
+//           (with stretch, A is not a rotation); linear blend skinning uses these.
+//   bones   K rigid transforms: the rotation of the polar decomposition of A and
+//           the translation that maps the rest head where X_b maps it. Equal to
+//           `affine` when the pose has no stretch; rotation-based deformers (DQS,
+//           per-face, context) use these, and warn when the pose stretches.
 struct SkeletonPose {
   PoseParameters parameters;
-  std::vector<RigidTransform> bones;  // K absolute transforms w.r.t. the rest pose
+  std::vector<RigidTransform> bones;
+  std::vector<Eigen::Matrix<double, 3, 4>> affine;
+  bool stretched = false;  // some bone's A is not a rotation
 };
 
 SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& parameters);
+
+// For deformers that use only the rigid part of a pose (SkeletonPose::bones):
+// warns once per instance, naming the deformer, when a pose stretches.
+class StretchWarning {
+ public:
+  void check(const SkeletonPose& pose, const std::string& deformer);
+
+ private:
+  bool warned_ = false;
+};
 
 // Posed joint positions: heads and tails (K x 3 each) under the pose.
 void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::MatrixXd& heads, Eigen::MatrixXd& tails);
@@ -47,11 +77,29 @@ void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::Matri
 // renderers without thick lines. radius is absolute (e.g. 1% of the mesh size).
 Mesh skeletonMesh(const Eigen::MatrixXd& heads, const Eigen::MatrixXd& tails, double radius, int sides = 12);
 
-// Reference frames as read from pose.dmat / rootpos.dmat.
+// An animation that keeps its own time (clips imported from glTF, FBX, ...):
+// poses at any instant in seconds, keys at non-uniform times.
+class PoseClip {
+ public:
+  virtual ~PoseClip();
+  virtual int boneCount() const = 0;
+  // Seconds from the first key to the last (0 for a single key).
+  virtual double duration() const = 0;
+  // Sorted key times in seconds, relative to the first key (the first is 0).
+  virtual std::vector<double> keyTimes() const = 0;
+  // The pose at `seconds` from the first key; clamped to [0, duration()].
+  virtual PoseParameters at(double seconds) const = 0;
+};
+
+// An animation: reference frames as read from pose.dmat / rootpos.dmat (course
+// format: no timing of their own), or an imported clip (PoseClip: its own key
+// times). Hosts use both through the same calls.
 class Animation {
  public:
   // L frames of K unit rotations (frame-major) and L world translations.
   Animation(int boneCount, std::vector<Eigen::Quaterniond> rotations, Eigen::MatrixXd worldTranslations);
+  // An imported clip; its reference frames are its key times.
+  explicit Animation(std::shared_ptr<const PoseClip> clip);
 
   // Reads and validates both files: row counts (K*L rows, 4 columns; L rows, 3
   // columns), zero and non-finite quaternions (errors), non-unit ones (normalized
@@ -68,18 +116,26 @@ class Animation {
   // t_l = l * D / (L - 1); between two frames each bone is SLERPed along the
   // shortest arc and the translation is interpolated linearly. t is clamped to
   // [0, D], or wrapped when loop is true. A single frame is constant in time.
+  // An imported clip is played at its own speed stretched to D: the clip's time
+  // is t * clipDuration / D (so with D = defaultDuration(), t is the clip's time
+  // in seconds from its first key), evaluated exactly by the clip.
   PoseParameters sample(double t, double duration, bool loop = false) const;
+  // The imported clip, or nullptr for course-format reference frames.
+  const PoseClip* clip() const { return clip_.get(); }
   // Duration for a given reference-frame rate (frames per second): (L - 1) / rate.
   double durationForFrameRate(double referenceFramesPerSecond) const;
-  // What hosts use when the user gives none: 30 reference frames per second
-  // (motion capture), but at least 2 seconds (short clips such as hand's 2 frames).
-  double defaultDuration() const { return std::max(2.0, (frameCount_ - 1) / 30.0); }
+  // What hosts use when the user gives none: an imported clip's own duration;
+  // for reference frames 30 per second (motion capture), but at least 2 seconds
+  // (short clips such as hand's 2 frames).
+  double defaultDuration() const;
 
  private:
   int boneCount_;
   int frameCount_;
   std::vector<Eigen::Quaterniond> rotations_;
   Eigen::MatrixXd worldTranslations_;  // L x 3
+  std::shared_ptr<const PoseClip> clip_;
+  std::vector<double> keyTimes_;  // of clip_
 };
 
 // Reads a single pose (K x 4 [x y z w], e.g. the example poses egJ.dmat) with the

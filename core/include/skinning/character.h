@@ -8,7 +8,13 @@
 //   handles.dmat    #V x 1 reference handles: bone index or -1 (optional; read by
 //                   the `file` handle selector)
 //   egJ.obj/.dmat   example shapes S_j with their poses P_j (optional)
+//   W.dmat          #V x K skinning weights that come with the character (optional;
+//                   used by the `file` weight solver)
+//
+// Characters in other formats (glTF, FBX, ...) are read by character reader
+// plugins (see loadCharacter in session.h) into the same structure.
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -26,12 +32,21 @@ struct ExamplePose {
   PoseParameters pose;       // K relative rotations
 };
 
+// A named animation clip of an imported character.
+struct AnimationClip {
+  std::string name;
+  std::shared_ptr<const PoseClip> clip;
+};
+
 struct Character {
-  std::filesystem::path directory;
+  std::filesystem::path directory;  // the dataset folder, or the file an imported character came from
   Mesh mesh;
   Skeleton skeleton;
-  std::optional<Animation> animation;
+  std::optional<Animation> animation;  // what hosts play (for imported files: the chosen clip, or all)
   std::vector<ExamplePose> examples;
+  std::vector<AnimationClip> clips;        // every clip of an imported file, in file order
+  std::optional<Eigen::MatrixXd> weights;  // #V x K skin weights the character came with
+  std::vector<std::string> boneNames;      // K names, or empty
 
   // Loads the folder. Throws FileError for a missing rest.obj/rest.skel and for
   // any malformed file; examples whose vertex count differs from the rest mesh

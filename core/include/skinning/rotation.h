@@ -54,6 +54,10 @@ Eigen::Quaterniond markleyAverage(const Eigen::Matrix4d& M);
 
 // ---- rigid transforms -------------------------------------------------------
 // x -> rotation * x + translation.
+// The rotation R of the polar decomposition A = R S (S symmetric positive
+// semi-definite) of a 3 x 3 matrix with det(A) > 0: the rotation closest to A.
+Eigen::Quaterniond rotationOfPolarDecomposition(const Eigen::Matrix3d& A);
+
 struct RigidTransform {
   Eigen::Quaterniond rotation = Eigen::Quaterniond::Identity();
   Eigen::Vector3d translation = Eigen::Vector3d::Zero();

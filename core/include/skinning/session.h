@@ -9,6 +9,7 @@
 //   s.bindDeformer({"lbs", {"max-influences=8"}});
 //   s.deform(s.character().animation->sample(t, D), V);   // per frame
 #include <chrono>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -77,6 +78,17 @@ class Session {
   std::string deformerName_;
   double handlesMs_ = 0, weightsMs_ = 0, bindMs_ = 0;
 };
+
+// Opens a character the way every host does: a course-format folder
+// (Character::load), or a file read by the character reader plugin registered
+// for its extension (case-insensitive; where several readers take it, the most
+// specialised, i.e. the one with the fewest extensions, wins; `reader` names one
+// explicitly). `animation` chooses what Character::animation plays for files
+// with clips: "all" (every clip together on one timeline, the default, as the
+// Khronos sample viewer does), a clip index "0", "1", ..., or a clip name.
+// Throws Error for an unknown extension (naming the known ones) or clip.
+Character loadCharacter(const Registry& registry, const std::filesystem::path& path,
+                        const std::string& animation = "all", const std::string& reader = "");
 
 // Milliseconds elapsed since `start`.
 double millisecondsSince(std::chrono::steady_clock::time_point start);

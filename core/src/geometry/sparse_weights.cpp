@@ -108,6 +108,18 @@ void packBoneMatrices(const std::vector<RigidTransform>& bones, BoneMatrices& pa
   }
 }
 
+void packBoneMatrices(const SkeletonPose& pose, BoneMatrices& packed) {
+  if (pose.affine.size() != pose.bones.size()) {
+    packBoneMatrices(pose.bones, packed);
+    return;
+  }
+  packed.resize(pose.affine.size());
+  for (std::size_t k = 0; k < pose.affine.size(); ++k) {
+    Eigen::Map<Eigen::Matrix<double, 3, 4>>(packed[k].value) = pose.affine[k];
+    std::fill(packed[k].value + 12, packed[k].value + 16, 0.0);
+  }
+}
+
 namespace {
 
 using simd::v4d;

@@ -84,6 +84,7 @@ PluginManager::~PluginManager() {
   registry_.handleSelectors.clear();
   registry_.weightSolvers.clear();
   registry_.deformers.clear();
+  registry_.characterReaders.clear();
   for (auto it = handles_.rbegin(); it != handles_.rend(); ++it) dlclose(*it);
 }
 
@@ -185,6 +186,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     checkNew(scratch.handleSelectors, registry_.handleSelectors, "handle selector");
     checkNew(scratch.weightSolvers, registry_.weightSolvers, "weight solver");
     checkNew(scratch.deformers, registry_.deformers, "deformer");
+    checkNew(scratch.characterReaders, registry_.characterReaders, "character reader");
   } catch (const std::exception& e) {
     failure = std::string("registration failed: ") + e.what();
   } catch (...) {
@@ -197,6 +199,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     scratch.handleSelectors.clear();  // their code lives in the library
     scratch.weightSolvers.clear();
     scratch.deformers.clear();
+    scratch.characterReaders.clear();
     dlclose(handle);
     return false;
   }
@@ -204,6 +207,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
   for (const auto& p : scratch.handleSelectors.all()) registry_.add(p);
   for (const auto& p : scratch.weightSolvers.all()) registry_.add(p);
   for (const auto& p : scratch.deformers.all()) registry_.add(p);
+  for (const auto& p : scratch.characterReaders.all()) registry_.add(p);
   handles_.push_back(handle);
   libraryFiles_.push_back(name);
   return true;

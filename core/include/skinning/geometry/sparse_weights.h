@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "skinning/animation.h"
 #include "skinning/rotation.h"
 #include "skinning/skeleton.h"
 
@@ -94,6 +95,9 @@ struct alignas(64) PackedRow {
 // K bone transforms, one slot each.
 using BoneMatrices = std::vector<PackedRow>;
 void packBoneMatrices(const std::vector<RigidTransform>& bones, BoneMatrices& packed);
+// The pose's full affine transforms (SkeletonPose::affine; stretching joints
+// included), or its rigid ones when a caller filled only `bones`.
+void packBoneMatrices(const SkeletonPose& pose, BoneMatrices& packed);
 
 // Eq. (3): out.row(i) = (sum_k w_ik [R_k | t_k]) [P.row(i), 1]^T.
 // P #V x 3 points (the rest positions for plain LBS); out resized to #V x 3 (it

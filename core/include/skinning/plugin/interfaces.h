@@ -1,5 +1,5 @@
 #pragma once
-// The three kinds of method plugins. Each is small on purpose: a plugin is one
+// The kinds of plugins: three kinds of methods, and character readers (formats). Each is small on purpose: a plugin is one
 // method, configured by its declared parameters (see registry.h), and pure
 // computation: no GUI, no global state.
 //
@@ -12,6 +12,7 @@
 //
 // RULE: any change to these classes, to registry.h, parameters.h or error.h must bump
 // SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <string_view>
@@ -79,6 +80,21 @@ class Deformer {
   virtual std::vector<Eigen::MatrixXd> unposedExamples() const { return {}; }
   // Measurements of bind() and the last deform(); empty by default.
   virtual Statistics statistics() const { return {}; }
+};
+
+// Reads characters from files of one format family (glTF, FBX, ...), chosen by
+// the file's extension (PluginInfo::fileExtensions).
+class CharacterReader {
+ public:
+  virtual ~CharacterReader() = default;
+  // Returns the character of `file`: the skinned mesh (#V x 3, #F x 3 triangles,
+  // vertices in the file's order), the skeleton (one bone per skin joint, parents
+  // the nearest joint ancestors, heads at the joints' bind positions), the skin
+  // weights when the file has them (Character::weights, #V x K, rows summing to
+  // 1), bone names, and every animation clip (Character::clips; `animation` is
+  // left for the host to choose). Throws FileError naming the file and the
+  // problem; never crashes on a malformed file.
+  virtual Character read(const std::filesystem::path& file) = 0;
 };
 
 }  // namespace skinning

@@ -15,7 +15,7 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h, error.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 4
+#define SKINNING_PLUGIN_API_VERSION 5
 
 namespace skinning {
 
@@ -25,6 +25,10 @@ struct Capabilities {
   // The output is a least-squares fit (e.g. Poisson stitching): exact
   // contracts (rest pose, examples) hold only up to the fit's residual.
   bool leastSquaresFit = false;
+  // WeightSolver: returns the weights the character came with (Character::weights
+  // or a file) and ignores the handles, so their contract is not checked and hosts
+  // need not select handles for it.
+  bool usesCharacterWeights = false;
 };
 
 template <class Interface>
@@ -34,6 +38,7 @@ struct PluginInfo {
   std::vector<ParameterSpec> parameters;
   Capabilities capabilities;
   std::function<std::unique_ptr<Interface>(const ParameterSet&)> create;
+  std::vector<std::string> fileExtensions;  // character readers: lower case with the dot, e.g. ".glb"
   std::string library;       // filled in by the registry: the file it came from
 
   ParameterSet defaults() const { return ParameterSet(parameters); }
@@ -42,6 +47,7 @@ struct PluginInfo {
 using HandleSelectorInfo = PluginInfo<HandleSelector>;
 using WeightSolverInfo = PluginInfo<WeightSolver>;
 using DeformerInfo = PluginInfo<Deformer>;
+using CharacterReaderInfo = PluginInfo<CharacterReader>;
 
 template <class Interface>
 class PluginList {
@@ -92,10 +98,12 @@ class Registry {
   void add(HandleSelectorInfo info) { handleSelectors.add(std::move(info), currentLibrary, "handle selector"); }
   void add(WeightSolverInfo info) { weightSolvers.add(std::move(info), currentLibrary, "weight solver"); }
   void add(DeformerInfo info) { deformers.add(std::move(info), currentLibrary, "deformer"); }
+  void add(CharacterReaderInfo info) { characterReaders.add(std::move(info), currentLibrary, "character reader"); }
 
   PluginList<HandleSelector> handleSelectors;
   PluginList<WeightSolver> weightSolvers;
   PluginList<Deformer> deformers;
+  PluginList<CharacterReader> characterReaders;
   std::string currentLibrary;  // set by the loader while a library registers
 };
 
