@@ -49,6 +49,30 @@ TEST(LinearBlendSkinning, SparseKernelAgreesWithDenseEquation3) {
   EXPECT_LE(stats[0].second, 2.0);
 }
 
+// Imported rigs scale joints: LBS follows the full affine transform of each bone,
+// sum_k w_ik (A_k x + c_k), as glTF viewers do.
+TEST(LinearBlendSkinning, FollowsTheAffineTransformOfScalingJoints) {
+  Tube t;
+  plugins::LinearBlendSkinning lbs;
+  lbs.bind(t.input());
+  const int K = t.c().skeleton.boneCount();
+  PoseParameters p = t.c().animation->frame(t.c().animation->frameCount() - 1);
+  p.translation.assign(K, Eigen::Vector3d(0, 0.05, 0));
+  p.stretch.assign(K, Eigen::Matrix3d(Eigen::Vector3d(1.5, 0.8, 1.2).asDiagonal()));
+  const SkeletonPose pose = forwardKinematics(t.c().skeleton, p);
+  ASSERT_TRUE(pose.stretched);
+  Eigen::MatrixXd V;
+  lbs.deform(pose, V);
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (int k = 0; k < K; ++k)
+      expected.row(i) += t.W(i, k) * (pose.affine[k].leftCols<3>() * t.c().mesh.V.row(i).transpose() +
+                                      pose.affine[k].col(3)).transpose();
+  EXPECT_LT(maxRowDistance(V, expected), 1e-13);
+  // ... which the rigid part alone does not give.
+  EXPECT_GT(maxRowDistance(V, denseLbs(t.c().mesh.V, t.W, pose)), 1e-2);
+}
+
 TEST(LinearBlendSkinning, MaxInfluencesKeepsTheLargestWeightsRenormalized) {
   Tube t;
   // Give every vertex a small influence of every bone, then keep only one.

@@ -25,6 +25,7 @@ add_executable(test_core
   test_rotation.cpp
   test_animation.cpp
   test_kinematics.cpp
+  test_node_animation.cpp
   test_character.cpp
   test_parameters.cpp
   test_plugin_loading.cpp
