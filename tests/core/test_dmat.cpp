@@ -50,8 +50,9 @@ std::string binaryDmat(long long cols, long long rows, const std::vector<double>
 
 // True when A and B have the same shape and the same bits in every value.
 bool bitIdentical(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
-  return A.rows() == B.rows() && A.cols() == B.cols() &&
-         std::memcmp(A.data(), B.data(), static_cast<std::size_t>(A.size()) * sizeof(double)) == 0;
+  if (A.rows() != B.rows() || A.cols() != B.cols()) return false;
+  // Empty matrices may have null data(), which memcmp must not see.
+  return A.size() == 0 || std::memcmp(A.data(), B.data(), static_cast<std::size_t>(A.size()) * sizeof(double)) == 0;
 }
 
 }  // namespace
