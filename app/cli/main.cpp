@@ -20,6 +20,7 @@
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/output_file.h"
+#include "skinning/io/skeleton_io.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/session.h"
 
@@ -503,6 +504,117 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
+// Frame times of an export or conversion: --frames N over the duration, else one
+// frame per 1/30 s (at least 2).
+std::vector<double> frameTimes(const Arguments& args, double duration) {
+  const long long fallback = std::max<long long>(2, static_cast<long long>(std::llround(duration * 30.0)) + 1);
+  const long long frames = frameCount(args, std::min(fallback, kMaxFrames), 2);
+  std::vector<double> times(static_cast<std::size_t>(frames));
+  for (long long i = 0; i < frames; ++i) times[i] = duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+  return times;
+}
+
+int cmdExport(const Arguments& args, PluginManager& plugins) {
+  const fs::path out = args.required("out");
+  checkOutputOptions(args);
+  const CharacterWriterInfo& writerInfo = writerFor(plugins.registry(), out);
+  const std::string deformer = args.value("deformer", "lbs");
+  const std::string as = args.value("as", deformer == "lbs" ? "skinned" : "morph");
+  if (as != "skinned" && as != "morph") throw Error("--as " + as + ": expected skinned or morph");
+  if (as == "skinned" && deformer != "lbs")
+    throw Error("--as skinned writes a rig that viewers play with LBS; use --as morph to bake '" + deformer + "'");
+  plugins.registry().deformers.parameters(deformer, args.all("param"), "deformer");
+  Session session(plugins.registry(), characterArgument(args, plugins));
+  const Character& c = session.character();
+  const double duration = animationDuration(args, animationOf(c));
+  prepareWeights(session, args, "solver-param");
+  CharacterExport what{c, session.weights(), frameTimes(args, duration), {}, {}, as == "skinned" ? "lbs" : deformer};
+  for (double t : what.times) what.poses.push_back(c.animation->sample(t, duration));
+  if (as == "morph") {
+    bindDeformer(session, {deformer, args.all("param")});
+    printDeformerSummary(session, deformer);
+    Eigen::MatrixXd V;
+    for (const auto& pose : what.poses) {
+      session.deform(pose, V);
+      what.frames.push_back(V);
+    }
+  }
+  auto writer = writerInfo.create(writerInfo.defaults());
+  writer->write(out, what);
+  std::cout << "wrote " << out.string() << ": " << what.times.size() << " frames over " << formatNumber(duration)
+            << " s as " << (as == "skinned" ? "a skinned rig (mesh, skeleton, weights, joint animation)"
+                                            : "morph targets baked from '" + deformer + "'")
+            << " with " << writerInfo.name << '\n';
+  return 0;
+}
+
+// The course folder layout of a character: rest.obj, rest.skel, pose.dmat and
+// rootpos.dmat sampled at --rate reference frames per second (default 30), and
+// W.dmat when the character has weights. The course format has one world
+// translation and rotations about the bones' heads; what it cannot hold (other
+// joints that translate, joints that scale, several roots that move apart) is
+// left out and measured.
+int cmdConvert(const Arguments& args, PluginManager& plugins) {
+  const fs::path dir = args.required("out-dir");
+  checkOutputOptions(args);
+  const Character c = characterArgument(args, plugins);
+  const double rate = args.number("rate", 30.0);
+  if (!(rate > 0)) throw Error("--rate must be positive");
+  fs::create_directories(dir);
+  io::writeObj(dir / "rest.obj", c.mesh.V, c.mesh.F);
+  io::writeSkel(dir / "rest.skel", c.skeleton);
+  std::cout << "wrote " << (dir / "rest.obj").string() << " (" << c.mesh.vertexCount() << " vertices) and rest.skel ("
+            << c.skeleton.boneCount() << " bones)\n";
+  if (c.weights) {
+    io::writeDmat(dir / "W.dmat", *c.weights);
+    std::cout << "wrote W.dmat (the character's weights; --solver file uses them)\n";
+  }
+  if (!c.animation) {
+    std::cout << "no animation to convert\n";
+    return 0;
+  }
+  const int K = c.skeleton.boneCount();
+  const double duration = c.animation->defaultDuration();
+  const long long L = std::max<long long>(2, static_cast<long long>(std::llround(duration * rate)) + 1);
+  const int root = c.skeleton.primaryRoot();
+  Eigen::MatrixXd Q(K * L, 4), rootpos(L, 3);
+  double lost = 0;  // largest joint displacement the course format cannot hold
+  std::set<std::string> dropped;
+  Eigen::MatrixXd exactHeads, exactTails, heads, tails;
+  for (long long l = 0; l < L; ++l) {
+    const double t = duration * static_cast<double>(l) / static_cast<double>(L - 1);
+    const PoseParameters exact = c.animation->sample(t, duration);
+    PoseParameters course = PoseParameters::rest(K);
+    course.local = exact.local;
+    if (!exact.translation.empty()) course.worldTranslation = exact.translation[root];
+    for (int b = 0; b < K; ++b) {
+      if (!exact.translation.empty() && b != root && exact.translation[b].norm() > 1e-9)
+        dropped.insert(c.skeleton.parent(b) < 0 ? "roots other than bone " + std::to_string(root) + " move"
+                                                 : "joints translate");
+      Q.row(l * K + b) = quaternionToXYZW(exact.local[b]).transpose();
+    }
+    if (exact.hasStretch(1e-9)) dropped.insert("joints scale");
+    rootpos.row(l) = (c.skeleton.heads().row(root).transpose() + course.worldTranslation).transpose();
+    posedBones(c.skeleton, forwardKinematics(c.skeleton, exact), exactHeads, exactTails);
+    posedBones(c.skeleton, forwardKinematics(c.skeleton, course), heads, tails);
+    lost = std::max({lost, (heads - exactHeads).rowwise().norm().maxCoeff(),
+                     (tails - exactTails).rowwise().norm().maxCoeff()});
+  }
+  io::writeDmat(dir / "pose.dmat", Q);
+  io::writeDmat(dir / "rootpos.dmat", rootpos);
+  std::cout << "wrote pose.dmat and rootpos.dmat: " << L << " reference frames over " << formatNumber(duration)
+            << " s (" << formatNumber(rate) << " per second; play them with --duration " << formatNumber(duration)
+            << ")\n";
+  if (!dropped.empty()) {
+    std::string what;
+    for (const auto& d : dropped) what += (what.empty() ? "" : ", ") + d;
+    std::cout << "cannot represent in the course format: " << what << "; left out (largest joint displacement lost: "
+              << formatNumber(lost) << ", " << formatNumber(100.0 * lost / boundingBoxDiagonal(c.mesh.V))
+              << "% of the mesh diagonal)\n";
+  }
+  return 0;
+}
+
 fs::path defaultCharacterDir() {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
@@ -650,6 +762,23 @@ std::vector<Command> commands() {
        concat(kWeightOptions, {"deformer", "param", "out-dir"}),
        {},
        cmdUnpose},
+      {"export",
+       "skinning export DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat]\n"
+       "                [--deformer NAME] [--param k=v ...] --out anim.glb [--as skinned|morph] [--frames N]\n"
+       "                [--duration D | --rate R]\n"
+       "  --as skinned (default for lbs): mesh, skeleton, weights and joint animation, played by any glTF viewer;\n"
+       "  --as morph (default for other deformers): every frame baked as a morph target keyed in time",
+       "write the character and its animation for other tools (glTF)",
+       concat(kWeightOptions, {"deformer", "param", "out", "as", "frames", "duration", "rate"}),
+       {},
+       cmdExport},
+      {"convert",
+       "skinning convert MODEL [--animation N|NAME|all] --out-dir DIR [--rate R]",
+       "write an imported character in the course folder layout (rest.obj, rest.skel, pose.dmat, ...); says what "
+       "the layout cannot hold",
+       {"animation", "out-dir", "rate"},
+       {},
+       cmdConvert},
       {"demo",
        "skinning demo [DIR] [--out-dir DIR] [--frames N]",
        "headless demo: every selector, harmonic weights, every deformer along the animation (default: data/default)",

@@ -35,25 +35,50 @@ std::string sizeText(const Character& c) {
 
 }  // namespace
 
+namespace {
+std::string lowerExtension(const std::filesystem::path& path) {
+  std::string extension = path.extension().string();
+  for (char& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return extension;
+}
+
+// The plugin of `list` that takes `extension`, the one with the fewest extensions
+// when several do; nullptr if none. `known` collects every extension taken.
+template <class Interface>
+const PluginInfo<Interface>* pluginForExtension(const PluginList<Interface>& list, const std::string& extension,
+                                                std::string& known) {
+  const PluginInfo<Interface>* chosen = nullptr;
+  for (const auto& info : list.all()) {
+    for (const auto& e : info.fileExtensions) known += " " + e;
+    const bool takes =
+        std::find(info.fileExtensions.begin(), info.fileExtensions.end(), extension) != info.fileExtensions.end();
+    if (takes && (!chosen || info.fileExtensions.size() < chosen->fileExtensions.size())) chosen = &info;
+  }
+  return chosen;
+}
+}  // namespace
+
+const CharacterWriterInfo& writerFor(const Registry& registry, const std::filesystem::path& path) {
+  std::string known;
+  const std::string extension = lowerExtension(path);
+  if (const auto* info = pluginForExtension(registry.characterWriters, extension, known)) return *info;
+  throw Error(path.string() + ": no character writer for '" + extension + "' files (loaded writers take:" +
+              (known.empty() ? " none" : known) + ")");
+}
+
 Character loadCharacter(const Registry& registry, const std::filesystem::path& path, const std::string& animation,
                         const std::string& reader) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::is_directory(path, ec) && reader.empty()) return Character::load(path);
   if (!fs::exists(path, ec)) throw FileError(path.string(), 0, "no such file or folder");
-  std::string extension = path.extension().string();
-  for (char& ch : extension) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string extension = lowerExtension(path);
   const CharacterReaderInfo* chosen = nullptr;
   if (!reader.empty()) {
     chosen = &registry.characterReaders.get(reader, "character reader");
   } else {
     std::string known;
-    for (const auto& info : registry.characterReaders.all()) {
-      for (const auto& e : info.fileExtensions) known += " " + e;
-      const bool takes = std::find(info.fileExtensions.begin(), info.fileExtensions.end(), extension) !=
-                         info.fileExtensions.end();
-      if (takes && (!chosen || info.fileExtensions.size() < chosen->fileExtensions.size())) chosen = &info;
-    }
+    chosen = pluginForExtension(registry.characterReaders, extension, known);
     if (!chosen)
       throw FileError(path.string(), 0,
                       "no character reader for '" + extension + "' files (loaded readers take:" +

@@ -90,6 +90,10 @@ class Session {
 Character loadCharacter(const Registry& registry, const std::filesystem::path& path,
                         const std::string& animation = "all", const std::string& reader = "");
 
+// The character writer plugin registered for the extension of `path` (as for
+// readers, the most specialised wins). Throws Error naming the known extensions.
+const CharacterWriterInfo& writerFor(const Registry& registry, const std::filesystem::path& path);
+
 // Milliseconds elapsed since `start`.
 double millisecondsSince(std::chrono::steady_clock::time_point start);
 

@@ -85,6 +85,7 @@ PluginManager::~PluginManager() {
   registry_.weightSolvers.clear();
   registry_.deformers.clear();
   registry_.characterReaders.clear();
+  registry_.characterWriters.clear();
   for (auto it = handles_.rbegin(); it != handles_.rend(); ++it) dlclose(*it);
 }
 
@@ -187,6 +188,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     checkNew(scratch.weightSolvers, registry_.weightSolvers, "weight solver");
     checkNew(scratch.deformers, registry_.deformers, "deformer");
     checkNew(scratch.characterReaders, registry_.characterReaders, "character reader");
+    checkNew(scratch.characterWriters, registry_.characterWriters, "character writer");
   } catch (const std::exception& e) {
     failure = std::string("registration failed: ") + e.what();
   } catch (...) {
@@ -200,6 +202,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
     scratch.weightSolvers.clear();
     scratch.deformers.clear();
     scratch.characterReaders.clear();
+    scratch.characterWriters.clear();
     dlclose(handle);
     return false;
   }
@@ -208,6 +211,7 @@ bool PluginManager::loadLibrary(const fs::path& file) {
   for (const auto& p : scratch.weightSolvers.all()) registry_.add(p);
   for (const auto& p : scratch.deformers.all()) registry_.add(p);
   for (const auto& p : scratch.characterReaders.all()) registry_.add(p);
+  for (const auto& p : scratch.characterWriters.all()) registry_.add(p);
   handles_.push_back(handle);
   libraryFiles_.push_back(name);
   return true;

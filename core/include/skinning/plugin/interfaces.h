@@ -97,4 +97,27 @@ class CharacterReader {
   virtual Character read(const std::filesystem::path& file) = 0;
 };
 
+// What an export writes: a character and F frames of its animation, either as a
+// skinned rig (weights and per-frame poses: any glTF viewer plays it, with LBS)
+// or baked (per-frame deformed positions, e.g. as morph targets keyed in time, so
+// DQS, per-face or context results play in Blender).
+struct CharacterExport {
+  const Character& character;          // mesh, skeleton, bone names
+  Eigen::MatrixXd weights;             // #V x K skinning weights (skinned; rows sum to 1)
+  std::vector<double> times;           // F frame times in seconds, increasing, from 0
+  std::vector<PoseParameters> poses;   // F poses (skinned; also the baked frames' skeleton)
+  std::vector<Eigen::MatrixXd> frames; // F deformed #V x 3 positions (baked); empty for skinned
+  std::string method;                  // what made the frames, for the file's metadata
+};
+
+// Writes characters to files of one format family, chosen by extension.
+class CharacterWriter {
+ public:
+  virtual ~CharacterWriter() = default;
+  // Writes `what` to `file`, all or nothing (io::writeFileAtomically). Throws
+  // Error naming the file when it cannot be written or the format cannot hold
+  // the data.
+  virtual void write(const std::filesystem::path& file, const CharacterExport& what) = 0;
+};
+
 }  // namespace skinning

@@ -38,7 +38,7 @@ struct PluginInfo {
   std::vector<ParameterSpec> parameters;
   Capabilities capabilities;
   std::function<std::unique_ptr<Interface>(const ParameterSet&)> create;
-  std::vector<std::string> fileExtensions;  // character readers: lower case with the dot, e.g. ".glb"
+  std::vector<std::string> fileExtensions;  // character readers/writers: lower case with the dot, e.g. ".glb"
   std::string library;       // filled in by the registry: the file it came from
 
   ParameterSet defaults() const { return ParameterSet(parameters); }
@@ -48,6 +48,7 @@ using HandleSelectorInfo = PluginInfo<HandleSelector>;
 using WeightSolverInfo = PluginInfo<WeightSolver>;
 using DeformerInfo = PluginInfo<Deformer>;
 using CharacterReaderInfo = PluginInfo<CharacterReader>;
+using CharacterWriterInfo = PluginInfo<CharacterWriter>;
 
 template <class Interface>
 class PluginList {
@@ -99,11 +100,13 @@ class Registry {
   void add(WeightSolverInfo info) { weightSolvers.add(std::move(info), currentLibrary, "weight solver"); }
   void add(DeformerInfo info) { deformers.add(std::move(info), currentLibrary, "deformer"); }
   void add(CharacterReaderInfo info) { characterReaders.add(std::move(info), currentLibrary, "character reader"); }
+  void add(CharacterWriterInfo info) { characterWriters.add(std::move(info), currentLibrary, "character writer"); }
 
   PluginList<HandleSelector> handleSelectors;
   PluginList<WeightSolver> weightSolvers;
   PluginList<Deformer> deformers;
   PluginList<CharacterReader> characterReaders;
+  PluginList<CharacterWriter> characterWriters;
   std::string currentLibrary;  // set by the loader while a library registers
 };
 
