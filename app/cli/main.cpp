@@ -504,13 +504,25 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
-// Frame times of an export or conversion: --frames N over the duration, else one
-// frame per 1/30 s (at least 2).
-std::vector<double> frameTimes(const Arguments& args, double duration) {
-  const long long fallback = std::max<long long>(2, static_cast<long long>(std::llround(duration * 30.0)) + 1);
-  const long long frames = frameCount(args, std::min(fallback, kMaxFrames), 2);
-  std::vector<double> times(static_cast<std::size_t>(frames));
-  for (long long i = 0; i < frames; ++i) times[i] = duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+// Frame times of an export: --frames N evenly over the duration; by default the
+// animation's own keys (the course's reference frames, a clip's key times), so a
+// viewer interpolating between them plays exactly the framework's animation.
+std::vector<double> frameTimes(const Arguments& args, const Animation& animation, double duration) {
+  std::vector<double> times;
+  if (!args.has("frames")) {
+    if (const PoseClip* clip = animation.clip()) {
+      const double scale = clip->duration() > 0 ? duration / clip->duration() : 0.0;
+      for (double t : clip->keyTimes()) times.push_back(t * scale);
+    } else {
+      const int L = animation.frameCount();
+      for (int l = 0; l < L; ++l) times.push_back(L == 1 ? 0.0 : duration * l / (L - 1));
+    }
+    if (times.size() >= 2) return times;
+    times.clear();
+  }
+  const long long frames = frameCount(args, 2, 2);
+  for (long long i = 0; i < frames; ++i)
+    times.push_back(duration * static_cast<double>(i) / static_cast<double>(frames - 1));
   return times;
 }
 
@@ -528,7 +540,8 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   const Character& c = session.character();
   const double duration = animationDuration(args, animationOf(c));
   prepareWeights(session, args, "solver-param");
-  CharacterExport what{c, session.weights(), frameTimes(args, duration), {}, {}, as == "skinned" ? "lbs" : deformer};
+  CharacterExport what{c, session.weights(), frameTimes(args, *c.animation, duration), {}, {},
+                       as == "skinned" ? "lbs" : deformer};
   for (double t : what.times) what.poses.push_back(c.animation->sample(t, duration));
   if (as == "morph") {
     bindDeformer(session, {deformer, args.all("param")});
@@ -579,6 +592,7 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
   const int root = c.skeleton.primaryRoot();
   Eigen::MatrixXd Q(K * L, 4), rootpos(L, 3);
   double lost = 0;  // largest joint displacement the course format cannot hold
+  const double tolerance = 1e-6 * boundingBoxDiagonal(c.mesh.V);  // float32 noise of imported files
   std::set<std::string> dropped;
   Eigen::MatrixXd exactHeads, exactTails, heads, tails;
   for (long long l = 0; l < L; ++l) {
@@ -588,12 +602,12 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
     course.local = exact.local;
     if (!exact.translation.empty()) course.worldTranslation = exact.translation[root];
     for (int b = 0; b < K; ++b) {
-      if (!exact.translation.empty() && b != root && exact.translation[b].norm() > 1e-9)
+      if (!exact.translation.empty() && b != root && exact.translation[b].norm() > tolerance)
         dropped.insert(c.skeleton.parent(b) < 0 ? "roots other than bone " + std::to_string(root) + " move"
                                                  : "joints translate");
       Q.row(l * K + b) = quaternionToXYZW(exact.local[b]).transpose();
     }
-    if (exact.hasStretch(1e-9)) dropped.insert("joints scale");
+    if (exact.hasStretch(1e-6)) dropped.insert("joints scale");
     rootpos.row(l) = (c.skeleton.heads().row(root).transpose() + course.worldTranslation).transpose();
     posedBones(c.skeleton, forwardKinematics(c.skeleton, exact), exactHeads, exactTails);
     posedBones(c.skeleton, forwardKinematics(c.skeleton, course), heads, tails);
@@ -605,7 +619,7 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
   std::cout << "wrote pose.dmat and rootpos.dmat: " << L << " reference frames over " << formatNumber(duration)
             << " s (" << formatNumber(rate) << " per second; play them with --duration " << formatNumber(duration)
             << ")\n";
-  if (!dropped.empty()) {
+  if (!dropped.empty() && lost > tolerance) {
     std::string what;
     for (const auto& d : dropped) what += (what.empty() ? "" : ", ") + d;
     std::cout << "cannot represent in the course format: " << what << "; left out (largest joint displacement lost: "
@@ -766,6 +780,7 @@ std::vector<Command> commands() {
        "skinning export DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat]\n"
        "                [--deformer NAME] [--param k=v ...] --out anim.glb [--as skinned|morph] [--frames N]\n"
        "                [--duration D | --rate R]\n"
+       "  frames: the animation's own keys, or --frames N evenly over the duration\n"
        "  --as skinned (default for lbs): mesh, skeleton, weights and joint animation, played by any glTF viewer;\n"
        "  --as morph (default for other deformers): every frame baked as a morph target keyed in time",
        "write the character and its animation for other tools (glTF)",

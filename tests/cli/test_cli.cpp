@@ -8,6 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
+
+#include <Eigen/Core>
 
 #include "run_process.h"
 #include "test_data.h"
@@ -420,4 +423,104 @@ TEST(CliProgress, LongSolvesAndBindsPrintALineEveryInterval) {
                                           o);
   ASSERT_TRUE(succeeds(quiet));
   EXPECT_EQ(quiet.err.find("still working"), std::string::npos) << quiet.err;
+}
+
+// ---- Characters in files: glTF in and out (issue 8) -----------------------------------
+
+namespace {
+
+bool gltfPluginLoaded() { return skinningCli({"plugins"}).out.find("reader          gltf") != std::string::npos; }
+
+#define SKIP_WITHOUT_GLTF() \
+  if (!gltfPluginLoaded()) GTEST_SKIP() << "the gltf plugin is not built (libtinygltf-dev missing)"
+
+const fs::path kRiggedSimple = skinning::test::sharedDataDir() / "gltf" / "RiggedSimple" / "RiggedSimple.gltf";
+
+Eigen::MatrixXd objVertices(const fs::path& file) {
+  std::ifstream in(file);
+  std::vector<Eigen::Vector3d> rows;
+  std::string tag;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream s(line);
+    Eigen::Vector3d v;
+    if (s >> tag && tag == "v" && s >> v.x() >> v.y() >> v.z()) rows.push_back(v);
+  }
+  Eigen::MatrixXd V(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t i = 0; i < rows.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = rows[i].transpose();
+  return V;
+}
+
+double largestDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  if (A.rows() != B.rows() || A.rows() == 0) return std::numeric_limits<double>::infinity();
+  return (A - B).rowwise().norm().maxCoeff();
+}
+
+double diagonalOf(const Eigen::MatrixXd& V) { return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(); }
+
+}  // namespace
+
+TEST(CliFormats, InfoAndDeformOpenAGltfFileLikeAFolder) {
+  SKIP_WITHOUT_GLTF();
+  if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
+  const ProcessResult info = skinningCli({"info", kRiggedSimple.string()});
+  ASSERT_TRUE(succeeds(info));
+  for (const std::string line : {"vertices:             96", "faces:                188", "bones:                2",
+                                 "animation clips:      2", "weights:              present"})
+    EXPECT_NE(info.out.find(line), std::string::npos) << line << "\n" << info.out;
+  Scratch s;
+  const ProcessResult deform = skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
+                                            "--time", "0.5", "--out", (s / "f.obj").string()});
+  ASSERT_TRUE(succeeds(deform));
+  EXPECT_EQ(objVertices(s / "f.obj").rows(), 96);
+  EXPECT_TRUE(failsCleanly(skinningCli({"info", kRiggedSimple.string(), "--animation", "7"}), "info",
+                           "animation 7 does not exist (the file has 2 clips"));
+}
+
+TEST(CliFormats, ACourseFolderExportedToGltfAndReadBackDeformsIdentically) {
+  SKIP_WITHOUT_GLTF();
+  Scratch s;
+  const fs::path glb = s / "default.glb";
+  ASSERT_TRUE(succeeds(skinningCli({"export", kDefault.string(), "--deformer", "lbs", "--out", glb.string()})));
+  for (const std::string t : {"0.3", "1", "1.77"}) {
+    SCOPED_TRACE(t);
+    ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--deformer", "lbs", "--time", t, "--out",
+                                      (s / "folder.obj").string()})));
+    ASSERT_TRUE(succeeds(skinningCli({"deform", glb.string(), "--solver", "file", "--deformer", "lbs", "--time", t,
+                                      "--out", (s / "file.obj").string()})));
+    const Eigen::MatrixXd folder = objVertices(s / "folder.obj");
+    EXPECT_LT(largestDistance(objVertices(s / "file.obj"), folder), 1e-6 * diagonalOf(folder));
+  }
+  // Other deformers are baked as morph targets.
+  const ProcessResult baked =
+      skinningCli({"export", kDefault.string(), "--deformer", "dqs", "--out", (s / "dqs.gltf").string()});
+  ASSERT_TRUE(succeeds(baked));
+  EXPECT_NE(baked.out.find("as morph targets baked from 'dqs'"), std::string::npos) << baked.out;
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"export", kDefault.string(), "--deformer", "dqs", "--as", "skinned", "--out", glb.string()}),
+      "export", "use --as morph"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"export", kDefault.string(), "--out", (s / "x.xyz").string()}), "export",
+                           "no character writer for '.xyz' files (loaded writers take: .glb .gltf)"));
+}
+
+TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
+  SKIP_WITHOUT_GLTF();
+  if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
+  Scratch s;
+  const fs::path dir = s / "converted";
+  const ProcessResult convert = skinningCli({"convert", kRiggedSimple.string(), "--out-dir", dir.string()});
+  ASSERT_TRUE(succeeds(convert));
+  EXPECT_EQ(convert.out.find("cannot represent"), std::string::npos) << convert.out;
+  for (const std::string f : {"rest.obj", "rest.skel", "pose.dmat", "rootpos.dmat", "W.dmat"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // At the reference frames (30 per second) the folder and the file give the same shape.
+  const std::string duration = "2.0416666666666665";  // the clip's own duration (49/24 s)
+  for (const std::string t : {"0.3333333333333333", "1.0333333333333334"}) {
+    SCOPED_TRACE(t);
+    ASSERT_TRUE(succeeds(skinningCli({"deform", dir.string(), "--solver", "file", "--deformer", "lbs", "--duration",
+                                      duration, "--time", t, "--out", (s / "folder.obj").string()})));
+    ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
+                                      "--time", t, "--out", (s / "file.obj").string()})));
+    const Eigen::MatrixXd file = objVertices(s / "file.obj");
+    EXPECT_LT(largestDistance(objVertices(s / "folder.obj"), file), 1e-5 * diagonalOf(file));
+  }
 }

@@ -1,0 +1,13 @@
+# glTF 2.0 character reader and writer (.gltf with external or data-URI buffers, .glb).
+# tinygltf is Debian's shared build (libtinygltf-dev): linked here only, never by core.
+find_package(TinyGLTF QUIET)
+if(NOT TinyGLTF_FOUND)
+  message(STATUS "gltf plugin skipped: TinyGLTF not found (install libtinygltf-dev)")
+  return()
+endif()
+
+skinning_add_plugin(gltf
+  SOURCES gltf_reader.cpp gltf_accessors.cpp gltf_writer.cpp
+  LIBRARIES TinyGLTF::TinyGLTF
+  TESTS test_gltf_reader.cpp test_gltf_robustness.cpp test_gltf_writer.cpp gltf_test_models.cpp)
+target_compile_options(skinning_gltf PRIVATE -Wall -Wextra)

@@ -1,0 +1,772 @@
+#include "gltf_reader.h"
+
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "gltf_accessors.h"
+#include "skinning/error.h"
+#include "skinning/mesh.h"
+#include "skinning/node_animation.h"
+#include "skinning/rotation.h"
+
+namespace skinning::plugins {
+namespace {
+
+namespace fs = std::filesystem;
+using gltf::AccessorUse;
+using gltf::IntegerValues;
+using gltf::readAccessor;
+using gltf::RowMatrixXd;
+
+// Rows whose weights sum this far from 1 are reported when renormalized (exporters round weights to 8 or 16 bits).
+constexpr double kWeightSumTolerance = 1e-3;
+// Weights this far below zero are float noise and read as 0; more negative ones are an error.
+constexpr double kNegativeWeightNoise = 1e-6;
+
+// Everything the steps below share: the file name for messages and the parsed model.
+struct Source {
+  std::string file;
+  tinygltf::Model model;
+
+  [[noreturn]] void fail(const std::string& problem) const { throw FileError(file, 0, problem); }
+  void note(const std::string& finding) const { warn(file + ": " + finding); }
+
+  std::string nodeName(int n) const {
+    const std::string& name = model.nodes[n].name;
+    return "node " + std::to_string(n) + (name.empty() ? "" : " ('" + name + "')");
+  }
+  std::string primitiveName(int mesh, int primitive) const {
+    const std::string& name = model.meshes[mesh].name;
+    return "mesh " + std::to_string(mesh) + (name.empty() ? "" : " ('" + name + "')") + " primitive " +
+           std::to_string(primitive);
+  }
+};
+
+// Images are not needed: the loader's decode step is replaced by one that keeps nothing.
+bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+  return true;
+}
+
+// tinygltf's messages end in newlines and may hold several lines; one line for ours.
+std::string oneLine(std::string text) {
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) text.pop_back();
+  std::string out;
+  for (char c : text) {
+    if (c == '\n') {
+      out += "; ";
+    } else if (c != '\r') {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// Parses the file with tinygltf (binary when it starts with the GLB magic "glTF", JSON otherwise).
+void load(const fs::path& path, Source& source) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) source.fail("is a folder, not a glTF file");
+  if (!fs::exists(path, ec)) source.fail("no such file");
+  char magic[4] = {};
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) source.fail("cannot be opened");
+    in.read(magic, 4);
+    if (in.gcount() < 4) source.fail("is too short to be a glTF file (" + std::to_string(in.gcount()) + " bytes)");
+  }
+  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
+  tinygltf::TinyGLTF loader;
+  loader.SetImageLoader(&skipImage, nullptr);
+  std::string error, warnings;
+  bool ok = false;
+  try {
+    ok = binary ? loader.LoadBinaryFromFile(&source.model, &error, &warnings, path.string())
+                : loader.LoadASCIIFromFile(&source.model, &error, &warnings, path.string());
+  } catch (const std::exception& e) {
+    source.fail(std::string("tinygltf failed: ") + e.what());
+  }
+  if (!ok) {
+    const std::string why = oneLine(error.empty() ? warnings : error);
+    source.fail(std::string("tinygltf cannot load it as glTF ") + (binary ? "binary (GLB)" : "JSON") + ": " +
+                (why.empty() ? "no reason given" : why));
+  }
+  if (!warnings.empty()) source.note("tinygltf: " + oneLine(warnings));
+}
+
+// Parent of every node (-1 for roots) from the children lists; a node listed twice, a child that does not exist
+// and cycles are errors.
+std::vector<int> nodeParents(const Source& s) {
+  const int N = static_cast<int>(s.model.nodes.size());
+  std::vector<int> parent(N, -1);
+  for (int n = 0; n < N; ++n) {
+    for (int c : s.model.nodes[n].children) {
+      if (c < 0 || c >= N)
+        s.fail(s.nodeName(n) + " lists child " + std::to_string(c) + ", but the file has " + std::to_string(N) +
+               " nodes");
+      if (c == n) s.fail(s.nodeName(n) + " lists itself as a child");
+      if (parent[c] >= 0)
+        s.fail(s.nodeName(c) + " is a child of both node " + std::to_string(parent[c]) + " and node " +
+               std::to_string(n));
+      parent[c] = n;
+    }
+  }
+  std::vector<int> state(N, 0);  // 0 unvisited, 1 on the current path, 2 done
+  for (int start = 0; start < N; ++start) {
+    std::vector<int> path;
+    int n = start;
+    while (n >= 0 && state[n] == 0) {
+      state[n] = 1;
+      path.push_back(n);
+      n = parent[n];
+    }
+    if (n >= 0 && state[n] == 1) s.fail("the node hierarchy has a cycle through " + s.nodeName(n));
+    for (int p : path) state[p] = 2;
+  }
+  return parent;
+}
+
+void checkFinite(const Source& s, const std::vector<double>& values, const std::string& what) {
+  for (double v : values)
+    if (!std::isfinite(v)) s.fail(what + " is not finite");
+}
+
+// The node's default local transform: its translation / rotation / scale, or its matrix decomposed into T * R * S.
+NodeTransform restTransform(const Source& s, int n) {
+  const tinygltf::Node& node = s.model.nodes[n];
+  const std::string where = s.nodeName(n);
+  NodeTransform t;
+  if (!node.matrix.empty()) {
+    if (node.matrix.size() != 16)
+      s.fail(where + " has a matrix of " + std::to_string(node.matrix.size()) + " numbers (16 expected)");
+    checkFinite(s, node.matrix, where + "'s matrix");
+    Eigen::Matrix4d M;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) M(r, c) = node.matrix[4 * c + r];  // glTF matrices are column-major
+    const Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
+    t.translation = M.topRightCorner<3, 1>();
+    t.scale = A.colwise().norm().transpose();
+    if (A.determinant() < 0) t.scale.x() = -t.scale.x();
+    if ((t.scale.array().abs() > 0).all()) {
+      t.rotation = rotationOfPolarDecomposition(A * t.scale.cwiseInverse().asDiagonal());
+    }
+    const double error = (t.matrix() - M).cwiseAbs().maxCoeff();
+    if (error > 1e-5 * std::max(1.0, M.cwiseAbs().maxCoeff()))
+      s.note(where +
+             "'s matrix is not translation * rotation * scale (shear, projection or a zero scale); "
+             "approximated with error " +
+             std::to_string(error));
+    return t;
+  }
+  if (!node.translation.empty()) {
+    if (node.translation.size() != 3)
+      s.fail(where + " has a translation of " + std::to_string(node.translation.size()) + " numbers (3 expected)");
+    checkFinite(s, node.translation, where + "'s translation");
+    t.translation = Eigen::Vector3d(node.translation[0], node.translation[1], node.translation[2]);
+  }
+  if (!node.rotation.empty()) {
+    if (node.rotation.size() != 4)
+      s.fail(where + " has a rotation of " + std::to_string(node.rotation.size()) + " numbers (4 expected)");
+    checkFinite(s, node.rotation, where + "'s rotation");
+    const Eigen::Quaterniond q(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]);
+    if (!(q.norm() > 1e-12)) s.fail(where + " has a zero rotation quaternion");
+    t.rotation = q.normalized();
+  }
+  if (!node.scale.empty()) {
+    if (node.scale.size() != 3)
+      s.fail(where + " has a scale of " + std::to_string(node.scale.size()) + " numbers (3 expected)");
+    checkFinite(s, node.scale, where + "'s scale");
+    t.scale = Eigen::Vector3d(node.scale[0], node.scale[1], node.scale[2]);
+  }
+  return t;
+}
+
+// The skin's joints and their bind pose.
+struct SkinData {
+  int index = -1;
+  std::vector<int> joints;                   // K nodes: bone k is joints[k]
+  std::vector<Eigen::Matrix4d> inverseBind;  // K
+  Eigen::MatrixXd heads;                     // K x 3 bind positions
+  std::vector<Eigen::Vector3d> axisY;        // K unit bind-space +Y axes (leaf tails point along them)
+};
+
+SkinData readSkin(const Source& s, int skinIndex) {
+  const tinygltf::Skin& skin = s.model.skins[skinIndex];
+  const std::string where = "skin " + std::to_string(skinIndex) + (skin.name.empty() ? "" : " ('" + skin.name + "')");
+  SkinData d;
+  d.index = skinIndex;
+  d.joints = skin.joints;
+  const int K = static_cast<int>(d.joints.size());
+  const int N = static_cast<int>(s.model.nodes.size());
+  if (K == 0) s.fail(where + " has no joints");
+  std::vector<int> boneOf(N, -1);
+  for (int k = 0; k < K; ++k) {
+    const int n = d.joints[k];
+    if (n < 0 || n >= N)
+      s.fail(where + " joint " + std::to_string(k) + " is node " + std::to_string(n) + ", but the file has " +
+             std::to_string(N) + " nodes");
+    if (boneOf[n] >= 0)
+      s.fail(where + " lists " + s.nodeName(n) + " twice (joints " + std::to_string(boneOf[n]) + " and " +
+             std::to_string(k) + ")");
+    boneOf[n] = k;
+  }
+  d.inverseBind.assign(K, Eigen::Matrix4d::Identity());
+  if (skin.inverseBindMatrices >= 0) {  // absent: identity for every joint (glTF 2.0, 3.7.3.1)
+    const RowMatrixXd m = readAccessor(
+        s.model, skin.inverseBindMatrices,
+        {"inverseBindMatrices of " + where, {TINYGLTF_TYPE_MAT4}, {TINYGLTF_COMPONENT_TYPE_FLOAT}}, s.file);
+    if (m.rows() < K)
+      s.fail("inverseBindMatrices of " + where + " (accessor " + std::to_string(skin.inverseBindMatrices) + ") has " +
+             std::to_string(m.rows()) + " matrices for " + std::to_string(K) + " joints");
+    for (int k = 0; k < K; ++k)
+      for (int c = 0; c < 4; ++c)
+        for (int r = 0; r < 4; ++r) d.inverseBind[k](r, c) = m(k, 4 * c + r);
+  }
+  d.heads.resize(K, 3);
+  d.axisY.resize(K);
+  for (int k = 0; k < K; ++k) {
+    const Eigen::Matrix4d& ibm = d.inverseBind[k];
+    const std::string which =
+        "inverse bind matrix of joint " + std::to_string(k) + " (" + s.nodeName(d.joints[k]) + ")";
+    if ((ibm.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-5)
+      s.fail(which + " is not affine (its last row is not 0 0 0 1)");
+    const Eigen::Matrix3d A = ibm.topLeftCorner<3, 3>();
+    if (!(std::abs(A.determinant()) > 1e-12 * std::pow(std::max(1e-300, A.cwiseAbs().maxCoeff()), 3)))
+      s.fail(which + " is not invertible");
+    Eigen::Matrix4d bind = Eigen::Matrix4d::Identity();
+    bind.topLeftCorner<3, 3>() = A.inverse();
+    bind.topRightCorner<3, 1>() = -bind.topLeftCorner<3, 3>() * ibm.topRightCorner<3, 1>();
+    d.heads.row(k) = bind.topRightCorner<3, 1>().transpose();
+    const Eigen::Vector3d y = bind.block<3, 1>(0, 1);
+    d.axisY[k] = y.norm() > 0 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d::UnitY();
+  }
+  return d;
+}
+
+// Appends the triangles of one primitive (vertex indices local to it) to `faces`, offset by `first`.
+// Returns the number of degenerate triangles (a vertex repeated) left out.
+int triangulate(const Source& s, const std::string& where, int mode, const std::vector<std::uint32_t>& index,
+                Eigen::Index first, std::vector<Eigen::Vector3i>& faces) {
+  const std::size_t n = index.size();
+  int degenerate = 0;
+  auto add = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+    if (a == b || b == c || a == c) {
+      ++degenerate;
+      return;
+    }
+    faces.emplace_back(static_cast<int>(first + a), static_cast<int>(first + b), static_cast<int>(first + c));
+  };
+  if (mode == TINYGLTF_MODE_TRIANGLES) {
+    if (n % 3 != 0)
+      s.note(where + ": " + std::to_string(n) + " indices is not a multiple of 3; the last " + std::to_string(n % 3) +
+             " left out");
+    for (std::size_t i = 0; i + 2 < n; i += 3) add(index[i], index[i + 1], index[i + 2]);
+  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    // glTF 2.0, 3.7.2.1: triangle i is (v_i, v_{i+1+i%2}, v_{i+2-i%2}).
+    for (std::size_t i = 0; i + 2 < n; ++i) add(index[i], index[i + 1 + i % 2], index[i + 2 - i % 2]);
+    degenerate = 0;  // strips join their runs with degenerate triangles on purpose
+  } else {
+    // TRIANGLE_FAN: triangle i is (v_{i+1}, v_{i+2}, v_0).
+    for (std::size_t i = 0; i + 2 < n; ++i) add(index[i + 1], index[i + 2], index[0]);
+    degenerate = 0;
+  }
+  return degenerate;
+}
+
+// Index (0, 1, ...) of an attribute named PREFIX_n, or -1.
+int setIndex(const std::string& attribute, const std::string& prefix) {
+  if (attribute.rfind(prefix, 0) != 0 || attribute.size() == prefix.size()) return -1;
+  int n = 0;
+  for (std::size_t i = prefix.size(); i < attribute.size(); ++i) {
+    if (attribute[i] < '0' || attribute[i] > '9' || n > 100000) return -1;
+    n = 10 * n + (attribute[i] - '0');
+  }
+  return n;
+}
+
+struct MeshData {
+  Mesh mesh;
+  Eigen::MatrixXd weights;  // #V x K, as in the file (normalized later)
+  bool hasWeights = false;  // some primitive has a JOINTS_0 / WEIGHTS_0 set
+};
+
+// Reads every triangle primitive of the meshes (in this order) into one mesh, with their skin weights.
+MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
+  struct Piece {
+    int mesh, primitive;
+    Eigen::Index first, count;
+  };
+  std::vector<Piece> pieces;
+  std::vector<RowMatrixXd> positions;
+  std::vector<Eigen::Vector3i> faces;
+  Eigen::Index vertexCount = 0;
+  int degenerate = 0;
+  bool morphTargets = false;
+  for (int m : meshes) {
+    const tinygltf::Mesh& mesh = s.model.meshes[m];
+    for (int p = 0; p < static_cast<int>(mesh.primitives.size()); ++p) {
+      const tinygltf::Primitive& prim = mesh.primitives[p];
+      const std::string where = s.primitiveName(m, p);
+      const int mode = prim.mode;  // tinygltf gives TRIANGLES when the file has no mode
+      if (mode < TINYGLTF_MODE_POINTS || mode > TINYGLTF_MODE_TRIANGLE_FAN)
+        s.fail(where + " has mode " + std::to_string(mode) + " (glTF defines 0 to 6)");
+      if (mode < TINYGLTF_MODE_TRIANGLES) {
+        static const char* kNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+        s.note(where + " draws " + kNames[mode] + ", not triangles; left out");
+        continue;
+      }
+      morphTargets = morphTargets || !prim.targets.empty();
+      const auto it = prim.attributes.find("POSITION");
+      if (it == prim.attributes.end()) s.fail(where + " has no POSITION attribute");
+      RowMatrixXd V = readAccessor(
+          s.model, it->second, {"POSITION of " + where, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}}, s.file);
+      const Eigen::Index count = V.rows();
+      std::vector<std::uint32_t> index;
+      if (prim.indices >= 0) {
+        const RowMatrixXd I =
+            readAccessor(s.model, prim.indices,
+                         {"indices of " + where,
+                          {TINYGLTF_TYPE_SCALAR},
+                          {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT}},
+                         s.file);
+        index.resize(static_cast<std::size_t>(I.rows()));
+        for (Eigen::Index i = 0; i < I.rows(); ++i) {
+          if (I(i, 0) >= static_cast<double>(count))
+            s.fail("indices of " + where + " (accessor " + std::to_string(prim.indices) + "): index " +
+                   std::to_string(static_cast<std::uint64_t>(I(i, 0))) + " at position " + std::to_string(i) +
+                   " is beyond the primitive's " + std::to_string(count) + " vertices");
+          index[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(I(i, 0));
+        }
+      } else {
+        index.resize(static_cast<std::size_t>(count));
+        for (Eigen::Index i = 0; i < count; ++i) index[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(i);
+      }
+      if (vertexCount + count > std::numeric_limits<int>::max()) s.fail("the skinned mesh has too many vertices");
+      const int dropped = triangulate(s, where, mode, index, vertexCount, faces);
+      degenerate += dropped;
+      pieces.push_back({m, p, vertexCount, count});
+      positions.push_back(std::move(V));
+      vertexCount += count;
+    }
+  }
+  if (morphTargets) s.note("morph targets of the skinned mesh are ignored");
+  if (degenerate > 0)
+    s.note(std::to_string(degenerate) + " degenerate triangles (a vertex repeated) left out of the skinned mesh");
+  if (faces.empty()) s.fail("the skinned mesh has no triangles");
+
+  MeshData out;
+  out.mesh.V.resize(vertexCount, 3);
+  for (std::size_t i = 0; i < pieces.size(); ++i)
+    out.mesh.V.middleRows(pieces[i].first, pieces[i].count) = positions[i];
+  out.mesh.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) out.mesh.F.row(static_cast<Eigen::Index>(f)) = faces[f].transpose();
+  positions.clear();
+
+  out.weights = Eigen::MatrixXd::Zero(vertexCount, K);
+  for (const Piece& piece : pieces) {
+    const tinygltf::Primitive& prim = s.model.meshes[piece.mesh].primitives[piece.primitive];
+    const std::string where = s.primitiveName(piece.mesh, piece.primitive);
+    std::map<int, std::pair<int, int>> sets;  // n -> (JOINTS_n accessor, WEIGHTS_n accessor)
+    for (const auto& [name, accessor] : prim.attributes) {
+      if (const int n = setIndex(name, "JOINTS_"); n >= 0) {
+        sets.try_emplace(n, -1, -1).first->second.first = accessor;
+      } else if (const int w = setIndex(name, "WEIGHTS_"); w >= 0) {
+        sets.try_emplace(w, -1, -1).first->second.second = accessor;
+      }
+    }
+    for (const auto& [n, pair] : sets) {
+      const std::string set = std::to_string(n);
+      if (pair.first < 0) s.fail(where + " has WEIGHTS_" + set + " but no JOINTS_" + set);
+      if (pair.second < 0) s.fail(where + " has JOINTS_" + set + " but no WEIGHTS_" + set);
+      const std::string jointsName = "JOINTS_" + set + " of " + where;
+      const std::string weightsName = "WEIGHTS_" + set + " of " + where;
+      const RowMatrixXd J =
+          readAccessor(s.model, pair.first,
+                       {jointsName,
+                        {TINYGLTF_TYPE_VEC4},
+                        {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT}},
+                       s.file);
+      const RowMatrixXd W = readAccessor(s.model, pair.second,
+                                         {weightsName,
+                                          {TINYGLTF_TYPE_VEC4},
+                                          {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                                          IntegerValues::kNormalized},
+                                         s.file);
+      if (J.rows() != piece.count || W.rows() != piece.count)
+        s.fail(where + ": JOINTS_" + set + " has " + std::to_string(J.rows()) + " and WEIGHTS_" + set + " " +
+               std::to_string(W.rows()) + " elements for " + std::to_string(piece.count) + " vertices");
+      for (Eigen::Index i = 0; i < piece.count; ++i) {
+        for (int c = 0; c < 4; ++c) {
+          const double joint = J(i, c);
+          double w = W(i, c);
+          if (joint >= K)
+            s.fail(jointsName + " (accessor " + std::to_string(pair.first) + "): vertex " + std::to_string(i) +
+                   " names joint " + std::to_string(static_cast<long long>(joint)) + ", but the skin has " +
+                   std::to_string(K) + " joints");
+          if (w < 0) {
+            if (w < -kNegativeWeightNoise)
+              s.fail(weightsName + " (accessor " + std::to_string(pair.second) + "): vertex " + std::to_string(i) +
+                     " has the negative weight " + std::to_string(w));
+            w = 0;
+          }
+          out.weights(piece.first + i, static_cast<Eigen::Index>(joint)) += w;
+        }
+      }
+      out.hasWeights = true;
+    }
+  }
+  return out;
+}
+
+// Rows summing to 1: others are divided by their sum (one warning when off by more than the tolerance); rows
+// without any weight get weight 1 on the joint whose head is nearest (one warning).
+void normalizeWeights(const Source& s, const Eigen::MatrixXd& V, const Eigen::MatrixXd& heads, Eigen::MatrixXd& W) {
+  int off = 0, empty = 0;
+  double worst = 1.0;
+  for (Eigen::Index i = 0; i < W.rows(); ++i) {
+    const double sum = W.row(i).sum();
+    if (!std::isfinite(sum))
+      s.fail("the skin weights of vertex " + std::to_string(i) + " overflow (sum " + std::to_string(sum) + ")");
+    if (!(sum > 1e-12)) {
+      Eigen::Index nearest = 0;
+      (heads.rowwise() - V.row(i)).rowwise().squaredNorm().minCoeff(&nearest);
+      W.row(i).setZero();
+      W(i, nearest) = 1.0;
+      ++empty;
+      continue;
+    }
+    if (std::abs(sum - 1.0) > kWeightSumTolerance) {
+      ++off;
+      if (std::abs(sum - 1.0) > std::abs(worst - 1.0)) worst = sum;
+    }
+    W.row(i) /= sum;
+  }
+  if (off > 0)
+    s.note(std::to_string(off) + " of " + std::to_string(W.rows()) +
+           " vertices have skin weights that do not sum to 1 " + "(worst sum " + std::to_string(worst) +
+           "); renormalized");
+  if (empty > 0)
+    s.note(std::to_string(empty) + " of " + std::to_string(W.rows()) + " vertices have no skin weight; each was " +
+           "bound to the joint whose head is nearest");
+}
+
+// Bones from the skin: parents (nearest joint ancestor), heads (bind positions), tails (rule in docs/formats.md).
+Skeleton buildSkeleton(const Source& s, const SkinData& skin, const std::vector<int>& nodeParent,
+                       const Eigen::MatrixXd& V, std::vector<int>& boneParent) {
+  const int K = static_cast<int>(skin.joints.size());
+  std::vector<int> boneOf(nodeParent.size(), -1);
+  for (int k = 0; k < K; ++k) boneOf[skin.joints[k]] = k;
+  boneParent.assign(K, -1);
+  std::vector<std::vector<int>> children(K);
+  for (int k = 0; k < K; ++k) {
+    int n = nodeParent[skin.joints[k]];
+    while (n >= 0 && boneOf[n] < 0) n = nodeParent[n];
+    if (n >= 0) {
+      boneParent[k] = boneOf[n];
+      children[boneOf[n]].push_back(k);
+    }
+  }
+  std::vector<int> order;
+  for (int k = 0; k < K; ++k)
+    if (boneParent[k] < 0) order.push_back(k);
+  for (std::size_t i = 0; i < order.size(); ++i)
+    for (int c : children[order[i]]) order.push_back(c);
+
+  const double diagonal = boundingBoxDiagonal(V);
+  const double scale = diagonal > 0 ? diagonal : std::max(1.0, skin.heads.cwiseAbs().maxCoeff());
+  const double samePlace = 1e-6 * scale;
+  Eigen::MatrixXd tails(K, 3);
+  std::vector<double> length(K, 0.0);
+  for (int b : order) {
+    const Eigen::RowVector3d head = skin.heads.row(b);
+    bool found = false;
+    for (int c : children[b]) {
+      if ((skin.heads.row(c) - head).norm() > samePlace) {
+        tails.row(b) = skin.heads.row(c);
+        found = true;
+        break;
+      }
+    }
+    if (!found) {
+      const double along = boneParent[b] >= 0 ? 0.5 * length[boneParent[b]] : 0.1 * scale;
+      tails.row(b) = head + along * skin.axisY[b].transpose();
+    }
+    length[b] = (tails.row(b) - head).norm();
+  }
+  Eigen::MatrixXi edges(K - static_cast<int>(std::count(boneParent.begin(), boneParent.end(), -1)), 2);
+  int e = 0;
+  for (int k = 0; k < K; ++k)
+    if (boneParent[k] >= 0) edges.row(e++) << boneParent[k], k;
+  try {
+    return Skeleton(skin.heads, tails, edges);
+  } catch (const Error& error) {
+    s.fail(std::string("skin ") + std::to_string(skin.index) + ": " + error.what());
+  }
+}
+
+Interpolation interpolationOf(const Source& s, const std::string& name, const std::string& where) {
+  if (name == "LINEAR" || name.empty()) return Interpolation::Linear;
+  if (name == "STEP") return Interpolation::Step;
+  if (name == "CUBICSPLINE") return Interpolation::CubicSpline;
+  s.fail(where + " has the interpolation '" + name + "' (LINEAR, STEP or CUBICSPLINE expected)");
+}
+
+// Key times of a sampler: finite (checked by the accessor) and increasing. Keys at the same time as the one before
+// are dropped (the later wins) and counted in `repeated`; `keep` lists the keys kept.
+std::vector<double> keyTimes(const Source& s, const RowMatrixXd& input, const std::string& where,
+                             std::vector<std::size_t>& keep, int& repeated) {
+  std::vector<double> times;
+  keep.clear();
+  if (input.rows() == 0) s.fail(where + " has no keys");
+  for (Eigen::Index k = 0; k < input.rows(); ++k) {
+    const double t = input(k, 0);
+    if (!times.empty() && t < times.back())
+      s.fail(where + ": key times decrease at key " + std::to_string(k) + " (" + std::to_string(t) + " after " +
+             std::to_string(times.back()) + ")");
+    if (!times.empty() && t == times.back()) {
+      times.back() = t;
+      keep.back() = static_cast<std::size_t>(k);
+      ++repeated;
+      continue;
+    }
+    times.push_back(t);
+    keep.push_back(static_cast<std::size_t>(k));
+  }
+  return times;
+}
+
+std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& nodes, const SkinData& skin,
+                                          const Skeleton& skeleton) {
+  const int N = static_cast<int>(nodes.parent.size());
+  std::vector<AnimationClip> clips;
+  std::set<std::string> names;
+  int morphChannels = 0, otherChannels = 0, repeatedKeys = 0;
+  for (int a = 0; a < static_cast<int>(s.model.animations.size()); ++a) {
+    const tinygltf::Animation& animation = s.model.animations[a];
+    std::string name = animation.name.empty() ? "animation " + std::to_string(a) : animation.name;
+    if (names.count(name)) name += " (animation " + std::to_string(a) + ")";
+    names.insert(name);
+    const std::string clipName =
+        "animation " + std::to_string(a) + (animation.name.empty() ? "" : " ('" + animation.name + "')");
+    std::vector<NodeTracks> tracks(N);
+    std::vector<std::array<bool, 3>> animated(N, {false, false, false});
+    for (int c = 0; c < static_cast<int>(animation.channels.size()); ++c) {
+      const tinygltf::AnimationChannel& channel = animation.channels[c];
+      const std::string where = clipName + " channel " + std::to_string(c);
+      const std::string& path = channel.target_path;
+      if (path == "weights") {
+        ++morphChannels;
+        continue;
+      }
+      const int property = path == "translation" ? 0 : path == "rotation" ? 1 : path == "scale" ? 2 : -1;
+      if (property < 0 || channel.target_node < 0) {
+        ++otherChannels;
+        continue;
+      }
+      if (channel.target_node >= N)
+        s.fail(where + " targets node " + std::to_string(channel.target_node) + ", but the file has " +
+               std::to_string(N) + " nodes");
+      if (channel.sampler < 0 || channel.sampler >= static_cast<int>(animation.samplers.size()))
+        s.fail(where + " names sampler " + std::to_string(channel.sampler) + ", but the animation has " +
+               std::to_string(animation.samplers.size()));
+      const tinygltf::AnimationSampler& sampler = animation.samplers[channel.sampler];
+      const std::string samplerName = clipName + " sampler " + std::to_string(channel.sampler);
+      const Interpolation interpolation = interpolationOf(s, sampler.interpolation, samplerName);
+      const RowMatrixXd input =
+          readAccessor(s.model, sampler.input,
+                       {"input of " + samplerName, {TINYGLTF_TYPE_SCALAR}, {TINYGLTF_COMPONENT_TYPE_FLOAT}}, s.file);
+      std::vector<std::size_t> keep;
+      std::vector<double> times = keyTimes(s, input, "input of " + samplerName, keep, repeatedKeys);
+      AccessorUse use{"output of " + samplerName, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}};
+      if (property == 1) {
+        use.types = {TINYGLTF_TYPE_VEC4};
+        use.componentTypes = {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_BYTE,
+                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_SHORT,
+                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT};
+        use.integers = IntegerValues::kNormalized;
+      }
+      const RowMatrixXd output = readAccessor(s.model, sampler.output, use, s.file);
+      const std::size_t perKey = interpolation == Interpolation::CubicSpline ? 3 : 1;
+      if (static_cast<std::size_t>(output.rows()) != perKey * static_cast<std::size_t>(input.rows()))
+        s.fail("output of " + samplerName + " has " + std::to_string(output.rows()) + " values for " +
+               std::to_string(input.rows()) + " key times (" + std::to_string(perKey) + " per key expected)");
+      const std::string node = s.nodeName(channel.target_node);
+      if (animated[channel.target_node][property])
+        s.note(clipName + " animates the " + path + " of " + node + " twice; the later channel wins");
+      animated[channel.target_node][property] = true;
+      NodeTracks& track = tracks[channel.target_node];
+      if (property == 1) {
+        KeyTrack<Eigen::Quaterniond>& t = track.rotation;
+        t = {};
+        t.times = times;
+        t.interpolation = interpolation;
+        for (std::size_t k : keep) {
+          for (std::size_t j = 0; j < perKey; ++j) {
+            const auto row = output.row(static_cast<Eigen::Index>(perKey * k + j));
+            const Eigen::Quaterniond q(row(3), row(0), row(1), row(2));
+            const bool value = perKey == 1 || j == 1;
+            if (value && !(q.norm() > 1e-6))
+              s.fail("output of " + samplerName + ": rotation key " + std::to_string(k) + " is a zero quaternion");
+            t.values.push_back(q);
+          }
+        }
+      } else {
+        KeyTrack<Eigen::Vector3d>& t = property == 0 ? track.translation : track.scale;
+        t = {};
+        t.times = times;
+        t.interpolation = interpolation;
+        for (std::size_t k : keep)
+          for (std::size_t j = 0; j < perKey; ++j)
+            t.values.push_back(output.row(static_cast<Eigen::Index>(perKey * k + j)).transpose());
+      }
+    }
+    try {
+      clips.push_back(
+          {name, std::make_shared<NodeAnimation>(nodes, skin.joints, skin.inverseBind, skeleton, tracks, name)});
+    } catch (const Error& error) {
+      s.fail(clipName + ": " + error.what());
+    }
+  }
+  if (morphChannels > 0)
+    s.note(std::to_string(morphChannels) + " morph-target weight channels ignored (morph targets are not supported)");
+  if (otherChannels > 0)
+    s.note(std::to_string(otherChannels) +
+           " animation channels without a node translation, rotation or scale "
+           "target ignored");
+  if (repeatedKeys > 0)
+    s.note(std::to_string(repeatedKeys) +
+           " animation keys at the same time as the key before were dropped "
+           "(the later key kept)");
+  return clips;
+}
+
+// K bone names from the joint nodes; empty and repeated names become "joint N".
+std::vector<std::string> boneNames(const Source& s, const SkinData& skin) {
+  const int K = static_cast<int>(skin.joints.size());
+  std::map<std::string, int> uses;
+  for (int n : skin.joints) ++uses[s.model.nodes[n].name];
+  std::vector<std::string> names(K);
+  std::set<std::string> taken;
+  for (int k = 0; k < K; ++k) {
+    const std::string& own = s.model.nodes[skin.joints[k]].name;
+    if (!own.empty() && uses[own] == 1) {
+      names[k] = own;
+      taken.insert(own);
+    }
+  }
+  for (int k = 0; k < K; ++k) {
+    if (!names[k].empty()) continue;
+    std::string candidate = "joint " + std::to_string(k);
+    for (int extra = 2; taken.count(candidate); ++extra)
+      candidate = "joint " + std::to_string(k) + "_" + std::to_string(extra);
+    names[k] = candidate;
+    taken.insert(candidate);
+  }
+  return names;
+}
+
+}  // namespace
+
+Character GltfReader::read(const std::filesystem::path& file) {
+  try {
+    return readCharacter(file);
+  } catch (const std::bad_alloc&) {
+    throw FileError(file.string(), 0, "out of memory while reading the character");
+  }
+}
+
+Character GltfReader::readCharacter(const std::filesystem::path& file) {
+  Source s;
+  s.file = file.string();
+  load(file, s);
+  const tinygltf::Model& model = s.model;
+  const int N = static_cast<int>(model.nodes.size());
+
+  // 1. The skinned mesh: nodes with both a mesh and a skin; the first one's skin, every node with that skin.
+  int skinIndex = -1;
+  std::vector<int> meshes, skinnedNodes, otherSkins;
+  for (int n = 0; n < N; ++n) {
+    const tinygltf::Node& node = model.nodes[n];
+    if (node.mesh >= static_cast<int>(model.meshes.size()) || node.mesh < -1)
+      s.fail(s.nodeName(n) + " names mesh " + std::to_string(node.mesh) + ", but the file has " +
+             std::to_string(model.meshes.size()));
+    if (node.skin >= static_cast<int>(model.skins.size()) || node.skin < -1)
+      s.fail(s.nodeName(n) + " names skin " + std::to_string(node.skin) + ", but the file has " +
+             std::to_string(model.skins.size()));
+    if (node.mesh < 0 || node.skin < 0) continue;
+    if (skinIndex < 0) skinIndex = node.skin;
+    if (node.skin != skinIndex) {
+      otherSkins.push_back(n);
+      continue;
+    }
+    skinnedNodes.push_back(n);
+    if (std::find(meshes.begin(), meshes.end(), node.mesh) == meshes.end()) meshes.push_back(node.mesh);
+  }
+  if (skinIndex < 0)
+    s.fail("no skinned mesh (no node has both a mesh and a skin; " + std::to_string(model.meshes.size()) + " meshes, " +
+           std::to_string(model.skins.size()) + " skins)");
+  if (!otherSkins.empty()) {
+    std::string list;
+    for (int n : otherSkins) list += (list.empty() ? "" : ", ") + std::to_string(n);
+    s.note("only the meshes of skin " + std::to_string(skinIndex) + " are read; skinned nodes " + list +
+           " use other skins and are left out");
+  }
+
+  // 2. Hierarchy and skin.
+  const std::vector<int> nodeParent = nodeParents(s);
+  NodeHierarchy nodes;
+  nodes.parent = nodeParent;
+  nodes.rest.reserve(N);
+  nodes.names.reserve(N);
+  for (int n = 0; n < N; ++n) {
+    nodes.rest.push_back(restTransform(s, n));
+    nodes.names.push_back(model.nodes[n].name);
+  }
+  SkinData skin = readSkin(s, skinIndex);
+  const int K = static_cast<int>(skin.joints.size());
+
+  // 3. Mesh and weights.
+  MeshData mesh = readMeshes(s, meshes, K);
+  std::vector<int> boneParent;
+  Character character;
+  character.directory = file;
+  character.skeleton = buildSkeleton(s, skin, nodeParent, mesh.mesh.V, boneParent);
+  if (mesh.hasWeights) {
+    normalizeWeights(s, mesh.mesh.V, skin.heads, mesh.weights);
+    character.weights = std::move(mesh.weights);
+  } else {
+    s.note("the skinned mesh has no JOINTS_0 / WEIGHTS_0: the character comes without skin weights");
+  }
+  character.mesh = std::move(mesh.mesh);
+
+  // 4. Clips and names.
+  character.clips = readAnimations(s, nodes, skin, character.skeleton);
+  character.boneNames = boneNames(s, skin);
+  return character;
+}
+
+CharacterReaderInfo GltfReader::info() {
+  CharacterReaderInfo info;
+  info.name = "gltf";
+  info.description = "glTF 2.0 characters (.gltf, .glb): skinned mesh, skin weights, skeleton, every animation clip";
+  info.fileExtensions = {".gltf", ".glb"};
+  info.create = [](const ParameterSet&) { return std::make_unique<GltfReader>(); };
+  return info;
+}
+
+}  // namespace skinning::plugins

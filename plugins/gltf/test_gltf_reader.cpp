@@ -1,0 +1,521 @@
+// The glTF reader against the glTF 2.0 specification: RiggedSimple (Khronos sample, in ../shared/data/gltf) and
+// generated characters with the hard cases, checked by an independent implementation of the specification's
+// skinning formula (gltf_test_models.h); and the errors of malformed files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+
+#include "gltf_reader.h"
+#include "gltf_test_models.h"
+#include "skinning/animation.h"
+#include "skinning/error.h"
+#include "skinning/node_animation.h"
+#include "skinning/session.h"
+#include "test_data.h"
+
+namespace {
+
+using namespace skinning;
+namespace fs = std::filesystem;
+namespace gt = skinning::gltf_test;
+
+Character readFile(const fs::path& file) { return plugins::GltfReader().read(file); }
+
+double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  return (A - B).rowwise().norm().maxCoeff();
+}
+
+// Linear blend skinning as the framework does it: forward kinematics of the clip's pose parameters, then
+// v' = sum_k W(i, k) (A_k v + c_k) with the affine transforms, over the rest positions.
+Eigen::MatrixXd frameworkLbs(const Character& c, const PoseClip& clip, double seconds) {
+  const SkeletonPose pose = forwardKinematics(c.skeleton, clip.at(seconds));
+  const Eigen::MatrixXd& V = c.mesh.V;
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (int k = 0; k < c.skeleton.boneCount(); ++k) {
+      const double w = (*c.weights)(i, k);
+      if (w != 0) out.row(i) += w * (pose.affine[k] * V.row(i).transpose().homogeneous()).transpose();
+    }
+  return out;
+}
+
+// Times to check a clip at: its keys, the midpoints and thirds between them, and the end.
+std::vector<double> checkTimes(const PoseClip& clip) {
+  const std::vector<double> keys = clip.keyTimes();
+  std::vector<double> times;
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    times.push_back(keys[k]);
+    if (k + 1 < keys.size())
+      for (double f : {0.3, 0.5, 0.77}) times.push_back(keys[k] + f * (keys[k + 1] - keys[k]));
+  }
+  times.push_back(clip.duration());
+  return times;
+}
+
+// Every clip of the character, at many times, against the specification's formula; returns the number of checks.
+int expectFrameworkMatchesSpec(const Character& c, const tinygltf::Model& model, bool normalizeWeights) {
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  int checks = 0;
+  for (std::size_t a = 0; a < c.clips.size(); ++a) {
+    const PoseClip& clip = *c.clips[a].clip;
+    const double start = gt::firstKeyTime(model, static_cast<int>(a));
+    for (double t : checkTimes(clip)) {
+      const gt::SpecSkinning spec = gt::specSkinning(model, static_cast<int>(a), start + t, normalizeWeights);
+      const double error = maxRowDistance(frameworkLbs(c, clip, t), spec.posed) / diagonal;
+      EXPECT_LT(error, 1e-6) << "clip " << a << " ('" << c.clips[a].name << "') at " << t << " s";
+      ++checks;
+    }
+  }
+  return checks;
+}
+
+// The reader's rest mesh and weights are the file's, in the file's vertex order.
+void expectFileOrderAndWeights(const Character& c, const tinygltf::Model& model, bool weightsSumToOne) {
+  const gt::SpecSkinning rest = gt::specSkinning(model, -1, 0.0, false);
+  ASSERT_EQ(c.mesh.V.rows(), rest.restPositions.rows());
+  EXPECT_EQ(maxRowDistance(c.mesh.V, rest.restPositions), 0.0);
+  ASSERT_TRUE(c.weights.has_value());
+  ASSERT_EQ(c.weights->rows(), c.mesh.V.rows());
+  ASSERT_EQ(c.weights->cols(), c.skeleton.boneCount());
+  EXPECT_LT((c.weights->rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
+  EXPECT_GE(c.weights->minCoeff(), 0.0);
+  Eigen::MatrixXd normalized = rest.weights;
+  for (Eigen::Index i = 0; i < normalized.rows(); ++i) normalized.row(i) /= normalized.row(i).sum();
+  EXPECT_LT((*c.weights - normalized).cwiseAbs().maxCoeff(), 1e-12);
+  if (weightsSumToOne) EXPECT_LT((rest.weights.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-6);
+}
+
+fs::path riggedSimple() { return test::sharedDataDir() / "gltf" / "RiggedSimple" / "RiggedSimple.gltf"; }
+
+#define REQUIRE_RIGGED_SIMPLE() \
+  if (!fs::exists(riggedSimple())) GTEST_SKIP() << riggedSimple() << " not found (is ../shared beside the checkout?)"
+
+// ---------------------------------------------------------------------------------------------------------------
+// RiggedSimple
+
+TEST(GltfRiggedSimple, CountsClipsNamesAndWeights) {
+  REQUIRE_RIGGED_SIMPLE();
+  WarningCollector warnings;
+  const Character c = readFile(riggedSimple());
+  EXPECT_EQ(c.directory, riggedSimple());
+  EXPECT_EQ(c.mesh.vertexCount(), 96);
+  EXPECT_EQ(c.mesh.faceCount(), 564 / 3);
+  EXPECT_EQ(c.skeleton.boneCount(), 2);
+  EXPECT_EQ(c.skeleton.parent(0), -1);
+  EXPECT_EQ(c.skeleton.parent(1), 0);
+  ASSERT_EQ(c.clips.size(), 2u);
+  EXPECT_EQ(c.clips[0].name, "animation 0");
+  EXPECT_EQ(c.clips[1].name, "animation 1");
+  EXPECT_FALSE(c.animation.has_value());                                     // the host picks the clip
+  EXPECT_EQ(c.boneNames, (std::vector<std::string>{"joint 0", "joint 1"}));  // the joints have no names
+  const tinygltf::Model model = gt::loadModel(riggedSimple());
+  expectFileOrderAndWeights(c, model, true);
+  // Bone 1's head (the child joint) is bone 0's tail.
+  EXPECT_LT((c.skeleton.tails().row(0) - c.skeleton.heads().row(1)).norm(), 1e-12);
+  EXPECT_GT((c.skeleton.tails().row(1) - c.skeleton.heads().row(1)).norm(), 0.0);
+  EXPECT_TRUE(warnings.warnings().empty()) << warnings.warnings().front();
+}
+
+TEST(GltfRiggedSimple, FrameworkLbsEqualsTheSpecificationsSkinningFormula) {
+  REQUIRE_RIGGED_SIMPLE();
+  const Character c = readFile(riggedSimple());
+  const tinygltf::Model model = gt::loadModel(riggedSimple());
+  EXPECT_GT(expectFrameworkMatchesSpec(c, model, false), 10);
+  // The clip matrices themselves: NodeAnimation's G_j * IBM_j equal the independent ones (checked on vertices
+  // above); the joints really move.
+  const auto* clip = dynamic_cast<const NodeAnimation*>(c.clips[1].clip.get());
+  ASSERT_NE(clip, nullptr);
+  EXPECT_GT(clip->duration(), 1.0);
+  const Eigen::MatrixXd start = frameworkLbs(c, *clip, 0.0), middle = frameworkLbs(c, *clip, 0.5 * clip->duration());
+  EXPECT_GT(maxRowDistance(start, middle) / boundingBoxDiagonal(c.mesh.V), 0.05);
+}
+
+TEST(GltfRiggedSimple, LoadsThroughTheRegistryLikeEveryHost) {
+  REQUIRE_RIGGED_SIMPLE();
+  Registry registry;
+  registry.add(plugins::GltfReader::info());
+  const Character all = loadCharacter(registry, riggedSimple());
+  ASSERT_TRUE(all.animation.has_value());
+  ASSERT_NE(all.animation->clip(), nullptr);
+  const Character second = loadCharacter(registry, riggedSimple(), "1");
+  ASSERT_TRUE(second.animation.has_value());
+  EXPECT_NEAR(second.animation->defaultDuration(), second.clips[1].clip->duration(), 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Generated characters
+
+TEST(GltfGenerated, RegistersForGltfAndGlb) {
+  const CharacterReaderInfo info = plugins::GltfReader::info();
+  EXPECT_EQ(info.name, "gltf");
+  EXPECT_EQ(info.fileExtensions, (std::vector<std::string>{".gltf", ".glb"}));
+  ASSERT_TRUE(info.create);
+  EXPECT_NE(info.create(info.defaults()), nullptr);
+}
+
+TEST(GltfGenerated, HardCasesFollowTheSpecificationsSkinningFormula) {
+  gt::ScratchDir dir("hard");
+  const tinygltf::Model model = gt::makeCharacter();
+  for (auto container : {gt::Container::kGltfExternal, gt::Container::kGlb}) {
+    const fs::path file = gt::write(model, dir.path(), "hard", container);
+    const Character c = readFile(file);
+    const tinygltf::Model written = gt::loadModel(file);
+    expectFileOrderAndWeights(c, written, true);
+    EXPECT_GE(expectFrameworkMatchesSpec(c, written, false), 20) << file;
+  }
+}
+
+TEST(GltfGenerated, ScalingJointDrivesLbsWithTheAffineTransform) {
+  gt::ScratchDir dir("scale");
+  const fs::path file = gt::write(gt::makeCharacter(), dir.path(), "scale", gt::Container::kGlb);
+  const Character c = readFile(file);
+  // "walk" scales the head by (1.5, 0.7, 1.2) from 0.5 s (STEP): the pose stretches, and LBS follows it exactly.
+  const PoseParameters p = c.clips[0].clip->at(0.8);
+  ASSERT_FALSE(p.stretch.empty());
+  EXPECT_TRUE(forwardKinematics(c.skeleton, p).stretched);
+  const gt::SpecSkinning spec = gt::specSkinning(gt::loadModel(file), 0, 0.8, false);
+  EXPECT_LT(maxRowDistance(frameworkLbs(c, *c.clips[0].clip, 0.8), spec.posed) / boundingBoxDiagonal(c.mesh.V), 1e-6);
+}
+
+TEST(GltfGenerated, SkeletonParentsHeadsTailsAndNames) {
+  gt::ScratchDir dir("skeleton");
+  const tinygltf::Model model = gt::makeCharacter();
+  const Character c = readFile(gt::write(model, dir.path(), "rig", gt::Container::kGlb));
+  const Skeleton& s = c.skeleton;
+  ASSERT_EQ(s.boneCount(), 5);
+  EXPECT_EQ(c.boneNames, (std::vector<std::string>{"hip", "spine", "twin", "head", "prop"}));
+  // hip and prop are roots (the helper "Armature" is no bone); spine's parent is hip through "hip_offset".
+  EXPECT_EQ(s.parents(), (Eigen::VectorXi(5) << -1, 0, 1, 1, -1).finished());
+  EXPECT_EQ(s.roots(), (std::vector<int>{0, 4}));
+  // Heads: the translation of inverse(IBM) of each joint.
+  const tinygltf::Accessor& ibm = model.accessors[model.skins[0].inverseBindMatrices];
+  ASSERT_EQ(ibm.count, 5u);
+  for (int k = 0; k < 5; ++k) {
+    const auto& data = model.buffers[0].data;
+    const auto& view = model.bufferViews[ibm.bufferView];
+    Eigen::Matrix4f m;
+    std::memcpy(m.data(), data.data() + view.byteOffset + 64 * k, 64);
+    const Eigen::Vector3d head = m.cast<double>().inverse().topRightCorner<3, 1>();
+    EXPECT_LT((s.heads().row(k).transpose() - head).norm(), 1e-12) << "bone " << k;
+  }
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  auto length = [&](int k) { return (s.tails().row(k) - s.heads().row(k)).norm(); };
+  // hip -> spine's head; spine skips twin (same place) and ends at head's head.
+  EXPECT_LT((s.tails().row(0) - s.heads().row(1)).norm(), 1e-12);
+  EXPECT_LT((s.heads().row(2) - s.heads().row(1)).norm(), 1e-9);
+  EXPECT_LT((s.tails().row(1) - s.heads().row(3)).norm(), 1e-12);
+  // Leaves: half the parent's length along the joint's +Y; the root leaf prop: 10% of the diagonal.
+  EXPECT_NEAR(length(2), 0.5 * length(1), 1e-12);
+  EXPECT_NEAR(length(3), 0.5 * length(1), 1e-12);
+  EXPECT_NEAR(length(4), 0.1 * diagonal, 1e-12);
+  for (int k = 0; k < 5; ++k) EXPECT_GT(length(k), 0.0);
+  // head's +Y in bind space is the Armature's rotated +Y (10 degrees about Z, 5 about X on the way).
+  const Eigen::Vector3d direction = (s.tails().row(3) - s.heads().row(3)).normalized().transpose();
+  EXPECT_GT(direction.y(), 0.95);
+  EXPECT_LT(direction.x(), -0.1);
+}
+
+TEST(GltfGenerated, PrimitivesConcatenateInFileOrderAndLinesAreSkipped) {
+  gt::ScratchDir dir("primitives");
+  gt::CharacterOptions options;
+  const tinygltf::Model model = gt::makeCharacter(options);
+  WarningCollector warnings;
+  const Character c = readFile(gt::write(model, dir.path(), "prims", gt::Container::kGltfExternal));
+  const int R = options.rings, S = options.sides, split = R / 2;
+  const int v0 = (split + 1) * S, v1 = (R - split) * S, v2 = S + 2;
+  EXPECT_EQ(c.mesh.vertexCount(), v0 + v1 + v2);
+  // TRIANGLES: 2 per quad; the strip: 2 per quad too (the joins' degenerate triangles are dropped); the fan: S.
+  EXPECT_EQ(c.mesh.faceCount(), 2 * split * S + 2 * (R - 1 - split) * S + S);
+  EXPECT_TRUE(warnings.contains("LINES")) << "the LINES primitive is reported";
+  EXPECT_TRUE(warnings.contains("morph-target weight channels ignored"));
+  for (Eigen::Index f = 0; f < c.mesh.faceCount(); ++f) {
+    EXPECT_GE(c.mesh.F.row(f).minCoeff(), 0);
+    EXPECT_LT(c.mesh.F.row(f).maxCoeff(), c.mesh.vertexCount());
+  }
+  // Each primitive's faces use only its own vertices (offsets applied).
+  EXPECT_LT(c.mesh.F.topRows(2 * split * S).maxCoeff(), v0);
+  EXPECT_GE(c.mesh.F.bottomRows(S).minCoeff(), v0 + v1);
+  // Strip and fan orientation per the specification: every triangle's normal points away from the tube's axis
+  // (the TRIANGLES list is wound that way), except the cap's, which point along the axis.
+  const tinygltf::Node& armature = model.nodes[0];
+  const Eigen::Quaterniond q(armature.rotation[3], armature.rotation[0], armature.rotation[1], armature.rotation[2]);
+  const Eigen::Vector3d origin(armature.translation[0], armature.translation[1], armature.translation[2]);
+  const Eigen::Vector3d axis = q * Eigen::Vector3d::UnitY();
+  const Eigen::Index wall = c.mesh.faceCount() - S;
+  for (Eigen::Index f = 0; f < c.mesh.faceCount(); ++f) {
+    const Eigen::Vector3d a = c.mesh.V.row(c.mesh.F(f, 0)), b = c.mesh.V.row(c.mesh.F(f, 1)),
+                          d = c.mesh.V.row(c.mesh.F(f, 2));
+    const Eigen::Vector3d normal = (b - a).cross(d - a), centroid = (a + b + d) / 3 - origin;
+    const Eigen::Vector3d outward = f < wall ? Eigen::Vector3d(centroid - centroid.dot(axis) * axis) : axis;
+    EXPECT_GT(normal.dot(outward), 0.0) << "face " << f << (f < wall ? " (wall)" : " (cap)");
+  }
+}
+
+TEST(GltfGenerated, ClipNamesDurationsAndTimeShift) {
+  gt::ScratchDir dir("clips");
+  const Character c = readFile(gt::write(gt::makeCharacter(), dir.path(), "clips", gt::Container::kGlb));
+  ASSERT_EQ(c.clips.size(), 2u);
+  EXPECT_EQ(c.clips[0].name, "walk");
+  EXPECT_EQ(c.clips[1].name, "animation 1");
+  EXPECT_NEAR(c.clips[0].clip->duration(), 1.25, 1e-7);
+  EXPECT_NEAR(c.clips[1].clip->duration(), 0.8, 1e-7);  // keys 0.2 .. 1.0: the clip starts at its first key
+  EXPECT_NEAR(c.clips[1].clip->keyTimes().front(), 0.0, 1e-12);
+}
+
+TEST(GltfGenerated, UnnormalizedWeightsAreRenormalizedWithOneWarning) {
+  gt::ScratchDir dir("unnormalized");
+  gt::CharacterOptions options;
+  options.unnormalized = true;
+  const fs::path file = gt::write(gt::makeCharacter(options), dir.path(), "heavy", gt::Container::kGlb);
+  WarningCollector warnings;
+  const Character c = readFile(file);
+  int count = 0;
+  for (const auto& w : warnings.warnings())
+    if (w.find("do not sum to 1") != std::string::npos) ++count;
+  EXPECT_EQ(count, 1);
+  // Every third vertex of primitive 0 (27 of 45) carries 1.25 x its weights, prop's share aside.
+  const int affected = ((options.rings / 2 + 1) * options.sides + 1) / 3;
+  EXPECT_TRUE(warnings.contains(std::to_string(affected) + " of " + std::to_string(c.mesh.vertexCount())))
+      << warnings.warnings().front();
+  const tinygltf::Model model = gt::loadModel(file);
+  expectFileOrderAndWeights(c, model, false);
+  expectFrameworkMatchesSpec(c, model, true);
+}
+
+TEST(GltfGenerated, GlbAndBothGltfFormsReadIdentically) {
+  gt::ScratchDir dir("containers");
+  const tinygltf::Model model = gt::makeCharacter();
+  const Character glb = readFile(gt::write(model, dir.path(), "same", gt::Container::kGlb));
+  for (auto container : {gt::Container::kGltfExternal, gt::Container::kGltfEmbedded}) {
+    const Character other = readFile(gt::write(model, dir.path(), "same", container));
+    EXPECT_EQ(glb.mesh.V, other.mesh.V);
+    EXPECT_EQ(glb.mesh.F, other.mesh.F);
+    EXPECT_EQ(*glb.weights, *other.weights);
+    EXPECT_EQ(glb.skeleton.heads(), other.skeleton.heads());
+    EXPECT_EQ(glb.skeleton.tails(), other.skeleton.tails());
+    EXPECT_EQ(glb.skeleton.parents(), other.skeleton.parents());
+    EXPECT_EQ(glb.boneNames, other.boneNames);
+    ASSERT_EQ(glb.clips.size(), other.clips.size());
+    for (std::size_t a = 0; a < glb.clips.size(); ++a) {
+      EXPECT_EQ(glb.clips[a].name, other.clips[a].name);
+      for (double t : checkTimes(*glb.clips[a].clip)) {
+        const PoseParameters p = glb.clips[a].clip->at(t), q = other.clips[a].clip->at(t);
+        for (std::size_t k = 0; k < p.local.size(); ++k) {
+          EXPECT_EQ(p.local[k].coeffs(), q.local[k].coeffs());
+          EXPECT_EQ(p.translation[k], q.translation[k]);
+        }
+      }
+    }
+  }
+}
+
+TEST(GltfGenerated, NoInverseBindMatricesMeansIdentity) {
+  gt::ScratchDir dir("noibm");
+  gt::CharacterOptions options;
+  options.inverseBind = false;
+  const fs::path file = gt::write(gt::makeCharacter(options), dir.path(), "noibm", gt::Container::kGltfEmbedded);
+  const Character c = readFile(file);  // no error
+  // Every head is at the origin (inverse(identity)); the tails still give non-zero bones.
+  EXPECT_EQ(c.skeleton.heads().cwiseAbs().maxCoeff(), 0.0);
+  for (int k = 0; k < c.skeleton.boneCount(); ++k)
+    EXPECT_GT((c.skeleton.tails().row(k) - c.skeleton.heads().row(k)).norm(), 0.0);
+  expectFrameworkMatchesSpec(c, gt::loadModel(file), false);
+}
+
+TEST(GltfGenerated, SeveralSkinnedNodesWithOneSkinAreMerged) {
+  gt::ScratchDir dir("merge");
+  tinygltf::Model model = gt::makeCharacter();
+  // A second skinned node with a copy of the mesh (as exporters write clothes), and a third sharing mesh 0.
+  model.meshes.push_back(model.meshes[0]);
+  tinygltf::Node clothes;
+  clothes.name = "clothes";
+  clothes.mesh = 1;
+  clothes.skin = 0;
+  tinygltf::Node instance = clothes;
+  instance.mesh = 0;
+  model.nodes.push_back(clothes);
+  model.nodes.push_back(instance);
+  const Character one = readFile(gt::write(gt::makeCharacter(), dir.path(), "one", gt::Container::kGlb));
+  const fs::path file = gt::write(model, dir.path(), "two", gt::Container::kGlb);
+  const Character two = readFile(file);
+  EXPECT_EQ(two.mesh.vertexCount(), 2 * one.mesh.vertexCount());  // mesh 0 once, then mesh 1
+  EXPECT_EQ(two.mesh.faceCount(), 2 * one.mesh.faceCount());
+  EXPECT_EQ(two.mesh.V.bottomRows(one.mesh.vertexCount()), one.mesh.V);
+  expectFrameworkMatchesSpec(two, gt::loadModel(file), false);
+}
+
+TEST(GltfGenerated, SparsePositionsAreSubstituted) {
+  gt::ScratchDir dir("sparse");
+  tinygltf::Model model = gt::makeCharacter();
+  gt::ModelBuilder extra;
+  extra.model = model;
+  // Move vertex 3 of primitive 0 to (7, 8, 9) through a sparse substitution.
+  const int indices = extra.integers({3}, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT);
+  const int values = extra.floats({7, 8, 9}, TINYGLTF_TYPE_VEC3);
+  tinygltf::Accessor& position = extra.model.accessors[extra.model.meshes[0].primitives[0].attributes["POSITION"]];
+  position.sparse.isSparse = true;
+  position.sparse.count = 1;
+  position.sparse.indices.bufferView = extra.model.accessors[indices].bufferView;
+  position.sparse.indices.byteOffset = 0;
+  position.sparse.indices.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  position.sparse.values.bufferView = extra.model.accessors[values].bufferView;
+  position.sparse.values.byteOffset = 0;
+  // tinygltf 2.7 writes sparse accessors; read the file back.
+  const Character c = readFile(gt::write(extra.model, dir.path(), "sparse", gt::Container::kGlb));
+  EXPECT_EQ(c.mesh.V.row(3), Eigen::RowVector3d(7, 8, 9));
+  EXPECT_NE(c.mesh.V.row(4), Eigen::RowVector3d(7, 8, 9));
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// Malformed files: FileError naming the file and the problem.
+
+// Reads the file, expecting a FileError whose message names the file and contains every fragment.
+void expectFileError(const fs::path& file, const std::vector<std::string>& fragments) {
+  try {
+    readFile(file);
+    ADD_FAILURE() << "no error for " << file;
+  } catch (const FileError& e) {
+    const std::string message = e.what();
+    EXPECT_EQ(e.file(), file.string());
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    for (const auto& f : fragments) EXPECT_NE(message.find(f), std::string::npos) << "'" << f << "' in: " << message;
+  }
+}
+
+int attribute(const tinygltf::Model& m, const std::string& name, int primitive = 0) {
+  return m.meshes[0].primitives[primitive].attributes.at(name);
+}
+
+unsigned char* bytesOf(tinygltf::Model& m, int accessor) {
+  const tinygltf::Accessor& a = m.accessors[accessor];
+  return m.buffers[0].data.data() + m.bufferViews[a.bufferView].byteOffset + a.byteOffset;
+}
+
+TEST(GltfBadFiles, TruncatedBin) {
+  gt::ScratchDir dir("truncated");
+  const fs::path file = gt::write(gt::makeCharacter(), dir.path(), "cut", gt::Container::kGltfExternal);
+  const fs::path bin = dir.path() / "cut.bin";
+  fs::resize_file(bin, fs::file_size(bin) / 2);
+  expectFileError(file, {"tinygltf cannot load it", "cut.bin"});
+}
+
+TEST(GltfBadFiles, BufferViewBeyondTheBuffer) {
+  gt::ScratchDir dir("view");
+  tinygltf::Model model = gt::makeCharacter();
+  // The buffer itself is consistent with its byteLength; the view of primitive 1's positions is not.
+  const int view = model.accessors[attribute(model, "POSITION", 1)].bufferView;
+  model.bufferViews[view].byteLength += model.buffers[0].data.size();
+  expectFileError(
+      gt::write(model, dir.path(), "view", gt::Container::kGlb),
+      {"POSITION of mesh 0 ('tube') primitive 1", "bufferView " + std::to_string(view), "beyond the end of buffer 0"});
+}
+
+TEST(GltfBadFiles, AccessorBeyondItsBufferView) {
+  gt::ScratchDir dir("accessor");
+  tinygltf::Model model = gt::makeCharacter();
+  const int position = attribute(model, "POSITION", 1);
+  model.accessors[position].count += 1;
+  expectFileError(gt::write(model, dir.path(), "acc", gt::Container::kGlb),
+                  {"POSITION of mesh 0 ('tube') primitive 1", "accessor " + std::to_string(position),
+                   "beyond the end of bufferView"});
+  model = gt::makeCharacter();
+  model.accessors[attribute(model, "WEIGHTS_0")].byteOffset = 8;
+  expectFileError(gt::write(model, dir.path(), "offset", gt::Container::kGlb), {"WEIGHTS_0", "beyond the end"});
+}
+
+TEST(GltfBadFiles, WrongAccessorTypeOrComponentType) {
+  gt::ScratchDir dir("types");
+  tinygltf::Model model = gt::makeCharacter();
+  model.accessors[attribute(model, "POSITION")].type = TINYGLTF_TYPE_VEC4;
+  expectFileError(gt::write(model, dir.path(), "vec4", gt::Container::kGlb), {"POSITION", "is VEC4, expected VEC3"});
+  model = gt::makeCharacter();
+  model.accessors[attribute(model, "JOINTS_0")].componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  expectFileError(gt::write(model, dir.path(), "float", gt::Container::kGlb),
+                  {"JOINTS_0", "FLOAT, expected UNSIGNED_BYTE, UNSIGNED_SHORT"});
+  model = gt::makeCharacter();
+  model.accessors[model.skins[0].inverseBindMatrices].type = TINYGLTF_TYPE_MAT3;
+  expectFileError(gt::write(model, dir.path(), "mat3", gt::Container::kGlb), {"inverseBindMatrices", "MAT3"});
+}
+
+TEST(GltfBadFiles, JointIndexBeyondTheSkin) {
+  gt::ScratchDir dir("joint");
+  tinygltf::Model model = gt::makeCharacter();
+  const int joints = attribute(model, "JOINTS_0");
+  bytesOf(model, joints)[4 * 2 + 1] = 5;  // vertex 2, second influence: joint 5 of 0..4
+  expectFileError(gt::write(model, dir.path(), "joint", gt::Container::kGlb),
+                  {"JOINTS_0 of mesh 0 ('tube') primitive 0", "accessor " + std::to_string(joints), "vertex 2",
+                   "joint 5", "5 joints"});
+}
+
+TEST(GltfBadFiles, NanPosition) {
+  gt::ScratchDir dir("nan");
+  tinygltf::Model model = gt::makeCharacter();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(bytesOf(model, attribute(model, "POSITION")) + 12 * 7 + 4, &nan, 4);
+  expectFileError(gt::write(model, dir.path(), "nan", gt::Container::kGltfEmbedded),
+                  {"POSITION", "element 7 is not finite"});
+}
+
+TEST(GltfBadFiles, NoSkinnedMesh) {
+  gt::ScratchDir dir("noskin");
+  tinygltf::Model model = gt::makeCharacter();
+  for (auto& n : model.nodes) n.skin = -1;
+  expectFileError(gt::write(model, dir.path(), "static", gt::Container::kGlb), {"no skinned mesh"});
+}
+
+TEST(GltfBadFiles, IndexBeyondThePrimitive) {
+  gt::ScratchDir dir("index");
+  tinygltf::Model model = gt::makeCharacter();
+  const int indices = model.meshes[0].primitives[0].indices;
+  const std::uint16_t big = 60000;
+  std::memcpy(bytesOf(model, indices) + 2 * 5, &big, 2);
+  expectFileError(gt::write(model, dir.path(), "index", gt::Container::kGlb),
+                  {"indices of mesh 0 ('tube') primitive 0", "index 60000 at position 5"});
+}
+
+TEST(GltfBadFiles, NodeHierarchyErrors) {
+  gt::ScratchDir dir("nodes");
+  tinygltf::Model model = gt::makeCharacter();
+  model.nodes[3].children.push_back(1);  // spine -> hip: a cycle (hip is also Armature's child: two parents)
+  expectFileError(gt::write(model, dir.path(), "twice", gt::Container::kGlb), {"is a child of both"});
+  model = gt::makeCharacter();
+  model.nodes[0].children.push_back(99);
+  expectFileError(gt::write(model, dir.path(), "missing", gt::Container::kGlb), {"lists child 99"});
+  model = gt::makeCharacter();
+  model.skins[0].joints.push_back(1);
+  expectFileError(gt::write(model, dir.path(), "dup", gt::Container::kGlb), {"twice"});
+}
+
+TEST(GltfBadFiles, AnimationErrors) {
+  gt::ScratchDir dir("anim");
+  tinygltf::Model model = gt::makeCharacter();
+  model.animations[0].samplers[0].interpolation = "BEZIER";
+  expectFileError(gt::write(model, dir.path(), "bezier", gt::Container::kGlb), {"animation 0 ('walk')", "BEZIER"});
+  model = gt::makeCharacter();
+  model.animations[0].samplers[1].output = model.animations[0].samplers[0].output;  // VEC3 for a rotation
+  expectFileError(gt::write(model, dir.path(), "vec3", gt::Container::kGlb), {"output of", "expected VEC4"});
+  model = gt::makeCharacter();
+  model.animations[0].channels[0].target_node = 42;
+  expectFileError(gt::write(model, dir.path(), "target", gt::Container::kGlb), {"targets node 42"});
+}
+
+TEST(GltfBadFiles, NotAGltfFile) {
+  gt::ScratchDir dir("garbage");
+  const fs::path text = dir.path() / "garbage.gltf";
+  std::ofstream(text) << "this is not JSON {";
+  expectFileError(text, {"tinygltf cannot load it as glTF JSON"});
+  const fs::path glb = dir.path() / "short.glb";
+  std::ofstream(glb) << "glTF";
+  expectFileError(glb, {});
+  const fs::path empty = dir.path() / "empty.glb";
+  std::ofstream{empty};
+  expectFileError(empty, {"too short"});
+  expectFileError(dir.path() / "absent.gltf", {"no such file"});
+  fs::create_directories(dir.path() / "folder.gltf");
+  expectFileError(dir.path() / "folder.gltf", {"is a folder"});
+}
+
+}  // namespace
