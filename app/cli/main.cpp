@@ -132,26 +132,16 @@ double partitionOfUnityError(const Eigen::MatrixXd& W) {
 
 // Handles from --handles NAME (+ --handles-param), weights from --weights FILE or
 // --solver NAME (+ --solver-param); shared by the commands that need weights.
-// The handle selector when none is given: the reference handles of a dataset
-// folder that has them, else the project's own selector.
-std::string defaultHandles(const Character& c) {
-  std::error_code ec;
-  return fs::is_regular_file(c.handlesPath(), ec) ? "file" : "cylinder";
-}
-
 void prepareWeights(Session& session, const Arguments& args, const std::string& solverParamOption) {
   // Check every method and parameter of the command line before any work starts.
   const Registry& r = session.registry();
-  const std::string handles = args.value("handles", defaultHandles(session.character()));
+  const std::string handles = args.value("handles", defaultHandleSelector(session.character()));
   r.handleSelectors.parameters(handles, args.all("handles-param"), "handle selector");
   const std::string solverName = args.value("solver", "harmonic");
   const bool ownWeights = !args.has("weights") &&
                           r.weightSolvers.get(solverName, "weight solver").capabilities.usesCharacterWeights;
   if (!args.has("weights")) r.weightSolvers.parameters(solverName, args.all(solverParamOption), "weight solver");
-  if (ownWeights && !args.has("handles"))
-    session.setHandles(Eigen::VectorXi::Constant(session.character().mesh.vertexCount(), -1));  // not needed
-  else
-    session.selectHandles({handles, args.all("handles-param")});
+  if (!ownWeights || args.has("handles")) session.selectHandles({handles, args.all("handles-param")});
   if (auto file = args.value("weights")) {
     session.setWeights(io::readDmat(*file));
     std::cout << "weights: read " << *file << '\n';
@@ -362,7 +352,7 @@ int cmdSkeleton(const Arguments& args, PluginManager& plugins) {
 int cmdHandles(const Arguments& args, PluginManager& plugins) {
   checkOutputOptions(args);
   Session session(plugins.registry(), characterArgument(args, plugins));
-  const std::string name = args.value("handles", defaultHandles(session.character()));
+  const std::string name = args.value("handles", defaultHandleSelector(session.character()));
   session.selectHandles({name, args.all("param")});
   const int K = session.character().skeleton.boneCount();
   const std::vector<int> counts = handleCounts(session.handles(), K);

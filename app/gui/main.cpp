@@ -125,6 +125,7 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
   settings.character = std::make_shared<Character>(
       loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
   const Character& c = *settings.character;
+  if (!args.has("handles")) settings.handles.name = defaultHandleSelector(c);
   const int bones = c.skeleton.boneCount();
   if (bones < 1) throw Error(settings.dataset.toStdString() + ": the character has no bones");
   settings.bone = static_cast<int>(args.integer("bone", 0, 0, bones - 1));

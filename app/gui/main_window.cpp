@@ -123,6 +123,15 @@ QWidget* MainWindow::buildControls() {
   openFile->setToolTip("A character file that a loaded reader plugin takes (glTF, ...); every clip plays together");
   connect(openFile, &QPushButton::clicked, this, &MainWindow::chooseFile);
   dataLayout->addWidget(datasetLabel_);
+  clipCombo_ = new QComboBox;
+  clipCombo_->setObjectName("clip");
+  clipCombo_->setToolTip("Animation clip of the file: every clip on one timeline, or one of them");
+  clipCombo_->setVisible(false);
+  connect(clipCombo_, &QComboBox::activated, this, [this](int index) {
+    settings_.animation = clipCombo_->itemData(index).toString().toStdString();
+    loadDataset(settings_.dataset);
+  });
+  dataLayout->addWidget(clipCombo_);
   auto* buttons = new QHBoxLayout;
   buttons->addWidget(open);
   buttons->addWidget(openFile);
@@ -324,6 +333,20 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   viewB_->setVisible(false);
   settings_.dataset = dir;
   const Character& c = *character_;
+  {
+    const QSignalBlocker block(clipCombo_);
+    clipCombo_->clear();
+    if (c.clips.size() > 1) clipCombo_->addItem("all clips together", QString("all"));
+    for (std::size_t i = 0; i < c.clips.size(); ++i)
+      clipCombo_->addItem(QString("%1: %2 (%3 s)")
+                              .arg(i)
+                              .arg(QString::fromStdString(c.clips[i].name))
+                              .arg(c.clips[i].clip->duration(), 0, 'g', 4),
+                          QString::number(i));
+    const int current = clipCombo_->findData(QString::fromStdString(settings_.animation));
+    clipCombo_->setCurrentIndex(current >= 0 ? current : 0);
+    clipCombo_->setVisible(!c.clips.empty());
+  }
   staticV_.resize(0, 3);
   if (!settings_.staticMesh.isEmpty()) {
     try {
@@ -403,11 +426,16 @@ void MainWindow::rebuild() {
     p->character = character;
     try {
       p->a = std::make_unique<Session>(registry, *character);
-      p->a->selectHandles(handles);
-      p->report << QString("handles %1: %2 vertices, %3 ms")
-                       .arg(QString::fromStdString(handles.name))
-                       .arg((p->a->handles().array() >= 0).count())
-                       .arg(p->a->handlesMilliseconds(), 0, 'f', 2);
+      const auto* solverInfo = registry.weightSolvers.find(solver.name);
+      if (solverInfo && solverInfo->capabilities.usesCharacterWeights) {
+        p->report << QString("handles: not needed by %1").arg(QString::fromStdString(solver.name));
+      } else {
+        p->a->selectHandles(handles);
+        p->report << QString("handles %1: %2 vertices, %3 ms")
+                         .arg(QString::fromStdString(handles.name))
+                         .arg((p->a->handles().array() >= 0).count())
+                         .arg(p->a->handlesMilliseconds(), 0, 'f', 2);
+      }
       p->a->solveWeights(solver);
       p->report << QString("weights %1: %2 ms; %3")
                        .arg(QString::fromStdString(solver.name))

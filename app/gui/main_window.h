@@ -118,6 +118,7 @@ class MainWindow : public QMainWindow {
   MeshView* viewA_;
   MeshView* viewB_;
   QLabel* datasetLabel_;
+  QComboBox* clipCombo_;  // the clip of an imported file: all, or one
   QComboBox *handlesCombo_, *solverCombo_, *deformerCombo_, *compareCombo_, *colorCombo_;
   ParameterForm *handlesForm_, *solverForm_, *deformerForm_, *compareForm_;
   QCheckBox *compareCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_;

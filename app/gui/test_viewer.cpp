@@ -85,6 +85,32 @@ TEST(Viewer, RendersTheDefaultCharacter) {
   EXPECT_NE(window.renderAt(0.0), window.renderAt(window.duration() * 0.5));
 }
 
+// A glTF file opens like a folder, with its own weights, and its clips can be chosen.
+TEST(Viewer, OpensAGltfFileAndChoosesItsClip) {
+  const std::string file = SKINNING_SOURCE_DATA_DIR "/../../shared/data/gltf/RiggedSimple/RiggedSimple.gltf";
+  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not found";
+  if (!plugins().registry().characterReaders.find("gltf")) GTEST_SKIP() << "the gltf plugin is not built";
+  gui::ViewerSettings s = defaults();
+  s.dataset = QString::fromStdString(file);
+  s.solver = MethodChoice{"file", {}};
+  s.deformer = MethodChoice{"lbs", {}};
+  gui::MainWindow window(plugins(), s);
+  window.resize(900, 600);
+  window.show();
+  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+  auto* clip = window.findChild<QComboBox*>("clip");
+  ASSERT_NE(clip, nullptr);
+  ASSERT_EQ(clip->count(), 3);  // all, 0, 1
+  EXPECT_TRUE(clip->isVisible());
+  EXPECT_EQ(clip->currentData().toString(), "all");
+  const QImage start = window.renderAt(0.0), middle = window.renderAt(1.0);
+  EXPECT_GT(coverage(middle, 0, middle.width()), 0.01);
+  EXPECT_NE(start, middle);
+  clip->activated(2);  // clip 1 alone
+  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+  EXPECT_EQ(window.findChild<QComboBox*>("clip")->currentData().toString(), "1");
+}
+
 TEST(Viewer, ComparesTwoDeformersSideBySide) {
   gui::ViewerSettings s = defaults();
   s.compare = MethodChoice{"rigid", {}};

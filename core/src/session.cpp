@@ -128,6 +128,11 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
   throw Error(path.string() + ": no animation named '" + animation + "' (clips: " + names + ")");
 }
 
+std::string defaultHandleSelector(const Character& character) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(character.handlesPath(), ec) ? "file" : "cylinder";
+}
+
 double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -162,6 +167,9 @@ void Session::setHandles(Eigen::VectorXi handles) {
 }
 
 void Session::solveWeights(const MethodChoice& method, const ProgressCallback& progress) {
+  const WeightSolverInfo& info = registry_.weightSolvers.get(method.name, "weight solver");
+  if (!hasHandles() && info.capabilities.usesCharacterWeights)
+    handles_ = Eigen::VectorXi::Constant(character_.mesh.vertexCount(), -1);  // the solver ignores them
   if (!hasHandles()) throw Error("solve weights: select handles first");
   auto solver = callPlugin("weight solver", method.name, "being created", [&] {
     return registry_.weightSolvers.create(method.name, method.parameters, "weight solver");

@@ -39,6 +39,8 @@ class Session {
   // how large a mesh.
   void selectHandles(const MethodChoice& method);
   void setHandles(Eigen::VectorXi handles);  // e.g. loaded from a file
+  // A solver that uses the character's own weights (Capabilities::
+  // usesCharacterWeights) needs no handles; others need selectHandles first.
   void solveWeights(const MethodChoice& method, const ProgressCallback& progress = {});
   void setWeights(Eigen::MatrixXd weights);   // #V x K, e.g. from a .dmat
   void bindDeformer(const MethodChoice& method, const ProgressCallback& progress = {});
@@ -93,6 +95,10 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
 // The character writer plugin registered for the extension of `path` (as for
 // readers, the most specialised wins). Throws Error naming the known extensions.
 const CharacterWriterInfo& writerFor(const Registry& registry, const std::filesystem::path& path);
+
+// The handle selector hosts use when the user names none: the reference handles
+// of a dataset folder that has a handles.dmat ("file"), else "cylinder".
+std::string defaultHandleSelector(const Character& character);
 
 // Milliseconds elapsed since `start`.
 double millisecondsSince(std::chrono::steady_clock::time_point start);
