@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/QR>
+
 #include "skinning/error.h"
 
 namespace skinning {
@@ -78,6 +80,23 @@ void checkTrack(const KeyTrack<T>& track, const std::string& what) {
     if (k > 0 && !(track.times[k] > track.times[k - 1]))
       throw Error(what + ": key times are not strictly increasing at key " + std::to_string(k));
   }
+}
+
+// The inverse of an affine 4 x 4 matrix; for a singular linear part (a parent
+// scaled to zero, a common way to hide parts) the pseudo-inverse, which still
+// makes X_parent o L_b = M_b: a child's motion lies in its parent's range.
+Eigen::Matrix4d affineInverse(const Eigen::Matrix4d& M) {
+  const Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
+  const double scale = std::max(A.cwiseAbs().maxCoeff(), 1e-300);
+  Eigen::Matrix3d inverse;
+  if (std::abs(A.determinant()) > 1e-12 * scale * scale * scale)
+    inverse = A.inverse();
+  else
+    inverse = A.completeOrthogonalDecomposition().pseudoInverse();
+  Eigen::Matrix4d R = Eigen::Matrix4d::Identity();
+  R.topLeftCorner<3, 3>() = inverse;
+  R.topRightCorner<3, 1>() = -inverse * M.topRightCorner<3, 1>();
+  return R;
 }
 
 }  // namespace
@@ -211,7 +230,7 @@ PoseParameters NodeAnimation::at(double seconds) const {
   p.stretch.resize(K);
   for (int b = 0; b < K; ++b) {
     const int parent = boneParent_[b];
-    const Eigen::Matrix4d L = parent >= 0 ? Eigen::Matrix4d(M[parent].inverse() * M[b]) : M[b];
+    const Eigen::Matrix4d L = parent >= 0 ? Eigen::Matrix4d(affineInverse(M[parent]) * M[b]) : M[b];
     const Eigen::Matrix3d A = L.topLeftCorner<3, 3>();
     const Eigen::Vector3d h = heads_.row(b).transpose();
     p.local[b] = rotationOfPolarDecomposition(A);

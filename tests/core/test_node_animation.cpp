@@ -235,6 +235,24 @@ TEST(NodeAnimation, ClipsCombineOnOneTimelineAndAnimationPlaysThemInSeconds) {
             1e-12);
 }
 
+// Scaling a parent to zero hides it and its children (a common trick of
+// exporters): the poses stay finite and still reproduce the skinning matrices.
+TEST(NodeAnimation, AParentScaledToZeroStaysExactAndFinite) {
+  Rig r = makeRig();
+  std::vector<NodeTracks> tracks(3);
+  tracks[1].scale.times = {0.0, 1.0};
+  tracks[1].scale.values = {Eigen::Vector3d::Ones(), Eigen::Vector3d::Zero()};
+  tracks[2].rotation.times = {0.0, 1.0};
+  tracks[2].rotation.values = {Eigen::Quaterniond::Identity(), about(Eigen::Vector3d::UnitZ(), 45)};
+  const NodeAnimation clip(r.nodes, r.joints, r.inverseBind, r.skeleton, tracks);
+  for (double t : {0.5, 0.999, 1.0}) {
+    SCOPED_TRACE(t);
+    const SkeletonPose pose = forwardKinematics(r.skeleton, clip.at(t));
+    for (const auto& X : pose.affine) EXPECT_TRUE(X.allFinite());
+    EXPECT_LT(maxDifference(pose, clip.skinningMatrices(t)), 1e-9);
+  }
+}
+
 TEST(NodeAnimation, InconsistentInputIsAnError) {
   Rig r = makeRig();
   std::vector<NodeTracks> tracks(3);
