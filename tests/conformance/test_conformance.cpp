@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -236,6 +237,8 @@ void checkWeights(const Eigen::MatrixXd& W, const Character& c, const Eigen::Vec
 const PluginList<HandleSelector>& pluginsOf(const HandleSelector*) { return manager().registry().handleSelectors; }
 const PluginList<WeightSolver>& pluginsOf(const WeightSolver*) { return manager().registry().weightSolvers; }
 const PluginList<Deformer>& pluginsOf(const Deformer*) { return manager().registry().deformers; }
+const PluginList<CharacterReader>& pluginsOf(const CharacterReader*) { return manager().registry().characterReaders; }
+const PluginList<CharacterWriter>& pluginsOf(const CharacterWriter*) { return manager().registry().characterWriters; }
 
 template <class Interface>
 class PluginConformance : public ::testing::TestWithParam<std::string> {
@@ -541,6 +544,96 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
 
 INSTANTIATE_TEST_SUITE_P(Plugins, DeformerConformance, ::testing::ValuesIn(namesOf(manager().registry().deformers)),
                          paramName);
+
+// ---- CharacterReader and CharacterWriter (formats) -------------------------------------
+
+namespace {
+// Extensions are how hosts choose a format plugin: lower case, with the dot.
+template <class Interface>
+void checkExtensions(const PluginInfo<Interface>& info) {
+  EXPECT_FALSE(info.fileExtensions.empty()) << "a format plugin declares the extensions it takes";
+  for (const auto& e : info.fileExtensions) {
+    EXPECT_TRUE(e.size() >= 2 && e[0] == '.') << e;
+    for (char c : e) EXPECT_FALSE(std::isupper(static_cast<unsigned char>(c))) << e;
+  }
+}
+}  // namespace
+
+class CharacterReaderConformance : public PluginConformance<CharacterReader> {};
+
+TEST_P(CharacterReaderConformance, DeclarationIsConsistent) {
+  SKIP_IF_NONE_LOADED("character reader");
+  checkDeclaration(info());
+  checkExtensions(info());
+}
+
+// The contract: a malformed, missing or wrong kind of file is a skinning::Error
+// naming the file, never a crash or another exception.
+TEST_P(CharacterReaderConformance, BadFilesAreErrorsNamingTheFile) {
+  SKIP_IF_NONE_LOADED("character reader");
+  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_reader_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto& extension : info().fileExtensions) {
+    const fs::path garbage = dir / ("garbage" + extension), empty = dir / ("empty" + extension),
+                   missing = dir / ("missing" + extension), folder = dir / ("folder" + extension);
+    std::ofstream(garbage) << "this is not a character file\n\x01\x02";
+    std::ofstream(empty).flush();
+    fs::create_directories(folder);
+    for (const fs::path& file : {garbage, empty, missing, folder}) {
+      SCOPED_TRACE(file.string());
+      try {
+        make()->read(file);
+        ADD_FAILURE() << "read() accepted a bad file";
+      } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find(file.filename().string()), std::string::npos) << e.what();
+      } catch (...) {
+        ADD_FAILURE() << "read() threw something other than skinning::Error";
+      }
+    }
+  }
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plugins, CharacterReaderConformance,
+                         ::testing::ValuesIn(namesOf(manager().registry().characterReaders)), paramName);
+
+class CharacterWriterConformance : public PluginConformance<CharacterWriter> {};
+
+TEST_P(CharacterWriterConformance, DeclarationIsConsistent) {
+  SKIP_IF_NONE_LOADED("character writer");
+  checkDeclaration(info());
+  checkExtensions(info());
+}
+
+// All or nothing: a write that cannot finish is an Error and leaves the earlier
+// file as it was; a write that can finishes with a non-empty file.
+TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
+  SKIP_IF_NONE_LOADED("character writer");
+  const Character& c = tube().character();
+  const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
+  const CharacterExport what{c, skinning::test::tubeRampWeights(tube().tube, 0.3), {0.0, 1.0}, {rest, c.animation->frame(1)}, {}, "conformance"};
+  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_writer_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  for (const auto& extension : info().fileExtensions) {
+    SCOPED_TRACE(extension);
+    const fs::path out = dir / ("out" + extension);
+    std::ofstream(out) << "earlier result";
+    CharacterExport broken = what;
+    broken.times = {1.0, 0.0};  // not increasing
+    EXPECT_THROW(make()->write(out, broken), Error);
+    std::ifstream in(out);
+    std::string earlier;
+    std::getline(in, earlier);
+    EXPECT_EQ(earlier, "earlier result") << "a failed write must leave the earlier file";
+    ASSERT_NO_THROW(make()->write(out, what));
+    EXPECT_GT(fs::file_size(out), 100u);
+  }
+  EXPECT_THROW(make()->write("/dev/full", what), Error);
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(Plugins, CharacterWriterConformance,
+                         ::testing::ValuesIn(namesOf(manager().registry().characterWriters)), paramName);
 
 }  // namespace
 
