@@ -7,6 +7,7 @@ add_library(skinning_core SHARED
   src/rotation.cpp
   src/animation.cpp
   src/node_animation.cpp
+  src/skin_import.cpp
   src/character.cpp
   src/synthetic.cpp
   src/session.cpp

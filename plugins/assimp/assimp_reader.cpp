@@ -29,6 +29,7 @@
 #include "skinning/error.h"
 #include "skinning/mesh.h"
 #include "skinning/node_animation.h"
+#include "skinning/skin_import.h"
 #include "skinning/rotation.h"
 
 namespace skinning::plugins {
@@ -276,91 +277,20 @@ void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes
   }
 }
 
-// Rows summing to 1: others are divided by their sum (one warning when off by more than the tolerance); rows
-// without any weight get weight 1 on the bone whose head is nearest (one warning).
+// Rows summing to 1 (core's rule, skin_import.h), with its findings as warnings.
 void normalizeWeights(const Source& s, const Eigen::MatrixXd& V, const Eigen::MatrixXd& heads, Eigen::MatrixXd& W) {
-  int off = 0, empty = 0;
-  double worst = 1.0;
-  for (Eigen::Index i = 0; i < W.rows(); ++i) {
-    const double sum = W.row(i).sum();
-    if (!std::isfinite(sum))
-      s.fail("the skin weights of vertex " + std::to_string(i) + " overflow (sum " + std::to_string(sum) + ")");
-    if (!(sum > 1e-12)) {
-      Eigen::Index nearest = 0;
-      (heads.rowwise() - V.row(i)).rowwise().squaredNorm().minCoeff(&nearest);
-      W.row(i).setZero();
-      W(i, nearest) = 1.0;
-      ++empty;
-      continue;
-    }
-    if (std::abs(sum - 1.0) > kWeightSumTolerance) {
-      ++off;
-      if (std::abs(sum - 1.0) > std::abs(worst - 1.0)) worst = sum;
-    }
-    W.row(i) /= sum;
+  try {
+    for (const auto& finding : normalizeSkinWeights(V, heads, W, kWeightSumTolerance).findings(W.rows()))
+      s.note(finding);
+  } catch (const Error& error) {
+    s.fail(error.what());
   }
-  if (off > 0)
-    s.note(std::to_string(off) + " of " + std::to_string(W.rows()) +
-           " vertices have skin weights that do not sum to 1 " + "(worst sum " + std::to_string(worst) +
-           "); renormalized");
-  if (empty > 0)
-    s.note(std::to_string(empty) + " of " + std::to_string(W.rows()) + " vertices have no skin weight; each was " +
-           "bound to the bone whose head is nearest");
 }
 
-// Bones: parents (nearest ancestor node that is a bone), heads, tails (the gltf plugin's rule, docs/formats.md).
+// Bones: parents, heads, tails by core's rule (skin_import.h, docs/formats.md).
 Skeleton buildSkeleton(const Source& s, const SkinData& skin, const Nodes& nodes, const Eigen::MatrixXd& V) {
-  const int K = static_cast<int>(skin.joints.size());
-  std::vector<int> boneOf(nodes.node.size(), -1);
-  for (int k = 0; k < K; ++k) {
-    if (boneOf[skin.joints[k]] >= 0)
-      s.fail("bones '" + skin.names[boneOf[skin.joints[k]]] + "' and '" + skin.names[k] + "' are the same node");
-    boneOf[skin.joints[k]] = k;
-  }
-  std::vector<int> boneParent(K, -1);
-  std::vector<std::vector<int>> children(K);
-  for (int k = 0; k < K; ++k) {
-    int n = nodes.parent[skin.joints[k]];
-    while (n >= 0 && boneOf[n] < 0) n = nodes.parent[n];
-    if (n >= 0) {
-      boneParent[k] = boneOf[n];
-      children[boneOf[n]].push_back(k);
-    }
-  }
-  std::vector<int> order;
-  for (int k = 0; k < K; ++k)
-    if (boneParent[k] < 0) order.push_back(k);
-  for (std::size_t i = 0; i < order.size(); ++i)
-    for (int c : children[order[i]]) order.push_back(c);
-
-  const double diagonal = boundingBoxDiagonal(V);
-  const double scale = diagonal > 0 ? diagonal : std::max(1.0, skin.heads.cwiseAbs().maxCoeff());
-  const double samePlace = 1e-6 * scale;
-  Eigen::MatrixXd tails(K, 3);
-  std::vector<double> length(K, 0.0);
-  for (int b : order) {
-    const Eigen::RowVector3d head = skin.heads.row(b);
-    bool found = false;
-    for (int c : children[b]) {
-      if ((skin.heads.row(c) - head).norm() > samePlace) {
-        tails.row(b) = skin.heads.row(c);
-        found = true;
-        break;
-      }
-    }
-    if (!found) {
-      double along = boneParent[b] >= 0 ? 0.5 * length[boneParent[b]] : 0.1 * scale;
-      if (!(along > samePlace)) along = 0.1 * scale;  // never a zero-length bone
-      tails.row(b) = head + along * skin.axisY[b].transpose();
-    }
-    length[b] = (tails.row(b) - head).norm();
-  }
-  Eigen::MatrixXi edges(K - static_cast<int>(std::count(boneParent.begin(), boneParent.end(), -1)), 2);
-  int e = 0;
-  for (int k = 0; k < K; ++k)
-    if (boneParent[k] >= 0) edges.row(e++) << boneParent[k], k;
   try {
-    return Skeleton(skin.heads, tails, edges);
+    return skeletonFromJoints(skin.heads, skin.axisY, skin.joints, nodes.parent, V);
   } catch (const Error& error) {
     s.fail(std::string("skeleton: ") + error.what());
   }

@@ -25,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include "assimp_reader.h"
+#include "deformer_fixtures.h"
 #include "skinning/animation.h"
 #include "skinning/error.h"
 #include "skinning/mesh.h"
@@ -33,6 +34,7 @@
 namespace {
 
 using namespace skinning;
+using skinning::test::frameworkLbs;
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -364,19 +366,6 @@ Eigen::MatrixXd assimpSkinning(const aiScene* scene, int a, double fileSeconds) 
   Eigen::MatrixXd V(static_cast<Eigen::Index>(out.size()), 3);
   for (std::size_t i = 0; i < out.size(); ++i) V.row(static_cast<Eigen::Index>(i)) = out[i].transpose();
   return V;
-}
-
-// The framework's LBS: forward kinematics of the clip's pose, affine transforms blended by the weights.
-Eigen::MatrixXd frameworkLbs(const Character& c, const PoseClip& clip, double seconds) {
-  const SkeletonPose pose = forwardKinematics(c.skeleton, clip.at(seconds));
-  const Eigen::MatrixXd& V = c.mesh.V;
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i)
-    for (int k = 0; k < c.skeleton.boneCount(); ++k) {
-      const double w = (*c.weights)(i, k);
-      if (w != 0) out.row(i) += w * (pose.affine[k] * V.row(i).transpose().homogeneous()).transpose();
-    }
-  return out;
 }
 
 // Largest LBS difference, relative to the diagonal, over the clip's keys, midpoints, thirds, and beyond its ends.

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 
+#include "deformer_fixtures.h"
 #include "gltf_reader.h"
 #include "gltf_test_models.h"
 #include "skinning/animation.h"
@@ -19,6 +20,7 @@
 namespace {
 
 using namespace skinning;
+using skinning::test::frameworkLbs;
 namespace fs = std::filesystem;
 namespace gt = skinning::gltf_test;
 
@@ -26,20 +28,6 @@ Character readFile(const fs::path& file) { return plugins::GltfReader().read(fil
 
 double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).rowwise().norm().maxCoeff();
-}
-
-// Linear blend skinning as the framework does it: forward kinematics of the clip's pose parameters, then
-// v' = sum_k W(i, k) (A_k v + c_k) with the affine transforms, over the rest positions.
-Eigen::MatrixXd frameworkLbs(const Character& c, const PoseClip& clip, double seconds) {
-  const SkeletonPose pose = forwardKinematics(c.skeleton, clip.at(seconds));
-  const Eigen::MatrixXd& V = c.mesh.V;
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i)
-    for (int k = 0; k < c.skeleton.boneCount(); ++k) {
-      const double w = (*c.weights)(i, k);
-      if (w != 0) out.row(i) += w * (pose.affine[k] * V.row(i).transpose().homogeneous()).transpose();
-    }
-  return out;
 }
 
 // Times to check a clip at: its keys, the midpoints and thirds between them, and the end.

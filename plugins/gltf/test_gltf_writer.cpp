@@ -57,14 +57,6 @@ struct Exported {
   CharacterExport skinned() const { return CharacterExport{tube.character, W, times, poses, {}, "lbs"}; }
 };
 
-Eigen::MatrixXd lbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i)
-    for (Eigen::Index k = 0; k < W.cols(); ++k)
-      out.row(i) += W(i, k) * (pose.affine[k].leftCols<3>() * V.row(i).transpose() + pose.affine[k].col(3)).transpose();
-  return out;
-}
-
 double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
   return (A - B).rowwise().norm().maxCoeff();
 }
@@ -144,9 +136,9 @@ TEST(GltfWriter, SkinnedRoundTripReproducesTheDeformationInBothContainers) {
     const PoseClip& clip = *back.clips[0].clip;
     EXPECT_NEAR(clip.duration(), x.times.back(), 1e-6);
     for (std::size_t f = 0; f < x.times.size(); ++f) {
-      const Eigen::MatrixXd expected = lbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, x.poses[f]));
+      const Eigen::MatrixXd expected = test::denseAffineLbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, x.poses[f]));
       const Eigen::MatrixXd actual =
-          lbs(back.mesh.V, *back.weights, forwardKinematics(back.skeleton, clip.at(x.times[f])));
+          test::denseAffineLbs(back.mesh.V, *back.weights, forwardKinematics(back.skeleton, clip.at(x.times[f])));
       EXPECT_LT(maxRowDistance(actual, expected), 1e-6 * diagonal) << "frame " << f;
     }
   }
@@ -158,7 +150,7 @@ TEST(GltfWriter, BakedFramesBecomeMorphTargetsShownOneAtATime) {
   const Character& c = x.tube.character;
   CharacterExport baked = x.skinned();
   baked.method = "dqs";
-  for (const auto& p : x.poses) baked.frames.push_back(lbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, p)));
+  for (const auto& p : x.poses) baked.frames.push_back(test::denseAffineLbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, p)));
   const fs::path file = scratch.dir / "baked.glb";
   plugins::GltfWriter().write(file, baked);
   const tinygltf::Model m = load(file);

@@ -11,7 +11,10 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include "skinning/error.h"
+#include "skinning/skeleton.h"
 
 namespace skinning::test {
 
@@ -44,6 +47,21 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+// The rotation by `degrees` about `axis` (any length).
+inline Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(degrees * 3.14159265358979323846 / 180.0, axis.normalized()));
+}
+
+// Bone 0 from the origin to (1,0,0), bone 1 from (1,0,0) to (2,0,0), parent 0.
+inline Skeleton twoBoneChain() {
+  Eigen::MatrixXd heads(2, 3), tails(2, 3);
+  heads << 0, 0, 0, 1, 0, 0;
+  tails << 1, 0, 0, 2, 0, 0;
+  Eigen::MatrixXi edges(1, 2);
+  edges << 0, 1;
+  return Skeleton(heads, tails, edges);
+}
 
 inline std::string readFile(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);

@@ -10,25 +10,13 @@
 #include "skinning/synthetic.h"
 
 using namespace skinning;
+using skinning::test::about;
 using skinning::test::throwsError;
+using skinning::test::twoBoneChain;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()));
-}
-
-// Bone 0 from the origin to (1,0,0), bone 1 from (1,0,0) to (2,0,0), parent 0.
-Skeleton twoBoneChain() {
-  Eigen::MatrixXd heads(2, 3), tails(2, 3);
-  heads << 0, 0, 0, 1, 0, 0;
-  tails << 1, 0, 0, 2, 0, 0;
-  Eigen::MatrixXi edges(1, 2);
-  edges << 0, 1;
-  return Skeleton(heads, tails, edges);
-}
 
 Eigen::Vector3d posedTail(const Skeleton& s, const SkeletonPose& pose, int bone) {
   return pose.bones[bone].apply(s.tails().row(bone).transpose());

@@ -10,27 +10,14 @@
 #include "core_test_util.h"
 #include "skinning/animation.h"
 #include "skinning/node_animation.h"
+#include "skinning/skin_import.h"
 
 using namespace skinning;
+using skinning::test::about;
 using skinning::test::throwsError;
+using skinning::test::twoBoneChain;
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-
-Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {
-  return Eigen::Quaterniond(Eigen::AngleAxisd(degrees * kPi / 180.0, axis.normalized()));
-}
-
-// Bone 0 from the origin to (1,0,0), bone 1 from (1,0,0) to (2,0,0), parent 0.
-Skeleton twoBoneChain() {
-  Eigen::MatrixXd heads(2, 3), tails(2, 3);
-  heads << 0, 0, 0, 1, 0, 0;
-  tails << 1, 0, 0, 2, 0, 0;
-  Eigen::MatrixXi edges(1, 2);
-  edges << 0, 1;
-  return Skeleton(heads, tails, edges);
-}
 
 Eigen::Matrix4d homogeneous(const Eigen::Matrix<double, 3, 4>& X) {
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
@@ -269,4 +256,41 @@ TEST(NodeAnimation, InconsistentInputIsAnError) {
   EXPECT_TRUE(throwsError([&] { NodeAnimation(cyclic, r.joints, r.inverseBind, r.skeleton, noTracks(3)); }, "cycle"));
   EXPECT_TRUE(throwsError([&] { NodeAnimation(r.nodes, {1, 7}, r.inverseBind, r.skeleton, noTracks(3)); },
                           "joint node 7 outside"));
+}
+
+// ---- skin_import.h: the readers' shared rules -------------------------------------------
+
+TEST(SkinImport, BonesFromJointsSkipNonJointNodesAndLeavesGetATail) {
+  // Nodes: 0 armature (not a joint), 1 hip, 2 helper (not a joint), 3 knee, 4 twin at the knee.
+  const std::vector<int> nodeParent{-1, 0, 1, 2, 3};
+  const std::vector<int> joints{1, 3, 4};
+  Eigen::MatrixXd heads(3, 3);
+  heads << 0, 0, 0, 0, -1, 0, 0, -1, 0;
+  const std::vector<Eigen::Vector3d> axes(3, Eigen::Vector3d(0, -1, 0));
+  Eigen::MatrixXd V(2, 3);
+  V << -1, -2, -1, 1, 0, 1;
+  std::vector<int> parents;
+  const Skeleton s = skeletonFromJoints(heads, axes, joints, nodeParent, V, &parents);
+  EXPECT_EQ(parents, (std::vector<int>{-1, 0, 1}));
+  EXPECT_LT((s.tails().row(0) - heads.row(1)).norm(), 1e-15);  // the knee
+  // The knee's only child sits on it: its tail goes along +Y by half the hip's length.
+  EXPECT_LT((s.tails().row(1) - Eigen::RowVector3d(0, -1.5, 0)).norm(), 1e-15);
+  EXPECT_LT((s.tails().row(2) - Eigen::RowVector3d(0, -1.25, 0)).norm(), 1e-15);
+  EXPECT_TRUE(throwsError([&] { skeletonFromJoints(heads, axes, {1, 3, 3}, nodeParent, V); }, "are the same node"));
+}
+
+TEST(SkinImport, WeightRowsSumToOneAndEmptyRowsGoToTheNearestHead) {
+  Eigen::MatrixXd V(3, 3), heads(2, 3), W(3, 2);
+  V << 0, 0, 0, 0, 1, 0, 0, 2, 0;
+  heads << 0, 0, 0, 0, 2, 0;
+  W << 0.5, 0.5, 0.6, 0.6, 0, 0;
+  const SkinWeightReport report = normalizeSkinWeights(V, heads, W);
+  EXPECT_EQ(report.renormalized, 1);
+  EXPECT_EQ(report.unweighted, 1);
+  EXPECT_DOUBLE_EQ(report.worstSum, 1.2);
+  EXPECT_LT((W.rowwise().sum().array() - 1).abs().maxCoeff(), 1e-15);
+  EXPECT_EQ(W(2, 1), 1.0);
+  EXPECT_EQ(report.findings(3).size(), 2u);
+  W(0, 0) = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(throwsError([&] { normalizeSkinWeights(V, heads, W); }, "overflow"));
 }

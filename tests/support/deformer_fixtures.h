@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/animation.h"
+#include "skinning/character.h"
 #include "skinning/plugin/interfaces.h"
 #include "skinning/synthetic.h"
 
@@ -35,6 +36,21 @@ inline Eigen::MatrixXd tubeRampWeights(const SyntheticCharacter& tube, double ha
     for (int k = 0; k < K; ++k) W(i, k) = right(k - 1) - right(k);
   }
   return W;
+}
+
+// Eq. (3) written out densely with the pose's affine transforms: sum_k W(i,k)
+// (A_k v_i + c_k) for V #V x 3 and W #V x K; the reference LBS of format tests.
+inline Eigen::MatrixXd denseAffineLbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (Eigen::Index k = 0; k < W.cols(); ++k)
+      if (W(i, k) != 0) out.row(i) += W(i, k) * (pose.affine[k] * V.row(i).transpose().homogeneous()).transpose();
+  return out;
+}
+
+// The framework's LBS of an imported character at `seconds` of one of its clips.
+inline Eigen::MatrixXd frameworkLbs(const Character& c, const PoseClip& clip, double seconds) {
+  return denseAffineLbs(c.mesh.V, *c.weights, forwardKinematics(c.skeleton, clip.at(seconds)));
 }
 
 inline SkeletonPose restPose(const Skeleton& skeleton) {
