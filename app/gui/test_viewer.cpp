@@ -468,6 +468,12 @@ TEST(ViewerCommandLine, ScreenshotIntoAReadOnlyFolderFailsBeforeRendering) {
   fs::create_directory(readOnly);
   fs::permissions(readOnly, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
                                 fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  // The unprivileged user must be able to run the viewer at all: a checkout in a
+  // private folder (mktemp -d makes 0700) is out of its reach.
+  const RunResult probe = runViewer({"--help"}, {.withoutDisplay = true, .unprivileged = true});
+  if (probe.exitCode == 127 || probe.exitCode == 126)
+    GTEST_SKIP() << "the unprivileged user cannot run " << SKINNING_VIEWER_BINARY
+                 << " (its folder is not readable by others)";
   for (const char* option : {"--screenshot", "--record"}) {
     const std::string target = (readOnly / (std::string(option) == "--record" ? "a.gif" : "a.png")).string();
     const std::vector<std::string> args = {kDefault, option, target};
