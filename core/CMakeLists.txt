@@ -24,9 +24,12 @@ add_library(skinning_core SHARED
   src/geometry/face_rotations.cpp
   src/geometry/poisson_stitching.cpp
   src/geometry/laplacian.cpp
+  src/geometry/bone_proximity.cpp
+  src/handle_claims.cpp
   src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore ${CMAKE_DL_LIBS})
+# CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only.
+target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore CGAL::CGAL ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE
   SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" _USE_MATH_DEFINES)
 target_compile_options(skinning_core PRIVATE -Wall -Wextra)

@@ -1,5 +1,4 @@
-# Uses the kd-tree and claim helpers of the geometric selector (no CGAL here).
+# The kd-tree and the claim rules it shares with `geometric` are in core.
 skinning_add_plugin(cylinder
   SOURCES cylinder_handle_selector.cpp
-  LIBRARIES skinning_geometric
   TESTS test_cylinder_handle_selector.cpp)

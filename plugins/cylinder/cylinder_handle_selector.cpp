@@ -1,21 +1,8 @@
 #include "cylinder_handle_selector.h"
 
-#include "bone_proximity.h"
+#include "skinning/geometry/bone_proximity.h"
 
 namespace skinning::plugins {
-namespace {
-
-// Whether `point` is where another bone starts or ends (a joint), up to `tolerance`.
-bool isJoint(const Skeleton& skeleton, int bone, const Eigen::RowVector3d& point, double tolerance) {
-  for (int j = 0; j < skeleton.boneCount(); ++j)
-    if (j != bone && ((skeleton.heads().row(j) - point).norm() <= tolerance ||
-                      (skeleton.tails().row(j) - point).norm() <= tolerance))
-      return true;
-  return false;
-}
-
-}  // namespace
-
 CylinderHandleSelector::CylinderHandleSelector(CylinderOptions options) : options_(options) {
   if (!(options_.radius >= 1.0)) throw Error("cylinder handles: radius must be at least 1");
   if (!(options_.trim >= 0.0 && options_.trim <= 0.45)) throw Error("cylinder handles: trim must be in [0, 0.45]");
@@ -28,8 +15,8 @@ Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
   auto cylinder = [&](int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const BoneProximity& proximity,
                       HandleClaims& claims) {
     const double tolerance = 1e-6 * (b - a).norm();
-    const bool trimHead = options.trim > 0 && isJoint(skeleton, bone, a.transpose(), tolerance);
-    const bool trimTail = options.trim > 0 && isJoint(skeleton, bone, b.transpose(), tolerance);
+    const bool trimHead = options.trim > 0 && isJoint(skeleton, bone, a, tolerance);
+    const bool trimTail = options.trim > 0 && isJoint(skeleton, bone, b, tolerance);
     trimmedEnds += trimHead + trimTail;
     const double from = trimHead ? options.trim : 0.0, to = trimTail ? 1.0 - options.trim : 1.0;
     // Inside the capsule and projecting between the (trimmed) ends = inside the cylinder.
@@ -38,7 +25,7 @@ Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
     for (const auto& hit : proximity.verticesWithin(a, b, radius))
       if (hit.along >= from && hit.along <= to) claims.claim(hit.vertex, bone, hit.distance);
   };
-  const Eigen::VectorXi handles = selectAroundBones(character, "cylinder", cylinder, report_);
+  const Eigen::VectorXi handles = selectAroundBones(character, "cylinder", cylinder, options_.fillEmpty, report_);
   trimmedJointEnds_ = trimmedEnds;
   return handles;
 }
@@ -57,9 +44,12 @@ HandleSelectorInfo CylinderHandleSelector::info() {
       ParameterSpec::number("radius", 2.0, 1.0, 100.0,
                             "Cylinder radius, relative to the distance from the bone to its nearest vertex"),
       ParameterSpec::number("trim", 0.1, 0.0, 0.45,
-                            "Fraction of the bone length cut off at each end that is a joint (0: no trimming)")};
+                            "Fraction of the bone length cut off at each end that is a joint (0: no trimming)"),
+      ParameterSpec::flag("fill-empty", true,
+                          "A bone whose cylinder holds no vertex takes the nearest free vertices (coarse meshes)")};
   info.create = [](const ParameterSet& p) {
-    return std::make_unique<CylinderHandleSelector>(CylinderOptions{p.number("radius"), p.number("trim")});
+    return std::make_unique<CylinderHandleSelector>(
+        CylinderOptions{p.number("radius"), p.number("trim"), p.flag("fill-empty")});
   };
   return info;
 }

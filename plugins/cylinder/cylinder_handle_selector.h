@@ -9,12 +9,14 @@
 // touch another bone (joints) are trimmed by `trim` times the bone length, so
 // the handles of neighbouring bones do not meet at the joint; free ends (a
 // finger tip) are not trimmed. A vertex claimed by several bones goes to the
-// nearest one. Queries go through the kd-tree of the geometric selector
-// (bone_proximity.h).
+// nearest one. A bone whose cylinder holds no vertex (a short bone, a coarse
+// mesh) then takes the nearest free vertices unless `fill-empty` is off
+// (fillEmptyBones in skinning/handle_claims.h). Queries go through the kd-tree
+// of skinning/geometry/bone_proximity.h.
 //
 // Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
 // Output: #V bone indices or -1.
-#include "handle_claims.h"
+#include "skinning/handle_claims.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
@@ -22,13 +24,14 @@ namespace skinning::plugins {
 struct CylinderOptions {
   double radius = 2.0;  // cylinder radius relative to d_k (midpoint distance), >= 1
   double trim = 0.1;    // fraction of the bone length removed at each joint end, in [0, 0.45]
+  bool fillEmpty = true;  // bones whose cylinder holds no vertex take the nearest free ones (fillEmptyBones)
 };
 
 class CylinderHandleSelector : public HandleSelector {
  public:
   explicit CylinderHandleSelector(CylinderOptions options = {});
   // Throws Error for a mesh without vertices or a skeleton without bones; warns
-  // about bones that got no vertex (a short bone whose trimmed cylinder is empty).
+  // about bones whose trimmed cylinder was empty (filled, or left empty).
   Eigen::VectorXi select(const Character& character) override;
   // What the last select() chose (per-bone counts, empty bones, contested
   // vertices, duration) and how many bone ends it trimmed as joints;

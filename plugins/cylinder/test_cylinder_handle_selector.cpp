@@ -88,9 +88,10 @@ TEST(CylinderHandleSelector, ParametersAndErrors) {
   Registry registry;
   registry.add(CylinderHandleSelector::info());
   const auto& info = registry.handleSelectors.get("cylinder", "handle selector");
-  ASSERT_EQ(info.parameters.size(), 2u);
+  ASSERT_EQ(info.parameters.size(), 3u);
   EXPECT_EQ(info.parameters[0].name, "radius");
   EXPECT_EQ(info.parameters[1].name, "trim");
+  EXPECT_EQ(info.parameters[2].name, "fill-empty");
   EXPECT_THROW(registry.handleSelectors.create("cylinder", {"trim=0.5"}, "handle selector"), Error);
   EXPECT_THROW(registry.handleSelectors.create("cylinder", {"radius=0.9"}, "handle selector"), Error);
   EXPECT_THROW(CylinderHandleSelector(CylinderOptions{2.0, -0.1}), Error);

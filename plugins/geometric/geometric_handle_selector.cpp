@@ -1,6 +1,6 @@
 #include "geometric_handle_selector.h"
 
-#include "bone_proximity.h"
+#include "skinning/geometry/bone_proximity.h"
 
 namespace skinning::plugins {
 
@@ -16,18 +16,20 @@ Eigen::VectorXi GeometricHandleSelector::select(const Character& character) {
     const double radius = factor * proximity.nearestVertexDistance(a, b) * (1.0 + 1e-9);
     for (const auto& hit : proximity.verticesWithin(a, b, radius)) claims.claim(hit.vertex, bone, hit.distance);
   };
-  return selectAroundBones(character, "geometric", capsule, report_);
+  return selectAroundBones(character, "geometric", capsule, options_.fillEmpty, report_);
 }
 
 HandleSelectorInfo GeometricHandleSelector::info() {
   HandleSelectorInfo info;
   info.name = "geometric";
   info.description = "Vertices closer to the bone than factor x the bone's distance to its nearest vertex";
-  info.parameters = {ParameterSpec::number(
-      "factor", 1.5, 1.0, 100.0,
-      "Capsule radius around each bone, relative to the distance from the bone to its nearest vertex")};
+  info.parameters = {
+      ParameterSpec::number("factor", 1.5, 1.0, 100.0,
+                            "Capsule radius around each bone, relative to the distance from the bone to its nearest vertex"),
+      ParameterSpec::flag("fill-empty", true,
+                          "A bone left without vertex (its neighbours took them) takes the nearest free vertices")};
   info.create = [](const ParameterSet& p) {
-    return std::make_unique<GeometricHandleSelector>(GeometricOptions{p.number("factor")});
+    return std::make_unique<GeometricHandleSelector>(GeometricOptions{p.number("factor"), p.flag("fill-empty")});
   };
   return info;
 }

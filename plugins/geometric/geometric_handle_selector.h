@@ -5,25 +5,29 @@
 // (a capsule around the bone; up to a relative 1e-9, so that the nearest vertex
 // always qualifies). A vertex claimed by several bones goes to the
 // nearest one, so handles are disjoint. Distances come from a kd-tree over the
-// vertices (bone_proximity.h), not from a scan over all vertex-bone pairs.
+// vertices (skinning/geometry/bone_proximity.h), not from a scan over all
+// vertex-bone pairs. A bone left without vertex (nearer bones took them all)
+// then takes the nearest free vertices unless `fill-empty` is off
+// (fillEmptyBones in skinning/handle_claims.h).
 //
 // Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
 // Output: #V bone indices or -1.
-#include "handle_claims.h"
+#include "skinning/handle_claims.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
 
 struct GeometricOptions {
   double factor = 1.5;  // capsule radius relative to d_k, >= 1 (1 keeps only the nearest vertices)
+  bool fillEmpty = true;  // bones left without vertex take the nearest free ones (fillEmptyBones)
 };
 
 class GeometricHandleSelector : public HandleSelector {
  public:
   explicit GeometricHandleSelector(GeometricOptions options = {});
   // Throws Error for a mesh without vertices or a skeleton without bones.
-  // Warns about bones that got no vertex (possible only when a nearer bone took
-  // all of theirs).
+  // Warns about bones that got no vertex by the capsule rule (possible only
+  // when a nearer bone took all of theirs), filled or left empty.
   Eigen::VectorXi select(const Character& character) override;
   // What the last select() chose (per-bone counts, empty bones, contested
   // vertices, duration); statistics() gives the same as named numbers.

@@ -5,14 +5,12 @@
 #include <random>
 #include <set>
 
-#include "bone_proximity.h"
 #include "geometric_handle_selector.h"
 #include "skinning/handle_comparison.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
 
 using namespace skinning;
-using plugins::BoneProximity;
 using plugins::GeometricHandleSelector;
 using plugins::GeometricOptions;
 
@@ -53,33 +51,6 @@ Character insetTube(int bones) {
 }
 
 }  // namespace
-
-TEST(BoneProximity, AgreesWithBruteForceOnRandomSegments) {
-  SKINNING_REQUIRE_DATASET(hand, "hand");
-  const Eigen::MatrixXd& V = hand->mesh.V;
-  const BoneProximity proximity(V);
-  std::mt19937 random(3);
-  std::uniform_real_distribution<double> coordinate(-0.6, 0.6);
-  for (int trial = 0; trial < 20; ++trial) {
-    const Eigen::Vector3d a(coordinate(random), coordinate(random), coordinate(random));
-    const Eigen::Vector3d b(coordinate(random), coordinate(random), coordinate(random));
-    double nearest = std::numeric_limits<double>::infinity();
-    for (Eigen::Index v = 0; v < V.rows(); ++v) nearest = std::min(nearest, segmentDistance(V.row(v), a, b));
-    EXPECT_NEAR(proximity.nearestVertexDistance(a, b), nearest, 1e-12);
-    const double radius = 2.0 * nearest + 0.01;
-    std::set<int> expected, found;
-    for (Eigen::Index v = 0; v < V.rows(); ++v)
-      if (segmentDistance(V.row(v), a, b) <= radius) expected.insert(int(v));
-    for (const auto& hit : proximity.verticesWithin(a, b, radius)) {
-      found.insert(hit.vertex);
-      EXPECT_NEAR(hit.distance, segmentDistance(V.row(hit.vertex), a, b), 1e-12);
-      const double along = (V.row(hit.vertex).transpose() - a).dot(b - a) / (b - a).squaredNorm();
-      EXPECT_NEAR(hit.along, along, 1e-12);
-    }
-    EXPECT_EQ(found, expected) << "trial " << trial;
-    EXPECT_FALSE(expected.empty());
-  }
-}
 
 TEST(GeometricHandleSelector, MatchesTheDefinitionOnTheTube) {
   const Character tube = insetTube(4);
@@ -127,21 +98,37 @@ TEST(GeometricHandleSelector, BoneThatGetsNoVertexIsReported) {
   heads << tube.skeleton.heads(), tube.skeleton.heads();
   tails << tube.skeleton.tails(), tube.skeleton.tails();
   twin.skeleton = Skeleton(heads, tails, Eigen::MatrixXi(0, 2));
+  {
+    WarningCollector warnings;
+    GeometricHandleSelector selector(GeometricOptions{1.5, /*fillEmpty=*/false});
+    const Eigen::VectorXi H = selector.select(twin);
+    EXPECT_GT((H.array() == 0).count(), 0);
+    EXPECT_EQ((H.array() == 1).count(), 0);
+    EXPECT_TRUE(warnings.contains("geometric handles: 1 of 2 bones got no vertex: 1"));
+    EXPECT_EQ(selector.report().emptyBones, std::vector<int>{1});
+    EXPECT_TRUE(selector.report().filledBones.empty());
+  }
+  // By default the crowded-out bone takes the nearest vertices nobody claimed
+  // (the twin's capsule ends at the wall, so: the next ring of the wall).
   WarningCollector warnings;
   GeometricHandleSelector selector;
   const Eigen::VectorXi H = selector.select(twin);
-  EXPECT_GT((H.array() == 0).count(), 0);
-  EXPECT_EQ((H.array() == 1).count(), 0);
-  EXPECT_TRUE(warnings.contains("geometric handles: 1 of 2 bones got no vertex: 1"));
-  EXPECT_EQ(selector.report().emptyBones, std::vector<int>{1});
+  const Eigen::VectorXi capsuleOnly = GeometricHandleSelector(GeometricOptions{1.5, false}).select(twin);
+  EXPECT_GT((H.array() == 1).count(), 0);
+  for (Eigen::Index v = 0; v < H.size(); ++v)
+    if (capsuleOnly(v) >= 0) EXPECT_EQ(H(v), capsuleOnly(v)) << "filling took a handle vertex " << v;
+  EXPECT_TRUE(warnings.contains("1 of 2 bones got no vertex by their own rule and took the nearest free vertices"));
+  EXPECT_TRUE(selector.report().emptyBones.empty());
+  EXPECT_EQ(selector.report().filledBones, std::vector<int>{1});
 }
 
 TEST(GeometricHandleSelector, ParametersAndErrors) {
   Registry registry;
   registry.add(GeometricHandleSelector::info());
   const auto& info = registry.handleSelectors.get("geometric", "handle selector");
-  ASSERT_EQ(info.parameters.size(), 1u);
+  ASSERT_EQ(info.parameters.size(), 2u);
   EXPECT_EQ(info.parameters[0].name, "factor");
+  EXPECT_EQ(info.parameters[1].name, "fill-empty");
   EXPECT_EQ(std::get<double>(info.parameters[0].defaultValue), 1.5);
   EXPECT_THROW(registry.handleSelectors.create("geometric", {"factor=0.5"}, "handle selector"), Error);
   const Character tube = insetTube(2);

@@ -476,6 +476,32 @@ TEST(CliFormats, InfoAndDeformOpenAGltfFileLikeAFolder) {
                            "animation 7 does not exist (the file has 2 clips"));
 }
 
+// Handle selectors work on an imported skeleton even when the mesh is coarse:
+// RiggedSimple has three vertex rings and no vertex inside either bone's
+// cylinder, so both bones take their nearest free ring (fillEmptyBones).
+// Harmonic weights on those handles reproduce the file's own rig to < 1% of
+// the diagonal (measured 0.40% max, 0.15% RMS at t = 1 s).
+TEST(CliFormats, OwnHandlesAndHarmonicWeightsOnAnImportedCoarseCharacter) {
+  SKIP_WITHOUT_GLTF();
+  if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
+  Scratch s;
+  const ProcessResult frames =
+      skinningCli({"deform", kRiggedSimple.string(), "--animation", "1", "--solver", "harmonic", "--handles",
+                   "cylinder", "--deformer", "dqs", "--frames", "30", "--out-dir", (s / "frames").string()});
+  ASSERT_TRUE(succeeds(frames));
+  EXPECT_NE(frames.err.find("took the nearest free vertices instead: 0, 1"), std::string::npos) << frames.err;
+  EXPECT_EQ(std::distance(fs::directory_iterator(s / "frames"), fs::directory_iterator{}), 30);
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
+                                    "--time", "1", "--out", (s / "file.obj").string()})));
+  const Eigen::MatrixXd file = objVertices(s / "file.obj");
+  for (const std::string handles : {"cylinder", "geometric"}) {
+    SCOPED_TRACE(handles);
+    ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "harmonic", "--handles", handles,
+                                      "--deformer", "lbs", "--time", "1", "--out", (s / "own.obj").string()})));
+    EXPECT_LT(largestDistance(objVertices(s / "own.obj"), file), 0.01 * diagonalOf(file));
+  }
+}
+
 TEST(CliFormats, ACourseFolderExportedToGltfAndReadBackDeformsIdentically) {
   SKIP_WITHOUT_GLTF();
   Scratch s;

@@ -1,4 +1,4 @@
-# Core unit tests. They link skinning_core only (no CGAL, no plugins), so they
+# Core unit tests. They link skinning_core only (no plugins), so they
 # also build in the SKINNING_CORE_ONLY configuration used for the sanitizer run.
 
 # Test plugins for test_plugin_loading.cpp: a good one, a duplicate of it, one
@@ -29,7 +29,8 @@ add_executable(test_core
   test_character.cpp
   test_parameters.cpp
   test_plugin_loading.cpp
-  test_sparse_cholesky.cpp)
+  test_sparse_cholesky.cpp
+  test_handle_claims.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"

@@ -9,7 +9,7 @@
 
 #include <Eigen/Core>
 
-namespace skinning::plugins {
+namespace skinning {
 
 class BoneProximity {
  public:
@@ -39,4 +39,4 @@ class BoneProximity {
   std::unique_ptr<Impl> impl_;
 };
 
-}  // namespace skinning::plugins
+}  // namespace skinning

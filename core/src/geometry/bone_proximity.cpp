@@ -1,4 +1,4 @@
-#include "bone_proximity.h"
+#include "skinning/geometry/bone_proximity.h"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 #include <CGAL/Kd_tree.h>
 #include <CGAL/Search_traits.h>
 
-namespace skinning::plugins {
+namespace skinning {
 namespace {
 
 // A vertex as a kd-tree point: its coordinates and its row in V.
@@ -150,4 +150,4 @@ std::vector<BoneProximity::Hit> BoneProximity::verticesWithin(const Eigen::Vecto
   return hits;
 }
 
-}  // namespace skinning::plugins
+}  // namespace skinning

@@ -11,7 +11,7 @@
 #include "skinning/character.h"
 #include "skinning/plugin/interfaces.h"
 
-namespace skinning::plugins {
+namespace skinning {
 
 // Every bone claims vertices at some distance; a vertex claimed by several
 // bones goes to the nearest one (the lower bone index on a tie).
@@ -34,13 +34,14 @@ class HandleClaims {
 // What a selection chose.
 struct SelectionReport {
   std::vector<int> boneVertices;  // K: handle vertices of each bone
-  std::vector<int> emptyBones;    // bones that got no vertex
+  std::vector<int> emptyBones;    // bones that got no vertex (after filling, if enabled)
+  std::vector<int> filledBones;   // bones whose own rule found no vertex, filled by fillEmptyBones
   int handleVertices = 0;
   int contested = 0;              // vertices claimed by several bones
   double milliseconds = 0;        // duration of select()
 
-  // "handle vertices", "bones without handles", "contested vertices",
-  // "select ms" and "bone k vertices" for each bone k.
+  // "handle vertices", "bones without handles", "bones filled with nearest
+  // vertices", "contested vertices", "select ms" and "bone k vertices" for each bone k.
   Statistics statistics() const;
 };
 
@@ -51,12 +52,28 @@ class BoneProximity;
 using BoneClaimer = std::function<void(int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                        const BoneProximity& proximity, HandleClaims& claims)>;
 
+// Whether `point` is where a bone other than `bone` starts or ends (a joint),
+// up to `tolerance`.
+bool isJoint(const Skeleton& skeleton, int bone, const Eigen::Vector3d& point, double tolerance);
+
+// For every bone of `handles` (#V bone indices or -1) without a vertex, in bone
+// order: the vertices that are no bone's handle yet and lie nearest to the bone
+// segment (every such vertex within 1.1 x the smallest distance, so the whole
+// ring of a tube around a slightly off-centre bone), preferring those that project away from the bone's
+// joints (beyond a quarter of the bone length from an end that is a joint);
+// only if there are none there, the nearest free vertices anywhere. This makes
+// coarse meshes (a glTF tube of three vertex rings) and bones crowded out by
+// their neighbours usable by weight solvers. Brute force over the vertices,
+// O(#V) per empty bone. Returns the bones it filled; bones stay empty only
+// when every vertex is already a handle.
+std::vector<int> fillEmptyBones(const Eigen::MatrixXd& V, const Skeleton& skeleton, Eigen::VectorXi& handles);
+
 // The common frame of a distance-based selector: checks the character (Error,
 // prefixed by `selector`, for a mesh without vertices or a skeleton without
-// bones), builds the kd-tree, lets every bone claim, and fills `report`,
-// warning (warn()) about the bones that got no vertex. Returns #V bone
-// indices or -1.
+// bones), builds the kd-tree, lets every bone claim, fills the bones that got
+// no vertex (fillEmptyBones) when `fillEmpty`, and fills `report`, warning
+// (warn()) about bones filled or left empty. Returns #V bone indices or -1.
 Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
-                                  const BoneClaimer& claimBone, SelectionReport& report);
+                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report);
 
-}  // namespace skinning::plugins
+}  // namespace skinning
