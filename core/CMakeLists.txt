@@ -11,6 +11,7 @@ add_library(skinning_core SHARED
   src/character.cpp
   src/synthetic.cpp
   src/session.cpp
+  src/metrics.cpp
   src/io/text_reader.cpp
   src/io/output_file.cpp
   src/io/number_parsing.cpp
@@ -26,6 +27,7 @@ add_library(skinning_core SHARED
   src/geometry/laplacian.cpp
   src/geometry/bone_proximity.cpp
   src/handle_claims.cpp
+  src/bone_posing.cpp
   src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only.

@@ -1,6 +1,6 @@
 #include "colors.h"
 
-#include <QColor>
+#include <algorithm>
 #include <cmath>
 
 namespace skinning::gui {
@@ -21,15 +21,42 @@ Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone) {
   return C;
 }
 
-Eigen::MatrixXd weightColors(const Eigen::VectorXd& w) {
+namespace {
+
+template <std::size_t N>
+Eigen::RowVector3d interpolate(const Eigen::RowVector3d (&stops)[N], double s) {
+  const double x = std::clamp(s, 0.0, 1.0) * static_cast<double>(N - 1);
+  const int i = std::min(static_cast<int>(N) - 2, static_cast<int>(x));
+  return stops[i] + (x - i) * (stops[i + 1] - stops[i]);
+}
+
+}  // namespace
+
+Eigen::RowVector3d rampColor(double s) {
   // A short perceptual ramp: dark blue, purple, orange, yellow.
   static const Eigen::RowVector3d stops[] = {
       {0.05, 0.03, 0.35}, {0.50, 0.10, 0.55}, {0.93, 0.40, 0.20}, {0.99, 0.93, 0.35}};
-  Eigen::MatrixXd C(w.size(), 3);
-  for (Eigen::Index i = 0; i < w.size(); ++i) {
-    const double x = std::clamp(w(i), 0.0, 1.0) * 3.0;
-    const int s = std::min(2, static_cast<int>(x));
-    C.row(i) = stops[s] + (x - s) * (stops[s + 1] - stops[s]);
+  return interpolate(stops, s);
+}
+
+Eigen::RowVector3d divergingColor(double s) {
+  static const Eigen::RowVector3d stops[] = {
+      {0.15, 0.25, 0.75}, {0.55, 0.70, 0.95}, {0.97, 0.97, 0.97}, {0.98, 0.62, 0.45}, {0.75, 0.10, 0.12}};
+  return interpolate(stops, s);
+}
+
+Eigen::MatrixXd weightColors(const Eigen::VectorXd& w) { return scalarColors(w, 0.0, 1.0); }
+
+Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, bool diverging) {
+  Eigen::MatrixXd C(values.size(), 3);
+  const double span = hi > lo ? hi - lo : 1.0;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (std::isnan(values(i))) {
+      C.row(i) << 0.6, 0.6, 0.6;
+      continue;
+    }
+    const double s = (values(i) - lo) / span;
+    C.row(i) = diverging ? divergingColor(s) : rampColor(s);
   }
   return C;
 }
@@ -41,5 +68,19 @@ Eigen::MatrixXd blendedBoneColors(const Eigen::MatrixXd& W) {
 }
 
 Eigen::MatrixXd uniformColors(Eigen::Index n) { return Eigen::RowVector3d(0.72, 0.78, 0.86).replicate(n, 1); }
+
+QColor toQColor(const Eigen::RowVector3d& c) {
+  return QColor::fromRgbF(static_cast<float>(std::clamp(c(0), 0.0, 1.0)), static_cast<float>(std::clamp(c(1), 0.0, 1.0)),
+                          static_cast<float>(std::clamp(c(2), 0.0, 1.0)));
+}
+
+std::vector<QColor> rampSamples(bool diverging, int samples) {
+  std::vector<QColor> colors;
+  for (int i = 0; i < samples; ++i) {
+    const double s = samples > 1 ? double(i) / (samples - 1) : 0.0;
+    colors.push_back(toQColor(diverging ? divergingColor(s) : rampColor(s)));
+  }
+  return colors;
+}
 
 }  // namespace skinning::gui

@@ -1,5 +1,9 @@
 #pragma once
-// Per-vertex colors for the viewer's display modes. All return #V x 3 in [0, 1].
+// Per-vertex colors for the viewer's display modes (all return #V x 3 in [0, 1])
+// and the legends that explain them.
+#include <vector>
+
+#include <QColor>
 #include <Eigen/Core>
 
 namespace skinning::gui {
@@ -9,10 +13,21 @@ Eigen::RowVector3d boneColor(int bone);
 // Handles: bone color for handle vertices, light gray for the rest. With
 // onlyBone >= 0, only that bone's handle is colored.
 Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone = -1);
-// One weight function w_k as a heat map (dark blue 0 -> yellow 1), handles unchanged.
+// The sequential ramp (dark blue, purple, orange, yellow) at s in [0, 1] (clamped).
+Eigen::RowVector3d rampColor(double s);
+// The diverging ramp (blue, white, red) at s in [0, 1] (clamped); 0.5 is white.
+Eigen::RowVector3d divergingColor(double s);
+// One weight function w_k (#V) on the sequential ramp over [0, 1].
 Eigen::MatrixXd weightColors(const Eigen::VectorXd& w);
+// values (#V) mapped linearly from [lo, hi] to a ramp (values outside are clamped;
+// NaN is drawn gray). diverging: the blue-white-red ramp (white at the middle of the range).
+Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, bool diverging = false);
 // Weights blended with the bone colors: C = W * palette.
 Eigen::MatrixXd blendedBoneColors(const Eigen::MatrixXd& W);
 Eigen::MatrixXd uniformColors(Eigen::Index n);
+
+// `samples` colors of a ramp from 0 to 1, for a legend's bar.
+std::vector<QColor> rampSamples(bool diverging, int samples = 64);
+QColor toQColor(const Eigen::RowVector3d& c);
 
 }  // namespace skinning::gui

@@ -1,12 +1,6 @@
 // skinning-viewer: the Qt host. Interactive by default; with --screenshot or
 // --record it renders figures and animations without user interaction (run it
-// under xvfb-run where there is no display).
-//
-//   skinning-viewer [DIR] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]
-//                   [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]
-//                   [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh]
-//                   [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH] [--obj FILE.obj]
-//                   [--screenshot FILE.png | --record FILE.gif [--frames N]]
+// under xvfb-run where there is no display). kUsage below lists the options.
 //
 // Every option is checked before the display is opened (--help needs none), the
 // output paths before anything is rendered, and --bone / --time against the
@@ -22,10 +16,13 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <filesystem>
+#include <limits>
 #include <sstream>
 
 #include "../cli/arguments.h"
 #include "gif_writer.h"
+#include "image_output.h"
 #include "main_window.h"
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
@@ -37,20 +34,27 @@ namespace {
 constexpr int kMinWindowSide = 64, kMaxWindowSide = 8192;
 constexpr long long kMaxFrames = 10000;
 constexpr double kMaxPitch = 89.0;
-const std::vector<std::string> kColorModes = {"shading", "handles", "handle", "weights", "bones"};
 
 constexpr const char* kUsage =
-    "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
+    "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json]\n"
+    "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-    "       [--color shading|handles|handle|weights|bones] [--bone K] [--no-skeleton] [--no-mesh]\n"
-    "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--size WxH]\n"
-    "       [--obj FILE.obj (shown instead of the deformation)]\n"
-    "       [--screenshot FILE.png | --record FILE.gif [--frames N]]\n"
+    "       [--view deformer=NAME[,handles=NAME][,solver=NAME]] (repeatable: up to 4 views)\n"
+    "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
+    "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
+    "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
+    "       [--no-skeleton] [--skeleton-behind] [--no-mesh] [--wireframe] [--flat]\n"
+    "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--ortho]\n"
+    "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
+    "       [--screenshot FILE.png | --record FILE.gif|FILE.mp4 [--frames N]]\n"
     "\n"
     "DIR: a character folder (default: the project's data/default). --bone K in [0, bones - 1];\n"
     "--duration D in [0.1, 600] s (default: the animation's); --time T in [0, D]; --pitch in [-89, 89];\n"
-    "--size in [64, 8192] pixels a side; --frames N in [2, 10000] (default 48).\n"
-    "With --screenshot or --record the viewer renders and exits (under xvfb-run without a display).\n";
+    "--size WxH: the picture in pixels (views side by side), 64 to 8192 a side; --frames N in [2, 10000]\n"
+    "(default 48). --twist/--bend/--side rotate bone --bone about its own axes (degrees), on top of the pose.\n"
+    "--experiment loads a state saved by the viewer (File > Save experiment); only --screenshot, --record,\n"
+    "--frames and --size may be given with it. With --screenshot or --record the viewer renders and exits\n"
+    "(under xvfb-run without a display); .mp4 needs ffmpeg.\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -78,43 +82,168 @@ QSize parseSize(const std::string& text) {
   return {width, height};
 }
 
+// One --view SPEC: deformer=NAME[,handles=NAME][,solver=NAME]; unnamed steps
+// are those of the first view.
+gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
+  gui::ViewSpec spec = first;
+  spec.deformer.parameters.clear();
+  std::stringstream parts(text);
+  std::string part;
+  bool deformer = false;
+  while (std::getline(parts, part, ',')) {
+    const auto eq = part.find('=');
+    const std::string k = part.substr(0, eq), v = eq == std::string::npos ? "" : part.substr(eq + 1);
+    if (eq == std::string::npos || v.empty())
+      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME]");
+    if (k == "deformer") {
+      spec.deformer = {v, {}};
+      deformer = true;
+    } else if (k == "handles") {
+      spec.handles = {v, {}};
+    } else if (k == "solver") {
+      spec.solver = {v, {}};
+    } else {
+      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver)");
+    }
+  }
+  if (!deformer) throw Error("--view '" + text + "': name the deformer (deformer=NAME)");
+  return spec;
+}
+
+double parseAngle(const cli::Arguments& args, const std::string& option) {
+  const double degrees = args.number(option, 0.0);
+  if (degrees < -360 || degrees > 360) throw Error("--" + option + " " + formatNumber(degrees) + " is outside [-360, 360] degrees");
+  return degrees;
+}
+
+// Options that describe the picture; --experiment replaces them all.
+const std::vector<std::string> kStateOptions = {
+    "handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
+    "color", "reference", "range", "overlay", "bone", "pose", "twist", "bend", "side", "no-skeleton",
+    "skeleton-behind", "no-mesh", "wireframe", "flat", "duration", "time", "yaw", "pitch", "distance", "target",
+    "ortho", "obj", "truth", "animation"};
+
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
 gui::ViewerSettings parseSettings(const cli::Arguments& args) {
   if (args.positional().size() > 1) throw Error("expected at most one character folder (DIR), got several");
   gui::ViewerSettings settings;
-  settings.dataset = args.positional().empty() ? QString(SKINNING_SOURCE_DATA_DIR "/default")
-                                               : QString::fromStdString(args.positional()[0]);
-  settings.handles = {args.value("handles", "file"), args.all("handles-param")};
-  settings.solver = {args.value("solver", "harmonic"), args.all("solver-param")};
-  settings.deformer = {args.value("deformer", "lbs"), args.all("param")};
-  if (auto compare = args.value("compare")) settings.compare = MethodChoice{*compare, args.all("compare-param")};
+  if (auto experiment = args.value("experiment")) {
+    for (const auto& option : kStateOptions)
+      if (args.has(option)) throw Error("--" + option + " cannot be combined with --experiment (the file gives the state)");
+    settings = gui::readExperiment(QString::fromStdString(*experiment));
+    if (!args.positional().empty()) settings.dataset = QString::fromStdString(args.positional()[0]);
+    if (settings.dataset.isEmpty()) settings.dataset = QString(SKINNING_SOURCE_DATA_DIR "/default");
+  } else {
+    settings.dataset = args.positional().empty() ? QString(SKINNING_SOURCE_DATA_DIR "/default")
+                                                 : QString::fromStdString(args.positional()[0]);
+    // An empty handle selector name: the character's default (checkAgainstCharacter).
+    gui::ViewSpec first{{args.value("handles", ""), args.all("handles-param")},
+                        {args.value("solver", "harmonic"), args.all("solver-param")},
+                        {args.value("deformer", "lbs"), args.all("param")}};
+    settings.views = {first};
+    if (auto compare = args.value("compare")) {
+      gui::ViewSpec second = first;
+      second.deformer = MethodChoice{*compare, args.all("compare-param")};
+      settings.views.push_back(second);
+    }
+    for (const auto& spec : args.all("view")) settings.views.push_back(parseView(spec, first));
+    if (static_cast<int>(settings.views.size()) > gui::kMaxViews)
+      throw Error("at most " + std::to_string(gui::kMaxViews) + " views (--compare and --view), got " +
+                  std::to_string(settings.views.size()));
 
-  const std::string color = args.value("color", "shading");
-  if (std::find(kColorModes.begin(), kColorModes.end(), color) == kColorModes.end())
-    throw Error("--color '" + color + "': expected one of shading|handles|handle|weights|bones");
-  settings.colorMode = QString::fromStdString(color);
+    const std::string color = args.value("color", "shading");
+    if (!gui::parseColorMode(QString::fromStdString(color)))
+      throw Error("--color '" + color + "': expected one of " + gui::colorModeNames().join("|").toStdString());
+    settings.colorMode = QString::fromStdString(color);
+    const std::string reference = args.value("reference", "view1");
+    if (reference != "view1" && reference != "truth") throw Error("--reference '" + reference + "': expected view1 or truth");
+    settings.reference = reference == "truth" ? "truth" : "view 1";
+    if (auto range = args.value("range")) {
+      const auto colon = range->find(':');
+      double lo = 0, hi = 0;
+      try {
+        if (colon == std::string::npos) throw Error("");
+        lo = std::stod(range->substr(0, colon));
+        hi = std::stod(range->substr(colon + 1));
+      } catch (...) {
+        throw Error("--range '" + *range + "': expected LO:HI, e.g. 0:0.05");
+      }
+      if (!(hi > lo)) throw Error("--range " + *range + ": HI must be larger than LO");
+      settings.fixedRange = true;
+      settings.rangeLo = lo;
+      settings.rangeHi = hi;
+    }
+    settings.overlay = args.has("overlay");
+    if (settings.overlay && settings.views.size() < 2) throw Error("--overlay needs two views (--compare or --view)");
 
-  if (args.has("duration")) {
-    settings.duration = args.number("duration", 0.0);
-    if (!(settings.duration >= gui::kMinDuration && settings.duration <= gui::kMaxDuration))
-      throw Error("--duration " + formatNumber(settings.duration) + " is outside [" + formatNumber(gui::kMinDuration) +
-                  ", " + formatNumber(gui::kMaxDuration) + "] s");
+    if (args.has("duration")) {
+      settings.duration = args.number("duration", 0.0);
+      if (!(settings.duration >= gui::kMinDuration && settings.duration <= gui::kMaxDuration))
+        throw Error("--duration " + formatNumber(settings.duration) + " is outside [" + formatNumber(gui::kMinDuration) +
+                    ", " + formatNumber(gui::kMaxDuration) + "] s");
+    }
+    settings.time = args.number("time", 0.0);  // checked against the duration with the character
+    const std::string pose = args.value("pose", "animation");
+    if (pose.rfind("example:", 0) == 0) {
+      settings.poseSource = "example";
+      try {
+        std::size_t used = 0;
+        const long long n = std::stoll(pose.substr(8), &used);
+        if (used != pose.size() - 8 || n < 0 || n > 1000000) throw Error("");
+        settings.example = static_cast<int>(n);
+      } catch (...) {
+        throw Error("--pose '" + pose + "': expected example:N with N a non-negative integer");
+      }
+    } else if (pose == "animation" || pose == "rest" || pose == "stress") {
+      settings.poseSource = QString::fromStdString(pose);
+    } else {
+      throw Error("--pose '" + pose + "': expected animation, rest, stress or example:N");
+    }
+    settings.yaw = args.number("yaw", 0.0);
+    settings.pitch = args.number("pitch", 10.0);
+    if (settings.pitch < -kMaxPitch || settings.pitch > kMaxPitch)
+      throw Error("--pitch " + formatNumber(settings.pitch) + " is outside [-89, 89] degrees");
+    settings.orthographic = args.has("ortho");
+    if (args.has("target") || args.has("distance")) {
+      gui::CameraState camera;
+      camera.yaw = settings.yaw;
+      camera.pitch = settings.pitch;
+      camera.orthographic = settings.orthographic;
+      camera.distance = 0;  // framed, unless given
+      if (auto target = args.value("target")) {
+        std::stringstream in(*target);
+        char c1 = 0, c2 = 0;
+        if (!(in >> camera.center.x() >> c1 >> camera.center.y() >> c2 >> camera.center.z()) || c1 != ',' || c2 != ',' ||
+            !(in >> std::ws).eof() || !camera.center.allFinite())
+          throw Error("--target '" + *target + "': expected X,Y,Z");
+      } else {
+        camera.center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  // framed
+      }
+      if (args.has("distance")) {
+        camera.distance = args.number("distance", 0.0);
+        if (!(camera.distance > 0)) throw Error("--distance must be positive");
+      }
+      settings.camera = camera;
+    }
+    settings.showSkeleton = !args.has("no-skeleton");
+    settings.showMesh = !args.has("no-mesh");
+    settings.render.wireframe = args.has("wireframe");
+    settings.render.flat = args.has("flat");
+    settings.render.skeletonOnTop = !args.has("skeleton-behind");
+    settings.staticMesh = QString::fromStdString(args.value("obj", ""));
+    settings.truthMesh = QString::fromStdString(args.value("truth", ""));
+    settings.animation = args.value("animation", "all");
   }
-  settings.time = args.number("time", 0.0);  // checked against the duration with the character
-  settings.yaw = args.number("yaw", 0.0);
-  settings.pitch = args.number("pitch", 10.0);
-  if (settings.pitch < -kMaxPitch || settings.pitch > kMaxPitch)
-    throw Error("--pitch " + formatNumber(settings.pitch) + " is outside [-89, 89] degrees");
-  settings.showSkeleton = !args.has("no-skeleton");
-  settings.showMesh = !args.has("no-mesh");
-  settings.staticMesh = QString::fromStdString(args.value("obj", ""));
-  settings.animation = args.value("animation", "all");
   if (auto size = args.value("size")) parseSize(*size);
   args.integer("frames", 48, 2, kMaxFrames);
-  if (args.has("frames") && !args.has("record")) throw Error("--frames is only used with --record FILE.gif");
+  if (args.has("frames") && !args.has("record")) throw Error("--frames is only used with --record FILE.gif|FILE.mp4");
   if (auto screenshot = args.value("screenshot")) io::checkWritableFile(*screenshot);
-  if (auto record = args.value("record")) io::checkWritableFile(*record);
+  if (auto record = args.value("record")) {
+    const std::string extension = std::filesystem::path(*record).extension().string();
+    if (extension != ".gif" && extension != ".mp4") throw Error("--record " + *record + ": expected a .gif or .mp4 file");
+    io::checkWritableFile(*record);
+  }
   if (args.has("screenshot") && args.has("record") && *args.value("screenshot") == *args.value("record"))
     throw Error("--screenshot and --record name the same file");
   return settings;
@@ -125,24 +254,30 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
   settings.character = std::make_shared<Character>(
       loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
   const Character& c = *settings.character;
-  if (!args.has("handles")) settings.handles.name = defaultHandleSelector(c);
+  const bool experiment = args.has("experiment");
+  for (auto& view : settings.views)
+    if (view.handles.name.empty()) view.handles.name = defaultHandleSelector(c);
   const int bones = c.skeleton.boneCount();
   if (bones < 1) throw Error(settings.dataset.toStdString() + ": the character has no bones");
-  settings.bone = static_cast<int>(args.integer("bone", 0, 0, bones - 1));
+  if (experiment) {
+    if (settings.bone >= bones)
+      throw Error("the experiment's bone " + std::to_string(settings.bone) + " does not exist (the character has " +
+                  std::to_string(bones) + " bones)");
+  } else {
+    settings.bone = static_cast<int>(args.integer("bone", 0, 0, bones - 1));
+    if (args.has("twist") || args.has("bend") || args.has("side")) {
+      settings.boneRotations.assign(static_cast<std::size_t>(bones), BoneRotation{});
+      settings.boneRotations[static_cast<std::size_t>(settings.bone)] =
+          BoneRotation{parseAngle(args, "twist"), parseAngle(args, "bend"), parseAngle(args, "side")};
+    }
+  }
+  if (settings.poseSource == "example" && settings.example >= static_cast<int>(c.examples.size()))
+    throw Error("example " + std::to_string(settings.example) + " does not exist (the character has " +
+                std::to_string(c.examples.size()) + " example poses)");
   const double D = gui::MainWindow::initialDuration(c, settings.duration);
   if (settings.time < 0 || settings.time > D)
     throw Error("--time " + formatNumber(settings.time) + " is outside the animation, which lasts [0, " +
                 formatNumber(D) + "] s");
-}
-
-// The image encoded as PNG, in memory.
-std::string encodePng(const QImage& image, const std::string& path) {
-  QByteArray bytes;
-  QBuffer buffer(&bytes);
-  if (!buffer.open(QIODevice::WriteOnly) || !image.save(&buffer, "PNG"))
-    throw Error(path + ": cannot encode the " + std::to_string(image.width()) + " x " + std::to_string(image.height()) +
-                " image as PNG");
-  return std::string(bytes.constData(), static_cast<std::size_t>(bytes.size()));
 }
 
 // Throws if the window reported an error while rendering (a deformer that failed).
@@ -172,7 +307,7 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   QApplication app(qtArgc, qtArgv);
 
   gui::MainWindow window(plugins, settings);
-  if (auto size = args.value("size")) window.resize(parseSize(*size));
+  const QSize size = args.value("size") ? parseSize(*args.value("size")) : QSize();
   window.show();
   if (!screenshot && !record) return app.exec();
 
@@ -183,27 +318,30 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     throw Error(what + window.lastError().toStdString());
   }
   if (screenshot) {
-    const QImage image = window.renderAt(settings.time);
+    const QImage image = window.renderAt(settings.time, size);
     checkFrame(window, image, settings.time);
-    io::writeFileAtomically(*screenshot, encodePng(image, *screenshot));
+    gui::writePng(image, *screenshot);
     std::cout << "wrote " << *screenshot << " (" << image.width() << "x" << image.height() << ")\n";
   }
   if (record) {
     const long long frames = args.integer("frames", 48, 2, kMaxFrames);
     const double D = window.duration();
-    const QImage first = window.renderAt(0.0);
-    checkFrame(window, first, 0.0);
-    const int w = first.width() / 2 * 2, h = first.height() / 2 * 2;
-    // Frames span the whole duration, so the GIF plays in real time.
-    gui::GifWriter gif(QString::fromStdString(*record), w, h, static_cast<double>(frames - 1) / D);
-    gif.add(first);
-    for (long long i = 1; i < frames; ++i) {
+    // Frames span the whole duration, so the animation plays in real time.
+    std::vector<QImage> images;
+    for (long long i = 0; i < frames; ++i) {
       const double t = D * static_cast<double>(i) / static_cast<double>(frames - 1);
-      const QImage frame = window.renderAt(t);
-      checkFrame(window, frame, t);
-      gif.add(frame);
+      images.push_back(window.renderAt(t, size));
+      checkFrame(window, images.back(), t);
     }
-    gif.close();  // the only write: all or nothing
+    const double fps = static_cast<double>(frames - 1) / D;
+    const int w = images.front().width() / 2 * 2, h = images.front().height() / 2 * 2;
+    if (std::filesystem::path(*record).extension() == ".mp4") {
+      gui::writeMp4(images, fps, *record);
+    } else {
+      gui::GifWriter gif(QString::fromStdString(*record), w, h, fps);
+      for (const QImage& image : images) gif.add(image);
+      gif.close();  // the only write: all or nothing
+    }
     std::cout << "wrote " << *record << " (" << frames << " frames over " << D << " s, " << w << "x" << h << ")\n";
   }
   return 0;
@@ -220,9 +358,10 @@ int main(int argc, char** argv) {
   try {
     const cli::Arguments args(
         argc, argv, 1,
-        {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "color",
-         "bone", "duration", "time", "yaw", "pitch", "size", "screenshot", "record", "frames", "obj", "animation"},
-        {"no-skeleton", "no-mesh"});
+        {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
+         "color", "reference", "range", "bone", "pose", "twist", "bend", "side", "duration", "time", "yaw", "pitch",
+         "distance", "target", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment"},
+        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

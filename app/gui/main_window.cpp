@@ -1,5 +1,7 @@
 #include "main_window.h"
 
+#include <QAbstractSpinBox>
+#include <QAction>
 #include <QApplication>
 #include <QCheckBox>
 #include <QComboBox>
@@ -7,40 +9,46 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QGridLayout>
 #include <QGroupBox>
 #include <QHBoxLayout>
+#include <QHeaderView>
+#include <QInputDialog>
+#include <QKeyEvent>
 #include <QLabel>
+#include <QLineEdit>
+#include <QMenuBar>
 #include <QPainter>
+#include <QPointer>
 #include <QPlainTextEdit>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QTabWidget>
+#include <QTreeWidget>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrent>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 
 #include "colors.h"
+#include "gif_writer.h"
+#include "image_output.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
+#include "skinning/io/output_file.h"
 
 namespace skinning::gui {
 
-// Everything computed off the GUI thread for one method setup.
-struct MainWindow::Pipeline {
-  std::shared_ptr<Character> character;  // the one it was set up for
-  std::unique_ptr<Session> a, b;         // b: the comparison deformer (same handles and weights)
-  QString error;
-  QStringList report;
-  // First error of each view's deformer on a frame; that view is not deformed
-  // again for the lifetime of this pipeline.
-  QString frameErrorA, frameErrorB;
-};
-
 namespace {
 constexpr int kSliderSteps = 1000;
+constexpr double kStepSeconds = 1.0 / 30.0;
+const char* kViewNames[kMaxViews] = {"viewA", "viewB", "viewC", "viewD"};
 
 QString summary(const Statistics& stats) {
   QStringList parts;
@@ -48,18 +56,95 @@ QString summary(const Statistics& stats) {
     parts << QString("%1 %2").arg(QString::fromStdString(name)).arg(value, 0, 'g', 4);
   return parts.join(", ");
 }
+
+std::string key(const MethodChoice& m) {
+  std::string k = m.name;
+  for (const auto& p : m.parameters) k += "|" + p;
+  return k;
+}
+
+double since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Space plays and pauses wherever the focus is, except in text fields.
+class SpaceFilter : public QObject {
+ public:
+  SpaceFilter(QWidget* window, std::function<void()> toggle) : QObject(window), window_(window), toggle_(std::move(toggle)) {}
+  bool eventFilter(QObject* object, QEvent* event) override {
+    if ((event->type() == QEvent::KeyPress || event->type() == QEvent::ShortcutOverride) &&
+        static_cast<QKeyEvent*>(event)->key() == Qt::Key_Space && window_->isActiveWindow()) {
+      QWidget* focus = QApplication::focusWidget();
+      const bool textField = focus && qobject_cast<QLineEdit*>(focus) &&
+                             !qobject_cast<QAbstractSpinBox*>(focus->parentWidget());
+      if (!textField) {
+        if (event->type() == QEvent::KeyPress && !static_cast<QKeyEvent*>(event)->isAutoRepeat()) toggle_();
+        event->accept();
+        return true;
+      }
+    }
+    return QObject::eventFilter(object, event);
+  }
+
+ private:
+  QWidget* window_;
+  std::function<void()> toggle_;
+};
+
 }  // namespace
 
+// The controls of one view's methods.
+struct MainWindow::ViewControls {
+  QComboBox *handles, *solver, *deformer;
+  ParameterForm *handlesForm, *solverForm, *deformerForm;
+};
+
+// One view's bound session; kept across rebuilds while its methods are unchanged.
+struct MainWindow::ViewResult {
+  std::string key;  // handles, solver and deformer with their parameters
+  std::unique_ptr<Session> session;
+  QString label;
+  QString frameError;  // first failure on a frame; the view is not deformed again
+};
+
+// Everything computed off the GUI thread for one set-up.
+struct MainWindow::Pipeline {
+  std::shared_ptr<Character> character;  // the one it was set up for
+  std::vector<std::shared_ptr<ViewResult>> views;
+  QString error;
+  bool cancelled = false;
+  QStringList report;
+};
+
+// Handles and weights already computed for the current character, by method,
+// so a deformer change binds only.
+struct MainWindow::StageCache {
+  std::map<std::string, Eigen::VectorXi> handles;
+  std::map<std::string, Eigen::MatrixXd> weights;
+};
+
 MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
-    : plugins_(plugins), settings_(settings) {
+    : plugins_(plugins), settings_(settings), cache_(std::make_shared<StageCache>()) {
   setWindowTitle("skinning viewer");
-  viewA_ = new MeshView(&camera_);
-  viewB_ = new MeshView(&camera_);
-  viewA_->setObjectName("viewA");
-  viewB_->setObjectName("viewB");
-  auto* views = new QSplitter;
-  views->addWidget(viewA_);
-  views->addWidget(viewB_);
+  if (settings_.views.empty()) settings_.views.push_back(ViewSpec{});
+  if (static_cast<int>(settings_.views.size()) > kMaxViews) settings_.views.resize(kMaxViews);
+  auto* viewArea = new QWidget;
+  viewGrid_ = new QGridLayout(viewArea);
+  viewGrid_->setContentsMargins(0, 0, 0, 0);
+  viewGrid_->setSpacing(2);
+  for (int i = 0; i < kMaxViews; ++i) {
+    auto* view = new MeshView(&camera_);
+    view->setObjectName(kViewNames[i]);
+    connect(view, &MeshView::clicked, this, [this, i](QPoint p, Qt::KeyboardModifiers modifiers) {
+      if (modifiers & Qt::ControlModifier)
+        pickVertex(i, p);
+      else
+        pickBone(i, p);
+    });
+    views_.push_back(view);
+  }
+  colorings_.resize(kMaxViews);
+  frameV_.resize(kMaxViews);
   log_ = new QPlainTextEdit;
   log_->setObjectName("log");
   log_->setReadOnly(true);
@@ -69,7 +154,7 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   auto* viewer = new QWidget;
   auto* viewerLayout = new QVBoxLayout(viewer);
   viewerLayout->setContentsMargins(0, 0, 0, 0);
-  viewerLayout->addWidget(views, 1);
+  viewerLayout->addWidget(viewArea, 1);
   viewerLayout->addWidget(buildAnimationBar());
   right->addWidget(viewer);
   right->addWidget(log_);
@@ -80,7 +165,9 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   main->addWidget(right);
   main->setStretchFactor(1, 1);
   setCentralWidget(main);
-  resize(1280, 800);
+  buildMenus();
+  resize(1400, 860);
+  qApp->installEventFilter(new SpaceFilter(this, [this] { playButton_->toggle(); }));
 
   setWarningSink([this](const std::string& message) {
     QMetaObject::invokeMethod(
@@ -92,21 +179,50 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   connect(&watcher_, &QFutureWatcher<Pipeline*>::finished, this, &MainWindow::pipelineFinished);
   connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
   camera_.setAngles(settings_.yaw, settings_.pitch);
+  camera_.setOrthographic(settings_.orthographic);
   populateMethods();
   time_ = settings_.time;
   if (settings_.character)
     setCharacter(settings_.dataset, std::move(settings_.character));
   else
     loadDataset(settings_.dataset);
-  const QSignalBlocker block(timeSlider_);
-  timeSlider_->setValue(static_cast<int>(kSliderSteps * std::clamp(time_ / duration(), 0.0, 1.0)));
 }
 
 MainWindow::~MainWindow() {
   setWarningSink({});
+  if (cancel_) *cancel_ = true;
   watcher_.waitForFinished();
   // A set-up still running when the window closes: its result was never taken.
   if (busy_ && watcher_.future().resultCount() > 0) delete watcher_.result();
+}
+
+// ---------------------------------------------------------------------------
+// Controls
+
+QWidget* MainWindow::buildViewControls(int i) {
+  auto controls = std::make_unique<ViewControls>();
+  auto* page = new QWidget;
+  auto* layout = new QVBoxLayout(page);
+  layout->setContentsMargins(4, 4, 4, 4);
+  // View 1 keeps the short object names (handlesCombo, ...), the others are viewN*.
+  const QString prefix = i == 0 ? QString() : QString("view%1").arg(i + 1);
+  auto methodBox = [&](const QString& title, const QString& name, QComboBox*& combo, ParameterForm*& form) {
+    auto* box = new QGroupBox(title);
+    auto* l = new QVBoxLayout(box);
+    combo = new QComboBox;
+    form = new ParameterForm;
+    combo->setObjectName(prefix.isEmpty() ? name + "Combo" : prefix + name.left(1).toUpper() + name.mid(1) + "Combo");
+    form->setObjectName(prefix.isEmpty() ? name + "Form" : prefix + name.left(1).toUpper() + name.mid(1) + "Form");
+    l->addWidget(combo);
+    l->addWidget(form);
+    layout->addWidget(box);
+    connect(form, &ParameterForm::edited, this, &MainWindow::rebuild);
+  };
+  methodBox("Handle selection", "handles", controls->handles, controls->handlesForm);
+  methodBox("Skinning weights", "solver", controls->solver, controls->solverForm);
+  methodBox("Deformer", "deformer", controls->deformer, controls->deformerForm);
+  viewControls_.push_back(std::move(controls));
+  return page;
 }
 
 QWidget* MainWindow::buildControls() {
@@ -138,119 +254,358 @@ QWidget* MainWindow::buildControls() {
   dataLayout->addLayout(buttons);
   layout->addWidget(data);
 
-  // name: the object name prefix of the combo box and the form (for tests and scripts).
-  auto methodBox = [&](const QString& title, const QString& name, QComboBox*& combo, ParameterForm*& form,
-                       QCheckBox** enable = nullptr) {
-    auto* box = new QGroupBox(title);
-    auto* l = new QVBoxLayout(box);
-    if (enable) {
-      *enable = new QCheckBox("show beside the first");
-      (*enable)->setObjectName(name + "Check");
-      l->addWidget(*enable);
-    }
-    combo = new QComboBox;
-    form = new ParameterForm;
-    combo->setObjectName(name + "Combo");
-    form->setObjectName(name + "Form");
-    l->addWidget(combo);
-    l->addWidget(form);
-    layout->addWidget(box);
-    connect(form, &ParameterForm::edited, this, &MainWindow::rebuild);
-  };
-  methodBox("Handle selection", "handles", handlesCombo_, handlesForm_);
-  methodBox("Skinning weights", "solver", solverCombo_, solverForm_);
-  methodBox("Deformer", "deformer", deformerCombo_, deformerForm_);
-  methodBox("Compare with", "compare", compareCombo_, compareForm_, &compareCheck_);
-  connect(compareCheck_, &QCheckBox::toggled, this, &MainWindow::rebuild);
+  auto* viewsBox = new QGroupBox("Views");
+  auto* viewsLayout = new QVBoxLayout(viewsBox);
+  auto* countRow = new QHBoxLayout;
+  viewCountSpin_ = new QSpinBox;
+  viewCountSpin_->setObjectName("viewCount");
+  viewCountSpin_->setRange(1, kMaxViews);
+  viewCountSpin_->setToolTip("Views side by side, each with its own handles, weights and deformer");
+  overlayCheck_ = new QCheckBox("overlay 2 on 1");
+  overlayCheck_->setObjectName("overlay");
+  overlayCheck_->setToolTip("Draw view 2's result translucent over view 1, in one view");
+  countRow->addWidget(new QLabel("views"));
+  countRow->addWidget(viewCountSpin_);
+  countRow->addWidget(overlayCheck_);
+  viewsLayout->addLayout(countRow);
+  viewTabs_ = new QTabWidget;
+  for (int i = 0; i < kMaxViews; ++i) viewTabs_->addTab(buildViewControls(i), QString("View %1").arg(i + 1));
+  viewsLayout->addWidget(viewTabs_);
+  layout->addWidget(viewsBox);
+  connect(viewCountSpin_, &QSpinBox::valueChanged, this, [this] {
+    layoutViews();
+    rebuild();
+  });
+  connect(overlayCheck_, &QCheckBox::toggled, this, [this] {
+    layoutViews();
+    refreshFrame();
+  });
 
   auto* display = new QGroupBox("Display");
   auto* displayLayout = new QFormLayout(display);
   colorCombo_ = new QComboBox;
-  colorCombo_->addItems({"shading", "handles", "handle", "weights", "bones"});
-  colorCombo_->setToolTip(
-      "shading: plain; handles: handle vertices colored by bone; handle: the chosen bone's "
-      "handle only; weights: w_k of the chosen bone; bones: bone colors blended by the weights");
+  colorCombo_->setObjectName("color");
+  colorCombo_->addItems(colorModeNames());
+  colorCombo_->setToolTip(colorModeHelp());
+  referenceCombo_ = new QComboBox;
+  referenceCombo_->setObjectName("reference");
+  referenceCombo_->addItems({"view 1", "truth"});
+  referenceCombo_->setToolTip(
+      "difference mode: compare every view with view 1, or with the ground truth (the example shape at an example "
+      "pose, or the --truth mesh)");
+  auto* rangeRow = new QHBoxLayout;
+  fixedRangeCheck_ = new QCheckBox("fixed");
+  fixedRangeCheck_->setObjectName("fixedRange");
+  fixedRangeCheck_->setToolTip("Keep this range for every view and frame (else: 0 to the largest value shown)");
+  rangeLoSpin_ = new QDoubleSpinBox;
+  rangeHiSpin_ = new QDoubleSpinBox;
+  for (QDoubleSpinBox* spin : {rangeLoSpin_, rangeHiSpin_}) {
+    spin->setDecimals(6);
+    spin->setRange(-1e6, 1e6);
+    spin->setSingleStep(0.01);
+    rangeRow->addWidget(spin);
+  }
+  rangeRow->addWidget(fixedRangeCheck_);
   boneSpin_ = new QSpinBox;
+  boneSpin_->setObjectName("bone");
   skeletonCheck_ = new QCheckBox("skeleton");
+  onTopCheck_ = new QCheckBox("skeleton on top");
   meshCheck_ = new QCheckBox("mesh");
+  wireframeCheck_ = new QCheckBox("wireframe");
+  flatCheck_ = new QCheckBox("flat shading");
+  orthoCheck_ = new QCheckBox("orthographic");
+  auto* checks = new QGridLayout;
+  checks->addWidget(meshCheck_, 0, 0);
+  checks->addWidget(skeletonCheck_, 0, 1);
+  checks->addWidget(onTopCheck_, 0, 2);
+  checks->addWidget(wireframeCheck_, 1, 0);
+  checks->addWidget(flatCheck_, 1, 1);
+  checks->addWidget(orthoCheck_, 1, 2);
   displayLayout->addRow("color", colorCombo_);
+  displayLayout->addRow("compare with", referenceCombo_);
+  displayLayout->addRow("range", rangeRow);
   displayLayout->addRow("bone", boneSpin_);
-  displayLayout->addRow(skeletonCheck_);
-  displayLayout->addRow(meshCheck_);
+  displayLayout->addRow(checks);
   connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
-  connect(boneSpin_, &QSpinBox::valueChanged, this, &MainWindow::recolor);
-  connect(skeletonCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
-  connect(meshCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
+  connect(referenceCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
+  connect(fixedRangeCheck_, &QCheckBox::toggled, this, &MainWindow::recolor);
+  connect(rangeLoSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::recolor);
+  connect(rangeHiSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::recolor);
+  connect(boneSpin_, &QSpinBox::valueChanged, this, [this](int bone) { selectBone(bone); });
+  for (QCheckBox* check : {skeletonCheck_, meshCheck_, wireframeCheck_, flatCheck_, onTopCheck_})
+    connect(check, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
+  connect(orthoCheck_, &QCheckBox::toggled, this, [this](bool on) { camera_.setOrthographic(on); });
   layout->addWidget(display);
+  layout->addWidget(buildPosingControls());
+
+  inspectorLabel_ = new QLabel("Ctrl+click a vertex to inspect it; click a bone to select it.");
+  inspectorLabel_->setObjectName("inspector");
+  inspectorLabel_->setWordWrap(true);
+  inspectorLabel_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+  auto* inspector = new QGroupBox("Inspector");
+  auto* inspectorLayout = new QVBoxLayout(inspector);
+  inspectorLayout->addWidget(inspectorLabel_);
+  layout->addWidget(inspector);
 
   statusLabel_ = new QLabel;
   statusLabel_->setObjectName("status");
   statusLabel_->setWordWrap(true);
+  progress_ = new QProgressBar;
+  progress_->setObjectName("progress");
+  progress_->setRange(0, 1000);
+  progress_->setVisible(false);
+  cancelButton_ = new QPushButton("Cancel");
+  cancelButton_->setObjectName("cancel");
+  cancelButton_->setVisible(false);
+  connect(cancelButton_, &QPushButton::clicked, this, [this] {
+    if (cancel_) *cancel_ = true;
+  });
+  auto* progressRow = new QHBoxLayout;
+  progressRow->addWidget(progress_, 1);
+  progressRow->addWidget(cancelButton_);
+  layout->addLayout(progressRow);
   layout->addWidget(statusLabel_);
   layout->addStretch();
 
   auto* scroll = new QScrollArea;
   scroll->setWidget(panel);
   scroll->setWidgetResizable(true);
-  scroll->setMinimumWidth(330);
+  scroll->setMinimumWidth(360);
   return scroll;
 }
 
+QWidget* MainWindow::buildPosingControls() {
+  auto* box = new QGroupBox("Pose");
+  auto* layout = new QVBoxLayout(box);
+  poseCombo_ = new QComboBox;
+  poseCombo_->setObjectName("pose");
+  poseCombo_->setToolTip(
+      "animation: the character's (or a loaded pose file's) reference frames; rest; an example pose (its shape is "
+      "the ground truth); stress: the selected bone twisted 0..180 degrees, then bent 0..150, over the timeline");
+  connect(poseCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
+  auto* loadPose = new QPushButton("Load pose .dmat...");
+  connect(loadPose, &QPushButton::clicked, this, [this] {
+    const QString file = QFileDialog::getOpenFileName(this, "Load reference frames (pose.dmat)",
+                                                      QFileInfo(settings_.dataset).path(), "DMAT (*.dmat)");
+    if (!file.isEmpty()) loadPoseFile(file);
+  });
+  auto* row = new QHBoxLayout;
+  row->addWidget(poseCombo_, 1);
+  row->addWidget(loadPose);
+  layout->addLayout(row);
+
+  boneTree_ = new QTreeWidget;
+  boneTree_->setObjectName("boneTree");
+  boneTree_->setHeaderLabels({"bone", "name"});
+  boneTree_->setMinimumHeight(140);
+  boneTree_->header()->setStretchLastSection(true);
+  connect(boneTree_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
+    if (item) selectBone(item->data(0, Qt::UserRole).toInt());
+  });
+  layout->addWidget(boneTree_);
+
+  auto* sliders = new QFormLayout;
+  auto slider = [&](const QString& name, const QString& tip) {
+    auto* s = new QSlider(Qt::Horizontal);
+    s->setObjectName(name);
+    s->setRange(-180, 180);
+    s->setToolTip(tip);
+    connect(s, &QSlider::valueChanged, this, [this] {
+      const int bone = selectedBone();
+      if (bone < 0) return;
+      setBoneRotation(bone, BoneRotation{double(twistSlider_->value()), double(bendSlider_->value()),
+                                         double(sideSlider_->value())});
+    });
+    sliders->addRow(name, s);
+    return s;
+  };
+  twistSlider_ = slider("twist", "Rotation of the selected bone about its own axis (degrees)");
+  bendSlider_ = slider("bend", "Rotation about the bone's first perpendicular axis (degrees)");
+  sideSlider_ = slider("side", "Rotation about the bone's second perpendicular axis (degrees)");
+  layout->addLayout(sliders);
+  auto* resets = new QHBoxLayout;
+  auto* resetBone = new QPushButton("Reset bone");
+  auto* resetAll = new QPushButton("Reset all");
+  auto* stress = new QPushButton("Stress animation");
+  stress->setObjectName("stress");
+  stress->setToolTip("Play the selected joint's stress test: twist 0..180 degrees, then bend 0..150");
+  connect(resetBone, &QPushButton::clicked, this, [this] {
+    if (selectedBone() >= 0) setBoneRotation(selectedBone(), {});
+  });
+  connect(resetAll, &QPushButton::clicked, this, [this] {
+    boneRotations_.assign(boneRotations_.size(), BoneRotation{});
+    syncBoneSliders();
+    refreshFrame();
+  });
+  connect(stress, &QPushButton::clicked, this, [this] {
+    poseCombo_->setCurrentIndex(poseCombo_->findData("stress"));
+    time_ = 0;
+    playButton_->setChecked(true);
+  });
+  resets->addWidget(resetBone);
+  resets->addWidget(resetAll);
+  resets->addWidget(stress);
+  layout->addLayout(resets);
+  return box;
+}
+
 QWidget* MainWindow::buildAnimationBar() {
-  // Under the views, like a video player: play, time, duration, loop.
+  // Under the views, like a video player: play, step, time, speed, duration, loop.
   auto* bar = new QWidget;
   auto* layout = new QHBoxLayout(bar);
   layout->setContentsMargins(6, 2, 6, 2);
   playButton_ = new QPushButton("Play");
+  playButton_->setObjectName("play");
   playButton_->setCheckable(true);
+  playButton_->setToolTip("Play / pause (Space)");
+  auto* back = new QPushButton("<");
+  auto* forward = new QPushButton(">");
+  back->setToolTip("Previous reference frame (Left)");
+  forward->setToolTip("Next reference frame (Right)");
+  back->setMaximumWidth(30);
+  forward->setMaximumWidth(30);
   timeSlider_ = new QSlider(Qt::Horizontal);
   timeSlider_->setObjectName("timeSlider");
   timeSlider_->setRange(0, kSliderSteps);
+  timeSlider_->setTickPosition(QSlider::TicksBelow);
+  timeLabel_ = new QLabel;
+  timeLabel_->setObjectName("timeLabel");
+  timeLabel_->setMinimumWidth(120);
+  speedSpin_ = new QDoubleSpinBox;
+  speedSpin_->setRange(0.05, 8.0);
+  speedSpin_->setValue(1.0);
+  speedSpin_->setSingleStep(0.25);
+  speedSpin_->setPrefix("speed ");
+  speedSpin_->setSuffix("x");
   durationSpin_ = new QDoubleSpinBox;
+  durationSpin_->setObjectName("duration");
   durationSpin_->setRange(kMinDuration, kMaxDuration);
   durationSpin_->setPrefix("duration ");
   durationSpin_->setSuffix(" s");
   durationSpin_->setToolTip("Total duration D: reference frame l is shown at l * D / (L - 1), SLERP in between");
   loopCheck_ = new QCheckBox("loop");
   loopCheck_->setChecked(true);
+  timingLabel_ = new QLabel;
+  timingLabel_->setObjectName("timing");
   layout->addWidget(playButton_);
+  layout->addWidget(back);
+  layout->addWidget(forward);
   layout->addWidget(timeSlider_, 1);
+  layout->addWidget(timeLabel_);
+  layout->addWidget(speedSpin_);
   layout->addWidget(durationSpin_);
   layout->addWidget(loopCheck_);
+  layout->addWidget(timingLabel_);
   connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
     playButton_->setText(on ? "Pause" : "Play");
-    if (on)
-      timer_.start(33);
-    else
+    if (on) {
+      if (time_ >= duration() && !loopCheck_->isChecked()) time_ = 0;
+      clock_.start();
+      timer_.start(15);
+    } else {
       timer_.stop();
+    }
   });
+  auto step = [this](int direction) {
+    // To the neighbouring reference frame when the animation has them, else by 1/30 s.
+    const Character* c = character_.get();
+    const int L = poseFileAnimation_ ? poseFileAnimation_->frameCount()
+                                     : (c && c->animation && !c->animation->clip() ? c->animation->frameCount() : 0);
+    double t = time_ + direction * kStepSeconds;
+    if (L > 1 && poseCombo_->currentData().toString() == "animation") {
+      const double dt = duration() / (L - 1);
+      const double frame = time_ / dt;
+      t = dt * (direction > 0 ? std::floor(frame + 1e-6) + 1 : std::ceil(frame - 1e-6) - 1);
+    }
+    time_ = std::clamp(t, 0.0, duration());
+    syncTimeSlider();
+    refreshFrame();
+  };
+  connect(back, &QPushButton::clicked, this, [step] { step(-1); });
+  connect(forward, &QPushButton::clicked, this, [step] { step(1); });
+  auto* left = new QAction(this);
+  left->setShortcut(Qt::Key_Left);
+  connect(left, &QAction::triggered, this, [step] { step(-1); });
+  auto* right = new QAction(this);
+  right->setShortcut(Qt::Key_Right);
+  connect(right, &QAction::triggered, this, [step] { step(1); });
+  addAction(left);
+  addAction(right);
   connect(timeSlider_, &QSlider::valueChanged, this, [this](int v) {
     time_ = duration() * v / kSliderSteps;
+    syncTimeSlider();
     refreshFrame();
   });
-  connect(durationSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::refreshFrame);
+  connect(durationSpin_, &QDoubleSpinBox::valueChanged, this, [this] {
+    time_ = std::clamp(time_, 0.0, duration());
+    syncTimeSlider();
+    refreshFrame();
+  });
   return bar;
+}
+
+void MainWindow::buildMenus() {
+  auto action = [this](QMenu* menu, const QString& text, const QKeySequence& shortcut, auto slot) {
+    QAction* a = menu->addAction(text);
+    if (!shortcut.isEmpty()) a->setShortcut(shortcut);
+    connect(a, &QAction::triggered, this, slot);
+    return a;
+  };
+  QMenu* file = menuBar()->addMenu("&File");
+  action(file, "Open folder...", QKeySequence::Open, [this] { chooseDataset(); });
+  action(file, "Open file...", QKeySequence("Ctrl+Shift+O"), [this] { chooseFile(); });
+  action(file, "Open experiment...", QKeySequence("Ctrl+E"), [this] { openExperiment(); });
+  action(file, "Save experiment...", QKeySequence::Save, [this] { saveExperimentAs(); });
+  file->addSeparator();
+  action(file, "Quit", QKeySequence::Quit, [this] { close(); });
+  QMenu* exports = menuBar()->addMenu("&Export");
+  action(exports, "Screenshot (PNG)...", QKeySequence("Ctrl+P"), [this] { exportScreenshot(); });
+  action(exports, "Animation (GIF)...", QKeySequence("Ctrl+G"), [this] { exportAnimation("gif"); });
+  action(exports, "Animation (MP4, ffmpeg)...", QKeySequence("Ctrl+M"), [this] { exportAnimation("mp4"); });
+  action(exports, "OBJ frames of view 1...", QKeySequence(), [this] { exportObjFrames(); });
+  action(exports, "glTF of view 1...", QKeySequence(), [this] { exportGltf(); });
+  QMenu* view = menuBar()->addMenu("&View");
+  action(view, "Frame all", QKeySequence("F"), [this] {
+    if (character_) camera_.frame(character_->mesh.V.colwise().mean().transpose(), 0.5 * boundingBoxDiagonal(character_->mesh.V));
+  });
+  action(view, "Reset camera", QKeySequence("Home"), [this] {
+    if (character_) setCharacter(settings_.dataset, character_);
+  });
+  action(view, "Front", QKeySequence("1"), [this] { camera_.setAngles(0, 0); });
+  action(view, "Side", QKeySequence("3"), [this] { camera_.setAngles(-90, 0); });
+  action(view, "Top", QKeySequence("7"), [this] { camera_.setAngles(0, 89); });
+  action(view, "Orthographic", QKeySequence("5"), [this] { orthoCheck_->toggle(); });
+  action(view, "Wireframe", QKeySequence("W"), [this] { wireframeCheck_->toggle(); });
+  action(view, "Flat shading", QKeySequence("Shift+F"), [this] { flatCheck_->toggle(); });
+  QMenu* playback = menuBar()->addMenu("&Playback");
+  action(playback, "Play / pause (Space)", QKeySequence(), [this] { playButton_->toggle(); });
+  action(playback, "Rest pose", QKeySequence("R"), [this] { poseCombo_->setCurrentIndex(poseCombo_->findData("rest")); });
+  action(playback, "Animation", QKeySequence("A"), [this] {
+    poseCombo_->setCurrentIndex(poseCombo_->findData("animation"));
+  });
 }
 
 void MainWindow::populateMethods() {
   const Registry& r = plugins_.registry();
-  auto fill = [this](QComboBox* combo, ParameterForm* form, const auto& list, const MethodChoice& initial,
-                     const char* kind) {
-    for (const auto& p : list.all()) {
-      combo->addItem(QString::fromStdString(p.name));
-      combo->setItemData(combo->count() - 1, QString::fromStdString(p.description), Qt::ToolTipRole);
-    }
+  // The first configuration error is the one reported by lastError().
+  auto configurationError = [this](const QString& message) {
+    if (configurationError_.isEmpty()) configurationError_ = message;
+    appendLog("error: " + message);
+  };
+  auto fill = [&](QComboBox* combo, ParameterForm* form, const auto& list, const MethodChoice& initial,
+                  const char* kind, bool report) {
+    const QSignalBlocker blockCombo(combo);
+    if (combo->count() == 0)
+      for (const auto& p : list.all()) {
+        combo->addItem(QString::fromStdString(p.name));
+        combo->setItemData(combo->count() - 1, QString::fromStdString(p.description), Qt::ToolTipRole);
+      }
     auto showParams = [combo, form, &list] {
       const auto* info = list.find(combo->currentText().toStdString());
       form->setSpecs(info ? info->parameters : std::vector<ParameterSpec>{});
     };
-    // The first configuration error is the one reported by lastError().
-    auto configurationError = [this](const QString& message) {
-      if (configurationError_.isEmpty()) configurationError_ = message;
-      appendLog("error: " + message);
-    };
     const bool known = list.find(initial.name) != nullptr;
-    if (!known) {
+    if (!known && report) {
       // Same message as the CLI: names the kind and the loaded plugins.
       try {
         list.get(initial.name, kind);
@@ -267,26 +622,67 @@ void MainWindow::populateMethods() {
         if (eq == std::string::npos) throw Error("parameter '" + a + "' must be written key=value");
         form->setValue(a.substr(0, eq), a.substr(eq + 1));
       } catch (...) {
-        configurationError(QString::fromStdString(initial.name + ": " + currentExceptionMessage()));
+        if (report) configurationError(QString::fromStdString(initial.name + ": " + currentExceptionMessage()));
       }
     }
-    connect(combo, &QComboBox::currentIndexChanged, this, [this, showParams] {
-      showParams();
-      rebuild();
-    });
+    if (!combo->property("connected").toBool()) {
+      combo->setProperty("connected", true);
+      connect(combo, &QComboBox::currentIndexChanged, this, [this, showParams] {
+        showParams();
+        rebuild();
+      });
+    }
   };
-  fill(handlesCombo_, handlesForm_, r.handleSelectors, settings_.handles, "handle selector");
-  fill(solverCombo_, solverForm_, r.weightSolvers, settings_.solver, "weight solver");
-  fill(deformerCombo_, deformerForm_, r.deformers, settings_.deformer, "deformer");
-  fill(compareCombo_, compareForm_, r.deformers,
-       settings_.compare.value_or(
-           MethodChoice{r.deformers.find("dqs") ? "dqs" : deformerCombo_->currentText().toStdString(), {}}),
-       "deformer");
-  compareCheck_->setChecked(settings_.compare.has_value());
+  const int count = static_cast<int>(settings_.views.size());
+  for (int i = 0; i < kMaxViews; ++i) {
+    // Views beyond the requested ones start as copies of the last one, deformer dqs when there is one.
+    ViewSpec spec = settings_.views[static_cast<std::size_t>(std::min(i, count - 1))];
+    if (i >= count && r.deformers.find("dqs")) spec.deformer = {"dqs", {}};
+    const bool report = i < count;
+    ViewControls& v = *viewControls_[static_cast<std::size_t>(i)];
+    const QSignalBlocker b1(v.handlesForm), b2(v.solverForm), b3(v.deformerForm);
+    fill(v.handles, v.handlesForm, r.handleSelectors, spec.handles, "handle selector", report);
+    fill(v.solver, v.solverForm, r.weightSolvers, spec.solver, "weight solver", report);
+    fill(v.deformer, v.deformerForm, r.deformers, spec.deformer, "deformer", report);
+  }
+  const QSignalBlocker blocks[] = {QSignalBlocker(viewCountSpin_), QSignalBlocker(colorCombo_),
+                                   QSignalBlocker(referenceCombo_), QSignalBlocker(fixedRangeCheck_),
+                                   QSignalBlocker(rangeLoSpin_), QSignalBlocker(rangeHiSpin_),
+                                   QSignalBlocker(overlayCheck_)};
+  viewCountSpin_->setValue(count);
+  if (!parseColorMode(settings_.colorMode)) configurationError("unknown color mode '" + settings_.colorMode + "'");
   colorCombo_->setCurrentText(settings_.colorMode);
+  referenceCombo_->setCurrentText(settings_.reference);
+  fixedRangeCheck_->setChecked(settings_.fixedRange);
+  rangeLoSpin_->setValue(settings_.rangeLo);
+  rangeHiSpin_->setValue(settings_.rangeHi);
+  overlayCheck_->setChecked(settings_.overlay);
   skeletonCheck_->setChecked(settings_.showSkeleton);
   meshCheck_->setChecked(settings_.showMesh);
+  wireframeCheck_->setChecked(settings_.render.wireframe);
+  flatCheck_->setChecked(settings_.render.flat);
+  onTopCheck_->setChecked(settings_.render.skeletonOnTop);
+  orthoCheck_->setChecked(settings_.camera ? settings_.camera->orthographic : settings_.orthographic);
+  layoutViews();
 }
+
+int MainWindow::viewCount() const { return viewCountSpin_->value(); }
+
+void MainWindow::layoutViews() {
+  // 1-2 views side by side, 3-4 in a 2 x 2 grid; overlay shows view 1 only.
+  const int n = overlayCheck_->isChecked() ? 1 : viewCount();
+  for (MeshView* v : views_) viewGrid_->removeWidget(v);
+  for (int i = 0; i < kMaxViews; ++i) {
+    MeshView* v = views_[static_cast<std::size_t>(i)];
+    const bool shown = i < n;
+    if (shown) viewGrid_->addWidget(v, n <= 2 ? 0 : i / 2, n <= 2 ? i : i % 2);
+    v->setVisible(shown);
+    viewTabs_->setTabEnabled(i, i < viewCount());
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Character
 
 void MainWindow::chooseDataset() {
   const QString dir = QFileDialog::getExistingDirectory(this, "Open a character folder", settings_.dataset);
@@ -319,7 +715,7 @@ void MainWindow::loadDataset(const QString& dir) {
     // The current character (if any) stays.
     lastError_ = QString::fromStdString(currentExceptionMessage());
     appendLog("error: " + lastError_);
-    statusLabel_->setText("error: " + lastError_);
+    setStatus("error: " + lastError_);
     return;
   }
   setCharacter(dir, std::move(loaded));
@@ -327,10 +723,14 @@ void MainWindow::loadDataset(const QString& dir) {
 
 void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> character) {
   // The results of the previous character do not fit this one (vertex count, bones).
+  const bool sameCharacter = character == character_;
   character_ = std::move(character);
-  pipeline_.reset();
-  colors_.resize(0, 3);
-  viewB_->setVisible(false);
+  if (!sameCharacter) {
+    pipeline_.reset();
+    cache_ = std::make_shared<StageCache>();
+    poseFileAnimation_.reset();
+    inspectedVertex_ = -1;
+  }
   settings_.dataset = dir;
   const Character& c = *character_;
   {
@@ -347,18 +747,21 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     clipCombo_->setCurrentIndex(current >= 0 ? current : 0);
     clipCombo_->setVisible(!c.clips.empty());
   }
-  staticV_.resize(0, 3);
-  if (!settings_.staticMesh.isEmpty()) {
+  auto readMesh = [&](const QString& path, Eigen::MatrixXd& target) {
+    target.resize(0, 3);
+    if (path.isEmpty()) return;
     try {
-      staticV_ = io::readObj(settings_.staticMesh.toStdString()).mesh.V;
-      io::expectShape(settings_.staticMesh.toStdString(), staticV_.rows(), staticV_.cols(), c.mesh.vertexCount(), 3);
+      target = io::readObj(path.toStdString()).mesh.V;
+      io::expectShape(path.toStdString(), target.rows(), target.cols(), c.mesh.vertexCount(), 3);
     } catch (...) {
       const QString message = QString::fromStdString(currentExceptionMessage());
       if (configurationError_.isEmpty()) configurationError_ = message;
       appendLog("error: " + message);
-      staticV_.resize(0, 3);
+      target.resize(0, 3);
     }
-  }
+  };
+  readMesh(settings_.staticMesh, staticV_);
+  readMesh(settings_.truthMesh, truthV_);
   datasetLabel_->setText(QString("%1\n%2 vertices, %3 faces, %4 bones, %5 reference frames, %6 examples")
                              .arg(dir)
                              .arg(c.mesh.vertexCount())
@@ -366,9 +769,22 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
                              .arg(c.skeleton.boneCount())
                              .arg(c.animation ? c.animation->frameCount() : 0)
                              .arg(c.examples.size()));
-  boneSpin_->setRange(0, c.skeleton.boneCount() - 1);
-  boneSpin_->setValue(std::min(settings_.bone, c.skeleton.boneCount() - 1));
-  durationSpin_->setValue(initialDuration(c, settings_.duration));
+  const int K = c.skeleton.boneCount();
+  boneRotations_.assign(static_cast<std::size_t>(K), BoneRotation{});
+  for (std::size_t b = 0; b < settings_.boneRotations.size() && b < boneRotations_.size(); ++b)
+    boneRotations_[b] = settings_.boneRotations[b];
+  settings_.boneRotations.clear();  // applied once
+  {
+    const QSignalBlocker block(boneSpin_);
+    boneSpin_->setRange(0, std::max(0, K - 1));
+    boneSpin_->setValue(std::clamp(settings_.bone, 0, std::max(0, K - 1)));
+  }
+  updateBoneTree();
+  updatePoseSources();
+  {
+    const QSignalBlocker block(durationSpin_);
+    durationSpin_->setValue(initialDuration(c, settings_.duration));
+  }
   // Frame what the animation sweeps: the rest mesh and the posed joints of every
   // reference frame, so the character stays in view while it plays.
   Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
@@ -382,80 +798,223 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     }
   }
   camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
+  if (settings_.camera) {
+    // An experiment's or the command line's camera, applied once; a NaN center or
+    // a zero distance keep the framed ones.
+    CameraState state = *settings_.camera;
+    const CameraState framed = camera_.state();
+    if (!state.center.allFinite()) state.center = framed.center;
+    if (!(state.distance > 0)) state.distance = framed.distance;
+    camera_.setState(state);
+    settings_.camera.reset();
+  }
+  if (!settings_.poseFile.isEmpty()) {
+    loadPoseFile(settings_.poseFile);
+    settings_.poseFile.clear();
+  }
+  time_ = std::clamp(time_, 0.0, duration());
+  syncTimeSlider();
   appendLog("loaded " + dir);
   rebuild();
 }
 
-QString MainWindow::methodLabel(QComboBox* combo, ParameterForm* form) const {
+void MainWindow::updateBoneTree() {
+  const QSignalBlocker block(boneTree_);
+  boneTree_->clear();
+  if (!character_) return;
+  const Character& c = *character_;
+  std::vector<QTreeWidgetItem*> items(static_cast<std::size_t>(c.skeleton.boneCount()), nullptr);
+  for (int b : c.skeleton.topologicalOrder()) {
+    const QString name = b < static_cast<int>(c.boneNames.size()) ? QString::fromStdString(c.boneNames[b]) : QString();
+    const int parent = c.skeleton.parent(b);
+    auto* item = parent >= 0 && items[static_cast<std::size_t>(parent)]
+                     ? new QTreeWidgetItem(items[static_cast<std::size_t>(parent)])
+                     : new QTreeWidgetItem(boneTree_);
+    item->setText(0, QString::number(b));
+    item->setText(1, name);
+    item->setData(0, Qt::UserRole, b);
+    items[static_cast<std::size_t>(b)] = item;
+  }
+  boneTree_->expandAll();
+  const int bone = boneSpin_->value();
+  if (bone >= 0 && bone < static_cast<int>(items.size()) && items[static_cast<std::size_t>(bone)])
+    boneTree_->setCurrentItem(items[static_cast<std::size_t>(bone)]);
+  syncBoneSliders();
+}
+
+void MainWindow::updatePoseSources() {
+  const QSignalBlocker block(poseCombo_);
+  poseCombo_->clear();
+  poseCombo_->addItem("animation", "animation");
+  poseCombo_->addItem("rest pose", "rest");
+  poseCombo_->addItem("stress test of the selected bone", "stress");
+  for (std::size_t j = 0; character_ && j < character_->examples.size(); ++j)
+    poseCombo_->addItem(QString("example %1 (%2)").arg(j).arg(QString::fromStdString(character_->examples[j].name)),
+                        QString("example:%1").arg(j));
+  QString wanted = settings_.poseSource;
+  if (wanted == "example") wanted = QString("example:%1").arg(settings_.example);
+  const int index = poseCombo_->findData(wanted);
+  if (index < 0 && settings_.poseSource == "example" && configurationError_.isEmpty())
+    configurationError_ = QString("example %1 does not exist (the character has %2 example poses)")
+                              .arg(settings_.example)
+                              .arg(character_ ? character_->examples.size() : 0);
+  poseCombo_->setCurrentIndex(std::max(0, index));
+}
+
+void MainWindow::loadPoseFile(const QString& path) {
+  if (!character_) return;
+  try {
+    poseFileAnimation_ = std::make_unique<Animation>(Animation::load(character_->skeleton, path.toStdString(), ""));
+    settings_.poseFile = QString();
+    poseFilePath_ = path;
+    appendLog(QString("pose file %1: %2 reference frames").arg(path).arg(poseFileAnimation_->frameCount()));
+    poseCombo_->setCurrentIndex(poseCombo_->findData("animation"));
+    refreshFrame();
+  } catch (...) {
+    const QString message = QString::fromStdString(currentExceptionMessage());
+    if (configurationError_.isEmpty() && !isVisible()) configurationError_ = message;
+    appendLog("error: " + message);
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Set-up
+
+ViewSpec MainWindow::viewSpec(int i) const {
+  const ViewControls& v = *viewControls_[static_cast<std::size_t>(i)];
+  return {{v.handles->currentText().toStdString(), v.handlesForm->assignments()},
+          {v.solver->currentText().toStdString(), v.solverForm->assignments()},
+          {v.deformer->currentText().toStdString(), v.deformerForm->assignments()}};
+}
+
+QString MainWindow::methodLabel(const std::string& kind, const MethodChoice& choice) const {
   // The plugin name and the parameters that differ from its declared defaults.
-  const auto* info = plugins_.registry().deformers.find(combo->currentText().toStdString());
+  const Registry& r = plugins_.registry();
+  const std::vector<ParameterSpec>* specs = nullptr;
+  if (kind == "deformer") {
+    if (const auto* info = r.deformers.find(choice.name)) specs = &info->parameters;
+  } else if (kind == "solver") {
+    if (const auto* info = r.weightSolvers.find(choice.name)) specs = &info->parameters;
+  } else if (const auto* info = r.handleSelectors.find(choice.name)) {
+    specs = &info->parameters;
+  }
   QStringList changed;
-  if (info) {
-    const ParameterSet defaults = info->defaults();
-    for (const auto& a : form->assignments()) {
+  if (specs) {
+    const ParameterSet defaults(*specs);
+    for (const auto& a : choice.parameters) {
       const auto eq = a.find('=');
+      if (eq == std::string::npos) continue;
       ParameterSet current = defaults;
-      current.set(a.substr(0, eq), a.substr(eq + 1));
+      try {
+        current.set(a.substr(0, eq), a.substr(eq + 1));
+      } catch (...) {
+        continue;
+      }
       if (current.toText(a.substr(0, eq)) != defaults.toText(a.substr(0, eq))) changed << QString::fromStdString(a);
     }
   }
-  return changed.isEmpty() ? combo->currentText() : combo->currentText() + " (" + changed.join(", ") + ")";
+  const QString name = QString::fromStdString(choice.name);
+  return changed.isEmpty() ? name : name + " (" + changed.join(", ") + ")";
 }
 
-MethodChoice MainWindow::choice(QComboBox* combo, ParameterForm* form) const {
-  return {combo->currentText().toStdString(), form->assignments()};
-}
+void MainWindow::setStatus(const QString& text) { statusLabel_->setText(text); }
 
 void MainWindow::rebuild() {
   if (!character_) return;
   if (busy_) {
     rebuildPending_ = true;
+    if (cancel_) *cancel_ = true;  // the running set-up is out of date
     return;
   }
   busy_ = true;
   lastError_.clear();
-  statusLabel_->setText("computing handles, weights and binding...");
-  const MethodChoice handles = choice(handlesCombo_, handlesForm_), solver = choice(solverCombo_, solverForm_),
-                     deformer = choice(deformerCombo_, deformerForm_);
-  std::optional<MethodChoice> compare;
-  if (compareCheck_->isChecked()) compare = choice(compareCombo_, compareForm_);
+  const int n = viewCount();
+  std::vector<ViewSpec> specs;
+  for (int i = 0; i < n; ++i) specs.push_back(viewSpec(i));
+  // Unchanged views keep their bound session.
+  std::map<std::string, std::shared_ptr<ViewResult>> previous;
+  if (pipeline_ && pipeline_->character == character_)
+    for (const auto& v : pipeline_->views)
+      if (v && v->session) previous[v->key] = v;
   const Registry& registry = plugins_.registry();
   std::shared_ptr<Character> character = character_;
+  std::shared_ptr<StageCache> cache = cache_;
+  cancel_ = std::make_shared<std::atomic<bool>>(false);
+  std::shared_ptr<std::atomic<bool>> cancel = cancel_;
+  progress_->setValue(0);
+  progress_->setVisible(true);
+  cancelButton_->setVisible(true);
+  setStatus("setting up the views (handles, weights, bind)...");
+  QPointer<MainWindow> self(this);
   watcher_.setFuture(QtConcurrent::run([=, &registry]() -> Pipeline* {
     auto p = std::make_unique<Pipeline>();
     p->character = character;
+    auto progressOf = [&](int view, int step) -> ProgressCallback {
+      return [=](double fraction, std::string_view stage) {
+        const double overall = (view * 3 + step + std::clamp(fraction, 0.0, 1.0)) / (3.0 * n);
+        QMetaObject::invokeMethod(
+            self.data(),
+            [self, overall, label = QString("view %1: %2").arg(view + 1).arg(QString::fromUtf8(stage.data(), int(stage.size())))] {
+              if (!self) return;
+              self->progress_->setValue(static_cast<int>(1000 * overall));
+              self->progress_->setFormat(label + " %p%");
+            },
+            Qt::QueuedConnection);
+        return !cancel->load();
+      };
+    };
     try {
-      p->a = std::make_unique<Session>(registry, *character);
-      const auto* solverInfo = registry.weightSolvers.find(solver.name);
-      if (solverInfo && solverInfo->capabilities.usesCharacterWeights) {
-        p->report << QString("handles: not needed by %1").arg(QString::fromStdString(solver.name));
-      } else {
-        p->a->selectHandles(handles);
-        p->report << QString("handles %1: %2 vertices, %3 ms")
-                         .arg(QString::fromStdString(handles.name))
-                         .arg((p->a->handles().array() >= 0).count())
-                         .arg(p->a->handlesMilliseconds(), 0, 'f', 2);
+      for (int i = 0; i < n; ++i) {
+        const ViewSpec& spec = specs[static_cast<std::size_t>(i)];
+        const std::string handlesKey = key(spec.handles), weightsKey = handlesKey + "/" + key(spec.solver);
+        const std::string fullKey = weightsKey + "/" + key(spec.deformer);
+        auto result = std::make_shared<ViewResult>();
+        result->key = fullKey;
+        result->label = QString::fromStdString(spec.deformer.name);
+        if (auto found = previous.find(fullKey); found != previous.end()) {
+          p->views.push_back(found->second);
+          continue;
+        }
+        if (cancel->load()) throw Cancelled();
+        const QString tag = QString("view %1: ").arg(i + 1);
+        result->session = std::make_unique<Session>(registry, *character);
+        Session& s = *result->session;
+        const auto* solverInfo = registry.weightSolvers.find(spec.solver.name);
+        const bool ownWeights = solverInfo && solverInfo->capabilities.usesCharacterWeights;
+        if (auto w = cache->weights.find(weightsKey); w != cache->weights.end()) {
+          if (auto h = cache->handles.find(handlesKey); !ownWeights && h != cache->handles.end()) s.setHandles(h->second);
+          s.setWeights(w->second);
+          p->report << tag + QString("weights %1 reused").arg(QString::fromStdString(spec.solver.name));
+        } else {
+          if (!ownWeights) {
+            if (auto h = cache->handles.find(handlesKey); h != cache->handles.end()) {
+              s.setHandles(h->second);
+            } else {
+              s.selectHandles(spec.handles);
+              cache->handles[handlesKey] = s.handles();
+              p->report << tag + QString("handles %1: %2 vertices, %3 ms")
+                                     .arg(QString::fromStdString(spec.handles.name))
+                                     .arg((s.handles().array() >= 0).count())
+                                     .arg(s.handlesMilliseconds(), 0, 'f', 2);
+            }
+          }
+          s.solveWeights(spec.solver, progressOf(i, 1));
+          cache->weights[weightsKey] = s.weights();
+          p->report << tag + QString("weights %1: %2 ms; %3")
+                                 .arg(QString::fromStdString(spec.solver.name))
+                                 .arg(s.weightsMilliseconds(), 0, 'f', 2)
+                                 .arg(summary(s.weightSolver()->statistics()));
+        }
+        s.bindDeformer(spec.deformer, progressOf(i, 2));
+        p->report << tag + QString("bind %1: %2 ms; %3")
+                               .arg(QString::fromStdString(spec.deformer.name))
+                               .arg(s.bindMilliseconds(), 0, 'f', 2)
+                               .arg(summary(s.deformer().statistics()));
+        p->views.push_back(result);
       }
-      p->a->solveWeights(solver);
-      p->report << QString("weights %1: %2 ms; %3")
-                       .arg(QString::fromStdString(solver.name))
-                       .arg(p->a->weightsMilliseconds(), 0, 'f', 2)
-                       .arg(summary(p->a->weightSolver()->statistics()));
-      p->a->bindDeformer(deformer);
-      p->report << QString("bind %1: %2 ms; %3")
-                       .arg(QString::fromStdString(deformer.name))
-                       .arg(p->a->bindMilliseconds(), 0, 'f', 2)
-                       .arg(summary(p->a->deformer().statistics()));
-      if (compare) {
-        p->b = std::make_unique<Session>(registry, *character);
-        p->b->setHandles(p->a->handles());
-        p->b->setWeights(p->a->weights());
-        p->b->bindDeformer(*compare);
-        p->report << QString("bind %1: %2 ms; %3")
-                         .arg(QString::fromStdString(compare->name))
-                         .arg(p->b->bindMilliseconds(), 0, 'f', 2)
-                         .arg(summary(p->b->deformer().statistics()));
-      }
+    } catch (const Cancelled&) {
+      p->cancelled = true;
+      p->error = "cancelled";
     } catch (...) {
       // Session turns whatever a plugin throws into an Error naming it; anything
       // else (statistics(), Qt) is caught here too: no exception leaves the thread.
@@ -463,25 +1022,33 @@ void MainWindow::rebuild() {
     }
     return p.release();
   }));
-  if (!pipeline_) refreshFrame();  // "computing..." over the rest mesh
+  refreshFrame();  // marks the views as being updated
 }
 
 void MainWindow::pipelineFinished() {
   std::unique_ptr<Pipeline> result(watcher_.result());
   busy_ = false;
+  progress_->setVisible(false);
+  cancelButton_->setVisible(false);
   // A result for a character replaced in the meantime is dropped (a rebuild is pending).
   if (result->character == character_) {
     for (const auto& line : result->report) appendLog(line);
-    if (!result->error.isEmpty()) {
+    if (result->cancelled) {
+      if (!rebuildPending_) {
+        appendLog("set-up cancelled; the views keep the previous result");
+        setStatus("cancelled: showing the previous result (marked stale)");
+      }
+    } else if (!result->error.isEmpty()) {
       // The methods on screen are not the ones chosen any more: show the rest mesh
       // and the error until the user changes a method or a parameter.
       pipeline_.reset();
       lastError_ = result->error;
       appendLog("error: " + result->error);
-      statusLabel_->setText("error: " + result->error + "\nChange a method or a parameter to retry.");
+      setStatus("error: " + result->error + "\nChange a method or a parameter to retry.");
     } else {
       pipeline_ = std::move(result);
-      statusLabel_->setText("ready");
+      for (auto& v : pipeline_->views) v->frameError.clear();
+      setStatus("ready");
     }
   }
   if (rebuildPending_) {
@@ -489,7 +1056,6 @@ void MainWindow::pipelineFinished() {
     rebuild();
     return;
   }
-  viewB_->setVisible(pipeline_ && pipeline_->b);
   recolor();
 }
 
@@ -502,40 +1068,124 @@ bool MainWindow::waitUntilReady() {
 double MainWindow::duration() const { return durationSpin_->value(); }
 
 bool MainWindow::frameFailed() const {
-  return pipeline_ && (!pipeline_->frameErrorA.isEmpty() || !pipeline_->frameErrorB.isEmpty());
+  if (!pipeline_) return false;
+  return std::any_of(pipeline_->views.begin(), pipeline_->views.end(),
+                     [](const auto& v) { return !v->frameError.isEmpty(); });
+}
+
+// ---------------------------------------------------------------------------
+// Time, pose, selection
+
+void MainWindow::syncTimeSlider() {
+  const QSignalBlocker block(timeSlider_);
+  const double D = duration();
+  timeSlider_->setValue(static_cast<int>(std::lround(kSliderSteps * std::clamp(time_ / D, 0.0, 1.0))));
+  const Character* c = character_.get();
+  const int L = poseFileAnimation_ ? poseFileAnimation_->frameCount()
+                                   : (c && c->animation && !c->animation->clip() ? c->animation->frameCount() : 0);
+  timeSlider_->setTickInterval(L > 1 ? std::max(1, kSliderSteps / (L - 1)) : kSliderSteps / 10);
+  timeLabel_->setText(QString("t = %1 / %2 s").arg(time_, 0, 'f', 3).arg(D, 0, 'g', 4));
+}
+
+void MainWindow::advance(double seconds) {
+  time_ += seconds;
+  if (time_ > duration()) {
+    if (loopCheck_->isChecked()) {
+      time_ = std::fmod(time_, duration());
+    } else {
+      time_ = duration();
+      playButton_->setChecked(false);
+    }
+  }
+  syncTimeSlider();
+  refreshFrame();
 }
 
 void MainWindow::tick() {
-  time_ += 0.033;
-  if (time_ > duration()) time_ = loopCheck_->isChecked() ? 0.0 : duration();
-  const QSignalBlocker block(timeSlider_);
-  timeSlider_->setValue(static_cast<int>(kSliderSteps * time_ / duration()));
+  // A real clock: slow frames skip time instead of stretching the animation.
+  const double elapsed = clock_.restart() / 1000.0;
+  advance(std::min(elapsed, 0.25) * speedSpin_->value());
+}
+
+int MainWindow::selectedBone() const { return character_ ? boneSpin_->value() : -1; }
+
+void MainWindow::selectBone(int bone) {
+  if (!character_ || bone < 0 || bone >= character_->skeleton.boneCount()) return;
+  if (boneSpin_->value() != bone) {
+    const QSignalBlocker block(boneSpin_);
+    boneSpin_->setValue(bone);
+  }
+  {
+    const QSignalBlocker block(boneTree_);
+    for (QTreeWidgetItemIterator it(boneTree_); *it; ++it)
+      if ((*it)->data(0, Qt::UserRole).toInt() == bone) boneTree_->setCurrentItem(*it);
+  }
+  syncBoneSliders();
+  recolor();
+}
+
+void MainWindow::syncBoneSliders() {
+  const int bone = boneSpin_->value();
+  const BoneRotation r = bone >= 0 && bone < static_cast<int>(boneRotations_.size())
+                             ? boneRotations_[static_cast<std::size_t>(bone)]
+                             : BoneRotation{};
+  const QSignalBlocker b1(twistSlider_), b2(bendSlider_), b3(sideSlider_);
+  twistSlider_->setValue(static_cast<int>(std::lround(r.twist)));
+  bendSlider_->setValue(static_cast<int>(std::lround(r.bend)));
+  sideSlider_->setValue(static_cast<int>(std::lround(r.side)));
+}
+
+void MainWindow::setBoneRotation(int bone, const BoneRotation& rotation) {
+  if (bone < 0 || bone >= static_cast<int>(boneRotations_.size())) return;
+  boneRotations_[static_cast<std::size_t>(bone)] = rotation;
+  if (bone == selectedBone()) syncBoneSliders();
   refreshFrame();
 }
 
-void MainWindow::recolor() {
-  // Colors depend on the display mode and the weights, not on the frame.
-  if (!character_) return;
+PoseParameters MainWindow::currentPose() const {
   const Character& c = *character_;
-  if (!pipeline_) {
-    colors_ = uniformColors(c.mesh.vertexCount());
-    refreshFrame();
-    return;
+  const int K = c.skeleton.boneCount();
+  const QString source = poseCombo_->currentData().toString();
+  PoseParameters p = PoseParameters::rest(K);
+  if (source == "animation") {
+    if (poseFileAnimation_)
+      p = poseFileAnimation_->sample(time_, duration());
+    else if (c.animation)
+      p = c.animation->sample(time_, duration());
+  } else if (source == "stress") {
+    p = stressPose(c.skeleton, std::clamp(boneSpin_->value(), 0, K - 1), time_ / duration());
+  } else if (source.startsWith("example:")) {
+    const int j = source.mid(8).toInt();
+    if (j >= 0 && j < static_cast<int>(c.examples.size())) p = c.examples[static_cast<std::size_t>(j)].pose;
   }
-  const QString mode = colorCombo_->currentText();
-  const Session& a = *pipeline_->a;
-  if (mode == "handles")
-    colors_ = handleColors(a.handles());
-  else if (mode == "handle")
-    colors_ = handleColors(a.handles(), boneSpin_->value());
-  else if (mode == "weights")
-    colors_ = weightColors(a.weights().col(boneSpin_->value()));
-  else if (mode == "bones")
-    colors_ = blendedBoneColors(a.weights());
-  else
-    colors_ = uniformColors(c.mesh.vertexCount());
+  applyBoneRotations(c.skeleton, boneRotations_, p);
+  return p;
+}
+
+const Eigen::MatrixXd* MainWindow::groundTruth(QString* name) const {
+  const QString source = poseCombo_->currentData().toString();
+  const bool edited = std::any_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return !r.isIdentity(); });
+  if (source.startsWith("example:") && !edited) {
+    const int j = source.mid(8).toInt();
+    if (j >= 0 && j < static_cast<int>(character_->examples.size())) {
+      *name = "example " + QString::fromStdString(character_->examples[static_cast<std::size_t>(j)].name);
+      return &character_->examples[static_cast<std::size_t>(j)].V;
+    }
+  }
+  if (truthV_.rows() > 0) {
+    *name = QFileInfo(settings_.truthMesh).fileName();
+    return &truthV_;
+  }
+  return nullptr;
+}
+
+void MainWindow::recolor() {
+  // Colors depend on the frame for the deformation measures; refreshFrame does all.
   refreshFrame();
 }
+
+// ---------------------------------------------------------------------------
+// The frame
 
 void MainWindow::refreshFrame() {
   if (!character_) return;
@@ -543,103 +1193,485 @@ void MainWindow::refreshFrame() {
   const bool staticMesh = staticV_.rows() > 0;
   // A static mesh (--obj) has no known pose: the animation's skeleton would not match it.
   const bool showSkeleton = skeletonCheck_->isChecked() && !staticMesh;
-  const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
-  auto skeleton = [&](const PoseParameters& parameters) {
-    Mesh bones;
-    if (showSkeleton) {
-      Eigen::MatrixXd heads, tails;
-      posedBones(c.skeleton, forwardKinematics(c.skeleton, parameters), heads, tails);
-      bones = skeletonMesh(heads, tails, 0.006 * boundingBoxDiagonal(c.mesh.V));
-    }
-    return bones;
-  };
-  auto showRest = [&](MeshView* view, const Eigen::MatrixXd& colors) {
-    if (meshCheck_->isChecked())
-      view->setMesh(c.mesh.V, c.mesh.F, colors);
-    else
-      view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
-    const Mesh bones = skeleton(rest);
-    view->setSkeleton(bones.V, bones.F);
-  };
+  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
+  const int n = viewCount();
+  const bool overlay = overlayCheck_->isChecked() && n >= 2;
+  const Eigen::MatrixXd noV(0, 3);
+  const Eigen::MatrixXi noF(0, 3);
 
-  if (!pipeline_) {
-    // Being set up, or the set-up failed: the rest mesh and what is going on.
-    showRest(viewA_, uniformColors(c.mesh.vertexCount()));
-    if (busy_)
-      viewA_->setCaption("computing handles, weights and binding...");
-    else if (!lastError_.isEmpty())
-      viewA_->setCaption("set-up failed: " + lastError_ + "\nChange a method or a parameter to retry.", Qt::red);
-    else
-      viewA_->setCaption({});
-    return;
-  }
-
-  // tick() wraps time_ itself when looping, so t = D shows the last frame here.
-  const PoseParameters parameters = c.animation ? c.animation->sample(time_, duration()) : rest;
+  const auto deformStart = std::chrono::steady_clock::now();
+  const bool ready = pipeline_ != nullptr;
+  const PoseParameters parameters = ready ? currentPose() : PoseParameters::rest(c.skeleton.boneCount());
   const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
-  const Mesh bones = skeleton(parameters);
-  auto show = [&](Session& s, MeshView* view, QString& failure) {
-    const bool isA = view == viewA_;
-    const QString name = methodLabel(isA ? deformerCombo_ : compareCombo_, isA ? deformerForm_ : compareForm_);
-    Eigen::MatrixXd V;
-    double ms = 0;
+  // The skeleton, the selected bone in blue (at rest for views that show the rest mesh).
+  auto skeletonOf = [&](const SkeletonPose& skeletonPose, Mesh& bones, Eigen::MatrixXd& boneColors) {
+    if (!showSkeleton) return;
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, skeletonPose, heads, tails);
+    const double radius = 0.006 * boundingBoxDiagonal(c.mesh.V);
+    bones = skeletonMesh(heads, tails, radius);
+    boneColors = Eigen::RowVector3d(0.95, 0.55, 0.1).replicate(bones.V.rows(), 1);
+    const int b = boneSpin_->value();
+    if (b >= 0 && b < heads.rows()) {
+      const Mesh selected = skeletonMesh(heads.row(b), tails.row(b), 1.6 * radius);
+      Mesh both;
+      both.V.resize(bones.V.rows() + selected.V.rows(), 3);
+      both.V << bones.V, selected.V;
+      both.F.resize(bones.F.rows() + selected.F.rows(), 3);
+      both.F << bones.F, (selected.F.array() + static_cast<int>(bones.V.rows())).matrix();
+      boneColors.conservativeResize(both.V.rows(), 3);
+      boneColors.bottomRows(selected.V.rows()) = Eigen::RowVector3d(0.1, 0.45, 0.95).replicate(selected.V.rows(), 1);
+      bones = std::move(both);
+    }
+  };
+  Mesh bones, restBones;
+  Eigen::MatrixXd boneColors, restBoneColors;
+  skeletonOf(pose, bones, boneColors);
+
+  // Deform every view.
+  std::vector<QString> names(static_cast<std::size_t>(n)), failures(static_cast<std::size_t>(n));
+  std::vector<double> ms(static_cast<std::size_t>(n), 0.0);
+  for (int i = 0; i < n; ++i) {
+    Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
+    V.resize(0, 3);
+    ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size()) ? pipeline_->views[static_cast<std::size_t>(i)].get() : nullptr;
+    if (!result) continue;
+    const ViewSpec spec = viewSpec(i);
+    names[static_cast<std::size_t>(i)] = methodLabel("deformer", spec.deformer);
     if (staticMesh) {
       V = staticV_;
-    } else if (failure.isEmpty()) {
-      const auto start = std::chrono::steady_clock::now();
-      try {
-        s.deform(pose, V);  // checks the shape and that every coordinate is finite
-        ms = millisecondsSince(start);
-      } catch (...) {
-        failure = QString::fromStdString(currentExceptionMessage());
-        reportFrameError(failure);
-      }
+      continue;
     }
-    if (!staticMesh && !failure.isEmpty()) {
-      // Stopped: the rest pose, and the error, until the pipeline is rebuilt.
-      showRest(view, colors_);
+    if (!result->frameError.isEmpty()) {
+      failures[static_cast<std::size_t>(i)] = result->frameError;
+      continue;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      result->session->deform(pose, V);  // checks the shape and that every coordinate is finite
+      ms[static_cast<std::size_t>(i)] = since(start);
+    } catch (...) {
+      V.resize(0, 3);
+      result->frameError = QString::fromStdString(currentExceptionMessage());
+      failures[static_cast<std::size_t>(i)] = result->frameError;
+      reportFrameError(result->frameError);
+    }
+  }
+  timing_.deform = since(deformStart);
+
+  // Colors, legends and readouts for all views at once (shared ranges).
+  const auto colorStart = std::chrono::steady_clock::now();
+  ColoringInput input;
+  input.mode = parseColorMode(colorCombo_->currentText()).value_or(ColorMode::Shading);
+  input.rest = &c.mesh;
+  input.bone = boneSpin_->value();
+  input.range = {fixedRangeCheck_->isChecked(), rangeLoSpin_->value(), rangeHiSpin_->value()};
+  QString truthName;
+  const Eigen::MatrixXd* truth = referenceCombo_->currentText() == "truth" ? groundTruth(&truthName) : nullptr;
+  if (truth) {
+    input.reference = truth;
+    input.referenceName = truthName;
+  }
+  for (int i = 0; i < n; ++i) {
+    ViewFrame frame;
+    ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size()) ? pipeline_->views[static_cast<std::size_t>(i)].get() : nullptr;
+    if (frameV_[static_cast<std::size_t>(i)].rows() == c.mesh.V.rows()) frame.V = &frameV_[static_cast<std::size_t>(i)];
+    if (result && result->session) {
+      if (result->session->hasHandles()) frame.handles = &result->session->handles();
+      if (result->session->hasWeights()) frame.weights = &result->session->weights();
+    }
+    input.views.push_back(frame);
+  }
+  std::vector<ViewColoring> colorings = colorViews(input);
+  for (int i = 0; i < n; ++i) colorings_[static_cast<std::size_t>(i)] = std::move(colorings[static_cast<std::size_t>(i)]);
+  timing_.color = since(colorStart);
+
+  // Hand everything to the views.
+  const auto uploadStart = std::chrono::steady_clock::now();
+  const QString stale = busy_ ? "[updating: the methods are being set up]\n" : QString();
+  for (int i = 0; i < kMaxViews; ++i) {
+    MeshView* view = views_[static_cast<std::size_t>(i)];
+    if (i >= n || (overlay && i > 0)) continue;
+    view->setRenderOptions(render);
+    const Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
+    const ViewColoring& coloring = colorings_[static_cast<std::size_t>(i)];
+    const bool hasResult = V.rows() == c.mesh.V.rows();
+    if (!hasResult && showSkeleton && restBones.V.rows() == 0)
+      skeletonOf(forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount())), restBones, restBoneColors);
+    if (hasResult)
+      view->setSkeleton(bones.V, bones.F, boneColors);
+    else
+      view->setSkeleton(restBones.V, restBones.F, restBoneColors);
+    const Eigen::MatrixXd& shown = hasResult ? V : c.mesh.V;
+    if (meshCheck_->isChecked())
+      view->setMesh(shown, c.mesh.F, hasResult ? coloring.colors : uniformColors(c.mesh.vertexCount()));
+    else
+      view->setMesh(noV, noF, noV);
+    view->setLegend(hasResult ? coloring.legend : Legend{});
+    if (overlay && i == 0 && frameV_[1].rows() == c.mesh.V.rows())
+      view->setOverlay(frameV_[1], c.mesh.F, QColor(230, 120, 30));
+    else
+      view->setOverlay(noV, noF, QColor());
+
+    const QString header = QString("view %1: %2").arg(i + 1).arg(names[static_cast<std::size_t>(i)]);
+    if (!ready) {
+      if (busy_)
+        view->setCaption(QString("view %1: computing handles, weights and binding...").arg(i + 1));
+      else if (!lastError_.isEmpty())
+        view->setCaption("set-up failed: " + lastError_ + "\nChange a method or a parameter to retry.", Qt::red);
+      else
+        view->setCaption({});
+      continue;
+    }
+    if (!failures[static_cast<std::size_t>(i)].isEmpty()) {
       view->setCaption(QString("%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
                                "to retry.")
-                           .arg(name, failure),
+                           .arg(header, failures[static_cast<std::size_t>(i)]),
                        Qt::red);
-      return;
+      continue;
     }
-    if (meshCheck_->isChecked())
-      view->setMesh(V, c.mesh.F, colors_);
-    else
-      view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
-    view->setSkeleton(bones.V, bones.F);
-    if (staticMesh)
-      view->setCaption(QFileInfo(settings_.staticMesh).fileName());
-    else if (!meshCheck_->isChecked())
-      view->setCaption(QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3));
-    else
-      view->setCaption(QString("%1\n%2 ms/frame   t = %3 s").arg(name).arg(ms, 0, 'f', 2).arg(time_, 0, 'f', 2));
-  };
-  show(*pipeline_->a, viewA_, pipeline_->frameErrorA);
-  if (pipeline_->b) show(*pipeline_->b, viewB_, pipeline_->frameErrorB);
+    QString caption;
+    if (staticMesh) {
+      caption = QFileInfo(settings_.staticMesh).fileName();
+    } else if (!meshCheck_->isChecked()) {
+      caption = QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3);
+    } else {
+      const ViewSpec spec = viewSpec(i);
+      caption = stale + header;
+      if (overlay) caption += QString("  +  view 2: %1 (orange, translucent)").arg(names[1]);
+      // Deterministic text only (timings go to the timing line), so equal states give equal pictures.
+      caption += QString("\n%1 handles, %2 weights   t = %3 s")
+                     .arg(methodLabel("handles", spec.handles), methodLabel("solver", spec.solver))
+                     .arg(time_, 0, 'f', 2);
+      if (!coloring.readout.isEmpty()) caption += "\n" + coloring.readout;
+    }
+    view->setCaption(caption);
+  }
+  timing_.upload = since(uploadStart);
+  double draw = 0;
+  for (int i = 0; i < n; ++i) draw += views_[static_cast<std::size_t>(i)]->drawMilliseconds();
+  timing_.draw = draw;
+  QStringList perView;
+  for (int i = 0; i < n; ++i) perView << QString::number(ms[static_cast<std::size_t>(i)], 'f', 2);
+  timingLabel_->setText(QString("deform %1 ms (%2), colors %3 ms, upload %4 ms, draw %5 ms")
+                            .arg(timing_.deform, 0, 'f', 2)
+                            .arg(perView.join(" + "))
+                            .arg(timing_.color, 0, 'f', 2)
+                            .arg(timing_.upload, 0, 'f', 2)
+                            .arg(timing_.draw, 0, 'f', 2));
+  if (inspectedVertex_ >= 0) inspectorLabel_->setText(inspectorText());
 }
 
 void MainWindow::reportFrameError(const QString& message) {
   // Called once per view and pipeline: the view is not deformed again.
   lastError_ = message;
   appendLog("error: " + message + " (the view shows the rest pose until the methods are set up again)");
-  statusLabel_->setText("error: " + message + "\nChange a method or a parameter to retry.");
+  setStatus("error: " + message + "\nChange a method or a parameter to retry.");
 }
 
-QImage MainWindow::renderAt(double t) {
-  time_ = t;
+// ---------------------------------------------------------------------------
+// Picking and inspection
+
+int MainWindow::pickBone(int viewIndex, const QPoint& position) {
+  if (!character_ || viewIndex < 0 || viewIndex >= kMaxViews) return -1;
+  const Character& c = *character_;
+  Eigen::MatrixXd heads, tails;
+  posedBones(c.skeleton, forwardKinematics(c.skeleton, pipeline_ ? currentPose() : PoseParameters::rest(c.skeleton.boneCount())),
+             heads, tails);
+  const MeshView* view = views_[static_cast<std::size_t>(viewIndex)];
+  const Eigen::Vector2d p(position.x(), position.y());
+  int best = -1;
+  double bestDistance = 15.0;  // pixels
+  for (int b = 0; b < heads.rows(); ++b) {
+    const QVector3D a3 = view->project(heads.row(b).transpose()), b3 = view->project(tails.row(b).transpose());
+    const Eigen::Vector2d a(a3.x(), a3.y()), d = Eigen::Vector2d(b3.x(), b3.y()) - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    const double distance = (p - (a + t * d)).norm();
+    if (distance < bestDistance) bestDistance = distance, best = b;
+  }
+  if (best >= 0) {
+    selectBone(best);
+    appendLog(QString("selected bone %1").arg(best));
+  }
+  return best;
+}
+
+int MainWindow::pickVertex(int viewIndex, const QPoint& position) {
+  if (!character_ || viewIndex < 0 || viewIndex >= kMaxViews) return -1;
+  const Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(viewIndex)].rows() == character_->mesh.V.rows()
+                                 ? frameV_[static_cast<std::size_t>(viewIndex)]
+                                 : character_->mesh.V;
+  const MeshView* view = views_[static_cast<std::size_t>(viewIndex)];
+  int best = -1;
+  double bestDepth = 2.0;
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const QVector3D s = view->project(V.row(i).transpose());
+    if (std::hypot(s.x() - position.x(), s.y() - position.y()) <= 8.0 && s.z() < bestDepth)
+      bestDepth = s.z(), best = static_cast<int>(i);
+  }
+  inspectedVertex_ = best;
+  inspectorLabel_->setText(best >= 0 ? inspectorText() : QString("no vertex under the cursor"));
+  return best;
+}
+
+QString MainWindow::inspectorText() const {
+  if (!character_ || inspectedVertex_ < 0 || inspectedVertex_ >= character_->mesh.vertexCount()) return {};
+  const int v = inspectedVertex_;
+  const Eigen::RowVector3d rest = character_->mesh.V.row(v);
+  QStringList lines;
+  lines << QString("vertex %1, rest (%2, %3, %4)").arg(v).arg(rest(0), 0, 'g', 5).arg(rest(1), 0, 'g', 5).arg(rest(2), 0, 'g', 5);
+  for (int i = 0; pipeline_ && i < viewCount() && i < static_cast<int>(pipeline_->views.size()); ++i) {
+    const Session* s = pipeline_->views[static_cast<std::size_t>(i)]->session.get();
+    QString line = QString("view %1:").arg(i + 1);
+    if (s && s->hasHandles()) {
+      const int h = s->handles()(v);
+      line += h >= 0 ? QString(" handle of bone %1;").arg(h) : QString(" free vertex;");
+    }
+    if (s && s->hasWeights()) {
+      std::vector<std::pair<double, int>> w;
+      for (Eigen::Index k = 0; k < s->weights().cols(); ++k)
+        if (s->weights()(v, k) > 1e-6) w.emplace_back(s->weights()(v, k), static_cast<int>(k));
+      std::sort(w.rbegin(), w.rend());
+      QStringList top;
+      for (std::size_t k = 0; k < w.size() && k < 4; ++k) top << QString("%1: %2").arg(w[k].second).arg(w[k].first, 0, 'f', 3);
+      line += QString(" weights %1%2;").arg(top.join(", ")).arg(w.size() > 4 ? QString(" (+%1)").arg(w.size() - 4) : QString());
+    }
+    const Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
+    if (V.rows() > v) {
+      line += QString(" moved %1").arg((V.row(v) - rest).norm(), 0, 'g', 4);
+      if (i > 0 && frameV_[0].rows() > v) line += QString(", %1 from view 1").arg((V.row(v) - frameV_[0].row(v)).norm(), 0, 'g', 4);
+    }
+    lines << line;
+  }
+  return lines.join("\n");
+}
+
+// ---------------------------------------------------------------------------
+// Pictures and exports
+
+QImage MainWindow::renderAt(double t, const QSize& size) {
+  time_ = std::clamp(t, 0.0, duration());
+  syncTimeSlider();
   refreshFrame();
   QApplication::processEvents();
-  QImage a = viewA_->grabFramebuffer();
-  if (!pipeline_ || !pipeline_->b) return a;
-  QImage b = viewB_->grabFramebuffer();
-  QImage both(a.width() + b.width(), std::max(a.height(), b.height()), QImage::Format_RGB32);
-  both.fill(Qt::white);
-  QPainter painter(&both);
-  painter.drawImage(0, 0, a);
-  painter.drawImage(a.width(), 0, b);
-  return both;
+  const int n = overlayCheck_->isChecked() ? 1 : viewCount();
+  // 1-2 views side by side, 3-4 in a 2 x 2 grid (as on screen).
+  const int columns = n <= 2 ? n : 2, rows = n <= 2 ? 1 : 2;
+  std::vector<QImage> images;
+  for (int i = 0; i < n; ++i) {
+    MeshView* view = views_[static_cast<std::size_t>(i)];
+    if (size.isValid()) {
+      const int w = size.width() / columns + (i % columns == columns - 1 ? size.width() % columns : 0);
+      const int h = size.height() / rows + (i / columns == rows - 1 ? size.height() % rows : 0);
+      images.push_back(view->render(QSize(w, h)));
+    } else {
+      images.push_back(view->grabFramebuffer());
+    }
+  }
+  if (n == 1) return images.front();
+  int width = 0, height = 0;
+  for (int i = 0; i < columns; ++i) width += images[static_cast<std::size_t>(i)].width();
+  for (int r = 0; r < rows; ++r) height += images[static_cast<std::size_t>(r * columns)].height();
+  QImage all(width, height, QImage::Format_RGB32);
+  all.fill(Qt::white);
+  QPainter painter(&all);
+  int y = 0;
+  for (int r = 0; r < rows; ++r) {
+    int x = 0;
+    for (int col = 0; col < columns; ++col) {
+      const int i = r * columns + col;
+      if (i >= n) break;
+      painter.drawImage(x, y, images[static_cast<std::size_t>(i)]);
+      x += images[static_cast<std::size_t>(i)].width();
+    }
+    y += images[static_cast<std::size_t>(r * columns)].height();
+  }
+  return all;
+}
+
+std::vector<QImage> MainWindow::renderFrames(int frames, const QSize& size) {
+  std::vector<QImage> images;
+  const double D = duration();
+  for (int i = 0; i < frames; ++i) {
+    images.push_back(renderAt(D * i / std::max(1, frames - 1), size));
+    if (frameFailed()) throw Error("rendering frame " + std::to_string(i) + " failed: " + lastError().toStdString());
+  }
+  return images;
+}
+
+ViewerSettings MainWindow::currentSettings() const {
+  ViewerSettings s;
+  s.dataset = settings_.dataset;
+  s.animation = settings_.animation;
+  s.views.clear();
+  for (int i = 0; i < viewCount(); ++i) s.views.push_back(viewSpec(i));
+  s.colorMode = colorCombo_->currentText();
+  s.bone = boneSpin_->value();
+  s.reference = referenceCombo_->currentText();
+  s.fixedRange = fixedRangeCheck_->isChecked();
+  s.rangeLo = rangeLoSpin_->value();
+  s.rangeHi = rangeHiSpin_->value();
+  s.overlay = overlayCheck_->isChecked();
+  const QString source = poseCombo_->currentData().toString();
+  s.poseSource = source.startsWith("example:") ? "example" : source;
+  s.example = source.startsWith("example:") ? source.mid(8).toInt() : 0;
+  s.duration = duration();
+  s.time = time_;
+  s.poseFile = poseFileAnimation_ ? poseFilePath_ : QString();
+  s.boneRotations = boneRotations_;
+  s.showSkeleton = skeletonCheck_->isChecked();
+  s.showMesh = meshCheck_->isChecked();
+  s.render = {wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
+  s.camera = camera_.state();
+  s.staticMesh = settings_.staticMesh;
+  s.truthMesh = settings_.truthMesh;
+  return s;
+}
+
+void MainWindow::saveExperiment(const QString& path) const {
+  io::writeFileAtomically(path.toStdString(), experimentJson(currentSettings()));
+}
+
+void MainWindow::openExperiment() {
+  const QString file = QFileDialog::getOpenFileName(this, "Open an experiment", QString(), "Experiments (*.json)");
+  if (file.isEmpty()) return;
+  try {
+    ViewerSettings loaded = readExperiment(file);
+    if (loaded.dataset.isEmpty()) loaded.dataset = settings_.dataset;
+    settings_ = loaded;
+    configurationError_.clear();
+    populateMethods();
+    time_ = settings_.time;
+    loadDataset(settings_.dataset);
+    appendLog("opened experiment " + file);
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
+}
+
+void MainWindow::saveExperimentAs() {
+  const QString file = QFileDialog::getSaveFileName(this, "Save the experiment", "experiment.json", "Experiments (*.json)");
+  if (file.isEmpty()) return;
+  try {
+    saveExperiment(file);
+    appendLog("saved experiment " + file);
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
+}
+
+namespace {
+
+// "WIDTHxHEIGHT" from the user, default `current`; an invalid size when cancelled.
+QSize askSize(QWidget* parent, const QSize& current) {
+  bool ok = false;
+  const QString text = QInputDialog::getText(parent, "Image size", "width x height in pixels:", QLineEdit::Normal,
+                                             QString("%1x%2").arg(current.width()).arg(current.height()), &ok);
+  if (!ok) return {};
+  const QStringList parts = text.toLower().split('x');
+  const int w = parts.size() == 2 ? parts[0].trimmed().toInt() : 0, h = parts.size() == 2 ? parts[1].trimmed().toInt() : 0;
+  if (w < 16 || h < 16 || w > 8192 || h > 8192) throw Error("image size '" + text.toStdString() + "': expected WxH, 16 to 8192 a side");
+  return {w, h};
+}
+
+}  // namespace
+
+void MainWindow::exportScreenshot() {
+  try {
+    const QString file = QFileDialog::getSaveFileName(this, "Save a screenshot", "screenshot.png", "PNG (*.png)");
+    if (file.isEmpty()) return;
+    const QSize size = askSize(this, views_[0]->size() * (overlayCheck_->isChecked() ? 1 : std::min(2, viewCount())));
+    if (!size.isValid()) return;
+    const QImage image = renderAt(time_, size);
+    writePng(image, file.toStdString());
+    appendLog(QString("wrote %1 (%2x%3)").arg(file).arg(image.width()).arg(image.height()));
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
+}
+
+void MainWindow::exportAnimation(const QString& format) {
+  try {
+    const QString file = QFileDialog::getSaveFileName(this, "Save the animation", "animation." + format,
+                                                      format.toUpper() + " (*." + format + ")");
+    if (file.isEmpty()) return;
+    bool ok = false;
+    const int frames = QInputDialog::getInt(this, "Frames", "frames over the duration:", 48, 2, 10000, 1, &ok);
+    if (!ok) return;
+    const QSize size = askSize(this, QSize(640, 400) * 1);
+    if (!size.isValid()) return;
+    playButton_->setChecked(false);
+    const std::vector<QImage> images = renderFrames(frames, size);
+    const double fps = (frames - 1) / duration();
+    if (format == "mp4") {
+      writeMp4(images, fps, file.toStdString());
+    } else {
+      GifWriter gif(file, images.front().width() / 2 * 2, images.front().height() / 2 * 2, fps);
+      for (const QImage& image : images) gif.add(image);
+      gif.close();
+    }
+    appendLog(QString("wrote %1 (%2 frames over %3 s)").arg(file).arg(frames).arg(duration()));
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
+}
+
+void MainWindow::exportObjFrames() {
+  try {
+    if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
+    const QString dir = QFileDialog::getExistingDirectory(this, "Folder for the OBJ frames of view 1");
+    if (dir.isEmpty()) return;
+    bool ok = false;
+    const int frames = QInputDialog::getInt(this, "Frames", "frames over the duration:", 30, 1, 100000, 1, &ok);
+    if (!ok) return;
+    io::OutputFolder out(dir.toStdString(), "frame_", ".obj");
+    Session& s = *pipeline_->views[0]->session;
+    const double D = duration();
+    Eigen::MatrixXd V;
+    const double saved = time_;
+    for (int i = 0; i < frames; ++i) {
+      time_ = frames > 1 ? D * i / (frames - 1) : time_;
+      s.deform(currentPose(), V);
+      char name[32];
+      std::snprintf(name, sizeof(name), "frame_%05d.obj", i);
+      out.write(name, [&](std::ostream& stream) { io::writeObj(stream, V, character_->mesh.F); });
+    }
+    time_ = saved;
+    out.commit();
+    appendLog(QString("wrote %1 OBJ frames of view 1 to %2").arg(frames).arg(dir));
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
+}
+
+void MainWindow::exportGltf() {
+  try {
+    if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
+    const QString file = QFileDialog::getSaveFileName(this, "Export view 1 as glTF", "animation.glb", "glTF (*.glb *.gltf)");
+    if (file.isEmpty()) return;
+    const CharacterWriterInfo& writerInfo = writerFor(plugins_.registry(), file.toStdString());
+    Session& s = *pipeline_->views[0]->session;
+    const bool skinned = s.deformerName() == "lbs" && std::all_of(boneRotations_.begin(), boneRotations_.end(),
+                                                                  [](const auto& r) { return r.isIdentity(); });
+    CharacterExport what{*character_, s.weights(), {}, {}, {}, skinned ? "lbs" : s.deformerName()};
+    const int frames = 60;
+    const double saved = time_;
+    for (int i = 0; i < frames; ++i) {
+      time_ = duration() * i / (frames - 1);
+      what.times.push_back(time_);
+      what.poses.push_back(currentPose());
+      if (!skinned) {
+        Eigen::MatrixXd V;
+        s.deform(what.poses.back(), V);
+        what.frames.push_back(V);
+      }
+    }
+    time_ = saved;
+    writerInfo.create(writerInfo.defaults())->write(file.toStdString(), what);
+    appendLog(QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
 }
 
 void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }

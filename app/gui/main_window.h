@@ -1,25 +1,44 @@
 #pragma once
-// The viewer's window: method choice (handles, weights, one or two deformers
-// side by side) with controls built from each plugin's declared parameters,
-// display modes (shading, handles, one bone's weights, blended bone colors),
-// skeleton overlay and animation playback.
+// The viewer's window: a comparison instrument for skinning methods.
 //
-// Setting up a method (handles -> weights -> bind) runs off the GUI thread; the
-// per-frame work (FK + deform) runs on it, since it takes milliseconds.
+// - Up to four views, each with its own handles -> weights -> deformer (controls
+//   built from each plugin's declared parameters), a shared camera, and an
+//   overlay mode (view 2 translucent over view 1).
+// - Color modes (color_modes.h) with a legend in every view and screenshot:
+//   weights, bones, handles, difference to view 1 or to the ground truth (an
+//   example pose, a --truth mesh), area change, edge distortion, influences.
+// - Posing: a bone tree and bone picking by click, twist/bend/side sliders on
+//   the selected bone on top of any pose, a stress animation (twist 0..180°,
+//   then bend 0..150°), example poses, pose files; a per-vertex inspector
+//   (Ctrl+click).
+// - Playback on a real clock with speed, frame stepping and reference-frame
+//   ticks; timings that separate deform, color and draw time.
+// - Menus and shortcuts; export of screenshots, GIF, MP4 (ffmpeg), OBJ frames
+//   and glTF; experiment files (experiment.h) that reproduce the whole state.
+//
+// Setting up a method (handles -> weights -> bind) runs off the GUI thread with
+// a progress bar and Cancel; results of unchanged steps are kept (changing a
+// deformer parameter does not solve the weights again). The per-frame work (FK
+// + deform + colors) runs on the GUI thread, since it takes milliseconds.
 //
 // No fault of a plugin stops the window. A failed set-up (select, solve, bind)
-// is reported in the log and the status line, and the view shows the rest mesh
+// is reported in the log and the status line, and the views show the rest mesh
 // with the error until a method or a parameter changes (which rebuilds). A
 // deformer that fails on a frame (throws, or returns NaN or the wrong shape,
 // checked by Session::deform) is reported once; its view then shows the rest
 // mesh with the error in its caption and is not deformed again until the
-// pipeline is rebuilt. The other view keeps playing.
+// pipeline is rebuilt. The other views keep playing.
+#include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QMainWindow>
 #include <QTimer>
+#include <atomic>
+#include <map>
 #include <memory>
 #include <optional>
 
+#include "color_modes.h"
+#include "experiment.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -28,37 +47,28 @@
 class QCheckBox;
 class QComboBox;
 class QDoubleSpinBox;
+class QGridLayout;
 class QLabel;
 class QPlainTextEdit;
+class QProgressBar;
 class QPushButton;
 class QSlider;
 class QSpinBox;
+class QTabWidget;
+class QTreeWidget;
 
 namespace skinning::gui {
 
-// Initial state, also used by the headless --screenshot/--record modes.
-struct ViewerSettings {
-  QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)
-  std::string animation = "all";    // clip of an imported file: "all", an index or a name
-  MethodChoice handles{"file", {}};
-  MethodChoice solver{"harmonic", {}};
-  MethodChoice deformer{"lbs", {}};
-  std::optional<MethodChoice> compare;  // second deformer, shown beside the first
-  QString colorMode = "shading";        // shading | handles | handle | weights | bones
-  int bone = 0;
-  double duration = 0;  // 0: Animation::defaultDuration()
-  double time = 0;
-  bool showSkeleton = true;
-  bool showMesh = true;
-  double yaw = 0, pitch = 10;
-  QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
-  // The character of `dataset`, if the host loaded it already (to check its
-  // options against it); otherwise the window loads `dataset`.
-  std::shared_ptr<Character> character;
-};
-
 // Range of the animation duration (seconds) the window accepts.
 inline constexpr double kMinDuration = 0.1, kMaxDuration = 600.0;
+
+// CPU time of the last frame, in milliseconds.
+struct FrameTiming {
+  double deform = 0;  // forward kinematics and every view's deformer
+  double color = 0;   // color mode, legend and readouts
+  double upload = 0;  // filling the views' vertex buffers
+  double draw = 0;    // the views' last paint (upload to the GPU and draw calls)
+};
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -71,15 +81,38 @@ class MainWindow : public QMainWindow {
   // The first configuration error (unknown plugin, bad parameter), else the last
   // error of the pipeline: set-up, or a deformer that failed on a frame.
   QString lastError() const { return configurationError_.isEmpty() ? lastError_ : configurationError_; }
-  // Shows time t (seconds) and returns the views as one image. A deformer that
-  // fails makes lastError() non-empty (hosts that write images check it).
-  QImage renderAt(double t);
+  // Shows time t (seconds) and returns the visible views side by side, each at
+  // its widget size, or (size given) the whole picture at exactly `size` pixels.
+  // A deformer that fails makes lastError() non-empty (hosts that write images check it).
+  QImage renderAt(double t, const QSize& size = {});
   // True once a view's deformer failed on a frame (until the pipeline is rebuilt).
   bool frameFailed() const;
   double duration() const;
+  double time() const { return time_; }
   // The duration the window starts with for character c: `requested` if positive,
   // else the animation's default; within [kMinDuration, kMaxDuration].
   static double initialDuration(const Character& c, double requested);
+
+  // The state as an experiment (what saveExperiment writes).
+  ViewerSettings currentSettings() const;
+  // Writes currentSettings() as JSON, atomically. Throws Error.
+  void saveExperiment(const QString& path) const;
+
+  // For tests and scripts: the views, their last coloring, selection and posing.
+  int viewCount() const;
+  MeshView* view(int i) const { return views_[static_cast<std::size_t>(i)]; }
+  const ViewColoring& coloring(int i) const { return colorings_[static_cast<std::size_t>(i)]; }
+  int selectedBone() const;
+  void selectBone(int bone);
+  void setBoneRotation(int bone, const BoneRotation& rotation);
+  // Picks what is under pixel `position` of view i: a bone (plain click) or a
+  // vertex for the inspector (Ctrl+click). Returns the bone or vertex, or -1.
+  int pickBone(int view, const QPoint& position);
+  int pickVertex(int view, const QPoint& position);
+  QString inspectorText() const;
+  const FrameTiming& frameTiming() const { return timing_; }
+  // Advances playback by `seconds` of wall-clock time (what the timer does).
+  void advance(double seconds);
 
  private slots:
   void chooseDataset();
@@ -91,42 +124,85 @@ class MainWindow : public QMainWindow {
   void refreshFrame();
 
  private:
+  struct ViewControls;
+  struct ViewResult;
   struct Pipeline;
+  struct StageCache;
   QWidget* buildControls();
+  QWidget* buildViewControls(int i);
+  QWidget* buildPosingControls();
   QWidget* buildAnimationBar();
+  void buildMenus();
   void loadDataset(const QString& dir);
   void setCharacter(const QString& dir, std::shared_ptr<Character> character);
   void reportFrameError(const QString& message);
   void populateMethods();
   void appendLog(const QString& line);
-  MethodChoice choice(QComboBox* combo, ParameterForm* form) const;
-  QString methodLabel(QComboBox* combo, ParameterForm* form) const;
+  void layoutViews();
+  void updateBoneTree();
+  void updatePoseSources();
+  void syncTimeSlider();
+  void syncBoneSliders();
+  void loadPoseFile(const QString& path);
+  PoseParameters currentPose() const;
+  const Eigen::MatrixXd* groundTruth(QString* name) const;
+  ViewSpec viewSpec(int i) const;
+  QString methodLabel(const std::string& kind, const MethodChoice& choice) const;
+  void setStatus(const QString& text);
+  // Exports, each asking for a file (interactive) and reporting in the log.
+  void exportScreenshot();
+  void exportAnimation(const QString& format);  // "gif" | "mp4"
+  void exportObjFrames();
+  void exportGltf();
+  void openExperiment();
+  void saveExperimentAs();
+  std::vector<QImage> renderFrames(int frames, const QSize& size);
 
   PluginManager& plugins_;
   ViewerSettings settings_;
   std::shared_ptr<Character> character_;
   std::unique_ptr<Pipeline> pipeline_;
+  std::shared_ptr<StageCache> cache_;  // shared with a running set-up
   QFutureWatcher<Pipeline*> watcher_;
+  std::shared_ptr<std::atomic<bool>> cancel_;
   bool busy_ = false, rebuildPending_ = false;
   QString lastError_, configurationError_;
   double time_ = 0;
   Eigen::MatrixXd staticV_;  // from ViewerSettings::staticMesh
-  Eigen::MatrixXd colors_;   // #V x 3, for the current display mode
+  Eigen::MatrixXd truthV_;   // from ViewerSettings::truthMesh
+  std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
+  QString poseFilePath_;
+  std::vector<BoneRotation> boneRotations_;
+  std::vector<ViewColoring> colorings_;
+  std::vector<Eigen::MatrixXd> frameV_;  // the last frame of each view (empty where it failed)
+  int inspectedVertex_ = -1;
+  FrameTiming timing_;
   QTimer timer_;
+  QElapsedTimer clock_;
 
   OrbitCamera camera_;
-  MeshView* viewA_;
-  MeshView* viewB_;
+  std::vector<MeshView*> views_;
+  QGridLayout* viewGrid_;
+  std::vector<std::unique_ptr<ViewControls>> viewControls_;
+  QTabWidget* viewTabs_;
+  QSpinBox* viewCountSpin_;
+  QCheckBox* overlayCheck_;
   QLabel* datasetLabel_;
   QComboBox* clipCombo_;  // the clip of an imported file: all, or one
-  QComboBox *handlesCombo_, *solverCombo_, *deformerCombo_, *compareCombo_, *colorCombo_;
-  ParameterForm *handlesForm_, *solverForm_, *deformerForm_, *compareForm_;
-  QCheckBox *compareCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_;
+  QComboBox *colorCombo_, *referenceCombo_, *poseCombo_;
+  QCheckBox *fixedRangeCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_, *wireframeCheck_, *flatCheck_,
+      *onTopCheck_, *orthoCheck_;
+  QDoubleSpinBox *rangeLoSpin_, *rangeHiSpin_, *durationSpin_, *speedSpin_;
   QSpinBox* boneSpin_;
-  QDoubleSpinBox* durationSpin_;
+  QTreeWidget* boneTree_;
+  QSlider *twistSlider_, *bendSlider_, *sideSlider_;
+  QLabel* inspectorLabel_;
   QSlider* timeSlider_;
+  QLabel* timeLabel_;
   QPushButton* playButton_;
-  QLabel* statusLabel_;
+  QLabel *statusLabel_, *timingLabel_;
+  QProgressBar* progress_;
+  QPushButton* cancelButton_;
   QPlainTextEdit* log_;
 };
 

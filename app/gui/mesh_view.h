@@ -1,10 +1,16 @@
 #pragma once
-// An OpenGL view of one deformed mesh with per-vertex colors and an optional
-// skeleton overlay (drawn without depth test, so it is always visible).
+// An OpenGL view of one deformed mesh with per-vertex colors, an optional
+// skeleton overlay, an optional translucent second mesh (overlay comparison),
+// a caption and a color legend drawn into the picture (so every screenshot has
+// them).
 //
 // Inputs per frame: V (#V x 3), the fixed F (#F x 3) and C (#V x 3 colors in
 // [0, 1]); the skeleton as a triangle mesh (core's skeletonMesh). Several views
 // share one OrbitCamera so side-by-side comparisons stay aligned.
+//
+// Mouse: left drag orbits, right or middle drag (or shift + left) pans, wheel
+// zooms; a click without drag emits clicked() with the pixel and modifiers
+// (the window picks bones and vertices with project()).
 #include <QColor>
 #include <QMatrix4x4>
 #include <QOpenGLBuffer>
@@ -13,28 +19,59 @@
 #include <QOpenGLVertexArrayObject>
 #include <QOpenGLWidget>
 #include <QPoint>
+#include <vector>
 
 #include <Eigen/Core>
 
 namespace skinning::gui {
 
+// Everything that places the camera; saved in experiment files.
+struct CameraState {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double distance = 3.0, yaw = 0.0, pitch = 10.0;
+  bool orthographic = false;
+};
+
 // Yaw/pitch/distance around a target; shared between views.
 class OrbitCamera : public QObject {
   Q_OBJECT
  public:
+  // Looks at the sphere (center, radius) from a distance that fits it in view.
   void frame(const Eigen::Vector3d& center, double radius);
   QMatrix4x4 view() const;
   QMatrix4x4 projection(double aspect) const;
   void rotate(double dxDegrees, double dyDegrees);
   void zoom(double factor);
+  // Moves the target by a fraction of the visible height (dx right, dy up).
+  void pan(double dxFraction, double dyFraction);
   void setAngles(double yawDegrees, double pitchDegrees);
+  void setOrthographic(bool on);
+  CameraState state() const { return state_; }
+  void setState(const CameraState& state);
+  double radius() const { return radius_; }
 
  signals:
   void changed();
 
  private:
-  Eigen::Vector3d center_ = Eigen::Vector3d::Zero();
-  double radius_ = 1.0, distance_ = 3.0, yaw_ = 0.0, pitch_ = 10.0;
+  CameraState state_;
+  double radius_ = 1.0;
+};
+
+// A color legend: a continuous bar (colors sampled from `colors` over [lo, hi])
+// or a list of labeled swatches (bone colors).
+struct Legend {
+  QString title;                      // e.g. "distance to view 1 (units)"
+  double lo = 0, hi = 1;
+  std::vector<QColor> colors;         // the bar from lo (first) to hi (last); empty: no bar
+  std::vector<std::pair<QString, QColor>> swatches;  // labeled entries (at most ~24 are drawn)
+  bool empty() const { return colors.empty() && swatches.empty(); }
+};
+
+struct RenderOptions {
+  bool wireframe = false;     // triangle edges over the surface
+  bool flat = false;          // per-face normals instead of smooth vertex normals
+  bool skeletonOnTop = true;  // skeleton drawn over the mesh (else with depth)
 };
 
 class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
@@ -45,16 +82,33 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
 
   // F changes only with the character; V and C per frame.
   void setMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C);
-  void setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);  // empty hides it
+  // Empty V hides it; C (#V x 3, optional) colors it (e.g. the selected bone).
+  void setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C = {});
+  // A second mesh drawn translucent over the first (empty V hides it).
+  void setOverlay(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const QColor& color);
   // Drawn over the top-left corner, wrapped to the view's width; errors in red.
   void setCaption(const QString& caption, const QColor& color = Qt::black);
   const QString& caption() const { return caption_; }
+  void setLegend(const Legend& legend);
+  const Legend& legend() const { return legend_; }
+  void setRenderOptions(const RenderOptions& options);
+
+  // The view at exactly `size` pixels (offscreen), caption and legend included.
+  QImage render(const QSize& size);
+  // Pixel position (widget coordinates) and depth in [0, 1] of a world point.
+  QVector3D project(const Eigen::Vector3d& p) const;
+  // Milliseconds the last paint took on the CPU side (buffer upload and draw calls).
+  double drawMilliseconds() const { return drawMs_; }
+
+ signals:
+  void clicked(QPoint position, Qt::KeyboardModifiers modifiers);
 
  protected:
   void initializeGL() override;
   void paintGL() override;
   void mousePressEvent(QMouseEvent* e) override;
   void mouseMoveEvent(QMouseEvent* e) override;
+  void mouseReleaseEvent(QMouseEvent* e) override;
   void wheelEvent(QWheelEvent* e) override;
 
  private:
@@ -71,14 +125,20 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
                    const Eigen::Vector3f& uniformColor);
   void upload(Buffers& b);
   void draw(Buffers& b);
+  void paintScene(int width, int height);
+  void paintOverlayText(QPainter& painter, const QRect& area);
 
   OrbitCamera* camera_;
   QOpenGLShaderProgram program_;
-  Buffers mesh_, skeleton_;
+  Buffers mesh_, skeleton_, overlay_;
+  QColor overlayColor_;
   QString caption_;
   QColor captionColor_ = Qt::black;
-  QPoint lastMouse_;
+  Legend legend_;
+  RenderOptions options_;
+  QPoint lastMouse_, pressMouse_;
   bool initialized_ = false;
+  double drawMs_ = 0;
 };
 
 }  // namespace skinning::gui

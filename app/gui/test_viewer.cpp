@@ -13,7 +13,13 @@
 #include <unistd.h>
 
 #include <QApplication>
+#include <QCheckBox>
 #include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QPushButton>
+#include <QSlider>
+#include <QSpinBox>
 #include <QLabel>
 #include <QPainter>
 #include <QPlainTextEdit>
@@ -26,6 +32,8 @@
 #include <string>
 #include <vector>
 
+#include "colors.h"
+#include "experiment.h"
 #include "main_window.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
@@ -65,7 +73,7 @@ double coverage(const QImage& image, int x0, int x1) {
 gui::ViewerSettings defaults() {
   gui::ViewerSettings s;
   s.dataset = SKINNING_SOURCE_DATA_DIR "/default";
-  s.deformer = MethodChoice{"rigid", {}};  // the example plugin: always built with the viewer
+  s.views.front().deformer = MethodChoice{"rigid", {}};  // the example plugin: always built with the viewer
   return s;
 }
 
@@ -76,8 +84,9 @@ TEST(Viewer, RendersTheDefaultCharacter) {
   window.resize(1000, 700);
   window.show();
   ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
-  const QImage frame = window.renderAt(1.0);
+  const QImage frame = window.renderAt(1.0, QSize(600, 400));
   ASSERT_FALSE(frame.isNull());
+  EXPECT_EQ(frame.size(), QSize(600, 400));
   const double c = coverage(frame, 0, frame.width());
   EXPECT_GT(c, 0.03) << "the mesh should cover part of the view";
   EXPECT_LT(c, 0.9);
@@ -92,8 +101,8 @@ TEST(Viewer, OpensAGltfFileAndChoosesItsClip) {
   if (!plugins().registry().characterReaders.find("gltf")) GTEST_SKIP() << "the gltf plugin is not built";
   gui::ViewerSettings s = defaults();
   s.dataset = QString::fromStdString(file);
-  s.solver = MethodChoice{"file", {}};
-  s.deformer = MethodChoice{"lbs", {}};
+  s.views.front().solver = MethodChoice{"file", {}};
+  s.views.front().deformer = MethodChoice{"lbs", {}};
   gui::MainWindow window(plugins(), s);
   window.resize(900, 600);
   window.show();
@@ -113,7 +122,7 @@ TEST(Viewer, OpensAGltfFileAndChoosesItsClip) {
 
 TEST(Viewer, ComparesTwoDeformersSideBySide) {
   gui::ViewerSettings s = defaults();
-  s.compare = MethodChoice{"rigid", {}};
+  s.views.push_back(s.views.front());
   s.colorMode = "weights";
   gui::MainWindow window(plugins(), s);
   window.resize(1200, 600);
@@ -126,7 +135,7 @@ TEST(Viewer, ComparesTwoDeformersSideBySide) {
 
 TEST(Viewer, ReportsAnUnknownPluginInsteadOfCrashing) {
   gui::ViewerSettings s = defaults();
-  s.deformer = MethodChoice{"no-such-deformer", {}};
+  s.views.front().deformer = MethodChoice{"no-such-deformer", {}};
   gui::MainWindow window(plugins(), s);
   window.show();
   EXPECT_FALSE(window.waitUntilReady());
@@ -150,9 +159,6 @@ TEST(ParameterForm, BuildsOneFieldPerDeclaredParameterAndValidates) {
   EXPECT_THROW(form.setValue("unknown", "1"), Error);
 }
 
-// ---------------------------------------------------------------------------
-// Plugin faults, in the window.
-
 int occurrences(const QString& text, const QString& fragment) { return static_cast<int>(text.count(fragment)); }
 
 template <class T>
@@ -161,6 +167,328 @@ T* widget(gui::MainWindow& window, const QString& name) {
   EXPECT_NE(w, nullptr) << "no widget named " << name.toStdString();
   return w;
 }
+
+// ---------------------------------------------------------------------------
+// The comparison instrument: difference and quality maps, legends, posing,
+// picking, time, experiment files.
+
+namespace {
+
+bool hasDeformers(std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (!plugins().registry().deformers.find(n)) return false;
+  return true;
+}
+
+gui::ViewerSettings twoViews(const char* first, const char* second) {
+  gui::ViewerSettings s = defaults();
+  s.views.front().deformer = MethodChoice{first, {}};
+  s.views.push_back(s.views.front());
+  s.views.back().deformer = MethodChoice{second, {}};
+  return s;
+}
+
+// Pixels whose color is within `tolerance` (sum of channel differences) of `color`.
+int pixelsNear(const QImage& image, const QRect& area, const QColor& color, int tolerance = 30) {
+  int count = 0;
+  for (int y = std::max(0, area.top()); y <= std::min(image.height() - 1, area.bottom()); ++y)
+    for (int x = std::max(0, area.left()); x <= std::min(image.width() - 1, area.right()); ++x) {
+      const QColor c = image.pixelColor(x, y);
+      if (std::abs(c.red() - color.red()) + std::abs(c.green() - color.green()) + std::abs(c.blue() - color.blue()) <=
+          tolerance)
+        ++count;
+    }
+  return count;
+}
+
+void show(gui::MainWindow& window) {
+  window.resize(1300, 800);
+  window.show();
+  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+}
+
+}  // namespace
+
+// A view compared with itself is zero everywhere (every vertex the ramp's
+// zero color); LBS against DQS at a 150 degree twist is not, and the readout
+// gives the numbers.
+TEST(ViewerComparison, DifferenceMapIsZeroAgainstItselfAndNotAgainstDqsAtATwist) {
+  if (!hasDeformers({"lbs", "dqs"})) GTEST_SKIP() << "needs lbs and dqs";
+  gui::ViewerSettings s = twoViews("lbs", "lbs");
+  s.colorMode = "difference";
+  s.poseSource = "rest";
+  s.bone = 1;
+  s.boneRotations.assign(4, BoneRotation{});
+  s.boneRotations[1].twist = 150;
+  {
+    gui::MainWindow window(plugins(), s);
+    show(window);
+    window.renderAt(0.0);
+    const gui::ViewColoring& same = window.coloring(1);
+    EXPECT_EQ(same.max, 0.0);
+    const Eigen::RowVector3d zero = gui::rampColor(0.0);
+    for (Eigen::Index i = 0; i < same.colors.rows(); ++i) ASSERT_LT((same.colors.row(i) - zero).norm(), 1e-12) << i;
+    EXPECT_TRUE(same.readout.contains("RMS 0 (0%)")) << same.readout.toStdString();
+  }
+  s.views.back().deformer = MethodChoice{"dqs", {}};
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  window.renderAt(0.0);
+  const gui::ViewColoring& twisted = window.coloring(1);
+  const double diagonal = boundingBoxDiagonal(Character::load(SKINNING_SOURCE_DATA_DIR "/default").mesh.V);
+  EXPECT_GT(twisted.max, 0.01 * diagonal) << "DQS keeps the volume LBS loses at a 150 degree twist";
+  EXPECT_GT(twisted.rms, 0.0);
+  EXPECT_TRUE(twisted.readout.contains("of diagonal")) << twisted.readout.toStdString();
+  EXPECT_EQ(window.view(1)->legend().hi, twisted.max) << "automatic range: 0 to the largest distance";
+  // The same numbers with a fixed range: the legend keeps it, the colors saturate.
+  s.fixedRange = true;
+  s.rangeLo = 0;
+  s.rangeHi = 0.5 * twisted.max;
+  gui::MainWindow fixed(plugins(), s);
+  show(fixed);
+  fixed.renderAt(0.0);
+  EXPECT_NEAR(fixed.view(1)->legend().hi, 0.5 * twisted.max, 1e-6) << "the range boxes keep 6 decimals";
+  EXPECT_NEAR(fixed.coloring(1).max, twisted.max, 1e-12);
+}
+
+// Every color mode but shading has a legend, and it is drawn into the picture.
+TEST(ViewerComparison, EveryColorModeHasALegendInTheScreenshot) {
+  gui::ViewerSettings s = defaults();
+  s.poseSource = "example";
+  for (const QString& mode : gui::colorModeNames()) {
+    SCOPED_TRACE(mode.toStdString());
+    s.colorMode = mode;
+    gui::MainWindow window(plugins(), s);
+    show(window);
+    const QImage with = window.renderAt(0.0, QSize(640, 400));
+    EXPECT_EQ(with.size(), QSize(640, 400));
+    const gui::Legend legend = window.view(0)->legend();
+    if (mode == "shading") {
+      EXPECT_TRUE(legend.empty());
+      continue;
+    }
+    ASSERT_FALSE(legend.empty());
+    EXPECT_FALSE(legend.title.isEmpty());
+    window.view(0)->setLegend({});
+    const QImage without = window.view(0)->render(QSize(640, 400));
+    int changed = 0;
+    for (int y = 0; y < 400; ++y)
+      for (int x = 0; x < 640; ++x) changed += with.pixel(x, y) != without.pixel(x, y);
+    EXPECT_GT(changed, 300) << "the legend is part of the image";
+    if (!legend.colors.empty()) {
+      // The bar's two ends are on the right-hand side of the picture.
+      const QRect right(400, 0, 240, 400);
+      EXPECT_GT(pixelsNear(with, right, legend.colors.front()), 10);
+      EXPECT_GT(pixelsNear(with, right, legend.colors.back()), 10);
+    }
+  }
+}
+
+// The character's example poses are the ground truth: at example j, the
+// reference-reproducing methods match it, and the map measures it.
+TEST(ViewerComparison, GroundTruthAtAnExamplePose) {
+  gui::ViewerSettings s = defaults();
+  s.colorMode = "difference";
+  s.reference = "truth";
+  s.poseSource = "example";
+  s.example = 2;
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  window.renderAt(0.0);
+  EXPECT_TRUE(window.coloring(0).readout.contains("vs example eg2")) << window.coloring(0).readout.toStdString();
+  EXPECT_GT(window.coloring(0).max, 0.0) << "rigid skinning does not reproduce the example";
+}
+
+TEST(ViewerComparison, QualityMapsReportAreaEdgesVolumeAndInfluences) {
+  gui::ViewerSettings s = defaults();
+  s.views.front().deformer = MethodChoice{hasDeformers({"lbs"}) ? "lbs" : "rigid", {}};
+  s.poseSource = "example";
+  for (const char* mode : {"area", "edges", "influences"}) {
+    SCOPED_TRACE(mode);
+    s.colorMode = mode;
+    gui::MainWindow window(plugins(), s);
+    show(window);
+    window.renderAt(0.0);
+    const gui::ViewColoring& c = window.coloring(0);
+    EXPECT_FALSE(c.readout.isEmpty());
+    if (std::string(mode) != "influences") EXPECT_TRUE(c.readout.contains("volume ")) << c.readout.toStdString();
+    if (std::string(mode) == "area") EXPECT_LT(window.view(0)->legend().lo, 0.0) << "signed, symmetric range";
+    if (std::string(mode) == "influences") EXPECT_GE(window.view(0)->legend().hi, 2.0);
+  }
+}
+
+// Up to four views, each with its own methods, laid out 2 x 2; overlay draws
+// view 2 in view 1.
+TEST(ViewerComparison, FourViewsWithTheirOwnMethodsAndAnOverlay) {
+  gui::ViewerSettings s = defaults();
+  s.views.resize(4, s.views.front());
+  s.views[1].handles = MethodChoice{"cylinder", {}};
+  s.views[2].handles = MethodChoice{"geometric", {}};
+  s.views[3].deformer = MethodChoice{hasDeformers({"dqs"}) ? "dqs" : "rigid", {}};
+  s.colorMode = "handles";
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  EXPECT_EQ(window.viewCount(), 4);
+  const QImage grid = window.renderAt(1.0, QSize(800, 600));
+  EXPECT_EQ(grid.size(), QSize(800, 600));
+  for (int i = 0; i < 4; ++i) EXPECT_TRUE(window.view(i)->caption().contains(QString("view %1").arg(i + 1)));
+  EXPECT_TRUE(window.view(1)->caption().contains("cylinder handles"));
+  EXPECT_NE(window.coloring(0).colors, window.coloring(1).colors) << "file vs cylinder handles";
+  widget<QCheckBox>(window, "overlay")->setChecked(true);
+  const QImage overlaid = window.renderAt(1.0, QSize(400, 300));
+  EXPECT_EQ(overlaid.size(), QSize(400, 300));
+  EXPECT_TRUE(window.view(0)->caption().contains("translucent"));
+  EXPECT_FALSE(window.view(1)->isVisible());
+}
+
+// Changing only the deformer keeps the handles and weights (no new solve).
+TEST(ViewerComparison, ADeformerChangeDoesNotSolveTheWeightsAgain) {
+  if (!hasDeformers({"dqs"})) GTEST_SKIP();
+  gui::MainWindow window(plugins(), defaults());
+  show(window);
+  auto* log = widget<QPlainTextEdit>(window, "log");
+  const int solved = occurrences(log->toPlainText(), "weights harmonic:");
+  widget<QComboBox>(window, "deformerCombo")->setCurrentText("dqs");
+  ASSERT_TRUE(window.waitUntilReady());
+  EXPECT_EQ(occurrences(log->toPlainText(), "weights harmonic:"), solved);
+  EXPECT_EQ(occurrences(log->toPlainText(), "weights harmonic reused"), 1);
+}
+
+// Posing the selected bone by its sliders changes the mesh; reset restores it.
+// A click on a bone selects it; Ctrl+click on the mesh inspects a vertex.
+TEST(ViewerComparison, PosePickAndInspect) {
+  gui::ViewerSettings s = defaults();
+  s.poseSource = "rest";
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  window.selectBone(2);
+  EXPECT_EQ(widget<QSpinBox>(window, "bone")->value(), 2);
+  const QImage rest = window.renderAt(0.0, QSize(500, 400));
+  widget<QSlider>(window, "bend")->setValue(60);
+  const QImage bent = window.renderAt(0.0, QSize(500, 400));
+  EXPECT_NE(rest, bent);
+  window.setBoneRotation(2, {});
+  EXPECT_EQ(window.renderAt(0.0, QSize(500, 400)), rest);
+
+  const Character c = Character::load(SKINNING_SOURCE_DATA_DIR "/default");
+  gui::MeshView* view = window.view(0);
+  for (int bone : {0, 3}) {
+    const Eigen::Vector3d middle = 0.5 * (c.skeleton.heads().row(bone) + c.skeleton.tails().row(bone)).transpose();
+    const QVector3D p = view->project(middle);
+    EXPECT_EQ(window.pickBone(0, QPoint(int(p.x()), int(p.y()))), bone);
+    EXPECT_EQ(window.selectedBone(), bone);
+  }
+  EXPECT_EQ(window.pickBone(0, QPoint(2, 2)), -1) << "nothing near the corner";
+  // The vertex nearest the camera among those under the cursor.
+  const QVector3D p = view->project(c.mesh.V.row(100).transpose());
+  const int picked = window.pickVertex(0, QPoint(int(p.x()), int(p.y())));
+  ASSERT_GE(picked, 0);
+  EXPECT_LE(std::hypot(view->project(c.mesh.V.row(picked).transpose()).x() - p.x(),
+                       view->project(c.mesh.V.row(picked).transpose()).y() - p.y()),
+            8.5);
+  EXPECT_TRUE(window.inspectorText().contains(QString("vertex %1").arg(picked)));
+  EXPECT_TRUE(window.inspectorText().contains("weights")) << window.inspectorText().toStdString();
+}
+
+// The stress animation twists the selected bone to 180 degrees at mid-time and
+// bends it to 150 at the end.
+TEST(ViewerComparison, StressAnimationTwistsThenBends) {
+  gui::ViewerSettings s = defaults();
+  s.poseSource = "stress";
+  s.bone = 1;
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  const double D = window.duration();
+  const QImage start = window.renderAt(0.0, QSize(400, 300));
+  {
+    gui::ViewerSettings rest = s;
+    rest.poseSource = "rest";
+    gui::MainWindow atRest(plugins(), rest);
+    show(atRest);
+    const QImage restImage = atRest.renderAt(0.0, QSize(400, 300));
+    EXPECT_EQ(restImage, start) << "the stress test starts at the rest pose";
+  }
+  EXPECT_NE(window.renderAt(0.5 * D, QSize(400, 300)), start);
+  EXPECT_NE(window.renderAt(D, QSize(400, 300)), window.renderAt(0.5 * D, QSize(400, 300)));
+}
+
+// Playback follows the wall clock (time = elapsed x speed), and the slider
+// and the time label follow the time, also after the duration changes.
+TEST(ViewerComparison, PlaybackOnARealClockAndTheSliderInSync) {
+  gui::MainWindow window(plugins(), defaults());
+  show(window);
+  const double D = window.duration();
+  window.renderAt(0.0);
+  window.advance(0.25);
+  window.advance(0.25);
+  EXPECT_NEAR(window.time(), 0.5, 1e-12);
+  auto* slider = widget<QSlider>(window, "timeSlider");
+  auto* label = widget<QLabel>(window, "timeLabel");
+  EXPECT_EQ(slider->value(), std::lround(1000 * 0.5 / D));
+  EXPECT_TRUE(label->text().startsWith("t = 0.500")) << label->text().toStdString();
+  widget<QDoubleSpinBox>(window, "duration")->setValue(2 * D);
+  EXPECT_NEAR(window.time(), 0.5, 1e-12);
+  EXPECT_EQ(slider->value(), std::lround(1000 * 0.5 / (2 * D)));
+  window.advance(4 * D);  // loops
+  EXPECT_GE(window.time(), 0.0);
+  EXPECT_LE(window.time(), 2 * D);
+  // Real clock: playing for ~0.3 s of wall time advances ~0.3 s of animation.
+  widget<QPushButton>(window, "play")->setChecked(true);
+  const double before = window.time();
+  QElapsedTimer wall;
+  wall.start();
+  while (wall.elapsed() < 300) QApplication::processEvents(QEventLoop::AllEvents, 10);
+  widget<QPushButton>(window, "play")->setChecked(false);
+  double advanced = window.time() - before;
+  if (advanced < 0) advanced += 2 * D;
+  EXPECT_NEAR(advanced, wall.elapsed() / 1000.0, 0.12);
+}
+
+// An experiment file reproduces the state and the picture.
+TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
+  gui::ViewerSettings s = twoViews("rigid", hasDeformers({"dqs"}) ? "dqs" : "rigid");
+  s.colorMode = "difference";
+  s.bone = 2;
+  s.boneRotations.assign(4, BoneRotation{});
+  s.boneRotations[2] = BoneRotation{45, 20, 0};
+  s.time = 0.7;
+  s.render.wireframe = true;
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  window.findChild<gui::MeshView*>("viewA")->update();
+  const QImage original = window.renderAt(0.7, QSize(600, 300));
+  const fs::path file = fs::temp_directory_path() / ("viewer_experiment_" + std::to_string(getpid()) + ".json");
+  window.saveExperiment(QString::fromStdString(file.string()));
+  const gui::ViewerSettings loaded = gui::readExperiment(QString::fromStdString(file.string()));
+  EXPECT_EQ(loaded.views.size(), 2u);
+  EXPECT_EQ(loaded.views[1].deformer.name, s.views[1].deformer.name);
+  EXPECT_EQ(loaded.colorMode, "difference");
+  EXPECT_EQ(loaded.bone, 2);
+  ASSERT_GE(loaded.boneRotations.size(), 3u);
+  EXPECT_EQ(loaded.boneRotations[2].twist, 45);
+  EXPECT_EQ(loaded.boneRotations[2].bend, 20);
+  EXPECT_TRUE(loaded.render.wireframe);
+  ASSERT_TRUE(loaded.camera.has_value());
+  gui::MainWindow again(plugins(), loaded);
+  show(again);
+  const QImage reproduced = again.renderAt(0.7, QSize(600, 300));
+  EXPECT_EQ(reproduced, original);
+  // Bad files name the file and the key.
+  std::ofstream(file) << R"({"version": 1, "color": {"mode": 3}})";
+  try {
+    gui::readExperiment(QString::fromStdString(file.string()));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("color.mode"), std::string::npos) << e.what();
+  }
+  std::ofstream(file) << "{not json";
+  EXPECT_THROW(gui::readExperiment(QString::fromStdString(file.string())), Error);
+  fs::remove(file);
+}
+
+// ---------------------------------------------------------------------------
+// Plugin faults, in the window.
 
 // Saves the whole window (controls, views, log) when SKINNING_VIEWER_TEST_SNAPSHOTS
 // names a folder, to look at the error states.
@@ -234,8 +562,9 @@ TEST(ViewerFaults, DeformerFailingOnFramesIsReportedOnceAndTheOtherViewKeepsPlay
   for (const std::string fault : {"nan", "wrong-size", "error", "int"}) {
     SCOPED_TRACE("fault=" + fault);
     gui::ViewerSettings s = defaults();
-    s.deformer = MethodChoice{"faulty", {"fault=" + fault, "stage=deform"}};
-    s.compare = MethodChoice{"rigid", {}};
+    s.views.front().deformer = MethodChoice{"faulty", {"fault=" + fault, "stage=deform"}};
+    s.views.push_back(s.views.front());
+    s.views.back().deformer = MethodChoice{"rigid", {}};
     gui::MainWindow window(plugins(), s);
     window.resize(1200, 600);
     window.show();

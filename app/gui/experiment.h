@@ -1,0 +1,77 @@
+#pragma once
+// The viewer's whole state as plain data, and its experiment file: a small JSON
+// document that reproduces a picture (character, methods and parameters per
+// view, color mode and range, pose, camera, display options).
+//
+//   skinning-viewer --experiment F.json --screenshot out.png
+//
+// Format (version 1; every key optional, defaults as in ViewerSettings):
+//   {"version": 1, "character": "path", "animation": "all",
+//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]},
+//               "solver": {...}, "deformer": {...}}, ...],           // 1 to 4 views
+//    "color": {"mode": "difference", "bone": 3, "reference": "view 1" | "truth",
+//              "fixed_range": false, "lo": 0, "hi": 1},
+//    "overlay": false,
+//    "pose": {"source": "animation" | "rest" | "example" | "stress", "example": 0,
+//             "time": 0.5, "duration": 2, "pose_file": "pose.dmat",
+//             "bones": [{"bone": 3, "twist": 90, "bend": 0, "side": 0}]},
+//    "truth": "mesh.obj", "obj": "shown.obj",
+//    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false},
+//    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true}}
+// Relative paths are relative to the experiment file's folder.
+#include <QString>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "mesh_view.h"
+#include "skinning/bone_posing.h"
+#include "skinning/session.h"
+
+namespace skinning::gui {
+
+inline constexpr int kMaxViews = 4;
+
+// The methods of one view: handles -> weights -> deformer.
+struct ViewSpec {
+  MethodChoice handles{"file", {}};
+  MethodChoice solver{"harmonic", {}};
+  MethodChoice deformer{"lbs", {}};
+};
+
+struct ViewerSettings {
+  QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)
+  std::string animation = "all";    // clip of an imported file: "all", an index or a name
+  std::vector<ViewSpec> views{ViewSpec{}};  // 1 .. kMaxViews
+  QString colorMode = "shading";    // see color_modes.h
+  int bone = 0;                     // the selected bone
+  QString reference = "view 1";     // difference mode: "view 1" or "truth"
+  bool fixedRange = false;
+  double rangeLo = 0, rangeHi = 1;
+  bool overlay = false;             // view 2 drawn translucent over view 1
+  QString poseSource = "animation"; // animation | rest | example | stress
+  int example = 0;
+  double duration = 0;  // 0: Animation::defaultDuration()
+  double time = 0;
+  QString poseFile;     // a .dmat of reference frames played instead of the character's animation
+  std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
+  bool showSkeleton = true;
+  bool showMesh = true;
+  RenderOptions render;
+  std::optional<CameraState> camera;  // unset: framed to the character
+  double yaw = 0, pitch = 10;         // used when camera is unset
+  bool orthographic = false;
+  QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
+  QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  // The character of `dataset`, if the host loaded it already (to check its
+  // options against it); otherwise the window loads `dataset`.
+  std::shared_ptr<Character> character;
+};
+
+// Throws Error naming the file and the key for unreadable files, bad JSON, or
+// values of the wrong type or out of range.
+ViewerSettings readExperiment(const QString& path);
+// The JSON text (written by the caller, atomically).
+std::string experimentJson(const ViewerSettings& settings);
+
+}  // namespace skinning::gui

@@ -1,0 +1,77 @@
+#pragma once
+// Per-vertex quality metrics of a deformation: how far, and how much the
+// surface was stretched, squashed or inflated, comparing a deformed mesh with
+// its rest pose (same vertices, same triangles). Used by the viewer's
+// difference and quality color maps and by evaluation tools; everything runs
+// in O(#V + #F) so it can be evaluated every frame.
+//
+//   rest, deformed  #V x 3 vertex positions (row i of both is the same vertex)
+//   F               #F x 3 vertex indices of the triangles (counter-clockwise)
+//
+// The functions taking positions or triangles throw Error (naming the function)
+// for matrices of the wrong shape and for an index of F outside [0, #V) (naming
+// the face and the index). Matrices without rows may have any number of columns.
+#include <Eigen/Core>
+
+namespace skinning {
+
+// Per-vertex Euclidean distance ||A_i - B_i||.
+// A, B  #V x 3 (same shape, else Error). Returns #V.
+Eigen::VectorXd vertexDistances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
+
+struct DistanceSummary {
+  double rms = 0, max = 0;    // in model units
+  int maxVertex = -1;         // row of the largest distance (-1 when empty)
+  double diagonal = 0;        // bounding-box diagonal used for the percentages
+  double rmsPercent() const;  // 100 * rms / diagonal (0 if diagonal is 0)
+  double maxPercent() const;  // 100 * max / diagonal (0 if diagonal is 0)
+};
+// d         #V distances (e.g. vertexDistances).
+// diagonal  the reference size (e.g. boundingBoxDiagonal of the rest mesh).
+// Returns rms = sqrt(mean of d_i^2), the largest d_i and its row (the first one
+// on ties), all 0 / -1 for an empty d. A NaN in d is not hidden: rms is NaN and
+// max / maxVertex report the first NaN.
+DistanceSummary summarizeDistances(const Eigen::VectorXd& d, double diagonal);
+
+// Local area change per vertex: (sum of the areas of the triangles around i in
+// `deformed`) / (the same in `rest`) - 1, so 0 = unchanged, -0.5 = half the
+// area, +1 = doubled.
+// rest, deformed  #V x 3; F  #F x 3. Returns #V. Vertices in no triangle, or
+// whose rest one-ring area is 0, get 0.
+Eigen::VectorXd vertexAreaChange(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                                 const Eigen::MatrixXi& F);
+
+// Edge-length distortion per vertex: the largest |l/l0 - 1| over the edges of
+// F incident to i (l0 rest length, l deformed length; edges with l0 == 0
+// ignored). 0 = isometric around i, 1 = some edge doubled (or collapsed).
+// rest, deformed  #V x 3; F  #F x 3. Returns #V; vertices in no triangle get 0.
+Eigen::VectorXd vertexEdgeDistortion(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                                     const Eigen::MatrixXi& F);
+
+// Signed volume enclosed by the triangles (divergence theorem, sum over the
+// triangles of det(v0, v1, v2) / 6): positive for a closed surface with
+// outward (counter-clockwise seen from outside) triangles. For an open surface
+// the value depends on the origin.
+// V  #V x 3, F  #F x 3.
+double signedVolume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);
+
+// True if every undirected edge of F is used by exactly two triangles (a closed
+// surface, possibly several components). Orientation is not checked. False for
+// an F without triangles and for a triangle repeating a vertex (its collapsed
+// edge has no second triangle).
+// F  #F x 3, indices >= 0 (else Error).
+bool isClosedSurface(const Eigen::MatrixXi& F);
+
+// signedVolume(deformed, F) / signedVolume(rest, F); NaN when
+// |rest volume| < 1e-12 * diagonal^3 (diagonal = boundingBoxDiagonal(rest)),
+// or when the rest volume is 0.
+// Meaningful for closed surfaces only (callers check isClosedSurface and say
+// so for open meshes).
+// rest, deformed  #V x 3; F  #F x 3.
+double volumeRatio(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed, const Eigen::MatrixXi& F);
+
+// Number of weights above `threshold` (strictly) in each row of W.
+// W  #V x K. Returns #V.
+Eigen::VectorXi influenceCounts(const Eigen::MatrixXd& W, double threshold = 1e-6);
+
+}  // namespace skinning

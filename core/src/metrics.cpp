@@ -1,0 +1,203 @@
+#include "skinning/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "skinning/error.h"
+#include "skinning/mesh.h"
+
+namespace skinning {
+namespace {
+
+// V must be #V x 3; an empty matrix (no rows) may have any number of columns.
+void checkPositions(const char* function, const char* name, const Eigen::MatrixXd& V) {
+  if (V.rows() > 0 && V.cols() != 3)
+    throw Error(std::string(function) + ": " + name + " must be #V x 3, got " + std::to_string(V.rows()) + " x " +
+                std::to_string(V.cols()));
+}
+
+void checkSameVertices(const char* function, const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                       const char* restName = "rest", const char* deformedName = "deformed") {
+  checkPositions(function, restName, rest);
+  checkPositions(function, deformedName, deformed);
+  if (rest.rows() != deformed.rows())
+    throw Error(std::string(function) + ": " + restName + " and " + deformedName + " have different vertex counts (" +
+                std::to_string(rest.rows()) + " and " + std::to_string(deformed.rows()) + ")");
+}
+
+void checkFaceShape(const char* function, const Eigen::MatrixXi& F) {
+  if (F.rows() > 0 && F.cols() != 3)
+    throw Error(std::string(function) + ": F must be #F x 3, got " + std::to_string(F.rows()) + " x " +
+                std::to_string(F.cols()));
+}
+
+// Shape of F and every index in [0, vertexCount); the message names the first bad one.
+void checkFaces(const char* function, const Eigen::MatrixXi& F, Eigen::Index vertexCount) {
+  checkFaceShape(function, F);
+  if (F.size() == 0 || (F.minCoeff() >= 0 && F.maxCoeff() < vertexCount)) return;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (F(f, k) < 0 || F(f, k) >= vertexCount)
+        throw Error(std::string(function) + ": face " + std::to_string(f) + " has vertex index " +
+                    std::to_string(F(f, k)) + " outside [0, " + std::to_string(vertexCount) + ")");
+}
+
+Eigen::Vector3d position(const Eigen::MatrixXd& V, int i) { return {V(i, 0), V(i, 1), V(i, 2)}; }
+
+double doubleArea(const Eigen::MatrixXd& V, int i0, int i1, int i2) {
+  const Eigen::Vector3d p0 = position(V, i0);
+  return (position(V, i1) - p0).cross(position(V, i2) - p0).norm();
+}
+
+// Sum of det(v0, v1, v2) / 6 over the triangles; F already checked against V.
+double volumeOf(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  double sixVolume = 0.0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    sixVolume += position(V, F(f, 0)).dot(position(V, F(f, 1)).cross(position(V, F(f, 2))));
+  return sixVolume / 6.0;
+}
+
+// Raises `current` to `value`, letting a NaN through (std::max would drop it).
+void raise(double& current, double value) {
+  if (!(value <= current)) current = value;
+}
+
+}  // namespace
+
+Eigen::VectorXd vertexDistances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
+  checkSameVertices("vertexDistances", A, B, "A", "B");
+  Eigen::VectorXd d(A.rows());
+  for (Eigen::Index i = 0; i < A.rows(); ++i)
+    d(i) = (position(A, static_cast<int>(i)) - position(B, static_cast<int>(i))).norm();
+  return d;
+}
+
+double DistanceSummary::rmsPercent() const { return diagonal > 0 ? 100.0 * rms / diagonal : 0.0; }
+
+double DistanceSummary::maxPercent() const { return diagonal > 0 ? 100.0 * max / diagonal : 0.0; }
+
+DistanceSummary summarizeDistances(const Eigen::VectorXd& d, double diagonal) {
+  DistanceSummary summary;
+  summary.diagonal = diagonal;
+  if (d.size() == 0) return summary;
+  double sumOfSquares = 0.0;
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    sumOfSquares += d(i) * d(i);
+    const bool firstNan = std::isnan(d(i)) && !std::isnan(summary.max);
+    if (summary.maxVertex < 0 || d(i) > summary.max || firstNan) {
+      summary.max = d(i);
+      summary.maxVertex = static_cast<int>(i);
+    }
+  }
+  summary.rms = std::sqrt(sumOfSquares / static_cast<double>(d.size()));
+  return summary;
+}
+
+Eigen::VectorXd vertexAreaChange(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                                 const Eigen::MatrixXi& F) {
+  checkSameVertices("vertexAreaChange", rest, deformed);
+  checkFaces("vertexAreaChange", F, rest.rows());
+  // One-ring areas, doubled (the factor cancels in the ratio).
+  Eigen::VectorXd restArea = Eigen::VectorXd::Zero(rest.rows());
+  Eigen::VectorXd deformedArea = Eigen::VectorXd::Zero(rest.rows());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int i0 = F(f, 0), i1 = F(f, 1), i2 = F(f, 2);
+    const double a = doubleArea(rest, i0, i1, i2), b = doubleArea(deformed, i0, i1, i2);
+    for (const int i : {i0, i1, i2}) {
+      restArea(i) += a;
+      deformedArea(i) += b;
+    }
+  }
+  Eigen::VectorXd change(rest.rows());
+  for (Eigen::Index i = 0; i < change.size(); ++i)
+    change(i) = restArea(i) > 0 ? deformedArea(i) / restArea(i) - 1.0 : 0.0;
+  return change;
+}
+
+Eigen::VectorXd vertexEdgeDistortion(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                                     const Eigen::MatrixXi& F) {
+  checkSameVertices("vertexEdgeDistortion", rest, deformed);
+  checkFaces("vertexEdgeDistortion", F, rest.rows());
+  Eigen::VectorXd distortion = Eigen::VectorXd::Zero(rest.rows());
+  // Each interior edge is seen from both of its triangles; the maximum does not mind.
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = F(f, k), j = F(f, (k + 1) % 3);
+      const double l0 = (position(rest, i) - position(rest, j)).norm();
+      if (l0 == 0.0) continue;
+      const double l = (position(deformed, i) - position(deformed, j)).norm();
+      const double r = std::abs(l - l0) / l0;  // |l / l0 - 1|, without rounding l / l0 first
+      raise(distortion(i), r);
+      raise(distortion(j), r);
+    }
+  return distortion;
+}
+
+double signedVolume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  checkPositions("signedVolume", "V", V);
+  checkFaces("signedVolume", F, V.rows());
+  return volumeOf(V, F);
+}
+
+bool isClosedSurface(const Eigen::MatrixXi& F) {
+  checkFaceShape("isClosedSurface", F);
+  if (F.rows() == 0) return false;
+  if (F.minCoeff() < 0)
+    for (Eigen::Index f = 0; f < F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (F(f, k) < 0)
+          throw Error("isClosedSurface: face " + std::to_string(f) + " has negative vertex index " +
+                      std::to_string(F(f, k)));
+  const Eigen::Index n = static_cast<Eigen::Index>(F.maxCoeff()) + 1;
+
+  // Bucket the undirected edges {lo, hi} by lo (counting sort, O(#V + #F)),
+  // then count each hi within a bucket with a scratch array.
+  std::vector<Eigen::Index> start(static_cast<std::size_t>(n) + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      if (a == b) return false;  // collapsed edge: no second triangle can share it
+      ++start[static_cast<std::size_t>(std::min(a, b)) + 1];
+    }
+  for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) start[v + 1] += start[v];
+  std::vector<int> hi(static_cast<std::size_t>(start.back()));
+  std::vector<Eigen::Index> cursor(start.begin(), start.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      hi[static_cast<std::size_t>(cursor[static_cast<std::size_t>(std::min(a, b))]++)] = std::max(a, b);
+    }
+  std::vector<int> uses(static_cast<std::size_t>(n), 0);
+  for (std::size_t v = 0; v < static_cast<std::size_t>(n); ++v) {
+    const auto begin = hi.begin() + start[v], end = hi.begin() + start[v + 1];
+    for (auto e = begin; e != end; ++e) ++uses[static_cast<std::size_t>(*e)];
+    for (auto e = begin; e != end; ++e)
+      if (uses[static_cast<std::size_t>(*e)] != 2) return false;
+    for (auto e = begin; e != end; ++e) uses[static_cast<std::size_t>(*e)] = 0;
+  }
+  return true;
+}
+
+double volumeRatio(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed, const Eigen::MatrixXi& F) {
+  checkSameVertices("volumeRatio", rest, deformed);
+  checkFaces("volumeRatio", F, rest.rows());
+  const double restVolume = volumeOf(rest, F);
+  const double diagonal = boundingBoxDiagonal(rest);
+  if (restVolume == 0.0 || !(std::abs(restVolume) >= 1e-12 * diagonal * diagonal * diagonal))
+    return std::numeric_limits<double>::quiet_NaN();
+  return volumeOf(deformed, F) / restVolume;
+}
+
+Eigen::VectorXi influenceCounts(const Eigen::MatrixXd& W, double threshold) {
+  Eigen::VectorXi counts = Eigen::VectorXi::Zero(W.rows());
+  for (Eigen::Index k = 0; k < W.cols(); ++k)  // column by column: W is column-major
+    for (Eigen::Index i = 0; i < W.rows(); ++i) counts(i) += W(i, k) > threshold ? 1 : 0;
+  return counts;
+}
+
+}  // namespace skinning
