@@ -19,7 +19,7 @@ Eigen::Vector3d moved(const SkeletonPose& pose, int b, const Eigen::Vector3d& x)
 }  // namespace
 
 TEST(BonePosing, AxesAreOrthonormalAndTheTwistAxisIsTheBone) {
-  const Skeleton s = twoBoneChain();
+  const Skeleton s = test::twoBoneChain();
   const BoneAxes axes = boneAxes(s, 1);
   EXPECT_NEAR((axes.twist - Eigen::Vector3d::UnitX()).norm(), 0, 1e-15);
   EXPECT_NEAR(axes.twist.dot(axes.bend), 0, 1e-15);
@@ -30,7 +30,7 @@ TEST(BonePosing, AxesAreOrthonormalAndTheTwistAxisIsTheBone) {
 }
 
 TEST(BonePosing, TwistSpinsAboutTheBoneAndBendSwingsTheTail) {
-  const Skeleton s = twoBoneChain();
+  const Skeleton s = test::twoBoneChain();
   std::vector<BoneRotation> edits(2);
   edits[1].twist = 90;
   PoseParameters p = PoseParameters::rest(2);
@@ -54,7 +54,7 @@ TEST(BonePosing, TwistSpinsAboutTheBoneAndBendSwingsTheTail) {
 }
 
 TEST(BonePosing, StressPoseTwistsThenBends) {
-  const Skeleton s = twoBoneChain();
+  const Skeleton s = test::twoBoneChain();
   const auto angle = [&](double t) {
     return Eigen::AngleAxisd(stressPose(s, 1, t).local[1]).angle() * 180 / M_PI;
   };
