@@ -4,7 +4,7 @@ find_package(GIF REQUIRED)
 set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
 add_library(skinning_viewer_lib STATIC main_window.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp)
+  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -36,4 +36,12 @@ if(SKINNING_BUILD_TESTS)
   else()
     message(WARNING "xvfb-run not found: the viewer tests are not registered")
   endif()
+endif()
+
+# bench_viewer_frame: the viewer's per-frame CPU work (deform, colors, vertex buffer).
+if(SKINNING_BUILD_BENCHMARKS)
+  add_executable(bench_viewer_frame bench_viewer_frame.cpp)
+  target_link_libraries(bench_viewer_frame PRIVATE skinning_viewer_lib benchmark::benchmark)
+  target_compile_definitions(bench_viewer_frame PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")
+  add_dependencies(bench_viewer_frame skinning_all_plugins)
 endif()

@@ -124,7 +124,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
     case ColorMode::Edges:
       title = "edge-length distortion max |l/l0 - 1|";
       for (std::size_t i = 0; i < count; ++i)
-        if (in.views[i].V) values[i] = vertexEdgeDistortion(rest.V, *in.views[i].V, rest.F);
+        if (in.views[i].V) values[i] = in.edgeMeter ? (*in.edgeMeter)(*in.views[i].V)
+                                                    : vertexEdgeDistortion(rest.V, *in.views[i].V, rest.F);
       break;
   }
 
@@ -140,7 +141,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
     if (!(hi > 0)) hi = diverging ? 1e-6 : (in.mode == ColorMode::Difference ? 1e-9 * std::max(diagonal, 1e-300) : 1);
     if (diverging) lo = -hi;
   }
-  const bool closed = (in.mode == ColorMode::Area || in.mode == ColorMode::Edges) && isClosedSurface(rest.F);
+  const bool measuresVolume = in.mode == ColorMode::Area || in.mode == ColorMode::Edges;
+  const bool closed = measuresVolume && (in.closed ? *in.closed : isClosedSurface(rest.F));
   for (std::size_t i = 0; i < count; ++i) {
     if (!values[i].size()) continue;
     out[i].colors = scalarColors(values[i], lo, hi, diverging);

@@ -24,6 +24,7 @@
 
 #include "mesh_view.h"
 #include "skinning/mesh.h"
+#include "skinning/metrics.h"
 
 namespace skinning::gui {
 
@@ -66,6 +67,12 @@ struct ColoringInput {
   QString referenceName = "view 1";
   int bone = 0;
   ColorRange range;
+  // Whether rest->F is a closed surface (isClosedSurface), which decides if the
+  // volume is reported; computed here when unset (hosts compute it once per mesh).
+  std::optional<bool> closed;
+  // For the edges mode: the rest edge lengths of rest->F, found once per mesh;
+  // computed here when null.
+  const EdgeDistortionMeter* edgeMeter = nullptr;
 };
 
 // Colors every view. The resulting ranges are in each legend (lo, hi).

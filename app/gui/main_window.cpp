@@ -42,6 +42,7 @@
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/output_file.h"
+#include "skinning/metrics.h"
 
 namespace skinning::gui {
 
@@ -730,6 +731,8 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     cache_ = std::make_shared<StageCache>();
     poseFileAnimation_.reset();
     inspectedVertex_ = -1;
+    closedSurface_.reset();
+    edgeMeter_.reset();
   }
   settings_.dataset = dir;
   const Character& c = *character_;
@@ -1266,6 +1269,10 @@ void MainWindow::refreshFrame() {
   input.rest = &c.mesh;
   input.bone = boneSpin_->value();
   input.range = {fixedRangeCheck_->isChecked(), rangeLoSpin_->value(), rangeHiSpin_->value()};
+  if (!closedSurface_) closedSurface_ = isClosedSurface(c.mesh.F);
+  input.closed = closedSurface_;
+  if (input.mode == ColorMode::Edges && !edgeMeter_) edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
+  input.edgeMeter = edgeMeter_.get();
   QString truthName;
   const Eigen::MatrixXd* truth = referenceCombo_->currentText() == "truth" ? groundTruth(&truthName) : nullptr;
   if (truth) {

@@ -176,6 +176,8 @@ class MainWindow : public QMainWindow {
   std::vector<ViewColoring> colorings_;
   std::vector<Eigen::MatrixXd> frameV_;  // the last frame of each view (empty where it failed)
   int inspectedVertex_ = -1;
+  std::optional<bool> closedSurface_;  // of the character's mesh, computed once
+  std::unique_ptr<EdgeDistortionMeter> edgeMeter_;  // its rest edge lengths, once
   FrameTiming timing_;
   QTimer timer_;
   QElapsedTimer clock_;

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 
-#include "skinning/mesh.h"
 
 namespace skinning::gui {
 
@@ -143,27 +142,7 @@ MeshView::~MeshView() {
 
 void MeshView::fill(Buffers& b, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd* C,
                     const Eigen::Vector3f& uniformColor) {
-  // Faces that index past V would make the GPU read outside the buffer: draw nothing.
-  if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows() || F.cols() != 3 || V.cols() != 3)) {
-    b.data.clear();
-    b.triangles.clear();
-    b.dirty = true;
-    return;
-  }
-  const Eigen::MatrixXd N = vertexNormals(V, F);  // the mesh deforms every frame
-  b.data.resize(static_cast<std::size_t>(V.rows()) * 9);
-  const bool colored = C && C->rows() == V.rows();
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    float* d = &b.data[static_cast<std::size_t>(i) * 9];
-    for (int k = 0; k < 3; ++k) {
-      d[k] = static_cast<float>(V(i, k));
-      d[3 + k] = static_cast<float>(N(i, k));
-      d[6 + k] = colored ? static_cast<float>((*C)(i, k)) : uniformColor[k];
-    }
-  }
-  if (b.triangles.size() != static_cast<std::size_t>(F.size())) b.triangles.resize(static_cast<std::size_t>(F.size()));
-  for (Eigen::Index f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) b.triangles[static_cast<std::size_t>(3 * f + k)] = static_cast<unsigned>(F(f, k));
+  fillVertexBuffer(V, F, C, uniformColor, b.cpu);
   b.dirty = true;
 }
 
@@ -224,10 +203,10 @@ void MeshView::initializeGL() {
 void MeshView::upload(Buffers& b) {
   if (!b.dirty) return;
   b.vertices.bind();
-  b.vertices.allocate(b.data.data(), static_cast<int>(b.data.size() * sizeof(float)));
+  b.vertices.allocate(b.cpu.data.data(), static_cast<int>(b.cpu.data.size() * sizeof(float)));
   b.indices.bind();
-  b.indices.allocate(b.triangles.data(), static_cast<int>(b.triangles.size() * sizeof(unsigned)));
-  b.indexCount = static_cast<int>(b.triangles.size());
+  b.indices.allocate(b.cpu.triangles.data(), static_cast<int>(b.cpu.triangles.size() * sizeof(unsigned)));
+  b.indexCount = static_cast<int>(b.cpu.triangles.size());
   b.dirty = false;
 }
 

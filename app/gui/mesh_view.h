@@ -23,6 +23,8 @@
 
 #include <Eigen/Core>
 
+#include "vertex_buffer.h"
+
 namespace skinning::gui {
 
 // Everything that places the camera; saved in experiment files.
@@ -118,8 +120,7 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
     QOpenGLBuffer indices{QOpenGLBuffer::IndexBuffer};
     int indexCount = 0;
     bool dirty = false;
-    std::vector<float> data;  // interleaved position, normal, color
-    std::vector<unsigned> triangles;
+    VertexBuffer cpu;  // filled per frame, uploaded at the next paint
   };
   static void fill(Buffers& b, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd* C,
                    const Eigen::Vector3f& uniformColor);

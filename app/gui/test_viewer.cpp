@@ -834,6 +834,56 @@ TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
   EXPECT_EQ(dir.files().size(), 2u) << "no temporary files left";
 }
 
+// --size is the picture's size; an experiment file gives the same picture as
+// the flags that describe the same state; bad experiment files name the key.
+TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
+  ScratchFolder dir;
+  const std::vector<std::string> flags = {kDefault,   "--deformer", "rigid",  "--compare", "rigid", "--color",
+                                          "difference", "--bone",  "2",      "--twist",   "60",    "--pose",
+                                          "rest",       "--size",  "640x360", "--screenshot", (dir / "flags.png").string()};
+  RunResult r = runViewer(flags);
+  ASSERT_EQ(r.exitCode, 0) << describe(flags, r);
+  std::ofstream(dir / "experiment.json") << R"({"version": 1, "character": ")" << kDefault << R"(",
+    "views": [{"handles": {"name": "file"}, "deformer": {"name": "rigid"}}, {"deformer": {"name": "rigid"}}],
+    "color": {"mode": "difference", "bone": 2},
+    "pose": {"source": "rest", "bones": [{"bone": 2, "twist": 60}]}})";
+  const std::vector<std::string> experiment = {"--experiment", (dir / "experiment.json").string(), "--size", "640x360",
+                                               "--screenshot", (dir / "experiment.png").string()};
+  r = runViewer(experiment);
+  ASSERT_EQ(r.exitCode, 0) << describe(experiment, r);
+  QImage a, b;
+  ASSERT_TRUE(a.load(QString::fromStdString((dir / "flags.png").string())));
+  ASSERT_TRUE(b.load(QString::fromStdString((dir / "experiment.png").string())));
+  EXPECT_EQ(a.size(), QSize(640, 360));
+  EXPECT_EQ(a, b);
+
+  std::ofstream(dir / "bad.json") << R"({"views": [{"deformer": {"name": 7}}]})";
+  r = runViewer({"--experiment", (dir / "bad.json").string(), "--screenshot", (dir / "bad.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("views[0].deformer.name"), std::string::npos) << r.output;
+  r = runViewer({"--experiment", (dir / "experiment.json").string(), "--deformer", "lbs", "--screenshot",
+                 (dir / "x.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("cannot be combined with --experiment"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+// --record FILE.mp4 encodes with ffmpeg, all or nothing.
+TEST(ViewerCommandLine, RecordsMp4WithFfmpeg) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+  ScratchFolder dir;
+  const std::vector<std::string> record =
+      fast({"--frames", "6", "--record", (dir / "anim.mp4").string()});
+  const RunResult r = runViewer(record);
+  ASSERT_EQ(r.exitCode, 0) << describe(record, r);
+  const std::string mp4 = readFile(dir / "anim.mp4");
+  ASSERT_GT(mp4.size(), 100u);
+  EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "an ISO media file";
+  EXPECT_EQ(dir.files().size(), 1u) << "no partial file left";
+}
+
 TEST(ViewerCommandLine, ScreenshotToAFullDeviceFails) {
   const std::vector<std::string> args = fast({"--screenshot", "/dev/full"});
   const RunResult r = runViewer(args);

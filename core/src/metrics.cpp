@@ -49,10 +49,6 @@ void checkFaces(const char* function, const Eigen::MatrixXi& F, Eigen::Index ver
 
 Eigen::Vector3d position(const Eigen::MatrixXd& V, int i) { return {V(i, 0), V(i, 1), V(i, 2)}; }
 
-double doubleArea(const Eigen::MatrixXd& V, int i0, int i1, int i2) {
-  const Eigen::Vector3d p0 = position(V, i0);
-  return (position(V, i1) - p0).cross(position(V, i2) - p0).norm();
-}
 
 // Sum of det(v0, v1, v2) / 6 over the triangles; F already checked against V.
 double volumeOf(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
@@ -105,9 +101,13 @@ Eigen::VectorXd vertexAreaChange(const Eigen::MatrixXd& rest, const Eigen::Matri
   // One-ring areas, doubled (the factor cancels in the ratio).
   Eigen::VectorXd restArea = Eigen::VectorXd::Zero(rest.rows());
   Eigen::VectorXd deformedArea = Eigen::VectorXd::Zero(rest.rows());
+  const Eigen::Matrix3Xd R = rest.transpose(), D = deformed.transpose();  // contiguous vertices
+  auto doubleAreaOf = [](const Eigen::Matrix3Xd& P, int i0, int i1, int i2) {
+    return (P.col(i1) - P.col(i0)).cross(P.col(i2) - P.col(i0)).norm();
+  };
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int i0 = F(f, 0), i1 = F(f, 1), i2 = F(f, 2);
-    const double a = doubleArea(rest, i0, i1, i2), b = doubleArea(deformed, i0, i1, i2);
+    const double a = doubleAreaOf(R, i0, i1, i2), b = doubleAreaOf(D, i0, i1, i2);
     for (const int i : {i0, i1, i2}) {
       restArea(i) += a;
       deformedArea(i) += b;
@@ -119,23 +119,49 @@ Eigen::VectorXd vertexAreaChange(const Eigen::MatrixXd& rest, const Eigen::Matri
   return change;
 }
 
-Eigen::VectorXd vertexEdgeDistortion(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
-                                     const Eigen::MatrixXi& F) {
-  checkSameVertices("vertexEdgeDistortion", rest, deformed);
+EdgeDistortionMeter::EdgeDistortionMeter(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& F)
+    : vertexCount_(rest.rows()) {
+  checkPositions("vertexEdgeDistortion", "rest", rest);
   checkFaces("vertexEdgeDistortion", F, rest.rows());
-  Eigen::VectorXd distortion = Eigen::VectorXd::Zero(rest.rows());
-  // Each interior edge is seen from both of its triangles; the maximum does not mind.
+  std::vector<std::pair<int, int>> all;
+  all.reserve(static_cast<std::size_t>(3 * F.rows()));
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int i = F(f, k), j = F(f, (k + 1) % 3);
-      const double l0 = (position(rest, i) - position(rest, j)).norm();
-      if (l0 == 0.0) continue;
-      const double l = (position(deformed, i) - position(deformed, j)).norm();
-      const double r = std::abs(l - l0) / l0;  // |l / l0 - 1|, without rounding l / l0 first
-      raise(distortion(i), r);
-      raise(distortion(j), r);
+      if (i != j) all.emplace_back(std::min(i, j), std::max(i, j));
     }
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  for (const auto& [i, j] : all) {
+    const double l0 = (rest.row(i) - rest.row(j)).norm();
+    if (l0 == 0.0) continue;  // no length to compare with
+    edges_.emplace_back(i, j);
+    restLength_.push_back(l0);
+    inverseRestLength_.push_back(1.0 / l0);
+  }
+}
+
+Eigen::VectorXd EdgeDistortionMeter::operator()(const Eigen::MatrixXd& deformed) const {
+  checkPositions("vertexEdgeDistortion", "deformed", deformed);
+  if (deformed.rows() != vertexCount_)
+    throw Error("vertexEdgeDistortion: rest and deformed have different vertex counts (" +
+                std::to_string(vertexCount_) + " and " + std::to_string(deformed.rows()) + ")");
+  Eigen::VectorXd distortion = Eigen::VectorXd::Zero(vertexCount_);
+  const Eigen::Matrix3Xd D = deformed.transpose();  // contiguous vertices (V is column-major)
+  for (std::size_t e = 0; e < edges_.size(); ++e) {
+    const auto [i, j] = edges_[e];
+    const double l0 = restLength_[e];
+    const double r = std::abs((D.col(i) - D.col(j)).norm() - l0) * inverseRestLength_[e];  // |l / l0 - 1|
+    raise(distortion(i), r);
+    raise(distortion(j), r);
+  }
   return distortion;
+}
+
+Eigen::VectorXd vertexEdgeDistortion(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
+                                     const Eigen::MatrixXi& F) {
+  checkSameVertices("vertexEdgeDistortion", rest, deformed);
+  return EdgeDistortionMeter(rest, F)(deformed);
 }
 
 double signedVolume(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {

@@ -11,6 +11,9 @@
 // The functions taking positions or triangles throw Error (naming the function)
 // for matrices of the wrong shape and for an index of F outside [0, #V) (naming
 // the face and the index). Matrices without rows may have any number of columns.
+#include <utility>
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace skinning {
@@ -47,6 +50,22 @@ Eigen::VectorXd vertexAreaChange(const Eigen::MatrixXd& rest, const Eigen::Matri
 // rest, deformed  #V x 3; F  #F x 3. Returns #V; vertices in no triangle get 0.
 Eigen::VectorXd vertexEdgeDistortion(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
                                      const Eigen::MatrixXi& F);
+
+// The same measure for many frames of one mesh: the undirected edges of F
+// (each once) and their rest lengths are found at construction (O(#F log #F)),
+// so a frame costs one length per edge. rest #V x 3, F #F x 3 (Error as above).
+class EdgeDistortionMeter {
+ public:
+  EdgeDistortionMeter(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& F);
+  // deformed: #V x 3 (Error otherwise). Returns #V, equal to vertexEdgeDistortion(rest, deformed, F).
+  Eigen::VectorXd operator()(const Eigen::MatrixXd& deformed) const;
+  Eigen::Index vertexCount() const { return vertexCount_; }
+
+ private:
+  Eigen::Index vertexCount_ = 0;
+  std::vector<std::pair<int, int>> edges_;  // i < j, rest length > 0
+  std::vector<double> restLength_, inverseRestLength_;
+};
 
 // Signed volume enclosed by the triangles (divergence theorem, sum over the
 // triangles of det(v0, v1, v2) / 6): positive for a closed surface with

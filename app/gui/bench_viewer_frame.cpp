@@ -1,0 +1,157 @@
+// The viewer's per-frame CPU work on context-aware (18k vertices, 28 bones),
+// reference handles, harmonic weights, through the real plugin modules
+// (PluginManager, as the viewer loads them), single thread. Run with
+// --benchmark_repetitions=5 --benchmark_report_aggregates_only=true.
+//
+//   BM_ViewerDeform/<deformer>      sample the animation, forward kinematics, Session::deform
+//   BM_ViewerColors/<mode>          colorViews for one view (legend and readout included);
+//                                   difference compares with a second, DQS view
+//   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
+//   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
+//
+// Draw time (GPU upload and draw calls) is measured by the window itself
+// (FrameTiming::draw, shown in the timing line) since it needs a GL context.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "color_modes.h"
+#include "skinning/error.h"
+#include "skinning/metrics.h"
+#include "skinning/plugin/plugin_manager.h"
+#include "skinning/session.h"
+#include "vertex_buffer.h"
+
+namespace {
+
+using namespace skinning;
+
+struct Fixture {
+  PluginManager plugins;
+  std::unique_ptr<Session> lbs, dqs;
+  double duration = 1;
+  bool closed = false;
+  std::unique_ptr<EdgeDistortionMeter> edgeMeter;
+};
+
+Fixture* fixture() {
+  static std::unique_ptr<Fixture> f;
+  static bool tried = false;
+  if (tried) return f.get();
+  tried = true;
+  const char* env = std::getenv("SKINNING_SHARED_DATA");
+  const std::filesystem::path dir =
+      std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / "context-aware";
+  if (!std::filesystem::exists(dir / "rest.obj")) return nullptr;
+  setWarningSink([](const std::string&) {});
+  auto p = std::make_unique<Fixture>();
+  p->plugins.loadDefaultPaths();
+  const Registry& r = p->plugins.registry();
+  if (!r.deformers.find("lbs") || !r.deformers.find("dqs") || !r.weightSolvers.find("harmonic")) return nullptr;
+  p->lbs = std::make_unique<Session>(r, Character::load(dir));
+  p->lbs->selectHandles({"file", {}});
+  p->lbs->solveWeights({"harmonic", {}});
+  p->lbs->bindDeformer({"lbs", {}});
+  p->dqs = std::make_unique<Session>(r, p->lbs->character());
+  p->dqs->setHandles(p->lbs->handles());
+  p->dqs->setWeights(p->lbs->weights());
+  p->dqs->bindDeformer({"dqs", {}});
+  p->duration = p->lbs->character().animation->defaultDuration();
+  p->closed = isClosedSurface(p->lbs->character().mesh.F);
+  p->edgeMeter = std::make_unique<EdgeDistortionMeter>(p->lbs->character().mesh.V, p->lbs->character().mesh.F);
+  f = std::move(p);
+  return f.get();
+}
+
+Session& session(Fixture& f, const std::string& deformer) { return deformer == "dqs" ? *f.dqs : *f.lbs; }
+
+// One frame of the animation at the i-th of 30 instants.
+void deformAt(Fixture& f, Session& s, int i, Eigen::MatrixXd& V) {
+  const Character& c = s.character();
+  s.deform(forwardKinematics(c.skeleton, c.animation->sample(f.duration * (i % 30) / 29.0, f.duration)), V);
+}
+
+std::vector<gui::ViewColoring> colors(Fixture& f, Session& s, gui::ColorMode mode, const Eigen::MatrixXd& V,
+                                      const Eigen::MatrixXd& other) {
+  gui::ColoringInput input;
+  input.mode = mode;
+  input.rest = &s.character().mesh;
+  input.bone = 3;
+  input.closed = f.closed;  // once per mesh, as the window does
+  input.edgeMeter = f.edgeMeter.get();
+  input.views.push_back({&V, &s.handles(), &s.weights()});
+  if (mode == gui::ColorMode::Difference) input.views.push_back({&other, &f.dqs->handles(), &f.dqs->weights()});
+  return gui::colorViews(input);
+}
+
+void BM_ViewerDeform(benchmark::State& state, const std::string& deformer) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Eigen::MatrixXd V;
+  int i = 0;
+  for (auto _ : state) deformAt(*f, session(*f, deformer), i++, V);
+}
+
+void BM_ViewerColors(benchmark::State& state, gui::ColorMode mode) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Eigen::MatrixXd V, other;
+  deformAt(*f, *f->lbs, 15, V);
+  deformAt(*f, *f->dqs, 15, other);
+  for (auto _ : state) benchmark::DoNotOptimize(colors(*f, *f->lbs, mode, V, other));
+}
+
+void BM_ViewerFill(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Eigen::MatrixXd V;
+  deformAt(*f, *f->lbs, 15, V);
+  const Eigen::MatrixXd C = Eigen::MatrixXd::Constant(V.rows(), 3, 0.5);
+  gui::VertexBuffer buffer;
+  for (auto _ : state) gui::fillVertexBuffer(V, f->lbs->character().mesh.F, &C, {0.8f, 0.8f, 0.8f}, buffer);
+}
+
+void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Session& s = session(*f, deformer);
+  Eigen::MatrixXd V, other;
+  deformAt(*f, *f->dqs, 15, other);
+  gui::VertexBuffer buffer;
+  int i = 0;
+  for (auto _ : state) {
+    deformAt(*f, s, i++, V);
+    const std::vector<gui::ViewColoring> c = colors(*f, s, mode, V, other);
+    gui::fillVertexBuffer(V, s.character().mesh.F, &c.front().colors, {0.8f, 0.8f, 0.8f}, buffer);
+  }
+}
+
+const int registered = [] {
+  using gui::ColorMode;
+  const std::pair<const char*, ColorMode> modes[] = {{"shading", ColorMode::Shading},
+                                                     {"weights", ColorMode::Weights},
+                                                     {"bones", ColorMode::Bones},
+                                                     {"difference", ColorMode::Difference},
+                                                     {"area", ColorMode::Area},
+                                                     {"edges", ColorMode::Edges}};
+  for (const char* deformer : {"lbs", "dqs"})
+    benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
+        ->Unit(benchmark::kMillisecond);
+  for (const auto& [name, mode] : modes)
+    benchmark::RegisterBenchmark((std::string("BM_ViewerColors/") + name).c_str(), BM_ViewerColors, mode)
+        ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
+  for (const char* deformer : {"lbs", "dqs"})
+    for (const auto& [name, mode] : modes)
+      benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,
+                                   deformer, mode)
+          ->Unit(benchmark::kMillisecond);
+  return 0;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
