@@ -21,12 +21,12 @@ Legend boneLegend(const QString& title, Eigen::Index bones) {
   return legend;
 }
 
-Legend barLegend(const QString& title, double lo, double hi, bool diverging) {
+Legend barLegend(const QString& title, double lo, double hi, Ramp ramp) {
   Legend legend;
   legend.title = title;
   legend.lo = lo;
   legend.hi = hi;
-  legend.colors = rampSamples(diverging);
+  legend.colors = rampSamples(ramp);
   return legend;
 }
 
@@ -68,6 +68,7 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   // Per-view scalar fields of the continuous modes, then one shared range.
   std::vector<Eigen::VectorXd> values(count);
   bool diverging = false;
+  Ramp ramp = Ramp::Error;  // zero light: measures of what went wrong
   QString title;
   switch (in.mode) {
     case ColorMode::Shading:
@@ -97,12 +98,14 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
       }
       return out;
     case ColorMode::Weights:
+      ramp = Ramp::Sequential;  // as the course's weight figures
       title = QString("weight of bone %1").arg(in.bone);
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].weights && in.views[i].weights->rows() == n && in.bone < in.views[i].weights->cols())
           values[i] = in.views[i].weights->col(in.bone);
       break;
     case ColorMode::Influences:
+      ramp = Ramp::Sequential;
       title = "influences per vertex (w > 1e-6)";
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].weights && in.views[i].weights->rows() == n)
@@ -118,6 +121,7 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
     case ColorMode::Area:
       title = "area change vs rest (ratio - 1)";
       diverging = true;
+      ramp = Ramp::Diverging;
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].V) values[i] = vertexAreaChange(rest.V, *in.views[i].V, rest.F);
       break;
@@ -145,8 +149,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   const bool closed = measuresVolume && (in.closed ? *in.closed : isClosedSurface(rest.F));
   for (std::size_t i = 0; i < count; ++i) {
     if (!values[i].size()) continue;
-    out[i].colors = scalarColors(values[i], lo, hi, diverging);
-    out[i].legend = barLegend(title, lo, hi, diverging);
+    out[i].colors = scalarColors(values[i], lo, hi, ramp);
+    out[i].legend = barLegend(title, lo, hi, ramp);
     const Eigen::VectorXd& v = values[i];
     switch (in.mode) {
       case ColorMode::Difference: {

@@ -11,6 +11,9 @@
 //   bones       bone colors blended by the weights (legend: bone numbers)
 //   difference  per-vertex distance to the reference (view 1 or the ground
 //               truth); RMS / max in units and in % of the rest diagonal
+// Measures of error (difference, edges) use a ramp that is light at zero, the
+// signed area change a blue-white-red one, weights and influences the course's
+// dark-to-yellow ramp.
 //   area        local area change against the rest shape (one-ring area ratio - 1)
 //   edges       edge-length distortion max |l/l0 - 1| over a vertex's edges
 //   influences  number of weights above 1e-6 per vertex

@@ -45,9 +45,27 @@ Eigen::RowVector3d divergingColor(double s) {
   return interpolate(stops, s);
 }
 
+Eigen::RowVector3d errorColor(double s) {
+  static const Eigen::RowVector3d stops[] = {
+      {0.90, 0.90, 0.92}, {0.99, 0.85, 0.35}, {0.96, 0.50, 0.15}, {0.80, 0.12, 0.10}, {0.40, 0.02, 0.08}};
+  return interpolate(stops, s);
+}
+
+Eigen::RowVector3d rampColor(Ramp ramp, double s) {
+  switch (ramp) {
+    case Ramp::Diverging:
+      return divergingColor(s);
+    case Ramp::Error:
+      return errorColor(s);
+    case Ramp::Sequential:
+      break;
+  }
+  return rampColor(s);
+}
+
 Eigen::MatrixXd weightColors(const Eigen::VectorXd& w) { return scalarColors(w, 0.0, 1.0); }
 
-Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, bool diverging) {
+Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, Ramp ramp) {
   Eigen::MatrixXd C(values.size(), 3);
   const double span = hi > lo ? hi - lo : 1.0;
   for (Eigen::Index i = 0; i < values.size(); ++i) {
@@ -56,7 +74,7 @@ Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi
       continue;
     }
     const double s = (values(i) - lo) / span;
-    C.row(i) = diverging ? divergingColor(s) : rampColor(s);
+    C.row(i) = rampColor(ramp, s);
   }
   return C;
 }
@@ -74,11 +92,11 @@ QColor toQColor(const Eigen::RowVector3d& c) {
                           static_cast<float>(std::clamp(c(2), 0.0, 1.0)));
 }
 
-std::vector<QColor> rampSamples(bool diverging, int samples) {
+std::vector<QColor> rampSamples(Ramp ramp, int samples) {
   std::vector<QColor> colors;
   for (int i = 0; i < samples; ++i) {
     const double s = samples > 1 ? double(i) / (samples - 1) : 0.0;
-    colors.push_back(toQColor(diverging ? divergingColor(s) : rampColor(s)));
+    colors.push_back(toQColor(rampColor(ramp, s)));
   }
   return colors;
 }

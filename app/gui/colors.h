@@ -17,17 +17,24 @@ Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone = -1);
 Eigen::RowVector3d rampColor(double s);
 // The diverging ramp (blue, white, red) at s in [0, 1] (clamped); 0.5 is white.
 Eigen::RowVector3d divergingColor(double s);
+// The error ramp (light gray, yellow, orange, red, dark red) at s in [0, 1]:
+// zero is light, so the shape stays readable where nothing differs.
+Eigen::RowVector3d errorColor(double s);
+
+// Which ramp a scalar field is drawn with.
+enum class Ramp { Sequential, Diverging, Error };
+Eigen::RowVector3d rampColor(Ramp ramp, double s);
 // One weight function w_k (#V) on the sequential ramp over [0, 1].
 Eigen::MatrixXd weightColors(const Eigen::VectorXd& w);
 // values (#V) mapped linearly from [lo, hi] to a ramp (values outside are clamped;
-// NaN is drawn gray). diverging: the blue-white-red ramp (white at the middle of the range).
-Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, bool diverging = false);
+// NaN is drawn gray).
+Eigen::MatrixXd scalarColors(const Eigen::VectorXd& values, double lo, double hi, Ramp ramp = Ramp::Sequential);
 // Weights blended with the bone colors: C = W * palette.
 Eigen::MatrixXd blendedBoneColors(const Eigen::MatrixXd& W);
 Eigen::MatrixXd uniformColors(Eigen::Index n);
 
 // `samples` colors of a ramp from 0 to 1, for a legend's bar.
-std::vector<QColor> rampSamples(bool diverging, int samples = 64);
+std::vector<QColor> rampSamples(Ramp ramp, int samples = 64);
 QColor toQColor(const Eigen::RowVector3d& c);
 
 }  // namespace skinning::gui

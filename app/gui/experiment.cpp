@@ -181,6 +181,7 @@ ViewerSettings readExperiment(const QString& path) {
     camera.number("yaw", c.yaw, -1e6, 1e6);
     camera.number("pitch", c.pitch, -89, 89);
     camera.boolean("orthographic", c.orthographic);
+    camera.number("zoom", s.zoom, 1e-3, 1e3);
     if (camera.has("center")) {
       s.camera = c;
     } else {

@@ -16,7 +16,8 @@
 //             "time": 0.5, "duration": 2, "pose_file": "pose.dmat",
 //             "bones": [{"bone": 3, "twist": 90, "bend": 0, "side": 0}]},
 //    "truth": "mesh.obj", "obj": "shown.obj",
-//    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false},
+//    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
+//               "zoom": 1},                   // zoom: without center/distance, closer than the framing
 //    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true}}
 // Relative paths are relative to the experiment file's folder.
 #include <QString>
@@ -61,6 +62,7 @@ struct ViewerSettings {
   std::optional<CameraState> camera;  // unset: framed to the character
   double yaw = 0, pitch = 10;         // used when camera is unset
   bool orthographic = false;
+  double zoom = 1.0;                  // > 1 moves the framed camera closer (distance / zoom)
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
   // The character of `dataset`, if the host loaded it already (to check its

@@ -44,9 +44,9 @@ constexpr const char* kUsage =
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
     "       [--no-skeleton] [--skeleton-behind] [--no-mesh] [--wireframe] [--flat]\n"
-    "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--ortho]\n"
+    "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
-    "       [--screenshot FILE.png | --record FILE.gif|FILE.mp4 [--frames N]]\n"
+    "       [--screenshot FILE.png [--window] | --record FILE.gif|FILE.mp4 [--frames N]]\n"
     "\n"
     "DIR: a character folder (default: the project's data/default). --bone K in [0, bones - 1];\n"
     "--duration D in [0.1, 600] s (default: the animation's); --time T in [0, D]; --pitch in [-89, 89];\n"
@@ -54,7 +54,8 @@ constexpr const char* kUsage =
     "(default 48). --twist/--bend/--side rotate bone --bone about its own axes (degrees), on top of the pose.\n"
     "--experiment loads a state saved by the viewer (File > Save experiment); only --screenshot, --record,\n"
     "--frames and --size may be given with it. With --screenshot or --record the viewer renders and exits\n"
-    "(under xvfb-run without a display); .mp4 needs ffmpeg.\n";
+    "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
+    "(controls included) at --size.\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -120,7 +121,7 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 const std::vector<std::string> kStateOptions = {
     "handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
     "color", "reference", "range", "overlay", "bone", "pose", "twist", "bend", "side", "no-skeleton",
-    "skeleton-behind", "no-mesh", "wireframe", "flat", "duration", "time", "yaw", "pitch", "distance", "target",
+    "skeleton-behind", "no-mesh", "wireframe", "flat", "duration", "time", "yaw", "pitch", "distance", "target", "zoom",
     "ortho", "obj", "truth", "animation"};
 
 // Builds the settings from the arguments and checks every option that does not
@@ -205,6 +206,10 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (settings.pitch < -kMaxPitch || settings.pitch > kMaxPitch)
       throw Error("--pitch " + formatNumber(settings.pitch) + " is outside [-89, 89] degrees");
     settings.orthographic = args.has("ortho");
+    if (args.has("zoom")) {
+      settings.zoom = args.number("zoom", 1.0);
+      if (!(settings.zoom >= 1e-3 && settings.zoom <= 1e3)) throw Error("--zoom must lie in [0.001, 1000]");
+    }
     if (args.has("target") || args.has("distance")) {
       gui::CameraState camera;
       camera.yaw = settings.yaw;
@@ -308,6 +313,7 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
 
   gui::MainWindow window(plugins, settings);
   const QSize size = args.value("size") ? parseSize(*args.value("size")) : QSize();
+  if (args.has("window") && size.isValid()) window.resize(size);
   window.show();
   if (!screenshot && !record) return app.exec();
 
@@ -318,7 +324,8 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     throw Error(what + window.lastError().toStdString());
   }
   if (screenshot) {
-    const QImage image = window.renderAt(settings.time, size);
+    QImage image = window.renderAt(settings.time, args.has("window") ? QSize() : size);
+    if (args.has("window")) image = window.grabWindow();
     checkFrame(window, image, settings.time);
     gui::writePng(image, *screenshot);
     std::cout << "wrote " << *screenshot << " (" << image.width() << "x" << image.height() << ")\n";
@@ -360,8 +367,8 @@ int main(int argc, char** argv) {
         argc, argv, 1,
         {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
          "color", "reference", "range", "bone", "pose", "twist", "bend", "side", "duration", "time", "yaw", "pitch",
-         "distance", "target", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment"},
-        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho"});
+         "distance", "target", "zoom", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment"},
+        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

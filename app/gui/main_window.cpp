@@ -18,6 +18,7 @@
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenuBar>
+#include <QStatusBar>
 #include <QPainter>
 #include <QPointer>
 #include <QPlainTextEdit>
@@ -167,6 +168,7 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   main->setStretchFactor(1, 1);
   setCentralWidget(main);
   buildMenus();
+  statusBar()->addPermanentWidget(timingLabel_);
   resize(1400, 860);
   qApp->installEventFilter(new SpaceFilter(this, [this] { playButton_->toggle(); }));
 
@@ -371,7 +373,8 @@ QWidget* MainWindow::buildControls() {
   auto* scroll = new QScrollArea;
   scroll->setWidget(panel);
   scroll->setWidgetResizable(true);
-  scroll->setMinimumWidth(360);
+  scroll->setMinimumWidth(430);
+  scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
   return scroll;
 }
 
@@ -496,7 +499,6 @@ QWidget* MainWindow::buildAnimationBar() {
   layout->addWidget(speedSpin_);
   layout->addWidget(durationSpin_);
   layout->addWidget(loopCheck_);
-  layout->addWidget(timingLabel_);
   connect(playButton_, &QPushButton::toggled, this, [this](bool on) {
     playButton_->setText(on ? "Pause" : "Play");
     if (on) {
@@ -670,13 +672,13 @@ void MainWindow::populateMethods() {
 int MainWindow::viewCount() const { return viewCountSpin_->value(); }
 
 void MainWindow::layoutViews() {
-  // 1-2 views side by side, 3-4 in a 2 x 2 grid; overlay shows view 1 only.
+  // 1-3 views side by side, 4 in a 2 x 2 grid; overlay shows view 1 only.
   const int n = overlayCheck_->isChecked() ? 1 : viewCount();
   for (MeshView* v : views_) viewGrid_->removeWidget(v);
   for (int i = 0; i < kMaxViews; ++i) {
     MeshView* v = views_[static_cast<std::size_t>(i)];
     const bool shown = i < n;
-    if (shown) viewGrid_->addWidget(v, n <= 2 ? 0 : i / 2, n <= 2 ? i : i % 2);
+    if (shown) viewGrid_->addWidget(v, n <= 3 ? 0 : i / 2, n <= 3 ? i : i % 2);
     v->setVisible(shown);
     viewTabs_->setTabEnabled(i, i < viewCount());
   }
@@ -801,15 +803,22 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     }
   }
   camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
+  if (!settings_.camera && settings_.zoom != 1.0) {
+    settings_.camera = camera_.state();
+    settings_.camera->yaw = settings_.yaw;
+    settings_.camera->pitch = settings_.pitch;
+    settings_.camera->distance = 0;
+  }
   if (settings_.camera) {
     // An experiment's or the command line's camera, applied once; a NaN center or
     // a zero distance keep the framed ones.
     CameraState state = *settings_.camera;
     const CameraState framed = camera_.state();
     if (!state.center.allFinite()) state.center = framed.center;
-    if (!(state.distance > 0)) state.distance = framed.distance;
+    if (!(state.distance > 0)) state.distance = framed.distance / std::max(1e-3, settings_.zoom);
     camera_.setState(state);
     settings_.camera.reset();
+    settings_.zoom = 1.0;
   }
   if (!settings_.poseFile.isEmpty()) {
     loadPoseFile(settings_.poseFile);
@@ -1462,8 +1471,8 @@ QImage MainWindow::renderAt(double t, const QSize& size) {
   refreshFrame();
   QApplication::processEvents();
   const int n = overlayCheck_->isChecked() ? 1 : viewCount();
-  // 1-2 views side by side, 3-4 in a 2 x 2 grid (as on screen).
-  const int columns = n <= 2 ? n : 2, rows = n <= 2 ? 1 : 2;
+  // 1-3 views side by side, 4 in a 2 x 2 grid (as on screen).
+  const int columns = n <= 3 ? n : 2, rows = n <= 3 ? 1 : 2;
   std::vector<QImage> images;
   for (int i = 0; i < n; ++i) {
     MeshView* view = views_[static_cast<std::size_t>(i)];
@@ -1494,6 +1503,18 @@ QImage MainWindow::renderAt(double t, const QSize& size) {
     y += images[static_cast<std::size_t>(r * columns)].height();
   }
   return all;
+}
+
+QImage MainWindow::grabWindow() {
+  QApplication::processEvents();
+  // QWidget::grab() leaves out what the views paint over OpenGL: draw their framebuffers over it.
+  QImage image = grab().toImage();
+  QPainter painter(&image);
+  for (MeshView* view : views_)
+    if (view->isVisible())
+      painter.drawImage(QRectF(view->mapTo(this, QPoint(0, 0)), view->size()), view->grabFramebuffer());
+  painter.end();
+  return image;
 }
 
 std::vector<QImage> MainWindow::renderFrames(int frames, const QSize& size) {

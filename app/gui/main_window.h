@@ -85,6 +85,9 @@ class MainWindow : public QMainWindow {
   // its widget size, or (size given) the whole picture at exactly `size` pixels.
   // A deformer that fails makes lastError() non-empty (hosts that write images check it).
   QImage renderAt(double t, const QSize& size = {});
+  // The whole window as it is on screen (controls, views with their captions and
+  // legends, log), e.g. for documentation.
+  QImage grabWindow();
   // True once a view's deformer failed on a frame (until the pipeline is rebuilt).
   bool frameFailed() const;
   double duration() const;

@@ -249,9 +249,11 @@ void MeshView::paintScene(int width, int height) {
     glEnable(GL_BLEND);
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
+    glDepthFunc(GL_LEQUAL);  // where both results coincide the tint shows too
     program_.setUniformValue("overrideColor", QVector4D(overlayColor_.redF(), overlayColor_.greenF(),
                                                         overlayColor_.blueF(), 0.45f));
     draw(overlay_);
+    glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
   }

@@ -226,7 +226,7 @@ TEST(ViewerComparison, DifferenceMapIsZeroAgainstItselfAndNotAgainstDqsAtATwist)
     window.renderAt(0.0);
     const gui::ViewColoring& same = window.coloring(1);
     EXPECT_EQ(same.max, 0.0);
-    const Eigen::RowVector3d zero = gui::rampColor(0.0);
+    const Eigen::RowVector3d zero = gui::errorColor(0.0);
     for (Eigen::Index i = 0; i < same.colors.rows(); ++i) ASSERT_LT((same.colors.row(i) - zero).norm(), 1e-12) << i;
     EXPECT_TRUE(same.readout.contains("RMS 0 (0%)")) << same.readout.toStdString();
   }

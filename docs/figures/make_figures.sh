@@ -69,4 +69,20 @@ gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --co
 gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
 # The project's own character (data/default): context from its generated examples.
 gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --duration 2 --frames 41
+
+# The viewer as a comparison instrument (docs/viewer.md): each picture is an
+# experiment file (docs/figures/experiments/), rendered headless at a fixed size;
+# the character comes from $data so SKINNING_SHARED_DATA is honoured.
+exp=$root/docs/figures/experiments
+experiment() {  # NAME DATASET EXPERIMENT [more viewer flags]
+  local name=$1 dataset=$2 file=$3; shift 3
+  xrun "$viewer" "$data/$dataset" --experiment "$exp/$file.json" "$@" --screenshot "$out/$name.png"
+}
+experiment viewer_window        cylinder      twist_lbs_dqs_perface --window --size 1500x950
+experiment viewer_twist_difference cylinder   twist_lbs_dqs_perface --size 1500x420
+experiment viewer_twist_area    cylinder      twist_area_change --size 1500x420
+experiment viewer_handles       hand          hand_handles_three_selectors --size 1500x480
+experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
+experiment viewer_context_truth context-aware context_example_truth --size 1500x480
+experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
 echo "figures written to $out"
