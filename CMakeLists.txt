@@ -17,15 +17,25 @@ option(SKINNING_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(SKINNING_BUILD_GUI "Build the Qt 6 viewer" ON)
 option(SKINNING_CORE_ONLY "Build only core and its tests (used for the sanitizer run)" OFF)
 
-# Everything lands in bin/ and bin/plugins so the executables find their plugins
-# next to them, in the build tree and after installation alike.
-set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
-set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(SKINNING_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/bin/plugins)
-set(SKINNING_SHARED_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
+# In the build tree everything lands in bin/ and bin/plugins, so the executables
+# find their plugins next to them. Installed (cmake --install, the .deb), plugins
+# go to <libdir>/skinning/plugins, found next to libskinning_core.so (see
+# PluginManager::defaultSearchPath). PROJECT_* rather than CMAKE_* paths, so the
+# framework also builds as a subproject (add_subdirectory / FetchContent).
+include(GNUInstallDirs)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(SKINNING_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/bin/plugins)
+set(SKINNING_PLUGIN_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/skinning/plugins)
+set(SKINNING_DATA_INSTALL_DIR ${CMAKE_INSTALL_DATADIR}/skinning/data)
+set(SKINNING_CMAKE_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/skinning)
+set(SKINNING_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder with the reference datasets (hand, cylinder, ...); tests skip when absent")
+# Installed executables and modules find libskinning_core.so in <prefix>/<libdir>.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
-list(APPEND CMAKE_MODULE_PATH ${CMAKE_SOURCE_DIR}/cmake)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(SkinningDependencies)
 include(SkinningPlugin)
 
@@ -46,3 +56,4 @@ endif()
 if(SKINNING_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
+include(SkinningInstall)

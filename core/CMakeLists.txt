@@ -29,11 +29,16 @@ add_library(skinning_core SHARED
   src/handle_claims.cpp
   src/bone_posing.cpp
   src/handle_comparison.cpp)
-target_include_directories(skinning_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(skinning_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+set_target_properties(skinning_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+add_library(skinning::core ALIAS skinning_core)
 # CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only.
 target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore CGAL::CGAL ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE
-  SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" _USE_MATH_DEFINES)
+  SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+  _USE_MATH_DEFINES)
 target_compile_options(skinning_core PRIVATE -Wall -Wextra)
 if(SKINNING_HAVE_CHOLMOD)
   target_link_libraries(skinning_core PRIVATE SuiteSparse::CHOLMOD)

@@ -4,5 +4,4 @@ target_link_libraries(skinning_arguments PUBLIC skinning_core)
 
 add_executable(skinning main.cpp progress.cpp)
 target_link_libraries(skinning PRIVATE skinning_core skinning_arguments)
-target_compile_definitions(skinning PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 add_dependencies(skinning skinning_all_plugins)

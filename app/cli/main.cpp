@@ -1,7 +1,11 @@
 // `skinning`: the command-line host. Every subcommand loads the plugins found at
 // run time (see core/include/skinning/plugin/plugin_manager.h) and drives a
 // skinning::Session; `skinning COMMAND --help` describes each one.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -395,11 +399,27 @@ int cmdWeights(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
+// The statistics printed after bind, to tell deform-time ones apart later.
+Statistics& lastBindStatistics() {
+  static Statistics statistics;
+  return statistics;
+}
+
 void printDeformerSummary(Session& session, const std::string& name) {
   std::cout << "deformer: " << name << " bound in " << std::fixed << std::setprecision(1) << session.bindMilliseconds()
             << " ms\n"
             << std::defaultfloat << std::setprecision(6);
-  printStatistics(session.deformer().statistics());
+  lastBindStatistics() = session.deformer().statistics();
+  printStatistics(lastBindStatistics());
+}
+
+// What the deformer measured on the last frame, when it differs from what it
+// reported after bind (deform-time statistics, e.g. a per-frame residual).
+void printDeformStatistics(Session& session) {
+  const Statistics afterRun = session.deformer().statistics();
+  if (afterRun.empty() || afterRun == lastBindStatistics()) return;
+  std::cout << "deformer statistics after the last frame:\n";
+  printStatistics(afterRun);
 }
 
 // Binds the deformer, reporting progress of a long bind.
@@ -452,6 +472,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     session.deform(pose, V);
     io::writeObj(args.required("out"), V, c.mesh.F);
     std::cout << "wrote " << args.required("out") << " deformed to the pose in " << *posePath << '\n';
+    printDeformStatistics(session);
     return 0;
   }
   const bool loop = args.has("loop");
@@ -467,6 +488,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     io::writeObj(args.required("out"), V, c.mesh.F);
     std::cout << "wrote " << args.required("out") << " at t = " << t << " s of " << duration << " s\n";
   }
+  printDeformStatistics(session);
   return 0;
 }
 
@@ -619,17 +641,37 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
-fs::path defaultCharacterDir() {
+// Runs the conformance suite (skinning-conformance, installed beside this
+// program) on the given plugin files only: every contract of their interfaces,
+// at the defaults and at every declared parameter corner. Weights for deformer
+// tests come from the harmonic plugin on the default search path. gtest options
+// (--gtest_filter=...) after `--` are passed on.
+int cmdTestPlugin(const Arguments& args, PluginManager&) {
+  if (args.positional().empty()) throw Error("name one or more plugin files (skinning_plugin_NAME.so)");
+  std::string files;
+  for (const auto& f : args.positional()) {
+    std::error_code ec;
+    if (!fs::is_regular_file(f, ec)) throw FileError(f, 0, "no such plugin file");
+    files += (files.empty() ? "" : ":") + fs::absolute(f).string();
+  }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  for (const fs::path& candidate :
-       {exe.parent_path() / "../share/skinning/default", fs::path(SKINNING_SOURCE_DATA_DIR) / "default"})
-    if (fs::exists(candidate / "rest.obj")) return candidate;
-  throw Error("default character not found (expected data/default/rest.obj in the source tree)");
+  const fs::path runner = exe.parent_path() / "skinning-conformance";
+  if (ec || !fs::exists(runner))
+    throw Error("skinning-conformance was not found beside " + exe.string() + " (build it or install the SDK)");
+  ::setenv("SKINNING_CONFORMANCE_PLUGIN_FILES", files.c_str(), 1);
+  std::vector<std::string> argvStrings = {runner.string()};
+  for (const auto& option : args.all("gtest")) argvStrings.push_back("--gtest_" + option);
+  std::vector<char*> argvPointers;
+  for (auto& a : argvStrings) argvPointers.push_back(a.data());
+  argvPointers.push_back(nullptr);
+  std::cout.flush();
+  ::execv(runner.c_str(), argvPointers.data());
+  throw Error("cannot run " + runner.string() + ": " + std::strerror(errno));
 }
 
 int cmdDemo(const Arguments& args, PluginManager& plugins) {
-  const fs::path dir = args.positional().empty() ? defaultCharacterDir() : fs::path(args.positional()[0]);
+  const fs::path dir = args.positional().empty() ? defaultCharacterPath() : fs::path(args.positional()[0]);
   const fs::path out = args.value("out-dir", "demo-output");
   io::checkWritableDirectory(out);
   const long long frames = frameCount(args, 24, 1);
@@ -784,6 +826,13 @@ std::vector<Command> commands() {
        {"animation", "out-dir", "rate"},
        {},
        cmdConvert},
+      {"test-plugin",
+       "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"
+       "  --gtest k=v is passed to the gtest runner as --gtest_k=v (e.g. --gtest filter=*Deformer*)",
+       "run the conformance suite on plugin files (every interface contract, defaults and parameter corners)",
+       {"gtest"},
+       {},
+       cmdTestPlugin},
       {"demo",
        "skinning demo [DIR] [--out-dir DIR] [--frames N]",
        "headless demo: every selector, harmonic weights, every deformer along the animation (default: data/default)",

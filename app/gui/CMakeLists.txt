@@ -11,7 +11,6 @@ target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR
 
 add_executable(skinning-viewer main.cpp)
 target_link_libraries(skinning-viewer PRIVATE skinning_viewer_lib skinning_arguments)
-target_compile_definitions(skinning-viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
 add_dependencies(skinning-viewer skinning_all_plugins)
 
 # GUI test: needs a display, so ctest runs it under xvfb-run (TOOLCHAIN.md). It
@@ -22,7 +21,7 @@ if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
-  target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${CMAKE_SOURCE_DIR}/data"
+  target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
     SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
   add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning_plugin_faulty)

@@ -134,9 +134,9 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       if (args.has(option)) throw Error("--" + option + " cannot be combined with --experiment (the file gives the state)");
     settings = gui::readExperiment(QString::fromStdString(*experiment));
     if (!args.positional().empty()) settings.dataset = QString::fromStdString(args.positional()[0]);
-    if (settings.dataset.isEmpty()) settings.dataset = QString(SKINNING_SOURCE_DATA_DIR "/default");
+    if (settings.dataset.isEmpty()) settings.dataset = QString::fromStdString(defaultCharacterPath().string());
   } else {
-    settings.dataset = args.positional().empty() ? QString(SKINNING_SOURCE_DATA_DIR "/default")
+    settings.dataset = args.positional().empty() ? QString::fromStdString(defaultCharacterPath().string())
                                                  : QString::fromStdString(args.positional()[0]);
     // An empty handle selector name: the character's default (checkAgainstCharacter).
     gui::ViewSpec first{{args.value("handles", ""), args.all("handles-param")},

@@ -311,9 +311,15 @@ TEST(ViewerComparison, QualityMapsReportAreaEdgesVolumeAndInfluences) {
     window.renderAt(0.0);
     const gui::ViewColoring& c = window.coloring(0);
     EXPECT_FALSE(c.readout.isEmpty());
-    if (std::string(mode) != "influences") EXPECT_TRUE(c.readout.contains("volume ")) << c.readout.toStdString();
-    if (std::string(mode) == "area") EXPECT_LT(window.view(0)->legend().lo, 0.0) << "signed, symmetric range";
-    if (std::string(mode) == "influences") EXPECT_GE(window.view(0)->legend().hi, 2.0);
+    if (std::string(mode) != "influences") {
+      EXPECT_TRUE(c.readout.contains("volume ")) << c.readout.toStdString();
+    }
+    if (std::string(mode) == "area") {
+      EXPECT_LT(window.view(0)->legend().lo, 0.0) << "signed, symmetric range";
+    }
+    if (std::string(mode) == "influences") {
+      EXPECT_GE(window.view(0)->legend().hi, 2.0);
+    }
   }
 }
 

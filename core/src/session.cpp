@@ -7,6 +7,7 @@
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/node_animation.h"
+#include "skinning/plugin/plugin_manager.h"
 
 namespace skinning {
 namespace {
@@ -131,6 +132,23 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
 std::string defaultHandleSelector(const Character& character) {
   std::error_code ec;
   return std::filesystem::is_regular_file(character.handlesPath(), ec) ? "file" : "cylinder";
+}
+
+std::filesystem::path defaultCharacterPath() {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> candidates;
+  if (const fs::path lib = PluginManager::coreLibraryDirectory(); !lib.empty())
+    candidates.push_back(lib.parent_path() / "share" / "skinning" / "data" / "default");
+#ifdef SKINNING_SOURCE_DATA_DIR
+  candidates.push_back(fs::path(SKINNING_SOURCE_DATA_DIR) / "default");
+#endif
+  std::string looked;
+  for (const fs::path& candidate : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(candidate / "rest.obj", ec)) return candidate;
+    looked += (looked.empty() ? "" : ", ") + candidate.string();
+  }
+  throw Error("the default character was not found (looked in " + looked + ")");
 }
 
 double millisecondsSince(std::chrono::steady_clock::time_point start) {

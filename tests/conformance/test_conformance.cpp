@@ -28,18 +28,65 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The build tree's plugin directory; SKINNING_CONFORMANCE_PLUGIN_DIR overrides it
-// (to check an installed or a third-party plugin directory).
+// What is under test, in this order:
+//   SKINNING_CONFORMANCE_PLUGIN_FILES  colon-separated plugin files (what
+//                                      `skinning test-plugin FILE.so` sets);
+//   SKINNING_CONFORMANCE_PLUGIN_DIR    every plugin of one folder;
+//   the build tree's plugin folder     (the ctest run), when it exists;
+//   the default search path            (an installed skinning-conformance).
+std::vector<fs::path> pluginFilesFromEnvironment() {
+  std::vector<fs::path> files;
+  if (const char* env = std::getenv("SKINNING_CONFORMANCE_PLUGIN_FILES"); env && *env) {
+    std::string list = env;
+    for (std::size_t start = 0; start <= list.size();) {
+      std::size_t end = list.find(':', start);
+      if (end == std::string::npos) end = list.size();
+      if (end > start) files.emplace_back(list.substr(start, end - start));
+      start = end + 1;
+    }
+  }
+  return files;
+}
+const std::vector<fs::path> kPluginFiles = pluginFilesFromEnvironment();
 const fs::path kPluginDir = [] {
   const char* env = std::getenv("SKINNING_CONFORMANCE_PLUGIN_DIR");
   return fs::path(env && *env ? env : SKINNING_CONFORMANCE_PLUGIN_DIR);
 }();
 const char* const kNone = "";  // parameter of the placeholder test when a kind has no plugin
 
+std::string testedSource() {
+  if (!kPluginFiles.empty()) {
+    std::string list;
+    for (const auto& f : kPluginFiles) list += (list.empty() ? "" : ", ") + f.string();
+    return list;
+  }
+  return kPluginDir.string();
+}
+
 PluginManager& manager() {
   static PluginManager m;
   static const bool loaded = [] {
-    m.loadDirectory(kPluginDir);
+    std::error_code ec;
+    if (!kPluginFiles.empty()) {
+      for (const auto& f : kPluginFiles) m.loadLibrary(f);
+    } else if (fs::is_directory(kPluginDir, ec)) {
+      m.loadDirectory(kPluginDir);
+    } else {
+      m.loadDefaultPaths();
+    }
+    return true;
+  }();
+  (void)loaded;
+  return m;
+}
+
+// The plugins on the default search path (the build tree's or the installed
+// SDK's): where the deformer suites get harmonic weights when the plugins under
+// test include no weight solver (one deformer tested alone).
+PluginManager& helpers() {
+  static PluginManager m;
+  static const bool loaded = [] {
+    m.loadDefaultPaths();
     return true;
   }();
   (void)loaded;
@@ -70,7 +117,7 @@ std::string sci(double v) {
 
 #define SKIP_IF_NONE_LOADED(kind)                                                                        \
   if (GetParam().empty())                                                                                \
-  GTEST_SKIP() << "no " kind " plugin loaded from " << kPluginDir << " (" << manager().failures().size() \
+  GTEST_SKIP() << "no " kind " plugin loaded from " << testedSource() << " (" << manager().failures().size() \
                << " libraries refused)"
 
 // ---- characters ----------------------------------------------------------------
@@ -132,7 +179,9 @@ const Eigen::MatrixXd& deformerWeights(const std::string& key, const Character& 
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   Eigen::MatrixXd W;
-  if (const auto* harmonic = manager().registry().weightSolvers.find("harmonic")) {
+  const auto* harmonic = manager().registry().weightSolvers.find("harmonic");
+  if (!harmonic) harmonic = helpers().registry().weightSolvers.find("harmonic");
+  if (harmonic) {
     try {
       W = harmonic->create(harmonic->defaults())->solve(c, handles);
       std::printf("[conformance] %s: weights from the harmonic plugin\n", key.c_str());
@@ -154,8 +203,9 @@ const Eigen::MatrixXd& deformerWeights(const std::string& key, const Character& 
 template <class Interface>
 void checkDeclaration(const PluginInfo<Interface>& info) {
   EXPECT_FALSE(info.description.empty()) << "a one-line description";
-  std::error_code ec;
-  EXPECT_TRUE(fs::equivalent(fs::path(info.library).parent_path(), kPluginDir, ec)) << info.library;
+  const auto& loaded = manager().libraries();
+  EXPECT_NE(std::find(loaded.begin(), loaded.end(), info.library), loaded.end())
+      << info.library << " is a library under test";
   std::set<std::string> names;
   ParameterSet params = info.defaults();
   for (const auto& spec : info.parameters) {
@@ -247,6 +297,47 @@ class PluginConformance : public ::testing::TestWithParam<std::string> {
     return pluginsOf(static_cast<const Interface*>(nullptr)).get(GetParam(), "conformance");
   }
   std::unique_ptr<Interface> make() const { return info().create(info().defaults()); }
+  std::unique_ptr<Interface> make(const ParameterSet& parameters) const { return info().create(parameters); }
+
+  // The corners of the declaration: every parameter at its minimum and its
+  // maximum (numbers, integers), each choice, both flag values, one at a time
+  // with the others at their defaults. Labeled "name=value".
+  std::vector<std::pair<std::string, ParameterSet>> corners() const {
+    std::vector<std::pair<std::string, ParameterSet>> out;
+    for (const auto& spec : info().parameters) {
+      std::vector<std::string> values;
+      switch (spec.type) {
+        case ParameterType::Number: {
+          char text[64];
+          for (double v : {spec.minimum, spec.maximum}) {
+            if (!std::isfinite(v)) continue;  // an open end has no corner
+            std::snprintf(text, sizeof text, "%.17g", v);
+            values.push_back(text);
+          }
+          break;
+        }
+        case ParameterType::Integer:
+          for (double v : {spec.minimum, spec.maximum})
+            if (std::isfinite(v)) values.push_back(std::to_string(static_cast<long long>(v)));
+          break;
+        case ParameterType::Choice:
+          values = spec.choices;
+          break;
+        case ParameterType::Bool:
+          values = {"true", "false"};
+          break;
+        default:
+          break;  // file paths: no corner to take
+      }
+      for (const auto& value : values) {
+        ParameterSet p = info().defaults();
+        p.set(spec.name, value);
+        out.emplace_back(spec.name + "=" + value, std::move(p));
+      }
+    }
+    std::printf("[conformance] %s: %zu parameter corners\n", info().name.c_str(), out.size());
+    return out;
+  }
 };
 
 // ---- HandleSelector --------------------------------------------------------------------
@@ -274,6 +365,16 @@ TEST_P(HandleSelectorConformance, IsDeterministic) {
   EXPECT_EQ(make()->select(tube().character()), make()->select(tube().character()));
 }
 
+TEST_P(HandleSelectorConformance, EveryParameterCornerSelectsValidHandles) {
+  SKIP_IF_NONE_LOADED("handle selector");
+  for (const auto& [label, parameters] : corners()) {
+    SCOPED_TRACE(label);
+    std::unique_ptr<HandleSelector> selector;
+    ASSERT_NO_THROW(selector = make(parameters)) << "a declared value must be accepted";
+    checkHandles(selector->select(tube().character()), tube().character());
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plugins, HandleSelectorConformance,
                          ::testing::ValuesIn(namesOf(manager().registry().handleSelectors)), paramName);
 
@@ -297,9 +398,10 @@ class WeightSolverConformance : public PluginConformance<WeightSolver> {
   Eigen::VectorXi contractHandles(const Eigen::VectorXi& handles) const {
     return usesCharacterWeights() ? Eigen::VectorXi::Constant(handles.size(), -1) : handles;
   }
-  void solveAndCheck(const Character& c, const Eigen::VectorXi& handles, const ProgressCallback& progress = {}) {
+  void solveAndCheck(const Character& c, const Eigen::VectorXi& handles, const ProgressCallback& progress = {},
+                     const ParameterSet* parameters = nullptr) {
     const Character input = prepared(c);
-    const Eigen::MatrixXd W = make()->solve(input, handles, progress);
+    const Eigen::MatrixXd W = (parameters ? make(*parameters) : make())->solve(input, handles, progress);
     checkWeights(W, input, contractHandles(handles));
   }
 };
@@ -347,6 +449,14 @@ TEST_P(WeightSolverConformance, CancellationIsHonoured) {
   EXPECT_TRUE(cancelled) << "the progress callback returned false: solve() must throw skinning::Cancelled";
 }
 
+TEST_P(WeightSolverConformance, EveryParameterCornerKeepsTheContract) {
+  SKIP_IF_NONE_LOADED("weight solver");
+  for (const auto& [label, parameters] : corners()) {
+    SCOPED_TRACE(label);
+    solveAndCheck(tube().character(), tube().tube.handles, {}, &parameters);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plugins, WeightSolverConformance,
                          ::testing::ValuesIn(namesOf(manager().registry().weightSolvers)), paramName);
 
@@ -367,16 +477,18 @@ class DeformerConformance : public PluginConformance<Deformer> {
     std::unique_ptr<Deformer> deformer;
     double diagonal;
   };
-  Bound bindOnTube() const {
+  Bound bindOnTube(const ParameterSet* parameters = nullptr) const {
     const TubeCharacter& t = tube();
-    Bound b{&t.character(), &deformerWeights("tube", t.character(), t.tube.handles), &t.tube.handles, make(),
+    Bound b{&t.character(), &deformerWeights("tube", t.character(), t.tube.handles), &t.tube.handles,
+            parameters ? make(*parameters) : make(),
             boundingBoxDiagonal(t.character().mesh.V)};
     b.deformer->bind({b.character->mesh, b.character->skeleton, *b.weights, *b.handles, b.character->examples});
     return b;
   }
-  Bound bindOnDataset(const Character& c, const std::string& name) const {
+  Bound bindOnDataset(const Character& c, const std::string& name, const ParameterSet* parameters = nullptr) const {
     const Eigen::VectorXi& handles = skinning::test::referenceHandles(name);
-    Bound b{&c, &deformerWeights(name, c, handles), &handles, make(), boundingBoxDiagonal(c.mesh.V)};
+    Bound b{&c, &deformerWeights(name, c, handles), &handles, parameters ? make(*parameters) : make(),
+            boundingBoxDiagonal(c.mesh.V)};
     b.deformer->bind({c.mesh, c.skeleton, *b.weights, handles, c.examples});
     return b;
   }
@@ -542,6 +654,22 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
   expectFramesAreFinite(b);
 }
 
+// Every declared corner binds and gives finite frames of the right shape. The
+// rest pose is reproduced at the corners too, except where a parameter switches
+// the rest shape out of the fit (context's include-rest=false), which only
+// needs finite frames.
+TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
+  SKIP_IF_NONE_LOADED("deformer");
+  const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
+  if (needsExamples() && !examples) GTEST_SKIP() << GetParam() << " needs examples: context-aware is not present";
+  for (const auto& [label, parameters] : corners()) {
+    SCOPED_TRACE(label);
+    Bound b = examples ? bindOnDataset(*examples, "context-aware", &parameters) : bindOnTube(&parameters);
+    expectFramesAreFinite(b);
+    if (label != "include-rest=false") expectRestPoseGivesRestMesh(b);
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Plugins, DeformerConformance, ::testing::ValuesIn(namesOf(manager().registry().deformers)),
                          paramName);
 
@@ -643,7 +771,7 @@ TEST(PluginDirectory, EveryLibraryLoads) {
   std::string refused;
   for (const auto& f : manager().failures()) refused += "\n  " + f.file + ": " + f.reason;
   EXPECT_TRUE(manager().failures().empty()) << "refused libraries:" << refused;
-  EXPECT_FALSE(manager().libraries().empty()) << "no plugin in " << kPluginDir;
+  EXPECT_FALSE(manager().libraries().empty()) << "no plugin in " << testedSource();
 }
 
 TEST(PluginDirectory, HoldsNoTestPlugins) {

@@ -32,7 +32,8 @@ add_executable(test_core
   test_plugin_loading.cpp
   test_sparse_cholesky.cpp
   test_handle_claims.cpp
-  test_bone_posing.cpp)
+  test_bone_posing.cpp
+  test_mesh_helpers.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"

@@ -122,8 +122,9 @@ TEST(FillEmptyBones, KeepsEveryHandleAndFillsOnlyEmptyBones) {
   // Bone 1 (z = 2..4, both ends joints) takes the ring at its middle, z = 3.
   EXPECT_EQ(fillEmptyBones(tube.V, skeleton, H), std::vector<int>{1});
   EXPECT_EQ(bonesVertices(H, 1), ring(3, sides));
-  for (Eigen::Index v = 0; v < H.size(); ++v)
+  for (Eigen::Index v = 0; v < H.size(); ++v) {
     if (before(v) >= 0) EXPECT_EQ(H(v), before(v));
+  }
   // Nothing left to fill: a second call changes nothing.
   const Eigen::VectorXi filled = H;
   EXPECT_TRUE(fillEmptyBones(tube.V, skeleton, H).empty());

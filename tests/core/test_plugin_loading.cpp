@@ -164,20 +164,24 @@ TEST(PluginSearchPath, EnvironmentDirectoriesComeFirstInOrder) {
   ScopedEnv env("SKINNING_PLUGIN_PATH", "/opt/a:/opt/b::/opt/c:");
   const auto dirs = PluginManager::defaultSearchPath();
   const fs::path exe = fs::read_symlink("/proc/self/exe");
-  ASSERT_EQ(dirs.size(), 6u) << ::testing::PrintToString(dirs);
+  ASSERT_EQ(dirs.size(), 7u) << ::testing::PrintToString(dirs);
   EXPECT_EQ(dirs[0], "/opt/a");
   EXPECT_EQ(dirs[1], "/opt/b");
   EXPECT_EQ(dirs[2], "/opt/c");  // empty entries are skipped
   EXPECT_EQ(dirs[3], exe.parent_path() / "plugins");
   EXPECT_EQ(dirs[4], exe.parent_path());
-  EXPECT_EQ(dirs[5], fs::path(SKINNING_PLUGIN_OUTPUT_DIR));
+  // The installed layout: <libdir>/skinning/plugins beside libskinning_core.so.
+  EXPECT_EQ(dirs[5], PluginManager::coreLibraryDirectory() / "skinning" / "plugins");
+  EXPECT_TRUE(fs::exists(PluginManager::coreLibraryDirectory() / "libskinning_core.so"))
+      << PluginManager::coreLibraryDirectory();
+  EXPECT_EQ(dirs[6], fs::path(SKINNING_PLUGIN_OUTPUT_DIR));
 }
 
 TEST(PluginSearchPath, WithoutTheVariableTheExecutableDirectoryComesFirst) {
   ScopedEnv env("SKINNING_PLUGIN_PATH", "");
   ::unsetenv("SKINNING_PLUGIN_PATH");
   const auto dirs = PluginManager::defaultSearchPath();
-  ASSERT_EQ(dirs.size(), 3u);
+  ASSERT_EQ(dirs.size(), 4u);
   EXPECT_EQ(dirs[0], fs::read_symlink("/proc/self/exe").parent_path() / "plugins");
 }
 

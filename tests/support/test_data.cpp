@@ -5,6 +5,10 @@
 #include <memory>
 #include <mutex>
 
+#include "skinning/error.h"
+#include "skinning/plugin/plugin_manager.h"
+#include "skinning/session.h"
+
 namespace skinning::test {
 namespace fs = std::filesystem;
 
@@ -51,6 +55,21 @@ const Eigen::VectorXi& referenceHandles(const std::string& name) {
   if (it == cache.end())
     it = cache.emplace(name, loadHandles(c->handlesPath(), c->mesh.vertexCount(), c->skeleton.boneCount())).first;
   return it->second;
+}
+
+Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles, const std::string& solver) {
+  static PluginManager plugins;  // lives until exit: solvers it made may be cached by callers
+  static std::once_flag loaded;
+  std::call_once(loaded, [] { plugins.loadDefaultPaths(); });
+  if (!plugins.registry().weightSolvers.find(solver)) {
+    std::string path;
+    for (const auto& dir : PluginManager::defaultSearchPath()) path += " " + dir.string();
+    throw Error("solverWeights: no weight solver plugin '" + solver + "' on the plugin search path:" + path);
+  }
+  Session session(plugins.registry(), c);
+  session.setHandles(handles);
+  session.solveWeights({solver, {}});
+  return session.weights();
 }
 
 }  // namespace skinning::test

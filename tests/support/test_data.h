@@ -25,6 +25,15 @@ const Character* dataset(const std::string& name);
 // Reference handles of a dataset (handles.dmat); the dataset must be present.
 const Eigen::VectorXi& referenceHandles(const std::string& name);
 
+// Real weights for a plugin's tests without linking another plugin's code: the
+// weight solver plugin `solver` (default: harmonic) loaded at run time from the
+// default plugin search path (SKINNING_PLUGIN_PATH, the build tree's or the
+// installed SDK's plugin folder), as the tools load it. c: the character,
+// handles: #V bone indices or -1. Returns #V x K. Throws Error when no such
+// plugin is found (the message lists the search path) or the solver fails.
+Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles,
+                              const std::string& solver = "harmonic");
+
 }  // namespace skinning::test
 
 #define SKINNING_REQUIRE_DATASET(variable, name)                                                      \

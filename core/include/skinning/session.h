@@ -100,6 +100,11 @@ const CharacterWriterInfo& writerFor(const Registry& registry, const std::filesy
 // of a dataset folder that has a handles.dmat ("file"), else "cylinder".
 std::string defaultHandleSelector(const Character& character);
 
+// The project's default character (data/default): installed under
+// <prefix>/share/skinning/data/default (found from libskinning_core.so's folder),
+// else the source tree's data/default. Throws Error naming the places looked at.
+std::filesystem::path defaultCharacterPath();
+
 // Milliseconds elapsed since `start`.
 double millisecondsSince(std::chrono::steady_clock::time_point start);
 

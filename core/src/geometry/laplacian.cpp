@@ -124,6 +124,37 @@ std::vector<bool> degenerateTriangles(const Eigen::MatrixXd& V, const Eigen::Mat
   return degenerate;
 }
 
+std::vector<std::vector<int>> vertexAdjacency(const Eigen::MatrixXi& F, Eigen::Index vertexCount) {
+  if (F.size() > 0 && (F.cols() != 3 || F.minCoeff() < 0 || F.maxCoeff() >= vertexCount))
+    throw Error("vertexAdjacency: F must be #F x 3 with indices in [0, " + std::to_string(vertexCount) + ")");
+  std::vector<std::vector<int>> neighbours(static_cast<std::size_t>(vertexCount));
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int i = F(f, k), j = F(f, (k + 1) % 3);
+      if (i == j) continue;
+      neighbours[static_cast<std::size_t>(i)].push_back(j);
+      neighbours[static_cast<std::size_t>(j)].push_back(i);
+    }
+  for (auto& list : neighbours) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+  }
+  return neighbours;
+}
+
+Eigen::SparseMatrix<double> uniformLaplacian(const Eigen::MatrixXi& F, Eigen::Index vertexCount) {
+  const std::vector<std::vector<int>> neighbours = vertexAdjacency(F, vertexCount);
+  std::vector<Eigen::Triplet<double>> entries;
+  for (Eigen::Index i = 0; i < vertexCount; ++i) {
+    const auto& list = neighbours[static_cast<std::size_t>(i)];
+    for (int j : list) entries.emplace_back(static_cast<int>(i), j, 1.0);
+    entries.emplace_back(static_cast<int>(i), static_cast<int>(i), -static_cast<double>(list.size()));
+  }
+  Eigen::SparseMatrix<double> L(vertexCount, vertexCount);
+  L.setFromTriplets(entries.begin(), entries.end());
+  return L;
+}
+
 Eigen::SparseMatrix<double> cotangentLaplacian(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                                int* degenerateFaces) {
   const Eigen::Index n = V.rows();

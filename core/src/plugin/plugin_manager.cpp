@@ -107,10 +107,22 @@ std::vector<fs::path> PluginManager::defaultSearchPath() {
     dirs.push_back(exe.parent_path() / "plugins");
     dirs.push_back(exe.parent_path());
   }
+  // Installed layout: <libdir>/skinning/plugins beside libskinning_core.so (so a
+  // Python interpreter or any other host finds them too).
+  if (const fs::path lib = coreLibraryDirectory(); !lib.empty()) dirs.push_back(lib / "skinning" / "plugins");
 #ifdef SKINNING_BUILD_PLUGIN_DIR
   dirs.emplace_back(SKINNING_BUILD_PLUGIN_DIR);
 #endif
   return dirs;
+}
+
+fs::path PluginManager::coreLibraryDirectory() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<const void*>(&PluginManager::coreLibraryDirectory), &info) == 0 || !info.dli_fname)
+    return {};
+  std::error_code ec;
+  const fs::path library = fs::weakly_canonical(info.dli_fname, ec);
+  return ec ? fs::path() : library.parent_path();
 }
 
 void PluginManager::loadDefaultPaths() {

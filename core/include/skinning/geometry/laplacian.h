@@ -25,6 +25,16 @@ namespace skinning {
 Eigen::SparseMatrix<double> cotangentLaplacian(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
                                                int* degenerateFaces = nullptr);
 
+// Vertex adjacency of a triangle mesh: the neighbours of each vertex along the
+// edges of F, sorted and without repeats. F #F x 3 (indices in [0, vertexCount),
+// else Error). Returns vertexCount lists; a vertex in no triangle has none.
+std::vector<std::vector<int>> vertexAdjacency(const Eigen::MatrixXi& F, Eigen::Index vertexCount);
+
+// The uniform (graph, "umbrella") Laplacian, with the cotangent one's sign
+// convention: L_ij = 1 for every edge ij of F, L_ii = -(number of neighbours).
+// #V x #V (vertexCount), symmetric, rows sum to 0. Throws Error as above.
+Eigen::SparseMatrix<double> uniformLaplacian(const Eigen::MatrixXi& F, Eigen::Index vertexCount);
+
 // The triangles the Laplacian skips: #F flags, true for a degenerate triangle.
 // Useful to find the components the Laplacian actually connects.
 std::vector<bool> degenerateTriangles(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F);

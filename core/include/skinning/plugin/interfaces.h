@@ -14,6 +14,7 @@
 // SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -30,6 +31,12 @@ namespace skinning {
 // Named numbers a method measured during its last solve or bind (for example
 // "partition of unity error before clamping", "stitching residual"); hosts print them.
 using Statistics = std::vector<std::pair<std::string, double>>;
+// The value of the statistic called `name` (the first, if repeated), or nothing.
+inline std::optional<double> findStatistic(const Statistics& statistics, std::string_view name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  return std::nullopt;
+}
 
 // Reports progress in [0, 1] with a stage label; returns false to request
 // cancellation (the method then throws skinning::Cancelled). May be empty.

@@ -53,6 +53,9 @@ class PluginManager {
   const std::vector<std::string>& libraries() const { return libraryFiles_; }
 
   static std::vector<std::filesystem::path> defaultSearchPath();
+  // The folder holding libskinning_core.so itself (found with dladdr), e.g.
+  // <prefix>/lib after installation; empty if unknown.
+  static std::filesystem::path coreLibraryDirectory();
 
  private:
   Registry registry_;

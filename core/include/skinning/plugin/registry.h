@@ -15,7 +15,7 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h, error.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 5
+#define SKINNING_PLUGIN_API_VERSION 6
 
 namespace skinning {
 
