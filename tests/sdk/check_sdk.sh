@@ -47,4 +47,19 @@ if [ -n "$cpack" ] && command -v dpkg-deb > /dev/null; then
   dpkg-deb -x "$deb" "$scratch/root"
   build_example "$scratch/root/usr" example-deb
 fi
+echo "== the framework as a subproject (add_subdirectory), configured"
+mkdir -p "$scratch/outer"
+cat > "$scratch/outer/CMakeLists.txt" <<OUTER
+cmake_minimum_required(VERSION 3.20)
+project(outer LANGUAGES CXX)
+set(SKINNING_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+set(SKINNING_BUILD_BENCHMARKS OFF CACHE BOOL "" FORCE)
+set(SKINNING_BUILD_GUI OFF CACHE BOOL "" FORCE)
+add_subdirectory($source skinning)
+add_executable(outer main.cpp)
+target_link_libraries(outer PRIVATE skinning::core)
+OUTER
+echo 'int main() {}' > "$scratch/outer/main.cpp"
+"$cmake" -S "$scratch/outer" -B "$scratch/outer/build" "${generator[@]}" > "$scratch/outer.log" 2>&1 \
+  || { cat "$scratch/outer.log"; echo "the framework does not configure as a subproject"; exit 1; }
 echo "SDK checks passed"
