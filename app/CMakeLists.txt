@@ -1,3 +1,4 @@
+add_subdirectory(evaluate)
 add_subdirectory(cli)
 if(SKINNING_BUILD_GUI)
   add_subdirectory(gui)

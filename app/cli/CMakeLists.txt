@@ -3,5 +3,6 @@ add_library(skinning_arguments STATIC arguments.cpp)
 target_link_libraries(skinning_arguments PUBLIC skinning_core)
 
 add_executable(skinning main.cpp progress.cpp)
-target_link_libraries(skinning PRIVATE skinning_core skinning_arguments)
+target_link_libraries(skinning PRIVATE skinning_core skinning_arguments skinning_evaluation)
+target_compile_definitions(skinning PRIVATE SKINNING_VERSION="${PROJECT_VERSION}")
 add_dependencies(skinning skinning_all_plugins)

@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "arguments.h"
+#include "evaluation.h"
 #include "progress.h"
 #include "skinning/error.h"
 #include "skinning/handle_comparison.h"
@@ -641,6 +642,61 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
   return 0;
 }
 
+std::vector<std::string> commaList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) items.push_back(item);
+  return items;
+}
+
+// skinning evaluate: the grid of evaluation.h, written as results.csv,
+// results.json and report.md into --out-dir (each file atomically).
+int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** argv) {
+  const fs::path out = args.required("out-dir");
+  std::error_code made;
+  fs::create_directories(out, made);  // an existing folder is fine; the check below names any problem
+  io::checkWritableDirectory(out);
+  evaluation::Plan plan;
+  plan.characters = args.positional();
+  plan.handles = {args.value("handles", ""), args.all("handles-param")};
+  plan.solver = {args.value("solver", "harmonic"), args.all("solver-param")};
+  for (const auto& name : commaList(args.value("deformer", "lbs,dqs"))) plan.deformers.push_back({name, {}});
+  plan.poseSets = commaList(args.value("poses", "animation,stress,examples"));
+  if (auto bones = args.value("stress-bones"); bones && *bones != "all")
+    for (const auto& b : commaList(*bones)) {
+      try {
+        plan.stressBones.push_back(std::stoi(b));
+      } catch (...) {
+        throw Error("--stress-bones '" + *bones + "': expected all or bone numbers separated by commas");
+      }
+    }
+  plan.stressSteps = static_cast<int>(args.integer("stress-steps", 7, 2, 181));
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<evaluation::Row> rows =
+      evaluation::run(plugins.registry(), plan, [](const std::string& m) { std::cout << "evaluate: " << m << std::endl; });
+  const double seconds = millisecondsSince(start) / 1000.0;
+  std::string command = "skinning";
+  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+  std::ostringstream report;
+  report << "# Evaluation\n\nMade by `" << command << "` (skinning " << SKINNING_VERSION << ", " << rows.size()
+         << " evaluated poses in " << formatNumber(seconds) << " s). Rerun the command to reproduce it; every pose is a "
+         << "row of `results.csv` / `results.json`.\n\n"
+         << evaluation::summaryTable(rows)
+         << "\nMetrics: RMS and max distance to the ground truth (example shapes) in % of the rest bounding-box "
+            "diagonal; volume ratio to rest (divergence theorem, closed meshes only, else empty); |one-ring area ratio "
+            "- 1| (95th percentile and max over vertices); edge-length distortion |l/l0 - 1| per vertex; twist "
+            "collapse (stress poses): the smallest cross-section at the stressed joint relative to rest (1: none, 0: "
+            "collapsed to the axis); deform time of one frame, bind time of the cell.\n";
+  io::writeFileAtomically(out / "results.csv", evaluation::toCsv(rows));
+  io::writeFileAtomically(out / "results.json", evaluation::toJson(rows));
+  io::writeFileAtomically(out / "report.md", report.str());
+  std::cout << "wrote " << rows.size() << " rows to " << (out / "results.csv").string() << ", results.json and report.md in "
+            << formatNumber(seconds) << " s\n";
+  return 0;
+}
+
 // Runs the conformance suite (skinning-conformance, installed beside this
 // program) on the given plugin files only: every contract of their interfaces,
 // at the defaults and at every declared parameter corner. Weights for deformer
@@ -826,6 +882,15 @@ std::vector<Command> commands() {
        {"animation", "out-dir", "rate"},
        {},
        cmdConvert},
+      {"evaluate",
+       "skinning evaluate DIR|MODEL... [--handles NAME] [--solver NAME] [--deformer a,b,...]\n"
+       "                  [--poses animation,stress,examples,loo] [--stress-bones all|K,K] [--stress-steps N] --out-dir DIR\n"
+       "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
+       "  distortion, twist collapse, times); writes results.csv, results.json and report.md",
+       "measure and compare deformers over characters and poses",
+       {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "out-dir"},
+       {},
+       nullptr},
       {"test-plugin",
        "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"
        "  --gtest k=v is passed to the gtest runner as --gtest_k=v (e.g. --gtest filter=*Deformer*)",
@@ -876,6 +941,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     plugins.loadDefaultPaths();
+    if (name == "evaluate") return cmdEvaluate(args, plugins, argc, argv);
     return it->run(args, plugins);
   } catch (...) {
     std::cout.flush();

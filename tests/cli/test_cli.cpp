@@ -550,3 +550,26 @@ TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
     EXPECT_LT(largestDistance(objVertices(s / "folder.obj"), file), 1e-5 * diagonalOf(file));
   }
 }
+
+// skinning evaluate writes the three report files, one CSV row per cell and pose,
+// with the command in the report; bad pose sets are errors before any work.
+TEST(CliEvaluate, WritesResultsAndAReport) {
+  Scratch s;
+  const ProcessResult r = skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,dqs", "--poses",
+                                       "stress,examples", "--stress-bones", "1", "--stress-steps", "3", "--out-dir",
+                                       (s / "report").string()});
+  ASSERT_TRUE(succeeds(r));
+  std::ifstream csv(s / "report" / "results.csv");
+  int lines = 0;
+  for (std::string line; std::getline(csv, line);) ++lines;
+  EXPECT_EQ(lines, 1 + 2 * ((3 + 2) + 4)) << "header, 2 deformers x (5 stress + 4 example poses)";
+  std::ifstream report(s / "report" / "report.md");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("skinning evaluate"), std::string::npos);
+  EXPECT_NE(text.find("| default | dqs | stress | 5 |"), std::string::npos) << text;
+  EXPECT_TRUE(fs::exists(s / "report" / "results.json"));
+  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", kDefault.string(), "--poses", "twirls", "--out-dir",
+                                        (s / "bad").string()}),
+                           "evaluate", "unknown pose set 'twirls'"));
+  EXPECT_FALSE(fs::exists(s / "bad" / "results.csv"));
+}

@@ -1,0 +1,14 @@
+# The evaluation harness (Qt-free): grids of methods over characters and pose
+# sets, measured with core's metrics. Used by `skinning evaluate`.
+add_library(skinning_evaluation STATIC evaluation.cpp)
+target_link_libraries(skinning_evaluation PUBLIC skinning_core)
+target_include_directories(skinning_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(skinning_evaluation PRIVATE -Wall -Wextra)
+
+if(SKINNING_BUILD_TESTS)
+  add_executable(test_evaluation test_evaluation.cpp)
+  target_link_libraries(test_evaluation PRIVATE skinning_evaluation skinning_test_support GTest::gtest_main)
+  add_dependencies(test_evaluation skinning_all_plugins)
+  gtest_discover_tests(test_evaluation DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 300)
+endif()

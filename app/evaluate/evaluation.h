@@ -1,0 +1,72 @@
+#pragma once
+// The evaluation harness: a grid of methods over characters and pose sets,
+// measured with the core's quality metrics. A host like the CLI: it drives
+// Session and the plugins, and writes nothing itself (the CLI's `evaluate`
+// command writes the report).
+//
+// Grid: characters x deformers (one handle selector and weight solver per run;
+// weights are solved once per character and shared by its deformers). Each cell
+// (character, deformer) is bound once and evaluated over all its poses.
+//
+// Pose sets:
+//   animation  the character's reference frames (imported clips: 30 samples)
+//   stress     per stressed bone: twist 0..180 degrees about the bone axis, then
+//              bend 0..150 degrees, `stressSteps` poses each (core's stressPose)
+//   examples   the example poses, with their shapes as ground truth
+//   loo        leave-one-out, for deformers that learn from examples: bound
+//              without example j, evaluated at example j against its shape
+#include <cmath>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "skinning/session.h"
+
+namespace skinning::evaluation {
+
+struct Plan {
+  std::vector<std::string> characters;  // folders or importable files
+  MethodChoice handles{"", {}};          // empty name: defaultHandleSelector per character
+  MethodChoice solver{"harmonic", {}};
+  std::vector<MethodChoice> deformers;
+  std::vector<std::string> poseSets{"animation", "stress", "examples"};
+  std::vector<int> stressBones;  // empty: every bone
+  int stressSteps = 7;           // poses per sweep (twist and bend each)
+};
+
+// One evaluated pose of one cell. NaN where a metric does not apply.
+struct Row {
+  std::string character, handles, solver, deformer, poseSet, pose;
+  int bone = -1;                      // stressed bone, else -1
+  double twistDegrees = 0, bendDegrees = 0;
+  double rmsPercent = NAN, maxPercent = NAN;  // distance to the ground truth, % of the rest diagonal
+  double volumeRatio = NAN;           // closed meshes only
+  double areaChangeP95 = NAN, areaChangeMax = NAN;  // |one-ring area ratio - 1|
+  double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
+  double twistCollapse = NAN;         // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
+  double deformMs = NAN, bindMs = NAN;
+};
+
+// The smallest cross-section around the head joint of `bone`, relative to rest:
+// the vertices whose rest position lies within a quarter of the bone length of
+// the joint along the bone's axis, in 8 slices; per slice the mean distance to
+// the posed bone axis over the same distance at rest; the smallest slice. 1 for
+// a rigid motion, close to 0 for LBS's candy wrapper at a 180 degree twist. NaN
+// when no vertex lies in the band. rest, posed: #V x 3.
+double twistCollapse(const Character& character, int bone, const SkeletonPose& pose, const Eigen::MatrixXd& posed);
+
+// Runs the plan. progress(message) is called per cell (may be empty). Throws
+// Error for unknown plugins, pose sets or bones before any work.
+std::vector<Row> run(const Registry& registry, const Plan& plan,
+                     const std::function<void(const std::string&)>& progress = {});
+
+// The rows as CSV (header line, one line per row, NaN as empty fields, numbers
+// with 9 significant digits) and JSON (an array of objects, NaN as null).
+std::string toCsv(const std::vector<Row>& rows);
+std::string toJson(const std::vector<Row>& rows);
+// Per cell and pose set: poses, mean and max of each metric, as a Markdown table.
+std::string summaryTable(const std::vector<Row>& rows);
+
+}  // namespace skinning::evaluation

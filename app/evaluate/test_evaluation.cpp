@@ -1,0 +1,101 @@
+// The evaluation harness against known answers: LBS collapses under a 180
+// degree twist and DQS does not; leave-one-out on context-aware gives the table
+// of docs/results.md; the report formats are complete.
+#include <gtest/gtest.h>
+
+#include "evaluation.h"
+#include "skinning/plugin/plugin_manager.h"
+#include "test_data.h"
+
+using namespace skinning;
+
+namespace {
+
+const Registry& registry() {
+  static PluginManager plugins;
+  static const bool loaded = [] {
+    plugins.loadDefaultPaths();
+    return true;
+  }();
+  (void)loaded;
+  return plugins.registry();
+}
+
+bool has(std::initializer_list<const char*> deformers) {
+  for (const char* d : deformers)
+    if (!registry().deformers.find(d)) return false;
+  return registry().weightSolvers.find("harmonic") != nullptr;
+}
+
+const evaluation::Row& find(const std::vector<evaluation::Row>& rows, const std::string& deformer,
+                            const std::string& pose) {
+  for (const auto& r : rows)
+    if (r.deformer == deformer && r.pose == pose) return r;
+  throw std::runtime_error("no row " + deformer + " / " + pose);
+}
+
+}  // namespace
+
+// The literature's observation, measured: at a 180 degree twist LBS collapses
+// the joint to its axis and loses volume; DQS keeps the cross-section and the
+// volume (to within half a percent).
+TEST(Evaluation, TwistOf180DegreesCollapsesLbsButNotDqs) {
+  if (!has({"lbs", "dqs"})) GTEST_SKIP() << "needs the lbs, dqs and harmonic plugins";
+  evaluation::Plan plan;
+  plan.characters = {(test::projectDataDir() / "default").string()};
+  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.poseSets = {"stress"};
+  plan.stressBones = {1};
+  plan.stressSteps = 5;
+  const auto rows = evaluation::run(registry(), plan);
+  ASSERT_EQ(rows.size(), 2u * (5 + 4));
+  const auto& lbs = find(rows, "lbs", "bone 1 twist 180");
+  const auto& dqs = find(rows, "dqs", "bone 1 twist 180");
+  EXPECT_LT(lbs.twistCollapse, 0.05) << "LBS's candy wrapper";
+  EXPECT_GT(dqs.twistCollapse, 0.99);
+  EXPECT_LT(lbs.volumeRatio, 0.95);
+  EXPECT_NEAR(dqs.volumeRatio, 1.0, 0.005);
+  // At rest nothing collapses, for both.
+  EXPECT_NEAR(find(rows, "lbs", "bone 1 twist 0").twistCollapse, 1.0, 1e-9);
+  EXPECT_NEAR(find(rows, "lbs", "bone 1 twist 0").volumeRatio, 1.0, 1e-12);
+  // Bends have no twist measure; every row has its timings.
+  EXPECT_TRUE(std::isnan(find(rows, "dqs", "bone 1 bend 150").twistCollapse));
+  for (const auto& r : rows) EXPECT_GE(r.deformMs, 0.0);
+}
+
+// Leave-one-out on context-aware: the errors of docs/results.md ("Leave-one-out,
+// error against the held-out example", RMS / diagonal), to 1%.
+TEST(Evaluation, LeaveOneOutOnContextAwareReproducesTheResultsTable) {
+  if (!has({"lbs", "context"})) GTEST_SKIP() << "needs the lbs, context and harmonic plugins";
+  SKINNING_REQUIRE_DATASET(c, "context-aware");
+  evaluation::Plan plan;
+  plan.characters = {(test::sharedDataDir() / "context-aware").string()};
+  plan.deformers = {{"lbs", {}}, {"context", {}}};
+  plan.poseSets = {"examples", "loo"};
+  const auto rows = evaluation::run(registry(), plan);
+  const double lbs[] = {3.99e-3, 3.66e-3, 3.42e-3, 3.67e-3}, context[] = {3.75e-3, 0.46e-3, 1.31e-3, 0.59e-3};
+  for (int j = 0; j < 4; ++j) {
+    const std::string eg = "eg" + std::to_string(j);
+    EXPECT_NEAR(find(rows, "lbs", eg).rmsPercent / 100, lbs[j], 0.01 * lbs[j] + 5e-6) << eg;
+    EXPECT_NEAR(find(rows, "context", "without " + eg).rmsPercent / 100, context[j], 0.01 * context[j] + 5e-6) << eg;
+    EXPECT_LT(find(rows, "context", eg).rmsPercent, 1e-10) << "context reproduces the examples it was bound with";
+  }
+}
+
+TEST(Evaluation, ReportFormats) {
+  evaluation::Row row;
+  row.character = "hand";
+  row.deformer = "lbs";
+  row.poseSet = "stress";
+  row.pose = "bone \"1\"";
+  row.volumeRatio = 0.5;
+  const std::string csv = evaluation::toCsv({row, row});
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 3) << "a header and two rows";
+  EXPECT_NE(csv.find("\"bone \"\"1\"\"\""), std::string::npos) << "quotes doubled";
+  EXPECT_NE(csv.find(",0.5,"), std::string::npos);
+  const std::string json = evaluation::toJson({row});
+  EXPECT_NE(json.find("\"volume_ratio\": 0.5"), std::string::npos);
+  EXPECT_NE(json.find("\"rms_percent\": null"), std::string::npos) << "NaN is null";
+  EXPECT_NE(evaluation::summaryTable({row}).find("| hand | lbs | stress | 1 |"), std::string::npos);
+  EXPECT_THROW(evaluation::run(registry(), evaluation::Plan{}), Error);
+}
