@@ -673,6 +673,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
       }
     }
   plan.stressSteps = static_cast<int>(args.integer("stress-steps", 7, 2, 181));
+  plan.workers = static_cast<int>(args.integer("workers", 0, 0, 1024));
   const auto start = std::chrono::steady_clock::now();
   const std::vector<evaluation::Row> rows =
       evaluation::run(plugins.registry(), plan, [](const std::string& m) { std::cout << "evaluate: " << m << std::endl; });
@@ -682,7 +683,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
   std::ostringstream report;
   report << "# Evaluation\n\nMade by `" << command << "` (skinning " << SKINNING_VERSION << ", " << rows.size()
          << " evaluated poses in " << formatNumber(seconds) << " s). Rerun the command to reproduce it; every pose is a "
-         << "row of `results.csv` / `results.json`.\n\n"
+         << "row of `results.csv` (timings in `timings.csv`, both in `results.json`).\n\n"
          << evaluation::summaryTable(rows)
          << "\nMetrics: RMS and max distance to the ground truth (example shapes) in % of the rest bounding-box "
             "diagonal; volume ratio to rest (divergence theorem, closed meshes only, else empty); |one-ring area ratio "
@@ -690,6 +691,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
             "collapse (stress poses): the smallest cross-section at the stressed joint relative to rest (1: none, 0: "
             "collapsed to the axis); deform time of one frame, bind time of the cell.\n";
   io::writeFileAtomically(out / "results.csv", evaluation::toCsv(rows));
+  io::writeFileAtomically(out / "timings.csv", evaluation::timingsCsv(rows));
   io::writeFileAtomically(out / "results.json", evaluation::toJson(rows));
   io::writeFileAtomically(out / "report.md", report.str());
   std::cout << "wrote " << rows.size() << " rows to " << (out / "results.csv").string() << ", results.json and report.md in "
@@ -884,11 +886,13 @@ std::vector<Command> commands() {
        cmdConvert},
       {"evaluate",
        "skinning evaluate DIR|MODEL... [--handles NAME] [--solver NAME] [--deformer a,b,...]\n"
-       "                  [--poses animation,stress,examples,loo] [--stress-bones all|K,K] [--stress-steps N] --out-dir DIR\n"
+       "                  [--poses animation,stress,examples,loo] [--stress-bones all|K,K] [--stress-steps N]\n"
+       "                  [--workers N (default: every core)] --out-dir DIR\n"
        "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
-       "  distortion, twist collapse, times); writes results.csv, results.json and report.md",
+       "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, report.md",
        "measure and compare deformers over characters and poses",
-       {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "out-dir"},
+       {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "workers",
+        "out-dir"},
        {},
        nullptr},
       {"test-plugin",

@@ -1,6 +1,10 @@
 #include "evaluation.h"
 
 #include <algorithm>
+#include <atomic>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -145,7 +149,78 @@ double twistCollapse(const Character& character, int bone, const SkeletonPose& p
   return smallest;
 }
 
-std::vector<Row> run(const Registry& registry, const Plan& plan, const std::function<void(const std::string&)>& progress) {
+namespace {
+
+// One character's shared data: its weights (solved once) and what every cell
+// of it needs.
+struct Prepared {
+  std::unique_ptr<Session> base;
+  MethodChoice handles;
+  std::vector<Pose> poses;
+  bool closed = false;
+  std::unique_ptr<EdgeDistortionMeter> edges;
+  std::string name;
+};
+
+// Evaluates one cell (a character and a deformer) into `rows`.
+void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& prepared, const MethodChoice& deformer,
+                  std::vector<Row>& rows) {
+  const Session& base = *prepared.base;
+  const Character& c = base.character();
+  const auto& info = registry.deformers.get(deformer.name, "deformer");
+  Session cell(registry, c);
+  if (base.hasHandles()) cell.setHandles(base.handles());
+  cell.setWeights(base.weights());
+  cell.bindDeformer(deformer);
+  auto rowFor = [&](const std::string& set, const std::string& pose, double bindMs) {
+    Row row;
+    row.character = prepared.name;
+    row.handles = base.hasHandles() ? label(prepared.handles) : "-";
+    row.solver = label(plan.solver);
+    row.deformer = label(deformer);
+    row.poseSet = set;
+    row.pose = pose;
+    row.bindMs = bindMs;
+    return row;
+  };
+  Eigen::MatrixXd V;
+  for (const Pose& p : prepared.poses) {
+    Row row = rowFor(p.set, p.name, cell.bindMilliseconds());
+    row.bone = p.bone;
+    row.twistDegrees = p.twist;
+    row.bendDegrees = p.bend;
+    const SkeletonPose pose = forwardKinematics(c.skeleton, p.parameters);
+    const auto start = std::chrono::steady_clock::now();
+    cell.deform(pose, V);
+    row.deformMs = millisecondsSince(start);
+    measure(row, c, V, p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : nullptr, prepared.closed,
+            *prepared.edges);
+    if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
+    rows.push_back(std::move(row));
+  }
+  const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
+  if (!loo || !info.capabilities.needsExamples || c.examples.size() < 2) return;
+  for (std::size_t j = 0; j < c.examples.size(); ++j) {
+    Character without = c;
+    without.examples.erase(without.examples.begin() + static_cast<std::ptrdiff_t>(j));
+    Session held(registry, without);
+    if (base.hasHandles()) held.setHandles(base.handles());
+    held.setWeights(base.weights());
+    held.bindDeformer(deformer);
+    Row row = rowFor("loo", "without " + c.examples[j].name, held.bindMilliseconds());
+    const auto start = std::chrono::steady_clock::now();
+    held.deform(c.examples[j].pose, V);
+    row.deformMs = millisecondsSince(start);
+    measure(row, c, V, &c.examples[j].V, prepared.closed, *prepared.edges);
+    rows.push_back(std::move(row));
+  }
+}
+
+}  // namespace
+
+namespace {
+
+void checkPlan(const Registry& registry, const Plan& plan) {
   if (plan.characters.empty()) throw Error("evaluate: name at least one character");
   if (plan.deformers.empty()) throw Error("evaluate: name at least one deformer");
   // Every method and parameter is checked before any work.
@@ -155,75 +230,112 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
   for (const auto& set : plan.poseSets)
     if (set != "animation" && set != "stress" && set != "examples" && set != "loo")
       throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo)");
+}
 
+// A character of the plan with its handles and weights.
+Prepared prepare(const Registry& registry, const Plan& plan, const std::string& path) {
+  Prepared p;
+  p.base = std::make_unique<Session>(registry, loadCharacter(registry, path));
+  const Character& c = p.base->character();
+  p.handles = {plan.handles.name.empty() ? defaultHandleSelector(c) : plan.handles.name, plan.handles.parameters};
+  const auto* solverInfo = registry.weightSolvers.find(plan.solver.name);
+  if (!(solverInfo && solverInfo->capabilities.usesCharacterWeights)) p.base->selectHandles(p.handles);
+  p.base->solveWeights(plan.solver);
+  p.poses = posesOf(c, plan);
+  p.closed = isClosedSurface(c.mesh.F);
+  p.edges = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
+  p.name = std::filesystem::path(path).filename().string();
+  return p;
+}
+
+bool skipped(const Registry& registry, const Character& c, const MethodChoice& deformer) {
+  return registry.deformers.get(deformer.name, "deformer").capabilities.needsExamples && c.examples.empty();
+}
+
+}  // namespace
+
+std::vector<CellId> cells(const Registry& registry, const Plan& plan) {
+  checkPlan(registry, plan);
+  std::vector<CellId> ids;
+  for (std::size_t i = 0; i < plan.characters.size(); ++i) {
+    const Character c = loadCharacter(registry, plan.characters[i]);
+    for (std::size_t d = 0; d < plan.deformers.size(); ++d)
+      if (!skipped(registry, c, plan.deformers[d]))
+        ids.push_back({static_cast<int>(i), static_cast<int>(d),
+                       std::filesystem::path(plan.characters[i]).filename().string() + " / " + label(plan.deformers[d])});
+  }
+  return ids;
+}
+
+std::vector<Row> runCell(const Registry& registry, const Plan& plan, const CellId& cell) {
+  checkPlan(registry, plan);
+  if (cell.character < 0 || cell.character >= static_cast<int>(plan.characters.size()) || cell.deformer < 0 ||
+      cell.deformer >= static_cast<int>(plan.deformers.size()))
+    throw Error("evaluate: cell (" + std::to_string(cell.character) + ", " + std::to_string(cell.deformer) +
+                ") is not in the plan");
+  const Prepared prepared = prepare(registry, plan, plan.characters[static_cast<std::size_t>(cell.character)]);
   std::vector<Row> rows;
-  for (const std::string& path : plan.characters) {
-    Session base(registry, loadCharacter(registry, path));
-    const Character& c = base.character();
-    const MethodChoice handles{plan.handles.name.empty() ? defaultHandleSelector(c) : plan.handles.name,
-                               plan.handles.parameters};
-    const auto* solverInfo = registry.weightSolvers.find(plan.solver.name);
-    if (!(solverInfo && solverInfo->capabilities.usesCharacterWeights)) base.selectHandles(handles);
-    base.solveWeights(plan.solver);
-    const std::vector<Pose> poses = posesOf(c, plan);
-    const bool closed = isClosedSurface(c.mesh.F);
-    const EdgeDistortionMeter edges(c.mesh.V, c.mesh.F);
-    const std::string name = std::filesystem::path(path).filename().string();
+  evaluateCell(registry, plan, prepared, plan.deformers[static_cast<std::size_t>(cell.deformer)], rows);
+  return rows;
+}
+
+std::vector<Row> run(const Registry& registry, const Plan& plan, const std::function<void(const std::string&)>& progress) {
+  checkPlan(registry, plan);
+  // Characters and their weights, one after the other (a weight solve uses the
+  // machine by itself; cells are many and small).
+  std::vector<Prepared> prepared;
+  for (const std::string& path : plan.characters) prepared.push_back(prepare(registry, plan, path));
+  // The cells, in grid order; each is evaluated by one worker into its own slot,
+  // so the rows (and the CSV) do not depend on the number of workers.
+  struct Cell {
+    const Prepared* character;
+    const MethodChoice* deformer;
+    std::vector<Row> rows;
+    std::exception_ptr error;
+  };
+  std::vector<Cell> cells;
+  for (const Prepared& p : prepared)
     for (const MethodChoice& deformer : plan.deformers) {
-      const auto& info = registry.deformers.get(deformer.name, "deformer");
-      if (info.capabilities.needsExamples && c.examples.empty()) {
-        if (progress) progress(name + " / " + deformer.name + ": skipped (needs example poses)");
+      if (skipped(registry, p.base->character(), deformer)) {
+        if (progress) progress(p.name + " / " + deformer.name + ": skipped (needs example poses)");
         continue;
       }
-      if (progress) progress(name + " / " + label(deformer) + ": " + std::to_string(poses.size()) + " poses");
-      Session cell(registry, c);
-      if (base.hasHandles()) cell.setHandles(base.handles());
-      cell.setWeights(base.weights());
-      cell.bindDeformer(deformer);
-      auto rowFor = [&](const std::string& set, const std::string& pose) {
-        Row row;
-        row.character = name;
-        row.handles = base.hasHandles() ? label(handles) : "-";
-        row.solver = label(plan.solver);
-        row.deformer = label(deformer);
-        row.poseSet = set;
-        row.pose = pose;
-        row.bindMs = cell.bindMilliseconds();
-        return row;
-      };
-      Eigen::MatrixXd V;
-      for (const Pose& p : poses) {
-        Row row = rowFor(p.set, p.name);
-        row.bone = p.bone;
-        row.twistDegrees = p.twist;
-        row.bendDegrees = p.bend;
-        const SkeletonPose pose = forwardKinematics(c.skeleton, p.parameters);
-        const auto start = std::chrono::steady_clock::now();
-        cell.deform(pose, V);
-        row.deformMs = millisecondsSince(start);
-        measure(row, c, V, p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : nullptr, closed, edges);
-        if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
-        rows.push_back(std::move(row));
+      cells.push_back({&p, &deformer, {}, nullptr});
+    }
+  const int workers = std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : static_cast<int>(std::thread::hardware_concurrency()),
+                                                static_cast<int>(cells.size())));
+  std::atomic<std::size_t> next{0};
+  std::mutex reporting;
+  std::size_t done = 0;
+  const auto started = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    for (std::size_t k; (k = next.fetch_add(1)) < cells.size();) {
+      Cell& cell = cells[k];
+      try {
+        evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
+      } catch (...) {
+        cell.error = std::current_exception();
       }
-      const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
-      if (loo && info.capabilities.needsExamples && c.examples.size() > 1) {
-        for (std::size_t j = 0; j < c.examples.size(); ++j) {
-          Character without = c;
-          without.examples.erase(without.examples.begin() + static_cast<std::ptrdiff_t>(j));
-          Session held(registry, without);
-          if (base.hasHandles()) held.setHandles(base.handles());
-          held.setWeights(base.weights());
-          held.bindDeformer(deformer);
-          Row row = rowFor("loo", "without " + c.examples[j].name);
-          row.bindMs = held.bindMilliseconds();
-          const auto start = std::chrono::steady_clock::now();
-          held.deform(c.examples[j].pose, V);
-          row.deformMs = millisecondsSince(start);
-          measure(row, c, V, &c.examples[j].V, closed, edges);
-          rows.push_back(std::move(row));
-        }
+      if (progress) {
+        std::lock_guard<std::mutex> lock(reporting);
+        ++done;
+        const double elapsed = millisecondsSince(started) / 1000.0;
+        const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
+        char text[96];
+        std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
+        progress(text + cell.character->name + " / " + label(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
+                 " poses" + (cell.error ? " FAILED" : ""));
       }
     }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 1; t < workers; ++t) threads.emplace_back(worker);
+  worker();
+  for (auto& t : threads) t.join();
+  std::vector<Row> rows;
+  for (Cell& cell : cells) {
+    if (cell.error) std::rethrow_exception(cell.error);  // the first failed cell in grid order
+    for (Row& r : cell.rows) rows.push_back(std::move(r));
   }
   return rows;
 }
@@ -258,26 +370,34 @@ const Column kMetrics[] = {{"rms_percent", &Row::rmsPercent},
                            {"edge_distortion_mean", &Row::edgeDistortionMean},
                            {"edge_distortion_p95", &Row::edgeDistortionP95},
                            {"edge_distortion_max", &Row::edgeDistortionMax},
-                           {"twist_collapse", &Row::twistCollapse},
-                           {"deform_ms", &Row::deformMs},
-                           {"bind_ms", &Row::bindMs}};
+                           {"twist_collapse", &Row::twistCollapse}};
+const Column kTimings[] = {{"deform_ms", &Row::deformMs}, {"bind_ms", &Row::bindMs}};
 
-}  // namespace
-
-std::string toCsv(const std::vector<Row>& rows) {
+std::string csvOf(const std::vector<Row>& rows, bool timings) {
   std::ostringstream out;
   out << "character,handles,solver,deformer,pose_set,pose,bone,twist_degrees,bend_degrees";
-  for (const auto& m : kMetrics) out << ',' << m.name;
+  for (const auto& m : kMetrics)
+    if (!timings) out << ',' << m.name;
+  for (const auto& m : kTimings)
+    if (timings) out << ',' << m.name;
   out << '\n';
   for (const Row& r : rows) {
     out << quoted(r.character) << ',' << quoted(r.handles) << ',' << quoted(r.solver) << ',' << quoted(r.deformer) << ','
         << r.poseSet << ',' << quoted(r.pose) << ',' << r.bone << ',' << number(r.twistDegrees) << ','
         << number(r.bendDegrees);
-    for (const auto& m : kMetrics) out << ',' << number(r.*(m.field));
+    for (const auto& m : kMetrics)
+      if (!timings) out << ',' << number(r.*(m.field));
+    for (const auto& m : kTimings)
+      if (timings) out << ',' << number(r.*(m.field));
     out << '\n';
   }
   return out.str();
 }
+
+}  // namespace
+
+std::string toCsv(const std::vector<Row>& rows) { return csvOf(rows, false); }
+std::string timingsCsv(const std::vector<Row>& rows) { return csvOf(rows, true); }
 
 std::string toJson(const std::vector<Row>& rows) {
   auto str = [](const std::string& s) {
@@ -298,6 +418,7 @@ std::string toJson(const std::vector<Row>& rows) {
         << str(r.poseSet) << ", \"pose\": " << str(r.pose) << ", \"bone\": " << r.bone
         << ", \"twist_degrees\": " << num(r.twistDegrees) << ", \"bend_degrees\": " << num(r.bendDegrees);
     for (const auto& m : kMetrics) out << ", \"" << m.name << "\": " << num(r.*(m.field));
+    for (const auto& m : kTimings) out << ", \"" << m.name << "\": " << num(r.*(m.field));
     out << (i + 1 < rows.size() ? "},\n" : "}\n");
   }
   out << "]\n";

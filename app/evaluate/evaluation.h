@@ -34,6 +34,7 @@ struct Plan {
   std::vector<std::string> poseSets{"animation", "stress", "examples"};
   std::vector<int> stressBones;  // empty: every bone
   int stressSteps = 7;           // poses per sweep (twist and bend each)
+  int workers = 0;               // threads evaluating cells at once; 0: every core
 };
 
 // One evaluated pose of one cell. NaN where a metric does not apply.
@@ -57,14 +58,36 @@ struct Row {
 // when no vertex lies in the band. rest, posed: #V x 3.
 double twistCollapse(const Character& character, int bone, const SkeletonPose& pose, const Eigen::MatrixXd& posed);
 
-// Runs the plan. progress(message) is called per cell (may be empty). Throws
-// Error for unknown plugins, pose sets or bones before any work.
+// Runs the plan: characters and their weights one after the other, then the
+// cells on `workers` threads (each cell on one thread, into its own slot, so the
+// rows come in grid order whatever the number of workers, and results.csv is
+// bit-identical for 1 and N workers). progress(message) is called once per cell
+// with the count and an ETA (may be empty; called from the workers, one at a
+// time). Throws Error for unknown plugins, pose sets or bones before any work,
+// and the first failing cell's error (in grid order) after the others finished.
 std::vector<Row> run(const Registry& registry, const Plan& plan,
                      const std::function<void(const std::string&)>& progress = {});
 
+// The grid's cells in order, for running them elsewhere (one task per cell on a
+// cluster: `docs/examples/python/evaluate_on_dask.py`). Loads the characters to
+// leave out the cells that would be skipped (a deformer that needs examples on
+// a character without any).
+struct CellId {
+  int character = 0, deformer = 0;  // indices into plan.characters / plan.deformers
+  std::string description;          // "hand / lbs"
+};
+std::vector<CellId> cells(const Registry& registry, const Plan& plan);
+// One cell: prepares its character (handles, weights) and evaluates the cell.
+// The rows equal those run() gives for this cell, so concatenating the cells'
+// rows in the order of cells() gives run()'s results.csv.
+std::vector<Row> runCell(const Registry& registry, const Plan& plan, const CellId& cell);
+
 // The rows as CSV (header line, one line per row, NaN as empty fields, numbers
-// with 9 significant digits) and JSON (an array of objects, NaN as null).
+// with 9 significant digits) and JSON (an array of objects, NaN as null). The
+// CSV holds what does not depend on the machine; timingsCsv the same keys with
+// deform_ms and bind_ms (the JSON has both).
 std::string toCsv(const std::vector<Row>& rows);
+std::string timingsCsv(const std::vector<Row>& rows);
 std::string toJson(const std::vector<Row>& rows);
 // Per cell and pose set: poses, mean and max of each metric, as a Markdown table.
 std::string summaryTable(const std::vector<Row>& rows);

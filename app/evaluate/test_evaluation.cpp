@@ -99,3 +99,24 @@ TEST(Evaluation, ReportFormats) {
   EXPECT_NE(evaluation::summaryTable({row}).find("| hand | lbs | stress | 1 |"), std::string::npos);
   EXPECT_THROW(evaluation::run(registry(), evaluation::Plan{}), Error);
 }
+
+// Cells run on several workers; the rows and results.csv do not depend on how many.
+TEST(Evaluation, ResultsAreBitIdenticalForOneAndTwoWorkers) {
+  if (!has({"lbs", "dqs", "context"})) GTEST_SKIP() << "needs the lbs, dqs, context and harmonic plugins";
+  evaluation::Plan plan;
+  plan.characters = {(test::projectDataDir() / "default").string()};
+  plan.deformers = {{"lbs", {}}, {"dqs", {}}, {"context", {}}, {"lbs", {"max-influences=2"}}};
+  plan.poseSets = {"stress", "examples", "loo"};
+  plan.stressSteps = 3;
+  plan.workers = 1;
+  const auto one = evaluation::run(registry(), plan);
+  plan.workers = 2;
+  std::vector<std::string> messages;
+  const auto two = evaluation::run(registry(), plan, [&](const std::string& m) { messages.push_back(m); });
+  ASSERT_FALSE(one.empty());
+  EXPECT_EQ(evaluation::toCsv(one), evaluation::toCsv(two));
+  EXPECT_EQ(messages.size(), 4u) << "one progress line per cell";
+  EXPECT_NE(messages.back().find("[4/4 cells"), std::string::npos) << messages.back();
+  EXPECT_NE(evaluation::timingsCsv(two).find("deform_ms"), std::string::npos);
+  EXPECT_EQ(evaluation::toCsv(one).find("deform_ms"), std::string::npos) << "timings are kept out of results.csv";
+}

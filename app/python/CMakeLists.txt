@@ -9,12 +9,13 @@ include(GNUInstallDirs)
 pybind11_add_module(skinning_python MODULE NO_EXTRAS
   module.cpp
   conversions.cpp
+  evaluation_bindings.cpp
   host.cpp)
 if(CMAKE_BUILD_TYPE MATCHES "^(Release|MinSizeRel)$" AND COMMAND pybind11_strip)
   pybind11_strip(skinning_python)
 endif()
 target_include_directories(skinning_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(skinning_python PRIVATE skinning_core)
+target_link_libraries(skinning_python PRIVATE skinning_core skinning_evaluation)
 target_compile_definitions(skinning_python PRIVATE SKINNING_VERSION="${PROJECT_VERSION}")
 target_compile_options(skinning_python PRIVATE -Wall -Wextra)
 set_target_properties(skinning_python PROPERTIES
@@ -81,6 +82,18 @@ if(SKINNING_BUILD_TESTS)
     set_tests_properties(python.module PROPERTIES
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR};SKINNING_CLI=$<TARGET_FILE:skinning>;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 300)
+    # The evaluation grid on a Dask LocalCluster equals the single-process CSV.
+    execute_process(COMMAND "${_skinning_py_test}" -c "import distributed"
+                    RESULT_VARIABLE _skinning_no_dask OUTPUT_QUIET ERROR_QUIET)
+    if(_skinning_no_dask EQUAL 0)
+      add_test(NAME python.evaluate_on_dask
+        COMMAND bash ${PROJECT_SOURCE_DIR}/tests/sdk/check_dask_evaluation.sh "${_skinning_py_test}"
+                $<TARGET_FILE:skinning> ${PROJECT_SOURCE_DIR})
+      set_tests_properties(python.evaluate_on_dask PROPERTIES
+        ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1" TIMEOUT 300)
+    else()
+      message(STATUS "python3-distributed not found: the python.evaluate_on_dask test is not registered")
+    endif()
   else()
     message(STATUS "No Python ${_skinning_py_version} with numpy and pytest (tried: ${_skinning_py_candidates}): "
                    "the python.module test is not registered")

@@ -22,6 +22,7 @@
 #include <pybind11/stl/filesystem.h>
 
 #include "conversions.h"
+#include "evaluation_bindings.h"
 #include "host.h"
 #include "skinning/session.h"
 
@@ -186,6 +187,8 @@ PYBIND11_MODULE(skinning, m) {
   py::module_::import("numpy");
   py::array_t<double> warmUp(0);
   py::array_t<int> warmUpInt(0);
+
+  bindEvaluation(m);
 
   // ---- plugins -------------------------------------------------------------
   m.def(
