@@ -36,6 +36,8 @@ if(NOT SKINNING_CORE_ONLY)
     install(TARGETS skinning-conformance RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
   endif()
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/default DESTINATION ${SKINNING_DATA_INSTALL_DIR} COMPONENT tools)
+  install(PROGRAMS ${PROJECT_SOURCE_DIR}/docs/examples/python/plot_evaluation.py
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/skinning COMPONENT tools)
 endif()
 
 # cpack -G DEB (run from the build folder): one package with everything above.

@@ -4,5 +4,5 @@ target_link_libraries(skinning_arguments PUBLIC skinning_core)
 
 add_executable(skinning main.cpp progress.cpp)
 target_link_libraries(skinning PRIVATE skinning_core skinning_arguments skinning_evaluation)
-target_compile_definitions(skinning PRIVATE SKINNING_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(skinning PRIVATE SKINNING_VERSION="${PROJECT_VERSION}" SKINNING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(skinning skinning_all_plugins)

@@ -10,6 +10,7 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <iomanip>
 #include <iostream>
@@ -651,6 +652,38 @@ std::vector<std::string> commaList(const std::string& text) {
   return items;
 }
 
+// Runs plot_evaluation.py on a report folder (installed in share/skinning, or
+// in the source tree) with python3; returns the PNG files it wrote, or nothing
+// when python3, matplotlib or the script is missing or fails.
+std::vector<std::string> plotEvaluation(const fs::path& folder) {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  fs::path script;
+  for (const fs::path& candidate : {exe.parent_path() / ".." / "share" / "skinning" / "plot_evaluation.py",
+                                    fs::path(SKINNING_SOURCE_DIR) / "docs" / "examples" / "python" / "plot_evaluation.py"})
+    if (fs::exists(candidate, ec)) {
+      script = candidate;
+      break;
+    }
+  if (script.empty()) return {};
+  const fs::path list = folder / ".plots.txt";
+  // The python3 on PATH first, then the system's (a pyenv shim on PATH may lack matplotlib).
+  for (const char* python : {"python3", "/usr/bin/python3"}) {
+    const std::string command = std::string(python) + " '" + script.string() + "' '" + folder.string() + "' > '" +
+                                list.string() + "' 2>/dev/null";
+    const int status = std::system(command.c_str());
+    std::vector<std::string> files;
+    {
+      std::ifstream in(list);
+      for (std::string line; std::getline(in, line);)
+        if (!line.empty()) files.push_back(line);
+    }
+    fs::remove(list, ec);
+    if (status == 0) return files;
+  }
+  return {};
+}
+
 // skinning evaluate: the grid of evaluation.h, written as results.csv,
 // results.json and report.md into --out-dir (each file atomically).
 int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** argv) {
@@ -674,6 +707,9 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
     }
   plan.stressSteps = static_cast<int>(args.integer("stress-steps", 7, 2, 181));
   plan.workers = static_cast<int>(args.integer("workers", 0, 0, 1024));
+  // Finished cells are kept here until the report is written: a killed run resumes.
+  plan.cacheDir = out / ".cells";
+  if (args.has("fresh")) fs::remove_all(plan.cacheDir);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<evaluation::Row> rows =
       evaluation::run(plugins.registry(), plan, [](const std::string& m) { std::cout << "evaluate: " << m << std::endl; });
@@ -694,6 +730,18 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
   io::writeFileAtomically(out / "timings.csv", evaluation::timingsCsv(rows));
   io::writeFileAtomically(out / "results.json", evaluation::toJson(rows));
   io::writeFileAtomically(out / "report.md", report.str());
+  std::error_code ignored;
+  fs::remove_all(plan.cacheDir, ignored);
+  if (!args.has("no-plots")) {
+    // The plots come from matplotlib (plot_evaluation.py); without it the report says how to get them.
+    const std::vector<std::string> plots = plotEvaluation(out);
+    report << "\n## Plots\n\n";
+    if (plots.empty())
+      report << "No plots: they need python3 with matplotlib (`apt install python3-matplotlib`) and "
+                "plot_evaluation.py (share/skinning/, or docs/examples/python/ in the source tree).\n";
+    for (const auto& png : plots) report << "![" << png << "](" << png << ")\n";
+    io::writeFileAtomically(out / "report.md", report.str());
+  }
   std::cout << "wrote " << rows.size() << " rows to " << (out / "results.csv").string() << ", results.json and report.md in "
             << formatNumber(seconds) << " s\n";
   return 0;
@@ -887,13 +935,15 @@ std::vector<Command> commands() {
       {"evaluate",
        "skinning evaluate DIR|MODEL... [--handles NAME] [--solver NAME] [--deformer a,b,...]\n"
        "                  [--poses animation,stress,examples,loo] [--stress-bones all|K,K] [--stress-steps N]\n"
-       "                  [--workers N (default: every core)] --out-dir DIR\n"
+       "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
+       "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore them)\n"
+       "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots\n"
        "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
        "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, report.md",
        "measure and compare deformers over characters and poses",
        {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "workers",
         "out-dir"},
-       {},
+       {"fresh", "no-plots"},
        nullptr},
       {"test-plugin",
        "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"

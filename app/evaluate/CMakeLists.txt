@@ -12,3 +12,10 @@ if(SKINNING_BUILD_TESTS)
   gtest_discover_tests(test_evaluation DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 300)
 endif()
+
+if(SKINNING_BUILD_BENCHMARKS)
+  add_executable(bench_evaluation bench_evaluation.cpp)
+  target_link_libraries(bench_evaluation PRIVATE skinning_evaluation benchmark::benchmark)
+  target_compile_definitions(bench_evaluation PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")
+  add_dependencies(bench_evaluation skinning_all_plugins)
+endif()

@@ -7,12 +7,15 @@
 #include <thread>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
 
 #include "skinning/bone_posing.h"
 #include "skinning/error.h"
+#include "skinning/io/output_file.h"
 #include "skinning/metrics.h"
 
 namespace skinning::evaluation {
@@ -101,6 +104,22 @@ void measure(Row& row, const Character& c, const Eigen::MatrixXd& V, const Eigen
     const DistanceSummary s = summarizeDistances(vertexDistances(V, *truth), diagonal);
     row.rmsPercent = s.rmsPercent();
     row.maxPercent = s.maxPercent();
+    // Angle between the vertex normals of the result and of the ground truth.
+    const Eigen::MatrixXd N = vertexNormals(V, c.mesh.F), T = vertexNormals(*truth, c.mesh.F);
+    double sum = 0, largest = 0;
+    int counted = 0;
+    for (Eigen::Index i = 0; i < N.rows(); ++i) {
+      const double nn = N.row(i).norm(), tt = T.row(i).norm();
+      if (!(nn > 0) || !(tt > 0)) continue;  // a vertex in no (non-degenerate) triangle
+      const double angle = std::acos(std::clamp(N.row(i).dot(T.row(i)) / (nn * tt), -1.0, 1.0)) * 180.0 / M_PI;
+      sum += angle;
+      largest = std::max(largest, angle);
+      ++counted;
+    }
+    if (counted) {
+      row.normalDeviationMean = sum / counted;
+      row.normalDeviationMax = largest;
+    }
   }
   if (closed) row.volumeRatio = volumeRatio(c.mesh.V, V, c.mesh.F);
   const std::vector<double> area = absolute(vertexAreaChange(c.mesh.V, V, c.mesh.F));
@@ -254,6 +273,79 @@ bool skipped(const Registry& registry, const Character& c, const MethodChoice& d
 
 }  // namespace
 
+namespace {
+
+// ---- the per-cell cache (Plan::cacheDir) ----------------------------------------
+
+// Everything that determines a cell's rows (not the timings).
+std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
+  std::ostringstream key;
+  std::error_code ec;
+  key << "v1|" << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
+      << label(plan.handles) << '|' << label(plan.solver) << '|' << label(deformer) << '|' << plan.stressSteps;
+  for (const auto& set : plan.poseSets) key << '|' << set;
+  for (int b : plan.stressBones) key << "|b" << b;
+  char name[40];
+  std::snprintf(name, sizeof name, "cell_%016zx.rows", std::hash<std::string>{}(key.str()));
+  return name;
+}
+
+std::string clean(std::string text) {
+  std::replace(text.begin(), text.end(), '\t', ' ');
+  std::replace(text.begin(), text.end(), '\n', ' ');
+  return text;
+}
+
+double Row::*const kNumbers[] = {&Row::twistDegrees, &Row::bendDegrees, &Row::rmsPercent, &Row::maxPercent,
+                                 &Row::normalDeviationMean, &Row::normalDeviationMax, &Row::volumeRatio,
+                                 &Row::areaChangeP95, &Row::areaChangeMax, &Row::edgeDistortionMean,
+                                 &Row::edgeDistortionP95, &Row::edgeDistortionMax, &Row::twistCollapse,
+                                 &Row::deformMs, &Row::bindMs};
+
+// One row per line, tab-separated, numbers with 17 digits (read back exactly).
+std::string serialize(const std::vector<Row>& rows) {
+  std::ostringstream out;
+  char text[40];
+  for (const Row& r : rows) {
+    out << clean(r.character) << '\t' << clean(r.handles) << '\t' << clean(r.solver) << '\t' << clean(r.deformer)
+        << '\t' << clean(r.poseSet) << '\t' << clean(r.pose) << '\t' << r.bone;
+    for (double Row::*field : kNumbers) {
+      std::snprintf(text, sizeof text, "%.17g", r.*field);
+      out << '\t' << text;
+    }
+    out << '\n';
+  }
+  return out.str();
+}
+
+// The rows of a cache file, or false when it is missing or unreadable (then
+// the cell is evaluated again).
+bool deserialize(const std::filesystem::path& file, std::vector<Row>& rows) {
+  std::ifstream in(file);
+  if (!in) return false;
+  std::vector<Row> read;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream parts(line);
+    for (std::string field; std::getline(parts, field, '\t');) fields.push_back(field);
+    if (fields.size() != 7 + std::size(kNumbers)) return false;
+    Row r;
+    r.character = fields[0], r.handles = fields[1], r.solver = fields[2], r.deformer = fields[3];
+    r.poseSet = fields[4], r.pose = fields[5];
+    try {
+      r.bone = std::stoi(fields[6]);
+      for (std::size_t k = 0; k < std::size(kNumbers); ++k) r.*kNumbers[k] = std::strtod(fields[7 + k].c_str(), nullptr);
+    } catch (...) {
+      return false;
+    }
+    read.push_back(std::move(r));
+  }
+  rows = std::move(read);
+  return true;
+}
+
+}  // namespace
+
 std::vector<CellId> cells(const Registry& registry, const Plan& plan) {
   checkPlan(registry, plan);
   std::vector<CellId> ids;
@@ -292,6 +384,8 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
     const MethodChoice* deformer;
     std::vector<Row> rows;
     std::exception_ptr error;
+    std::string cacheFile;  // empty without a cache
+    bool fromCache = false;
   };
   std::vector<Cell> cells;
   for (const Prepared& p : prepared)
@@ -300,8 +394,16 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
         if (progress) progress(p.name + " / " + deformer.name + ": skipped (needs example poses)");
         continue;
       }
-      cells.push_back({&p, &deformer, {}, nullptr});
+      cells.push_back({&p, &deformer, {}, nullptr, {}, false});
     }
+  if (!plan.cacheDir.empty()) {
+    std::filesystem::create_directories(plan.cacheDir);
+    for (Cell& cell : cells) {
+      const std::size_t i = static_cast<std::size_t>(cell.character - prepared.data());
+      cell.cacheFile = (plan.cacheDir / cellKey(plan, plan.characters[i], *cell.deformer)).string();
+      cell.fromCache = deserialize(cell.cacheFile, cell.rows);
+    }
+  }
   const int workers = std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : static_cast<int>(std::thread::hardware_concurrency()),
                                                 static_cast<int>(cells.size())));
   std::atomic<std::size_t> next{0};
@@ -311,10 +413,13 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
   auto worker = [&] {
     for (std::size_t k; (k = next.fetch_add(1)) < cells.size();) {
       Cell& cell = cells[k];
-      try {
-        evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
-      } catch (...) {
-        cell.error = std::current_exception();
+      if (!cell.fromCache) {
+        try {
+          evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
+          if (!cell.cacheFile.empty()) io::writeFileAtomically(cell.cacheFile, serialize(cell.rows));
+        } catch (...) {
+          cell.error = std::current_exception();
+        }
       }
       if (progress) {
         std::lock_guard<std::mutex> lock(reporting);
@@ -324,7 +429,7 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
         char text[96];
         std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
         progress(text + cell.character->name + " / " + label(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
-                 " poses" + (cell.error ? " FAILED" : ""));
+                 " poses" + (cell.error ? " FAILED" : cell.fromCache ? " (done in an earlier run)" : ""));
       }
     }
   };
@@ -370,6 +475,8 @@ const Column kMetrics[] = {{"rms_percent", &Row::rmsPercent},
                            {"edge_distortion_mean", &Row::edgeDistortionMean},
                            {"edge_distortion_p95", &Row::edgeDistortionP95},
                            {"edge_distortion_max", &Row::edgeDistortionMax},
+                           {"normal_deviation_mean_degrees", &Row::normalDeviationMean},
+                           {"normal_deviation_max_degrees", &Row::normalDeviationMax},
                            {"twist_collapse", &Row::twistCollapse}};
 const Column kTimings[] = {{"deform_ms", &Row::deformMs}, {"bind_ms", &Row::bindMs}};
 

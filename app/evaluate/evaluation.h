@@ -16,6 +16,7 @@
 //   loo        leave-one-out, for deformers that learn from examples: bound
 //              without example j, evaluated at example j against its shape
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <string>
 #include <vector>
@@ -35,6 +36,11 @@ struct Plan {
   std::vector<int> stressBones;  // empty: every bone
   int stressSteps = 7;           // poses per sweep (twist and bend each)
   int workers = 0;               // threads evaluating cells at once; 0: every core
+  // When set, each finished cell's rows are saved there (one file per cell,
+  // written atomically, named by a hash of everything that determines the cell),
+  // and a cell whose file exists is read back instead of evaluated: a killed run
+  // resumes where it stopped. The caller removes the folder when it is done.
+  std::filesystem::path cacheDir;
 };
 
 // One evaluated pose of one cell. NaN where a metric does not apply.
@@ -43,6 +49,7 @@ struct Row {
   int bone = -1;                      // stressed bone, else -1
   double twistDegrees = 0, bendDegrees = 0;
   double rmsPercent = NAN, maxPercent = NAN;  // distance to the ground truth, % of the rest diagonal
+  double normalDeviationMean = NAN, normalDeviationMax = NAN;  // angle to the ground truth's vertex normals, degrees
   double volumeRatio = NAN;           // closed meshes only
   double areaChangeP95 = NAN, areaChangeMax = NAN;  // |one-ring area ratio - 1|
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;

@@ -2,6 +2,10 @@
 // degree twist and DQS does not; leave-one-out on context-aware gives the table
 // of docs/results.md; the report formats are complete.
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iterator>
 
 #include "evaluation.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -119,4 +123,56 @@ TEST(Evaluation, ResultsAreBitIdenticalForOneAndTwoWorkers) {
   EXPECT_NE(messages.back().find("[4/4 cells"), std::string::npos) << messages.back();
   EXPECT_NE(evaluation::timingsCsv(two).find("deform_ms"), std::string::npos);
   EXPECT_EQ(evaluation::toCsv(one).find("deform_ms"), std::string::npos) << "timings are kept out of results.csv";
+}
+
+// With a cache folder, finished cells are kept and a rerun reads them back
+// instead of evaluating them again (a killed run resumes); a changed plan does
+// not reuse them.
+TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
+  if (!has({"lbs", "dqs"})) GTEST_SKIP();
+  const std::filesystem::path cache =
+      std::filesystem::temp_directory_path() / ("skinning_evaluation_cache_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(cache);
+  evaluation::Plan plan;
+  plan.characters = {(test::projectDataDir() / "default").string()};
+  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.poseSets = {"stress"};
+  plan.stressBones = {1};
+  plan.stressSteps = 3;
+  plan.cacheDir = cache;
+  const auto first = evaluation::run(registry(), plan);
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(cache)) files.push_back(e.path());
+  ASSERT_EQ(files.size(), 2u) << "one file per cell";
+  // Mark the lbs cell's file: the rerun must show the mark, i.e. it read the file.
+  std::filesystem::path lbsFile;
+  for (const auto& f : files) {
+    std::ifstream in(f);
+    std::string line;
+    std::getline(in, line);
+    if (line.find("\tlbs\t") != std::string::npos) lbsFile = f;
+  }
+  ASSERT_FALSE(lbsFile.empty());
+  std::string text;
+  {
+    std::ifstream in(lbsFile);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  // Field 14 of a row (0-based) is the volume ratio; replace it on the first line.
+  std::size_t at = 0;
+  for (int tab = 0; tab < 13; ++tab) at = text.find('\t', at) + 1;
+  const std::size_t end = text.find('\t', at);
+  text.replace(at, end - at, "0.125");
+  std::ofstream(lbsFile) << text;
+  std::vector<std::string> messages;
+  const auto second = evaluation::run(registry(), plan, [&](const std::string& m) { messages.push_back(m); });
+  ASSERT_EQ(second.size(), first.size());
+  EXPECT_EQ(second.front().volumeRatio, 0.125) << "the cell was read back, not evaluated";
+  EXPECT_EQ(evaluation::toCsv({second.begin() + 1, second.end()}), evaluation::toCsv({first.begin() + 1, first.end()}))
+      << "everything else read back exactly";
+  EXPECT_NE(messages.front().find("done in an earlier run"), std::string::npos) << messages.front();
+  plan.stressSteps = 4;  // another plan: nothing reused
+  const auto third = evaluation::run(registry(), plan);
+  EXPECT_NE(third.front().volumeRatio, 0.125);
+  std::filesystem::remove_all(cache);
 }
