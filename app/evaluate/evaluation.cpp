@@ -215,6 +215,9 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     measure(row, c, V, p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : nullptr, prepared.closed,
             *prepared.edges);
     if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
+    // Methods that stitch per-face transforms (Poisson) report how well the stitched surface fits them.
+    if (const auto residual = findStatistic(cell.deformer().statistics(), "stitching residual"))
+      row.stitchingResidual = *residual;
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
@@ -281,7 +284,7 @@ namespace {
 std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
   std::ostringstream key;
   std::error_code ec;
-  key << "v1|" << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
+  key << "v2|" << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
       << label(plan.handles) << '|' << label(plan.solver) << '|' << label(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
@@ -300,7 +303,7 @@ double Row::*const kNumbers[] = {&Row::twistDegrees, &Row::bendDegrees, &Row::rm
                                  &Row::normalDeviationMean, &Row::normalDeviationMax, &Row::volumeRatio,
                                  &Row::areaChangeP95, &Row::areaChangeMax, &Row::edgeDistortionMean,
                                  &Row::edgeDistortionP95, &Row::edgeDistortionMax, &Row::twistCollapse,
-                                 &Row::deformMs, &Row::bindMs};
+                                 &Row::stitchingResidual, &Row::deformMs, &Row::bindMs};
 
 // One row per line, tab-separated, numbers with 17 digits (read back exactly).
 std::string serialize(const std::vector<Row>& rows) {
@@ -477,7 +480,8 @@ const Column kMetrics[] = {{"rms_percent", &Row::rmsPercent},
                            {"edge_distortion_max", &Row::edgeDistortionMax},
                            {"normal_deviation_mean_degrees", &Row::normalDeviationMean},
                            {"normal_deviation_max_degrees", &Row::normalDeviationMax},
-                           {"twist_collapse", &Row::twistCollapse}};
+                           {"twist_collapse", &Row::twistCollapse},
+                           {"stitching_residual", &Row::stitchingResidual}};
 const Column kTimings[] = {{"deform_ms", &Row::deformMs}, {"bind_ms", &Row::bindMs}};
 
 std::string csvOf(const std::vector<Row>& rows, bool timings) {

@@ -54,6 +54,7 @@ struct Row {
   double areaChangeP95 = NAN, areaChangeMax = NAN;  // |one-ring area ratio - 1|
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
   double twistCollapse = NAN;         // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
+  double stitchingResidual = NAN;     // deformers that stitch per-face transforms: their relative residual
   double deformMs = NAN, bindMs = NAN;
 };
 
