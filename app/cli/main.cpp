@@ -934,7 +934,7 @@ std::vector<Command> commands() {
        cmdConvert},
       {"evaluate",
        "skinning evaluate DIR|MODEL... [--handles NAME] [--solver NAME] [--deformer a,b,...]\n"
-       "                  [--poses animation,stress,examples,loo] [--stress-bones all|K,K] [--stress-steps N]\n"
+       "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] [--stress-steps N]\n"
        "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
        "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore them)\n"
        "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots\n"

@@ -46,7 +46,23 @@ struct Pose {
   PoseParameters parameters;
   int bone = -1, example = -1;
   double twist = 0, bend = 0;
+  std::shared_ptr<const Eigen::MatrixXd> truth;  // a reference shape other than an example (set "reference")
 };
+
+// The character's own skinning at a pose: sum_k w_ik (A_k x_i + c_k) with the
+// weights that came with the file (glTF/FBX skin, W.dmat), i.e. what the file's
+// own viewers show (the glTF specification's formula).
+Eigen::MatrixXd ownSkinning(const Character& c, const PoseParameters& parameters) {
+  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
+  const Eigen::MatrixXd& W = *c.weights;
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(c.mesh.V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector4d x = c.mesh.V.row(i).transpose().homogeneous();
+    for (Eigen::Index k = 0; k < W.cols(); ++k)
+      if (W(i, k) != 0) V.row(i) += W(i, k) * (pose.affine[static_cast<std::size_t>(k)] * x).transpose();
+  }
+  return V;
+}
 
 // The poses of one character for the requested sets (loo is handled per cell).
 std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
@@ -87,11 +103,24 @@ std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
           poses.push_back(std::move(p));
         }
       }
+    } else if (set == "reference") {
+      // The character's animation played with its own weights: the reference a
+      // researcher compares a re-skinning against (characters with weights only).
+      if (!c.animation || !c.weights) continue;
+      const bool clip = c.animation->clip() != nullptr;
+      const int n = clip ? 30 : c.animation->frameCount();
+      const double D = c.animation->defaultDuration();
+      for (int l = 0; l < n; ++l) {
+        Pose p{"reference", "frame " + std::to_string(l), {}};
+        p.parameters = clip ? c.animation->sample(D * l / std::max(1, n - 1), D) : c.animation->frame(l);
+        p.truth = std::make_shared<const Eigen::MatrixXd>(ownSkinning(c, p.parameters));
+        poses.push_back(std::move(p));
+      }
     } else if (set == "examples") {
       for (std::size_t j = 0; j < c.examples.size(); ++j)
         poses.push_back({"examples", c.examples[j].name, c.examples[j].pose, -1, static_cast<int>(j)});
     } else if (set != "loo") {
-      throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo)");
+      throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo, reference)");
     }
   }
   return poses;
@@ -212,7 +241,9 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     const auto start = std::chrono::steady_clock::now();
     cell.deform(pose, V);
     row.deformMs = millisecondsSince(start);
-    measure(row, c, V, p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : nullptr, prepared.closed,
+    const Eigen::MatrixXd* truth =
+        p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : p.truth ? p.truth.get() : nullptr;
+    measure(row, c, V, truth, prepared.closed,
             *prepared.edges);
     if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
     // Methods that stitch per-face transforms (Poisson) report how well the stitched surface fits them.
@@ -250,8 +281,8 @@ void checkPlan(const Registry& registry, const Plan& plan) {
   registry.weightSolvers.parameters(plan.solver.name, plan.solver.parameters, "weight solver");
   if (!plan.handles.name.empty()) registry.handleSelectors.parameters(plan.handles.name, plan.handles.parameters, "handle selector");
   for (const auto& set : plan.poseSets)
-    if (set != "animation" && set != "stress" && set != "examples" && set != "loo")
-      throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo)");
+    if (set != "animation" && set != "stress" && set != "examples" && set != "loo" && set != "reference")
+      throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo, reference)");
 }
 
 // A character of the plan with its handles and weights.

@@ -15,6 +15,9 @@
 //   examples   the example poses, with their shapes as ground truth
 //   loo        leave-one-out, for deformers that learn from examples: bound
 //              without example j, evaluated at example j against its shape
+//   reference  characters that come with their own weights (glTF/FBX skins,
+//              W.dmat): the animation, with the file's own linear blend
+//              skinning as the ground truth (what the file's viewers show)
 #include <cmath>
 #include <filesystem>
 #include <functional>

@@ -176,3 +176,29 @@ TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
   EXPECT_NE(third.front().volumeRatio, 0.125);
   std::filesystem::remove_all(cache);
 }
+
+// A character with its own weights (glTF): the reference pose set compares a
+// re-skinning with the file's own skinning. LBS on the file's weights is that
+// skinning; harmonic weights on the project's handles come within 1% (0.4%
+// measured, see CliFormats.OwnHandlesAndHarmonicWeightsOnAnImportedCoarseCharacter).
+TEST(Evaluation, ReferencePosesCompareWithTheFilesOwnSkinning) {
+  const auto file = test::sharedDataDir() / "gltf" / "RiggedSimple" / "RiggedSimple.gltf";
+  if (!std::filesystem::exists(file) || !registry().characterReaders.find("gltf") || !has({"lbs"}) ||
+      !registry().weightSolvers.find("file"))
+    GTEST_SKIP() << "needs RiggedSimple and the gltf, lbs, file and harmonic plugins";
+  evaluation::Plan plan;
+  plan.characters = {file.string()};
+  plan.deformers = {{"lbs", {}}};
+  plan.poseSets = {"reference"};
+  plan.solver = {"file", {}};
+  const auto own = evaluation::run(registry(), plan);
+  ASSERT_EQ(own.size(), 30u);
+  for (const auto& r : own) EXPECT_LT(r.maxPercent, 1e-10) << r.pose;
+  plan.solver = {"harmonic", {}};
+  plan.handles = {"cylinder", {}};
+  const auto harmonic = evaluation::run(registry(), plan);
+  double largest = 0;
+  for (const auto& r : harmonic) largest = std::max(largest, r.maxPercent);
+  EXPECT_GT(largest, 0.01);
+  EXPECT_LT(largest, 1.0);
+}
