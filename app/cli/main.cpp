@@ -709,6 +709,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
   plan.workers = static_cast<int>(args.integer("workers", 0, 0, 1024));
   // Finished cells are kept here until the report is written: a killed run resumes.
   plan.cacheDir = out / ".cells";
+  plan.selfIntersections = args.has("self-intersections");
   if (args.has("fresh")) fs::remove_all(plan.cacheDir);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<evaluation::Row> rows =
@@ -937,13 +938,14 @@ std::vector<Command> commands() {
        "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] [--stress-steps N]\n"
        "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
        "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore them)\n"
-       "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots\n"
+       "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
+       "  --self-intersections counts self-intersecting triangles per pose (CGAL, slower)\n"
        "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
        "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, report.md",
        "measure and compare deformers over characters and poses",
        {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "workers",
         "out-dir"},
-       {"fresh", "no-plots"},
+       {"fresh", "no-plots", "self-intersections"},
        nullptr},
       {"test-plugin",
        "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"

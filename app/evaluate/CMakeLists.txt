@@ -1,7 +1,8 @@
 # The evaluation harness (Qt-free): grids of methods over characters and pose
 # sets, measured with core's metrics. Used by `skinning evaluate`.
-add_library(skinning_evaluation STATIC evaluation.cpp)
-target_link_libraries(skinning_evaluation PUBLIC skinning_core)
+add_library(skinning_evaluation STATIC evaluation.cpp self_intersections.cpp)
+# CGAL (self-intersections) is compiled in self_intersections.cpp only.
+target_link_libraries(skinning_evaluation PUBLIC skinning_core PRIVATE CGAL::CGAL)
 target_include_directories(skinning_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(skinning_evaluation PRIVATE -Wall -Wextra)
 

@@ -16,6 +16,7 @@
 #include "skinning/bone_posing.h"
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
+#include "self_intersections.h"
 #include "skinning/metrics.h"
 
 namespace skinning::evaluation {
@@ -249,6 +250,7 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     // Methods that stitch per-face transforms (Poisson) report how well the stitched surface fits them.
     if (const auto residual = findStatistic(cell.deformer().statistics(), "stitching residual"))
       row.stitchingResidual = *residual;
+    if (plan.selfIntersections) row.selfIntersectingFaces = selfIntersectingFaces(V, c.mesh.F);
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
@@ -315,7 +317,7 @@ namespace {
 std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
   std::ostringstream key;
   std::error_code ec;
-  key << "v2|" << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
+  key << "v3|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
       << label(plan.handles) << '|' << label(plan.solver) << '|' << label(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
@@ -334,7 +336,7 @@ double Row::*const kNumbers[] = {&Row::twistDegrees, &Row::bendDegrees, &Row::rm
                                  &Row::normalDeviationMean, &Row::normalDeviationMax, &Row::volumeRatio,
                                  &Row::areaChangeP95, &Row::areaChangeMax, &Row::edgeDistortionMean,
                                  &Row::edgeDistortionP95, &Row::edgeDistortionMax, &Row::twistCollapse,
-                                 &Row::stitchingResidual, &Row::deformMs, &Row::bindMs};
+                                 &Row::stitchingResidual, &Row::selfIntersectingFaces, &Row::deformMs, &Row::bindMs};
 
 // One row per line, tab-separated, numbers with 17 digits (read back exactly).
 std::string serialize(const std::vector<Row>& rows) {
@@ -512,7 +514,8 @@ const Column kMetrics[] = {{"rms_percent", &Row::rmsPercent},
                            {"normal_deviation_mean_degrees", &Row::normalDeviationMean},
                            {"normal_deviation_max_degrees", &Row::normalDeviationMax},
                            {"twist_collapse", &Row::twistCollapse},
-                           {"stitching_residual", &Row::stitchingResidual}};
+                           {"stitching_residual", &Row::stitchingResidual},
+                           {"self_intersecting_faces", &Row::selfIntersectingFaces}};
 const Column kTimings[] = {{"deform_ms", &Row::deformMs}, {"bind_ms", &Row::bindMs}};
 
 std::string csvOf(const std::vector<Row>& rows, bool timings) {

@@ -44,6 +44,9 @@ struct Plan {
   // and a cell whose file exists is read back instead of evaluated: a killed run
   // resumes where it stopped. The caller removes the folder when it is done.
   std::filesystem::path cacheDir;
+  // Count self-intersecting triangles per pose (CGAL; tens of milliseconds per
+  // pose on 20k triangles, so off unless asked for).
+  bool selfIntersections = false;
 };
 
 // One evaluated pose of one cell. NaN where a metric does not apply.
@@ -58,6 +61,7 @@ struct Row {
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
   double twistCollapse = NAN;         // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
   double stitchingResidual = NAN;     // deformers that stitch per-face transforms: their relative residual
+  double selfIntersectingFaces = NAN; // triangles crossing another one (Plan::selfIntersections)
   double deformMs = NAN, bindMs = NAN;
 };
 

@@ -8,6 +8,7 @@
 #include <iterator>
 
 #include "evaluation.h"
+#include "self_intersections.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
 
@@ -51,6 +52,7 @@ TEST(Evaluation, TwistOf180DegreesCollapsesLbsButNotDqs) {
   plan.poseSets = {"stress"};
   plan.stressBones = {1};
   plan.stressSteps = 5;
+  plan.selfIntersections = true;
   const auto rows = evaluation::run(registry(), plan);
   ASSERT_EQ(rows.size(), 2u * (5 + 4));
   const auto& lbs = find(rows, "lbs", "bone 1 twist 180");
@@ -59,6 +61,8 @@ TEST(Evaluation, TwistOf180DegreesCollapsesLbsButNotDqs) {
   EXPECT_GT(dqs.twistCollapse, 0.99);
   EXPECT_LT(lbs.volumeRatio, 0.95);
   EXPECT_NEAR(dqs.volumeRatio, 1.0, 0.005);
+  EXPECT_GT(lbs.selfIntersectingFaces, 10) << "the pinched joint passes through itself";
+  EXPECT_EQ(dqs.selfIntersectingFaces, 0);
   // At rest nothing collapses, for both.
   EXPECT_NEAR(find(rows, "lbs", "bone 1 twist 0").twistCollapse, 1.0, 1e-9);
   EXPECT_NEAR(find(rows, "lbs", "bone 1 twist 0").volumeRatio, 1.0, 1e-12);
@@ -201,4 +205,20 @@ TEST(Evaluation, ReferencePosesCompareWithTheFilesOwnSkinning) {
   for (const auto& r : harmonic) largest = std::max(largest, r.maxPercent);
   EXPECT_GT(largest, 0.01);
   EXPECT_LT(largest, 1.0);
+}
+
+TEST(Evaluation, SelfIntersectingFacesAreCounted) {
+  // Two triangles, one piercing the other: both count; apart: none.
+  Eigen::MatrixXd V(6, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.2, -1, 0.2, 0.2, 1, 1, 1, 0;
+  Eigen::MatrixXi F(2, 3);
+  F << 0, 1, 2, 3, 4, 5;
+  EXPECT_EQ(evaluation::selfIntersectingFaces(V, F), 2);
+  V.bottomRows(3).col(0).array() += 5.0;
+  EXPECT_EQ(evaluation::selfIntersectingFaces(V, F), 0);
+  // The default character at rest is a clean surface.
+  const Character c = Character::load(test::projectDataDir() / "default");
+  int skipped = -1;
+  EXPECT_EQ(evaluation::selfIntersectingFaces(c.mesh.V, c.mesh.F, &skipped), 0);
+  EXPECT_EQ(skipped, 0);
 }

@@ -1,0 +1,37 @@
+#include "self_intersections.h"
+
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/self_intersections.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <iterator>
+#include <set>
+#include <utility>
+#include <vector>
+
+namespace skinning::evaluation {
+
+int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped) {
+  using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+  using Mesh = CGAL::Surface_mesh<Kernel::Point_3>;
+  Mesh mesh;
+  std::vector<Mesh::Vertex_index> vertices;
+  vertices.reserve(static_cast<std::size_t>(V.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) vertices.push_back(mesh.add_vertex(Kernel::Point_3(V(i, 0), V(i, 1), V(i, 2))));
+  int left = 0;
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int a = F(f, 0), b = F(f, 1), c = F(f, 2);
+    if (a == b || b == c || a == c || mesh.add_face(vertices[a], vertices[b], vertices[c]) == Mesh::null_face()) ++left;
+  }
+  if (skipped) *skipped = left;
+  std::vector<std::pair<Mesh::Face_index, Mesh::Face_index>> pairs;
+  CGAL::Polygon_mesh_processing::self_intersections(mesh, std::back_inserter(pairs));
+  std::set<Mesh::Face_index> faces;
+  for (const auto& [first, second] : pairs) {
+    faces.insert(first);
+    faces.insert(second);
+  }
+  return static_cast<int>(faces.size());
+}
+
+}  // namespace skinning::evaluation
