@@ -568,11 +568,12 @@ void MainWindow::buildMenus() {
   action(exports, "OBJ frames of view 1...", QKeySequence(), [this] { exportObjFrames(); });
   action(exports, "glTF of view 1...", QKeySequence(), [this] { exportGltf(); });
   QMenu* view = menuBar()->addMenu("&View");
-  action(view, "Frame all", QKeySequence("F"), [this] {
-    if (character_) camera_.frame(character_->mesh.V.colwise().mean().transpose(), 0.5 * boundingBoxDiagonal(character_->mesh.V));
-  });
+  action(view, "Frame all", QKeySequence("F"), [this] { frameCharacter(); });
+  // The camera only: the pose, the methods and the time stay.
   action(view, "Reset camera", QKeySequence("Home"), [this] {
-    if (character_) setCharacter(settings_.dataset, character_);
+    camera_.setAngles(settings_.yaw, settings_.pitch);
+    camera_.setOrthographic(orthoCheck_->isChecked());
+    frameCharacter();
   });
   action(view, "Front", QKeySequence("1"), [this] { camera_.setAngles(0, 0); });
   action(view, "Side", QKeySequence("3"), [this] { camera_.setAngles(-90, 0); });
@@ -790,19 +791,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     const QSignalBlocker block(durationSpin_);
     durationSpin_->setValue(initialDuration(c, settings_.duration));
   }
-  // Frame what the animation sweeps: the rest mesh and the posed joints of every
-  // reference frame, so the character stays in view while it plays.
-  Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
-  const double margin = 0.1 * (hi - lo).minCoeff();
-  for (int l = 0; c.animation && l < c.animation->frameCount(); ++l) {
-    Eigen::MatrixXd heads, tails;
-    posedBones(c.skeleton, forwardKinematics(c.skeleton, c.animation->frame(l)), heads, tails);
-    for (const Eigen::MatrixXd* J : {&heads, &tails}) {
-      lo = lo.cwiseMin(J->colwise().minCoeff().transpose() - Eigen::Vector3d::Constant(margin));
-      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose() + Eigen::Vector3d::Constant(margin));
-    }
-  }
-  camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
+  frameCharacter();
   if (!settings_.camera && settings_.zoom != 1.0) {
     settings_.camera = camera_.state();
     settings_.camera->yaw = settings_.yaw;
@@ -828,6 +817,24 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   syncTimeSlider();
   appendLog("loaded " + dir);
   rebuild();
+}
+
+void MainWindow::frameCharacter() {
+  if (!character_) return;
+  const Character& c = *character_;
+  // Frame what the animation sweeps: the rest mesh and the posed joints of every
+  // reference frame, so the character stays in view while it plays.
+  Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
+  const double margin = 0.1 * (hi - lo).minCoeff();
+  for (int l = 0; c.animation && l < c.animation->frameCount(); ++l) {
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, forwardKinematics(c.skeleton, c.animation->frame(l)), heads, tails);
+    for (const Eigen::MatrixXd* J : {&heads, &tails}) {
+      lo = lo.cwiseMin(J->colwise().minCoeff().transpose() - Eigen::Vector3d::Constant(margin));
+      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose() + Eigen::Vector3d::Constant(margin));
+    }
+  }
+  camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
 }
 
 void MainWindow::updateBoneTree() {
@@ -1657,6 +1664,11 @@ void MainWindow::exportObjFrames() {
     const double D = duration();
     Eigen::MatrixXd V;
     const double saved = time_;
+    const struct Restore {
+      double& time;
+      double value;
+      ~Restore() { time = value; }
+    } restore{time_, saved};  // also when a frame fails
     for (int i = 0; i < frames; ++i) {
       time_ = frames > 1 ? D * i / (frames - 1) : time_;
       s.deform(currentPose(), V);
@@ -1664,7 +1676,6 @@ void MainWindow::exportObjFrames() {
       std::snprintf(name, sizeof(name), "frame_%05d.obj", i);
       out.write(name, [&](std::ostream& stream) { io::writeObj(stream, V, character_->mesh.F); });
     }
-    time_ = saved;
     out.commit();
     appendLog(QString("wrote %1 OBJ frames of view 1 to %2").arg(frames).arg(dir));
   } catch (...) {
@@ -1684,6 +1695,11 @@ void MainWindow::exportGltf() {
     CharacterExport what{*character_, s.weights(), {}, {}, {}, skinned ? "lbs" : s.deformerName()};
     const int frames = 60;
     const double saved = time_;
+    const struct Restore {
+      double& time;
+      double value;
+      ~Restore() { time = value; }
+    } restore{time_, saved};  // also when a frame fails
     for (int i = 0; i < frames; ++i) {
       time_ = duration() * i / (frames - 1);
       what.times.push_back(time_);
@@ -1694,7 +1710,6 @@ void MainWindow::exportGltf() {
         what.frames.push_back(V);
       }
     }
-    time_ = saved;
     writerInfo.create(writerInfo.defaults())->write(file.toStdString(), what);
     appendLog(QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
   } catch (...) {

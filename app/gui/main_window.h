@@ -142,6 +142,8 @@ class MainWindow : public QMainWindow {
   void populateMethods();
   void appendLog(const QString& line);
   void layoutViews();
+  // Points the camera at what the character's animation sweeps.
+  void frameCharacter();
   void updateBoneTree();
   void updatePoseSources();
   void syncTimeSlider();
