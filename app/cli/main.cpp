@@ -20,6 +20,7 @@
 
 #include "arguments.h"
 #include "evaluation.h"
+#include "plan_file.h"
 #include "progress.h"
 #include "skinning/error.h"
 #include "skinning/handle_comparison.h"
@@ -691,25 +692,33 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
   std::error_code made;
   fs::create_directories(out, made);  // an existing folder is fine; the check below names any problem
   io::checkWritableDirectory(out);
+  // An experiment file first; flags given beside it override its values.
   evaluation::Plan plan;
-  plan.characters = args.positional();
-  plan.handles = {args.value("handles", ""), args.all("handles-param")};
-  plan.solver = {args.value("solver", "harmonic"), args.all("solver-param")};
-  for (const auto& name : commaList(args.value("deformer", "lbs,dqs"))) plan.deformers.push_back({name, {}});
-  plan.poseSets = commaList(args.value("poses", "animation,stress,examples"));
-  if (auto bones = args.value("stress-bones"); bones && *bones != "all")
-    for (const auto& b : commaList(*bones)) {
-      try {
-        plan.stressBones.push_back(std::stoi(b));
-      } catch (...) {
-        throw Error("--stress-bones '" + *bones + "': expected all or bone numbers separated by commas");
+  if (auto config = args.value("config")) plan = evaluation::readPlanFile(*config);
+  if (!args.positional().empty()) plan.characters = args.positional();
+  if (args.has("handles") || args.has("handles-param"))
+    plan.handles = {args.value("handles", plan.handles.name), args.all("handles-param")};
+  if (args.has("solver") || args.has("solver-param"))
+    plan.solver = {args.value("solver", plan.solver.name), args.all("solver-param")};
+  if (args.has("deformer") || plan.deformers.empty())
+    plan.deformers = evaluation::parseMethodList(args.value("deformer", "lbs,dqs"));
+  if (args.has("poses")) plan.poseSets = commaList(*args.value("poses"));
+  if (auto bones = args.value("stress-bones")) {
+    plan.stressBones.clear();
+    if (*bones != "all")
+      for (const auto& b : commaList(*bones)) {
+        try {
+          plan.stressBones.push_back(std::stoi(b));
+        } catch (...) {
+          throw Error("--stress-bones '" + *bones + "': expected all or bone numbers separated by commas");
+        }
       }
-    }
-  plan.stressSteps = static_cast<int>(args.integer("stress-steps", 7, 2, 181));
-  plan.workers = static_cast<int>(args.integer("workers", 0, 0, 1024));
+  }
+  plan.stressSteps = static_cast<int>(args.integer("stress-steps", plan.stressSteps, 2, 181));
+  plan.workers = static_cast<int>(args.integer("workers", plan.workers, 0, 1024));
   // Finished cells are kept here until the report is written: a killed run resumes.
   plan.cacheDir = out / ".cells";
-  plan.selfIntersections = args.has("self-intersections");
+  plan.selfIntersections = plan.selfIntersections || args.has("self-intersections");
   if (args.has("fresh")) fs::remove_all(plan.cacheDir);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<evaluation::Row> rows =
@@ -719,7 +728,9 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
   std::ostringstream report;
   report << "# Evaluation\n\nMade by `" << command << "` (skinning " << SKINNING_VERSION << ", " << rows.size()
-         << " evaluated poses in " << formatNumber(seconds) << " s). Rerun the command to reproduce it; every pose is a "
+         << " evaluated poses in " << formatNumber(seconds) << " s). Rerun the command to reproduce it (or `skinning "
+            "evaluate --config experiment.json --out-dir DIR`: the same grid as a file, saved beside this report); "
+            "every pose is a "
          << "row of `results.csv` (timings in `timings.csv`, both in `results.json`).\n\n"
          << evaluation::summaryTable(rows)
          << "\nMetrics: RMS and max distance to the ground truth (example shapes) in % of the rest bounding-box "
@@ -727,6 +738,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins, int argc, char** 
             "- 1| (95th percentile and max over vertices); edge-length distortion |l/l0 - 1| per vertex; twist "
             "collapse (stress poses): the smallest cross-section at the stressed joint relative to rest (1: none, 0: "
             "collapsed to the axis); deform time of one frame, bind time of the cell.\n";
+  io::writeFileAtomically(out / "experiment.json", evaluation::planToJson(plan));
   io::writeFileAtomically(out / "results.csv", evaluation::toCsv(rows));
   io::writeFileAtomically(out / "timings.csv", evaluation::timingsCsv(rows));
   io::writeFileAtomically(out / "results.json", evaluation::toJson(rows));
@@ -934,17 +946,20 @@ std::vector<Command> commands() {
        {},
        cmdConvert},
       {"evaluate",
-       "skinning evaluate DIR|MODEL... [--handles NAME] [--solver NAME] [--deformer a,b,...]\n"
+       "skinning evaluate [--config EXPERIMENT.json] DIR|MODEL... [--handles NAME] [--solver NAME]\n"
+       "                  [--deformer "lbs,dqs,lbs(max-influences=4),..."]\n"
        "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] [--stress-steps N]\n"
        "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
+       "  --config: the grid as a JSON file (docs/evaluation.md); flags beside it override its values;\n"
+       "  a deformer may appear several times with different parameters in parentheses, each its own cell;\n"
        "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore them)\n"
        "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
        "  --self-intersections counts self-intersecting triangles per pose (CGAL, slower)\n"
        "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
        "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, report.md",
        "measure and compare deformers over characters and poses",
-       {"handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps", "workers",
-        "out-dir"},
+       {"config", "handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps",
+        "workers", "out-dir"},
        {"fresh", "no-plots", "self-intersections"},
        nullptr},
       {"test-plugin",

@@ -1,8 +1,10 @@
 # The evaluation harness (Qt-free): grids of methods over characters and pose
 # sets, measured with core's metrics. Used by `skinning evaluate`.
-add_library(skinning_evaluation STATIC evaluation.cpp self_intersections.cpp)
+# Experiment files are JSON, read with nlohmann/json (header-only, in plan_file.cpp only).
+find_package(nlohmann_json 3 REQUIRED)
+add_library(skinning_evaluation STATIC evaluation.cpp plan_file.cpp self_intersections.cpp)
 # CGAL (self-intersections) is compiled in self_intersections.cpp only.
-target_link_libraries(skinning_evaluation PUBLIC skinning_core PRIVATE CGAL::CGAL)
+target_link_libraries(skinning_evaluation PUBLIC skinning_core PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
 target_include_directories(skinning_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(skinning_evaluation PRIVATE -Wall -Wextra)
 
@@ -12,6 +14,9 @@ if(SKINNING_BUILD_TESTS)
   add_dependencies(test_evaluation skinning_all_plugins)
   gtest_discover_tests(test_evaluation DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 300)
+  add_executable(test_plan_file test_plan_file.cpp)
+  target_link_libraries(test_plan_file PRIVATE skinning_evaluation GTest::gtest_main)
+  gtest_discover_tests(test_plan_file DISCOVERY_TIMEOUT 60)
 endif()
 
 if(SKINNING_BUILD_BENCHMARKS)

@@ -1,4 +1,5 @@
 #include "evaluation.h"
+#include "plan_file.h"
 
 #include <algorithm>
 #include <atomic>
@@ -36,11 +37,6 @@ std::vector<double> absolute(const Eigen::VectorXd& v) {
   return out;
 }
 
-std::string label(const MethodChoice& m) {
-  std::string s = m.name;
-  for (const auto& p : m.parameters) s += (s == m.name ? "(" : ",") + p;
-  return m.parameters.empty() ? s : s + ")";
-}
 
 struct Pose {
   std::string set, name;
@@ -224,11 +220,13 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
   auto rowFor = [&](const std::string& set, const std::string& pose, double bindMs) {
     Row row;
     row.character = prepared.name;
-    row.handles = base.hasHandles() ? label(prepared.handles) : "-";
-    row.solver = label(plan.solver);
-    row.deformer = label(deformer);
+    row.handles = base.hasHandles() ? methodLabel(prepared.handles) : "-";
+    row.solver = methodLabel(plan.solver);
+    row.deformer = methodLabel(deformer);
     row.poseSet = set;
     row.pose = pose;
+    row.vertices = static_cast<int>(c.mesh.V.rows());
+    row.faces = static_cast<int>(c.mesh.F.rows());
     row.bindMs = bindMs;
     return row;
   };
@@ -317,8 +315,8 @@ namespace {
 std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
   std::ostringstream key;
   std::error_code ec;
-  key << "v3|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
-      << label(plan.handles) << '|' << label(plan.solver) << '|' << label(deformer) << '|' << plan.stressSteps;
+  key << "v4|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
+      << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|' << methodLabel(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
   char name[40];
@@ -344,7 +342,7 @@ std::string serialize(const std::vector<Row>& rows) {
   char text[40];
   for (const Row& r : rows) {
     out << clean(r.character) << '\t' << clean(r.handles) << '\t' << clean(r.solver) << '\t' << clean(r.deformer)
-        << '\t' << clean(r.poseSet) << '\t' << clean(r.pose) << '\t' << r.bone;
+        << '\t' << clean(r.poseSet) << '\t' << clean(r.pose) << '\t' << r.bone << '\t' << r.vertices << '\t' << r.faces;
     for (double Row::*field : kNumbers) {
       std::snprintf(text, sizeof text, "%.17g", r.*field);
       out << '\t' << text;
@@ -364,13 +362,15 @@ bool deserialize(const std::filesystem::path& file, std::vector<Row>& rows) {
     std::vector<std::string> fields;
     std::stringstream parts(line);
     for (std::string field; std::getline(parts, field, '\t');) fields.push_back(field);
-    if (fields.size() != 7 + std::size(kNumbers)) return false;
+    if (fields.size() != 9 + std::size(kNumbers)) return false;
     Row r;
     r.character = fields[0], r.handles = fields[1], r.solver = fields[2], r.deformer = fields[3];
     r.poseSet = fields[4], r.pose = fields[5];
     try {
       r.bone = std::stoi(fields[6]);
-      for (std::size_t k = 0; k < std::size(kNumbers); ++k) r.*kNumbers[k] = std::strtod(fields[7 + k].c_str(), nullptr);
+      r.vertices = std::stoi(fields[7]);
+      r.faces = std::stoi(fields[8]);
+      for (std::size_t k = 0; k < std::size(kNumbers); ++k) r.*kNumbers[k] = std::strtod(fields[9 + k].c_str(), nullptr);
     } catch (...) {
       return false;
     }
@@ -390,7 +390,7 @@ std::vector<CellId> cells(const Registry& registry, const Plan& plan) {
     for (std::size_t d = 0; d < plan.deformers.size(); ++d)
       if (!skipped(registry, c, plan.deformers[d]))
         ids.push_back({static_cast<int>(i), static_cast<int>(d),
-                       std::filesystem::path(plan.characters[i]).filename().string() + " / " + label(plan.deformers[d])});
+                       std::filesystem::path(plan.characters[i]).filename().string() + " / " + methodLabel(plan.deformers[d])});
   }
   return ids;
 }
@@ -464,7 +464,7 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
         const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
         char text[96];
         std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
-        progress(text + cell.character->name + " / " + label(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
+        progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
                  " poses" + (cell.error ? " FAILED" : cell.fromCache ? " (done in an earlier run)" : ""));
       }
     }
@@ -520,14 +520,14 @@ const Column kTimings[] = {{"deform_ms", &Row::deformMs}, {"bind_ms", &Row::bind
 
 std::string csvOf(const std::vector<Row>& rows, bool timings) {
   std::ostringstream out;
-  out << "character,handles,solver,deformer,pose_set,pose,bone,twist_degrees,bend_degrees";
+  out << "character,vertices,faces,handles,solver,deformer,pose_set,pose,bone,twist_degrees,bend_degrees";
   for (const auto& m : kMetrics)
     if (!timings) out << ',' << m.name;
   for (const auto& m : kTimings)
     if (timings) out << ',' << m.name;
   out << '\n';
   for (const Row& r : rows) {
-    out << quoted(r.character) << ',' << quoted(r.handles) << ',' << quoted(r.solver) << ',' << quoted(r.deformer) << ','
+    out << quoted(r.character) << ',' << r.vertices << ',' << r.faces << ',' << quoted(r.handles) << ',' << quoted(r.solver) << ',' << quoted(r.deformer) << ','
         << r.poseSet << ',' << quoted(r.pose) << ',' << r.bone << ',' << number(r.twistDegrees) << ','
         << number(r.bendDegrees);
     for (const auto& m : kMetrics)
@@ -558,7 +558,8 @@ std::string toJson(const std::vector<Row>& rows) {
   out << "[\n";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
-    out << "  {\"character\": " << str(r.character) << ", \"handles\": " << str(r.handles)
+    out << "  {\"character\": " << str(r.character) << ", \"vertices\": " << r.vertices << ", \"faces\": " << r.faces
+        << ", \"handles\": " << str(r.handles)
         << ", \"solver\": " << str(r.solver) << ", \"deformer\": " << str(r.deformer) << ", \"pose_set\": "
         << str(r.poseSet) << ", \"pose\": " << str(r.pose) << ", \"bone\": " << r.bone
         << ", \"twist_degrees\": " << num(r.twistDegrees) << ", \"bend_degrees\": " << num(r.bendDegrees);

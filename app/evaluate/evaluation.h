@@ -52,6 +52,7 @@ struct Plan {
 // One evaluated pose of one cell. NaN where a metric does not apply.
 struct Row {
   std::string character, handles, solver, deformer, poseSet, pose;
+  int vertices = 0, faces = 0;        // the character's mesh
   int bone = -1;                      // stressed bone, else -1
   double twistDegrees = 0, bendDegrees = 0;
   double rmsPercent = NAN, maxPercent = NAN;  // distance to the ground truth, % of the rest diagonal

@@ -162,9 +162,9 @@ TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
     std::ifstream in(lbsFile);
     text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   }
-  // Field 13 of a row (0-based) is the volume ratio; replace it on the first line.
+  // Field 15 of a row (0-based) is the volume ratio; replace it on the first line.
   std::size_t at = 0;
-  for (int tab = 0; tab < 13; ++tab) at = text.find('\t', at) + 1;
+  for (int tab = 0; tab < 15; ++tab) at = text.find('\t', at) + 1;
   const std::size_t end = text.find('\t', at);
   text.replace(at, end - at, "0.125");
   std::ofstream(lbsFile) << text;

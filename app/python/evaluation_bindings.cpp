@@ -6,38 +6,23 @@
 
 #include <pybind11/stl.h>
 
+#include <filesystem>
+
 #include "evaluation.h"
+#include "plan_file.h"
 #include "host.h"
 
 namespace skinning::python {
 
 namespace {
 
-std::vector<std::string> strings(const py::dict& d, const char* key, std::vector<std::string> fallback) {
-  if (!d.contains(key)) return fallback;
-  return d[key].cast<std::vector<std::string>>();
-}
-
-MethodChoice method(const py::handle& value) {
-  if (py::isinstance<py::str>(value)) return {value.cast<std::string>(), {}};
-  const py::dict d = value.cast<py::dict>();
-  return {d["name"].cast<std::string>(),
-          d.contains("parameters") ? d["parameters"].cast<std::vector<std::string>>() : std::vector<std::string>{}};
-}
-
-// The plan from a dict: {"characters": [...], "deformers": ["lbs", {"name": "lbs", "parameters": ["k=v"]}],
-// "handles": name or {...}, "solver": name or {...}, "poses": [...], "stress_bones": [...], "stress_steps": n}.
-evaluation::Plan planOf(const py::dict& d) {
-  evaluation::Plan plan;
-  plan.characters = strings(d, "characters", {});
-  if (d.contains("deformers"))
-    for (const auto& item : d["deformers"].cast<py::list>()) plan.deformers.push_back(method(item));
-  if (d.contains("handles")) plan.handles = method(d["handles"]);
-  if (d.contains("solver")) plan.solver = method(d["solver"]);
-  plan.poseSets = strings(d, "poses", plan.poseSets);
-  if (d.contains("stress_bones")) plan.stressBones = d["stress_bones"].cast<std::vector<int>>();
-  if (d.contains("stress_steps")) plan.stressSteps = d["stress_steps"].cast<int>();
-  return plan;
+// The plan from a dict with the keys of an experiment file (plan_file.h), or
+// from the path of such a file. The dict goes through JSON so that both are
+// read by the same code.
+evaluation::Plan planOf(const py::object& plan) {
+  if (py::isinstance<py::str>(plan)) return evaluation::readPlanFile(plan.cast<std::string>());
+  const std::string text = py::module_::import("json").attr("dumps")(plan).cast<std::string>();
+  return evaluation::parsePlan(text, "plan", std::filesystem::current_path());
 }
 
 }  // namespace
@@ -45,9 +30,9 @@ evaluation::Plan planOf(const py::dict& d) {
 void bindEvaluation(py::module_& m) {
   m.def(
       "evaluation_cells",
-      [](const py::dict& d) {
-        const evaluation::Plan plan = planOf(d);
+      [](const py::object& d) {
         const auto manager = pluginManager();
+        const evaluation::Plan plan = call(false, [&] { return planOf(d); });  // Python's json: with the GIL
         const auto ids = call(true, [&] { return evaluation::cells(manager->registry(), plan); });
         py::list out;
         for (const auto& id : ids) out.append(py::make_tuple(id.character, id.deformer, id.description));
@@ -55,12 +40,13 @@ void bindEvaluation(py::module_& m) {
       },
       py::arg("plan"),
       "The cells of an evaluation plan, in grid order: a list of (character index, deformer index, description). "
-      "plan: {characters, deformers, handles, solver, poses, stress_bones, stress_steps} as for `skinning evaluate`.");
+      "plan: a dict with the keys of an experiment file ({characters, deformers, handles, solver, poses, "
+      "stress_bones, stress_steps, ...}, docs/evaluation.md), or the path of one (`skinning evaluate --config`).");
   m.def(
       "evaluate_cell",
-      [](const py::dict& d, int character, int deformer) {
-        const evaluation::Plan plan = planOf(d);
+      [](const py::object& d, int character, int deformer) {
         const auto manager = pluginManager();
+        const evaluation::Plan plan = call(false, [&] { return planOf(d); });
         return call(true, [&] {
           const auto rows = evaluation::runCell(manager->registry(), plan, {character, deformer, ""});
           std::string csv = evaluation::toCsv(rows);
@@ -71,6 +57,15 @@ void bindEvaluation(py::module_& m) {
       "Evaluates one cell (prepares its character: handles and weights) and returns its rows as CSV lines without "
       "the header; evaluation_csv_header() + the cells' lines in the order of evaluation_cells() is "
       "`skinning evaluate`'s results.csv, byte for byte.");
+  m.def(
+      "read_experiment",
+      [](const std::string& path) {
+        const std::string text = call(false, [&] { return evaluation::planToJson(evaluation::readPlanFile(path)); });
+        return py::module_::import("json").attr("loads")(text);
+      },
+      py::arg("path"),
+      "An experiment file (`skinning evaluate --config`) as a plan dict, its character paths made absolute, "
+      "defaults filled in: what to hand to cluster workers that may not see the file.");
   m.def(
       "evaluation_csv_header",
       [] {

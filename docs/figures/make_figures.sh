@@ -85,4 +85,13 @@ experiment viewer_handles       hand          hand_handles_three_selectors --siz
 experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
 experiment viewer_context_truth context-aware context_example_truth --size 1500x480
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
+# The evaluation harness (docs/evaluation.md): its plots of the grid in
+# docs/examples/evaluation/methods_grid.json, the characters taken from $data.
+report=$(mktemp -d)
+"$cli" evaluate --config "$root/docs/examples/evaluation/methods_grid.json" \
+  "$data/cylinder" "$data/hand" "$data/context-aware" "$data/big_vegas" --out-dir "$report" > /dev/null
+for plot in volume_vs_twist collapse_vs_twist error_per_example time_per_frame; do
+  cp "$report/$plot.png" "$out/evaluation_$plot.png"
+done
+rm -rf "$report"
 echo "figures written to $out"

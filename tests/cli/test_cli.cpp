@@ -573,3 +573,40 @@ TEST(CliEvaluate, WritesResultsAndAReport) {
                            "evaluate", "unknown pose set 'twirls'"));
   EXPECT_FALSE(fs::exists(s / "bad" / "results.csv"));
 }
+
+// The grid as an experiment file: the report folder's saved experiment.json
+// reruns to the same results.csv; a deformer with two parameter sets is two
+// cells; flags beside --config override it; a bad file names its line.
+TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
+  Scratch s;
+  ASSERT_TRUE(succeeds(skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,lbs(max-influences=1),dqs",
+                                    "--poses", "stress", "--stress-bones", "1", "--stress-steps", "3", "--no-plots",
+                                    "--out-dir", (s / "flags").string()})));
+  const auto read = [](const fs::path& p) {
+    std::ifstream in(p);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string flags = read(s / "flags" / "results.csv");
+  EXPECT_NE(flags.find("\"lbs(max-influences=1)\""), std::string::npos);
+  ASSERT_TRUE(succeeds(skinningCli({"evaluate", "--config", (s / "flags" / "experiment.json").string(), "--no-plots",
+                                    "--out-dir", (s / "file").string()})));
+  EXPECT_EQ(read(s / "file" / "results.csv"), flags) << "the saved experiment reruns to the same results";
+  {
+    std::ofstream grid(s / "grid.json");
+    grid << "{\n  \"characters\": [\"" << kDefault.string() << "\"],\n"
+         << "  \"deformers\": [\"lbs\", {\"name\": \"lbs\", \"parameters\": {\"max-influences\": 1}}],\n"
+         << "  \"poses\": [\"stress\"], \"stress_bones\": [1], \"stress_steps\": 3\n}\n";
+  }
+  ASSERT_TRUE(succeeds(skinningCli({"evaluate", "--config", (s / "grid.json").string(), "--deformer", "dqs",
+                                    "--no-plots", "--out-dir", (s / "override").string()})));
+  const std::string overridden = read(s / "override" / "results.csv");
+  EXPECT_NE(overridden.find("\"dqs\""), std::string::npos);
+  EXPECT_EQ(overridden.find("\"lbs\""), std::string::npos) << "--deformer replaces the file's deformers";
+  {
+    std::ofstream bad(s / "bad.json");
+    bad << "{\n  \"characters\": [\"x\"],\n  \"stress_step\": 3\n}\n";
+  }
+  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", "--config", (s / "bad.json").string(), "--out-dir",
+                                        (s / "bad").string()}),
+                           "evaluate", "bad.json:3: \"stress_step\": unknown key"));
+}

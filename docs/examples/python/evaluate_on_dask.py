@@ -9,6 +9,8 @@ cell, gathered into the same results.csv the single-process command writes.
     # machines (each with the skinning module importable and the data at the same
     # path), then pass the scheduler's address:
     ... evaluate_on_dask.py ... --scheduler tcp://HOST:8786
+    # the grid from an experiment file (what `skinning evaluate` saves as experiment.json):
+    ... evaluate_on_dask.py --config report/experiment.json --out results.csv
 
 Nothing here is home-made scheduling: distributed.Client.map submits the cells,
 Client.gather collects them, in the order of skinning.evaluation_cells(plan).
@@ -28,8 +30,9 @@ def evaluate(cell, plan):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("characters", nargs="+")
-    parser.add_argument("--deformer", default="lbs,dqs")
+    parser.add_argument("characters", nargs="*")
+    parser.add_argument("--config", help="an experiment file (skinning evaluate --config); other flags are ignored")
+    parser.add_argument("--deformer", default="lbs,dqs", help="e.g. lbs,dqs,lbs(max-influences=4)")
     parser.add_argument("--poses", default="animation,stress,examples")
     parser.add_argument("--handles", default="")
     parser.add_argument("--solver", default="harmonic")
@@ -43,14 +46,19 @@ def main():
     import skinning
     from distributed import Client, LocalCluster
 
-    plan = {"characters": [os.path.abspath(c) for c in args.characters],
-            "deformers": [d for d in args.deformer.split(",") if d],
-            "poses": [p for p in args.poses.split(",") if p],
-            "solver": args.solver, "stress_steps": args.stress_steps}
-    if args.handles:
-        plan["handles"] = args.handles
-    if args.stress_bones != "all":
-        plan["stress_bones"] = [int(b) for b in args.stress_bones.split(",")]
+    if args.config:
+        plan = skinning.read_experiment(args.config)
+    else:
+        if not args.characters:
+            parser.error("name the characters or an experiment file (--config)")
+        plan = {"characters": [os.path.abspath(c) for c in args.characters],
+                "deformers": args.deformer,  # a method list, parsed as `skinning evaluate --deformer` parses it
+                "poses": [p for p in args.poses.split(",") if p],
+                "solver": args.solver, "stress_steps": args.stress_steps}
+        if args.handles:
+            plan["handles"] = args.handles
+        if args.stress_bones != "all":
+            plan["stress_bones"] = [int(b) for b in args.stress_bones.split(",")]
     cells = skinning.evaluation_cells(plan)
 
     if args.scheduler:

@@ -8,7 +8,7 @@ reads REPORT_DIR/results.csv and timings.csv and writes, as PNG into REPORT_DIR:
   volume_vs_twist.png    volume ratio against the twist angle, per character and deformer
   collapse_vs_twist.png  twist collapse (smallest cross-section / rest) against the twist angle
   error_per_example.png  RMS distance to the ground truth per example (examples and leave-one-out)
-  time_per_frame.png     mean deform time per frame, per character and deformer
+  time_per_frame.png     deform time per frame against the vertex count, per deformer (log-log)
 Prints the names of the files it wrote, one per line (nothing for a plot without data).
 """
 import csv
@@ -38,7 +38,7 @@ def main(folder):
     def save(figure, name):
         path = os.path.join(folder, name)
         figure.tight_layout()
-        figure.savefig(path + ".partial.png", dpi=110)
+        figure.savefig(path + ".partial.png", dpi=110, bbox_inches="tight")
         os.replace(path + ".partial.png", path)
         plt.close(figure)
         written.append(name)
@@ -52,16 +52,40 @@ def main(folder):
                 curves[(r["character"], r["deformer"], r["bone"])].append((number(r["twist_degrees"]), number(r[metric])))
         if not curves:
             continue
-        figure, axis = plt.subplots(figsize=(9, 4.2))
-        for (character, deformer, bone), points in sorted(curves.items()):
-            points.sort()
-            axis.plot([p[0] for p in points], [p[1] for p in points], marker="o", markersize=3,
-                      label=f"{character} bone {bone}: {deformer}")
-        axis.set_xlabel("twist about the bone axis (degrees)")
-        axis.set_ylabel(label)
-        axis.set_title(f"{label} under twist")
-        axis.grid(alpha=0.3)
-        axis.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        # One panel per character; one color per deformer in every panel, one line style per bone.
+        characters = sorted({c for c, _, _ in curves})
+        deformers = sorted({d for _, d, _ in curves})
+        colors = {d: plt.get_cmap("tab10")(i % 10) for i, d in enumerate(deformers)}
+        styles = ["-", "--", ":", "-."]
+        columns = min(len(characters), 3)
+        rows_ = (len(characters) + columns - 1) // columns
+        figure, axes = plt.subplots(rows_, columns, figsize=(4.2 * columns + 1.8, 3.4 * rows_), squeeze=False,
+                                    sharey=True)
+        for k, character in enumerate(characters):
+            axis = axes[k // columns][k % columns]
+            bones = sorted({b for c, _, b in curves if c == character}, key=int)
+            for (c, deformer, bone), points in sorted(curves.items()):
+                if c != character:
+                    continue
+                points.sort()
+                axis.plot([p[0] for p in points], [p[1] for p in points], marker="o", markersize=3,
+                          color=colors[deformer], linestyle=styles[bones.index(bone) % len(styles)],
+                          label=deformer if len(bones) == 1 else f"{deformer}, bone {bone}")
+            axis.set_title(character + (f" (bone {bones[0]})" if len(bones) == 1 else ""), fontsize=9)
+            axis.set_xlabel("twist about the bone axis (degrees)", fontsize=8)
+            axis.grid(alpha=0.3)
+            if k % columns == 0:
+                axis.set_ylabel(label, fontsize=8)
+        for k in range(len(characters), rows_ * columns):
+            axes[k // columns][k % columns].axis("off")
+        handles, names = [], []
+        for axis in axes.flat:
+            for h, n in zip(*axis.get_legend_handles_labels()):
+                if n not in names:
+                    handles.append(h)
+                    names.append(n)
+        figure.legend(handles, names, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 0.95))
+        figure.suptitle(f"{label} under twist", fontsize=10)
         save(figure, name)
 
     # Error per example.
@@ -85,18 +109,34 @@ def main(folder):
         axis.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         save(figure, "error_per_example.png")
 
-    # Deform time per frame.
+    # Deform time per frame against the vertex count: the median over a cell's poses, one line per deformer.
     times = defaultdict(list)
     for r in timings:
-        if number(r.get("deform_ms")) is not None:
-            times[(r["character"], r["deformer"])].append(number(r["deform_ms"]))
+        if number(r.get("deform_ms")) is not None and number(r.get("vertices")):
+            times[(r["deformer"], int(number(r["vertices"])), r["character"])].append(number(r["deform_ms"]))
     if times:
-        figure, axis = plt.subplots(figsize=(7, 4.2))
-        keys = sorted(times)
-        axis.bar(range(len(keys)), [sum(v) / len(v) for v in (times[k] for k in keys)])
-        axis.set_xticks(range(len(keys)), [f"{c}\n{d}" for c, d in keys], fontsize=7)
-        axis.set_ylabel("deform time per frame (ms)")
-        axis.set_title("time per frame (one thread)")
+        figure, axis = plt.subplots(figsize=(7.5, 4.4))
+        lines = defaultdict(list)
+        for (deformer, vertices, character), values in times.items():
+            values.sort()
+            lines[deformer].append((vertices, values[len(values) // 2], character))
+        for deformer, points in sorted(lines.items()):
+            points.sort()
+            axis.plot([p[0] for p in points], [p[1] for p in points], marker="o", label=deformer)
+        top = {}
+        for points in lines.values():
+            for vertices, ms, character in points:
+                top[vertices] = (max(ms, top.get(vertices, (0, ""))[0]), character)
+        for vertices, (ms, character) in top.items():
+            axis.annotate(character, (vertices, ms), xytext=(0, 6), textcoords="offset points", fontsize=7,
+                          color="0.35", ha="center")
+        axis.set_xscale("log")
+        axis.set_yscale("log")
+        axis.set_xlabel("vertices")
+        axis.set_ylabel("deform time per frame (ms, median over poses)")
+        axis.set_title("time per frame against mesh size (one thread per cell)")
+        axis.grid(alpha=0.3, which="both")
+        axis.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
         save(figure, "time_per_frame.png")
     for name in written:
         print(name)
