@@ -947,7 +947,7 @@ std::vector<Command> commands() {
        cmdConvert},
       {"evaluate",
        "skinning evaluate [--config EXPERIMENT.json] DIR|MODEL... [--handles NAME] [--solver NAME]\n"
-       "                  [--deformer "lbs,dqs,lbs(max-influences=4),..."]\n"
+       "                  [--deformer \"lbs,dqs,lbs(max-influences=4),...\"]\n"
        "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] [--stress-steps N]\n"
        "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
        "  --config: the grid as a JSON file (docs/evaluation.md); flags beside it override its values;\n"
