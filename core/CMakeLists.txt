@@ -25,6 +25,8 @@ add_library(skinning_core SHARED
   src/geometry/face_rotations.cpp
   src/geometry/poisson_stitching.cpp
   src/geometry/laplacian.cpp
+  src/geometry/polyharmonic.cpp
+  src/geometry/weight_problem.cpp
   src/geometry/bone_proximity.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp

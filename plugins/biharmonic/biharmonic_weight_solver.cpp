@@ -1,0 +1,113 @@
+#include "biharmonic_weight_solver.h"
+
+#include <chrono>
+#include <string>
+
+#include "skinning/geometry/polyharmonic.h"
+#include "skinning/geometry/sparse_cholesky.h"
+#include "skinning/geometry/weight_problem.h"
+
+namespace skinning::plugins {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double millisecondsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+BiharmonicWeightSolver::BiharmonicWeightSolver(BiharmonicOptions options) : options_(options) {
+  if (options_.order < 1 || options_.order > 3) throw Error("biharmonic weights: order must be 1, 2 or 3");
+  if (options_.maxInfluences < 0) throw Error("biharmonic weights: max-influences must be 0 (all) or positive");
+}
+
+Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const Eigen::VectorXi& handles,
+                                              const ProgressCallback& progress) {
+  const auto start = Clock::now();
+  auto stage = [&](double fraction, const char* name) {
+    if (progress && !progress(fraction, name)) throw Cancelled();
+  };
+  report_ = BiharmonicReport{};
+  BiharmonicReport r;
+  const Mesh& mesh = character.mesh;
+  const int K = character.skeleton.boneCount();
+  const std::string who = "biharmonic weights";
+  checkWeightProblem(mesh, handles, K, who);
+
+  stage(0.0, "components");
+  const HandleSplit split = splitByHandles(mesh, handles);
+
+  stage(0.1, "k-harmonic matrix");
+  auto t = Clock::now();
+  Eigen::SparseMatrix<double> Qff, Qfc;
+  splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &r.degenerateFaces), split.freeIndex,
+              split.fixedIndex, Qff, Qfc);
+  r.matrixMs = millisecondsSince(t);
+
+  stage(0.3, "factorization");
+  t = Clock::now();
+  SparseCholesky cholesky;
+  cholesky.factor(Qff, who + ": the order-" + std::to_string(options_.order) + " matrix of the " +
+                           std::to_string(split.freeVertices.size()) + " free vertices");
+  r.factorMs = millisecondsSince(t);
+
+  stage(0.7, "solve");
+  t = Clock::now();
+  Eigen::MatrixXd X = -(Qfc * fixedValues(split, K));
+  cholesky.solveInPlace(X);
+  r.solveMs = millisecondsSince(t);
+  if (!X.allFinite()) throw Error(who + ": the solve produced non-finite weights");
+
+  stage(0.9, "assembling weights");
+  r.unityErrorBeforeClamping = partitionOfUnityError(X);
+  r.negativeShare = X.size() ? double((X.array() < -1e-9).count()) / double(X.size()) : 0.0;
+  r.largestViolation = clampAndRenormalize(X);
+  keepLargestInfluences(X, options_.maxInfluences);
+  Eigen::MatrixXd W = assembleWeights(mesh, split, X, K);
+  warnAboutSplit(split, handles, K, r.degenerateFaces, who);
+  stage(1.0, "done");
+
+  r.freeVertices = static_cast<int>(split.freeVertices.size());
+  r.handleVertices = static_cast<int>(split.fixedVertices.size());
+  r.handlelessVertices = split.handlelessVertexCount();
+  r.totalMs = millisecondsSince(start);
+  report_ = r;
+  return W;
+}
+
+Statistics BiharmonicWeightSolver::statistics() const {
+  const BiharmonicReport& r = report_;
+  return {{"order", double(options_.order)},
+          {"free vertices", double(r.freeVertices)},
+          {"handle vertices", double(r.handleVertices)},
+          {"handle-less component vertices", double(r.handlelessVertices)},
+          {"degenerate faces", double(r.degenerateFaces)},
+          {"partition of unity error before clamping", r.unityErrorBeforeClamping},
+          {"largest bound violation before clamping", r.largestViolation},
+          {"negative weight share", r.negativeShare},
+          {"matrix ms", r.matrixMs},
+          {"factor ms", r.factorMs},
+          {"solve ms", r.solveMs},
+          {"total ms", r.totalMs}};
+}
+
+WeightSolverInfo BiharmonicWeightSolver::info() {
+  WeightSolverInfo info;
+  info.name = "biharmonic";
+  info.description =
+      "Unconstrained k-harmonic weights (k = 2: biharmonic, L M^-1 L), Dirichlet at the handles; clamped to [0, 1]";
+  info.parameters = {
+      ParameterSpec::integer("order", 2, 1, 3, "k: 1 harmonic, 2 biharmonic, 3 triharmonic"),
+      ParameterSpec::integer("max-influences", 0, 0, 64,
+                             "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
+  info.create = [](const ParameterSet& p) {
+    BiharmonicOptions o;
+    o.order = static_cast<int>(p.integer("order"));
+    o.maxInfluences = static_cast<int>(p.integer("max-influences"));
+    return std::make_unique<BiharmonicWeightSolver>(o);
+  };
+  return info;
+}
+
+}  // namespace skinning::plugins
