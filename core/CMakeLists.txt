@@ -11,6 +11,7 @@ add_library(skinning_core SHARED
   src/character.cpp
   src/synthetic.cpp
   src/session.cpp
+  src/method_text.cpp
   src/metrics.cpp
   src/io/text_reader.cpp
   src/io/output_file.cpp
@@ -27,6 +28,8 @@ add_library(skinning_core SHARED
   src/geometry/laplacian.cpp
   src/geometry/polyharmonic.cpp
   src/geometry/weight_problem.cpp
+  src/geometry/smoothing.cpp
+  src/geometry/crease.cpp
   src/geometry/bone_proximity.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp

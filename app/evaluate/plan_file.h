@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "evaluation.h"
+#include "skinning/method_text.h"
 
 namespace skinning::evaluation {
 
@@ -37,12 +38,8 @@ Plan parsePlan(const std::string& text, const std::string& name, const std::file
 // be rerun from a file and edited.
 std::string planToJson(const Plan& plan);
 
-// A comma-separated list of methods, each optionally with its parameters in
-// parentheses, as the flags take them and as the report labels them:
-//   "lbs,dqs,lbs(max-influences=4),context(mode=face-polar,kernel=linear)"
-// Throws Error for unbalanced parentheses or empty names.
-std::vector<MethodChoice> parseMethodList(const std::string& text);
-// The label of a method in reports: "name" or "name(k=v,k2=v2)" (parseMethodList reads it back).
-std::string methodLabel(const MethodChoice& method);
+// Method lists and labels: skinning/method_text.h (parseMethodList, methodLabel).
+using skinning::methodLabel;
+using skinning::parseMethodList;
 
 }  // namespace skinning::evaluation

@@ -25,6 +25,7 @@
 #include "image_output.h"
 #include "main_window.h"
 #include "skinning/error.h"
+#include "skinning/method_text.h"
 #include "skinning/io/output_file.h"
 
 using namespace skinning;
@@ -39,7 +40,7 @@ constexpr const char* kUsage =
     "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json]\n"
     "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-    "       [--view deformer=NAME[,handles=NAME][,solver=NAME]] (repeatable: up to 4 views)\n"
+    "       [--view [deformer=M][,handles=M][,solver=M]] (repeatable: up to 4 views; M: NAME or NAME(k=v,...))\n"
     "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
@@ -83,31 +84,35 @@ QSize parseSize(const std::string& text) {
   return {width, height};
 }
 
-// One --view SPEC: deformer=NAME[,handles=NAME][,solver=NAME]; unnamed steps
-// are those of the first view.
+// One --view SPEC: [deformer=M][,handles=M][,solver=M], each M a method with
+// optional parameters, name(key=value,...) (skinning/method_text.h); unnamed
+// steps are those of the first view.
 gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
   gui::ViewSpec spec = first;
-  spec.deformer.parameters.clear();
-  std::stringstream parts(text);
-  std::string part;
-  bool deformer = false;
-  while (std::getline(parts, part, ',')) {
+  bool any = false;
+  for (const std::string& part : splitOutsideParentheses(text)) {
     const auto eq = part.find('=');
     const std::string k = part.substr(0, eq), v = eq == std::string::npos ? "" : part.substr(eq + 1);
     if (eq == std::string::npos || v.empty())
       throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME]");
+    MethodChoice method;
+    try {
+      method = parseMethod(v);
+    } catch (const Error& e) {
+      throw Error("--view '" + text + "': " + e.what());
+    }
     if (k == "deformer") {
-      spec.deformer = {v, {}};
-      deformer = true;
+      spec.deformer = method;
     } else if (k == "handles") {
-      spec.handles = {v, {}};
+      spec.handles = method;
     } else if (k == "solver") {
-      spec.solver = {v, {}};
+      spec.solver = method;
     } else {
       throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver)");
     }
+    any = true;
   }
-  if (!deformer) throw Error("--view '" + text + "': name the deformer (deformer=NAME)");
+  if (!any) throw Error("--view '" + text + "': name a deformer, handles or solver (deformer=NAME)");
   return spec;
 }
 

@@ -76,12 +76,18 @@ std::string joinIndices(const std::vector<int>& indices, std::size_t shown = 20)
 
 }  // namespace
 
-void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int boneCount, const std::string& who) {
+void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int boneCount, const std::string& who,
+                        bool requireHandles) {
   const Eigen::Index vertexCount = mesh.V.rows();
   if (boneCount <= 0) throw Error(who + ": the skeleton has no bones");
   for (Eigen::Index v = 0; v < vertexCount; ++v)
     if (!mesh.V.row(v).allFinite())
       throw Error(who + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+  for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
+    for (Eigen::Index c = 0; c < mesh.F.cols(); ++c)
+      if (mesh.F(f, c) < 0 || mesh.F(f, c) >= vertexCount)
+        throw Error(who + ": face " + std::to_string(f) + " has vertex index " + std::to_string(mesh.F(f, c)) +
+                    ", outside 0.." + std::to_string(vertexCount - 1));
   if (handles.size() != vertexCount)
     throw Error(who + ": " + std::to_string(handles.size()) + " handle entries for a mesh of " +
                 std::to_string(vertexCount) + " vertices (one bone index or -1 per vertex)");
@@ -89,7 +95,7 @@ void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int bo
     if (handles(v) < -1 || handles(v) >= boneCount)
       throw Error(who + ": vertex " + std::to_string(v) + " is a handle of bone " + std::to_string(handles(v)) +
                   ", outside -1.." + std::to_string(boneCount - 1));
-  if ((handles.array() < 0).all()) throw Error(who + ": no handle vertices (select handles first)");
+  if (requireHandles && (handles.array() < 0).all()) throw Error(who + ": no handle vertices (select handles first)");
 }
 
 int HandleSplit::handlelessVertexCount() const {

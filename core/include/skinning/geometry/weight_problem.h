@@ -16,10 +16,11 @@
 
 namespace skinning {
 
-// Throws Error naming `who` for K <= 0, a non-finite coordinate, handles of
-// the wrong size, a bone index outside [-1, K), and a selection without any
-// handle vertex.
-void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int boneCount, const std::string& who);
+// Throws Error naming `who` for K <= 0, a non-finite coordinate, a face index
+// outside [0, #V), handles of the wrong size, a bone index outside [-1, K), and
+// (when requireHandles) a selection without any handle vertex.
+void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int boneCount, const std::string& who,
+                        bool requireHandles = true);
 
 struct HandleSplit {
   Eigen::VectorXi freeIndex;   // #V: row of v among the free vertices, or -1
