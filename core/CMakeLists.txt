@@ -30,6 +30,7 @@ add_library(skinning_core SHARED
   src/geometry/weight_problem.cpp
   src/geometry/smoothing.cpp
   src/geometry/crease.cpp
+  src/geometry/quaternion_blend.cpp
   src/geometry/bone_proximity.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp

@@ -15,6 +15,7 @@
 //
 // A vertex whose weights are all zero keeps its rest position under the
 // primary root's transform (counted in "zero-weight vertices", warned at bind).
+#include "skinning/geometry/quaternion_blend.h"
 #include "skinning/geometry/sparse_weights.h"
 #include "skinning/plugin/registry.h"
 
@@ -46,12 +47,8 @@ class DualQuaternionSkinning : public Deformer {
   Eigen::MatrixXd rest_;  // #V x 3
   SparseWeights weights_;
   SparseWeightReport report_;
-  struct alignas(64) Packed {
-    double value[8];  // real x y z w, dual x y z w: one cache line per bone
-  };
-  std::vector<Packed> dualQuaternions_;  // per frame: K
-  BoneMatrices matrices_;                // per frame: K rigid transforms, for single-influence vertices
-  std::vector<double> signs_;            // per frame: K x K, signs_[d K + k] = s for dominant bone d
+  BoneQuaternions quaternions_;  // per frame: K unit dual quaternions and the K x K hemisphere signs
+  BoneMatrices matrices_;        // per frame: K rigid transforms, for single-influence vertices
   int degenerate_ = 0;
   double bindMs_ = 0;
   bool bound_ = false;

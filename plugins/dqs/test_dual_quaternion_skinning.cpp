@@ -12,28 +12,6 @@ namespace {
 
 using Tube = RampTube;
 
-// Eq. (4) written out with the core DualQuaternion type, signs aligned to the
-// vertex's dominant bone.
-Eigen::MatrixXd referenceDqs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
-  Eigen::MatrixXd out(V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    Eigen::Index dominant;
-    W.row(i).maxCoeff(&dominant);
-    const Eigen::Quaterniond qd = pose.bones[dominant].rotation;
-    DualQuaternion b;
-    b.real.coeffs().setZero();
-    b.dual.coeffs().setZero();
-    for (Eigen::Index k = 0; k < W.cols(); ++k) {
-      const DualQuaternion q = DualQuaternion::fromRigid(pose.bones[k]);
-      const double s = q.real.dot(qd) < 0 ? -1.0 : 1.0;
-      b.real.coeffs() += W(i, k) * s * q.real.coeffs();
-      b.dual.coeffs() += W(i, k) * s * q.dual.coeffs();
-    }
-    out.row(i) = b.normalized().transformPoint(V.row(i).transpose()).transpose();
-  }
-  return out;
-}
-
 // Area of the polygon of one ring of the tube (its vector area, so it works for
 // a slightly non-planar ring too).
 double ringArea(const Eigen::MatrixXd& V, int ring, int sides) {
@@ -69,7 +47,7 @@ TEST(DualQuaternionSkinning, AgreesWithTheWrittenOutBlend) {
     const SkeletonPose pose = forwardKinematics(t.c().skeleton, p);
     Eigen::MatrixXd V;
     dqs.deform(pose, V);
-    EXPECT_LT(maxRowDistance(V, referenceDqs(t.c().mesh.V, t.W, pose)), 1e-12) << "frame " << frame;
+    EXPECT_LT(maxRowDistance(V, denseDqs(t.c().mesh.V, t.W, pose)), 1e-12) << "frame " << frame;
   }
 }
 

@@ -23,10 +23,14 @@
 #include <memory>
 
 #include "context_aware_deformer.h"
+#include "delta_mush.h"
+#include "direct_delta_mush.h"
 #include "dual_quaternion_skinning.h"
 #include "harmonic_weight_solver.h"
 #include "linear_blend_skinning.h"
+#include "optimized_centers.h"
 #include "per_face_skinning.h"
+#include "weight_blended_skinning.h"
 
 namespace {
 
@@ -82,6 +86,12 @@ const std::vector<Method>& methods() {
       {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
       {"context(face-linear)", plugins::ContextAwareDeformer::info(), {"mode=face-linear"}},
       {"context(face-polar)", plugins::ContextAwareDeformer::info(), {"mode=face-polar"}},
+      // The baselines of issue 12.
+      {"cor", plugins::OptimizedCentersOfRotation::info(), {}},
+      {"blend", plugins::WeightBlendedSkinning::info(), {}},
+      {"deltamush", plugins::DeltaMush::info(), {}},
+      {"deltamush(iterations=5)", plugins::DeltaMush::info(), {"iterations=5"}},
+      {"ddm", plugins::DirectDeltaMush::info(), {}},
   };
   return all;
 }

@@ -17,7 +17,10 @@
 
 #include "cylinder_handle_selector.h"
 #include "geometric_handle_selector.h"
+#include "bounded_biharmonic_weights.h"
+#include "biharmonic_weight_solver.h"
 #include "harmonic_weight_solver.h"
+#include "heat_weight_solver.h"
 
 namespace {
 
@@ -78,6 +81,47 @@ void BM_GeometricSelector(benchmark::State& state, const std::string& dataset) {
 void BM_CylinderSelector(benchmark::State& state, const std::string& dataset) {
   BM_Selector<plugins::CylinderHandleSelector>(state, dataset);
 }
+
+// The baselines beside harmonic: one solve() of a weight solver plugin with the
+// reference handles, its total and the statistics that explain it.
+void BM_WeightSolver(benchmark::State& state, const std::string& dataset, const WeightSolverInfo& info,
+                     std::vector<std::string> parameters) {
+  const Character* character = loadDataset(dataset);
+  if (!character) return state.SkipWithError(("dataset " + dataset + " not found").c_str());
+  const Eigen::VectorXi handles =
+      loadHandles(character->handlesPath(), character->mesh.vertexCount(), character->skeleton.boneCount());
+  const WarningSink quiet = setWarningSink([](const std::string&) {});
+  ParameterSet p = info.defaults();
+  for (const auto& a : parameters) p.assign(a);
+  auto solver = info.create(p);
+  for (auto _ : state) {
+    Eigen::MatrixXd W = solver->solve(*character, handles);
+    benchmark::DoNotOptimize(W.data());
+  }
+  setWarningSink(quiet);
+  for (const char* name : {"iterations", "unknowns", "visibility ms", "factor ms"})
+    if (const auto v = findStatistic(solver->statistics(), name)) state.counters[name] = *v;
+  state.counters["vertices"] = double(character->mesh.vertexCount());
+}
+
+const bool registered = [] {
+  struct Entry {
+    std::string label;
+    WeightSolverInfo info;
+    std::vector<std::string> parameters;
+  };
+  const std::vector<Entry> solvers = {{"biharmonic", plugins::BiharmonicWeightSolver::info(), {}},
+                                      {"biharmonic(order=3)", plugins::BiharmonicWeightSolver::info(), {"order=3"}},
+                                      {"bbw", plugins::BoundedBiharmonicWeights::info(), {}},
+                                      {"heat", plugins::HeatWeightSolver::info(), {}}};
+  for (const std::string dataset : {"hand", "context-aware", "doozy"})
+    for (const Entry& e : solvers)
+      benchmark::RegisterBenchmark(("BM_WeightSolver/" + dataset + "/" + e.label).c_str(), BM_WeightSolver, dataset,
+                                   e.info, e.parameters)
+          ->Unit(benchmark::kMillisecond)
+          ->Iterations(e.label == "bbw" ? 1 : 3);
+  return true;
+}();
 
 }  // namespace
 

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/animation.h"
+#include "skinning/rotation.h"
 #include "skinning/character.h"
 #include "skinning/plugin/interfaces.h"
 #include "skinning/synthetic.h"
@@ -45,6 +46,48 @@ inline Eigen::MatrixXd denseAffineLbs(const Eigen::MatrixXd& V, const Eigen::Mat
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     for (Eigen::Index k = 0; k < W.cols(); ++k)
       if (W(i, k) != 0) out.row(i) += W(i, k) * (pose.affine[k] * V.row(i).transpose().homogeneous()).transpose();
+  return out;
+}
+
+// Eq. (3) with the pose's rigid bone transforms, written out densely:
+// sum_k W(i,k) (R_k v_i + t_k). V #V x 3, W #V x K.
+inline Eigen::MatrixXd denseRigidLbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (Eigen::Index k = 0; k < W.cols(); ++k)
+      out.row(i) += W(i, k) * pose.bones[k].apply(V.row(i).transpose()).transpose();
+  return out;
+}
+
+// The dominant bone of row i of dense weights W: the first largest weight (what
+// SparseWeights puts first).
+inline Eigen::Index dominantBone(const Eigen::MatrixXd& W, Eigen::Index i) {
+  Eigen::Index d = 0;
+  for (Eigen::Index k = 1; k < W.cols(); ++k)
+    if (W(i, k) > W(i, d)) d = k;
+  return d;
+}
+
+// Eq. (4), dual quaternion skinning, written out with the core DualQuaternion
+// type: per vertex the weighted sum of the bones' dual quaternions, each signed
+// to the hemisphere of the vertex's dominant bone (the first largest weight,
+// as SparseWeights picks it), normalized, applied. The reference of the DQS-
+// based deformers' suites (dqs, blend, cor).
+inline Eigen::MatrixXd denseDqs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, const SkeletonPose& pose) {
+  Eigen::MatrixXd out(V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::Quaterniond qd = pose.bones[dominantBone(W, i)].rotation;
+    DualQuaternion b;
+    b.real.coeffs().setZero();
+    b.dual.coeffs().setZero();
+    for (Eigen::Index k = 0; k < W.cols(); ++k) {
+      const DualQuaternion q = DualQuaternion::fromRigid(pose.bones[k]);
+      const double s = q.real.dot(qd) < 0 ? -1.0 : 1.0;
+      b.real.coeffs() += W(i, k) * s * q.real.coeffs();
+      b.dual.coeffs() += W(i, k) * s * q.dual.coeffs();
+    }
+    out.row(i) = b.normalized().transformPoint(V.row(i).transpose()).transpose();
+  }
   return out;
 }
 

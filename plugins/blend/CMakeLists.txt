@@ -1,0 +1,3 @@
+skinning_add_plugin(blend
+  SOURCES weight_blended_skinning.cpp
+  TESTS test_weight_blended_skinning.cpp)
