@@ -125,6 +125,66 @@ class ActiveSetStep {
   std::vector<std::vector<int>> unknownsOf_;
 };
 
+// One bone alone, libigl's problem: min 1/2 x^T Q x + b^T x subject to
+// 0 <= x <= 1, by the same primal-dual active set strategy (pairs at 0 or at 1;
+// each iteration factors Q on the free vertices). x: the start on input, the
+// solution on output. Returns the iterations; `converged` says whether the sets
+// settled.
+int boundedBone(const Sparse& Q, const Eigen::VectorXd& b, Eigen::VectorXd& x, int maxIterations, double tolerance,
+                bool& converged, double& factorMs) {
+  const Eigen::Index n = Q.rows();
+  // state: 0 free, 1 at the lower bound, 2 at the upper bound
+  std::vector<char> state(static_cast<std::size_t>(n), 0);
+  for (Eigen::Index i = 0; i < n; ++i) state[i] = x(i) <= 0 ? 1 : (x(i) >= 1 ? 2 : 0);
+  Eigen::VectorXi index(n);
+  converged = false;
+  int iteration = 1;
+  for (; iteration <= maxIterations; ++iteration) {
+    int m = 0;
+    for (Eigen::Index i = 0; i < n; ++i) index(i) = state[i] == 0 ? m++ : -1;
+    // Q_II x_I = -b_I - Q_IU 1, x_L = 0, x_U = 1.
+    Eigen::VectorXd rhs = -b;
+    Eigen::VectorXd fixed = Eigen::VectorXd::Zero(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (state[i] == 2) fixed(i) = 1.0;
+    rhs -= Q * fixed;
+    std::vector<Eigen::Triplet<double>> triplets;
+    for (Eigen::Index c = 0; c < Q.outerSize(); ++c)
+      if (index(c) >= 0)
+        for (Sparse::InnerIterator it(Q, c); it; ++it)
+          if (index(it.row()) >= 0) triplets.emplace_back(index(it.row()), index(c), it.value());
+    Eigen::MatrixXd y(m, 1);
+    for (Eigen::Index i = 0; i < n; ++i)
+      if (index(i) >= 0) y(index(i), 0) = rhs(i);
+    if (m > 0) {
+      Sparse A(m, m);
+      A.setFromTriplets(triplets.begin(), triplets.end());
+      const auto t = Clock::now();
+      SparseCholesky cholesky;
+      cholesky.factor(A, "bbw: the bounded system of one bone (" + std::to_string(m) + " free vertices)");
+      cholesky.solveInPlace(y);
+      factorMs += millisecondsSince(t);
+    }
+    for (Eigen::Index i = 0; i < n; ++i) x(i) = index(i) >= 0 ? y(index(i), 0) : fixed(i);
+    const Eigen::VectorXd g = Q * x + b;
+    const double scale = std::max(g.cwiseAbs().maxCoeff(), 1e-300);
+    int changes = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      char next = state[i];
+      if (state[i] == 0) next = x(i) < -tolerance ? 1 : (x(i) > 1 + tolerance ? 2 : 0);
+      else if (state[i] == 1 && g(i) < -tolerance * scale) next = 0;  // the energy falls if x_i grows
+      else if (state[i] == 2 && g(i) > tolerance * scale) next = 0;   // ... if it shrinks
+      changes += next != state[i];
+      state[i] = next;
+    }
+    if (changes == 0) {
+      converged = true;
+      break;
+    }
+  }
+  return std::min(iteration, maxIterations);
+}
+
 }  // namespace
 
 BoundedBiharmonicWeights::BoundedBiharmonicWeights(BoundedBiharmonicOptions options) : options_(options) {
@@ -173,16 +233,37 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   if (!X.allFinite()) throw Error("bbw: the unconstrained solve produced non-finite weights");
   r.unconstrainedEnergy = energyOf(Q, B, X);
 
-  // Bones without handles stay at 0 (as harmonic weights give them), so they
-  // are active everywhere; the rest starts active where the start is small.
+  // Each bone alone within [0, 1] (libigl's problem), from the unconstrained
+  // solution: the weights of `partition-of-unity=normalize` once their rows
+  // are rescaled, and the start of the coupled problem, which is then only a
+  // few active set iterations away. Bones without handles stay at 0 (as
+  // harmonic weights give them).
   const std::vector<int> counts = handleCounts(handles, K);
+  const double boundTolerance = 1e-10;
+  for (int j = 0; j < K; ++j) {
+    stage(0.1 + 0.3 * j / K, "bone " + std::to_string(j) + " within the bounds");
+    if (counts[j] == 0) {
+      X.col(j).setZero();
+      continue;
+    }
+    Eigen::VectorXd x = X.col(j);
+    bool converged = false;
+    r.boneIterations = std::max(r.boneIterations, boundedBone(Q, B.col(j), x, options_.maxIterations, boundTolerance,
+                                                              converged, r.factorMs));
+    if (!converged) ++r.bonesNotConverged;
+    X.col(j) = x;
+  }
+  if (!options_.coupled) {
+    // libigl's normalization: each row rescaled to sum 1.
+    r.converged = r.bonesNotConverged == 0;
+    r.iterations = r.boneIterations;
+  }
   std::vector<char> active(static_cast<std::size_t>(n * K), 0);
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = 0; options_.coupled && i < n; ++i) {
     Eigen::Index strongest = 0;
     for (Eigen::Index j = 0; j < K; ++j) {
-      if (counts[j] == 0) X(i, j) = -1.0;  // never a vertex's strongest
-      active[i * K + j] = counts[j] == 0 || X(i, j) < options_.startThreshold;
-      if (X(i, j) > X(i, strongest)) strongest = j;
+      active[i * K + j] = counts[j] == 0 || X(i, j) <= options_.startThreshold;
+      if (counts[j] > 0 && (counts[strongest] == 0 || X(i, j) > X(i, strongest))) strongest = j;
     }
     active[i * K + strongest] = 0;  // every vertex keeps a free bone
   }
@@ -193,9 +274,8 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   // spare); a multiplier above -1e-10 of the gradient's scale as non-negative.
   // The pairs left are degenerate (weight and multiplier both ~0), where
   // exact PDAS spends its last third of iterations without changing W.
-  const double boundTolerance = 1e-10;
-  for (r.iterations = 1; r.iterations <= options_.maxIterations; ++r.iterations) {
-    stage(0.15 + 0.8 * (r.iterations - 1) / options_.maxIterations,
+  for (r.iterations = 1; options_.coupled && r.iterations <= options_.maxIterations; ++r.iterations) {
+    stage(0.4 + 0.55 * (r.iterations - 1) / options_.maxIterations,
           "active set iteration " + std::to_string(r.iterations));
     X = step.solve(active, X, r.unknowns, r.freePairs, r.factorMs);
     if (!X.allFinite()) throw Error("bbw: an active set solve produced non-finite weights");
@@ -233,10 +313,12 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
       break;
     }
   }
-  r.iterations = std::min(r.iterations, options_.maxIterations);
+  if (options_.coupled) r.iterations = std::min(r.iterations, options_.maxIterations);
   if (!r.converged)
     warn("bbw: the active set did not settle in " + std::to_string(options_.maxIterations) + " iterations (" +
-         std::to_string(r.lastChanges) + " pairs still changing); the last iterate is clamped to the bounds");
+         (options_.coupled ? std::to_string(r.lastChanges) + " pairs still changing"
+                           : std::to_string(r.bonesNotConverged) + " bones") +
+         "); the last iterate is clamped to the bounds");
 
   stage(0.95, "assembling weights");
   r.energy = energyOf(Q, B, X);
@@ -261,6 +343,7 @@ Statistics BoundedBiharmonicWeights::statistics() const {
           {"largest bound violation", r.largestViolation},
           {"partition of unity error", r.unityError},
           {"smallest relative multiplier", r.smallestMultiplier},
+          {"largest iterations of one bone alone", double(r.boneIterations)},
           {"energy", r.energy},
           {"unconstrained energy", r.unconstrainedEnergy},
           {"factor ms", r.factorMs},
@@ -274,6 +357,9 @@ WeightSolverInfo BoundedBiharmonicWeights::info() {
       "Bounded biharmonic weights (Jacobson et al. 2011): k-harmonic energy with bounds and partition of unity as "
       "constraints, solved exactly by a primal-dual active set method";
   info.parameters = {
+      ParameterSpec::choice("partition-of-unity", "constraint", {"constraint", "normalize"},
+                            "constraint: the paper's QP, all bones coupled (exact); normalize: each bone within [0, 1] "
+                            "alone, rows rescaled afterwards (libigl's igl::bbw, faster)"),
       ParameterSpec::integer("order", 2, 1, 3, "k of the energy: 1 harmonic, 2 biharmonic (the paper), 3 triharmonic"),
       ParameterSpec::integer("max-iterations", 60, 1, 1000, "Active set iterations before the last iterate is used"),
       ParameterSpec::number("start-threshold", 1e-3, 0.0, 0.5,
@@ -282,6 +368,7 @@ WeightSolverInfo BoundedBiharmonicWeights::info() {
                              "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
   info.create = [](const ParameterSet& p) {
     BoundedBiharmonicOptions o;
+    o.coupled = p.text("partition-of-unity") == "constraint";
     o.order = static_cast<int>(p.integer("order"));
     o.maxIterations = static_cast<int>(p.integer("max-iterations"));
     o.startThreshold = p.number("start-threshold");

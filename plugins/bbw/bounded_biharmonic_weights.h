@@ -23,8 +23,12 @@
 // It stops when A no longer changes: then every KKT condition holds (weights
 // >= 0, multipliers >= 0 on the active pairs, equal gradients on the free
 // pairs), i.e. the weights are the QP's minimizer, not an approximation of it.
-// The start is the unconstrained biharmonic solution with its weights below
-// `start-threshold` made active. Why this and not an interior-point solver
+// The start: each bone alone within [0, 1] (libigl's igl::bbw problem, by the
+// same active set strategy, one factorization of the bone's free vertices per
+// iteration), from the unconstrained biharmonic solution; its pairs at or below
+// `start-threshold` start active. `partition-of-unity=normalize` stops there
+// and rescales the rows, as libigl does: faster, but the rows' rescaling is not
+// the constrained optimum (the report gives the sums before rescaling). Why this and not an interior-point solver
 // (Debian ships Ipopt): the systems stay small because most pairs are active
 // (2-6 free bones per vertex), each is a direct solve with the factorization
 // code the other solvers use, the result is exact at convergence (no barrier
@@ -49,10 +53,13 @@ struct BoundedBiharmonicOptions {
   int maxIterations = 60;        // active set iterations before giving up (the best iterate is kept)
   double startThreshold = 1e-3;  // initial active set: unconstrained weights below this
   int maxInfluences = 0;         // keep the N largest weights per vertex afterwards; 0 keeps all
+  bool coupled = true;           // partition of unity as a constraint (false: per bone, then rows rescaled)
 };
 
 struct BoundedBiharmonicReport {
-  int iterations = 0;
+  int iterations = 0;            // of the coupled problem (or the largest of one bone when not coupled)
+  int boneIterations = 0;        // the largest number of iterations of one bone alone (the start)
+  int bonesNotConverged = 0;
   bool converged = false;
   int lastChanges = 0;           // pairs that entered or left the active set in the last iteration
   int freePairs = 0;             // (vertex, bone) pairs not at 0 in the last solve

@@ -92,6 +92,15 @@ TEST(BoundedBiharmonicWeights, HandWeightsAreTheBoundedOptimum) {
   Eigen::MatrixXd clamped = test::solverWeights(*hand, H, "biharmonic");
   EXPECT_LT(energy(*hand, W), energy(*hand, clamped));
   EXPECT_GE(r.energy, r.unconstrainedEnergy) << "constraints cannot lower the energy";
+  // libigl's way (each bone bounded alone, rows rescaled) is feasible too, so not better either.
+  BoundedBiharmonicOptions o;
+  o.coupled = false;
+  BoundedBiharmonicWeights perBone(o);
+  const Eigen::MatrixXd Wn = perBone.solve(*hand, H);
+  expectContract(Wn, H, hand->skeleton.boneCount(), 1e-12);
+  std::printf("hand: energy coupled %.6g, per bone and rescaled %.6g, max |W - Wn| %.3g\n", energy(*hand, W),
+              energy(*hand, Wn), (W - Wn).cwiseAbs().maxCoeff());
+  EXPECT_LE(energy(*hand, W), energy(*hand, Wn) * (1 + 1e-9));
 }
 
 // On the strip the unconstrained weight is the smoothstep, already within the
@@ -155,7 +164,9 @@ TEST(BoundedBiharmonicWeights, DoozyWithLoosePartsKeepsTheContract) {
 TEST(BoundedBiharmonicWeights, BadInputIsAClearError) {
   const SyntheticCharacter tube = makeTube();
   EXPECT_THROW(BoundedBiharmonicWeights().solve(tube.character, Eigen::VectorXi::Constant(2, 0)), Error);
-  EXPECT_THROW(BoundedBiharmonicWeights(BoundedBiharmonicOptions{2, 0, 1e-3, 0}), Error);
+  BoundedBiharmonicOptions noIterations;
+  noIterations.maxIterations = 0;
+  EXPECT_THROW(BoundedBiharmonicWeights{noIterations}, Error);
   bool cancelled = false;
   try {
     BoundedBiharmonicWeights().solve(tube.character, tube.handles, [](double, std::string_view) { return false; });
