@@ -85,6 +85,41 @@ experiment viewer_handles       hand          hand_handles_three_selectors --siz
 experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
 experiment viewer_context_truth context-aware context_example_truth --size 1500x480
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
+# The baselines (docs/deformers.md, docs/weights.md).
+experiment bend_onehot_edges            cylinder bend_onehot_edges --size 1500x480
+experiment bend_onehot_ddm_vs_deltamush cylinder bend_onehot_ddm_vs_deltamush --size 1500x480
+experiment cor_twist_area               cylinder cor_twist_area --size 1500x420
+experiment cor_bend_difference          cylinder cor_bend_difference --size 1500x420
+experiment cor_bend_area                cylinder cor_bend_area --size 1500x420
+experiment blend_twist_area             cylinder blend_twist_area --size 1500x420
+# cor at the context-aware elbow; blend with a map that ramps across the joint.
+xrun "$viewer" "$data/context-aware" --deformer dqs --view deformer=cor --view deformer=lbs --color difference \
+  --reference view1 --pose rest --bone 19 --side 90 --target 0.45,0.12,-0.045 --zoom 3.5 --size 1500x480 --screenshot "$out/cor_elbow_difference.png"
+map=$(mktemp --suffix=.dmat)
+awk '/^v / { z = $4; b = (z + 0.2) / 0.4; if (b < 0) b = 0; if (b > 1) b = 1; v[n++] = b }
+     END { print 1, n; for (i = 0; i < n; ++i) print v[i] }' "$data/cylinder/rest.obj" > "$map"
+xrun "$viewer" "$data/cylinder" --handles cylinder --deformer dqs --view "deformer=blend(blend-map=$map)" --view deformer=lbs \
+  --color difference --reference view1 --pose rest --bone 1 --twist 120 --bend 60 --yaw 90 --size 1500x420 \
+  --screenshot "$out/blend_map_difference.png"
+rm -f "$map"
+# Weights of one finger bone with small handles, where the solvers differ
+# (bbw takes minutes here: 46k unknowns in its last active set system).
+xrun "$viewer" "$data/hand" --handles cylinder --handles-param radius=1 --handles-param trim=0.45 \
+  --solver harmonic --view solver=biharmonic --view solver=bbw --color weights --bone 7 --pose rest \
+  --size 1500x560 --screenshot "$out/weights_hand_sparse_handles.png"
+# Pure bone heat needs no handles: a handle file of -1 per vertex.
+heat_figure() {  # NAME DATASET BONE [camera flags]
+  local name=$1 dataset=$2 bone=$3 none; shift 3
+  none=$(mktemp --suffix=.dmat)
+  awk -v n="$(grep -c '^v ' "$data/$dataset/rest.obj")" 'BEGIN { print 1, n; for (i = 0; i < n; ++i) print -1 }' > "$none"
+  xrun "$viewer" "$data/$dataset" --handles file --handles-param "path=$none" --solver heat \
+    --view handles=file,solver=heat --view handles=file,solver=harmonic --color weights --bone "$bone" --pose rest \
+    "$@" --size 1500x560 --screenshot "$out/$name.png"
+  rm -f "$none"
+}
+heat_figure heat_vs_harmonic_hand  hand  7
+heat_figure heat_vs_harmonic_doozy doozy 5 --target 0,1.15,0 --distance 2.3
+
 # The evaluation harness (docs/evaluation.md): its plots of the grid in
 # docs/examples/evaluation/methods_grid.json, the characters taken from $data.
 report=$(mktemp -d)
