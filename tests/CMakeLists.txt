@@ -16,4 +16,7 @@ find_program(PYTHON3_PROGRAM python3)
 if(PYTHON3_PROGRAM)
   add_test(NAME docs.snippets_are_compiled_code
            COMMAND ${PYTHON3_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_snippets.py ${PROJECT_SOURCE_DIR})
+  # Every GIF of the docs plays exactly the duration it claims (docs/figures/gif_durations.txt).
+  add_test(NAME docs.gif_durations
+           COMMAND ${PYTHON3_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_gif_durations.py ${PROJECT_SOURCE_DIR})
 endif()

@@ -1,5 +1,7 @@
 #include "gif_writer.h"
 
+#include <cmath>
+
 #include <gif_lib.h>
 
 #include <algorithm>
@@ -36,7 +38,8 @@ struct GifWriter::Impl {
   Stream stream;
   GifFileType* gif = nullptr;
   int width = 0, height = 0;
-  int delayCentiseconds = 4;
+  double seconds = 1;
+  int frameCount = 1, added = 0;
   bool first = true;
 
   // Throws Error naming the file and what failed, with giflib's reason.
@@ -55,14 +58,19 @@ struct GifWriter::Impl {
   }
 };
 
-GifWriter::GifWriter(const QString& path, int width, int height, double fps) : impl_(std::make_unique<Impl>()) {
+GifWriter::GifWriter(const QString& path, int width, int height, double seconds, int frameCount)
+    : impl_(std::make_unique<Impl>()) {
   impl_->path = path.toStdString();
   if (width < 1 || height < 1 || width > 65535 || height > 65535)
     throw Error(impl_->path + ": GIF: " + std::to_string(width) + " x " + std::to_string(height) +
                 " is not a valid GIF size (1 to 65535 pixels a side)");
   impl_->width = width;
   impl_->height = height;
-  impl_->delayCentiseconds = std::max(2, static_cast<int>(100.0 / std::max(fps, 1.0) + 0.5));
+  if (!(seconds > 0) || !std::isfinite(seconds) || frameCount < 1)
+    throw Error(impl_->path + ": GIF: " + std::to_string(frameCount) + " frames over " + std::to_string(seconds) +
+                " s is not an animation");
+  impl_->seconds = seconds;
+  impl_->frameCount = frameCount;
   int error = 0;
   impl_->gif = EGifOpen(&impl_->stream, appendToStream, &error);
   if (!impl_->gif) impl_->fail("starting the stream", error);
@@ -72,12 +80,26 @@ GifWriter::GifWriter(const QString& path, int width, int height, double fps) : i
 
 GifWriter::~GifWriter() { impl_->discard(); }
 
+int GifWriter::delayCentiseconds(int k) const {
+  const double total = 100.0 * impl_->seconds;
+  const auto at = [&](int frame) { return std::llround(total * frame / impl_->frameCount); };
+  return std::max(2, static_cast<int>(at(k + 1) - at(k)));
+}
+
+double GifWriter::playbackSeconds() const {
+  long long cs = 0;
+  for (int k = 0; k < impl_->frameCount; ++k) cs += delayCentiseconds(k);
+  return cs / 100.0;
+}
+
 std::size_t GifWriter::size() const { return impl_->stream.bytes.size(); }
 
 void GifWriter::add(const QImage& input) {
   Impl& m = *impl_;
   if (!m.gif) throw Error(m.path + ": GIF writer is closed");
   if (input.isNull()) throw Error(m.path + ": GIF: empty frame");
+  if (m.added >= m.frameCount)
+    throw Error(m.path + ": GIF: more frames than the " + std::to_string(m.frameCount) + " announced");
   const QImage frame = input.convertToFormat(QImage::Format_RGB888)
                            .scaled(m.width, m.height, Qt::IgnoreAspectRatio, Qt::SmoothTransformation);
   const std::size_t n = static_cast<std::size_t>(m.width) * m.height;
@@ -109,8 +131,9 @@ void GifWriter::add(const QImage& input) {
     m.check(EGifPutExtensionTrailer(m.gif), "writing the loop extension");
     m.first = false;
   }
-  const unsigned char control[] = {0, static_cast<unsigned char>(m.delayCentiseconds & 0xff),
-                                   static_cast<unsigned char>(m.delayCentiseconds >> 8), 0};
+  const int delay = delayCentiseconds(m.added++);
+  const unsigned char control[] = {0, static_cast<unsigned char>(delay & 0xff), static_cast<unsigned char>(delay >> 8),
+                                   0};
   m.check(EGifPutExtension(m.gif, GRAPHICS_EXT_FUNC_CODE, sizeof control, control), "writing a frame delay");
   m.check(EGifPutImageDesc(m.gif, 0, 0, m.width, m.height, false, map.get()), "writing a frame header");
   for (int y = 0; y < m.height; ++y)

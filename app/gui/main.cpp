@@ -345,12 +345,13 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
       images.push_back(window.renderAt(t, size));
       checkFrame(window, images.back(), t);
     }
-    const double fps = static_cast<double>(frames - 1) / D;
+    // N frames that together play D seconds (the first and the last pose both shown).
+    const double fps = static_cast<double>(frames) / D;
     const int w = images.front().width() / 2 * 2, h = images.front().height() / 2 * 2;
     if (std::filesystem::path(*record).extension() == ".mp4") {
       gui::writeMp4(images, fps, *record);
     } else {
-      gui::GifWriter gif(QString::fromStdString(*record), w, h, fps);
+      gui::GifWriter gif(QString::fromStdString(*record), w, h, D, static_cast<int>(frames));
       for (const QImage& image : images) gif.add(image);
       gif.close();  // the only write: all or nothing
     }

@@ -1637,11 +1637,11 @@ void MainWindow::exportAnimation(const QString& format) {
     if (!size.isValid()) return;
     playButton_->setChecked(false);
     const std::vector<QImage> images = renderFrames(frames, size);
-    const double fps = (frames - 1) / duration();
+    const double fps = frames / duration();  // N frames play the duration
     if (format == "mp4") {
       writeMp4(images, fps, file.toStdString());
     } else {
-      GifWriter gif(file, images.front().width() / 2 * 2, images.front().height() / 2 * 2, fps);
+      GifWriter gif(file, images.front().width() / 2 * 2, images.front().height() / 2 * 2, duration(), frames);
       for (const QImage& image : images) gif.add(image);
       gif.close();
     }

@@ -724,6 +724,39 @@ const std::vector<std::string> kFast = {"--handles",  "faulty", "--handles-param
                                         "--solver",   "faulty", "--solver-param",  "fault=none",
                                         "--deformer", "rigid",  "--size",          "640x400"};
 
+// The frame delays (centiseconds) of a GIF file's bytes, read block by block
+// (header, color tables, extensions, images) as the GIF89a specification lays
+// them out; an empty list for what is not a GIF.
+std::vector<int> gifFrameDelays(const std::string& bytes) {
+  std::vector<int> delays;
+  auto at = [&](std::size_t i) { return i < bytes.size() ? static_cast<unsigned char>(bytes[i]) : 0u; };
+  if (bytes.compare(0, 3, "GIF") != 0 || bytes.size() < 13) return delays;
+  std::size_t i = 13;
+  if (at(10) & 0x80) i += 3u << ((at(10) & 7) + 1);  // global color table
+  auto skipSubBlocks = [&] {
+    while (i < bytes.size() && at(i) != 0) i += at(i) + 1;
+    ++i;
+  };
+  while (i < bytes.size()) {
+    const unsigned block = at(i++);
+    if (block == 0x3b) break;  // trailer
+    if (block == 0x21) {       // extension: label, sub-blocks
+      const unsigned label = at(i++);
+      if (label == 0xf9 && at(i) == 4) delays.push_back(static_cast<int>(at(i + 2) | (at(i + 3) << 8)));
+      skipSubBlocks();
+    } else if (block == 0x2c) {  // image: descriptor, local colors, LZW size, data
+      const unsigned packed = at(i + 8);
+      i += 9;
+      if (packed & 0x80) i += 3u << ((packed & 7) + 1);
+      ++i;
+      skipSubBlocks();
+    } else {
+      return {};
+    }
+  }
+  return delays;
+}
+
 std::vector<std::string> fast(std::vector<std::string> extra) {
   std::vector<std::string> args = {kDefault};
   args.insert(args.end(), kFast.begin(), kFast.end());
@@ -831,12 +864,22 @@ TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
   EXPECT_TRUE(image.loadFromData(reinterpret_cast<const uchar*>(png.data()), static_cast<int>(png.size()), "PNG"));
   EXPECT_GT(coverage(image, 0, image.width()), 0.02);
 
-  const std::vector<std::string> record = fast({"--frames", "3", "--record", (dir / "anim.gif").string()});
+  // 7 frames over 1.5 s: 150 cs do not divide by 7, the delays still add up to 1.5 s.
+  const std::vector<std::string> record =
+      fast({"--frames", "7", "--duration", "1.5", "--record", (dir / "anim.gif").string()});
   r = runViewer(record);
   ASSERT_EQ(r.exitCode, 0) << describe(record, r);
   const std::string gif = readFile(dir / "anim.gif");
   EXPECT_EQ(gif.substr(0, 6), "GIF89a");
   EXPECT_EQ(gif.back(), '\x3b') << "the GIF trailer ends the file";
+  const std::vector<int> delays = gifFrameDelays(gif);
+  ASSERT_EQ(delays.size(), 7u);
+  int total = 0;
+  for (int d : delays) {
+    total += d;
+    EXPECT_TRUE(d == 21 || d == 22) << d << " cs: 150 / 7 = 21.4";
+  }
+  EXPECT_EQ(total, 150) << "one loop plays exactly the duration";
   EXPECT_EQ(dir.files().size(), 2u) << "no temporary files left";
 }
 

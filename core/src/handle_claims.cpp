@@ -1,5 +1,7 @@
 #include "skinning/handle_claims.h"
 
+#include "skinning/geometry/laplacian.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -74,6 +76,7 @@ Statistics SelectionReport::statistics() const {
                         {"bones without handles", double(emptyBones.size())},
                         {"bones filled with nearest vertices", double(filledBones.size())},
                         {"contested vertices", double(contested)},
+                        {"vertices freed between bones", double(separated)},
                         {"select ms", milliseconds}};
   for (std::size_t k = 0; k < boneVertices.size(); ++k)
     statistics.emplace_back("bone " + std::to_string(k) + " vertices", double(boneVertices[k]));
@@ -90,8 +93,46 @@ std::string joined(const std::vector<int>& bones) {
 
 }  // namespace
 
+int separateHandles(Eigen::VectorXi& handles, const Eigen::MatrixXi& F, int rings) {
+  if (rings <= 0) return 0;
+  const std::vector<std::vector<int>> neighbours = vertexAdjacency(F, handles.size());
+  std::vector<int> count(static_cast<std::size_t>(handles.size() ? handles.maxCoeff() + 1 : 0), 0);
+  for (Eigen::Index v = 0; v < handles.size(); ++v)
+    if (handles(v) >= 0) ++count[handles(v)];
+  int freed = 0;
+  std::vector<int> layer;  // vertices freed by the last pass
+  for (int ring = 0; ring < rings; ++ring) {
+    std::vector<int> next;
+    for (Eigen::Index v = 0; v < handles.size(); ++v) {
+      const int bone = handles(v);
+      if (bone < 0) continue;
+      bool free = false;
+      for (int u : neighbours[v]) {
+        // First pass: touching another bone's handle; later: next to a vertex just freed.
+        if (ring == 0 ? (handles(u) >= 0 && handles(u) != bone) : handles(u) == -2) free = true;
+        if (free) break;
+      }
+      if (free) next.push_back(static_cast<int>(v));
+    }
+    // Mark this pass (-2: freed now) after the scan, so both sides of a contact are freed alike.
+    for (int& n : layer) handles(n) = -1;
+    layer.clear();
+    for (int v : next) {
+      int& left = count[handles(v)];
+      if (left <= 1) continue;  // a bone keeps its last vertex
+      --left;
+      handles(v) = -2;
+      layer.push_back(v);
+      ++freed;
+    }
+  }
+  for (int v : layer) handles(v) = -1;
+  return freed;
+}
+
 Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
-                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report) {
+                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report,
+                                  int separationRings) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXd& V = character.mesh.V;
   const Skeleton& skeleton = character.skeleton;
@@ -105,6 +146,7 @@ Eigen::VectorXi selectAroundBones(const Character& character, const std::string&
 
   Eigen::VectorXi handles = claims.handles();
   report = SelectionReport{};
+  report.separated = separateHandles(handles, character.mesh.F, separationRings);
   if (fillEmpty) report.filledBones = fillEmptyBones(V, skeleton, handles);
   report.boneVertices = handleCounts(handles, boneCount);
   report.contested = claims.contested();

@@ -17,13 +17,24 @@ export QT_QPA_PLATFORM=xcb
 xrun() { xvfb-run -a -s "-screen 0 1600x1000x24" "$@" 2>&1 | grep -v XDG_RUNTIME_DIR; }
 size=${SIZE:-760x520}
 shot() { local name=$1; shift; xrun "$viewer" "$@" --size "$size" --screenshot "$out/$name.png"; }
-gif()  { local name=$1; shift; xrun "$viewer" "$@" --size "$size" --record "$out/$name.gif"; }
+# Every GIF's claimed duration goes into gif_durations.txt, which the test
+# docs.gif_durations holds against the frame delays in the file.
+durations=$out/gif_durations.txt
+gif()  {
+  local name=$1 d="" prev=""; shift
+  for a in "$@"; do [ "$prev" = --duration ] && d=$a; prev=$a; done
+  xrun "$viewer" "$@" --size "$size" --record "$out/$name.gif"
+  { grep -v "^$name.gif " "$durations" 2>/dev/null || true; echo "$name.gif $d"; } | sort > "$durations.partial"
+  mv "$durations.partial" "$durations"
+}
 
-# 3. Skeleton animation, two durations (20 frames per second in both GIFs).
-gif skeleton_hand_1s      "$data/hand" --no-mesh --duration 1 --frames 21 --pitch 0
-gif skeleton_hand_3s      "$data/hand" --no-mesh --duration 3 --frames 61 --pitch 0
-gif skeleton_vegas_4s     "$data/big_vegas" --no-mesh --duration 4 --frames 61 --pitch 0
-gif skeleton_vegas_8s     "$data/big_vegas" --no-mesh --duration 8 --frames 121 --pitch 0
+# 3. Skeleton animation: the template's durations (hand 2 s, big_vegas 5 s) and
+#    the same motion twice as slow; 20 frames per second in every GIF, and each
+#    plays exactly its duration (the delays add up to it).
+gif skeleton_hand_2s      "$data/hand" --no-mesh --duration 2 --frames 40 --pitch 0
+gif skeleton_hand_4s      "$data/hand" --no-mesh --duration 4 --frames 80 --pitch 0
+gif skeleton_vegas_5s     "$data/big_vegas" --no-mesh --duration 5 --frames 100 --pitch 0
+gif skeleton_vegas_10s    "$data/big_vegas" --no-mesh --duration 10 --frames 200 --pitch 0
 
 # 4.1 Handles: all bones by bone ID for each selector, and three single bones
 #     (reference `file` beside `geometric`).
@@ -37,6 +48,12 @@ done
 "$cli" handles "$data/hand" --handles geometric --compare-to file > "$out/handles_hand_geometric_vs_file.txt"
 "$cli" handles "$data/hand" --handles cylinder --compare-to file > "$out/handles_hand_cylinder_vs_file.txt"
 
+# The project's own handles: cylinder without and with the free band between
+# bones (separation 0, 1, 2 rings), LBS at the closed fist, edge distortion.
+xrun "$viewer" "$data/hand" --handles cylinder --handles-param separation=0 --deformer lbs \
+  --view "handles=cylinder(separation=1)" --view "handles=cylinder(separation=2)" --duration 2 --time 1.0 \
+  --pitch 0 --zoom 1.8 --color edges --size 1500x560 --screenshot "$out/fist_cylinder_separation.png"
+
 # 4.2 Harmonic weights of three bones.
 for b in 2 7 13; do
   shot weights_hand_bone$b "$data/hand" --color weights --bone $b --no-skeleton --pitch 0
@@ -44,7 +61,20 @@ done
 shot weights_hand_blended "$data/hand" --color bones --no-skeleton --pitch 0
 
 # 5-7. LBS, DQS (beside LBS), per-face (beside LBS).
-gif lbs_hand            "$data/hand" --deformer lbs --duration 2 --frames 31 --pitch 0
+# LBS with the reference handles beside the project's own (cylinder).
+gif lbs_hand_file_vs_cylinder "$data/hand" --handles file --deformer lbs --view handles=cylinder --duration 2 --frames 40 --pitch 0
+# The template's row: LBS, DQS and per-face on the hand, one GIF each, 2 s.
+gif lbs_hand            "$data/hand" --deformer lbs --duration 2 --frames 40 --pitch 0
+gif dqs_hand            "$data/hand" --deformer dqs --duration 2 --frames 40 --pitch 0
+gif perface_hand        "$data/hand" --deformer perface --duration 2 --frames 40 --pitch 0
+# Party!: DQS on big_vegas (5 s), doozy (4 s) and mousey (7 s), 15 frames per
+# second (6.67 cs a frame: the delays alternate 7 and 6 cs to add up exactly).
+gif party_vegas_dqs_5s  "$data/big_vegas" --deformer dqs --duration 5 --frames 75 --pitch 0 --no-skeleton --zoom 1.5
+gif party_doozy_dqs_4s  "$data/doozy" --deformer dqs --duration 4 --frames 60 --pitch 0 --no-skeleton --zoom 1.3
+gif party_mousey_dqs_7s "$data/mousey" --deformer dqs --duration 7 --frames 105 --pitch 0 --no-skeleton --zoom 1.7
+# The hand's three methods at the closed fist, as distances to LBS.
+xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --view deformer=perface --color difference \
+  --duration 2 --time 1.0 --pitch 0 --size 1500x520 --screenshot "$out/hand_lbs_dqs_perface_difference.png"
 gif dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 2 --frames 31 --yaw 90
 shot dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 1 --time 0.9 --yaw 90
 gif dqs_vs_lbs_vegas    "$data/big_vegas" --deformer lbs --compare dqs --duration 6 --frames 61 --pitch 0

@@ -6,6 +6,7 @@ namespace skinning::plugins {
 CylinderHandleSelector::CylinderHandleSelector(CylinderOptions options) : options_(options) {
   if (!(options_.radius >= 1.0)) throw Error("cylinder handles: radius must be at least 1");
   if (!(options_.trim >= 0.0 && options_.trim <= 0.45)) throw Error("cylinder handles: trim must be in [0, 0.45]");
+  if (options_.separation < 0) throw Error("cylinder handles: separation must be >= 0");
 }
 
 Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
@@ -25,7 +26,8 @@ Eigen::VectorXi CylinderHandleSelector::select(const Character& character) {
     for (const auto& hit : proximity.verticesWithin(a, b, radius))
       if (hit.along >= from && hit.along <= to) claims.claim(hit.vertex, bone, hit.distance);
   };
-  const Eigen::VectorXi handles = selectAroundBones(character, "cylinder", cylinder, options_.fillEmpty, report_);
+  const Eigen::VectorXi handles =
+      selectAroundBones(character, "cylinder", cylinder, options_.fillEmpty, report_, options_.separation);
   trimmedJointEnds_ = trimmedEnds;
   return handles;
 }
@@ -46,10 +48,14 @@ HandleSelectorInfo CylinderHandleSelector::info() {
       ParameterSpec::number("trim", 0.1, 0.0, 0.45,
                             "Fraction of the bone length cut off at each end that is a joint (0: no trimming)"),
       ParameterSpec::flag("fill-empty", true,
-                          "A bone whose cylinder holds no vertex takes the nearest free vertices (coarse meshes)")};
+                          "A bone whose cylinder holds no vertex takes the nearest free vertices (coarse meshes)"),
+      ParameterSpec::integer("separation", 2, 0, 10,
+                             "Edge rings freed where the handles of different bones touch, so weights can blend "
+                             "there (0: keep them touching)")};
   info.create = [](const ParameterSet& p) {
-    return std::make_unique<CylinderHandleSelector>(
-        CylinderOptions{p.number("radius"), p.number("trim"), p.flag("fill-empty")});
+    return std::make_unique<CylinderHandleSelector>(CylinderOptions{p.number("radius"), p.number("trim"),
+                                                                    p.flag("fill-empty"),
+                                                                    static_cast<int>(p.integer("separation"))});
   };
   return info;
 }

@@ -11,7 +11,11 @@
 // finger tip) are not trimmed. A vertex claimed by several bones goes to the
 // nearest one. A bone whose cylinder holds no vertex (a short bone, a coarse
 // mesh) then takes the nearest free vertices unless `fill-empty` is off
-// (fillEmptyBones in skinning/handle_claims.h). Queries go through the kd-tree
+// (fillEmptyBones in skinning/handle_claims.h). Where the handles of different
+// bones touch (the palm, where bones run side by side), `separation` rings of
+// vertices are freed on both sides (separateHandles), so that harmonic weights
+// have a band to blend over instead of jumping from one bone to the next.
+// Queries go through the kd-tree
 // of skinning/geometry/bone_proximity.h.
 //
 // Input : V #V x 3 (character.mesh), bone segments (character.skeleton).
@@ -25,6 +29,7 @@ struct CylinderOptions {
   double radius = 2.0;  // cylinder radius relative to d_k (midpoint distance), >= 1
   double trim = 0.1;    // fraction of the bone length removed at each joint end, in [0, 0.45]
   bool fillEmpty = true;  // bones whose cylinder holds no vertex take the nearest free ones (fillEmptyBones)
+  int separation = 2;     // edge rings freed where handles of different bones touch (separateHandles)
 };
 
 class CylinderHandleSelector : public HandleSelector {

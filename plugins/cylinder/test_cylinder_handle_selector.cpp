@@ -4,6 +4,7 @@
 #include <iostream>
 
 #include "cylinder_handle_selector.h"
+#include "skinning/geometry/laplacian.h"
 #include "skinning/handle_comparison.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
@@ -70,7 +71,7 @@ TEST(CylinderHandleSelector, TrimsTheTubeAtTheJointsButNotAtTheFreeEnds) {
 
 TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
   const SyntheticCharacter tube = makeTube();
-  CylinderHandleSelector selector(CylinderOptions{2.0, 0.0});
+  CylinderHandleSelector selector(CylinderOptions{2.0, 0.0, true, 0});
   const Eigen::VectorXi H = selector.select(tube.character);
   for (Eigen::Index v = 0; v < H.size(); ++v)
     if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) EXPECT_EQ(H(v), 1);
@@ -80,24 +81,50 @@ TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
 
 TEST(CylinderHandleSelector, MatchesTheDefinitionOnTheHand) {
   SKINNING_REQUIRE_DATASET(hand, "hand");
-  EXPECT_EQ(CylinderHandleSelector().select(*hand), bruteForceCylinder(*hand, 2.0, 0.1));
-  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{3.0, 0.25}).select(*hand), bruteForceCylinder(*hand, 3.0, 0.25));
+  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*hand), bruteForceCylinder(*hand, 2.0, 0.1));
+  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{3.0, 0.25, true, 0}).select(*hand),
+            bruteForceCylinder(*hand, 3.0, 0.25));
+}
+
+// In the palm the cylinders of the metacarpal bones touch; with `separation`
+// (default 2 rings) no handle vertex of one bone shares an edge with another
+// bone's, so harmonic weights blend over a band there instead of jumping.
+TEST(CylinderHandleSelector, SeparationLeavesFreeVerticesBetweenBones) {
+  SKINNING_REQUIRE_DATASET(hand, "hand");
+  const auto neighbours = vertexAdjacency(hand->mesh.F, hand->mesh.vertexCount());
+  auto contacts = [&](const Eigen::VectorXi& H) {
+    int n = 0;
+    for (Eigen::Index v = 0; v < H.size(); ++v)
+      for (int u : neighbours[v])
+        if (H(v) >= 0 && H(u) >= 0 && H(u) != H(v)) ++n;
+    return n / 2;
+  };
+  const Eigen::VectorXi touching = CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*hand);
+  CylinderHandleSelector selector;
+  const Eigen::VectorXi apart = selector.select(*hand);
+  std::cout << "hand: " << contacts(touching) << " edges between different bones' handles without separation, "
+            << contacts(apart) << " with; " << selector.report().separated << " vertices freed\n";
+  EXPECT_GT(contacts(touching), 10) << "the palm's cylinders touch";
+  EXPECT_EQ(contacts(apart), 0);
+  EXPECT_GT(selector.report().separated, 0);
+  for (int k = 0; k < hand->skeleton.boneCount(); ++k) EXPECT_GT(selector.report().boneVertices[k], 0) << k;
 }
 
 TEST(CylinderHandleSelector, ParametersAndErrors) {
   Registry registry;
   registry.add(CylinderHandleSelector::info());
   const auto& info = registry.handleSelectors.get("cylinder", "handle selector");
-  ASSERT_EQ(info.parameters.size(), 3u);
+  ASSERT_EQ(info.parameters.size(), 4u);
   EXPECT_EQ(info.parameters[0].name, "radius");
   EXPECT_EQ(info.parameters[1].name, "trim");
   EXPECT_EQ(info.parameters[2].name, "fill-empty");
+  EXPECT_EQ(info.parameters[3].name, "separation");
   EXPECT_THROW(registry.handleSelectors.create("cylinder", {"trim=0.5"}, "handle selector"), Error);
   EXPECT_THROW(registry.handleSelectors.create("cylinder", {"radius=0.9"}, "handle selector"), Error);
   EXPECT_THROW(CylinderHandleSelector(CylinderOptions{2.0, -0.1}), Error);
   const SyntheticCharacter tube = makeTube();
   const Eigen::VectorXi H =
-      registry.handleSelectors.create("cylinder", {"radius=1.5", "trim=0.3"}, "handle selector")->select(tube.character);
+      registry.handleSelectors.create("cylinder", {"radius=1.5", "trim=0.3", "separation=0"}, "handle selector")->select(tube.character);
   EXPECT_EQ(H, bruteForceCylinder(tube.character, 1.5, 0.3));
 }
 
@@ -113,9 +140,15 @@ TEST(CylinderHandleSelector, ComparisonWithReferenceHandles) {
     std::cout << "== cylinder vs file: " << name << "\n" << formatHandleComparison(comparison);
     const HandleComparisonSummary summary = summarizeHandleComparison(comparison);
     if (name == "hand") {
-      EXPECT_GT(summary.meanIou, 0.7);
-      EXPECT_GT(summary.meanCoverage, 0.85);
+      // The default frees 2 rings where bones touch (the reference handles touch there), hence less overlap.
+      EXPECT_GT(summary.meanIou, 0.6);
+      EXPECT_GT(summary.meanCoverage, 0.7);
       EXPECT_TRUE(summary.emptyBones.empty());
+      const HandleComparisonSummary touching = summarizeHandleComparison(compareHandles(
+          CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*c), test::referenceHandles(name),
+          c->skeleton.boneCount()));
+      EXPECT_GT(touching.meanIou, 0.7);
+      EXPECT_GT(touching.meanCoverage, 0.85);
     }
     if (name == "cylinder") EXPECT_GT(summary.meanIou, 0.8);
   }

@@ -9,6 +9,7 @@
 #include <set>
 
 #include "skinning/geometry/bone_proximity.h"
+#include "skinning/geometry/laplacian.h"
 #include "skinning/handle_claims.h"
 #include "test_data.h"
 
@@ -145,4 +146,53 @@ TEST(FillEmptyBones, NearJointsOnlyWhenNothingElseIsFree) {
   Eigen::VectorXi full = Eigen::VectorXi::Zero(tube.V.rows());
   EXPECT_TRUE(fillEmptyBones(tube.V, skeleton, full).empty());
   EXPECT_EQ(full, Eigen::VectorXi::Zero(tube.V.rows()));
+}
+
+// Handles of two bones that touch along a line of a grid are pulled apart by
+// 2 * rings + 1 edges (measured by breadth-first search here), the rest stays,
+// and a bone keeps its last vertex.
+TEST(SeparateHandles, TouchingHandlesEndApartAndBonesKeepAVertex) {
+  const int n = 12;  // (n + 1) x (n + 1) grid vertices, columns 0..5 bone 0, 6..12 bone 1
+  Eigen::MatrixXi F(2 * n * n, 3);
+  for (int j = 0, f = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      F.row(f++) << a, b, d;
+      F.row(f++) << a, d, c;
+    }
+  const int V = (n + 1) * (n + 1);
+  Eigen::VectorXi H(V);
+  for (int v = 0; v < V; ++v) H(v) = v % (n + 1) <= 5 ? 0 : 1;
+  const auto neighbours = vertexAdjacency(F, V);
+  auto gap = [&](const Eigen::VectorXi& h) {  // fewest edges between handles of different bones
+    std::vector<int> distance(V, -1);
+    std::vector<int> queue;
+    for (int v = 0; v < V; ++v)
+      if (h(v) == 0) distance[v] = 0, queue.push_back(v);
+    int best = 1 << 30;
+    for (std::size_t q = 0; q < queue.size(); ++q)
+      for (int u : neighbours[queue[q]])
+        if (distance[u] < 0) {
+          distance[u] = distance[queue[q]] + 1;
+          if (h(u) == 1) best = std::min(best, distance[u]);
+          queue.push_back(u);
+        }
+    return best;
+  };
+  EXPECT_EQ(gap(H), 1);
+  for (int rings : {1, 2, 3}) {
+    Eigen::VectorXi h = H;
+    const int freed = separateHandles(h, F, rings);
+    EXPECT_EQ(gap(h), 2 * rings + 1) << rings << " rings";
+    EXPECT_EQ(freed, 2 * rings * (n + 1)) << "one column of each bone per ring";
+    for (int v = 0; v < V; ++v)
+      if (h(v) >= 0) EXPECT_EQ(h(v), H(v)) << "the rest keeps its bone";
+  }
+  EXPECT_EQ(separateHandles(H, F, 0), 0);
+  // A bone of two vertices next to the other bone keeps one of them.
+  Eigen::VectorXi tiny = Eigen::VectorXi::Constant(V, 1);
+  tiny(0) = 0;
+  tiny(1) = 0;
+  separateHandles(tiny, F, 2);
+  EXPECT_EQ((tiny.array() == 0).count(), 1);
 }

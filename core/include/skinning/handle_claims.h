@@ -38,10 +38,12 @@ struct SelectionReport {
   std::vector<int> filledBones;   // bones whose own rule found no vertex, filled by fillEmptyBones
   int handleVertices = 0;
   int contested = 0;              // vertices claimed by several bones
+  int separated = 0;              // handle vertices freed to keep different bones' handles apart
   double milliseconds = 0;        // duration of select()
 
   // "handle vertices", "bones without handles", "bones filled with nearest
-  // vertices", "contested vertices", "select ms" and "bone k vertices" for each bone k.
+  // vertices", "contested vertices", "vertices freed between bones", "select
+  // ms" and "bone k vertices" for each bone k.
   Statistics statistics() const;
 };
 
@@ -68,12 +70,25 @@ bool isJoint(const Skeleton& skeleton, int bone, const Eigen::Vector3d& point, d
 // when every vertex is already a handle.
 std::vector<int> fillEmptyBones(const Eigen::MatrixXd& V, const Skeleton& skeleton, Eigen::VectorXi& handles);
 
+// Keeps the handles of different bones apart, so that weight solvers have free
+// vertices to blend over: where a handle vertex of one bone shares an edge of F
+// with a handle vertex of another bone, both are freed (set to -1), then the
+// handle vertices next to freed ones, `rings` layers in all: handles that
+// touched end 2 * rings + 1 edges apart across the contact (handles that did not
+// touch are left as they are). A bone keeps at least one vertex (its last ones
+// are never freed). Returns how many vertices were freed. handles: #V bone
+// indices or -1; F: #F x 3.
+int separateHandles(Eigen::VectorXi& handles, const Eigen::MatrixXi& F, int rings);
+
 // The common frame of a distance-based selector: checks the character (Error,
 // prefixed by `selector`, for a mesh without vertices or a skeleton without
 // bones), builds the kd-tree, lets every bone claim, fills the bones that got
 // no vertex (fillEmptyBones) when `fillEmpty`, and fills `report`, warning
-// (warn()) about bones filled or left empty. Returns #V bone indices or -1.
+// (warn()) about bones filled or left empty. With separationRings > 0 the
+// handles of different bones are kept apart first (separateHandles). Returns
+// #V bone indices or -1.
 Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
-                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report);
+                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report,
+                                  int separationRings = 0);
 
 }  // namespace skinning
