@@ -88,10 +88,12 @@ ca="$data/context-aware"
 tmp=$(mktemp -d)
 "$cli" unpose "$ca" --deformer context --param mode=vertex --out-dir "$tmp/vertex" > "$out/unpose_vertex.txt"
 "$cli" unpose "$ca" --deformer context --param mode=face-polar --out-dir "$tmp/face" > "$out/unpose_face.txt"
+# Square pictures the figure fills (T-pose arms included).
+portrait() { local name=$1; shift; xrun "$viewer" "$@" --zoom 1.3 --size 640x680 --screenshot "$out/$name.png"; }
 for j in 0 1 2 3; do
-  shot unposed_vertex_eg$j "$ca" --obj "$tmp/vertex/eg${j}_unposed.obj" --no-skeleton --pitch 0
-  shot unposed_face_eg$j   "$ca" --obj "$tmp/face/eg${j}_unposed.obj" --no-skeleton --pitch 0
-  shot example_eg$j        "$ca" --obj "$ca/eg$j.obj" --no-skeleton --pitch 0
+  portrait unposed_vertex_eg$j "$ca" --obj "$tmp/vertex/eg${j}_unposed.obj" --no-skeleton --pitch 0
+  portrait unposed_face_eg$j   "$ca" --obj "$tmp/face/eg${j}_unposed.obj" --no-skeleton --pitch 0
+  portrait example_eg$j        "$ca" --obj "$ca/eg$j.obj" --no-skeleton --pitch 0
 done
 rm -rf "$tmp"
 gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param mode=vertex --duration 8 --frames 81 --pitch 0
@@ -115,6 +117,15 @@ experiment viewer_handles       hand          hand_handles_three_selectors --siz
 experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
 experiment viewer_context_truth context-aware context_example_truth --size 1500x480
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
+# Comparisons as distance maps (docs/results.md): LBS vs DQS on big_vegas,
+# LBS and context against the example shape eg1, eq. 9 vs eq. 10.
+xrun "$viewer" "$data/big_vegas" --deformer lbs --compare dqs --color difference --duration 6 --time 3 --pitch 0 --zoom 1.4 \
+  --size 1500x620 --screenshot "$out/vegas_lbs_dqs_difference.png"
+xrun "$viewer" "$ca" --deformer lbs --compare context --compare-param mode=vertex --color difference --reference truth \
+  --pose example:1 --pitch 0 --size 1500x620 --screenshot "$out/context_vs_lbs_truth_eg1.png"
+xrun "$viewer" "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar \
+  --color difference --duration 8 --time 4 --pitch 0 --size 1500x620 --screenshot "$out/context_eq9_vs_eq10_difference.png"
+
 # The baselines (docs/deformers.md, docs/weights.md).
 experiment bend_onehot_edges            cylinder bend_onehot_edges --size 1500x480
 experiment bend_onehot_ddm_vs_deltamush cylinder bend_onehot_ddm_vs_deltamush --size 1500x480
