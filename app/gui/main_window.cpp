@@ -1223,6 +1223,17 @@ void MainWindow::refreshFrame() {
   const PoseParameters parameters = ready ? currentPose() : PoseParameters::rest(c.skeleton.boneCount());
   const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
   // The skeleton, the selected bone in blue (at rest for views that show the rest mesh).
+  // Appends `part` in one color to a colored mesh.
+  auto append = [](Mesh& into, Eigen::MatrixXd& colors, const Mesh& part, const Eigen::RowVector3d& color) {
+    Mesh both;
+    both.V.resize(into.V.rows() + part.V.rows(), 3);
+    both.V << into.V, part.V;
+    both.F.resize(into.F.rows() + part.F.rows(), 3);
+    both.F << into.F, (part.F.array() + static_cast<int>(into.V.rows())).matrix();
+    colors.conservativeResize(both.V.rows(), 3);
+    colors.bottomRows(part.V.rows()) = color.replicate(part.V.rows(), 1);
+    into = std::move(both);
+  };
   auto skeletonOf = [&](const SkeletonPose& skeletonPose, Mesh& bones, Eigen::MatrixXd& boneColors) {
     if (!showSkeleton) return;
     Eigen::MatrixXd heads, tails;
@@ -1230,17 +1241,24 @@ void MainWindow::refreshFrame() {
     const double radius = 0.006 * boundingBoxDiagonal(c.mesh.V);
     bones = skeletonMesh(heads, tails, radius);
     boneColors = Eigen::RowVector3d(0.95, 0.55, 0.1).replicate(bones.V.rows(), 1);
+    // Parent links: a thin grey line from a parent's tail to a child's head where
+    // they do not meet (imported rigs such as big_vegas), so the skeleton reads as one figure.
+    std::vector<std::pair<int, int>> links;  // (parent, child)
+    const double gap = 1e-3 * boundingBoxDiagonal(c.mesh.V);
+    for (int k = 0; k < c.skeleton.boneCount(); ++k)
+      if (const int p = c.skeleton.parent(k); p >= 0 && (tails.row(p) - heads.row(k)).norm() > gap) links.emplace_back(p, k);
+    if (!links.empty()) {
+      Eigen::MatrixXd from(static_cast<Eigen::Index>(links.size()), 3), to(static_cast<Eigen::Index>(links.size()), 3);
+      for (std::size_t l = 0; l < links.size(); ++l) {
+        from.row(static_cast<Eigen::Index>(l)) = tails.row(links[l].first);
+        to.row(static_cast<Eigen::Index>(l)) = heads.row(links[l].second);
+      }
+      append(bones, boneColors, skeletonMesh(from, to, 0.3 * radius, 6), Eigen::RowVector3d(0.55, 0.55, 0.55));
+    }
     const int b = boneSpin_->value();
     if (b >= 0 && b < heads.rows()) {
-      const Mesh selected = skeletonMesh(heads.row(b), tails.row(b), 1.6 * radius);
-      Mesh both;
-      both.V.resize(bones.V.rows() + selected.V.rows(), 3);
-      both.V << bones.V, selected.V;
-      both.F.resize(bones.F.rows() + selected.F.rows(), 3);
-      both.F << bones.F, (selected.F.array() + static_cast<int>(bones.V.rows())).matrix();
-      boneColors.conservativeResize(both.V.rows(), 3);
-      boneColors.bottomRows(selected.V.rows()) = Eigen::RowVector3d(0.1, 0.45, 0.95).replicate(selected.V.rows(), 1);
-      bones = std::move(both);
+      append(bones, boneColors, skeletonMesh(heads.row(b), tails.row(b), 1.6 * radius),
+             Eigen::RowVector3d(0.1, 0.45, 0.95));
     }
   };
   Mesh bones, restBones;
@@ -1360,12 +1378,29 @@ void MainWindow::refreshFrame() {
       caption = QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3);
     } else {
       const ViewSpec spec = viewSpec(i);
-      caption = stale + header;
-      if (overlay) caption += QString("  +  view 2: %1 (orange, translucent)").arg(names[1]);
       // Deterministic text only (timings go to the timing line), so equal states give equal pictures.
-      caption += QString("\n%1 handles, %2 weights   t = %3 s")
-                     .arg(methodLabel("handles", spec.handles), methodLabel("solver", spec.solver))
-                     .arg(time_, 0, 'f', 2);
+      // Modes that show the set-up (handles, weights) name only what they show (no deformer; the time
+      // only when the pose is not the rest pose).
+      const QString mode = colorCombo_->currentText();
+      const bool atRest = poseCombo_->currentData().toString() == "rest";
+      const bool handlesOnly = mode == "handles" || mode == "handle";
+      const bool weightsOnly = mode == "weights" || mode == "bones" || mode == "influences";
+      const QString at = atRest ? QString() : QString("   t = %1 s").arg(time_, 0, 'f', 2);
+      if (handlesOnly) {
+        caption = stale + QString("view %1: %2 handles%3").arg(i + 1).arg(methodLabel("handles", spec.handles), at);
+      } else if (weightsOnly) {
+        caption = stale + QString("view %1: %2 weights, %3 handles%4")
+                              .arg(i + 1)
+                              .arg(methodLabel("solver", spec.solver), methodLabel("handles", spec.handles), at);
+      } else {
+        caption = stale + header;
+      }
+      if (overlay) caption += QString("  +  view 2: %1 (orange, translucent)").arg(names[1]);
+      if (!handlesOnly && !weightsOnly) {
+        caption += QString("\n%1 handles, %2 weights   t = %3 s")
+                       .arg(methodLabel("handles", spec.handles), methodLabel("solver", spec.solver))
+                       .arg(time_, 0, 'f', 2);
+      }
       if (!coloring.readout.isEmpty()) caption += "\n" + coloring.readout;
     }
     view->setCaption(caption);

@@ -33,17 +33,17 @@ gif()  {
 #    plays exactly its duration (the delays add up to it).
 gif skeleton_hand_2s      "$data/hand" --no-mesh --duration 2 --frames 40 --pitch 0
 gif skeleton_hand_4s      "$data/hand" --no-mesh --duration 4 --frames 80 --pitch 0
-gif skeleton_vegas_5s     "$data/big_vegas" --no-mesh --duration 5 --frames 100 --pitch 0
-gif skeleton_vegas_10s    "$data/big_vegas" --no-mesh --duration 10 --frames 200 --pitch 0
+gif skeleton_vegas_5s     "$data/big_vegas" --no-mesh --duration 5 --frames 100 --pitch 0 --zoom 1.6
+gif skeleton_vegas_10s    "$data/big_vegas" --no-mesh --duration 10 --frames 200 --pitch 0 --zoom 1.6
 
 # 4.1 Handles: all bones by bone ID for each selector, and three single bones
 #     (reference `file` beside `geometric`).
 for h in file geometric cylinder; do
-  shot handles_hand_$h "$data/hand" --handles $h --color handles --no-skeleton --pitch 0
+  shot handles_hand_$h "$data/hand" --handles $h --color handles --no-skeleton --pitch 0 --pose rest
 done
 for b in 2 7 13; do
-  shot handle_hand_bone${b}_file      "$data/hand" --handles file      --color handle --bone $b --pitch 0
-  shot handle_hand_bone${b}_geometric "$data/hand" --handles geometric --color handle --bone $b --pitch 0
+  shot handle_hand_bone${b}_file      "$data/hand" --handles file      --color handle --bone $b --pitch 0 --pose rest
+  shot handle_hand_bone${b}_geometric "$data/hand" --handles geometric --color handle --bone $b --pitch 0 --pose rest
 done
 "$cli" handles "$data/hand" --handles geometric --compare-to file > "$out/handles_hand_geometric_vs_file.txt"
 "$cli" handles "$data/hand" --handles cylinder --compare-to file > "$out/handles_hand_cylinder_vs_file.txt"
@@ -56,9 +56,9 @@ xrun "$viewer" "$data/hand" --handles cylinder --handles-param separation=0 --de
 
 # 4.2 Harmonic weights of three bones.
 for b in 2 7 13; do
-  shot weights_hand_bone$b "$data/hand" --color weights --bone $b --no-skeleton --pitch 0
+  shot weights_hand_bone$b "$data/hand" --color weights --bone $b --pitch 0 --pose rest
 done
-shot weights_hand_blended "$data/hand" --color bones --no-skeleton --pitch 0
+shot weights_hand_blended "$data/hand" --color bones --no-skeleton --pitch 0 --pose rest
 
 # 5-7. LBS, DQS (beside LBS), per-face (beside LBS).
 # LBS with the reference handles beside the project's own (cylinder).
