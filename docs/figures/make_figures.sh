@@ -126,6 +126,9 @@ xrun "$viewer" "$ca" --deformer lbs --compare context --compare-param mode=verte
 xrun "$viewer" "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar \
   --color difference --duration 8 --time 4 --pitch 0 --size 1500x620 --screenshot "$out/context_eq9_vs_eq10_difference.png"
 
+xrun "$viewer" "$ca" --deformer lbs --view deformer=context --view "deformer=context(include-rest=false)" \
+  --color difference --pose rest --pitch 0 --size 1500x560 --screenshot "$out/context_include_rest.png"
+
 # The baselines (docs/deformers.md, docs/weights.md).
 experiment bend_onehot_edges            cylinder bend_onehot_edges --size 1500x480
 experiment bend_onehot_ddm_vs_deltamush cylinder bend_onehot_ddm_vs_deltamush --size 1500x480
