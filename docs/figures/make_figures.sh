@@ -100,7 +100,7 @@ gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param
 gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
 gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
 # The project's own character (data/default): context from its generated examples.
-gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --duration 2 --frames 41
+gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --duration 2 --frames 41 --zoom 1.6 --target 1.3,-0.7,0
 
 # The viewer as a comparison instrument (docs/viewer.md): each picture is an
 # experiment file (docs/figures/experiments/), rendered headless at a fixed size;
