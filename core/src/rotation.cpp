@@ -155,13 +155,17 @@ DualQuaternion DualQuaternion::normalized() const {
 
 Eigen::Vector3d DualQuaternion::transformPoint(const Eigen::Vector3d& x) const { return toRigid().apply(x); }
 
-Eigen::Quaterniond rotationOfPolarDecomposition(const Eigen::Matrix3d& A) {
+Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& A) {
   // A = U S V^T; the rotation is U V^T, with the sign fixed so it is proper.
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d U = svd.matrixU();
-  const Eigen::Matrix3d V = svd.matrixV();
+  const Eigen::Matrix3d& V = svd.matrixV();
   if ((U * V.transpose()).determinant() < 0) U.col(2) *= -1;
-  return Eigen::Quaterniond(Eigen::Matrix3d(U * V.transpose())).normalized();
+  return U * V.transpose();
+}
+
+Eigen::Quaterniond rotationOfPolarDecomposition(const Eigen::Matrix3d& A) {
+  return Eigen::Quaterniond(closestRotation(A)).normalized();
 }
 
 }  // namespace skinning

@@ -19,11 +19,7 @@ double geodesicAngle(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
 
 // T = Q S with Q a rotation (det +1) and S = Q^T T symmetric.
 void polarDecomposition(const Eigen::Matrix3d& T, Eigen::Matrix3d& Q, Eigen::Matrix3d& S) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(T, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d U = svd.matrixU();
-  const Eigen::Matrix3d Vt = svd.matrixV().transpose();
-  if ((U * Vt).determinant() < 0) U.col(2) *= -1.0;
-  Q = U * Vt;
+  Q = closestRotation(T);
   S = Q.transpose() * T;
   S = 0.5 * (S + S.transpose()).eval();
 }

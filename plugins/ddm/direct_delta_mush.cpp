@@ -1,5 +1,7 @@
 #include "direct_delta_mush.h"
 
+#include "skinning/rotation.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -29,15 +31,6 @@ struct Entry {
   int vertex = -1, bone = -1;
   double omega[kOmega];
 };
-
-// The rotation closest to A (polar decomposition by SVD, reflection removed).
-Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& A) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d U = svd.matrixU();
-  const Eigen::Matrix3d& V = svd.matrixV();
-  if ((U * V.transpose()).determinant() < 0.0) U.col(2) = -U.col(2);  // flip the smallest singular direction
-  return U * V.transpose();
-}
 
 }  // namespace
 

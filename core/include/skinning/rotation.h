@@ -54,8 +54,11 @@ Eigen::Quaterniond markleyAverage(const Eigen::Matrix4d& M);
 
 // ---- rigid transforms -------------------------------------------------------
 // x -> rotation * x + translation.
-// The rotation R of the polar decomposition A = R S (S symmetric positive
-// semi-definite) of a 3 x 3 matrix with det(A) > 0: the rotation closest to A.
+// The rotation closest to a 3 x 3 matrix A (Frobenius norm): U V^T from the SVD
+// A = U S V^T, with the smallest singular direction flipped when U V^T would be
+// a reflection. For det(A) > 0 it is the R of the polar decomposition A = R S.
+Eigen::Matrix3d closestRotation(const Eigen::Matrix3d& A);
+// The same as a unit quaternion.
 Eigen::Quaterniond rotationOfPolarDecomposition(const Eigen::Matrix3d& A);
 
 struct RigidTransform {
