@@ -6,32 +6,15 @@
 #include "harmonic_weight_solver.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
+#include "weight_fixtures.h"
 
 using namespace skinning;
+using skinning::test::expectValidWeights;
 using plugins::HarmonicOptions;
 using plugins::HarmonicReport;
 using plugins::HarmonicWeightSolver;
 
 namespace {
-
-// Checks the contract of WeightSolver::solve: finite, in [0, 1], rows sum to 1,
-// exactly one-hot on handle vertices.
-void expectValidWeights(const Eigen::MatrixXd& W, const Eigen::VectorXi& handles, int boneCount) {
-  ASSERT_EQ(W.rows(), handles.size());
-  ASSERT_EQ(W.cols(), boneCount);
-  EXPECT_TRUE(W.allFinite());
-  EXPECT_GE(W.minCoeff(), 0.0);
-  EXPECT_LE(W.maxCoeff(), 1.0);
-  EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
-  int wrongHandleRows = 0;
-  for (Eigen::Index v = 0; v < handles.size(); ++v) {
-    if (handles(v) < 0) continue;
-    Eigen::RowVectorXd expected = Eigen::RowVectorXd::Zero(boneCount);
-    expected(handles(v)) = 1.0;
-    if (W.row(v) != expected) ++wrongHandleRows;  // exact: 1 and 0, no rounding
-  }
-  EXPECT_EQ(wrongHandleRows, 0);
-}
 
 // The tube with `extra` appended as a separate component (vertex indices of
 // extra's faces are local to it).

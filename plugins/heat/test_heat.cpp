@@ -9,8 +9,10 @@
 #include "heat_weight_solver.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
+#include "weight_fixtures.h"
 
 using namespace skinning;
+using skinning::test::expectValidWeights;
 using plugins::HeatOptions;
 using plugins::HeatReport;
 using plugins::HeatWeightSolver;
@@ -18,25 +20,6 @@ using plugins::HeatWeightSolver;
 namespace {
 
 Eigen::VectorXi noHandles(const Character& c) { return Eigen::VectorXi::Constant(c.mesh.vertexCount(), -1); }
-
-// The WeightSolver contract: finite, in [0, 1], rows sum to 1 (to 1e-12), exactly
-// one-hot on handle vertices.
-void expectValidWeights(const Eigen::MatrixXd& W, const Eigen::VectorXi& handles, int boneCount) {
-  ASSERT_EQ(W.rows(), handles.size());
-  ASSERT_EQ(W.cols(), boneCount);
-  ASSERT_TRUE(W.allFinite());
-  EXPECT_GE(W.minCoeff(), 0.0);
-  EXPECT_LE(W.maxCoeff(), 1.0);
-  EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
-  int wrongHandleRows = 0;
-  for (Eigen::Index v = 0; v < handles.size(); ++v) {
-    if (handles(v) < 0) continue;
-    Eigen::RowVectorXd expected = Eigen::RowVectorXd::Zero(boneCount);
-    expected(handles(v)) = 1.0;
-    if (W.row(v) != expected) ++wrongHandleRows;  // exact
-  }
-  EXPECT_EQ(wrongHandleRows, 0);
-}
 
 // Mean weight of `bone` over each ring of the tube (vertices of equal x), by x.
 std::vector<std::pair<double, double>> ringMeans(const Character& c, const Eigen::MatrixXd& W, int bone) {

@@ -186,7 +186,9 @@ TEST(SeparateHandles, TouchingHandlesEndApartAndBonesKeepAVertex) {
     EXPECT_EQ(gap(h), 2 * rings + 1) << rings << " rings";
     EXPECT_EQ(freed, 2 * rings * (n + 1)) << "one column of each bone per ring";
     for (int v = 0; v < V; ++v)
-      if (h(v) >= 0) EXPECT_EQ(h(v), H(v)) << "the rest keeps its bone";
+      if (h(v) >= 0) {
+        EXPECT_EQ(h(v), H(v)) << "the rest keeps its bone";
+      }
   }
   EXPECT_EQ(separateHandles(H, F, 0), 0);
   // A bone of two vertices next to the other bone keeps one of them.

@@ -1,6 +1,6 @@
 #pragma once
-// Header-only fixtures of the weight solver suites (plugins/biharmonic, bbw,
-// heat): a flat strip with an analytic answer.
+// Header-only fixtures of the weight solver suites (plugins/harmonic,
+// biharmonic, bbw, heat): the contract check and a flat strip with an analytic answer.
 //
 // makeStrip: the rectangle [-a, 1 + a] x [0, height] in the z = 0 plane, as a
 // grid of (columns + 1) x (rows + 1) vertices split into right triangles, with
@@ -13,6 +13,7 @@
 #include <cmath>
 
 #include <Eigen/Core>
+#include <gtest/gtest.h>
 
 #include "skinning/character.h"
 
@@ -56,6 +57,25 @@ inline Strip makeStrip(int columnsPerUnit = 50, double margin = 0.2, double heig
   edges << 0, 1;
   s.character.skeleton = Skeleton(heads, tails, edges);
   return s;
+}
+
+// The WeightSolver contract: W #V x K, finite, in [0, 1], rows summing to 1 (to
+// 1e-12), exactly one-hot on handle vertices (handles #V, bone or -1).
+inline void expectValidWeights(const Eigen::MatrixXd& W, const Eigen::VectorXi& handles, int boneCount) {
+  ASSERT_EQ(W.rows(), handles.size());
+  ASSERT_EQ(W.cols(), boneCount);
+  ASSERT_TRUE(W.allFinite());
+  EXPECT_GE(W.minCoeff(), 0.0);
+  EXPECT_LE(W.maxCoeff(), 1.0);
+  EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
+  int wrongHandleRows = 0;
+  for (Eigen::Index v = 0; v < handles.size(); ++v) {
+    if (handles(v) < 0) continue;
+    Eigen::RowVectorXd expected = Eigen::RowVectorXd::Zero(boneCount);
+    expected(handles(v)) = 1.0;
+    if (W.row(v) != expected) ++wrongHandleRows;  // exact: 1 and 0, no rounding
+  }
+  EXPECT_EQ(wrongHandleRows, 0);
 }
 
 // The analytic k-harmonic weight of bone 0 at t in [0, 1] (see above).
