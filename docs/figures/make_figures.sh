@@ -119,6 +119,8 @@ experiment viewer_context_truth context-aware context_example_truth --size 1500x
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
 # Comparisons as distance maps (docs/results.md): LBS vs DQS on big_vegas,
 # LBS and context against the example shape eg1, eq. 9 vs eq. 10.
+xrun "$viewer" "$data/doozy" --deformer dqs --compare perface --color difference --duration 6 --time 3 --pitch 0 --zoom 1.3 \
+  --size 1500x620 --screenshot "$out/perface_dqs_doozy_difference.png"
 xrun "$viewer" "$data/big_vegas" --deformer lbs --compare dqs --color difference --duration 6 --time 3 --pitch 0 --zoom 1.4 \
   --size 1500x620 --screenshot "$out/vegas_lbs_dqs_difference.png"
 xrun "$viewer" "$ca" --deformer lbs --compare context --compare-param mode=vertex --color difference --reference truth \
