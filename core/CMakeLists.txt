@@ -13,11 +13,13 @@ add_library(skinning_core SHARED
   src/session.cpp
   src/method_text.cpp
   src/metrics.cpp
+  src/parallel.cpp
   src/io/text_reader.cpp
   src/io/output_file.cpp
   src/io/number_parsing.cpp
   src/io/dmat.cpp
   src/io/obj.cpp
+  src/io/npy.cpp
   src/io/skeleton_io.cpp
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp
@@ -32,6 +34,7 @@ add_library(skinning_core SHARED
   src/geometry/crease.cpp
   src/geometry/quaternion_blend.cpp
   src/geometry/bone_proximity.cpp
+  src/geometry/subdivision.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp
   src/handle_comparison.cpp)
@@ -46,6 +49,9 @@ target_compile_definitions(skinning_core PRIVATE
   SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   _USE_MATH_DEFINES)
 target_compile_options(skinning_core PRIVATE -Wall -Wextra)
+# oneTBB runs the parallel loops (parallel.cpp only; plugins see parallel.h).
+find_package(TBB REQUIRED)
+target_link_libraries(skinning_core PRIVATE TBB::tbb)
 if(SKINNING_HAVE_CHOLMOD)
   target_link_libraries(skinning_core PRIVATE SuiteSparse::CHOLMOD)
   target_compile_definitions(skinning_core PRIVATE SKINNING_HAVE_CHOLMOD)

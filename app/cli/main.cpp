@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -30,6 +31,8 @@
 #include "skinning/io/skeleton_io.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/session.h"
+#include "skinning/parallel.h"
+#include "skinning/geometry/subdivision.h"
 
 namespace fs = std::filesystem;
 using namespace skinning;
@@ -585,11 +588,33 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
 int cmdConvert(const Arguments& args, PluginManager& plugins) {
   const fs::path dir = args.required("out-dir");
   checkOutputOptions(args);
-  const Character c = characterArgument(args, plugins);
+  Character c = characterArgument(args, plugins);
   const double rate = args.number("rate", 30.0);
   if (!(rate > 0)) throw Error("--rate must be positive");
+  // --subdivide N: N levels of midpoint subdivision (about 4^N times the
+  // vertices), with the reference handles, weights and examples carried over:
+  // a large character for benchmarks and interactive tests.
+  const int levels = static_cast<int>(args.integer("subdivide", 0, 0, 6));
+  std::optional<Eigen::VectorXi> handles;
+  if (fs::exists(c.handlesPath())) handles = loadHandles(c.handlesPath(), c.mesh.vertexCount(), c.skeleton.boneCount());
+  if (levels > 0) {
+    Eigen::VectorXi h = handles.value_or(Eigen::VectorXi::Constant(c.mesh.vertexCount(), -1));
+    c = subdivideCharacter(c, levels, &h);
+    if (handles) handles = h;
+  }
   fs::create_directories(dir);
   io::writeObj(dir / "rest.obj", c.mesh.V, c.mesh.F);
+  if (handles) {
+    io::writeDmat(dir / "handles.dmat", Eigen::MatrixXi(*handles));
+    std::cout << "wrote handles.dmat\n";
+  }
+  for (const ExamplePose& example : c.examples) {
+    io::writeObj(dir / (example.name + ".obj"), example.V, c.mesh.F);
+    Eigen::MatrixXd Q(c.skeleton.boneCount(), 4);
+    for (int b = 0; b < c.skeleton.boneCount(); ++b) Q.row(b) = quaternionToXYZW(example.pose.local[b]).transpose();
+    io::writeDmat(dir / (example.name + ".dmat"), Q);
+  }
+  if (!c.examples.empty()) std::cout << "wrote " << c.examples.size() << " example shapes and poses\n";
   io::writeSkel(dir / "rest.skel", c.skeleton);
   std::cout << "wrote " << (dir / "rest.obj").string() << " (" << c.mesh.vertexCount() << " vertices) and rest.skel ("
             << c.skeleton.boneCount() << " bones)\n";
@@ -939,10 +964,10 @@ std::vector<Command> commands() {
        {},
        cmdExport},
       {"convert",
-       "skinning convert MODEL [--animation N|NAME|all] --out-dir DIR [--rate R]",
+       "skinning convert MODEL|DIR [--animation N|NAME|all] --out-dir DIR [--rate R] [--subdivide N]",
        "write an imported character in the course folder layout (rest.obj, rest.skel, pose.dmat, ...); says what "
        "the layout cannot hold",
-       {"animation", "out-dir", "rate"},
+       {"animation", "out-dir", "rate", "subdivide"},
        {},
        cmdConvert},
       {"evaluate",
@@ -981,7 +1006,8 @@ std::vector<Command> commands() {
 void printUsage() {
   std::cout << "skinning: skeletal deformation of triangle meshes\n\nusage:\n";
   for (const auto& c : commands()) std::cout << "  " << std::left << std::setw(10) << c.name << c.summary << '\n';
-  std::cout << "\n'skinning COMMAND --help' shows a command's options. Plugins are searched in "
+  std::cout << "\n'skinning COMMAND --help' shows a command's options; every command takes --threads N (default: "
+               "every core). Plugins are searched in "
                "$SKINNING_PLUGIN_PATH, next to the executable and in the build tree.\n";
 }
 
@@ -1006,11 +1032,16 @@ int main(int argc, char** argv) {
   // reported below (its code may live in a plugin library).
   PluginManager plugins;
   try {
-    Arguments args(argc, argv, 2, it->valueOptions, it->flags);
+    // --threads N is every command's: the per-frame kernels and the binds use
+    // up to N threads (0 or absent: every core); results do not depend on N.
+    std::vector<std::string> valueOptions = it->valueOptions;
+    valueOptions.push_back("threads");
+    Arguments args(argc, argv, 2, valueOptions, it->flags);
     if (args.helpRequested()) {
-      std::cout << "usage: " << it->usage << "\n\n" << it->summary << '\n';
+      std::cout << "usage: " << it->usage << " [--threads N]\n\n" << it->summary << '\n';
       return 0;
     }
+    if (args.has("threads")) setThreadCount(static_cast<int>(args.integer("threads", 0, 0, 1024)));
     plugins.loadDefaultPaths();
     if (name == "evaluate") return cmdEvaluate(args, plugins, argc, argv);
     return it->run(args, plugins);

@@ -2,10 +2,8 @@
 #include "plan_file.h"
 
 #include <algorithm>
-#include <atomic>
 #include <memory>
 #include <mutex>
-#include <thread>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +17,7 @@
 #include "skinning/io/output_file.h"
 #include "self_intersections.h"
 #include "skinning/metrics.h"
+#include "skinning/parallel.h"
 
 namespace skinning::evaluation {
 
@@ -440,39 +439,40 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
       cell.fromCache = deserialize(cell.cacheFile, cell.rows);
     }
   }
-  const int workers = std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : static_cast<int>(std::thread::hardware_concurrency()),
+  // Cells are tasks of one parallel loop (grain 1) on at most `workers` threads;
+  // the kernels inside a cell run their own loops in the same thread pool, so the
+  // two levels share the cores instead of oversubscribing them.
+  const int workers = std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : threadCount(),
                                                 static_cast<int>(cells.size())));
-  std::atomic<std::size_t> next{0};
   std::mutex reporting;
   std::size_t done = 0;
   const auto started = std::chrono::steady_clock::now();
-  auto worker = [&] {
-    for (std::size_t k; (k = next.fetch_add(1)) < cells.size();) {
-      Cell& cell = cells[k];
-      if (!cell.fromCache) {
-        try {
-          evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
-          if (!cell.cacheFile.empty()) io::writeFileAtomically(cell.cacheFile, serialize(cell.rows));
-        } catch (...) {
-          cell.error = std::current_exception();
-        }
-      }
-      if (progress) {
-        std::lock_guard<std::mutex> lock(reporting);
-        ++done;
-        const double elapsed = millisecondsSince(started) / 1000.0;
-        const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
-        char text[96];
-        std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
-        progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
-                 " poses" + (cell.error ? " FAILED" : cell.fromCache ? " (done in an earlier run)" : ""));
+  auto evaluate = [&](std::size_t k) {
+    Cell& cell = cells[k];
+    if (!cell.fromCache) {
+      try {
+        evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
+        if (!cell.cacheFile.empty()) io::writeFileAtomically(cell.cacheFile, serialize(cell.rows));
+      } catch (...) {
+        cell.error = std::current_exception();
       }
     }
+    if (progress) {
+      std::lock_guard<std::mutex> lock(reporting);
+      ++done;
+      const double elapsed = millisecondsSince(started) / 1000.0;
+      const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
+      char text[96];
+      std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
+      progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
+               " poses" + (cell.error ? " FAILED" : cell.fromCache ? " (done in an earlier run)" : ""));
+    }
   };
-  std::vector<std::thread> threads;
-  for (int t = 1; t < workers; ++t) threads.emplace_back(worker);
-  worker();
-  for (auto& t : threads) t.join();
+  withThreadLimit(workers, [&] {
+    parallelFor(static_cast<std::int64_t>(cells.size()), 1, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t k = b; k < e; ++k) evaluate(static_cast<std::size_t>(k));
+    });
+  });
   std::vector<Row> rows;
   for (Cell& cell : cells) {
     if (cell.error) std::rethrow_exception(cell.error);  // the first failed cell in grid order

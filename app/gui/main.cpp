@@ -27,6 +27,7 @@
 #include "skinning/error.h"
 #include "skinning/method_text.h"
 #include "skinning/io/output_file.h"
+#include "skinning/parallel.h"
 
 using namespace skinning;
 
@@ -46,6 +47,7 @@ constexpr const char* kUsage =
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
     "       [--no-skeleton] [--skeleton-behind] [--no-mesh] [--wireframe] [--flat]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
+    "       [--threads N (default: every core)]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
     "       [--screenshot FILE.png [--window] | --record FILE.gif|FILE.mp4 [--frames N]]\n"
     "\n"
@@ -373,13 +375,15 @@ int main(int argc, char** argv) {
         argc, argv, 1,
         {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
          "color", "reference", "range", "bone", "pose", "twist", "bend", "side", "duration", "time", "yaw", "pitch",
-         "distance", "target", "zoom", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment"},
+         "distance", "target", "zoom", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment",
+         "threads"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();
       return std::cout ? 0 : 1;
     }
+    if (args.has("threads")) setThreadCount(static_cast<int>(args.integer("threads", 0, 0, 1024)));
     return run(args, plugins, argv[0]);
   } catch (...) {
     std::cout.flush();

@@ -25,6 +25,7 @@
 #include "evaluation_bindings.h"
 #include "host.h"
 #include "skinning/session.h"
+#include "skinning/parallel.h"
 
 #ifndef SKINNING_VERSION
 #define SKINNING_VERSION "unknown"
@@ -189,6 +190,14 @@ PYBIND11_MODULE(skinning, m) {
   py::array_t<int> warmUpInt(0);
 
   bindEvaluation(m);
+
+  // ---- threads -------------------------------------------------------------
+  m.def(
+      "set_threads", [](int n) { setThreadCount(n); }, py::arg("n"),
+      "Use up to n threads in the per-frame kernels, the binds and evaluate() (0: one per core, the default). "
+      "Results are bit-identical for every n.");
+  m.def(
+      "threads", [] { return threadCount(); }, "The number of threads the kernels may use.");
 
   // ---- plugins -------------------------------------------------------------
   m.def(

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "skinning/io/dmat.h"
+#include "skinning/parallel.h"
 
 namespace skinning::plugins {
 
@@ -72,8 +73,12 @@ void WeightBlendedSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V)
   degenerate_ = dualQuaternionBlend(weights_, quaternions_, rigid_, rest_, dqs_);
   const Eigen::Index n = rest_.rows();
   V.resize(n, 3);
-  for (int c = 0; c < 3; ++c)
-    V.col(c).array() = (1.0 - b_.array()) * lbs_.col(c).array() + b_.array() * dqs_.col(c).array();
+  parallelFor(n, kVertexGrain, [&](std::int64_t begin, std::int64_t end) {
+    const auto b = b_.segment(begin, end - begin).array();
+    for (int c = 0; c < 3; ++c)
+      V.col(c).segment(begin, end - begin).array() = (1.0 - b) * lbs_.col(c).segment(begin, end - begin).array() +
+                                                    b * dqs_.col(c).segment(begin, end - begin).array();
+  });
 }
 
 Statistics WeightBlendedSkinning::statistics() const {

@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 
 #include "skinning/geometry/simd.h"
+#include "skinning/parallel.h"
 
 namespace skinning::plugins {
 namespace {
@@ -33,14 +34,14 @@ void polarDecomposition(const Eigen::Matrix3d& T, Eigen::Matrix3d& Q, Eigen::Mat
 // |v|^2, truncated below 1e-17 (no square root, sine or cosine), otherwise from
 // quaternionExp().
 SKINNING_SIMD_CLONES
-void polarBlendKernel(Eigen::Index faces, int J, const double* a, double s0, const double* q, const double* L,
+void polarBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double* a, double s0, const double* q, const double* L,
                       const double* S, double* out) {
   // cos x = sum_k (-1)^k x^2k / (2k)!,  sin x / x = sum_k (-1)^k x^2k / (2k + 1)!
   static constexpr double cosine[8] = {1.0, -1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800,
                                        1.0 / 479001600, -1.0 / 87178291200};
   static constexpr double sinc[8] = {1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800,
                                      1.0 / 6227020800, -1.0 / 1307674368000};
-  for (Eigen::Index f = 0; f < faces; ++f) {
+  for (Eigen::Index f = begin; f < end; ++f) {
     const double* l = L + 3 * J * f;
     const double* st = S + 6 * J * f;
     double v[3] = {0, 0, 0};
@@ -86,9 +87,9 @@ void polarBlendKernel(Eigen::Index faces, int J, const double* a, double s0, con
 // Eq. (9) for every face: R(q_f) (s0 I + sum_j a_j T_jf). T: 9 per face and
 // example (column-major); out: 9 per face.
 SKINNING_SIMD_CLONES
-void linearBlendKernel(Eigen::Index faces, int J, const double* a, double s0, const double* q, const double* T,
-                       double* out) {
-  for (Eigen::Index f = 0; f < faces; ++f) {
+void linearBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double* a, double s0, const double* q,
+                       const double* T, double* out) {
+  for (Eigen::Index f = begin; f < end; ++f) {
     const double* t = T + 9 * J * f;
     double M[9] = {s0, 0, 0, 0, s0, 0, 0, 0, s0};
     for (int j = 0; j < J; ++j)
@@ -346,9 +347,16 @@ void ContextAwareDeformer::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) 
 }
 
 void ContextAwareDeformer::deformVertex(const SkeletonPose& pose, Eigen::MatrixXd& V) {
-  corrected_ = rest_.V;
-  for (Eigen::Index j = 0; j < weights_.size(); ++j)
-    if (weights_(j) != 0.0) corrected_.noalias() += weights_(j) * delta_[j];
+  // corrected = rest + sum_j a_j delta_j, by blocks of rows (the same sums in the
+  // same order for every split).
+  corrected_.resize(rest_.V.rows(), 3);
+  parallelFor(rest_.V.rows(), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    const Eigen::Index rows = e - b;
+    auto block = corrected_.middleRows(b, rows);
+    block = rest_.V.middleRows(b, rows);
+    for (Eigen::Index j = 0; j < weights_.size(); ++j)
+      if (weights_(j) != 0.0) block.noalias() += weights_(j) * delta_[j].middleRows(b, rows);
+  });
   packBoneMatrices(pose.bones, bones_);
   linearBlend(sparse_, bones_, corrected_, V);
 }
@@ -362,10 +370,13 @@ void ContextAwareDeformer::deformFace(const SkeletonPose& pose, Eigen::MatrixXd&
   blender_.blend(pose.bones, faceRotations_);
   static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double) && sizeof(Eigen::Matrix3d) == 9 * sizeof(double));
   const double* q = faceRotations_.front().coeffs().data();
-  if (options_.mode == ContextOptions::Mode::FacePolar)
-    polarBlendKernel(m, J, a, identityShare, q, logRotations_.data(), stretches_.data(), targets_.front().data());
-  else
-    linearBlendKernel(m, J, a, identityShare, q, gradients_.data(), targets_.front().data());
+  const bool polar = options_.mode == ContextOptions::Mode::FacePolar;
+  parallelFor(m, kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    if (polar)
+      polarBlendKernel(b, e, J, a, identityShare, q, logRotations_.data(), stretches_.data(), targets_.front().data());
+    else
+      linearBlendKernel(b, e, J, a, identityShare, q, gradients_.data(), targets_.front().data());
+  });
   const std::vector<int>& fixed = stitching_.fixedVertices();
   for (std::size_t r = 0; r < fixed.size(); ++r) {
     Eigen::Vector3d p = rest_.V.row(fixed[r]).transpose();

@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "skinning/geometry/simd.h"
+#include "skinning/parallel.h"
 
 namespace skinning::plugins {
 namespace {
@@ -368,9 +369,10 @@ void OptimizedCentersOfRotation::deform(const SkeletonPose& pose, Eigen::MatrixX
   const Eigen::Index n = rest_.rows();
   V.resize(n, 3);
   const SparseWeights& W = weights_;
+  degenerate_ = parallelSum(n, kVertexGrain, 0, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
   int degenerate = 0;
   double q[4];
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
     const int begin = W.begin(i), end = W.end(i);
     const double x = rest_(i, 0), y = rest_(i, 1), z = rest_(i, 2);
     if (end - begin == 1 && W.weight(begin) == 1.0) {  // one bone: its rigid transform
@@ -394,7 +396,8 @@ void OptimizedCentersOfRotation::deform(const SkeletonPose& pose, Eigen::MatrixX
     V(i, 1) = r.y() + (M[1] * px + M[4] * py + M[7] * pz + M[10]);
     V(i, 2) = r.z() + (M[2] * px + M[5] * py + M[8] * pz + M[11]);
   }
-  degenerate_ = degenerate;
+  return degenerate;
+  });
 }
 
 Statistics OptimizedCentersOfRotation::statistics() const {

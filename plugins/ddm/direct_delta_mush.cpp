@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include <Eigen/SVD>
+#include "skinning/parallel.h"
 
 namespace skinning::plugins {
 namespace {
@@ -181,7 +182,8 @@ void DirectDeltaMush::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   packBoneMatrices(pose.bones, bones_);
   const Eigen::Index n = offset_.rows();
   V.resize(n, 3);
-  for (Eigen::Index i = 0; i < n; ++i) {
+  parallelFor(n, kVertexGrain / 8, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
+  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
     // G = sum_j M_j Omega_ij (3 x 4), M_j = [R_j | t_j] column-major in its slot.
     double G[3][4] = {};
     for (int e = start_[i]; e < start_[i + 1]; ++e) {
@@ -204,6 +206,7 @@ void DirectDeltaMush::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
     V(i, 1) = v(1);
     V(i, 2) = v(2);
   }
+  });
 }
 
 Statistics DirectDeltaMush::statistics() const {

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/mesh.h"
+#include "skinning/parallel.h"
 
 namespace skinning::plugins {
 namespace {
@@ -126,21 +127,24 @@ void DeltaMush::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   accumulateNormals(smoothed_, faces_, normals_);
   const Eigen::Index n = rest_.rows();
   V.resize(n, 3);
-  degenerate_ = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
+  degenerate_ = parallelSum(n, kVertexGrain, 0, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
+  int degenerate = 0;
+  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
     const int j = reference_[i];
     Eigen::Matrix3d frame;
     Eigen::Vector3d offset;
     if (j >= 0 && vertexFrame(smoothed_, normals_, i, j, minLength2_, frame)) {
       offset = frame * delta_.row(i).transpose();
     } else {
-      if (j >= 0) ++degenerate_;
+      if (j >= 0) ++degenerate;
       offset = pose.bones[weights_.dominantBone(i)].rotation * restDelta_.row(i).transpose();
     }
     V(i, 0) = smoothed_(i, 0) + offset(0);
     V(i, 1) = smoothed_(i, 1) + offset(1);
     V(i, 2) = smoothed_(i, 2) + offset(2);
   }
+  return degenerate;
+  });
 }
 
 Statistics DeltaMush::statistics() const {

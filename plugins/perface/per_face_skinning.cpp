@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "skinning/parallel.h"
+
 namespace skinning::plugins {
 
 void PerFaceSkinning::bind(const BindInput& input, const ProgressCallback& progress) {
@@ -34,7 +36,9 @@ void PerFaceSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
     throw Error("perface: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +
                 std::to_string(blender_.weights().boneCount()));
   blender_.blend(pose.bones, faceRotations_);
-  for (std::size_t f = 0; f < targets_.size(); ++f) targets_[f] = faceRotations_[f].toRotationMatrix();
+  parallelFor(static_cast<std::int64_t>(targets_.size()), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t f = b; f < e; ++f) targets_[f] = faceRotations_[f].toRotationMatrix();
+  });
   const std::vector<int>& fixed = stitching_.fixedVertices();
   for (std::size_t r = 0; r < fixed.size(); ++r)
     fixedPositions_.row(r) = pose.bones[fixedBone_[r]].apply(rest_.V.row(fixed[r]).transpose()).transpose();
@@ -50,6 +54,7 @@ Statistics PerFaceSkinning::statistics() const {
                   {"degenerate faces", stitching_.degenerateFaces()},
                   {"free vertices", static_cast<double>(stitching_.freeVertexCount())},
                   {"factor ms", stitching_.factorMilliseconds()},
+                  {"factor non-zeros", stitching_.factorNonZeros()},
                   {"bind ms", bindMs_}};
   if (deformed_) {
     s.emplace_back("stitching residual", stitching_.relativeResidual(targets_, X_));

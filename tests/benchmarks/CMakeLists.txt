@@ -12,3 +12,10 @@ add_executable(bench_deformers bench_deformers.cpp)
 target_link_libraries(bench_deformers PRIVATE skinning_lbs skinning_dqs skinning_perface skinning_context
   skinning_cor skinning_blend skinning_deltamush skinning_ddm skinning_harmonic benchmark::benchmark)
 target_compile_definitions(bench_deformers PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")
+
+# bench_large: context-aware subdivided to 1.18M vertices (generated in the
+# program), every core; docs/performance.md.
+add_executable(bench_large bench_large.cpp)
+target_link_libraries(bench_large PRIVATE skinning_lbs skinning_dqs skinning_perface skinning_context
+  skinning_harmonic benchmark::benchmark)
+target_compile_definitions(bench_large PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")

@@ -9,6 +9,7 @@
 
 #include "skinning/error.h"
 #include "skinning/geometry/simd.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 namespace {
@@ -108,14 +109,19 @@ inline void eigenSolve(const double m[kUnique], double x[4]) {
 struct FaceStats {
   long long iterations = 0;
   int fallbacks = 0;
+  FaceStats& operator+=(const FaceStats& o) {
+    iterations += o.iterations;
+    fallbacks += o.fallbacks;
+    return *this;
+  }
 };
 
 SKINNING_SIMD_CLONES
-FaceStats faceKernel(Eigen::Index faces, const int* F /* column-major #F x 3 */, const double* vertexTable,
+FaceStats faceKernel(Eigen::Index begin, Eigen::Index end, Eigen::Index faces, const int* F /* column-major #F x 3 */, const double* vertexTable,
                      const double* boneQuaternions /* 4 K */, const int* dominant, const unsigned char* single,
                      double* out /* 4 #F */) {
   FaceStats stats;
-  for (Eigen::Index f = 0; f < faces; ++f) {
+  for (Eigen::Index f = begin; f < end; ++f) {
     if (single[f]) {  // one bone: its rotation, exactly
       const double* q = boneQuaternions + 4 * dominant[f];
       const double s = q[3] < 0 ? -1.0 : 1.0;
@@ -216,8 +222,10 @@ void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::v
   blendTable(W_, boneTable_, vertexTable_.data());
   out.resize(static_cast<std::size_t>(F_.rows()));
   static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double));
-  const FaceStats stats = faceKernel(F_.rows(), F_.data(), vertexTable_.data(), quaternions.data(), dominant_.data(),
-                                     single_.data(), reinterpret_cast<double*>(out.data()));
+  const FaceStats stats = parallelSum(F_.rows(), kVertexGrain, FaceStats{}, [&](std::int64_t b, std::int64_t e) {
+    return faceKernel(b, e, F_.rows(), F_.data(), vertexTable_.data(), quaternions.data(), dominant_.data(),
+                      single_.data(), reinterpret_cast<double*>(out.data()));
+  });
   fallbacks_ = stats.fallbacks;
   const Eigen::Index solved = F_.rows() - stats.fallbacks - singleBoneFaces_;
   meanIterations_ = solved > 0 ? static_cast<double>(stats.iterations) / static_cast<double>(solved) : 0.0;

@@ -10,25 +10,32 @@
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
 #include "skinning/geometry/simd.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 namespace {
 
-// b(v) += T_f (A_f g_i) for the three corners of every face, into the free rows.
+// b(v) = sum over the corners (f, c) of v of T_f (A_f g_c), for the free rows
+// [begin, end): a gather over each row's corners (listed in face order, so the
+// sum is the same for any split into chunks), which lets the rows be assembled
+// in parallel without two threads writing one row.
 SKINNING_SIMD_CLONES
-void assembleRightHandSide(Eigen::Index faces, const int* F, const double* T, const double* G, const int* index,
-                           double* BX, double* BY, double* BZ) {
-  for (Eigen::Index f = 0; f < faces; ++f) {
-    const double* t = T + 9 * f;  // column-major 3 x 3
-    const double* g = G + 9 * f;
-    for (int c = 0; c < 3; ++c) {
-      const int row = index[F[c * faces + f]];
-      if (row < 0) continue;
-      const double gx = g[3 * c], gy = g[3 * c + 1], gz = g[3 * c + 2];
-      BX[row] += t[0] * gx + t[3] * gy + t[6] * gz;
-      BY[row] += t[1] * gx + t[4] * gy + t[7] * gz;
-      BZ[row] += t[2] * gx + t[5] * gy + t[8] * gz;
+void assembleRightHandSide(Eigen::Index begin, Eigen::Index end, const int* rowStart, const int* corner,
+                           const double* T, const double* G, double* BX, double* BY, double* BZ) {
+  for (Eigen::Index row = begin; row < end; ++row) {
+    double bx = 0, by = 0, bz = 0;
+    for (int j = rowStart[row]; j < rowStart[row + 1]; ++j) {
+      const int fc = corner[j];  // 3 f + c
+      const double* t = T + 9 * static_cast<std::ptrdiff_t>(fc / 3);  // column-major 3 x 3
+      const double* g = G + 3 * static_cast<std::ptrdiff_t>(fc);
+      const double gx = g[0], gy = g[1], gz = g[2];
+      bx += t[0] * gx + t[3] * gy + t[6] * gz;
+      by += t[1] * gx + t[4] * gy + t[7] * gz;
+      bz += t[2] * gx + t[5] * gy + t[8] * gz;
     }
+    BX[row] = bx;
+    BY[row] = by;
+    BZ[row] = bz;
   }
 }
 
@@ -119,6 +126,21 @@ void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
   vertexIndex_.resize(n);
   for (Eigen::Index v = 0; v < n; ++v) vertexIndex_(v) = freeIndex(v) >= 0 ? freeIndex(v) : -1 - fixedIndex(v);
 
+  // The corners of each free row, in face order (the right-hand side's gather).
+  rowStart_.assign(freeVertices_.size() + 1, 0);
+  for (Eigen::Index f = 0; f < m; ++f)
+    for (int c = 0; c < 3; ++c)
+      if (areas_(f) > 0 && vertexIndex_(rest.F(f, c)) >= 0) ++rowStart_[vertexIndex_(rest.F(f, c)) + 1];
+  for (std::size_t r = 0; r < freeVertices_.size(); ++r) rowStart_[r + 1] += rowStart_[r];
+  corners_.resize(static_cast<std::size_t>(rowStart_.back()));
+  {
+    std::vector<int> next(rowStart_.begin(), rowStart_.end() - 1);
+    for (Eigen::Index f = 0; f < m; ++f)
+      for (int c = 0; c < 3; ++c)
+        if (areas_(f) > 0 && vertexIndex_(rest.F(f, c)) >= 0)
+          corners_[next[vertexIndex_(rest.F(f, c))]++] = static_cast<int>(3 * f + c);
+  }
+
   LaplacianBlocks blocks = cotangentLaplacianBlocks(rest.V, counted.F, freeIndex, fixedIndex);
   Aff_ = std::move(blocks.Aff);
   Afc_ = std::move(blocks.Afc);
@@ -142,17 +164,19 @@ void PoissonStitching::solve(const std::vector<Eigen::Matrix3d>& targets, const 
   if (looseCentroids.rows() != static_cast<Eigen::Index>(loose_.size()) || looseCentroids.cols() != 3)
     throw Error("Poisson stitching: expected " + std::to_string(loose_.size()) + " x 3 centroid targets");
 
-  B_.setZero();
-  // Free rows are >= 0 in vertexIndex_, held ones negative: skipped by the kernel.
-  assembleRightHandSide(F_.rows(), F_.data(), targets.front().data(), scaledGradients_.data(), vertexIndex_.data(),
-                        B_.col(0).data(), B_.col(1).data(), B_.col(2).data());
+  parallelFor(B_.rows(), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    assembleRightHandSide(b, e, rowStart_.data(), corners_.data(), targets.front().data(), scaledGradients_.data(),
+                          B_.col(0).data(), B_.col(1).data(), B_.col(2).data());
+  });
   held_.topRows(fixed_.size()) = fixedPositions;
   held_.bottomRows(loose_.size()).setZero();
   B_.noalias() -= Afc_ * held_;
   cholesky_.solveInPlace(B_);
 
   X.resize(n, 3);
-  for (std::size_t r = 0; r < freeVertices_.size(); ++r) X.row(freeVertices_[r]) = B_.row(r);
+  parallelFor(static_cast<std::int64_t>(freeVertices_.size()), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t r = b; r < e; ++r) X.row(freeVertices_[r]) = B_.row(r);
+  });
   for (std::size_t r = 0; r < fixed_.size(); ++r) X.row(fixed_[r]) = fixedPositions.row(r);
   for (std::size_t c = 0; c < loose_.size(); ++c) {
     X.row(loose_[c].anchor).setZero();

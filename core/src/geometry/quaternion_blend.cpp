@@ -4,6 +4,7 @@
 #include <string>
 
 #include "skinning/error.h"
+#include "skinning/parallel.h"
 #include "skinning/geometry/simd.h"
 
 namespace skinning {
@@ -43,11 +44,11 @@ using simd::v8d;
 // signs: K x K, row d for vertices whose dominant bone is d; M: the bones' packed
 // [R | t] (16 doubles each), used directly for vertices with a single influence.
 SKINNING_SIMD_CLONES
-int dqsKernel(Eigen::Index n, int K, const int* start, const int* bone, const double* w, const double* dq,
+int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone, const double* w, const double* dq,
               const double* signs, const double* M, const double* X, const double* Y, const double* Z, double* OX,
               double* OY, double* OZ) {
   int degenerate = 0;
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = begin; i < end; ++i) {
     int j = start[i];
     const int e = start[i + 1];
     const int dominant = bone[j];
@@ -119,9 +120,11 @@ int dualQuaternionBlend(const SparseWeights& W, const BoneQuaternions& Q, const 
                 ", expected " + std::to_string(n) + " x 3");
   out.resize(n, 3);
   if (n == 0) return 0;
-  return dqsKernel(n, W.boneCount(), W.starts(), W.bones(), W.weights(), Q.data(), Q.signTable(), rigid.data()->value,
-                   P.col(0).data(), P.col(1).data(), P.col(2).data(), out.col(0).data(), out.col(1).data(),
-                   out.col(2).data());
+  return parallelSum(n, kVertexGrain, 0, [&](std::int64_t b, std::int64_t e) {
+    return dqsKernel(b, e, W.boneCount(), W.starts(), W.bones(), W.weights(), Q.data(), Q.signTable(),
+                     rigid.data()->value, P.col(0).data(), P.col(1).data(), P.col(2).data(), out.col(0).data(),
+                     out.col(1).data(), out.col(2).data());
+  });
 }
 
 int blendRotations(const SparseWeights& W, const BoneQuaternions& Q, Eigen::MatrixXd& out) {

@@ -7,6 +7,7 @@
 
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 
@@ -105,7 +106,8 @@ void ExplicitSmoother::step(const Eigen::MatrixXd& X, Eigen::MatrixXd& out) cons
   const int* start = start_.data();
   const int* nb = neighbour_.data();
   const double* w = weight_.data();
-  for (Eigen::Index i = 0; i < n; ++i) {
+  parallelFor(n, kVertexGrain, [&](std::int64_t begin, std::int64_t end) {
+  for (Eigen::Index i = begin; i < end; ++i) {
     const double a = diagonal_[i];
     double sx = a * x[i], sy = a * y[i], sz = a * z[i];
     for (int e = start[i]; e < start[i + 1]; ++e) {
@@ -118,6 +120,7 @@ void ExplicitSmoother::step(const Eigen::MatrixXd& X, Eigen::MatrixXd& out) cons
     oy[i] = sy;
     oz[i] = sz;
   }
+  });
 }
 
 void ExplicitSmoother::smooth(const Eigen::MatrixXd& X, int iterations, Eigen::MatrixXd& out,

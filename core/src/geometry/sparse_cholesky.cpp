@@ -20,6 +20,7 @@ struct SparseCholesky::Impl {
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
 #endif
   Eigen::Index n = 0;
+  double lnz = 0;
   bool factored = false;
 };
 
@@ -72,6 +73,11 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
 #endif
   if (!positive)
     throw Error(what + ": sparse Cholesky factorization failed (the matrix is singular or not positive definite)");
+#ifdef SKINNING_HAVE_CHOLMOD
+  impl_->lnz = impl_->solver.cholmod().lnz;
+#else
+  impl_->lnz = static_cast<double>(impl_->solver.matrixL().nestedExpression().nonZeros());
+#endif
   impl_->factored = true;
 }
 
@@ -99,6 +105,8 @@ void SparseCholesky::solveInPlace(Eigen::MatrixXd& BX) const {
 }
 
 Eigen::Index SparseCholesky::size() const { return impl_->n; }
+
+double SparseCholesky::factorNonZeros() const { return impl_->lnz; }
 
 std::string SparseCholesky::backend() {
 #ifdef SKINNING_HAVE_CHOLMOD

@@ -7,6 +7,7 @@
 
 #include "skinning/geometry/simd.h"
 #include "skinning/error.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 
@@ -158,9 +159,9 @@ __attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const i
 }
 
 SKINNING_SIMD_CLONES
-void linearBlendKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* M,
+void linearBlendKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone, const double* w, const double* M,
                        const double* X, const double* Y, const double* Z, double* OX, double* OY, double* OZ) {
-  for (Eigen::Index i = 0; i < n; ++i) {
+  for (Eigen::Index i = begin; i < end; ++i) {
     const Accumulator s = blendRow(start[i], start[i + 1], bone, w, M);
     // Column-major [R | t]: a = R00 R10 R20 R01 R11 R21 R02 R12, b = R22 t0 t1 t2.
     const double x = X[i], y = Y[i], z = Z[i];
@@ -171,9 +172,9 @@ void linearBlendKernel(Eigen::Index n, const int* start, const int* bone, const 
 }
 
 SKINNING_SIMD_CLONES
-void blendTableKernel(Eigen::Index n, const int* start, const int* bone, const double* w, const double* T,
-                      double* out) {
-  for (Eigen::Index i = 0; i < n; ++i) {
+void blendTableKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone, const double* w,
+                      const double* T, double* out) {
+  for (Eigen::Index i = begin; i < end; ++i) {
     const Accumulator s = blendRow(start[i], start[i + 1], bone, w, T);
     SKINNING_STORE8(out + 12 * i, s.a);
     SKINNING_STORE4(out + 12 * i + 8, s.b);
@@ -196,8 +197,10 @@ void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen:
                 " x " + std::to_string(P.cols()));
   if (&out == &P) throw Error("linear blend: output must not alias the input points");
   out.resize(n, 3);
-  linearBlendKernel(n, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(), P.col(1).data(),
-                    P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
+  parallelFor(n, kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    linearBlendKernel(b, e, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(),
+                      P.col(1).data(), P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
+  });
 }
 
 Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneMatrices& bones, Eigen::Index i) {
@@ -210,7 +213,9 @@ Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneM
 
 void blendTable(const SparseWeights& W, const std::vector<PackedRow>& table, double* out) {
   checkBones(W, table, "blend table");
-  blendTableKernel(W.vertexCount(), W.starts(), W.bones(), W.weights(), table.data()->value, out);
+  parallelFor(W.vertexCount(), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    blendTableKernel(b, e, W.starts(), W.bones(), W.weights(), table.data()->value, out);
+  });
 }
 
 }  // namespace skinning

@@ -1,5 +1,10 @@
 #include "skinning/io/text_reader.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <fstream>
 #include <sstream>
 #include <system_error>
@@ -14,21 +19,39 @@ TextReader::TextReader(const std::filesystem::path& path) : name_(path.string())
   // which readers would take for an empty file.
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw FileError(name_, 0, "is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(name_, 0, "cannot open file");
-  std::ostringstream buffer;
-  if (in.peek() != std::ifstream::traits_type::eof()) buffer << in.rdbuf();
-  if (in.bad()) throw FileError(name_, 0, "read error");
-  content_ = buffer.str();
+  // A regular file is mapped (no copy, no zero-fill: a 100 MB OBJ costs page
+  // faults only); anything else (a pipe, /dev/stdin) is read into a string.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) throw FileError(name_, 0, "cannot open file");
+  struct stat info {};
+  if (::fstat(fd, &info) == 0 && S_ISREG(info.st_mode) && info.st_size > 0) {
+    const std::size_t size = static_cast<std::size_t>(info.st_size);
+    void* address = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+    ::close(fd);
+    if (address == MAP_FAILED) throw FileError(name_, 0, "cannot map file into memory");
+    ::madvise(address, size, MADV_SEQUENTIAL);
+    mapping_ = std::shared_ptr<const void>(address, [size](const void* a) { ::munmap(const_cast<void*>(a), size); });
+    text_ = std::string_view(static_cast<const char*>(address), size);
+  } else {
+    ::close(fd);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw FileError(name_, 0, "cannot open file");
+    std::ostringstream buffer;
+    if (in.peek() != std::ifstream::traits_type::eof()) buffer << in.rdbuf();
+    if (in.bad()) throw FileError(name_, 0, "read error");
+    content_ = buffer.str();
+    text_ = content_;
+  }
   checkEncoding();
 }
 
 TextReader::TextReader(std::string name, std::string content) : name_(std::move(name)), content_(std::move(content)) {
+  text_ = content_;
   checkEncoding();
 }
 
 void TextReader::checkEncoding() {
-  const std::string_view text(content_);
+  const std::string_view text = text_;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
   if (text.substr(0, 2) == "\xFF\xFE" || text.substr(0, 2) == "\xFE\xFF")
     throw FileError(name_, 0, "UTF-16 text is not supported; save the file as UTF-8 or ASCII");
@@ -36,13 +59,16 @@ void TextReader::checkEncoding() {
 
 bool TextReader::nextLine() {
   tokens_.clear();
-  if (pos_ >= content_.size()) return false;
+  if (pos_ >= text_.size()) return false;
   ++line_;
-  std::size_t end = content_.find_first_of("\r\n", pos_);
-  if (end == std::string::npos) end = content_.size();
-  const std::string_view line(content_.data() + pos_, end - pos_);
+  // (find_first_of would search the two-character set once per character)
+  std::size_t end = pos_;
+  const std::size_t size = text_.size();
+  const char* text = text_.data();
+  while (end < size && text[end] != '\n' && text[end] != '\r') ++end;
+  const std::string_view line = text_.substr(pos_, end - pos_);
   // One break: "\n", "\r" or "\r\n".
-  pos_ = end + (content_.compare(end, 2, "\r\n") == 0 ? 2 : 1);
+  pos_ = end + (text_.compare(end, 2, "\r\n") == 0 ? 2 : 1);
   auto isSpace = [](char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; };
   std::size_t i = 0;
   while (i < line.size()) {

@@ -72,6 +72,7 @@ class PoissonStitching {
   int degenerateFaces() const { return degenerate_; }
   Eigen::Index freeVertexCount() const { return Aff_.rows(); }
   double factorMilliseconds() const { return factorMs_; }
+  double factorNonZeros() const { return cholesky_.factorNonZeros(); }
 
  private:
   Eigen::MatrixXi F_;
@@ -81,6 +82,7 @@ class PoissonStitching {
   std::vector<int> freeVertices_;  // free row -> vertex
   Eigen::SparseMatrix<double> Aff_, Afc_;
   SparseCholesky cholesky_;
+  std::vector<int> rowStart_, corners_;  // per free row, its corners 3 f + c (face order): #free + 1, 3 #F
   std::vector<double> scaledGradients_;  // 9 per face: A_f g_0, A_f g_1, A_f g_2 (zero if degenerate)
   std::vector<double> normals_;          // 3 per face: unit normal of the rest face
   Eigen::VectorXd areas_;                // #F, 0 for degenerate faces

@@ -26,6 +26,8 @@ class SparseCholesky {
   void solveInPlace(Eigen::MatrixXd& BX) const;
 
   Eigen::Index size() const;
+  // Non-zeros of the factor L (after factor()): what a solve streams, twice.
+  double factorNonZeros() const;
   // "CHOLMOD simplicial LDL^T" or "Eigen SimplicialLDLT".
   static std::string backend();
 

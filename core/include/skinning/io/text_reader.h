@@ -11,6 +11,7 @@
 // and the offending token, so readers never have to format positions themselves.
 #include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -25,6 +26,10 @@ class TextReader {
   // Parses text that did not come from disk; `name` is used in messages. Throws
   // FileError(name, 0, ...) for UTF-16 content.
   TextReader(std::string name, std::string content);
+  TextReader(const TextReader&) = delete;
+  TextReader& operator=(const TextReader&) = delete;
+  // Bytes of text (an upper bound for readers reserving their arrays).
+  std::size_t size() const { return text_.size(); }
 
   // Advances to the next line; false at end of file. Tokens of the line are in tokens().
   bool nextLine();
@@ -47,7 +52,9 @@ class TextReader {
   void checkEncoding();
 
   std::string name_;
-  std::string content_;
+  std::string content_;         // the text, when it did not come from a mapped file
+  std::shared_ptr<const void> mapping_;  // the mapped file (unmapped when the last copy goes)
+  std::string_view text_;       // what is parsed: content_ or the mapping
   std::size_t pos_ = 0;
   int line_ = 0;
   std::vector<std::string_view> tokens_;

@@ -1,0 +1,361 @@
+// Film-scale benchmarks (docs/performance.md): context-aware subdivided 0-3
+// times by the project's midpoint subdivision (geometry/subdivision.h), so
+// 18,453 / 73,806 / 295,218 / 1,180,866 vertices, generated here and never
+// stored. Run with --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+// (./run bench) and read the medians.
+//
+//   BM_Stream/threads:T             this machine's memory bandwidth: a STREAM-style
+//                                   triad a[i] = b[i] + s c[i] over 3 x 256 MB
+//   BM_Frame/<method>/<V>/threads:T one deform() of a bound deformer; counters:
+//                                   bytes a frame must stream at least (MB) and the
+//                                   time as a multiple of streaming them (x_bound)
+//   BM_Bind/<method>/<V>            one bind(); "mem B/v": heap bytes the bound
+//                                   deformer holds, per vertex
+//   BM_BindReference/<what>/<V>     the precompute libigl does for the same
+//                                   method, reimplemented here with Eigen (this
+//                                   project does not link libigl): igl::lbs_matrix
+//                                   and igl::grad + G^T A G + SimplicialLDLT
+//   BM_Harmonic/<V>                 harmonic weights from the subdivided handles
+//   BM_ReadObj, BM_WriteObj, BM_WriteNpy, BM_WriteDmatBinary /<V>: the I/O of one frame
+//
+// Weights: harmonic, solved once per level (timed in BM_Harmonic). The pose: the
+// middle reference frame of the animation.
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+
+#include <Eigen/SparseCholesky>
+
+#include "context_aware_deformer.h"
+#include "dual_quaternion_skinning.h"
+#include "harmonic_weight_solver.h"
+#include "linear_blend_skinning.h"
+#include "per_face_skinning.h"
+#include "skinning/geometry/sparse_weights.h"
+#include "skinning/geometry/subdivision.h"
+#include "skinning/io/dmat.h"
+#include "skinning/io/npy.h"
+#include "skinning/io/obj.h"
+#include "skinning/parallel.h"
+
+namespace {
+
+using namespace skinning;
+
+struct Level {
+  Character character;
+  Eigen::VectorXi handles;
+  Eigen::MatrixXd weights;
+  SkeletonPose pose;
+  SparseWeights sparse;  // for the byte counts
+};
+
+std::filesystem::path dataset() {
+  const char* env = std::getenv("SKINNING_SHARED_DATA");
+  return std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / "context-aware";
+}
+
+const Level* level(int subdivisions) {
+  static std::map<int, std::unique_ptr<Level>> cache;
+  auto it = cache.find(subdivisions);
+  if (it != cache.end()) return it->second.get();
+  std::unique_ptr<Level> l;
+  if (std::filesystem::exists(dataset() / "rest.obj")) {
+    const WarningSink previous = setWarningSink([](const std::string&) {});
+    l = std::make_unique<Level>();
+    const Character base = Character::load(dataset());
+    l->handles = loadHandles(base.handlesPath(), base.mesh.vertexCount(), base.skeleton.boneCount());
+    l->character = subdivideCharacter(base, subdivisions, &l->handles);
+    const Character& c = l->character;
+    l->weights = plugins::HarmonicWeightSolver().solve(c, l->handles);
+    l->pose = forwardKinematics(c.skeleton, c.animation->frame(c.animation->frameCount() / 2));
+    l->sparse = SparseWeights::fromDense(l->weights);
+    setWarningSink(previous);
+  }
+  return (cache[subdivisions] = std::move(l)).get();
+}
+
+const Level* usable(benchmark::State& state, int subdivisions) {
+  const Level* l = level(subdivisions);
+  if (!l) state.SkipWithError("dataset context-aware not found");
+  return l;
+}
+
+// Restores the default thread count when a benchmark ends.
+struct Threads {
+  explicit Threads(int n) { setThreadCount(n); }
+  ~Threads() { setThreadCount(0); }
+};
+
+// ---- memory bandwidth --------------------------------------------------------
+
+// Best triad bandwidth in bytes per second over a few passes, with every thread.
+double triadBandwidth(int threads) {
+  static std::map<int, double> measured;
+  if (auto it = measured.find(threads); it != measured.end()) return it->second;
+  const std::int64_t n = 32 << 20;  // 32 Mi doubles: 256 MB per array, far beyond any cache
+  std::vector<double> a(n), b(n, 1.0), c(n, 2.0);
+  Threads t(threads);
+  double best = 0;
+  for (int pass = 0; pass < 5; ++pass) {
+    const auto start = std::chrono::steady_clock::now();
+    parallelFor(n, 1 << 16, [&](std::int64_t i0, std::int64_t i1) {
+      for (std::int64_t i = i0; i < i1; ++i) a[i] = b[i] + 3.0 * c[i];
+    });
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    best = std::max(best, 3.0 * 8.0 * static_cast<double>(n) / s);
+  }
+  benchmark::DoNotOptimize(a.data());
+  return measured[threads] = best;
+}
+
+void BM_Stream(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  double bandwidth = 0;
+  for (auto _ : state) bandwidth = triadBandwidth(threads);
+  state.counters["GB/s"] = bandwidth / 1e9;
+}
+
+// ---- per frame -----------------------------------------------------------------
+
+// The bytes a frame has to move at the least, counted as STREAM counts them
+// (each array read or written once): the sparse weights (row starts, bone
+// indices, weights), the rest positions, the output; per-face methods add
+// their per-face data and, for the stitching, the factor, read twice.
+double lbsBytes(const Level& l) {
+  const double n = static_cast<double>(l.character.mesh.vertexCount());
+  const double nnz = static_cast<double>(l.sparse.nonZeros());
+  return 4.0 * n + 12.0 * nnz + 24.0 * n + 24.0 * n;
+}
+
+struct Method {
+  std::string label;
+  DeformerInfo info;
+  std::vector<std::string> parameters;
+};
+
+const std::vector<Method>& methods() {
+  static const std::vector<Method> all = {
+      {"lbs", plugins::LinearBlendSkinning::info(), {}},
+      {"dqs", plugins::DualQuaternionSkinning::info(), {}},
+      {"perface", plugins::PerFaceSkinning::info(), {}},
+      {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
+  };
+  return all;
+}
+
+std::unique_ptr<Deformer> bound(const Method& m, const Level& l) {
+  ParameterSet p = m.info.defaults();
+  for (const auto& a : m.parameters) p.assign(a);
+  auto deformer = m.info.create(p);
+  const Character& c = l.character;
+  const WarningSink previous = setWarningSink([](const std::string&) {});
+  deformer->bind({c.mesh, c.skeleton, l.weights, l.handles, c.examples});
+  setWarningSink(previous);
+  return deformer;
+}
+
+double statistic(const Statistics& statistics, const std::string& name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  return -1.0;
+}
+
+void BM_Frame(benchmark::State& state, const Method& method, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const int threads = static_cast<int>(state.range(0));
+  auto deformer = bound(method, *l);
+  Threads t(threads);
+  Eigen::MatrixXd V;
+  deformer->deform(l->pose, V);  // warm-up, sizes V
+  for (auto _ : state) {
+    deformer->deform(l->pose, V);
+    benchmark::DoNotOptimize(V.data());
+    benchmark::ClobberMemory();
+  }
+  double bytes = lbsBytes(*l);
+  if (method.label == "context(vertex)")  // + the displacement fields read, the corrected points written and read
+    bytes += (static_cast<double>(l->character.examples.size()) + 2.0) * 24.0 *
+             static_cast<double>(l->character.mesh.vertexCount());
+  if (method.label == "perface") {  // + the factor, twice (forward, backward), 12 bytes per non-zero
+    const double lnz = statistic(deformer->statistics(), "factor non-zeros");
+    const double m = static_cast<double>(l->character.mesh.faceCount());
+    bytes += 2.0 * 12.0 * std::max(0.0, lnz) + m * (12.0 + 32.0 + 72.0 + 72.0) +
+             96.0 * static_cast<double>(l->character.mesh.vertexCount());
+  }
+  state.counters["V"] = static_cast<double>(l->character.mesh.vertexCount());
+  state.counters["MB"] = bytes / 1e6;
+  // The bound: bytes at the bandwidth the same threads reach in the triad.
+  const double boundSeconds = bytes / triadBandwidth(threads);
+  // (iterations x bound / wall time, inverted: the wall time per frame over the bound)
+  state.counters["x_bound"] =
+      benchmark::Counter(boundSeconds, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+}
+
+// ---- binds ---------------------------------------------------------------------
+
+std::size_t heapInUse() {
+  const struct mallinfo2 info = mallinfo2();
+  return info.uordblks + info.hblkhd;
+}
+
+void BM_Bind(benchmark::State& state, const Method& method, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  double bytes = 0;
+  for (auto _ : state) {
+    const std::size_t before = heapInUse();
+    auto deformer = bound(method, *l);
+    bytes = static_cast<double>(heapInUse()) - static_cast<double>(before);
+    benchmark::DoNotOptimize(deformer.get());
+    state.PauseTiming();
+    deformer.reset();
+    state.ResumeTiming();
+  }
+  state.counters["V"] = static_cast<double>(l->character.mesh.vertexCount());
+  state.counters["mem B/v"] = bytes / static_cast<double>(l->character.mesh.vertexCount());
+}
+
+// igl::lbs_matrix: the dense #V x 4K matrix M with M(i, 4k + c) = w_ik [p_i, 1]_c,
+// so that a frame is V = M T (T the 4K x 3 stacked bone transforms).
+void BM_BindReference_LbsMatrix(benchmark::State& state, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const Eigen::MatrixXd& P = l->character.mesh.V;
+  const Eigen::MatrixXd& W = l->weights;
+  for (auto _ : state) {
+    const Eigen::Index n = P.rows(), K = W.cols();
+    Eigen::MatrixXd M(n, 4 * K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      for (int c = 0; c < 3; ++c) M.col(4 * k + c) = W.col(k).cwiseProduct(P.col(c));
+      M.col(4 * k + 3) = W.col(k);
+    }
+    benchmark::DoNotOptimize(M.data());
+  }
+}
+
+// The precompute of a per-face Poisson stitching in libigl's style: igl::grad
+// (3#F x #V), G^T A G with A the face areas, the handle rows and columns removed
+// (min_quad_with_fixed), and a SimplicialLDLT factorization.
+void BM_BindReference_GradFactor(benchmark::State& state, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const Mesh& mesh = l->character.mesh;
+  const Eigen::Index n = mesh.vertexCount(), m = mesh.faceCount();
+  std::vector<int> index(static_cast<std::size_t>(n), -1);
+  Eigen::Index free = 0;
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (l->handles(v) != 0) index[v] = static_cast<int>(free++);  // bone 0 (the root) fixed
+  for (auto _ : state) {
+    std::vector<Eigen::Triplet<double>> t;
+    t.reserve(9 * static_cast<std::size_t>(m));
+    Eigen::VectorXd area(3 * m);
+    for (Eigen::Index f = 0; f < m; ++f) {
+      const Eigen::Vector3d p[3] = {mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2))};
+      const Eigen::Vector3d c = (p[1] - p[0]).cross(p[2] - p[0]);
+      const double a2 = c.norm();
+      const Eigen::Vector3d u = c / a2;
+      for (int i = 0; i < 3; ++i) {
+        const Eigen::Vector3d g = u.cross(p[(i + 2) % 3] - p[(i + 1) % 3]) / a2;
+        for (int d = 0; d < 3; ++d) t.emplace_back(static_cast<int>(d * m + f), mesh.F(f, i), g(d));
+      }
+      area.segment<1>(f).setConstant(0.5 * a2);
+      area(m + f) = area(2 * m + f) = 0.5 * a2;
+    }
+    Eigen::SparseMatrix<double> G(3 * m, n);
+    G.setFromTriplets(t.begin(), t.end());
+    const Eigen::SparseMatrix<double> Q = G.transpose() * area.asDiagonal() * G;
+    std::vector<Eigen::Triplet<double>> kept;
+    kept.reserve(static_cast<std::size_t>(Q.nonZeros()));
+    for (Eigen::Index c = 0; c < Q.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(Q, c); it; ++it)
+        if (index[it.row()] >= 0 && index[it.col()] >= 0) kept.emplace_back(index[it.row()], index[it.col()], it.value());
+    Eigen::SparseMatrix<double> Aff(free, free);
+    Aff.setFromTriplets(kept.begin(), kept.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Aff);
+    benchmark::DoNotOptimize(solver.info());
+  }
+}
+
+void BM_Harmonic(benchmark::State& state, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const WarningSink previous = setWarningSink([](const std::string&) {});
+  for (auto _ : state) benchmark::DoNotOptimize(plugins::HarmonicWeightSolver().solve(l->character, l->handles).data());
+  setWarningSink(previous);
+  state.counters["V"] = static_cast<double>(l->character.mesh.vertexCount());
+}
+
+// ---- I/O -----------------------------------------------------------------------
+
+std::filesystem::path scratch(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("skinning_bench_" + std::to_string(getpid()) + "_" + name);
+}
+
+void BM_ReadObj(benchmark::State& state, int subdivisions) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const auto path = scratch("read.obj");
+  io::writeObj(path, l->character.mesh.V, l->character.mesh.F);
+  for (auto _ : state) benchmark::DoNotOptimize(io::readObj(path).mesh.V.data());
+  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  std::filesystem::remove(path);
+}
+
+template <class Write>
+void writeBenchmark(benchmark::State& state, int subdivisions, const std::string& name, const Write& write) {
+  const Level* l = usable(state, subdivisions);
+  if (!l) return;
+  const auto path = scratch(name);
+  for (auto _ : state) write(path, *l);
+  state.counters["MB"] = static_cast<double>(std::filesystem::file_size(path)) / 1e6;
+  std::filesystem::remove(path);
+}
+
+const bool registered = [] {
+  benchmark::RegisterBenchmark("BM_Stream", BM_Stream)->Arg(1)->Arg(hardwareThreads())->ArgName("threads")
+      ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+  const std::vector<std::string> sizes = {"18k", "74k", "295k", "1.18M"};
+  for (int s = 0; s <= 3; ++s) {
+    const std::string V = sizes[s];
+    for (const Method& m : methods()) {
+      auto* b = benchmark::RegisterBenchmark(("BM_Frame/" + m.label + "/" + V).c_str(), BM_Frame, m, s);
+      b->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+      if (hardwareThreads() > 1) b->Arg(hardwareThreads());
+      benchmark::RegisterBenchmark(("BM_Bind/" + m.label + "/" + V).c_str(), BM_Bind, m, s)
+          ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    }
+    benchmark::RegisterBenchmark(("BM_BindReference/lbs_matrix/" + V).c_str(), BM_BindReference_LbsMatrix, s)
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor, s)
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_Harmonic/" + V).c_str(), BM_Harmonic, s)
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_ReadObj/" + V).c_str(), BM_ReadObj, s)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_WriteObj/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+                                 std::string("frame.obj"),
+                                 +[](const std::filesystem::path& p, const Level& l) { io::writeObj(p, l.character.mesh.V, l.character.mesh.F); })
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_WriteNpy/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+                                 std::string("frame.npy"),
+                                 +[](const std::filesystem::path& p, const Level& l) { io::writeNpy(p, l.character.mesh.V); })
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_WriteDmatBinary/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+                                 std::string("weights.dmat"),
+                                 +[](const std::filesystem::path& p, const Level& l) { io::writeDmatBinary(p, l.weights); })
+        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+  }
+  return true;
+}();
+
+}  // namespace
+
+BENCHMARK_MAIN();
