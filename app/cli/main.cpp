@@ -33,6 +33,7 @@
 #include "skinning/session.h"
 #include "skinning/parallel.h"
 #include "skinning/geometry/subdivision.h"
+#include "skinning/io/npy.h"
 
 namespace fs = std::filesystem;
 using namespace skinning;
@@ -299,7 +300,11 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
 void checkFrameOptions(const Arguments& args) {
   if (!args.has("out") && !args.has("out-dir")) throw Error("give --out FILE (one instant) or --out-dir DIR (frames)");
   if (args.has("out-dir") && args.has("time")) throw Error("--time applies to --out; --out-dir writes --frames frames");
-  if (args.has("out") && args.has("frames")) throw Error("--frames applies to --out-dir; --out writes one instant");
+  const bool npy = args.has("out") && fs::path(args.value("out", "")).extension() == ".npy";
+  if (args.has("out") && args.has("frames") && !npy)
+    throw Error("--frames applies to --out-dir and to --out FRAMES.npy; --out FILE.obj writes one instant");
+  if (npy && args.has("time")) throw Error("--out FRAMES.npy writes --frames frames; --time does not apply");
+  if (args.has("dtype") && !npy) throw Error("--dtype applies to --out FRAMES.npy");
 }
 
 // Writes `frames` evenly spaced instants of [0, duration] as DIR/PREFIXNNNN.obj,
@@ -482,7 +487,26 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     return 0;
   }
   const bool loop = args.has("loop");
-  if (auto dir = args.value("out-dir")) {
+  if (auto out = args.value("out"); out && fs::path(*out).extension() == ".npy") {
+    // Every frame in one binary array (frames, #V, 3), C order: numpy.load(path).
+    const long long frames = frameCount(args, 30, 1);
+    const std::string dtype = args.value("dtype", "float64");
+    if (dtype != "float64" && dtype != "float32") throw Error("--dtype must be float64 or float32, got '" + dtype + "'");
+    const auto started = std::chrono::steady_clock::now();
+    double deformMs = 0;
+    io::writeNpyFrames(*out, frames, c.mesh.vertexCount(), dtype == "float32" ? io::NpyType::Float32 : io::NpyType::Float64,
+                       [&](std::int64_t i, Eigen::MatrixXd& frame) {
+                         const double t = frames == 1 ? 0.0 : duration * static_cast<double>(i) / static_cast<double>(frames - 1);
+                         const auto start = std::chrono::steady_clock::now();
+                         session.deform(c.animation->sample(t, duration, loop), frame);
+                         deformMs += millisecondsSince(start);
+                       });
+    std::cout << "wrote " << *out << ": " << frames << " frames x " << c.mesh.vertexCount() << " vertices x 3 ("
+              << dtype << ") over " << duration << " s; FK + deform " << std::fixed << std::setprecision(3)
+              << deformMs / static_cast<double>(frames) << " ms per frame, " << millisecondsSince(started) / 1000.0
+              << " s in all\n"
+              << std::defaultfloat << std::setprecision(6);
+  } else if (auto dir = args.value("out-dir")) {
     const long long frames = frameCount(args, 30, 1);
     const double msPerFrame = writeFrames(session, duration, frames, loop, *dir);
     std::cout << "wrote " << frames << " frames over " << duration << " s to " << *dir << " (FK + deform " << std::fixed
@@ -937,12 +961,13 @@ std::vector<Command> commands() {
        cmdWeights},
       {"deform",
        "skinning deform DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
-       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR) | "
-       "--pose POSE.dmat --out FILE.obj)\n"
+       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR |\n"
+       "                --frames N --out FRAMES.npy [--dtype float64|float32]) | --pose POSE.dmat --out FILE.obj)\n"
+       "  FRAMES.npy: every frame in one NumPy array (frames, vertices, 3), e.g. for numpy.load; float32 halves it\n"
        "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "
        "per second",
        "deform the mesh along the animation or to one pose",
-       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose"}),
+       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose", "dtype"}),
        {"loop"},
        cmdDeform},
       {"unpose",

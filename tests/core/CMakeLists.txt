@@ -33,7 +33,10 @@ add_executable(test_core
   test_sparse_cholesky.cpp
   test_handle_claims.cpp
   test_bone_posing.cpp
-  test_mesh_helpers.cpp)
+  test_mesh_helpers.cpp
+  test_parallel.cpp
+  test_subdivision.cpp
+  test_npy.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"

@@ -1,6 +1,8 @@
 #include "skinning/geometry/sparse_cholesky.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <new>
 
 #include <Eigen/SparseCholesky>
@@ -9,13 +11,88 @@
 #endif
 
 #include "skinning/error.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 
+#ifdef SKINNING_HAVE_CHOLMOD
+namespace {
+
+// Eigen's CHOLMOD wrappers keep the factor to themselves; these expose it to
+// the solve below.
+template <class Base>
+struct Exposed : Base {
+  cholmod_factor* factor() { return this->m_cholmodFactor; }
+};
+using Simplicial = Exposed<Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>>>;
+using Supernodal = Exposed<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>;
+
+// X = A^-1 B for C columns at once (C <= 4), over a simplicial CHOLMOD factor
+// of P A P^T: L D L^T (is_ll false; D on L's diagonal) or L L^T. Column j of L
+// holds Lx[Lp[j] .. Lp[j] + Lnz[j]), the diagonal first. The right-hand sides
+// are interleaved (C values per row), so one pass over L serves all of them:
+// a solve streams the factor twice (forward, backward) whatever C is, where
+// cholmod_solve streams it per column. Serial, so the result does not depend
+// on the thread count.
+template <int C>
+void solveColumns(const cholmod_factor& L, Eigen::MatrixXd& BX, Eigen::Index first, std::vector<double>& y) {
+  const Eigen::Index n = static_cast<Eigen::Index>(L.n);
+  const int* Lp = static_cast<const int*>(L.p);
+  const int* Li = static_cast<const int*>(L.i);
+  const int* Lnz = static_cast<const int*>(L.nz);
+  const int* perm = static_cast<const int*>(L.Perm);
+  const double* Lx = static_cast<const double*>(L.x);
+  const bool ll = L.is_ll != 0;
+  y.resize(static_cast<std::size_t>(C * n));
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (int c = 0; c < C; ++c) y[C * k + c] = BX(perm ? perm[k] : k, first + c);
+  // Forward: L z = P b.
+  for (Eigen::Index j = 0; j < n; ++j) {
+    const int p0 = Lp[j], p1 = Lp[j] + Lnz[j];
+    double v[C];
+    for (int c = 0; c < C; ++c) v[c] = ll ? (y[C * j + c] /= Lx[p0]) : y[C * j + c];
+    for (int p = p0 + 1; p < p1; ++p) {
+      double* t = y.data() + static_cast<std::ptrdiff_t>(C) * Li[p];
+      const double l = Lx[p];
+      for (int c = 0; c < C; ++c) t[c] -= l * v[c];
+    }
+  }
+  // D (LDL^T only), then backward: L^T x = z.
+  if (!ll)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      const double d = Lx[Lp[j]];
+      for (int c = 0; c < C; ++c) y[C * j + c] /= d;
+    }
+  for (Eigen::Index j = n - 1; j >= 0; --j) {
+    const int p0 = Lp[j], p1 = Lp[j] + Lnz[j];
+    double v[C];
+    for (int c = 0; c < C; ++c) v[c] = y[C * j + c];
+    for (int p = p0 + 1; p < p1; ++p) {
+      const double* t = y.data() + static_cast<std::ptrdiff_t>(C) * Li[p];
+      const double l = Lx[p];
+      for (int c = 0; c < C; ++c) v[c] -= l * t[c];
+    }
+    for (int c = 0; c < C; ++c) y[C * j + c] = ll ? v[c] / Lx[p0] : v[c];
+  }
+  for (Eigen::Index k = 0; k < n; ++k)
+    for (int c = 0; c < C; ++c) BX(perm ? perm[k] : k, first + c) = y[C * k + c];
+}
+
+}  // namespace
+#endif
+
 struct SparseCholesky::Impl {
 #ifdef SKINNING_HAVE_CHOLMOD
-  // Simplicial beats supernodal at these sizes with Debian's reference BLAS.
-  Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  // Simplicial LDL^T up to kSupernodalFrom unknowns (faster there, and with
+  // Debian's reference BLAS); supernodal LL^T above, where the dense kernels of
+  // an optimized BLAS (libopenblas0-pthread, installed by ./run) win by 2-3x.
+  // The supernodal factor is then converted to a simplicial one for the solve.
+  static constexpr Eigen::Index kSupernodalFrom = 150000;
+  Simplicial simplicial;
+  Supernodal supernodal;
+  bool super = false;
+  cholmod_common& common() { return super ? supernodal.cholmod() : simplicial.cholmod(); }
+  cholmod_factor* factor() { return super ? supernodal.factor() : simplicial.factor(); }
 #else
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
 #endif
@@ -44,37 +121,55 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
     // Eigen's wrapper does not check CHOLMOD's status between the two phases (a
     // failed analysis leaves a null factor that factorize() dereferences): check
     // it here, and report it ourselves instead of CHOLMOD's printout.
-    cholmod_common& common = impl_->solver.cholmod();
+    impl_->super = A.rows() >= Impl::kSupernodalFrom;
+    cholmod_common& common = impl_->common();
     common.print = 0;
-    impl_->solver.analyzePattern(A);
-    if (common.status == CHOLMOD_OUT_OF_MEMORY)
-      throw Error(what + ": out of memory while analysing the " + size + " for factorization");
-    if (common.status < 0)
-      throw Error(what + ": CHOLMOD could not analyse the " + size + " (status " + std::to_string(common.status) + ")");
-    impl_->solver.factorize(A);
-    if (common.status == CHOLMOD_OUT_OF_MEMORY)
-      throw Error(what + ": out of memory while factoring the " + size);
-    if (common.status < 0)
-      throw Error(what + ": CHOLMOD could not factor the " + size + " (status " + std::to_string(common.status) + ")");
+    auto run = [&](auto& solver) {
+      solver.analyzePattern(A);
+      if (common.status == CHOLMOD_OUT_OF_MEMORY)
+        throw Error(what + ": out of memory while analysing the " + size + " for factorization");
+      if (common.status < 0)
+        throw Error(what + ": CHOLMOD could not analyse the " + size + " (status " + std::to_string(common.status) +
+                    ")");
+      solver.factorize(A);
+      if (common.status == CHOLMOD_OUT_OF_MEMORY) throw Error(what + ": out of memory while factoring the " + size);
+      if (common.status < 0)
+        throw Error(what + ": CHOLMOD could not factor the " + size + " (status " + std::to_string(common.status) +
+                    ")");
+    };
+    if (impl_->super)
+      run(impl_->supernodal);
+    else
+      run(impl_->simplicial);
 #else
     impl_->solver.compute(A);
 #endif
   } catch (const std::bad_alloc&) {
     throw Error(what + ": out of memory while factoring the " + size);
   }
-  if (impl_->solver.info() != Eigen::Success)
+#ifdef SKINNING_HAVE_CHOLMOD
+  const bool success = impl_->super ? impl_->supernodal.info() == Eigen::Success
+                                    : impl_->simplicial.info() == Eigen::Success;
+  if (!success)
     throw Error(what + ": sparse Cholesky factorization failed (the matrix is singular or not positive definite)");
   // An LDL^T of an indefinite matrix can "succeed"; check the pivots.
-#ifdef SKINNING_HAVE_CHOLMOD
-  const bool positive = std::isfinite(impl_->solver.logDeterminant());  // NaN/-inf for a pivot <= 0
+  const bool positive = std::isfinite(impl_->super ? impl_->supernodal.logDeterminant()
+                                                   : impl_->simplicial.logDeterminant());  // NaN/-inf for a pivot <= 0
+  if (positive && impl_->super) {
+    // To simplicial LL^T, packed, for solveColumns (one pass over L per 4 columns).
+    if (!cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, impl_->factor(), &impl_->common()))
+      throw Error(what + ": out of memory while converting the factor of the " + size);
+  }
 #else
+  if (impl_->solver.info() != Eigen::Success)
+    throw Error(what + ": sparse Cholesky factorization failed (the matrix is singular or not positive definite)");
   const auto D = impl_->solver.vectorD();
   const bool positive = (D.array() > 0).all() && D.allFinite();
 #endif
   if (!positive)
     throw Error(what + ": sparse Cholesky factorization failed (the matrix is singular or not positive definite)");
 #ifdef SKINNING_HAVE_CHOLMOD
-  impl_->lnz = impl_->solver.cholmod().lnz;
+  impl_->lnz = impl_->common().lnz;
 #else
   impl_->lnz = static_cast<double>(impl_->solver.matrixL().nestedExpression().nonZeros());
 #endif
@@ -91,16 +186,35 @@ void SparseCholesky::solveInPlace(Eigen::MatrixXd& BX) const {
   if (!impl_->factored) throw Error("SparseCholesky::solve called before a successful factor()");
   if (BX.rows() != impl_->n) throw Error("SparseCholesky::solve: right-hand side has the wrong number of rows");
   if (impl_->n == 0) return;
+#ifdef SKINNING_HAVE_CHOLMOD
+  try {
+    // Groups of up to 4 columns; the groups in parallel (each is serial inside,
+    // so the result is the same for any thread count).
+    const cholmod_factor& L = *impl_->factor();
+    const Eigen::Index groups = (BX.cols() + 3) / 4;
+    parallelFor(groups, 1, [&](std::int64_t g0, std::int64_t g1) {
+      std::vector<double> y;
+      for (std::int64_t g = g0; g < g1; ++g) {
+        const Eigen::Index first = 4 * g;
+        switch (std::min<Eigen::Index>(4, BX.cols() - first)) {
+          case 1: solveColumns<1>(L, BX, first, y); break;
+          case 2: solveColumns<2>(L, BX, first, y); break;
+          case 3: solveColumns<3>(L, BX, first, y); break;
+          default: solveColumns<4>(L, BX, first, y); break;
+        }
+      }
+    });
+  } catch (const std::bad_alloc&) {
+    throw Error("sparse solve: out of memory for " + std::to_string(BX.cols()) + " right-hand sides of size " +
+                std::to_string(BX.rows()));
+  }
+#else
   try {
     BX = impl_->solver.solve(BX);
   } catch (const std::bad_alloc&) {
     throw Error("sparse solve: out of memory for " + std::to_string(BX.cols()) + " right-hand sides of size " +
                 std::to_string(BX.rows()));
   }
-#ifdef SKINNING_HAVE_CHOLMOD
-  if (impl_->solver.cholmod().status == CHOLMOD_OUT_OF_MEMORY)
-    throw Error("sparse solve: out of memory for " + std::to_string(BX.cols()) + " right-hand sides of size " +
-                std::to_string(BX.rows()));
 #endif
 }
 
@@ -110,7 +224,7 @@ double SparseCholesky::factorNonZeros() const { return impl_->lnz; }
 
 std::string SparseCholesky::backend() {
 #ifdef SKINNING_HAVE_CHOLMOD
-  return "CHOLMOD simplicial LDL^T";
+  return "CHOLMOD (simplicial LDL^T, supernodal LL^T from " + std::to_string(Impl::kSupernodalFrom) + " unknowns)";
 #else
   return "Eigen SimplicialLDLT";
 #endif
