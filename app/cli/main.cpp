@@ -404,8 +404,12 @@ int cmdWeights(const Arguments& args, PluginManager& plugins) {
   checkOutputOptions(args);
   Session session(plugins.registry(), characterArgument(args, plugins));
   prepareWeights(session, args, "param");
-  io::writeDmat(out, session.weights());
-  std::cout << "wrote " << session.weights().rows() << " x " << session.weights().cols() << " weights to " << out
+  if (args.has("binary"))
+    io::writeDmatBinary(out, session.weights());  // libigl's binary layout: 8 bytes a value, read back bit-exact
+  else
+    io::writeDmat(out, session.weights());
+  std::cout << "wrote " << session.weights().rows() << " x " << session.weights().cols()
+            << (args.has("binary") ? " weights (binary) to " : " weights to ") << out
             << '\n';
   return 0;
 }
@@ -954,10 +958,11 @@ std::vector<Command> commands() {
        {},
        cmdHandles},
       {"weights",
-       "skinning weights DIR|MODEL [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat",
-       "solve skinning weights and write them (#V x K .dmat)",
+       "skinning weights DIR|MODEL [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat "
+       "[--binary]",
+       "solve skinning weights and write them (#V x K .dmat; --binary: libigl's binary .dmat, read by --weights too)",
        {"handles", "handles-param", "solver", "param", "out", "animation"},
-       {},
+       {"binary"},
        cmdWeights},
       {"deform",
        "skinning deform DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"

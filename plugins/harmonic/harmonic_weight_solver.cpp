@@ -65,7 +65,20 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   stage(0.7, "solve");
   t = Clock::now();
   Eigen::MatrixXd X = -(blocks.Afc * fixedValues(split, K));
-  cholesky.solveInPlace(X);
+  // A bone without handle vertices has a zero right-hand side, so a zero
+  // solution: solve only the others' columns.
+  std::vector<int> solved;
+  for (int k = 0; k < K; ++k)
+    if (X.col(k).cwiseAbs().maxCoeff() > 0 || X.rows() == 0) solved.push_back(k);
+  if (static_cast<int>(solved.size()) == K) {
+    cholesky.solveInPlace(X);
+  } else {
+    Eigen::MatrixXd Y(X.rows(), static_cast<Eigen::Index>(solved.size()));
+    for (std::size_t j = 0; j < solved.size(); ++j) Y.col(static_cast<Eigen::Index>(j)) = X.col(solved[j]);
+    cholesky.solveInPlace(Y);
+    X.setZero();
+    for (std::size_t j = 0; j < solved.size(); ++j) X.col(solved[j]) = Y.col(static_cast<Eigen::Index>(j));
+  }
   r.solveMs = millisecondsSince(t);
 
   if (!X.allFinite()) throw Error("harmonic weights: the solve produced non-finite weights");

@@ -57,22 +57,25 @@ struct Level {
   SparseWeights sparse;  // for the byte counts
 };
 
-std::filesystem::path dataset() {
+std::filesystem::path dataset(const std::string& name) {
   const char* env = std::getenv("SKINNING_SHARED_DATA");
-  return std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / "context-aware";
+  return std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / name;
 }
 
+// Subdivision levels 0-3 of context-aware; -1 stands for the hand (level 0), the
+// other course mesh the bind comparison with libigl uses.
 const Level* level(int subdivisions) {
   static std::map<int, std::unique_ptr<Level>> cache;
   auto it = cache.find(subdivisions);
   if (it != cache.end()) return it->second.get();
   std::unique_ptr<Level> l;
-  if (std::filesystem::exists(dataset() / "rest.obj")) {
+  const std::filesystem::path dir = dataset(subdivisions < 0 ? "hand" : "context-aware");
+  if (std::filesystem::exists(dir / "rest.obj")) {
     const WarningSink previous = setWarningSink([](const std::string&) {});
     l = std::make_unique<Level>();
-    const Character base = Character::load(dataset());
+    const Character base = Character::load(dir);
     l->handles = loadHandles(base.handlesPath(), base.mesh.vertexCount(), base.skeleton.boneCount());
-    l->character = subdivideCharacter(base, subdivisions, &l->handles);
+    l->character = subdivideCharacter(base, std::max(0, subdivisions), &l->handles);
     const Character& c = l->character;
     l->weights = plugins::HarmonicWeightSolver().solve(c, l->handles);
     l->pose = forwardKinematics(c.skeleton, c.animation->frame(c.animation->frameCount() / 2));
@@ -84,7 +87,7 @@ const Level* level(int subdivisions) {
 
 const Level* usable(benchmark::State& state, int subdivisions) {
   const Level* l = level(subdivisions);
-  if (!l) state.SkipWithError("dataset context-aware not found");
+  if (!l) state.SkipWithError("dataset not found");
   return l;
 }
 
@@ -151,13 +154,21 @@ const std::vector<Method>& methods() {
   return all;
 }
 
-std::unique_ptr<Deformer> bound(const Method& m, const Level& l) {
+std::unique_ptr<Deformer> created(const Method& m) {
   ParameterSet p = m.info.defaults();
   for (const auto& a : m.parameters) p.assign(a);
-  auto deformer = m.info.create(p);
+  return m.info.create(p);
+}
+
+void bind(Deformer& deformer, const Level& l) {
   const Character& c = l.character;
+  deformer.bind({c.mesh, c.skeleton, l.weights, l.handles, c.examples});
+}
+
+std::unique_ptr<Deformer> bound(const Method& m, const Level& l) {
+  auto deformer = created(m);
   const WarningSink previous = setWarningSink([](const std::string&) {});
-  deformer->bind({c.mesh, c.skeleton, l.weights, l.handles, c.examples});
+  bind(*deformer, l);
   setWarningSink(previous);
   return deformer;
 }
@@ -211,15 +222,20 @@ void BM_Bind(benchmark::State& state, const Method& method, int subdivisions) {
   const Level* l = usable(state, subdivisions);
   if (!l) return;
   double bytes = 0;
+  const WarningSink previous = setWarningSink([](const std::string&) {});
   for (auto _ : state) {
+    state.PauseTiming();  // creating the plugin object and mallinfo2 (a heap walk) are not the bind
+    auto deformer = created(method);
     const std::size_t before = heapInUse();
-    auto deformer = bound(method, *l);
-    bytes = static_cast<double>(heapInUse()) - static_cast<double>(before);
+    state.ResumeTiming();
+    bind(*deformer, *l);
     benchmark::DoNotOptimize(deformer.get());
     state.PauseTiming();
+    bytes = static_cast<double>(heapInUse()) - static_cast<double>(before);
     deformer.reset();
     state.ResumeTiming();
   }
+  setWarningSink(previous);
   state.counters["V"] = static_cast<double>(l->character.mesh.vertexCount());
   state.counters["mem B/v"] = bytes / static_cast<double>(l->character.mesh.vertexCount());
 }
@@ -330,13 +346,16 @@ const bool registered = [] {
       auto* b = benchmark::RegisterBenchmark(("BM_Frame/" + m.label + "/" + V).c_str(), BM_Frame, m, s);
       b->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
       if (hardwareThreads() > 1) b->Arg(hardwareThreads());
-      benchmark::RegisterBenchmark(("BM_Bind/" + m.label + "/" + V).c_str(), BM_Bind, m, s)
-          ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+      auto* bind = benchmark::RegisterBenchmark(("BM_Bind/" + m.label + "/" + V).c_str(), BM_Bind, m, s);
+      bind->Unit(benchmark::kMillisecond)->UseRealTime();
+      if (s >= 2) bind->Iterations(1);
     }
-    benchmark::RegisterBenchmark(("BM_BindReference/lbs_matrix/" + V).c_str(), BM_BindReference_LbsMatrix, s)
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-    benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor, s)
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+    for (auto* reference :
+         {benchmark::RegisterBenchmark(("BM_BindReference/lbs_matrix/" + V).c_str(), BM_BindReference_LbsMatrix, s),
+          benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor, s)}) {
+      reference->Unit(benchmark::kMillisecond)->UseRealTime();
+      if (s >= 2) reference->Iterations(1);
+    }
     benchmark::RegisterBenchmark(("BM_Harmonic/" + V).c_str(), BM_Harmonic, s)
         ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
     benchmark::RegisterBenchmark(("BM_ReadObj/" + V).c_str(), BM_ReadObj, s)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
@@ -353,6 +372,13 @@ const bool registered = [] {
                                  +[](const std::filesystem::path& p, const Level& l) { io::writeDmatBinary(p, l.weights); })
         ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
   }
+  // The binds on the hand, against libigl's precompute.
+  benchmark::RegisterBenchmark("BM_Bind/lbs/hand", BM_Bind, methods()[0], -1)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("BM_Bind/perface/hand", BM_Bind, methods()[2], -1)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("BM_BindReference/lbs_matrix/hand", BM_BindReference_LbsMatrix, -1)
+      ->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("BM_BindReference/grad+factor/hand", BM_BindReference_GradFactor, -1)
+      ->Unit(benchmark::kMillisecond)->UseRealTime();
   return true;
 }();
 

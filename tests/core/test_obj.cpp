@@ -2,6 +2,7 @@
 // every validation error.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
@@ -308,4 +309,64 @@ TEST(Obj, WritesPolylinesAsLStatements) {
   const std::string text = skinning::test::readFile(p);
   EXPECT_NE(text.find("l 1 2\nl 2 3\n"), std::string::npos) << text;
   EXPECT_EQ(io::readObj(p).mesh.V, V);  // `l` lines are ignored on reading
+}
+
+// Files over 8 MB are parsed in pieces in parallel: the result, the line numbers
+// of errors and relative indices must be those of a serial read, whatever
+// line endings the pieces start and end with.
+TEST(Obj, LargeFilesReadInParallelPiecesExactlyLikeSmallOnes) {
+  TempDir dir;
+  const int rows = 700, cols = 700;  // 490k vertices, ~14 MB of text
+  std::string text = "\xEF\xBB\xBF# grid\r\n";
+  const char* endings[] = {"\n", "\r\n", "\r"};
+  int line = 1;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      text += "v " + std::to_string(c * 0.1) + " " + std::to_string(r * 0.3 + 1e-7) + " 0" + endings[(r + c) % 3];
+      ++line;
+    }
+  Eigen::Index faces = 0;
+  for (int r = 0; r + 1 < rows; ++r)
+    for (int c = 0; c + 1 < cols; ++c) {
+      const int a = r * cols + c + 1;
+      // absolute, then relative indices (-1 is the last vertex: the last row's end)
+      text += "f " + std::to_string(a) + " " + std::to_string(a + 1) + " " + std::to_string(a + cols + 1) + "\n";
+      const long long total = static_cast<long long>(rows) * cols;
+      text += "f " + std::to_string(a - total - 1) + " " + std::to_string(a + cols + 1 - total - 1) + " " +
+              std::to_string(a + cols - total - 1) + endings[c % 3];
+      faces += 2;
+    }
+  ASSERT_GT(text.size(), 12u << 20);
+  {
+    std::ofstream out(dir.path() / "big.obj", std::ios::binary);
+    out << text;
+  }
+  const io::ObjReadResult r = io::readObj(dir.path() / "big.obj");
+  ASSERT_EQ(r.mesh.vertexCount(), rows * cols);
+  ASSERT_EQ(r.mesh.faceCount(), faces);
+  EXPECT_TRUE(r.rejectedFaces.empty());
+  for (int k : {0, cols + 3, rows * cols - 1}) {
+    EXPECT_EQ(r.mesh.V(k, 0), std::stod(std::to_string((k % cols) * 0.1)));
+    EXPECT_EQ(r.mesh.V(k, 1), std::stod(std::to_string((k / cols) * 0.3 + 1e-7)));
+  }
+  EXPECT_EQ(r.mesh.F.row(1), Eigen::RowVector3i(0, cols + 1, cols));
+  EXPECT_EQ(r.mesh.F.row(faces - 1), Eigen::RowVector3i(rows * cols - cols - 2, rows * cols - 1, rows * cols - 2));
+
+  // An error deep in the file (a later piece) names its line as a serial read would.
+  const std::size_t at = text.size() - 1000;
+  const std::size_t lineStart = text.rfind('\n', at) + 1;
+  const int errorLine = 1 + static_cast<int>(std::count(text.begin(), text.begin() + lineStart, '\n')) +
+                        static_cast<int>(std::count(text.begin(), text.begin() + lineStart, '\r')) -
+                        static_cast<int>([&] {
+                          std::size_t crlf = 0;
+                          for (std::size_t i = 0; i + 1 < lineStart; ++i) crlf += text[i] == '\r' && text[i + 1] == '\n';
+                          return crlf;
+                        }());
+  std::string broken = text;
+  broken.insert(lineStart, "f 1 2 x\n");
+  {
+    std::ofstream out(dir.path() / "broken.obj", std::ios::binary);
+    out << broken;
+  }
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.path() / "broken.obj"); }, "broken.obj", errorLine, "'x'"));
 }

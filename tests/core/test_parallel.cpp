@@ -187,7 +187,7 @@ TEST(Parallel, PerFrameKernelsAreBitIdenticalForOneAndSeveralThreads) {
 }
 
 // Above 150,000 unknowns SparseCholesky factors supernodally and solves with
-// its own multi-column kernel: checked against the matrix, for 1 to 5 columns.
+// its own multi-column kernel: checked against the matrix, for 1 to 9 columns.
 TEST(SparseCholesky, LargeSystemsUseTheSupernodalPathAndSolveEveryColumnCount) {
   const int side = 400;  // 160,000 unknowns: a 2D grid Laplacian plus a small shift
   std::vector<Eigen::Triplet<double>> t;
@@ -208,7 +208,7 @@ TEST(SparseCholesky, LargeSystemsUseTheSupernodalPathAndSolveEveryColumnCount) {
   SparseCholesky solver;
   solver.factor(A, "grid");
   EXPECT_GT(solver.factorNonZeros(), A.nonZeros() / 2);
-  for (int columns = 1; columns <= 5; ++columns) {
+  for (int columns = 1; columns <= 9; ++columns) {
     const Eigen::MatrixXd X = Eigen::MatrixXd::Random(A.rows(), columns);
     const Eigen::MatrixXd B = A * X;
     EXPECT_LT((solver.solve(B) - X).cwiseAbs().maxCoeff(), 1e-8) << columns << " columns";

@@ -216,6 +216,23 @@ def test_handles_roundtrip_and_types(hand, hand_weights):
 # ---- deformation --------------------------------------------------------------
 
 
+def test_thread_count_changes_nothing_but_speed(hand_lbs):
+    default = skinning.threads()
+    assert default >= 1
+    try:
+        skinning.set_threads(1)
+        assert skinning.threads() == 1
+        one = hand_lbs.deform(0.5)
+        skinning.set_threads(2)
+        two = hand_lbs.deform(0.5)
+        assert one.tobytes() == two.tobytes()  # bit-identical
+        with pytest.raises(skinning.Error):
+            skinning.set_threads(-1)
+    finally:
+        skinning.set_threads(0)
+    assert skinning.threads() == default
+
+
 @pytest.mark.parametrize("deformer", ["lbs", "dqs"])
 def test_agrees_with_the_cli(tmp_path, hand, hand_weights, deformer):
     cli = os.environ.get("SKINNING_CLI") or shutil.which("skinning")

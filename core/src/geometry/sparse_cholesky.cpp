@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <vector>
 #include <new>
 
@@ -27,7 +28,7 @@ struct Exposed : Base {
 using Simplicial = Exposed<Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>>>;
 using Supernodal = Exposed<Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>>>;
 
-// X = A^-1 B for C columns at once (C <= 4), over a simplicial CHOLMOD factor
+// X = A^-1 B for C columns at once (C <= 8: one 64-byte line per row), over a simplicial CHOLMOD factor
 // of P A P^T: L D L^T (is_ll false; D on L's diagonal) or L L^T. Column j of L
 // holds Lx[Lp[j] .. Lp[j] + Lnz[j]), the diagonal first. The right-hand sides
 // are interleaved (C values per row), so one pass over L serves all of them:
@@ -99,6 +100,8 @@ struct SparseCholesky::Impl {
   Eigen::Index n = 0;
   double lnz = 0;
   bool factored = false;
+  std::mutex workspaceMutex;
+  std::vector<std::vector<double>> workspace;  // per column group of a solve
 };
 
 SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
@@ -156,7 +159,7 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
   const bool positive = std::isfinite(impl_->super ? impl_->supernodal.logDeterminant()
                                                    : impl_->simplicial.logDeterminant());  // NaN/-inf for a pivot <= 0
   if (positive && impl_->super) {
-    // To simplicial LL^T, packed, for solveColumns (one pass over L per 4 columns).
+    // To simplicial LL^T, packed, for solveColumns (one pass over L per 8 columns).
     if (!cholmod_change_factor(CHOLMOD_REAL, 1, 0, 1, 1, impl_->factor(), &impl_->common()))
       throw Error(what + ": out of memory while converting the factor of the " + size);
   }
@@ -188,19 +191,27 @@ void SparseCholesky::solveInPlace(Eigen::MatrixXd& BX) const {
   if (impl_->n == 0) return;
 #ifdef SKINNING_HAVE_CHOLMOD
   try {
-    // Groups of up to 4 columns; the groups in parallel (each is serial inside,
+    // Groups of up to 8 columns; the groups in parallel (each is serial inside,
     // so the result is the same for any thread count).
     const cholmod_factor& L = *impl_->factor();
-    const Eigen::Index groups = (BX.cols() + 3) / 4;
+    const Eigen::Index groups = (BX.cols() + 7) / 8;
+    // Work arrays kept between solves (a frame's solve should not pay for fresh
+    // pages): one per group; the lock makes concurrent solves on one object wait.
+    std::lock_guard<std::mutex> lock(impl_->workspaceMutex);
+    if (impl_->workspace.size() < static_cast<std::size_t>(groups)) impl_->workspace.resize(groups);
     parallelFor(groups, 1, [&](std::int64_t g0, std::int64_t g1) {
-      std::vector<double> y;
       for (std::int64_t g = g0; g < g1; ++g) {
-        const Eigen::Index first = 4 * g;
-        switch (std::min<Eigen::Index>(4, BX.cols() - first)) {
+        std::vector<double>& y = impl_->workspace[static_cast<std::size_t>(g)];
+        const Eigen::Index first = 8 * g;
+        switch (std::min<Eigen::Index>(8, BX.cols() - first)) {
           case 1: solveColumns<1>(L, BX, first, y); break;
           case 2: solveColumns<2>(L, BX, first, y); break;
           case 3: solveColumns<3>(L, BX, first, y); break;
-          default: solveColumns<4>(L, BX, first, y); break;
+          case 4: solveColumns<4>(L, BX, first, y); break;
+          case 5: solveColumns<5>(L, BX, first, y); break;
+          case 6: solveColumns<6>(L, BX, first, y); break;
+          case 7: solveColumns<7>(L, BX, first, y); break;
+          default: solveColumns<8>(L, BX, first, y); break;
         }
       }
     });

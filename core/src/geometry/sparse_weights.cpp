@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <numeric>
 #include <string>
 
@@ -22,48 +23,106 @@ SparseWeights SparseWeights::fromDense(const Eigen::MatrixXd& W, const SparseWei
                 std::to_string(K - 1));
   if (options.maxInfluences < 0) throw Error("sparse weights: maxInfluences must be >= 0");
 
+  // Rows in chunks, in parallel, each chunk into its own arrays; then joined in
+  // order (the same result for any thread count; the first failing row, in row
+  // order, is the error reported).
+  struct Part {
+    std::vector<int> count{}, bone{};
+    std::vector<double> weight{};
+    SparseWeightReport report{};
+    std::exception_ptr error{};
+  };
+  const std::int64_t grain = 2048;
+  std::vector<Part> parts(static_cast<std::size_t>(chunkCount(n, grain)));
+  parallelChunks(n, grain, [&](std::int64_t c, std::int64_t b, std::int64_t e) {
+    Part& part = parts[static_cast<std::size_t>(c)];
+    SparseWeightReport& r = part.report;
+    part.count.reserve(static_cast<std::size_t>(e - b));
+    std::vector<int> order(static_cast<std::size_t>(K));
+    // W is column-major: rows are copied into a buffer a block at a time,
+    // reading each column contiguously, instead of K strided loads per row.
+    constexpr Eigen::Index kBlock = 64;
+    std::vector<double> block(static_cast<std::size_t>(kBlock * K));
+    try {
+      for (Eigen::Index i = b; i < e; ++i) {
+        if ((i - b) % kBlock == 0) {
+          const Eigen::Index rows = std::min<Eigen::Index>(kBlock, e - i);
+          for (int k = 0; k < K; ++k) {
+            const double* column = W.data() + static_cast<std::ptrdiff_t>(k) * n + i;
+            for (Eigen::Index r = 0; r < rows; ++r) block[r * K + k] = column[r];
+          }
+        }
+        const double* row = block.data() + ((i - b) % kBlock) * K;
+        double rowSum = 0;
+        int count = 0;
+        for (int k = 0; k < K; ++k) {
+          rowSum += row[k];
+          if (std::abs(row[k]) > options.threshold) order[count++] = k;
+        }
+        if (count == 0) {
+          if (options.fallbackBone < 0)
+            throw Error("sparse weights: vertex " + std::to_string(i) + " has no bone influence");
+          ++r.zeroWeightVertices;
+          part.bone.push_back(options.fallbackBone);
+          part.weight.push_back(1.0);
+          part.count.push_back(1);
+          continue;
+        }
+        r.maxRowSumError = std::max(r.maxRowSumError, std::abs(rowSum - 1.0));
+        // Largest first, stable (equal weights keep the bone order): an insertion
+        // sort, as rows hold a handful of influences (and std::stable_sort would
+        // allocate a buffer per row).
+        for (int a = 1; a < count; ++a) {
+          const int k = order[a];
+          int b = a;
+          for (; b > 0 && row[order[b - 1]] < row[k]; --b) order[b] = order[b - 1];
+          order[b] = k;
+        }
+        int kept = count;
+        if (options.maxInfluences > 0 && count > options.maxInfluences) {
+          kept = options.maxInfluences;
+          ++r.truncatedVertices;
+        }
+        double keptSum = 0.0;
+        for (int j = 0; j < kept; ++j) keptSum += row[order[j]];
+        r.maxDroppedWeight = std::max(r.maxDroppedWeight, std::abs(rowSum - keptSum));
+        const double targetSum = options.normalizeRows ? 1.0 : rowSum;
+        if (options.normalizeRows && std::abs(rowSum - 1.0) > 1e-9) ++r.renormalizedVertices;
+        if (!(keptSum > 1e-12) && (options.normalizeRows || kept < count))
+          throw Error("sparse weights: the influences of vertex " + std::to_string(i) + " sum to " +
+                      std::to_string(keptSum) + "; they cannot be normalized");
+        const double scale = kept < count || options.normalizeRows ? targetSum / keptSum : 1.0;
+        for (int j = 0; j < kept; ++j) {
+          part.bone.push_back(order[j]);
+          part.weight.push_back(row[order[j]] * scale);
+        }
+        part.count.push_back(kept);
+      }
+    } catch (...) {
+      part.error = std::current_exception();
+    }
+  });
   SparseWeightReport r;
   SparseWeights s;
   s.boneCount_ = K;
   s.start_.assign(1, 0);
   s.start_.reserve(static_cast<std::size_t>(n) + 1);
-  std::vector<int> order(static_cast<std::size_t>(K));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double rowSum = W.row(i).sum();
-    int count = 0;
-    for (int k = 0; k < K; ++k)
-      if (std::abs(W(i, k)) > options.threshold) order[count++] = k;
-    if (count == 0) {
-      if (options.fallbackBone < 0)
-        throw Error("sparse weights: vertex " + std::to_string(i) + " has no bone influence");
-      ++r.zeroWeightVertices;
-      s.bone_.push_back(options.fallbackBone);
-      s.weight_.push_back(1.0);
-      s.start_.push_back(static_cast<int>(s.bone_.size()));
-      continue;
-    }
-    r.maxRowSumError = std::max(r.maxRowSumError, std::abs(rowSum - 1.0));
-    // Largest first (stable, so equal weights keep the bone order).
-    std::stable_sort(order.begin(), order.begin() + count, [&](int a, int b) { return W(i, a) > W(i, b); });
-    int kept = count;
-    if (options.maxInfluences > 0 && count > options.maxInfluences) {
-      kept = options.maxInfluences;
-      ++r.truncatedVertices;
-    }
-    double keptSum = 0.0;
-    for (int j = 0; j < kept; ++j) keptSum += W(i, order[j]);
-    r.maxDroppedWeight = std::max(r.maxDroppedWeight, std::abs(rowSum - keptSum));
-    const double targetSum = options.normalizeRows ? 1.0 : rowSum;
-    if (options.normalizeRows && std::abs(rowSum - 1.0) > 1e-9) ++r.renormalizedVertices;
-    if (!(keptSum > 1e-12) && (options.normalizeRows || kept < count))
-      throw Error("sparse weights: the influences of vertex " + std::to_string(i) + " sum to " +
-                  std::to_string(keptSum) + "; they cannot be normalized");
-    const double scale = kept < count || options.normalizeRows ? targetSum / keptSum : 1.0;
-    for (int j = 0; j < kept; ++j) {
-      s.bone_.push_back(order[j]);
-      s.weight_.push_back(W(i, order[j]) * scale);
-    }
-    s.start_.push_back(static_cast<int>(s.bone_.size()));
+  std::size_t total = 0;
+  for (const Part& part : parts) {
+    if (part.error) std::rethrow_exception(part.error);
+    total += part.bone.size();
+  }
+  s.bone_.reserve(total);
+  s.weight_.reserve(total);
+  for (const Part& part : parts) {
+    for (int c : part.count) s.start_.push_back(s.start_.back() + c);
+    s.bone_.insert(s.bone_.end(), part.bone.begin(), part.bone.end());
+    s.weight_.insert(s.weight_.end(), part.weight.begin(), part.weight.end());
+    r.zeroWeightVertices += part.report.zeroWeightVertices;
+    r.truncatedVertices += part.report.truncatedVertices;
+    r.renormalizedVertices += part.report.renormalizedVertices;
+    r.maxDroppedWeight = std::max(r.maxDroppedWeight, part.report.maxDroppedWeight);
+    r.maxRowSumError = std::max(r.maxRowSumError, part.report.maxRowSumError);
   }
   r.averageInfluences = n > 0 ? static_cast<double>(s.bone_.size()) / static_cast<double>(n) : 0.0;
   if (report) *report = r;

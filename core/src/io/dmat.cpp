@@ -10,6 +10,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <string_view>
 #include <system_error>
 #include <vector>
@@ -17,6 +18,7 @@
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
+#include "text_output.h"
 #include "skinning/io/text_reader.h"
 
 namespace skinning::io {
@@ -217,11 +219,18 @@ Eigen::MatrixXd parseDmat(TextReader& reader, bool integers) {
                                            static_cast<Eigen::Index>(cols));
 }
 
+// One value per line, column-major; doubles in their shortest exact form.
 template <typename Matrix>
 void writeMatrix(std::ostream& out, const Matrix& M) {
-  out << M.cols() << ' ' << M.rows() << '\n' << std::setprecision(17);
-  for (Eigen::Index c = 0; c < M.cols(); ++c)
-    for (Eigen::Index r = 0; r < M.rows(); ++r) out << M(r, c) << '\n';
+  out << M.cols() << ' ' << M.rows() << '\n';
+  detail::writeItems(out, M.size(), [&](std::string& t, std::int64_t k) {
+    using Value = typename Matrix::Scalar;
+    if constexpr (std::is_floating_point_v<Value>)
+      detail::appendNumber(t, static_cast<double>(M.data()[k]));  // column-major storage
+    else
+      detail::appendNumber(t, static_cast<long long>(M.data()[k]));
+    t += '\n';
+  });
 }
 
 void writeBinaryMatrix(std::ostream& out, const Eigen::MatrixXd& M) {

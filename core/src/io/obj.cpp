@@ -5,12 +5,15 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstring>
+#include <exception>
 #include <cstdio>
 #include <string>
 
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
+#include "text_output.h"
 #include "skinning/parallel.h"
 
 namespace skinning::io {
@@ -111,35 +114,124 @@ bool isOrientedManifold(Eigen::Index vertexCount, const std::vector<Eigen::Vecto
   return bad == 0;
 }
 
-}  // namespace
-
-ObjReadResult readObj(const std::filesystem::path& path) {
-  TextReader reader(path);
+// The statements of one piece of an OBJ file: coordinates (3 per `v`) and face
+// corners, flat (the corners of statement s are corners[begin[s] .. begin[s+1]),
+// begin[0] = 0), with each face's line.
+struct Statements {
   std::vector<double> coordinates;
-  // Face statements, flat: the corners of statement s are corners[begin[s] .. begin[s + 1]).
   std::vector<int> corners, begin{0}, lines;
+};
+
+// Parses `reader`'s lines; `vertexOffset`: the `v` statements before this piece
+// (for the range check and relative indices).
+void parseStatements(TextReader& reader, long long vertexOffset, Statements& out) {
   // Upper bounds ("v 0 0 0" and "f 1 2 3" take 8 bytes at the least): reserved
   // address space costs nothing until it is written, and no array is copied.
-  const std::size_t statements = reader.size() / 8 + 1;
-  coordinates.reserve(3 * statements);
-  corners.reserve(3 * statements);
-  begin.reserve(statements + 1);
-  lines.reserve(statements);
+  const std::size_t statements = reader.remaining().size() / 8 + 1;
+  out.coordinates.reserve(3 * statements);
+  out.corners.reserve(3 * statements);
+  out.begin.reserve(statements + 1);
+  out.lines.reserve(statements);
   while (reader.nextLine()) {
     const auto& t = reader.tokens();
     if (t.empty() || t[0][0] == '#') continue;
     if (t[0] == "v") {
       if (t.size() < 4) reader.fail("vertex needs 3 coordinates, found " + std::to_string(t.size() - 1));
-      for (int c = 1; c <= 3; ++c) coordinates.push_back(reader.toDouble(t[c]));
+      for (int c = 1; c <= 3; ++c) out.coordinates.push_back(reader.toDouble(t[c]));
     } else if (t[0] == "f") {
       if (t.size() < 4) reader.fail("face needs at least 3 vertices, found " + std::to_string(t.size() - 1));
-      const long long defined = static_cast<long long>(coordinates.size() / 3);
-      for (std::size_t i = 1; i < t.size(); ++i) corners.push_back(parseFaceIndex(reader, t[i], defined));
-      begin.push_back(static_cast<int>(corners.size()));
-      lines.push_back(reader.lineNumber());
+      const long long defined = vertexOffset + static_cast<long long>(out.coordinates.size() / 3);
+      for (std::size_t i = 1; i < t.size(); ++i) out.corners.push_back(parseFaceIndex(reader, t[i], defined));
+      out.begin.push_back(static_cast<int>(out.corners.size()));
+      out.lines.push_back(reader.lineNumber());
     }
     // vt, vn, o, g, s, usemtl, mtllib, l, ... carry nothing we use.
   }
+}
+
+// Line breaks and `v` statements in `text` (which starts at a line start), by
+// TextReader's rules: LF, CRLF or a lone CR end a line; a `v` statement's first
+// token is exactly "v".
+void countLines(std::string_view text, int& lines, long long& vertices) {
+  lines = 0;
+  vertices = 0;
+  const char* t = text.data();
+  const std::size_t n = text.size();
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; };
+  for (std::size_t i = 0; i < n;) {
+    ++lines;  // a line starts at i (as TextReader::nextLine counts them)
+    std::size_t j = i;
+    while (j < n && space(t[j])) ++j;
+    if (j < n && t[j] == 'v' && (j + 1 == n || space(t[j + 1]) || t[j + 1] == '\r' || t[j + 1] == '\n')) ++vertices;
+    while (j < n && t[j] != '\n' && t[j] != '\r') ++j;
+    i = j + (j + 1 < n && t[j] == '\r' && t[j + 1] == '\n' ? 2 : 1);
+  }
+}
+
+}  // namespace
+
+ObjReadResult readObj(const std::filesystem::path& path) {
+  TextReader reader(path);
+  const std::string_view text = reader.remaining();
+  // Large files are parsed in pieces in parallel, cut after a '\n' (so never
+  // inside a CRLF); each piece learns its first line number and the vertices
+  // defined before it from a counting pass, so messages and relative indices
+  // are exactly those of a serial read, and the first error in the file wins.
+  constexpr std::size_t kPiece = 8u << 20;
+  std::vector<std::size_t> cuts{0};
+  for (std::size_t at = kPiece; at < text.size(); at += kPiece) {
+    const std::size_t nl = text.find('\n', std::max(at, cuts.back()));
+    if (nl == std::string_view::npos) break;
+    if (nl + 1 < text.size()) cuts.push_back(nl + 1);
+    at = nl + 1;
+  }
+  cuts.push_back(text.size());
+  const std::int64_t pieces = static_cast<std::int64_t>(cuts.size()) - 1;
+  std::vector<Statements> parsed(static_cast<std::size_t>(pieces));
+  if (pieces <= 1) {
+    parseStatements(reader, 0, parsed[0]);
+  } else {
+    std::vector<int> lineCount(static_cast<std::size_t>(pieces));
+    std::vector<long long> vertexCount(static_cast<std::size_t>(pieces));
+    parallelFor(pieces, 1, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t k = b; k < e; ++k) countLines(text.substr(cuts[k], cuts[k + 1] - cuts[k]), lineCount[k], vertexCount[k]);
+    });
+    std::vector<std::exception_ptr> errors(static_cast<std::size_t>(pieces));
+    parallelFor(pieces, 1, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t k = b; k < e; ++k) {
+        int firstLine = 0;
+        long long vertexOffset = 0;
+        for (std::int64_t j = 0; j < k; ++j) {
+          firstLine += lineCount[j];
+          vertexOffset += vertexCount[j];
+        }
+        try {
+          TextReader piece(reader.name(), text.substr(cuts[k], cuts[k + 1] - cuts[k]), firstLine);
+          parseStatements(piece, vertexOffset, parsed[k]);
+          if (static_cast<long long>(parsed[k].coordinates.size() / 3) != vertexCount[k])
+            throw Error(reader.name() + ": internal error: vertex count of a piece disagrees with its parse");
+        } catch (...) {
+          errors[k] = std::current_exception();
+        }
+      }
+    });
+    for (const auto& error : errors)
+      if (error) std::rethrow_exception(error);
+  }
+  // The pieces, concatenated in file order.
+  Statements all = std::move(parsed[0]);
+  for (std::size_t k = 1; k < parsed.size(); ++k) {
+    const Statements& p = parsed[k];
+    all.coordinates.insert(all.coordinates.end(), p.coordinates.begin(), p.coordinates.end());
+    const int base = static_cast<int>(all.corners.size());
+    all.corners.insert(all.corners.end(), p.corners.begin(), p.corners.end());
+    for (std::size_t s = 1; s < p.begin.size(); ++s) all.begin.push_back(base + p.begin[s]);
+    all.lines.insert(all.lines.end(), p.lines.begin(), p.lines.end());
+  }
+  const std::vector<double>& coordinates = all.coordinates;
+  const std::vector<int>& corners = all.corners;
+  const std::vector<int>& begin = all.begin;
+  const std::vector<int>& lines = all.lines;
 
   ObjReadResult result;
   const Eigen::Index n = static_cast<Eigen::Index>(coordinates.size() / 3);
@@ -200,48 +292,9 @@ ObjReadResult readObj(const std::filesystem::path& path) {
   return result;
 }
 
-namespace {
-
-// Appends x in the shortest form that reads back to the same double
-// (std::to_chars; locale-independent, no iostream per value).
-inline void appendNumber(std::string& text, double x) {
-  char buffer[32];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
-  text.append(buffer, result.ptr);
-}
-
-inline void appendNumber(std::string& text, long long x) {
-  char buffer[24];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
-  text.append(buffer, result.ptr);
-}
-
-// The text of rows [begin, end) of one kind of statement, formatted in parallel
-// chunks and written in order, so the file is the same for any thread count.
-template <class Format>
-void writeStatements(std::ostream& out, Eigen::Index count, const Format& format) {
-  constexpr std::int64_t kChunk = 1 << 15;
-  const std::int64_t chunks = chunkCount(count, kChunk);
-  // Two chunks of text at a time per thread at most: 64 chunks in flight.
-  for (std::int64_t c0 = 0; c0 < chunks; c0 += 64) {
-    const std::int64_t c1 = std::min(chunks, c0 + 64);
-    std::vector<std::string> text(static_cast<std::size_t>(c1 - c0));
-    parallelFor(c1 - c0, 1, [&](std::int64_t b, std::int64_t e) {
-      for (std::int64_t c = b; c < e; ++c) {
-        std::string& t = text[static_cast<std::size_t>(c)];
-        const std::int64_t first = (c0 + c) * kChunk, last = std::min<std::int64_t>(count, first + kChunk);
-        t.reserve(static_cast<std::size_t>(last - first) * 64);
-        for (std::int64_t i = first; i < last; ++i) format(t, static_cast<Eigen::Index>(i));
-      }
-    });
-    for (const std::string& t : text) out.write(t.data(), static_cast<std::streamsize>(t.size()));
-  }
-}
-
-}  // namespace
-
 void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXi& edges) {
-  writeStatements(out, V.rows(), [&](std::string& t, Eigen::Index i) {
+  using detail::appendNumber;
+  detail::writeItems(out, V.rows(), [&](std::string& t, std::int64_t i) {
     t += "v ";
     appendNumber(t, V(i, 0));
     t += ' ';
@@ -250,7 +303,7 @@ void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi
     appendNumber(t, V(i, 2));
     t += '\n';
   });
-  writeStatements(out, F.rows(), [&](std::string& t, Eigen::Index f) {
+  detail::writeItems(out, F.rows(), [&](std::string& t, std::int64_t f) {
     t += "f ";
     appendNumber(t, static_cast<long long>(F(f, 0)) + 1);
     t += ' ';
@@ -259,7 +312,7 @@ void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi
     appendNumber(t, static_cast<long long>(F(f, 2)) + 1);
     t += '\n';
   });
-  writeStatements(out, edges.rows(), [&](std::string& t, Eigen::Index e) {
+  detail::writeItems(out, edges.rows(), [&](std::string& t, std::int64_t e) {
     t += "l ";
     appendNumber(t, static_cast<long long>(edges(e, 0)) + 1);
     t += ' ';

@@ -50,6 +50,9 @@ TextReader::TextReader(std::string name, std::string content) : name_(std::move(
   checkEncoding();
 }
 
+TextReader::TextReader(std::string name, std::string_view part, int firstLine)
+    : name_(std::move(name)), text_(part), line_(firstLine) {}
+
 void TextReader::checkEncoding() {
   const std::string_view text = text_;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;

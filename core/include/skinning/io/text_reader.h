@@ -26,10 +26,16 @@ class TextReader {
   // Parses text that did not come from disk; `name` is used in messages. Throws
   // FileError(name, 0, ...) for UTF-16 content.
   TextReader(std::string name, std::string content);
+  // A part of another reader's text, for readers that parse a file in parallel
+  // pieces: `part` must start at a line start and stay valid while this reader
+  // is used; its first line is reported as line `firstLine` + 1.
+  TextReader(std::string name, std::string_view part, int firstLine);
   TextReader(const TextReader&) = delete;
   TextReader& operator=(const TextReader&) = delete;
-  // Bytes of text (an upper bound for readers reserving their arrays).
-  std::size_t size() const { return text_.size(); }
+
+  // The text not consumed yet (all of it, after a byte-order mark, before the
+  // first nextLine()).
+  std::string_view remaining() const { return text_.substr(pos_); }
 
   // Advances to the next line; false at end of file. Tokens of the line are in tokens().
   bool nextLine();
