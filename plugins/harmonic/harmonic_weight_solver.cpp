@@ -68,9 +68,11 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   // A bone without handle vertices has a zero right-hand side, so a zero
   // solution: solve only the others' columns.
   std::vector<int> solved;
-  for (int k = 0; k < K; ++k)
-    if (X.col(k).cwiseAbs().maxCoeff() > 0 || X.rows() == 0) solved.push_back(k);
-  if (static_cast<int>(solved.size()) == K) {
+  for (int k = 0; k < K && X.rows() > 0; ++k)
+    if (X.col(k).cwiseAbs().maxCoeff() > 0) solved.push_back(k);
+  if (X.rows() == 0) {
+    // every vertex is a handle vertex: nothing to solve
+  } else if (static_cast<int>(solved.size()) == K) {
     cholesky.solveInPlace(X);
   } else {
     Eigen::MatrixXd Y(X.rows(), static_cast<Eigen::Index>(solved.size()));

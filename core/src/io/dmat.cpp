@@ -18,6 +18,7 @@
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
+#include "mapped_file.h"
 #include "text_output.h"
 #include "skinning/io/text_reader.h"
 
@@ -40,19 +41,6 @@ constexpr std::size_t kMaxHeaderLine = 256;
 // The whole file as bytes. Input: the path. Output: its content. Throws
 // FileError(path, 0, ...) as TextReader does: a directory, a file that cannot be
 // opened or read.
-std::string loadFile(const std::filesystem::path& path) {
-  const std::string name = path.string();
-  // An ifstream opens a directory without complaint and reads nothing from it.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw FileError(name, 0, "is a directory, expected a file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw FileError(name, 0, "cannot open file");
-  std::ostringstream buffer;
-  if (in.peek() != std::ifstream::traits_type::eof()) buffer << in.rdbuf();
-  if (in.bad()) throw FileError(name, 0, "read error");
-  return std::move(buffer).str();
-}
-
 bool isFieldSpace(char c) { return c == ' ' || c == '\t' || c == '\v' || c == '\f'; }
 
 // The whitespace-separated fields of one line (no line breaks in `line`), split
@@ -80,7 +68,7 @@ struct BinaryMarker {
 // byte-order mark, lines ended by LF, CRLF or CR) and tells whether it is the
 // binary marker: two integer fields, both 0. Input: the file content. Output: the
 // marker, or nothing for a text file (whose errors the text parser reports).
-std::optional<BinaryMarker> findBinaryMarker(const std::string& content) {
+std::optional<BinaryMarker> findBinaryMarker(std::string_view content) {
   std::size_t pos = content.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
   int line = 1;
   for (; pos < content.size(); ++pos) {
@@ -111,7 +99,7 @@ std::string headerShape(long long cols, long long rows) {
 // the raw bytes (never split into lines). Input: the file's name (for messages),
 // content and marker; with `integers`, every value must be an integer of int's
 // range. Output: the matrix. Throws FileError as readDmat documents.
-Eigen::MatrixXd parseBinaryDmat(const std::string& name, const std::string& content, const BinaryMarker& marker,
+Eigen::MatrixXd parseBinaryDmat(const std::string& name, std::string_view content, const BinaryMarker& marker,
                                 bool integers) {
   auto fail = [&](int line, const std::string& message) { throw FileError(name, line, message); };
   const std::string lineFeedOnly =
@@ -252,9 +240,10 @@ void writeBinaryMatrix(std::ostream& out, const Eigen::MatrixXd& M) {
 
 // Loads the file once and parses it as binary or text, as its first header says.
 Eigen::MatrixXd readAnyDmat(const std::filesystem::path& path, bool integers) {
-  std::string content = loadFile(path);
-  if (const auto marker = findBinaryMarker(content)) return parseBinaryDmat(path.string(), content, *marker, integers);
-  TextReader reader(path.string(), std::move(content));
+  const detail::FileBytes file = detail::readFileBytes(path, path.string(), true);
+  if (const auto marker = findBinaryMarker(file.bytes))
+    return parseBinaryDmat(path.string(), file.bytes, *marker, integers);
+  TextReader reader(path.string(), file.bytes, 0);  // the bytes stay mapped while `file` lives
   return parseDmat(reader, integers);
 }
 

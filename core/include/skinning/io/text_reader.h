@@ -26,9 +26,10 @@ class TextReader {
   // Parses text that did not come from disk; `name` is used in messages. Throws
   // FileError(name, 0, ...) for UTF-16 content.
   TextReader(std::string name, std::string content);
-  // A part of another reader's text, for readers that parse a file in parallel
-  // pieces: `part` must start at a line start and stay valid while this reader
-  // is used; its first line is reported as line `firstLine` + 1.
+  // Text owned elsewhere (it must stay valid while this reader is used): a part
+  // of a file that readers parse in parallel pieces, starting at a line start,
+  // whose first line is reported as line `firstLine` + 1; with firstLine 0 a
+  // whole text, checked like the constructors above (BOM, UTF-16).
   TextReader(std::string name, std::string_view part, int firstLine);
   TextReader(const TextReader&) = delete;
   TextReader& operator=(const TextReader&) = delete;
