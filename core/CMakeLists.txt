@@ -20,6 +20,7 @@ add_library(skinning_core SHARED
   src/io/dmat.cpp
   src/io/obj.cpp
   src/io/npy.cpp
+  src/io/mapped_file.cpp
   src/io/skeleton_io.cpp
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp

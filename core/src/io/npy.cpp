@@ -115,7 +115,8 @@ NpyArray readNpy(const std::filesystem::path& path) {
   const std::string descr = value("descr");
   const bool f8 = descr.find("'<f8'") != std::string::npos, f4 = descr.find("'<f4'") != std::string::npos;
   if (!f8 && !f4) throw FileError(name, 0, ".npy dtype is not little-endian float64 or float32");
-  if (value("fortran_order").find("False") != value("fortran_order").find_first_not_of(' '))
+  const std::string order = value("fortran_order");
+  if (order.compare(order.find_first_not_of(' '), 5, "False") != 0)
     throw FileError(name, 0, ".npy array is in Fortran order; only C order is read");
   const std::string shapeText = value("shape");
   const std::size_t open = shapeText.find('('), close = shapeText.find(')');
