@@ -14,6 +14,7 @@ add_library(skinning_core SHARED
   src/method_text.cpp
   src/metrics.cpp
   src/parallel.cpp
+  src/huge_pages.cpp
   src/io/text_reader.cpp
   src/io/output_file.cpp
   src/io/number_parsing.cpp

@@ -1,5 +1,9 @@
 #include "skinning/session.h"
 
+#if defined(__GLIBCXX__)
+#include <cxxabi.h>
+#endif
+
 #include <algorithm>
 #include <cctype>
 #include <new>
@@ -24,6 +28,12 @@ auto callPlugin(const char* kind, const std::string& name, const std::string& wh
     throw;
   } catch (const std::bad_alloc&) {
     throw Error(std::string(kind) + " '" + name + "': out of memory while " + what);
+#if defined(__GLIBCXX__)
+  } catch (const abi::__forced_unwind&) {
+    // The thread is being cancelled (pthread_exit, e.g. a Python daemon thread
+    // at interpreter exit, from a progress callback): that unwinding must go on.
+    throw;
+#endif
   } catch (...) {
     throw Error(std::string(kind) + " '" + name + "' failed while " + what + ": " + currentExceptionMessage());
   }

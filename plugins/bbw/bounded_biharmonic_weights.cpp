@@ -216,7 +216,7 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   Sparse Q, Qfc;
   splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &degenerate), split.freeIndex, split.fixedIndex, Q,
               Qfc);
-  const Eigen::MatrixXd B = Qfc * fixedValues(split, K);  // linear terms of the handles
+  const Eigen::MatrixXd B = timesFixedValues(Qfc, split, K);  // linear terms of the handles
 
   // The unconstrained minimizer: the start.
   stage(0.1, "unconstrained solve");

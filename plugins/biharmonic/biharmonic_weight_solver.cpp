@@ -54,7 +54,7 @@ Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const 
 
   stage(0.7, "solve");
   t = Clock::now();
-  Eigen::MatrixXd X = -(Qfc * fixedValues(split, K));
+  Eigen::MatrixXd X = -timesFixedValues(Qfc, split, K);
   cholesky.solveInPlace(X);
   r.solveMs = millisecondsSince(t);
   if (!X.allFinite()) throw Error(who + ": the solve produced non-finite weights");

@@ -64,7 +64,7 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   // Right-hand sides -A_fc W_c, with W_c the 0/1 indicator of each bone's handle.
   stage(0.7, "solve");
   t = Clock::now();
-  Eigen::MatrixXd X = -(blocks.Afc * fixedValues(split, K));
+  Eigen::MatrixXd X = -timesFixedValues(blocks.Afc, split, K);
   // A bone without handle vertices has a zero right-hand side, so a zero
   // solution: solve only the others' columns.
   std::vector<int> solved;

@@ -5,6 +5,8 @@
 
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
+#include "skinning/geometry/subdivision.h"
+#include "skinning/parallel.h"
 #include "skinning/synthetic.h"
 
 using namespace skinning;
@@ -129,6 +131,48 @@ TEST(CotangentLaplacianBlocks, EqualTheSlicesOfTheNegatedLaplacian) {
     if (u != v && (freeIndex(u) >= 0 || fixedIndex(u) >= 0)) expectedDiagonal += L(v, u);
   EXPECT_NEAR(Aff(5, 5), expectedDiagonal, 1e-13);
   EXPECT_GT(Aff(5, 5), 0.0);
+}
+
+// The rows are gathered in parallel chunks: A_ff must come out exactly
+// symmetric, equal an assembly from per-face triplets written here, and have
+// the same bits for any thread count.
+TEST(CotangentLaplacianBlocks, AreExactlySymmetricAndIndependentOfTheThreadCount) {
+  Mesh mesh = makeTube().character.mesh;
+  mesh = subdivideMidpoint(subdivideMidpoint(mesh).mesh).mesh;  // ~19k vertices: several chunks
+  const Eigen::Index n = mesh.vertexCount();
+  Eigen::VectorXi freeIndex = Eigen::VectorXi::Constant(n, -1), fixedIndex = Eigen::VectorXi::Constant(n, -1);
+  int free = 0, fixed = 0;
+  for (Eigen::Index v = 0; v < n; ++v) (v % 5 == 0 ? fixedIndex(v) = fixed++ : freeIndex(v) = free++);
+  auto run = [&](int threads) {
+    setThreadCount(threads);
+    LaplacianBlocks b = cotangentLaplacianBlocks(mesh.V, mesh.F, freeIndex, fixedIndex);
+    setThreadCount(0);
+    return b;
+  };
+  const LaplacianBlocks one = run(1), two = run(2);
+  const Eigen::SparseMatrix<double> transposed = one.Aff.transpose();
+  EXPECT_EQ((one.Aff - transposed).norm(), 0.0);
+  EXPECT_EQ((one.Aff - two.Aff).norm(), 0.0);
+  EXPECT_EQ((one.Afc - two.Afc).norm(), 0.0);
+  // Reference: half-cotangent edge weights from each face, summed by Eigen.
+  std::vector<Eigen::Triplet<double>> ff, fc;
+  for (Eigen::Index f = 0; f < mesh.faceCount(); ++f)
+    for (int c = 0; c < 3; ++c) {
+      const int i = mesh.F(f, (c + 1) % 3), j = mesh.F(f, (c + 2) % 3);
+      const Eigen::Vector3d a = mesh.V.row(i) - mesh.V.row(mesh.F(f, c)), b = mesh.V.row(j) - mesh.V.row(mesh.F(f, c));
+      const double w = 0.5 * a.dot(b) / a.cross(b).norm();
+      for (const auto& [p, q] : {std::pair{i, j}, std::pair{j, i}}) {
+        if (freeIndex(p) < 0) continue;
+        if (freeIndex(q) >= 0) ff.emplace_back(freeIndex(p), freeIndex(q), -w);
+        if (fixedIndex(q) >= 0) fc.emplace_back(freeIndex(p), fixedIndex(q), -w);
+        ff.emplace_back(freeIndex(p), freeIndex(p), w);
+      }
+    }
+  Eigen::SparseMatrix<double> Aff(free, free), Afc(free, fixed);
+  Aff.setFromTriplets(ff.begin(), ff.end());
+  Afc.setFromTriplets(fc.begin(), fc.end());
+  EXPECT_LT((one.Aff - Aff).norm(), 1e-12 * Aff.norm());
+  EXPECT_LT((one.Afc - Afc).norm(), 1e-12 * Afc.norm());
 }
 
 TEST(CotangentLaplacianBlocks, RejectsInconsistentIndexMaps) {

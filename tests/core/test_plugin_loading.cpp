@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <pthread.h>
 
 #include "core_test_util.h"
 #include "skinning/plugin/plugin_manager.h"
+#include "skinning/session.h"
 #include "skinning/synthetic.h"
 
 using namespace skinning;
@@ -274,4 +276,39 @@ TEST(PluginLoading, TruncatedLibrariesAreRefusedBeforeMapping) {
   ASSERT_EQ(m.failures().size(), 3u);
   for (const auto& f : m.failures()) EXPECT_TRUE(contains(f.reason, "truncated")) << f.file << ": " << f.reason;
   EXPECT_EQ(checkElfLibrary(testPlugin("good")), "");
+}
+
+// A thread that is cancelled inside a plugin call (pthread_exit from a progress
+// callback, which is how Python ends daemon threads at exit) unwinds through
+// Session: the host's fault handling must let that unwinding pass instead of
+// turning it into an Error (which aborts the process: "exception not rethrown").
+TEST(PluginLoading, AThreadCancelledInAProgressCallbackUnwindsThroughTheSession) {
+  PluginManager m;
+  m.loadDirectory(kTestPlugins);
+  ASSERT_NE(m.registry().weightSolvers.find("test_first_bone"), nullptr);
+  const Character character = makeTube().character;
+  struct Job {
+    PluginManager* plugins;
+    const Character* character;
+    bool reachedCallback = false, returned = false;
+  } job{&m, &character};
+  pthread_t thread;
+  ASSERT_EQ(pthread_create(
+                &thread, nullptr,
+                [](void* argument) -> void* {
+                  auto* j = static_cast<Job*>(argument);
+                  Session session(j->plugins->registry(), *j->character);
+                  session.setHandles(Eigen::VectorXi::Zero(j->character->mesh.vertexCount()));
+                  session.solveWeights({"test_first_bone", {}}, [j](double, std::string_view) -> bool {
+                    j->reachedCallback = true;
+                    pthread_exit(nullptr);
+                  });
+                  j->returned = true;
+                  return nullptr;
+                },
+                &job),
+            0);
+  ASSERT_EQ(pthread_join(thread, nullptr), 0);
+  EXPECT_TRUE(job.reachedCallback);
+  EXPECT_FALSE(job.returned);
 }

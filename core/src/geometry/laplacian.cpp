@@ -1,6 +1,7 @@
 #include "skinning/geometry/laplacian.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <string>
 #include <utility>
@@ -9,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/error.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 namespace {
@@ -28,30 +30,6 @@ double nondegenerateDoubleArea(const Eigen::Vector3d& e0, const Eigen::Vector3d&
   const double doubleArea = e1.cross(e2).norm();
   const double scale = e0.squaredNorm() + e1.squaredNorm() + e2.squaredNorm();
   return (doubleArea > 1e-14 * scale && std::isfinite(doubleArea)) ? doubleArea : 0.0;
-}
-
-// Calls edge(i, j, w) for the three edges of every non-degenerate triangle, w
-// being half the cotangent of the angle opposite to edge ij. Returns the number
-// of degenerate triangles skipped.
-template <class EdgeFunction>
-int forEachCotangentEdge(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, EdgeFunction&& edge) {
-  int degenerate = 0;
-  for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    const int i0 = F(f, 0), i1 = F(f, 1), i2 = F(f, 2);
-    const Eigen::Vector3d p0 = V.row(i0), p1 = V.row(i1), p2 = V.row(i2);
-    const Eigen::Vector3d e0 = p2 - p1, e1 = p0 - p2, e2 = p1 - p0;  // edge i opposite vertex i
-    const double doubleArea = nondegenerateDoubleArea(e0, e1, e2);
-    if (doubleArea == 0.0) {
-      ++degenerate;
-      continue;
-    }
-    // cot(angle at vertex i) = (dot of the two edges leaving it) / (2 area).
-    const double half = 0.5 / doubleArea;
-    edge(i1, i2, -e1.dot(e2) * half);
-    edge(i2, i0, -e2.dot(e0) * half);
-    edge(i0, i1, -e0.dot(e1) * half);
-  }
-  return degenerate;
 }
 
 }  // namespace
@@ -80,37 +58,128 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
       throw Error("cotangent Laplacian blocks: fixed index " + std::to_string(fixedIndex(v)) + " is used twice");
   }
 
-  using Triplet = Eigen::Triplet<double>;
-  std::vector<Triplet> ff, fc;
-  ff.reserve(static_cast<std::size_t>(6 * F.rows() + freeCount));
-  Eigen::VectorXd diagonal = Eigen::VectorXd::Zero(freeCount);
-
-  LaplacianBlocks blocks;
-  blocks.degenerateFaces = forEachCotangentEdge(V, F, [&](int i, int j, double w) {
-    const int fi = freeIndex(i), fj = freeIndex(j);
-    if (fi >= 0 && fj >= 0) {
-      ff.emplace_back(fi, fj, -w);
-      ff.emplace_back(fj, fi, -w);
-      diagonal(fi) += w;
-      diagonal(fj) += w;
-    } else if (fi >= 0) {
-      if (const int cj = fixedIndex(j); cj >= 0) {
-        fc.emplace_back(fi, cj, -w);
-        diagonal(fi) += w;
+  // Half the cotangent of the angle at each corner, the weight of the edge
+  // opposite it (edge c joins corners c + 1 and c + 2); degenerate faces skipped.
+  const Eigen::Index m = F.rows();
+  std::vector<double> weight(3 * static_cast<std::size_t>(m), 0.0);
+  std::vector<char> skipped(static_cast<std::size_t>(m), 0);
+  parallelFor(m, 16384, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t f = b; f < e; ++f) {
+      const Eigen::Vector3d p0 = V.row(F(f, 0)), p1 = V.row(F(f, 1)), p2 = V.row(F(f, 2));
+      const Eigen::Vector3d e0 = p2 - p1, e1 = p0 - p2, e2 = p1 - p0;  // edge i opposite vertex i
+      const double doubleArea = nondegenerateDoubleArea(e0, e1, e2);
+      if (doubleArea == 0.0) {
+        skipped[f] = 1;
+        continue;
       }
-    } else if (fj >= 0) {
-      if (const int ci = fixedIndex(i); ci >= 0) {
-        fc.emplace_back(fj, ci, -w);
-        diagonal(fj) += w;
-      }
+      // cot(angle at vertex i) = (dot of the two edges leaving it) / (2 area).
+      const double half = 0.5 / doubleArea;
+      weight[3 * f + 0] = -e1.dot(e2) * half;
+      weight[3 * f + 1] = -e2.dot(e0) * half;
+      weight[3 * f + 2] = -e0.dot(e1) * half;
     }
   });
-  for (int i = 0; i < freeCount; ++i) ff.emplace_back(i, i, diagonal(i));
+  LaplacianBlocks blocks;
+  blocks.degenerateFaces = static_cast<int>(std::count(skipped.begin(), skipped.end(), 1));
 
-  blocks.Aff.resize(freeCount, freeCount);
-  blocks.Aff.setFromTriplets(ff.begin(), ff.end());
-  blocks.Afc.resize(freeCount, fixedCount);
-  blocks.Afc.setFromTriplets(fc.begin(), fc.end());
+  // The corners of each free vertex, in face order.
+  std::vector<int> rowVertex(static_cast<std::size_t>(freeCount), -1);
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (freeIndex(v) >= 0) rowVertex[freeIndex(v)] = static_cast<int>(v);
+  std::vector<int> rowStart(static_cast<std::size_t>(freeCount) + 1, 0);
+  for (Eigen::Index f = 0; f < m; ++f)
+    for (int c = 0; c < 3; ++c)
+      if (freeIndex(F(f, c)) >= 0) ++rowStart[freeIndex(F(f, c)) + 1];
+  for (int r = 0; r < freeCount; ++r) rowStart[r + 1] += rowStart[r];
+  std::vector<int> corners(static_cast<std::size_t>(rowStart.back()));
+  {
+    std::vector<int> next(rowStart.begin(), rowStart.end() - 1);
+    for (Eigen::Index f = 0; f < m; ++f)
+      for (int c = 0; c < 3; ++c)
+        if (const int r = freeIndex(F(f, c)); r >= 0) corners[next[r]++] = static_cast<int>(3 * f + c);
+  }
+
+  // Each free row gathers its edges from its corners: the entries, and the
+  // diagonal, sum in face order (and within a face in edge order), so the rows
+  // can be built in parallel and A_ff comes out exactly symmetric.
+  struct Rows {
+    std::vector<int> ffLength, ffIndex, fcLength, fcIndex;
+    std::vector<double> ffValue, fcValue;
+  };
+  auto add = [](std::vector<int>& index, std::vector<double>& value, std::size_t begin, int column, double v) {
+    for (std::size_t s = begin; s < index.size(); ++s)
+      if (index[s] == column) {
+        value[s] += v;
+        return;
+      }
+    index.push_back(column);
+    value.push_back(v);
+  };
+  auto sortRow = [](std::vector<int>& index, std::vector<double>& value, std::size_t begin) {
+    for (std::size_t a = begin + 1; a < index.size(); ++a)
+      for (std::size_t b = a; b > begin && index[b - 1] > index[b]; --b) {
+        std::swap(index[b - 1], index[b]);
+        std::swap(value[b - 1], value[b]);
+      }
+  };
+  constexpr std::int64_t grain = 16384;
+  std::vector<Rows> chunks(static_cast<std::size_t>(chunkCount(freeCount, grain)));
+  parallelChunks(freeCount, grain, [&](std::int64_t chunk, std::int64_t begin, std::int64_t end) {
+    Rows& out = chunks[static_cast<std::size_t>(chunk)];
+    for (std::int64_t r = begin; r < end; ++r) {
+      const int v = rowVertex[r];
+      const std::size_t ffBegin = out.ffIndex.size(), fcBegin = out.fcIndex.size();
+      double diagonal = 0;
+      for (int k = rowStart[r]; k < rowStart[r + 1]; ++k) {
+        const int f = corners[k] / 3, c = corners[k] % 3;
+        if (skipped[f]) continue;
+        for (int e = 0; e < 3; ++e) {
+          if (e == c) continue;  // the edge opposite v
+          const int a = F(f, (e + 1) % 3), b = F(f, (e + 2) % 3);
+          const int u = a == v ? b : a;
+          const double w = weight[3 * static_cast<std::size_t>(f) + e];
+          if (const int fu = freeIndex(u); fu >= 0) {
+            add(out.ffIndex, out.ffValue, ffBegin, fu, -w);
+            diagonal += w;
+          } else if (const int cu = fixedIndex(u); cu >= 0) {
+            add(out.fcIndex, out.fcValue, fcBegin, cu, -w);
+            diagonal += w;
+          }
+        }
+      }
+      out.ffIndex.push_back(static_cast<int>(r));
+      out.ffValue.push_back(diagonal);
+      sortRow(out.ffIndex, out.ffValue, ffBegin);
+      sortRow(out.fcIndex, out.fcValue, fcBegin);
+      out.ffLength.push_back(static_cast<int>(out.ffIndex.size() - ffBegin));
+      out.fcLength.push_back(static_cast<int>(out.fcIndex.size() - fcBegin));
+    }
+  });
+
+  // Compressed storage straight from the rows: A_ff is symmetric, so its rows
+  // are its (column-major) columns; A_fc goes through a row-major matrix.
+  auto fill = [&](auto& M, auto length, auto index, auto value) {
+    std::size_t nonZeros = 0;
+    for (const Rows& c : chunks) nonZeros += (c.*index).size();
+    M.resizeNonZeros(static_cast<Eigen::Index>(nonZeros));
+    auto* outer = M.outerIndexPtr();
+    outer[0] = 0;
+    std::size_t row = 0, at = 0;
+    for (const Rows& c : chunks) {
+      for (int len : c.*length) {
+        outer[row + 1] = outer[row] + len;
+        ++row;
+      }
+      std::copy((c.*index).begin(), (c.*index).end(), M.innerIndexPtr() + at);
+      std::copy((c.*value).begin(), (c.*value).end(), M.valuePtr() + at);
+      at += (c.*index).size();
+    }
+  };
+  blocks.Aff = Eigen::SparseMatrix<double>(freeCount, freeCount);
+  fill(blocks.Aff, &Rows::ffLength, &Rows::ffIndex, &Rows::ffValue);
+  Eigen::SparseMatrix<double, Eigen::RowMajor> fc(freeCount, fixedCount);
+  fill(fc, &Rows::fcLength, &Rows::fcIndex, &Rows::fcValue);
+  blocks.Afc = fc;
   return blocks;
 }
 

@@ -1,6 +1,7 @@
 #include "skinning/geometry/sparse_cholesky.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <mutex>
 #include <vector>
@@ -12,6 +13,7 @@
 #endif
 
 #include "skinning/error.h"
+#include "skinning/huge_pages.h"
 #include "skinning/parallel.h"
 
 namespace skinning {
@@ -44,7 +46,13 @@ void solveColumns(const cholmod_factor& L, Eigen::MatrixXd& BX, Eigen::Index fir
   const int* perm = static_cast<const int*>(L.Perm);
   const double* Lx = static_cast<const double*>(L.x);
   const bool ll = L.is_ll != 0;
-  y.resize(static_cast<std::size_t>(C * n));
+  const std::size_t size = static_cast<std::size_t>(C * n);
+  if (y.capacity() < size) {
+    std::vector<double>().swap(y);
+    y.reserve(size);
+    adviseHugePages(y.data(), size * sizeof(double));
+  }
+  y.resize(size);
   for (Eigen::Index k = 0; k < n; ++k)
     for (int c = 0; c < C; ++c) y[C * k + c] = BX(perm ? perm[k] : k, first + c);
   // Forward: L z = P b.
@@ -78,6 +86,17 @@ void solveColumns(const cholmod_factor& L, Eigen::MatrixXd& BX, Eigen::Index fir
   for (Eigen::Index k = 0; k < n; ++k)
     for (int c = 0; c < C; ++c) BX(perm ? perm[k] : k, first + c) = y[C * k + c];
 }
+
+// CHOLMOD allocates the factor (up to a gigabyte at a million unknowns)
+// through SuiteSparse's hooks: when loading core, let them advise huge pages
+// (huge_pages.h), unless the host has installed hooks of its own.
+const bool kHugePageHooks = [] {
+  if (SuiteSparse_config.malloc_func == static_cast<void* (*)(std::size_t)>(std::malloc))
+    SuiteSparse_config.malloc_func = adviseMalloc;
+  if (SuiteSparse_config.calloc_func == static_cast<void* (*)(std::size_t, std::size_t)>(std::calloc))
+    SuiteSparse_config.calloc_func = adviseCalloc;
+  return true;
+}();
 
 }  // namespace
 #endif

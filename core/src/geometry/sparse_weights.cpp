@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <limits>
 #include <numeric>
 #include <string>
 
@@ -12,118 +13,202 @@
 
 namespace skinning {
 
+namespace {
+
+// fromDense's first pass over rows [b, e) of the column-major n x K matrix W:
+// per row its sum, the number and sum of its influences (|w| > threshold), and
+// the first largest influence (value, bone).
+// Then, for the rows that keep all their influences (not special: without
+// influence, or cut by maxInfluences), kept = count and the scale that
+// normalizes them (when normalizeRows); and the report's row statistics.
+struct RowScan {
+  double maxRowSumError = 0, maxDroppedWeight = 0;
+  int renormalized = 0;
+  bool unnormalizable = false;  // a row that keeps all and sums to ~0 while normalizeRows
+};
+SKINNING_SIMD_CLONES
+void scanRows(const double* __restrict W, Eigen::Index n, int K, double threshold, int maxInfluences,
+              bool normalizeRows, std::int64_t b, std::int64_t e, int* __restrict count, double* __restrict rowSum,
+              double* __restrict keptSum, double* __restrict largest, int* __restrict dominant, int* __restrict kept,
+              char* __restrict special, double* __restrict scale, RowScan& stats) {
+  for (std::int64_t i = b; i < e; ++i) {
+    count[i] = 0;
+    rowSum[i] = keptSum[i] = 0.0;
+    largest[i] = -std::numeric_limits<double>::infinity();
+    dominant[i] = -1;
+  }
+  for (int k = 0; k < K; ++k) {
+    const double* column = W + static_cast<std::ptrdiff_t>(k) * n;
+    for (std::int64_t i = b; i < e; ++i) {
+      const double w = column[i];
+      const bool influence = std::abs(w) > threshold;
+      rowSum[i] += w;
+      count[i] += influence ? 1 : 0;
+      keptSum[i] += influence ? w : 0.0;
+      const bool larger = influence && w > largest[i];
+      largest[i] = larger ? w : largest[i];
+      dominant[i] = larger ? k : dominant[i];
+    }
+  }
+  double sumError = 0, dropped = 0;
+  int renormalized = 0;
+  bool unnormalizable = false;
+  for (std::int64_t i = b; i < e; ++i) {
+    const int c = count[i];
+    const bool cut = maxInfluences > 0 && c > maxInfluences;
+    special[i] = c == 0 || cut;
+    kept[i] = c == 0 ? 1 : (cut ? maxInfluences : c);
+    scale[i] = normalizeRows ? 1.0 / keptSum[i] : 1.0;
+    const double error = c > 0 ? std::abs(rowSum[i] - 1.0) : 0.0;
+    sumError = std::max(sumError, error);
+    dropped = std::max(dropped, !special[i] ? std::abs(rowSum[i] - keptSum[i]) : 0.0);
+    renormalized += normalizeRows && c > 0 && error > 1e-9 ? 1 : 0;
+    unnormalizable = unnormalizable || (!special[i] && normalizeRows && !(keptSum[i] > 1e-12));
+  }
+  stats.maxRowSumError = std::max(stats.maxRowSumError, sumError);
+  stats.maxDroppedWeight = std::max(stats.maxDroppedWeight, dropped);
+  stats.renormalized += renormalized;
+  stats.unnormalizable = stats.unnormalizable || unnormalizable;
+}
+
+// The second pass: row i's influences times scale[i] into its slots, the
+// dominant one first, for the rows that are not special. A row in which every
+// bone has influence (harmonic weights) puts bone k at a slot that depends on
+// k and the dominant bone alone.
+SKINNING_SIMD_CLONES
+void scatterRows(const double* __restrict W, Eigen::Index n, int K, double threshold, std::int64_t b, std::int64_t e,
+                 const int* __restrict start, const int* __restrict count, const int* __restrict dominant,
+                 const double* __restrict scale, const char* __restrict special, int* __restrict bone,
+                 double* __restrict weight) {
+  bool allFull = true;
+  for (std::int64_t i = b; i < e; ++i) allFull = allFull && count[i] == K && !special[i];
+  if (allFull) {
+    for (int k = 0; k < K; ++k) {
+      const double* column = W + static_cast<std::ptrdiff_t>(k) * n;
+      for (std::int64_t i = b; i < e; ++i) {
+        const int d = dominant[i];
+        const int slot = start[i] + (k == d ? 0 : k + (k < d ? 1 : 0));
+        bone[slot] = k;
+        weight[slot] = column[i] * scale[i];
+      }
+    }
+    return;
+  }
+  std::vector<int> next(start + b, start + e);
+  for (std::int64_t i = b; i < e; ++i) ++next[i - b];  // slot 0 is the dominant bone's
+  for (int k = 0; k < K; ++k) {
+    const double* column = W + static_cast<std::ptrdiff_t>(k) * n;
+    for (std::int64_t i = b; i < e; ++i) {
+      const double w = column[i];
+      if (!(std::abs(w) > threshold) || special[i]) continue;
+      const int slot = k == dominant[i] ? start[i] : next[i - b]++;
+      bone[slot] = k;
+      weight[slot] = w * scale[i];
+    }
+  }
+}
+
+}  // namespace
+
 SparseWeights SparseWeights::fromDense(const Eigen::MatrixXd& W, const SparseWeightOptions& options,
                                        SparseWeightReport* report) {
   const Eigen::Index n = W.rows();
   const int K = static_cast<int>(W.cols());
   if (K == 0 && n > 0) throw Error("sparse weights: the weight matrix has no columns (no bones)");
-  if (!W.allFinite()) throw Error("sparse weights: the weight matrix contains NaN or infinite entries");
   if (options.fallbackBone >= K || options.fallbackBone < -1)
     throw Error("sparse weights: fallback bone " + std::to_string(options.fallbackBone) + " is outside 0.." +
                 std::to_string(K - 1));
   if (options.maxInfluences < 0) throw Error("sparse weights: maxInfluences must be >= 0");
 
-  // Rows in chunks, in parallel, each chunk into its own arrays; then joined in
-  // order (the same result for any thread count; the first failing row, in row
-  // order, is the error reported).
-  struct Part {
-    std::vector<int> count{}, bone{};
-    std::vector<double> weight{};
-    SparseWeightReport report{};
-    std::exception_ptr error{};
-  };
-  const std::int64_t grain = 2048;
-  std::vector<Part> parts(static_cast<std::size_t>(chunkCount(n, grain)));
+  // Two passes over chunks of rows, in parallel; W is column-major, so a chunk
+  // reads each column's segment contiguously. (1) Per row: the sum, the number
+  // of influences above the threshold, their sum and the dominant one; then the
+  // row starts (a serial prefix sum). (2) The influences scattered into their
+  // rows, rescaled: the dominant bone first, the rest in bone order. A row that
+  // maxInfluences cuts is sorted and cut on its own. The same result for any
+  // thread count; errors name the first offending row.
+  constexpr std::int64_t grain = 2048;
+  const std::size_t size = static_cast<std::size_t>(n);
+  std::vector<int> count(size), dominant(size), kept(size);
+  std::vector<double> rowSum(size), keptSum(size), largest(size), scale(size);
+  std::vector<char> special(size);  // rows filled on their own: no influence, or cut
+  std::vector<RowScan> scans(static_cast<std::size_t>(chunkCount(n, grain)));
   parallelChunks(n, grain, [&](std::int64_t c, std::int64_t b, std::int64_t e) {
-    Part& part = parts[static_cast<std::size_t>(c)];
-    SparseWeightReport& r = part.report;
-    part.count.reserve(static_cast<std::size_t>(e - b));
-    std::vector<int> order(static_cast<std::size_t>(K));
-    // W is column-major: rows are copied into a buffer a block at a time,
-    // reading each column contiguously, instead of K strided loads per row.
-    constexpr Eigen::Index kBlock = 64;
-    std::vector<double> block(static_cast<std::size_t>(kBlock * K));
-    try {
-      for (Eigen::Index i = b; i < e; ++i) {
-        if ((i - b) % kBlock == 0) {
-          const Eigen::Index rows = std::min<Eigen::Index>(kBlock, e - i);
-          for (int k = 0; k < K; ++k) {
-            const double* column = W.data() + static_cast<std::ptrdiff_t>(k) * n + i;
-            for (Eigen::Index r = 0; r < rows; ++r) block[r * K + k] = column[r];
-          }
-        }
-        const double* row = block.data() + ((i - b) % kBlock) * K;
-        double rowSum = 0;
-        int count = 0;
-        for (int k = 0; k < K; ++k) {
-          rowSum += row[k];
-          if (std::abs(row[k]) > options.threshold) order[count++] = k;
-        }
-        if (count == 0) {
-          if (options.fallbackBone < 0)
-            throw Error("sparse weights: vertex " + std::to_string(i) + " has no bone influence");
-          ++r.zeroWeightVertices;
-          part.bone.push_back(options.fallbackBone);
-          part.weight.push_back(1.0);
-          part.count.push_back(1);
-          continue;
-        }
-        r.maxRowSumError = std::max(r.maxRowSumError, std::abs(rowSum - 1.0));
-        // Largest first, stable (equal weights keep the bone order): an insertion
-        // sort, as rows hold a handful of influences (and std::stable_sort would
-        // allocate a buffer per row).
-        for (int a = 1; a < count; ++a) {
-          const int k = order[a];
-          int b = a;
-          for (; b > 0 && row[order[b - 1]] < row[k]; --b) order[b] = order[b - 1];
-          order[b] = k;
-        }
-        int kept = count;
-        if (options.maxInfluences > 0 && count > options.maxInfluences) {
-          kept = options.maxInfluences;
-          ++r.truncatedVertices;
-        }
-        double keptSum = 0.0;
-        for (int j = 0; j < kept; ++j) keptSum += row[order[j]];
-        r.maxDroppedWeight = std::max(r.maxDroppedWeight, std::abs(rowSum - keptSum));
-        const double targetSum = options.normalizeRows ? 1.0 : rowSum;
-        if (options.normalizeRows && std::abs(rowSum - 1.0) > 1e-9) ++r.renormalizedVertices;
-        if (!(keptSum > 1e-12) && (options.normalizeRows || kept < count))
-          throw Error("sparse weights: the influences of vertex " + std::to_string(i) + " sum to " +
-                      std::to_string(keptSum) + "; they cannot be normalized");
-        const double scale = kept < count || options.normalizeRows ? targetSum / keptSum : 1.0;
-        for (int j = 0; j < kept; ++j) {
-          part.bone.push_back(order[j]);
-          part.weight.push_back(row[order[j]] * scale);
-        }
-        part.count.push_back(kept);
-      }
-    } catch (...) {
-      part.error = std::current_exception();
-    }
+    scanRows(W.data(), n, K, options.threshold, options.maxInfluences, options.normalizeRows, b, e, count.data(),
+             rowSum.data(), keptSum.data(), largest.data(), dominant.data(), kept.data(), special.data(), scale.data(),
+             scans[static_cast<std::size_t>(c)]);
   });
+  // A non-finite entry makes its row's sum non-finite (so does an overflowing
+  // sum of finite ones: those rows are looked at entry by entry).
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!std::isfinite(rowSum[i]) && !W.row(i).allFinite())
+      throw Error("sparse weights: the weight matrix contains NaN or infinite entries");
+
   SparseWeightReport r;
+  bool unnormalizable = false;
+  for (const RowScan& scan : scans) {
+    r.maxRowSumError = std::max(r.maxRowSumError, scan.maxRowSumError);
+    r.maxDroppedWeight = std::max(r.maxDroppedWeight, scan.maxDroppedWeight);
+    r.renormalizedVertices += scan.renormalized;
+    unnormalizable = unnormalizable || scan.unnormalizable;
+  }
   SparseWeights s;
   s.boneCount_ = K;
-  s.start_.assign(1, 0);
-  s.start_.reserve(static_cast<std::size_t>(n) + 1);
-  std::size_t total = 0;
-  for (const Part& part : parts) {
-    if (part.error) std::rethrow_exception(part.error);
-    total += part.bone.size();
+  s.start_.resize(size + 1);
+  s.start_[0] = 0;
+  for (Eigen::Index i = 0; i < n; ++i) s.start_[i + 1] = s.start_[i] + kept[i];
+  s.bone_.resize(static_cast<std::size_t>(s.start_.back()));
+  s.weight_.resize(s.bone_.size());
+  int* bone = s.bone_.data();
+  double* weight = s.weight_.data();
+  const int* start = s.start_.data();
+
+  // The special rows, and the first row that cannot be normalized, in row order.
+  std::vector<int> order(static_cast<std::size_t>(K));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!special[i] && !unnormalizable) continue;
+    const int found = count[i];
+    if (found == 0) {
+      if (options.fallbackBone < 0)
+        throw Error("sparse weights: vertex " + std::to_string(i) + " has no bone influence");
+      ++r.zeroWeightVertices;
+      bone[start[i]] = options.fallbackBone;
+      weight[start[i]] = 1.0;
+      continue;
+    }
+    if (special[i]) {
+      // Cut by maxInfluences: largest first, stable (equal weights keep the
+      // bone order), by an insertion sort (rows hold a handful of influences).
+      ++r.truncatedVertices;
+      int m = 0;
+      for (int k = 0; k < K; ++k)
+        if (std::abs(W(i, k)) > options.threshold) order[m++] = k;
+      for (int a = 1; a < m; ++a) {
+        const int k = order[a];
+        int d = a;
+        for (; d > 0 && W(i, order[d - 1]) < W(i, k); --d) order[d] = order[d - 1];
+        order[d] = k;
+      }
+      keptSum[i] = 0;
+      for (int j = 0; j < kept[i]; ++j) keptSum[i] += W(i, order[j]);
+      r.maxDroppedWeight = std::max(r.maxDroppedWeight, std::abs(rowSum[i] - keptSum[i]));
+    }
+    if (!(keptSum[i] > 1e-12) && (options.normalizeRows || special[i]))
+      throw Error("sparse weights: the influences of vertex " + std::to_string(i) + " sum to " +
+                  std::to_string(keptSum[i]) + "; they cannot be normalized");
+    if (special[i]) {
+      const double targetSum = options.normalizeRows ? 1.0 : rowSum[i];
+      const double rowScale = targetSum / keptSum[i];
+      for (int j = 0; j < kept[i]; ++j) {
+        bone[start[i] + j] = order[j];
+        weight[start[i] + j] = W(i, order[j]) * rowScale;
+      }
+    }
   }
-  s.bone_.reserve(total);
-  s.weight_.reserve(total);
-  for (const Part& part : parts) {
-    for (int c : part.count) s.start_.push_back(s.start_.back() + c);
-    s.bone_.insert(s.bone_.end(), part.bone.begin(), part.bone.end());
-    s.weight_.insert(s.weight_.end(), part.weight.begin(), part.weight.end());
-    r.zeroWeightVertices += part.report.zeroWeightVertices;
-    r.truncatedVertices += part.report.truncatedVertices;
-    r.renormalizedVertices += part.report.renormalizedVertices;
-    r.maxDroppedWeight = std::max(r.maxDroppedWeight, part.report.maxDroppedWeight);
-    r.maxRowSumError = std::max(r.maxRowSumError, part.report.maxRowSumError);
-  }
+  parallelFor(n, grain, [&](std::int64_t b, std::int64_t e) {
+    scatterRows(W.data(), n, K, options.threshold, b, e, start, count.data(), dominant.data(), scale.data(),
+                special.data(), bone, weight);
+  });
   r.averageInfluences = n > 0 ? static_cast<double>(s.bone_.size()) / static_cast<double>(n) : 0.0;
   if (report) *report = r;
   return s;

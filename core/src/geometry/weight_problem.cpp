@@ -8,6 +8,7 @@
 #include "skinning/character.h"
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
+#include "skinning/huge_pages.h"
 
 namespace skinning {
 namespace {
@@ -133,10 +134,19 @@ HandleSplit splitByHandles(const Mesh& mesh, const Eigen::VectorXi& handles) {
   return s;
 }
 
-Eigen::MatrixXd fixedValues(const HandleSplit& split, int boneCount) {
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(split.fixedBone.size()), boneCount);
-  for (std::size_t c = 0; c < split.fixedBone.size(); ++c) C(static_cast<Eigen::Index>(c), split.fixedBone[c]) = 1.0;
-  return C;
+Eigen::MatrixXd timesFixedValues(const Eigen::SparseMatrix<double>& Afc, const HandleSplit& split, int boneCount) {
+  if (Afc.cols() > static_cast<Eigen::Index>(split.fixedBone.size()))
+    throw Error("timesFixedValues: the matrix has more columns than there are fixed vertices");
+  // Column j of Afc goes to the column of its vertex's bone: O(nnz), where a
+  // product with the one-hot #fixed x K matrix would touch all of it.
+  Eigen::MatrixXd B;
+  resizeLarge(B, Afc.rows(), boneCount);
+  B.setZero();
+  for (Eigen::Index j = 0; j < Afc.outerSize(); ++j) {
+    double* column = B.col(split.fixedBone[static_cast<std::size_t>(j)]).data();
+    for (Eigen::SparseMatrix<double>::InnerIterator it(Afc, j); it; ++it) column[it.row()] += it.value();
+  }
+  return B;
 }
 
 Eigen::MatrixXd assembleWeights(const Mesh& mesh, const HandleSplit& split, const Eigen::MatrixXd& X, int boneCount) {
@@ -145,7 +155,9 @@ Eigen::MatrixXd assembleWeights(const Mesh& mesh, const HandleSplit& split, cons
     throw Error("assembleWeights: the solved block is " + std::to_string(X.rows()) + " x " + std::to_string(X.cols()) +
                 ", expected #free x K = " + std::to_string(split.freeVertices.size()) + " x " +
                 std::to_string(boneCount));
-  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(n, boneCount);
+  Eigen::MatrixXd W;
+  resizeLarge(W, n, boneCount);
+  W.setZero();
   for (std::size_t c = 0; c < split.fixedVertices.size(); ++c) W(split.fixedVertices[c], split.fixedBone[c]) = 1.0;
   for (int k = 0; k < boneCount; ++k)
     for (std::size_t i = 0; i < split.freeVertices.size(); ++i)

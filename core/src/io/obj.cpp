@@ -11,6 +11,7 @@
 #include <string>
 
 #include "skinning/error.h"
+#include "skinning/huge_pages.h"
 #include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
 #include "text_output.h"
@@ -122,16 +123,24 @@ struct Statements {
   std::vector<int> corners, begin{0}, lines;
 };
 
+// v.reserve(n) with the huge-page advice (huge_pages.h): the arrays are
+// written right after.
+template <class T>
+void reserveLarge(std::vector<T>& v, std::size_t n) {
+  v.reserve(n);
+  adviseHugePages(v.data(), v.capacity() * sizeof(T));
+}
+
 // Parses `reader`'s lines; `vertexOffset`: the `v` statements before this piece
 // (for the range check and relative indices).
 void parseStatements(TextReader& reader, long long vertexOffset, Statements& out) {
   // Upper bounds ("v 0 0 0" and "f 1 2 3" take 8 bytes at the least): reserved
   // address space costs nothing until it is written, and no array is copied.
   const std::size_t statements = reader.remaining().size() / 8 + 1;
-  out.coordinates.reserve(3 * statements);
-  out.corners.reserve(3 * statements);
-  out.begin.reserve(statements + 1);
-  out.lines.reserve(statements);
+  reserveLarge(out.coordinates, 3 * statements);
+  reserveLarge(out.corners, 3 * statements);
+  reserveLarge(out.begin, statements + 1);
+  reserveLarge(out.lines, statements);
   while (reader.nextLine()) {
     const auto& t = reader.tokens();
     if (t.empty() || t[0][0] == '#') continue;
@@ -219,14 +228,29 @@ ObjReadResult readObj(const std::filesystem::path& path) {
       if (error) std::rethrow_exception(error);
   }
   // The pieces, concatenated in file order.
-  Statements all = std::move(parsed[0]);
-  for (std::size_t k = 1; k < parsed.size(); ++k) {
-    const Statements& p = parsed[k];
+  Statements all;
+  if (parsed.size() == 1) {
+    all = std::move(parsed[0]);
+  } else {
+    std::size_t coordinates = 0, corners = 0, statements = 0;
+    for (const Statements& p : parsed) {
+      coordinates += p.coordinates.size();
+      corners += p.corners.size();
+      statements += p.lines.size();
+    }
+    reserveLarge(all.coordinates, coordinates);
+    reserveLarge(all.corners, corners);
+    reserveLarge(all.begin, statements + 1);
+    reserveLarge(all.lines, statements);
+  }
+  for (std::size_t k = parsed.size() == 1 ? 1 : 0; k < parsed.size(); ++k) {
+    Statements& p = parsed[k];
     all.coordinates.insert(all.coordinates.end(), p.coordinates.begin(), p.coordinates.end());
     const int base = static_cast<int>(all.corners.size());
     all.corners.insert(all.corners.end(), p.corners.begin(), p.corners.end());
     for (std::size_t s = 1; s < p.begin.size(); ++s) all.begin.push_back(base + p.begin[s]);
     all.lines.insert(all.lines.end(), p.lines.begin(), p.lines.end());
+    p = Statements{};  // each piece's memory back as soon as it is copied
   }
   const std::vector<double>& coordinates = all.coordinates;
   const std::vector<int>& corners = all.corners;
@@ -235,12 +259,13 @@ ObjReadResult readObj(const std::filesystem::path& path) {
 
   ObjReadResult result;
   const Eigen::Index n = static_cast<Eigen::Index>(coordinates.size() / 3);
+  resizeLarge(result.mesh.V, n, 3);
   result.mesh.V = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coordinates.data(), n, 3);
 
   // Polygons as fans; faces that repeat a vertex are left out.
   std::vector<Eigen::Vector3i> candidates;
   std::vector<int> candidateLine;
-  candidates.reserve(corners.size());
+  reserveLarge(candidates, corners.size());
   for (std::size_t s = 0; s + 1 < begin.size(); ++s)
     for (int k = begin[s] + 1; k + 1 < begin[s + 1]; ++k) {
       const int a = corners[begin[s]], b = corners[k], c = corners[k + 1];
@@ -277,7 +302,7 @@ ObjReadResult readObj(const std::filesystem::path& path) {
     std::stable_sort(result.rejectedFaces.begin(), result.rejectedFaces.end(),
                      [](const RejectedFace& x, const RejectedFace& y) { return x.line < y.line; });
   }
-  result.mesh.F.resize(static_cast<Eigen::Index>(triangles.size()), 3);
+  resizeLarge(result.mesh.F, static_cast<Eigen::Index>(triangles.size()), 3);
   for (std::size_t f = 0; f < triangles.size(); ++f) result.mesh.F.row(static_cast<Eigen::Index>(f)) = triangles[f];
 
   const Eigen::VectorXd areas = doubleAreas(result.mesh);

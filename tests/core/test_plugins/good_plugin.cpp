@@ -23,7 +23,8 @@ class ConstantSelector : public HandleSelector {
 // All weight on bone 0.
 class FirstBoneSolver : public WeightSolver {
  public:
-  Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi&, const ProgressCallback&) override {
+  Eigen::MatrixXd solve(const Character& character, const Eigen::VectorXi&, const ProgressCallback& progress) override {
+    if (progress && !progress(0.5, "solve")) throw Cancelled();
     Eigen::MatrixXd W = Eigen::MatrixXd::Zero(character.mesh.vertexCount(), character.skeleton.boneCount());
     W.col(0).setOnes();
     return W;

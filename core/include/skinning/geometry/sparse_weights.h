@@ -5,7 +5,9 @@
 //
 //   W      #V x K dense weights (input of fromDense)
 //   rows   vertex i's influences are bone(j), weight(j) for j in [begin(i), end(i)),
-//          sorted by decreasing weight, so the first one is the dominant bone.
+//          the first one the dominant bone (largest weight; of equal ones, the
+//          lowest bone index), the others by increasing bone index -- or, when
+//          maxInfluences cut the row, by decreasing weight.
 //
 // Bone transforms are handed to the kernels packed as BoneMatrices: per bone the
 // 3 x 4 affine matrix [R | t] of x -> R x + t, column-major, in one 64-byte

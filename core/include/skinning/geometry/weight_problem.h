@@ -11,6 +11,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/SparseCore>
 
 #include "skinning/mesh.h"
 
@@ -37,8 +38,10 @@ struct HandleSplit {
 // Handles are fixed, the other vertices of components with a handle are free.
 HandleSplit splitByHandles(const Mesh& mesh, const Eigen::VectorXi& handles);
 
-// The fixed values: #fixed x K, one-hot rows (1 on each fixed vertex's bone).
-Eigen::MatrixXd fixedValues(const HandleSplit& split, int boneCount);
+// Afc C for the fixed values C (#fixed x K, one-hot rows: 1 on each fixed
+// vertex's bone), without forming C: Afc #free x #fixed (or fewer columns), the
+// result #free x K. The right-hand sides of the Dirichlet problems.
+Eigen::MatrixXd timesFixedValues(const Eigen::SparseMatrix<double>& Afc, const HandleSplit& split, int boneCount);
 
 // The #V x K weights: one-hot rows on the handles, X's rows (#free x K) on the
 // free vertices, and on each handle-less component the row of the free or

@@ -1,0 +1,35 @@
+#pragma once
+// Large buffers that are filled right after they are allocated (weights,
+// right-hand sides, parsed meshes, factors): on Linux, ask the kernel to back
+// them with transparent huge pages (2 MiB), which Debian enables on request
+// ("madvise" mode). The first touch of fresh memory costs one page fault per
+// page; with 4 KiB pages that dominates the million-vertex binds, on virtual
+// machines most of all (this one: 0.25 GB/s first touch with 4 KiB pages,
+// 8 GB/s with huge pages; docs/performance.md). Elsewhere, or for buffers under
+// kHugePageMinimum bytes, nothing happens.
+#include <cstddef>
+
+#include <Eigen/Core>
+
+namespace skinning {
+
+constexpr std::size_t kHugePageMinimum = std::size_t{8} << 20;
+
+// Advises the whole 2 MiB pages inside [data, data + bytes). Never fails (the
+// advice is only a hint).
+void adviseHugePages(void* data, std::size_t bytes);
+
+// M.resize(rows, cols), then the advice for its storage: for a matrix about to
+// be written everywhere (its values are unspecified until then).
+template <class Dense>
+void resizeLarge(Dense& M, Eigen::Index rows, Eigen::Index cols) {
+  M.resize(rows, cols);
+  adviseHugePages(M.data(), static_cast<std::size_t>(M.size()) * sizeof(typename Dense::Scalar));
+}
+
+// malloc and calloc that advise huge pages for large blocks: for libraries that
+// take allocator hooks (CHOLMOD's SuiteSparse_config). Free with std::free.
+void* adviseMalloc(std::size_t bytes);
+void* adviseCalloc(std::size_t count, std::size_t size);
+
+}  // namespace skinning
