@@ -35,7 +35,6 @@ add_library(skinning_core SHARED
   src/geometry/smoothing.cpp
   src/geometry/crease.cpp
   src/geometry/quaternion_blend.cpp
-  src/geometry/bone_proximity.cpp
   src/geometry/subdivision.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp
@@ -45,12 +44,21 @@ target_include_directories(skinning_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(skinning_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(skinning::core ALIAS skinning_core)
-# CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only.
-target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore CGAL::CGAL ${CMAKE_DL_LIBS})
+# CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only, as an
+# object library of its own: CGAL's compile flags (-frounding-math, which keeps
+# square roots from vectorizing) stay in that file and off the kernels.
+add_library(skinning_core_cgal OBJECT src/geometry/bone_proximity.cpp)
+target_include_directories(skinning_core_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(skinning_core_cgal PRIVATE Eigen3::Eigen CGAL::CGAL)
+set_target_properties(skinning_core_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_compile_options(skinning_core_cgal PRIVATE -Wall -Wextra)
+target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore skinning_core_cgal ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE
   SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   _USE_MATH_DEFINES)
-target_compile_options(skinning_core PRIVATE -Wall -Wextra)
+# -fno-math-errno: sqrt need not set errno (nothing here reads it), so loops
+# with a square root vectorize; results are unchanged.
+target_compile_options(skinning_core PRIVATE -Wall -Wextra -fno-math-errno)
 # oneTBB runs the parallel loops (parallel.cpp only; plugins see parallel.h).
 find_package(TBB REQUIRED)
 target_link_libraries(skinning_core PRIVATE TBB::tbb)

@@ -43,59 +43,85 @@ using simd::v8d;
 // number of degenerate blends. dq: 8 doubles per bone (real x y z w, dual x y z w);
 // signs: K x K, row d for vertices whose dominant bone is d; M: the bones' packed
 // [R | t] (16 doubles each), used directly for vertices with a single influence.
+//
+// Vertices go in blocks of kBlock: the blends (a gather per influence) are
+// written to per-block arrays, then the normalization and the transform (about
+// 50 flops a vertex, with a square root and a division) run as one loop over
+// the block that the compiler vectorizes across vertices.
 SKINNING_SIMD_CLONES
 int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone, const double* w, const double* dq,
               const double* signs, const double* M, const double* X, const double* Y, const double* Z, double* OX,
               double* OY, double* OZ) {
+  constexpr int kBlock = 64;
+  alignas(64) double qr[4][kBlock], qd[4][kBlock], px[kBlock], py[kBlock], pz[kBlock], ox[kBlock], oy[kBlock],
+      oz[kBlock];
+  int target[kBlock];
   int degenerate = 0;
-  for (Eigen::Index i = begin; i < end; ++i) {
-    int j = start[i];
-    const int e = start[i + 1];
-    const int dominant = bone[j];
-    if (e - j == 1 && w[j] == 1.0) {  // one bone (e.g. a handle vertex): its rigid transform, [R | t]
-      const double* m = M + 16 * static_cast<unsigned>(dominant);
-      const double x = X[i], y = Y[i], z = Z[i];
-      OX[i] = m[0] * x + m[3] * y + m[6] * z + m[9];
-      OY[i] = m[1] * x + m[4] * y + m[7] * z + m[10];
-      OZ[i] = m[2] * x + m[5] * y + m[8] * z + m[11];
-      continue;
+  for (Eigen::Index base = begin; base < end; base += kBlock) {
+    const Eigen::Index stop = std::min<Eigen::Index>(end, base + kBlock);
+    int m = 0;
+    for (Eigen::Index i = base; i < stop; ++i) {
+      int j = start[i];
+      const int e = start[i + 1];
+      const int dominant = bone[j];
+      if (e - j == 1 && w[j] == 1.0) {  // one bone (e.g. a handle vertex): its rigid transform, [R | t]
+        const double* mat = M + 16 * static_cast<unsigned>(dominant);
+        const double x = X[i], y = Y[i], z = Z[i];
+        OX[i] = mat[0] * x + mat[3] * y + mat[6] * z + mat[9];
+        OY[i] = mat[1] * x + mat[4] * y + mat[7] * z + mat[10];
+        OZ[i] = mat[2] * x + mat[5] * y + mat[8] * z + mat[11];
+        continue;
+      }
+      const double* s = signs + static_cast<std::ptrdiff_t>(dominant) * K;
+      // Real and dual part together: one 8-wide multiply-add per influence.
+      v8d q0 = {0, 0, 0, 0, 0, 0, 0, 0}, q1 = q0, q2 = q0, q3 = q0;
+      for (; j + 3 < e; j += 4) {
+        q0 += w[j] * s[bone[j]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j]));
+        q1 += w[j + 1] * s[bone[j + 1]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 1]));
+        q2 += w[j + 2] * s[bone[j + 2]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 2]));
+        q3 += w[j + 3] * s[bone[j + 3]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 3]));
+      }
+      for (; j < e; ++j) q0 += w[j] * s[bone[j]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j]));
+      q0 += q1;
+      q2 += q3;
+      q0 += q2;
+      const double norm2 = q0[0] * q0[0] + q0[1] * q0[1] + q0[2] * q0[2] + q0[3] * q0[3];
+      if (!(norm2 > 1e-24)) {  // blend cancelled out (only without the hemisphere fix)
+        ++degenerate;
+        const double* d = dq + 8 * dominant;
+        for (int c = 0; c < 8; ++c) q0[c] = d[c];
+      }
+      for (int c = 0; c < 4; ++c) {
+        qr[c][m] = q0[c];
+        qd[c][m] = q0[4 + c];
+      }
+      px[m] = X[i];
+      py[m] = Y[i];
+      pz[m] = Z[i];
+      target[m++] = static_cast<int>(i);
     }
-    const double* s = signs + static_cast<std::ptrdiff_t>(dominant) * K;
-    // Real and dual part together: one 8-wide multiply-add per influence.
-    v8d q0 = {0, 0, 0, 0, 0, 0, 0, 0}, q1 = q0, q2 = q0, q3 = q0;
-    for (; j + 3 < e; j += 4) {
-      q0 += w[j] * s[bone[j]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j]));
-      q1 += w[j + 1] * s[bone[j + 1]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 1]));
-      q2 += w[j + 2] * s[bone[j + 2]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 2]));
-      q3 += w[j + 3] * s[bone[j + 3]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j + 3]));
+    // x' = x + 2 v x (v x x + w x) + 2 (w dv - dw v + v x dv) for the normalized
+    // real (v, w) and dual (dv, dw); the translation part ignores the component
+    // of the dual along the real part.
+    for (int k = 0; k < m; ++k) {
+      const double inv = 1.0 / std::sqrt(qr[0][k] * qr[0][k] + qr[1][k] * qr[1][k] + qr[2][k] * qr[2][k] +
+                                         qr[3][k] * qr[3][k]);
+      const double vx = qr[0][k] * inv, vy = qr[1][k] * inv, vz = qr[2][k] * inv, vw = qr[3][k] * inv;
+      const double dx = qd[0][k] * inv, dy = qd[1][k] * inv, dz = qd[2][k] * inv, dw = qd[3][k] * inv;
+      const double x = px[k], y = py[k], z = pz[k];
+      const double cx = vy * z - vz * y + vw * x, cy = vz * x - vx * z + vw * y, cz = vx * y - vy * x + vw * z;
+      const double tx = vw * dx - dw * vx + (vy * dz - vz * dy);
+      const double ty = vw * dy - dw * vy + (vz * dx - vx * dz);
+      const double tz = vw * dz - dw * vz + (vx * dy - vy * dx);
+      ox[k] = x + 2.0 * (vy * cz - vz * cy) + 2.0 * tx;
+      oy[k] = y + 2.0 * (vz * cx - vx * cz) + 2.0 * ty;
+      oz[k] = z + 2.0 * (vx * cy - vy * cx) + 2.0 * tz;
     }
-    for (; j < e; ++j) q0 += w[j] * s[bone[j]] * SKINNING_LOAD8(dq + 8 * static_cast<unsigned>(bone[j]));
-    q0 += q1;
-    q2 += q3;
-    q0 += q2;
-    v4d r = {q0[0], q0[1], q0[2], q0[3]}, d = {q0[4], q0[5], q0[6], q0[7]};
-    double norm2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
-    if (!(norm2 > 1e-24)) {  // blend cancelled out (only without the hemisphere fix)
-      ++degenerate;
-      r = SKINNING_LOAD4(dq + 8 * dominant);
-      d = SKINNING_LOAD4(dq + 8 * dominant + 4);
-      norm2 = 1.0;
+    for (int k = 0; k < m; ++k) {
+      OX[target[k]] = ox[k];
+      OY[target[k]] = oy[k];
+      OZ[target[k]] = oz[k];
     }
-    const double inv = 1.0 / std::sqrt(norm2);
-    r *= inv;
-    d *= inv;
-    // x' = x + 2 v x (v x x + w x) + 2 (w dv - dw v + v x dv) for real (v, w), dual (dv, dw);
-    // the translation part ignores the component of the dual along the real part.
-    const double vx = r[0], vy = r[1], vz = r[2], vw = r[3];
-    const double dx = d[0], dy = d[1], dz = d[2], dw = d[3];
-    const double x = X[i], y = Y[i], z = Z[i];
-    const double cx = vy * z - vz * y + vw * x, cy = vz * x - vx * z + vw * y, cz = vx * y - vy * x + vw * z;
-    const double tx = vw * dx - dw * vx + (vy * dz - vz * dy);
-    const double ty = vw * dy - dw * vy + (vz * dx - vx * dz);
-    const double tz = vw * dz - dw * vz + (vx * dy - vy * dx);
-    OX[i] = x + 2.0 * (vy * cz - vz * cy) + 2.0 * tx;
-    OY[i] = y + 2.0 * (vz * cx - vx * cz) + 2.0 * ty;
-    OZ[i] = z + 2.0 * (vx * cy - vy * cx) + 2.0 * tz;
   }
   return degenerate;
 }
