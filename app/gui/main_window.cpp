@@ -44,6 +44,7 @@
 #include "skinning/io/obj.h"
 #include "skinning/io/output_file.h"
 #include "skinning/metrics.h"
+#include "skinning/parallel.h"
 
 namespace skinning::gui {
 
@@ -270,7 +271,23 @@ QWidget* MainWindow::buildControls() {
   countRow->addWidget(new QLabel("views"));
   countRow->addWidget(viewCountSpin_);
   countRow->addWidget(overlayCheck_);
+  threadsSpin_ = new QSpinBox;
+  threadsSpin_->setObjectName("threads");
+  threadsSpin_->setRange(0, 1024);
+  threadsSpin_->setSpecialValueText("all");
+  threadsSpin_->setToolTip(QString("Threads for the deformers, weight solvers and binds (0: all %1 hardware threads); "
+                                   "results are the same for any number, only the speed changes")
+                               .arg(hardwareThreads()));
+  threadsSpin_->setValue(threadCount() == hardwareThreads() ? 0 : threadCount());  // --threads N, or all
+  countRow->addStretch(1);
+  countRow->addWidget(new QLabel("threads"));
+  countRow->addWidget(threadsSpin_);
   viewsLayout->addLayout(countRow);
+  connect(threadsSpin_, &QSpinBox::valueChanged, this, [this](int n) {
+    setThreadCount(n);
+    appendLog(QString("threads: %1").arg(n == 0 ? QString("all (%1)").arg(hardwareThreads()) : QString::number(n)));
+    refreshFrame();
+  });
   viewTabs_ = new QTabWidget;
   for (int i = 0; i < kMaxViews; ++i) viewTabs_->addTab(buildViewControls(i), QString("View %1").arg(i + 1));
   viewsLayout->addWidget(viewTabs_);

@@ -193,6 +193,7 @@ class MainWindow : public QMainWindow {
   std::vector<std::unique_ptr<ViewControls>> viewControls_;
   QTabWidget* viewTabs_;
   QSpinBox* viewCountSpin_;
+  QSpinBox* threadsSpin_;  // the process-wide thread count (parallel.h); 0: every core
   QCheckBox* overlayCheck_;
   QLabel* datasetLabel_;
   QComboBox* clipCombo_;  // the clip of an imported file: all, or one

@@ -37,6 +37,7 @@
 #include "main_window.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
+#include "skinning/parallel.h"
 
 extern char** environ;
 
@@ -358,6 +359,22 @@ TEST(ViewerComparison, ADeformerChangeDoesNotSolveTheWeightsAgain) {
   ASSERT_TRUE(window.waitUntilReady());
   EXPECT_EQ(occurrences(log->toPlainText(), "weights harmonic:"), solved);
   EXPECT_EQ(occurrences(log->toPlainText(), "weights harmonic reused"), 1);
+}
+
+// The threads box sets the process-wide thread count; the picture does not change.
+TEST(ViewerComparison, TheThreadsBoxChangesTheThreadCountAndNothingElse) {
+  gui::MainWindow window(plugins(), defaults());
+  show(window);
+  auto* threads = widget<QSpinBox>(window, "threads");
+  EXPECT_EQ(threads->value(), 0);  // all cores unless --threads said otherwise
+  const QImage all = window.renderAt(1.0);
+  threads->setValue(1);
+  EXPECT_EQ(threadCount(), 1);
+  EXPECT_NE(widget<QPlainTextEdit>(window, "log")->toPlainText().indexOf("threads: 1"), -1);
+  const QImage one = window.renderAt(1.0);
+  EXPECT_TRUE(one == all);
+  threads->setValue(0);
+  EXPECT_EQ(threadCount(), hardwareThreads());
 }
 
 // Posing the selected bone by its sliders changes the mesh; reset restores it.

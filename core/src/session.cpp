@@ -20,8 +20,18 @@ namespace {
 // (their types live in core); anything else the plugin throws becomes an Error
 // that names the plugin, so hosts never hold an exception whose type lives in a
 // plugin library, and a user always learns which method failed.
+//
+// A thread cancellation (abi::__forced_unwind) passes through. Its handler
+// binds a reference to an "exception" without an object, which UBSan's null
+// check reports although it is the documented way to let the unwind go on:
+// that one check is off for this function.
+#if defined(__GLIBCXX__)
+#define SKINNING_FORCED_UNWIND_HANDLER __attribute__((no_sanitize("null")))
+#else
+#define SKINNING_FORCED_UNWIND_HANDLER
+#endif
 template <class F>
-auto callPlugin(const char* kind, const std::string& name, const std::string& what, F&& f) -> decltype(f()) {
+SKINNING_FORCED_UNWIND_HANDLER auto callPlugin(const char* kind, const std::string& name, const std::string& what, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const Error&) {

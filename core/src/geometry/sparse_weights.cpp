@@ -127,7 +127,7 @@ SparseWeights SparseWeights::fromDense(const Eigen::MatrixXd& W, const SparseWei
   // rows, rescaled: the dominant bone first, the rest in bone order. A row that
   // maxInfluences cuts is sorted and cut on its own. The same result for any
   // thread count; errors name the first offending row.
-  constexpr std::int64_t grain = 2048;
+  constexpr std::int64_t grain = 2048;  // the hand (4.8k rows) already runs on two cores
   const std::size_t size = static_cast<std::size_t>(n);
   std::vector<int> count(size), dominant(size), kept(size);
   std::vector<double> rowSum(size), keptSum(size), largest(size), scale(size);
