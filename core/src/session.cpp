@@ -31,7 +31,8 @@ namespace {
 #define SKINNING_FORCED_UNWIND_HANDLER
 #endif
 template <class F>
-SKINNING_FORCED_UNWIND_HANDLER auto callPlugin(const char* kind, const std::string& name, const std::string& what, F&& f) -> decltype(f()) {
+SKINNING_FORCED_UNWIND_HANDLER auto callPlugin(const char* kind, const std::string& name, const std::string& what,
+                                               F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const Error&) {

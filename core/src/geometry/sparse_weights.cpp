@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <limits>
-#include <numeric>
 #include <string>
 
 #include "skinning/geometry/simd.h"
@@ -15,26 +13,29 @@ namespace skinning {
 
 namespace {
 
-// fromDense's first pass over rows [b, e) of the column-major n x K matrix W:
-// per row its sum, the number and sum of its influences (|w| > threshold), and
-// the first largest influence (value, bone).
-// Then, for the rows that keep all their influences (not special: without
-// influence, or cut by maxInfluences), kept = count and the scale that
-// normalizes them (when normalizeRows); and the report's row statistics.
+// The report's row statistics over one chunk of rows.
 struct RowScan {
   double maxRowSumError = 0, maxDroppedWeight = 0;
   int renormalized = 0;
   bool unnormalizable = false;  // a row that keeps all and sums to ~0 while normalizeRows
 };
+
+// fromDense's first pass over rows [b, e) of the column-major n x K matrix W:
+// per row its sum, the number and sum of its influences (|w| > threshold), and
+// the first largest influence's bone. Then, for the rows that keep all their
+// influences (not special: without influence, or cut by maxInfluences),
+// kept = count and the scale that normalizes them (when normalizeRows); and the
+// chunk's statistics.
 SKINNING_SIMD_CLONES
 void scanRows(const double* __restrict W, Eigen::Index n, int K, double threshold, int maxInfluences,
               bool normalizeRows, std::int64_t b, std::int64_t e, int* __restrict count, double* __restrict rowSum,
-              double* __restrict keptSum, double* __restrict largest, int* __restrict dominant, int* __restrict kept,
-              char* __restrict special, double* __restrict scale, RowScan& stats) {
+              double* __restrict keptSum, int* __restrict dominant, int* __restrict kept, char* __restrict special,
+              double* __restrict scale, RowScan& stats) {
+  std::vector<double> largestWeight(static_cast<std::size_t>(e - b), -std::numeric_limits<double>::infinity());
+  double* __restrict largest = largestWeight.data();  // row i at i - b
   for (std::int64_t i = b; i < e; ++i) {
     count[i] = 0;
     rowSum[i] = keptSum[i] = 0.0;
-    largest[i] = -std::numeric_limits<double>::infinity();
     dominant[i] = -1;
   }
   for (int k = 0; k < K; ++k) {
@@ -45,8 +46,8 @@ void scanRows(const double* __restrict W, Eigen::Index n, int K, double threshol
       rowSum[i] += w;
       count[i] += influence ? 1 : 0;
       keptSum[i] += influence ? w : 0.0;
-      const bool larger = influence && w > largest[i];
-      largest[i] = larger ? w : largest[i];
+      const bool larger = influence && w > largest[i - b];
+      largest[i - b] = larger ? w : largest[i - b];
       dominant[i] = larger ? k : dominant[i];
     }
   }
@@ -130,12 +131,12 @@ SparseWeights SparseWeights::fromDense(const Eigen::MatrixXd& W, const SparseWei
   constexpr std::int64_t grain = 2048;  // the hand (4.8k rows) already runs on two cores
   const std::size_t size = static_cast<std::size_t>(n);
   std::vector<int> count(size), dominant(size), kept(size);
-  std::vector<double> rowSum(size), keptSum(size), largest(size), scale(size);
+  std::vector<double> rowSum(size), keptSum(size), scale(size);
   std::vector<char> special(size);  // rows filled on their own: no influence, or cut
   std::vector<RowScan> scans(static_cast<std::size_t>(chunkCount(n, grain)));
   parallelChunks(n, grain, [&](std::int64_t c, std::int64_t b, std::int64_t e) {
     scanRows(W.data(), n, K, options.threshold, options.maxInfluences, options.normalizeRows, b, e, count.data(),
-             rowSum.data(), keptSum.data(), largest.data(), dominant.data(), kept.data(), special.data(), scale.data(),
+             rowSum.data(), keptSum.data(), dominant.data(), kept.data(), special.data(), scale.data(),
              scans[static_cast<std::size_t>(c)]);
   });
   // A non-finite entry makes its row's sum non-finite (so does an overflowing

@@ -328,22 +328,19 @@ void writeObj(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi
     appendNumber(t, V(i, 2));
     t += '\n';
   });
-  detail::writeItems(out, F.rows(), [&](std::string& t, std::int64_t f) {
-    t += "f ";
-    appendNumber(t, static_cast<long long>(F(f, 0)) + 1);
-    t += ' ';
-    appendNumber(t, static_cast<long long>(F(f, 1)) + 1);
-    t += ' ';
-    appendNumber(t, static_cast<long long>(F(f, 2)) + 1);
-    t += '\n';
-  });
-  detail::writeItems(out, edges.rows(), [&](std::string& t, std::int64_t e) {
-    t += "l ";
-    appendNumber(t, static_cast<long long>(edges(e, 0)) + 1);
-    t += ' ';
-    appendNumber(t, static_cast<long long>(edges(e, 1)) + 1);
-    t += '\n';
-  });
+  // "f a b c" and "l a b": the first `count` indices of each row, 1-based.
+  auto indexLines = [&](const char* statement, const Eigen::MatrixXi& indices, int count) {
+    detail::writeItems(out, indices.rows(), [&](std::string& t, std::int64_t r) {
+      t += statement;
+      for (int c = 0; c < count; ++c) {
+        t += ' ';
+        appendNumber(t, static_cast<long long>(indices(r, c)) + 1);
+      }
+      t += '\n';
+    });
+  };
+  indexLines("f", F, 3);
+  indexLines("l", edges, 2);
 }
 
 void writeObj(const std::filesystem::path& path, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
