@@ -11,6 +11,8 @@ add_library(skinning_core SHARED
   src/character.cpp
   src/synthetic.cpp
   src/session.cpp
+  src/workbench.cpp
+  src/frame_export.cpp
   src/method_text.cpp
   src/metrics.cpp
   src/parallel.cpp

@@ -8,7 +8,9 @@
 namespace skinning::cli {
 
 Arguments::Arguments(int argc, char** argv, int first, const std::vector<std::string>& valueOptions,
-                     const std::vector<std::string>& flags) {
+                     const std::vector<std::string>& flags)
+    : commandLine_("skinning") {
+  for (int i = 1; i < argc; ++i) commandLine_ += std::string(" ") + argv[i];
   auto listed = [](const std::vector<std::string>& list, const std::string& name) {
     return std::find(list.begin(), list.end(), name) != list.end();
   };

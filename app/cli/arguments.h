@@ -29,11 +29,14 @@ class Arguments {
   std::vector<std::string> all(const std::string& option) const;
   // Throws Error if the option is missing.
   std::string required(const std::string& option) const;
+  // The whole command line as typed after the program: "skinning ARG1 ARG2 ...".
+  const std::string& commandLine() const { return commandLine_; }
 
  private:
   std::vector<std::string> positional_;
   std::map<std::string, std::vector<std::string>> values_;
   bool help_ = false;
+  std::string commandLine_;
 };
 
 }  // namespace skinning::cli

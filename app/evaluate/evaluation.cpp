@@ -198,8 +198,8 @@ namespace {
 // One character's shared data: its weights (solved once) and what every cell
 // of it needs.
 struct Prepared {
-  std::unique_ptr<Session> base;
-  MethodChoice handles;
+  std::shared_ptr<Workbench> bench;  // the character, its handles and weights (cached)
+  Setup setup;                       // resolved; the deformer is each cell's own
   std::vector<Pose> poses;
   bool closed = false;
   std::unique_ptr<EdgeDistortionMeter> edges;
@@ -209,18 +209,15 @@ struct Prepared {
 // Evaluates one cell (a character and a deformer) into `rows`.
 void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& prepared, const MethodChoice& deformer,
                   std::vector<Row>& rows) {
-  const Session& base = *prepared.base;
-  const Character& c = base.character();
+  const Character& c = prepared.bench->character();
   const auto& info = registry.deformers.get(deformer.name, "deformer");
-  Session cell(registry, c);
-  if (base.hasHandles()) cell.setHandles(base.handles());
-  cell.setWeights(base.weights());
-  cell.bindDeformer(deformer);
+  const std::unique_ptr<Session> bound = prepared.bench->session({prepared.setup.handles, prepared.setup.solver, deformer});
+  Session& cell = *bound;
   auto rowFor = [&](const std::string& set, const std::string& pose, double bindMs) {
     Row row;
     row.character = prepared.name;
-    row.handles = base.hasHandles() ? methodLabel(prepared.handles) : "-";
-    row.solver = methodLabel(plan.solver);
+    row.handles = prepared.setup.handles.name.empty() ? "-" : methodLabel(prepared.setup.handles);
+    row.solver = methodLabel(prepared.setup.solver);
     row.deformer = methodLabel(deformer);
     row.poseSet = set;
     row.pose = pose;
@@ -229,6 +226,12 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     row.bindMs = bindMs;
     return row;
   };
+  // Methods that stitch per-face transforms (Poisson) declare the per-frame
+  // residual of the fit, recorded with each pose.
+  constexpr const char* kStitchingResidual = "stitching residual";
+  const auto& frameStatistics = info.capabilities.frameStatistics;
+  const bool declaresStitchingResidual =
+      std::find(frameStatistics.begin(), frameStatistics.end(), kStitchingResidual) != frameStatistics.end();
   Eigen::MatrixXd V;
   for (const Pose& p : prepared.poses) {
     Row row = rowFor(p.set, p.name, cell.bindMilliseconds());
@@ -244,20 +247,18 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     measure(row, c, V, truth, prepared.closed,
             *prepared.edges);
     if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
-    // Methods that stitch per-face transforms (Poisson) report how well the stitched surface fits them.
-    if (const auto residual = findStatistic(cell.deformer().statistics(), "stitching residual"))
-      row.stitchingResidual = *residual;
+    if (declaresStitchingResidual)
+      if (const auto residual = findStatistic(cell.deformer().statistics(), kStitchingResidual))
+        row.stitchingResidual = *residual;
     if (plan.selfIntersections) row.selfIntersectingFaces = selfIntersectingFaces(V, c.mesh.F);
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
   if (!loo || !info.capabilities.needsExamples || c.examples.size() < 2) return;
   for (std::size_t j = 0; j < c.examples.size(); ++j) {
-    Character without = c;
-    without.examples.erase(without.examples.begin() + static_cast<std::ptrdiff_t>(j));
-    Session held(registry, without);
-    if (base.hasHandles()) held.setHandles(base.handles());
-    held.setWeights(base.weights());
+    const std::unique_ptr<Session> heldOut = prepared.bench->weightedSession(prepared.setup);
+    Session& held = *heldOut;
+    held.leaveOutExample(static_cast<int>(j));
     held.bindDeformer(deformer);
     Row row = rowFor("loo", "without " + c.examples[j].name, held.bindMilliseconds());
     const auto start = std::chrono::steady_clock::now();
@@ -287,12 +288,10 @@ void checkPlan(const Registry& registry, const Plan& plan) {
 // A character of the plan with its handles and weights.
 Prepared prepare(const Registry& registry, const Plan& plan, const std::string& path) {
   Prepared p;
-  p.base = std::make_unique<Session>(registry, loadCharacter(registry, path));
-  const Character& c = p.base->character();
-  p.handles = {plan.handles.name.empty() ? defaultHandleSelector(c) : plan.handles.name, plan.handles.parameters};
-  const auto* solverInfo = registry.weightSolvers.find(plan.solver.name);
-  if (!(solverInfo && solverInfo->capabilities.usesCharacterWeights)) p.base->selectHandles(p.handles);
-  p.base->solveWeights(plan.solver);
+  p.bench = Workbench::create(registry, std::make_shared<const Character>(loadCharacter(registry, path)));
+  const Character& c = p.bench->character();
+  p.setup = p.bench->resolve({plan.handles, plan.solver, {}});
+  p.bench->weights(p.setup.handles, p.setup.solver);  // once, before the cells share them
   p.poses = posesOf(c, plan);
   p.closed = isClosedSurface(c.mesh.F);
   p.edges = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
@@ -314,7 +313,7 @@ namespace {
 std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
   std::ostringstream key;
   std::error_code ec;
-  key << "v4|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
+  key << "v5|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
       << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|' << methodLabel(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
@@ -425,7 +424,7 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
   std::vector<Cell> cells;
   for (const Prepared& p : prepared)
     for (const MethodChoice& deformer : plan.deformers) {
-      if (skipped(registry, p.base->character(), deformer)) {
+      if (skipped(registry, p.bench->character(), deformer)) {
         if (progress) progress(p.name + " / " + deformer.name + ": skipped (needs example poses)");
         continue;
       }

@@ -26,14 +26,14 @@
 
 #include <Eigen/Core>
 
-#include "skinning/session.h"
+#include "skinning/workbench.h"
 
 namespace skinning::evaluation {
 
 struct Plan {
   std::vector<std::string> characters;  // folders or importable files
-  MethodChoice handles{"", {}};          // empty name: defaultHandleSelector per character
-  MethodChoice solver{"harmonic", {}};
+  MethodChoice handles{"", {}};          // empty name: the workbench default per character (none for a solver using the character weights)
+  MethodChoice solver{kDefaultWeightSolver, {}};
   std::vector<MethodChoice> deformers;
   std::vector<std::string> poseSets{"animation", "stress", "examples"};
   std::vector<int> stressBones;  // empty: every bone

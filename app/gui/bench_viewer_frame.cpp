@@ -22,7 +22,7 @@
 #include "skinning/error.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
-#include "skinning/session.h"
+#include "skinning/workbench.h"
 #include "vertex_buffer.h"
 
 namespace {
@@ -51,14 +51,10 @@ Fixture* fixture() {
   p->plugins.loadDefaultPaths();
   const Registry& r = p->plugins.registry();
   if (!r.deformers.find("lbs") || !r.deformers.find("dqs") || !r.weightSolvers.find("harmonic")) return nullptr;
-  p->lbs = std::make_unique<Session>(r, Character::load(dir));
-  p->lbs->selectHandles({"file", {}});
-  p->lbs->solveWeights({"harmonic", {}});
-  p->lbs->bindDeformer({"lbs", {}});
-  p->dqs = std::make_unique<Session>(r, p->lbs->character());
-  p->dqs->setHandles(p->lbs->handles());
-  p->dqs->setWeights(p->lbs->weights());
-  p->dqs->bindDeformer({"dqs", {}});
+  // As the viewer sets its views up: one workbench, the weights solved once.
+  auto bench = Workbench::create(r, std::make_shared<const Character>(Character::load(dir)));
+  p->lbs = bench->session({{"file", {}}, {"harmonic", {}}, {"lbs", {}}});
+  p->dqs = bench->session({{"file", {}}, {"harmonic", {}}, {"dqs", {}}});
   p->duration = p->lbs->character().animation->defaultDuration();
   p->closed = isClosedSurface(p->lbs->character().mesh.F);
   p->edgeMeter = std::make_unique<EdgeDistortionMeter>(p->lbs->character().mesh.V, p->lbs->character().mesh.F);

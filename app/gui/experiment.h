@@ -27,18 +27,15 @@
 
 #include "mesh_view.h"
 #include "skinning/bone_posing.h"
-#include "skinning/session.h"
+#include "skinning/workbench.h"
 
 namespace skinning::gui {
 
 inline constexpr int kMaxViews = 4;
 
-// The methods of one view: handles -> weights -> deformer.
-struct ViewSpec {
-  MethodChoice handles{"file", {}};
-  MethodChoice solver{"harmonic", {}};
-  MethodChoice deformer{"lbs", {}};
-};
+// The methods of one view: handles -> weights -> deformer. Empty names are the
+// workbench's defaults (workbench.h), resolved for the character on screen.
+using ViewSpec = Setup;
 
 struct ViewerSettings {
   QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)

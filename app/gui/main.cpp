@@ -147,8 +147,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
                                                  : QString::fromStdString(args.positional()[0]);
     // An empty handle selector name: the character's default (checkAgainstCharacter).
     gui::ViewSpec first{{args.value("handles", ""), args.all("handles-param")},
-                        {args.value("solver", "harmonic"), args.all("solver-param")},
-                        {args.value("deformer", "lbs"), args.all("param")}};
+                        {args.value("solver", ""), args.all("solver-param")},
+                        {args.value("deformer", ""), args.all("param")}};
     settings.views = {first};
     if (auto compare = args.value("compare")) {
       gui::ViewSpec second = first;
@@ -267,8 +267,6 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
       loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
   const Character& c = *settings.character;
   const bool experiment = args.has("experiment");
-  for (auto& view : settings.views)
-    if (view.handles.name.empty()) view.handles.name = defaultHandleSelector(c);
   const int bones = c.skeleton.boneCount();
   if (bones < 1) throw Error(settings.dataset.toStdString() + ": the character has no bones");
   if (experiment) {

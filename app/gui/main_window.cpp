@@ -39,6 +39,7 @@
 #include "colors.h"
 #include "gif_writer.h"
 #include "image_output.h"
+#include "skinning/frame_export.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
@@ -58,12 +59,6 @@ QString summary(const Statistics& stats) {
   for (const auto& [name, value] : stats)
     parts << QString("%1 %2").arg(QString::fromStdString(name)).arg(value, 0, 'g', 4);
   return parts.join(", ");
-}
-
-std::string key(const MethodChoice& m) {
-  std::string k = m.name;
-  for (const auto& p : m.parameters) k += "|" + p;
-  return k;
 }
 
 double since(std::chrono::steady_clock::time_point start) {
@@ -119,15 +114,8 @@ struct MainWindow::Pipeline {
   QStringList report;
 };
 
-// Handles and weights already computed for the current character, by method,
-// so a deformer change binds only.
-struct MainWindow::StageCache {
-  std::map<std::string, Eigen::VectorXi> handles;
-  std::map<std::string, Eigen::MatrixXd> weights;
-};
-
 MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
-    : plugins_(plugins), settings_(settings), cache_(std::make_shared<StageCache>()) {
+    : plugins_(plugins), settings_(settings) {
   setWindowTitle("skinning viewer");
   if (settings_.views.empty()) settings_.views.push_back(ViewSpec{});
   if (static_cast<int>(settings_.views.size()) > kMaxViews) settings_.views.resize(kMaxViews);
@@ -626,7 +614,7 @@ void MainWindow::populateMethods() {
       form->setSpecs(info ? info->parameters : std::vector<ParameterSpec>{});
     };
     const bool known = list.find(initial.name) != nullptr;
-    if (!known && report) {
+    if (!known && report && !initial.name.empty()) {
       // Same message as the CLI: names the kind and the loaded plugins.
       try {
         list.get(initial.name, kind);
@@ -634,7 +622,14 @@ void MainWindow::populateMethods() {
         configurationError(QString::fromStdString(currentExceptionMessage()));
       }
     }
-    combo->setCurrentText(QString::fromStdString(initial.name));
+    // An empty name is the step's default: the character's handle selector
+    // (set when the character is shown, see showDefaultMethods), the default
+    // solver and deformer.
+    std::string name = initial.name;
+    if (name.empty() && std::string(kind) == "weight solver") name = kDefaultWeightSolver;
+    if (name.empty() && std::string(kind) == "deformer") name = kDefaultDeformer;
+    combo->setProperty("followsDefault", name.empty());
+    if (!name.empty()) combo->setCurrentText(QString::fromStdString(name));
     showParams();
     // The parameters of an unknown plugin cannot be checked (nor given to the one shown instead).
     for (const auto& a : known ? initial.parameters : std::vector<std::string>{}) {
@@ -648,7 +643,8 @@ void MainWindow::populateMethods() {
     }
     if (!combo->property("connected").toBool()) {
       combo->setProperty("connected", true);
-      connect(combo, &QComboBox::currentIndexChanged, this, [this, showParams] {
+      connect(combo, &QComboBox::currentIndexChanged, this, [this, combo, showParams] {
+        combo->setProperty("followsDefault", false);  // chosen by the user
         showParams();
         rebuild();
       });
@@ -748,7 +744,16 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   character_ = std::move(character);
   if (!sameCharacter) {
     pipeline_.reset();
-    cache_ = std::make_shared<StageCache>();
+    // Handles and weights are computed once per method for this character, so a
+    // deformer change binds only.
+    workbench_ = Workbench::create(plugins_.registry(), character_);
+    for (const auto& v : viewControls_)
+      if (v->handles->property("followsDefault").toBool()) {
+        const QSignalBlocker block(v->handles);
+        v->handles->setCurrentText(QString::fromStdString(defaultHandleSelector(*character_)));
+        v->handlesForm->setSpecs(plugins_.registry().handleSelectors.get(v->handles->currentText().toStdString(),
+                                                                         "handle selector").parameters);
+      }
     poseFileAnimation_.reset();
     inspectedVertex_ = -1;
     closedSurface_.reset();
@@ -918,9 +923,14 @@ void MainWindow::loadPoseFile(const QString& path) {
 
 ViewSpec MainWindow::viewSpec(int i) const {
   const ViewControls& v = *viewControls_[static_cast<std::size_t>(i)];
-  return {{v.handles->currentText().toStdString(), v.handlesForm->assignments()},
-          {v.solver->currentText().toStdString(), v.solverForm->assignments()},
-          {v.deformer->currentText().toStdString(), v.deformerForm->assignments()}};
+  ViewSpec spec{{v.handles->currentText().toStdString(), v.handlesForm->assignments()},
+                {v.solver->currentText().toStdString(), v.solverForm->assignments()},
+                {v.deformer->currentText().toStdString(), v.deformerForm->assignments()}};
+  // A solver that uses the character's own weights uses no handles: the view
+  // has none (and its captions name none).
+  const auto* solver = plugins_.registry().weightSolvers.find(spec.solver.name);
+  if (solver && solver->capabilities.usesCharacterWeights) spec.handles = {};
+  return spec;
 }
 
 QString MainWindow::methodLabel(const std::string& kind, const MethodChoice& choice) const {
@@ -972,9 +982,8 @@ void MainWindow::rebuild() {
   if (pipeline_ && pipeline_->character == character_)
     for (const auto& v : pipeline_->views)
       if (v && v->session) previous[v->key] = v;
-  const Registry& registry = plugins_.registry();
   std::shared_ptr<Character> character = character_;
-  std::shared_ptr<StageCache> cache = cache_;
+  std::shared_ptr<Workbench> workbench = workbench_;
   cancel_ = std::make_shared<std::atomic<bool>>(false);
   std::shared_ptr<std::atomic<bool>> cancel = cancel_;
   progress_->setValue(0);
@@ -982,7 +991,7 @@ void MainWindow::rebuild() {
   cancelButton_->setVisible(true);
   setStatus("setting up the views (handles, weights, bind)...");
   QPointer<MainWindow> self(this);
-  watcher_.setFuture(QtConcurrent::run([=, &registry]() -> Pipeline* {
+  watcher_.setFuture(QtConcurrent::run([=]() -> Pipeline* {
     auto p = std::make_unique<Pipeline>();
     p->character = character;
     auto progressOf = [&](int view, int step) -> ProgressCallback {
@@ -1001,49 +1010,40 @@ void MainWindow::rebuild() {
     };
     try {
       for (int i = 0; i < n; ++i) {
-        const ViewSpec& spec = specs[static_cast<std::size_t>(i)];
-        const std::string handlesKey = key(spec.handles), weightsKey = handlesKey + "/" + key(spec.solver);
-        const std::string fullKey = weightsKey + "/" + key(spec.deformer);
+        const Setup setup = workbench->resolve(specs[static_cast<std::size_t>(i)]);
+        const std::string fullKey = (setup.handles.name.empty() ? "-" : methodKey(workbench->registry(), "handle selector", setup.handles)) +
+                                    "/" + methodKey(workbench->registry(), "weight solver", setup.solver) + "/" +
+                                    methodKey(workbench->registry(), "deformer", setup.deformer);
         auto result = std::make_shared<ViewResult>();
         result->key = fullKey;
-        result->label = QString::fromStdString(spec.deformer.name);
+        result->label = QString::fromStdString(setup.deformer.name);
         if (auto found = previous.find(fullKey); found != previous.end()) {
           p->views.push_back(found->second);
           continue;
         }
         if (cancel->load()) throw Cancelled();
         const QString tag = QString("view %1: ").arg(i + 1);
-        result->session = std::make_unique<Session>(registry, *character);
+        result->session = workbench->weightedSession(setup, progressOf(i, 1));
         Session& s = *result->session;
-        const auto* solverInfo = registry.weightSolvers.find(spec.solver.name);
-        const bool ownWeights = solverInfo && solverInfo->capabilities.usesCharacterWeights;
-        if (auto w = cache->weights.find(weightsKey); w != cache->weights.end()) {
-          if (auto h = cache->handles.find(handlesKey); !ownWeights && h != cache->handles.end()) s.setHandles(h->second);
-          s.setWeights(w->second);
-          p->report << tag + QString("weights %1 reused").arg(QString::fromStdString(spec.solver.name));
-        } else {
-          if (!ownWeights) {
-            if (auto h = cache->handles.find(handlesKey); h != cache->handles.end()) {
-              s.setHandles(h->second);
-            } else {
-              s.selectHandles(spec.handles);
-              cache->handles[handlesKey] = s.handles();
-              p->report << tag + QString("handles %1: %2 vertices, %3 ms")
-                                     .arg(QString::fromStdString(spec.handles.name))
-                                     .arg((s.handles().array() >= 0).count())
-                                     .arg(s.handlesMilliseconds(), 0, 'f', 2);
-            }
-          }
-          s.solveWeights(spec.solver, progressOf(i, 1));
-          cache->weights[weightsKey] = s.weights();
-          p->report << tag + QString("weights %1: %2 ms; %3")
-                                 .arg(QString::fromStdString(spec.solver.name))
-                                 .arg(s.weightsMilliseconds(), 0, 'f', 2)
-                                 .arg(summary(s.weightSolver()->statistics()));
+        if (s.hasHandles() && !setup.handles.name.empty()) {
+          const HandlesResult& h = s.handlesResult();
+          if (!h.reused)
+            p->report << tag + QString("handles %1: %2 vertices, %3 ms")
+                                   .arg(QString::fromStdString(setup.handles.name))
+                                   .arg((h.value->array() >= 0).count())
+                                   .arg(h.milliseconds, 0, 'f', 2);
         }
-        s.bindDeformer(spec.deformer, progressOf(i, 2));
+        const WeightsResult& w = s.weightsResult();
+        if (w.reused)
+          p->report << tag + QString("weights %1 reused").arg(QString::fromStdString(setup.solver.name));
+        else
+          p->report << tag + QString("weights %1: %2 ms; %3")
+                                 .arg(QString::fromStdString(setup.solver.name))
+                                 .arg(w.milliseconds, 0, 'f', 2)
+                                 .arg(summary(w.statistics));
+        s.bindDeformer(setup.deformer, progressOf(i, 2));
         p->report << tag + QString("bind %1: %2 ms; %3")
-                               .arg(QString::fromStdString(spec.deformer.name))
+                               .arg(QString::fromStdString(setup.deformer.name))
                                .arg(s.bindMilliseconds(), 0, 'f', 2)
                                .arg(summary(s.deformer().statistics()));
         p->views.push_back(result);
@@ -1403,19 +1403,19 @@ void MainWindow::refreshFrame() {
       const bool handlesOnly = mode == "handles" || mode == "handle";
       const bool weightsOnly = mode == "weights" || mode == "bones" || mode == "influences";
       const QString at = atRest ? QString() : QString("   t = %1 s").arg(time_, 0, 'f', 2);
+      const QString handlesText =
+          spec.handles.name.empty() ? QString("no handles") : methodLabel("handles", spec.handles) + " handles";
       if (handlesOnly) {
-        caption = stale + QString("view %1: %2 handles%3").arg(i + 1).arg(methodLabel("handles", spec.handles), at);
+        caption = stale + QString("view %1: %2%3").arg(i + 1).arg(handlesText, at);
       } else if (weightsOnly) {
-        caption = stale + QString("view %1: %2 weights, %3 handles%4")
-                              .arg(i + 1)
-                              .arg(methodLabel("solver", spec.solver), methodLabel("handles", spec.handles), at);
+        caption = stale + QString("view %1: %2 weights, %3%4").arg(i + 1).arg(methodLabel("solver", spec.solver), handlesText, at);
       } else {
         caption = stale + header;
       }
       if (overlay) caption += QString("  +  view 2: %1 (orange, translucent)").arg(names[1]);
       if (!handlesOnly && !weightsOnly) {
-        caption += QString("\n%1 handles, %2 weights   t = %3 s")
-                       .arg(methodLabel("handles", spec.handles), methodLabel("solver", spec.solver))
+        caption += QString("\n%1, %2 weights   t = %3 s")
+                       .arg(handlesText, methodLabel("solver", spec.solver))
                        .arg(time_, 0, 'f', 2);
       }
       if (!coloring.readout.isEmpty()) caption += "\n" + coloring.readout;
@@ -1711,24 +1711,21 @@ void MainWindow::exportObjFrames() {
     bool ok = false;
     const int frames = QInputDialog::getInt(this, "Frames", "frames over the duration:", 30, 1, 100000, 1, &ok);
     if (!ok) return;
-    io::OutputFolder out(dir.toStdString(), "frame_", ".obj");
     Session& s = *pipeline_->views[0]->session;
-    const double D = duration();
-    Eigen::MatrixXd V;
-    const double saved = time_;
-    const struct Restore {
-      double& time;
-      double value;
-      ~Restore() { time = value; }
-    } restore{time_, saved};  // also when a frame fails
-    for (int i = 0; i < frames; ++i) {
-      time_ = frames > 1 ? D * i / (frames - 1) : time_;
-      s.deform(currentPose(), V);
-      char name[32];
-      std::snprintf(name, sizeof(name), "frame_%05d.obj", i);
-      out.write(name, [&](std::ostream& stream) { io::writeObj(stream, V, character_->mesh.F); });
+    std::vector<PoseParameters> poses;
+    {
+      const double D = duration();
+      const struct Restore {
+        double& time;
+        double value;
+        ~Restore() { time = value; }
+      } restore{time_, time_};
+      for (int i = 0; i < frames; ++i) {
+        time_ = frames > 1 ? D * i / (frames - 1) : time_;
+        poses.push_back(currentPose());
+      }
     }
-    out.commit();
+    writeObjFrames(s, dir.toStdString(), poses);  // the same files as `skinning deform --out-dir`
     appendLog(QString("wrote %1 OBJ frames of view 1 to %2").arg(frames).arg(dir));
   } catch (...) {
     appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
@@ -1740,29 +1737,28 @@ void MainWindow::exportGltf() {
     if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
     const QString file = QFileDialog::getSaveFileName(this, "Export view 1 as glTF", "animation.glb", "glTF (*.glb *.gltf)");
     if (file.isEmpty()) return;
-    const CharacterWriterInfo& writerInfo = writerFor(plugins_.registry(), file.toStdString());
+    writerFor(plugins_.registry(), file.toStdString());  // an unknown extension fails before any work
     Session& s = *pipeline_->views[0]->session;
-    const bool skinned = s.deformerName() == "lbs" && std::all_of(boneRotations_.begin(), boneRotations_.end(),
-                                                                  [](const auto& r) { return r.isIdentity(); });
-    CharacterExport what{*character_, s.weights(), {}, {}, {}, skinned ? "lbs" : s.deformerName()};
+    // A rig plays the animation only: posed bones on top of it are baked.
+    const bool skinned = s.deformerInfo()->capabilities.exportsAsSkinnedRig &&
+                         std::all_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return r.isIdentity(); });
     const int frames = 60;
-    const double saved = time_;
-    const struct Restore {
-      double& time;
-      double value;
-      ~Restore() { time = value; }
-    } restore{time_, saved};  // also when a frame fails
-    for (int i = 0; i < frames; ++i) {
-      time_ = duration() * i / (frames - 1);
-      what.times.push_back(time_);
-      what.poses.push_back(currentPose());
-      if (!skinned) {
-        Eigen::MatrixXd V;
-        s.deform(what.poses.back(), V);
-        what.frames.push_back(V);
+    std::vector<double> times;
+    std::vector<PoseParameters> poses;
+    {
+      const struct Restore {
+        double& time;
+        double value;
+        ~Restore() { time = value; }
+      } restore{time_, time_};
+      for (int i = 0; i < frames; ++i) {
+        time_ = duration() * i / (frames - 1);
+        times.push_back(time_);
+        poses.push_back(currentPose());
       }
     }
-    writerInfo.create(writerInfo.defaults())->write(file.toStdString(), what);
+    // The same routine as `skinning export`.
+    writeCharacterFile(plugins_.registry(), file.toStdString(), animationExport(s, std::move(times), std::move(poses), skinned));
     appendLog(QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
   } catch (...) {
     appendLog("error: " + QString::fromStdString(currentExceptionMessage()));

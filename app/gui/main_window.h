@@ -42,7 +42,7 @@
 #include "mesh_view.h"
 #include "parameter_form.h"
 #include "skinning/plugin/plugin_manager.h"
-#include "skinning/session.h"
+#include "skinning/workbench.h"
 
 class QCheckBox;
 class QComboBox;
@@ -130,7 +130,6 @@ class MainWindow : public QMainWindow {
   struct ViewControls;
   struct ViewResult;
   struct Pipeline;
-  struct StageCache;
   QWidget* buildControls();
   QWidget* buildViewControls(int i);
   QWidget* buildPosingControls();
@@ -167,7 +166,7 @@ class MainWindow : public QMainWindow {
   ViewerSettings settings_;
   std::shared_ptr<Character> character_;
   std::unique_ptr<Pipeline> pipeline_;
-  std::shared_ptr<StageCache> cache_;  // shared with a running set-up
+  std::shared_ptr<Workbench> workbench_;  // the character's; shared with a running set-up
   QFutureWatcher<Pipeline*> watcher_;
   std::shared_ptr<std::atomic<bool>> cancel_;
   bool busy_ = false, rebuildPending_ = false;

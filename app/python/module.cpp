@@ -24,7 +24,7 @@
 #include "conversions.h"
 #include "evaluation_bindings.h"
 #include "host.h"
-#include "skinning/session.h"
+#include "skinning/workbench.h"
 #include "skinning/parallel.h"
 
 #ifndef SKINNING_VERSION
@@ -42,6 +42,9 @@ namespace fs = std::filesystem;
 struct PyCharacter {
   std::shared_ptr<PluginManager> plugins;  // first member: released last
   std::shared_ptr<const Character> character;
+  // The character's workbench: its sessions share the character, the defaults
+  // and the handles and weights computed by method.
+  std::shared_ptr<Workbench> workbench;
 };
 
 // One pipeline. Calls from several Python threads are serialised by `mutex`,
@@ -333,8 +336,9 @@ PYBIND11_MODULE(skinning, m) {
       "load",
       [](const fs::path& path, const std::string& animation, std::optional<std::string> reader) {
         auto manager = plugins();
-        auto c = std::make_shared<Character>(loadWith(*manager, path, animation, reader));
-        return std::make_shared<PyCharacter>(PyCharacter{manager, std::move(c)});
+        auto c = std::make_shared<const Character>(loadWith(*manager, path, animation, reader));
+        auto bench = Workbench::create(manager->registry(), c);
+        return std::make_shared<PyCharacter>(PyCharacter{manager, std::move(c), std::move(bench)});
       },
       py::arg("path"), py::arg("animation") = "all", py::arg("reader") = py::none(),
       "Loads a character: a course-format folder, or a file a character reader plugin takes (.gltf, .glb, ...). "
@@ -352,15 +356,17 @@ PYBIND11_MODULE(skinning, m) {
       .def(py::init([](const PyCharacter& c) {
              auto s = std::make_unique<PySession>();
              s->plugins = c.plugins;
-             s->session = call(true, [&] { return std::make_shared<Session>(c.plugins->registry(), *c.character); });
+             s->session = call(true, [&] { return std::shared_ptr<Session>(c.workbench->session()); });
              return s;
            }),
-           py::arg("character"), "A session on a copy of the character.")
+           py::arg("character"),
+           "A session on the character (shared, not copied). Sessions of one character share the handles and "
+           "weights they compute by method, as the viewer's views and the evaluation's cells do.")
       .def(py::init([](const fs::path& path, const std::string& animation, std::optional<std::string> reader) {
              auto s = std::make_unique<PySession>();
              s->plugins = plugins();
-             Character c = loadWith(*s->plugins, path, animation, reader);
-             s->session = std::make_shared<Session>(s->plugins->registry(), std::move(c));
+             auto c = std::make_shared<const Character>(loadWith(*s->plugins, path, animation, reader));
+             s->session = std::shared_ptr<Session>(Workbench::create(s->plugins->registry(), std::move(c))->session());
              return s;
            }),
            py::arg("path"), py::arg("animation") = "all", py::arg("reader") = py::none(),
@@ -369,14 +375,13 @@ PYBIND11_MODULE(skinning, m) {
           "character",
           [](PySession& s) {
             return std::make_shared<PyCharacter>(
-                PyCharacter{s.plugins, std::shared_ptr<const Character>(s.session, &s.session->character())});
+                PyCharacter{s.plugins, s.session->sharedCharacter(), s.session->workbench()});
           },
           "The session's character (no copy).")
       .def(
           "select_handles",
           [](PySession& s, std::optional<std::string> name, py::object parameters) {
-            const std::string method = name.value_or(defaultHandleSelector(s.session->character()));
-            MethodChoice choice{method, parameterAssignments(parameters)};
+            MethodChoice choice{name.value_or(""), parameterAssignments(parameters)};  // "": the default
             s.locked([&](Session& session) { session.selectHandles(choice); });
           },
           py::arg("name") = py::none(), py::arg("parameters") = py::none(),
@@ -392,7 +397,9 @@ PYBIND11_MODULE(skinning, m) {
       .def_property_readonly(
           "handles",
           [](PySession& s) -> py::object {
-            auto [present, H] = s.locked([](Session& session) { return std::pair(session.hasHandles(), session.handles()); });
+            auto [present, H] = s.locked([](Session& session) {
+              return session.hasHandles() ? std::pair(true, session.handles()) : std::pair(false, Eigen::VectorXi());
+            });
             if (!present) return py::none();
             return py::cast(std::move(H));
           },
@@ -401,19 +408,19 @@ PYBIND11_MODULE(skinning, m) {
           "handle_statistics",
           [](PySession& s) {
             return statisticsDict(s.locked([](Session& session) {
-              return session.handleSelector() ? session.handleSelector()->statistics() : Statistics{};
+              return session.handlesResult().statistics;
             }));
           },
           "Measurements of the last select_handles ({} after set_handles).")
       .def(
           "solve_weights",
-          [](PySession& s, const std::string& name, py::object parameters, py::object progress) {
-            const MethodChoice choice{name, parameterAssignments(parameters)};
+          [](PySession& s, std::optional<std::string> name, py::object parameters, py::object progress) {
+            const MethodChoice choice{name.value_or(""), parameterAssignments(parameters)};  // "": the default
             withProgress(s, progress, [&](Session& session, const ProgressCallback& callback) {
               session.solveWeights(choice, callback);
             });
           },
-          py::arg("name") = "harmonic", py::arg("parameters") = py::none(), py::arg("progress") = py::none(),
+          py::arg("name") = py::none(), py::arg("parameters") = py::none(), py::arg("progress") = py::none(),
           "Solves the weights with a weight solver plugin (releases the GIL). progress(fraction, stage) may return "
           "False to cancel (skinning.Cancelled); Ctrl-C interrupts.")
       .def(
@@ -427,7 +434,9 @@ PYBIND11_MODULE(skinning, m) {
           "weights",
           [](PySession& s) {
             auto [present, W] =
-                s.locked([](Session& session) { return std::pair(session.hasWeights(), session.weights()); });
+                s.locked([](Session& session) {
+                  return session.hasWeights() ? std::pair(true, session.weights()) : std::pair(false, Eigen::MatrixXd());
+                });
             return matrixOrNone(present, std::move(W));
           },
           "A copy of the weights, #V x K float64 (F-ordered), or None.")
@@ -435,19 +444,19 @@ PYBIND11_MODULE(skinning, m) {
           "weight_statistics",
           [](PySession& s) {
             return statisticsDict(s.locked([](Session& session) {
-              return session.weightSolver() ? session.weightSolver()->statistics() : Statistics{};
+              return session.weightsResult().statistics;
             }));
           },
           "Measurements of the last solve_weights ({} after set_weights).")
       .def(
           "bind",
-          [](PySession& s, const std::string& name, py::object parameters, py::object progress) {
-            const MethodChoice choice{name, parameterAssignments(parameters)};
+          [](PySession& s, std::optional<std::string> name, py::object parameters, py::object progress) {
+            const MethodChoice choice{name.value_or(""), parameterAssignments(parameters)};  // "": the default
             withProgress(s, progress, [&](Session& session, const ProgressCallback& callback) {
               session.bindDeformer(choice, callback);
             });
           },
-          py::arg("name") = "lbs", py::arg("parameters") = py::none(), py::arg("progress") = py::none(),
+          py::arg("name") = py::none(), py::arg("parameters") = py::none(), py::arg("progress") = py::none(),
           "Binds a deformer plugin to the weights (releases the GIL); progress as for solve_weights.")
       .def(
           "statistics",

@@ -12,6 +12,7 @@
 #include "skinning/io/number_parsing.h"
 #include "skinning/node_animation.h"
 #include "skinning/plugin/plugin_manager.h"
+#include "skinning/workbench.h"
 
 namespace skinning {
 namespace {
@@ -150,11 +151,6 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
   throw Error(path.string() + ": no animation named '" + animation + "' (clips: " + names + ")");
 }
 
-std::string defaultHandleSelector(const Character& character) {
-  std::error_code ec;
-  return std::filesystem::is_regular_file(character.handlesPath(), ec) ? "file" : "cylinder";
-}
-
 std::filesystem::path defaultCharacterPath() {
   namespace fs = std::filesystem;
   std::vector<fs::path> candidates;
@@ -176,79 +172,166 @@ double millisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-Session::Session(const Registry& registry, Character character)
-    : registry_(registry), character_(std::move(character)) {}
-
-void Session::selectHandles(const MethodChoice& method) {
+HandlesResult computeHandles(const Registry& registry, const Character& character, const MethodChoice& method) {
   auto selector = callPlugin("handle selector", method.name, "being created", [&] {
-    return registry_.handleSelectors.create(method.name, method.parameters, "handle selector");
+    return registry.handleSelectors.create(method.name, method.parameters, "handle selector");
   });
   const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXi handles = callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character_) + ")",
-                                       [&] { return selector->select(character_); });
-  handlesMs_ = millisecondsSince(start);
-  setHandles(std::move(handles));
-  selector_ = std::move(selector);
+  Eigen::VectorXi handles = callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character) + ")",
+                                       [&] { return selector->select(character); });
+  HandlesResult result;
+  result.milliseconds = millisecondsSince(start);
+  result.statistics = callPlugin("handle selector", method.name, "reporting statistics", [&] { return selector->statistics(); });
+  result.value = std::make_shared<const Eigen::VectorXi>(std::move(handles));
+  result.method = method;
+  return result;
+}
+
+WeightsResult computeWeights(const Registry& registry, const Character& character, const MethodChoice& method,
+                             std::shared_ptr<const Eigen::VectorXi> handles, const ProgressCallback& progress) {
+  const WeightSolverInfo& info = registry.weightSolvers.get(method.name, "weight solver");
+  if (!handles && info.capabilities.usesCharacterWeights)  // the solver ignores them
+    handles = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(character.mesh.vertexCount(), -1));
+  if (!handles) throw Error("solve weights: select handles first");
+  auto solver = callPlugin("weight solver", method.name, "being created", [&] {
+    return registry.weightSolvers.create(method.name, method.parameters, "weight solver");
+  });
+  const auto start = std::chrono::steady_clock::now();
+  Eigen::MatrixXd W = callPlugin("weight solver", method.name, "solving weights (" + sizeText(character) + ")",
+                                 [&] { return solver->solve(character, *handles, progress); });
+  WeightsResult result;
+  result.milliseconds = millisecondsSince(start);
+  result.statistics = callPlugin("weight solver", method.name, "reporting statistics", [&] { return solver->statistics(); });
+  result.value = std::make_shared<const Eigen::MatrixXd>(std::move(W));
+  result.method = method;
+  return result;
+}
+
+namespace {
+MethodChoice withDefaultName(MethodChoice method, const std::string& name) {
+  if (method.name.empty()) method.name = name;
+  return method;
+}
+}  // namespace
+
+Session::Session(const Registry& registry, Character character)
+    : Session(registry, std::make_shared<const Character>(std::move(character))) {}
+
+Session::Session(const Registry& registry, std::shared_ptr<const Character> character)
+    : registry_(registry), character_(std::move(character)) {
+  if (!character_) throw Error("Session: no character");
+}
+
+Session::Session(std::shared_ptr<Workbench> workbench)
+    : registry_(workbench->registry()), character_(workbench->sharedCharacter()), workbench_(std::move(workbench)) {}
+
+Session::~Session() = default;
+
+const Eigen::VectorXi& Session::handles() const {
+  if (!handles_.value) throw Error("no handles selected");
+  return *handles_.value;
+}
+
+const Eigen::MatrixXd& Session::weights() const {
+  if (!weights_.value) throw Error("no weights computed");
+  return *weights_.value;
+}
+
+void Session::selectHandles(const MethodChoice& choice) {
+  const MethodChoice method = withDefaultName(choice, defaultHandleSelector(*character_));
+  setHandles(workbench_ ? workbench_->handles(method) : computeHandles(registry_, *character_, method));
 }
 
 void Session::setHandles(Eigen::VectorXi handles) {
-  const int K = character_.skeleton.boneCount();
-  if (handles.size() != character_.mesh.vertexCount())
-    throw Error("handles: expected " + std::to_string(character_.mesh.vertexCount()) + " entries, got " +
+  HandlesResult result;
+  result.value = std::make_shared<const Eigen::VectorXi>(std::move(handles));
+  setHandles(std::move(result));
+}
+
+void Session::setHandles(HandlesResult result) {
+  const int K = character_->skeleton.boneCount();
+  if (!result.value) throw Error("handles: none given");
+  const Eigen::VectorXi& handles = *result.value;
+  if (handles.size() != character_->mesh.vertexCount())
+    throw Error("handles: expected " + std::to_string(character_->mesh.vertexCount()) + " entries, got " +
                 std::to_string(handles.size()));
   if (handles.size() > 0 && (handles.minCoeff() < -1 || handles.maxCoeff() >= K))
     throw Error("handles: bone index outside -1.." + std::to_string(K - 1));
-  handles_ = std::move(handles);
-  selector_.reset();
-  weights_.resize(0, 0);
-  solver_.reset();
+  handles_ = std::move(result);
+  weights_ = {};
   deformer_.reset();
+  deformerInfo_ = nullptr;
 }
 
-void Session::solveWeights(const MethodChoice& method, const ProgressCallback& progress) {
+void Session::solveWeights(const MethodChoice& choice, const ProgressCallback& progress) {
+  const MethodChoice method = withDefaultName(choice, kDefaultWeightSolver);
   const WeightSolverInfo& info = registry_.weightSolvers.get(method.name, "weight solver");
-  if (!hasHandles() && info.capabilities.usesCharacterWeights)
-    handles_ = Eigen::VectorXi::Constant(character_.mesh.vertexCount(), -1);  // the solver ignores them
-  if (!hasHandles()) throw Error("solve weights: select handles first");
-  auto solver = callPlugin("weight solver", method.name, "being created", [&] {
-    return registry_.weightSolvers.create(method.name, method.parameters, "weight solver");
-  });
-  const auto start = std::chrono::steady_clock::now();
-  Eigen::MatrixXd W = callPlugin("weight solver", method.name, "solving weights (" + sizeText(character_) + ")",
-                                 [&] { return solver->solve(character_, handles_, progress); });
-  weightsMs_ = millisecondsSince(start);
-  setWeights(std::move(W));
-  solver_ = std::move(solver);
+  const bool ownWeights = info.capabilities.usesCharacterWeights;
+  if (!hasHandles() && !ownWeights) throw Error("solve weights: select handles first");
+  // Through the workbench's cache when the handles are known by method (or not needed).
+  WeightsResult result = workbench_ && (ownWeights || !handles_.method.name.empty())
+                             ? workbench_->weights(handles_.method, method, progress)
+                             : computeWeights(registry_, *character_, method, handles_.value, progress);
+  setWeights(std::move(result));  // keeps the handles
 }
 
 void Session::setWeights(Eigen::MatrixXd W) {
-  if (W.rows() != character_.mesh.vertexCount() || W.cols() != character_.skeleton.boneCount())
-    throw Error("weights: expected a " + std::to_string(character_.mesh.vertexCount()) + " x " +
-                std::to_string(character_.skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) +
-                " x " + std::to_string(W.cols()));
-  if (!W.allFinite()) throw Error("weights contain NaN or infinite values");
-  if (handles_.size() == 0) handles_ = Eigen::VectorXi::Constant(W.rows(), -1);
-  weights_ = std::move(W);
-  solver_.reset();
-  deformer_.reset();
+  WeightsResult result;
+  result.value = std::make_shared<const Eigen::MatrixXd>(std::move(W));
+  setWeights(std::move(result));
 }
 
-void Session::bindDeformer(const MethodChoice& method, const ProgressCallback& progress) {
+void Session::setWeights(WeightsResult result) {
+  if (!result.value) throw Error("weights: none given");
+  const Eigen::MatrixXd& W = *result.value;
+  if (W.rows() != character_->mesh.vertexCount() || W.cols() != character_->skeleton.boneCount())
+    throw Error("weights: expected a " + std::to_string(character_->mesh.vertexCount()) + " x " +
+                std::to_string(character_->skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) +
+                " x " + std::to_string(W.cols()));
+  if (!W.allFinite()) throw Error("weights contain NaN or infinite values");
+  if (!handles_.value) handles_.value = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(W.rows(), -1));
+  weights_ = std::move(result);
+  deformer_.reset();
+  deformerInfo_ = nullptr;
+}
+
+void Session::leaveOutExample(int j) {
+  const auto& all = character_->examples;
+  if (j >= static_cast<int>(all.size()))
+    throw Error("leave out example " + std::to_string(j) + ": the character has " + std::to_string(all.size()));
+  exampleLeftOut_ = j >= 0;
+  examplesLeftIn_.clear();
+  deformer_.reset();  // bound to the other examples
+  deformerInfo_ = nullptr;
+  if (!exampleLeftOut_) return;
+  for (std::size_t i = 0; i < all.size(); ++i)
+    if (static_cast<int>(i) != j) examplesLeftIn_.push_back(all[i]);
+}
+
+const std::vector<ExamplePose>& Session::examplesToBind() const {
+  return exampleLeftOut_ ? examplesLeftIn_ : character_->examples;
+}
+
+void Session::bindDeformer(const MethodChoice& choice, const ProgressCallback& progress) {
+  const MethodChoice method = withDefaultName(choice, kDefaultDeformer);
   if (!hasWeights()) throw Error("bind deformer: compute weights first");
   const DeformerInfo& info = registry_.deformers.get(method.name, "deformer");
-  if (info.capabilities.needsExamples && character_.examples.empty())
+  const std::vector<ExamplePose>& examples = examplesToBind();
+  if (info.capabilities.needsExamples && examples.empty())
     throw Error("deformer '" + method.name + "' needs example poses (eg*.obj / eg*.dmat in " +
-                character_.directory.string() + "), and this character has none");
+                character_->directory.string() + "), and " +
+                (exampleLeftOut_ ? "none is left after leaving one out" : "this character has none"));
   auto deformer = callPlugin("deformer", method.name, "being created", [&] {
     return registry_.deformers.create(method.name, method.parameters, "deformer");
   });
   const auto start = std::chrono::steady_clock::now();
-  callPlugin("deformer", method.name, "binding (" + sizeText(character_) + ")", [&] {
-    deformer->bind({character_.mesh, character_.skeleton, weights_, handles_, character_.examples}, progress);
+  callPlugin("deformer", method.name, "binding (" + sizeText(*character_) + ")", [&] {
+    deformer->bind({character_->mesh, character_->skeleton, *weights_.value, *handles_.value, examples}, progress);
   });
   bindMs_ = millisecondsSince(start);
   deformer_ = std::move(deformer);
-  deformerName_ = method.name;
+  deformerInfo_ = &info;
+  deformerMethod_ = method;
 }
 
 Deformer& Session::deformer() {
@@ -257,31 +340,32 @@ Deformer& Session::deformer() {
 }
 
 SkeletonPose Session::pose(const PoseParameters& parameters) const {
-  return forwardKinematics(character_.skeleton, parameters);
+  return forwardKinematics(character_->skeleton, parameters);
 }
 
 void Session::deform(const PoseParameters& parameters, Eigen::MatrixXd& V) { deform(pose(parameters), V); }
 
 std::vector<Eigen::MatrixXd> Session::unposedExamples() {
   Deformer& d = deformer();
-  auto unposed = callPlugin("deformer", deformerName_, "unposing the examples", [&] { return d.unposedExamples(); });
+  auto unposed = callPlugin("deformer", deformerMethod_.name, "unposing the examples", [&] { return d.unposedExamples(); });
   if (unposed.empty()) return unposed;
-  if (unposed.size() != character_.examples.size())
-    throw Error("deformer '" + deformerName_ + "' returned " + std::to_string(unposed.size()) +
-                " unposed examples for " + std::to_string(character_.examples.size()) + " examples");
+  const std::vector<ExamplePose>& examples = examplesToBind();
+  if (unposed.size() != examples.size())
+    throw Error("deformer '" + deformerMethod_.name + "' returned " + std::to_string(unposed.size()) +
+                " unposed examples for " + std::to_string(examples.size()) + " examples");
   for (std::size_t j = 0; j < unposed.size(); ++j)
-    if (unposed[j].rows() != character_.mesh.vertexCount() || unposed[j].cols() != 3 || !unposed[j].allFinite())
-      throw Error("deformer '" + deformerName_ + "' returned an unposed " + character_.examples[j].name +
-                  " that is not a finite " + std::to_string(character_.mesh.vertexCount()) + " x 3 matrix");
+    if (unposed[j].rows() != character_->mesh.vertexCount() || unposed[j].cols() != 3 || !unposed[j].allFinite())
+      throw Error("deformer '" + deformerMethod_.name + "' returned an unposed " + examples[j].name +
+                  " that is not a finite " + std::to_string(character_->mesh.vertexCount()) + " x 3 matrix");
   return unposed;
 }
 
 void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   Deformer& d = deformer();
-  callPlugin("deformer", deformerName_, "deforming", [&] { d.deform(pose, V); });
-  const Eigen::Index n = character_.mesh.vertexCount();
+  callPlugin("deformer", deformerMethod_.name, "deforming", [&] { d.deform(pose, V); });
+  const Eigen::Index n = character_->mesh.vertexCount();
   if (V.rows() != n || V.cols() != 3)
-    throw Error("deformer '" + deformerName_ + "' returned a " + std::to_string(V.rows()) + " x " +
+    throw Error("deformer '" + deformerMethod_.name + "' returned a " + std::to_string(V.rows()) + " x " +
                 std::to_string(V.cols()) + " matrix, expected " + std::to_string(n) + " x 3 (one row per vertex)");
   if (!V.allFinite()) {
     Eigen::Index bad = 0, first = -1;
@@ -290,7 +374,7 @@ void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
         if (first < 0) first = i;
         ++bad;
       }
-    throw Error("deformer '" + deformerName_ + "' returned NaN or infinite coordinates for " + std::to_string(bad) +
+    throw Error("deformer '" + deformerMethod_.name + "' returned NaN or infinite coordinates for " + std::to_string(bad) +
                 " of " + std::to_string(n) + " vertices (first: vertex " + std::to_string(first) + ")");
   }
 }

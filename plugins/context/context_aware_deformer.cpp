@@ -431,6 +431,7 @@ DeformerInfo ContextAwareDeformer::info() {
                             "stitching (exact at the examples)")};
   info.capabilities.needsExamples = true;
   info.capabilities.leastSquaresFit = true;  // in the per-face modes; the vertex mode is exact
+  info.capabilities.frameStatistics = {"stitching residual"};  // per-face modes
   info.create = [](const ParameterSet& p) {
     ContextOptions o;
     const std::string& mode = p.text("mode");

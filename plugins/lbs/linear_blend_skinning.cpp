@@ -43,6 +43,7 @@ DeformerInfo LinearBlendSkinning::info() {
       "max-influences", 0, 0, 64,
       "Keep only the N largest weights of each vertex (renormalized); 0 keeps every non-zero weight")};
   info.capabilities.needsExamples = false;
+  info.capabilities.exportsAsSkinnedRig = true;  // exactly what glTF viewers compute from the rig
   info.create = [](const ParameterSet& p) {
     return std::make_unique<LinearBlendSkinning>(static_cast<int>(p.integer("max-influences")));
   };

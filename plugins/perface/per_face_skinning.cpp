@@ -71,6 +71,7 @@ DeformerInfo PerFaceSkinning::info() {
       "Per-face blend skinning: Markley-averaged bone rotations per face (eq. 5), Poisson-stitched (eq. 6)";
   info.capabilities.needsExamples = false;
   info.capabilities.leastSquaresFit = true;
+  info.capabilities.frameStatistics = {"stitching residual", "power iterations per face", "eigen-solver fallbacks"};
   info.create = [](const ParameterSet&) { return std::make_unique<PerFaceSkinning>(); };
   return info;
 }

@@ -15,11 +15,12 @@
 #include "skinning/plugin/parameters.h"
 
 // Bump whenever interfaces.h, parameters.h, error.h or this file change in any way.
-#define SKINNING_PLUGIN_API_VERSION 6
+#define SKINNING_PLUGIN_API_VERSION 7
 
 namespace skinning {
 
-// What a method needs, so hosts can disable what cannot apply.
+// What a method needs and offers, declared by the plugin, so hosts ask the
+// method instead of comparing its name (version 7 added the last two).
 struct Capabilities {
   bool needsExamples = false;    // Deformer needs BindInput::examples
   // The output is a least-squares fit (e.g. Poisson stitching): exact
@@ -29,6 +30,14 @@ struct Capabilities {
   // or a file) and ignores the handles, so their contract is not checked and hosts
   // need not select handles for it.
   bool usesCharacterWeights = false;
+  // Deformer: its frames are the linear blend of the bone transforms by the
+  // weights, which is what glTF/FBX viewers compute from a skinned rig, so an
+  // export can write the rig itself instead of baked frames.
+  bool exportsAsSkinnedRig = false;
+  // Deformer: the statistics (by name) that each deform() updates, e.g. a
+  // per-frame fit residual; hosts report or record them per frame. The others
+  // are fixed at bind.
+  std::vector<std::string> frameStatistics;
 };
 
 template <class Interface>
