@@ -123,10 +123,10 @@ std::vector<double> evenTimes(long long frames, double duration) {
   return times;
 }
 
-Setup setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
+MethodSet setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
                     const std::string& deformerFallback) {
   const bool solverParameters = solverParamOption != "param";  // `weights` takes the solver's as --param
-  Setup requested{{args.value("handles", ""), args.all("handles-param")},
+  MethodSet requested{{args.value("handles", ""), args.all("handles-param")},
                   {args.value("solver", ""), args.has("weights") ? std::vector<std::string>{} : args.all(solverParamOption)},
                   {args.value("deformer", deformerFallback), solverParameters ? args.all("param") : std::vector<std::string>{}}};
   return bench.resolve(requested);
@@ -138,7 +138,7 @@ double partitionOfUnityError(const Eigen::MatrixXd& W) {
 }
 }  // namespace
 
-std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const Setup& setup) {
+std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const MethodSet& setup) {
   std::unique_ptr<Session> session = bench.session();
   if (!setup.handles.name.empty()) session->selectHandles(setup.handles);
   if (auto file = args.value("weights")) {

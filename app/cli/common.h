@@ -70,11 +70,11 @@ std::vector<double> evenTimes(long long frames, double duration);
 // solver's parameter option, --solver-param or --param), --deformer (+ --param;
 // `deformerFallback` for a command whose default deformer is its own, else the
 // workbench's default).
-Setup setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
+MethodSet setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
                     const std::string& deformerFallback = "");
 // A session with the setup's handles and the weights of --weights FILE or of the
 // setup's solver, reporting what it did.
-std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const Setup& setup);
+std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const MethodSet& setup);
 // Binds the deformer (progress of a long bind on the terminal) and prints its
 // bind time and statistics.
 void bindDeformer(Session& session, const MethodChoice& method);

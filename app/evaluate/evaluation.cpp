@@ -199,7 +199,7 @@ namespace {
 // of it needs.
 struct Prepared {
   std::shared_ptr<Workbench> bench;  // the character, its handles and weights (cached)
-  Setup setup;                       // resolved; the deformer is each cell's own
+  MethodSet setup;                       // resolved; the deformer is each cell's own
   std::vector<Pose> poses;
   bool closed = false;
   std::unique_ptr<EdgeDistortionMeter> edges;

@@ -35,7 +35,7 @@ inline constexpr int kMaxViews = 4;
 
 // The methods of one view: handles -> weights -> deformer. Empty names are the
 // workbench's defaults (workbench.h), resolved for the character on screen.
-using ViewSpec = Setup;
+using ViewSpec = MethodSet;
 
 struct ViewerSettings {
   QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)

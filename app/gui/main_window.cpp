@@ -1010,7 +1010,7 @@ void MainWindow::rebuild() {
     };
     try {
       for (int i = 0; i < n; ++i) {
-        const Setup setup = workbench->resolve(specs[static_cast<std::size_t>(i)]);
+        const MethodSet setup = workbench->resolve(specs[static_cast<std::size_t>(i)]);
         const std::string fullKey = (setup.handles.name.empty() ? "-" : methodKey(workbench->registry(), "handle selector", setup.handles)) +
                                     "/" + methodKey(workbench->registry(), "weight solver", setup.solver) + "/" +
                                     methodKey(workbench->registry(), "deformer", setup.deformer);

@@ -59,7 +59,7 @@ bool Workbench::solverUsesHandles(const MethodChoice& solver) const {
               .capabilities.usesCharacterWeights;
 }
 
-Setup Workbench::resolve(Setup setup) const {
+MethodSet Workbench::resolve(MethodSet setup) const {
   if (setup.solver.name.empty()) setup.solver.name = kDefaultWeightSolver;
   if (setup.handles.name.empty() && solverUsesHandles(setup.solver)) setup.handles.name = defaultHandleSelector(*character_);
   if (setup.handles.name.empty() && !setup.handles.parameters.empty())
@@ -146,16 +146,16 @@ WeightsResult Workbench::weights(const MethodChoice& selector, const MethodChoic
 
 std::unique_ptr<Session> Workbench::session() { return std::make_unique<Session>(shared_from_this()); }
 
-std::unique_ptr<Session> Workbench::weightedSession(const Setup& requested, const ProgressCallback& progress) {
-  const Setup setup = resolve(requested);
+std::unique_ptr<Session> Workbench::weightedSession(const MethodSet& requested, const ProgressCallback& progress) {
+  const MethodSet setup = resolve(requested);
   auto s = session();
   if (!setup.handles.name.empty()) s->setHandles(handles(setup.handles));
   s->setWeights(weights(setup.handles, setup.solver, progress));
   return s;
 }
 
-std::unique_ptr<Session> Workbench::session(const Setup& requested, const Progress& progress) {
-  const Setup setup = resolve(requested);
+std::unique_ptr<Session> Workbench::session(const MethodSet& requested, const Progress& progress) {
+  const MethodSet setup = resolve(requested);
   auto s = weightedSession(setup, progress.weights);
   s->bindDeformer(setup.deformer, progress.bind);
   return s;

@@ -24,7 +24,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     checkFrameOptions(args);
   }
   const auto bench = workbenchArgument(args, plugins);
-  const Setup setup = setupArgument(*bench, args, "solver-param");
+  const MethodSet setup = setupArgument(*bench, args, "solver-param");
   const Character& c = bench->character();
   double duration = 0;
   if (!args.has("pose")) {

@@ -41,7 +41,7 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
   animationOf(c);  // the demo plays the animation
 
   std::cout << "\n-- handles\n";
-  const Setup setup = bench->resolve({});  // every default
+  const MethodSet setup = bench->resolve({});  // every default
   for (const auto& info : plugins.registry().handleSelectors.all()) {
     std::cout << "  " << std::left << std::setw(10) << info.name << std::right << std::flush;
     try {

@@ -37,7 +37,7 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   checkOutputOptions(args);
   const CharacterWriterInfo& writerInfo = writerFor(plugins.registry(), out);
   const auto bench = workbenchArgument(args, plugins);
-  const Setup setup = setupArgument(*bench, args, "solver-param");
+  const MethodSet setup = setupArgument(*bench, args, "solver-param");
   const bool rig = plugins.registry().deformers.get(setup.deformer.name, "deformer").capabilities.exportsAsSkinnedRig;
   const std::string as = args.value("as", rig ? "skinned" : "morph");
   if (as != "skinned" && as != "morph") throw Error("--as " + as + ": expected skinned or morph");

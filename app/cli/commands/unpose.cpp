@@ -20,7 +20,7 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   const fs::path dir = args.required("out-dir");
   checkOutputOptions(args);
   const auto bench = workbenchArgument(args, plugins);
-  const Setup setup = setupArgument(*bench, args, "solver-param", kUnposingDeformer);
+  const MethodSet setup = setupArgument(*bench, args, "solver-param", kUnposingDeformer);
   const auto sessionPointer = weightedSession(*bench, args, setup);
   Session& session = *sessionPointer;
   bindDeformer(session, setup.deformer);

@@ -6,6 +6,7 @@ explicitly, on a course folder and on a glTF file. Bit-identical, not close.
 Run by ctest as part of `python.module` (PYTHONPATH=<build>/python,
 SKINNING_SHARED_DATA, SKINNING_CLI=<build>/bin/skinning).
 """
+import csv
 import os
 import subprocess
 from pathlib import Path
@@ -87,3 +88,56 @@ def test_sessions_of_one_character_share_the_weights_they_solve():
     # measured again (it reports the first solve's time) and the statistics are the same.
     assert second.weights_milliseconds == first.weights_milliseconds
     assert second.weight_statistics() == first.weight_statistics()
+
+
+def read_course_dmat(path):
+    """A text .dmat: 'cols rows', then the values column by column."""
+    with open(path) as f:
+        cols, rows = (int(x) for x in f.readline().split())
+        values = np.array([float(x) for x in f.read().split()])
+    return values.reshape(cols, rows).T
+
+
+def test_the_evaluation_harness_measures_the_frames_the_other_hosts_make():
+    """`skinning evaluate` (its Python entry, the same harness) with no method
+    named and with the defaults named: equal rows, and the RMS distance to each
+    example equals the one computed here from the Python module's frames."""
+    path = REPO / "data" / "default"
+    character = skinning.load(str(path))
+    selector = skinning.default_handle_selector(character)
+    plans = {
+        "defaults": {"characters": [str(path)], "deformers": ["lbs"], "poses": ["examples"]},
+        "explicit": {"characters": [str(path)], "handles": selector, "solver": {"name": "harmonic"},
+                     "deformers": [{"name": "lbs"}], "poses": ["examples"]},
+    }
+    header = next(csv.reader([skinning.evaluation_csv_header().strip()]))
+    rows = {}
+    for name, plan in plans.items():
+        rows[name] = [dict(zip(header, fields)) for fields in csv.reader(skinning.evaluate_cell(plan, 0, 0).splitlines())]
+    timing = {"deform_ms", "bind_ms"}
+    strip = lambda rs: [{k: v for k, v in r.items() if k not in timing} for r in rs]
+    assert strip(rows["defaults"]) == strip(rows["explicit"])
+    assert [r["handles"] for r in rows["defaults"]] == [selector] * character.example_count
+
+    session = skinning.Session(character)
+    session.select_handles()
+    session.solve_weights()
+    session.bind()
+    V0 = np.array(character.V)
+    diagonal = np.linalg.norm(V0.max(axis=0) - V0.min(axis=0))
+    for row, name in zip(rows["defaults"], character.example_names):
+        Q = read_course_dmat(path / f"{name}.dmat")
+        V = session.deform_pose(Q)
+        target = read_obj_vertices(path / f"{name}.obj")
+        rms = 100.0 * np.sqrt(np.mean(np.sum((V - target) ** 2, axis=1))) / diagonal
+        assert rms > 1e-3, "the example differs from LBS (otherwise this shows nothing)"
+        assert float(row["rms_percent"]) == pytest.approx(rms, rel=1e-7), name
+
+
+def read_obj_vertices(path):
+    V = []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("v "):
+                V.append([float(x) for x in line.split()[1:4]])
+    return np.array(V)

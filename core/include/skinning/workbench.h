@@ -6,7 +6,7 @@
 // Python sessions that share a step compute it once.
 //
 //   auto bench = Workbench::create(registry, std::make_shared<const Character>(loadCharacter(registry, path)));
-//   Setup setup = bench->resolve({{}, {"bbw", {"order=2"}}, {"dqs", {}}});  // defaults filled in, checked
+//   MethodSet setup = bench->resolve({{}, {"bbw", {"order=2"}}, {"dqs", {}}});  // defaults filled in, checked
 //   std::unique_ptr<Session> s = bench->session(setup);                    // handles, weights, bound
 //   s->deform(pose, V);
 //
@@ -28,7 +28,7 @@
 namespace skinning {
 
 // The three methods of one pipeline. Empty names are filled in by resolve().
-struct Setup {
+struct MethodSet {
   MethodChoice handles;   // empty after resolve() when no step uses handles
   MethodChoice solver;
   MethodChoice deformer;
@@ -60,7 +60,7 @@ class Workbench : public std::enable_shared_from_this<Workbench> {
   // Capabilities::usesCharacterWeights gets no handles unless some are named),
   // the solver by kDefaultWeightSolver, the deformer by kDefaultDeformer. Every
   // name and parameter is checked (Error) before any work starts.
-  Setup resolve(Setup setup) const;
+  MethodSet resolve(MethodSet setup) const;
   // Whether `solver` reads handles (false for one using the character's weights).
   bool solverUsesHandles(const MethodChoice& solver) const;
 
@@ -79,9 +79,9 @@ class Workbench : public std::enable_shared_from_this<Workbench> {
   };
   // A session with the resolved setup's handles and weights set and its deformer
   // bound.
-  std::unique_ptr<Session> session(const Setup& setup, const Progress& progress = {});
+  std::unique_ptr<Session> session(const MethodSet& setup, const Progress& progress = {});
   // The same with handles and weights only (setup.deformer is not used).
-  std::unique_ptr<Session> weightedSession(const Setup& setup, const ProgressCallback& progress = {});
+  std::unique_ptr<Session> weightedSession(const MethodSet& setup, const ProgressCallback& progress = {});
 
  private:
   Workbench(const Registry& registry, std::shared_ptr<const Character> character);
