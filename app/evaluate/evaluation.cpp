@@ -42,7 +42,7 @@ struct Pose {
   PoseParameters parameters;
   int bone = -1, example = -1;
   double twist = 0, bend = 0;
-  std::shared_ptr<const Eigen::MatrixXd> truth;  // a reference shape other than an example (set "reference")
+  std::shared_ptr<const Eigen::MatrixXd> truth{};  // a reference shape other than an example (set "reference")
 };
 
 // The character's own skinning at a pose: sum_k w_ik (A_k x_i + c_k) with the
