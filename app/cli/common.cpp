@@ -86,9 +86,10 @@ std::shared_ptr<Workbench> workbenchArgument(const Arguments& args, const Plugin
   return Workbench::create(plugins.registry(), std::make_shared<const Character>(characterArgument(args, plugins)));
 }
 
-const Animation& animationOf(const Character& c) {
+const Animation& animationOf(const Character& c, const std::string& alternative) {
   if (!c.animation)
-    throw Error(c.directory.string() + " has no animation (no pose.dmat, or no clip in the file); use --pose FILE");
+    throw Error(c.directory.string() + " has no animation (no pose.dmat, or no clip in the file)" +
+                (alternative.empty() ? std::string() : "; " + alternative));
   return *c.animation;
 }
 

@@ -56,8 +56,9 @@ Character characterArgument(const Arguments& args, const PluginManager& plugins)
 // The same on a workbench of its own.
 std::shared_ptr<Workbench> workbenchArgument(const Arguments& args, const PluginManager& plugins);
 
-// A character without any animation cannot be played.
-const Animation& animationOf(const Character& c);
+// A character without any animation cannot be played: Error naming the file,
+// and `alternative` (e.g. "use --pose FILE") where the command has one.
+const Animation& animationOf(const Character& c, const std::string& alternative = "");
 // --duration D, or --rate R (reference frames per second), else the default.
 double animationDuration(const Arguments& args, const Animation& animation);
 // --time T, which must lie in the animation's [0, D].

@@ -28,7 +28,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
   const Character& c = bench->character();
   double duration = 0;
   if (!args.has("pose")) {
-    duration = animationDuration(args, animationOf(c));
+    duration = animationDuration(args, animationOf(c, "use --pose FILE"));
     if (!args.has("out-dir")) timeArgument(args, duration);  // checked before the solve
   }
   const PoseParameters pose = args.has("pose") ? loadPose(c.skeleton, args.required("pose")) : PoseParameters();
