@@ -9,12 +9,41 @@
 #                              entry point (SKINNING_PLUGIN / SKINNING_PLUGIN_ENTRY);
 #   test_plugin_<name>         a gtest executable from TESTS, registered with ctest,
 #                              linked with the test fixtures (skinning/testing/...).
+# All three are compiled with skinning_warnings() (below).
 #
 # In the tree, modules go to bin/plugins. In an outside project they go to
 # ${SKINNING_PLUGIN_OUTPUT_DIR} (default <build>/plugins: run the tools with
 # SKINNING_PLUGIN_PATH=<build>/plugins) and `cmake --install` puts them in the
 # SDK's plugin folder unless SKINNING_PLUGIN_INSTALL_DIR says otherwise.
 # Outside the tree (included by skinningConfig.cmake), modules go to <build>/plugins.
+
+# skinning_warnings(<target>...)
+#
+# The one set of compiler warnings for every target: the framework's own (core,
+# apps, tests) and, through skinning_add_plugin, every plugin's library, module
+# and tests, in the tree and in a plugin project built against the installed SDK
+# (this file is installed and included by skinningConfig.cmake). With
+# SKINNING_WERROR=ON (CI: .ci/run) a warning fails the build. Third-party headers
+# come from imported targets or /usr/include, which the compiler treats as system
+# headers and does not warn about. A warning is fixed in the code; where a
+# third-party-facing file cannot be fixed, it is disabled for that file alone
+# (set_source_files_properties) with a comment saying why.
+option(SKINNING_WERROR "Treat compiler warnings as errors (CI turns it on)" OFF)
+function(skinning_warnings)
+  set(flags)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    set(flags -Wall -Wextra)
+    if(SKINNING_WERROR)
+      list(APPEND flags -Werror)
+    endif()
+  endif()
+  foreach(target IN LISTS ARGN)
+    target_compile_options(${target} PRIVATE ${flags})
+    # Read by the tree's check that no target was left out (cmake/SkinningRules.cmake).
+    set_property(TARGET ${target} PROPERTY SKINNING_WARNINGS ON)
+  endforeach()
+endfunction()
+
 if(NOT SKINNING_PLUGIN_OUTPUT_DIR)
   set(SKINNING_PLUGIN_OUTPUT_DIR ${CMAKE_BINARY_DIR}/plugins)
 endif()
@@ -33,12 +62,14 @@ function(skinning_add_plugin name)
   target_link_libraries(skinning_${name} PUBLIC ${_skinning_core_target} ${P_LIBRARIES})
   target_include_directories(skinning_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   set_target_properties(skinning_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  skinning_warnings(skinning_${name})
 
   add_library(skinning_plugin_${name} MODULE ${CMAKE_CURRENT_SOURCE_DIR}/plugin.cpp)
   target_link_libraries(skinning_plugin_${name} PRIVATE skinning_${name})
   set_target_properties(skinning_plugin_${name} PROPERTIES
     PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${SKINNING_PLUGIN_OUTPUT_DIR}
     CXX_VISIBILITY_PRESET hidden)
+  skinning_warnings(skinning_plugin_${name})
   set_property(GLOBAL APPEND PROPERTY SKINNING_PLUGIN_TARGETS skinning_plugin_${name})
   if(SKINNING_PLUGIN_INSTALL_DIR)
     install(TARGETS skinning_plugin_${name} LIBRARY DESTINATION ${SKINNING_PLUGIN_INSTALL_DIR} COMPONENT plugins)
@@ -47,6 +78,7 @@ function(skinning_add_plugin name)
   if(P_TESTS AND (SKINNING_BUILD_TESTS OR NOT TARGET skinning_core) AND TARGET ${_skinning_test_support_target})
     add_executable(test_plugin_${name} ${P_TESTS})
     target_link_libraries(test_plugin_${name} PRIVATE skinning_${name} ${_skinning_test_support_target} GTest::gtest_main)
+    skinning_warnings(test_plugin_${name})
     include(GoogleTest)
     gtest_discover_tests(test_plugin_${name} DISCOVERY_TIMEOUT 60
       PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}")

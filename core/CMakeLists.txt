@@ -51,14 +51,15 @@ add_library(skinning_core_cgal OBJECT src/geometry/bone_proximity.cpp)
 target_include_directories(skinning_core_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinning_core_cgal PRIVATE Eigen3::Eigen CGAL::CGAL)
 set_target_properties(skinning_core_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_compile_options(skinning_core_cgal PRIVATE -Wall -Wextra)
+skinning_warnings(skinning_core_cgal)
 target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore skinning_core_cgal ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE
   SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   _USE_MATH_DEFINES)
 # -fno-math-errno: sqrt need not set errno (nothing here reads it), so loops
 # with a square root vectorize; results are unchanged.
-target_compile_options(skinning_core PRIVATE -Wall -Wextra -fno-math-errno)
+target_compile_options(skinning_core PRIVATE -fno-math-errno)
+skinning_warnings(skinning_core)
 # oneTBB runs the parallel loops (parallel.cpp only; plugins see parallel.h).
 find_package(TBB REQUIRED)
 target_link_libraries(skinning_core PRIVATE TBB::tbb)

@@ -2,6 +2,7 @@
 # committed. Regenerate with:  cmake --build build --target regenerate_default_character
 add_executable(make_default_character generator/make_default_character.cpp)
 target_link_libraries(make_default_character PRIVATE skinning_core)
+skinning_warnings(make_default_character)
 add_custom_target(regenerate_default_character
   COMMAND make_default_character ${CMAKE_CURRENT_SOURCE_DIR}/default
   DEPENDS make_default_character

@@ -1,8 +1,10 @@
 # The `skinning` command-line tool (no Qt). Its argument parser is shared with the viewer.
 add_library(skinning_arguments STATIC arguments.cpp)
 target_link_libraries(skinning_arguments PUBLIC skinning_core)
+skinning_warnings(skinning_arguments)
 
 add_executable(skinning main.cpp progress.cpp)
 target_link_libraries(skinning PRIVATE skinning_core skinning_arguments skinning_evaluation)
 target_compile_definitions(skinning PRIVATE SKINNING_VERSION="${PROJECT_VERSION}" SKINNING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(skinning skinning_all_plugins)
+skinning_warnings(skinning)

@@ -8,10 +8,12 @@ add_library(skinning_viewer_lib STATIC main_window.cpp mesh_view.cpp parameter_f
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+skinning_warnings(skinning_viewer_lib)
 
 add_executable(skinning-viewer main.cpp)
 target_link_libraries(skinning-viewer PRIVATE skinning_viewer_lib skinning_arguments)
 add_dependencies(skinning-viewer skinning_all_plugins)
+skinning_warnings(skinning-viewer)
 
 # GUI test: needs a display, so ctest runs it under xvfb-run (TOOLCHAIN.md). It
 # drives the window in process and runs the real skinning-viewer binary for the
@@ -21,6 +23,7 @@ if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
+  skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
     SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
@@ -41,6 +44,7 @@ endif()
 if(SKINNING_BUILD_BENCHMARKS)
   add_executable(bench_viewer_frame bench_viewer_frame.cpp)
   target_link_libraries(bench_viewer_frame PRIVATE skinning_viewer_lib benchmark::benchmark)
+  skinning_warnings(bench_viewer_frame)
   target_compile_definitions(bench_viewer_frame PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")
   add_dependencies(bench_viewer_frame skinning_all_plugins)
 endif()

@@ -17,7 +17,7 @@ endif()
 target_include_directories(skinning_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(skinning_python PRIVATE skinning_core skinning_evaluation)
 target_compile_definitions(skinning_python PRIVATE SKINNING_VERSION="${PROJECT_VERSION}")
-target_compile_options(skinning_python PRIVATE -Wall -Wextra)
+skinning_warnings(skinning_python)
 set_target_properties(skinning_python PROPERTIES
   OUTPUT_NAME skinning
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python

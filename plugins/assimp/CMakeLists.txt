@@ -9,4 +9,3 @@ skinning_add_plugin(assimp
   SOURCES assimp_reader.cpp
   LIBRARIES assimp::assimp
   TESTS test_assimp_reader.cpp)
-target_compile_options(skinning_assimp PRIVATE -Wall -Wextra)

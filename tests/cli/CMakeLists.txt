@@ -2,6 +2,7 @@
 # `skinning` binary in child processes, with the test-only faulty plugin.
 add_executable(test_cli test_cli.cpp)
 target_link_libraries(test_cli PRIVATE skinning_test_support GTest::gtest_main)
+skinning_warnings(test_cli)
 target_compile_definitions(test_cli PRIVATE
   SKINNING_CLI="$<TARGET_FILE:skinning>"
   SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}"

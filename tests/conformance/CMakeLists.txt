@@ -9,7 +9,7 @@ add_executable(skinning-conformance test_conformance.cpp)
 target_link_libraries(skinning-conformance PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(skinning-conformance PRIVATE
   SKINNING_CONFORMANCE_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}")
-target_compile_options(skinning-conformance PRIVATE -Wall -Wextra)
+skinning_warnings(skinning-conformance)
 add_dependencies(skinning-conformance skinning_all_plugins)
 gtest_discover_tests(skinning-conformance DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 120
   PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 600)

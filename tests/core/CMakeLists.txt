@@ -11,6 +11,7 @@ set(test_plugin_sources good_plugin twin_plugin mismatch_plugin noentry_plugin t
 foreach(name source IN ZIP_LISTS test_plugins test_plugin_sources)
   add_library(skinning_plugin_test_${name} MODULE test_plugins/${source}.cpp)
   target_link_libraries(skinning_plugin_test_${name} PRIVATE skinning_core)
+  skinning_warnings(skinning_plugin_test_${name})
   set_target_properties(skinning_plugin_test_${name} PROPERTIES
     PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${SKINNING_TEST_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
   list(APPEND test_plugin_targets skinning_plugin_test_${name})
@@ -42,7 +43,7 @@ target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTes
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"
   SKINNING_PLUGIN_OUTPUT_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}")
-target_compile_options(test_core PRIVATE -Wall -Wextra)
+skinning_warnings(test_core)
 if(SKINNING_HAVE_CHOLMOD)
   # test_sparse_cholesky.cpp replaces CHOLMOD's allocator to provoke out-of-memory.
   find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig)

@@ -5,6 +5,6 @@ add_executable(test_integration
   test_datasets.cpp
   test_conventions.cpp)
 target_link_libraries(test_integration PRIVATE skinning_core skinning_test_support GTest::gtest_main)
-target_compile_options(test_integration PRIVATE -Wall -Wextra)
+skinning_warnings(test_integration)
 gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 300)

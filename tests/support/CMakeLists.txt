@@ -7,6 +7,7 @@ target_include_directories(skinning_test_support PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/skinning/testing>)
 target_link_libraries(skinning_test_support PUBLIC skinning_core GTest::gtest)
+skinning_warnings(skinning_test_support)
 set_target_properties(skinning_test_support PROPERTIES EXPORT_NAME plugin_test_support)
 target_compile_definitions(skinning_test_support PRIVATE
   SKINNING_DEFAULT_SHARED_DATA="${SKINNING_SHARED_DATA_DIR}"
@@ -18,5 +19,6 @@ target_compile_definitions(skinning_test_support PRIVATE
 set(SKINNING_FAULTY_PLUGIN_DIR ${PROJECT_BINARY_DIR}/test-plugins/faulty CACHE INTERNAL "")
 add_library(skinning_plugin_faulty MODULE faulty_plugin/faulty_plugin.cpp)
 target_link_libraries(skinning_plugin_faulty PRIVATE skinning_core)
+skinning_warnings(skinning_plugin_faulty)
 set_target_properties(skinning_plugin_faulty PROPERTIES
   PREFIX "" LIBRARY_OUTPUT_DIRECTORY ${SKINNING_FAULTY_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
