@@ -57,5 +57,5 @@ if(SKINNING_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 include(SkinningInstall)
-# Warnings on every target (and, later, the other rules the build checks).
+# Warnings on every target and the plugin ABI fingerprint.
 include(SkinningRules)

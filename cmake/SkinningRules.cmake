@@ -1,6 +1,8 @@
 # The house rules the build checks (docs/architecture.md, "Rules the build checks"):
 #   warnings   every target the tree compiles goes through skinning_warnings()
 #              (cmake/SkinningPlugin.cmake); configuring fails naming a target that does not
+#   abi        ctest abi.plugin_api: the headers a plugin's entry point reaches may change
+#              only together with SKINNING_PLUGIN_API_VERSION (tools/abi_fingerprint.py)
 # Included once at the end of the top-level CMakeLists.txt, after every target exists.
 
 # Every compiled target of the tree, collected from the directories under `dir`.
@@ -33,4 +35,20 @@ if(_skinning_without_warnings)
   list(JOIN _skinning_without_warnings ", " _skinning_list)
   message(SEND_ERROR "targets built without the project's warnings: ${_skinning_list}. "
                      "Call skinning_warnings(<target>) after creating each (cmake/SkinningPlugin.cmake).")
+endif()
+
+if(SKINNING_BUILD_TESTS)
+  find_program(SKINNING_PYTHON3 python3)
+  if(SKINNING_PYTHON3)
+    # The ABI headers changed only together with SKINNING_PLUGIN_API_VERSION; record a
+    # new version's fingerprint with: python3 tools/abi_fingerprint.py --update
+    add_test(NAME abi.plugin_api
+             COMMAND ${SKINNING_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/abi_fingerprint.py --root ${PROJECT_SOURCE_DIR})
+    # The fingerprint itself: blind to comments and formatting, not to a changed token.
+    add_test(NAME abi.fingerprint_self_test
+             COMMAND ${SKINNING_PYTHON3} ${PROJECT_SOURCE_DIR}/tools/abi_fingerprint.py --root ${PROJECT_SOURCE_DIR}
+                     --self-test)
+  else()
+    message(WARNING "python3 not found: the abi.plugin_api test is not registered")
+  endif()
 endif()

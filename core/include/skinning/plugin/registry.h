@@ -14,7 +14,11 @@
 #include "skinning/plugin/interfaces.h"
 #include "skinning/plugin/parameters.h"
 
-// Bump whenever interfaces.h, parameters.h, error.h or this file change in any way.
+// Bump whenever this file or any header it reaches (the #include "skinning/..." closure:
+// interfaces.h, parameters.h, error.h, character.h, animation.h, mesh.h, skeleton.h,
+// rotation.h) changes other than in comments or formatting, then record the new version's
+// fingerprint in core/abi/plugin_api.txt with `python3 tools/abi_fingerprint.py --update`.
+// ctest abi.plugin_api fails until both are done (docs/architecture.md, "Plugin API version").
 #define SKINNING_PLUGIN_API_VERSION 6
 
 namespace skinning {
