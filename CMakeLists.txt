@@ -57,5 +57,5 @@ if(SKINNING_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 include(SkinningInstall)
-# Warnings on every target and the plugin ABI fingerprint.
+# Warnings on every target, the plugin ABI fingerprint, the formatting check.
 include(SkinningRules)

@@ -3,6 +3,8 @@
 #              (cmake/SkinningPlugin.cmake); configuring fails naming a target that does not
 #   abi        ctest abi.plugin_api: the headers a plugin's entry point reaches may change
 #              only together with SKINNING_PLUGIN_API_VERSION (tools/abi_fingerprint.py)
+#   format     ctest style.clang_format, with -DSKINNING_CHECK_FORMAT=ON: every tracked
+#              .cpp/.h is formatted as .clang-format says (tools/check_format.sh)
 # Included once at the end of the top-level CMakeLists.txt, after every target exists.
 
 # Every compiled target of the tree, collected from the directories under `dir`.
@@ -37,6 +39,9 @@ if(_skinning_without_warnings)
                      "Call skinning_warnings(<target>) after creating each (cmake/SkinningPlugin.cmake).")
 endif()
 
+# OFF until the code base has been formatted once with tools/format.sh (then ON).
+option(SKINNING_CHECK_FORMAT "Register the ctest style.clang_format (every tracked .cpp/.h as clang-format formats it)" OFF)
+
 if(SKINNING_BUILD_TESTS)
   find_program(SKINNING_PYTHON3 python3)
   if(SKINNING_PYTHON3)
@@ -50,5 +55,14 @@ if(SKINNING_BUILD_TESTS)
                      --self-test)
   else()
     message(WARNING "python3 not found: the abi.plugin_api test is not registered")
+  endif()
+
+  if(SKINNING_CHECK_FORMAT)
+    find_program(SKINNING_CLANG_FORMAT NAMES clang-format clang-format-14)
+    if(NOT SKINNING_CLANG_FORMAT)
+      message(SEND_ERROR "SKINNING_CHECK_FORMAT is ON but clang-format was not found (apt-get install clang-format)")
+    endif()
+    add_test(NAME style.clang_format COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_format.sh ${PROJECT_SOURCE_DIR})
+    set_tests_properties(style.clang_format PROPERTIES ENVIRONMENT "CLANG_FORMAT=${SKINNING_CLANG_FORMAT}" TIMEOUT 300)
   endif()
 endif()
