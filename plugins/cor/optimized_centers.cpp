@@ -252,12 +252,6 @@ void OptimizedCentersOfRotation::bind(const BindInput& input, const ProgressCall
     keyStart[static_cast<std::size_t>(i) + 1] = static_cast<int>(keys.size());
   }
   auto length = [&](int i) { return keyStart[i + 1] - keyStart[i]; };
-  auto sameBones = [&](int a, int b) {
-    if (length(a) != length(b)) return false;
-    for (int e = 0; e < length(a); ++e)
-      if (keys[keyStart[a] + e].first != keys[keyStart[b] + e].first) return false;
-    return true;
-  };
   auto rowLess = [&](int a, int b) {
     if (length(a) != length(b)) return length(a) < length(b);
     for (int e = 0; e < length(a); ++e)
