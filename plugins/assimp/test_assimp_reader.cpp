@@ -155,7 +155,7 @@ Fixture colladaTube(bool unnormalizedWeights = false) {
   }
   auto ints = [](const std::vector<int>& values) {
     std::string out;
-    for (std::size_t i = 0; i < values.size(); ++i) out += (i ? " " : "") + std::to_string(values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i) out.append(i ? " " : "").append(std::to_string(values[i]));
     return out;
   };
   // Keys of the three joints' local matrices.

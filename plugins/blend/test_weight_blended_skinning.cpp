@@ -138,8 +138,8 @@ TEST(WeightBlendedSkinning, VolumeOfATwistedTubeFollowsTheBlend) {
     const double ratio = volumeRatio(t.c().mesh.V, V, t.c().mesh.F);
     EXPECT_GT(ratio, previous + 0.04) << b;
     previous = ratio;
-    if (b == 0.0) EXPECT_NEAR(ratio, 0.8333, 1e-3);
-    if (b == 1.0) EXPECT_NEAR(ratio, 0.9830, 1e-3);
+    if (b == 0.0) { EXPECT_NEAR(ratio, 0.8333, 1e-3); }
+    if (b == 1.0) { EXPECT_NEAR(ratio, 0.9830, 1e-3); }
   }
 }
 

@@ -191,7 +191,7 @@ TEST(ContextAwareDeformer, ExampleWeightsInterpolateAndSumToOne) {
         for (std::size_t k = 0; k < mid.local.size(); ++k)
           mid.local[k] = slerpShortest(t.examples[0].pose.local[k], t.examples[1].pose.local[k], 0.5);
         const Eigen::VectorXd a = deformer.exampleWeightsAt(forwardKinematics(t.c().skeleton, mid));
-        if (!includeRest) EXPECT_NEAR(a.sum(), 1.0, 1e-12);
+        if (!includeRest) { EXPECT_NEAR(a.sum(), 1.0, 1e-12); }
         EXPECT_TRUE(a.allFinite());
       }
 }

@@ -61,8 +61,8 @@ TEST(CylinderHandleSelector, TrimsTheTubeAtTheJointsButNotAtTheFreeEnds) {
   // The free ends keep their vertices: the first ring and the cap centre (x = 0)
   // belong to bone 0, the last ones (x = 4) to bone 3.
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    if (V(v, 0) == 0.0) EXPECT_EQ(H(v), 0) << "vertex " << v;
-    if (V(v, 0) == 4.0) EXPECT_EQ(H(v), 3) << "vertex " << v;
+    if (V(v, 0) == 0.0) { EXPECT_EQ(H(v), 0) << "vertex " << v; }
+    if (V(v, 0) == 4.0) { EXPECT_EQ(H(v), 3) << "vertex " << v; }
   }
   EXPECT_EQ(selector.trimmedJointEnds(), 6);
   EXPECT_TRUE(selector.report().emptyBones.empty());
@@ -74,7 +74,7 @@ TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
   CylinderHandleSelector selector(CylinderOptions{2.0, 0.0, true, 0});
   const Eigen::VectorXi H = selector.select(tube.character);
   for (Eigen::Index v = 0; v < H.size(); ++v)
-    if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) EXPECT_EQ(H(v), 1);
+    if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) { EXPECT_EQ(H(v), 1); }
   EXPECT_EQ(selector.report().contested, 3 * 24);  // three joint rings
   EXPECT_EQ((H.array() >= 0).count(), H.size());                           // the whole tube
 }
@@ -150,6 +150,6 @@ TEST(CylinderHandleSelector, ComparisonWithReferenceHandles) {
       EXPECT_GT(touching.meanIou, 0.7);
       EXPECT_GT(touching.meanCoverage, 0.85);
     }
-    if (name == "cylinder") EXPECT_GT(summary.meanIou, 0.8);
+    if (name == "cylinder") { EXPECT_GT(summary.meanIou, 0.8); }
   }
 }

@@ -116,7 +116,7 @@ TEST(GeometricHandleSelector, BoneThatGetsNoVertexIsReported) {
   const Eigen::VectorXi capsuleOnly = GeometricHandleSelector(GeometricOptions{1.5, false}).select(twin);
   EXPECT_GT((H.array() == 1).count(), 0);
   for (Eigen::Index v = 0; v < H.size(); ++v) {
-    if (capsuleOnly(v) >= 0) EXPECT_EQ(H(v), capsuleOnly(v)) << "filling took a handle vertex " << v;
+    if (capsuleOnly(v) >= 0) { EXPECT_EQ(H(v), capsuleOnly(v)) << "filling took a handle vertex " << v; }
   }
   EXPECT_TRUE(warnings.contains("1 of 2 bones got no vertex by their own rule and took the nearest free vertices"));
   EXPECT_TRUE(selector.report().emptyBones.empty());

@@ -342,7 +342,7 @@ void checkOnDataset(const std::string& name, bool expectLoose) {
   WarningCollector warnings;
   deformer.bind({c->mesh, c->skeleton, W, H, none});
   const auto& loose = deformer.stitching().looseComponents();
-  if (expectLoose) EXPECT_GT(loose.size(), 0u) << name;
+  if (expectLoose) { EXPECT_GT(loose.size(), 0u) << name; }
   Eigen::MatrixXd V;
   deformer.deform(restPose(c->skeleton), V);
   EXPECT_LT(maxRowDistance(V, c->mesh.V), 1e-8 * boundingBoxDiagonal(c->mesh.V)) << name;

@@ -99,7 +99,7 @@ inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f
                                            << "': " << what;
     if (e.line() != line)
       return ::testing::AssertionFailure() << "error at line " << e.line() << ", expected " << line << ": " << what;
-    const std::string prefix = e.file() + (line > 0 ? ":" + std::to_string(line) + ": " : ": ");
+    const std::string prefix = (e.file() + ":").append(line > 0 ? std::to_string(line) + ": " : " ");
     if (what.rfind(prefix, 0) != 0)
       return ::testing::AssertionFailure() << "message does not start with '" << prefix << "': " << what;
     if (what.find(problem) == std::string::npos)

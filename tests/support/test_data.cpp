@@ -63,7 +63,7 @@ Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles
   std::call_once(loaded, [] { plugins.loadDefaultPaths(); });
   if (!plugins.registry().weightSolvers.find(solver)) {
     std::string path;
-    for (const auto& dir : PluginManager::defaultSearchPath()) path += " " + dir.string();
+    for (const auto& dir : PluginManager::defaultSearchPath()) path.append(" ").append(dir.string());
     throw Error("solverWeights: no weight solver plugin '" + solver + "' on the plugin search path:" + path);
   }
   Session session(plugins.registry(), c);
