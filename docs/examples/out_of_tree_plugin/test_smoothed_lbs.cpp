@@ -39,7 +39,7 @@ TEST(SmoothedLbs, SmoothedWeightsStayAPartitionOfUnityAndKeepTheHandles) {
   EXPECT_GE(W.minCoeff(), 0.0);
   EXPECT_LE(W.maxCoeff(), 1.0 + 1e-12);
   for (Eigen::Index i = 0; i < W.rows(); ++i)
-    if (b.tube.handles(i) >= 0) EXPECT_EQ(W.row(i), b.W.row(i)) << "handle vertex " << i;
+    if (b.tube.handles(i) >= 0) { EXPECT_EQ(W.row(i), b.W.row(i)) << "handle vertex " << i; }
   EXPECT_GT((W - b.W).cwiseAbs().maxCoeff(), 1e-3) << "the free vertices were smoothed";
   EXPECT_LT(*findStatistic(b.deformer.statistics(), "partition of unity error"), 1e-12);
 }
