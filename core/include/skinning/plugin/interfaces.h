@@ -10,8 +10,10 @@
 //   for each frame: pose = forwardKinematics(...);
 //                   Deformer::deform(pose, V)                     fast, per frame
 //
-// RULE: any change to these classes, to registry.h, parameters.h or error.h must bump
-// SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load.
+// RULE: any change to these classes or to any header registry.h reaches (character.h,
+// animation.h, mesh.h, skeleton.h, rotation.h, parameters.h, error.h, ...) must bump
+// SKINNING_PLUGIN_API_VERSION in registry.h, so stale plugins are refused at load;
+// ctest abi.plugin_api checks it (see the comment there).
 #include <filesystem>
 #include <functional>
 #include <optional>
