@@ -3,8 +3,8 @@ find_package(Qt6 REQUIRED COMPONENTS Widgets OpenGLWidgets OpenGL Concurrent)
 find_package(GIF REQUIRED)
 set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
-add_library(skinning_viewer_lib STATIC main_window.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
+add_library(skinning_viewer_lib STATIC main_window.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp
+  colors.cpp gif_writer.cpp color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -35,6 +35,13 @@ if(SKINNING_BUILD_TESTS)
   else()
     message(WARNING "xvfb-run not found: the viewer tests are not registered")
   endif()
+  # The frame composer creates no widget: a plain test, no display needed.
+  add_executable(test_frame_composer test_frame_composer.cpp)
+  target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib GTest::gtest_main)
+  target_compile_definitions(test_frame_composer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+    SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
+  add_dependencies(test_frame_composer skinning_all_plugins skinning_plugin_faulty)
+  add_test(NAME viewer.frame_composer COMMAND test_frame_composer)
 endif()
 
 # bench_viewer_frame: the viewer's per-frame CPU work (deform, colors, vertex buffer).

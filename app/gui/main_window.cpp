@@ -61,10 +61,6 @@ QString summary(const Statistics& stats) {
   return parts.join(", ");
 }
 
-double since(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-
 // Space plays and pauses wherever the focus is, except in text fields.
 class SpaceFilter : public QObject {
  public:
@@ -756,8 +752,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
       }
     poseFileAnimation_.reset();
     inspectedVertex_ = -1;
-    closedSurface_.reset();
-    edgeMeter_.reset();
+    composer_.reset();
   }
   settings_.dataset = dir;
   const Character& c = *character_;
@@ -931,36 +926,6 @@ ViewSpec MainWindow::viewSpec(int i) const {
   const auto* solver = plugins_.registry().weightSolvers.find(spec.solver.name);
   if (solver && solver->capabilities.usesCharacterWeights) spec.handles = {};
   return spec;
-}
-
-QString MainWindow::methodLabel(const std::string& kind, const MethodChoice& choice) const {
-  // The plugin name and the parameters that differ from its declared defaults.
-  const Registry& r = plugins_.registry();
-  const std::vector<ParameterSpec>* specs = nullptr;
-  if (kind == "deformer") {
-    if (const auto* info = r.deformers.find(choice.name)) specs = &info->parameters;
-  } else if (kind == "solver") {
-    if (const auto* info = r.weightSolvers.find(choice.name)) specs = &info->parameters;
-  } else if (const auto* info = r.handleSelectors.find(choice.name)) {
-    specs = &info->parameters;
-  }
-  QStringList changed;
-  if (specs) {
-    const ParameterSet defaults(*specs);
-    for (const auto& a : choice.parameters) {
-      const auto eq = a.find('=');
-      if (eq == std::string::npos) continue;
-      ParameterSet current = defaults;
-      try {
-        current.set(a.substr(0, eq), a.substr(eq + 1));
-      } catch (...) {
-        continue;
-      }
-      if (current.toText(a.substr(0, eq)) != defaults.toText(a.substr(0, eq))) changed << QString::fromStdString(a);
-    }
-  }
-  const QString name = QString::fromStdString(choice.name);
-  return changed.isEmpty() ? name : name + " (" + changed.join(", ") + ")";
 }
 
 void MainWindow::setStatus(const QString& text) { statusLabel_->setText(text); }
@@ -1226,208 +1191,84 @@ void MainWindow::recolor() {
 void MainWindow::refreshFrame() {
   if (!character_) return;
   const Character& c = *character_;
-  const bool staticMesh = staticV_.rows() > 0;
-  // A static mesh (--obj) has no known pose: the animation's skeleton would not match it.
-  const bool showSkeleton = skeletonCheck_->isChecked() && !staticMesh;
-  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
   const int n = viewCount();
-  const bool overlay = overlayCheck_->isChecked() && n >= 2;
-  const Eigen::MatrixXd noV(0, 3);
-  const Eigen::MatrixXi noF(0, 3);
-
-  const auto deformStart = std::chrono::steady_clock::now();
   const bool ready = pipeline_ != nullptr;
-  const PoseParameters parameters = ready ? currentPose() : PoseParameters::rest(c.skeleton.boneCount());
-  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
-  // The skeleton, the selected bone in blue (at rest for views that show the rest mesh).
-  // Appends `part` in one color to a colored mesh.
-  auto append = [](Mesh& into, Eigen::MatrixXd& colors, const Mesh& part, const Eigen::RowVector3d& color) {
-    Mesh both;
-    both.V.resize(into.V.rows() + part.V.rows(), 3);
-    both.V << into.V, part.V;
-    both.F.resize(into.F.rows() + part.F.rows(), 3);
-    both.F << into.F, (part.F.array() + static_cast<int>(into.V.rows())).matrix();
-    colors.conservativeResize(both.V.rows(), 3);
-    colors.bottomRows(part.V.rows()) = color.replicate(part.V.rows(), 1);
-    into = std::move(both);
-  };
-  auto skeletonOf = [&](const SkeletonPose& skeletonPose, Mesh& bones, Eigen::MatrixXd& boneColors) {
-    if (!showSkeleton) return;
-    Eigen::MatrixXd heads, tails;
-    posedBones(c.skeleton, skeletonPose, heads, tails);
-    const double radius = 0.006 * boundingBoxDiagonal(c.mesh.V);
-    bones = skeletonMesh(heads, tails, radius);
-    boneColors = Eigen::RowVector3d(0.95, 0.55, 0.1).replicate(bones.V.rows(), 1);
-    // Parent links: a thin grey line from a parent's tail to a child's head where
-    // they do not meet (imported rigs such as big_vegas), so the skeleton reads as one figure.
-    std::vector<std::pair<int, int>> links;  // (parent, child)
-    const double gap = 1e-3 * boundingBoxDiagonal(c.mesh.V);
-    for (int k = 0; k < c.skeleton.boneCount(); ++k)
-      if (const int p = c.skeleton.parent(k); p >= 0 && (tails.row(p) - heads.row(k)).norm() > gap) links.emplace_back(p, k);
-    if (!links.empty()) {
-      Eigen::MatrixXd from(static_cast<Eigen::Index>(links.size()), 3), to(static_cast<Eigen::Index>(links.size()), 3);
-      for (std::size_t l = 0; l < links.size(); ++l) {
-        from.row(static_cast<Eigen::Index>(l)) = tails.row(links[l].first);
-        to.row(static_cast<Eigen::Index>(l)) = heads.row(links[l].second);
-      }
-      append(bones, boneColors, skeletonMesh(from, to, 0.3 * radius, 6), Eigen::RowVector3d(0.55, 0.55, 0.55));
-    }
-    const int b = boneSpin_->value();
-    if (b >= 0 && b < heads.rows()) {
-      append(bones, boneColors, skeletonMesh(heads.row(b), tails.row(b), 1.6 * radius),
-             Eigen::RowVector3d(0.1, 0.45, 0.95));
-    }
-  };
-  Mesh bones, restBones;
-  Eigen::MatrixXd boneColors, restBoneColors;
-  skeletonOf(pose, bones, boneColors);
-
-  // Deform every view.
-  std::vector<QString> names(static_cast<std::size_t>(n)), failures(static_cast<std::size_t>(n));
-  std::vector<double> ms(static_cast<std::size_t>(n), 0.0);
+  // The state of the widgets, for the composer.
+  FrameInput input;
+  input.character = &c;
+  input.registry = &plugins_.registry();
   for (int i = 0; i < n; ++i) {
-    Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
-    V.resize(0, 3);
     ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size()) ? pipeline_->views[static_cast<std::size_t>(i)].get() : nullptr;
-    if (!result) continue;
-    const ViewSpec spec = viewSpec(i);
-    names[static_cast<std::size_t>(i)] = methodLabel("deformer", spec.deformer);
-    if (staticMesh) {
-      V = staticV_;
-      continue;
-    }
-    if (!result->frameError.isEmpty()) {
-      failures[static_cast<std::size_t>(i)] = result->frameError;
-      continue;
-    }
-    const auto start = std::chrono::steady_clock::now();
-    try {
-      result->session->deform(pose, V);  // checks the shape and that every coordinate is finite
-      ms[static_cast<std::size_t>(i)] = since(start);
-    } catch (...) {
-      V.resize(0, 3);
-      result->frameError = QString::fromStdString(currentExceptionMessage());
-      failures[static_cast<std::size_t>(i)] = result->frameError;
-      reportFrameError(result->frameError);
-    }
+    input.views.push_back({result ? result->session.get() : nullptr, viewSpec(i), result ? result->frameError : QString()});
   }
-  timing_.deform = since(deformStart);
-
-  // Colors, legends and readouts for all views at once (shared ranges).
-  const auto colorStart = std::chrono::steady_clock::now();
-  ColoringInput input;
+  input.ready = ready;
+  input.busy = busy_;
+  input.setupError = lastError_;
+  input.pose = ready ? currentPose() : PoseParameters::rest(c.skeleton.boneCount());
+  input.time = time_;
+  input.duration = duration();
+  input.atRest = poseCombo_->currentData().toString() == "rest";
   input.mode = parseColorMode(colorCombo_->currentText()).value_or(ColorMode::Shading);
-  input.rest = &c.mesh;
   input.bone = boneSpin_->value();
   input.range = {fixedRangeCheck_->isChecked(), rangeLoSpin_->value(), rangeHiSpin_->value()};
-  if (!closedSurface_) closedSurface_ = isClosedSurface(c.mesh.F);
-  input.closed = closedSurface_;
-  if (input.mode == ColorMode::Edges && !edgeMeter_) edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
-  input.edgeMeter = edgeMeter_.get();
   QString truthName;
-  const Eigen::MatrixXd* truth = referenceCombo_->currentText() == "truth" ? groundTruth(&truthName) : nullptr;
-  if (truth) {
+  if (const Eigen::MatrixXd* truth = referenceCombo_->currentText() == "truth" ? groundTruth(&truthName) : nullptr) {
     input.reference = truth;
     input.referenceName = truthName;
   }
-  for (int i = 0; i < n; ++i) {
-    ViewFrame frame;
-    ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size()) ? pipeline_->views[static_cast<std::size_t>(i)].get() : nullptr;
-    if (frameV_[static_cast<std::size_t>(i)].rows() == c.mesh.V.rows()) frame.V = &frameV_[static_cast<std::size_t>(i)];
-    if (result && result->session) {
-      if (result->session->hasHandles()) frame.handles = &result->session->handles();
-      if (result->session->hasWeights()) frame.weights = &result->session->weights();
+  input.staticMesh = &staticV_;
+  input.staticMeshName = QFileInfo(settings_.staticMesh).fileName();
+  input.showSkeleton = skeletonCheck_->isChecked();
+  input.showMesh = meshCheck_->isChecked();
+  input.overlay = overlayCheck_->isChecked();
+  ComposedFrame frame = composer_.compose(input);
+
+  // Failures on this frame are reported once: the view is not deformed again.
+  for (int i = 0; i < n; ++i)
+    if (const QString& error = frame.views[static_cast<std::size_t>(i)].newFrameError; !error.isEmpty()) {
+      pipeline_->views[static_cast<std::size_t>(i)]->frameError = error;
+      reportFrameError(error);
     }
-    input.views.push_back(frame);
+  for (int i = 0; i < n; ++i) {
+    ComposedView& v = frame.views[static_cast<std::size_t>(i)];
+    frameV_[static_cast<std::size_t>(i)] = std::move(v.V);
+    colorings_[static_cast<std::size_t>(i)] = std::move(v.coloring);
   }
-  std::vector<ViewColoring> colorings = colorViews(input);
-  for (int i = 0; i < n; ++i) colorings_[static_cast<std::size_t>(i)] = std::move(colorings[static_cast<std::size_t>(i)]);
-  timing_.color = since(colorStart);
+  timing_ = frame.timing;
 
   // Hand everything to the views.
   const auto uploadStart = std::chrono::steady_clock::now();
-  const QString stale = busy_ ? "[updating: the methods are being set up]\n" : QString();
-  for (int i = 0; i < kMaxViews; ++i) {
+  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
+  const Eigen::MatrixXd noV(0, 3);
+  const Eigen::MatrixXi noF(0, 3);
+  for (int i = 0; i < n; ++i) {
+    const ComposedView& v = frame.views[static_cast<std::size_t>(i)];
+    if (!v.shown) continue;
     MeshView* view = views_[static_cast<std::size_t>(i)];
-    if (i >= n || (overlay && i > 0)) continue;
     view->setRenderOptions(render);
-    const Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
     const ViewColoring& coloring = colorings_[static_cast<std::size_t>(i)];
-    const bool hasResult = V.rows() == c.mesh.V.rows();
-    if (!hasResult && showSkeleton && restBones.V.rows() == 0)
-      skeletonOf(forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount())), restBones, restBoneColors);
-    if (hasResult)
-      view->setSkeleton(bones.V, bones.F, boneColors);
+    if (v.deformed)
+      view->setSkeleton(frame.skeleton.V, frame.skeleton.F, frame.skeletonColors);
     else
-      view->setSkeleton(restBones.V, restBones.F, restBoneColors);
-    const Eigen::MatrixXd& shown = hasResult ? V : c.mesh.V;
-    if (meshCheck_->isChecked())
-      view->setMesh(shown, c.mesh.F, hasResult ? coloring.colors : uniformColors(c.mesh.vertexCount()));
+      view->setSkeleton(frame.restSkeleton.V, frame.restSkeleton.F, frame.restSkeletonColors);
+    if (input.showMesh)
+      view->setMesh(v.deformed ? frameV_[static_cast<std::size_t>(i)] : c.mesh.V, c.mesh.F,
+                    v.deformed ? coloring.colors : uniformColors(c.mesh.vertexCount()));
     else
       view->setMesh(noV, noF, noV);
-    view->setLegend(hasResult ? coloring.legend : Legend{});
-    if (overlay && i == 0 && frameV_[1].rows() == c.mesh.V.rows())
+    view->setLegend(v.deformed ? coloring.legend : Legend{});
+    if (frame.overlay && i == 0 && frame.views[1].deformed)
       view->setOverlay(frameV_[1], c.mesh.F, QColor(230, 120, 30));
     else
       view->setOverlay(noV, noF, QColor());
-
-    const QString header = QString("view %1: %2").arg(i + 1).arg(names[static_cast<std::size_t>(i)]);
-    if (!ready) {
-      if (busy_)
-        view->setCaption(QString("view %1: computing handles, weights and binding...").arg(i + 1));
-      else if (!lastError_.isEmpty())
-        view->setCaption("set-up failed: " + lastError_ + "\nChange a method or a parameter to retry.", Qt::red);
-      else
-        view->setCaption({});
-      continue;
-    }
-    if (!failures[static_cast<std::size_t>(i)].isEmpty()) {
-      view->setCaption(QString("%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
-                               "to retry.")
-                           .arg(header, failures[static_cast<std::size_t>(i)]),
-                       Qt::red);
-      continue;
-    }
-    QString caption;
-    if (staticMesh) {
-      caption = QFileInfo(settings_.staticMesh).fileName();
-    } else if (!meshCheck_->isChecked()) {
-      caption = QString("skeleton   t = %1 s of %2 s").arg(time_, 0, 'f', 2).arg(duration(), 0, 'g', 3);
-    } else {
-      const ViewSpec spec = viewSpec(i);
-      // Deterministic text only (timings go to the timing line), so equal states give equal pictures.
-      // Modes that show the set-up (handles, weights) name only what they show (no deformer; the time
-      // only when the pose is not the rest pose).
-      const QString mode = colorCombo_->currentText();
-      const bool atRest = poseCombo_->currentData().toString() == "rest";
-      const bool handlesOnly = mode == "handles" || mode == "handle";
-      const bool weightsOnly = mode == "weights" || mode == "bones" || mode == "influences";
-      const QString at = atRest ? QString() : QString("   t = %1 s").arg(time_, 0, 'f', 2);
-      const QString handlesText =
-          spec.handles.name.empty() ? QString("no handles") : methodLabel("handles", spec.handles) + " handles";
-      if (handlesOnly) {
-        caption = stale + QString("view %1: %2%3").arg(i + 1).arg(handlesText, at);
-      } else if (weightsOnly) {
-        caption = stale + QString("view %1: %2 weights, %3%4").arg(i + 1).arg(methodLabel("solver", spec.solver), handlesText, at);
-      } else {
-        caption = stale + header;
-      }
-      if (overlay) caption += QString("  +  view 2: %1 (orange, translucent)").arg(names[1]);
-      if (!handlesOnly && !weightsOnly) {
-        caption += QString("\n%1, %2 weights   t = %3 s")
-                       .arg(handlesText, methodLabel("solver", spec.solver))
-                       .arg(time_, 0, 'f', 2);
-      }
-      if (!coloring.readout.isEmpty()) caption += "\n" + coloring.readout;
-    }
-    view->setCaption(caption);
+    view->setCaption(v.caption, v.captionColor);
   }
-  timing_.upload = since(uploadStart);
+  timing_.upload = millisecondsSince(uploadStart);
   double draw = 0;
   for (int i = 0; i < n; ++i) draw += views_[static_cast<std::size_t>(i)]->drawMilliseconds();
   timing_.draw = draw;
   QStringList perView;
-  for (int i = 0; i < n; ++i) perView << QString::number(ms[static_cast<std::size_t>(i)], 'f', 2);
+  for (int i = 0; i < n; ++i) perView << QString::number(frame.views[static_cast<std::size_t>(i)].deformMilliseconds, 'f', 2);
   timingLabel_->setText(QString("deform %1 ms (%2), colors %3 ms, upload %4 ms, draw %5 ms")
                             .arg(timing_.deform, 0, 'f', 2)
                             .arg(perView.join(" + "))
@@ -1436,7 +1277,6 @@ void MainWindow::refreshFrame() {
                             .arg(timing_.draw, 0, 'f', 2));
   if (inspectedVertex_ >= 0) inspectorLabel_->setText(inspectorText());
 }
-
 void MainWindow::reportFrameError(const QString& message) {
   // Called once per view and pipeline: the view is not deformed again.
   lastError_ = message;

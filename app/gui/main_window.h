@@ -39,6 +39,7 @@
 
 #include "color_modes.h"
 #include "experiment.h"
+#include "frame_composer.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -61,14 +62,6 @@ namespace skinning::gui {
 
 // Range of the animation duration (seconds) the window accepts.
 inline constexpr double kMinDuration = 0.1, kMaxDuration = 600.0;
-
-// CPU time of the last frame, in milliseconds.
-struct FrameTiming {
-  double deform = 0;  // forward kinematics and every view's deformer
-  double color = 0;   // color mode, legend and readouts
-  double upload = 0;  // filling the views' vertex buffers
-  double draw = 0;    // the views' last paint (upload to the GPU and draw calls)
-};
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
@@ -151,7 +144,6 @@ class MainWindow : public QMainWindow {
   PoseParameters currentPose() const;
   const Eigen::MatrixXd* groundTruth(QString* name) const;
   ViewSpec viewSpec(int i) const;
-  QString methodLabel(const std::string& kind, const MethodChoice& choice) const;
   void setStatus(const QString& text);
   // Exports, each asking for a file (interactive) and reporting in the log.
   void exportScreenshot();
@@ -180,8 +172,7 @@ class MainWindow : public QMainWindow {
   std::vector<ViewColoring> colorings_;
   std::vector<Eigen::MatrixXd> frameV_;  // the last frame of each view (empty where it failed)
   int inspectedVertex_ = -1;
-  std::optional<bool> closedSurface_;  // of the character's mesh, computed once
-  std::unique_ptr<EdgeDistortionMeter> edgeMeter_;  // its rest edge lengths, once
+  FrameComposer composer_;  // the per-frame work, without widgets
   FrameTiming timing_;
   QTimer timer_;
   QElapsedTimer clock_;

@@ -1,0 +1,215 @@
+// The viewer's per-frame work without widgets (frame_composer.h), on the default
+// character: positions are Session::deform's at the pose, exactly; colors,
+// legends and the skeleton drawing have their shapes; captions name the methods
+// and follow the color mode; a deformer failing on a frame is reported once and
+// not called again. No display is needed: nothing here creates a widget.
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <ostream>
+
+#include "frame_composer.h"
+#include "skinning/plugin/plugin_manager.h"
+#include "skinning/workbench.h"
+
+// Readable QStrings in failure messages.
+void PrintTo(const QString& s, std::ostream* os) { *os << '"' << s.toStdString() << '"'; }
+
+using namespace skinning;
+
+namespace {
+
+struct Fixture {
+  PluginManager plugins;  // first: destroyed after everything its plugins made
+  std::shared_ptr<Workbench> bench;
+  std::unique_ptr<Session> lbs, dqs;
+  Setup lbsSetup, dqsSetup;
+};
+
+Fixture* fixture() {
+  static std::unique_ptr<Fixture> f;
+  static bool tried = false;
+  if (tried) return f.get();
+  tried = true;
+  auto p = std::make_unique<Fixture>();
+  p->plugins.loadDefaultPaths();
+  p->plugins.loadDirectory(SKINNING_FAULTY_PLUGIN_DIR);
+  const Registry& r = p->plugins.registry();
+  if (!r.deformers.find("lbs") || !r.deformers.find("dqs") || !r.deformers.find("faulty")) return nullptr;
+  p->bench = Workbench::create(
+      r, std::make_shared<const Character>(loadCharacter(r, SKINNING_SOURCE_DATA_DIR "/default")));
+  // As the window's combo boxes name them: every step resolved.
+  p->lbsSetup = p->bench->resolve({{}, {}, {"lbs", {}}});
+  p->dqsSetup = p->bench->resolve({{}, {}, {"dqs", {}}});
+  p->lbs = p->bench->session(p->lbsSetup);
+  p->dqs = p->bench->session(p->dqsSetup);
+  f = std::move(p);
+  return f.get();
+}
+
+const Character& character(Fixture& f) { return f.bench->character(); }
+
+// Two views (lbs, dqs) at 60% of the animation.
+gui::FrameInput twoViews(Fixture& f, gui::ColorMode mode) {
+  const Character& c = character(f);
+  gui::FrameInput in;
+  in.character = &c;
+  in.registry = &f.plugins.registry();
+  in.views = {{f.lbs.get(), f.lbsSetup, {}}, {f.dqs.get(), f.dqsSetup, {}}};
+  in.ready = true;
+  in.duration = c.animation->defaultDuration();
+  in.time = 0.6 * in.duration;
+  in.pose = c.animation->sample(in.time, in.duration);
+  in.mode = mode;
+  in.bone = 1;
+  return in;
+}
+
+}  // namespace
+
+TEST(FrameComposer, PositionsAreSessionDeformAtThePoseAndColorsHaveOneRowPerVertex) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Character& c = character(*f);
+  const gui::FrameInput in = twoViews(*f, gui::ColorMode::Difference);
+  gui::FrameComposer composer;
+  const gui::ComposedFrame frame = composer.compose(in);
+  ASSERT_EQ(frame.views.size(), 2u);
+  Session* sessions[] = {f->lbs.get(), f->dqs.get()};
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE("view " + std::to_string(i + 1));
+    const gui::ComposedView& v = frame.views[static_cast<std::size_t>(i)];
+    Eigen::MatrixXd expected;
+    sessions[i]->deform(in.pose, expected);
+    EXPECT_TRUE(v.deformed);
+    EXPECT_TRUE(v.shown);
+    ASSERT_EQ(v.V.rows(), c.mesh.V.rows());
+    EXPECT_TRUE(v.V == expected) << "the positions are Session::deform's, exactly";
+    EXPECT_EQ(v.coloring.colors.rows(), c.mesh.V.rows());
+    EXPECT_EQ(v.coloring.colors.cols(), 3);
+    EXPECT_FALSE(v.coloring.legend.empty());
+    EXPECT_TRUE(v.newFrameError.isEmpty());
+    EXPECT_EQ(v.captionColor, QColor(Qt::black));
+    EXPECT_GE(v.deformMilliseconds, 0.0);
+  }
+  // Difference to view 1: zero for view 1, and DQS differs from LBS at this pose.
+  EXPECT_EQ(frame.views[0].coloring.max, 0.0);
+  EXPECT_GT(frame.views[1].coloring.max, 0.0);
+  EXPECT_GT(frame.views[1].coloring.max, frame.views[1].coloring.rms);
+  // The captions name the methods, the time and the readout.
+  const QString& first = frame.views[0].caption;
+  const QString& second = frame.views[1].caption;
+  EXPECT_TRUE(first.startsWith("view 1: lbs\n")) << first.toStdString();
+  EXPECT_TRUE(second.startsWith("view 2: dqs\n")) << second.toStdString();
+  const QString methods = QString("file handles, harmonic weights   t = %1 s").arg(in.time, 0, 'f', 2);
+  EXPECT_TRUE(first.contains(methods)) << first.toStdString();
+  EXPECT_TRUE(second.contains(methods)) << second.toStdString();
+  EXPECT_TRUE(second.endsWith("\n" + frame.views[1].coloring.readout)) << second.toStdString();
+  EXPECT_FALSE(frame.views[1].coloring.readout.isEmpty());
+  // The skeleton: one colored triangle mesh at the pose; no rest skeleton, every view has its result.
+  EXPECT_GT(frame.skeleton.V.rows(), 0);
+  EXPECT_GT(frame.skeleton.F.rows(), 0);
+  EXPECT_EQ(frame.skeletonColors.rows(), frame.skeleton.V.rows());
+  EXPECT_LT(frame.skeleton.F.maxCoeff(), frame.skeleton.V.rows());
+  EXPECT_EQ(frame.restSkeleton.V.rows(), 0);
+  EXPECT_GE(frame.timing.deform, 0.0);
+  EXPECT_GE(frame.timing.color, 0.0);
+  // The same input gives the same frame.
+  const gui::ComposedFrame again = composer.compose(in);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_TRUE(again.views[static_cast<std::size_t>(i)].V == frame.views[static_cast<std::size_t>(i)].V);
+    EXPECT_EQ(again.views[static_cast<std::size_t>(i)].caption, frame.views[static_cast<std::size_t>(i)].caption);
+  }
+}
+
+TEST(FrameComposer, CaptionsFollowTheColorModeTheSetUpAndTheOverlay) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  gui::FrameComposer composer;
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Handles);
+  const QString at = QString("   t = %1 s").arg(in.time, 0, 'f', 2);
+  // The caption of view i: what it shows, then its readout line (if any).
+  auto caption = [&](int i, const QString& expected) {
+    const gui::ComposedView v = composer.compose(in).views[static_cast<std::size_t>(i)];
+    EXPECT_EQ(v.caption, v.coloring.readout.isEmpty() ? expected : expected + "\n" + v.coloring.readout);
+    return v.coloring.readout;
+  };
+  EXPECT_TRUE(caption(0, "view 1: file handles" + at).contains("handle vertices"));
+  in.mode = gui::ColorMode::Weights;
+  caption(1, "view 2: harmonic weights, file handles" + at);
+  in.atRest = true;
+  caption(1, "view 2: harmonic weights, file handles");
+  in.busy = true;  // a set-up runs: the previous result is shown, marked stale
+  caption(1, "[updating: the methods are being set up]\nview 2: harmonic weights, file handles");
+  in.busy = false;
+  in.mode = gui::ColorMode::Shading;
+  in.overlay = true;
+  const gui::ComposedFrame overlay = composer.compose(in);
+  EXPECT_TRUE(overlay.overlay);
+  EXPECT_TRUE(overlay.views[0].shown);
+  EXPECT_FALSE(overlay.views[1].shown);
+  EXPECT_TRUE(overlay.views[0].caption.startsWith("view 1: lbs  +  view 2: dqs (orange, translucent)\n"))
+      << overlay.views[0].caption.toStdString();
+  in.overlay = false;
+  in.showMesh = false;
+  EXPECT_EQ(composer.compose(in).views[0].caption,
+            QString("skeleton   t = %1 s of %2 s").arg(in.time, 0, 'f', 2).arg(in.duration, 0, 'g', 3));
+  in.showMesh = true;
+  in.showSkeleton = false;
+  EXPECT_EQ(composer.compose(in).skeleton.V.rows(), 0);
+
+  // Not set up: the rest mesh (no positions), the rest skeleton, and what is happening.
+  in.showSkeleton = true;
+  in.ready = false;
+  in.views = {{nullptr, f->lbsSetup, {}}};
+  in.busy = true;
+  gui::ComposedFrame waiting = composer.compose(in);
+  EXPECT_FALSE(waiting.views[0].deformed);
+  EXPECT_EQ(waiting.views[0].V.rows(), 0);
+  EXPECT_EQ(waiting.views[0].coloring.colors.rows(), character(*f).mesh.V.rows());
+  EXPECT_GT(waiting.restSkeleton.V.rows(), 0);
+  EXPECT_EQ(waiting.views[0].caption, "view 1: computing handles, weights and binding...");
+  in.busy = false;
+  in.setupError = "weight solver 'x' failed";
+  waiting = composer.compose(in);
+  EXPECT_EQ(waiting.views[0].caption, "set-up failed: weight solver 'x' failed\nChange a method or a parameter to retry.");
+  EXPECT_EQ(waiting.views[0].captionColor, QColor(Qt::red));
+  in.setupError.clear();
+  EXPECT_TRUE(composer.compose(in).views[0].caption.isEmpty());
+}
+
+TEST(FrameComposer, ADeformerFailingOnAFrameIsReportedOnceAndNotCalledAgain) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const skinning::Setup setup = f->bench->resolve({{}, {}, {"faulty", {"fault=nan", "stage=deform"}}});
+  std::unique_ptr<Session> faulty = f->bench->session(setup);
+  gui::FrameComposer composer;
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Shading);
+  in.views.front() = {faulty.get(), setup, {}};
+  const gui::ComposedFrame first = composer.compose(in);
+  const gui::ComposedView& failed = first.views[0];
+  EXPECT_FALSE(failed.deformed);
+  EXPECT_EQ(failed.V.rows(), 0);
+  EXPECT_TRUE(failed.newFrameError.contains("faulty")) << failed.newFrameError.toStdString();
+  EXPECT_EQ(failed.captionColor, QColor(Qt::red));
+  EXPECT_TRUE(failed.caption.startsWith("view 1: faulty (fault=nan, stage=deform)\ndeformation failed: " +
+                                        failed.newFrameError))
+      << failed.caption.toStdString();
+  EXPECT_GT(first.restSkeleton.V.rows(), 0) << "the failed view shows the rest pose";
+  EXPECT_TRUE(first.views[1].deformed) << "the other view keeps its result";
+  // The window keeps the error; the next frame does not deform that view again.
+  in.views.front().frameError = failed.newFrameError;
+  const gui::ComposedFrame second = composer.compose(in);
+  EXPECT_TRUE(second.views[0].newFrameError.isEmpty());
+  EXPECT_EQ(second.views[0].caption, failed.caption);
+  EXPECT_EQ(second.views[0].deformMilliseconds, 0.0);
+}
+
+TEST(FrameComposer, MethodLabelsNameTheParametersThatDifferFromTheDefaults) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Registry& r = f->plugins.registry();
+  EXPECT_EQ(gui::methodLabel(r, "deformer", {"faulty", {"fault=error", "stage=deform"}}), "faulty (stage=deform)");
+  EXPECT_EQ(gui::methodLabel(r, "deformer", {"lbs", {}}), "lbs");
+  EXPECT_EQ(gui::methodLabel(r, "deformer", {"no-such", {"a=1"}}), "no-such");
+}
