@@ -1,8 +1,9 @@
 #pragma once
 // What the MainWindow's source files share and its header does not show: the
 // window's private structs and constants. The files: main_window.cpp
-// (construction, character, time, pose, the frame, picking, pipeline, exports)
-// and main_window_controls.cpp (the panels and menus).
+// (construction, character, time, pose, the frame, picking, exports),
+// main_window_controls.cpp (the panels and menus) and main_window_pipeline.cpp
+// (setting the views up off the GUI thread).
 #include <QStringList>
 #include <memory>
 #include <string>
