@@ -8,12 +8,10 @@
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QGridLayout>
-#include <QInputDialog>
 #include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QStatusBar>
-#include <QPainter>
 #include <QPlainTextEdit>
 #include <QPushButton>
 #include <QSlider>
@@ -26,14 +24,10 @@
 #include <cmath>
 
 #include "colors.h"
-#include "gif_writer.h"
-#include "image_output.h"
 #include "main_window_parts.h"
-#include "skinning/frame_export.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
-#include "skinning/io/output_file.h"
 
 namespace skinning::gui {
 
@@ -430,18 +424,20 @@ void MainWindow::setBoneRotation(int bone, const BoneRotation& rotation) {
   refreshFrame();
 }
 
-PoseParameters MainWindow::currentPose() const {
+PoseParameters MainWindow::currentPose() const { return poseAt(time_); }
+
+PoseParameters MainWindow::poseAt(double t) const {
   const Character& c = *character_;
   const int K = c.skeleton.boneCount();
   const QString source = poseCombo_->currentData().toString();
   PoseParameters p = PoseParameters::rest(K);
   if (source == "animation") {
     if (poseFileAnimation_)
-      p = poseFileAnimation_->sample(time_, duration());
+      p = poseFileAnimation_->sample(t, duration());
     else if (c.animation)
-      p = c.animation->sample(time_, duration());
+      p = c.animation->sample(t, duration());
   } else if (source == "stress") {
-    p = stressPose(c.skeleton, std::clamp(boneSpin_->value(), 0, K - 1), time_ / duration());
+    p = stressPose(c.skeleton, std::clamp(boneSpin_->value(), 0, K - 1), t / duration());
   } else if (source.startsWith("example:")) {
     const int j = source.mid(8).toInt();
     if (j >= 0 && j < static_cast<int>(c.examples.size())) p = c.examples[static_cast<std::size_t>(j)].pose;
@@ -646,250 +642,6 @@ QString MainWindow::inspectorText() const {
     lines << line;
   }
   return lines.join("\n");
-}
-
-// ---------------------------------------------------------------------------
-// Pictures and exports
-
-QImage MainWindow::renderAt(double t, const QSize& size) {
-  time_ = std::clamp(t, 0.0, duration());
-  syncTimeSlider();
-  refreshFrame();
-  QApplication::processEvents();
-  const int n = overlayCheck_->isChecked() ? 1 : viewCount();
-  // 1-3 views side by side, 4 in a 2 x 2 grid (as on screen).
-  const int columns = n <= 3 ? n : 2, rows = n <= 3 ? 1 : 2;
-  std::vector<QImage> images;
-  for (int i = 0; i < n; ++i) {
-    MeshView* view = views_[static_cast<std::size_t>(i)];
-    if (size.isValid()) {
-      const int w = size.width() / columns + (i % columns == columns - 1 ? size.width() % columns : 0);
-      const int h = size.height() / rows + (i / columns == rows - 1 ? size.height() % rows : 0);
-      images.push_back(view->render(QSize(w, h)));
-    } else {
-      images.push_back(view->grabFramebuffer());
-    }
-  }
-  if (n == 1) return images.front();
-  int width = 0, height = 0;
-  for (int i = 0; i < columns; ++i) width += images[static_cast<std::size_t>(i)].width();
-  for (int r = 0; r < rows; ++r) height += images[static_cast<std::size_t>(r * columns)].height();
-  QImage all(width, height, QImage::Format_RGB32);
-  all.fill(Qt::white);
-  QPainter painter(&all);
-  int y = 0;
-  for (int r = 0; r < rows; ++r) {
-    int x = 0;
-    for (int col = 0; col < columns; ++col) {
-      const int i = r * columns + col;
-      if (i >= n) break;
-      painter.drawImage(x, y, images[static_cast<std::size_t>(i)]);
-      x += images[static_cast<std::size_t>(i)].width();
-    }
-    y += images[static_cast<std::size_t>(r * columns)].height();
-  }
-  return all;
-}
-
-QImage MainWindow::grabWindow() {
-  QApplication::processEvents();
-  // QWidget::grab() leaves out what the views paint over OpenGL: draw their framebuffers over it.
-  QImage image = grab().toImage();
-  QPainter painter(&image);
-  for (MeshView* view : views_)
-    if (view->isVisible())
-      painter.drawImage(QRectF(view->mapTo(this, QPoint(0, 0)), view->size()), view->grabFramebuffer());
-  painter.end();
-  return image;
-}
-
-std::vector<QImage> MainWindow::renderFrames(int frames, const QSize& size) {
-  std::vector<QImage> images;
-  const double D = duration();
-  for (int i = 0; i < frames; ++i) {
-    images.push_back(renderAt(D * i / std::max(1, frames - 1), size));
-    if (frameFailed()) throw Error("rendering frame " + std::to_string(i) + " failed: " + lastError().toStdString());
-  }
-  return images;
-}
-
-ViewerSettings MainWindow::currentSettings() const {
-  ViewerSettings s;
-  s.dataset = settings_.dataset;
-  s.animation = settings_.animation;
-  s.views.clear();
-  for (int i = 0; i < viewCount(); ++i) s.views.push_back(viewSpec(i));
-  s.colorMode = colorCombo_->currentText();
-  s.bone = boneSpin_->value();
-  s.reference = referenceCombo_->currentText();
-  s.fixedRange = fixedRangeCheck_->isChecked();
-  s.rangeLo = rangeLoSpin_->value();
-  s.rangeHi = rangeHiSpin_->value();
-  s.overlay = overlayCheck_->isChecked();
-  const QString source = poseCombo_->currentData().toString();
-  s.poseSource = source.startsWith("example:") ? "example" : source;
-  s.example = source.startsWith("example:") ? source.mid(8).toInt() : 0;
-  s.duration = duration();
-  s.time = time_;
-  s.poseFile = poseFileAnimation_ ? poseFilePath_ : QString();
-  s.boneRotations = boneRotations_;
-  s.showSkeleton = skeletonCheck_->isChecked();
-  s.showMesh = meshCheck_->isChecked();
-  s.render = {wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
-  s.camera = camera_.state();
-  s.staticMesh = settings_.staticMesh;
-  s.truthMesh = settings_.truthMesh;
-  return s;
-}
-
-void MainWindow::saveExperiment(const QString& path) const {
-  io::writeFileAtomically(path.toStdString(), experimentJson(currentSettings()));
-}
-
-void MainWindow::openExperiment() {
-  const QString file = QFileDialog::getOpenFileName(this, "Open an experiment", QString(), "Experiments (*.json)");
-  if (file.isEmpty()) return;
-  try {
-    ViewerSettings loaded = readExperiment(file);
-    if (loaded.dataset.isEmpty()) loaded.dataset = settings_.dataset;
-    settings_ = loaded;
-    configurationError_.clear();
-    populateMethods();
-    time_ = settings_.time;
-    loadDataset(settings_.dataset);
-    appendLog("opened experiment " + file);
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
-}
-
-void MainWindow::saveExperimentAs() {
-  const QString file = QFileDialog::getSaveFileName(this, "Save the experiment", "experiment.json", "Experiments (*.json)");
-  if (file.isEmpty()) return;
-  try {
-    saveExperiment(file);
-    appendLog("saved experiment " + file);
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
-}
-
-namespace {
-
-// "WIDTHxHEIGHT" from the user, default `current`; an invalid size when cancelled.
-QSize askSize(QWidget* parent, const QSize& current) {
-  bool ok = false;
-  const QString text = QInputDialog::getText(parent, "Image size", "width x height in pixels:", QLineEdit::Normal,
-                                             QString("%1x%2").arg(current.width()).arg(current.height()), &ok);
-  if (!ok) return {};
-  const QStringList parts = text.toLower().split('x');
-  const int w = parts.size() == 2 ? parts[0].trimmed().toInt() : 0, h = parts.size() == 2 ? parts[1].trimmed().toInt() : 0;
-  if (w < 16 || h < 16 || w > 8192 || h > 8192) throw Error("image size '" + text.toStdString() + "': expected WxH, 16 to 8192 a side");
-  return {w, h};
-}
-
-}  // namespace
-
-void MainWindow::exportScreenshot() {
-  try {
-    const QString file = QFileDialog::getSaveFileName(this, "Save a screenshot", "screenshot.png", "PNG (*.png)");
-    if (file.isEmpty()) return;
-    const QSize size = askSize(this, views_[0]->size() * (overlayCheck_->isChecked() ? 1 : std::min(2, viewCount())));
-    if (!size.isValid()) return;
-    const QImage image = renderAt(time_, size);
-    writePng(image, file.toStdString());
-    appendLog(QString("wrote %1 (%2x%3)").arg(file).arg(image.width()).arg(image.height()));
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
-}
-
-void MainWindow::exportAnimation(const QString& format) {
-  try {
-    const QString file = QFileDialog::getSaveFileName(this, "Save the animation", "animation." + format,
-                                                      format.toUpper() + " (*." + format + ")");
-    if (file.isEmpty()) return;
-    bool ok = false;
-    const int frames = QInputDialog::getInt(this, "Frames", "frames over the duration:", 48, 2, 10000, 1, &ok);
-    if (!ok) return;
-    const QSize size = askSize(this, QSize(640, 400) * 1);
-    if (!size.isValid()) return;
-    playButton_->setChecked(false);
-    const std::vector<QImage> images = renderFrames(frames, size);
-    const double fps = frames / duration();  // N frames play the duration
-    if (format == "mp4") {
-      writeMp4(images, fps, file.toStdString());
-    } else {
-      GifWriter gif(file, images.front().width() / 2 * 2, images.front().height() / 2 * 2, duration(), frames);
-      for (const QImage& image : images) gif.add(image);
-      gif.close();
-    }
-    appendLog(QString("wrote %1 (%2 frames over %3 s)").arg(file).arg(frames).arg(duration()));
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
-}
-
-void MainWindow::exportObjFrames() {
-  try {
-    if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
-    const QString dir = QFileDialog::getExistingDirectory(this, "Folder for the OBJ frames of view 1");
-    if (dir.isEmpty()) return;
-    bool ok = false;
-    const int frames = QInputDialog::getInt(this, "Frames", "frames over the duration:", 30, 1, 100000, 1, &ok);
-    if (!ok) return;
-    Session& s = *pipeline_->views[0]->session;
-    std::vector<PoseParameters> poses;
-    {
-      const double D = duration();
-      const struct Restore {
-        double& time;
-        double value;
-        ~Restore() { time = value; }
-      } restore{time_, time_};
-      for (int i = 0; i < frames; ++i) {
-        time_ = frames > 1 ? D * i / (frames - 1) : time_;
-        poses.push_back(currentPose());
-      }
-    }
-    writeObjFrames(s, dir.toStdString(), poses);  // the same files as `skinning deform --out-dir`
-    appendLog(QString("wrote %1 OBJ frames of view 1 to %2").arg(frames).arg(dir));
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
-}
-
-void MainWindow::exportGltf() {
-  try {
-    if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
-    const QString file = QFileDialog::getSaveFileName(this, "Export view 1 as glTF", "animation.glb", "glTF (*.glb *.gltf)");
-    if (file.isEmpty()) return;
-    writerFor(plugins_.registry(), file.toStdString());  // an unknown extension fails before any work
-    Session& s = *pipeline_->views[0]->session;
-    // A rig plays the animation only: posed bones on top of it are baked.
-    const bool skinned = s.deformerInfo()->capabilities.exportsAsSkinnedRig &&
-                         std::all_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return r.isIdentity(); });
-    const int frames = 60;
-    std::vector<double> times;
-    std::vector<PoseParameters> poses;
-    {
-      const struct Restore {
-        double& time;
-        double value;
-        ~Restore() { time = value; }
-      } restore{time_, time_};
-      for (int i = 0; i < frames; ++i) {
-        time_ = duration() * i / (frames - 1);
-        times.push_back(time_);
-        poses.push_back(currentPose());
-      }
-    }
-    // The same routine as `skinning export`.
-    writeCharacterFile(plugins_.registry(), file.toStdString(), animationExport(s, std::move(times), std::move(poses), skinned));
-    appendLog(QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
-  } catch (...) {
-    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-  }
 }
 
 void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }

@@ -141,7 +141,8 @@ class MainWindow : public QMainWindow {
   void syncTimeSlider();
   void syncBoneSliders();
   void loadPoseFile(const QString& path);
-  PoseParameters currentPose() const;
+  PoseParameters currentPose() const;  // at time()
+  PoseParameters poseAt(double t) const;  // the pose source at time t, with the hand-set rotations
   const Eigen::MatrixXd* groundTruth(QString* name) const;
   ViewSpec viewSpec(int i) const;
   void setStatus(const QString& text);

@@ -1,9 +1,10 @@
 #pragma once
 // What the MainWindow's source files share and its header does not show: the
 // window's private structs and constants. The files: main_window.cpp
-// (construction, character, time, pose, the frame, picking, exports),
-// main_window_controls.cpp (the panels and menus) and main_window_pipeline.cpp
-// (setting the views up off the GUI thread).
+// (construction, character, time, pose, the frame, picking),
+// main_window_controls.cpp (the panels and menus), main_window_pipeline.cpp
+// (setting the views up off the GUI thread) and main_window_export.cpp
+// (pictures, experiment files, exports).
 #include <QStringList>
 #include <memory>
 #include <string>
