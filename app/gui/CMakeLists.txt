@@ -20,7 +20,7 @@ add_dependencies(skinning-viewer skinning_all_plugins)
 # by the test itself (so running the executable by hand works the same).
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
-  add_executable(test_viewer test_viewer.cpp)
+  add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"

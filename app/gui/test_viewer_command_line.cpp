@@ -1,0 +1,412 @@
+// ViewerCommandLine.*: the real skinning-viewer binary, run as a child process
+// (under Xvfb like the rest of test_viewer): option checking before the display
+// is opened, headless errors, exact sizes, experiment files against flags, and
+// checked, atomic writes of screenshots and recordings. Part of test_viewer
+// (ctest viewer.command_line), whose main() puts the faulty test plugin on
+// SKINNING_PLUGIN_PATH for the runs.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <QImage>
+#include <QSize>
+#include <QString>
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "test_viewer_support.h"
+
+extern char** environ;
+
+namespace fs = std::filesystem;
+
+// ---------------------------------------------------------------------------
+// The skinning-viewer binary.
+
+struct RunResult {
+  int exitCode = -1;   // the exit status, or 128 + signal
+  std::string output;  // stdout and stderr
+};
+
+struct RunOptions {
+  bool withoutDisplay = false;   // DISPLAY, WAYLAND_DISPLAY and QT_QPA_PLATFORM removed
+  long long fileSizeLimit = -1;  // RLIMIT_FSIZE in bytes (ulimit -f)
+  bool unprivileged = false;     // run as nobody if we are root (so permissions apply)
+};
+
+RunResult runViewer(const std::vector<std::string>& arguments, const RunOptions& options = {}) {
+  std::vector<std::string> args = {SKINNING_VIEWER_BINARY};
+  args.insert(args.end(), arguments.begin(), arguments.end());
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> environment;
+  for (char** e = environ; *e; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    if (options.withoutDisplay && (name == "DISPLAY" || name == "WAYLAND_DISPLAY" || name == "QT_QPA_PLATFORM"))
+      continue;
+    environment.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
+
+  int out[2];
+  if (pipe(out) != 0) return {};
+  const pid_t pid = fork();
+  if (pid == 0) {
+    // Only async-signal-safe calls between fork and exec (the test has Qt threads).
+    dup2(out[1], 1);
+    dup2(out[1], 2);
+    close(out[0]);
+    close(out[1]);
+    if (options.fileSizeLimit >= 0) {
+      const rlimit limit{static_cast<rlim_t>(options.fileSizeLimit), static_cast<rlim_t>(options.fileSizeLimit)};
+      setrlimit(RLIMIT_FSIZE, &limit);
+    }
+    if (options.unprivileged && geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(126);
+    alarm(60);  // a hang fails the test instead of blocking it
+    execve(argv[0], argv.data(), envp.data());
+    _exit(127);
+  }
+  close(out[1]);
+  RunResult result;
+  char buffer[4096];
+  for (ssize_t n; (n = read(out[0], buffer, sizeof buffer)) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    result.output.append(buffer, static_cast<std::size_t>(n));
+  }
+  close(out[0]);
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return result;
+}
+
+std::string describe(const std::vector<std::string>& arguments, const RunResult& r) {
+  std::string line = "skinning-viewer";
+  for (const auto& a : arguments) line += " " + a;
+  return line + "\nexit " + std::to_string(r.exitCode) + ", output:\n" + r.output;
+}
+
+// A fresh folder, removed at the end; readable by everyone (for unprivileged runs).
+class ScratchFolder {
+ public:
+  ScratchFolder() {
+    std::string pattern = (fs::temp_directory_path() / "skinning-viewer-test-XXXXXX").string();
+    path_ = mkdtemp(pattern.data()) ? fs::path(pattern) : fs::path();
+    fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                               fs::perms::others_read | fs::perms::others_exec);
+  }
+  ~ScratchFolder() {
+    std::error_code ec;
+    for (const auto& entry : fs::recursive_directory_iterator(path_, ec))
+      if (entry.is_directory(ec)) fs::permissions(entry.path(), fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(path_, ec);
+  }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+  const fs::path& path() const { return path_; }
+  // Names of the files in the folder (to find left-over temporaries).
+  std::vector<std::string> files() const {
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(path_)) names.push_back(entry.path().filename().string());
+    return names;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string readFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+const std::string kDefault = SKINNING_SOURCE_DATA_DIR "/default";
+// Methods that set up in no time (the faulty plugin's working variants), for runs
+// that test writing rather than the methods.
+const std::vector<std::string> kFast = {"--handles",  "faulty", "--handles-param", "fault=none",
+                                        "--solver",   "faulty", "--solver-param",  "fault=none",
+                                        "--deformer", "rigid",  "--size",          "640x400"};
+
+// The frame delays (centiseconds) of a GIF file's bytes, read block by block
+// (header, color tables, extensions, images) as the GIF89a specification lays
+// them out; an empty list for what is not a GIF.
+std::vector<int> gifFrameDelays(const std::string& bytes) {
+  std::vector<int> delays;
+  auto at = [&](std::size_t i) { return i < bytes.size() ? static_cast<unsigned char>(bytes[i]) : 0u; };
+  if (bytes.compare(0, 3, "GIF") != 0 || bytes.size() < 13) return delays;
+  std::size_t i = 13;
+  if (at(10) & 0x80) i += 3u << ((at(10) & 7) + 1);  // global color table
+  auto skipSubBlocks = [&] {
+    while (i < bytes.size() && at(i) != 0) i += at(i) + 1;
+    ++i;
+  };
+  while (i < bytes.size()) {
+    const unsigned block = at(i++);
+    if (block == 0x3b) break;  // trailer
+    if (block == 0x21) {       // extension: label, sub-blocks
+      const unsigned label = at(i++);
+      if (label == 0xf9 && at(i) == 4) delays.push_back(static_cast<int>(at(i + 2) | (at(i + 3) << 8)));
+      skipSubBlocks();
+    } else if (block == 0x2c) {  // image: descriptor, local colors, LZW size, data
+      const unsigned packed = at(i + 8);
+      i += 9;
+      if (packed & 0x80) i += 3u << ((packed & 7) + 1);
+      ++i;
+      skipSubBlocks();
+    } else {
+      return {};
+    }
+  }
+  return delays;
+}
+
+std::vector<std::string> fast(std::vector<std::string> extra) {
+  std::vector<std::string> args = {kDefault};
+  args.insert(args.end(), kFast.begin(), kFast.end());
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+TEST(ViewerCommandLine, HelpNeedsNoDisplay) {
+  for (const char* help : {"--help", "-h"}) {
+    const std::vector<std::string> args = {help};
+    const RunResult r = runViewer(args, {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 0) << describe(args, r);
+    EXPECT_NE(r.output.find("usage: skinning-viewer"), std::string::npos) << describe(args, r);
+  }
+}
+
+TEST(ViewerCommandLine, RejectsBadOptionsNamingTheOptionAndTheRange) {
+  const std::string gif = (fs::temp_directory_path() / "skinning-viewer-never-written.gif").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> expected;  // fragments of the message
+  };
+  const std::vector<Case> cases = {
+      {{"--size", "30000x30000"}, {"--size 30000x30000", "[64, 8192]"}},
+      {{"--size", "64x99999999999999999999"}, {"--size", "[64, 8192]"}},
+      {{"--size", "axb"}, {"--size 'axb'", "WIDTHxHEIGHT"}},
+      {{"--size", "800"}, {"--size '800'", "WIDTHxHEIGHT"}},
+      {{"--size", "800x"}, {"--size '800x'", "WIDTHxHEIGHT"}},
+      {{"--size", "-800x600"}, {"--size '-800x600'"}},
+      {{"--size", "800x600x2"}, {"--size '800x600x2'"}},
+      {{"--size", "8e2x600"}, {"--size '8e2x600'"}},
+      {{"--bone", "99"}, {"--bone", "99", "[0, "}},
+      {{"--bone", "-1"}, {"--bone", "[0, "}},
+      {{"--bone", "2.5"}, {"--bone"}},
+      {{"--color", "bogus"}, {"--color 'bogus'", "shading|handles|handle|weights|bones"}},
+      {{"--duration", "-1"}, {"--duration -1", "[0.1, 600]"}},
+      {{"--duration", "0"}, {"--duration 0", "[0.1, 600]"}},
+      {{"--duration", "inf"}, {"--duration"}},
+      {{"--duration", "nan"}, {"--duration"}},
+      {{"--time", "-0.5"}, {"--time -0.5", "[0, "}},
+      {{"--duration", "2", "--time", "2.5"}, {"--time 2.5", "[0, 2]"}},
+      {{"--time", "1e9"}, {"--time", "[0, "}},
+      {{"--pitch", "120"}, {"--pitch 120", "[-89, 89]"}},
+      {{"--frames", "1", "--record", gif}, {"--frames", "[2, "}},
+      {{"--no-such-option"}, {"unknown option --no-such-option"}},
+      {{"--size"}, {"--size needs a value"}},
+      {{kDefault, kDefault}, {"at most one"}},
+      {{"/no/such/character"}, {"/no/such/character"}},
+  };
+  for (const Case& c : cases) {
+    // Without a display: every option is checked before it is needed.
+    const RunResult r = runViewer(c.args, {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(c.args, r);
+    EXPECT_NE(r.output.find("skinning-viewer: error: "), std::string::npos) << describe(c.args, r);
+    for (const auto& fragment : c.expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
+    EXPECT_EQ(r.output.find("stoi"), std::string::npos) << describe(c.args, r);
+  }
+  EXPECT_FALSE(fs::exists(gif));
+}
+
+TEST(ViewerCommandLine, ScreenshotIntoAMissingFolderFailsBeforeRendering) {
+  ScratchFolder dir;
+  const std::string target = (dir / "missing/shot.png").string();
+  const std::vector<std::string> args = {kDefault, "--screenshot", target};
+  // No display: the path is refused before the window (and any rendering) exists.
+  const RunResult r = runViewer(args, {.withoutDisplay = true});
+  EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+  EXPECT_NE(r.output.find(target), std::string::npos) << describe(args, r);
+  EXPECT_NE(r.output.find("does not exist"), std::string::npos) << describe(args, r);
+  EXPECT_TRUE(dir.files().empty());
+}
+
+TEST(ViewerCommandLine, ScreenshotIntoAReadOnlyFolderFailsBeforeRendering) {
+  ScratchFolder dir;
+  const fs::path readOnly = dir / "read-only";
+  fs::create_directory(readOnly);
+  fs::permissions(readOnly, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
+                                fs::perms::group_exec | fs::perms::others_read | fs::perms::others_exec);
+  // The unprivileged user must be able to run the viewer at all: a checkout in a
+  // private folder (mktemp -d makes 0700) is out of its reach.
+  const RunResult probe = runViewer({"--help"}, {.withoutDisplay = true, .unprivileged = true});
+  if (probe.exitCode == 127 || probe.exitCode == 126)
+    GTEST_SKIP() << "the unprivileged user cannot run " << SKINNING_VIEWER_BINARY
+                 << " (its folder is not readable by others)";
+  for (const char* option : {"--screenshot", "--record"}) {
+    const std::string target = (readOnly / (std::string(option) == "--record" ? "a.gif" : "a.png")).string();
+    const std::vector<std::string> args = {kDefault, option, target};
+    const RunResult r = runViewer(args, {.withoutDisplay = true, .unprivileged = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+    EXPECT_NE(r.output.find("cannot write in folder " + readOnly.string()), std::string::npos) << describe(args, r);
+    EXPECT_TRUE(fs::is_empty(readOnly));
+  }
+}
+
+TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
+  ScratchFolder dir;
+  const std::vector<std::string> shot = fast({"--time", "1", "--screenshot", (dir / "shot.png").string()});
+  RunResult r = runViewer(shot);
+  ASSERT_EQ(r.exitCode, 0) << describe(shot, r);
+  const std::string png = readFile(dir / "shot.png");
+  EXPECT_EQ(png.substr(0, 8), "\x89PNG\r\n\x1a\n");
+  EXPECT_NE(png.find("IEND"), std::string::npos);
+  QImage image;
+  EXPECT_TRUE(image.loadFromData(reinterpret_cast<const uchar*>(png.data()), static_cast<int>(png.size()), "PNG"));
+  EXPECT_GT(coverage(image, 0, image.width()), 0.02);
+
+  // 7 frames over 1.5 s: 150 cs do not divide by 7, the delays still add up to 1.5 s.
+  const std::vector<std::string> record =
+      fast({"--frames", "7", "--duration", "1.5", "--record", (dir / "anim.gif").string()});
+  r = runViewer(record);
+  ASSERT_EQ(r.exitCode, 0) << describe(record, r);
+  const std::string gif = readFile(dir / "anim.gif");
+  EXPECT_EQ(gif.substr(0, 6), "GIF89a");
+  EXPECT_EQ(gif.back(), '\x3b') << "the GIF trailer ends the file";
+  const std::vector<int> delays = gifFrameDelays(gif);
+  ASSERT_EQ(delays.size(), 7u);
+  int total = 0;
+  for (int d : delays) {
+    total += d;
+    EXPECT_TRUE(d == 21 || d == 22) << d << " cs: 150 / 7 = 21.4";
+  }
+  EXPECT_EQ(total, 150) << "one loop plays exactly the duration";
+  EXPECT_EQ(dir.files().size(), 2u) << "no temporary files left";
+}
+
+// --size is the picture's size; an experiment file gives the same picture as
+// the flags that describe the same state; bad experiment files name the key.
+TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
+  ScratchFolder dir;
+  const std::vector<std::string> flags = {kDefault,   "--deformer", "rigid",  "--compare", "rigid", "--color",
+                                          "difference", "--bone",  "2",      "--twist",   "60",    "--pose",
+                                          "rest",       "--size",  "640x360", "--screenshot", (dir / "flags.png").string()};
+  RunResult r = runViewer(flags);
+  ASSERT_EQ(r.exitCode, 0) << describe(flags, r);
+  std::ofstream(dir / "experiment.json") << R"({"version": 1, "character": ")" << kDefault << R"(",
+    "views": [{"handles": {"name": "file"}, "deformer": {"name": "rigid"}}, {"deformer": {"name": "rigid"}}],
+    "color": {"mode": "difference", "bone": 2},
+    "pose": {"source": "rest", "bones": [{"bone": 2, "twist": 60}]}})";
+  const std::vector<std::string> experiment = {"--experiment", (dir / "experiment.json").string(), "--size", "640x360",
+                                               "--screenshot", (dir / "experiment.png").string()};
+  r = runViewer(experiment);
+  ASSERT_EQ(r.exitCode, 0) << describe(experiment, r);
+  QImage a, b;
+  ASSERT_TRUE(a.load(QString::fromStdString((dir / "flags.png").string())));
+  ASSERT_TRUE(b.load(QString::fromStdString((dir / "experiment.png").string())));
+  EXPECT_EQ(a.size(), QSize(640, 360));
+  EXPECT_EQ(a, b);
+
+  std::ofstream(dir / "bad.json") << R"({"views": [{"deformer": {"name": 7}}]})";
+  r = runViewer({"--experiment", (dir / "bad.json").string(), "--screenshot", (dir / "bad.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("bad.json"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("views[0].deformer.name"), std::string::npos) << r.output;
+  r = runViewer({"--experiment", (dir / "experiment.json").string(), "--deformer", "lbs", "--screenshot",
+                 (dir / "x.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("cannot be combined with --experiment"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.png"));
+  EXPECT_FALSE(fs::exists(dir / "x.png"));
+}
+
+// --record FILE.mp4 encodes with ffmpeg, all or nothing.
+TEST(ViewerCommandLine, RecordsMp4WithFfmpeg) {
+  if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
+  ScratchFolder dir;
+  const std::vector<std::string> record =
+      fast({"--frames", "6", "--record", (dir / "anim.mp4").string()});
+  const RunResult r = runViewer(record);
+  ASSERT_EQ(r.exitCode, 0) << describe(record, r);
+  const std::string mp4 = readFile(dir / "anim.mp4");
+  ASSERT_GT(mp4.size(), 100u);
+  EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "an ISO media file";
+  EXPECT_EQ(dir.files().size(), 1u) << "no partial file left";
+}
+
+TEST(ViewerCommandLine, ScreenshotToAFullDeviceFails) {
+  const std::vector<std::string> args = fast({"--screenshot", "/dev/full"});
+  const RunResult r = runViewer(args);
+  EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+  EXPECT_NE(r.output.find("skinning-viewer: error: /dev/full"), std::string::npos) << describe(args, r);
+  EXPECT_EQ(r.output.find("wrote"), std::string::npos) << describe(args, r);
+}
+
+TEST(ViewerCommandLine, AFailedRecordLeavesThePreviousFileByteIdentical) {
+  ScratchFolder dir;
+  const fs::path target = dir / "anim.gif";
+  const std::string previous = "GIF89a: the previous recording, which must survive\n";
+  std::ofstream(target, std::ios::binary) << previous;
+
+  // The write fails: the file-size limit (ulimit -f) is far below the GIF's size.
+  const std::vector<std::string> limited = fast({"--frames", "4", "--record", target.string()});
+  RunResult r = runViewer(limited, {.fileSizeLimit = 4096});
+  EXPECT_EQ(r.exitCode, 1) << describe(limited, r);
+  EXPECT_NE(r.output.find("skinning-viewer: error: " + target.string()), std::string::npos) << describe(limited, r);
+  EXPECT_EQ(readFile(target), previous);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"}) << "no temporary files left";
+
+  // The deformer fails on a frame: nothing is written.
+  const std::vector<std::string> faulty = {kDefault,  "--deformer",   "faulty",       "--param", "fault=nan",
+                                           "--param", "stage=deform", "--size",       "640x400", "--frames",
+                                           "4",       "--record",     target.string()};
+  r = runViewer(faulty);
+  EXPECT_EQ(r.exitCode, 1) << describe(faulty, r);
+  EXPECT_NE(r.output.find("deformer 'faulty'"), std::string::npos) << describe(faulty, r);
+  EXPECT_EQ(readFile(target), previous);
+  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"});
+}
+
+TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
+  ScratchFolder dir;
+  const std::string shot = (dir / "x.png").string();
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {{kDefault, "--deformer", "faulty", "--param", "fault=nan", "--param", "stage=deform", "--screenshot", shot},
+       {"deformer 'faulty'", "NaN"}},
+      {fast({"--deformer", "faulty", "--param", "fault=wrong-size", "--param", "stage=deform", "--screenshot", shot}),
+       {"deformer 'faulty'"}},
+      {fast({"--deformer", "faulty", "--param", "fault=int", "--screenshot", shot}), {"setting up", "faulty"}},
+      {{kDefault, "--handles", "faulty", "--handles-param", "fault=custom", "--screenshot", shot},
+       {"setting up", "faulty"}},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = runViewer(c.args);
+    EXPECT_EQ(r.exitCode, 1) << describe(c.args, r);
+    EXPECT_NE(r.output.find("skinning-viewer: error: "), std::string::npos) << describe(c.args, r);
+    for (const auto& fragment : c.expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
+    EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
+  }
+}
