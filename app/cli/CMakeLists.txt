@@ -4,8 +4,20 @@ target_link_libraries(skinning_arguments PUBLIC skinning_core)
 skinning_warnings(skinning_arguments)
 
 # One file per command (commands/<name>.cpp), listed in main.cpp.
-file(GLOB SKINNING_CLI_COMMANDS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp)
-add_executable(skinning main.cpp common.cpp progress.cpp ${SKINNING_CLI_COMMANDS})
+add_executable(skinning main.cpp common.cpp progress.cpp
+  commands/convert.cpp
+  commands/deform.cpp
+  commands/demo.cpp
+  commands/describe.cpp
+  commands/evaluate.cpp
+  commands/export.cpp
+  commands/handles.cpp
+  commands/info.cpp
+  commands/plugins.cpp
+  commands/skeleton.cpp
+  commands/test_plugin.cpp
+  commands/unpose.cpp
+  commands/weights.cpp)
 target_link_libraries(skinning PRIVATE skinning_core skinning_arguments skinning_evaluation)
 target_compile_definitions(skinning PRIVATE SKINNING_VERSION="${PROJECT_VERSION}" SKINNING_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(skinning skinning_all_plugins)

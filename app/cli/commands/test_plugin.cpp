@@ -24,7 +24,7 @@ int cmdTestPlugin(const Arguments& args, PluginManager&) {
   for (const auto& f : args.positional()) {
     std::error_code ec;
     if (!fs::is_regular_file(f, ec)) throw FileError(f, 0, "no such plugin file");
-    files += (files.empty() ? "" : ":") + fs::absolute(f).string();
+    files.append(files.empty() ? "" : ":").append(fs::absolute(f).string());
   }
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
