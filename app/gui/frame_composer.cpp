@@ -52,10 +52,6 @@ void skeletonDrawing(const Character& c, const SkeletonPose& pose, int selected,
 
 }  // namespace
 
-double millisecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-}
-
 QString methodLabel(const Registry& r, const std::string& kind, const MethodChoice& choice) {
   const std::vector<ParameterSpec>* specs = nullptr;
   if (kind == "deformer") {

@@ -39,8 +39,7 @@ struct FrameTiming {
   double draw = 0;    // the views' last paint (upload to the GPU and draw calls)
 };
 
-// Milliseconds from `start` to now (the unit of FrameTiming).
-double millisecondsSince(std::chrono::steady_clock::time_point start);
+// (milliseconds are measured with core's millisecondsSince, session.h)
 
 // The plugin name and the parameters that differ from its declared defaults,
 // e.g. "lbs" or "harmonic (order=2)". kind: "handles", "solver" or "deformer".
