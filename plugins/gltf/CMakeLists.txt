@@ -9,5 +9,7 @@ endif()
 skinning_add_plugin(gltf
   SOURCES gltf_reader.cpp gltf_accessors.cpp gltf_writer.cpp
   LIBRARIES TinyGLTF::TinyGLTF
-  TESTS test_gltf_reader.cpp test_gltf_robustness.cpp test_gltf_writer.cpp gltf_test_models.cpp)
+  # The suites and their generated test models (tests/gltf_test_models.*), never part of the plugin.
+  TESTS tests/test_gltf_reader.cpp tests/test_gltf_robustness.cpp tests/test_gltf_writer.cpp
+        tests/gltf_test_models.cpp)
 target_compile_options(skinning_gltf PRIVATE -Wall -Wextra)
