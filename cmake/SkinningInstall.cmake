@@ -18,6 +18,7 @@ if(TARGET skinning_test_support)
   install(FILES ${PROJECT_SOURCE_DIR}/tests/support/test_data.h ${PROJECT_SOURCE_DIR}/tests/support/deformer_fixtures.h
                 ${PROJECT_SOURCE_DIR}/tests/support/weight_fixtures.h
                 ${PROJECT_SOURCE_DIR}/tests/support/crease_fixture.h
+                ${PROJECT_SOURCE_DIR}/tests/support/scratch_folder.h
     DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/skinning/testing COMPONENT sdk)
 endif()
 install(EXPORT skinningTargets NAMESPACE skinning:: DESTINATION ${SKINNING_CMAKE_INSTALL_DIR} COMPONENT sdk)

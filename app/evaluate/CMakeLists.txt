@@ -15,7 +15,7 @@ if(SKINNING_BUILD_TESTS)
   gtest_discover_tests(test_evaluation DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 300)
   add_executable(test_plan_file test_plan_file.cpp)
-  target_link_libraries(test_plan_file PRIVATE skinning_evaluation GTest::gtest_main)
+  target_link_libraries(test_plan_file PRIVATE skinning_evaluation skinning_test_support GTest::gtest_main)
   gtest_discover_tests(test_plan_file DISCOVERY_TIMEOUT 60)
 endif()
 

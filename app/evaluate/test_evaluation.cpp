@@ -2,12 +2,12 @@
 // degree twist and DQS does not; leave-one-out on context-aware gives the table
 // of docs/results.md; the report formats are complete.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <fstream>
 #include <iterator>
 
 #include "evaluation.h"
+#include "scratch_folder.h"
 #include "self_intersections.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
@@ -134,9 +134,8 @@ TEST(Evaluation, ResultsAreBitIdenticalForOneAndTwoWorkers) {
 // not reuse them.
 TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
   if (!has({"lbs", "dqs"})) GTEST_SKIP();
-  const std::filesystem::path cache =
-      std::filesystem::temp_directory_path() / ("skinning_evaluation_cache_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(cache);
+  const test::ScratchFolder scratch("evaluation");
+  const std::filesystem::path cache = scratch / "cache";  // made by the run
   evaluation::Plan plan;
   plan.characters = {(test::projectDataDir() / "default").string()};
   plan.deformers = {{"lbs", {}}, {"dqs", {}}};
@@ -178,7 +177,6 @@ TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
   plan.stressSteps = 4;  // another plan: nothing reused
   const auto third = evaluation::run(registry(), plan);
   EXPECT_NE(third.front().volumeRatio, 0.125);
-  std::filesystem::remove_all(cache);
 }
 
 // A character with its own weights (glTF): the reference pose set compares a

@@ -1,12 +1,12 @@
 // Experiment files and method lists (plan_file.h): what they read, what they
 // reject (with the file and line), and that a saved plan reads back equal.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "plan_file.h"
+#include "scratch_folder.h"
 #include "skinning/error.h"
 
 using namespace skinning;
@@ -131,13 +131,12 @@ TEST(PlanFile, ErrorsNameTheFileTheLineAndTheProblem) {
 }
 
 TEST(PlanFile, ReadsFilesWithByteOrderMarkAndCrLf) {
-  const auto folder = std::filesystem::temp_directory_path() / ("plan_file_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(folder);
+  const test::ScratchFolder scratch("plan_file");
+  const auto& folder = scratch.path();
   const auto file = folder / "grid.json";
   std::ofstream(file, std::ios::binary) << "\xEF\xBB\xBF{\r\n  \"characters\": [\"hand\"],\r\n  \"deformers\": \"lbs,dqs\"\r\n}\r\n";
   const auto plan = evaluation::readPlanFile(file);
   EXPECT_EQ(plan.characters, std::vector<std::string>{(folder / "hand").string()});
   EXPECT_EQ(plan.deformers.size(), 2u);
   EXPECT_THROW(evaluation::readPlanFile(folder / "missing.json"), Error);
-  std::filesystem::remove_all(folder);
 }

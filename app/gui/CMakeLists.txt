@@ -20,7 +20,7 @@ add_dependencies(skinning-viewer skinning_all_plugins)
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp)
-  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib GTest::gtest)
+  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
     SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")

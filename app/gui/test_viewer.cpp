@@ -37,12 +37,14 @@
 #include "main_window.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
+#include "scratch_folder.h"
 #include "skinning/parallel.h"
 
 extern char** environ;
 
 using namespace skinning;
 namespace fs = std::filesystem;
+using skinning::test::ScratchFolder;  // readable by everyone, for unprivileged runs
 
 namespace {
 
@@ -480,7 +482,8 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   show(window);
   window.findChild<gui::MeshView*>("viewA")->update();
   const QImage original = window.renderAt(0.7, QSize(600, 300));
-  const fs::path file = fs::temp_directory_path() / ("viewer_experiment_" + std::to_string(getpid()) + ".json");
+  const ScratchFolder dir("viewer");
+  const fs::path file = dir / "experiment.json";
   window.saveExperiment(QString::fromStdString(file.string()));
   const gui::ViewerSettings loaded = gui::readExperiment(QString::fromStdString(file.string()));
   EXPECT_EQ(loaded.views.size(), 2u);
@@ -507,7 +510,6 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   }
   std::ofstream(file) << "{not json";
   EXPECT_THROW(gui::readExperiment(QString::fromStdString(file.string())), Error);
-  fs::remove(file);
 }
 
 // ---------------------------------------------------------------------------
@@ -701,33 +703,12 @@ std::string describe(const std::vector<std::string>& arguments, const RunResult&
   return line + "\nexit " + std::to_string(r.exitCode) + ", output:\n" + r.output;
 }
 
-// A fresh folder, removed at the end; readable by everyone (for unprivileged runs).
-class ScratchFolder {
- public:
-  ScratchFolder() {
-    std::string pattern = (fs::temp_directory_path() / "skinning-viewer-test-XXXXXX").string();
-    path_ = mkdtemp(pattern.data()) ? fs::path(pattern) : fs::path();
-    fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                               fs::perms::others_read | fs::perms::others_exec);
-  }
-  ~ScratchFolder() {
-    std::error_code ec;
-    for (const auto& entry : fs::recursive_directory_iterator(path_, ec))
-      if (entry.is_directory(ec)) fs::permissions(entry.path(), fs::perms::owner_all, fs::perm_options::add, ec);
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-  const fs::path& path() const { return path_; }
-  // Names of the files in the folder (to find left-over temporaries).
-  std::vector<std::string> files() const {
-    std::vector<std::string> names;
-    for (const auto& entry : fs::directory_iterator(path_)) names.push_back(entry.path().filename().string());
-    return names;
-  }
-
- private:
-  fs::path path_;
-};
+// Names of the files in a folder (to find left-over temporaries).
+std::vector<std::string> fileNames(const ScratchFolder& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir.path())) names.push_back(entry.path().filename().string());
+  return names;
+}
 
 std::string readFile(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -791,7 +772,8 @@ TEST(ViewerCommandLine, HelpNeedsNoDisplay) {
 }
 
 TEST(ViewerCommandLine, RejectsBadOptionsNamingTheOptionAndTheRange) {
-  const std::string gif = (fs::temp_directory_path() / "skinning-viewer-never-written.gif").string();
+  const ScratchFolder dir("viewer");
+  const std::string gif = (dir / "skinning-viewer-never-written.gif").string();
   struct Case {
     std::vector<std::string> args;
     std::vector<std::string> expected;  // fragments of the message
@@ -836,7 +818,7 @@ TEST(ViewerCommandLine, RejectsBadOptionsNamingTheOptionAndTheRange) {
 }
 
 TEST(ViewerCommandLine, ScreenshotIntoAMissingFolderFailsBeforeRendering) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const std::string target = (dir / "missing/shot.png").string();
   const std::vector<std::string> args = {kDefault, "--screenshot", target};
   // No display: the path is refused before the window (and any rendering) exists.
@@ -844,11 +826,11 @@ TEST(ViewerCommandLine, ScreenshotIntoAMissingFolderFailsBeforeRendering) {
   EXPECT_EQ(r.exitCode, 1) << describe(args, r);
   EXPECT_NE(r.output.find(target), std::string::npos) << describe(args, r);
   EXPECT_NE(r.output.find("does not exist"), std::string::npos) << describe(args, r);
-  EXPECT_TRUE(dir.files().empty());
+  EXPECT_TRUE(fileNames(dir).empty());
 }
 
 TEST(ViewerCommandLine, ScreenshotIntoAReadOnlyFolderFailsBeforeRendering) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const fs::path readOnly = dir / "read-only";
   fs::create_directory(readOnly);
   fs::permissions(readOnly, fs::perms::owner_read | fs::perms::owner_exec | fs::perms::group_read |
@@ -870,7 +852,7 @@ TEST(ViewerCommandLine, ScreenshotIntoAReadOnlyFolderFailsBeforeRendering) {
 }
 
 TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const std::vector<std::string> shot = fast({"--time", "1", "--screenshot", (dir / "shot.png").string()});
   RunResult r = runViewer(shot);
   ASSERT_EQ(r.exitCode, 0) << describe(shot, r);
@@ -897,13 +879,13 @@ TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
     EXPECT_TRUE(d == 21 || d == 22) << d << " cs: 150 / 7 = 21.4";
   }
   EXPECT_EQ(total, 150) << "one loop plays exactly the duration";
-  EXPECT_EQ(dir.files().size(), 2u) << "no temporary files left";
+  EXPECT_EQ(fileNames(dir).size(), 2u) << "no temporary files left";
 }
 
 // --size is the picture's size; an experiment file gives the same picture as
 // the flags that describe the same state; bad experiment files name the key.
 TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const std::vector<std::string> flags = {kDefault,   "--deformer", "rigid",  "--compare", "rigid", "--color",
                                           "difference", "--bone",  "2",      "--twist",   "60",    "--pose",
                                           "rest",       "--size",  "640x360", "--screenshot", (dir / "flags.png").string()};
@@ -939,7 +921,7 @@ TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
 // --record FILE.mp4 encodes with ffmpeg, all or nothing.
 TEST(ViewerCommandLine, RecordsMp4WithFfmpeg) {
   if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const std::vector<std::string> record =
       fast({"--frames", "6", "--record", (dir / "anim.mp4").string()});
   const RunResult r = runViewer(record);
@@ -947,7 +929,7 @@ TEST(ViewerCommandLine, RecordsMp4WithFfmpeg) {
   const std::string mp4 = readFile(dir / "anim.mp4");
   ASSERT_GT(mp4.size(), 100u);
   EXPECT_EQ(mp4.substr(4, 4), "ftyp") << "an ISO media file";
-  EXPECT_EQ(dir.files().size(), 1u) << "no partial file left";
+  EXPECT_EQ(fileNames(dir).size(), 1u) << "no partial file left";
 }
 
 TEST(ViewerCommandLine, ScreenshotToAFullDeviceFails) {
@@ -959,7 +941,7 @@ TEST(ViewerCommandLine, ScreenshotToAFullDeviceFails) {
 }
 
 TEST(ViewerCommandLine, AFailedRecordLeavesThePreviousFileByteIdentical) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const fs::path target = dir / "anim.gif";
   const std::string previous = "GIF89a: the previous recording, which must survive\n";
   std::ofstream(target, std::ios::binary) << previous;
@@ -970,7 +952,7 @@ TEST(ViewerCommandLine, AFailedRecordLeavesThePreviousFileByteIdentical) {
   EXPECT_EQ(r.exitCode, 1) << describe(limited, r);
   EXPECT_NE(r.output.find("skinning-viewer: error: " + target.string()), std::string::npos) << describe(limited, r);
   EXPECT_EQ(readFile(target), previous);
-  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"}) << "no temporary files left";
+  EXPECT_EQ(fileNames(dir), std::vector<std::string>{"anim.gif"}) << "no temporary files left";
 
   // The deformer fails on a frame: nothing is written.
   const std::vector<std::string> faulty = {kDefault,  "--deformer",   "faulty",       "--param", "fault=nan",
@@ -980,11 +962,11 @@ TEST(ViewerCommandLine, AFailedRecordLeavesThePreviousFileByteIdentical) {
   EXPECT_EQ(r.exitCode, 1) << describe(faulty, r);
   EXPECT_NE(r.output.find("deformer 'faulty'"), std::string::npos) << describe(faulty, r);
   EXPECT_EQ(readFile(target), previous);
-  EXPECT_EQ(dir.files(), std::vector<std::string>{"anim.gif"});
+  EXPECT_EQ(fileNames(dir), std::vector<std::string>{"anim.gif"});
 }
 
 TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
-  ScratchFolder dir;
+  const ScratchFolder dir("viewer");
   const std::string shot = (dir / "x.png").string();
   struct Case {
     std::vector<std::string> args;

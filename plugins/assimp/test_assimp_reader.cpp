@@ -11,8 +11,8 @@
 #include <assimp/Exporter.hpp>
 #include <assimp/Importer.hpp>
 
-#include <unistd.h>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -26,6 +26,7 @@
 
 #include "assimp_reader.h"
 #include "deformer_fixtures.h"
+#include "scratch_folder.h"
 #include "skinning/animation.h"
 #include "skinning/error.h"
 #include "skinning/mesh.h"
@@ -35,27 +36,10 @@ namespace {
 
 using namespace skinning;
 using skinning::test::frameworkLbs;
+using skinning::test::ScratchFolder;
 namespace fs = std::filesystem;
 
 constexpr double kPi = 3.14159265358979323846;
-
-// A scratch folder removed at the end of the test.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : path_(fs::temp_directory_path() / ("skinning_assimp_" + name + "_" + std::to_string(::getpid()))) {
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 void spit(const fs::path& file, const std::string& bytes) {
   std::ofstream out(file, std::ios::binary | std::ios::trunc);
@@ -416,7 +400,7 @@ TEST(AssimpReader, InfoNamesFbxAndColladaOnly) {
 }
 
 TEST(AssimpCollada, CountsNamesAndSkeleton) {
-  ScratchDir dir("counts");
+  ScratchFolder dir("assimp_counts");
   const fs::path file = writeTube(dir.path(), "tube.dae");
   const Fixture fx = colladaTube();
   WarningCollector warnings;
@@ -453,7 +437,7 @@ TEST(AssimpCollada, CountsNamesAndSkeleton) {
 }
 
 TEST(AssimpCollada, FrameworkLbsEqualsAssimpsSkinningFormula) {
-  ScratchDir dir("lbs");
+  ScratchFolder dir("assimp_lbs");
   const fs::path file = writeTube(dir.path(), "tube.dae");
   WarningCollector warnings;
   const Character c = plugins::AssimpReader().read(file);
@@ -470,7 +454,7 @@ TEST(AssimpCollada, FrameworkLbsEqualsAssimpsSkinningFormula) {
 }
 
 TEST(AssimpCollada, UnnormalizedWeightsAreRenormalizedWithOneWarning) {
-  ScratchDir dir("renorm");
+  ScratchFolder dir("assimp_renorm");
   const fs::path file = writeTube(dir.path(), "tube.dae", true);
   WarningCollector warnings;
   const Character c = plugins::AssimpReader().read(file);
@@ -482,7 +466,7 @@ TEST(AssimpCollada, UnnormalizedWeightsAreRenormalizedWithOneWarning) {
 
 // Exports the Collada tube with Assimp's exporter `format` ("fbx" binary, "fbxa" ASCII) and checks the reader on it.
 void fbxRoundTrip(const std::string& format) {
-  ScratchDir dir(format);
+  ScratchFolder dir("assimp_" + format);
   const fs::path dae = writeTube(dir.path(), "tube.dae");
   Assimp::Importer source;
   const aiScene* scene = importScene(source, dae);
@@ -522,7 +506,7 @@ TEST(AssimpFbx, BinaryExportOfTheTubeReadsBackAndSkinsLikeAssimp) { fbxRoundTrip
 TEST(AssimpFbx, AsciiExportOfTheTubeReadsBackAndSkinsLikeAssimp) { fbxRoundTrip("fbxa"); }
 
 TEST(AssimpErrors, MissingEmptyGarbageAndFolderAreFileErrors) {
-  ScratchDir dir("errors");
+  ScratchFolder dir("assimp_errors");
   plugins::AssimpReader reader;
   WarningCollector warnings;
   auto expectFileError = [&](const fs::path& file) {
@@ -547,7 +531,7 @@ TEST(AssimpErrors, MissingEmptyGarbageAndFolderAreFileErrors) {
 }
 
 TEST(AssimpErrors, SceneWithoutBonesIsNoSkinnedMesh) {
-  ScratchDir dir("static");
+  ScratchFolder dir("assimp_static");
   const fs::path file = dir.path() / "static.dae";
   spit(file,
        "<?xml version=\"1.0\"?>\n<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">"
@@ -571,7 +555,7 @@ TEST(AssimpErrors, SceneWithoutBonesIsNoSkinnedMesh) {
 // A fixed-seed loop of truncations and mutations of the tube: every read succeeds with a consistent character or
 // throws skinning::Error.
 TEST(AssimpRobustness, TruncationsAndMutationsGiveErrorsNeverCrashes) {
-  ScratchDir dir("fuzz");
+  ScratchFolder dir("assimp_fuzz");
   ::setenv("SKINNING_ASSIMP_TIMEOUT", "3", 1);
   const std::string text = colladaTube().text;
   std::mt19937 random(20261216);

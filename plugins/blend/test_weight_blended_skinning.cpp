@@ -4,9 +4,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <unistd.h>
-
 #include "deformer_fixtures.h"
+#include "scratch_folder.h"
 #include "skinning/io/dmat.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -49,10 +48,6 @@ plugins::WeightBlendedSkinning withBlend(double b) {
   plugins::WeightBlendedOptions o;
   o.blend = b;
   return plugins::WeightBlendedSkinning(o);
-}
-
-std::filesystem::path tempFile(const std::string& name) {
-  return std::filesystem::temp_directory_path() / ("h2_blend_test_" + std::to_string(::getpid()) + "_" + name);
 }
 
 }  // namespace
@@ -98,7 +93,8 @@ TEST(WeightBlendedSkinning, AMapBlendsPerVertex) {
   for (Eigen::Index i = 0; i < n; ++i) map(i, 0) = std::clamp(t.c().mesh.V(i, 0) / 4.0, 0.0, 1.0);  // 0 .. 1 along x
   map(0, 0) = 0.0;
   map(1, 0) = 1.0;
-  const auto file = tempFile("ramp.dmat");
+  const ScratchFolder dir("blend");
+  const auto file = dir / "ramp.dmat";
   io::writeDmat(file, map);
   plugins::WeightBlendedOptions o;
   o.blendMap = file.string();
@@ -145,6 +141,7 @@ TEST(WeightBlendedSkinning, VolumeOfATwistedTubeFollowsTheBlend) {
 
 TEST(WeightBlendedSkinning, BadMapsAreErrorsNamingTheFile) {
   RampTube t;
+  const ScratchFolder dir("blend");
   const Eigen::Index n = t.c().mesh.vertexCount();
   auto expectError = [&](const std::filesystem::path& file, const std::string& fragment) {
     plugins::WeightBlendedOptions o;
@@ -160,13 +157,13 @@ TEST(WeightBlendedSkinning, BadMapsAreErrorsNamingTheFile) {
       EXPECT_NE(what.find(fragment), std::string::npos) << what;
     }
   };
-  expectError(tempFile("missing.dmat"), "");
-  const auto wrongSize = tempFile("wrong_size.dmat");
+  expectError(dir / "missing.dmat", "");
+  const auto wrongSize = dir / "wrong_size.dmat";
   io::writeDmat(wrongSize, Eigen::MatrixXd(Eigen::MatrixXd::Constant(n - 1, 1, 0.5)));
   expectError(wrongSize, "expected #V x 1");
   io::writeDmat(wrongSize, Eigen::MatrixXd(Eigen::MatrixXd::Constant(n, 2, 0.5)));
   expectError(wrongSize, "expected #V x 1");
-  const auto outside = tempFile("outside.dmat");
+  const auto outside = dir / "outside.dmat";
   Eigen::MatrixXd m = Eigen::MatrixXd::Constant(n, 1, 0.5);
   m(7, 0) = 1.5;
   io::writeDmat(outside, m);
@@ -174,7 +171,7 @@ TEST(WeightBlendedSkinning, BadMapsAreErrorsNamingTheFile) {
   m(7, 0) = -0.01;
   io::writeDmat(outside, m);
   expectError(outside, "outside [0, 1]");
-  const auto nan = tempFile("nan.dmat");
+  const auto nan = dir / "nan.dmat";
   m(7, 0) = std::nan("");
   io::writeDmatBinary(nan, m);  // written as is; the reader refuses it
   expectError(nan, "");
@@ -184,7 +181,6 @@ TEST(WeightBlendedSkinning, BadMapsAreErrorsNamingTheFile) {
     for (Eigen::Index i = 0; i < n; ++i) text << (i == 3 ? "nan" : "0.5") << "\n";
   }
   expectError(nan, "");
-  for (const auto& f : {wrongSize, outside, nan}) std::filesystem::remove(f);
 }
 
 TEST(WeightBlendedSkinning, BadInputIsAClearError) {

@@ -3,10 +3,12 @@
 #include <fstream>
 
 #include "file_handle_selector.h"
+#include "scratch_folder.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
 
 using namespace skinning;
+using skinning::test::ScratchFolder;
 
 TEST(FileHandleSelector, ReadsReferenceHandlesOfHand) {
   SKINNING_REQUIRE_DATASET(hand, "hand");
@@ -20,7 +22,8 @@ TEST(FileHandleSelector, ReadsReferenceHandlesOfHand) {
 
 TEST(FileHandleSelector, ExplicitPathWithWrongSizeIsAClearError) {
   SyntheticCharacter tube = makeTube();
-  const auto path = std::filesystem::temp_directory_path() / "skinning_wrong_handles.dmat";
+  const ScratchFolder dir("file_handles");
+  const auto path = dir / "skinning_wrong_handles.dmat";
   std::ofstream(path) << "1 3\n0\n1\n-1\n";
   plugins::FileHandleSelector selector(path.string());
   try {
@@ -34,7 +37,8 @@ TEST(FileHandleSelector, ExplicitPathWithWrongSizeIsAClearError) {
 
 TEST(FileHandleSelector, BoneIndexOutOfRangeIsReported) {
   SyntheticCharacter tube = makeTube();
-  const auto path = std::filesystem::temp_directory_path() / "skinning_bad_bone.dmat";
+  const ScratchFolder dir("file_handles");
+  const auto path = dir / "skinning_bad_bone.dmat";
   {
     std::ofstream out(path);
     out << "1 " << tube.character.mesh.vertexCount() << "\n";

@@ -3,6 +3,7 @@
 #include <filesystem>
 
 #include "file_weight_solver.h"
+#include "scratch_folder.h"
 #include "skinning/io/dmat.h"
 #include "skinning/synthetic.h"
 
@@ -54,14 +55,14 @@ TEST(FileWeightSolver, ReadsAWeightsFileAndIgnoresHandles) {
   const int K = tube.character.skeleton.boneCount();
   Eigen::MatrixXd raw = unnormalizedWeights(n, K);
   for (Eigen::Index i = 0; i < n; ++i) raw.row(i) /= raw.row(i).sum();
-  const fs::path path = fs::temp_directory_path() / ("skinning_file_weights_" + std::to_string(::getpid()) + ".dmat");
+  const skinning::test::ScratchFolder dir("file_weights");
+  const fs::path path = dir / "weights.dmat";
   io::writeDmat(path, raw);
   plugins::FileWeightSolver solver(path.string());
   WarningCollector warnings;
   const Eigen::MatrixXd W = solver.solve(tube.character, tube.handles);
   EXPECT_LT((W - raw).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_TRUE(warnings.warnings().empty());
-  fs::remove(path);
 }
 
 TEST(FileWeightSolver, UnusableWeightsAreClearErrors) {

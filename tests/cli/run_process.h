@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "scratch_folder.h"
+
 namespace skinning::test {
 
 struct ProcessResult {
@@ -41,11 +43,8 @@ struct ProcessOptions {
 };
 
 inline ProcessResult runProcess(const std::vector<std::string>& argv, const ProcessOptions& options = {}) {
-  namespace fs = std::filesystem;
-  static int counter = 0;
-  const fs::path base = fs::temp_directory_path() /
-                        ("skinning_run_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  const std::string outPath = base.string() + ".out", errPath = base.string() + ".err";
+  const ScratchFolder capture("run");  // the child's standard output and error
+  const std::string outPath = (capture / "out").string(), errPath = (capture / "err").string();
   const pid_t pid = ::fork();
   if (pid == 0) {
     if (!std::freopen(outPath.c_str(), "w", stdout) || !std::freopen(errPath.c_str(), "w", stderr)) ::_exit(126);
@@ -84,9 +83,6 @@ inline ProcessResult runProcess(const std::vector<std::string>& argv, const Proc
   };
   result.out = slurp(outPath);
   result.err = slurp(errPath);
-  std::error_code ec;
-  fs::remove(outPath, ec);
-  fs::remove(errPath, ec);
   return result;
 }
 

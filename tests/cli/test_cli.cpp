@@ -13,34 +13,16 @@
 #include <Eigen/Core>
 
 #include "run_process.h"
+#include "scratch_folder.h"
 #include "test_data.h"
 
 namespace fs = std::filesystem;
 using skinning::test::ProcessOptions;
 using skinning::test::ProcessResult;
 using skinning::test::runProcess;
+using skinning::test::ScratchFolder;
 
 namespace {
-
-// A scratch folder, removed with the object.
-class Scratch {
- public:
-  Scratch() {
-    static int counter = 0;
-    path_ = fs::temp_directory_path() / ("skinning_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 std::string readFile(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -104,7 +86,7 @@ fs::path copyDataset(const fs::path& from, const fs::path& to) {
 TEST(CliPluginFaults, HarmonicErrorOnAHandleFileWithoutHandlesIsAMessage) {
   // Was: "skinning weights: error: " and SIGSEGV (the library was unloaded while
   // the exception was being reported).
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = copyDataset(kDefault, s / "no_handles");
   const int n = 2082;
   std::string all = "1 " + std::to_string(n) + "\n";
@@ -116,7 +98,7 @@ TEST(CliPluginFaults, HarmonicErrorOnAHandleFileWithoutHandlesIsAMessage) {
 }
 
 TEST(CliPluginFaults, ContextWithADuplicatedExampleIsAMessage) {
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = copyDataset(kDefault, s / "dup");
   fs::copy_file(dir / "eg0.obj", dir / "eg4.obj");
   fs::copy_file(dir / "eg0.dmat", dir / "eg4.dmat");
@@ -128,7 +110,7 @@ TEST(CliPluginFaults, ContextWithADuplicatedExampleIsAMessage) {
 
 // Every kind of throw from every entry point: a message naming the plugin, exit 1.
 TEST(CliPluginFaults, EveryThrowFromEveryEntryPointIsACleanMessage) {
-  Scratch s;
+  ScratchFolder s("cli");
   const std::string out = (s / "out.obj").string();
   for (const std::string fault : {"error", "std", "custom", "int", "bad_alloc"}) {
     SCOPED_TRACE(fault);
@@ -167,7 +149,7 @@ TEST(CliPluginFaults, EveryThrowFromEveryEntryPointIsACleanMessage) {
 }
 
 TEST(CliPluginFaults, TheDemoReportsAFailingMethodRunsTheOthersAndExitsOne) {
-  Scratch s;
+  ScratchFolder s("cli");
   const ProcessResult r = skinningCli({"demo", "--out-dir", (s / "demo").string(), "--frames", "2"}, withFaultyPlugin());
   EXPECT_TRUE(failsCleanly(r, "demo", "2 method(s) failed: handle selector 'faulty', deformer 'faulty'"));
   EXPECT_NE(r.out.find("FAILED: faulty plugin: fault 'error' in select"), std::string::npos) << r.out;
@@ -180,7 +162,7 @@ TEST(CliPluginFaults, TheDemoReportsAFailingMethodRunsTheOthersAndExitsOne) {
 // ---- 4. The output of deform() is checked ------------------------------------
 
 TEST(CliPluginFaults, NanOrWrongSizedDeformerOutputIsAnErrorAndNothingIsWritten) {
-  Scratch s;
+  ScratchFolder s("cli");
   const std::string out = (s / "out.obj").string();
   EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=nan",
                                         "--param", "stage=deform", "--time", "0.5", "--out", out},
@@ -207,7 +189,7 @@ TEST(CliPluginFaults, NanOrWrongSizedDeformerOutputIsAnErrorAndNothingIsWritten)
 // ---- 2. Truncated and duplicate plugin libraries -------------------------------
 
 TEST(CliPluginFiles, TruncatedLibrariesAreRefusedAndShadowNothing) {
-  Scratch s;
+  ScratchFolder s("cli");
   const std::string lbs = readFile(fs::path(SKINNING_PLUGIN_OUTPUT_DIR) / "skinning_plugin_lbs.so");
   ASSERT_GT(lbs.size(), 40000u);
   writeFile(s / "skinning_plugin_lbs_trunc.so", lbs.substr(0, 20000));
@@ -230,7 +212,7 @@ TEST(CliPluginFiles, TruncatedLibrariesAreRefusedAndShadowNothing) {
 }
 
 TEST(CliPluginFiles, TwoLibrariesWithTheSameMethodNameAreReportedWithTheWinner) {
-  Scratch s;
+  ScratchFolder s("cli");
   fs::copy_file(fs::path(SKINNING_PLUGIN_OUTPUT_DIR) / "skinning_plugin_lbs.so", s / "skinning_plugin_lbs_copy.so");
   ProcessOptions o;
   o.environment["SKINNING_PLUGIN_PATH"] = s.path().string();
@@ -252,7 +234,7 @@ TEST(CliOutputs, AFullDeviceIsAFailedWrite) {
 }
 
 TEST(CliOutputs, AFailedWriteLeavesThePreviousFileUntouchedAndNoTemporary) {
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path out = s / "frame.obj";
   ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--time", "1", "--out", out.string()})));
   const std::string good = readFile(out);
@@ -271,7 +253,7 @@ TEST(CliOutputs, AFailedWriteLeavesThePreviousFileUntouchedAndNoTemporary) {
 }
 
 TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = s / "frames";
   fs::create_directories(dir);
   writeFile(dir / "notes.txt", "mine");
@@ -303,7 +285,7 @@ TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
 }
 
 TEST(CliOutputs, OutputPathsAreCheckedBeforeAnyWork) {
-  Scratch s;
+  ScratchFolder s("cli");
   writeFile(s / "a_file", "x");
   for (const std::string& bad : {(s / "missing" / "W.dmat").string(), (s / "a_file" / "W.dmat").string()}) {
     SCOPED_TRACE(bad);
@@ -327,7 +309,7 @@ TEST(CliOutputs, OutputPathsAreCheckedBeforeAnyWork) {
 // ---- 10. Command line -------------------------------------------------------------
 
 TEST(CliArguments, TimesOutsideTheAnimationAreRefused) {
-  Scratch s;
+  ScratchFolder s("cli");
   const std::string out = (s / "o.obj").string();
   for (const std::string t : {"-5", "100"}) {
     EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", t, "--out", out}),
@@ -343,7 +325,7 @@ TEST(CliArguments, TimesOutsideTheAnimationAreRefused) {
 }
 
 TEST(CliArguments, NonFiniteAndOutOfRangeNumbersAreRefused) {
-  Scratch s;
+  ScratchFolder s("cli");
   const std::string out = (s / "o.obj").string();
   EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--duration", "inf", "--time", "0", "--out", out}),
                            "deform", "--duration: NaN or infinite value: 'inf'"));
@@ -363,7 +345,7 @@ TEST(CliArguments, NonFiniteAndOutOfRangeNumbersAreRefused) {
 }
 
 TEST(CliArguments, OptionsThatWouldBeIgnoredAreRefused) {
-  Scratch s;
+  ScratchFolder s("cli");
   EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--out", (s / "o.obj").string(), "--out-dir",
                                         (s / "f").string()}),
                            "deform", "give --out FILE or --out-dir DIR, not both"));
@@ -377,7 +359,7 @@ TEST(CliArguments, OptionsThatWouldBeIgnoredAreRefused) {
 // ---- 11, 12. Unusual but legal input; directories in place of files ------------------
 
 TEST(CliInput, ByteOrderMarkAndCarriageReturnsAreRead) {
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = copyDataset(kDefault, s / "windows");
   std::string obj = readFile(dir / "rest.obj");
   std::string cr;
@@ -389,7 +371,7 @@ TEST(CliInput, ByteOrderMarkAndCarriageReturnsAreRead) {
 }
 
 TEST(CliInput, ADirectoryInPlaceOfAFileIsNamedAsSuch) {
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = copyDataset(kDefault, s / "dirs");
   fs::remove(dir / "rest.skel");
   fs::create_directory(dir / "rest.skel");
@@ -399,7 +381,7 @@ TEST(CliInput, ADirectoryInPlaceOfAFileIsNamedAsSuch) {
 // ---- 3. Long solves report progress ------------------------------------------------
 
 TEST(CliProgress, LongSolvesAndBindsPrintALineEveryInterval) {
-  Scratch s;
+  ScratchFolder s("cli");
   ProcessOptions o = withFaultyPlugin();
   o.environment["SKINNING_PROGRESS_INTERVAL"] = "0.25";
   const ProcessResult r = skinningCli({"deform", kDefault.string(), "--solver", "faulty", "--solver-param",
@@ -467,7 +449,7 @@ TEST(CliFormats, InfoAndDeformOpenAGltfFileLikeAFolder) {
   for (const std::string line : {"vertices:             96", "faces:                188", "bones:                2",
                                  "animation clips:      2", "weights:              present"})
     EXPECT_NE(info.out.find(line), std::string::npos) << line << "\n" << info.out;
-  Scratch s;
+  ScratchFolder s("cli");
   const ProcessResult deform = skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
                                             "--time", "0.5", "--out", (s / "f.obj").string()});
   ASSERT_TRUE(succeeds(deform));
@@ -484,7 +466,7 @@ TEST(CliFormats, InfoAndDeformOpenAGltfFileLikeAFolder) {
 TEST(CliFormats, OwnHandlesAndHarmonicWeightsOnAnImportedCoarseCharacter) {
   SKIP_WITHOUT_GLTF();
   if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
-  Scratch s;
+  ScratchFolder s("cli");
   const ProcessResult frames =
       skinningCli({"deform", kRiggedSimple.string(), "--animation", "1", "--solver", "harmonic", "--handles",
                    "cylinder", "--deformer", "dqs", "--frames", "30", "--out-dir", (s / "frames").string()});
@@ -504,7 +486,7 @@ TEST(CliFormats, OwnHandlesAndHarmonicWeightsOnAnImportedCoarseCharacter) {
 
 TEST(CliFormats, ACourseFolderExportedToGltfAndReadBackDeformsIdentically) {
   SKIP_WITHOUT_GLTF();
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path glb = s / "default.glb";
   ASSERT_TRUE(succeeds(skinningCli({"export", kDefault.string(), "--deformer", "lbs", "--out", glb.string()})));
   for (const std::string t : {"0.3", "1", "1.77"}) {
@@ -531,7 +513,7 @@ TEST(CliFormats, ACourseFolderExportedToGltfAndReadBackDeformsIdentically) {
 TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
   SKIP_WITHOUT_GLTF();
   if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
-  Scratch s;
+  ScratchFolder s("cli");
   const fs::path dir = s / "converted";
   const ProcessResult convert = skinningCli({"convert", kRiggedSimple.string(), "--out-dir", dir.string()});
   ASSERT_TRUE(succeeds(convert));
@@ -554,7 +536,7 @@ TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
 // skinning evaluate writes the three report files, one CSV row per cell and pose,
 // with the command in the report; bad pose sets are errors before any work.
 TEST(CliEvaluate, WritesResultsAndAReport) {
-  Scratch s;
+  ScratchFolder s("cli");
   const ProcessResult r = skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,dqs", "--poses",
                                        "stress,examples", "--stress-bones", "1", "--stress-steps", "3", "--out-dir",
                                        (s / "report").string()});
@@ -578,7 +560,7 @@ TEST(CliEvaluate, WritesResultsAndAReport) {
 // reruns to the same results.csv; a deformer with two parameter sets is two
 // cells; flags beside --config override it; a bad file names its line.
 TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
-  Scratch s;
+  ScratchFolder s("cli");
   ASSERT_TRUE(succeeds(skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,lbs(max-influences=1),dqs",
                                     "--poses", "stress", "--stress-bones", "1", "--stress-steps", "3", "--no-plots",
                                     "--out-dir", (s / "flags").string()})));

@@ -18,6 +18,7 @@
 #include <set>
 
 #include "deformer_fixtures.h"
+#include "scratch_folder.h"
 #include "skinning/io/dmat.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/synthetic.h"
@@ -127,16 +128,10 @@ std::string sci(double v) {
 // find them like in a real dataset.
 struct TubeCharacter {
   SyntheticCharacter tube = makeTube();
-  fs::path folder;
+  skinning::test::ScratchFolder folder{"conformance_tube"};
   TubeCharacter() {
-    folder = fs::temp_directory_path() / ("skinning_conformance_tube_" + std::to_string(::getpid()));
-    fs::create_directories(folder);
     io::writeDmat(folder / "handles.dmat", Eigen::MatrixXi(tube.handles));
-    tube.character.directory = folder;
-  }
-  ~TubeCharacter() {
-    std::error_code ec;
-    fs::remove_all(folder, ec);
+    tube.character.directory = folder.path();
   }
   const Character& character() const { return tube.character; }
 };
@@ -699,8 +694,7 @@ TEST_P(CharacterReaderConformance, DeclarationIsConsistent) {
 // naming the file, never a crash or another exception.
 TEST_P(CharacterReaderConformance, BadFilesAreErrorsNamingTheFile) {
   SKIP_IF_NONE_LOADED("character reader");
-  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_reader_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const skinning::test::ScratchFolder dir("conformance_reader");
   for (const auto& extension : info().fileExtensions) {
     const fs::path garbage = dir / ("garbage" + extension), empty = dir / ("empty" + extension),
                    missing = dir / ("missing" + extension), folder = dir / ("folder" + extension);
@@ -719,7 +713,6 @@ TEST_P(CharacterReaderConformance, BadFilesAreErrorsNamingTheFile) {
       }
     }
   }
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plugins, CharacterReaderConformance,
@@ -740,8 +733,7 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
   const Character& c = tube().character();
   const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
   const CharacterExport what{c, skinning::test::tubeRampWeights(tube().tube, 0.3), {0.0, 1.0}, {rest, c.animation->frame(1)}, {}, "conformance"};
-  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_writer_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const skinning::test::ScratchFolder dir("conformance_writer");
   for (const auto& extension : info().fileExtensions) {
     SCOPED_TRACE(extension);
     const fs::path out = dir / ("out" + extension);
@@ -757,7 +749,6 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
     EXPECT_GT(fs::file_size(out), 100u);
   }
   EXPECT_THROW(make()->write("/dev/full", what), Error);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plugins, CharacterWriterConformance,

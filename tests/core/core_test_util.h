@@ -1,13 +1,11 @@
 #pragma once
-// Helpers shared by the core suites: scratch files and checks of error messages.
-#include <atomic>
+// Helpers shared by the core suites: small skeletons, reading files back and
+// checks of error messages (scratch folders: scratch_folder.h in tests/support).
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -15,38 +13,9 @@
 
 #include "skinning/error.h"
 #include "skinning/skeleton.h"
+#include "scratch_folder.h"  // ScratchFolder, the scratch folder of every suite
 
 namespace skinning::test {
-
-// A fresh directory under the system temp folder, removed with the object.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("skinning_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  // Writes `content` (bytes, as is) to path()/name and returns that path.
-  std::filesystem::path write(const std::string& name, const std::string& content) const {
-    const std::filesystem::path p = path_ / name;
-    std::ofstream out(p, std::ios::binary);
-    out << content;
-    return p;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // The rotation by `degrees` about `axis` (any length).
 inline Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {

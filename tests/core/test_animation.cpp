@@ -10,7 +10,7 @@
 #include "test_data.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsError;
 using skinning::test::throwsFileError;
 
@@ -55,7 +55,7 @@ std::vector<Eigen::Quaterniond> threeFrames() {
 }  // namespace
 
 TEST(AnimationFile, PoseRowsAreFrameMajor) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto q = threeFrames();
   io::writeDmat(dir.path() / "pose.dmat", poseRows(q));
   const Animation a = Animation::load(threeBones(), dir.path() / "pose.dmat", {});
@@ -71,7 +71,7 @@ TEST(AnimationFile, PoseRowsAreFrameMajor) {
 }
 
 TEST(AnimationFile, QuaternionColumnsAreXYZW) {
-  TempDir dir;
+  ScratchFolder dir;
   // One bone, one frame: [x y z w] = [0 0 sin(45) cos(45)] is 90 degrees about z.
   const double s = std::sqrt(0.5);
   io::writeDmat(dir.path() / "pose.dmat", Eigen::MatrixXd((Eigen::MatrixXd(1, 4) << 0, 0, s, s).finished()));
@@ -82,7 +82,7 @@ TEST(AnimationFile, QuaternionColumnsAreXYZW) {
 }
 
 TEST(AnimationFile, RootposIsRelativeToThePrimaryRootsRestHead) {
-  TempDir dir;
+  ScratchFolder dir;
   io::writeDmat(dir.path() / "pose.dmat", poseRows(threeFrames()));
   Eigen::MatrixXd rootpos(3, 3);
   rootpos << 1, 2, 3,  // the rest head of bone 0: no translation
@@ -95,7 +95,7 @@ TEST(AnimationFile, RootposIsRelativeToThePrimaryRootsRestHead) {
 }
 
 TEST(AnimationFile, AllZeroRootposMeansNoTranslation) {
-  TempDir dir;
+  ScratchFolder dir;
   io::writeDmat(dir.path() / "pose.dmat", poseRows(threeFrames()));
   io::writeDmat(dir.path() / "rootpos.dmat", Eigen::MatrixXd(Eigen::MatrixXd::Zero(3, 3)));
   const Animation a = Animation::load(threeBones(), dir.path() / "pose.dmat", dir.path() / "rootpos.dmat");
@@ -103,7 +103,7 @@ TEST(AnimationFile, AllZeroRootposMeansNoTranslation) {
 }
 
 TEST(AnimationFile, NonUnitQuaternionsAreNormalizedWithOneWarning) {
-  TempDir dir;
+  ScratchFolder dir;
   auto q = threeFrames();
   Eigen::MatrixXd Q = poseRows(q);
   Q.row(1) *= 0.85;
@@ -120,7 +120,7 @@ TEST(AnimationFile, NonUnitQuaternionsAreNormalizedWithOneWarning) {
 }
 
 TEST(AnimationFile, UnitQuaternionsGiveNoWarning) {
-  TempDir dir;
+  ScratchFolder dir;
   io::writeDmat(dir.path() / "pose.dmat", poseRows(threeFrames()));
   WarningCollector warnings;
   Animation::load(threeBones(), dir.path() / "pose.dmat", {});
@@ -128,7 +128,7 @@ TEST(AnimationFile, UnitQuaternionsGiveNoWarning) {
 }
 
 TEST(AnimationFile, ZeroQuaternionIsAnErrorNamingTheRow) {
-  TempDir dir;
+  ScratchFolder dir;
   Eigen::MatrixXd Q = poseRows(threeFrames());
   Q.row(7).setZero();
   io::writeDmat(dir.path() / "pose.dmat", Q);
@@ -137,7 +137,7 @@ TEST(AnimationFile, ZeroQuaternionIsAnErrorNamingTheRow) {
 }
 
 TEST(AnimationFile, WrongShapesAreErrors) {
-  TempDir dir;
+  ScratchFolder dir;
   const Skeleton s = threeBones();
   Eigen::MatrixXd Q = poseRows(threeFrames());
   io::writeDmat(dir.path() / "eight.dmat", Eigen::MatrixXd(Q.topRows(8)));
@@ -159,7 +159,7 @@ TEST(AnimationFile, WrongShapesAreErrors) {
 }
 
 TEST(AnimationFile, NonFiniteValuesAreRejectedByTheReaderWithTheirLine) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("pose.dmat", "4 1\n0\n0\ninf\n1\n");
   Eigen::MatrixXd heads = Eigen::MatrixXd::Zero(1, 3), tails = Eigen::MatrixXd::Ones(1, 3);
   EXPECT_TRUE(throwsFileError([&] { Animation::load(Skeleton(heads, tails, Eigen::MatrixXi()), p, {}); },
@@ -167,7 +167,7 @@ TEST(AnimationFile, NonFiniteValuesAreRejectedByTheReaderWithTheirLine) {
 }
 
 TEST(AnimationFile, SingleExamplePose) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto q = threeFrames();
   io::writeDmat(dir.path() / "eg0.dmat", poseRows({q[0], q[1], q[2]}));
   const PoseParameters p = loadPose(threeBones(), dir.path() / "eg0.dmat");

@@ -12,7 +12,7 @@
 #include "skinning/synthetic.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsFileError;
 
 namespace {
@@ -41,7 +41,7 @@ void writeTubeFolder(const SyntheticCharacter& tube, const std::filesystem::path
 }  // namespace
 
 TEST(Character, LoadsADatasetFolder) {
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube();
   writeTubeFolder(tube, dir.path());
   const Character c = Character::load(dir.path());
@@ -62,7 +62,7 @@ TEST(Character, LoadsADatasetFolder) {
 }
 
 TEST(Character, OptionalFilesMayBeAbsentAndTgfIsAccepted) {
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube();
   io::writeObj(dir.path() / "rest.obj", tube.character.mesh.V, tube.character.mesh.F);
   dir.write("rest.tgf", "1 0 0 0\n2 1 0 0\n3 2 0 0\n#\n1 2\n2 3\n");
@@ -74,7 +74,7 @@ TEST(Character, OptionalFilesMayBeAbsentAndTgfIsAccepted) {
 }
 
 TEST(Character, MissingOrInconsistentFilesAreErrors) {
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube();
   EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path() / "nothing"); }, "nothing", 0,
                               "not a dataset folder"));
@@ -103,7 +103,7 @@ TEST(Character, DirectoryInPlaceOfAFileIsAnError) {
   for (const std::string name :
        {"rest.obj", "rest.skel", "pose.dmat", "rootpos.dmat", "eg0.obj", "eg0.dmat", "handles.dmat"}) {
     SCOPED_TRACE(name);
-    TempDir dir;
+    ScratchFolder dir;
     writeTubeFolder(tube, dir.path());
     std::filesystem::remove(dir.path() / name);
     std::filesystem::create_directory(dir.path() / name);
@@ -116,7 +116,7 @@ TEST(Character, DirectoryInPlaceOfAFileIsAnError) {
     }
   }
   // A directory rest.skel is not skipped in favour of rest.tgf; a directory rest.tgf is reported too.
-  TempDir dir;
+  ScratchFolder dir;
   writeTubeFolder(tube, dir.path());
   dir.write("rest.tgf", "1 0 0 0\n2 1 0 0\n3 2 0 0\n#\n1 2\n2 3\n");
   std::filesystem::remove(dir.path() / "rest.skel");
@@ -136,12 +136,12 @@ TEST(Character, DirectoryInPlaceOfAFileIsAnError) {
 TEST(Character, FilesInAnyLineEndingLoadLikeLf) {
   // The whole folder converted to CRLF, to CR only and given byte-order marks.
   const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 3, .ringsPerBone = 2, .sides = 4, .frames = 3});
-  TempDir reference;
+  ScratchFolder reference;
   writeTubeFolder(tube, reference.path());
   const Character expected = Character::load(reference.path());
   for (const std::string ending : {"\r\n", "\r"}) {
     SCOPED_TRACE(::testing::PrintToString(ending));
-    TempDir dir;
+    ScratchFolder dir;
     for (const auto& entry : std::filesystem::directory_iterator(reference.path())) {
       std::string text;
       for (char ch : skinning::test::readFile(entry.path())) text += ch == '\n' ? ending : std::string(1, ch);
@@ -162,7 +162,7 @@ TEST(Character, FilesInAnyLineEndingLoadLikeLf) {
 }
 
 TEST(Handles, WrongSizeOrBoneOutOfRangeIsAnError) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto ok = dir.write("h.dmat", "1 4\n-1\n0\n2\n1\n");
   EXPECT_EQ(loadHandles(ok, 4, 3), Eigen::Vector4i(-1, 0, 2, 1));
   EXPECT_TRUE(throwsFileError([&] { loadHandles(ok, 5, 3); }, "h.dmat", 0,

@@ -19,7 +19,7 @@
 #include "skinning/io/dmat.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsFileError;
 
 namespace {
@@ -58,7 +58,7 @@ bool bitIdentical(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
 }  // namespace
 
 TEST(Dmat, ReadsHeaderColsRowsAndColumnMajorValues) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("m.dmat", "3 2\n1\n2\n3\n4\n5\n6\n");
   const Eigen::MatrixXd M = io::readDmat(p);
   ASSERT_EQ(M.rows(), 2);
@@ -69,7 +69,7 @@ TEST(Dmat, ReadsHeaderColsRowsAndColumnMajorValues) {
 }
 
 TEST(Dmat, AcceptsAnyWhitespaceCrLfAndSignedExponents) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("m.dmat", "\n2 2\r\n+1.5e0\t-2E-1   3\r\n\r\n4.25e+1\r\n\n");
   const Eigen::MatrixXd M = io::readDmat(p);
   ASSERT_EQ(M.rows(), 2);
@@ -81,7 +81,7 @@ TEST(Dmat, AcceptsAnyWhitespaceCrLfAndSignedExponents) {
 }
 
 TEST(Dmat, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
-  TempDir dir;
+  ScratchFolder dir;
   Eigen::MatrixXd M(3, 4);
   M << 0.1, -2, 3e-5, 4, 5, 6.25, -7, 8, 9, 10, 11, 1.0 / 3.0;
   io::writeDmat(dir.path() / "lf.dmat", M);
@@ -108,7 +108,7 @@ TEST(Dmat, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
 }
 
 TEST(Dmat, ErrorLinesAreCountedInEveryLineEnding) {
-  TempDir dir;
+  ScratchFolder dir;
   for (const std::string ending : {"\n", "\r\n", "\r"}) {
     SCOPED_TRACE(::testing::PrintToString(ending));
     EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("e.dmat", withLineEnding("1 3\n1\nabc\n3\n", ending))); },
@@ -124,7 +124,7 @@ TEST(Dmat, ErrorLinesAreCountedInEveryLineEnding) {
 }
 
 TEST(Dmat, DirectoryInPlaceOfTheFileIsAnError) {
-  TempDir dir;
+  ScratchFolder dir;
   std::filesystem::create_directory(dir.path() / "pose.dmat");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.path() / "pose.dmat"); }, "pose.dmat", 0,
                               "is a directory, expected a file"));
@@ -133,14 +133,14 @@ TEST(Dmat, DirectoryInPlaceOfTheFileIsAnError) {
 }
 
 TEST(Dmat, EmptyMatrixWithRowsOrColumnsZero) {
-  TempDir dir;
+  ScratchFolder dir;
   const Eigen::MatrixXd M = io::readDmat(dir.write("m.dmat", "3 0\n"));
   EXPECT_EQ(M.rows(), 0);
   EXPECT_EQ(M.cols(), 3);
 }
 
 TEST(Dmat, WriteReadRoundTripIsExact) {
-  TempDir dir;
+  ScratchFolder dir;
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(-1e3, 1e3);
   Eigen::MatrixXd M(17, 4);
@@ -161,18 +161,18 @@ TEST(Dmat, WriteReadRoundTripIsExact) {
 }
 
 TEST(Dmat, MissingFileNamesTheFile) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.path() / "absent.dmat"); }, "absent.dmat", 0, "cannot open"));
 }
 
 TEST(Dmat, EmptyFileIsReported) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("empty.dmat", "\n  \n");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "empty.dmat", 2, "empty file"));
 }
 
 TEST(Dmat, MalformedHeaders) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("a.dmat", "3\n1 2 3\n")); }, "a.dmat", 1,
                               "header must be 'COLS ROWS', found 1 fields"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("b.dmat", "3 x\n")); }, "b.dmat", 1,
@@ -189,7 +189,7 @@ TEST(Dmat, MalformedHeaders) {
 }
 
 TEST(Dmat, NonNumberNamesLineAndToken) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("bad.dmat", "1 3\n1\nabc\n3\n");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "bad.dmat", 3, "not a number: 'abc'"));
   const auto q = dir.write("glued.dmat", "1 2\n1,5\n2\n");
@@ -203,7 +203,7 @@ TEST(Dmat, NonNumberNamesLineAndToken) {
 }
 
 TEST(Dmat, NanAndInfinityAreRejected) {
-  TempDir dir;
+  ScratchFolder dir;
   for (const char* bad : {"nan", "NaN", "-nan", "inf", "-Infinity", "1e400"}) {
     SCOPED_TRACE(bad);
     const auto p = dir.write("nan.dmat", std::string("1 2\n0.5\n") + bad + "\n");
@@ -220,14 +220,14 @@ TEST(Dmat, NanAndInfinityAreRejected) {
 }
 
 TEST(Dmat, TooFewValuesIsATruncation) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("short.dmat", "2 3\n1 2\n3 4\n5");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "short.dmat", 4,
                               "file ends after 5 of 6 values (header says 2 columns x 3 rows)"));
 }
 
 TEST(Dmat, TooManyValuesIsAWrongCount) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("long.dmat", "1 2\n1 2 3\n")); }, "long.dmat", 2,
                               "more values than the header's 2"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("tail.dmat", "1 2\n1\n2\n\n7\n")); }, "tail.dmat", 5,
@@ -237,13 +237,13 @@ TEST(Dmat, TooManyValuesIsAWrongCount) {
 TEST(Dmat, HugeHeaderWithFewValuesFailsWithoutAllocatingIt) {
   // 2e9 doubles would be 16 GB; the reader must report the truncation instead of
   // allocating the declared size up front (std::bad_alloc is not a skinning::Error).
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("huge.dmat", "1 2000000000\n1\n2\n3\n");
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "huge.dmat", 4, "file ends after 3 of 2000000000 values"));
 }
 
 TEST(Dmat, IntegerMatrixRejectsFractionsWithTheirLine) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("h.dmat", "1 3\n0\n2.5\n-1\n");
   EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(p); }, "h.dmat", 3, "not an integer: '2.5'"));
   const auto q = dir.write("big.dmat", "1 1\n3e10\n");
@@ -265,7 +265,7 @@ TEST(Dmat, ExpectShapeNamesExpectedAndFoundSizes) {
 }
 
 TEST(Dmat, WritingToAnUnwritablePathThrows) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_THROW(io::writeDmat(dir.path() / "no" / "such" / "dir.dmat", Eigen::MatrixXd(Eigen::MatrixXd::Zero(2, 2))), Error);
 }
 
@@ -274,7 +274,7 @@ TEST(Dmat, WritingToAnUnwritablePathThrows) {
 // then COLS*ROWS little-endian doubles, column-major.
 
 TEST(DmatBinary, HandBuiltFileReadsColumnMajorLittleEndian) {
-  TempDir dir;
+  ScratchFolder dir;
   // 3 rows x 2 columns; the bit patterns are spelled out, independent of the writer.
   std::string content = "0 0\n2 3\n";
   for (std::uint64_t bits : {0x3FF0000000000000ull,   // 1.0
@@ -308,7 +308,7 @@ TEST(DmatBinary, HandBuiltFileReadsColumnMajorLittleEndian) {
 TEST(DmatBinary, DataBytesThatLookLikeLineBreaksAreNotSplit) {
   // Values whose bytes are LF, CR, spaces and tabs, and a first value starting with
   // LF right after the header: the data must be read as raw bytes.
-  TempDir dir;
+  ScratchFolder dir;
   const std::uint64_t patterns[] = {0x09200D0A0D0A0D0Aull, 0x3FF000000000000Aull, 0x40000000000A0D0Dull,
                                     0x0A0A0A0A0A0A0A0Aull};
   std::string content = "0 0\n1 4\n";
@@ -323,7 +323,7 @@ TEST(DmatBinary, DataBytesThatLookLikeLineBreaksAreNotSplit) {
 }
 
 TEST(DmatBinary, RoundTripsOfTextAndBinaryAreExact) {
-  TempDir dir;
+  ScratchFolder dir;
   std::mt19937 rng(8);
   std::uniform_real_distribution<double> u(-1e6, 1e6);
   Eigen::MatrixXd M(13, 5);
@@ -367,7 +367,7 @@ TEST(DmatBinary, RoundTripsOfTextAndBinaryAreExact) {
 }
 
 TEST(DmatBinary, TruncatedDataIsAFileErrorAtEveryOffset) {
-  TempDir dir;
+  ScratchFolder dir;
   Eigen::MatrixXd M(5, 3);
   for (Eigen::Index i = 0; i < M.size(); ++i) M.data()[i] = 0.5 * static_cast<double>(i) - 3.0;
   io::writeDmatBinary(dir.path() / "full.dmat", M);
@@ -397,7 +397,7 @@ TEST(DmatBinary, TruncatedDataIsAFileErrorAtEveryOffset) {
 }
 
 TEST(DmatBinary, TrailingBytesAreRefused) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string content = binaryDmat(1, 2, {1.0, 2.0});
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("nl.dmat", content + "\n")); }, "nl.dmat", 0,
                               "binary .dmat has 1 bytes after its data: expected 2 values (16 bytes), found 17 bytes"));
@@ -406,7 +406,7 @@ TEST(DmatBinary, TrailingBytesAreRefused) {
 }
 
 TEST(DmatBinary, NanAndInfinityAreRefused) {
-  TempDir dir;
+  ScratchFolder dir;
   for (std::uint64_t bits : {0x7FF8000000000000ull, 0xFFF8000000000000ull, 0x7FF0000000000001ull,
                              0x7FF0000000000000ull, 0xFFF0000000000000ull}) {
     SCOPED_TRACE(bits);
@@ -421,7 +421,7 @@ TEST(DmatBinary, NanAndInfinityAreRefused) {
 }
 
 TEST(DmatBinary, IntegerReaderRefusesNonIntegralValues) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto fraction = dir.write("f.dmat", binaryDmat(2, 1, {3.0, 2.5}));
   EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(fraction); }, "f.dmat", 0,
                               "value at row 0, column 1 (counted from 0), byte offset 16, is not an integer: 2.5"));
@@ -435,7 +435,7 @@ TEST(DmatBinary, IntegerReaderRefusesNonIntegralValues) {
 }
 
 TEST(DmatBinary, GarbageAfterTheBinaryMarkerIsRefused) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string data = littleEndian(1.0) + littleEndian(2.0);
   const std::vector<std::tuple<std::string, std::string, int, std::string>> cases = {
       {"letters.dmat", "0 0\nabc 2\n" + data, 2, "binary .dmat: not an integer: 'abc'"},
@@ -470,7 +470,7 @@ TEST(DmatBinary, GarbageAfterTheBinaryMarkerIsRefused) {
 }
 
 TEST(DmatBinary, WritingReplacesTheWholeFileOrThrows) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_THROW(io::writeDmatBinary(dir.path() / "no" / "such" / "dir.dmat", Eigen::MatrixXd::Zero(2, 2)), Error);
   EXPECT_THROW(io::writeDmatBinary(dir.path(), Eigen::MatrixXd::Zero(1, 1)), Error);  // a directory
   // A longer old file leaves no bytes behind the new data.

@@ -26,7 +26,7 @@
 #include "test_data.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 namespace fs = std::filesystem;
 
 namespace {
@@ -64,7 +64,7 @@ const Reader& reader(const std::string& name) {
 
 // Runs the reader on `content`; records a test failure (with a printable copy of
 // the input) unless it succeeds or throws skinning::Error.
-Outcome feed(const Reader& r, const TempDir& dir, const std::string& content, const std::string& label,
+Outcome feed(const Reader& r, const ScratchFolder& dir, const std::string& content, const std::string& label,
              Eigen::Index* count = nullptr) {
   // Removed first: rewriting a file in place (O_TRUNC) makes ext4 flush it to
   // disk on close, which made every input cost milliseconds of waiting.
@@ -87,7 +87,7 @@ Outcome feed(const Reader& r, const TempDir& dir, const std::string& content, co
 }
 
 // Small valid files of every format (always available, no dataset needed).
-std::map<std::string, std::string> syntheticSeeds(const TempDir& dir) {
+std::map<std::string, std::string> syntheticSeeds(const ScratchFolder& dir) {
   const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 2, .ringsPerBone = 2, .sides = 3, .frames = 2});
   const Character& c = tube.character;
   io::writeObj(dir.path() / "s.obj", c.mesh.V, c.mesh.F);
@@ -148,7 +148,7 @@ std::size_t lastTokenStart(const std::string& text) {
 // prefix holds. Large OBJ files (whose complete reading the integration tests
 // cover) are only cut in their first 32 KB, to keep the suite fast.
 void checkTruncations(const Reader& r, const std::string& content, const std::string& label, std::mt19937& rng) {
-  TempDir dir;
+  ScratchFolder dir;
   WarningCollector quiet;  // rejected faces of cut files
   const bool deep = r.name != "obj" || content.size() <= 256 * 1024;
   const std::size_t lastValue = lastTokenStart(content);
@@ -350,7 +350,7 @@ TEST(TextReader, LineBreaksAndByteOrderMark) {
 }
 
 TEST(TextReader, Utf16AndDirectoriesAreRefusedAsFiles) {
-  TempDir dir;
+  ScratchFolder dir;
   for (const std::string mark : {"\xFF\xFE", "\xFE\xFF"}) {
     EXPECT_TRUE(skinning::test::throwsFileError([&] { io::TextReader("u.txt", mark + "x"); }, "u.txt", 0,
                                                 "UTF-16 text is not supported"));
@@ -371,7 +371,7 @@ TEST(TextReader, Utf16AndDirectoriesAreRefusedAsFiles) {
 }
 
 TEST(ReaderRobustness, EncodingVariantsOfTheSeedsReadLikeTheSeeds) {
-  TempDir seedsDir, dir;
+  ScratchFolder seedsDir, dir;
   WarningCollector quiet;
   for (const auto& [name, content] : syntheticSeeds(seedsDir)) {
     const Reader& r = reader(name);
@@ -386,7 +386,7 @@ TEST(ReaderRobustness, EncodingVariantsOfTheSeedsReadLikeTheSeeds) {
 }
 
 TEST(ReaderRobustness, MutationStreamIsReproducible) {
-  TempDir seedsDir;
+  ScratchFolder seedsDir;
   const auto seeds = syntheticSeeds(seedsDir);
   MutationStream a(seeds, 16), b(seeds, 16), other(seeds, 17);
   int differences = 0;
@@ -407,7 +407,7 @@ TEST(ReaderRobustness, TimedMutationLoop) {
   std::string problem;
   const double budget = fuzzSeconds(problem);
   ASSERT_TRUE(problem.empty()) << problem;
-  TempDir seedsDir, dir;
+  ScratchFolder seedsDir, dir;
   WarningCollector quiet;
   MutationStream stream(syntheticSeeds(seedsDir), 16);
   std::map<std::string, std::pair<long, long>> perReader;  // reader -> (inputs, refused)
@@ -438,13 +438,13 @@ TEST(ReaderRobustness, TimedMutationLoop) {
 }
 
 TEST(ReaderRobustness, TruncatedSyntheticFiles) {
-  TempDir dir;
+  ScratchFolder dir;
   std::mt19937 rng(11);
   for (const auto& [name, content] : syntheticSeeds(dir)) {
     SCOPED_TRACE(name);
     checkTruncations(reader(name), content, "synthetic " + name, rng);
     // Every offset of a small file.
-    TempDir scratch;
+    ScratchFolder scratch;
     WarningCollector quiet;
     for (std::size_t offset = 0; offset < content.size(); ++offset)
       feed(reader(name), scratch, content.substr(0, offset), name + " truncated at " + std::to_string(offset));
@@ -478,7 +478,7 @@ TEST(ReaderRobustness, TruncatedDatasetFiles) {
 }
 
 TEST(ReaderRobustness, RandomBytes) {
-  TempDir dir;
+  ScratchFolder dir;
   WarningCollector quiet;
   std::mt19937 rng(13);
   for (const Reader& r : readers()) {
@@ -498,7 +498,7 @@ TEST(ReaderRobustness, RandomBytes) {
 }
 
 TEST(ReaderRobustness, MutatedValidFiles) {
-  TempDir seedsDir, dir;
+  ScratchFolder seedsDir, dir;
   WarningCollector quiet;
   std::mt19937 rng(14);
   for (const auto& [name, content] : syntheticSeeds(seedsDir)) {
@@ -513,7 +513,7 @@ TEST(ReaderRobustness, MutatedValidFiles) {
 
 TEST(ReaderRobustness, AnimationLoadOnMutatedPoses) {
   // The animation loader adds its own checks (row counts, zero quaternions).
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 2, .frames = 3});
   const Animation& a = *tube.character.animation;
   Eigen::MatrixXd Q(6, 4);

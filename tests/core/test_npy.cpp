@@ -6,17 +6,11 @@
 
 #include "skinning/error.h"
 #include "skinning/io/npy.h"
+#include "scratch_folder.h"
 
 using namespace skinning;
 namespace fs = std::filesystem;
-
-namespace {
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("skinning_npy_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  return dir / name;
-}
-}  // namespace
+using skinning::test::ScratchFolder;
 
 TEST(Npy, HeaderIsNumpyFormatOneAlignedTo64Bytes) {
   const std::string h = io::npyHeader(io::NpyType::Float64, {5, 1000, 3});
@@ -34,14 +28,15 @@ TEST(Npy, HeaderIsNumpyFormatOneAlignedTo64Bytes) {
 TEST(Npy, MatricesAndFrameSequencesReadBackInCOrder) {
   Eigen::MatrixXd M(4, 3);
   M << 1, 2, 3, 4, 5, 6, -0.0, 1e-300, 7.25, 8, 9, 10;
-  const fs::path path = scratch("m.npy");
+  const ScratchFolder dir("npy");
+  const fs::path path = dir / "m.npy";
   io::writeNpy(path, M);
   const io::NpyArray a = io::readNpy(path);
   ASSERT_EQ(a.shape, (std::vector<std::int64_t>{4, 3}));
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 3; ++c) EXPECT_EQ(std::memcmp(&a.values[3 * r + c], &M(r, c), 8), 0);
 
-  const fs::path frames = scratch("f.npy");
+  const fs::path frames = dir / "f.npy";
   io::writeNpyFrames(frames, 3, 4, io::NpyType::Float32, [&](std::int64_t i, Eigen::MatrixXd& V) {
     V = M * static_cast<double>(i + 1);
   });
@@ -52,11 +47,11 @@ TEST(Npy, MatricesAndFrameSequencesReadBackInCOrder) {
     for (int r = 0; r < 4; ++r)
       for (int c = 0; c < 3; ++c)
         EXPECT_EQ(f.values[12 * i + 3 * r + c], static_cast<double>(static_cast<float>(M(r, c) * (i + 1))));
-  fs::remove_all(path.parent_path());
 }
 
 TEST(Npy, AFailedFrameLeavesNoFileAndBadFilesNameTheProblem) {
-  const fs::path path = scratch("bad.npy");
+  const ScratchFolder dir("npy");
+  const fs::path path = dir / "bad.npy";
   io::writeNpy(path, Eigen::MatrixXd::Ones(2, 3));
   const auto before = fs::file_size(path);
   EXPECT_THROW(io::writeNpyFrames(path, 2, 5, io::NpyType::Float64,

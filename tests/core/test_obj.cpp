@@ -14,7 +14,7 @@
 #include "test_data.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsFileError;
 
 namespace {
@@ -79,7 +79,7 @@ std::string withLineEnding(const std::string& text, const std::string& ending) {
 }  // namespace
 
 TEST(Obj, PositionsInDoublePrecisionAndFileOrderWithTexturesAndNormals) {
-  TempDir dir;
+  ScratchFolder dir;
   // Values that float would round (0.1234567890123456789 etc.), vt/vn between the
   // v lines, and every face syntax.
   const auto p = dir.write("mixed.obj",
@@ -114,7 +114,7 @@ TEST(Obj, BigVegasPositionsMatchAnIndependentStrtodParse) {
 }
 
 TEST(Obj, PolygonsAreSplitIntoFansAndNegativeIndicesAreRelative) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("quad.obj",
                            "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nv 2 1 0\n"
                            "f 1 2 3 4\n"
@@ -127,7 +127,7 @@ TEST(Obj, PolygonsAreSplitIntoFansAndNegativeIndicesAreRelative) {
 }
 
 TEST(Obj, FaceRepeatingAVertexIsRejectedWithItsLine) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("rep.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 1 1 3\nf 2 4 3\n");
   WarningCollector warnings;
   const io::ObjReadResult r = io::readObj(p);
@@ -141,7 +141,7 @@ TEST(Obj, FaceRepeatingAVertexIsRejectedWithItsLine) {
 }
 
 TEST(Obj, NonManifoldFaceIsRejectedWithItsLine) {
-  TempDir dir;
+  ScratchFolder dir;
   // Three triangles on the edge 1-2: the third makes it a complex edge.
   const auto p = dir.write("fan.obj",
                            "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.5 0 1\n"
@@ -160,7 +160,7 @@ TEST(Obj, NonManifoldFaceIsRejectedWithItsLine) {
 }
 
 TEST(Obj, ZeroAreaFacesAreKeptButCounted) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 1 0\nf 1 2 3\nf 2 1 4\n");
   WarningCollector warnings;
   const io::ObjReadResult r = io::readObj(p);
@@ -170,12 +170,12 @@ TEST(Obj, ZeroAreaFacesAreKeptButCounted) {
 }
 
 TEST(Obj, MissingFile) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.path() / "nope.obj"); }, "nope.obj", 0, "cannot open file"));
 }
 
 TEST(Obj, MalformedVertexLines) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("a.obj", "v 0 0 0\nv 1 2\n")); }, "a.obj", 2,
                               "vertex needs 3 coordinates, found 2"));
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("b.obj", "\n\nv 1 2 x3\n")); }, "b.obj", 3,
@@ -189,7 +189,7 @@ TEST(Obj, MalformedVertexLines) {
 }
 
 TEST(Obj, MalformedFaceLines) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("a.obj", tri + "f 1 2\n")); }, "a.obj", 4,
                               "face needs at least 3 vertices, found 2"));
@@ -211,7 +211,7 @@ TEST(Obj, MalformedFaceLines) {
 }
 
 TEST(Obj, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube(TubeOptions{.bones = 2, .ringsPerBone = 2, .sides = 4});
   io::writeObj(dir.path() / "lf.obj", tube.character.mesh.V, tube.character.mesh.F);
   // The first statement is a `v` line, the one a byte-order mark used to hide;
@@ -245,7 +245,7 @@ TEST(Obj, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
 }
 
 TEST(Obj, ErrorLinesAreCountedInEveryLineEnding) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string lf = "v 0 0 0\n\nv 1 x 0\nv 0 1 0\n";
   for (const std::string ending : {"\n", "\r\n", "\r"}) {
     SCOPED_TRACE(::testing::PrintToString(ending));
@@ -268,7 +268,7 @@ TEST(Obj, ErrorLinesAreCountedInEveryLineEnding) {
 }
 
 TEST(Obj, Utf16AndDirectoriesAreRefused) {
-  TempDir dir;
+  ScratchFolder dir;
   std::string utf16le = "\xFF\xFE";  // "v 1" as Windows tools write it: a mark, two bytes per character
   for (char c : std::string("v 1\n")) utf16le += std::string(1, c) + '\0';
   EXPECT_TRUE(
@@ -279,14 +279,14 @@ TEST(Obj, Utf16AndDirectoriesAreRefused) {
 }
 
 TEST(Obj, EmptyFileGivesAnEmptyMesh) {
-  TempDir dir;
+  ScratchFolder dir;
   const io::ObjReadResult r = io::readObj(dir.write("empty.obj", ""));
   EXPECT_EQ(r.mesh.vertexCount(), 0);
   EXPECT_EQ(r.mesh.faceCount(), 0);
 }
 
 TEST(Obj, WriteReadRoundTripIsExactAndKeepsOrder) {
-  TempDir dir;
+  ScratchFolder dir;
   const SyntheticCharacter tube = makeTube();
   const Mesh& m = tube.character.mesh;
   const auto p = dir.path() / "tube.obj";
@@ -299,7 +299,7 @@ TEST(Obj, WriteReadRoundTripIsExactAndKeepsOrder) {
 }
 
 TEST(Obj, WritesPolylinesAsLStatements) {
-  TempDir dir;
+  ScratchFolder dir;
   Eigen::MatrixXd V(3, 3);
   V << 0, 0, 0, 1, 0, 0, 2, 0, 0;
   Eigen::MatrixXi E(2, 2);
@@ -315,7 +315,7 @@ TEST(Obj, WritesPolylinesAsLStatements) {
 // of errors and relative indices must be those of a serial read, whatever
 // line endings the pieces start and end with.
 TEST(Obj, LargeFilesReadInParallelPiecesExactlyLikeSmallOnes) {
-  TempDir dir;
+  ScratchFolder dir;
   const int rows = 700, cols = 700;  // 490k vertices, ~14 MB of text
   std::string text = "\xEF\xBB\xBF# grid\r\n";
   const char* endings[] = {"\n", "\r\n", "\r"};

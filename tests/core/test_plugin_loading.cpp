@@ -14,7 +14,7 @@
 #include "skinning/synthetic.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsError;
 namespace fs = std::filesystem;
 
@@ -148,7 +148,7 @@ TEST(PluginLoading, SingleLibraryRefusalsReturnFalse) {
 }
 
 TEST(PluginLoading, GarbageFileNamedLikeAPluginIsRefusedAndOtherFilesAreIgnored) {
-  TempDir dir;
+  ScratchFolder dir;
   dir.write("skinning_plugin_garbage.so", "this is not an ELF file");
   fs::copy_file(testPlugin("good"), dir.path() / "libnot_a_plugin_name.so");
   fs::copy_file(testPlugin("good"), dir.path() / "skinning_plugin_copy.so.bak");
@@ -188,7 +188,7 @@ TEST(PluginSearchPath, WithoutTheVariableTheExecutableDirectoryComesFirst) {
 }
 
 TEST(PluginSearchPath, LoadDefaultPathsUsesTheVariableAndTheFirstCopyWins) {
-  TempDir first;
+  ScratchFolder first;
   fs::copy_file(testPlugin("good"), first.path() / "skinning_plugin_test_good.so");
   // The test directory is named twice: it must be searched once.
   ScopedEnv env("SKINNING_PLUGIN_PATH",
@@ -264,7 +264,7 @@ TEST(Registry, DuplicatesAndMissingFactoriesAreRefused) {
 // the host with SIGBUS on first use. It must be refused before dlopen, whether
 // cut in its segments (20 000 bytes) or only in its trailing section headers (90%).
 TEST(PluginLoading, TruncatedLibrariesAreRefusedBeforeMapping) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string whole = skinning::test::readFile(testPlugin("good"));
   ASSERT_GT(whole.size(), 40000u);
   dir.write("skinning_plugin_cut_early.so", whole.substr(0, 20000));

@@ -8,7 +8,7 @@
 #include "skinning/synthetic.h"
 
 using namespace skinning;
-using skinning::test::TempDir;
+using skinning::test::ScratchFolder;
 using skinning::test::throwsError;
 using skinning::test::throwsFileError;
 
@@ -123,7 +123,7 @@ TEST(Skeleton, EdgeLocationsPrefixTheMessages) {
 // ---- .skel ---------------------------------------------------------------------
 
 TEST(SkelFile, ReadsBonesHierarchyCommentsAndBlankLines) {
-  TempDir dir;
+  ScratchFolder dir;
   const auto p = dir.write("rest.skel",
                            "# Skeleton Structure\n"
                            "b 0 0 0 0 1 0\n"
@@ -142,7 +142,7 @@ TEST(SkelFile, ReadsBonesHierarchyCommentsAndBlankLines) {
 }
 
 TEST(SkelFile, WriteReadRoundTripIsExact) {
-  TempDir dir;
+  ScratchFolder dir;
   const Skeleton s = makeTube(TubeOptions{.bones = 5, .length = 3.3}).character.skeleton;
   io::writeSkel(dir.path() / "t.skel", s);
   const Skeleton r = io::readSkeleton(dir.path() / "t.skel");
@@ -152,7 +152,7 @@ TEST(SkelFile, WriteReadRoundTripIsExact) {
 }
 
 TEST(SkelFile, MalformedLinesNameFileLineAndProblem) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("a.skel", "b 0 0 0 1 1\n")); }, "a.skel", 1,
                               "bone line must be 'b hx hy hz tx ty tz', found 5 numbers"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", "b 0 0 0 1 1 1\nb 0 0 0 1 one 1\n")); },
@@ -173,7 +173,7 @@ TEST(SkelFile, MalformedLinesNameFileLineAndProblem) {
 }
 
 TEST(SkelFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
-  TempDir dir;
+  ScratchFolder dir;
   const Skeleton s = makeTube(TubeOptions{.bones = 4}).character.skeleton;
   io::writeSkel(dir.path() / "lf.skel", s);
   // Starts with a comment, so also check a mark in front of a `b` line.
@@ -199,7 +199,7 @@ TEST(SkelFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
 }
 
 TEST(SkelFile, ErrorLinesAreCountedInEveryLineEnding) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string lf = "b 0 0 0 1 0 0\n# c\nb 1 0 0 2 y 0\n";
   const std::string hierarchy = "b 0 0 0 1 0 0\nb 1 0 0 2 0 0\n\np 0 1\np 1 0\n";
   for (const std::string ending : {"\n", "\r\n", "\r"}) {
@@ -216,7 +216,7 @@ TEST(SkelFile, ErrorLinesAreCountedInEveryLineEnding) {
 }
 
 TEST(SkelFile, DirectoryInPlaceOfTheFileIsAnError) {
-  TempDir dir;
+  ScratchFolder dir;
   std::filesystem::create_directory(dir.path() / "rest.skel");
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.path() / "rest.skel"); }, "rest.skel", 0,
                               "is a directory, expected a file"));
@@ -226,7 +226,7 @@ TEST(SkelFile, DirectoryInPlaceOfTheFileIsAnError) {
 }
 
 TEST(SkelFile, InvalidHierarchyNamesTheEdgeLine) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string bones = "b 0 0 0 1 0 0\nb 1 0 0 2 0 0\nb 2 0 0 3 0 0\n";
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("a.skel", bones + "p 0 1\np 1 5\n")); }, "a.skel", 5,
                               "edge (1, 5) names a bone outside 0..2"));
@@ -241,7 +241,7 @@ TEST(SkelFile, InvalidHierarchyNamesTheEdgeLine) {
 // ---- .tgf ----------------------------------------------------------------------
 
 TEST(TgfFile, ReadsJointsBonesAndDerivesParentsFromSharedJoints) {
-  TempDir dir;
+  ScratchFolder dir;
   // Joints 1..4 (1-based as libigl writes them); bone lines with extra flags;
   // a third section (point handles) that carries nothing for us.
   const auto p = dir.write("rest.tgf",
@@ -267,7 +267,7 @@ TEST(TgfFile, ReadsJointsBonesAndDerivesParentsFromSharedJoints) {
 }
 
 TEST(TgfFile, MalformedLinesNameFileLineAndProblem) {
-  TempDir dir;
+  ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("a.tgf", "1 0 0\n#\n")); }, "a.tgf", 1,
                               "joint line must be 'index x y z'"));
   EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("b.tgf", "1 0 0 0\n1 1 1 1\n#\n")); }, "b.tgf", 2,
@@ -287,7 +287,7 @@ TEST(TgfFile, MalformedLinesNameFileLineAndProblem) {
 }
 
 TEST(TgfFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
-  TempDir dir;
+  ScratchFolder dir;
   const std::string lf = "1 0 0 0\n2 0 1 0\n3 0 2 0\n4 1 1 0\n#\n2 3 1 0\n1 2 1 0\n2 4 1 0\n#\n";
   const Skeleton expected = io::readTgf(dir.write("lf.tgf", lf));
   ASSERT_EQ(expected.boneCount(), 3);
@@ -306,7 +306,7 @@ TEST(TgfFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
 }
 
 TEST(TgfFile, CycleThroughJointsIsReported) {
-  TempDir dir;
+  ScratchFolder dir;
   // 1 -> 2 -> 1: bone 0 ends where bone 1 starts and vice versa.
   EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("cyc.tgf", "1 0 0 0\n2 0 0 1\n#\n1 2\n2 1\n")); },
                               "cyc.tgf", 4, "cycle through bones 0, 1"));

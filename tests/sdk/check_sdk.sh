@@ -29,7 +29,8 @@ build_example() {  # PREFIX NAME
 echo "== cmake --install into $scratch/prefix"
 "$cmake" --install "$build" --prefix "$scratch/prefix" > "$scratch/install.log"
 for f in bin/skinning bin/skinning-conformance lib/cmake/skinning/skinningConfig.cmake include/skinning/session.h \
-         include/skinning/testing/test_data.h share/skinning/data/default/rest.obj; do
+         include/skinning/testing/test_data.h include/skinning/testing/scratch_folder.h \
+         share/skinning/data/default/rest.obj; do
   [ -e "$scratch/prefix/$f" ] || { echo "not installed: $f"; exit 1; }
 done
 ls "$scratch"/prefix/lib*/skinning/plugins/skinning_plugin_lbs.so > /dev/null 2>&1 \

@@ -1,8 +1,9 @@
 # Shared test helpers: locating ../shared/data, loading datasets once per process,
-# weights from a solver plugin loaded at run time, the deformer fixtures. Also
+# weights from a solver plugin loaded at run time, the deformer fixtures, the
+# scratch folder every suite writes its files into. Also
 # installed as skinning::plugin_test_support for plugins outside the tree
 # (headers in <prefix>/include/skinning/testing/, see SkinningInstall.cmake).
-add_library(skinning_test_support STATIC test_data.cpp)
+add_library(skinning_test_support STATIC test_data.cpp scratch_folder.cpp)
 target_include_directories(skinning_test_support PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/skinning/testing>)

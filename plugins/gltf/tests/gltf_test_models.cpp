@@ -6,8 +6,6 @@
 #include <functional>
 #include <stdexcept>
 
-#include <unistd.h>
-
 #include <Eigen/Geometry>
 
 namespace skinning::gltf_test {
@@ -541,19 +539,6 @@ std::filesystem::path write(const tinygltf::Model& model, const std::filesystem:
   }
   if (!ok) throw std::runtime_error("tinygltf could not write " + file.string());
   return file;
-}
-
-ScratchDir::ScratchDir(const std::string& tag) {
-  static int counter = 0;
-  path_ = std::filesystem::temp_directory_path() /
-          ("skinning_gltf_" + tag + "_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-  std::filesystem::remove_all(path_);
-  std::filesystem::create_directories(path_);
-}
-
-ScratchDir::~ScratchDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(path_, ec);
 }
 
 tinygltf::Model loadModel(const std::filesystem::path& file) {

@@ -2,7 +2,8 @@
 // Test fixtures for the glTF reader: small models built in code and written with tinygltf's writer, and an
 // independent implementation of the glTF specification's skinning formula to check the reader against.
 //
-// Nothing here is used by the plugin itself; it is compiled into test_plugin_gltf only.
+// Nothing here is used by the plugin itself; it is compiled into test_plugin_gltf only (plugins/gltf/tests).
+// Scratch folders: skinning::test::ScratchFolder (tests/support/scratch_folder.h).
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -71,19 +72,6 @@ struct SpecSkinning {
   Eigen::MatrixXd posed;          // #V x 3
 };
 SpecSkinning specSkinning(const tinygltf::Model& model, int animation, double fileSeconds, bool normalizeWeights);
-
-// A fresh folder under the system's temporary directory, removed with its contents on destruction.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& tag);
-  ~ScratchDir();
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
 
 // First key time over every translation / rotation / scale channel of the animation (the clip's time zero).
 double firstKeyTime(const tinygltf::Model& model, int animation);

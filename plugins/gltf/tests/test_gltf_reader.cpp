@@ -11,6 +11,7 @@
 #include "deformer_fixtures.h"
 #include "gltf_reader.h"
 #include "gltf_test_models.h"
+#include "scratch_folder.h"
 #include "skinning/animation.h"
 #include "skinning/error.h"
 #include "skinning/node_animation.h"
@@ -21,6 +22,7 @@ namespace {
 
 using namespace skinning;
 using skinning::test::frameworkLbs;
+using skinning::test::ScratchFolder;
 namespace fs = std::filesystem;
 namespace gt = skinning::gltf_test;
 
@@ -145,7 +147,7 @@ TEST(GltfGenerated, RegistersForGltfAndGlb) {
 }
 
 TEST(GltfGenerated, HardCasesFollowTheSpecificationsSkinningFormula) {
-  gt::ScratchDir dir("hard");
+  const ScratchFolder dir("gltf_hard");
   const tinygltf::Model model = gt::makeCharacter();
   for (auto container : {gt::Container::kGltfExternal, gt::Container::kGlb}) {
     const fs::path file = gt::write(model, dir.path(), "hard", container);
@@ -157,7 +159,7 @@ TEST(GltfGenerated, HardCasesFollowTheSpecificationsSkinningFormula) {
 }
 
 TEST(GltfGenerated, ScalingJointDrivesLbsWithTheAffineTransform) {
-  gt::ScratchDir dir("scale");
+  const ScratchFolder dir("gltf_scale");
   const fs::path file = gt::write(gt::makeCharacter(), dir.path(), "scale", gt::Container::kGlb);
   const Character c = readFile(file);
   // "walk" scales the head by (1.5, 0.7, 1.2) from 0.5 s (STEP): the pose stretches, and LBS follows it exactly.
@@ -169,7 +171,7 @@ TEST(GltfGenerated, ScalingJointDrivesLbsWithTheAffineTransform) {
 }
 
 TEST(GltfGenerated, SkeletonParentsHeadsTailsAndNames) {
-  gt::ScratchDir dir("skeleton");
+  const ScratchFolder dir("gltf_skeleton");
   const tinygltf::Model model = gt::makeCharacter();
   const Character c = readFile(gt::write(model, dir.path(), "rig", gt::Container::kGlb));
   const Skeleton& s = c.skeleton;
@@ -207,7 +209,7 @@ TEST(GltfGenerated, SkeletonParentsHeadsTailsAndNames) {
 }
 
 TEST(GltfGenerated, PrimitivesConcatenateInFileOrderAndLinesAreSkipped) {
-  gt::ScratchDir dir("primitives");
+  const ScratchFolder dir("gltf_primitives");
   gt::CharacterOptions options;
   const tinygltf::Model model = gt::makeCharacter(options);
   WarningCollector warnings;
@@ -243,7 +245,7 @@ TEST(GltfGenerated, PrimitivesConcatenateInFileOrderAndLinesAreSkipped) {
 }
 
 TEST(GltfGenerated, ClipNamesDurationsAndTimeShift) {
-  gt::ScratchDir dir("clips");
+  const ScratchFolder dir("gltf_clips");
   const Character c = readFile(gt::write(gt::makeCharacter(), dir.path(), "clips", gt::Container::kGlb));
   ASSERT_EQ(c.clips.size(), 2u);
   EXPECT_EQ(c.clips[0].name, "walk");
@@ -254,7 +256,7 @@ TEST(GltfGenerated, ClipNamesDurationsAndTimeShift) {
 }
 
 TEST(GltfGenerated, UnnormalizedWeightsAreRenormalizedWithOneWarning) {
-  gt::ScratchDir dir("unnormalized");
+  const ScratchFolder dir("gltf_unnormalized");
   gt::CharacterOptions options;
   options.unnormalized = true;
   const fs::path file = gt::write(gt::makeCharacter(options), dir.path(), "heavy", gt::Container::kGlb);
@@ -274,7 +276,7 @@ TEST(GltfGenerated, UnnormalizedWeightsAreRenormalizedWithOneWarning) {
 }
 
 TEST(GltfGenerated, GlbAndBothGltfFormsReadIdentically) {
-  gt::ScratchDir dir("containers");
+  const ScratchFolder dir("gltf_containers");
   const tinygltf::Model model = gt::makeCharacter();
   const Character glb = readFile(gt::write(model, dir.path(), "same", gt::Container::kGlb));
   for (auto container : {gt::Container::kGltfExternal, gt::Container::kGltfEmbedded}) {
@@ -301,7 +303,7 @@ TEST(GltfGenerated, GlbAndBothGltfFormsReadIdentically) {
 }
 
 TEST(GltfGenerated, NoInverseBindMatricesMeansIdentity) {
-  gt::ScratchDir dir("noibm");
+  const ScratchFolder dir("gltf_noibm");
   gt::CharacterOptions options;
   options.inverseBind = false;
   const fs::path file = gt::write(gt::makeCharacter(options), dir.path(), "noibm", gt::Container::kGltfEmbedded);
@@ -314,7 +316,7 @@ TEST(GltfGenerated, NoInverseBindMatricesMeansIdentity) {
 }
 
 TEST(GltfGenerated, SeveralSkinnedNodesWithOneSkinAreMerged) {
-  gt::ScratchDir dir("merge");
+  const ScratchFolder dir("gltf_merge");
   tinygltf::Model model = gt::makeCharacter();
   // A second skinned node with a copy of the mesh (as exporters write clothes), and a third sharing mesh 0.
   model.meshes.push_back(model.meshes[0]);
@@ -336,7 +338,7 @@ TEST(GltfGenerated, SeveralSkinnedNodesWithOneSkinAreMerged) {
 }
 
 TEST(GltfGenerated, SparsePositionsAreSubstituted) {
-  gt::ScratchDir dir("sparse");
+  const ScratchFolder dir("gltf_sparse");
   tinygltf::Model model = gt::makeCharacter();
   gt::ModelBuilder extra;
   extra.model = model;
@@ -383,7 +385,7 @@ unsigned char* bytesOf(tinygltf::Model& m, int accessor) {
 }
 
 TEST(GltfBadFiles, TruncatedBin) {
-  gt::ScratchDir dir("truncated");
+  const ScratchFolder dir("gltf_truncated");
   const fs::path file = gt::write(gt::makeCharacter(), dir.path(), "cut", gt::Container::kGltfExternal);
   const fs::path bin = dir.path() / "cut.bin";
   fs::resize_file(bin, fs::file_size(bin) / 2);
@@ -391,7 +393,7 @@ TEST(GltfBadFiles, TruncatedBin) {
 }
 
 TEST(GltfBadFiles, BufferViewBeyondTheBuffer) {
-  gt::ScratchDir dir("view");
+  const ScratchFolder dir("gltf_view");
   tinygltf::Model model = gt::makeCharacter();
   // The buffer itself is consistent with its byteLength; the view of primitive 1's positions is not.
   const int view = model.accessors[attribute(model, "POSITION", 1)].bufferView;
@@ -402,7 +404,7 @@ TEST(GltfBadFiles, BufferViewBeyondTheBuffer) {
 }
 
 TEST(GltfBadFiles, AccessorBeyondItsBufferView) {
-  gt::ScratchDir dir("accessor");
+  const ScratchFolder dir("gltf_accessor");
   tinygltf::Model model = gt::makeCharacter();
   const int position = attribute(model, "POSITION", 1);
   model.accessors[position].count += 1;
@@ -415,7 +417,7 @@ TEST(GltfBadFiles, AccessorBeyondItsBufferView) {
 }
 
 TEST(GltfBadFiles, WrongAccessorTypeOrComponentType) {
-  gt::ScratchDir dir("types");
+  const ScratchFolder dir("gltf_types");
   tinygltf::Model model = gt::makeCharacter();
   model.accessors[attribute(model, "POSITION")].type = TINYGLTF_TYPE_VEC4;
   expectFileError(gt::write(model, dir.path(), "vec4", gt::Container::kGlb), {"POSITION", "is VEC4, expected VEC3"});
@@ -429,7 +431,7 @@ TEST(GltfBadFiles, WrongAccessorTypeOrComponentType) {
 }
 
 TEST(GltfBadFiles, JointIndexBeyondTheSkin) {
-  gt::ScratchDir dir("joint");
+  const ScratchFolder dir("gltf_joint");
   tinygltf::Model model = gt::makeCharacter();
   const int joints = attribute(model, "JOINTS_0");
   bytesOf(model, joints)[4 * 2 + 1] = 5;  // vertex 2, second influence: joint 5 of 0..4
@@ -439,7 +441,7 @@ TEST(GltfBadFiles, JointIndexBeyondTheSkin) {
 }
 
 TEST(GltfBadFiles, NanPosition) {
-  gt::ScratchDir dir("nan");
+  const ScratchFolder dir("gltf_nan");
   tinygltf::Model model = gt::makeCharacter();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(bytesOf(model, attribute(model, "POSITION")) + 12 * 7 + 4, &nan, 4);
@@ -448,14 +450,14 @@ TEST(GltfBadFiles, NanPosition) {
 }
 
 TEST(GltfBadFiles, NoSkinnedMesh) {
-  gt::ScratchDir dir("noskin");
+  const ScratchFolder dir("gltf_noskin");
   tinygltf::Model model = gt::makeCharacter();
   for (auto& n : model.nodes) n.skin = -1;
   expectFileError(gt::write(model, dir.path(), "static", gt::Container::kGlb), {"no skinned mesh"});
 }
 
 TEST(GltfBadFiles, IndexBeyondThePrimitive) {
-  gt::ScratchDir dir("index");
+  const ScratchFolder dir("gltf_index");
   tinygltf::Model model = gt::makeCharacter();
   const int indices = model.meshes[0].primitives[0].indices;
   const std::uint16_t big = 60000;
@@ -465,7 +467,7 @@ TEST(GltfBadFiles, IndexBeyondThePrimitive) {
 }
 
 TEST(GltfBadFiles, NodeHierarchyErrors) {
-  gt::ScratchDir dir("nodes");
+  const ScratchFolder dir("gltf_nodes");
   tinygltf::Model model = gt::makeCharacter();
   model.nodes[3].children.push_back(1);  // spine -> hip: a cycle (hip is also Armature's child: two parents)
   expectFileError(gt::write(model, dir.path(), "twice", gt::Container::kGlb), {"is a child of both"});
@@ -478,7 +480,7 @@ TEST(GltfBadFiles, NodeHierarchyErrors) {
 }
 
 TEST(GltfBadFiles, AnimationErrors) {
-  gt::ScratchDir dir("anim");
+  const ScratchFolder dir("gltf_anim");
   tinygltf::Model model = gt::makeCharacter();
   model.animations[0].samplers[0].interpolation = "BEZIER";
   expectFileError(gt::write(model, dir.path(), "bezier", gt::Container::kGlb), {"animation 0 ('walk')", "BEZIER"});
@@ -491,7 +493,7 @@ TEST(GltfBadFiles, AnimationErrors) {
 }
 
 TEST(GltfBadFiles, NotAGltfFile) {
-  gt::ScratchDir dir("garbage");
+  const ScratchFolder dir("gltf_garbage");
   const fs::path text = dir.path() / "garbage.gltf";
   std::ofstream(text) << "this is not JSON {";
   expectFileError(text, {"tinygltf cannot load it as glTF JSON"});

@@ -12,6 +12,7 @@
 
 #include "gltf_reader.h"
 #include "gltf_test_models.h"
+#include "scratch_folder.h"
 #include "skinning/animation.h"
 #include "skinning/error.h"
 #include "skinning/io/obj.h"
@@ -21,6 +22,7 @@ namespace {
 using namespace skinning;
 namespace fs = std::filesystem;
 namespace gt = skinning::gltf_test;
+using skinning::test::ScratchFolder;
 
 std::string slurp(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -35,7 +37,7 @@ void spit(const fs::path& file, const std::string& bytes) {
 // Images are never decoded, whatever their bufferView says (tinygltf hands the loader callback a pointer into the
 // buffer without checking the view's range; the reader's callback ignores it).
 TEST(GltfRobustness, ImagesAreIgnoredEvenWhenTheirBufferViewIsBroken) {
-  gt::ScratchDir dir("image");
+  const ScratchFolder dir("gltf_image");
   tinygltf::Model model = gt::makeCharacter();
   tinygltf::BufferView view;
   view.buffer = 0;
@@ -101,7 +103,7 @@ Outcome tryRead(const fs::path& file, std::string& other) {
 }
 
 TEST(GltfRobustness, RandomTruncationsAndMutationsReadOrThrowError) {
-  gt::ScratchDir dir("fuzz");
+  const ScratchFolder dir("gltf_fuzz");
   gt::CharacterOptions small;
   small.rings = 5;
   small.sides = 4;
@@ -185,7 +187,7 @@ double bestSeconds(int repeats, const std::function<void()>& work) {
 }
 
 TEST(GltfSpeed, HundredThousandVerticesAgainstObj) {
-  gt::ScratchDir dir("speed");
+  const ScratchFolder dir("gltf_speed");
   gt::CharacterOptions big;
   big.rings = 317;
   big.sides = 316;

@@ -11,26 +11,13 @@
 #include "deformer_fixtures.h"
 #include "gltf_reader.h"
 #include "gltf_writer.h"
+#include "scratch_folder.h"
 #include "skinning/synthetic.h"
 
 using namespace skinning;
 namespace fs = std::filesystem;
 
 namespace {
-
-struct Scratch {
-  Scratch() {
-    static int counter = 0;
-    dir = fs::temp_directory_path() / ("skinning_gltf_writer_" + std::to_string(::getpid()) + "_" +
-                                       std::to_string(counter++));
-    fs::create_directories(dir);
-  }
-  ~Scratch() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  fs::path dir;
-};
 
 // A tube with translating and scaling joints in its animation, and ramp weights.
 struct Exported {
@@ -115,13 +102,13 @@ void expectValid(const tinygltf::Model& m) {
 }  // namespace
 
 TEST(GltfWriter, SkinnedRoundTripReproducesTheDeformationInBothContainers) {
-  Scratch scratch;
+  const test::ScratchFolder scratch("gltf_writer");
   const Exported x;
   const Character& c = x.tube.character;
   const double diagonal = boundingBoxDiagonal(c.mesh.V);
   for (const std::string name : {"tube.glb", "tube.gltf"}) {
     SCOPED_TRACE(name);
-    const fs::path file = scratch.dir / name;
+    const fs::path file = scratch / name;
     plugins::GltfWriter().write(file, x.skinned());
     expectValid(load(file));
     WarningCollector quiet;
@@ -145,13 +132,13 @@ TEST(GltfWriter, SkinnedRoundTripReproducesTheDeformationInBothContainers) {
 }
 
 TEST(GltfWriter, BakedFramesBecomeMorphTargetsShownOneAtATime) {
-  Scratch scratch;
+  const test::ScratchFolder scratch("gltf_writer");
   const Exported x;
   const Character& c = x.tube.character;
   CharacterExport baked = x.skinned();
   baked.method = "dqs";
   for (const auto& p : x.poses) baked.frames.push_back(test::denseAffineLbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, p)));
-  const fs::path file = scratch.dir / "baked.glb";
+  const fs::path file = scratch / "baked.glb";
   plugins::GltfWriter().write(file, baked);
   const tinygltf::Model m = load(file);
   expectValid(m);
@@ -173,14 +160,14 @@ TEST(GltfWriter, BakedFramesBecomeMorphTargetsShownOneAtATime) {
 }
 
 TEST(GltfWriter, AFailedWriteLeavesNoFileAndBadRequestsAreErrors) {
-  Scratch scratch;
+  const test::ScratchFolder scratch("gltf_writer");
   const Exported x;
   CharacterExport bad = x.skinned();
   bad.weights = Eigen::MatrixXd::Zero(3, 3);
-  EXPECT_THROW(plugins::GltfWriter().write(scratch.dir / "bad.glb", bad), Error);
+  EXPECT_THROW(plugins::GltfWriter().write(scratch / "bad.glb", bad), Error);
   CharacterExport unordered = x.skinned();
   std::swap(unordered.times[1], unordered.times[2]);
-  EXPECT_THROW(plugins::GltfWriter().write(scratch.dir / "bad.glb", unordered), Error);
-  EXPECT_FALSE(fs::exists(scratch.dir / "bad.glb"));
+  EXPECT_THROW(plugins::GltfWriter().write(scratch / "bad.glb", unordered), Error);
+  EXPECT_FALSE(fs::exists(scratch / "bad.glb"));
   EXPECT_THROW(plugins::GltfWriter().write("/dev/full", x.skinned()), Error);
 }
