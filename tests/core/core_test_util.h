@@ -68,7 +68,13 @@ inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f
                                            << "': " << what;
     if (e.line() != line)
       return ::testing::AssertionFailure() << "error at line " << e.line() << ", expected " << line << ": " << what;
-    const std::string prefix = e.file() + (line > 0 ? ":" + std::to_string(line) + ": " : ": ");
+    // Built with += : GCC 12 warns falsely (-Wrestrict) on ":" + std::to_string(line).
+    std::string prefix = e.file();
+    if (line > 0) {
+      prefix += ':';
+      prefix += std::to_string(line);
+    }
+    prefix += ": ";
     if (what.rfind(prefix, 0) != 0)
       return ::testing::AssertionFailure() << "message does not start with '" << prefix << "': " << what;
     if (what.find(problem) == std::string::npos)
