@@ -2,4 +2,4 @@
 # (skinning/geometry/bone_proximity.h, skinning/handle_claims.h).
 skinning_add_plugin(geometric
   SOURCES geometric_handle_selector.cpp
-  TESTS test_geometric_handle_selector.cpp test_handle_comparison.cpp)
+  TESTS test_geometric_handle_selector.cpp)

@@ -1,3 +1,3 @@
 skinning_add_plugin(harmonic
   SOURCES harmonic_weight_solver.cpp
-  TESTS test_harmonic_weight_solver.cpp test_laplacian.cpp)
+  TESTS test_harmonic_weight_solver.cpp)

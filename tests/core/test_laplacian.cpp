@@ -1,4 +1,4 @@
-// Tests of core's cotangent Laplacian (geometry/laplacian.h), kept with its main user.
+// Tests of core's cotangent Laplacian (geometry/laplacian.h), whose main user is the harmonic plugin.
 #include <gtest/gtest.h>
 
 #include <random>

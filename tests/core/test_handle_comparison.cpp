@@ -1,4 +1,4 @@
-// Tests of core's handle comparison (handle_comparison.h), kept with the selectors it evaluates.
+// Tests of core's handle comparison (handle_comparison.h), which evaluates the handle selectors.
 #include <gtest/gtest.h>
 
 #include "skinning/error.h"
