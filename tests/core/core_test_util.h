@@ -6,6 +6,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -30,6 +31,30 @@ inline Skeleton twoBoneChain() {
   Eigen::MatrixXi edges(1, 2);
   edges << 0, 1;
   return Skeleton(heads, tails, edges);
+}
+
+// Vertices 0..n-1 split for the block assemblies (LaplacianBlocks, splitBlocks):
+// every `leftOutEvery`-th left out, of the rest every `fixedEvery`-th fixed, the
+// others free; index maps with -1 for vertices not in the set.
+struct VertexSplit {
+  Eigen::VectorXi freeIndex, fixedIndex;
+  std::vector<int> freeVertices, fixedVertices;
+};
+inline VertexSplit splitVertices(Eigen::Index n, int fixedEvery, int leftOutEvery) {
+  VertexSplit s;
+  s.freeIndex = Eigen::VectorXi::Constant(n, -1);
+  s.fixedIndex = Eigen::VectorXi::Constant(n, -1);
+  for (int v = 0; v < n; ++v) {
+    if (v % leftOutEvery == 0) continue;
+    if (v % fixedEvery == 0) {
+      s.fixedIndex(v) = static_cast<int>(s.fixedVertices.size());
+      s.fixedVertices.push_back(v);
+    } else {
+      s.freeIndex(v) = static_cast<int>(s.freeVertices.size());
+      s.freeVertices.push_back(v);
+    }
+  }
+  return s;
 }
 
 inline std::string readFile(const std::filesystem::path& path) {

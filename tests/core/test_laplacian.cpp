@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "core_test_util.h"
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
 #include "skinning/geometry/subdivision.h"
@@ -99,18 +100,9 @@ TEST(CotangentLaplacianBlocks, EqualTheSlicesOfTheNegatedLaplacian) {
   const Eigen::Index n = mesh.vertexCount();
   const Eigen::MatrixXd L = Eigen::MatrixXd(cotangentLaplacian(mesh.V, mesh.F));
   // Every third vertex fixed, every seventh left out, the rest free.
-  Eigen::VectorXi freeIndex = Eigen::VectorXi::Constant(n, -1), fixedIndex = Eigen::VectorXi::Constant(n, -1);
-  std::vector<int> freeVertices, fixedVertices;
-  for (int v = 0; v < n; ++v) {
-    if (v % 7 == 0) continue;
-    if (v % 3 == 0) {
-      fixedIndex(v) = static_cast<int>(fixedVertices.size());
-      fixedVertices.push_back(v);
-    } else {
-      freeIndex(v) = static_cast<int>(freeVertices.size());
-      freeVertices.push_back(v);
-    }
-  }
+  const skinning::test::VertexSplit split = skinning::test::splitVertices(n, 3, 7);
+  const Eigen::VectorXi &freeIndex = split.freeIndex, &fixedIndex = split.fixedIndex;
+  const std::vector<int> &freeVertices = split.freeVertices, &fixedVertices = split.fixedVertices;
   const LaplacianBlocks blocks = cotangentLaplacianBlocks(mesh.V, mesh.F, freeIndex, fixedIndex);
   ASSERT_EQ(blocks.Aff.rows(), Eigen::Index(freeVertices.size()));
   ASSERT_EQ(blocks.Afc.cols(), Eigen::Index(fixedVertices.size()));
