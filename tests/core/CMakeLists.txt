@@ -43,7 +43,8 @@ add_executable(test_core
   test_smoothing.cpp
   test_polyharmonic.cpp
   test_crease.cpp
-  test_simd.cpp)
+  test_simd.cpp
+  test_output_file.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"
