@@ -52,16 +52,6 @@ plugins::WeightBlendedSkinning withBlend(double b) {
 
 }  // namespace
 
-TEST(WeightBlendedSkinning, RestPoseAndRigidMotionAreExact) {
-  RampTube t;
-  for (const double b : {0.0, 0.3, 1.0}) {
-    auto blend = withBlend(b);
-    blend.bind(t.input());
-    EXPECT_LT(restPoseError(blend, t.c().mesh, t.c().skeleton), 1e-14) << b;
-    EXPECT_LT(rigidMotionError(blend, t.c().mesh, t.c().skeleton), 1e-13) << b;
-  }
-}
-
 TEST(WeightBlendedSkinning, ZeroIsLbsAndOneIsDqs) {
   RampTube t;
   const SkeletonPose pose = twistedAndBent(t);

@@ -76,15 +76,6 @@ plugins::OptimizedCentersOfRotation withOptions(double sigma, double epsilon) {
 
 }  // namespace
 
-TEST(OptimizedCenters, RestPoseAndRigidMotionAreExact) {
-  RampTube t;
-  plugins::OptimizedCentersOfRotation cor;
-  cor.bind(t.input());
-  const double diagonal = boundingBoxDiagonal(t.c().mesh.V);
-  EXPECT_LT(restPoseError(cor, t.c().mesh, t.c().skeleton), 1e-13 * diagonal);
-  EXPECT_LT(rigidMotionError(cor, t.c().mesh, t.c().skeleton), 1e-12 * diagonal);
-}
-
 // The tube is rotationally symmetric and its ramp weights depend on x only, so
 // every center lies on the axis, near its vertex's cross-section.
 TEST(OptimizedCenters, CentersOfTheTubeLieOnItsAxis) {

@@ -25,18 +25,6 @@ DirectDeltaMushOptions options(int p, double alpha = 0.0, SmoothingWeights weigh
 
 }  // namespace
 
-TEST(DirectDeltaMush, RestPoseAndRigidMotionAreExactOnTheTube) {
-  RampTube t;
-  const double diagonal = boundingBoxDiagonal(t.c().mesh.V);
-  for (const double alpha : {0.0, 0.8})
-    for (const auto weighting : {SmoothingWeights::Uniform, SmoothingWeights::Cotangent}) {
-      DirectDeltaMush ddm(options(20, alpha, weighting));
-      ddm.bind(t.input());
-      EXPECT_LT(restPoseError(ddm, t.c().mesh, t.c().skeleton), 1e-9 * diagonal) << alpha;
-      EXPECT_LT(rigidMotionError(ddm, t.c().mesh, t.c().skeleton), 1e-9 * diagonal) << alpha;
-    }
-}
-
 TEST(DirectDeltaMush, RestPoseAndRigidMotionAreExactOnTheHand) {
   SKINNING_REQUIRE_DATASET(hand, "hand");
   const Eigen::MatrixXd W = solverWeights(*hand, referenceHandles("hand"));

@@ -22,17 +22,6 @@ DeltaMushOptions options(int iterations, SmoothingWeights weighting = SmoothingW
 
 }  // namespace
 
-TEST(DeltaMush, RestPoseAndRigidMotionAreExactOnTheTube) {
-  RampTube t;
-  const double diagonal = boundingBoxDiagonal(t.c().mesh.V);
-  for (const auto weighting : {SmoothingWeights::Uniform, SmoothingWeights::Cotangent}) {
-    DeltaMush dm(options(20, weighting));
-    dm.bind(t.input());
-    EXPECT_LT(restPoseError(dm, t.c().mesh, t.c().skeleton), 1e-9 * diagonal) << toString(weighting);
-    EXPECT_LT(rigidMotionError(dm, t.c().mesh, t.c().skeleton), 1e-9 * diagonal) << toString(weighting);
-  }
-}
-
 TEST(DeltaMush, RestPoseAndRigidMotionAreExactOnTheHand) {
   SKINNING_REQUIRE_DATASET(hand, "hand");
   const Eigen::MatrixXd W = solverWeights(*hand, referenceHandles("hand"));

@@ -28,14 +28,6 @@ double ringArea(const Eigen::MatrixXd& V, int ring, int sides) {
 
 }  // namespace
 
-TEST(DualQuaternionSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
-  Tube t;
-  plugins::DualQuaternionSkinning dqs;
-  dqs.bind(t.input());
-  EXPECT_LT(restPoseError(dqs, t.c().mesh, t.c().skeleton), 1e-14);
-  EXPECT_LT(rigidMotionError(dqs, t.c().mesh, t.c().skeleton), 1e-13);
-}
-
 TEST(DualQuaternionSkinning, AgreesWithTheWrittenOutBlend) {
   Tube t;
   plugins::DualQuaternionSkinning dqs;

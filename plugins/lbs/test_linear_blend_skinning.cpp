@@ -22,14 +22,6 @@ Eigen::MatrixXd denseLbs(const Eigen::MatrixXd& V, const Eigen::MatrixXd& W, con
 
 }  // namespace
 
-TEST(LinearBlendSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
-  Tube t;
-  plugins::LinearBlendSkinning lbs;
-  lbs.bind(t.input());
-  EXPECT_LT(restPoseError(lbs, t.c().mesh, t.c().skeleton), 1e-14);
-  EXPECT_LT(rigidMotionError(lbs, t.c().mesh, t.c().skeleton), 1e-13);
-}
-
 TEST(LinearBlendSkinning, SparseKernelAgreesWithDenseEquation3) {
   Tube t;
   plugins::LinearBlendSkinning lbs;

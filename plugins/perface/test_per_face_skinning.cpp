@@ -206,14 +206,6 @@ TEST(PoissonStitching, RejectsBadInput) {
 
 // ---- the perface deformer ----------------------------------------------------
 
-TEST(PerFaceSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
-  Tube t;
-  plugins::PerFaceSkinning deformer;
-  deformer.bind(t.input());
-  EXPECT_LT(restPoseError(deformer, t.c().mesh, t.c().skeleton), 1e-11);
-  EXPECT_LT(rigidMotionError(deformer, t.c().mesh, t.c().skeleton), 1e-10);
-}
-
 TEST(PerFaceSkinning, FaceRotationsAreUnitAndTheRootHandleFollowsTheRoot) {
   Tube t;
   const Character& c = t.c();

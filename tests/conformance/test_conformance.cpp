@@ -499,6 +499,15 @@ class DeformerConformance : public PluginConformance<Deformer> {
     EXPECT_LE(error, restTolerance()) << "largest vertex error relative to the bounding-box diagonal";
   }
 
+  // Root rotated about its head plus a world translation, every other bone at
+  // rest: all bones carry the same rigid transform.
+  static SkeletonPose wholeSkeletonMotion(const Skeleton& skeleton) {
+    PoseParameters p = PoseParameters::rest(skeleton.boneCount());
+    p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, 1.0, -0.4).normalized()));
+    p.worldTranslation = Eigen::Vector3d(0.3, -0.7, 1.1);
+    return forwardKinematics(skeleton, p);
+  }
+
   void expectFramesAreFinite(Bound& b) const {
     const Animation& a = *b.character->animation;
     const int step = std::max(1, a.frameCount() / 4);
@@ -565,10 +574,7 @@ TEST_P(DeformerConformance, RigidMotionOfTheWholeSkeletonMovesTheMeshRigidly) {
   SKIP_IF_NONE_LOADED("deformer");
   SKIP_IF_NEEDS_EXAMPLES("the tube");
   Bound b = bindOnTube();
-  PoseParameters p = PoseParameters::rest(b.character->skeleton.boneCount());
-  p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, 1.0, -0.4).normalized()));
-  p.worldTranslation = Eigen::Vector3d(0.3, -0.7, 1.1);
-  const SkeletonPose pose = forwardKinematics(b.character->skeleton, p);
+  const SkeletonPose pose = wholeSkeletonMotion(b.character->skeleton);
   Eigen::MatrixXd V;
   b.deformer->deform(pose, V);
   ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
@@ -652,7 +658,8 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
 // Every declared corner binds and gives finite frames of the right shape. The
 // rest pose is reproduced at the corners too, except where a parameter switches
 // the rest shape out of the fit (context's include-rest=false), which only
-// needs finite frames.
+// needs finite frames; and deformers without examples (on the tube) move the
+// mesh rigidly under a rigid motion of the whole skeleton at every corner.
 TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
   SKIP_IF_NONE_LOADED("deformer");
   const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
@@ -662,6 +669,15 @@ TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
     Bound b = examples ? bindOnDataset(*examples, "context-aware", &parameters) : bindOnTube(&parameters);
     expectFramesAreFinite(b);
     if (label != "include-rest=false") expectRestPoseGivesRestMesh(b);
+    if (examples) continue;
+    const SkeletonPose pose = wholeSkeletonMotion(b.character->skeleton);
+    Eigen::MatrixXd V;
+    b.deformer->deform(pose, V);
+    ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
+    EXPECT_LE(skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) /
+                  b.diagonal,
+              restTolerance())
+        << "rigid motion of the whole skeleton";
   }
 }
 
