@@ -44,7 +44,9 @@ add_executable(test_core
   test_polyharmonic.cpp
   test_crease.cpp
   test_simd.cpp
-  test_output_file.cpp)
+  test_output_file.cpp
+  test_face_rotations.cpp
+  test_poisson_stitching.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE
   SKINNING_TEST_PLUGIN_DIR="${SKINNING_TEST_PLUGIN_DIR}"

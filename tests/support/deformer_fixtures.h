@@ -164,6 +164,17 @@ inline PoseParameters bentTube(int boneCount, double degrees) {
   return p;
 }
 
+// bentTube at 35 degrees, with the root turned about (0, 1, 1), the last bone
+// twisted by 1.2 rad about x and a world translation: a pose that moves every bone.
+inline PoseParameters bentAndTwisted(int boneCount) {
+  PoseParameters p = bentTube(boneCount, 35);
+  p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0, 1, 1).normalized()));
+  p.local[boneCount - 1] =
+      p.local[boneCount - 1] * Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitX()));
+  p.worldTranslation << 0.5, -1.0, 2.0;
+  return p;
+}
+
 }  // namespace skinning::test
 
 #ifdef SKINNING_HAVE_HARMONIC
