@@ -33,6 +33,7 @@
 #include "mesh_view.h"
 #include "parameter_form.h"
 #include "skinning/parallel.h"
+#include "scratch_folder.h"
 #include "test_viewer_support.h"
 
 using namespace skinning;
@@ -459,7 +460,8 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   show(window);
   window.findChild<gui::MeshView*>("viewA")->update();
   const QImage original = window.renderAt(0.7, QSize(600, 300));
-  const fs::path file = fs::temp_directory_path() / ("viewer_experiment_" + std::to_string(getpid()) + ".json");
+  const skinning::test::ScratchFolder dir("viewer");
+  const fs::path file = dir / "experiment.json";
   window.saveExperiment(QString::fromStdString(file.string()));
   const gui::ViewerSettings loaded = gui::readExperiment(QString::fromStdString(file.string()));
   EXPECT_EQ(loaded.views.size(), 2u);
@@ -486,7 +488,6 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   }
   std::ofstream(file) << "{not json";
   EXPECT_THROW(gui::readExperiment(QString::fromStdString(file.string())), Error);
-  fs::remove(file);
 }
 
 // ---------------------------------------------------------------------------

@@ -1,12 +1,7 @@
 #include <gtest/gtest.h>
 
-#include <random>
-
-#include <Eigen/Eigenvalues>
-
 #include "deformer_fixtures.h"
 #include "per_face_skinning.h"
-#include "skinning/geometry/face_rotations.h"
 #include "skinning/geometry/poisson_stitching.h"
 #include "skinning/synthetic.h"
 #include "test_data.h"
@@ -61,158 +56,9 @@ struct TwoTubes {
   std::vector<ExamplePose> examples;
 };
 
-double quaternionDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b) {
-  return std::min((a.coeffs() - b.coeffs()).norm(), (a.coeffs() + b.coeffs()).norm());
-}
-
-PoseParameters bentAndTwisted(int K) {
-  PoseParameters p = bentTube(K, 35);
-  p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.6, Eigen::Vector3d(0, 1, 1).normalized()));
-  p.local[K - 1] = p.local[K - 1] * Eigen::Quaterniond(Eigen::AngleAxisd(1.2, Eigen::Vector3d::UnitX()));
-  p.worldTranslation << 0.5, -1.0, 2.0;
-  return p;
-}
-
 }  // namespace
 
-// ---- the fast Markley average (core/geometry/face_rotations.h) ----------------
-
-TEST(FaceRotations, PowerIterationMatchesTheEigenSolver) {
-  std::mt19937 rng(7);
-  std::normal_distribution<double> gauss;
-  std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  int checked = 0;
-  double worst = 0;
-  for (int trial = 0; trial < 3000; ++trial) {
-    // A few rotations, from clustered (typical skinning) to spread out (slow
-    // convergence: lambda_2 close to lambda_1).
-    const int count = 1 + trial % 6;
-    const double spread = trial % 3 == 0 ? 2.0 : 0.3;
-    std::vector<Eigen::Quaterniond> q;
-    std::vector<double> w;
-    for (int i = 0; i < count; ++i) {
-      const Eigen::Vector3d axis(gauss(rng), gauss(rng), gauss(rng));
-      q.emplace_back(Eigen::AngleAxisd(spread * gauss(rng), axis.normalized()));
-      if (uniform(rng) < 0.5) q.back().coeffs() *= -1.0;  // either sign
-      w.push_back(uniform(rng));
-    }
-    Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-    for (int i = 0; i < count; ++i) M += w[i] * q[i].coeffs() * q[i].coeffs().transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(M);
-    const double gap = (eig.eigenvalues()[3] - eig.eigenvalues()[2]) / eig.eigenvalues()[3];
-    int iterations = 0;
-    const Eigen::Vector4d x = dominantEigenvector(M, q[0].coeffs(), &iterations);
-    // Always a maximizer of eq. 5 ...
-    EXPECT_NEAR(x.dot(M * x), eig.eigenvalues()[3], 1e-13 * eig.eigenvalues()[3]);
-    // ... and the same rotation as markleyAverage wherever that is unique.
-    if (gap > 1e-4) {
-      const double d = quaternionDistance(Eigen::Quaterniond(x), markleyAverage(q, w));
-      worst = std::max(worst, d);
-      ++checked;
-    }
-  }
-  EXPECT_GT(checked, 2500);
-  EXPECT_LT(worst, 1e-10);
-}
-
-// The start (the dominant bone) orthogonal to the answer: 40% of the weight on
-// the identity, 60% on two bones with the same rotation of 180 degrees. Power
-// iteration alone would stay at the identity, an eigenvector of eigenvalue 0.4
-// < 0.6; the certificate sends it to the eigen-solver.
-TEST(FaceRotations, StartOrthogonalToTheAnswerIsCaught) {
-  const Eigen::Quaterniond identity = Eigen::Quaterniond::Identity();
-  const Eigen::Quaterniond half(Eigen::AngleAxisd(M_PI, Eigen::Vector3d(1, 2, 2).normalized()));
-  const std::vector<Eigen::Quaterniond> q = {identity, half, half};
-  const std::vector<double> w = {0.4, 0.3, 0.3};
-  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-  for (int i = 0; i < 3; ++i) M += w[i] * q[i].coeffs() * q[i].coeffs().transpose();
-  int iterations = 0;
-  const Eigen::Vector4d x = dominantEigenvector(M, identity.coeffs(), &iterations);
-  EXPECT_EQ(iterations, -1);
-  EXPECT_LT(quaternionDistance(Eigen::Quaterniond(x), half), 1e-12);
-  EXPECT_LT(quaternionDistance(markleyAverage(q, w), half), 1e-12);
-}
-
-TEST(FaceRotations, BlenderAgreesWithMarkleyAverageOfFaceWeights) {
-  Tube t;
-  const Character& c = t.c();
-  FaceRotationBlender blender;
-  blender.bind(c.mesh.F, SparseWeights::fromDense(t.W));
-  const SkeletonPose pose = forwardKinematics(c.skeleton, bentAndTwisted(c.skeleton.boneCount()));
-  std::vector<Eigen::Quaterniond> q;
-  blender.blend(pose.bones, q);
-  ASSERT_EQ(static_cast<Eigen::Index>(q.size()), c.mesh.faceCount());
-  const Eigen::MatrixXd H = faceWeights(c.mesh.F, t.W);
-  std::vector<Eigen::Quaterniond> bones;
-  for (const auto& b : pose.bones) bones.push_back(b.rotation);
-  double worstDistance = 0, worstNorm = 0;
-  for (Eigen::Index f = 0; f < c.mesh.faceCount(); ++f) {
-    std::vector<double> h;
-    for (Eigen::Index k = 0; k < H.cols(); ++k) h.push_back(H(f, k));
-    worstDistance = std::max(worstDistance, quaternionDistance(q[f], markleyAverage(bones, h)));
-    worstNorm = std::max(worstNorm, std::abs(q[f].norm() - 1.0));
-  }
-  EXPECT_LT(worstDistance, 1e-10);
-  EXPECT_LT(worstNorm, 1e-14);
-  EXPECT_EQ(blender.fallbacks(), 0);
-  EXPECT_LT(blender.meanIterations(), 10.0);
-}
-
-// ---- Poisson stitching (core/geometry/poisson_stitching.h) -------------------
-
-TEST(PoissonStitching, ReproducesAShapeFromItsOwnGradients) {
-  Tube t;
-  const Mesh& rest = t.c().mesh;
-  // A smooth non-rigid deformation: bend, taper and shear.
-  Eigen::MatrixXd U(rest.vertexCount(), 3);
-  for (Eigen::Index i = 0; i < rest.vertexCount(); ++i) {
-    const double x = rest.V(i, 0), y = rest.V(i, 1), z = rest.V(i, 2);
-    const double a = 0.3 * x, s = 1.0 + 0.1 * x;
-    U.row(i) << (x + 0.5 * y) * std::cos(a) - s * y * std::sin(a), (x + 0.5 * y) * std::sin(a) + s * y * std::cos(a),
-        s * z + 0.05 * x * x;
-  }
-  std::vector<int> fixed;
-  for (Eigen::Index i = 0; i < rest.vertexCount(); ++i)
-    if (t.tube.handles(i) == 0) fixed.push_back(static_cast<int>(i));
-  PoissonStitching stitching;
-  stitching.bind(rest, fixed);
-  EXPECT_TRUE(stitching.looseComponents().empty());
-  std::vector<Eigen::Matrix3d> D;
-  faceDeformationGradients(rest, U, D);
-  Eigen::MatrixXd fixedPositions(fixed.size(), 3);
-  for (std::size_t r = 0; r < fixed.size(); ++r) fixedPositions.row(r) = U.row(fixed[r]);
-  Eigen::MatrixXd X;
-  stitching.solve(D, fixedPositions, Eigen::MatrixXd(0, 3), X);
-  EXPECT_LT(maxRowDistance(X, U), 1e-10);
-  EXPECT_LT(stitching.relativeResidual(D, X), 1e-10);
-  // Incompatible targets (a rotation field that is not a gradient) leave a residual.
-  std::vector<Eigen::Matrix3d> R(D.size());
-  for (Eigen::Index f = 0; f < rest.faceCount(); ++f)
-    R[f] = Eigen::AngleAxisd(0.5 * rest.V(rest.F(f, 0), 1), Eigen::Vector3d::UnitX()).toRotationMatrix();
-  stitching.solve(R, fixedPositions, Eigen::MatrixXd(0, 3), X);
-  EXPECT_GT(stitching.relativeResidual(R, X), 1e-3);
-}
-
-TEST(PoissonStitching, RejectsBadInput) {
-  Tube t;
-  PoissonStitching stitching;
-  EXPECT_THROW(stitching.bind(t.c().mesh, {0, 0}), Error);
-  EXPECT_THROW(stitching.bind(t.c().mesh, {static_cast<int>(t.c().mesh.vertexCount())}), Error);
-  stitching.bind(t.c().mesh, {0, 1, 2});
-  Eigen::MatrixXd X;
-  std::vector<Eigen::Matrix3d> targets(3, Eigen::Matrix3d::Identity());
-  EXPECT_THROW(stitching.solve(targets, Eigen::MatrixXd::Zero(3, 3), Eigen::MatrixXd(0, 3), X), Error);
-}
-
 // ---- the perface deformer ----------------------------------------------------
-
-TEST(PerFaceSkinning, RestPoseGivesTheRestMeshAndRigidMotionIsRigid) {
-  Tube t;
-  plugins::PerFaceSkinning deformer;
-  deformer.bind(t.input());
-  EXPECT_LT(restPoseError(deformer, t.c().mesh, t.c().skeleton), 1e-11);
-  EXPECT_LT(rigidMotionError(deformer, t.c().mesh, t.c().skeleton), 1e-10);
-}
 
 TEST(PerFaceSkinning, FaceRotationsAreUnitAndTheRootHandleFollowsTheRoot) {
   Tube t;

@@ -18,6 +18,7 @@
 #include <set>
 
 #include "deformer_fixtures.h"
+#include "scratch_folder.h"
 #include "skinning/io/dmat.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/synthetic.h"
@@ -127,16 +128,10 @@ std::string sci(double v) {
 // find them like in a real dataset.
 struct TubeCharacter {
   SyntheticCharacter tube = makeTube();
-  fs::path folder;
+  skinning::test::ScratchFolder folder{"conformance_tube"};
   TubeCharacter() {
-    folder = fs::temp_directory_path() / ("skinning_conformance_tube_" + std::to_string(::getpid()));
-    fs::create_directories(folder);
     io::writeDmat(folder / "handles.dmat", Eigen::MatrixXi(tube.handles));
-    tube.character.directory = folder;
-  }
-  ~TubeCharacter() {
-    std::error_code ec;
-    fs::remove_all(folder, ec);
+    tube.character.directory = folder.path();
   }
   const Character& character() const { return tube.character; }
 };
@@ -504,6 +499,15 @@ class DeformerConformance : public PluginConformance<Deformer> {
     EXPECT_LE(error, restTolerance()) << "largest vertex error relative to the bounding-box diagonal";
   }
 
+  // Root rotated about its head plus a world translation, every other bone at
+  // rest: all bones carry the same rigid transform.
+  static SkeletonPose wholeSkeletonMotion(const Skeleton& skeleton) {
+    PoseParameters p = PoseParameters::rest(skeleton.boneCount());
+    p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, 1.0, -0.4).normalized()));
+    p.worldTranslation = Eigen::Vector3d(0.3, -0.7, 1.1);
+    return forwardKinematics(skeleton, p);
+  }
+
   void expectFramesAreFinite(Bound& b) const {
     const Animation& a = *b.character->animation;
     const int step = std::max(1, a.frameCount() / 4);
@@ -570,10 +574,7 @@ TEST_P(DeformerConformance, RigidMotionOfTheWholeSkeletonMovesTheMeshRigidly) {
   SKIP_IF_NONE_LOADED("deformer");
   SKIP_IF_NEEDS_EXAMPLES("the tube");
   Bound b = bindOnTube();
-  PoseParameters p = PoseParameters::rest(b.character->skeleton.boneCount());
-  p.local[0] = Eigen::Quaterniond(Eigen::AngleAxisd(0.9, Eigen::Vector3d(0.2, 1.0, -0.4).normalized()));
-  p.worldTranslation = Eigen::Vector3d(0.3, -0.7, 1.1);
-  const SkeletonPose pose = forwardKinematics(b.character->skeleton, p);
+  const SkeletonPose pose = wholeSkeletonMotion(b.character->skeleton);
   Eigen::MatrixXd V;
   b.deformer->deform(pose, V);
   ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
@@ -657,7 +658,8 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
 // Every declared corner binds and gives finite frames of the right shape. The
 // rest pose is reproduced at the corners too, except where a parameter switches
 // the rest shape out of the fit (context's include-rest=false), which only
-// needs finite frames.
+// needs finite frames; and deformers without examples (on the tube) move the
+// mesh rigidly under a rigid motion of the whole skeleton at every corner.
 TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
   SKIP_IF_NONE_LOADED("deformer");
   const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
@@ -667,6 +669,15 @@ TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
     Bound b = examples ? bindOnDataset(*examples, "context-aware", &parameters) : bindOnTube(&parameters);
     expectFramesAreFinite(b);
     if (label != "include-rest=false") expectRestPoseGivesRestMesh(b);
+    if (examples) continue;
+    const SkeletonPose pose = wholeSkeletonMotion(b.character->skeleton);
+    Eigen::MatrixXd V;
+    b.deformer->deform(pose, V);
+    ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
+    EXPECT_LE(skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) /
+                  b.diagonal,
+              restTolerance())
+        << "rigid motion of the whole skeleton";
   }
 }
 
@@ -699,8 +710,7 @@ TEST_P(CharacterReaderConformance, DeclarationIsConsistent) {
 // naming the file, never a crash or another exception.
 TEST_P(CharacterReaderConformance, BadFilesAreErrorsNamingTheFile) {
   SKIP_IF_NONE_LOADED("character reader");
-  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_reader_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const skinning::test::ScratchFolder dir("conformance_reader");
   for (const auto& extension : info().fileExtensions) {
     const fs::path garbage = dir / ("garbage" + extension), empty = dir / ("empty" + extension),
                    missing = dir / ("missing" + extension), folder = dir / ("folder" + extension);
@@ -719,7 +729,6 @@ TEST_P(CharacterReaderConformance, BadFilesAreErrorsNamingTheFile) {
       }
     }
   }
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plugins, CharacterReaderConformance,
@@ -740,8 +749,7 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
   const Character& c = tube().character();
   const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
   const CharacterExport what{c, skinning::test::tubeRampWeights(tube().tube, 0.3), {0.0, 1.0}, {rest, c.animation->frame(1)}, {}, "conformance"};
-  const fs::path dir = fs::temp_directory_path() / ("skinning_conformance_writer_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
+  const skinning::test::ScratchFolder dir("conformance_writer");
   for (const auto& extension : info().fileExtensions) {
     SCOPED_TRACE(extension);
     const fs::path out = dir / ("out" + extension);
@@ -757,7 +765,6 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
     EXPECT_GT(fs::file_size(out), 100u);
   }
   EXPECT_THROW(make()->write("/dev/full", what), Error);
-  fs::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Plugins, CharacterWriterConformance,

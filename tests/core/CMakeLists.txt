@@ -39,6 +39,15 @@ add_executable(test_core
   test_subdivision.cpp
   test_npy.cpp
   test_sparse_weights.cpp
+  test_laplacian.cpp
+  test_handle_comparison.cpp
+  test_smoothing.cpp
+  test_polyharmonic.cpp
+  test_crease.cpp
+  test_simd.cpp
+  test_output_file.cpp
+  test_face_rotations.cpp
+  test_poisson_stitching.cpp
   test_workbench.cpp)
 target_link_libraries(test_core PRIVATE skinning_core skinning_test_support GTest::gtest_main)
 target_compile_definitions(test_core PRIVATE

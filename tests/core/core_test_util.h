@@ -1,13 +1,12 @@
 #pragma once
-// Helpers shared by the core suites: scratch files and checks of error messages.
-#include <atomic>
+// Helpers shared by the core suites: small skeletons, reading files back and
+// checks of error messages (scratch folders: scratch_folder.h in tests/support).
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
 #include <string>
-
-#include <unistd.h>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -15,38 +14,9 @@
 
 #include "skinning/error.h"
 #include "skinning/skeleton.h"
+#include "scratch_folder.h"  // ScratchFolder, the scratch folder of every suite
 
 namespace skinning::test {
-
-// A fresh directory under the system temp folder, removed with the object.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("skinning_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  // Writes `content` (bytes, as is) to path()/name and returns that path.
-  std::filesystem::path write(const std::string& name, const std::string& content) const {
-    const std::filesystem::path p = path_ / name;
-    std::ofstream out(p, std::ios::binary);
-    out << content;
-    return p;
-  }
-
- private:
-  std::filesystem::path path_;
-};
 
 // The rotation by `degrees` about `axis` (any length).
 inline Eigen::Quaterniond about(const Eigen::Vector3d& axis, double degrees) {
@@ -61,6 +31,30 @@ inline Skeleton twoBoneChain() {
   Eigen::MatrixXi edges(1, 2);
   edges << 0, 1;
   return Skeleton(heads, tails, edges);
+}
+
+// Vertices 0..n-1 split for the block assemblies (LaplacianBlocks, splitBlocks):
+// every `leftOutEvery`-th left out, of the rest every `fixedEvery`-th fixed, the
+// others free; index maps with -1 for vertices not in the set.
+struct VertexSplit {
+  Eigen::VectorXi freeIndex, fixedIndex;
+  std::vector<int> freeVertices, fixedVertices;
+};
+inline VertexSplit splitVertices(Eigen::Index n, int fixedEvery, int leftOutEvery) {
+  VertexSplit s;
+  s.freeIndex = Eigen::VectorXi::Constant(n, -1);
+  s.fixedIndex = Eigen::VectorXi::Constant(n, -1);
+  for (int v = 0; v < n; ++v) {
+    if (v % leftOutEvery == 0) continue;
+    if (v % fixedEvery == 0) {
+      s.fixedIndex(v) = static_cast<int>(s.fixedVertices.size());
+      s.fixedVertices.push_back(v);
+    } else {
+      s.freeIndex(v) = static_cast<int>(s.freeVertices.size());
+      s.freeVertices.push_back(v);
+    }
+  }
+  return s;
 }
 
 inline std::string readFile(const std::filesystem::path& path) {
@@ -99,7 +93,13 @@ inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f
                                            << "': " << what;
     if (e.line() != line)
       return ::testing::AssertionFailure() << "error at line " << e.line() << ", expected " << line << ": " << what;
-    const std::string prefix = (e.file() + ":").append(line > 0 ? std::to_string(line) + ": " : " ");
+    // Built with += : GCC 12 warns falsely (-Wrestrict) on ":" + std::to_string(line).
+    std::string prefix = e.file();
+    if (line > 0) {
+      prefix += ':';
+      prefix += std::to_string(line);
+    }
+    prefix += ": ";
     if (what.rfind(prefix, 0) != 0)
       return ::testing::AssertionFailure() << "message does not start with '" << prefix << "': " << what;
     if (what.find(problem) == std::string::npos)
