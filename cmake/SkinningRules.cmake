@@ -39,8 +39,8 @@ if(_skinning_without_warnings)
                      "Call skinning_warnings(<target>) after creating each (cmake/SkinningPlugin.cmake).")
 endif()
 
-# OFF until the code base has been formatted once with tools/format.sh (then ON).
-option(SKINNING_CHECK_FORMAT "Register the ctest style.clang_format (every tracked .cpp/.h as clang-format formats it)" OFF)
+# The code base is formatted (tools/format.sh); the check keeps it so.
+option(SKINNING_CHECK_FORMAT "Register the ctest style.clang_format (every tracked .cpp/.h as clang-format formats it)" ON)
 
 if(SKINNING_BUILD_TESTS)
   find_program(SKINNING_PYTHON3 python3)

@@ -15,8 +15,8 @@ namespace fs = std::filesystem;
 
 namespace skinning::cli {
 
-const std::vector<std::string> kWeightOptions = {"handles", "handles-param", "solver", "solver-param", "weights",
-                                                 "animation"};
+const std::vector<std::string> kWeightOptions = {"handles",      "handles-param", "solver",
+                                                 "solver-param", "weights",       "animation"};
 
 std::vector<std::string> concat(std::vector<std::string> a, const std::vector<std::string>& b) {
   a.insert(a.end(), b.begin(), b.end());
@@ -70,7 +70,8 @@ void checkRoomForFrames(const fs::path& dir, long long frames, const Mesh& mesh)
 
 void reportStaleFrames(int removed, const std::string& prefix, const fs::path& dir) {
   if (removed)
-    std::cout << "removed " << removed << " " << prefix << "*.obj files of an earlier run from " << dir.string() << '\n';
+    std::cout << "removed " << removed << " " << prefix << "*.obj files of an earlier run from " << dir.string()
+              << '\n';
 }
 
 std::string datasetArgument(const Arguments& args) {
@@ -125,11 +126,12 @@ std::vector<double> evenTimes(long long frames, double duration) {
 }
 
 MethodSet setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
-                    const std::string& deformerFallback) {
+                        const std::string& deformerFallback) {
   const bool solverParameters = solverParamOption != "param";  // `weights` takes the solver's as --param
-  MethodSet requested{{args.value("handles", ""), args.all("handles-param")},
-                  {args.value("solver", ""), args.has("weights") ? std::vector<std::string>{} : args.all(solverParamOption)},
-                  {args.value("deformer", deformerFallback), solverParameters ? args.all("param") : std::vector<std::string>{}}};
+  MethodSet requested{
+      {args.value("handles", ""), args.all("handles-param")},
+      {args.value("solver", ""), args.has("weights") ? std::vector<std::string>{} : args.all(solverParamOption)},
+      {args.value("deformer", deformerFallback), solverParameters ? args.all("param") : std::vector<std::string>{}}};
   return bench.resolve(requested);
 }
 

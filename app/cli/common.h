@@ -72,7 +72,7 @@ std::vector<double> evenTimes(long long frames, double duration);
 // `deformerFallback` for a command whose default deformer is its own, else the
 // workbench's default).
 MethodSet setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
-                    const std::string& deformerFallback = "");
+                        const std::string& deformerFallback = "");
 // A session with the setup's handles and the weights of --weights FILE or of the
 // setup's solver, reporting what it did.
 std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const MethodSet& setup);

@@ -33,8 +33,8 @@ Command demoCommand();
 namespace {
 
 std::vector<Command> commands() {
-  return {pluginsCommand(), describeCommand(), infoCommand(),    skeletonCommand(), handlesCommand(),
-          weightsCommand(), deformCommand(),   unposeCommand(),  exportCommand(),   convertCommand(),
+  return {pluginsCommand(),  describeCommand(),   infoCommand(),   skeletonCommand(), handlesCommand(),
+          weightsCommand(),  deformCommand(),     unposeCommand(), exportCommand(),   convertCommand(),
           evaluateCommand(), testPluginCommand(), demoCommand()};
 }
 

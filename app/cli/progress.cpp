@@ -51,8 +51,7 @@ void ProgressPrinter::run() {
     std::snprintf(elapsed, sizeof elapsed, "%.1f", seconds);
     std::string line = step_ + ": still working after " + elapsed + " s";
     if (!stage_.empty()) line += " (" + stage_;
-    if (!stage_.empty() && fraction_ >= 0)
-      line += ", " + std::to_string(static_cast<int>(100 * fraction_)) + "%";
+    if (!stage_.empty() && fraction_ >= 0) line += ", " + std::to_string(static_cast<int>(100 * fraction_)) + "%";
     if (!stage_.empty()) line += ")";
     std::fprintf(stderr, "%s\n", line.c_str());
     std::fflush(stderr);

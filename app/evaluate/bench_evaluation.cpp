@@ -5,8 +5,8 @@
 // and that sum itself. Weights are solved once, outside the timing.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <set>
 
@@ -20,7 +20,8 @@ using namespace skinning;
 
 void BM_EvaluateStressGrid(benchmark::State& state) {
   const char* env = std::getenv("SKINNING_SHARED_DATA");
-  const std::filesystem::path dir = std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / "context-aware";
+  const std::filesystem::path dir =
+      std::filesystem::path(env && *env ? env : SKINNING_SHARED_DATA_DIR) / "context-aware";
   if (!std::filesystem::exists(dir / "rest.obj")) return state.SkipWithError("context-aware not found");
   setWarningSink([](const std::string&) {});
   static PluginManager plugins;

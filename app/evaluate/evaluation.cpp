@@ -2,20 +2,20 @@
 #include "plan_file.h"
 
 #include <algorithm>
-#include <memory>
-#include <mutex>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <set>
 #include <sstream>
 
+#include "self_intersections.h"
 #include "skinning/bone_posing.h"
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
-#include "self_intersections.h"
 #include "skinning/metrics.h"
 #include "skinning/parallel.h"
 
@@ -25,7 +25,8 @@ namespace {
 
 double percentile(std::vector<double> values, double p) {
   if (values.empty()) return NAN;
-  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5));
+  const std::size_t k =
+      std::min(values.size() - 1, static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5));
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
   return values[k];
 }
@@ -35,7 +36,6 @@ std::vector<double> absolute(const Eigen::VectorXd& v) {
   for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = std::abs(v(i));
   return out;
 }
-
 
 struct Pose {
   std::string set, name;
@@ -81,7 +81,8 @@ std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
         for (int b = 0; b < K; ++b) bones.push_back(b);
       const int steps = std::max(2, plan.stressSteps);
       for (int b : bones) {
-        if (b < 0 || b >= K) throw Error("stress bone " + std::to_string(b) + " does not exist (" + std::to_string(K) + " bones)");
+        if (b < 0 || b >= K)
+          throw Error("stress bone " + std::to_string(b) + " does not exist (" + std::to_string(K) + " bones)");
         for (int i = 0; i < steps; ++i) {
           const double s = 0.5 * i / (steps - 1);  // twist sweep
           Pose p{"stress", "", stressPose(c.skeleton, b, s), b, -1, 360.0 * s, 0.0};
@@ -199,7 +200,7 @@ namespace {
 // of it needs.
 struct Prepared {
   std::shared_ptr<Workbench> bench;  // the character, its handles and weights (cached)
-  MethodSet setup;                       // resolved; the deformer is each cell's own
+  MethodSet setup;                   // resolved; the deformer is each cell's own
   std::vector<Pose> poses;
   bool closed = false;
   std::unique_ptr<EdgeDistortionMeter> edges;
@@ -211,7 +212,8 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
                   std::vector<Row>& rows) {
   const Character& c = prepared.bench->character();
   const auto& info = registry.deformers.get(deformer.name, "deformer");
-  const std::unique_ptr<Session> bound = prepared.bench->session({prepared.setup.handles, prepared.setup.solver, deformer});
+  const std::unique_ptr<Session> bound =
+      prepared.bench->session({prepared.setup.handles, prepared.setup.solver, deformer});
   Session& cell = *bound;
   auto rowFor = [&](const std::string& set, const std::string& pose, double bindMs) {
     Row row;
@@ -242,10 +244,10 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     const auto start = std::chrono::steady_clock::now();
     cell.deform(pose, V);
     row.deformMs = millisecondsSince(start);
-    const Eigen::MatrixXd* truth =
-        p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V : p.truth ? p.truth.get() : nullptr;
-    measure(row, c, V, truth, prepared.closed,
-            *prepared.edges);
+    const Eigen::MatrixXd* truth = p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V
+                                   : p.truth      ? p.truth.get()
+                                                  : nullptr;
+    measure(row, c, V, truth, prepared.closed, *prepared.edges);
     if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
     if (declaresStitchingResidual)
       if (const auto residual = findStatistic(cell.deformer().statistics(), kStitchingResidual))
@@ -279,7 +281,8 @@ void checkPlan(const Registry& registry, const Plan& plan) {
   // Every method and parameter is checked before any work.
   for (const auto& d : plan.deformers) registry.deformers.parameters(d.name, d.parameters, "deformer");
   registry.weightSolvers.parameters(plan.solver.name, plan.solver.parameters, "weight solver");
-  if (!plan.handles.name.empty()) registry.handleSelectors.parameters(plan.handles.name, plan.handles.parameters, "handle selector");
+  if (!plan.handles.name.empty())
+    registry.handleSelectors.parameters(plan.handles.name, plan.handles.parameters, "handle selector");
   for (const auto& set : plan.poseSets)
     if (set != "animation" && set != "stress" && set != "examples" && set != "loo" && set != "reference")
       throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo, reference)");
@@ -313,8 +316,9 @@ namespace {
 std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
   std::ostringstream key;
   std::error_code ec;
-  key << "v5|" << plan.selfIntersections << '|' << character << '|' << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|'
-      << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|' << methodLabel(deformer) << '|' << plan.stressSteps;
+  key << "v5|" << plan.selfIntersections << '|' << character << '|'
+      << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|' << methodLabel(plan.handles)
+      << '|' << methodLabel(plan.solver) << '|' << methodLabel(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
   char name[40];
@@ -328,11 +332,23 @@ std::string clean(std::string text) {
   return text;
 }
 
-double Row::*const kNumbers[] = {&Row::twistDegrees, &Row::bendDegrees, &Row::rmsPercent, &Row::maxPercent,
-                                 &Row::normalDeviationMean, &Row::normalDeviationMax, &Row::volumeRatio,
-                                 &Row::areaChangeP95, &Row::areaChangeMax, &Row::edgeDistortionMean,
-                                 &Row::edgeDistortionP95, &Row::edgeDistortionMax, &Row::twistCollapse,
-                                 &Row::stitchingResidual, &Row::selfIntersectingFaces, &Row::deformMs, &Row::bindMs};
+double Row::*const kNumbers[] = {&Row::twistDegrees,
+                                 &Row::bendDegrees,
+                                 &Row::rmsPercent,
+                                 &Row::maxPercent,
+                                 &Row::normalDeviationMean,
+                                 &Row::normalDeviationMax,
+                                 &Row::volumeRatio,
+                                 &Row::areaChangeP95,
+                                 &Row::areaChangeMax,
+                                 &Row::edgeDistortionMean,
+                                 &Row::edgeDistortionP95,
+                                 &Row::edgeDistortionMax,
+                                 &Row::twistCollapse,
+                                 &Row::stitchingResidual,
+                                 &Row::selfIntersectingFaces,
+                                 &Row::deformMs,
+                                 &Row::bindMs};
 
 // One row per line, tab-separated, numbers with 17 digits (read back exactly).
 std::string serialize(const std::vector<Row>& rows) {
@@ -368,7 +384,8 @@ bool deserialize(const std::filesystem::path& file, std::vector<Row>& rows) {
       r.bone = std::stoi(fields[6]);
       r.vertices = std::stoi(fields[7]);
       r.faces = std::stoi(fields[8]);
-      for (std::size_t k = 0; k < std::size(kNumbers); ++k) r.*kNumbers[k] = std::strtod(fields[9 + k].c_str(), nullptr);
+      for (std::size_t k = 0; k < std::size(kNumbers); ++k)
+        r.*kNumbers[k] = std::strtod(fields[9 + k].c_str(), nullptr);
     } catch (...) {
       return false;
     }
@@ -387,8 +404,9 @@ std::vector<CellId> cells(const Registry& registry, const Plan& plan) {
     const Character c = loadCharacter(registry, plan.characters[i]);
     for (std::size_t d = 0; d < plan.deformers.size(); ++d)
       if (!skipped(registry, c, plan.deformers[d]))
-        ids.push_back({static_cast<int>(i), static_cast<int>(d),
-                       std::filesystem::path(plan.characters[i]).filename().string() + " / " + methodLabel(plan.deformers[d])});
+        ids.push_back(
+            {static_cast<int>(i), static_cast<int>(d),
+             std::filesystem::path(plan.characters[i]).filename().string() + " / " + methodLabel(plan.deformers[d])});
   }
   return ids;
 }
@@ -405,7 +423,8 @@ std::vector<Row> runCell(const Registry& registry, const Plan& plan, const CellI
   return rows;
 }
 
-std::vector<Row> run(const Registry& registry, const Plan& plan, const std::function<void(const std::string&)>& progress) {
+std::vector<Row> run(const Registry& registry, const Plan& plan,
+                     const std::function<void(const std::string&)>& progress) {
   checkPlan(registry, plan);
   // Characters and their weights, one after the other (a weight solve uses the
   // machine by itself; cells are many and small).
@@ -441,8 +460,8 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
   // Cells are tasks of one parallel loop (grain 1) on at most `workers` threads;
   // the kernels inside a cell run their own loops in the same thread pool, so the
   // two levels share the cores instead of oversubscribing them.
-  const int workers = std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : threadCount(),
-                                                static_cast<int>(cells.size())));
+  const int workers =
+      std::max(1, std::min<int>(plan.workers > 0 ? plan.workers : threadCount(), static_cast<int>(cells.size())));
   std::mutex reporting;
   std::size_t done = 0;
   const auto started = std::chrono::steady_clock::now();
@@ -463,8 +482,11 @@ std::vector<Row> run(const Registry& registry, const Plan& plan, const std::func
       const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
       char text[96];
       std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
-      progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " + std::to_string(cell.rows.size()) +
-               " poses" + (cell.error ? " FAILED" : cell.fromCache ? " (done in an earlier run)" : ""));
+      progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " +
+               std::to_string(cell.rows.size()) + " poses" +
+               (cell.error       ? " FAILED"
+                : cell.fromCache ? " (done in an earlier run)"
+                                 : ""));
     }
   };
   withThreadLimit(workers, [&] {
@@ -492,8 +514,10 @@ std::string number(double x) {
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char ch : s) {
-    if (ch == '"') out += "\"\"";
-    else out += ch;
+    if (ch == '"')
+      out += "\"\"";
+    else
+      out += ch;
   }
   return out + "\"";
 }
@@ -526,9 +550,9 @@ std::string csvOf(const std::vector<Row>& rows, bool timings) {
     if (timings) out << ',' << m.name;
   out << '\n';
   for (const Row& r : rows) {
-    out << quoted(r.character) << ',' << r.vertices << ',' << r.faces << ',' << quoted(r.handles) << ',' << quoted(r.solver) << ',' << quoted(r.deformer) << ','
-        << r.poseSet << ',' << quoted(r.pose) << ',' << r.bone << ',' << number(r.twistDegrees) << ','
-        << number(r.bendDegrees);
+    out << quoted(r.character) << ',' << r.vertices << ',' << r.faces << ',' << quoted(r.handles) << ','
+        << quoted(r.solver) << ',' << quoted(r.deformer) << ',' << r.poseSet << ',' << quoted(r.pose) << ',' << r.bone
+        << ',' << number(r.twistDegrees) << ',' << number(r.bendDegrees);
     for (const auto& m : kMetrics)
       if (!timings) out << ',' << number(r.*(m.field));
     for (const auto& m : kTimings)
@@ -558,10 +582,10 @@ std::string toJson(const std::vector<Row>& rows) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
     out << "  {\"character\": " << str(r.character) << ", \"vertices\": " << r.vertices << ", \"faces\": " << r.faces
-        << ", \"handles\": " << str(r.handles)
-        << ", \"solver\": " << str(r.solver) << ", \"deformer\": " << str(r.deformer) << ", \"pose_set\": "
-        << str(r.poseSet) << ", \"pose\": " << str(r.pose) << ", \"bone\": " << r.bone
-        << ", \"twist_degrees\": " << num(r.twistDegrees) << ", \"bend_degrees\": " << num(r.bendDegrees);
+        << ", \"handles\": " << str(r.handles) << ", \"solver\": " << str(r.solver)
+        << ", \"deformer\": " << str(r.deformer) << ", \"pose_set\": " << str(r.poseSet)
+        << ", \"pose\": " << str(r.pose) << ", \"bone\": " << r.bone << ", \"twist_degrees\": " << num(r.twistDegrees)
+        << ", \"bend_degrees\": " << num(r.bendDegrees);
     for (const auto& m : kMetrics) out << ", \"" << m.name << "\": " << num(r.*(m.field));
     for (const auto& m : kTimings) out << ", \"" << m.name << "\": " << num(r.*(m.field));
     out << (i + 1 < rows.size() ? "},\n" : "}\n");

@@ -32,7 +32,8 @@ namespace skinning::evaluation {
 
 struct Plan {
   std::vector<std::string> characters;  // folders or importable files
-  MethodChoice handles{"", {}};          // empty name: the workbench default per character (none for a solver using the character weights)
+  MethodChoice handles{
+      "", {}};  // empty name: the workbench default per character (none for a solver using the character weights)
   MethodChoice solver{kDefaultWeightSolver, {}};
   std::vector<MethodChoice> deformers;
   std::vector<std::string> poseSets{"animation", "stress", "examples"};
@@ -52,17 +53,17 @@ struct Plan {
 // One evaluated pose of one cell. NaN where a metric does not apply.
 struct Row {
   std::string character, handles, solver, deformer, poseSet, pose;
-  int vertices = 0, faces = 0;        // the character's mesh
-  int bone = -1;                      // stressed bone, else -1
+  int vertices = 0, faces = 0;  // the character's mesh
+  int bone = -1;                // stressed bone, else -1
   double twistDegrees = 0, bendDegrees = 0;
-  double rmsPercent = NAN, maxPercent = NAN;  // distance to the ground truth, % of the rest diagonal
+  double rmsPercent = NAN, maxPercent = NAN;                   // distance to the ground truth, % of the rest diagonal
   double normalDeviationMean = NAN, normalDeviationMax = NAN;  // angle to the ground truth's vertex normals, degrees
-  double volumeRatio = NAN;           // closed meshes only
-  double areaChangeP95 = NAN, areaChangeMax = NAN;  // |one-ring area ratio - 1|
+  double volumeRatio = NAN;                                    // closed meshes only
+  double areaChangeP95 = NAN, areaChangeMax = NAN;             // |one-ring area ratio - 1|
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
-  double twistCollapse = NAN;         // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
-  double stitchingResidual = NAN;     // deformers that stitch per-face transforms: their relative residual
-  double selfIntersectingFaces = NAN; // triangles crossing another one (Plan::selfIntersections)
+  double twistCollapse = NAN;      // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
+  double stitchingResidual = NAN;  // deformers that stitch per-face transforms: their relative residual
+  double selfIntersectingFaces = NAN;  // triangles crossing another one (Plan::selfIntersections)
   double deformMs = NAN, bindMs = NAN;
 };
 

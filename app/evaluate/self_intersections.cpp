@@ -17,7 +17,8 @@ int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, in
   Mesh mesh;
   std::vector<Mesh::Vertex_index> vertices;
   vertices.reserve(static_cast<std::size_t>(V.rows()));
-  for (Eigen::Index i = 0; i < V.rows(); ++i) vertices.push_back(mesh.add_vertex(Kernel::Point_3(V(i, 0), V(i, 1), V(i, 2))));
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    vertices.push_back(mesh.add_vertex(Kernel::Point_3(V(i, 0), V(i, 1), V(i, 2))));
   int left = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
     const int a = F(f, 0), b = F(f, 1), c = F(f, 2);

@@ -113,15 +113,19 @@ TEST(PlanFile, SavedPlanReadsBackEqual) {
 }
 
 TEST(PlanFile, ErrorsNameTheFileTheLineAndTheProblem) {
-  EXPECT_NE(messageOf("{\n  \"characters\": [\"hand\"],\n  \"deformers\": [\"lbs\",]\n}").find("grid.json:3: JSON syntax error"),
+  EXPECT_NE(messageOf("{\n  \"characters\": [\"hand\"],\n  \"deformers\": [\"lbs\",]\n}")
+                .find("grid.json:3: JSON syntax error"),
             std::string::npos)
       << messageOf("{\n  \"characters\": [\"hand\"],\n  \"deformers\": [\"lbs\",]\n}");
-  EXPECT_NE(messageOf("{\n  \"characters\": [\"hand\"],\n  \"stres_steps\": 3\n}").find("grid.json:3: \"stres_steps\": unknown key"),
+  EXPECT_NE(messageOf("{\n  \"characters\": [\"hand\"],\n  \"stres_steps\": 3\n}")
+                .find("grid.json:3: \"stres_steps\": unknown key"),
             std::string::npos);
-  EXPECT_NE(messageOf("{\n\n  \"stress_steps\": \"seven\"\n}").find("grid.json:3: \"stress_steps\": expected an integer"),
-            std::string::npos);
+  EXPECT_NE(
+      messageOf("{\n\n  \"stress_steps\": \"seven\"\n}").find("grid.json:3: \"stress_steps\": expected an integer"),
+      std::string::npos);
   EXPECT_NE(messageOf("{\"stress_steps\": 1}").find("outside 2..181"), std::string::npos);
-  EXPECT_NE(messageOf("{\"deformers\": [{\"nam\": \"lbs\"}]}").find("a method is a name or an object"), std::string::npos);
+  EXPECT_NE(messageOf("{\"deformers\": [{\"nam\": \"lbs\"}]}").find("a method is a name or an object"),
+            std::string::npos);
   EXPECT_NE(messageOf("{\"deformers\": [{\"name\": \"lbs\", \"params\": {}}]}").find("unknown key \"params\""),
             std::string::npos);
   EXPECT_NE(messageOf("{\"solver\": {\"name\": \"harmonic\", \"parameters\": {\"x\": [1]}}}").find("a parameter value"),
@@ -134,7 +138,8 @@ TEST(PlanFile, ReadsFilesWithByteOrderMarkAndCrLf) {
   const test::ScratchFolder scratch("plan_file");
   const auto& folder = scratch.path();
   const auto file = folder / "grid.json";
-  std::ofstream(file, std::ios::binary) << "\xEF\xBB\xBF{\r\n  \"characters\": [\"hand\"],\r\n  \"deformers\": \"lbs,dqs\"\r\n}\r\n";
+  std::ofstream(file, std::ios::binary)
+      << "\xEF\xBB\xBF{\r\n  \"characters\": [\"hand\"],\r\n  \"deformers\": \"lbs,dqs\"\r\n}\r\n";
   const auto plan = evaluation::readPlanFile(file);
   EXPECT_EQ(plan.characters, std::vector<std::string>{(folder / "hand").string()});
   EXPECT_EQ(plan.deformers.size(), 2u);

@@ -127,12 +127,9 @@ void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::C
 
 const int registered = [] {
   using gui::ColorMode;
-  const std::pair<const char*, ColorMode> modes[] = {{"shading", ColorMode::Shading},
-                                                     {"weights", ColorMode::Weights},
-                                                     {"bones", ColorMode::Bones},
-                                                     {"difference", ColorMode::Difference},
-                                                     {"area", ColorMode::Area},
-                                                     {"edges", ColorMode::Edges}};
+  const std::pair<const char*, ColorMode> modes[] = {
+      {"shading", ColorMode::Shading},       {"weights", ColorMode::Weights}, {"bones", ColorMode::Bones},
+      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);

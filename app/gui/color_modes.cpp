@@ -10,8 +10,8 @@ namespace skinning::gui {
 
 namespace {
 
-const QStringList kNames = {"shading", "handles", "handle", "weights", "bones",
-                            "difference", "area", "edges", "influences"};
+const QStringList kNames = {"shading",    "handles", "handle", "weights",   "bones",
+                            "difference", "area",    "edges",  "influences"};
 
 Legend boneLegend(const QString& title, Eigen::Index bones) {
   Legend legend;
@@ -35,7 +35,8 @@ QString percent(double value) { return QString::number(value, 'g', 3) + "%"; }
 QString volumeText(const Mesh& rest, const Eigen::MatrixXd& V, bool closed) {
   if (!closed) return "volume: open surface, not measured";
   const double ratio = volumeRatio(rest.V, V, rest.F);
-  return std::isfinite(ratio) ? QString("volume %1 of rest").arg(percent(100 * ratio)) : QString("volume: rest volume ~0");
+  return std::isfinite(ratio) ? QString("volume %1 of rest").arg(percent(100 * ratio))
+                              : QString("volume: rest volume ~0");
 }
 
 }  // namespace
@@ -115,7 +116,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
       const Eigen::MatrixXd* reference = in.reference ? in.reference : (count ? in.views[0].V : nullptr);
       title = "distance to " + in.referenceName + " (units)";
       for (std::size_t i = 0; i < count; ++i)
-        if (in.views[i].V && reference && reference->rows() == n) values[i] = vertexDistances(*in.views[i].V, *reference);
+        if (in.views[i].V && reference && reference->rows() == n)
+          values[i] = vertexDistances(*in.views[i].V, *reference);
       break;
     }
     case ColorMode::Area:
@@ -128,8 +130,9 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
     case ColorMode::Edges:
       title = "edge-length distortion max |l/l0 - 1|";
       for (std::size_t i = 0; i < count; ++i)
-        if (in.views[i].V) values[i] = in.edgeMeter ? (*in.edgeMeter)(*in.views[i].V)
-                                                    : vertexEdgeDistortion(rest.V, *in.views[i].V, rest.F);
+        if (in.views[i].V)
+          values[i] =
+              in.edgeMeter ? (*in.edgeMeter)(*in.views[i].V) : vertexEdgeDistortion(rest.V, *in.views[i].V, rest.F);
       break;
   }
 

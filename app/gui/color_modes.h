@@ -58,15 +58,15 @@ struct ViewFrame {
 struct ViewColoring {
   Eigen::MatrixXd colors;  // #V x 3
   Legend legend;
-  QString readout;         // one line for the caption (may be empty)
-  double rms = 0, max = 0; // difference mode: distance to the reference (units)
+  QString readout;          // one line for the caption (may be empty)
+  double rms = 0, max = 0;  // difference mode: distance to the reference (units)
 };
 
 struct ColoringInput {
   ColorMode mode = ColorMode::Shading;
-  const Mesh* rest = nullptr;                 // rest shape (V, F)
+  const Mesh* rest = nullptr;  // rest shape (V, F)
   std::vector<ViewFrame> views;
-  const Eigen::MatrixXd* reference = nullptr; // difference: what views are compared with; null: view 1
+  const Eigen::MatrixXd* reference = nullptr;  // difference: what views are compared with; null: view 1
   QString referenceName = "view 1";
   int bone = 0;
   ColorRange range;

@@ -88,7 +88,8 @@ Eigen::MatrixXd blendedBoneColors(const Eigen::MatrixXd& W) {
 Eigen::MatrixXd uniformColors(Eigen::Index n) { return Eigen::RowVector3d(0.72, 0.78, 0.86).replicate(n, 1); }
 
 QColor toQColor(const Eigen::RowVector3d& c) {
-  return QColor::fromRgbF(static_cast<float>(std::clamp(c(0), 0.0, 1.0)), static_cast<float>(std::clamp(c(1), 0.0, 1.0)),
+  return QColor::fromRgbF(static_cast<float>(std::clamp(c(0), 0.0, 1.0)),
+                          static_cast<float>(std::clamp(c(1), 0.0, 1.0)),
                           static_cast<float>(std::clamp(c(2), 0.0, 1.0)));
 }
 

@@ -3,8 +3,8 @@
 // and the legends that explain them.
 #include <vector>
 
-#include <QColor>
 #include <Eigen/Core>
+#include <QColor>
 
 namespace skinning::gui {
 

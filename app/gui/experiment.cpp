@@ -98,9 +98,9 @@ ViewerSettings readExperiment(const QString& path) {
   QJsonParseError parseError;
   const QJsonDocument document = QJsonDocument::fromJson(file.readAll(), &parseError);
   if (parseError.error != QJsonParseError::NoError)
-    throw FileError(path.toStdString(), 0,
-                    "not valid JSON at byte " + std::to_string(parseError.offset) + ": " +
-                        parseError.errorString().toStdString());
+    throw FileError(
+        path.toStdString(), 0,
+        "not valid JSON at byte " + std::to_string(parseError.offset) + ": " + parseError.errorString().toStdString());
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
   const QDir folder = QFileInfo(path).absoluteDir();
@@ -202,9 +202,8 @@ ViewerSettings readExperiment(const QString& path) {
 std::string experimentJson(const ViewerSettings& s) {
   QJsonArray views;
   for (const ViewSpec& v : s.views)
-    views.append(QJsonObject{{"handles", methodJson(v.handles)},
-                             {"solver", methodJson(v.solver)},
-                             {"deformer", methodJson(v.deformer)}});
+    views.append(QJsonObject{
+        {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}});
   QJsonArray bones;
   for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
     if (!s.boneRotations[b].isIdentity())
@@ -212,20 +211,26 @@ std::string experimentJson(const ViewerSettings& s) {
                                {"twist", s.boneRotations[b].twist},
                                {"bend", s.boneRotations[b].bend},
                                {"side", s.boneRotations[b].side}});
-  QJsonObject pose{{"source", s.poseSource}, {"example", s.example}, {"time", s.time},
-                   {"duration", s.duration}, {"bones", bones}};
+  QJsonObject pose{
+      {"source", s.poseSource}, {"example", s.example}, {"time", s.time}, {"duration", s.duration}, {"bones", bones}};
   if (!s.poseFile.isEmpty()) pose["pose_file"] = s.poseFile;
-  QJsonObject root{
-      {"version", 1},
-      {"character", s.dataset},
-      {"animation", QString::fromStdString(s.animation)},
-      {"views", views},
-      {"color", QJsonObject{{"mode", s.colorMode}, {"bone", s.bone}, {"reference", s.reference},
-                            {"fixed_range", s.fixedRange}, {"lo", s.rangeLo}, {"hi", s.rangeHi}}},
-      {"overlay", s.overlay},
-      {"pose", pose},
-      {"display", QJsonObject{{"skeleton", s.showSkeleton}, {"mesh", s.showMesh}, {"wireframe", s.render.wireframe},
-                              {"flat", s.render.flat}, {"skeleton_on_top", s.render.skeletonOnTop}}}};
+  QJsonObject root{{"version", 1},
+                   {"character", s.dataset},
+                   {"animation", QString::fromStdString(s.animation)},
+                   {"views", views},
+                   {"color", QJsonObject{{"mode", s.colorMode},
+                                         {"bone", s.bone},
+                                         {"reference", s.reference},
+                                         {"fixed_range", s.fixedRange},
+                                         {"lo", s.rangeLo},
+                                         {"hi", s.rangeHi}}},
+                   {"overlay", s.overlay},
+                   {"pose", pose},
+                   {"display", QJsonObject{{"skeleton", s.showSkeleton},
+                                           {"mesh", s.showMesh},
+                                           {"wireframe", s.render.wireframe},
+                                           {"flat", s.render.flat},
+                                           {"skeleton_on_top", s.render.skeletonOnTop}}}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

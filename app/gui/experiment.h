@@ -38,20 +38,20 @@ inline constexpr int kMaxViews = 4;
 using ViewSpec = MethodSet;
 
 struct ViewerSettings {
-  QString dataset;                  // a course folder or a file a character reader takes (glTF, ...)
-  std::string animation = "all";    // clip of an imported file: "all", an index or a name
+  QString dataset;                          // a course folder or a file a character reader takes (glTF, ...)
+  std::string animation = "all";            // clip of an imported file: "all", an index or a name
   std::vector<ViewSpec> views{ViewSpec{}};  // 1 .. kMaxViews
-  QString colorMode = "shading";    // see color_modes.h
-  int bone = 0;                     // the selected bone
-  QString reference = "view 1";     // difference mode: "view 1" or "truth"
+  QString colorMode = "shading";            // see color_modes.h
+  int bone = 0;                             // the selected bone
+  QString reference = "view 1";             // difference mode: "view 1" or "truth"
   bool fixedRange = false;
   double rangeLo = 0, rangeHi = 1;
-  bool overlay = false;             // view 2 drawn translucent over view 1
-  QString poseSource = "animation"; // animation | rest | example | stress
+  bool overlay = false;              // view 2 drawn translucent over view 1
+  QString poseSource = "animation";  // animation | rest | example | stress
   int example = 0;
   double duration = 0;  // 0: Animation::defaultDuration()
   double time = 0;
-  QString poseFile;     // a .dmat of reference frames played instead of the character's animation
+  QString poseFile;                         // a .dmat of reference frames played instead of the character's animation
   std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
   bool showSkeleton = true;
   bool showMesh = true;
@@ -59,7 +59,7 @@ struct ViewerSettings {
   std::optional<CameraState> camera;  // unset: framed to the character
   double yaw = 0, pitch = 10;         // used when camera is unset
   bool orthographic = false;
-  double zoom = 1.0;                  // > 1 moves the framed camera closer (distance / zoom)
+  double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
   // The character of `dataset`, if the host loaded it already (to check its

@@ -35,7 +35,8 @@ void skeletonDrawing(const Character& c, const SkeletonPose& pose, int selected,
   std::vector<std::pair<int, int>> links;  // (parent, child)
   const double gap = 1e-3 * boundingBoxDiagonal(c.mesh.V);
   for (int k = 0; k < c.skeleton.boneCount(); ++k)
-    if (const int p = c.skeleton.parent(k); p >= 0 && (tails.row(p) - heads.row(k)).norm() > gap) links.emplace_back(p, k);
+    if (const int p = c.skeleton.parent(k); p >= 0 && (tails.row(p) - heads.row(k)).norm() > gap)
+      links.emplace_back(p, k);
   if (!links.empty()) {
     Eigen::MatrixXd from(static_cast<Eigen::Index>(links.size()), 3), to(static_cast<Eigen::Index>(links.size()), 3);
     for (std::size_t l = 0; l < links.size(); ++l) {
@@ -138,7 +139,8 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
   coloring.range = in.range;
   if (!closedSurface_) closedSurface_ = isClosedSurface(c.mesh.F);
   coloring.closed = closedSurface_;
-  if (in.mode == ColorMode::Edges && !edgeMeter_) edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
+  if (in.mode == ColorMode::Edges && !edgeMeter_)
+    edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
   coloring.edgeMeter = edgeMeter_.get();
   if (in.reference) {
     coloring.reference = in.reference;
@@ -156,7 +158,8 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
     coloring.views.push_back(frame);
   }
   std::vector<ViewColoring> colorings = colorViews(coloring);
-  for (int i = 0; i < n; ++i) out.views[static_cast<std::size_t>(i)].coloring = std::move(colorings[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    out.views[static_cast<std::size_t>(i)].coloring = std::move(colorings[static_cast<std::size_t>(i)]);
   out.timing.color = millisecondsSince(colorStart);
 
   // Captions, and the rest skeleton for the views that show the rest mesh.
@@ -180,8 +183,9 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       continue;
     }
     if (!failures[static_cast<std::size_t>(i)].isEmpty()) {
-      result.caption = QString("%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
-                               "to retry.")
+      result.caption = QString(
+                           "%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
+                           "to retry.")
                            .arg(header, failures[static_cast<std::size_t>(i)]);
       result.captionColor = Qt::red;
       continue;
@@ -197,10 +201,12 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       // Modes that show the set-up (handles, weights) name only what they show (no deformer; the time
       // only when the pose is not the rest pose).
       const bool handlesOnly = in.mode == ColorMode::Handles || in.mode == ColorMode::Handle;
-      const bool weightsOnly = in.mode == ColorMode::Weights || in.mode == ColorMode::Bones || in.mode == ColorMode::Influences;
+      const bool weightsOnly =
+          in.mode == ColorMode::Weights || in.mode == ColorMode::Bones || in.mode == ColorMode::Influences;
       const QString at = in.atRest ? QString() : QString("   t = %1 s").arg(in.time, 0, 'f', 2);
-      const QString handlesText = spec.handles.name.empty() ? QString("no handles")
-                                                            : methodLabel(registry, "handles", spec.handles) + " handles";
+      const QString handlesText = spec.handles.name.empty()
+                                      ? QString("no handles")
+                                      : methodLabel(registry, "handles", spec.handles) + " handles";
       if (handlesOnly) {
         caption = stale + QString("view %1: %2%3").arg(i + 1).arg(handlesText, at);
       } else if (weightsOnly) {

@@ -64,7 +64,7 @@ struct FrameInput {
   double time = 0, duration = 1;       // seconds, for the captions
   bool atRest = false;                 // the pose source is the rest pose: set-up captions leave the time out
   ColorMode mode = ColorMode::Shading;
-  int bone = 0;                        // the selected bone (blue; the handle and weights modes)
+  int bone = 0;  // the selected bone (blue; the handle and weights modes)
   ColorRange range;
   const Eigen::MatrixXd* reference = nullptr;  // difference mode: the ground truth; null: view 1
   QString referenceName;
@@ -75,14 +75,14 @@ struct FrameInput {
 };
 
 struct ComposedView {
-  Eigen::MatrixXd V;       // #V x 3 deformed positions; empty where the view has none (rest mesh shown)
-  bool deformed = false;   // V holds the view's result
-  ViewColoring coloring;   // colors (#V x 3), legend, readout
+  Eigen::MatrixXd V;      // #V x 3 deformed positions; empty where the view has none (rest mesh shown)
+  bool deformed = false;  // V holds the view's result
+  ViewColoring coloring;  // colors (#V x 3), legend, readout
   QString caption;
   QColor captionColor = Qt::black;  // red for errors
-  QString newFrameError;   // the deformer failed on this frame (the first time)
+  QString newFrameError;            // the deformer failed on this frame (the first time)
   double deformMilliseconds = 0;
-  bool shown = false;      // drawn in a view of its own (not hidden by the overlay)
+  bool shown = false;  // drawn in a view of its own (not hidden by the overlay)
 };
 
 struct ComposedFrame {

@@ -31,8 +31,9 @@ void writeMp4(const std::vector<QImage>& frames, double framesPerSecond, const s
   if (!stage.isValid()) throw Error(path + ": cannot create a temporary folder for the frames");
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const QString name = stage.filePath(QString("%1.png").arg(i, 6, 10, QChar('0')));
-    if (!frames[i].save(name, "PNG")) throw Error(path + ": cannot stage frame " + std::to_string(i) + " in " +
-                                                 stage.path().toStdString() + " (disk full?)");
+    if (!frames[i].save(name, "PNG"))
+      throw Error(path + ": cannot stage frame " + std::to_string(i) + " in " + stage.path().toStdString() +
+                  " (disk full?)");
   }
   // Beside the target, so the rename is atomic; ffmpeg picks the format from -f.
   const std::string partial = path + ".partial";

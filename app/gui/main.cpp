@@ -15,8 +15,8 @@
 #include <charconv>
 #include <csignal>
 #include <cstdio>
-#include <iostream>
 #include <filesystem>
+#include <iostream>
 #include <limits>
 #include <sstream>
 
@@ -25,8 +25,8 @@
 #include "image_output.h"
 #include "main_window.h"
 #include "skinning/error.h"
-#include "skinning/method_text.h"
 #include "skinning/io/output_file.h"
+#include "skinning/method_text.h"
 #include "skinning/parallel.h"
 
 using namespace skinning;
@@ -120,16 +120,18 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
 
 double parseAngle(const cli::Arguments& args, const std::string& option) {
   const double degrees = args.number(option, 0.0);
-  if (degrees < -360 || degrees > 360) throw Error("--" + option + " " + formatNumber(degrees) + " is outside [-360, 360] degrees");
+  if (degrees < -360 || degrees > 360)
+    throw Error("--" + option + " " + formatNumber(degrees) + " is outside [-360, 360] degrees");
   return degrees;
 }
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
-    "color", "reference", "range", "overlay", "bone", "pose", "twist", "bend", "side", "no-skeleton",
-    "skeleton-behind", "no-mesh", "wireframe", "flat", "duration", "time", "yaw", "pitch", "distance", "target", "zoom",
-    "ortho", "obj", "truth", "animation"};
+    "handles",      "solver", "deformer", "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param", "view",   "color",    "reference", "range",       "overlay",         "bone",
+    "pose",         "twist",  "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",    "flat",   "duration", "time",      "yaw",         "pitch",           "distance",
+    "target",       "zoom",   "ortho",    "obj",       "truth",       "animation"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -138,7 +140,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
   gui::ViewerSettings settings;
   if (auto experiment = args.value("experiment")) {
     for (const auto& option : kStateOptions)
-      if (args.has(option)) throw Error("--" + option + " cannot be combined with --experiment (the file gives the state)");
+      if (args.has(option))
+        throw Error("--" + option + " cannot be combined with --experiment (the file gives the state)");
     settings = gui::readExperiment(QString::fromStdString(*experiment));
     if (!args.positional().empty()) settings.dataset = QString::fromStdString(args.positional()[0]);
     if (settings.dataset.isEmpty()) settings.dataset = QString::fromStdString(defaultCharacterPath().string());
@@ -165,7 +168,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       throw Error("--color '" + color + "': expected one of " + gui::colorModeNames().join("|").toStdString());
     settings.colorMode = QString::fromStdString(color);
     const std::string reference = args.value("reference", "view1");
-    if (reference != "view1" && reference != "truth") throw Error("--reference '" + reference + "': expected view1 or truth");
+    if (reference != "view1" && reference != "truth")
+      throw Error("--reference '" + reference + "': expected view1 or truth");
     settings.reference = reference == "truth" ? "truth" : "view 1";
     if (auto range = args.value("range")) {
       const auto colon = range->find(':');
@@ -188,8 +192,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (args.has("duration")) {
       settings.duration = args.number("duration", 0.0);
       if (!(settings.duration >= gui::kMinDuration && settings.duration <= gui::kMaxDuration))
-        throw Error("--duration " + formatNumber(settings.duration) + " is outside [" + formatNumber(gui::kMinDuration) +
-                    ", " + formatNumber(gui::kMaxDuration) + "] s");
+        throw Error("--duration " + formatNumber(settings.duration) + " is outside [" +
+                    formatNumber(gui::kMinDuration) + ", " + formatNumber(gui::kMaxDuration) + "] s");
     }
     settings.time = args.number("time", 0.0);  // checked against the duration with the character
     const std::string pose = args.value("pose", "animation");
@@ -226,8 +230,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       if (auto target = args.value("target")) {
         std::stringstream in(*target);
         char c1 = 0, c2 = 0;
-        if (!(in >> camera.center.x() >> c1 >> camera.center.y() >> c2 >> camera.center.z()) || c1 != ',' || c2 != ',' ||
-            !(in >> std::ws).eof() || !camera.center.allFinite())
+        if (!(in >> camera.center.x() >> c1 >> camera.center.y() >> c2 >> camera.center.z()) || c1 != ',' ||
+            c2 != ',' || !(in >> std::ws).eof() || !camera.center.allFinite())
           throw Error("--target '" + *target + "': expected X,Y,Z");
       } else {
         camera.center = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());  // framed
@@ -253,7 +257,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
   if (auto screenshot = args.value("screenshot")) io::checkWritableFile(*screenshot);
   if (auto record = args.value("record")) {
     const std::string extension = std::filesystem::path(*record).extension().string();
-    if (extension != ".gif" && extension != ".mp4") throw Error("--record " + *record + ": expected a .gif or .mp4 file");
+    if (extension != ".gif" && extension != ".mp4")
+      throw Error("--record " + *record + ": expected a .gif or .mp4 file");
     io::checkWritableFile(*record);
   }
   if (args.has("screenshot") && args.has("record") && *args.value("screenshot") == *args.value("record"))
@@ -263,8 +268,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
 
 // Loads the character and checks the options that depend on it (--bone, --time).
 void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& settings, const Registry& registry) {
-  settings.character = std::make_shared<Character>(
-      loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
+  settings.character =
+      std::make_shared<Character>(loadCharacter(registry, settings.dataset.toStdString(), settings.animation));
   const Character& c = *settings.character;
   const bool experiment = args.has("experiment");
   const int bones = c.skeleton.boneCount();
@@ -371,10 +376,11 @@ int main(int argc, char** argv) {
   try {
     const cli::Arguments args(
         argc, argv, 1,
-        {"handles", "solver", "deformer", "compare", "param", "compare-param", "handles-param", "solver-param", "view",
-         "color", "reference", "range", "bone", "pose", "twist", "bend", "side", "duration", "time", "yaw", "pitch",
-         "distance", "target", "zoom", "size", "screenshot", "record", "frames", "obj", "truth", "animation", "experiment",
-         "threads"},
+        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
+         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
+         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
+         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
+         "obj",          "truth",  "animation", "experiment", "threads"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window"});
     if (args.helpRequested()) {
       std::cout << kUsage;

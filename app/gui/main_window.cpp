@@ -11,12 +11,12 @@
 #include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
-#include <QStatusBar>
 #include <QPlainTextEdit>
 #include <QPushButton>
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStatusBar>
 #include <QTreeWidget>
 #include <QVBoxLayout>
 #include <algorithm>
@@ -37,13 +37,14 @@ const char* kViewNames[kMaxViews] = {"viewA", "viewB", "viewC", "viewD"};
 // Space plays and pauses wherever the focus is, except in text fields.
 class SpaceFilter : public QObject {
  public:
-  SpaceFilter(QWidget* window, std::function<void()> toggle) : QObject(window), window_(window), toggle_(std::move(toggle)) {}
+  SpaceFilter(QWidget* window, std::function<void()> toggle)
+      : QObject(window), window_(window), toggle_(std::move(toggle)) {}
   bool eventFilter(QObject* object, QEvent* event) override {
     if ((event->type() == QEvent::KeyPress || event->type() == QEvent::ShortcutOverride) &&
         static_cast<QKeyEvent*>(event)->key() == Qt::Key_Space && window_->isActiveWindow()) {
       QWidget* focus = QApplication::focusWidget();
-      const bool textField = focus && qobject_cast<QLineEdit*>(focus) &&
-                             !qobject_cast<QAbstractSpinBox*>(focus->parentWidget());
+      const bool textField =
+          focus && qobject_cast<QLineEdit*>(focus) && !qobject_cast<QAbstractSpinBox*>(focus->parentWidget());
       if (!textField) {
         if (event->type() == QEvent::KeyPress && !static_cast<QKeyEvent*>(event)->isAutoRepeat()) toggle_();
         event->accept();
@@ -187,8 +188,9 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
       if (v->handles->property("followsDefault").toBool()) {
         const QSignalBlocker block(v->handles);
         v->handles->setCurrentText(QString::fromStdString(defaultHandleSelector(*character_)));
-        v->handlesForm->setSpecs(plugins_.registry().handleSelectors.get(v->handles->currentText().toStdString(),
-                                                                         "handle selector").parameters);
+        v->handlesForm->setSpecs(plugins_.registry()
+                                     .handleSelectors.get(v->handles->currentText().toStdString(), "handle selector")
+                                     .parameters);
       }
     poseFileAnimation_.reset();
     inspectedVertex_ = -1;
@@ -448,7 +450,8 @@ PoseParameters MainWindow::poseAt(double t) const {
 
 const Eigen::MatrixXd* MainWindow::groundTruth(QString* name) const {
   const QString source = poseCombo_->currentData().toString();
-  const bool edited = std::any_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return !r.isIdentity(); });
+  const bool edited =
+      std::any_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return !r.isIdentity(); });
   if (source.startsWith("example:") && !edited) {
     const int j = source.mid(8).toInt();
     if (j >= 0 && j < static_cast<int>(character_->examples.size())) {
@@ -481,8 +484,11 @@ void MainWindow::refreshFrame() {
   input.character = &c;
   input.registry = &plugins_.registry();
   for (int i = 0; i < n; ++i) {
-    ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size()) ? pipeline_->views[static_cast<std::size_t>(i)].get() : nullptr;
-    input.views.push_back({result ? result->session.get() : nullptr, viewSpec(i), result ? result->frameError : QString()});
+    ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size())
+                             ? pipeline_->views[static_cast<std::size_t>(i)].get()
+                             : nullptr;
+    input.views.push_back(
+        {result ? result->session.get() : nullptr, viewSpec(i), result ? result->frameError : QString()});
   }
   input.ready = ready;
   input.busy = busy_;
@@ -551,7 +557,8 @@ void MainWindow::refreshFrame() {
   for (int i = 0; i < n; ++i) draw += views_[static_cast<std::size_t>(i)]->drawMilliseconds();
   timing_.draw = draw;
   QStringList perView;
-  for (int i = 0; i < n; ++i) perView << QString::number(frame.views[static_cast<std::size_t>(i)].deformMilliseconds, 'f', 2);
+  for (int i = 0; i < n; ++i)
+    perView << QString::number(frame.views[static_cast<std::size_t>(i)].deformMilliseconds, 'f', 2);
   timingLabel_->setText(QString("deform %1 ms (%2), colors %3 ms, upload %4 ms, draw %5 ms")
                             .arg(timing_.deform, 0, 'f', 2)
                             .arg(perView.join(" + "))
@@ -574,7 +581,8 @@ int MainWindow::pickBone(int viewIndex, const QPoint& position) {
   if (!character_ || viewIndex < 0 || viewIndex >= kMaxViews) return -1;
   const Character& c = *character_;
   Eigen::MatrixXd heads, tails;
-  posedBones(c.skeleton, forwardKinematics(c.skeleton, pipeline_ ? currentPose() : PoseParameters::rest(c.skeleton.boneCount())),
+  posedBones(c.skeleton,
+             forwardKinematics(c.skeleton, pipeline_ ? currentPose() : PoseParameters::rest(c.skeleton.boneCount())),
              heads, tails);
   const MeshView* view = views_[static_cast<std::size_t>(viewIndex)];
   const Eigen::Vector2d p(position.x(), position.y());
@@ -617,7 +625,11 @@ QString MainWindow::inspectorText() const {
   const int v = inspectedVertex_;
   const Eigen::RowVector3d rest = character_->mesh.V.row(v);
   QStringList lines;
-  lines << QString("vertex %1, rest (%2, %3, %4)").arg(v).arg(rest(0), 0, 'g', 5).arg(rest(1), 0, 'g', 5).arg(rest(2), 0, 'g', 5);
+  lines << QString("vertex %1, rest (%2, %3, %4)")
+               .arg(v)
+               .arg(rest(0), 0, 'g', 5)
+               .arg(rest(1), 0, 'g', 5)
+               .arg(rest(2), 0, 'g', 5);
   for (int i = 0; pipeline_ && i < viewCount() && i < static_cast<int>(pipeline_->views.size()); ++i) {
     const Session* s = pipeline_->views[static_cast<std::size_t>(i)]->session.get();
     QString line = QString("view %1:").arg(i + 1);
@@ -631,13 +643,17 @@ QString MainWindow::inspectorText() const {
         if (s->weights()(v, k) > 1e-6) w.emplace_back(s->weights()(v, k), static_cast<int>(k));
       std::sort(w.rbegin(), w.rend());
       QStringList top;
-      for (std::size_t k = 0; k < w.size() && k < 4; ++k) top << QString("%1: %2").arg(w[k].second).arg(w[k].first, 0, 'f', 3);
-      line += QString(" weights %1%2;").arg(top.join(", ")).arg(w.size() > 4 ? QString(" (+%1)").arg(w.size() - 4) : QString());
+      for (std::size_t k = 0; k < w.size() && k < 4; ++k)
+        top << QString("%1: %2").arg(w[k].second).arg(w[k].first, 0, 'f', 3);
+      line += QString(" weights %1%2;")
+                  .arg(top.join(", "))
+                  .arg(w.size() > 4 ? QString(" (+%1)").arg(w.size() - 4) : QString());
     }
     const Eigen::MatrixXd& V = frameV_[static_cast<std::size_t>(i)];
     if (V.rows() > v) {
       line += QString(" moved %1").arg((V.row(v) - rest).norm(), 0, 'g', 4);
-      if (i > 0 && frameV_[0].rows() > v) line += QString(", %1 from view 1").arg((V.row(v) - frameV_[0].row(v)).norm(), 0, 'g', 4);
+      if (i > 0 && frameV_[0].rows() > v)
+        line += QString(", %1 from view 1").arg((V.row(v) - frameV_[0].row(v)).norm(), 0, 'g', 4);
     }
     lines << line;
   }

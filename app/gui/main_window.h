@@ -141,7 +141,7 @@ class MainWindow : public QMainWindow {
   void syncTimeSlider();
   void syncBoneSliders();
   void loadPoseFile(const QString& path);
-  PoseParameters currentPose() const;  // at time()
+  PoseParameters currentPose() const;     // at time()
   PoseParameters poseAt(double t) const;  // the pose source at time t, with the hand-set rotations
   const Eigen::MatrixXd* groundTruth(QString* name) const;
   ViewSpec viewSpec(int i) const;
@@ -165,8 +165,8 @@ class MainWindow : public QMainWindow {
   bool busy_ = false, rebuildPending_ = false;
   QString lastError_, configurationError_;
   double time_ = 0;
-  Eigen::MatrixXd staticV_;  // from ViewerSettings::staticMesh
-  Eigen::MatrixXd truthV_;   // from ViewerSettings::truthMesh
+  Eigen::MatrixXd staticV_;                       // from ViewerSettings::staticMesh
+  Eigen::MatrixXd truthV_;                        // from ViewerSettings::truthMesh
   std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
   QString poseFilePath_;
   std::vector<BoneRotation> boneRotations_;
@@ -189,8 +189,8 @@ class MainWindow : public QMainWindow {
   QLabel* datasetLabel_;
   QComboBox* clipCombo_;  // the clip of an imported file: all, or one
   QComboBox *colorCombo_, *referenceCombo_, *poseCombo_;
-  QCheckBox *fixedRangeCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_, *wireframeCheck_, *flatCheck_,
-      *onTopCheck_, *orthoCheck_;
+  QCheckBox *fixedRangeCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_, *wireframeCheck_, *flatCheck_, *onTopCheck_,
+      *orthoCheck_;
   QDoubleSpinBox *rangeLoSpin_, *rangeHiSpin_, *durationSpin_, *speedSpin_;
   QSpinBox* boneSpin_;
   QTreeWidget* boneTree_;

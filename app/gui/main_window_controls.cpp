@@ -432,10 +432,10 @@ void MainWindow::buildMenus() {
   action(view, "Flat shading", QKeySequence("Shift+F"), [this] { flatCheck_->toggle(); });
   QMenu* playback = menuBar()->addMenu("&Playback");
   action(playback, "Play / pause (Space)", QKeySequence(), [this] { playButton_->toggle(); });
-  action(playback, "Rest pose", QKeySequence("R"), [this] { poseCombo_->setCurrentIndex(poseCombo_->findData("rest")); });
-  action(playback, "Animation", QKeySequence("A"), [this] {
-    poseCombo_->setCurrentIndex(poseCombo_->findData("animation"));
-  });
+  action(playback, "Rest pose", QKeySequence("R"),
+         [this] { poseCombo_->setCurrentIndex(poseCombo_->findData("rest")); });
+  action(playback, "Animation", QKeySequence("A"),
+         [this] { poseCombo_->setCurrentIndex(poseCombo_->findData("animation")); });
 }
 
 void MainWindow::populateMethods() {
@@ -506,9 +506,9 @@ void MainWindow::populateMethods() {
     fill(v.solver, v.solverForm, r.weightSolvers, spec.solver, "weight solver", report);
     fill(v.deformer, v.deformerForm, r.deformers, spec.deformer, "deformer", report);
   }
-  const QSignalBlocker blocks[] = {QSignalBlocker(viewCountSpin_), QSignalBlocker(colorCombo_),
+  const QSignalBlocker blocks[] = {QSignalBlocker(viewCountSpin_),  QSignalBlocker(colorCombo_),
                                    QSignalBlocker(referenceCombo_), QSignalBlocker(fixedRangeCheck_),
-                                   QSignalBlocker(rangeLoSpin_), QSignalBlocker(rangeHiSpin_),
+                                   QSignalBlocker(rangeLoSpin_),    QSignalBlocker(rangeHiSpin_),
                                    QSignalBlocker(overlayCheck_)};
   viewCountSpin_->setValue(count);
   if (!parseColorMode(settings_.colorMode)) configurationError("unknown color mode '" + settings_.colorMode + "'");

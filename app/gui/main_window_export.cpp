@@ -136,7 +136,8 @@ void MainWindow::openExperiment() {
 }
 
 void MainWindow::saveExperimentAs() {
-  const QString file = QFileDialog::getSaveFileName(this, "Save the experiment", "experiment.json", "Experiments (*.json)");
+  const QString file =
+      QFileDialog::getSaveFileName(this, "Save the experiment", "experiment.json", "Experiments (*.json)");
   if (file.isEmpty()) return;
   try {
     saveExperiment(file);
@@ -155,8 +156,10 @@ QSize askSize(QWidget* parent, const QSize& current) {
                                              QString("%1x%2").arg(current.width()).arg(current.height()), &ok);
   if (!ok) return {};
   const QStringList parts = text.toLower().split('x');
-  const int w = parts.size() == 2 ? parts[0].trimmed().toInt() : 0, h = parts.size() == 2 ? parts[1].trimmed().toInt() : 0;
-  if (w < 16 || h < 16 || w > 8192 || h > 8192) throw Error("image size '" + text.toStdString() + "': expected WxH, 16 to 8192 a side");
+  const int w = parts.size() == 2 ? parts[0].trimmed().toInt() : 0,
+            h = parts.size() == 2 ? parts[1].trimmed().toInt() : 0;
+  if (w < 16 || h < 16 || w > 8192 || h > 8192)
+    throw Error("image size '" + text.toStdString() + "': expected WxH, 16 to 8192 a side");
   return {w, h};
 }
 
@@ -223,13 +226,15 @@ void MainWindow::exportObjFrames() {
 void MainWindow::exportGltf() {
   try {
     if (!pipeline_ || pipeline_->views.empty()) throw Error("nothing to export: the methods are not set up");
-    const QString file = QFileDialog::getSaveFileName(this, "Export view 1 as glTF", "animation.glb", "glTF (*.glb *.gltf)");
+    const QString file =
+        QFileDialog::getSaveFileName(this, "Export view 1 as glTF", "animation.glb", "glTF (*.glb *.gltf)");
     if (file.isEmpty()) return;
     writerFor(plugins_.registry(), file.toStdString());  // an unknown extension fails before any work
     Session& s = *pipeline_->views[0]->session;
     // A rig plays the animation only: posed bones on top of it are baked.
-    const bool skinned = s.deformerInfo()->capabilities.exportsAsSkinnedRig &&
-                         std::all_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return r.isIdentity(); });
+    const bool skinned =
+        s.deformerInfo()->capabilities.exportsAsSkinnedRig &&
+        std::all_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return r.isIdentity(); });
     const int frames = 60;
     std::vector<double> times;
     std::vector<PoseParameters> poses;
@@ -238,8 +243,10 @@ void MainWindow::exportGltf() {
       poses.push_back(poseAt(times.back()));
     }
     // The same routine as `skinning export`.
-    writeCharacterFile(plugins_.registry(), file.toStdString(), animationExport(s, std::move(times), std::move(poses), skinned));
-    appendLog(QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
+    writeCharacterFile(plugins_.registry(), file.toStdString(),
+                       animationExport(s, std::move(times), std::move(poses), skinned));
+    appendLog(
+        QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
   } catch (...) {
     appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
   }

@@ -73,7 +73,8 @@ void MainWindow::rebuild() {
         const double overall = (view * 3 + step + std::clamp(fraction, 0.0, 1.0)) / (3.0 * n);
         QMetaObject::invokeMethod(
             self.data(),
-            [self, overall, label = QString("view %1: %2").arg(view + 1).arg(QString::fromUtf8(stage.data(), int(stage.size())))] {
+            [self, overall,
+             label = QString("view %1: %2").arg(view + 1).arg(QString::fromUtf8(stage.data(), int(stage.size())))] {
               if (!self) return;
               self->progress_->setValue(static_cast<int>(1000 * overall));
               self->progress_->setFormat(label + " %p%");
@@ -85,9 +86,10 @@ void MainWindow::rebuild() {
     try {
       for (int i = 0; i < n; ++i) {
         const MethodSet setup = workbench->resolve(specs[static_cast<std::size_t>(i)]);
-        const std::string fullKey = (setup.handles.name.empty() ? "-" : methodKey(workbench->registry(), "handle selector", setup.handles)) +
-                                    "/" + methodKey(workbench->registry(), "weight solver", setup.solver) + "/" +
-                                    methodKey(workbench->registry(), "deformer", setup.deformer);
+        const std::string fullKey =
+            (setup.handles.name.empty() ? "-" : methodKey(workbench->registry(), "handle selector", setup.handles)) +
+            "/" + methodKey(workbench->registry(), "weight solver", setup.solver) + "/" +
+            methodKey(workbench->registry(), "deformer", setup.deformer);
         auto result = std::make_shared<ViewResult>();
         result->key = fullKey;
         result->label = QString::fromStdString(setup.deformer.name);

@@ -8,7 +8,6 @@
 #include <chrono>
 #include <cmath>
 
-
 namespace skinning::gui {
 
 namespace {
@@ -250,8 +249,8 @@ void MeshView::paintScene(int width, int height) {
     glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     glDepthMask(GL_FALSE);
     glDepthFunc(GL_LEQUAL);  // where both results coincide the tint shows too
-    program_.setUniformValue("overrideColor", QVector4D(overlayColor_.redF(), overlayColor_.greenF(),
-                                                        overlayColor_.blueF(), 0.45f));
+    program_.setUniformValue("overrideColor",
+                             QVector4D(overlayColor_.redF(), overlayColor_.greenF(), overlayColor_.blueF(), 0.45f));
     draw(overlay_);
     glDepthFunc(GL_LESS);
     glDepthMask(GL_TRUE);
@@ -308,9 +307,10 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
     int y = area.bottom() - 8 - rows * (box + 5);
     painter.setPen(QColor(40, 40, 40));
     painter.drawText(QRect(area.left() + 10, y - metrics.height() - 2, area.width() - 20, metrics.height()),
-                     Qt::AlignLeft, legend_.title + (shown < static_cast<int>(legend_.swatches.size())
-                                                         ? QString(" (first %1 of %2)").arg(shown).arg(legend_.swatches.size())
-                                                         : QString()));
+                     Qt::AlignLeft,
+                     legend_.title + (shown < static_cast<int>(legend_.swatches.size())
+                                          ? QString(" (first %1 of %2)").arg(shown).arg(legend_.swatches.size())
+                                          : QString()));
     for (int i = 0; i < shown; ++i) {
       const int cx = area.left() + 10 + (i % columns) * cell, cy = y + (i / columns) * (box + 5);
       const auto& [text, color] = legend_.swatches[static_cast<std::size_t>(i)];

@@ -63,9 +63,9 @@ class OrbitCamera : public QObject {
 // A color legend: a continuous bar (colors sampled from `colors` over [lo, hi])
 // or a list of labeled swatches (bone colors).
 struct Legend {
-  QString title;                      // e.g. "distance to view 1 (units)"
+  QString title;  // e.g. "distance to view 1 (units)"
   double lo = 0, hi = 1;
-  std::vector<QColor> colors;         // the bar from lo (first) to hi (last); empty: no bar
+  std::vector<QColor> colors;                        // the bar from lo (first) to hi (last); empty: no bar
   std::vector<std::pair<QString, QColor>> swatches;  // labeled entries (at most ~24 are drawn)
   bool empty() const { return colors.empty() && swatches.empty(); }
 };

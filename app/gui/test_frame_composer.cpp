@@ -36,8 +36,8 @@ Fixture* fixture() {
   p->plugins.loadDirectory(SKINNING_FAULTY_PLUGIN_DIR);
   const Registry& r = p->plugins.registry();
   if (!r.deformers.find("lbs") || !r.deformers.find("dqs") || !r.deformers.find("faulty")) return nullptr;
-  p->bench = Workbench::create(
-      r, std::make_shared<const Character>(loadCharacter(r, SKINNING_SOURCE_DATA_DIR "/default")));
+  p->bench =
+      Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, SKINNING_SOURCE_DATA_DIR "/default")));
   // As the window's combo boxes name them: every step resolved.
   p->lbsSetup = p->bench->resolve({{}, {}, {"lbs", {}}});
   p->dqsSetup = p->bench->resolve({{}, {}, {"dqs", {}}});
@@ -172,7 +172,8 @@ TEST(FrameComposer, CaptionsFollowTheColorModeTheSetUpAndTheOverlay) {
   in.busy = false;
   in.setupError = "weight solver 'x' failed";
   waiting = composer.compose(in);
-  EXPECT_EQ(waiting.views[0].caption, "set-up failed: weight solver 'x' failed\nChange a method or a parameter to retry.");
+  EXPECT_EQ(waiting.views[0].caption,
+            "set-up failed: weight solver 'x' failed\nChange a method or a parameter to retry.");
   EXPECT_EQ(waiting.views[0].captionColor, QColor(Qt::red));
   in.setupError.clear();
   EXPECT_TRUE(composer.compose(in).views[0].caption.isEmpty());

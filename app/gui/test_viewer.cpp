@@ -14,12 +14,12 @@
 #include <QComboBox>
 #include <QDoubleSpinBox>
 #include <QElapsedTimer>
-#include <QPushButton>
-#include <QSlider>
-#include <QSpinBox>
 #include <QLabel>
 #include <QPainter>
 #include <QPlainTextEdit>
+#include <QPushButton>
+#include <QSlider>
+#include <QSpinBox>
 #include <QSurfaceFormat>
 #include <cstdlib>
 #include <filesystem>
@@ -32,8 +32,8 @@
 #include "main_window.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
-#include "skinning/parallel.h"
 #include "scratch_folder.h"
+#include "skinning/parallel.h"
 #include "test_viewer_support.h"
 
 using namespace skinning;

@@ -287,9 +287,23 @@ TEST(ViewerCommandLine, WritesCompleteScreenshotsAndRecordings) {
 // the flags that describe the same state; bad experiment files name the key.
 TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
   const ScratchFolder dir("viewer");
-  const std::vector<std::string> flags = {kDefault,   "--deformer", "rigid",  "--compare", "rigid", "--color",
-                                          "difference", "--bone",  "2",      "--twist",   "60",    "--pose",
-                                          "rest",       "--size",  "640x360", "--screenshot", (dir / "flags.png").string()};
+  const std::vector<std::string> flags = {kDefault,
+                                          "--deformer",
+                                          "rigid",
+                                          "--compare",
+                                          "rigid",
+                                          "--color",
+                                          "difference",
+                                          "--bone",
+                                          "2",
+                                          "--twist",
+                                          "60",
+                                          "--pose",
+                                          "rest",
+                                          "--size",
+                                          "640x360",
+                                          "--screenshot",
+                                          (dir / "flags.png").string()};
   RunResult r = runViewer(flags);
   ASSERT_EQ(r.exitCode, 0) << describe(flags, r);
   std::ofstream(dir / "experiment.json") << R"({"version": 1, "character": ")" << kDefault << R"(",
@@ -323,8 +337,7 @@ TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
 TEST(ViewerCommandLine, RecordsMp4WithFfmpeg) {
   if (std::system("command -v ffmpeg > /dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg is not installed";
   const ScratchFolder dir("viewer");
-  const std::vector<std::string> record =
-      fast({"--frames", "6", "--record", (dir / "anim.mp4").string()});
+  const std::vector<std::string> record = fast({"--frames", "6", "--record", (dir / "anim.mp4").string()});
   const RunResult r = runViewer(record);
   ASSERT_EQ(r.exitCode, 0) << describe(record, r);
   const std::string mp4 = readFile(dir / "anim.mp4");

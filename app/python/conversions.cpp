@@ -15,8 +15,7 @@ std::string typeName(py::handle object) { return Py_TYPE(object.ptr())->tp_name;
 
 std::string shapeText(const py::array& a) {
   std::string text = "(";
-  for (py::ssize_t d = 0; d < a.ndim(); ++d)
-    text += (d ? ", " : "") + std::to_string(a.shape(d));
+  for (py::ssize_t d = 0; d < a.ndim(); ++d) text += (d ? ", " : "") + std::to_string(a.shape(d));
   return text + (a.ndim() == 1 ? ",)" : ")");
 }
 
@@ -48,15 +47,14 @@ std::string parameterText(py::handle key, py::handle value) {
   if (PyBool_Check(value.ptr()) || isNumpyBool(value)) return PyObject_IsTrue(value.ptr()) ? "true" : "false";
   if (py::isinstance<py::str>(value)) return value.cast<std::string>();
   if (PyFloat_Check(value.ptr())) return py::repr(value).cast<std::string>();
-  if (PyIndex_Check(value.ptr())) return py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr())))
-                                         .cast<std::string>();
+  if (PyIndex_Check(value.ptr()))
+    return py::str(py::reinterpret_steal<py::object>(PyNumber_Index(value.ptr()))).cast<std::string>();
   if (PyNumber_Check(value.ptr())) {  // numpy.float32 and other real numbers
     py::object f = py::reinterpret_steal<py::object>(PyNumber_Float(value.ptr()));
     if (!f) throw py::error_already_set();
     return py::repr(f).cast<std::string>();
   }
-  if (py::hasattr(value, "__fspath__"))
-    return py::module_::import("os").attr("fspath")(value).cast<std::string>();
+  if (py::hasattr(value, "__fspath__")) return py::module_::import("os").attr("fspath")(value).cast<std::string>();
   throw py::type_error("parameter '" + py::str(key).cast<std::string>() +
                        "': expected a str, int, float, bool or path, got " + typeName(value));
 }
@@ -89,11 +87,10 @@ std::vector<std::string> parameterAssignments(py::handle parameters) {
 Eigen::MatrixXd matrixArgument(py::handle array, const std::string& what, const std::string& expected,
                                Eigen::Index rows, Eigen::Index cols) {
   py::array_t<double> a = doubleArray(array, what, expected);
-  if (a.ndim() != 2)
-    throw Error(what + ": expected a 2-D array (" + expected + "), got shape " + shapeText(a));
+  if (a.ndim() != 2) throw Error(what + ": expected a 2-D array (" + expected + "), got shape " + shapeText(a));
   if ((rows >= 0 && a.shape(0) != rows) || (cols >= 0 && a.shape(1) != cols))
-    throw Error(what + ": expected shape (" + indexText(rows) + ", " + indexText(cols) + ") (" + expected +
-                "), got " + shapeText(a));
+    throw Error(what + ": expected shape (" + indexText(rows) + ", " + indexText(cols) + ") (" + expected + "), got " +
+                shapeText(a));
   const auto view = a.unchecked<2>();
   Eigen::MatrixXd M(view.shape(0), view.shape(1));
   for (py::ssize_t j = 0; j < view.shape(1); ++j)
@@ -144,8 +141,8 @@ PoseParameters poseArgument(int K, py::handle rotations, py::handle translations
   int nonUnit = 0;
   for (int b = 0; b < K; ++b) {
     bool wasUnit = true;
-    pose.local[static_cast<std::size_t>(b)] = normalizedOrThrow(
-        quaternionFromXYZW(R.row(b).transpose()), "rotations: bone " + std::to_string(b), &wasUnit);
+    pose.local[static_cast<std::size_t>(b)] =
+        normalizedOrThrow(quaternionFromXYZW(R.row(b).transpose()), "rotations: bone " + std::to_string(b), &wasUnit);
     nonUnit += !wasUnit;
   }
   if (nonUnit)

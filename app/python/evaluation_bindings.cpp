@@ -9,8 +9,8 @@
 #include <filesystem>
 
 #include "evaluation.h"
-#include "plan_file.h"
 #include "host.h"
+#include "plan_file.h"
 
 namespace skinning::python {
 

@@ -65,23 +65,22 @@ const PythonClasses& pythonClasses() { return classes; }
 void registerErrorsAndWarnings(py::module_& m) {
   mainThread = py::module_::import("threading").attr("main_thread")().attr("ident").cast<unsigned long>();
   // The classes live as long as the process (one reference each, never released).
-  classes.error = PyErr_NewExceptionWithDoc(
-      "skinning.Error",
-      "Any failure of the framework: a bad file, parameter or array, a plugin that failed. "
-      "The message is the C++ skinning::Error's what().",
-      PyExc_RuntimeError, nullptr);
+  classes.error =
+      PyErr_NewExceptionWithDoc("skinning.Error",
+                                "Any failure of the framework: a bad file, parameter or array, a plugin that failed. "
+                                "The message is the C++ skinning::Error's what().",
+                                PyExc_RuntimeError, nullptr);
   if (!classes.error) throw py::error_already_set();
   classes.fileError = PyErr_NewExceptionWithDoc(
       "skinning.FileError", "An Error located in a file; attributes `file` (str) and `line` (int, 0 if none).",
       classes.error, nullptr);
   if (!classes.fileError) throw py::error_already_set();
   classes.cancelled = PyErr_NewExceptionWithDoc(
-      "skinning.Cancelled", "A method stopped because its progress callback returned False.", classes.error,
-      nullptr);
+      "skinning.Cancelled", "A method stopped because its progress callback returned False.", classes.error, nullptr);
   if (!classes.cancelled) throw py::error_already_set();
-  classes.warning = PyErr_NewExceptionWithDoc(
-      "skinning.Warning", "A non-fatal problem reported by the framework (skinning::warn).", PyExc_UserWarning,
-      nullptr);
+  classes.warning =
+      PyErr_NewExceptionWithDoc("skinning.Warning", "A non-fatal problem reported by the framework (skinning::warn).",
+                                PyExc_UserWarning, nullptr);
   if (!classes.warning) throw py::error_already_set();
   m.attr("Error") = py::handle(classes.error);
   m.attr("FileError") = py::handle(classes.fileError);

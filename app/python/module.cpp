@@ -24,8 +24,8 @@
 #include "conversions.h"
 #include "evaluation_bindings.h"
 #include "host.h"
-#include "skinning/workbench.h"
 #include "skinning/parallel.h"
+#include "skinning/workbench.h"
 
 #ifndef SKINNING_VERSION
 #define SKINNING_VERSION "unknown"
@@ -268,8 +268,7 @@ PYBIND11_MODULE(skinning, m) {
           "parents",
           [](py::object self) { return readOnlyView(self.cast<PyCharacter&>().character->skeleton.parents(), self); },
           "Parent bone of each bone, K int32, -1 for a root (read-only view).")
-      .def_property_readonly(
-          "has_animation", [](const PyCharacter& c) { return c.character->animation.has_value(); })
+      .def_property_readonly("has_animation", [](const PyCharacter& c) { return c.character->animation.has_value(); })
       .def_property_readonly(
           "frame_count",
           [](const PyCharacter& c) { return c.character->animation ? c.character->animation->frameCount() : 0; },
@@ -281,18 +280,18 @@ PYBIND11_MODULE(skinning, m) {
             return py::float_(c.character->animation->defaultDuration());
           },
           "Seconds the animation lasts when no duration is given (None without an animation).")
-      .def_property_readonly("example_count",
-                             [](const PyCharacter& c) { return c.character->examples.size(); })
+      .def_property_readonly("example_count", [](const PyCharacter& c) { return c.character->examples.size(); })
       .def_property_readonly("example_names",
                              [](const PyCharacter& c) {
                                std::vector<std::string> names;
                                for (const auto& e : c.character->examples) names.push_back(e.name);
                                return names;
                              })
-      .def_property_readonly("bone_names", [](const PyCharacter& c) { return c.character->boneNames; },
-                             "K names, or an empty list.")
-      .def_property_readonly("has_weights", [](const PyCharacter& c) { return c.character->weights.has_value(); },
-                             "Whether the character came with skin weights (used by the 'file' weight solver).")
+      .def_property_readonly(
+          "bone_names", [](const PyCharacter& c) { return c.character->boneNames; }, "K names, or an empty list.")
+      .def_property_readonly(
+          "has_weights", [](const PyCharacter& c) { return c.character->weights.has_value(); },
+          "Whether the character came with skin weights (used by the 'file' weight solver).")
       .def_property_readonly(
           "weights",
           [](py::object self) -> py::object {
@@ -326,8 +325,8 @@ PYBIND11_MODULE(skinning, m) {
           py::arg("t"), py::arg("duration") = py::none(), py::arg("loop") = false,
           "The animation's pose parameters at t seconds, as a dict accepted by Session.deform_pose(**pose).")
       .def("__repr__", [](const PyCharacter& c) {
-        return "<skinning.Character '" + c.character->directory.string() + "': " +
-               std::to_string(c.character->mesh.vertexCount()) + " vertices, " +
+        return "<skinning.Character '" + c.character->directory.string() +
+               "': " + std::to_string(c.character->mesh.vertexCount()) + " vertices, " +
                std::to_string(c.character->mesh.faceCount()) + " faces, " +
                std::to_string(c.character->skeleton.boneCount()) + " bones>";
       });
@@ -407,9 +406,7 @@ PYBIND11_MODULE(skinning, m) {
       .def(
           "handle_statistics",
           [](PySession& s) {
-            return statisticsDict(s.locked([](Session& session) {
-              return session.handlesResult().statistics;
-            }));
+            return statisticsDict(s.locked([](Session& session) { return session.handlesResult().statistics; }));
           },
           "Measurements of the last select_handles ({} after set_handles).")
       .def(
@@ -433,19 +430,16 @@ PYBIND11_MODULE(skinning, m) {
       .def_property_readonly(
           "weights",
           [](PySession& s) {
-            auto [present, W] =
-                s.locked([](Session& session) {
-                  return session.hasWeights() ? std::pair(true, session.weights()) : std::pair(false, Eigen::MatrixXd());
-                });
+            auto [present, W] = s.locked([](Session& session) {
+              return session.hasWeights() ? std::pair(true, session.weights()) : std::pair(false, Eigen::MatrixXd());
+            });
             return matrixOrNone(present, std::move(W));
           },
           "A copy of the weights, #V x K float64 (F-ordered), or None.")
       .def(
           "weight_statistics",
           [](PySession& s) {
-            return statisticsDict(s.locked([](Session& session) {
-              return session.weightsResult().statistics;
-            }));
+            return statisticsDict(s.locked([](Session& session) { return session.weightsResult().statistics; }));
           },
           "Measurements of the last solve_weights ({} after set_weights).")
       .def(
@@ -460,7 +454,9 @@ PYBIND11_MODULE(skinning, m) {
           "Binds a deformer plugin to the weights (releases the GIL); progress as for solve_weights.")
       .def(
           "statistics",
-          [](PySession& s) { return statisticsDict(s.locked([](Session& session) { return session.deformer().statistics(); })); },
+          [](PySession& s) {
+            return statisticsDict(s.locked([](Session& session) { return session.deformer().statistics(); }));
+          },
           "Measurements of the bound deformer (bind and the last deform).")
       .def(
           "deform",
@@ -483,9 +479,9 @@ PYBIND11_MODULE(skinning, m) {
           [](PySession& s, py::object times, py::object duration, bool loop) {
             const Character& c = s.session->character();
             const double D = durationOf(animationOf(c), duration);
-            const Eigen::MatrixXd T = matrixArgument(
-                py::module_::import("numpy").attr("asarray")(times, "float64").attr("reshape")(-1, 1), "times",
-                "a sequence of seconds");
+            const Eigen::MatrixXd T =
+                matrixArgument(py::module_::import("numpy").attr("asarray")(times, "float64").attr("reshape")(-1, 1),
+                               "times", "a sequence of seconds");
             if (!T.allFinite()) throw Error("times must be finite");
             const auto n = static_cast<py::ssize_t>(T.rows());
             const auto nV = static_cast<py::ssize_t>(c.mesh.vertexCount());
@@ -524,17 +520,19 @@ PYBIND11_MODULE(skinning, m) {
           "unposed_examples",
           [](PySession& s) { return s.locked([](Session& session) { return session.unposedExamples(); }); },
           "The bound deformer's unposed example shapes (list of #V x 3 arrays; empty for most deformers).")
-      .def_property_readonly("has_handles", [](PySession& s) { return s.locked([](Session& x) { return x.hasHandles(); }); })
-      .def_property_readonly("has_weights", [](PySession& s) { return s.locked([](Session& x) { return x.hasWeights(); }); })
-      .def_property_readonly("has_deformer", [](PySession& s) { return s.locked([](Session& x) { return x.hasDeformer(); }); })
-      .def_property_readonly(
-          "deformer_name",
-          [](PySession& s) -> py::object {
-            auto [bound, name] =
-                s.locked([](Session& x) { return std::pair(x.hasDeformer(), x.deformerName()); });
-            if (!bound) return py::none();
-            return py::str(name);
-          })
+      .def_property_readonly("has_handles",
+                             [](PySession& s) { return s.locked([](Session& x) { return x.hasHandles(); }); })
+      .def_property_readonly("has_weights",
+                             [](PySession& s) { return s.locked([](Session& x) { return x.hasWeights(); }); })
+      .def_property_readonly("has_deformer",
+                             [](PySession& s) { return s.locked([](Session& x) { return x.hasDeformer(); }); })
+      .def_property_readonly("deformer_name",
+                             [](PySession& s) -> py::object {
+                               auto [bound, name] =
+                                   s.locked([](Session& x) { return std::pair(x.hasDeformer(), x.deformerName()); });
+                               if (!bound) return py::none();
+                               return py::str(name);
+                             })
       .def_property_readonly("handles_milliseconds",
                              [](PySession& s) { return s.locked([](Session& x) { return x.handlesMilliseconds(); }); })
       .def_property_readonly("weights_milliseconds",

@@ -62,7 +62,8 @@ SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& p
   // Relative to the object origin first; the world translation is added at the end.
   for (int b : skeleton.topologicalOrder()) {
     const Eigen::Vector3d head = skeleton.heads().row(b).transpose();
-    const Eigen::Vector3d movedRestHead = parameters.translation.empty() ? head : Eigen::Vector3d(head + parameters.translation[b]);
+    const Eigen::Vector3d movedRestHead =
+        parameters.translation.empty() ? head : Eigen::Vector3d(head + parameters.translation[b]);
     const int p = skeleton.parent(b);
     Eigen::Matrix<double, 3, 4>& X = pose.affine[b];
     RigidTransform& T = pose.bones[b];
@@ -76,7 +77,8 @@ SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& p
       X.col(3) = T.translation;
       continue;
     }
-    const Eigen::Matrix3d parentA = p >= 0 ? Eigen::Matrix3d(pose.affine[p].leftCols<3>()) : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d parentA =
+        p >= 0 ? Eigen::Matrix3d(pose.affine[p].leftCols<3>()) : Eigen::Matrix3d::Identity();
     const Eigen::Vector3d movedHead =
         p >= 0 ? Eigen::Vector3d(pose.affine[p].leftCols<3>() * movedRestHead + pose.affine[p].col(3)) : movedRestHead;
     const Eigen::Matrix3d S = parameters.stretch.empty() ? Eigen::Matrix3d::Identity() : parameters.stretch[b];
@@ -96,7 +98,8 @@ SkeletonPose forwardKinematics(const Skeleton& skeleton, const PoseParameters& p
 void StretchWarning::check(const SkeletonPose& pose, const std::string& deformer) {
   if (!pose.stretched || warned_) return;
   warned_ = true;
-  warn(deformer + ": the pose scales some joints; this deformer follows only their rigid part (rotation and "
+  warn(deformer +
+       ": the pose scales some joints; this deformer follows only their rigid part (rotation and "
        "translation), linear blend skinning follows the full transform");
 }
 
@@ -113,7 +116,7 @@ void posedBones(const Skeleton& skeleton, const SkeletonPose& pose, Eigen::Matri
 
 Mesh skeletonMesh(const Eigen::MatrixXd& heads, const Eigen::MatrixXd& tails, double radius, int sides) {
   const int K = static_cast<int>(heads.rows());
-  const int rings = 6;                          // latitude rings of each joint sphere
+  const int rings = 6;  // latitude rings of each joint sphere
   const int sphereVerts = 2 + (rings - 1) * sides;
   const int sphereFaces = 2 * sides * (rings - 1);
   Mesh m;
@@ -127,9 +130,9 @@ Mesh skeletonMesh(const Eigen::MatrixXd& heads, const Eigen::MatrixXd& tails, do
       const double theta = M_PI * i / rings;
       for (int j = 0; j < sides; ++j) {
         const double phi = 2 * M_PI * j / sides;
-        m.V.row(v++) = (c + r * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
-                                                 std::cos(theta)))
-                           .transpose();
+        m.V.row(v++) =
+            (c + r * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)))
+                .transpose();
       }
     }
     const int south = v;

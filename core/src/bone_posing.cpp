@@ -36,15 +36,15 @@ Eigen::Quaterniond boneRotation(const Skeleton& skeleton, int bone, const BoneRo
       .normalized();
 }
 
-void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits,
-                        PoseParameters& parameters) {
+void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits, PoseParameters& parameters) {
   if (edits.empty()) return;
   const int K = skeleton.boneCount();
   if (static_cast<int>(edits.size()) != K || static_cast<int>(parameters.local.size()) != K)
     throw Error("bone rotations: " + std::to_string(edits.size()) + " edits and " +
                 std::to_string(parameters.local.size()) + " pose rotations for " + std::to_string(K) + " bones");
   for (int b = 0; b < K; ++b)
-    if (!edits[b].isIdentity()) parameters.local[b] = (parameters.local[b] * boneRotation(skeleton, b, edits[b])).normalized();
+    if (!edits[b].isIdentity())
+      parameters.local[b] = (parameters.local[b] * boneRotation(skeleton, b, edits[b])).normalized();
 }
 
 PoseParameters stressPose(const Skeleton& skeleton, int bone, double s, double maxTwist, double maxBend) {

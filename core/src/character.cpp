@@ -80,8 +80,8 @@ Eigen::VectorXi loadHandles(const std::filesystem::path& path, Eigen::Index vert
   for (Eigen::Index i = 0; i < H.rows(); ++i)
     if (H(i, 0) < -1 || H(i, 0) >= boneCount)
       throw FileError(path.string(), 0,
-                      "vertex " + std::to_string(i) + " names bone " + std::to_string(H(i, 0)) +
-                          ", outside -1.." + std::to_string(boneCount - 1));
+                      "vertex " + std::to_string(i) + " names bone " + std::to_string(H(i, 0)) + ", outside -1.." +
+                          std::to_string(boneCount - 1));
   return H.col(0);
 }
 

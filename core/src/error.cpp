@@ -1,8 +1,8 @@
 #include "skinning/error.h"
 
 #include <iostream>
-#include <new>
 #include <mutex>
+#include <new>
 
 namespace skinning {
 namespace {

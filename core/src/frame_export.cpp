@@ -25,12 +25,13 @@ double writeObjFrames(Session& session, const std::filesystem::path& dir, const 
   const Character& c = session.character();
   Eigen::MatrixXd V;
   double total = 0;
-  const int stale = writeFrameFolder(dir, "frame_", static_cast<long long>(poses.size()), [&](long long i, std::ostream& out) {
-    const auto start = std::chrono::steady_clock::now();
-    session.deform(poses[static_cast<std::size_t>(i)], V);
-    total += millisecondsSince(start);
-    io::writeObj(out, V, c.mesh.F);
-  });
+  const int stale =
+      writeFrameFolder(dir, "frame_", static_cast<long long>(poses.size()), [&](long long i, std::ostream& out) {
+        const auto start = std::chrono::steady_clock::now();
+        session.deform(poses[static_cast<std::size_t>(i)], V);
+        total += millisecondsSince(start);
+        io::writeObj(out, V, c.mesh.F);
+      });
   if (removed) *removed = stale;
   return poses.empty() ? 0.0 : total / static_cast<double>(poses.size());
 }
@@ -38,13 +39,15 @@ double writeObjFrames(Session& session, const std::filesystem::path& dir, const 
 CharacterExport animationExport(Session& session, std::vector<double> times, std::vector<PoseParameters> poses,
                                 bool skinned) {
   if (times.size() != poses.size())
-    throw Error("export: " + std::to_string(times.size()) + " frame times for " + std::to_string(poses.size()) + " poses");
+    throw Error("export: " + std::to_string(times.size()) + " frame times for " + std::to_string(poses.size()) +
+                " poses");
   const DeformerInfo* info = session.deformerInfo();
   if (!info) throw Error("export: no deformer bound");
   if (skinned && !info->capabilities.exportsAsSkinnedRig)
-    throw Error("deformer '" + info->name +
-                "' does not export as a skinned rig (viewers would play it with LBS); bake its frames as morph targets");
-  CharacterExport what{session.character(), session.weights(), std::move(times), std::move(poses), {},
+    throw Error(
+        "deformer '" + info->name +
+        "' does not export as a skinned rig (viewers would play it with LBS); bake its frames as morph targets");
+  CharacterExport what{session.character(),   session.weights(), std::move(times), std::move(poses), {},
                        session.deformerName()};
   if (!skinned) {
     Eigen::MatrixXd V;

@@ -130,9 +130,8 @@ int separateHandles(Eigen::VectorXi& handles, const Eigen::MatrixXi& F, int ring
   return freed;
 }
 
-Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
-                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report,
-                                  int separationRings) {
+Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector, const BoneClaimer& claimBone,
+                                  bool fillEmpty, SelectionReport& report, int separationRings) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXd& V = character.mesh.V;
   const Skeleton& skeleton = character.skeleton;

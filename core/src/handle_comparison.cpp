@@ -30,8 +30,8 @@ std::vector<BoneHandleComparison> compareHandles(const Eigen::VectorXi& selected
                                                  int boneCount) {
   if (boneCount < 0) throw Error("handle comparison: negative bone count");
   if (selected.size() != reference.size())
-    throw Error("handle comparison: the selection has " + std::to_string(selected.size()) +
-                " entries, the reference " + std::to_string(reference.size()) + " (one per vertex each)");
+    throw Error("handle comparison: the selection has " + std::to_string(selected.size()) + " entries, the reference " +
+                std::to_string(reference.size()) + " (one per vertex each)");
   checkHandles(selected, boneCount, "selected");
   checkHandles(reference, boneCount, "reference");
 

@@ -49,7 +49,6 @@ void checkFaces(const char* function, const Eigen::MatrixXi& F, Eigen::Index ver
 
 Eigen::Vector3d position(const Eigen::MatrixXd& V, int i) { return {V(i, 0), V(i, 1), V(i, 2)}; }
 
-
 // Sum of det(v0, v1, v2) / 6 over the triangles; F already checked against V.
 double volumeOf(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   double sixVolume = 0.0;

@@ -13,10 +13,10 @@ namespace {
 // The segment of `times` holding t and the position in it: t clamped to the
 // first and last key (glTF: before the first key the first value holds).
 struct Segment {
-  std::size_t k = 0;  // key at or before t
-  double s = 0;       // (t - t_k) / (t_k+1 - t_k), 0 at or beyond the ends
-  double dt = 0;      // t_k+1 - t_k
-  bool single = true; // t at or outside the ends: value of key k
+  std::size_t k = 0;   // key at or before t
+  double s = 0;        // (t - t_k) / (t_k+1 - t_k), 0 at or beyond the ends
+  double dt = 0;       // t_k+1 - t_k
+  bool single = true;  // t at or outside the ends: value of key k
 };
 
 Segment locate(const std::vector<double>& times, double t) {
@@ -59,9 +59,9 @@ Eigen::Quaterniond evaluate(const KeyTrack<Eigen::Quaterniond>& track, double t)
   if (seg.single || track.interpolation == Interpolation::Step) return value(seg.k).normalized();
   if (!cubic) return slerpShortest(value(seg.k).normalized(), value(seg.k + 1).normalized(), seg.s);
   // glTF: the spline runs on the quaternion's four coefficients, then normalizes.
-  const Eigen::Vector4d q = hermite<Eigen::Vector4d>(value(seg.k).coeffs(), track.values[3 * seg.k + 2].coeffs(),
-                                                     value(seg.k + 1).coeffs(), track.values[3 * (seg.k + 1)].coeffs(),
-                                                     seg.s, seg.dt);
+  const Eigen::Vector4d q =
+      hermite<Eigen::Vector4d>(value(seg.k).coeffs(), track.values[3 * seg.k + 2].coeffs(), value(seg.k + 1).coeffs(),
+                               track.values[3 * (seg.k + 1)].coeffs(), seg.s, seg.dt);
   Eigen::Quaterniond result;
   result.coeffs() = q;
   if (!(result.norm() > 0)) throw Error("animation: cubic spline rotation of zero length");
@@ -120,10 +120,11 @@ NodeAnimation::NodeAnimation(NodeHierarchy nodes, std::vector<int> jointNodes, s
       name_(std::move(name)) {
   const std::size_t N = nodes_.parent.size();
   const std::size_t K = jointNodes_.size();
-  if (nodes_.rest.size() != N) throw Error("node animation: " + std::to_string(N) + " parents but " +
-                                           std::to_string(nodes_.rest.size()) + " rest transforms");
-  if (tracks_.size() != N) throw Error("node animation: tracks for " + std::to_string(tracks_.size()) + " of " +
-                                       std::to_string(N) + " nodes");
+  if (nodes_.rest.size() != N)
+    throw Error("node animation: " + std::to_string(N) + " parents but " + std::to_string(nodes_.rest.size()) +
+                " rest transforms");
+  if (tracks_.size() != N)
+    throw Error("node animation: tracks for " + std::to_string(tracks_.size()) + " of " + std::to_string(N) + " nodes");
   if (inverseBind_.size() != K || static_cast<int>(K) != skeleton.boneCount())
     throw Error("node animation: " + std::to_string(K) + " joints, " + std::to_string(inverseBind_.size()) +
                 " inverse bind matrices, " + std::to_string(skeleton.boneCount()) + " bones");
@@ -137,13 +138,14 @@ NodeAnimation::NodeAnimation(NodeHierarchy nodes, std::vector<int> jointNodes, s
     std::vector<int> path;
     int n = static_cast<int>(start);
     while (n >= 0 && state[n] == 0) {
-      if (nodes_.parent[n] >= static_cast<int>(N)) throw Error("node animation: node " + std::to_string(n) +
-                                                              " has a parent outside the hierarchy");
+      if (nodes_.parent[n] >= static_cast<int>(N))
+        throw Error("node animation: node " + std::to_string(n) + " has a parent outside the hierarchy");
       state[n] = 1;
       path.push_back(n);
       n = nodes_.parent[n];
     }
-    if (n >= 0 && state[n] == 1) throw Error("node animation: the node hierarchy has a cycle at node " + std::to_string(n));
+    if (n >= 0 && state[n] == 1)
+      throw Error("node animation: the node hierarchy has a cycle at node " + std::to_string(n));
     for (auto it = path.rbegin(); it != path.rend(); ++it) {
       state[*it] = 2;
       order_.push_back(*it);
@@ -151,8 +153,8 @@ NodeAnimation::NodeAnimation(NodeHierarchy nodes, std::vector<int> jointNodes, s
   }
   bool any = false;
   for (std::size_t n = 0; n < N; ++n) {
-    const std::string where = "node animation" + (name_.empty() ? "" : " '" + name_ + "'") + ", node " +
-                              std::to_string(n);
+    const std::string where =
+        "node animation" + (name_.empty() ? "" : " '" + name_ + "'") + ", node " + std::to_string(n);
     checkTrack(tracks_[n].translation, where + " translation");
     checkTrack(tracks_[n].rotation, where + " rotation");
     checkTrack(tracks_[n].scale, where + " scale");
@@ -166,7 +168,7 @@ NodeAnimation::NodeAnimation(NodeHierarchy nodes, std::vector<int> jointNodes, s
 }
 
 std::shared_ptr<NodeAnimation> NodeAnimation::combine(const std::vector<std::shared_ptr<const NodeAnimation>>& clips,
-                                                     const Skeleton& skeleton, std::string name) {
+                                                      const Skeleton& skeleton, std::string name) {
   if (clips.empty()) throw Error("node animation: no clips to combine");
   const NodeAnimation& first = *clips.front();
   std::vector<NodeTracks> tracks = first.tracks_;

@@ -14,10 +14,17 @@ namespace {
 
 int axisIndex(char c) {
   switch (c) {
-    case 'X': case 'x': return 0;
-    case 'Y': case 'y': return 1;
-    case 'Z': case 'z': return 2;
-    default: throw Error(std::string("Euler axes: unknown axis '") + c + "'");
+    case 'X':
+    case 'x':
+      return 0;
+    case 'Y':
+    case 'y':
+      return 1;
+    case 'Z':
+    case 'z':
+      return 2;
+    default:
+      throw Error(std::string("Euler axes: unknown axis '") + c + "'");
   }
 }
 

@@ -85,8 +85,8 @@ const CharacterWriterInfo& writerFor(const Registry& registry, const std::filesy
   std::string known;
   const std::string extension = lowerExtension(path);
   if (const auto* info = pluginForExtension(registry.characterWriters, extension, known)) return *info;
-  throw Error(path.string() + ": no character writer for '" + extension + "' files (loaded writers take:" +
-              (known.empty() ? " none" : known) + ")");
+  throw Error(path.string() + ": no character writer for '" + extension +
+              "' files (loaded writers take:" + (known.empty() ? " none" : known) + ")");
 }
 
 Character loadCharacter(const Registry& registry, const std::filesystem::path& path, const std::string& animation,
@@ -107,10 +107,10 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
                       "no character reader for '" + extension + "' files (loaded readers take:" +
                           (known.empty() ? " none" : known) + "; a course dataset is a folder)");
   }
-  auto instance = callPlugin("character reader", chosen->name, "being created",
-                             [&] { return chosen->create(chosen->defaults()); });
-  Character c = callPlugin("character reader", chosen->name, "reading " + path.string(),
-                           [&] { return instance->read(path); });
+  auto instance =
+      callPlugin("character reader", chosen->name, "being created", [&] { return chosen->create(chosen->defaults()); });
+  Character c =
+      callPlugin("character reader", chosen->name, "reading " + path.string(), [&] { return instance->read(path); });
   const int K = c.skeleton.boneCount();
   if (c.weights && (c.weights->rows() != c.mesh.vertexCount() || c.weights->cols() != K || !c.weights->allFinite()))
     throw Error("character reader '" + chosen->name + "' returned weights that are not a finite #V x K matrix");
@@ -177,11 +177,13 @@ HandlesResult computeHandles(const Registry& registry, const Character& characte
     return registry.handleSelectors.create(method.name, method.parameters, "handle selector");
   });
   const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXi handles = callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character) + ")",
-                                       [&] { return selector->select(character); });
+  Eigen::VectorXi handles =
+      callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character) + ")",
+                 [&] { return selector->select(character); });
   HandlesResult result;
   result.milliseconds = millisecondsSince(start);
-  result.statistics = callPlugin("handle selector", method.name, "reporting statistics", [&] { return selector->statistics(); });
+  result.statistics =
+      callPlugin("handle selector", method.name, "reporting statistics", [&] { return selector->statistics(); });
   result.value = std::make_shared<const Eigen::VectorXi>(std::move(handles));
   result.method = method;
   return result;
@@ -201,7 +203,8 @@ WeightsResult computeWeights(const Registry& registry, const Character& characte
                                  [&] { return solver->solve(character, *handles, progress); });
   WeightsResult result;
   result.milliseconds = millisecondsSince(start);
-  result.statistics = callPlugin("weight solver", method.name, "reporting statistics", [&] { return solver->statistics(); });
+  result.statistics =
+      callPlugin("weight solver", method.name, "reporting statistics", [&] { return solver->statistics(); });
   result.value = std::make_shared<const Eigen::MatrixXd>(std::move(W));
   result.method = method;
   return result;
@@ -286,10 +289,11 @@ void Session::setWeights(WeightsResult result) {
   const Eigen::MatrixXd& W = *result.value;
   if (W.rows() != character_->mesh.vertexCount() || W.cols() != character_->skeleton.boneCount())
     throw Error("weights: expected a " + std::to_string(character_->mesh.vertexCount()) + " x " +
-                std::to_string(character_->skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) +
-                " x " + std::to_string(W.cols()));
+                std::to_string(character_->skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) + " x " +
+                std::to_string(W.cols()));
   if (!W.allFinite()) throw Error("weights contain NaN or infinite values");
-  if (!handles_.value) handles_.value = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(W.rows(), -1));
+  if (!handles_.value)
+    handles_.value = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(W.rows(), -1));
   weights_ = std::move(result);
   deformer_.reset();
   deformerInfo_ = nullptr;
@@ -321,9 +325,8 @@ void Session::bindDeformer(const MethodChoice& choice, const ProgressCallback& p
     throw Error("deformer '" + method.name + "' needs example poses (eg*.obj / eg*.dmat in " +
                 character_->directory.string() + "), and " +
                 (exampleLeftOut_ ? "none is left after leaving one out" : "this character has none"));
-  auto deformer = callPlugin("deformer", method.name, "being created", [&] {
-    return registry_.deformers.create(method.name, method.parameters, "deformer");
-  });
+  auto deformer = callPlugin("deformer", method.name, "being created",
+                             [&] { return registry_.deformers.create(method.name, method.parameters, "deformer"); });
   const auto start = std::chrono::steady_clock::now();
   callPlugin("deformer", method.name, "binding (" + sizeText(*character_) + ")", [&] {
     deformer->bind({character_->mesh, character_->skeleton, *weights_.value, *handles_.value, examples}, progress);
@@ -347,7 +350,8 @@ void Session::deform(const PoseParameters& parameters, Eigen::MatrixXd& V) { def
 
 std::vector<Eigen::MatrixXd> Session::unposedExamples() {
   Deformer& d = deformer();
-  auto unposed = callPlugin("deformer", deformerMethod_.name, "unposing the examples", [&] { return d.unposedExamples(); });
+  auto unposed =
+      callPlugin("deformer", deformerMethod_.name, "unposing the examples", [&] { return d.unposedExamples(); });
   if (unposed.empty()) return unposed;
   const std::vector<ExamplePose>& examples = examplesToBind();
   if (unposed.size() != examples.size())
@@ -374,8 +378,9 @@ void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
         if (first < 0) first = i;
         ++bad;
       }
-    throw Error("deformer '" + deformerMethod_.name + "' returned NaN or infinite coordinates for " + std::to_string(bad) +
-                " of " + std::to_string(n) + " vertices (first: vertex " + std::to_string(first) + ")");
+    throw Error("deformer '" + deformerMethod_.name + "' returned NaN or infinite coordinates for " +
+                std::to_string(bad) + " of " + std::to_string(n) + " vertices (first: vertex " + std::to_string(first) +
+                ")");
   }
 }
 

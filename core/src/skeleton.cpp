@@ -35,8 +35,8 @@ Skeleton::Skeleton(Eigen::MatrixXd heads, Eigen::MatrixXd tails, const Eigen::Ma
                   std::to_string(K - 1));
     if (p == c) throw Error(where(e) + "bone " + std::to_string(c) + " is its own parent");
     if (parent_(c) >= 0)
-      throw Error(where(e) + "bone " + std::to_string(c) + " has two parents (" + std::to_string(parent_(c)) +
-                  " and " + std::to_string(p) + ")");
+      throw Error(where(e) + "bone " + std::to_string(c) + " has two parents (" + std::to_string(parent_(c)) + " and " +
+                  std::to_string(p) + ")");
     parent_(c) = p;
     parentEdge[c] = e;
   }

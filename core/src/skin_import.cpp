@@ -19,11 +19,9 @@ Skeleton skeletonFromJoints(const Eigen::MatrixXd& heads, const std::vector<Eige
   for (int k = 0; k < K; ++k) {
     const int node = jointNodes[k];
     if (node < 0 || node >= static_cast<int>(nodeParent.size()))
-      throw Error("joint " + std::to_string(k) + " names node " + std::to_string(node) +
-                  ", outside the hierarchy");
+      throw Error("joint " + std::to_string(k) + " names node " + std::to_string(node) + ", outside the hierarchy");
     if (boneOf[node] >= 0)
-      throw Error("joints " + std::to_string(boneOf[node]) + " and " + std::to_string(k) +
-                  " are the same node");
+      throw Error("joints " + std::to_string(boneOf[node]) + " and " + std::to_string(k) + " are the same node");
     boneOf[node] = k;
   }
   std::vector<int> boneParent(K, -1);

@@ -62,8 +62,8 @@ SyntheticCharacter makeTube(const TubeOptions& o) {
   for (int l = 0; l < o.frames; ++l) {
     const double phase = o.frames == 1 ? 0.0 : static_cast<double>(l) / (o.frames - 1);
     for (int k = 0; k < o.bones; ++k) {
-      const double angle = (k == 0 ? 0.3 : 1.0) * o.maxBendDegrees * M_PI / 180.0 *
-                           std::sin(2.0 * M_PI * phase + 0.6 * k);
+      const double angle =
+          (k == 0 ? 0.3 : 1.0) * o.maxBendDegrees * M_PI / 180.0 * std::sin(2.0 * M_PI * phase + 0.6 * k);
       rotations.push_back(Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ())));
     }
   }

@@ -61,7 +61,8 @@ bool Workbench::solverUsesHandles(const MethodChoice& solver) const {
 
 MethodSet Workbench::resolve(MethodSet setup) const {
   if (setup.solver.name.empty()) setup.solver.name = kDefaultWeightSolver;
-  if (setup.handles.name.empty() && solverUsesHandles(setup.solver)) setup.handles.name = defaultHandleSelector(*character_);
+  if (setup.handles.name.empty() && solverUsesHandles(setup.solver))
+    setup.handles.name = defaultHandleSelector(*character_);
   if (setup.handles.name.empty() && !setup.handles.parameters.empty())
     throw Error("handle parameters given, but weight solver '" + setup.solver.name +
                 "' uses the character's own weights and no handle selector is named");
@@ -130,9 +131,8 @@ WeightsResult Workbench::weights(const MethodChoice& selector, const MethodChoic
   const bool usesHandles = solverUsesHandles(solver);
   if (usesHandles && selector.name.empty())
     throw Error("weight solver '" + solver.name + "' needs handles: name a handle selector");
-  const std::string key =
-      (usesHandles ? methodKey(registry_, "handle selector", selector) : std::string("-")) + "|" +
-      methodKey(registry_, "weight solver", solver);
+  const std::string key = (usesHandles ? methodKey(registry_, "handle selector", selector) : std::string("-")) + "|" +
+                          methodKey(registry_, "weight solver", solver);
   WeightsResult result = cached(weights_, key, [&] {
     std::shared_ptr<const Eigen::VectorXi> H;
     if (usesHandles) H = handles(selector).value;

@@ -29,8 +29,8 @@
 #include "skinning/error.h"
 #include "skinning/mesh.h"
 #include "skinning/node_animation.h"
-#include "skinning/skin_import.h"
 #include "skinning/rotation.h"
+#include "skinning/skin_import.h"
 
 namespace skinning::plugins {
 namespace {

@@ -34,8 +34,8 @@ class ActiveSetStep {
  public:
   ActiveSetStep(const Sparse& Q, const Eigen::MatrixXd& B) : Q_(Q), B_(B) {}
 
-  Eigen::MatrixXd solve(const std::vector<char>& active, const Eigen::MatrixXd& previous, int& unknowns,
-                        int& freePairs, double& factorMs) {
+  Eigen::MatrixXd solve(const std::vector<char>& active, const Eigen::MatrixXd& previous, int& unknowns, int& freePairs,
+                        double& factorMs) {
     const Eigen::Index n = Q_.rows(), K = B_.cols();
     // Per vertex its free bones; the pivot is the one with the largest previous weight.
     pivot_.assign(static_cast<std::size_t>(n), -1);
@@ -171,9 +171,12 @@ int boundedBone(const Sparse& Q, const Eigen::VectorXd& b, Eigen::VectorXd& x, i
     int changes = 0;
     for (Eigen::Index i = 0; i < n; ++i) {
       char next = state[i];
-      if (state[i] == 0) next = x(i) < -tolerance ? 1 : (x(i) > 1 + tolerance ? 2 : 0);
-      else if (state[i] == 1 && g(i) < -tolerance * scale) next = 0;  // the energy falls if x_i grows
-      else if (state[i] == 2 && g(i) > tolerance * scale) next = 0;   // ... if it shrinks
+      if (state[i] == 0)
+        next = x(i) < -tolerance ? 1 : (x(i) > 1 + tolerance ? 2 : 0);
+      else if (state[i] == 1 && g(i) < -tolerance * scale)
+        next = 0;  // the energy falls if x_i grows
+      else if (state[i] == 2 && g(i) > tolerance * scale)
+        next = 0;  // ... if it shrinks
       changes += next != state[i];
       state[i] = next;
     }
@@ -248,8 +251,8 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
     }
     Eigen::VectorXd x = X.col(j);
     bool converged = false;
-    r.boneIterations = std::max(r.boneIterations, boundedBone(Q, B.col(j), x, options_.maxIterations, boundTolerance,
-                                                              converged, r.factorMs));
+    r.boneIterations = std::max(
+        r.boneIterations, boundedBone(Q, B.col(j), x, options_.maxIterations, boundTolerance, converged, r.factorMs));
     if (!converged) ++r.bonesNotConverged;
     X.col(j) = x;
   }

@@ -57,17 +57,17 @@ struct BoundedBiharmonicOptions {
 };
 
 struct BoundedBiharmonicReport {
-  int iterations = 0;            // of the coupled problem (or the largest of one bone when not coupled)
-  int boneIterations = 0;        // the largest number of iterations of one bone alone (the start)
+  int iterations = 0;      // of the coupled problem (or the largest of one bone when not coupled)
+  int boneIterations = 0;  // the largest number of iterations of one bone alone (the start)
   int bonesNotConverged = 0;
   bool converged = false;
-  int lastChanges = 0;           // pairs that entered or left the active set in the last iteration
-  int freePairs = 0;             // (vertex, bone) pairs not at 0 in the last solve
-  int unknowns = 0;              // size of the last system (free pairs minus one pivot per vertex)
-  double largestViolation = 0;   // of 0 <= w <= 1 by the solution, before the final clean-up
-  double unityError = 0;         // max |sum_j w_j - 1| of the solution, before the clean-up
-  double smallestMultiplier = 0; // min over active pairs of lambda / max |g| (>= 0 at the optimum)
-  double energy = 0;             // sum_j 1/2 w_j^T Q w_j over the free rows (with the handle terms)
+  int lastChanges = 0;             // pairs that entered or left the active set in the last iteration
+  int freePairs = 0;               // (vertex, bone) pairs not at 0 in the last solve
+  int unknowns = 0;                // size of the last system (free pairs minus one pivot per vertex)
+  double largestViolation = 0;     // of 0 <= w <= 1 by the solution, before the final clean-up
+  double unityError = 0;           // max |sum_j w_j - 1| of the solution, before the clean-up
+  double smallestMultiplier = 0;   // min over active pairs of lambda / max |g| (>= 0 at the optimum)
+  double energy = 0;               // sum_j 1/2 w_j^T Q w_j over the free rows (with the handle terms)
   double unconstrainedEnergy = 0;  // the same for the unconstrained (biharmonic) weights
   double factorMs = 0, totalMs = 0;
 };

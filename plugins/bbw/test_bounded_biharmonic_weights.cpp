@@ -19,8 +19,9 @@ using plugins::BoundedBiharmonicWeights;
 namespace {
 
 struct Kkt {
-  double stationarity = 0;    // max over free vertices of the spread of the gradient over their non-zero bones
-  double dualFeasibility = 0; // max over zero pairs of (gradient of a non-zero bone - gradient of the zero bone), > 0 is bad
+  double stationarity = 0;  // max over free vertices of the spread of the gradient over their non-zero bones
+  double dualFeasibility =
+      0;  // max over zero pairs of (gradient of a non-zero bone - gradient of the zero bone), > 0 is bad
 };
 
 // The KKT conditions of min sum_j 1/2 w_j^T Q w_j s.t. handles, w >= 0, sum_j w_j = 1,

@@ -41,8 +41,8 @@ Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const 
   stage(0.1, "k-harmonic matrix");
   auto t = Clock::now();
   Eigen::SparseMatrix<double> Qff, Qfc;
-  splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &r.degenerateFaces), split.freeIndex,
-              split.fixedIndex, Qff, Qfc);
+  splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &r.degenerateFaces), split.freeIndex, split.fixedIndex,
+              Qff, Qfc);
   r.matrixMs = millisecondsSince(t);
 
   stage(0.3, "factorization");
@@ -97,10 +97,9 @@ WeightSolverInfo BiharmonicWeightSolver::info() {
   info.name = "biharmonic";
   info.description =
       "Unconstrained k-harmonic weights (k = 2: biharmonic, L M^-1 L), Dirichlet at the handles; clamped to [0, 1]";
-  info.parameters = {
-      ParameterSpec::integer("order", 2, 1, 3, "k: 1 harmonic, 2 biharmonic, 3 triharmonic"),
-      ParameterSpec::integer("max-influences", 0, 0, 64,
-                             "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
+  info.parameters = {ParameterSpec::integer("order", 2, 1, 3, "k: 1 harmonic, 2 biharmonic, 3 triharmonic"),
+                     ParameterSpec::integer("max-influences", 0, 0, 64,
+                                            "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
   info.create = [](const ParameterSet& p) {
     BiharmonicOptions o;
     o.order = static_cast<int>(p.integer("order"));

@@ -25,7 +25,9 @@ void expectContract(const Eigen::MatrixXd& W, const Eigen::VectorXi& handles, in
   EXPECT_LE(W.maxCoeff(), 1.0);
   EXPECT_LT((W.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-12);
   for (Eigen::Index v = 0; v < handles.size(); ++v)
-    if (handles(v) >= 0) { ASSERT_EQ(W(v, handles(v)), 1.0) << "vertex " << v; }
+    if (handles(v) >= 0) {
+      ASSERT_EQ(W(v, handles(v)), 1.0) << "vertex " << v;
+    }
 }
 
 Eigen::MatrixXd solve(const Character& c, const Eigen::VectorXi& H, int order, BiharmonicWeightSolver* out = nullptr) {

@@ -22,7 +22,8 @@ PluginManager& installed() {
   static PluginManager* manager = [] {
     auto* m = new PluginManager;  // never destroyed: plugin objects may outlive main's statics
     m->loadDefaultPaths();
-    if (!m->registry().deformers.find("lbs")) m->loadDirectory(PluginManager::coreLibraryDirectory() / "skinning/plugins");
+    if (!m->registry().deformers.find("lbs"))
+      m->loadDirectory(PluginManager::coreLibraryDirectory() / "skinning/plugins");
     return m;
   }();
   return *manager;
@@ -124,8 +125,12 @@ TEST(WeightBlendedSkinning, VolumeOfATwistedTubeFollowsTheBlend) {
     const double ratio = volumeRatio(t.c().mesh.V, V, t.c().mesh.F);
     EXPECT_GT(ratio, previous + 0.04) << b;
     previous = ratio;
-    if (b == 0.0) { EXPECT_NEAR(ratio, 0.8333, 1e-3); }
-    if (b == 1.0) { EXPECT_NEAR(ratio, 0.9830, 1e-3); }
+    if (b == 0.0) {
+      EXPECT_NEAR(ratio, 0.8333, 1e-3);
+    }
+    if (b == 1.0) {
+      EXPECT_NEAR(ratio, 0.9830, 1e-3);
+    }
   }
 }
 

@@ -77,7 +77,7 @@ void WeightBlendedSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V)
     const auto b = b_.segment(begin, end - begin).array();
     for (int c = 0; c < 3; ++c)
       V.col(c).segment(begin, end - begin).array() = (1.0 - b) * lbs_.col(c).segment(begin, end - begin).array() +
-                                                    b * dqs_.col(c).segment(begin, end - begin).array();
+                                                     b * dqs_.col(c).segment(begin, end - begin).array();
   });
 }
 
@@ -97,8 +97,7 @@ DeformerInfo WeightBlendedSkinning::info() {
   info.name = "blend";
   info.description = "Weight-blended skinning: per vertex (1 - b) LBS + b DQS, b from a map or one value";
   info.parameters = {
-      ParameterSpec::number("blend", 0.5, 0.0, 1.0,
-                            "b of every vertex when no blend map is given: 0 = LBS, 1 = DQS"),
+      ParameterSpec::number("blend", 0.5, 0.0, 1.0, "b of every vertex when no blend map is given: 0 = LBS, 1 = DQS"),
       ParameterSpec::filePath("blend-map", "",
                               "Per-vertex b: a .dmat of #V x 1 values in [0, 1]; empty: `blend` everywhere")};
   info.capabilities.needsExamples = false;

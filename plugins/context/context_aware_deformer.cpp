@@ -34,13 +34,13 @@ void polarDecomposition(const Eigen::Matrix3d& T, Eigen::Matrix3d& Q, Eigen::Mat
 // |v|^2, truncated below 1e-17 (no square root, sine or cosine), otherwise from
 // quaternionExp().
 SKINNING_SIMD_CLONES
-void polarBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double* a, double s0, const double* q, const double* L,
-                      const double* S, double* out) {
+void polarBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double* a, double s0, const double* q,
+                      const double* L, const double* S, double* out) {
   // cos x = sum_k (-1)^k x^2k / (2k)!,  sin x / x = sum_k (-1)^k x^2k / (2k + 1)!
-  static constexpr double cosine[8] = {1.0, -1.0 / 2, 1.0 / 24, -1.0 / 720, 1.0 / 40320, -1.0 / 3628800,
-                                       1.0 / 479001600, -1.0 / 87178291200};
-  static constexpr double sinc[8] = {1.0, -1.0 / 6, 1.0 / 120, -1.0 / 5040, 1.0 / 362880, -1.0 / 39916800,
-                                     1.0 / 6227020800, -1.0 / 1307674368000};
+  static constexpr double cosine[8] = {1.0,         -1.0 / 2,       1.0 / 24,        -1.0 / 720,
+                                       1.0 / 40320, -1.0 / 3628800, 1.0 / 479001600, -1.0 / 87178291200};
+  static constexpr double sinc[8] = {1.0,          -1.0 / 6,        1.0 / 120,        -1.0 / 5040,
+                                     1.0 / 362880, -1.0 / 39916800, 1.0 / 6227020800, -1.0 / 1307674368000};
   for (Eigen::Index f = begin; f < end; ++f) {
     const double* l = L + 3 * J * f;
     const double* st = S + 6 * J * f;
@@ -74,10 +74,10 @@ void polarBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double*
     // R(p) for a unit p, then R * stretch (symmetric).
     const double xx = px * px, yy = py * py, zz = pz * pz;
     const double xy = px * py, xz = px * pz, yz = py * pz, wx = pw * px, wy = pw * py, wz = pw * pz;
-    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz),     2 * (xz - wy),      // column 0
-                         2 * (xy - wz),     1 - 2 * (xx + zz), 2 * (yz + wx),      // column 1
+    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz),     2 * (xz - wy),       // column 0
+                         2 * (xy - wz),     1 - 2 * (xx + zz), 2 * (yz + wx),       // column 1
                          2 * (xz + wy),     2 * (yz - wx),     1 - 2 * (xx + yy)};  // column 2
-    const double M[9] = {m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2]};  // column-major, symmetric
+    const double M[9] = {m[0], m[3], m[4], m[3], m[1], m[5], m[4], m[5], m[2]};     // column-major, symmetric
     double* o = out + 9 * f;
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) o[3 * c + r] = R[r] * M[3 * c] + R[3 + r] * M[3 * c + 1] + R[6 + r] * M[3 * c + 2];
@@ -98,9 +98,8 @@ void linearBlendKernel(Eigen::Index begin, Eigen::Index end, int J, const double
     const double px = qf[0], py = qf[1], pz = qf[2], pw = qf[3];
     const double xx = px * px, yy = py * py, zz = pz * pz;
     const double xy = px * py, xz = px * pz, yz = py * pz, wx = pw * px, wy = pw * py, wz = pw * pz;
-    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz),     2 * (xz - wy),
-                         2 * (xy - wz),     1 - 2 * (xx + zz), 2 * (yz + wx),
-                         2 * (xz + wy),     2 * (yz - wx),     1 - 2 * (xx + yy)};
+    const double R[9] = {1 - 2 * (yy + zz), 2 * (xy + wz), 2 * (xz - wy), 2 * (xy - wz),    1 - 2 * (xx + zz),
+                         2 * (yz + wx),     2 * (xz + wy), 2 * (yz - wx), 1 - 2 * (xx + yy)};
     double* o = out + 9 * f;
     for (int c = 0; c < 3; ++c)
       for (int r = 0; r < 3; ++r) o[3 * c + r] = R[r] * M[3 * c] + R[3 + r] * M[3 * c + 1] + R[6 + r] * M[3 * c + 2];
@@ -142,10 +141,14 @@ double ContextAwareDeformer::poseDistance(const SkeletonPose& a, const SkeletonP
 double ContextAwareDeformer::kernel(double r) const {
   const double s = r / width_;
   switch (options_.kernel) {
-    case ContextOptions::Kernel::Gaussian: return std::exp(-s * s);
-    case ContextOptions::Kernel::InverseMultiquadric: return 1.0 / std::sqrt(1.0 + s * s);
-    case ContextOptions::Kernel::Multiquadric: return std::sqrt(1.0 + s * s);
-    case ContextOptions::Kernel::Linear: return r;
+    case ContextOptions::Kernel::Gaussian:
+      return std::exp(-s * s);
+    case ContextOptions::Kernel::InverseMultiquadric:
+      return 1.0 / std::sqrt(1.0 + s * s);
+    case ContextOptions::Kernel::Multiquadric:
+      return std::sqrt(1.0 + s * s);
+    case ContextOptions::Kernel::Linear:
+      return r;
   }
   return 0.0;
 }
@@ -210,8 +213,10 @@ void ContextAwareDeformer::bind(const BindInput& input, const ProgressCallback& 
     for (Eigen::Index t = 0; t < C; ++t) Phi(i, t) = kernel(D(i, t));
   Eigen::FullPivLU<Eigen::MatrixXd> lu(Phi);
   if (!lu.isInvertible() || lu.rcond() < 1e-12)
-    throw Error("context: the RBF interpolation matrix is singular (two example poses coincide, or the kernel "
-                "does not suit them); rcond " + std::to_string(lu.rcond()));
+    throw Error(
+        "context: the RBF interpolation matrix is singular (two example poses coincide, or the kernel "
+        "does not suit them); rcond " +
+        std::to_string(lu.rcond()));
   rbfInverse_ = lu.inverse();
 
   // Per-vertex unposing (eq. 7's T^-1): the vertex mode's nuance, and the face
@@ -430,7 +435,7 @@ DeformerInfo ContextAwareDeformer::info() {
                             "examples up to the stitching residual) or from its per-face unposed gradients before "
                             "stitching (exact at the examples)")};
   info.capabilities.needsExamples = true;
-  info.capabilities.leastSquaresFit = true;  // in the per-face modes; the vertex mode is exact
+  info.capabilities.leastSquaresFit = true;                    // in the per-face modes; the vertex mode is exact
   info.capabilities.frameStatistics = {"stitching residual"};  // per-face modes
   info.create = [](const ParameterSet& p) {
     ContextOptions o;

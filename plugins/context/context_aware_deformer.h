@@ -95,10 +95,10 @@ class ContextAwareDeformer : public Deformer {
 
   ContextOptions options_;
   Mesh rest_;
-  SparseWeights sparse_;           // vertex mode (face modes keep theirs in blender_)
+  SparseWeights sparse_;               // vertex mode (face modes keep theirs in blender_)
   std::vector<SkeletonPose> centres_;  // the RBF centres: [rest,] examples
-  int offset_ = 0;                 // 1 if the rest pose is centre 0
-  Eigen::MatrixXd rbfInverse_;     // Phi^-1
+  int offset_ = 0;                     // 1 if the rest pose is centre 0
+  Eigen::MatrixXd rbfInverse_;         // Phi^-1
   double width_ = 0;
   // Vertex mode: displacements, #V x 3 per example.
   std::vector<Eigen::MatrixXd> delta_;

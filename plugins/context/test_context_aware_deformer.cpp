@@ -191,7 +191,9 @@ TEST(ContextAwareDeformer, ExampleWeightsInterpolateAndSumToOne) {
         for (std::size_t k = 0; k < mid.local.size(); ++k)
           mid.local[k] = slerpShortest(t.examples[0].pose.local[k], t.examples[1].pose.local[k], 0.5);
         const Eigen::VectorXd a = deformer.exampleWeightsAt(forwardKinematics(t.c().skeleton, mid));
-        if (!includeRest) { EXPECT_NEAR(a.sum(), 1.0, 1e-12); }
+        if (!includeRest) {
+          EXPECT_NEAR(a.sum(), 1.0, 1e-12);
+        }
         EXPECT_TRUE(a.allFinite());
       }
 }
@@ -258,9 +260,10 @@ TEST(ContextAwareDeformerData, ReproducesEachExampleAtItsPose) {
   const double diagonal = boundingBoxDiagonal(c->mesh.V);
   double worstBase = 0;
   for (const ExamplePose& e : c->examples)
-    worstBase = std::max(worstBase, rmsRowDistance(perFaceBase(c->mesh, c->skeleton, W, H,
-                                                               forwardKinematics(c->skeleton, e.pose)),
-                                                   e.V) / diagonal);
+    worstBase =
+        std::max(worstBase,
+                 rmsRowDistance(perFaceBase(c->mesh, c->skeleton, W, H, forwardKinematics(c->skeleton, e.pose)), e.V) /
+                     diagonal);
   for (int variant = 0; variant < 5; ++variant) {
     const int m = variant == 0 ? 0 : 1 + (variant - 1) % 2;
     const Options::Nuance nuance = variant >= 3 ? Options::Nuance::PerFace : Options::Nuance::Stitched;

@@ -17,15 +17,15 @@ constexpr int kMaxDepth = 12;  // at most 2^12 pieces per triangle
 
 // One integration piece in the bucket of the bone pair (j, k), j < k.
 struct Entry {
-  double wj, wk;   // the piece's weights of bones j and k
-  double mass;     // wj * wk * area
-  double c[3];     // centroid
+  double wj, wk;  // the piece's weights of bones j and k
+  double mass;    // wj * wk * area
+  double c[3];    // centroid
 };
 
 struct Bucket {
-  std::vector<Entry> entries;  // while building
-  std::size_t size = 0;        // padded to a multiple of 8
-  std::vector<double> soa;     // 6 x size: wj, wk, mass, cx, cy, cz (padding: mass 0), by decreasing mass
+  std::vector<Entry> entries;     // while building
+  std::size_t size = 0;           // padded to a multiple of 8
+  std::vector<double> soa;        // 6 x size: wj, wk, mass, cx, cy, cz (padding: mass 0), by decreasing mass
   std::vector<double> remaining;  // per chunk of kChunk entries: the mass from its start to the end
 };
 constexpr std::size_t kChunk = 256;
@@ -118,7 +118,8 @@ void OptimizedCentersOfRotation::bind(const BindInput& input, const ProgressCall
   const Eigen::Index n = V.rows();
   if (V.cols() != 3) throw Error("cor: rest vertices are " + std::to_string(V.cols()) + " columns wide, expected 3");
   if (!V.allFinite()) throw Error("cor: rest vertices contain NaN or infinite coordinates");
-  if (F.rows() > 0 && F.cols() != 3) throw Error("cor: faces have " + std::to_string(F.cols()) + " columns, expected 3");
+  if (F.rows() > 0 && F.cols() != 3)
+    throw Error("cor: faces have " + std::to_string(F.cols()) + " columns, expected 3");
   for (Eigen::Index f = 0; f < F.rows(); ++f)
     for (int c = 0; c < 3; ++c)
       if (F(f, c) < 0 || F(f, c) >= n)
@@ -147,7 +148,8 @@ void OptimizedCentersOfRotation::bind(const BindInput& input, const ProgressCall
   std::vector<std::pair<int, double>> leafWeights;
   pieces_ = 0;
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
-    if ((f & 4095) == 0) checkProgress(progress, 0.2 * static_cast<double>(f) / static_cast<double>(F.rows()), "subdividing");
+    if ((f & 4095) == 0)
+      checkProgress(progress, 0.2 * static_cast<double>(f) / static_cast<double>(F.rows()), "subdividing");
     const int corner[3] = {F(f, 0), F(f, 1), F(f, 2)};
     const Eigen::Vector3d p0 = V.row(corner[0]).transpose(), p1 = V.row(corner[1]).transpose(),
                           p2 = V.row(corner[2]).transpose();
@@ -156,8 +158,7 @@ void OptimizedCentersOfRotation::bind(const BindInput& input, const ProgressCall
     localBone.clear();
     for (int c = 0; c < 3; ++c)
       for (int j = W.begin(corner[c]); j < W.end(corner[c]); ++j)
-        if (std::find(localBone.begin(), localBone.end(), W.bone(j)) == localBone.end())
-          localBone.push_back(W.bone(j));
+        if (std::find(localBone.begin(), localBone.end(), W.bone(j)) == localBone.end()) localBone.push_back(W.bone(j));
     if (localBone.size() < 2) continue;  // one bone: no pair, no contribution
     std::sort(localBone.begin(), localBone.end());
     const std::size_t m = localBone.size();
@@ -295,7 +296,8 @@ void OptimizedCentersOfRotation::bind(const BindInput& input, const ProgressCall
     const int i = order[first];
     rowsDone += last - first;
     if ((rowsDone & 255) == 0 || first == 0)
-      checkProgress(progress, 0.2 + 0.8 * static_cast<double>(rowsDone) / static_cast<double>(n), "centers of rotation");
+      checkProgress(progress, 0.2 + 0.8 * static_cast<double>(rowsDone) / static_cast<double>(n),
+                    "centers of rotation");
     const int nb = length(i);
     if (nb < 2) {  // one bone (or none positive): no pair, no center
       singleBone_ += static_cast<int>(last - first);
@@ -364,33 +366,33 @@ void OptimizedCentersOfRotation::deform(const SkeletonPose& pose, Eigen::MatrixX
   V.resize(n, 3);
   const SparseWeights& W = weights_;
   degenerate_ = parallelSum(n, kVertexGrain, 0, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
-  int degenerate = 0;
-  double q[4];
-  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
-    const int begin = W.begin(i), end = W.end(i);
-    const double x = rest_(i, 0), y = rest_(i, 1), z = rest_(i, 2);
-    if (end - begin == 1 && W.weight(begin) == 1.0) {  // one bone: its rigid transform
-      const double* m = matrices_[static_cast<std::size_t>(W.bone(begin))].value;
-      V(i, 0) = m[0] * x + m[3] * y + m[6] * z + m[9];
-      V(i, 1) = m[1] * x + m[4] * y + m[7] * z + m[10];
-      V(i, 2) = m[2] * x + m[5] * y + m[8] * z + m[11];
-      continue;
+    int degenerate = 0;
+    double q[4];
+    for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
+      const int begin = W.begin(i), end = W.end(i);
+      const double x = rest_(i, 0), y = rest_(i, 1), z = rest_(i, 2);
+      if (end - begin == 1 && W.weight(begin) == 1.0) {  // one bone: its rigid transform
+        const double* m = matrices_[static_cast<std::size_t>(W.bone(begin))].value;
+        V(i, 0) = m[0] * x + m[3] * y + m[6] * z + m[9];
+        V(i, 1) = m[1] * x + m[4] * y + m[7] * z + m[10];
+        V(i, 2) = m[2] * x + m[5] * y + m[8] * z + m[11];
+        continue;
+      }
+      if (!blendRotation(W, quaternions_, i, q)) ++degenerate;
+      // LBS of the center: (sum_k w_k [R_k | t_k]) [p*; 1].
+      double M[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+      for (int j = begin; j < end; ++j) {
+        const double* m = matrices_[static_cast<std::size_t>(W.bone(j))].value;
+        const double w = W.weight(j);
+        for (int e = 0; e < 12; ++e) M[e] += w * m[e];
+      }
+      const double px = centers_(i, 0), py = centers_(i, 1), pz = centers_(i, 2);
+      const Eigen::Vector3d r = rotateByQuaternion(q, Eigen::Vector3d(x - px, y - py, z - pz));
+      V(i, 0) = r.x() + (M[0] * px + M[3] * py + M[6] * pz + M[9]);
+      V(i, 1) = r.y() + (M[1] * px + M[4] * py + M[7] * pz + M[10]);
+      V(i, 2) = r.z() + (M[2] * px + M[5] * py + M[8] * pz + M[11]);
     }
-    if (!blendRotation(W, quaternions_, i, q)) ++degenerate;
-    // LBS of the center: (sum_k w_k [R_k | t_k]) [p*; 1].
-    double M[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
-    for (int j = begin; j < end; ++j) {
-      const double* m = matrices_[static_cast<std::size_t>(W.bone(j))].value;
-      const double w = W.weight(j);
-      for (int e = 0; e < 12; ++e) M[e] += w * m[e];
-    }
-    const double px = centers_(i, 0), py = centers_(i, 1), pz = centers_(i, 2);
-    const Eigen::Vector3d r = rotateByQuaternion(q, Eigen::Vector3d(x - px, y - py, z - pz));
-    V(i, 0) = r.x() + (M[0] * px + M[3] * py + M[6] * pz + M[9]);
-    V(i, 1) = r.y() + (M[1] * px + M[4] * py + M[7] * pz + M[10]);
-    V(i, 2) = r.z() + (M[2] * px + M[5] * py + M[8] * pz + M[11]);
-  }
-  return degenerate;
+    return degenerate;
   });
 }
 

@@ -64,9 +64,9 @@
 namespace skinning::plugins {
 
 struct CenterOfRotationOptions {
-  double sigma = 0.1;    // width of the similarity kernel (paper: 0.1)
-  double epsilon = 0.1;  // subdivision threshold on the L2 weight distance across an edge
-  double tolerance = 1e-9;   // relative bound of the similarity terms skipped per center (0: none)
+  double sigma = 0.1;       // width of the similarity kernel (paper: 0.1)
+  double epsilon = 0.1;     // subdivision threshold on the L2 weight distance across an edge
+  double tolerance = 1e-9;  // relative bound of the similarity terms skipped per center (0: none)
 };
 
 class OptimizedCentersOfRotation : public Deformer {

@@ -183,7 +183,7 @@ TEST(OptimizedCenters, TwistedTubeKeepsItsVolumeLikeDqs) {
   RecordProperty("volume_cor", std::to_string(ours));
   EXPECT_LT(lbs, 0.85);          // measured 0.833
   EXPECT_NEAR(dqs, 1.0, 0.02);   // measured 0.983
-  EXPECT_NEAR(ours, dqs, 1e-9);            // the same motion
+  EXPECT_NEAR(ours, dqs, 1e-9);  // the same motion
   EXPECT_LT(maxRowDistance(Vcor, Vdqs), 1e-12);
 }
 
@@ -211,7 +211,8 @@ TEST(OptimizedCenters, BentJointDoesNotBulgeLikeDqs) {
     for (Eigen::Index i = 0; i < V.rows(); ++i) {
       const Eigen::Vector3d x = V.row(i).transpose();
       double d = 1e300;
-      for (int k = 0; k < 2; ++k) d = std::min(d, segmentDistance(x, heads.row(k).transpose(), tails.row(k).transpose()));
+      for (int k = 0; k < 2; ++k)
+        d = std::min(d, segmentDistance(x, heads.row(k).transpose(), tails.row(k).transpose()));
       worst = std::max(worst, d - o.radius);
     }
     return worst;

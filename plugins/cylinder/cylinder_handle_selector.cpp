@@ -53,9 +53,8 @@ HandleSelectorInfo CylinderHandleSelector::info() {
                              "Edge rings freed where the handles of different bones touch, so weights can blend "
                              "there (0: keep them touching)")};
   info.create = [](const ParameterSet& p) {
-    return std::make_unique<CylinderHandleSelector>(CylinderOptions{p.number("radius"), p.number("trim"),
-                                                                    p.flag("fill-empty"),
-                                                                    static_cast<int>(p.integer("separation"))});
+    return std::make_unique<CylinderHandleSelector>(CylinderOptions{
+        p.number("radius"), p.number("trim"), p.flag("fill-empty"), static_cast<int>(p.integer("separation"))});
   };
   return info;
 }

@@ -26,8 +26,8 @@
 namespace skinning::plugins {
 
 struct CylinderOptions {
-  double radius = 2.0;  // cylinder radius relative to d_k (midpoint distance), >= 1
-  double trim = 0.1;    // fraction of the bone length removed at each joint end, in [0, 0.45]
+  double radius = 2.0;    // cylinder radius relative to d_k (midpoint distance), >= 1
+  double trim = 0.1;      // fraction of the bone length removed at each joint end, in [0, 0.45]
   bool fillEmpty = true;  // bones whose cylinder holds no vertex take the nearest free ones (fillEmptyBones)
   int separation = 2;     // edge rings freed where handles of different bones touch (separateHandles)
 };

@@ -61,8 +61,12 @@ TEST(CylinderHandleSelector, TrimsTheTubeAtTheJointsButNotAtTheFreeEnds) {
   // The free ends keep their vertices: the first ring and the cap centre (x = 0)
   // belong to bone 0, the last ones (x = 4) to bone 3.
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
-    if (V(v, 0) == 0.0) { EXPECT_EQ(H(v), 0) << "vertex " << v; }
-    if (V(v, 0) == 4.0) { EXPECT_EQ(H(v), 3) << "vertex " << v; }
+    if (V(v, 0) == 0.0) {
+      EXPECT_EQ(H(v), 0) << "vertex " << v;
+    }
+    if (V(v, 0) == 4.0) {
+      EXPECT_EQ(H(v), 3) << "vertex " << v;
+    }
   }
   EXPECT_EQ(selector.trimmedJointEnds(), 6);
   EXPECT_TRUE(selector.report().emptyBones.empty());
@@ -74,14 +78,17 @@ TEST(CylinderHandleSelector, WithoutTrimmingJointRingsGoToTheLowerBoneOnATie) {
   CylinderHandleSelector selector(CylinderOptions{2.0, 0.0, true, 0});
   const Eigen::VectorXi H = selector.select(tube.character);
   for (Eigen::Index v = 0; v < H.size(); ++v)
-    if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) { EXPECT_EQ(H(v), 1); }
+    if (std::abs(tube.character.mesh.V(v, 0) - 2.0) < 1e-12) {
+      EXPECT_EQ(H(v), 1);
+    }
   EXPECT_EQ(selector.report().contested, 3 * 24);  // three joint rings
-  EXPECT_EQ((H.array() >= 0).count(), H.size());                           // the whole tube
+  EXPECT_EQ((H.array() >= 0).count(), H.size());   // the whole tube
 }
 
 TEST(CylinderHandleSelector, MatchesTheDefinitionOnTheHand) {
   SKINNING_REQUIRE_DATASET(hand, "hand");
-  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*hand), bruteForceCylinder(*hand, 2.0, 0.1));
+  EXPECT_EQ(CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*hand),
+            bruteForceCylinder(*hand, 2.0, 0.1));
   EXPECT_EQ(CylinderHandleSelector(CylinderOptions{3.0, 0.25, true, 0}).select(*hand),
             bruteForceCylinder(*hand, 3.0, 0.25));
 }
@@ -124,7 +131,8 @@ TEST(CylinderHandleSelector, ParametersAndErrors) {
   EXPECT_THROW(CylinderHandleSelector(CylinderOptions{2.0, -0.1}), Error);
   const SyntheticCharacter tube = makeTube();
   const Eigen::VectorXi H =
-      registry.handleSelectors.create("cylinder", {"radius=1.5", "trim=0.3", "separation=0"}, "handle selector")->select(tube.character);
+      registry.handleSelectors.create("cylinder", {"radius=1.5", "trim=0.3", "separation=0"}, "handle selector")
+          ->select(tube.character);
   EXPECT_EQ(H, bruteForceCylinder(tube.character, 1.5, 0.3));
 }
 
@@ -144,12 +152,14 @@ TEST(CylinderHandleSelector, ComparisonWithReferenceHandles) {
       EXPECT_GT(summary.meanIou, 0.6);
       EXPECT_GT(summary.meanCoverage, 0.7);
       EXPECT_TRUE(summary.emptyBones.empty());
-      const HandleComparisonSummary touching = summarizeHandleComparison(compareHandles(
-          CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*c), test::referenceHandles(name),
-          c->skeleton.boneCount()));
+      const HandleComparisonSummary touching = summarizeHandleComparison(
+          compareHandles(CylinderHandleSelector(CylinderOptions{2.0, 0.1, true, 0}).select(*c),
+                         test::referenceHandles(name), c->skeleton.boneCount()));
       EXPECT_GT(touching.meanIou, 0.7);
       EXPECT_GT(touching.meanCoverage, 0.85);
     }
-    if (name == "cylinder") { EXPECT_GT(summary.meanIou, 0.8); }
+    if (name == "cylinder") {
+      EXPECT_GT(summary.meanIou, 0.8);
+    }
   }
 }

@@ -183,29 +183,29 @@ void DirectDeltaMush::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   const Eigen::Index n = offset_.rows();
   V.resize(n, 3);
   parallelFor(n, kVertexGrain / 8, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
-  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
-    // G = sum_j M_j Omega_ij (3 x 4), M_j = [R_j | t_j] column-major in its slot.
-    double G[3][4] = {};
-    for (int e = start_[i]; e < start_[i + 1]; ++e) {
-      const double* m = bones_[bone_[e]].value;
-      const double* o = omega_.data() + static_cast<std::size_t>(e) * kOmega;
-      for (int c = 0; c < 4; ++c) {
-        const double o0 = o[kIndex[0][c]], o1 = o[kIndex[1][c]], o2 = o[kIndex[2][c]], o3 = o[kIndex[3][c]];
-        for (int r = 0; r < 3; ++r) G[r][c] += m[r] * o0 + m[3 + r] * o1 + m[6 + r] * o2 + m[9 + r] * o3;
+    for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
+      // G = sum_j M_j Omega_ij (3 x 4), M_j = [R_j | t_j] column-major in its slot.
+      double G[3][4] = {};
+      for (int e = start_[i]; e < start_[i + 1]; ++e) {
+        const double* m = bones_[bone_[e]].value;
+        const double* o = omega_.data() + static_cast<std::size_t>(e) * kOmega;
+        for (int c = 0; c < 4; ++c) {
+          const double o0 = o[kIndex[0][c]], o1 = o[kIndex[1][c]], o2 = o[kIndex[2][c]], o3 = o[kIndex[3][c]];
+          for (int r = 0; r < 3; ++r) G[r][c] += m[r] * o0 + m[3 + r] * o1 + m[6 + r] * o2 + m[9 + r] * o3;
+        }
       }
+      const double inv = inverseMass_(i);
+      const Eigen::Vector3d q(G[0][3] * inv, G[1][3] * inv, G[2][3] * inv);
+      const Eigen::Vector3d c = centroid_.row(i).transpose();
+      Eigen::Matrix3d A;
+      for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) A(r, k) = G[r][k] * inv - q(r) * c(k);
+      const Eigen::Matrix3d R = closestRotation(A);
+      const Eigen::Vector3d v = q + R * offset_.row(i).transpose();
+      V(i, 0) = v(0);
+      V(i, 1) = v(1);
+      V(i, 2) = v(2);
     }
-    const double inv = inverseMass_(i);
-    const Eigen::Vector3d q(G[0][3] * inv, G[1][3] * inv, G[2][3] * inv);
-    const Eigen::Vector3d c = centroid_.row(i).transpose();
-    Eigen::Matrix3d A;
-    for (int r = 0; r < 3; ++r)
-      for (int k = 0; k < 3; ++k) A(r, k) = G[r][k] * inv - q(r) * c(k);
-    const Eigen::Matrix3d R = closestRotation(A);
-    const Eigen::Vector3d v = q + R * offset_.row(i).transpose();
-    V(i, 0) = v(0);
-    V(i, 1) = v(1);
-    V(i, 2) = v(2);
-  }
   });
 }
 
@@ -224,7 +224,8 @@ DeformerInfo DirectDeltaMush::info() {
   DeformerInfo info;
   info.name = "ddm";
   info.description =
-      "Direct Delta Mush (Le & Lewis 2019): Delta Mush folded into per-vertex 4x4 weights Omega and a rigid fit per frame";
+      "Direct Delta Mush (Le & Lewis 2019): Delta Mush folded into per-vertex 4x4 weights Omega and a rigid fit per "
+      "frame";
   info.parameters = {
       ParameterSpec::integer("p", 20, 0, 50, "Implicit smoothing iterations at bind (0 gives LBS with rigid bones)"),
       ParameterSpec::number("lambda", 3.0, 0.01, 100.0, "Rotation smoothing step of (D + lambda K)^-1 D"),

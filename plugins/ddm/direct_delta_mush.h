@@ -63,10 +63,10 @@
 namespace skinning::plugins {
 
 struct DirectDeltaMushOptions {
-  int iterations = 20;      // p >= 0
-  double lambda = 3.0;      // > 0
-  double kappa = 1.0;       // >= 0 (0: w' = w)
-  double alpha = 0.0;       // [0, 1)
+  int iterations = 20;  // p >= 0
+  double lambda = 3.0;  // > 0
+  double kappa = 1.0;   // >= 0 (0: w' = w)
+  double alpha = 0.0;   // [0, 1)
   SmoothingWeights weighting = SmoothingWeights::Cotangent;
   double omegaThreshold = 1e-4;  // smoothed weight below which Omega_ij is dropped, >= 0
   int maxInfluences = 0;         // of the input weights, before smoothing (0 keeps all)
@@ -95,13 +95,13 @@ class DirectDeltaMush : public Deformer {
  private:
   StretchWarning stretchWarning_;
   DirectDeltaMushOptions options_;
-  std::vector<int> start_{0};     // #V + 1
-  std::vector<int> bone_;         // nnz
-  std::vector<double> omega_;     // 10 per non-zero
-  Eigen::MatrixXd offset_;        // #V x 3, R_i_rest - p^_i
-  Eigen::VectorXd inverseMass_;   // #V, 1 / s_i
-  Eigen::MatrixXd centroid_;      // #V x 3, p^_i
-  BoneMatrices bones_;            // per frame
+  std::vector<int> start_{0};    // #V + 1
+  std::vector<int> bone_;        // nnz
+  std::vector<double> omega_;    // 10 per non-zero
+  Eigen::MatrixXd offset_;       // #V x 3, R_i_rest - p^_i
+  Eigen::VectorXd inverseMass_;  // #V, 1 / s_i
+  Eigen::MatrixXd centroid_;     // #V x 3, p^_i
+  BoneMatrices bones_;           // per frame
   int boneCount_ = 0;
   int isolated_ = 0, clamped_ = 0, zeroWeight_ = 0, maxPerVertex_ = 0;
   double droppedWeight_ = 0, bindMs_ = 0;

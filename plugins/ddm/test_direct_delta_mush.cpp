@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 
+#include "crease_fixture.h"
+#include "deformer_fixtures.h"
 #include "direct_delta_mush.h"
 #include "skinning/geometry/sparse_weights.h"
 #include "skinning/mesh.h"
 #include "skinning/plugin/plugin_manager.h"
-#include "crease_fixture.h"
-#include "deformer_fixtures.h"
 #include "test_data.h"
 
 using namespace skinning;
@@ -111,7 +111,7 @@ TEST(DirectDeltaMush, AgreesWithDeltaMushInSpirit) {
   RecordProperty("ddm_vs_deltamush_rms_over_diagonal", std::to_string(rmsDifference));
   std::printf("ddm vs deltamush: max %.4f, rms %.5f of the diagonal; lbs vs deltamush max %.4f\n", maxDifference,
               rmsDifference, lbsToDm);
-  EXPECT_GT(maxDifference, 1e-4);          // different methods
+  EXPECT_GT(maxDifference, 1e-4);  // different methods
   EXPECT_LT(maxDifference, 0.1);
   EXPECT_LT(rmsDifference, 0.02);
   EXPECT_LT(maxRowDistance(lbs, Vddm) / diagonal, 0.15);

@@ -1,7 +1,7 @@
 #include "delta_mush.h"
 
-#include <chrono>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -69,8 +69,8 @@ void DeltaMush::bind(const BindInput& input, const ProgressCallback& progress) {
   bound_ = false;
   const Mesh& mesh = input.rest;
   report(progress, 0.0, "deltamush: weights");
-  weights_ = bindWeights(input.weights, mesh.vertexCount(), input.skeleton, options_.maxInfluences, "deltamush",
-                         &report_);
+  weights_ =
+      bindWeights(input.weights, mesh.vertexCount(), input.skeleton, options_.maxInfluences, "deltamush", &report_);
   report(progress, 0.2, "deltamush: smoothing operator");
   const SmoothingGraph graph = smoothingGraph(mesh.V, mesh.F, options_.weighting, "deltamush");
   smoother_ = ExplicitSmoother(graph, options_.step, "deltamush");
@@ -128,22 +128,22 @@ void DeltaMush::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   const Eigen::Index n = rest_.rows();
   V.resize(n, 3);
   degenerate_ = parallelSum(n, kVertexGrain, 0, [&](std::int64_t chunkBegin, std::int64_t chunkEnd) {
-  int degenerate = 0;
-  for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
-    const int j = reference_[i];
-    Eigen::Matrix3d frame;
-    Eigen::Vector3d offset;
-    if (j >= 0 && vertexFrame(smoothed_, normals_, i, j, minLength2_, frame)) {
-      offset = frame * delta_.row(i).transpose();
-    } else {
-      if (j >= 0) ++degenerate;
-      offset = pose.bones[weights_.dominantBone(i)].rotation * restDelta_.row(i).transpose();
+    int degenerate = 0;
+    for (Eigen::Index i = chunkBegin; i < chunkEnd; ++i) {
+      const int j = reference_[i];
+      Eigen::Matrix3d frame;
+      Eigen::Vector3d offset;
+      if (j >= 0 && vertexFrame(smoothed_, normals_, i, j, minLength2_, frame)) {
+        offset = frame * delta_.row(i).transpose();
+      } else {
+        if (j >= 0) ++degenerate;
+        offset = pose.bones[weights_.dominantBone(i)].rotation * restDelta_.row(i).transpose();
+      }
+      V(i, 0) = smoothed_(i, 0) + offset(0);
+      V(i, 1) = smoothed_(i, 1) + offset(1);
+      V(i, 2) = smoothed_(i, 2) + offset(2);
     }
-    V(i, 0) = smoothed_(i, 0) + offset(0);
-    V(i, 1) = smoothed_(i, 1) + offset(1);
-    V(i, 2) = smoothed_(i, 2) + offset(2);
-  }
-  return degenerate;
+    return degenerate;
   });
 }
 
@@ -165,8 +165,9 @@ DeformerInfo DeltaMush::info() {
       "Delta Mush (Mancewicz et al. 2014): smooth the LBS result, then add back the rest mesh's detail in local frames";
   info.parameters = {
       ParameterSpec::integer("iterations", 20, 0, 200, "Laplacian smoothing steps (0 gives plain LBS)"),
-      ParameterSpec::number("step", 0.5, 0.01, 1.0, "Smoothing step lambda: each step moves a vertex this fraction "
-                                                    "of the way to the weighted mean of its neighbours"),
+      ParameterSpec::number("step", 0.5, 0.01, 1.0,
+                            "Smoothing step lambda: each step moves a vertex this fraction "
+                            "of the way to the weighted mean of its neighbours"),
       ParameterSpec::choice("weighting", "uniform", {"uniform", "cotangent"},
                             "Neighbour weights of the smoothing: uniform, or cotangent clamped at zero"),
       ParameterSpec::integer("max-influences", 0, 0, 64,

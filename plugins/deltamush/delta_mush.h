@@ -55,10 +55,10 @@
 namespace skinning::plugins {
 
 struct DeltaMushOptions {
-  int iterations = 20;   // smoothing steps, >= 0 (0: plain LBS)
-  double step = 0.5;     // in (0, 1]
+  int iterations = 20;  // smoothing steps, >= 0 (0: plain LBS)
+  double step = 0.5;    // in (0, 1]
   SmoothingWeights weighting = SmoothingWeights::Uniform;
-  int maxInfluences = 0; // 0 keeps every non-zero weight
+  int maxInfluences = 0;  // 0 keeps every non-zero weight
 };
 
 class DeltaMush : public Deformer {
@@ -82,15 +82,15 @@ class DeltaMush : public Deformer {
   SparseWeights weights_;
   SparseWeightReport report_;
   ExplicitSmoother smoother_;
-  Eigen::MatrixXd rest_;       // #V x 3
-  Eigen::MatrixXi faces_;      // #F x 3
-  Eigen::MatrixXd delta_;      // #V x 3, in the frame (or world coordinates for frameless vertices)
-  Eigen::MatrixXd restDelta_;  // #V x 3, R - R~ in world coordinates (fallback)
-  std::vector<int> reference_; // #V reference neighbour, -1 for frameless vertices
+  Eigen::MatrixXd rest_;        // #V x 3
+  Eigen::MatrixXi faces_;       // #F x 3
+  Eigen::MatrixXd delta_;       // #V x 3, in the frame (or world coordinates for frameless vertices)
+  Eigen::MatrixXd restDelta_;   // #V x 3, R - R~ in world coordinates (fallback)
+  std::vector<int> reference_;  // #V reference neighbour, -1 for frameless vertices
   // Per-frame buffers.
   BoneMatrices bones_;
   Eigen::MatrixXd skinned_, smoothed_, scratch_, normals_;
-  double minLength2_ = 0;     // squared edge length below which a frame is not built
+  double minLength2_ = 0;  // squared edge length below which a frame is not built
   int frameless_ = 0, isolated_ = 0, clamped_ = 0, degenerate_ = 0;
   Eigen::Index smoothingNonZeros_ = 0;
   double bindMs_ = 0;

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "delta_mush.h"
-#include "skinning/mesh.h"
 #include "crease_fixture.h"
 #include "deformer_fixtures.h"
+#include "delta_mush.h"
+#include "skinning/mesh.h"
 #include "test_data.h"
 
 using namespace skinning;

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <cmath>
 
-
 namespace skinning::plugins {
 
 DualQuaternionSkinning::DualQuaternionSkinning(DualQuaternionOptions options) : options_(options) {

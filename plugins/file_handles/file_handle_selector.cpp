@@ -11,8 +11,9 @@ HandleSelectorInfo FileHandleSelector::info() {
   HandleSelectorInfo info;
   info.name = "file";
   info.description = "Reference handles read from a handles.dmat file";
-  info.parameters = {ParameterSpec::filePath("path", "", "Handle file (#V x 1 bone indices, -1 = none); "
-                                                         "empty: handles.dmat in the character's folder")};
+  info.parameters = {ParameterSpec::filePath("path", "",
+                                             "Handle file (#V x 1 bone indices, -1 = none); "
+                                             "empty: handles.dmat in the character's folder")};
   info.create = [](const ParameterSet& p) { return std::make_unique<FileHandleSelector>(p.text("path")); };
   return info;
 }

@@ -10,8 +10,8 @@ GeometricHandleSelector::GeometricHandleSelector(GeometricOptions options) : opt
 
 Eigen::VectorXi GeometricHandleSelector::select(const Character& character) {
   const double factor = options_.factor;
-  auto capsule = [factor](int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                          const BoneProximity& proximity, HandleClaims& claims) {
+  auto capsule = [factor](int bone, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const BoneProximity& proximity,
+                          HandleClaims& claims) {
     // The relative tolerance keeps the nearest vertex itself inside for factor = 1.
     const double radius = factor * proximity.nearestVertexDistance(a, b) * (1.0 + 1e-9);
     for (const auto& hit : proximity.verticesWithin(a, b, radius)) claims.claim(hit.vertex, bone, hit.distance);
@@ -24,8 +24,9 @@ HandleSelectorInfo GeometricHandleSelector::info() {
   info.name = "geometric";
   info.description = "Vertices closer to the bone than factor x the bone's distance to its nearest vertex";
   info.parameters = {
-      ParameterSpec::number("factor", 1.5, 1.0, 100.0,
-                            "Capsule radius around each bone, relative to the distance from the bone to its nearest vertex"),
+      ParameterSpec::number(
+          "factor", 1.5, 1.0, 100.0,
+          "Capsule radius around each bone, relative to the distance from the bone to its nearest vertex"),
       ParameterSpec::flag("fill-empty", true,
                           "A bone left without vertex (its neighbours took them) takes the nearest free vertices")};
   info.create = [](const ParameterSet& p) {

@@ -18,7 +18,7 @@
 namespace skinning::plugins {
 
 struct GeometricOptions {
-  double factor = 1.5;  // capsule radius relative to d_k, >= 1 (1 keeps only the nearest vertices)
+  double factor = 1.5;    // capsule radius relative to d_k, >= 1 (1 keeps only the nearest vertices)
   bool fillEmpty = true;  // bones left without vertex take the nearest free ones (fillEmptyBones)
 };
 

@@ -27,7 +27,8 @@ Eigen::VectorXi bruteForceGeometric(const Character& c, double factor) {
   const int K = c.skeleton.boneCount();
   Eigen::MatrixXd D(V.rows(), K);
   for (Eigen::Index v = 0; v < V.rows(); ++v)
-    for (int k = 0; k < K; ++k) D(v, k) = segmentDistance(V.row(v), c.skeleton.heads().row(k), c.skeleton.tails().row(k));
+    for (int k = 0; k < K; ++k)
+      D(v, k) = segmentDistance(V.row(v), c.skeleton.heads().row(k), c.skeleton.tails().row(k));
   const Eigen::RowVectorXd nearest = D.colwise().minCoeff();
   Eigen::VectorXi H = Eigen::VectorXi::Constant(V.rows(), -1);
   for (Eigen::Index v = 0; v < V.rows(); ++v) {
@@ -116,7 +117,9 @@ TEST(GeometricHandleSelector, BoneThatGetsNoVertexIsReported) {
   const Eigen::VectorXi capsuleOnly = GeometricHandleSelector(GeometricOptions{1.5, false}).select(twin);
   EXPECT_GT((H.array() == 1).count(), 0);
   for (Eigen::Index v = 0; v < H.size(); ++v) {
-    if (capsuleOnly(v) >= 0) { EXPECT_EQ(H(v), capsuleOnly(v)) << "filling took a handle vertex " << v; }
+    if (capsuleOnly(v) >= 0) {
+      EXPECT_EQ(H(v), capsuleOnly(v)) << "filling took a handle vertex " << v;
+    }
   }
   EXPECT_TRUE(warnings.contains("1 of 2 bones got no vertex by their own rule and took the nearest free vertices"));
   EXPECT_TRUE(selector.report().emptyBones.empty());
@@ -133,7 +136,8 @@ TEST(GeometricHandleSelector, ParametersAndErrors) {
   EXPECT_EQ(std::get<double>(info.parameters[0].defaultValue), 1.5);
   EXPECT_THROW(registry.handleSelectors.create("geometric", {"factor=0.5"}, "handle selector"), Error);
   const Character tube = insetTube(2);
-  const Eigen::VectorXi wide = registry.handleSelectors.create("geometric", {"factor=3"}, "handle selector")->select(tube);
+  const Eigen::VectorXi wide =
+      registry.handleSelectors.create("geometric", {"factor=3"}, "handle selector")->select(tube);
   EXPECT_EQ(wide, bruteForceGeometric(tube, 3.0));
   Character empty = tube;
   empty.mesh = Mesh{};

@@ -16,17 +16,15 @@ namespace {
 // One buffer; every accessor gets its own 4-byte aligned buffer view.
 class BufferBuilder {
  public:
-  explicit BufferBuilder(tinygltf::Model& model) : model_(model) {
-    model_.buffers.emplace_back();
-  }
+  explicit BufferBuilder(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
 
   // A FLOAT accessor of `type` (TINYGLTF_TYPE_*) over count x components values;
   // withBounds adds min/max (required for POSITION and animation inputs).
   int floats(const std::vector<float>& values, int type, bool withBounds, int target = 0) {
     const int components = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(type));
     const std::size_t count = values.size() / static_cast<std::size_t>(components);
-    const int accessor = add(values.data(), values.size() * sizeof(float), count, type,
-                             TINYGLTF_COMPONENT_TYPE_FLOAT, target);
+    const int accessor =
+        add(values.data(), values.size() * sizeof(float), count, type, TINYGLTF_COMPONENT_TYPE_FLOAT, target);
     if (withBounds && count > 0) {
       auto& a = model_.accessors[accessor];
       a.minValues.assign(components, std::numeric_limits<double>::infinity());
@@ -56,7 +54,8 @@ class BufferBuilder {
     view.byteOffset = buffer.size();
     view.byteLength = bytes;
     view.target = target;
-    buffer.insert(buffer.end(), static_cast<const unsigned char*>(data), static_cast<const unsigned char*>(data) + bytes);
+    buffer.insert(buffer.end(), static_cast<const unsigned char*>(data),
+                  static_cast<const unsigned char*>(data) + bytes);
     model_.bufferViews.push_back(view);
     tinygltf::Accessor a;
     a.bufferView = static_cast<int>(model_.bufferViews.size()) - 1;
@@ -105,9 +104,8 @@ void addWeights(BufferBuilder& buffers, const Eigen::MatrixXd& W, tinygltf::Prim
     if (!rows[i].empty()) weights[0][4 * i] += 1.0f - floatSum;
   }
   for (std::size_t s = 0; s < sets; ++s) {
-    primitive.attributes["JOINTS_" + std::to_string(s)] =
-        buffers.integers(joints[s], TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                         TINYGLTF_TARGET_ARRAY_BUFFER);
+    primitive.attributes["JOINTS_" + std::to_string(s)] = buffers.integers(
+        joints[s], TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TARGET_ARRAY_BUFFER);
     primitive.attributes["WEIGHTS_" + std::to_string(s)] =
         buffers.floats(weights[s], TINYGLTF_TYPE_VEC4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
   }
@@ -194,8 +192,8 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
       tinygltf::Node joint;
       joint.name = b < static_cast<int>(c.boneNames.size()) ? c.boneNames[b] : "bone " + std::to_string(b);
       const int p = c.skeleton.parent(b);
-      const Eigen::Vector3d offset = H.row(b).transpose() - (p >= 0 ? Eigen::Vector3d(H.row(p).transpose())
-                                                                    : Eigen::Vector3d::Zero());
+      const Eigen::Vector3d offset =
+          H.row(b).transpose() - (p >= 0 ? Eigen::Vector3d(H.row(p).transpose()) : Eigen::Vector3d::Zero());
       joint.translation = asVector(offset);
       model.nodes.push_back(joint);
       skin.joints.push_back(1 + b);

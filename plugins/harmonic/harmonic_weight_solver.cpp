@@ -57,8 +57,8 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   stage(0.3, "factorization");
   t = Clock::now();
   SparseCholesky cholesky;
-  cholesky.factor(blocks.Aff, "harmonic weights: cotangent Laplacian of the " + std::to_string(freeCount) +
-                                  " free vertices");
+  cholesky.factor(blocks.Aff,
+                  "harmonic weights: cotangent Laplacian of the " + std::to_string(freeCount) + " free vertices");
   r.factorMs = millisecondsSince(t);
 
   // Right-hand sides -A_fc W_c, with W_c the 0/1 indicator of each bone's handle.

@@ -41,13 +41,13 @@ struct HarmonicOptions {
 // What the last solve() measured.
 struct HarmonicReport {
   int vertices = 0, bones = 0;
-  int freeVertices = 0;               // solved for
-  int handleVertices = 0;             // fixed (Dirichlet)
+  int freeVertices = 0;    // solved for
+  int handleVertices = 0;  // fixed (Dirichlet)
   std::vector<int> bonesWithoutHandles;
-  int components = 0;                 // connected components over non-degenerate triangles
-  int handlelessComponents = 0;       // components without a handle vertex, and their vertices
+  int components = 0;            // connected components over non-degenerate triangles
+  int handlelessComponents = 0;  // components without a handle vertex, and their vertices
   int handlelessVertices = 0;
-  int degenerateFaces = 0;            // skipped by the Laplacian
+  int degenerateFaces = 0;              // skipped by the Laplacian
   double unityErrorBeforeClamping = 0;  // max_v |sum_k w_k(v) - 1| of the harmonic solution
   double largestClampingViolation = 0;  // max distance of a weight outside [0, 1] before clamping
   double unityErrorAfterClamping = 0;   // of the returned weights

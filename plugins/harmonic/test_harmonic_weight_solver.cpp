@@ -9,10 +9,10 @@
 #include "weight_fixtures.h"
 
 using namespace skinning;
-using skinning::test::expectValidWeights;
 using plugins::HarmonicOptions;
 using plugins::HarmonicReport;
 using plugins::HarmonicWeightSolver;
+using skinning::test::expectValidWeights;
 
 namespace {
 
@@ -182,7 +182,9 @@ TEST(HarmonicWeightSolver, BoneWithoutHandlesGetsZeroWeightWithAWarning) {
   EXPECT_EQ(solver.report().bonesWithoutHandles, std::vector<int>{2});
   // The gap is shared by the neighbours: at x = 2.5 (middle of bone 2) bones 1 and 3 split it.
   for (Eigen::Index v = 0; v < W.rows(); ++v)
-    if (std::abs(tube.character.mesh.V(v, 0) - 2.5) < 1e-9) { EXPECT_NEAR(W(v, 1), 0.5, 0.02); }
+    if (std::abs(tube.character.mesh.V(v, 0) - 2.5) < 1e-9) {
+      EXPECT_NEAR(W(v, 1), 0.5, 0.02);
+    }
 }
 
 TEST(HarmonicWeightSolver, DegenerateTrianglesAndIsolatedVerticesGiveFiniteWeights) {

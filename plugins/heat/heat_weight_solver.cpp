@@ -37,9 +37,9 @@ constexpr double kVisibilityStep = 1e-6;
 struct Surface {
   std::vector<bool> degenerate;  // #F
   int degenerateCount = 0;
-  Eigen::MatrixXi F;             // kept triangles
+  Eigen::MatrixXi F;  // kept triangles
   Components components;
-  Eigen::VectorXd area;          // #V lumped (barycentric) area: a third of each kept incident triangle
+  Eigen::VectorXd area;  // #V lumped (barycentric) area: a third of each kept incident triangle
 };
 
 Surface surfaceOf(const Mesh& mesh) {

@@ -92,17 +92,17 @@ struct HeatOptions {
 // What the last solve() measured.
 struct HeatReport {
   int vertices = 0, bones = 0;
-  int freeVertices = 0;               // solved for
-  int handleVertices = 0;             // fixed (Dirichlet)
-  int isolatedVertices = 0;           // in no non-degenerate triangle: row = p
-  int components = 0;                 // over non-degenerate triangles
-  int verticesWithoutVisibleBone = 0;  // free or isolated vertices that see no bone
-  int invisibleComponents = 0;        // components where no free vertex sees a bone
-  int invisibleComponentVertices = 0;  // and their free vertices (nearest bone used)
+  int freeVertices = 0;                       // solved for
+  int handleVertices = 0;                     // fixed (Dirichlet)
+  int isolatedVertices = 0;                   // in no non-degenerate triangle: row = p
+  int components = 0;                         // over non-degenerate triangles
+  int verticesWithoutVisibleBone = 0;         // free or isolated vertices that see no bone
+  int invisibleComponents = 0;                // components where no free vertex sees a bone
+  int invisibleComponentVertices = 0;         // and their free vertices (nearest bone used)
   std::vector<int> invisibleComponentLabels;  // which: labels of connectedComponents() of the mesh
                                               // without its degenerate triangles
   int degenerateFaces = 0;
-  long long visibilityQueries = 0;    // segment tests against the AABB tree
+  long long visibilityQueries = 0;           // segment tests against the AABB tree
   double unityErrorBeforeNormalization = 0;  // max_v |sum_k w_k(v) - 1| of the solution
   double largestClampingViolation = 0;       // max distance of a weight outside [0, 1]
   double unityErrorAfterNormalization = 0;   // of the returned weights

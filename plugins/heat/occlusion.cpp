@@ -26,8 +26,7 @@ struct TriangleOcclusion::Impl {
   Tree tree;
 };
 
-TriangleOcclusion::TriangleOcclusion(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
-                                     const std::vector<bool>& skip)
+TriangleOcclusion::TriangleOcclusion(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<bool>& skip)
     : impl_(std::make_unique<Impl>()) {
   impl_->triangles.reserve(static_cast<std::size_t>(F.rows()));
   for (Eigen::Index f = 0; f < F.rows(); ++f) {

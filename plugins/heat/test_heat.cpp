@@ -12,10 +12,10 @@
 #include "weight_fixtures.h"
 
 using namespace skinning;
-using skinning::test::expectValidWeights;
 using plugins::HeatOptions;
 using plugins::HeatReport;
 using plugins::HeatWeightSolver;
+using skinning::test::expectValidWeights;
 
 namespace {
 
@@ -55,8 +55,8 @@ Mesh tetrahedron(const Eigen::RowVector3d& centre, double size) {
 
 // Two parallel closed tubes along x (radius 0.35, length 4), A on the x axis and
 // B at y = 0.9. Bone 0 runs along A's first quarter only (x in [0.2, 1]); bone 1
-// along B (x in [0.2, 3.8]). The bones end inside the tubes, as in real rigs. The far end of tube A is nearer bone 1 (0.55 away across the
-// gap) than bone 0 (more than 1.5 away), but bone 1 is behind tube B's wall.
+// along B (x in [0.2, 3.8]). The bones end inside the tubes, as in real rigs. The far end of tube A is nearer bone 1
+// (0.55 away across the gap) than bone 0 (more than 1.5 away), but bone 1 is behind tube B's wall.
 Character twoTubes() {
   TubeOptions options;
   options.bones = 1;
@@ -113,8 +113,10 @@ TEST(HeatWeightSolver, TubeWeightsAreSmoothAlongTheAxisAndAPartitionOfUnity) {
     largestDeviation = std::max(largestDeviation, std::abs(w - smoothedIndicator(x, 1.0, 2.0)));
     ++compared;
   }
-  std::printf("[heat] tube: bone 1's ring means within %.4f of the 1D heat solution (%d rings); largest ring "
-              "step %.3f\n", largestDeviation, compared, largestStep);
+  std::printf(
+      "[heat] tube: bone 1's ring means within %.4f of the 1D heat solution (%d rings); largest ring "
+      "step %.3f\n",
+      largestDeviation, compared, largestStep);
   RecordProperty("deviation_from_1d_solution", std::to_string(largestDeviation));
   EXPECT_EQ(compared, 25);
   EXPECT_LT(largestDeviation, 0.02);
@@ -251,10 +253,11 @@ TEST(HeatWeightSolver, DoozyWithLooseBitsSolvesWithoutHandles) {
   EXPECT_GT(r.verticesWithoutVisibleBone, 1000);
   EXPECT_LT(r.unityErrorBeforeNormalization, 1e-9);
   RecordProperty("vertices_without_visible_bone", std::to_string(r.verticesWithoutVisibleBone));
-  std::printf("[heat] doozy: %d of %d components see no bone; %d vertices see none; visibility %.0f ms, factor "
-              "%.0f ms, solve %.0f ms; clamping %.2g\n",
-              r.invisibleComponents, r.components, r.verticesWithoutVisibleBone, r.visibilityMs, r.factorMs,
-              r.solveMs, r.largestClampingViolation);
+  std::printf(
+      "[heat] doozy: %d of %d components see no bone; %d vertices see none; visibility %.0f ms, factor "
+      "%.0f ms, solve %.0f ms; clamping %.2g\n",
+      r.invisibleComponents, r.components, r.verticesWithoutVisibleBone, r.visibilityMs, r.factorMs, r.solveMs,
+      r.largestClampingViolation);
   // The same with the reference handles as constraints.
   const Eigen::VectorXi& handles = test::referenceHandles("doozy");
   const Eigen::MatrixXd C = HeatWeightSolver().solve(*doozy, handles);
@@ -293,8 +296,10 @@ TEST(HeatWeightSolver, BigVegasLoosePartsThatSeeNoBoneMoveWithTheirNearestBone) 
     const Eigen::RowVector3d a = skeleton.heads().row(dominant), b = skeleton.tails().row(dominant);
     const double t = std::clamp((centroid - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
     const double gap = (centroid - (a + t * (b - a))).norm() / diagonal;
-    std::printf("[heat] big_vegas: component %d (%d vertices) sees no bone: %.0f%% bone %d, %.3f of the diagonal "
-                "from it\n", c, size, 100 * share, int(dominant), gap);
+    std::printf(
+        "[heat] big_vegas: component %d (%d vertices) sees no bone: %.0f%% bone %d, %.3f of the diagonal "
+        "from it\n",
+        c, size, 100 * share, int(dominant), gap);
     EXPECT_LT(gap, 0.05) << "component " << c;
     EXPECT_GT(share, 0.5) << "component " << c;
   }

@@ -35,7 +35,7 @@ class LinearBlendSkinning : public Deformer {
   Eigen::MatrixXd rest_;  // #V x 3
   SparseWeights weights_;
   SparseWeightReport report_;
-  BoneMatrices bones_;    // per-frame buffer, K slots
+  BoneMatrices bones_;  // per-frame buffer, K slots
   double bindMs_ = 0;
   bool bound_ = false;
 };

@@ -58,8 +58,9 @@ TEST(LinearBlendSkinning, FollowsTheAffineTransformOfScalingJoints) {
   Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(V.rows(), 3);
   for (Eigen::Index i = 0; i < V.rows(); ++i)
     for (int k = 0; k < K; ++k)
-      expected.row(i) += t.W(i, k) * (pose.affine[k].leftCols<3>() * t.c().mesh.V.row(i).transpose() +
-                                      pose.affine[k].col(3)).transpose();
+      expected.row(i) +=
+          t.W(i, k) *
+          (pose.affine[k].leftCols<3>() * t.c().mesh.V.row(i).transpose() + pose.affine[k].col(3)).transpose();
   EXPECT_LT(maxRowDistance(V, expected), 1e-13);
   // ... which the rigid part alone does not give.
   EXPECT_GT(maxRowDistance(V, denseLbs(t.c().mesh.V, t.W, pose)), 1e-2);
@@ -85,7 +86,7 @@ TEST(LinearBlendSkinning, MaxInfluencesKeepsTheLargestWeightsRenormalized) {
   const auto stats = one.statistics();
   EXPECT_DOUBLE_EQ(stats[0].second, 1.0);
   EXPECT_EQ(stats[2].second, static_cast<double>(t.c().mesh.vertexCount()));  // truncated vertices
-  EXPECT_GT(stats[3].second, 0.05);  // largest dropped weight
+  EXPECT_GT(stats[3].second, 0.05);                                           // largest dropped weight
 
   // All influences kept: identical to the dense equation.
   plugins::LinearBlendSkinning all(0);

@@ -47,9 +47,9 @@ class PerFaceSkinning : public Deformer {
   FaceRotationBlender blender_;
   PoissonStitching stitching_;
   LbsCentroids centroids_;
-  std::vector<int> fixedBone_;                 // per fixed vertex: its root bone
+  std::vector<int> fixedBone_;  // per fixed vertex: its root bone
   std::vector<Eigen::Quaterniond> faceRotations_;
-  std::vector<Eigen::Matrix3d> targets_;       // #F rotation matrices
+  std::vector<Eigen::Matrix3d> targets_;  // #F rotation matrices
   Eigen::MatrixXd fixedPositions_, looseTargets_, X_;
   double bindMs_ = 0;
   bool bound_ = false, deformed_ = false;

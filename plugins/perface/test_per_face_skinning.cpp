@@ -188,7 +188,9 @@ void checkOnDataset(const std::string& name, bool expectLoose) {
   WarningCollector warnings;
   deformer.bind({c->mesh, c->skeleton, W, H, none});
   const auto& loose = deformer.stitching().looseComponents();
-  if (expectLoose) { EXPECT_GT(loose.size(), 0u) << name; }
+  if (expectLoose) {
+    EXPECT_GT(loose.size(), 0u) << name;
+  }
   Eigen::MatrixXd V;
   deformer.deform(restPose(c->skeleton), V);
   EXPECT_LT(maxRowDistance(V, c->mesh.V), 1e-8 * boundingBoxDiagonal(c->mesh.V)) << name;
@@ -209,7 +211,8 @@ void checkOnDataset(const std::string& name, bool expectLoose) {
   linearBlend(SparseWeights::fromDense(W), bones, c->mesh.V, Vlbs);
   for (std::size_t k = 0; k < loose.size(); ++k)
     EXPECT_LT((deformer.stitching().centroid(static_cast<int>(k), V) -
-               deformer.stitching().centroid(static_cast<int>(k), Vlbs)).norm(),
+               deformer.stitching().centroid(static_cast<int>(k), Vlbs))
+                  .norm(),
               1e-9 * boundingBoxDiagonal(c->mesh.V))
         << name << " component " << k;
   EXPECT_LT(rmsRowDistance(V, Vlbs), 0.05 * boundingBoxDiagonal(c->mesh.V)) << name;

@@ -22,9 +22,9 @@ class RigidSkinning : public Deformer {
 
  private:
   StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
-  Eigen::MatrixXd rest_;      // #V x 3 rest positions
-  Eigen::VectorXi bone_;      // #V, the bone each vertex follows
-  int unweighted_ = 0;        // vertices whose weights are all zero
+  Eigen::MatrixXd rest_;           // #V x 3 rest positions
+  Eigen::VectorXi bone_;           // #V, the bone each vertex follows
+  int unweighted_ = 0;             // vertices whose weights are all zero
 };
 
 }  // namespace skinning::plugins

@@ -23,13 +23,13 @@
 #include <benchmark/benchmark.h>
 #include <malloc.h>
 
+#include <unistd.h>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
 #include <sstream>
-#include <unistd.h>
 
 #include <Eigen/SparseCholesky>
 
@@ -293,7 +293,8 @@ void BM_BindReference_GradFactor(benchmark::State& state, int subdivisions) {
     kept.reserve(static_cast<std::size_t>(Q.nonZeros()));
     for (Eigen::Index c = 0; c < Q.outerSize(); ++c)
       for (Eigen::SparseMatrix<double>::InnerIterator it(Q, c); it; ++it)
-        if (index[it.row()] >= 0 && index[it.col()] >= 0) kept.emplace_back(index[it.row()], index[it.col()], it.value());
+        if (index[it.row()] >= 0 && index[it.col()] >= 0)
+          kept.emplace_back(index[it.row()], index[it.col()], it.value());
     Eigen::SparseMatrix<double> Aff(free, free);
     Aff.setFromTriplets(kept.begin(), kept.end());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Aff);
@@ -337,8 +338,13 @@ void writeBenchmark(benchmark::State& state, int subdivisions, const std::string
 }
 
 const bool registered = [] {
-  benchmark::RegisterBenchmark("BM_Stream", BM_Stream)->Arg(1)->Arg(hardwareThreads())->ArgName("threads")
-      ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+  benchmark::RegisterBenchmark("BM_Stream", BM_Stream)
+      ->Arg(1)
+      ->Arg(hardwareThreads())
+      ->ArgName("threads")
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime()
+      ->Iterations(1);
   const std::vector<std::string> sizes = {"18k", "74k", "295k", "1.18M"};
   for (int s = 0; s <= 3; ++s) {
     const std::string V = sizes[s];
@@ -352,33 +358,56 @@ const bool registered = [] {
     }
     for (auto* reference :
          {benchmark::RegisterBenchmark(("BM_BindReference/lbs_matrix/" + V).c_str(), BM_BindReference_LbsMatrix, s),
-          benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor, s)}) {
+          benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor,
+                                       s)}) {
       reference->Unit(benchmark::kMillisecond)->UseRealTime();
       if (s >= 2) reference->Iterations(1);
     }
     benchmark::RegisterBenchmark(("BM_Harmonic/" + V).c_str(), BM_Harmonic, s)
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-    benchmark::RegisterBenchmark(("BM_ReadObj/" + V).c_str(), BM_ReadObj, s)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-    benchmark::RegisterBenchmark(("BM_WriteObj/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_ReadObj/" + V).c_str(), BM_ReadObj, s)
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(("BM_WriteObj/" + V).c_str(),
+                                 writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
                                  std::string("frame.obj"),
-                                 +[](const std::filesystem::path& p, const Level& l) { io::writeObj(p, l.character.mesh.V, l.character.mesh.F); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-    benchmark::RegisterBenchmark(("BM_WriteNpy/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
-                                 std::string("frame.npy"),
-                                 +[](const std::filesystem::path& p, const Level& l) { io::writeNpy(p, l.character.mesh.V); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
-    benchmark::RegisterBenchmark(("BM_WriteDmatBinary/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
-                                 std::string("weights.dmat"),
-                                 +[](const std::filesystem::path& p, const Level& l) { io::writeDmatBinary(p, l.weights); })
-        ->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(1);
+                                 +[](const std::filesystem::path& p, const Level& l) {
+                                   io::writeObj(p, l.character.mesh.V, l.character.mesh.F);
+                                 })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(
+        ("BM_WriteNpy/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+        std::string("frame.npy"),
+        +[](const std::filesystem::path& p, const Level& l) { io::writeNpy(p, l.character.mesh.V); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
+    benchmark::RegisterBenchmark(
+        ("BM_WriteDmatBinary/" + V).c_str(), writeBenchmark<void (*)(const std::filesystem::path&, const Level&)>, s,
+        std::string("weights.dmat"),
+        +[](const std::filesystem::path& p, const Level& l) { io::writeDmatBinary(p, l.weights); })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime()
+        ->Iterations(1);
   }
   // The binds on the hand, against libigl's precompute.
-  benchmark::RegisterBenchmark("BM_Bind/lbs/hand", BM_Bind, methods()[0], -1)->Unit(benchmark::kMillisecond)->UseRealTime();
-  benchmark::RegisterBenchmark("BM_Bind/perface/hand", BM_Bind, methods()[2], -1)->Unit(benchmark::kMillisecond)->UseRealTime();
+  benchmark::RegisterBenchmark("BM_Bind/lbs/hand", BM_Bind, methods()[0], -1)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
+  benchmark::RegisterBenchmark("BM_Bind/perface/hand", BM_Bind, methods()[2], -1)
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("BM_BindReference/lbs_matrix/hand", BM_BindReference_LbsMatrix, -1)
-      ->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   benchmark::RegisterBenchmark("BM_BindReference/grad+factor/hand", BM_BindReference_GradFactor, -1)
-      ->Unit(benchmark::kMillisecond)->UseRealTime();
+      ->Unit(benchmark::kMillisecond)
+      ->UseRealTime();
   return true;
 }();
 

@@ -15,10 +15,10 @@
 #include <map>
 #include <memory>
 
+#include "biharmonic_weight_solver.h"
+#include "bounded_biharmonic_weights.h"
 #include "cylinder_handle_selector.h"
 #include "geometric_handle_selector.h"
-#include "bounded_biharmonic_weights.h"
-#include "biharmonic_weight_solver.h"
 #include "harmonic_weight_solver.h"
 #include "heat_weight_solver.h"
 

@@ -115,7 +115,7 @@ TEST(CliPluginFaults, EveryThrowFromEveryEntryPointIsACleanMessage) {
   for (const std::string fault : {"error", "std", "custom", "int", "bad_alloc"}) {
     SCOPED_TRACE(fault);
     const std::string param = "fault=" + fault;
-    const std::string expected = fault == "error" ? "faulty plugin: fault 'error' in"
+    const std::string expected = fault == "error"       ? "faulty plugin: fault 'error' in"
                                  : fault == "bad_alloc" ? "out of memory while"
                                  : fault == "int"       ? "not a std::exception"
                                                         : "faulty plugin: fault '" + fault + "'";
@@ -142,15 +142,16 @@ TEST(CliPluginFaults, EveryThrowFromEveryEntryPointIsACleanMessage) {
                                         "--time", "0", "--out", out},
                                        withFaultyPlugin()),
                            "deform", "deformer 'faulty' failed while binding"));
-  EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=bad_alloc",
-                                        "--out", (s / "W.dmat").string()},
+  EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param",
+                                        "fault=bad_alloc", "--out", (s / "W.dmat").string()},
                                        withFaultyPlugin()),
                            "weights", "weight solver 'faulty': out of memory while solving weights (2082 vertices"));
 }
 
 TEST(CliPluginFaults, TheDemoReportsAFailingMethodRunsTheOthersAndExitsOne) {
   ScratchFolder s("cli");
-  const ProcessResult r = skinningCli({"demo", "--out-dir", (s / "demo").string(), "--frames", "2"}, withFaultyPlugin());
+  const ProcessResult r =
+      skinningCli({"demo", "--out-dir", (s / "demo").string(), "--frames", "2"}, withFaultyPlugin());
   EXPECT_TRUE(failsCleanly(r, "demo", "2 method(s) failed: handle selector 'faulty', deformer 'faulty'"));
   EXPECT_NE(r.out.find("FAILED: faulty plugin: fault 'error' in select"), std::string::npos) << r.out;
   for (const std::string d : {"lbs", "dqs", "perface", "context", "rigid"}) {
@@ -176,10 +177,10 @@ TEST(CliPluginFaults, NanOrWrongSizedDeformerOutputIsAnErrorAndNothingIsWritten)
                            "deform", "deformer 'faulty' returned a 1041 x 3 matrix, expected 2082 x 3"));
   EXPECT_FALSE(fs::exists(out));
   // Wrong-sized handles and weights, and NaN weights, are refused as well.
-  EXPECT_TRUE(failsCleanly(skinningCli({"handles", kDefault.string(), "--handles", "faulty", "--param",
-                                        "fault=wrong-size"},
-                                       withFaultyPlugin()),
-                           "handles", "handles: expected 2082 entries, got 2083"));
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"handles", kDefault.string(), "--handles", "faulty", "--param", "fault=wrong-size"},
+                               withFaultyPlugin()),
+                   "handles", "handles: expected 2082 entries, got 2083"));
   EXPECT_TRUE(failsCleanly(skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=nan",
                                         "--out", (s / "W.dmat").string()},
                                        withFaultyPlugin()),
@@ -207,8 +208,8 @@ TEST(CliPluginFiles, TruncatedLibrariesAreRefusedAndShadowNothing) {
   EXPECT_TRUE(std::regex_search(plugins.out, std::regex("deformer +lbs +" + std::string(SKINNING_PLUGIN_OUTPUT_DIR))))
       << plugins.out;
   EXPECT_TRUE(succeeds(skinningCli({"info", kDefault.string()}, o)));
-  EXPECT_TRUE(succeeds(
-      skinningCli({"deform", kDefault.string(), "--deformer", "lbs", "--time", "0", "--out", (s / "o.obj").string()}, o)));
+  EXPECT_TRUE(succeeds(skinningCli(
+      {"deform", kDefault.string(), "--deformer", "lbs", "--time", "0", "--out", (s / "o.obj").string()}, o)));
 }
 
 TEST(CliPluginFiles, TwoLibrariesWithTheSameMethodNameAreReportedWithTheWinner) {
@@ -268,9 +269,9 @@ TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
   const std::string before = readFile(dir / "frame_0001.obj");
   ProcessOptions limited;
   limited.fileSizeLimitBytes = 20000;
-  EXPECT_TRUE(failsCleanly(
-      skinningCli({"deform", kDefault.string(), "--frames", "4", "--out-dir", dir.string()}, limited), "deform",
-      "File too large"));
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"deform", kDefault.string(), "--frames", "4", "--out-dir", dir.string()}, limited),
+                   "deform", "File too large"));
   EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=nan",
                                         "--param", "stage=deform", "--frames", "4", "--out-dir", dir.string()},
                                        withFaultyPlugin()),
@@ -301,9 +302,9 @@ TEST(CliOutputs, OutputPathsAreCheckedBeforeAnyWork) {
   EXPECT_TRUE(failsCleanly(
       skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir", (s / "a_file" / "frames").string()}),
       "deform", "is not a folder"));
-  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir",
-                                        (s / "a_file").string()}),
-                           "deform", "exists and is not a folder"));
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir", (s / "a_file").string()}),
+                   "deform", "exists and is not a folder"));
 }
 
 // ---- 10. Command line -------------------------------------------------------------
@@ -318,7 +319,8 @@ TEST(CliArguments, TimesOutsideTheAnimationAreRefused) {
                              "skeleton", "is outside the animation"));
   }
   EXPECT_FALSE(fs::exists(out));
-  const ProcessResult plus = skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", "+1", "--out", out});
+  const ProcessResult plus =
+      skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", "+1", "--out", out});
   EXPECT_TRUE(succeeds(plus));
   EXPECT_NE(plus.out.find("at t = 1 s of 2 s"), std::string::npos) << plus.out;
   EXPECT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--duration", "2", "--time", "2", "--out", out})));
@@ -346,9 +348,9 @@ TEST(CliArguments, NonFiniteAndOutOfRangeNumbersAreRefused) {
 
 TEST(CliArguments, OptionsThatWouldBeIgnoredAreRefused) {
   ScratchFolder s("cli");
-  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--out", (s / "o.obj").string(), "--out-dir",
-                                        (s / "f").string()}),
-                           "deform", "give --out FILE or --out-dir DIR, not both"));
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kDefault.string(), "--out", (s / "o.obj").string(), "--out-dir", (s / "f").string()}),
+      "deform", "give --out FILE or --out-dir DIR, not both"));
   EXPECT_TRUE(failsCleanly(
       skinningCli({"deform", kDefault.string(), "--time", "1", "--frames", "3", "--out-dir", (s / "f").string()}),
       "deform", "--time applies to --out"));
@@ -384,10 +386,10 @@ TEST(CliProgress, LongSolvesAndBindsPrintALineEveryInterval) {
   ScratchFolder s("cli");
   ProcessOptions o = withFaultyPlugin();
   o.environment["SKINNING_PROGRESS_INTERVAL"] = "0.25";
-  const ProcessResult r = skinningCli({"deform", kDefault.string(), "--solver", "faulty", "--solver-param",
-                                       "fault=slow", "--deformer", "faulty", "--param", "fault=slow", "--time", "0",
-                                       "--out", (s / "o.obj").string()},
-                                      o);
+  const ProcessResult r =
+      skinningCli({"deform", kDefault.string(), "--solver", "faulty", "--solver-param", "fault=slow", "--deformer",
+                   "faulty", "--param", "fault=slow", "--time", "0", "--out", (s / "o.obj").string()},
+                  o);
   ASSERT_TRUE(succeeds(r));
   std::size_t weightLines = 0, bindLines = 0;
   for (std::size_t at = 0; (at = r.err.find("weights: faulty: still working after ", at)) != std::string::npos; ++at)
@@ -400,9 +402,9 @@ TEST(CliProgress, LongSolvesAndBindsPrintALineEveryInterval) {
   EXPECT_NE(r.err.find("(slow test stage, "), std::string::npos) << r.err;
   // Quick steps print nothing, and 0 turns the lines off.
   o.environment["SKINNING_PROGRESS_INTERVAL"] = "0";
-  const ProcessResult quiet = skinningCli({"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=slow",
-                                           "--out", (s / "W.dmat").string()},
-                                          o);
+  const ProcessResult quiet = skinningCli(
+      {"weights", kDefault.string(), "--solver", "faulty", "--param", "fault=slow", "--out", (s / "W.dmat").string()},
+      o);
   ASSERT_TRUE(succeeds(quiet));
   EXPECT_EQ(quiet.err.find("still working"), std::string::npos) << quiet.err;
 }
@@ -473,8 +475,8 @@ TEST(CliFormats, OwnHandlesAndHarmonicWeightsOnAnImportedCoarseCharacter) {
   ASSERT_TRUE(succeeds(frames));
   EXPECT_NE(frames.err.find("took the nearest free vertices instead: 0, 1"), std::string::npos) << frames.err;
   EXPECT_EQ(std::distance(fs::directory_iterator(s / "frames"), fs::directory_iterator{}), 30);
-  ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
-                                    "--time", "1", "--out", (s / "file.obj").string()})));
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs", "--time",
+                                    "1", "--out", (s / "file.obj").string()})));
   const Eigen::MatrixXd file = objVertices(s / "file.obj");
   for (const std::string handles : {"cylinder", "geometric"}) {
     SCOPED_TRACE(handles);
@@ -491,8 +493,8 @@ TEST(CliFormats, ACourseFolderExportedToGltfAndReadBackDeformsIdentically) {
   ASSERT_TRUE(succeeds(skinningCli({"export", kDefault.string(), "--deformer", "lbs", "--out", glb.string()})));
   for (const std::string t : {"0.3", "1", "1.77"}) {
     SCOPED_TRACE(t);
-    ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--deformer", "lbs", "--time", t, "--out",
-                                      (s / "folder.obj").string()})));
+    ASSERT_TRUE(succeeds(skinningCli(
+        {"deform", kDefault.string(), "--deformer", "lbs", "--time", t, "--out", (s / "folder.obj").string()})));
     ASSERT_TRUE(succeeds(skinningCli({"deform", glb.string(), "--solver", "file", "--deformer", "lbs", "--time", t,
                                       "--out", (s / "file.obj").string()})));
     const Eigen::MatrixXd folder = objVertices(s / "folder.obj");
@@ -537,9 +539,9 @@ TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
 // with the command in the report; bad pose sets are errors before any work.
 TEST(CliEvaluate, WritesResultsAndAReport) {
   ScratchFolder s("cli");
-  const ProcessResult r = skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,dqs", "--poses",
-                                       "stress,examples", "--stress-bones", "1", "--stress-steps", "3", "--out-dir",
-                                       (s / "report").string()});
+  const ProcessResult r =
+      skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,dqs", "--poses", "stress,examples",
+                   "--stress-bones", "1", "--stress-steps", "3", "--out-dir", (s / "report").string()});
   ASSERT_TRUE(succeeds(r));
   std::ifstream csv(s / "report" / "results.csv");
   int lines = 0;
@@ -550,9 +552,9 @@ TEST(CliEvaluate, WritesResultsAndAReport) {
   EXPECT_NE(text.find("skinning evaluate"), std::string::npos);
   EXPECT_NE(text.find("| default | dqs | stress | 5 |"), std::string::npos) << text;
   EXPECT_TRUE(fs::exists(s / "report" / "results.json"));
-  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", kDefault.string(), "--poses", "twirls", "--out-dir",
-                                        (s / "bad").string()}),
-                           "evaluate", "unknown pose set 'twirls'"));
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"evaluate", kDefault.string(), "--poses", "twirls", "--out-dir", (s / "bad").string()}),
+                   "evaluate", "unknown pose set 'twirls'"));
   EXPECT_FALSE(fs::exists(s / "bad" / "results.csv"));
 }
 
@@ -561,9 +563,9 @@ TEST(CliEvaluate, WritesResultsAndAReport) {
 // cells; flags beside --config override it; a bad file names its line.
 TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
   ScratchFolder s("cli");
-  ASSERT_TRUE(succeeds(skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,lbs(max-influences=1),dqs",
-                                    "--poses", "stress", "--stress-bones", "1", "--stress-steps", "3", "--no-plots",
-                                    "--out-dir", (s / "flags").string()})));
+  ASSERT_TRUE(succeeds(
+      skinningCli({"evaluate", kDefault.string(), "--deformer", "lbs,lbs(max-influences=1),dqs", "--poses", "stress",
+                   "--stress-bones", "1", "--stress-steps", "3", "--no-plots", "--out-dir", (s / "flags").string()})));
   const auto read = [](const fs::path& p) {
     std::ifstream in(p);
     return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -588,7 +590,7 @@ TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
     std::ofstream bad(s / "bad.json");
     bad << "{\n  \"characters\": [\"x\"],\n  \"stress_step\": 3\n}\n";
   }
-  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", "--config", (s / "bad.json").string(), "--out-dir",
-                                        (s / "bad").string()}),
-                           "evaluate", "bad.json:3: \"stress_step\": unknown key"));
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"evaluate", "--config", (s / "bad.json").string(), "--out-dir", (s / "bad").string()}),
+                   "evaluate", "bad.json:3: \"stress_step\": unknown key"));
 }

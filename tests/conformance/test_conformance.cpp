@@ -116,8 +116,8 @@ std::string sci(double v) {
   return buffer;
 }
 
-#define SKIP_IF_NONE_LOADED(kind)                                                                        \
-  if (GetParam().empty())                                                                                \
+#define SKIP_IF_NONE_LOADED(kind)                                                                            \
+  if (GetParam().empty())                                                                                    \
   GTEST_SKIP() << "no " kind " plugin loaded from " << testedSource() << " (" << manager().failures().size() \
                << " libraries refused)"
 
@@ -475,8 +475,7 @@ class DeformerConformance : public PluginConformance<Deformer> {
   Bound bindOnTube(const ParameterSet* parameters = nullptr) const {
     const TubeCharacter& t = tube();
     Bound b{&t.character(), &deformerWeights("tube", t.character(), t.tube.handles), &t.tube.handles,
-            parameters ? make(*parameters) : make(),
-            boundingBoxDiagonal(t.character().mesh.V)};
+            parameters ? make(*parameters) : make(), boundingBoxDiagonal(t.character().mesh.V)};
     b.deformer->bind({b.character->mesh, b.character->skeleton, *b.weights, *b.handles, b.character->examples});
     return b;
   }
@@ -527,10 +526,12 @@ class DeformerConformance : public PluginConformance<Deformer> {
   }
 };
 
-#define SKIP_IF_NEEDS_EXAMPLES(where)                                                                   \
-  if (needsExamples())                                                                                  \
-  GTEST_SKIP() << GetParam() << " needs example shapes, which " where " has not; it runs on "         \
-                                "context-aware instead"
+#define SKIP_IF_NEEDS_EXAMPLES(where)                   \
+  if (needsExamples())                                  \
+  GTEST_SKIP() << GetParam()                            \
+               << " needs example shapes, which " where \
+                  " has not; it runs on "               \
+                  "context-aware instead"
 
 TEST_P(DeformerConformance, DeclarationIsConsistent) {
   SKIP_IF_NONE_LOADED("deformer");
@@ -674,9 +675,9 @@ TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
     Eigen::MatrixXd V;
     b.deformer->deform(pose, V);
     ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
-    EXPECT_LE(skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) /
-                  b.diagonal,
-              restTolerance())
+    EXPECT_LE(
+        skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) / b.diagonal,
+        restTolerance())
         << "rigid motion of the whole skeleton";
   }
 }
@@ -748,7 +749,9 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
   SKIP_IF_NONE_LOADED("character writer");
   const Character& c = tube().character();
   const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
-  const CharacterExport what{c, skinning::test::tubeRampWeights(tube().tube, 0.3), {0.0, 1.0}, {rest, c.animation->frame(1)}, {}, "conformance"};
+  const CharacterExport what{c,          skinning::test::tubeRampWeights(tube().tube, 0.3),
+                             {0.0, 1.0}, {rest, c.animation->frame(1)},
+                             {},         "conformance"};
   const skinning::test::ScratchFolder dir("conformance_writer");
   for (const auto& extension : info().fileExtensions) {
     SCOPED_TRACE(extension);

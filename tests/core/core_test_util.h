@@ -12,9 +12,9 @@
 
 #include <Eigen/Geometry>
 
+#include "scratch_folder.h"  // ScratchFolder, the scratch folder of every suite
 #include "skinning/error.h"
 #include "skinning/skeleton.h"
-#include "scratch_folder.h"  // ScratchFolder, the scratch folder of every suite
 
 namespace skinning::test {
 
@@ -82,15 +82,15 @@ inline ::testing::AssertionResult throwsError(const std::function<void()>& f, co
 // Success when `f` throws a FileError naming the file `fileName` (by its last
 // component), at line `line` (0: the error is about the whole file), with a
 // message containing `problem`; what() must read "PATH:LINE: ..." accordingly.
-inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f, const std::string& fileName,
-                                                  int line, const std::string& problem) {
+inline ::testing::AssertionResult throwsFileError(const std::function<void()>& f, const std::string& fileName, int line,
+                                                  const std::string& problem) {
   try {
     f();
   } catch (const FileError& e) {
     const std::string what = e.what();
     if (std::filesystem::path(e.file()).filename() != fileName)
-      return ::testing::AssertionFailure() << "error names file '" << e.file() << "', expected '" << fileName
-                                           << "': " << what;
+      return ::testing::AssertionFailure()
+             << "error names file '" << e.file() << "', expected '" << fileName << "': " << what;
     if (e.line() != line)
       return ::testing::AssertionFailure() << "error at line " << e.line() << ", expected " << line << ": " << what;
     // Built with += : GCC 12 warns falsely (-Wrestrict) on ":" + std::to_string(line).

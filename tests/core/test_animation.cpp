@@ -147,8 +147,8 @@ TEST(AnimationFile, WrongShapesAreErrors) {
   EXPECT_TRUE(throwsFileError([&] { Animation::load(s, dir.path() / "cols.dmat", {}); }, "cols.dmat", 0,
                               "expected 4 columns [x y z w], found 3"));
   io::writeDmat(dir.path() / "none.dmat", Eigen::MatrixXd(0, 4));
-  EXPECT_TRUE(throwsFileError([&] { Animation::load(s, dir.path() / "none.dmat", {}); }, "none.dmat", 0,
-                              "0 rotations"));
+  EXPECT_TRUE(
+      throwsFileError([&] { Animation::load(s, dir.path() / "none.dmat", {}); }, "none.dmat", 0, "0 rotations"));
 
   io::writeDmat(dir.path() / "pose.dmat", Q);
   io::writeDmat(dir.path() / "rootpos.dmat", Eigen::MatrixXd(Eigen::MatrixXd::Ones(2, 3)));
@@ -162,8 +162,8 @@ TEST(AnimationFile, NonFiniteValuesAreRejectedByTheReaderWithTheirLine) {
   ScratchFolder dir;
   const auto p = dir.write("pose.dmat", "4 1\n0\n0\ninf\n1\n");
   Eigen::MatrixXd heads = Eigen::MatrixXd::Zero(1, 3), tails = Eigen::MatrixXd::Ones(1, 3);
-  EXPECT_TRUE(throwsFileError([&] { Animation::load(Skeleton(heads, tails, Eigen::MatrixXi()), p, {}); },
-                              "pose.dmat", 4, "NaN or infinite"));
+  EXPECT_TRUE(throwsFileError([&] { Animation::load(Skeleton(heads, tails, Eigen::MatrixXi()), p, {}); }, "pose.dmat",
+                              4, "NaN or infinite"));
 }
 
 TEST(AnimationFile, SingleExamplePose) {
@@ -255,7 +255,7 @@ TEST_F(AnimationSampling, TimesOutsideTheDurationAreClampedOrWrapped) {
 }
 
 TEST_F(AnimationSampling, DurationForFrameRate) {
-  EXPECT_DOUBLE_EQ(animation.durationForFrameRate(2.0), 1.0);   // (3 - 1) / 2
+  EXPECT_DOUBLE_EQ(animation.durationForFrameRate(2.0), 1.0);  // (3 - 1) / 2
   EXPECT_DOUBLE_EQ(animation.durationForFrameRate(0.5), 4.0);
   // At rate r, reference frame l is shown at l / r.
   const double D = animation.durationForFrameRate(0.5);
@@ -277,10 +277,16 @@ TEST(AnimationSamplingSingleFrame, IsConstantInTime) {
 
 TEST(AnimationConstruction, InvalidInputsAreErrors) {
   EXPECT_TRUE(throwsError([] { Animation(0, {}, Eigen::MatrixXd()); }, "no bones"));
-  EXPECT_TRUE(throwsError([] { Animation(2, {aboutZ(1), aboutZ(2), aboutZ(3)}, Eigen::MatrixXd()); },
-                          "3 rotations is not a positive multiple of 2 bones"));
-  EXPECT_TRUE(throwsError([] { Animation(1, {aboutZ(1), aboutZ(2)}, Eigen::MatrixXd::Zero(3, 3)); },
-                          "expected 2 x 3 world translations"));
+  EXPECT_TRUE(throwsError(
+      [] {
+        Animation(2, {aboutZ(1), aboutZ(2), aboutZ(3)}, Eigen::MatrixXd());
+      },
+      "3 rotations is not a positive multiple of 2 bones"));
+  EXPECT_TRUE(throwsError(
+      [] {
+        Animation(1, {aboutZ(1), aboutZ(2)}, Eigen::MatrixXd::Zero(3, 3));
+      },
+      "expected 2 x 3 world translations"));
 }
 
 TEST(PoseParameters, RestIsIdentityWithoutTranslation) {

@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "skinning/bone_posing.h"
 #include "core_test_util.h"
+#include "skinning/bone_posing.h"
 #include "skinning/error.h"
 
 using namespace skinning;
@@ -55,9 +55,7 @@ TEST(BonePosing, TwistSpinsAboutTheBoneAndBendSwingsTheTail) {
 
 TEST(BonePosing, StressPoseTwistsThenBends) {
   const Skeleton s = test::twoBoneChain();
-  const auto angle = [&](double t) {
-    return Eigen::AngleAxisd(stressPose(s, 1, t).local[1]).angle() * 180 / M_PI;
-  };
+  const auto angle = [&](double t) { return Eigen::AngleAxisd(stressPose(s, 1, t).local[1]).angle() * 180 / M_PI; };
   EXPECT_NEAR(angle(0), 0, 1e-9);
   EXPECT_NEAR(angle(0.25), 90, 1e-9);
   EXPECT_NEAR(angle(0.5), 180, 1e-9);

@@ -76,8 +76,7 @@ TEST(Character, OptionalFilesMayBeAbsentAndTgfIsAccepted) {
 TEST(Character, MissingOrInconsistentFilesAreErrors) {
   ScratchFolder dir;
   const SyntheticCharacter tube = makeTube();
-  EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path() / "nothing"); }, "nothing", 0,
-                              "not a dataset folder"));
+  EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path() / "nothing"); }, "nothing", 0, "not a dataset folder"));
   EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, "rest.obj", 0, "cannot open file"));
   io::writeObj(dir.path() / "rest.obj", tube.character.mesh.V, tube.character.mesh.F);
   EXPECT_TRUE(throwsFileError([&] { Character::load(dir.path()); }, "rest.skel", 0, "no rest.skel or rest.tgf"));
@@ -193,8 +192,8 @@ TEST(Mesh, ConnectedComponentsAreasAndBoundingBox) {
   Mesh m;
   m.V.resize(7, 3);
   m.V << 0, 0, 0, 2, 0, 0, 0, 3, 0,  // triangle of area 3
-      5, 5, 5, 6, 5, 5, 5, 6, 5,      // a second, separate triangle
-      -1, 9, 2;                       // a vertex in no face
+      5, 5, 5, 6, 5, 5, 5, 6, 5,     // a second, separate triangle
+      -1, 9, 2;                      // a vertex in no face
   m.F.resize(2, 3);
   m.F << 0, 1, 2, 3, 4, 5;
   const Components c = connectedComponents(m);
@@ -223,8 +222,7 @@ TEST(SyntheticTube, IsAClosedRiggedCharacter) {
   EXPECT_GT(doubleAreas(m).minCoeff(), 0.0);
   // Outward orientation: the signed volume is positive (about pi r^2 L).
   double volume = 0;
-  for (Eigen::Index f = 0; f < m.faceCount(); ++f)
-  {
+  for (Eigen::Index f = 0; f < m.faceCount(); ++f) {
     const Eigen::Vector3d a = m.V.row(m.F(f, 0)), b = m.V.row(m.F(f, 1)), c = m.V.row(m.F(f, 2));
     volume += a.dot(b.cross(c)) / 6.0;
   }
@@ -240,7 +238,8 @@ TEST(SyntheticTube, IsAClosedRiggedCharacter) {
   const double boneLength = o.length / o.bones;
   for (Eigen::Index v = 0; v < m.vertexCount(); ++v)
     if (tube.handles(v) >= 0) {
-      EXPECT_LE(std::abs(m.V(v, 0) - (tube.handles(v) + 0.5) * boneLength), 0.5 * o.handleFraction * boneLength + 1e-12);
+      EXPECT_LE(std::abs(m.V(v, 0) - (tube.handles(v) + 0.5) * boneLength),
+                0.5 * o.handleFraction * boneLength + 1e-12);
     }
   ASSERT_TRUE(tube.character.animation.has_value());
   EXPECT_EQ(tube.character.animation->frameCount(), o.frames);

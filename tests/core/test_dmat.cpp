@@ -175,15 +175,14 @@ TEST(Dmat, MalformedHeaders) {
   ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("a.dmat", "3\n1 2 3\n")); }, "a.dmat", 1,
                               "header must be 'COLS ROWS', found 1 fields"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("b.dmat", "3 x\n")); }, "b.dmat", 1,
-                              "not an integer: 'x'"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("c.dmat", "2.5 1\n1\n")); }, "c.dmat", 1,
-                              "not an integer: '2.5'"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("b.dmat", "3 x\n")); }, "b.dmat", 1, "not an integer: 'x'"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readDmat(dir.write("c.dmat", "2.5 1\n1\n")); }, "c.dmat", 1, "not an integer: '2.5'"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("d.dmat", "-1 3\n")); }, "d.dmat", 1, "negative"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("e.dmat", "0 0\n\x01\x02")); }, "e.dmat", 2,
                               "expected a second header line 'COLS ROWS' ending with LF"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("f.dmat", "99999999999 99999999999\n")); }, "f.dmat",
-                              1, "implausibly large"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("f.dmat", "99999999999 99999999999\n")); }, "f.dmat", 1,
+                              "implausibly large"));
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("g.dmat", "1 99999999999999999999999\n")); }, "g.dmat", 1,
                               "integer too large: '99999999999999999999999'"));
 }
@@ -266,7 +265,8 @@ TEST(Dmat, ExpectShapeNamesExpectedAndFoundSizes) {
 
 TEST(Dmat, WritingToAnUnwritablePathThrows) {
   ScratchFolder dir;
-  EXPECT_THROW(io::writeDmat(dir.path() / "no" / "such" / "dir.dmat", Eigen::MatrixXd(Eigen::MatrixXd::Zero(2, 2))), Error);
+  EXPECT_THROW(io::writeDmat(dir.path() / "no" / "such" / "dir.dmat", Eigen::MatrixXd(Eigen::MatrixXd::Zero(2, 2))),
+               Error);
 }
 
 // ---------------------------------------------------------------------------
@@ -392,8 +392,11 @@ TEST(DmatBinary, TruncatedDataIsAFileErrorAtEveryOffset) {
     EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(p); }, "cut.dmat", 0, problem));
   }
   // A huge header on a short file is refused before anything is allocated (16 GB).
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("huge.dmat", binaryDmat(1, 2000000000, {1, 2}))); },
-                              "huge.dmat", 0, "expected 2000000000 values (16000000000 bytes), found 16 bytes"));
+  EXPECT_TRUE(throwsFileError(
+      [&] {
+        io::readDmat(dir.write("huge.dmat", binaryDmat(1, 2000000000, {1, 2})));
+      },
+      "huge.dmat", 0, "expected 2000000000 values (16000000000 bytes), found 16 bytes"));
 }
 
 TEST(DmatBinary, TrailingBytesAreRefused) {
@@ -401,18 +404,18 @@ TEST(DmatBinary, TrailingBytesAreRefused) {
   const std::string content = binaryDmat(1, 2, {1.0, 2.0});
   EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("nl.dmat", content + "\n")); }, "nl.dmat", 0,
                               "binary .dmat has 1 bytes after its data: expected 2 values (16 bytes), found 17 bytes"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("more.dmat", content + littleEndian(3.0))); },
-                              "more.dmat", 0, "has 8 bytes after its data"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmat(dir.write("more.dmat", content + littleEndian(3.0))); }, "more.dmat",
+                              0, "has 8 bytes after its data"));
 }
 
 TEST(DmatBinary, NanAndInfinityAreRefused) {
   ScratchFolder dir;
-  for (std::uint64_t bits : {0x7FF8000000000000ull, 0xFFF8000000000000ull, 0x7FF0000000000001ull,
-                             0x7FF0000000000000ull, 0xFFF0000000000000ull}) {
+  for (std::uint64_t bits : {0x7FF8000000000000ull, 0xFFF8000000000000ull, 0x7FF0000000000001ull, 0x7FF0000000000000ull,
+                             0xFFF0000000000000ull}) {
     SCOPED_TRACE(bits);
     // 2 rows x 2 columns, the bad value at row 1, column 0 (the second value, byte 8 + 8).
-    const std::string content = "0 0\n2 2\n" + littleEndian(1.0) + littleEndian(bits) + littleEndian(2.0) +
-                                littleEndian(3.0);
+    const std::string content =
+        "0 0\n2 2\n" + littleEndian(1.0) + littleEndian(bits) + littleEndian(2.0) + littleEndian(3.0);
     const auto p = dir.write("nan.dmat", content);
     const std::string problem = "value at row 1, column 0 (counted from 0), byte offset 16, is NaN or infinite";
     EXPECT_TRUE(throwsFileError([&] { io::readDmat(p); }, "nan.dmat", 0, problem));
@@ -426,10 +429,10 @@ TEST(DmatBinary, IntegerReaderRefusesNonIntegralValues) {
   EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(fraction); }, "f.dmat", 0,
                               "value at row 0, column 1 (counted from 0), byte offset 16, is not an integer: 2.5"));
   EXPECT_EQ(io::readDmat(fraction), Eigen::RowVector2d(3.0, 2.5));  // fine as doubles
-  EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(dir.write("big.dmat", binaryDmat(1, 1, {3e10}))); }, "big.dmat",
-                              0, "is not an integer: 30000000000"));
-  EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(dir.write("tiny.dmat", binaryDmat(1, 1, {1e-300}))); },
-                              "tiny.dmat", 0, "is not an integer: 1"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(dir.write("big.dmat", binaryDmat(1, 1, {3e10}))); }, "big.dmat", 0,
+                              "is not an integer: 30000000000"));
+  EXPECT_TRUE(throwsFileError([&] { io::readDmatInt(dir.write("tiny.dmat", binaryDmat(1, 1, {1e-300}))); }, "tiny.dmat",
+                              0, "is not an integer: 1"));
   EXPECT_EQ(io::readDmatInt(dir.write("ok.dmat", binaryDmat(1, 3, {-4.0, 0.0, 2147483647.0}))),
             Eigen::Vector3i(-4, 0, 2147483647));
 }

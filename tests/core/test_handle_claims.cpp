@@ -124,7 +124,9 @@ TEST(FillEmptyBones, KeepsEveryHandleAndFillsOnlyEmptyBones) {
   EXPECT_EQ(fillEmptyBones(tube.V, skeleton, H), std::vector<int>{1});
   EXPECT_EQ(bonesVertices(H, 1), ring(3, sides));
   for (Eigen::Index v = 0; v < H.size(); ++v) {
-    if (before(v) >= 0) { EXPECT_EQ(H(v), before(v)); }
+    if (before(v) >= 0) {
+      EXPECT_EQ(H(v), before(v));
+    }
   }
   // Nothing left to fill: a second call changes nothing.
   const Eigen::VectorXi filled = H;

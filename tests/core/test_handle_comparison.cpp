@@ -36,9 +36,12 @@ TEST(HandleComparison, TableHasOneLinePerBoneAndAPooledLine) {
   selected << 0, 0, -1, -1;
   reference << 0, 1, 1, -1;
   const std::string table = formatHandleComparison(compareHandles(selected, reference, 2));
-  EXPECT_NE(table.find("    0         2          1             1       2   0.500     1.000"), std::string::npos) << table;
-  EXPECT_NE(table.find("    1         0          2             0       2   0.000     0.000"), std::string::npos) << table;
-  EXPECT_NE(table.find("  all         2          3             1       4   0.250     0.333"), std::string::npos) << table;
+  EXPECT_NE(table.find("    0         2          1             1       2   0.500     1.000"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("    1         0          2             0       2   0.000     0.000"), std::string::npos)
+      << table;
+  EXPECT_NE(table.find("  all         2          3             1       4   0.250     0.333"), std::string::npos)
+      << table;
   EXPECT_NE(table.find("mean over the 2 bones with reference handles: IoU 0.250, coverage 0.500"), std::string::npos);
   EXPECT_NE(table.find("bones with no selected vertex: 1"), std::string::npos);
 }

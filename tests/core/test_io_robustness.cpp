@@ -194,9 +194,9 @@ std::string randomBytes(std::mt19937& rng, std::size_t maxLength) {
 }
 
 std::string mutate(std::string s, std::mt19937& rng) {
-  static const std::vector<std::string> tokens = {"nan", "-inf", "1e999", "-1", "0", "99999999", "2147483648",
-                                                  "#",   "\n",   " ",     "/",  "-", "v 1 2 3\n", "f 1 1 3\n",
-                                                  "p 0 0\n", "0 0\n", "1e-320", "+", "..", "b"};
+  static const std::vector<std::string> tokens = {"nan",     "-inf",  "1e999",  "-1", "0",  "99999999",  "2147483648",
+                                                  "#",       "\n",    " ",      "/",  "-",  "v 1 2 3\n", "f 1 1 3\n",
+                                                  "p 0 0\n", "0 0\n", "1e-320", "+",  "..", "b"};
   std::uniform_int_distribution<int> count(1, 4), kind(0, 4), byte(0, 255);
   const int n = count(rng);
   for (int i = 0; i < n; ++i) {
@@ -463,11 +463,16 @@ TEST(ReaderRobustness, TruncatedDatasetFiles) {
       const std::string file = entry.path().filename().string();
       const std::string ext = entry.path().extension().string();
       std::string kind;
-      if (ext == ".obj" && (file == "rest.obj" || file == "eg0.obj")) kind = "obj";
-      else if (ext == ".skel") kind = "skel";
-      else if (ext == ".tgf") kind = "tgf";
-      else if (file == "handles.dmat") kind = "dmat-int";
-      else if (ext == ".dmat") kind = "dmat";
+      if (ext == ".obj" && (file == "rest.obj" || file == "eg0.obj"))
+        kind = "obj";
+      else if (ext == ".skel")
+        kind = "skel";
+      else if (ext == ".tgf")
+        kind = "tgf";
+      else if (file == "handles.dmat")
+        kind = "dmat-int";
+      else if (ext == ".dmat")
+        kind = "dmat";
       if (kind.empty()) continue;
       SCOPED_TRACE(dataset + "/" + file);
       checkTruncations(reader(kind), skinning::test::readFile(entry.path()), dataset + "/" + file, rng);

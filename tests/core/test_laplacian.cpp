@@ -110,7 +110,8 @@ TEST(CotangentLaplacianBlocks, EqualTheSlicesOfTheNegatedLaplacian) {
   double offDiagonalError = 0, fixedError = 0;
   for (std::size_t a = 0; a < freeVertices.size(); ++a) {
     for (std::size_t b = 0; b < freeVertices.size(); ++b)
-      if (a != b) offDiagonalError = std::max(offDiagonalError, std::abs(Aff(a, b) + L(freeVertices[a], freeVertices[b])));
+      if (a != b)
+        offDiagonalError = std::max(offDiagonalError, std::abs(Aff(a, b) + L(freeVertices[a], freeVertices[b])));
     for (std::size_t c = 0; c < fixedVertices.size(); ++c)
       fixedError = std::max(fixedError, std::abs(Afc(a, c) + L(freeVertices[a], fixedVertices[c])));
   }
@@ -153,7 +154,7 @@ TEST(CotangentLaplacianBlocks, AreExactlySymmetricAndIndependentOfTheThreadCount
       const int i = mesh.F(f, (c + 1) % 3), j = mesh.F(f, (c + 2) % 3);
       const Eigen::Vector3d a = mesh.V.row(i) - mesh.V.row(mesh.F(f, c)), b = mesh.V.row(j) - mesh.V.row(mesh.F(f, c));
       const double w = 0.5 * a.dot(b) / a.cross(b).norm();
-      for (const auto& [p, q] : {std::pair{i, j}, std::pair{j, i}}) {
+      for (const auto &[p, q] : {std::pair{i, j}, std::pair{j, i}}) {
         if (freeIndex(p) < 0) continue;
         if (freeIndex(q) >= 0) ff.emplace_back(freeIndex(p), freeIndex(q), -w);
         if (fixedIndex(q) >= 0) fc.emplace_back(freeIndex(p), fixedIndex(q), -w);

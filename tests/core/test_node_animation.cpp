@@ -254,8 +254,11 @@ TEST(NodeAnimation, InconsistentInputIsAnError) {
   NodeHierarchy cyclic = r.nodes;
   cyclic.parent = {2, 0, 1};
   EXPECT_TRUE(throwsError([&] { NodeAnimation(cyclic, r.joints, r.inverseBind, r.skeleton, noTracks(3)); }, "cycle"));
-  EXPECT_TRUE(throwsError([&] { NodeAnimation(r.nodes, {1, 7}, r.inverseBind, r.skeleton, noTracks(3)); },
-                          "joint node 7 outside"));
+  EXPECT_TRUE(throwsError(
+      [&] {
+        NodeAnimation(r.nodes, {1, 7}, r.inverseBind, r.skeleton, noTracks(3));
+      },
+      "joint node 7 outside"));
 }
 
 // ---- skin_import.h: the readers' shared rules -------------------------------------------

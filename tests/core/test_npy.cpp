@@ -4,9 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "scratch_folder.h"
 #include "skinning/error.h"
 #include "skinning/io/npy.h"
-#include "scratch_folder.h"
 
 using namespace skinning;
 namespace fs = std::filesystem;
@@ -37,9 +37,8 @@ TEST(Npy, MatricesAndFrameSequencesReadBackInCOrder) {
     for (int c = 0; c < 3; ++c) EXPECT_EQ(std::memcmp(&a.values[3 * r + c], &M(r, c), 8), 0);
 
   const fs::path frames = dir / "f.npy";
-  io::writeNpyFrames(frames, 3, 4, io::NpyType::Float32, [&](std::int64_t i, Eigen::MatrixXd& V) {
-    V = M * static_cast<double>(i + 1);
-  });
+  io::writeNpyFrames(frames, 3, 4, io::NpyType::Float32,
+                     [&](std::int64_t i, Eigen::MatrixXd& V) { V = M * static_cast<double>(i + 1); });
   const io::NpyArray f = io::readNpy(frames);
   ASSERT_EQ(f.shape, (std::vector<std::int64_t>{3, 4, 3}));
   EXPECT_EQ(fs::file_size(frames), io::npyHeader(io::NpyType::Float32, {3, 4, 3}).size() + 3 * 12 * 4);

@@ -178,14 +178,12 @@ TEST(Obj, MalformedVertexLines) {
   ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("a.obj", "v 0 0 0\nv 1 2\n")); }, "a.obj", 2,
                               "vertex needs 3 coordinates, found 2"));
-  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("b.obj", "\n\nv 1 2 x3\n")); }, "b.obj", 3,
-                              "not a number: 'x3'"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readObj(dir.write("b.obj", "\n\nv 1 2 x3\n")); }, "b.obj", 3, "not a number: 'x3'"));
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("c.obj", "v 1 nan 0\n")); }, "c.obj", 1,
                               "NaN or infinite value: 'nan'"));
-  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("d.obj", "v 1 0 -inf\n")); }, "d.obj", 1,
-                              "NaN or infinite"));
-  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", "v 1 0 1e999\n")); }, "e.obj", 1,
-                              "out of range"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("d.obj", "v 1 0 -inf\n")); }, "d.obj", 1, "NaN or infinite"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", "v 1 0 1e999\n")); }, "e.obj", 1, "out of range"));
 }
 
 TEST(Obj, MalformedFaceLines) {
@@ -199,15 +197,15 @@ TEST(Obj, MalformedFaceLines) {
                               "vertex index 0 out of range"));
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("d.obj", tri + "f -4 1 2\n")); }, "d.obj", 4,
                               "vertex index -4 out of range"));
-  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("e.obj", tri + "f 1 2 x\n")); }, "e.obj", 4,
-                              "not an integer: 'x'"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readObj(dir.write("e.obj", tri + "f 1 2 x\n")); }, "e.obj", 4, "not an integer: 'x'"));
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("f.obj", tri + "f 1 /2/2 3\n")); }, "f.obj", 4,
                               "face entry '/2/2' has no vertex index"));
   EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("g.obj", tri + "f 1 2 3.5\n")); }, "g.obj", 4,
                               "not an integer: '3.5'"));
   // A face may only name vertices defined above it.
-  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("h.obj", "v 0 0 0\nf 1 2 3\nv 1 0 0\nv 0 1 0\n")); },
-                              "h.obj", 2, "vertex index 2 out of range (1 vertices defined so far)"));
+  EXPECT_TRUE(throwsFileError([&] { io::readObj(dir.write("h.obj", "v 0 0 0\nf 1 2 3\nv 1 0 0\nv 0 1 0\n")); }, "h.obj",
+                              2, "vertex index 2 out of range (1 vertices defined so far)"));
 }
 
 TEST(Obj, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
@@ -359,7 +357,8 @@ TEST(Obj, LargeFilesReadInParallelPiecesExactlyLikeSmallOnes) {
                         static_cast<int>(std::count(text.begin(), text.begin() + lineStart, '\r')) -
                         static_cast<int>([&] {
                           std::size_t crlf = 0;
-                          for (std::size_t i = 0; i + 1 < lineStart; ++i) crlf += text[i] == '\r' && text[i + 1] == '\n';
+                          for (std::size_t i = 0; i + 1 < lineStart; ++i)
+                            crlf += text[i] == '\r' && text[i + 1] == '\n';
                           return crlf;
                         }());
   std::string broken = text;

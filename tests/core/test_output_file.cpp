@@ -158,10 +158,12 @@ TEST(OutputFolder, NothingChangesBeforeCommitAndCommitReplacesTheRun) {
     EXPECT_EQ(run.commit(), 2) << "frame_3 and frame_4 of the earlier run";
     EXPECT_THROW(run.write("frame_9.obj", [](std::ostream& s) { s << "late"; }), Error);
   }
-  const std::map<std::string, std::string> expected = {
-      {"frame_0.obj", "new 0"},        {"frame_1.obj", "new 1"},          {"frame_2.obj", "new 2"},
-      {"notes.txt", "mine"},           {"frame_list.txt", "prefix but not suffix"},
-      {"other.obj", "suffix but not prefix"}};
+  const std::map<std::string, std::string> expected = {{"frame_0.obj", "new 0"},
+                                                       {"frame_1.obj", "new 1"},
+                                                       {"frame_2.obj", "new 2"},
+                                                       {"notes.txt", "mine"},
+                                                       {"frame_list.txt", "prefix but not suffix"},
+                                                       {"other.obj", "suffix but not prefix"}};
   EXPECT_EQ(listing(out), expected);
 }
 

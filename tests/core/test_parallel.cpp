@@ -117,9 +117,10 @@ TEST(Parallel, ThreadCountSettingAndErrors) {
   EXPECT_THROW(setThreadCount(-1), Error);
   EXPECT_THROW(chunkCount(10, 0), Error);
   // An exception in a chunk reaches the caller.
-  EXPECT_THROW(parallelFor(100000, 10, [](std::int64_t b, std::int64_t) {
-                 if (b == 5000) throw std::runtime_error("chunk failed");
-               }),
+  EXPECT_THROW(parallelFor(100000, 10,
+                           [](std::int64_t b, std::int64_t) {
+                             if (b == 5000) throw std::runtime_error("chunk failed");
+                           }),
                std::runtime_error);
   // A limit inside withThreadLimit, and the loops still cover everything.
   std::atomic<long long> sum{0};

@@ -5,8 +5,8 @@
 // directory, SKINNING_TEST_PLUGIN_DIR, which the real tools never search.
 #include <gtest/gtest.h>
 
-#include <cstdlib>
 #include <pthread.h>
+#include <cstdlib>
 
 #include "core_test_util.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -94,8 +94,8 @@ TEST(PluginLoading, DirectoryRefusesBadLibrariesAndKeepsTheGoodOne) {
 
   const auto* twin = failureFor(m, "skinning_plugin_test_good_twin.so");
   ASSERT_NE(twin, nullptr);
-  EXPECT_TRUE(contains(twin->reason, "handle selector 'test_constant' is already provided by " +
-                                         testPlugin("good").string()))
+  EXPECT_TRUE(
+      contains(twin->reason, "handle selector 'test_constant' is already provided by " + testPlugin("good").string()))
       << twin->reason;
   EXPECT_EQ(m.registry().handleSelectors.find("test_twin_only"), nullptr) << "a refused library adds nothing";
 
@@ -207,8 +207,10 @@ TEST(PluginSearchPath, LoadDefaultPathsUsesTheVariableAndTheFirstCopyWins) {
       ++shadowedCount;
       EXPECT_EQ(fs::path(f.file).parent_path(), kTestPlugins);
       EXPECT_TRUE(contains(f.reason, "shadowed")) << f.reason;
-      EXPECT_TRUE(contains(f.reason, (first.path() / "skinning_plugin_test_good.so").string() + " (earlier on the "
-                                     "search path), which is the one used")) << f.reason;
+      EXPECT_TRUE(contains(f.reason, (first.path() / "skinning_plugin_test_good.so").string() +
+                                         " (earlier on the "
+                                         "search path), which is the one used"))
+          << f.reason;
     }
   }
   EXPECT_EQ(shadowedCount, 1);

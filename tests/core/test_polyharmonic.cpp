@@ -66,8 +66,7 @@ TEST(Polyharmonic, OperatorsOfOrderKAreTheIteratedLaplacianOnPolynomials) {
     const Eigen::SparseMatrix<double> Q = polyharmonicMatrix(grid.V, grid.F, k, &degenerate);
     EXPECT_EQ(degenerate, 0);
     Eigen::VectorXd f(grid.V.rows());
-    for (Eigen::Index v = 0; v < f.size(); ++v)
-      f(v) = std::pow(grid.V(v, 0), 2 * k) + std::pow(grid.V(v, 1), 2 * k);
+    for (Eigen::Index v = 0; v < f.size(); ++v) f(v) = std::pow(grid.V(v, 0), 2 * k) + std::pow(grid.V(v, 1), 2 * k);
     const Eigen::VectorXd Qf = Q * f;
     const double expected = (k % 2 ? -1.0 : 1.0) * grid.h * grid.h * 2.0 * factorial[2 * k];
     int checked = 0;

@@ -51,9 +51,9 @@ TEST(Rotation, KnownValues) {
   EXPECT_TRUE(matrixToEuler(Rx, "XYZ").isApprox(Eigen::Vector3d(kPi / 2, 0, 0), 1e-12));
   // Composition order: R = Rz(a) * Ry(b) for "ZYX" with c = 0.
   const Eigen::Matrix3d Rzy = eulerToMatrix(Eigen::Vector3d(0.3, -0.7, 0), "ZYX");
-  const Eigen::Matrix3d expected = (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) *
-                                    Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitY()))
-                                       .toRotationMatrix();
+  const Eigen::Matrix3d expected =
+      (Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d::UnitY()))
+          .toRotationMatrix();
   EXPECT_TRUE(Rzy.isApprox(expected, 1e-15));
 
   // Rotation vector of 120 degrees about (1,1,1)/sqrt(3): the cyclic permutation x->y->z.
@@ -76,9 +76,10 @@ TEST(Rotation, InvalidInputsAreErrors) {
   EXPECT_TRUE(throwsError([] { eulerToMatrix(Eigen::Vector3d::Zero(), "XY"); }, "three axes"));
   EXPECT_TRUE(throwsError([] { eulerToMatrix(Eigen::Vector3d::Zero(), "XXY"); }, "consecutive axes must differ"));
   EXPECT_TRUE(throwsError([] { eulerToMatrix(Eigen::Vector3d::Zero(), "XYW"); }, "unknown axis 'W'"));
-  EXPECT_TRUE(throwsError([] { normalizedOrThrow(Eigen::Quaterniond(0, 0, 0, 0), "row 3"); },
-                          "row 3: zero quaternion"));
-  EXPECT_TRUE(throwsError([] { normalizedOrThrow(Eigen::Quaterniond(NAN, 0, 0, 1), "row 4"); }, "row 4: quaternion has a NaN"));
+  EXPECT_TRUE(
+      throwsError([] { normalizedOrThrow(Eigen::Quaterniond(0, 0, 0, 0), "row 3"); }, "row 3: zero quaternion"));
+  EXPECT_TRUE(
+      throwsError([] { normalizedOrThrow(Eigen::Quaterniond(NAN, 0, 0, 1), "row 4"); }, "row 4: quaternion has a NaN"));
   EXPECT_TRUE(throwsError([] { markleyAverage({}, {}); }, "at least one"));
   EXPECT_TRUE(throwsError([] { markleyAverage({Eigen::Quaterniond::Identity()}, {1.0, 2.0}); }, "as many weights"));
 }
@@ -172,9 +173,9 @@ TEST(Rotation, SlerpTakesTheShortArcAcrossHemispheres) {
   const Eigen::Quaterniond mid2 = slerpShortest(Eigen::Quaterniond(-a.coeffs()), b160, 0.5);
   EXPECT_LT(angleBetween(mid2, expected), 1e-12);
   // Quarter: 40 degrees.
-  EXPECT_LT(angleBetween(slerpShortest(a, bNeg, 0.25),
-                         axisAngleToQuaternion(Eigen::Vector3d::UnitZ(), 40.0 * kPi / 180.0)),
-            1e-12);
+  EXPECT_LT(
+      angleBetween(slerpShortest(a, bNeg, 0.25), axisAngleToQuaternion(Eigen::Vector3d::UnitZ(), 40.0 * kPi / 180.0)),
+      1e-12);
 }
 
 TEST(Rotation, SlerpOfNearlyEqualRotationsIsStable) {

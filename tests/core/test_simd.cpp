@@ -81,7 +81,8 @@ TEST(Simd, ClonedKernelsAgreeWithTheScalarLoop) {
     for (int offset = 0; offset < 3; ++offset) {
       std::vector<double> y = y0, expected = y0;
       axpyKernel(n, -1.75, x.data() + offset, y.data() + offset);
-      for (int i = 0; i < n; ++i) expected[static_cast<std::size_t>(offset + i)] += -1.75 * x[static_cast<std::size_t>(offset + i)];
+      for (int i = 0; i < n; ++i)
+        expected[static_cast<std::size_t>(offset + i)] += -1.75 * x[static_cast<std::size_t>(offset + i)];
       for (std::size_t i = 0; i < y.size(); ++i) {
         // A fused multiply-add in a vector clone differs from the scalar loop by at most one rounding.
         EXPECT_NEAR(y[i], expected[i], 4e-16 * (std::abs(expected[i]) + 1.75 * std::abs(x[i])))
@@ -91,7 +92,8 @@ TEST(Simd, ClonedKernelsAgreeWithTheScalarLoop) {
         }
       }
       double reference = 0;
-      for (int i = 0; i < n; ++i) reference += x[static_cast<std::size_t>(offset + i)] * x[static_cast<std::size_t>(offset + i)];
+      for (int i = 0; i < n; ++i)
+        reference += x[static_cast<std::size_t>(offset + i)] * x[static_cast<std::size_t>(offset + i)];
       EXPECT_NEAR(sumOfSquaresKernel(n, x.data() + offset), reference, 1e-13 * (reference + 1)) << "n " << n;
     }
   // Small integers: every operation is exact, so any clone gives the same bits.

@@ -97,13 +97,13 @@ TEST(Skeleton, ZeroLengthBoneIsAnError) {
   Eigen::MatrixXd heads(2, 3), tails(2, 3);
   heads << 0, 0, 0, 1, 1, 1;
   tails << 1, 0, 0, 1, 1, 1;
-  EXPECT_TRUE(throwsError([&] { Skeleton(heads, tails, Eigen::MatrixXi(0, 2)); },
-                          "bone 1 has zero length (head equals tail)"));
+  EXPECT_TRUE(
+      throwsError([&] { Skeleton(heads, tails, Eigen::MatrixXi(0, 2)); }, "bone 1 has zero length (head equals tail)"));
 }
 
 TEST(Skeleton, MalformedMatricesAreErrors) {
-  EXPECT_TRUE(throwsError([] { Skeleton(Eigen::MatrixXd(0, 3), Eigen::MatrixXd(0, 3), Eigen::MatrixXi()); },
-                          "no bones"));
+  EXPECT_TRUE(
+      throwsError([] { Skeleton(Eigen::MatrixXd(0, 3), Eigen::MatrixXd(0, 3), Eigen::MatrixXi()); }, "no bones"));
   EXPECT_TRUE(throwsError([] { Skeleton(Eigen::MatrixXd::Zero(2, 3), Eigen::MatrixXd::Ones(3, 3), Eigen::MatrixXi()); },
                           "K x 3"));
   Eigen::MatrixXd heads = Eigen::MatrixXd::Zero(1, 3), tails = Eigen::MatrixXd::Ones(1, 3);
@@ -116,8 +116,11 @@ TEST(Skeleton, EdgeLocationsPrefixTheMessages) {
   Eigen::MatrixXd heads(2, 3), tails(2, 3);
   heads << 0, 0, 0, 1, 0, 0;
   tails << 1, 0, 0, 2, 0, 0;
-  EXPECT_TRUE(throwsError([&] { Skeleton(heads, tails, edgeList({{0, 1}, {1, 7}}), {"a.skel:3", "a.skel:4"}); },
-                          "a.skel:4: edge (1, 7)"));
+  EXPECT_TRUE(throwsError(
+      [&] {
+        Skeleton(heads, tails, edgeList({{0, 1}, {1, 7}}), {"a.skel:3", "a.skel:4"});
+      },
+      "a.skel:4: edge (1, 7)"));
 }
 
 // ---- .skel ---------------------------------------------------------------------
@@ -155,10 +158,10 @@ TEST(SkelFile, MalformedLinesNameFileLineAndProblem) {
   ScratchFolder dir;
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("a.skel", "b 0 0 0 1 1\n")); }, "a.skel", 1,
                               "bone line must be 'b hx hy hz tx ty tz', found 5 numbers"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", "b 0 0 0 1 1 1\nb 0 0 0 1 one 1\n")); },
-                              "b.skel", 2, "not a number: 'one'"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("c.skel", "b 0 0 0 1 1 nan\n")); }, "c.skel", 1,
-                              "NaN or infinite"));
+  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", "b 0 0 0 1 1 1\nb 0 0 0 1 one 1\n")); }, "b.skel",
+                              2, "not a number: 'one'"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readSkel(dir.write("c.skel", "b 0 0 0 1 1 nan\n")); }, "c.skel", 1, "NaN or infinite"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("d.skel", "b 0 0 0 1 1 1\nbone 1\n")); }, "d.skel", 2,
                               "unknown statement 'bone'"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("e.skel", "b 0 0 0 1 1 1\np 0\n")); }, "e.skel", 2,
@@ -167,8 +170,8 @@ TEST(SkelFile, MalformedLinesNameFileLineAndProblem) {
                               "index -1 out of range"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("g.skel", "b 0 0 0 1 1 1\np 0 x\n")); }, "g.skel", 2,
                               "not an integer: 'x'"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("h.skel", "# nothing\n")); }, "h.skel", 0,
-                              "no bones defined"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readSkel(dir.write("h.skel", "# nothing\n")); }, "h.skel", 0, "no bones defined"));
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.path() / "absent.skel"); }, "absent.skel", 0, "cannot open"));
 }
 
@@ -230,10 +233,11 @@ TEST(SkelFile, InvalidHierarchyNamesTheEdgeLine) {
   const std::string bones = "b 0 0 0 1 0 0\nb 1 0 0 2 0 0\nb 2 0 0 3 0 0\n";
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("a.skel", bones + "p 0 1\np 1 5\n")); }, "a.skel", 5,
                               "edge (1, 5) names a bone outside 0..2"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", bones + "p 0 2\n# x\np 1 2\n")); }, "b.skel",
-                              6, "bone 2 has two parents (0 and 1)"));
-  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("c.skel", bones + "p 1 2\np 2 1\n")); }, "c.skel", 5,
-                              "cycle through bones 1, 2"));  // the line of the edge giving the lowest cycle bone its parent
+  EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("b.skel", bones + "p 0 2\n# x\np 1 2\n")); }, "b.skel", 6,
+                              "bone 2 has two parents (0 and 1)"));
+  EXPECT_TRUE(
+      throwsFileError([&] { io::readSkel(dir.write("c.skel", bones + "p 1 2\np 2 1\n")); }, "c.skel", 5,
+                      "cycle through bones 1, 2"));  // the line of the edge giving the lowest cycle bone its parent
   EXPECT_TRUE(throwsFileError([&] { io::readSkel(dir.write("d.skel", bones + "b 4 4 4 4 4 4\n")); }, "d.skel", 4,
                               "bone 3 has zero length"));
 }
@@ -308,6 +312,6 @@ TEST(TgfFile, ByteOrderMarkAndEveryLineEndingReadLikeLf) {
 TEST(TgfFile, CycleThroughJointsIsReported) {
   ScratchFolder dir;
   // 1 -> 2 -> 1: bone 0 ends where bone 1 starts and vice versa.
-  EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("cyc.tgf", "1 0 0 0\n2 0 0 1\n#\n1 2\n2 1\n")); },
-                              "cyc.tgf", 4, "cycle through bones 0, 1"));
+  EXPECT_TRUE(throwsFileError([&] { io::readTgf(dir.write("cyc.tgf", "1 0 0 0\n2 0 0 1\n#\n1 2\n2 1\n")); }, "cyc.tgf",
+                              4, "cycle through bones 0, 1"));
 }

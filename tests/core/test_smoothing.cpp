@@ -51,8 +51,8 @@ Eigen::MatrixXd uniformStep(const Eigen::MatrixXd& X, const std::vector<std::vec
     Eigen::RowVector3d mean = Eigen::RowVector3d::Zero();
     for (int j : neighbours[i]) mean += X.row(j);
     mean /= static_cast<double>(neighbours[i].size());
-    out.row(static_cast<Eigen::Index>(i)) = X.row(static_cast<Eigen::Index>(i)) +
-                                            step * (mean - X.row(static_cast<Eigen::Index>(i)));
+    out.row(static_cast<Eigen::Index>(i)) =
+        X.row(static_cast<Eigen::Index>(i)) + step * (mean - X.row(static_cast<Eigen::Index>(i)));
   }
   return out;
 }
@@ -232,12 +232,14 @@ TEST(Smoothing, BadInputIsAnErrorNamingTheCaller) {
   EXPECT_EQ(smoothingWeightsFromName("cotangent", "x"), SmoothingWeights::Cotangent);
   EXPECT_EQ(smoothingWeightsFromName("uniform", "x"), SmoothingWeights::Uniform);
   EXPECT_EQ(std::string(toString(SmoothingWeights::Cotangent)), "cotangent");
-  EXPECT_NE(message([] { smoothingWeightsFromName("mean", "mymethod"); }).find("mymethod: unknown smoothing weights 'mean'"),
-            std::string::npos);
+  EXPECT_NE(
+      message([] { smoothingWeightsFromName("mean", "mymethod"); }).find("mymethod: unknown smoothing weights 'mean'"),
+      std::string::npos);
   Eigen::MatrixXi badF = fan.F;
   badF(2, 1) = 5;
-  EXPECT_NE(message([&] { smoothingGraph(fan.V, badF, SmoothingWeights::Uniform, "mymethod"); })
-                .find("mymethod: a face index is outside [0, 5)"),
+  EXPECT_NE(message([&] {
+              smoothingGraph(fan.V, badF, SmoothingWeights::Uniform, "mymethod");
+            }).find("mymethod: a face index is outside [0, 5)"),
             std::string::npos);
   Eigen::MatrixXd nanV = fan.V;
   nanV(1, 1) = std::nan("");

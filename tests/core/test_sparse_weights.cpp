@@ -167,7 +167,8 @@ TEST(WeightProblem, TimesFixedValuesIsTheProductWithTheOneHotMatrix) {
   const int rows = 300, fixed = 120, K = 5;
   std::vector<Eigen::Triplet<double>> t;
   for (int e = 0; e < 2000; ++e)
-    t.emplace_back(static_cast<int>(rng() % rows), static_cast<int>(rng() % fixed), std::ldexp(double(rng() % 1000), -7));
+    t.emplace_back(static_cast<int>(rng() % rows), static_cast<int>(rng() % fixed),
+                   std::ldexp(double(rng() % 1000), -7));
   Eigen::SparseMatrix<double> Afc(rows, fixed);
   Afc.setFromTriplets(t.begin(), t.end());
   HandleSplit split;

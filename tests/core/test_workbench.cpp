@@ -87,13 +87,15 @@ struct Fixture {
     const Eigen::VectorXi handles = tube.handles;
     // Two examples (the rest shape in the rest pose), for leave-one-out.
     for (int j = 0; j < 2; ++j)
-      tube.character.examples.push_back({"eg" + std::to_string(j), tube.character.mesh.V,
-                                         PoseParameters::rest(tube.character.skeleton.boneCount())});
+      tube.character.examples.push_back(
+          {"eg" + std::to_string(j), tube.character.mesh.V, PoseParameters::rest(tube.character.skeleton.boneCount())});
     for (const char* name : {"cylinder", "other"}) {
       HandleSelectorInfo selector;
       selector.name = name;
       selector.parameters = {ParameterSpec::number("scale", 1.0, 0.0, 10.0, "distinguishes methods")};
-      selector.create = [this, handles](const ParameterSet&) { return std::make_unique<CountingSelector>(counts, handles); };
+      selector.create = [this, handles](const ParameterSet&) {
+        return std::make_unique<CountingSelector>(counts, handles);
+      };
       registry.add(selector);
     }
     WeightSolverInfo harmonic;

@@ -23,7 +23,7 @@ namespace {
 struct FileFacts {
   long vertices = 0;
   std::vector<std::vector<long>> faces;  // 0-based vertex indices per `f` line
-  long triangles = 0;                     // fan triangles of the `f` lines
+  long triangles = 0;                    // fan triangles of the `f` lines
   int bones = 0;
   int hierarchyEdges = 0;
   long poseRows = -1, poseCols = -1;        // pose.dmat header (-1: absent)
@@ -185,8 +185,10 @@ TEST_P(Dataset, AnimationCountsMatchTheFiles) {
   const Eigen::Vector3d head = c->skeleton.heads().row(c->skeleton.primaryRoot()).transpose();
   for (long l = 0; l < frames; ++l) {
     Eigen::Vector3d expected(f.rootpos[l], f.rootpos[frames + l], f.rootpos[2 * frames + l]);
-    if (allZero) expected.setZero();
-    else expected -= head;
+    if (allZero)
+      expected.setZero();
+    else
+      expected -= head;
     ASSERT_LT((c->animation->frame(static_cast<int>(l)).worldTranslation - expected).norm(), 1e-12) << "frame " << l;
   }
 }

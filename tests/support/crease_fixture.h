@@ -12,11 +12,11 @@
 
 #include <Eigen/Core>
 
+#include "deformer_fixtures.h"
 #include "skinning/geometry/crease.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/interfaces.h"
 #include "skinning/synthetic.h"
-#include "deformer_fixtures.h"
 
 namespace skinning::test {
 
@@ -70,9 +70,9 @@ struct OneHotBentTube {
 
   static constexpr double kLength = 4.0;
   SyntheticCharacter tube;
-  Eigen::MatrixXd W;         // #V x 2, one-hot
-  SkeletonPose bent;         // bone 1 bent by `degrees` about +z at the joint
-  std::vector<int> middle;   // vertices with |x - joint| <= 1 at rest
+  Eigen::MatrixXd W;        // #V x 2, one-hot
+  SkeletonPose bent;        // bone 1 bent by `degrees` about +z at the joint
+  std::vector<int> middle;  // vertices with |x - joint| <= 1 at rest
 };
 
 // The ramp-weighted tube with loose parts added: `isolated` vertices in no
@@ -96,7 +96,8 @@ struct TubeWithLooseParts {
     mesh.V.row(t + 2) = Eigen::RowVector3d(3.0, -1.2, 0.1);
     W.bottomRows(3).col(K - 1).setOnes();
     mesh.F.conservativeResize(mesh.F.rows() + 1, 3);
-    mesh.F.row(mesh.F.rows() - 1) = Eigen::RowVector3i(static_cast<int>(t), static_cast<int>(t + 1), static_cast<int>(t + 2));
+    mesh.F.row(mesh.F.rows() - 1) =
+        Eigen::RowVector3i(static_cast<int>(t), static_cast<int>(t + 1), static_cast<int>(t + 2));
     firstIsolated = static_cast<int>(n);
     isolatedCount = isolated;
   }

@@ -9,9 +9,9 @@
 #include <Eigen/Geometry>
 
 #include "skinning/animation.h"
-#include "skinning/rotation.h"
 #include "skinning/character.h"
 #include "skinning/plugin/interfaces.h"
+#include "skinning/rotation.h"
 #include "skinning/synthetic.h"
 
 namespace skinning::test {

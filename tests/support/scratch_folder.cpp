@@ -15,8 +15,8 @@ ScratchFolder::ScratchFolder(std::string_view tag) {
   if (!::mkdtemp(pattern.data()))
     throw std::runtime_error("cannot create a scratch folder " + pattern + ": " + std::strerror(errno));
   path_ = pattern;
-  fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                             fs::perms::others_read | fs::perms::others_exec);
+  fs::permissions(path_, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                             fs::perms::others_exec);
 }
 
 ScratchFolder::~ScratchFolder() {

@@ -36,8 +36,8 @@ Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles
 
 }  // namespace skinning::test
 
-#define SKINNING_REQUIRE_DATASET(variable, name)                                                      \
-  const ::skinning::Character* variable = ::skinning::test::dataset(name);                           \
-  if (!variable)                                                                                     \
+#define SKINNING_REQUIRE_DATASET(variable, name)                                                  \
+  const ::skinning::Character* variable = ::skinning::test::dataset(name);                        \
+  if (!variable)                                                                                  \
   GTEST_SKIP() << "dataset '" << (name) << "' not found in " << ::skinning::test::sharedDataDir() \
                << " (is ../shared beside the checkout?)"

@@ -12,8 +12,8 @@
 // k = 3 the quintic 1 - 10t^3 + 15t^4 - 6t^5 (with t = x).
 #include <cmath>
 
-#include <Eigen/Core>
 #include <gtest/gtest.h>
+#include <Eigen/Core>
 
 #include "skinning/character.h"
 

@@ -82,15 +82,15 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
     for (int b = 0; b < K; ++b) {
       if (!exact.translation.empty() && b != root && exact.translation[b].norm() > tolerance)
         dropped.insert(c.skeleton.parent(b) < 0 ? "roots other than bone " + std::to_string(root) + " move"
-                                                 : "joints translate");
+                                                : "joints translate");
       Q.row(l * K + b) = quaternionToXYZW(exact.local[b]).transpose();
     }
     if (exact.hasStretch(1e-6)) dropped.insert("joints scale");
     rootpos.row(l) = (c.skeleton.heads().row(root).transpose() + course.worldTranslation).transpose();
     posedBones(c.skeleton, forwardKinematics(c.skeleton, exact), exactHeads, exactTails);
     posedBones(c.skeleton, forwardKinematics(c.skeleton, course), heads, tails);
-    lost = std::max({lost, (heads - exactHeads).rowwise().norm().maxCoeff(),
-                     (tails - exactTails).rowwise().norm().maxCoeff()});
+    lost = std::max(
+        {lost, (heads - exactHeads).rowwise().norm().maxCoeff(), (tails - exactTails).rowwise().norm().maxCoeff()});
   }
   io::writeDmat(dir / "pose.dmat", Q);
   io::writeDmat(dir / "rootpos.dmat", rootpos);
@@ -100,9 +100,9 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
   if (!dropped.empty() && lost > tolerance) {
     std::string what;
     for (const auto& d : dropped) what += (what.empty() ? "" : ", ") + d;
-    std::cout << "cannot represent in the course format: " << what << "; left out (largest joint displacement lost: "
-              << formatNumber(lost) << ", " << formatNumber(100.0 * lost / boundingBoxDiagonal(c.mesh.V))
-              << "% of the mesh diagonal)\n";
+    std::cout << "cannot represent in the course format: " << what
+              << "; left out (largest joint displacement lost: " << formatNumber(lost) << ", "
+              << formatNumber(100.0 * lost / boundingBoxDiagonal(c.mesh.V)) << "% of the mesh diagonal)\n";
   }
   return 0;
 }
@@ -111,12 +111,12 @@ int cmdConvert(const Arguments& args, PluginManager& plugins) {
 
 Command convertCommand() {
   return {"convert",
-       "skinning convert MODEL|DIR [--animation N|NAME|all] --out-dir DIR [--rate R] [--subdivide N]",
-       "write an imported character in the course folder layout (rest.obj, rest.skel, pose.dmat, ...); says what "
-       "the layout cannot hold",
-       {"animation", "out-dir", "rate", "subdivide"},
-       {},
-       cmdConvert};
+          "skinning convert MODEL|DIR [--animation N|NAME|all] --out-dir DIR [--rate R] [--subdivide N]",
+          "write an imported character in the course folder layout (rest.obj, rest.skel, pose.dmat, ...); says what "
+          "the layout cannot hold",
+          {"animation", "out-dir", "rate", "subdivide"},
+          {},
+          cmdConvert};
 }
 
 }  // namespace skinning::cli

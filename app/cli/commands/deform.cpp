@@ -48,7 +48,8 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     // Every frame in one binary array (frames, #V, 3), C order: numpy.load(path).
     const long long frames = frameCount(args, 30, 1);
     const std::string dtype = args.value("dtype", "float64");
-    if (dtype != "float64" && dtype != "float32") throw Error("--dtype must be float64 or float32, got '" + dtype + "'");
+    if (dtype != "float64" && dtype != "float32")
+      throw Error("--dtype must be float64 or float32, got '" + dtype + "'");
     const std::vector<double> times = evenTimes(frames, duration);
     const auto started = std::chrono::steady_clock::now();
     double deformMs = 0;
@@ -88,17 +89,20 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
 }  // namespace
 
 Command deformCommand() {
-  return {"deform",
-       "skinning deform DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer NAME] [--param k=v ...]\n"
-       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR |\n"
-       "                --frames N --out FRAMES.npy [--dtype float64|float32]) | --pose POSE.dmat --out FILE.obj)\n"
-       "  FRAMES.npy: every frame in one NumPy array (frames, vertices, 3), e.g. for numpy.load; float32 halves it\n"
-       "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "
-       "per second",
-       "deform the mesh along the animation or to one pose",
-       concat(kWeightOptions, {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose", "dtype"}),
-       {"loop"},
-       cmdDeform};
+  return {
+      "deform",
+      "skinning deform DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat] "
+      "[--deformer NAME] [--param k=v ...]\n"
+      "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR |\n"
+      "                --frames N --out FRAMES.npy [--dtype float64|float32]) | --pose POSE.dmat --out FILE.obj)\n"
+      "  FRAMES.npy: every frame in one NumPy array (frames, vertices, 3), e.g. for numpy.load; float32 halves it\n"
+      "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "
+      "per second",
+      "deform the mesh along the animation or to one pose",
+      concat(kWeightOptions,
+             {"deformer", "param", "duration", "rate", "time", "out", "frames", "out-dir", "pose", "dtype"}),
+      {"loop"},
+      cmdDeform};
 }
 
 }  // namespace skinning::cli

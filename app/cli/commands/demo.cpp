@@ -104,11 +104,11 @@ int cmdDemo(const Arguments& args, PluginManager& plugins) {
 
 Command demoCommand() {
   return {"demo",
-       "skinning demo [DIR] [--out-dir DIR] [--frames N]",
-       "headless demo: every selector, harmonic weights, every deformer along the animation (default: data/default)",
-       {"out-dir", "frames"},
-       {},
-       cmdDemo};
+          "skinning demo [DIR] [--out-dir DIR] [--frames N]",
+          "headless demo: every selector, harmonic weights, every deformer along the animation (default: data/default)",
+          {"out-dir", "frames"},
+          {},
+          cmdDemo};
 }
 
 }  // namespace skinning::cli

@@ -32,8 +32,9 @@ std::vector<std::string> plotEvaluation(const fs::path& folder) {
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   fs::path script;
-  for (const fs::path& candidate : {exe.parent_path() / ".." / "share" / "skinning" / "plot_evaluation.py",
-                                    fs::path(SKINNING_SOURCE_DIR) / "docs" / "examples" / "python" / "plot_evaluation.py"})
+  for (const fs::path& candidate :
+       {exe.parent_path() / ".." / "share" / "skinning" / "plot_evaluation.py",
+        fs::path(SKINNING_SOURCE_DIR) / "docs" / "examples" / "python" / "plot_evaluation.py"})
     if (fs::exists(candidate, ec)) {
       script = candidate;
       break;
@@ -93,13 +94,14 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
   plan.selfIntersections = plan.selfIntersections || args.has("self-intersections");
   if (args.has("fresh")) fs::remove_all(plan.cacheDir);
   const auto start = std::chrono::steady_clock::now();
-  const std::vector<evaluation::Row> rows =
-      evaluation::run(plugins.registry(), plan, [](const std::string& m) { std::cout << "evaluate: " << m << std::endl; });
+  const std::vector<evaluation::Row> rows = evaluation::run(
+      plugins.registry(), plan, [](const std::string& m) { std::cout << "evaluate: " << m << std::endl; });
   const double seconds = millisecondsSince(start) / 1000.0;
   const std::string& command = args.commandLine();
   std::ostringstream report;
   report << "# Evaluation\n\nMade by `" << command << "` (skinning " << SKINNING_VERSION << ", " << rows.size()
-         << " evaluated poses in " << formatNumber(seconds) << " s). Rerun the command to reproduce it (or `skinning "
+         << " evaluated poses in " << formatNumber(seconds)
+         << " s). Rerun the command to reproduce it (or `skinning "
             "evaluate --config experiment.json --out-dir DIR`: the same grid as a file, saved beside this report); "
             "every pose is a "
          << "row of `results.csv` (timings in `timings.csv`, both in `results.json`).\n\n"
@@ -126,8 +128,8 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
     for (const auto& png : plots) report << "![" << png << "](" << png << ")\n";
     io::writeFileAtomically(out / "report.md", report.str());
   }
-  std::cout << "wrote " << rows.size() << " rows to " << (out / "results.csv").string() << ", results.json and report.md in "
-            << formatNumber(seconds) << " s\n";
+  std::cout << "wrote " << rows.size() << " rows to " << (out / "results.csv").string()
+            << ", results.json and report.md in " << formatNumber(seconds) << " s\n";
   return 0;
 }
 
@@ -135,22 +137,25 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
 
 Command evaluateCommand() {
   return {"evaluate",
-       "skinning evaluate [--config EXPERIMENT.json] DIR|MODEL... [--handles NAME] [--solver NAME]\n"
-       "                  [--deformer \"lbs,dqs,lbs(max-influences=4),...\"]\n"
-       "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] [--stress-steps N]\n"
-       "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
-       "  --config: the grid as a JSON file (docs/evaluation.md); flags beside it override its values;\n"
-       "  a deformer may appear several times with different parameters in parentheses, each its own cell;\n"
-       "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore them)\n"
-       "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
-       "  --self-intersections counts self-intersecting triangles per pose (CGAL, slower)\n"
-       "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
-       "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, report.md",
-       "measure and compare deformers over characters and poses",
-       {"config", "handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones", "stress-steps",
-        "workers", "out-dir"},
-       {"fresh", "no-plots", "self-intersections"},
-       cmdEvaluate};
+          "skinning evaluate [--config EXPERIMENT.json] DIR|MODEL... [--handles NAME] [--solver NAME]\n"
+          "                  [--deformer \"lbs,dqs,lbs(max-influences=4),...\"]\n"
+          "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] "
+          "[--stress-steps N]\n"
+          "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
+          "  --config: the grid as a JSON file (docs/evaluation.md); flags beside it override its values;\n"
+          "  a deformer may appear several times with different parameters in parentheses, each its own cell;\n"
+          "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore "
+          "them)\n"
+          "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
+          "  --self-intersections counts self-intersecting triangles per pose (CGAL, slower)\n"
+          "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
+          "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, "
+          "report.md",
+          "measure and compare deformers over characters and poses",
+          {"config", "handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones",
+           "stress-steps", "workers", "out-dir"},
+          {"fresh", "no-plots", "self-intersections"},
+          cmdEvaluate};
 }
 
 }  // namespace skinning::cli

@@ -42,7 +42,8 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   const std::string as = args.value("as", rig ? "skinned" : "morph");
   if (as != "skinned" && as != "morph") throw Error("--as " + as + ": expected skinned or morph");
   if (as == "skinned" && !rig)
-    throw Error("--as skinned writes a rig that viewers play with LBS; use --as morph to bake '" + setup.deformer.name + "'");
+    throw Error("--as skinned writes a rig that viewers play with LBS; use --as morph to bake '" + setup.deformer.name +
+                "'");
   const Character& c = bench->character();
   const double duration = animationDuration(args, animationOf(c));
   const auto sessionPointer = weightedSession(*bench, args, setup);
@@ -54,8 +55,9 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   const CharacterExport what = animationExport(session, std::move(times), std::move(poses), as == "skinned");
   writeCharacterFile(plugins.registry(), out, what);
   std::cout << "wrote " << out.string() << ": " << what.times.size() << " frames over " << formatNumber(duration)
-            << " s as " << (as == "skinned" ? "a skinned rig (mesh, skeleton, weights, joint animation)"
-                                            : "morph targets baked from '" + setup.deformer.name + "'")
+            << " s as "
+            << (as == "skinned" ? "a skinned rig (mesh, skeleton, weights, joint animation)"
+                                : "morph targets baked from '" + setup.deformer.name + "'")
             << " with " << writerInfo.name << '\n';
   return 0;
 }
@@ -64,16 +66,16 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
 
 Command exportCommand() {
   return {"export",
-       "skinning export DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat]\n"
-       "                [--deformer NAME] [--param k=v ...] --out anim.glb [--as skinned|morph] [--frames N]\n"
-       "                [--duration D | --rate R]\n"
-       "  frames: the animation's own keys, or --frames N evenly over the duration\n"
-       "  --as skinned (default for lbs): mesh, skeleton, weights and joint animation, played by any glTF viewer;\n"
-       "  --as morph (default for other deformers): every frame baked as a morph target keyed in time",
-       "write the character and its animation for other tools (glTF)",
-       concat(kWeightOptions, {"deformer", "param", "out", "as", "frames", "duration", "rate"}),
-       {},
-       cmdExport};
+          "skinning export DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat]\n"
+          "                [--deformer NAME] [--param k=v ...] --out anim.glb [--as skinned|morph] [--frames N]\n"
+          "                [--duration D | --rate R]\n"
+          "  frames: the animation's own keys, or --frames N evenly over the duration\n"
+          "  --as skinned (default for lbs): mesh, skeleton, weights and joint animation, played by any glTF viewer;\n"
+          "  --as morph (default for other deformers): every frame baked as a morph target keyed in time",
+          "write the character and its animation for other tools (glTF)",
+          concat(kWeightOptions, {"deformer", "param", "out", "as", "frames", "duration", "rate"}),
+          {},
+          cmdExport};
 }
 
 }  // namespace skinning::cli

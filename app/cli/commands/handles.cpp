@@ -51,11 +51,11 @@ int cmdHandles(const Arguments& args, PluginManager& plugins) {
 
 Command handlesCommand() {
   return {"handles",
-       "skinning handles DIR|MODEL [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
-       "select handle vertices; per-bone counts or a comparison table (IoU, coverage)",
-       {"handles", "param", "compare-to", "out", "animation"},
-       {},
-       cmdHandles};
+          "skinning handles DIR|MODEL [--handles NAME] [--param k=v ...] [--compare-to NAME] [--out H.dmat]",
+          "select handle vertices; per-bone counts or a comparison table (IoU, coverage)",
+          {"handles", "param", "compare-to", "out", "animation"},
+          {},
+          cmdHandles};
 }
 
 }  // namespace skinning::cli

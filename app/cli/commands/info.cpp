@@ -32,8 +32,8 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
   if (!c.clips.empty()) {
     std::cout << "animation clips:      " << c.clips.size() << '\n';
     for (std::size_t i = 0; i < c.clips.size(); ++i)
-      std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatNumber(c.clips[i].clip->duration())
-                << " s, " << c.clips[i].clip->keyTimes().size() << " keys\n";
+      std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatNumber(c.clips[i].clip->duration()) << " s, "
+                << c.clips[i].clip->keyTimes().size() << " keys\n";
     std::cout << "playing:              " << args.value("animation", "all") << " ("
               << formatNumber(c.animation->defaultDuration()) << " s)\n";
   }
@@ -75,11 +75,11 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
 
 Command infoCommand() {
   return {"info",
-       "skinning info DIR|MODEL [--animation N|NAME|all]",
-       "counts of a character: vertices, faces, components, bones, roots, frames, clips, weights, handles per bone",
-       {"animation"},
-       {},
-       cmdInfo};
+          "skinning info DIR|MODEL [--animation N|NAME|all]",
+          "counts of a character: vertices, faces, components, bones, roots, frames, clips, weights, handles per bone",
+          {"animation"},
+          {},
+          cmdInfo};
 }
 
 }  // namespace skinning::cli

@@ -36,12 +36,8 @@ int runPlugins(const Arguments&, PluginManager& plugins) {
 }
 
 Command pluginsCommand() {
-  return {"plugins",
-       "skinning plugins",
-       "list the loaded plugins (kind, name, library) and the refused libraries",
-       {},
-       {},
-       runPlugins};
+  return {"plugins", "skinning plugins", "list the loaded plugins (kind, name, library) and the refused libraries", {},
+          {},        runPlugins};
 }
 
 }  // namespace skinning::cli

@@ -41,9 +41,10 @@ int cmdSkeleton(const Arguments& args, PluginManager& plugins) {
   if (auto dir = args.value("out-dir")) {
     const long long frames = frameCount(args, 30, 1);
     const std::vector<double> times = evenTimes(frames, duration);
-    reportStaleFrames(writeFrameFolder(*dir, "skeleton_", frames,
-                                       [&](long long i, std::ostream& out) { write(times[static_cast<std::size_t>(i)], out); }),
-                      "skeleton_", *dir);
+    reportStaleFrames(
+        writeFrameFolder(*dir, "skeleton_", frames,
+                         [&](long long i, std::ostream& out) { write(times[static_cast<std::size_t>(i)], out); }),
+        "skeleton_", *dir);
     std::cout << "wrote " << frames << " skeleton frames over " << duration << " s to " << *dir << '\n';
   } else {
     const double t = timeArgument(args, duration);
@@ -59,12 +60,13 @@ int cmdSkeleton(const Arguments& args, PluginManager& plugins) {
 
 Command skeletonCommand() {
   return {"skeleton",
-       "skinning skeleton DIR|MODEL [--animation N|NAME|all] [--duration D | --rate R] [--loop] [--mesh] (--time T --out joints.obj | --frames N "
-       "--out-dir DIR)",
-       "posed skeleton (joints as OBJ vertices, bones as 'l' lines; --mesh: cylinders and spheres)",
-       {"duration", "rate", "time", "out", "frames", "out-dir", "animation"},
-       {"loop", "mesh"},
-       cmdSkeleton};
+          "skinning skeleton DIR|MODEL [--animation N|NAME|all] [--duration D | --rate R] [--loop] [--mesh] (--time T "
+          "--out joints.obj | --frames N "
+          "--out-dir DIR)",
+          "posed skeleton (joints as OBJ vertices, bones as 'l' lines; --mesh: cylinders and spheres)",
+          {"duration", "rate", "time", "out", "frames", "out-dir", "animation"},
+          {"loop", "mesh"},
+          cmdSkeleton};
 }
 
 }  // namespace skinning::cli

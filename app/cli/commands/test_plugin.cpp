@@ -1,9 +1,9 @@
 // skinning test-plugin: see the usage below.
+#include <unistd.h>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
-#include <unistd.h>
 
 #include "../common.h"
 #include "skinning/error.h"
@@ -46,12 +46,12 @@ int cmdTestPlugin(const Arguments& args, PluginManager&) {
 
 Command testPluginCommand() {
   return {"test-plugin",
-       "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"
-       "  --gtest k=v is passed to the gtest runner as --gtest_k=v (e.g. --gtest filter=*Deformer*)",
-       "run the conformance suite on plugin files (every interface contract, defaults and parameter corners)",
-       {"gtest"},
-       {},
-       cmdTestPlugin};
+          "skinning test-plugin PLUGIN.so... [--gtest filter=PATTERN ...]\n"
+          "  --gtest k=v is passed to the gtest runner as --gtest_k=v (e.g. --gtest filter=*Deformer*)",
+          "run the conformance suite on plugin files (every interface contract, defaults and parameter corners)",
+          {"gtest"},
+          {},
+          cmdTestPlugin};
 }
 
 }  // namespace skinning::cli

@@ -29,7 +29,8 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
   const Character& c = session.character();
   io::OutputFolder folder(dir, "eg", "_unposed.obj");  // example names are eg*
   for (std::size_t j = 0; j < unposed.size(); ++j)
-    folder.write(c.examples[j].name + "_unposed.obj", [&](std::ostream& out) { io::writeObj(out, unposed[j], c.mesh.F); });
+    folder.write(c.examples[j].name + "_unposed.obj",
+                 [&](std::ostream& out) { io::writeObj(out, unposed[j], c.mesh.F); });
   folder.commit();
   for (std::size_t j = 0; j < unposed.size(); ++j) {
     const double rms = std::sqrt((unposed[j] - c.mesh.V).rowwise().squaredNorm().mean());
@@ -43,12 +44,12 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
 
 Command unposeCommand() {
   return {"unpose",
-       "skinning unpose DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer context] [--param "
-       "mode=...] --out-dir DIR",
-       "write the unposed example shapes of a deformer that learns from examples",
-       concat(kWeightOptions, {"deformer", "param", "out-dir"}),
-       {},
-       cmdUnpose};
+          "skinning unpose DIR [--handles NAME] [--solver NAME | --weights W.dmat] [--deformer context] [--param "
+          "mode=...] --out-dir DIR",
+          "write the unposed example shapes of a deformer that learns from examples",
+          concat(kWeightOptions, {"deformer", "param", "out-dir"}),
+          {},
+          cmdUnpose};
 }
 
 }  // namespace skinning::cli

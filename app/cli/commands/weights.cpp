@@ -20,21 +20,22 @@ int cmdWeights(const Arguments& args, PluginManager& plugins) {
   else
     io::writeDmat(out, session.weights());
   std::cout << "wrote " << session.weights().rows() << " x " << session.weights().cols()
-            << (args.has("binary") ? " weights (binary) to " : " weights to ") << out
-            << '\n';
+            << (args.has("binary") ? " weights (binary) to " : " weights to ") << out << '\n';
   return 0;
 }
 
 }  // namespace
 
 Command weightsCommand() {
-  return {"weights",
-       "skinning weights DIR|MODEL [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out W.dmat "
-       "[--binary]",
-       "solve skinning weights and write them (#V x K .dmat; --binary: libigl's binary .dmat, read by --weights too)",
-       {"handles", "handles-param", "solver", "param", "out", "animation"},
-       {"binary"},
-       cmdWeights};
+  return {
+      "weights",
+      "skinning weights DIR|MODEL [--handles NAME] [--handles-param k=v] [--solver NAME] [--param k=v ...] --out "
+      "W.dmat "
+      "[--binary]",
+      "solve skinning weights and write them (#V x K .dmat; --binary: libigl's binary .dmat, read by --weights too)",
+      {"handles", "handles-param", "solver", "param", "out", "animation"},
+      {"binary"},
+      cmdWeights};
 }
 
 }  // namespace skinning::cli

@@ -34,7 +34,7 @@ namespace skinning {
 // composes X_b = X_parent(b) o L_b, X_root = L_root, then adds worldTranslation.
 // `translation` and `stretch` are either empty (all zero / identity) or K long.
 struct PoseParameters {
-  std::vector<Eigen::Quaterniond> local;  // K
+  std::vector<Eigen::Quaterniond> local;     // K
   std::vector<Eigen::Vector3d> translation;  // K or empty
   std::vector<Eigen::Matrix3d> stretch;      // K or empty
   Eigen::Vector3d worldTranslation = Eigen::Vector3d::Zero();

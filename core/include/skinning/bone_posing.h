@@ -36,8 +36,7 @@ Eigen::Quaterniond boneRotation(const Skeleton& skeleton, int bone, const BoneRo
 
 // Applies per-bone edits (K entries, or empty: nothing) to `parameters` in place,
 // as described above. Throws Error when `edits` is neither empty nor K long.
-void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits,
-                        PoseParameters& parameters);
+void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits, PoseParameters& parameters);
 
 // The stress test of one joint as a function of s in [0, 1] (clamped), from the
 // rest pose: the first half twists bone `bone` from 0 to maxTwist degrees about

@@ -27,9 +27,9 @@ namespace skinning {
 
 // An example shape in a known pose (context-aware deformation, section 8).
 struct ExamplePose {
-  std::string name;          // e.g. "eg0"
-  Eigen::MatrixXd V;         // #V x 3, same triangulation as the rest mesh
-  PoseParameters pose;       // K relative rotations
+  std::string name;     // e.g. "eg0"
+  Eigen::MatrixXd V;    // #V x 3, same triangulation as the rest mesh
+  PoseParameters pose;  // K relative rotations
 };
 
 // A named animation clip of an imported character.

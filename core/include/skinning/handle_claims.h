@@ -37,9 +37,9 @@ struct SelectionReport {
   std::vector<int> emptyBones;    // bones that got no vertex (after filling, if enabled)
   std::vector<int> filledBones;   // bones whose own rule found no vertex, filled by fillEmptyBones
   int handleVertices = 0;
-  int contested = 0;              // vertices claimed by several bones
-  int separated = 0;              // handle vertices freed to keep different bones' handles apart
-  double milliseconds = 0;        // duration of select()
+  int contested = 0;        // vertices claimed by several bones
+  int separated = 0;        // handle vertices freed to keep different bones' handles apart
+  double milliseconds = 0;  // duration of select()
 
   // "handle vertices", "bones without handles", "bones filled with nearest
   // vertices", "contested vertices", "vertices freed between bones", "select
@@ -87,8 +87,7 @@ int separateHandles(Eigen::VectorXi& handles, const Eigen::MatrixXi& F, int ring
 // (warn()) about bones filled or left empty. With separationRings > 0 the
 // handles of different bones are kept apart first (separateHandles). Returns
 // #V bone indices or -1.
-Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector,
-                                  const BoneClaimer& claimBone, bool fillEmpty, SelectionReport& report,
-                                  int separationRings = 0);
+Eigen::VectorXi selectAroundBones(const Character& character, const std::string& selector, const BoneClaimer& claimBone,
+                                  bool fillEmpty, SelectionReport& report, int separationRings = 0);
 
 }  // namespace skinning

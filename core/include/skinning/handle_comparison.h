@@ -31,11 +31,11 @@ std::vector<BoneHandleComparison> compareHandles(const Eigen::VectorXi& selected
 
 // Over all bones of a comparison.
 struct HandleComparisonSummary {
-  BoneHandleComparison pooled;    // counts summed over the bones; iou and coverage of the sums
-  int bonesWithReference = 0;     // bones with a non-empty reference handle
-  double meanIou = 1.0;           // means over the bones with a reference handle
+  BoneHandleComparison pooled;  // counts summed over the bones; iou and coverage of the sums
+  int bonesWithReference = 0;   // bones with a non-empty reference handle
+  double meanIou = 1.0;         // means over the bones with a reference handle
   double meanCoverage = 1.0;
-  std::vector<int> emptyBones;    // bones whose selection is empty
+  std::vector<int> emptyBones;  // bones whose selection is empty
 };
 HandleComparisonSummary summarizeHandleComparison(const std::vector<BoneHandleComparison>& comparison);
 

@@ -32,9 +32,9 @@ template <class T>
 struct StepResult {
   std::shared_ptr<const T> value;
   MethodChoice method;
-  Statistics statistics;     // the plugin's statistics() right after the step
-  double milliseconds = 0;   // wall-clock time of the step
-  bool reused = false;       // taken from a Workbench's cache instead of computed
+  Statistics statistics;    // the plugin's statistics() right after the step
+  double milliseconds = 0;  // wall-clock time of the step
+  bool reused = false;      // taken from a Workbench's cache instead of computed
 };
 using HandlesResult = StepResult<Eigen::VectorXi>;  // #V bone indices or -1
 using WeightsResult = StepResult<Eigen::MatrixXd>;  // #V x K
@@ -71,8 +71,8 @@ class Session {
   // A solver that uses the character's own weights (Capabilities::
   // usesCharacterWeights) needs no handles; others need handles first.
   void solveWeights(const MethodChoice& method, const ProgressCallback& progress = {});
-  void setWeights(Eigen::MatrixXd weights);   // #V x K, e.g. from a .dmat
-  void setWeights(WeightsResult weights);     // checked like the above
+  void setWeights(Eigen::MatrixXd weights);  // #V x K, e.g. from a .dmat
+  void setWeights(WeightsResult weights);    // checked like the above
   // Leaves example j out of the examples the next bindDeformer sees (leave-one-
   // out evaluation); -1 restores them all.
   void leaveOutExample(int j);

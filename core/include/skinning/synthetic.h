@@ -27,7 +27,7 @@ struct TubeOptions {
 };
 
 struct SyntheticCharacter {
-  Character character;     // mesh, skeleton, animation (directory empty)
+  Character character;      // mesh, skeleton, animation (directory empty)
   Eigen::VectorXi handles;  // #V bone index or -1
 };
 

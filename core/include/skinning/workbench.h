@@ -17,10 +17,10 @@
 // threads asking for the same handles or weights wait for one computation; a
 // computation cancelled by its thread's progress callback is redone by a thread
 // that still wants it. The sessions themselves are not shared between threads.
+#include <future>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <future>
 #include <string>
 
 #include "skinning/session.h"
@@ -29,7 +29,7 @@ namespace skinning {
 
 // The three methods of one pipeline. Empty names are filled in by resolve().
 struct MethodSet {
-  MethodChoice handles;   // empty after resolve() when no step uses handles
+  MethodChoice handles;  // empty after resolve() when no step uses handles
   MethodChoice solver;
   MethodChoice deformer;
 };
@@ -69,7 +69,8 @@ class Workbench : public std::enable_shared_from_this<Workbench> {
   // The weights of `solver` from the handles of `selector` (ignored, and may be
   // empty, for a solver that uses the character's weights), computed once.
   // Reused weights call progress(1, "weights reused") once: false cancels.
-  WeightsResult weights(const MethodChoice& selector, const MethodChoice& solver, const ProgressCallback& progress = {});
+  WeightsResult weights(const MethodChoice& selector, const MethodChoice& solver,
+                        const ProgressCallback& progress = {});
 
   // An empty session on this workbench: its selectHandles and solveWeights by
   // method go through the cache.

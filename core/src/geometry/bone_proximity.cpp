@@ -85,8 +85,12 @@ struct SegmentDistance {
   using Query_item = Segment;
 
   double transformed_distance(const Segment& s, const TreePoint& p) const { return s.squaredDistance(position(p)); }
-  double min_distance_to_rectangle(const Segment& s, const Rectangle& r) const { return s.squaredDistanceLowerBound(r); }
-  double max_distance_to_rectangle(const Segment& s, const Rectangle& r) const { return s.squaredDistanceUpperBound(r); }
+  double min_distance_to_rectangle(const Segment& s, const Rectangle& r) const {
+    return s.squaredDistanceLowerBound(r);
+  }
+  double max_distance_to_rectangle(const Segment& s, const Rectangle& r) const {
+    return s.squaredDistanceUpperBound(r);
+  }
   double transformed_distance(double d) const { return d * d; }
   double inverse_of_transformed_distance(double d) const { return std::sqrt(d); }
 };
@@ -105,9 +109,7 @@ struct CapsuleQuery {
   bool inner_range_intersects(const Rectangle& r) const {
     return segment.squaredDistanceLowerBound(r) <= squaredRadius;
   }
-  bool outer_range_contains(const Rectangle& r) const {
-    return segment.squaredDistanceUpperBound(r) <= squaredRadius;
-  }
+  bool outer_range_contains(const Rectangle& r) const { return segment.squaredDistanceUpperBound(r) <= squaredRadius; }
 };
 
 }  // namespace

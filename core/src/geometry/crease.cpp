@@ -23,7 +23,8 @@ Eigen::VectorXd vertexCreaseAngles(const Eigen::MatrixXd& V, const Eigen::Matrix
     const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
     const Eigen::Vector3d n = (b - a).cross(c - a);
     const double length = n.norm();
-    N.row(f) = (length > 0 && std::isfinite(length)) ? Eigen::RowVector3d((n / length).transpose()) : Eigen::RowVector3d::Zero();
+    N.row(f) = (length > 0 && std::isfinite(length)) ? Eigen::RowVector3d((n / length).transpose())
+                                                     : Eigen::RowVector3d::Zero();
   }
   // Undirected edges with their faces, sorted so that the faces of an edge are adjacent.
   std::vector<std::array<int, 3>> edges;  // i < j, face

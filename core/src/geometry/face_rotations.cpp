@@ -117,9 +117,9 @@ struct FaceStats {
 };
 
 SKINNING_SIMD_CLONES
-FaceStats faceKernel(Eigen::Index begin, Eigen::Index end, Eigen::Index faces, const int* F /* column-major #F x 3 */, const double* vertexTable,
-                     const double* boneQuaternions /* 4 K */, const int* dominant, const unsigned char* single,
-                     double* out /* 4 #F */) {
+FaceStats faceKernel(Eigen::Index begin, Eigen::Index end, Eigen::Index faces, const int* F /* column-major #F x 3 */,
+                     const double* vertexTable, const double* boneQuaternions /* 4 K */, const int* dominant,
+                     const unsigned char* single, double* out /* 4 #F */) {
   FaceStats stats;
   for (Eigen::Index f = begin; f < end; ++f) {
     if (single[f]) {  // one bone: its rotation, exactly

@@ -1,8 +1,8 @@
 #include "skinning/geometry/laplacian.h"
 
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,8 +39,8 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
   checkFaces(V, F);
   const Eigen::Index n = V.rows();
   if (freeIndex.size() != n || fixedIndex.size() != n)
-    throw Error("cotangent Laplacian blocks: freeIndex and fixedIndex need one entry per vertex (" +
-                std::to_string(n) + ")");
+    throw Error("cotangent Laplacian blocks: freeIndex and fixedIndex need one entry per vertex (" + std::to_string(n) +
+                ")");
   int freeCount = 0, fixedCount = 0;
   for (Eigen::Index v = 0; v < n; ++v) {
     if (freeIndex(v) < -1 || fixedIndex(v) < -1)
@@ -50,7 +50,8 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
     freeCount = std::max(freeCount, freeIndex(v) + 1);
     fixedCount = std::max(fixedCount, fixedIndex(v) + 1);
   }
-  std::vector<char> seenFree(static_cast<std::size_t>(freeCount), 0), seenFixed(static_cast<std::size_t>(fixedCount), 0);
+  std::vector<char> seenFree(static_cast<std::size_t>(freeCount), 0),
+      seenFixed(static_cast<std::size_t>(fixedCount), 0);
   for (Eigen::Index v = 0; v < n; ++v) {
     if (freeIndex(v) >= 0 && std::exchange(seenFree[freeIndex(v)], 1))
       throw Error("cotangent Laplacian blocks: free index " + std::to_string(freeIndex(v)) + " is used twice");

@@ -25,7 +25,7 @@ void assembleRightHandSide(Eigen::Index begin, Eigen::Index end, const int* rowS
   for (Eigen::Index row = begin; row < end; ++row) {
     double bx = 0, by = 0, bz = 0;
     for (int j = rowStart[row]; j < rowStart[row + 1]; ++j) {
-      const int fc = corner[j];  // 3 f + c
+      const int fc = corner[j];                                       // 3 f + c
       const double* t = T + 9 * static_cast<std::ptrdiff_t>(fc / 3);  // column-major 3 x 3
       const double* g = G + 3 * static_cast<std::ptrdiff_t>(fc);
       const double gx = g[0], gy = g[1], gz = g[2];

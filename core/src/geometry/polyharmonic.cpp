@@ -24,8 +24,7 @@ Eigen::VectorXd lumpedVertexAreas(const Eigen::MatrixXd& V, const Eigen::MatrixX
 
 Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int order,
                                                int* degenerateFaces) {
-  if (order < 1 || order > 3)
-    throw Error("polyharmonic matrix: order " + std::to_string(order) + " is not 1, 2 or 3");
+  if (order < 1 || order > 3) throw Error("polyharmonic matrix: order " + std::to_string(order) + " is not 1, 2 or 3");
   const Eigen::SparseMatrix<double> L = cotangentLaplacian(V, F, degenerateFaces);
   if (order == 1) return -L;
   Eigen::VectorXd areas = lumpedVertexAreas(V, F);

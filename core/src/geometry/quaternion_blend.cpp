@@ -4,8 +4,8 @@
 #include <string>
 
 #include "skinning/error.h"
-#include "skinning/parallel.h"
 #include "skinning/geometry/simd.h"
+#include "skinning/parallel.h"
 
 namespace skinning {
 
@@ -49,9 +49,9 @@ using simd::v8d;
 // 50 flops a vertex, with a square root and a division) run as one loop over
 // the block that the compiler vectorizes across vertices.
 SKINNING_SIMD_CLONES
-int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone, const double* w, const double* dq,
-              const double* signs, const double* M, const double* X, const double* Y, const double* Z, double* OX,
-              double* OY, double* OZ) {
+int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone, const double* w,
+              const double* dq, const double* signs, const double* M, const double* X, const double* Y, const double* Z,
+              double* OX, double* OY, double* OZ) {
   constexpr int kBlock = 64;
   alignas(64) double qr[4][kBlock], qd[4][kBlock], px[kBlock], py[kBlock], pz[kBlock], ox[kBlock], oy[kBlock],
       oz[kBlock];
@@ -104,8 +104,8 @@ int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, con
     // real (v, w) and dual (dv, dw); the translation part ignores the component
     // of the dual along the real part.
     for (int k = 0; k < m; ++k) {
-      const double inv = 1.0 / std::sqrt(qr[0][k] * qr[0][k] + qr[1][k] * qr[1][k] + qr[2][k] * qr[2][k] +
-                                         qr[3][k] * qr[3][k]);
+      const double inv =
+          1.0 / std::sqrt(qr[0][k] * qr[0][k] + qr[1][k] * qr[1][k] + qr[2][k] * qr[2][k] + qr[3][k] * qr[3][k]);
       const double vx = qr[0][k] * inv, vy = qr[1][k] * inv, vz = qr[2][k] * inv, vw = qr[3][k] * inv;
       const double dx = qd[0][k] * inv, dy = qd[1][k] * inv, dz = qd[2][k] * inv, dw = qd[3][k] * inv;
       const double x = px[k], y = py[k], z = pz[k];
@@ -125,7 +125,6 @@ int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, con
   }
   return degenerate;
 }
-
 
 void checkCounts(const SparseWeights& W, const BoneQuaternions& Q, const char* who) {
   if (W.boneCount() != Q.boneCount())

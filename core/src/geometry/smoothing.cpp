@@ -107,19 +107,19 @@ void ExplicitSmoother::step(const Eigen::MatrixXd& X, Eigen::MatrixXd& out) cons
   const int* nb = neighbour_.data();
   const double* w = weight_.data();
   parallelFor(n, kVertexGrain, [&](std::int64_t begin, std::int64_t end) {
-  for (Eigen::Index i = begin; i < end; ++i) {
-    const double a = diagonal_[i];
-    double sx = a * x[i], sy = a * y[i], sz = a * z[i];
-    for (int e = start[i]; e < start[i + 1]; ++e) {
-      const int j = nb[e];
-      sx += w[e] * x[j];
-      sy += w[e] * y[j];
-      sz += w[e] * z[j];
+    for (Eigen::Index i = begin; i < end; ++i) {
+      const double a = diagonal_[i];
+      double sx = a * x[i], sy = a * y[i], sz = a * z[i];
+      for (int e = start[i]; e < start[i + 1]; ++e) {
+        const int j = nb[e];
+        sx += w[e] * x[j];
+        sy += w[e] * y[j];
+        sz += w[e] * z[j];
+      }
+      ox[i] = sx;
+      oy[i] = sy;
+      oz[i] = sz;
     }
-    ox[i] = sx;
-    oy[i] = sy;
-    oz[i] = sz;
-  }
   });
 }
 

@@ -1,11 +1,11 @@
 #include "skinning/geometry/sparse_cholesky.h"
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
+#include <cstdlib>
 #include <mutex>
-#include <vector>
 #include <new>
+#include <vector>
 
 #include <Eigen/SparseCholesky>
 #ifdef SKINNING_HAVE_CHOLMOD
@@ -170,8 +170,8 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
     throw Error(what + ": out of memory while factoring the " + size);
   }
 #ifdef SKINNING_HAVE_CHOLMOD
-  const bool success = impl_->super ? impl_->supernodal.info() == Eigen::Success
-                                    : impl_->simplicial.info() == Eigen::Success;
+  const bool success =
+      impl_->super ? impl_->supernodal.info() == Eigen::Success : impl_->simplicial.info() == Eigen::Success;
   if (!success)
     throw Error(what + ": sparse Cholesky factorization failed (the matrix is singular or not positive definite)");
   // An LDL^T of an indefinite matrix can "succeed"; check the pivots.
@@ -223,14 +223,30 @@ void SparseCholesky::solveInPlace(Eigen::MatrixXd& BX) const {
         std::vector<double>& y = impl_->workspace[static_cast<std::size_t>(g)];
         const Eigen::Index first = 8 * g;
         switch (std::min<Eigen::Index>(8, BX.cols() - first)) {
-          case 1: solveColumns<1>(L, BX, first, y); break;
-          case 2: solveColumns<2>(L, BX, first, y); break;
-          case 3: solveColumns<3>(L, BX, first, y); break;
-          case 4: solveColumns<4>(L, BX, first, y); break;
-          case 5: solveColumns<5>(L, BX, first, y); break;
-          case 6: solveColumns<6>(L, BX, first, y); break;
-          case 7: solveColumns<7>(L, BX, first, y); break;
-          default: solveColumns<8>(L, BX, first, y); break;
+          case 1:
+            solveColumns<1>(L, BX, first, y);
+            break;
+          case 2:
+            solveColumns<2>(L, BX, first, y);
+            break;
+          case 3:
+            solveColumns<3>(L, BX, first, y);
+            break;
+          case 4:
+            solveColumns<4>(L, BX, first, y);
+            break;
+          case 5:
+            solveColumns<5>(L, BX, first, y);
+            break;
+          case 6:
+            solveColumns<6>(L, BX, first, y);
+            break;
+          case 7:
+            solveColumns<7>(L, BX, first, y);
+            break;
+          default:
+            solveColumns<8>(L, BX, first, y);
+            break;
         }
       }
     });

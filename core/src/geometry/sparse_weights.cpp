@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "skinning/geometry/simd.h"
 #include "skinning/error.h"
+#include "skinning/geometry/simd.h"
 #include "skinning/parallel.h"
 
 namespace skinning {
@@ -304,8 +304,9 @@ __attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const i
 }
 
 SKINNING_SIMD_CLONES
-void linearBlendKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone, const double* w, const double* M,
-                       const double* X, const double* Y, const double* Z, double* OX, double* OY, double* OZ) {
+void linearBlendKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone, const double* w,
+                       const double* M, const double* X, const double* Y, const double* Z, double* OX, double* OY,
+                       double* OZ) {
   for (Eigen::Index i = begin; i < end; ++i) {
     const Accumulator s = blendRow(start[i], start[i + 1], bone, w, M);
     // Column-major [R | t]: a = R00 R10 R20 R01 R11 R21 R02 R12, b = R22 t0 t1 t2.
@@ -338,13 +339,13 @@ void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen:
   checkBones(W, bones, "linear blend");
   const Eigen::Index n = W.vertexCount();
   if (P.rows() != n || P.cols() != 3)
-    throw Error("linear blend: expected " + std::to_string(n) + " x 3 points, got " + std::to_string(P.rows()) +
-                " x " + std::to_string(P.cols()));
+    throw Error("linear blend: expected " + std::to_string(n) + " x 3 points, got " + std::to_string(P.rows()) + " x " +
+                std::to_string(P.cols()));
   if (&out == &P) throw Error("linear blend: output must not alias the input points");
   out.resize(n, 3);
   parallelFor(n, kVertexGrain, [&](std::int64_t b, std::int64_t e) {
-    linearBlendKernel(b, e, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(),
-                      P.col(1).data(), P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
+    linearBlendKernel(b, e, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(), P.col(1).data(),
+                      P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
   });
 }
 

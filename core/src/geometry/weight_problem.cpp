@@ -70,7 +70,8 @@ Eigen::VectorXd rowSums(const Eigen::MatrixXd& W) {
 
 std::string joinIndices(const std::vector<int>& indices, std::size_t shown = 20) {
   std::string text;
-  for (std::size_t i = 0; i < std::min(shown, indices.size()); ++i) text += (i ? ", " : "") + std::to_string(indices[i]);
+  for (std::size_t i = 0; i < std::min(shown, indices.size()); ++i)
+    text += (i ? ", " : "") + std::to_string(indices[i]);
   if (indices.size() > shown) text += ", ...";
   return text;
 }
@@ -82,8 +83,7 @@ void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int bo
   const Eigen::Index vertexCount = mesh.V.rows();
   if (boneCount <= 0) throw Error(who + ": the skeleton has no bones");
   for (Eigen::Index v = 0; v < vertexCount; ++v)
-    if (!mesh.V.row(v).allFinite())
-      throw Error(who + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
+    if (!mesh.V.row(v).allFinite()) throw Error(who + ": vertex " + std::to_string(v) + " has a non-finite coordinate");
   for (Eigen::Index f = 0; f < mesh.F.rows(); ++f)
     for (Eigen::Index c = 0; c < mesh.F.cols(); ++c)
       if (mesh.F(f, c) < 0 || mesh.F(f, c) >= vertexCount)

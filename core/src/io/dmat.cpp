@@ -10,17 +10,17 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <type_traits>
 #include <string_view>
 #include <system_error>
+#include <type_traits>
 #include <vector>
 
+#include "mapped_file.h"
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
-#include "mapped_file.h"
-#include "text_output.h"
 #include "skinning/io/text_reader.h"
+#include "text_output.h"
 
 namespace skinning::io {
 namespace {
@@ -200,8 +200,7 @@ Eigen::MatrixXd parseDmat(TextReader& reader, bool integers) {
     reader.fail("file ends after " + std::to_string(values.size()) + " of " + std::to_string(total) +
                 " values (header says " + std::to_string(cols) + " columns x " + std::to_string(rows) + " rows)");
   while (reader.nextLine())
-    if (!reader.tokens().empty())
-      reader.fail("more values than the header's " + std::to_string(total));
+    if (!reader.tokens().empty()) reader.fail("more values than the header's " + std::to_string(total));
   // Column-major, like the file.
   return Eigen::Map<const Eigen::MatrixXd>(values.data(), static_cast<Eigen::Index>(rows),
                                            static_cast<Eigen::Index>(cols));
@@ -253,8 +252,8 @@ Eigen::MatrixXd readDmat(const std::filesystem::path& path) { return readAnyDmat
 
 Eigen::MatrixXi readDmatInt(const std::filesystem::path& path) { return readAnyDmat(path, true).cast<int>(); }
 
-void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols,
-                 Eigen::Index expectedRows, Eigen::Index expectedCols) {
+void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols, Eigen::Index expectedRows,
+                 Eigen::Index expectedCols) {
   if ((expectedRows >= 0 && rows != expectedRows) || (expectedCols >= 0 && cols != expectedCols)) {
     auto dim = [](Eigen::Index d) { return d < 0 ? std::string("any") : std::to_string(d); };
     throw FileError(path.string(), 0,

@@ -37,8 +37,8 @@ void appendRows(std::ostream& out, const Eigen::MatrixXd& M) {
 }  // namespace
 
 std::string npyHeader(NpyType type, const std::vector<std::int64_t>& shape) {
-  std::string dict = std::string("{'descr': '") + (type == NpyType::Float64 ? "<f8" : "<f4") +
-                     "', 'fortran_order': False, 'shape': (";
+  std::string dict =
+      std::string("{'descr': '") + (type == NpyType::Float64 ? "<f8" : "<f4") + "', 'fortran_order': False, 'shape': (";
   for (std::size_t i = 0; i < shape.size(); ++i) dict += (i > 0 ? ", " : "") + std::to_string(shape[i]);
   if (shape.size() == 1) dict += ",";  // Python's one-element tuple
   dict += "), }";
@@ -90,7 +90,8 @@ NpyArray readNpy(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FileError(name, 0, "cannot open file");
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0) throw FileError(name, 0, "not a .npy file (no magic)");
+  if (bytes.size() < 10 || bytes.compare(0, 6, "\x93NUMPY") != 0)
+    throw FileError(name, 0, "not a .npy file (no magic)");
   const int major = static_cast<unsigned char>(bytes[6]);
   std::size_t length = 0, start = 0;
   if (major == 1) {
@@ -141,8 +142,9 @@ NpyArray readNpy(const std::filesystem::path& path) {
   const std::size_t size = f8 ? 8 : 4;
   const std::size_t data = start + length;
   if (bytes.size() - data != count * size)
-    throw FileError(name, 0, ".npy data has " + std::to_string(bytes.size() - data) + " bytes, the shape needs " +
-                                 std::to_string(count * size));
+    throw FileError(name, 0,
+                    ".npy data has " + std::to_string(bytes.size() - data) + " bytes, the shape needs " +
+                        std::to_string(count * size));
   array.values.resize(count);
   for (std::size_t i = 0; i < count; ++i) {
     if (f8) {

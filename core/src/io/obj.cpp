@@ -5,17 +5,17 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cstdio>
 #include <cstring>
 #include <exception>
-#include <cstdio>
 #include <string>
 
 #include "skinning/error.h"
 #include "skinning/huge_pages.h"
 #include "skinning/io/output_file.h"
 #include "skinning/io/text_reader.h"
-#include "text_output.h"
 #include "skinning/parallel.h"
+#include "text_output.h"
 
 namespace skinning::io {
 namespace {
@@ -203,7 +203,8 @@ ObjReadResult readObj(const std::filesystem::path& path) {
     std::vector<int> lineCount(static_cast<std::size_t>(pieces));
     std::vector<long long> vertexCount(static_cast<std::size_t>(pieces));
     parallelFor(pieces, 1, [&](std::int64_t b, std::int64_t e) {
-      for (std::int64_t k = b; k < e; ++k) countLines(text.substr(cuts[k], cuts[k + 1] - cuts[k]), lineCount[k], vertexCount[k]);
+      for (std::int64_t k = b; k < e; ++k)
+        countLines(text.substr(cuts[k], cuts[k + 1] - cuts[k]), lineCount[k], vertexCount[k]);
     });
     std::vector<std::exception_ptr> errors(static_cast<std::size_t>(pieces));
     parallelFor(pieces, 1, [&](std::int64_t b, std::int64_t e) {
@@ -291,8 +292,8 @@ ObjReadResult readObj(const std::filesystem::path& path) {
     triangles.reserve(candidates.size());
     for (std::size_t f = 0; f < candidates.size(); ++f) {
       const auto& t = candidates[f];
-      auto fh = topology.add_face(topology.vertex_handle(t[0]), topology.vertex_handle(t[1]),
-                                  topology.vertex_handle(t[2]));
+      auto fh =
+          topology.add_face(topology.vertex_handle(t[0]), topology.vertex_handle(t[1]), topology.vertex_handle(t[2]));
       if (!fh.is_valid()) {
         result.rejectedFaces.push_back({candidateLine[f], "non-manifold (complex edge) or inconsistently oriented"});
         continue;

@@ -106,8 +106,7 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
     // A device or FIFO: there is nothing to rename over, write it in place.
     const int fd = ::open(target.c_str(), O_WRONLY | O_CLOEXEC);
     if (fd < 0) throw Error(target + ": cannot open for writing: " + errnoText(errno));
-    if (const int error = writeAndClose(fd, false, write))
-      throw Error(target + ": write failed: " + errnoText(error));
+    if (const int error = writeAndClose(fd, false, write)) throw Error(target + ": write failed: " + errnoText(error));
     return;
   }
   const fs::path folder = path.has_parent_path() ? path.parent_path() : fs::path(".");
@@ -120,8 +119,8 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
     temporary = folder / name;
     // 0666 filtered by the umask, as for any new file.
     fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd < 0 && errno != EEXIST) throw Error(target + ": cannot create a file in " + folder.string() + ": " +
-                                               errnoText(errno));
+    if (fd < 0 && errno != EEXIST)
+      throw Error(target + ": cannot create a file in " + folder.string() + ": " + errnoText(errno));
   }
   if (fd < 0) throw Error(target + ": cannot create a temporary file in " + folder.string());
   int error = 0;
@@ -143,7 +142,8 @@ void writeFileAtomically(const fs::path& path, const std::function<void(std::ost
 }
 
 void writeFileAtomically(const fs::path& path, const std::string& bytes) {
-  writeFileAtomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
+  writeFileAtomically(path,
+                      [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
 void checkWritableFile(const fs::path& path) {

@@ -60,7 +60,8 @@ Skeleton readSkel(const std::filesystem::path& path) {
     const auto& t = r.tokens();
     if (t.empty() || t[0][0] == '#') continue;
     if (t[0] == "b") {
-      if (t.size() != 7) r.fail("bone line must be 'b hx hy hz tx ty tz', found " + std::to_string(t.size() - 1) + " numbers");
+      if (t.size() != 7)
+        r.fail("bone line must be 'b hx hy hz tx ty tz', found " + std::to_string(t.size() - 1) + " numbers");
       heads.emplace_back(r.toDouble(t[1]), r.toDouble(t[2]), r.toDouble(t[3]));
       tails.emplace_back(r.toDouble(t[4]), r.toDouble(t[5]), r.toDouble(t[6]));
       if (heads.back() == tails.back())
@@ -137,8 +138,8 @@ void writeSkel(std::ostream& out, const Skeleton& s) {
   out << "# Skeleton: " << s.boneCount() << " bones (b head tail), hierarchy (p parent child)\n"
       << std::setprecision(17);
   for (int b = 0; b < s.boneCount(); ++b)
-    out << "b " << s.heads()(b, 0) << ' ' << s.heads()(b, 1) << ' ' << s.heads()(b, 2) << ' ' << s.tails()(b, 0)
-        << ' ' << s.tails()(b, 1) << ' ' << s.tails()(b, 2) << '\n';
+    out << "b " << s.heads()(b, 0) << ' ' << s.heads()(b, 1) << ' ' << s.heads()(b, 2) << ' ' << s.tails()(b, 0) << ' '
+        << s.tails()(b, 1) << ' ' << s.tails()(b, 2) << '\n';
   const Eigen::MatrixXi E = s.edges();
   for (Eigen::Index e = 0; e < E.rows(); ++e) out << "p " << E(e, 0) << ' ' << E(e, 1) << '\n';
 }

@@ -4,9 +4,9 @@
 #include <sstream>
 #include <system_error>
 
+#include "mapped_file.h"
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
-#include "mapped_file.h"
 
 namespace skinning::io {
 
@@ -16,7 +16,6 @@ TextReader::TextReader(const std::filesystem::path& path) : name_(path.string())
   text_ = file.bytes;
   checkEncoding();
 }
-
 
 TextReader::TextReader(std::string name, std::string content) : name_(std::move(name)), content_(std::move(content)) {
   text_ = content_;

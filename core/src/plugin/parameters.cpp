@@ -12,11 +12,16 @@ namespace skinning {
 
 const char* toString(ParameterType type) {
   switch (type) {
-    case ParameterType::Number: return "number";
-    case ParameterType::Integer: return "integer";
-    case ParameterType::Bool: return "bool";
-    case ParameterType::Choice: return "choice";
-    case ParameterType::FilePath: return "path";
+    case ParameterType::Number:
+      return "number";
+    case ParameterType::Integer:
+      return "integer";
+    case ParameterType::Bool:
+      return "bool";
+    case ParameterType::Choice:
+      return "choice";
+    case ParameterType::FilePath:
+      return "path";
   }
   return "?";
 }
@@ -24,7 +29,8 @@ const char* toString(ParameterType type) {
 ParameterSpec ParameterSpec::number(std::string name, double value, double min, double max, std::string help) {
   return {std::move(name), ParameterType::Number, value, min, max, {}, std::move(help)};
 }
-ParameterSpec ParameterSpec::integer(std::string name, long long value, long long min, long long max, std::string help) {
+ParameterSpec ParameterSpec::integer(std::string name, long long value, long long min, long long max,
+                                     std::string help) {
   return {std::move(name), ParameterType::Integer, value, double(min), double(max), {}, std::move(help)};
 }
 ParameterSpec ParameterSpec::flag(std::string name, bool value, std::string help) {
@@ -47,7 +53,8 @@ std::size_t ParameterSet::indexOf(const std::string& name) const {
     if (specs_[i].name == name) return i;
   std::string known;
   for (const auto& s : specs_) known += (known.empty() ? "" : ", ") + s.name;
-  throw Error("unknown parameter '" + name + "'" + (known.empty() ? " (this plugin has none)" : " (known: " + known + ")"));
+  throw Error("unknown parameter '" + name + "'" +
+              (known.empty() ? " (this plugin has none)" : " (known: " + known + ")"));
 }
 
 const ParameterSpec& ParameterSet::spec(const std::string& name) const { return specs_[indexOf(name)]; }
@@ -65,9 +72,12 @@ void ParameterSet::set(const std::string& name, const ParameterValue& value) {
   switch (s.type) {
     case ParameterType::Number: {
       double v;
-      if (auto* d = std::get_if<double>(&value)) v = *d;
-      else if (auto* n = std::get_if<long long>(&value)) v = double(*n);
-      else throw Error("parameter '" + name + "' is a number");
+      if (auto* d = std::get_if<double>(&value))
+        v = *d;
+      else if (auto* n = std::get_if<long long>(&value))
+        v = double(*n);
+      else
+        throw Error("parameter '" + name + "' is a number");
       if (!std::isfinite(v)) throw Error("parameter '" + name + "' must be finite");
       outOfRange(v);
       values_[i] = v;
@@ -121,9 +131,12 @@ void ParameterSet::set(const std::string& name, const std::string& text) {
       break;
     }
     case ParameterType::Bool:
-      if (text == "true" || text == "1" || text == "on" || text == "yes") set(name, ParameterValue(true));
-      else if (text == "false" || text == "0" || text == "off" || text == "no") set(name, ParameterValue(false));
-      else bad("true or false");
+      if (text == "true" || text == "1" || text == "on" || text == "yes")
+        set(name, ParameterValue(true));
+      else if (text == "false" || text == "0" || text == "off" || text == "no")
+        set(name, ParameterValue(false));
+      else
+        bad("true or false");
       break;
     case ParameterType::Choice:
     case ParameterType::FilePath:
@@ -134,8 +147,7 @@ void ParameterSet::set(const std::string& name, const std::string& text) {
 
 void ParameterSet::assign(const std::string& keyEqualsValue) {
   const auto eq = keyEqualsValue.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw Error("parameter '" + keyEqualsValue + "' must be written key=value");
+  if (eq == std::string::npos || eq == 0) throw Error("parameter '" + keyEqualsValue + "' must be written key=value");
   set(keyEqualsValue.substr(0, eq), keyEqualsValue.substr(eq + 1));
 }
 

@@ -71,9 +71,8 @@ std::string checkElfLibrary(const fs::path& file) {
   }
   // The section headers are not needed to run, but they are the last thing a
   // linker writes: a file cut anywhere short of them is incomplete.
-  if (header.e_shnum > 0 &&
-      (header.e_shentsize != sizeof(Elf64_Shdr) ||
-       !rangeFits(header.e_shoff, std::uint64_t(header.e_shnum) * sizeof(Elf64_Shdr), size)))
+  if (header.e_shnum > 0 && (header.e_shentsize != sizeof(Elf64_Shdr) ||
+                             !rangeFits(header.e_shoff, std::uint64_t(header.e_shnum) * sizeof(Elf64_Shdr), size)))
     return "truncated: the section headers lie beyond the end of the file (" + std::to_string(size) +
            " bytes; an interrupted copy or install?)";
   return {};

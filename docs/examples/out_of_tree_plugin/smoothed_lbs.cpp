@@ -36,7 +36,8 @@ void SmoothedLbs::bind(const skinning::BindInput& input, const skinning::Progres
 
 void SmoothedLbs::deform(const skinning::SkeletonPose& pose, Eigen::MatrixXd& V) {
   const Eigen::Index n = rest_.rows(), K = weights_.cols();
-  if (static_cast<Eigen::Index>(pose.bones.size()) != K) throw skinning::Error("smoothed_lbs: the pose has the wrong bone count");
+  if (static_cast<Eigen::Index>(pose.bones.size()) != K)
+    throw skinning::Error("smoothed_lbs: the pose has the wrong bone count");
   // The full affine transforms [A | c] when the pose has them (forwardKinematics
   // always does), else the rigid ones.
   std::vector<Eigen::Matrix<double, 3, 4>> X(static_cast<std::size_t>(K));

@@ -4,7 +4,7 @@
 #include "deformer_fixtures.h"  // skinning::test::denseAffineLbs, restPose, uniformPose, ...
 #include "skinning/synthetic.h"
 #include "smoothed_lbs.h"
-#include "test_data.h"          // SKINNING_REQUIRE_DATASET, skinning::test::solverWeights
+#include "test_data.h"  // SKINNING_REQUIRE_DATASET, skinning::test::solverWeights
 
 using namespace skinning;
 using example::SmoothedLbs;
@@ -39,7 +39,9 @@ TEST(SmoothedLbs, SmoothedWeightsStayAPartitionOfUnityAndKeepTheHandles) {
   EXPECT_GE(W.minCoeff(), 0.0);
   EXPECT_LE(W.maxCoeff(), 1.0 + 1e-12);
   for (Eigen::Index i = 0; i < W.rows(); ++i)
-    if (b.tube.handles(i) >= 0) { EXPECT_EQ(W.row(i), b.W.row(i)) << "handle vertex " << i; }
+    if (b.tube.handles(i) >= 0) {
+      EXPECT_EQ(W.row(i), b.W.row(i)) << "handle vertex " << i;
+    }
   EXPECT_GT((W - b.W).cwiseAbs().maxCoeff(), 1e-3) << "the free vertices were smoothed";
   EXPECT_LT(*findStatistic(b.deformer.statistics(), "partition of unity error"), 1e-12);
 }

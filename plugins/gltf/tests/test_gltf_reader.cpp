@@ -75,7 +75,9 @@ void expectFileOrderAndWeights(const Character& c, const tinygltf::Model& model,
   Eigen::MatrixXd normalized = rest.weights;
   for (Eigen::Index i = 0; i < normalized.rows(); ++i) normalized.row(i) /= normalized.row(i).sum();
   EXPECT_LT((*c.weights - normalized).cwiseAbs().maxCoeff(), 1e-12);
-  if (weightsSumToOne) { EXPECT_LT((rest.weights.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-6); }
+  if (weightsSumToOne) {
+    EXPECT_LT((rest.weights.rowwise().sum().array() - 1.0).abs().maxCoeff(), 1e-6);
+  }
 }
 
 fs::path riggedSimple() { return test::sharedDataDir() / "gltf" / "RiggedSimple" / "RiggedSimple.gltf"; }

@@ -67,8 +67,8 @@ void expectValid(const tinygltf::Model& m) {
   }
   for (const auto& a : m.accessors) {
     const auto& view = m.bufferViews[a.bufferView];
-    const std::size_t element = tinygltf::GetComponentSizeInBytes(a.componentType) *
-                                tinygltf::GetNumComponentsInType(a.type);
+    const std::size_t element =
+        tinygltf::GetComponentSizeInBytes(a.componentType) * tinygltf::GetNumComponentsInType(a.type);
     EXPECT_LE(a.byteOffset + a.count * element, view.byteLength);
   }
   for (const auto& mesh : m.meshes)
@@ -79,20 +79,23 @@ void expectValid(const tinygltf::Model& m) {
         const auto& a = m.accessors[index];
         ASSERT_EQ(a.minValues.size(), 3u);
         ASSERT_EQ(a.maxValues.size(), 3u);
-        const float* v = reinterpret_cast<const float*>(m.buffers[0].data.data() + m.bufferViews[a.bufferView].byteOffset);
+        const float* v =
+            reinterpret_cast<const float*>(m.buffers[0].data.data() + m.bufferViews[a.bufferView].byteOffset);
         for (std::size_t i = 0; i < a.count; ++i)
           for (int c = 0; c < 3; ++c) {
             EXPECT_GE(v[3 * i + c], a.minValues[c]);
             EXPECT_LE(v[3 * i + c], a.maxValues[c]);
           }
       }
-      for (int set = 0; p.attributes.count("WEIGHTS_" + std::to_string(set)); ++set) {}
+      for (int set = 0; p.attributes.count("WEIGHTS_" + std::to_string(set)); ++set) {
+      }
       if (!p.attributes.count("WEIGHTS_0")) continue;
       const auto& a = m.accessors[p.attributes.at("WEIGHTS_0")];
       std::vector<double> sums(a.count, 0.0);
       for (int set = 0; p.attributes.count("WEIGHTS_" + std::to_string(set)); ++set) {
         const auto& w = m.accessors[p.attributes.at("WEIGHTS_" + std::to_string(set))];
-        const float* v = reinterpret_cast<const float*>(m.buffers[0].data.data() + m.bufferViews[w.bufferView].byteOffset);
+        const float* v =
+            reinterpret_cast<const float*>(m.buffers[0].data.data() + m.bufferViews[w.bufferView].byteOffset);
         for (std::size_t i = 0; i < w.count; ++i) sums[i] += v[4 * i] + v[4 * i + 1] + v[4 * i + 2] + v[4 * i + 3];
       }
       for (double s : sums) EXPECT_NEAR(s, 1.0, 2e-7);
@@ -137,7 +140,8 @@ TEST(GltfWriter, BakedFramesBecomeMorphTargetsShownOneAtATime) {
   const Character& c = x.tube.character;
   CharacterExport baked = x.skinned();
   baked.method = "dqs";
-  for (const auto& p : x.poses) baked.frames.push_back(test::denseAffineLbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, p)));
+  for (const auto& p : x.poses)
+    baked.frames.push_back(test::denseAffineLbs(c.mesh.V, x.W, forwardKinematics(c.skeleton, p)));
   const fs::path file = scratch / "baked.glb";
   plugins::GltfWriter().write(file, baked);
   const tinygltf::Model m = load(file);
@@ -151,7 +155,8 @@ TEST(GltfWriter, BakedFramesBecomeMorphTargetsShownOneAtATime) {
     const float* d = reinterpret_cast<const float*>(m.buffers[0].data.data() + m.bufferViews[a.bufferView].byteOffset);
     double worst = 0;
     for (Eigen::Index i = 0; i < c.mesh.vertexCount(); ++i)
-      for (int k = 0; k < 3; ++k) worst = std::max(worst, std::abs(c.mesh.V(i, k) + d[3 * i + k] - baked.frames[f](i, k)));
+      for (int k = 0; k < 3; ++k)
+        worst = std::max(worst, std::abs(c.mesh.V(i, k) + d[3 * i + k] - baked.frames[f](i, k)));
     EXPECT_LT(worst, 1e-6 * diagonal) << "frame " << f;
   }
   ASSERT_EQ(m.animations.size(), 1u);

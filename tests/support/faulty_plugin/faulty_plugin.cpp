@@ -44,7 +44,8 @@ void raise(const std::string& fault, const std::string& where) {
   if (fault == "bad_alloc") throw std::bad_alloc();
 }
 
-const std::vector<std::string> kFaults = {"error", "std", "custom", "int", "bad_alloc", "nan", "wrong-size", "slow", "none"};
+const std::vector<std::string> kFaults = {"error", "std",        "custom", "int", "bad_alloc",
+                                          "nan",   "wrong-size", "slow",   "none"};
 
 // Takes 1.2 s, reporting progress every 0.1 s like a long factorization would.
 void workSlowly(const ProgressCallback& progress) {

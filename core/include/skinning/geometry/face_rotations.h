@@ -65,9 +65,9 @@ class FaceRotationBlender {
   SparseWeights W_;
   std::vector<int> dominant_;
   std::vector<unsigned char> single_;  // faces whose three vertices follow one bone only
-  std::vector<PackedRow> boneTable_;  // K: unique entries of q_k q_k^T
-  std::vector<double> quaternions_;  // 4 K: q_k (warm starts)
-  std::vector<double> vertexTable_;  // 12 #V: M_v
+  std::vector<PackedRow> boneTable_;   // K: unique entries of q_k q_k^T
+  std::vector<double> quaternions_;    // 4 K: q_k (warm starts)
+  std::vector<double> vertexTable_;    // 12 #V: M_v
   double meanIterations_ = 0;
   int fallbacks_ = 0;
   int singleBoneFaces_ = 0;

@@ -32,7 +32,6 @@ Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::MatrixXd& V, const E
 // for freeIndex / fixedIndex as in LaplacianBlocks (entries of vertices that are
 // neither are dropped).
 void splitBlocks(const Eigen::SparseMatrix<double>& A, const Eigen::VectorXi& freeIndex,
-                 const Eigen::VectorXi& fixedIndex, Eigen::SparseMatrix<double>& Aff,
-                 Eigen::SparseMatrix<double>& Afc);
+                 const Eigen::VectorXi& fixedIndex, Eigen::SparseMatrix<double>& Aff, Eigen::SparseMatrix<double>& Afc);
 
 }  // namespace skinning

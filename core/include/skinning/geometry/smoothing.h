@@ -47,13 +47,13 @@ const char* toString(SmoothingWeights weights);
 
 // The weighted edge graph above, in compressed rows (CSR).
 struct SmoothingGraph {
-  std::vector<int> start{0};     // #V + 1 row starts
-  std::vector<int> neighbour;    // the neighbours j of vertex i in [start[i], start[i+1]), sorted
-  std::vector<double> weight;    // c_ij, same layout (symmetric: c_ij == c_ji)
-  Eigen::VectorXd degree;        // #V, d_i = sum_j c_ij (0 for an isolated vertex)
-  int degenerateFaces = 0;       // triangles without cotangent weights
-  int clampedEdges = 0;          // cotangent weights < 0 set to 0
-  int isolatedVertices = 0;      // d_i == 0
+  std::vector<int> start{0};   // #V + 1 row starts
+  std::vector<int> neighbour;  // the neighbours j of vertex i in [start[i], start[i+1]), sorted
+  std::vector<double> weight;  // c_ij, same layout (symmetric: c_ij == c_ji)
+  Eigen::VectorXd degree;      // #V, d_i = sum_j c_ij (0 for an isolated vertex)
+  int degenerateFaces = 0;     // triangles without cotangent weights
+  int clampedEdges = 0;        // cotangent weights < 0 set to 0
+  int isolatedVertices = 0;    // d_i == 0
 
   Eigen::Index vertexCount() const { return static_cast<Eigen::Index>(start.size()) - 1; }
   Eigen::Index edgeEntries() const { return static_cast<Eigen::Index>(neighbour.size()); }  // 2 #E
@@ -86,8 +86,8 @@ class ExplicitSmoother {
 
  private:
   std::vector<int> start_{0}, neighbour_;
-  std::vector<double> weight_;   // step c_ij / d_i
-  std::vector<double> diagonal_; // 1 - step (or 1)
+  std::vector<double> weight_;    // step c_ij / d_i
+  std::vector<double> diagonal_;  // 1 - step (or 1)
 };
 
 // The implicit step, with D + step K factored once (SparseCholesky).

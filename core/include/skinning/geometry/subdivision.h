@@ -17,8 +17,8 @@
 namespace skinning {
 
 struct Subdivision {
-  Mesh mesh;               // #V + #E vertices, 4 #F faces
-  Eigen::MatrixXi edges;   // #E x 2: the endpoints of the new vertex #V + e (smaller first)
+  Mesh mesh;              // #V + #E vertices, 4 #F faces
+  Eigen::MatrixXi edges;  // #E x 2: the endpoints of the new vertex #V + e (smaller first)
 };
 
 // One level. Input: a triangle mesh (#V x 3, #F x 3, indices in [0, #V)).

@@ -24,8 +24,8 @@ void checkWeightProblem(const Mesh& mesh, const Eigen::VectorXi& handles, int bo
                         bool requireHandles = true);
 
 struct HandleSplit {
-  Eigen::VectorXi freeIndex;   // #V: row of v among the free vertices, or -1
-  Eigen::VectorXi fixedIndex;  // #V: row of v among the fixed vertices, or -1
+  Eigen::VectorXi freeIndex;                     // #V: row of v among the free vertices, or -1
+  Eigen::VectorXi fixedIndex;                    // #V: row of v among the fixed vertices, or -1
   std::vector<int> freeVertices, fixedVertices;  // the vertices in row order
   std::vector<int> fixedBone;                    // per fixed vertex, its bone
   // The connected components (over the non-degenerate triangles) that hold no

@@ -36,8 +36,8 @@ Eigen::MatrixXi readDmatInt(const std::filesystem::path& path);
 
 // Checks that M has the given shape (a negative value accepts any size) and throws
 // FileError(path, 0, "expected R x C matrix, found ...") otherwise.
-void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols,
-                 Eigen::Index expectedRows, Eigen::Index expectedCols);
+void expectShape(const std::filesystem::path& path, Eigen::Index rows, Eigen::Index cols, Eigen::Index expectedRows,
+                 Eigen::Index expectedCols);
 
 // Writes M as a text .dmat with full double precision. The path versions are
 // all-or-nothing (output_file.h) and throw Error naming the file on failure.

@@ -19,14 +19,14 @@
 namespace skinning::io {
 
 struct RejectedFace {
-  int line = 0;            // line of the `f` statement in the file
+  int line = 0;  // line of the `f` statement in the file
   std::string reason;
 };
 
 struct ObjReadResult {
   Mesh mesh;
   std::vector<RejectedFace> rejectedFaces;
-  int zeroAreaFaces = 0;   // kept, but reported (they have no well-defined normal)
+  int zeroAreaFaces = 0;  // kept, but reported (they have no well-defined normal)
 };
 
 // Reads an OBJ file. Throws FileError on a missing file, a malformed `v` or `f`

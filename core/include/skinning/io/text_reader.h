@@ -59,9 +59,9 @@ class TextReader {
   void checkEncoding();
 
   std::string name_;
-  std::string content_;         // the text, when it did not come from a mapped file
+  std::string content_;                  // the text, when it did not come from a mapped file
   std::shared_ptr<const void> mapping_;  // the mapped file (unmapped when the last copy goes)
-  std::string_view text_;       // what is parsed: content_ or the mapping
+  std::string_view text_;                // what is parsed: content_ or the mapping
   std::size_t pos_ = 0;
   int line_ = 0;
   std::vector<std::string_view> tokens_;

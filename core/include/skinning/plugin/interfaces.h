@@ -1,7 +1,6 @@
 #pragma once
-// The kinds of plugins: three kinds of methods, and character readers (formats). Each is small on purpose: a plugin is one
-// method, configured by its declared parameters (see registry.h), and pure
-// computation: no GUI, no global state.
+// The kinds of plugins: three kinds of methods, and character readers (formats). Each is small on purpose: a plugin is
+// one method, configured by its declared parameters (see registry.h), and pure computation: no GUI, no global state.
 //
 // Lifecycle of a character session (who calls what):
 //   handles = HandleSelector::select(character)                  once
@@ -68,10 +67,10 @@ class WeightSolver {
 };
 
 struct BindInput {
-  const Mesh& rest;                         // rest shape S_0
+  const Mesh& rest;  // rest shape S_0
   const Skeleton& skeleton;
-  const Eigen::MatrixXd& weights;           // #V x K
-  const Eigen::VectorXi& handles;           // #V, bone index or -1
+  const Eigen::MatrixXd& weights;            // #V x K
+  const Eigen::VectorXi& handles;            // #V, bone index or -1
   const std::vector<ExamplePose>& examples;  // may be empty
 };
 
@@ -111,12 +110,12 @@ class CharacterReader {
 // or baked (per-frame deformed positions, e.g. as morph targets keyed in time, so
 // DQS, per-face or context results play in Blender).
 struct CharacterExport {
-  const Character& character;          // mesh, skeleton, bone names
-  Eigen::MatrixXd weights;             // #V x K skinning weights (skinned; rows sum to 1)
-  std::vector<double> times;           // F frame times in seconds, increasing, from 0
-  std::vector<PoseParameters> poses;   // F poses (skinned; also the baked frames' skeleton)
-  std::vector<Eigen::MatrixXd> frames; // F deformed #V x 3 positions (baked); empty for skinned
-  std::string method;                  // what made the frames, for the file's metadata
+  const Character& character;           // mesh, skeleton, bone names
+  Eigen::MatrixXd weights;              // #V x K skinning weights (skinned; rows sum to 1)
+  std::vector<double> times;            // F frame times in seconds, increasing, from 0
+  std::vector<PoseParameters> poses;    // F poses (skinned; also the baked frames' skeleton)
+  std::vector<Eigen::MatrixXd> frames;  // F deformed #V x 3 positions (baked); empty for skinned
+  std::string method;                   // what made the frames, for the file's metadata
 };
 
 // Writes characters to files of one format family, chosen by extension.

@@ -48,7 +48,7 @@ class ParameterSet {
   long long integer(const std::string& name) const;
   bool flag(const std::string& name) const;
   const std::string& text(const std::string& name) const;  // Choice and FilePath
-  std::string toText(const std::string& name) const;        // any type, for display
+  std::string toText(const std::string& name) const;       // any type, for display
 
   const std::vector<ParameterSpec>& specs() const { return specs_; }
   const ParameterSpec& spec(const std::string& name) const;

@@ -26,7 +26,7 @@ namespace skinning {
 // What a method needs and offers, declared by the plugin, so hosts ask the
 // method instead of comparing its name (version 7 added the last two).
 struct Capabilities {
-  bool needsExamples = false;    // Deformer needs BindInput::examples
+  bool needsExamples = false;  // Deformer needs BindInput::examples
   // The output is a least-squares fit (e.g. Poisson stitching): exact
   // contracts (rest pose, examples) hold only up to the fit's residual.
   bool leastSquaresFit = false;
@@ -46,13 +46,13 @@ struct Capabilities {
 
 template <class Interface>
 struct PluginInfo {
-  std::string name;          // unique per kind, e.g. "lbs"
-  std::string description;   // one line
+  std::string name;         // unique per kind, e.g. "lbs"
+  std::string description;  // one line
   std::vector<ParameterSpec> parameters;
   Capabilities capabilities;
   std::function<std::unique_ptr<Interface>(const ParameterSet&)> create;
   std::vector<std::string> fileExtensions;  // character readers/writers: lower case with the dot, e.g. ".glb"
-  std::string library;       // filled in by the registry: the file it came from
+  std::string library;                      // filled in by the registry: the file it came from
 
   ParameterSet defaults() const { return ParameterSet(parameters); }
 };
@@ -78,8 +78,8 @@ class PluginList {
     if (const auto* p = find(name)) return *p;
     std::string known;
     for (const auto& p : plugins_) known += (known.empty() ? "" : ", ") + p.name;
-    throw Error(std::string("no ") + kind + " plugin named '" + name + "' (loaded: " +
-                (known.empty() ? "none" : known) + ")");
+    throw Error(std::string("no ") + kind + " plugin named '" + name +
+                "' (loaded: " + (known.empty() ? "none" : known) + ")");
   }
   // The plugin's parameters set from "key=value" strings; throws Error for an
   // unknown plugin, an unknown key or a bad value (hosts check a whole command
@@ -133,9 +133,8 @@ struct PluginEntry {
 
 #define SKINNING_PLUGIN_ENTRY_SYMBOL "skinning_plugin_entry"
 
-#define SKINNING_PLUGIN(registerFunction)                                                   \
-  extern "C" __attribute__((visibility("default"))) const skinning::PluginEntry*            \
-  skinning_plugin_entry() {                                                                 \
-    static const skinning::PluginEntry entry{SKINNING_PLUGIN_API_VERSION, &registerFunction}; \
-    return &entry;                                                                          \
+#define SKINNING_PLUGIN(registerFunction)                                                                  \
+  extern "C" __attribute__((visibility("default"))) const skinning::PluginEntry* skinning_plugin_entry() { \
+    static const skinning::PluginEntry entry{SKINNING_PLUGIN_API_VERSION, &registerFunction};              \
+    return &entry;                                                                                         \
   }
