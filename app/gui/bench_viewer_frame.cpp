@@ -8,6 +8,9 @@
 //                                   difference compares with a second, DQS view
 //   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
 //   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
+//   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
+//                                   FrameComposer::compose for one view (pose, deform, colors,
+//                                   skeleton mesh, caption), then the vertex buffer
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
@@ -19,6 +22,7 @@
 #include <memory>
 
 #include "color_modes.h"
+#include "frame_composer.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -125,6 +129,31 @@ void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::C
   }
 }
 
+void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Session& s = session(*f, deformer);
+  const Character& c = s.character();
+  gui::FrameComposer composer;
+  gui::FrameInput input;
+  input.character = &c;
+  input.registry = &s.registry();
+  input.views.push_back({&s, {s.handlesResult().method, s.weightsResult().method, s.deformerMethod()}, {}});
+  input.ready = true;
+  input.mode = mode;
+  input.bone = 3;
+  gui::VertexBuffer buffer;
+  int i = 0;
+  for (auto _ : state) {
+    input.time = f->duration * (i++ % 30) / 29.0;
+    input.duration = f->duration;
+    input.pose = c.animation->sample(input.time, f->duration);
+    const gui::ComposedFrame frame = composer.compose(input);
+    const gui::ComposedView& view = frame.views.front();
+    gui::fillVertexBuffer(view.V, c.mesh.F, &view.coloring.colors, {0.8f, 0.8f, 0.8f}, buffer);
+  }
+}
+
 const int registered = [] {
   using gui::ColorMode;
   const std::pair<const char*, ColorMode> modes[] = {
@@ -142,6 +171,12 @@ const int registered = [] {
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,
                                    deformer, mode)
           ->Unit(benchmark::kMillisecond);
+  for (const char* deformer : {"lbs", "dqs"})
+    for (const auto& [name, mode] : modes)
+      if (mode != ColorMode::Difference)  // needs a second view
+        benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
+                                     BM_ViewerCompose, deformer, mode)
+            ->Unit(benchmark::kMillisecond);
   return 0;
 }();
 
