@@ -5,8 +5,10 @@
 // temporary file in the same folder (".NAME.partial-PID-N"); the file is then
 // flushed, synced and closed, every step checked, and renamed over `path`. If any
 // step fails (full disk, file-size limit, an exception thrown by `write`) the
-// temporary is removed, a previous file at `path` is left untouched, and Error
-// names the path and the reason. Targets that exist and are not regular files
+// temporary is removed and a previous file at `path` is left untouched; a failed
+// write, flush, sync or rename is an Error naming the path and the reason, and
+// an exception thrown by `write` itself reaches the caller unchanged (it says
+// what the writer was doing; tests/core/test_output_file.cpp). Targets that exist and are not regular files
 // (/dev/null, /dev/full, a FIFO) are written in place, still checked to the end.
 //
 // Every writer of the project (OBJ, DMAT, skeleton, GIF, PNG) goes through it.
