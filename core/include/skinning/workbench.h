@@ -42,9 +42,9 @@ inline constexpr const char* kDefaultDeformer = "lbs";
 std::string defaultHandleSelector(const Character& character);
 
 // The text that identifies a method with all of its parameters, defaults
-// included, in declaration order ("lbs(max-influences=8)"); numbers with 17
-// significant digits, so two choices have the same key exactly when they
-// create the same method. Throws Error for unknown names or parameters.
+// included, in declaration order ("lbs(max-influences=8)"); numbers as the
+// shortest text that reads back exactly, so two choices have the same key
+// exactly when they create the same method. Throws Error for unknown names or parameters.
 std::string methodKey(const Registry& registry, const char* kind, const MethodChoice& method);
 
 class Workbench : public std::enable_shared_from_this<Workbench> {
