@@ -127,11 +127,12 @@ std::vector<double> evenTimes(long long frames, double duration) {
 
 MethodSet setupArgument(const Workbench& bench, const Arguments& args, const std::string& solverParamOption,
                         const std::string& deformerFallback) {
-  const bool solverParameters = solverParamOption != "param";  // `weights` takes the solver's as --param
+  // `weights` has no deformer: its --param are the solver's.
+  const bool paramIsTheDeformers = solverParamOption != "param";
   MethodSet requested{
       {args.value("handles", ""), args.all("handles-param")},
       {args.value("solver", ""), args.has("weights") ? std::vector<std::string>{} : args.all(solverParamOption)},
-      {args.value("deformer", deformerFallback), solverParameters ? args.all("param") : std::vector<std::string>{}}};
+      {args.value("deformer", deformerFallback), paramIsTheDeformers ? args.all("param") : std::vector<std::string>{}}};
   return bench.resolve(requested);
 }
 

@@ -56,6 +56,41 @@ std::string sizeText(const Character& c) {
          std::to_string(c.skeleton.boneCount()) + " bones";
 }
 
+// Handles and weights are checked where they are made and where a host sets
+// them, so neither a session nor the Workbench's cache ever holds wrong ones.
+void checkHandles(const Character& c, const Eigen::VectorXi& handles) {
+  const int K = c.skeleton.boneCount();
+  if (handles.size() != c.mesh.vertexCount())
+    throw Error("handles: expected " + std::to_string(c.mesh.vertexCount()) + " entries, got " +
+                std::to_string(handles.size()));
+  if (handles.size() > 0 && (handles.minCoeff() < -1 || handles.maxCoeff() >= K))
+    throw Error("handles: bone index outside -1.." + std::to_string(K - 1));
+}
+
+void checkWeights(const Character& c, const Eigen::MatrixXd& W) {
+  if (W.rows() != c.mesh.vertexCount() || W.cols() != c.skeleton.boneCount())
+    throw Error("weights: expected a " + std::to_string(c.mesh.vertexCount()) + " x " +
+                std::to_string(c.skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) + " x " +
+                std::to_string(W.cols()));
+  if (!W.allFinite()) throw Error("weights contain NaN or infinite values");
+}
+
+// One step of a method plugin: `run(plugin)` timed, the plugin's statistics
+// taken right after, the result checked by `check`.
+template <class T, class Plugin, class Run, class Check>
+StepResult<T> runStep(const char* kind, const MethodChoice& method, const std::string& what,
+                      std::unique_ptr<Plugin> plugin, Run&& run, Check&& check) {
+  const auto start = std::chrono::steady_clock::now();
+  T value = callPlugin(kind, method.name, what, [&] { return run(*plugin); });
+  StepResult<T> result;
+  result.milliseconds = millisecondsSince(start);
+  result.statistics = callPlugin(kind, method.name, "reporting statistics", [&] { return plugin->statistics(); });
+  check(value);
+  result.value = std::make_shared<const T>(std::move(value));
+  result.method = method;
+  return result;
+}
+
 }  // namespace
 
 namespace {
@@ -176,17 +211,10 @@ HandlesResult computeHandles(const Registry& registry, const Character& characte
   auto selector = callPlugin("handle selector", method.name, "being created", [&] {
     return registry.handleSelectors.create(method.name, method.parameters, "handle selector");
   });
-  const auto start = std::chrono::steady_clock::now();
-  Eigen::VectorXi handles =
-      callPlugin("handle selector", method.name, "selecting handles (" + sizeText(character) + ")",
-                 [&] { return selector->select(character); });
-  HandlesResult result;
-  result.milliseconds = millisecondsSince(start);
-  result.statistics =
-      callPlugin("handle selector", method.name, "reporting statistics", [&] { return selector->statistics(); });
-  result.value = std::make_shared<const Eigen::VectorXi>(std::move(handles));
-  result.method = method;
-  return result;
+  return runStep<Eigen::VectorXi>(
+      "handle selector", method, "selecting handles (" + sizeText(character) + ")", std::move(selector),
+      [&](HandleSelector& h) { return h.select(character); },
+      [&](const Eigen::VectorXi& H) { checkHandles(character, H); });
 }
 
 WeightsResult computeWeights(const Registry& registry, const Character& character, const MethodChoice& method,
@@ -195,19 +223,14 @@ WeightsResult computeWeights(const Registry& registry, const Character& characte
   if (!handles && info.capabilities.usesCharacterWeights)  // the solver ignores them
     handles = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(character.mesh.vertexCount(), -1));
   if (!handles) throw Error("solve weights: select handles first");
+  checkHandles(character, *handles);
   auto solver = callPlugin("weight solver", method.name, "being created", [&] {
     return registry.weightSolvers.create(method.name, method.parameters, "weight solver");
   });
-  const auto start = std::chrono::steady_clock::now();
-  Eigen::MatrixXd W = callPlugin("weight solver", method.name, "solving weights (" + sizeText(character) + ")",
-                                 [&] { return solver->solve(character, *handles, progress); });
-  WeightsResult result;
-  result.milliseconds = millisecondsSince(start);
-  result.statistics =
-      callPlugin("weight solver", method.name, "reporting statistics", [&] { return solver->statistics(); });
-  result.value = std::make_shared<const Eigen::MatrixXd>(std::move(W));
-  result.method = method;
-  return result;
+  return runStep<Eigen::MatrixXd>(
+      "weight solver", method, "solving weights (" + sizeText(character) + ")", std::move(solver),
+      [&](WeightSolver& w) { return w.solve(character, *handles, progress); },
+      [&](const Eigen::MatrixXd& W) { checkWeights(character, W); });
 }
 
 namespace {
@@ -252,14 +275,8 @@ void Session::setHandles(Eigen::VectorXi handles) {
 }
 
 void Session::setHandles(HandlesResult result) {
-  const int K = character_->skeleton.boneCount();
   if (!result.value) throw Error("handles: none given");
-  const Eigen::VectorXi& handles = *result.value;
-  if (handles.size() != character_->mesh.vertexCount())
-    throw Error("handles: expected " + std::to_string(character_->mesh.vertexCount()) + " entries, got " +
-                std::to_string(handles.size()));
-  if (handles.size() > 0 && (handles.minCoeff() < -1 || handles.maxCoeff() >= K))
-    throw Error("handles: bone index outside -1.." + std::to_string(K - 1));
+  checkHandles(*character_, *result.value);
   handles_ = std::move(result);
   weights_ = {};
   deformer_.reset();
@@ -286,14 +303,9 @@ void Session::setWeights(Eigen::MatrixXd W) {
 
 void Session::setWeights(WeightsResult result) {
   if (!result.value) throw Error("weights: none given");
-  const Eigen::MatrixXd& W = *result.value;
-  if (W.rows() != character_->mesh.vertexCount() || W.cols() != character_->skeleton.boneCount())
-    throw Error("weights: expected a " + std::to_string(character_->mesh.vertexCount()) + " x " +
-                std::to_string(character_->skeleton.boneCount()) + " matrix, got " + std::to_string(W.rows()) + " x " +
-                std::to_string(W.cols()));
-  if (!W.allFinite()) throw Error("weights contain NaN or infinite values");
+  checkWeights(*character_, *result.value);
   if (!handles_.value)
-    handles_.value = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(W.rows(), -1));
+    handles_.value = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(result.value->rows(), -1));
   weights_ = std::move(result);
   deformer_.reset();
   deformerInfo_ = nullptr;

@@ -98,6 +98,13 @@ struct Fixture {
       };
       registry.add(selector);
     }
+    HandleSelectorInfo wrong;  // returns one entry too many
+    wrong.name = "wrong-size";
+    wrong.create = [this, handles](const ParameterSet&) {
+      Eigen::VectorXi longer = Eigen::VectorXi::Constant(handles.size() + 1, -1);
+      return std::make_unique<CountingSelector>(counts, longer);
+    };
+    registry.add(wrong);
     WeightSolverInfo harmonic;
     harmonic.name = kDefaultWeightSolver;
     harmonic.parameters = {ParameterSpec::integer("order", 1, 1, 3, "distinguishes methods")};
@@ -207,6 +214,19 @@ TEST(Workbench, ACancelledSolveIsNotCachedAndReusedWeightsHonourCancellation) {
   EXPECT_EQ(f.counts.solves, 2);
   EXPECT_THROW(f.bench->weights({"cylinder", {}}, {kDefaultWeightSolver, {}}, cancel), Cancelled);
   EXPECT_EQ(f.counts.solves, 2) << "no new solve for cached weights";
+}
+
+TEST(Workbench, WrongHandlesAreRefusedWhereTheyAreMadeAndNeverReachASolver) {
+  Fixture f;
+  EXPECT_THROW(f.bench->handles({"wrong-size", {}}), Error);
+  // The path evaluate takes: weights straight from the workbench, no session in between.
+  try {
+    f.bench->weights({"wrong-size", {}}, {kDefaultWeightSolver, {}});
+    ADD_FAILURE() << "wrong-sized handles reached the solver";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("handles: expected"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(f.counts.solves, 0);
 }
 
 TEST(Workbench, LeaveOneOutBindsWithoutTheExampleAndRestoresThem) {
