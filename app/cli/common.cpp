@@ -80,7 +80,7 @@ std::string datasetArgument(const Arguments& args) {
 }
 
 Character characterArgument(const Arguments& args, const PluginManager& plugins) {
-  return loadCharacter(plugins.registry(), datasetArgument(args), args.value("animation", "all"));
+  return loadCharacter(plugins.registry(), datasetArgument(args), args.value("animation", ""));
 }
 
 std::shared_ptr<Workbench> workbenchArgument(const Arguments& args, const PluginManager& plugins) {

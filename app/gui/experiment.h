@@ -38,8 +38,8 @@ inline constexpr int kMaxViews = 4;
 using ViewSpec = MethodSet;
 
 struct ViewerSettings {
-  QString dataset;                          // a course folder or a file a character reader takes (glTF, ...)
-  std::string animation = "all";            // clip of an imported file: "all", an index or a name
+  QString dataset;        // a course folder or a file a character reader takes (glTF, ...)
+  std::string animation;  // clip of an imported file (chooseAnimation): "", "all", "together", an index or a name
   std::vector<ViewSpec> views{ViewSpec{}};  // 1 .. kMaxViews
   QString colorMode = "shading";            // see color_modes.h
   int bone = 0;                             // the selected bone

@@ -249,7 +249,7 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     settings.render.skeletonOnTop = !args.has("skeleton-behind");
     settings.staticMesh = QString::fromStdString(args.value("obj", ""));
     settings.truthMesh = QString::fromStdString(args.value("truth", ""));
-    settings.animation = args.value("animation", "all");
+    settings.animation = args.value("animation", "");
   }
   if (auto size = args.value("size")) parseSize(*size);
   args.integer("frames", 48, 2, kMaxFrames);

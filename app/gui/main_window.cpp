@@ -201,14 +201,17 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   {
     const QSignalBlocker block(clipCombo_);
     clipCombo_->clear();
-    if (c.clips.size() > 1) clipCombo_->addItem("all clips together", QString("all"));
     for (std::size_t i = 0; i < c.clips.size(); ++i)
       clipCombo_->addItem(QString("%1: %2 (%3 s)")
                               .arg(i)
                               .arg(QString::fromStdString(c.clips[i].name))
                               .arg(c.clips[i].clip->duration(), 0, 'g', 4),
                           QString::number(i));
-    const int current = clipCombo_->findData(QString::fromStdString(settings_.animation));
+    if (c.clips.size() > 1) {
+      clipCombo_->addItem("all clips one after another", QString("all"));
+      if (clipOverlap(c).empty()) clipCombo_->addItem("all clips at once", QString("together"));
+    }
+    const int current = clipCombo_->findData(QString::fromStdString(c.animationChoice));
     clipCombo_->setCurrentIndex(current >= 0 ? current : 0);
     clipCombo_->setVisible(!c.clips.empty());
   }

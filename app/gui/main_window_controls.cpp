@@ -77,7 +77,9 @@ QWidget* MainWindow::buildControls() {
   dataLayout->addWidget(datasetLabel_);
   clipCombo_ = new QComboBox;
   clipCombo_->setObjectName("clip");
-  clipCombo_->setToolTip("Animation clip of the file: every clip on one timeline, or one of them");
+  clipCombo_->setToolTip(
+      "Animation clip of the file: one of them, or every clip one after another (or at once, when they animate "
+      "different joints)");
   clipCombo_->setVisible(false);
   connect(clipCombo_, &QComboBox::activated, this, [this](int index) {
     settings_.animation = clipCombo_->itemData(index).toString().toStdString();

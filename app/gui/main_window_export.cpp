@@ -235,6 +235,9 @@ void MainWindow::exportGltf() {
     const bool skinned =
         s.deformerInfo()->capabilities.exportsAsSkinnedRig &&
         std::all_of(boneRotations_.begin(), boneRotations_.end(), [](const auto& r) { return r.isIdentity(); });
+    // What plays is the character's own clip (not a pose file, a stress test or the rest pose): keep its keys.
+    const bool playsTheCharactersClip =
+        poseCombo_->currentData().toString() == "animation" && !poseFileAnimation_ && character_->animation;
     const int frames = 60;
     std::vector<double> times;
     std::vector<PoseParameters> poses;
@@ -243,10 +246,13 @@ void MainWindow::exportGltf() {
       poses.push_back(poseAt(times.back()));
     }
     // The same routine as `skinning export`.
-    writeCharacterFile(plugins_.registry(), file.toStdString(),
-                       animationExport(s, std::move(times), std::move(poses), skinned));
-    appendLog(
-        QString("wrote %1: %2 frames %3").arg(file).arg(frames).arg(skinned ? "as a skinned rig" : "as morph targets"));
+    const CharacterExport what =
+        animationExport(s, std::move(times), std::move(poses), skinned, playsTheCharactersClip);
+    writeCharacterFile(plugins_.registry(), file.toStdString(), what);
+    appendLog(QString("wrote %1: %2 %3")
+                  .arg(file)
+                  .arg(what.clips.empty() ? QString("%1 frames").arg(frames) : QString("the file's clips, keys kept"))
+                  .arg(skinned ? "as a skinned rig" : "as morph targets"));
   } catch (...) {
     appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
   }

@@ -90,13 +90,15 @@ TEST(Viewer, OpensAGltfFileAndChoosesItsClip) {
   ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
   auto* clip = window.findChild<QComboBox*>("clip");
   ASSERT_NE(clip, nullptr);
-  ASSERT_EQ(clip->count(), 3);  // all, 0, 1
+  // 0, 1, one after another, at once (RiggedSimple's two clips animate different joints: at once by default)
+  ASSERT_EQ(clip->count(), 4);
   EXPECT_TRUE(clip->isVisible());
-  EXPECT_EQ(clip->currentData().toString(), "all");
+  EXPECT_EQ(clip->currentData().toString(), "together");
+  EXPECT_EQ(clip->itemData(2).toString(), "all");
   const QImage start = window.renderAt(0.0), middle = window.renderAt(1.0);
   EXPECT_GT(coverage(middle, 0, middle.width()), 0.01);
   EXPECT_NE(start, middle);
-  clip->activated(2);  // clip 1 alone
+  clip->activated(1);  // clip 1 alone
   ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
   EXPECT_EQ(window.findChild<QComboBox*>("clip")->currentData().toString(), "1");
 }

@@ -339,9 +339,10 @@ PYBIND11_MODULE(skinning, m) {
         auto bench = Workbench::create(manager->registry(), c);
         return std::make_shared<PyCharacter>(PyCharacter{manager, std::move(c), std::move(bench)});
       },
-      py::arg("path"), py::arg("animation") = "all", py::arg("reader") = py::none(),
+      py::arg("path"), py::arg("animation") = "", py::arg("reader") = py::none(),
       "Loads a character: a course-format folder, or a file a character reader plugin takes (.gltf, .glb, ...). "
-      "animation: 'all', a clip index ('0') or a clip name. reader: a reader plugin name to force.");
+      "animation: '' (the default clip: the first, or every clip at once when they animate different joints), 'all' "
+      "(one after another), 'together', a clip index ('0') or a clip name. reader: a reader plugin name to force.");
   m.def(
       "default_handle_selector", [](const PyCharacter& c) { return defaultHandleSelector(*c.character); },
       py::arg("character"),
@@ -368,7 +369,7 @@ PYBIND11_MODULE(skinning, m) {
              s->session = std::shared_ptr<Session>(Workbench::create(s->plugins->registry(), std::move(c))->session());
              return s;
            }),
-           py::arg("path"), py::arg("animation") = "all", py::arg("reader") = py::none(),
+           py::arg("path"), py::arg("animation") = "", py::arg("reader") = py::none(),
            "A session on the character at path (as load()).")
       .def_property_readonly(
           "character",

@@ -1,9 +1,11 @@
 #include "skinning/animation.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
+#include "skinning/io/number_parsing.h"
 
 namespace skinning {
 namespace {
@@ -29,7 +31,84 @@ std::vector<Eigen::Quaterniond> quaternionRows(const std::filesystem::path& path
   return result;
 }
 
+// Reference frames l0 and l0 + 1 blended at s in [0, 1]: shortest-arc SLERP per
+// bone, linear world translation (K rotations per frame, frame-major).
+PoseParameters blendFrames(const std::vector<Eigen::Quaterniond>& rotations, const Eigen::MatrixXd& world, int K,
+                           int l0, double s) {
+  PoseParameters p;
+  p.local.resize(static_cast<std::size_t>(K));
+  const std::size_t a = static_cast<std::size_t>(l0) * K, b = a + K;
+  for (int k = 0; k < K; ++k) p.local[k] = slerpShortest(rotations[a + k], rotations[b + k], s);
+  p.worldTranslation = ((1 - s) * world.row(l0) + s * world.row(l0 + 1)).transpose();
+  return p;
+}
+
 }  // namespace
+
+KeyframeClip::KeyframeClip(int boneCount, std::vector<Eigen::Quaterniond> rotations, Eigen::MatrixXd worldTranslations,
+                           std::vector<double> times)
+    : boneCount_(boneCount),
+      rotations_(std::move(rotations)),
+      worldTranslations_(std::move(worldTranslations)),
+      times_(std::move(times)) {
+  const std::size_t L = times_.size();
+  if (boneCount_ <= 0 || L == 0 || rotations_.size() != L * static_cast<std::size_t>(boneCount_))
+    throw Error("key frames: " + std::to_string(rotations_.size()) + " rotations for " + std::to_string(L) +
+                " key times and " + std::to_string(boneCount_) + " bones");
+  if (worldTranslations_.rows() != static_cast<Eigen::Index>(L) || worldTranslations_.cols() != 3)
+    throw Error("key frames: expected " + std::to_string(L) + " x 3 world translations");
+  for (std::size_t l = 0; l < L; ++l) {
+    if (!std::isfinite(times_[l])) throw Error("key frames: key time " + std::to_string(l) + " is not finite");
+    if (l > 0 && !(times_[l] > times_[l - 1]))
+      throw Error("key frames: key times are not strictly increasing at key " + std::to_string(l));
+  }
+  const double first = times_.front();
+  for (double& t : times_) t -= first;
+}
+
+PoseParameters KeyframeClip::at(double seconds) const {
+  const int L = static_cast<int>(times_.size());
+  if (L == 1 || !(seconds > 0)) return blendFrames(rotations_, worldTranslations_, boneCount_, 0, 0.0);
+  if (seconds >= times_.back()) return blendFrames(rotations_, worldTranslations_, boneCount_, L - 2, 1.0);
+  const int l0 = static_cast<int>(std::upper_bound(times_.begin(), times_.end(), seconds) - times_.begin()) - 1;
+  const double s = (seconds - times_[l0]) / (times_[l0 + 1] - times_[l0]);
+  return blendFrames(rotations_, worldTranslations_, boneCount_, l0, s);
+}
+
+ClipSequence::ClipSequence(std::vector<std::shared_ptr<const PoseClip>> parts) : parts_(std::move(parts)) {
+  if (parts_.empty()) throw Error("clip sequence: no clips");
+  double start = 0;
+  for (const auto& part : parts_) {
+    if (!part) throw Error("clip sequence: a clip is missing");
+    if (part->boneCount() != parts_.front()->boneCount())
+      throw Error("clip sequence: clips for " + std::to_string(parts_.front()->boneCount()) + " and " +
+                  std::to_string(part->boneCount()) + " bones");
+    starts_.push_back(start);
+    start += part->duration();
+  }
+}
+
+std::vector<double> ClipSequence::keyTimes() const {
+  std::vector<double> times;
+  for (std::size_t i = 0; i < parts_.size(); ++i)
+    for (double t : parts_[i]->keyTimes()) {
+      const double at = starts_[i] + t;
+      if (times.empty() || at > times.back()) times.push_back(at);
+    }
+  return times;
+}
+
+PoseParameters ClipSequence::at(double seconds) const {
+  std::size_t i = static_cast<std::size_t>(std::upper_bound(starts_.begin(), starts_.end(), seconds) - starts_.begin());
+  i = i == 0 ? 0 : i - 1;
+  return parts_[i]->at(seconds - starts_[i]);
+}
+
+double ClipSequence::timePrecision() const {
+  double precision = 0;
+  for (const auto& part : parts_) precision = std::max(precision, part->timePrecision());
+  return precision;
+}
 
 PoseParameters PoseParameters::rest(int boneCount) {
   PoseParameters p;
@@ -205,7 +284,7 @@ double Animation::defaultDuration() const {
 }
 
 Animation Animation::load(const Skeleton& skeleton, const std::filesystem::path& posePath,
-                          const std::filesystem::path& rootposPath) {
+                          const std::filesystem::path& rootposPath, const std::filesystem::path& timesPath) {
   const int K = skeleton.boneCount();
   const Eigen::MatrixXd Q = io::readDmat(posePath);
   if (Q.cols() != 4)
@@ -221,7 +300,16 @@ Animation Animation::load(const Skeleton& skeleton, const std::filesystem::path&
     io::expectShape(rootposPath, R.rows(), R.cols(), L, 3);
     if (!R.isZero(0.0)) world = R.rowwise() - skeleton.heads().row(skeleton.primaryRoot());
   }
-  return Animation(K, quaternionRows(posePath, Q), world);
+  if (timesPath.empty()) return Animation(K, quaternionRows(posePath, Q), world);
+  const Eigen::MatrixXd T = io::readDmat(timesPath);
+  io::expectShape(timesPath, T.rows(), T.cols(), L, 1);
+  std::vector<double> times(T.data(), T.data() + T.size());
+  for (int l = 1; l < L; ++l)
+    if (!(times[l] > times[l - 1]))
+      throw FileError(timesPath.string(), 0,
+                      "key times must increase, but key " + std::to_string(l) + " (" + io::exactText(times[l]) +
+                          " s) is not after key " + std::to_string(l - 1) + " (" + io::exactText(times[l - 1]) + " s)");
+  return Animation(std::make_shared<KeyframeClip>(K, quaternionRows(posePath, Q), world, std::move(times)));
 }
 
 PoseParameters Animation::frame(int l) const {
@@ -244,12 +332,7 @@ PoseParameters Animation::sample(double t, double duration, bool loop) const {
   if (clip_) return clip_->at(t * clip_->duration() / duration);
   const double position = t / duration * (frameCount_ - 1);
   const int l0 = std::min(static_cast<int>(std::floor(position)), frameCount_ - 2);
-  const double s = position - l0;
-  PoseParameters p;
-  p.local.resize(static_cast<std::size_t>(boneCount_));
-  for (int b = 0; b < boneCount_; ++b) p.local[b] = slerpShortest(rotation(l0, b), rotation(l0 + 1, b), s);
-  p.worldTranslation = ((1 - s) * worldTranslations_.row(l0) + s * worldTranslations_.row(l0 + 1)).transpose();
-  return p;
+  return blendFrames(rotations_, worldTranslations_, boneCount_, l0, position - l0);
 }
 
 double Animation::durationForFrameRate(double rate) const {

@@ -45,7 +45,11 @@ Character Character::load(const std::filesystem::path& directory) {
 
   if (optionalFile(directory / "pose.dmat")) {
     const fs::path rootpos = directory / "rootpos.dmat";
-    c.animation = Animation::load(c.skeleton, directory / "pose.dmat", optionalFile(rootpos) ? rootpos : fs::path());
+    const fs::path times = directory / "times.dmat";
+    c.animation = Animation::load(c.skeleton, directory / "pose.dmat", optionalFile(rootpos) ? rootpos : fs::path(),
+                                  optionalFile(times) ? times : fs::path());
+  } else if (optionalFile(directory / "times.dmat")) {
+    throw FileError((directory / "times.dmat").string(), 0, "key times without the frames they time (no pose.dmat)");
   }
 
   std::vector<fs::path> exampleMeshes;

@@ -36,8 +36,27 @@ double writeObjFrames(Session& session, const std::filesystem::path& dir, const 
   return poses.empty() ? 0.0 : total / static_cast<double>(poses.size());
 }
 
+namespace {
+// The node animations `clip` plays one after another (itself, or the parts of a
+// sequence), when all are of one hierarchy and skin; empty otherwise.
+std::vector<std::shared_ptr<const NodeAnimation>> nodeClipsOf(const std::shared_ptr<const PoseClip>& clip) {
+  std::vector<std::shared_ptr<const PoseClip>> parts{clip};
+  if (const auto* sequence = dynamic_cast<const ClipSequence*>(clip.get())) parts = sequence->parts();
+  std::vector<std::shared_ptr<const NodeAnimation>> clips;
+  for (const auto& part : parts) {
+    auto node = std::dynamic_pointer_cast<const NodeAnimation>(part);
+    if (!node) return {};
+    if (!clips.empty() &&
+        (node->jointNodes() != clips.front()->jointNodes() || node->nodes().parent != clips.front()->nodes().parent))
+      return {};
+    clips.push_back(std::move(node));
+  }
+  return clips;
+}
+}  // namespace
+
 CharacterExport animationExport(Session& session, std::vector<double> times, std::vector<PoseParameters> poses,
-                                bool skinned) {
+                                bool skinned, bool keepClips) {
   if (times.size() != poses.size())
     throw Error("export: " + std::to_string(times.size()) + " frame times for " + std::to_string(poses.size()) +
                 " poses");
@@ -47,8 +66,14 @@ CharacterExport animationExport(Session& session, std::vector<double> times, std
     throw Error(
         "deformer '" + info->name +
         "' does not export as a skinned rig (viewers would play it with LBS); bake its frames as morph targets");
-  CharacterExport what{session.character(),   session.weights(), std::move(times), std::move(poses), {},
-                       session.deformerName()};
+  CharacterExport what{
+      session.character(), session.weights(), std::move(times), std::move(poses), {}, session.deformerName(), {}, 1.0};
+  const auto& animation = session.character().animation;
+  if (skinned && keepClips && animation && animation->clip() && !what.times.empty()) {
+    what.clips = nodeClipsOf(animation->sharedClip());
+    const double d = animation->clip()->duration();
+    what.timeScale = d > 0 ? what.times.back() / d : 1.0;
+  }
   if (!skinned) {
     Eigen::MatrixXd V;
     for (const auto& pose : what.poses) {

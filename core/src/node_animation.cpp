@@ -243,4 +243,24 @@ PoseParameters NodeAnimation::at(double seconds) const {
   return p;
 }
 
+double NodeAnimation::timePrecision() const {
+  const double largest = std::max(std::abs(start_), std::abs(end_));
+  return std::max(1e-9, 1e-6 * largest);
+}
+
+std::string sharedTrack(const NodeAnimation& a, const NodeAnimation& b) {
+  const std::size_t N = std::min(a.tracks().size(), b.tracks().size());
+  for (std::size_t n = 0; n < N; ++n) {
+    const NodeTracks &x = a.tracks()[n], &y = b.tracks()[n];
+    const char* property = !x.translation.empty() && !y.translation.empty() ? "translation"
+                           : !x.rotation.empty() && !y.rotation.empty()     ? "rotation"
+                           : !x.scale.empty() && !y.scale.empty()           ? "scale"
+                                                                            : nullptr;
+    if (!property) continue;
+    const std::string& name = n < a.nodes().names.size() ? a.nodes().names[n] : std::string();
+    return std::string("the ") + property + " of node " + std::to_string(n) + (name.empty() ? "" : " ('" + name + "')");
+  }
+  return {};
+}
+
 }  // namespace skinning

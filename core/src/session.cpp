@@ -128,7 +128,11 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
                         const std::string& reader) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (fs::is_directory(path, ec) && reader.empty()) return Character::load(path);
+  if (fs::is_directory(path, ec) && reader.empty()) {
+    Character c = Character::load(path);
+    chooseAnimation(c, animation, path.string());
+    return c;
+  }
   if (!fs::exists(path, ec)) throw FileError(path.string(), 0, "no such file or folder");
   const std::string extension = lowerExtension(path);
   const CharacterReaderInfo* chosen = nullptr;
@@ -152,38 +156,84 @@ Character loadCharacter(const Registry& registry, const std::filesystem::path& p
   for (const auto& clip : c.clips)
     if (!clip.clip || clip.clip->boneCount() != K)
       throw Error("character reader '" + chosen->name + "' returned clip '" + clip.name + "' for another skeleton");
+  chooseAnimation(c, animation, path.string());
+  return c;
+}
+
+std::string clipOverlap(const Character& c) {
+  std::vector<std::shared_ptr<const NodeAnimation>> nodeClips;
+  for (const auto& clip : c.clips) {
+    auto n = std::dynamic_pointer_cast<const NodeAnimation>(clip.clip);
+    if (!n) return "clip '" + clip.name + "' is not a node animation";
+    nodeClips.push_back(std::move(n));
+  }
+  for (std::size_t i = 0; i < nodeClips.size(); ++i)
+    for (std::size_t j = i + 1; j < nodeClips.size(); ++j)
+      if (std::string shared = sharedTrack(*nodeClips[i], *nodeClips[j]); !shared.empty())
+        return "clips " + std::to_string(i) + " and " + std::to_string(j) + " both animate " + shared;
+  return {};
+}
+
+void chooseAnimation(Character& c, const std::string& choice, const std::string& file) {
+  if (c.clips.empty()) {  // a course folder: its frames play; "all" of them is what plays anyway
+    if (!choice.empty() && choice != "all")
+      throw Error(file + ": --animation " + choice + " chooses a clip of an imported file, but the character has none");
+    return;
+  }
   c.animation.reset();
-  if (c.clips.empty()) return c;
-  if (animation.empty() || animation == "all") {
-    if (c.clips.size() == 1) {
-      c.animation = Animation(c.clips.front().clip);
-      return c;
-    }
+  c.animationChoice.clear();
+  auto play = [&](std::shared_ptr<const PoseClip> clip, std::string what) {
+    c.animation = Animation(std::move(clip));
+    c.animationChoice = std::move(what);
+  };
+  std::string wanted = choice;
+  if (wanted.empty()) wanted = c.clips.size() == 1 || !clipOverlap(c).empty() ? "0" : "together";
+  if (wanted == "all") {
+    std::vector<std::shared_ptr<const PoseClip>> parts;
+    for (const auto& clip : c.clips) parts.push_back(clip.clip);
+    play(c.clips.size() == 1 ? parts.front() : std::make_shared<ClipSequence>(std::move(parts)), "all");
+    return;
+  }
+  if (wanted == "together") {
+    if (c.clips.size() == 1) return play(c.clips.front().clip, "together");
+    if (const std::string overlap = clipOverlap(c); !overlap.empty())
+      throw Error(file + ": --animation together plays every clip at once, but " + overlap +
+                  "; play them one after another (--animation all) or one by one (an index or a name)");
     std::vector<std::shared_ptr<const NodeAnimation>> nodeClips;
-    for (const auto& clip : c.clips)
-      if (auto n = std::dynamic_pointer_cast<const NodeAnimation>(clip.clip)) nodeClips.push_back(n);
-    if (nodeClips.size() != c.clips.size())
-      throw Error(path.string() + ": --animation all needs clips of one node hierarchy; choose one by index or name");
-    c.animation = Animation(NodeAnimation::combine(nodeClips, c.skeleton));
-    return c;
+    for (const auto& clip : c.clips) nodeClips.push_back(std::dynamic_pointer_cast<const NodeAnimation>(clip.clip));
+    play(NodeAnimation::combine(nodeClips, c.skeleton, "together"), "together");
+    return;
   }
   long long index = -1;
-  if (io::parseInteger(animation, index) == io::NumberStatus::Ok) {
+  if (io::parseInteger(wanted, index) == io::NumberStatus::Ok) {
     if (index < 0 || index >= static_cast<long long>(c.clips.size()))
-      throw Error(path.string() + ": animation " + animation + " does not exist (the file has " +
-                  std::to_string(c.clips.size()) + " clips, 0.." + std::to_string(c.clips.size() - 1) + ")");
-    c.animation = Animation(c.clips[static_cast<std::size_t>(index)].clip);
-    return c;
+      throw Error(file + ": animation " + wanted + " does not exist (the file has " + std::to_string(c.clips.size()) +
+                  " clips, 0.." + std::to_string(c.clips.size() - 1) + ")");
+    play(c.clips[static_cast<std::size_t>(index)].clip, std::to_string(index));
+    return;
   }
   std::string names;
-  for (const auto& clip : c.clips) {
-    if (clip.name == animation) {
-      c.animation = Animation(clip.clip);
-      return c;
-    }
-    names += (names.empty() ? "" : ", ") + ("'" + clip.name + "'");
+  for (std::size_t i = 0; i < c.clips.size(); ++i) {
+    if (c.clips[i].name == wanted) return play(c.clips[i].clip, std::to_string(i));
+    names += (names.empty() ? "" : ", ") + ("'" + c.clips[i].name + "'");
   }
-  throw Error(path.string() + ": no animation named '" + animation + "' (clips: " + names + ")");
+  throw Error(file + ": no animation named '" + wanted + "' (clips: " + names + "; or all, together)");
+}
+
+std::string animationDescription(const Character& c) {
+  if (!c.animation || c.animationChoice.empty()) return {};
+  const std::string duration = " (" + io::exactText(c.animation->defaultDuration()) + " s)";
+  const std::string count = std::to_string(c.clips.size());
+  if (c.animationChoice == "all")
+    return c.clips.size() == 1 ? "all: its one clip '" + c.clips.front().name + "'" + duration
+                               : "all: the " + count + " clips one after another" + duration;
+  if (c.animationChoice == "together") return "together: the " + count + " clips at once" + duration;
+  long long index = 0;
+  io::parseInteger(c.animationChoice, index);
+  std::string text =
+      "clip " + c.animationChoice + " '" + c.clips[static_cast<std::size_t>(index)].name + "'" + duration;
+  if (c.clips.size() > 1) text += "; the file has " + count + " clips (--animation NAME, all, or together)";
+  return text;
 }
 
 std::filesystem::path defaultCharacterPath() {

@@ -3,6 +3,7 @@
 #include <tiny_gltf.h>
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <cstring>
@@ -113,6 +114,92 @@ void addWeights(BufferBuilder& buffers, const Eigen::MatrixXd& W, tinygltf::Prim
 
 std::vector<double> asVector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+const char* interpolationName(Interpolation interpolation) {
+  switch (interpolation) {
+    case Interpolation::Step:
+      return "STEP";
+    case Interpolation::CubicSpline:
+      return "CUBICSPLINE";
+    case Interpolation::Linear:
+      break;
+  }
+  return "LINEAR";
+}
+
+// One sampler and channel for a node's track. Key times are stretched by
+// `scale`; CUBICSPLINE tangents (per second) shrink by it, so the curve keeps
+// its shape in the stretched time.
+template <class T, class Components>
+void addTrack(BufferBuilder& buffers, tinygltf::Animation& animation, const KeyTrack<T>& track, int node,
+              const char* path, int type, double scale, const Components& components) {
+  if (track.empty()) return;
+  std::vector<float> input;
+  for (double t : track.times) input.push_back(static_cast<float>(t * scale));
+  const bool cubic = track.interpolation == Interpolation::CubicSpline;
+  std::vector<float> output;
+  for (std::size_t i = 0; i < track.values.size(); ++i) {
+    const double factor = cubic && i % 3 != 1 ? 1.0 / scale : 1.0;
+    for (double x : components(track.values[i])) output.push_back(static_cast<float>(factor * x));
+  }
+  tinygltf::AnimationSampler sampler;
+  sampler.input = buffers.floats(input, TINYGLTF_TYPE_SCALAR, true);
+  sampler.output = buffers.floats(output, type, false);
+  sampler.interpolation = interpolationName(track.interpolation);
+  animation.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
+  channel.target_node = node;
+  channel.target_path = path;
+  animation.channels.push_back(channel);
+}
+
+// The clips' node hierarchy as nodes 1 + n (below the mesh node 0), their skin,
+// and one animation per clip with every track as the file held it.
+void addNodeRig(BufferBuilder& buffers, tinygltf::Model& model, tinygltf::Scene& scene, const CharacterExport& what) {
+  const NodeAnimation& first = *what.clips.front();
+  const NodeHierarchy& nodes = first.nodes();
+  const int N = static_cast<int>(nodes.parent.size());
+  for (int n = 0; n < N; ++n) {
+    tinygltf::Node node;
+    node.name = n < static_cast<int>(nodes.names.size()) ? nodes.names[n] : std::string();
+    const NodeTransform& rest = nodes.rest[n];
+    if (!rest.translation.isZero(0)) node.translation = asVector(rest.translation);
+    const Eigen::Quaterniond q = rest.rotation.normalized();
+    if (!q.coeffs().isApprox(Eigen::Quaterniond::Identity().coeffs(), 0)) node.rotation = {q.x(), q.y(), q.z(), q.w()};
+    if (!rest.scale.isOnes(0)) node.scale = asVector(rest.scale);
+    model.nodes.push_back(node);
+  }
+  for (int n = 0; n < N; ++n) {
+    if (nodes.parent[n] >= 0)
+      model.nodes[1 + nodes.parent[n]].children.push_back(1 + n);
+    else
+      scene.nodes.push_back(1 + n);
+  }
+  tinygltf::Skin skin;
+  std::vector<float> inverseBind;
+  for (std::size_t k = 0; k < first.jointNodes().size(); ++k) {
+    skin.joints.push_back(1 + first.jointNodes()[k]);
+    const Eigen::Matrix4f ibm = first.inverseBind()[k].cast<float>();
+    inverseBind.insert(inverseBind.end(), ibm.data(), ibm.data() + 16);  // column-major, as glTF
+  }
+  skin.inverseBindMatrices = buffers.floats(inverseBind, TINYGLTF_TYPE_MAT4, false);
+  model.skins.push_back(skin);
+  model.nodes[0].skin = 0;
+  const auto vector3 = [](const Eigen::Vector3d& v) { return std::array<double, 3>{v.x(), v.y(), v.z()}; };
+  const auto quaternion = [](const Eigen::Quaterniond& q) { return std::array<double, 4>{q.x(), q.y(), q.z(), q.w()}; };
+  for (const auto& clip : what.clips) {
+    tinygltf::Animation animation;
+    animation.name = clip->name();
+    for (int n = 0; n < N; ++n) {
+      const NodeTracks& t = clip->tracks()[n];
+      addTrack(buffers, animation, t.translation, 1 + n, "translation", TINYGLTF_TYPE_VEC3, what.timeScale, vector3);
+      addTrack(buffers, animation, t.rotation, 1 + n, "rotation", TINYGLTF_TYPE_VEC4, what.timeScale, quaternion);
+      addTrack(buffers, animation, t.scale, 1 + n, "scale", TINYGLTF_TYPE_VEC3, what.timeScale, vector3);
+    }
+    if (!animation.channels.empty()) model.animations.push_back(animation);
+  }
+}
+
 }  // namespace
 
 void GltfWriter::write(const std::filesystem::path& file, const CharacterExport& what) {
@@ -127,6 +214,16 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
   if (!baked && (what.weights.rows() != n || what.weights.cols() != K))
     throw Error(file.string() + ": a skinned export needs #V x K weights");
   if (!baked && what.poses.size() != F) throw Error(file.string() + ": one pose per frame time is needed");
+  if (!baked && !what.clips.empty()) {
+    if (!(what.timeScale > 0) || !std::isfinite(what.timeScale))
+      throw Error(file.string() + ": the clips' time scale must be positive");
+    for (const auto& clip : what.clips)
+      if (!clip || clip->jointNodes() != what.clips.front()->jointNodes() ||
+          clip->nodes().parent != what.clips.front()->nodes().parent ||
+          static_cast<int>(clip->jointNodes().size()) != K)
+        throw Error(file.string() + ": the clips to keep are not of one node hierarchy and skin of " +
+                    std::to_string(K) + " joints");
+  }
   if (K > 65535) throw Error(file.string() + ": glTF joint indices hold at most 65535 bones");
   for (std::size_t f = 0; f < F; ++f)
     if (!std::isfinite(what.times[f]) || (f > 0 && !(what.times[f] > what.times[f - 1])))
@@ -182,6 +279,9 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
     channel.target_node = 0;
     channel.target_path = "weights";
     animation.channels.push_back(channel);
+  } else if (!what.clips.empty()) {
+    addWeights(buffers, what.weights, primitive);
+    addNodeRig(buffers, model, scene, what);
   } else {
     addWeights(buffers, what.weights, primitive);
     // Joint nodes: bone b is node 1 + b, placed at its head relative to its parent.
@@ -262,7 +362,7 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
   }
   mesh.primitives.push_back(primitive);
   model.meshes.push_back(mesh);
-  if (F > 0) model.animations.push_back(animation);
+  if (F > 0 && what.clips.empty()) model.animations.push_back(animation);
   model.scenes.push_back(scene);
   model.defaultScene = 0;
   model.buffers[0].uri.clear();

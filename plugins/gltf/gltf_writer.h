@@ -12,6 +12,12 @@
 // forward kinematics. A joint transform with shear (a non-diagonal stretch) has
 // no TRS form: its nearest TRS is written and a warning says so.
 //
+// Skinned, keeping a file's clips (CharacterExport::clips given): the clips'
+// node hierarchy (names, rest TRS) below the mesh node, their joints and inverse
+// bind matrices, and one animation per clip with every node's tracks as the
+// file held them (STEP, LINEAR and CUBICSPLINE keys with their tangents), key
+// times stretched by timeScale; re-read, it replays the clips between keys too.
+//
 // Baked (frames given): the rest mesh with one morph target per frame (POSITION
 // displacements), and a `weights` animation that shows target f at time f, so
 // linear interpolation between keys blends consecutive frames.

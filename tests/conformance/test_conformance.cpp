@@ -751,7 +751,8 @@ TEST_P(CharacterWriterConformance, WritesAllOrNothing) {
   const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
   const CharacterExport what{c,          skinning::test::tubeRampWeights(tube().tube, 0.3),
                              {0.0, 1.0}, {rest, c.animation->frame(1)},
-                             {},         "conformance"};
+                             {},         "conformance",
+                             {},         1.0};
   const skinning::test::ScratchFolder dir("conformance_writer");
   for (const auto& extension : info().fileExtensions) {
     SCOPED_TRACE(extension);

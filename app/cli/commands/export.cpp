@@ -52,10 +52,16 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   std::vector<PoseParameters> poses;
   for (double t : times) poses.push_back(c.animation->sample(t, duration));
   bindDeformer(session, setup.deformer);
-  const CharacterExport what = animationExport(session, std::move(times), std::move(poses), as == "skinned");
+  const CharacterExport what =
+      animationExport(session, std::move(times), std::move(poses), as == "skinned", !args.has("frames"));
   writeCharacterFile(plugins.registry(), out, what);
-  std::cout << "wrote " << out.string() << ": " << what.times.size() << " frames over " << formatNumber(duration)
-            << " s as "
+  std::cout << "wrote " << out.string() << ": ";
+  if (what.clips.empty())
+    std::cout << what.times.size() << " frames";
+  else
+    std::cout << what.clips.size() << (what.clips.size() == 1 ? " clip" : " clips")
+              << " with the file's keys and interpolation";
+  std::cout << " over " << formatNumber(duration) << " s as "
             << (as == "skinned" ? "a skinned rig (mesh, skeleton, weights, joint animation)"
                                 : "morph targets baked from '" + setup.deformer.name + "'")
             << " with " << writerInfo.name << '\n';
@@ -69,7 +75,7 @@ Command exportCommand() {
           "skinning export DIR|MODEL [--animation N|NAME|all] [--handles NAME] [--solver NAME | --weights W.dmat]\n"
           "                [--deformer NAME] [--param k=v ...] --out anim.glb [--as skinned|morph] [--frames N]\n"
           "                [--duration D | --rate R]\n"
-          "  frames: the animation's own keys, or --frames N evenly over the duration\n"
+          "  frames: the animation's own keys (a file's clips keep its keys and interpolation), or --frames N evenly\n"
           "  --as skinned (default for lbs): mesh, skeleton, weights and joint animation, played by any glTF viewer;\n"
           "  --as morph (default for other deformers): every frame baked as a morph target keyed in time",
           "write the character and its animation for other tools (glTF)",

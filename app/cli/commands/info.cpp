@@ -34,8 +34,7 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
     for (std::size_t i = 0; i < c.clips.size(); ++i)
       std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatNumber(c.clips[i].clip->duration()) << " s, "
                 << c.clips[i].clip->keyTimes().size() << " keys\n";
-    std::cout << "playing:              " << args.value("animation", "all") << " ("
-              << formatNumber(c.animation->defaultDuration()) << " s)\n";
+    std::cout << "playing:              " << animationDescription(c) << '\n';
   }
   if (!c.boneNames.empty()) {
     std::cout << "bone names:          ";

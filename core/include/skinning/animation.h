@@ -89,6 +89,54 @@ class PoseClip {
   virtual std::vector<double> keyTimes() const = 0;
   // The pose at `seconds` from the first key; clamped to [0, duration()].
   virtual PoseParameters at(double seconds) const = 0;
+  // How far apart two times may be and still be the same key: the rounding of the
+  // key times as the file stores them (float32 in glTF and Assimp: about 1e-7 of
+  // the largest key time); 0 for times that are exact. Hosts accept a time up to
+  // this far beyond duration() as its end.
+  virtual double timePrecision() const { return 0; }
+};
+
+// Course-format reference frames at their own key times (times.dmat, written by
+// `skinning convert`): between two keys each bone is SLERPed along the shortest
+// arc and the world translation interpolated linearly, as Animation::sample does
+// for evenly spaced frames.
+class KeyframeClip : public PoseClip {
+ public:
+  // rotations: K*L unit quaternions, frame-major; worldTranslations: L x 3;
+  // times: L strictly increasing seconds (shifted so that the first is 0).
+  // Throws Error on inconsistent sizes or unsorted, non-finite times.
+  KeyframeClip(int boneCount, std::vector<Eigen::Quaterniond> rotations, Eigen::MatrixXd worldTranslations,
+               std::vector<double> times);
+  int boneCount() const override { return boneCount_; }
+  double duration() const override { return times_.back(); }
+  std::vector<double> keyTimes() const override { return times_; }
+  PoseParameters at(double seconds) const override;
+
+ private:
+  int boneCount_;
+  std::vector<Eigen::Quaterniond> rotations_;
+  Eigen::MatrixXd worldTranslations_;
+  std::vector<double> times_;
+};
+
+// Clips played one after another on one timeline (`--animation all`): part i
+// starts where part i-1 ends, and a time on a boundary belongs to the later
+// part. Every part must have the same bone count.
+class ClipSequence : public PoseClip {
+ public:
+  explicit ClipSequence(std::vector<std::shared_ptr<const PoseClip>> parts);
+  int boneCount() const override { return parts_.front()->boneCount(); }
+  double duration() const override { return starts_.back() + parts_.back()->duration(); }
+  std::vector<double> keyTimes() const override;
+  PoseParameters at(double seconds) const override;
+  double timePrecision() const override;
+  const std::vector<std::shared_ptr<const PoseClip>>& parts() const { return parts_; }
+  // Where part i starts on the sequence's timeline (seconds).
+  double start(std::size_t i) const { return starts_[i]; }
+
+ private:
+  std::vector<std::shared_ptr<const PoseClip>> parts_;
+  std::vector<double> starts_;
 };
 
 // An animation: reference frames as read from pose.dmat / rootpos.dmat (course
@@ -104,8 +152,10 @@ class Animation {
   // Reads and validates both files: row counts (K*L rows, 4 columns; L rows, 3
   // columns), zero and non-finite quaternions (errors), non-unit ones (normalized
   // with one warning). rootposPath may be empty (no translation).
+  // timesPath (optional, may be empty): L x 1 key times in seconds, increasing;
+  // with it the frames play at those times (a KeyframeClip) instead of evenly.
   static Animation load(const Skeleton& skeleton, const std::filesystem::path& posePath,
-                        const std::filesystem::path& rootposPath);
+                        const std::filesystem::path& rootposPath, const std::filesystem::path& timesPath = {});
 
   int boneCount() const { return boneCount_; }
   int frameCount() const { return frameCount_; }
@@ -122,6 +172,7 @@ class Animation {
   PoseParameters sample(double t, double duration, bool loop = false) const;
   // The imported clip, or nullptr for course-format reference frames.
   const PoseClip* clip() const { return clip_.get(); }
+  const std::shared_ptr<const PoseClip>& sharedClip() const { return clip_; }
   // Duration for a given reference-frame rate (frames per second): (L - 1) / rate.
   double durationForFrameRate(double referenceFramesPerSecond) const;
   // What hosts use when the user gives none: an imported clip's own duration;

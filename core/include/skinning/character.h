@@ -5,6 +5,9 @@
 //   rest.skel       skeleton (or rest.tgf)
 //   pose.dmat       animation: K*L relative rotations [x y z w], frame-major (optional)
 //   rootpos.dmat    L x 3 world positions of the root (optional)
+//   times.dmat      L x 1 key times of the frames in seconds (optional; without
+//                   it the frames are evenly spaced over the duration a host
+//                   chooses; `skinning convert` writes it)
 //   handles.dmat    #V x 1 reference handles: bone index or -1 (optional; read by
 //                   the `file` handle selector)
 //   egJ.obj/.dmat   example shapes S_j with their poses P_j (optional)
@@ -38,6 +41,16 @@ struct AnimationClip {
   std::shared_ptr<const PoseClip> clip;
 };
 
+// One part of an imported file and what the reader made of it.
+//   part     what and where, with its size: "mesh 2 ('Eyes') on node 7 ('Eyes'): 212 vertices"
+//   outcome  "skinned by skin 0: vertices 538..749", "follows joint 'head' rigidly: vertices ...",
+//            "merged into skin 0 (the same 52 joints and inverse bind matrices)",
+//            "not read: it does not move with the skeleton (no skin, no joint above it)"
+struct ImportedPart {
+  std::string part;
+  std::string outcome;
+};
+
 struct Character {
   std::filesystem::path directory;  // the dataset folder, or the file an imported character came from
   Mesh mesh;
@@ -47,6 +60,12 @@ struct Character {
   std::vector<AnimationClip> clips;        // every clip of an imported file, in file order
   std::optional<Eigen::MatrixXd> weights;  // #V x K skin weights the character came with
   std::vector<std::string> boneNames;      // K names, or empty
+  // What `animation` plays, for files with clips (chooseAnimation in session.h):
+  // "all", "together" or a clip index ("0"); empty for course folders.
+  std::string animationChoice;
+  // Every mesh, skin and other part an imported file holds and what became of
+  // it, in file order (`skinning info` lists them); empty for course folders.
+  std::vector<ImportedPart> parts;
 
   // Loads the folder. Throws FileError for a missing rest.obj/rest.skel and for
   // any malformed file; examples whose vertex count differs from the rest mesh

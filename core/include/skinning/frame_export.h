@@ -29,8 +29,12 @@ double writeObjFrames(Session& session, const std::filesystem::path& dir, const 
 // (`skinned`: the weights and the poses; the bound deformer must declare
 // Capabilities::exportsAsSkinnedRig, else Error) or baked (every pose deformed
 // by the bound deformer). times: F increasing seconds from 0; poses: F poses.
+// keepClips (skinned only): when the character's animation is a clip of node
+// animations (an imported file's clip, `all`'s sequence of them, `together`),
+// CharacterExport::clips carries them, stretched to times.back(), for writers
+// that keep the file's keys and interpolation.
 CharacterExport animationExport(Session& session, std::vector<double> times, std::vector<PoseParameters> poses,
-                                bool skinned);
+                                bool skinned, bool keepClips = false);
 
 // Writes `what` with the character writer registered for the extension of `file`.
 void writeCharacterFile(const Registry& registry, const std::filesystem::path& file, const CharacterExport& what);

@@ -76,13 +76,25 @@ class NodeAnimation : public PoseClip {
   std::vector<double> keyTimes() const override;
   PoseParameters at(double seconds) const override;
   const std::string& name() const { return name_; }
+  // Key times come from float32 files (glTF, Assimp), converted to seconds:
+  // 1e-6 of the largest key time (a few float32 steps), at least 1e-9 s.
+  double timePrecision() const override;
+
+  // The clip as the file holds it, for writers that keep it so (node hierarchy,
+  // the joints' nodes and inverse bind matrices, every node's tracks with the
+  // file's key times and interpolation). at(0) is the file's time fileStart().
+  const NodeHierarchy& nodes() const { return nodes_; }
+  const std::vector<int>& jointNodes() const { return jointNodes_; }
+  const std::vector<Eigen::Matrix4d>& inverseBind() const { return inverseBind_; }
+  const std::vector<NodeTracks>& tracks() const { return tracks_; }
+  double fileStart() const { return start_; }
 
   // Every clip's tracks played together on one timeline (glTF files from older
   // exporters split one motion into one animation per joint; the Khronos sample
   // viewer plays them all at once). The clips must share nodes and joints; where
   // two animate the same property of a node, the later one wins.
   static std::shared_ptr<NodeAnimation> combine(const std::vector<std::shared_ptr<const NodeAnimation>>& clips,
-                                                const Skeleton& skeleton, std::string name = "all");
+                                                const Skeleton& skeleton, std::string name = "together");
 
   // The glTF skinning matrices G_node(j)(t) * IBM_j of every joint at `seconds`
   // from the first key (K matrices): the reference the PoseParameters reproduce.
@@ -101,6 +113,11 @@ class NodeAnimation : public PoseClip {
   double start_ = 0, end_ = 0;
   std::string name_;
 };
+
+// The first property that both clips animate, as text ("the rotation of node 5
+// ('hip')"); empty when they animate different nodes or properties (one motion
+// split into one clip per joint, as older exporters write it).
+std::string sharedTrack(const NodeAnimation& a, const NodeAnimation& b);
 
 // The rest pose of a node hierarchy as a clip with one key (a file without
 // animations still has the pose its nodes are in, which need not be the bind pose).

@@ -133,11 +133,31 @@ WeightsResult computeWeights(const Registry& registry, const Character& characte
 // for its extension (case-insensitive; where several readers take it, the most
 // specialised, i.e. the one with the fewest extensions, wins; `reader` names one
 // explicitly). `animation` chooses what Character::animation plays for files
-// with clips: "all" (every clip together on one timeline, the default, as the
-// Khronos sample viewer does), a clip index "0", "1", ..., or a clip name.
-// Throws Error for an unknown extension (naming the known ones) or clip.
-Character loadCharacter(const Registry& registry, const std::filesystem::path& path,
-                        const std::string& animation = "all", const std::string& reader = "");
+// with clips (chooseAnimation). Throws Error for an unknown extension (naming
+// the known ones) or clip.
+Character loadCharacter(const Registry& registry, const std::filesystem::path& path, const std::string& animation = "",
+                        const std::string& reader = "");
+
+// Sets c.animation and c.animationChoice from c.clips, the same rule in every host:
+//   ""          the default, one coherent motion: the only clip; with several,
+//               the first clip when two clips animate the same property of a
+//               node, else every clip at once (one motion split into one clip
+//               per joint, as older exporters write it; "together");
+//   "all"       every clip one after another on one timeline (ClipSequence);
+//   "together"  every clip at once; an Error when two animate the same property;
+//   "0", "1"... a clip by index, or a clip by its name.
+// `file` names the character in errors. A character without clips keeps its
+// course animation (choice must be empty or "all").
+void chooseAnimation(Character& c, const std::string& choice, const std::string& file);
+
+// Why c.clips cannot play at once: "clips 0 and 2 both animate the rotation of
+// node 5 ('hip')" (or a clip that is not a NodeAnimation); empty when they can.
+std::string clipOverlap(const Character& c);
+
+// What c.animation plays, for hosts to show: "clip 0 'Survey' (3.4166667 s); the
+// file has 3 clips (...)", "all: the 3 clips one after another (6.25 s)"; empty
+// for course folders. Times read back to the same double.
+std::string animationDescription(const Character& c);
 
 // The character writer plugin registered for the extension of `path` (as for
 // readers, the most specialised wins). Throws Error naming the known extensions.

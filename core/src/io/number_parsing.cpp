@@ -67,3 +67,13 @@ std::string describe(NumberStatus status, std::string_view text, bool integer) {
 }
 
 }  // namespace skinning::io
+
+namespace skinning::io {
+
+std::string exactText(double x) {
+  char buffer[32];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, x);
+  return std::string(buffer, result.ptr);
+}
+
+}  // namespace skinning::io

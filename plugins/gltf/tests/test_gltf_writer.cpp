@@ -7,11 +7,14 @@
 #include <tiny_gltf.h>
 
 #include <filesystem>
+#include <set>
 
 #include "deformer_fixtures.h"
 #include "gltf_reader.h"
+#include "gltf_test_models.h"
 #include "gltf_writer.h"
 #include "scratch_folder.h"
+#include "skinning/node_animation.h"
 #include "skinning/synthetic.h"
 
 using namespace skinning;
@@ -41,7 +44,7 @@ struct Exported {
       poses.push_back(p);
     }
   }
-  CharacterExport skinned() const { return CharacterExport{tube.character, W, times, poses, {}, "lbs"}; }
+  CharacterExport skinned() const { return CharacterExport{tube.character, W, times, poses, {}, "lbs", {}, 1.0}; }
 };
 
 double maxRowDistance(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B) {
@@ -175,4 +178,53 @@ TEST(GltfWriter, AFailedWriteLeavesNoFileAndBadRequestsAreErrors) {
   EXPECT_THROW(plugins::GltfWriter().write(scratch / "bad.glb", unordered), Error);
   EXPECT_FALSE(fs::exists(scratch / "bad.glb"));
   EXPECT_THROW(plugins::GltfWriter().write("/dev/full", x.skinned()), Error);
+}
+
+// Exporting a file's clips keeps their keys and interpolation: re-read, the export
+// replays the source at any time, not only at its keys (STEP, LINEAR and
+// CUBICSPLINE tracks, a translating hip, a scaling joint), stretched in time too.
+TEST(GltfWriter, KeptClipsReplayTheSourceBetweenKeysForEveryInterpolation) {
+  const test::ScratchFolder scratch("gltf_writer_kept");
+  WarningCollector quiet;
+  const fs::path source =
+      gltf_test::write(gltf_test::makeCharacter(), scratch.path(), "source", gltf_test::Container::kGlb);
+  const Character c = plugins::GltfReader().read(source);
+  ASSERT_TRUE(c.weights.has_value());
+  std::vector<std::shared_ptr<const NodeAnimation>> clips;
+  std::set<Interpolation> kinds;
+  for (const auto& clip : c.clips) {
+    clips.push_back(std::dynamic_pointer_cast<const NodeAnimation>(clip.clip));
+    ASSERT_NE(clips.back(), nullptr);
+    for (const NodeTracks& t : clips.back()->tracks())
+      for (Interpolation i : {t.translation.interpolation, t.rotation.interpolation, t.scale.interpolation}) {
+        if (!t.empty()) kinds.insert(i);
+      }
+  }
+  ASSERT_EQ(kinds.size(), 3u) << "the source has STEP, LINEAR and CUBICSPLINE tracks";
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  const PoseParameters rest = PoseParameters::rest(c.skeleton.boneCount());
+  for (const double scale : {1.0, 2.0}) {
+    SCOPED_TRACE("time scale " + std::to_string(scale));
+    const fs::path file = scratch / ("kept" + std::to_string(static_cast<int>(scale)) + ".glb");
+    plugins::GltfWriter().write(file,
+                                CharacterExport{c, *c.weights, {0.0, 1.0}, {rest, rest}, {}, "lbs", clips, scale});
+    expectValid(load(file));
+    const Character back = plugins::GltfReader().read(file);
+    ASSERT_EQ(back.clips.size(), c.clips.size());
+    ASSERT_EQ(back.skeleton.boneCount(), c.skeleton.boneCount());
+    ASSERT_TRUE(back.weights.has_value());
+    for (std::size_t i = 0; i < clips.size(); ++i) {
+      const auto& kept = dynamic_cast<const NodeAnimation&>(*back.clips[i].clip);
+      EXPECT_EQ(back.clips[i].name, c.clips[i].name);
+      EXPECT_NEAR(kept.duration(), scale * clips[i]->duration(), 1e-6);
+      for (int j = 0; j < 41; ++j) {
+        const double t = clips[i]->duration() * (j + 0.37) / 41;  // between keys
+        const Eigen::MatrixXd expected =
+            test::denseAffineLbs(c.mesh.V, *c.weights, forwardKinematics(c.skeleton, clips[i]->at(t)));
+        const Eigen::MatrixXd actual =
+            test::denseAffineLbs(back.mesh.V, *back.weights, forwardKinematics(back.skeleton, kept.at(scale * t)));
+        EXPECT_LT(maxRowDistance(actual, expected), 1e-6 * diagonal) << "clip " << i << " at " << t << " s";
+      }
+    }
+  }
 }

@@ -37,4 +37,8 @@ NumberStatus parseInteger(std::string_view text, long long& value);
 // 'inf'". Returns "" for NumberStatus::Ok.
 std::string describe(NumberStatus status, std::string_view text, bool integer);
 
+// The shortest decimal text that parseDouble reads back to exactly `x` (e.g.
+// "1.6249996185302734", "0.5", "1e-07"), for messages that compare numbers.
+std::string exactText(double x);
+
 }  // namespace skinning::io

@@ -26,6 +26,7 @@
 #include "skinning/animation.h"
 #include "skinning/character.h"
 #include "skinning/error.h"
+#include "skinning/node_animation.h"
 
 namespace skinning {
 
@@ -116,6 +117,15 @@ struct CharacterExport {
   std::vector<PoseParameters> poses;    // F poses (skinned; also the baked frames' skeleton)
   std::vector<Eigen::MatrixXd> frames;  // F deformed #V x 3 positions (baked); empty for skinned
   std::string method;                   // what made the frames, for the file's metadata
+  // Skinned exports of a clip read from a file (animationExport's keepClips):
+  // the clips as the file held them, played one after another (one clip, or the
+  // parts of `--animation all`), all of one node hierarchy and skin. A writer
+  // that can hold node hierarchies writes these (every key with its
+  // interpolation: STEP, LINEAR, CUBICSPLINE) instead of `poses`, so the motion
+  // between keys is kept too. timeScale stretches their key times (an export
+  // lasting D seconds of a clip lasting d: D / d). Empty otherwise.
+  std::vector<std::shared_ptr<const NodeAnimation>> clips;
+  double timeScale = 1;
 };
 
 // Writes characters to files of one format family, chosen by extension.
