@@ -13,6 +13,7 @@ add_library(skinning_core SHARED
   src/session.cpp
   src/workbench.cpp
   src/frame_export.cpp
+  src/course_layout.cpp
   src/method_text.cpp
   src/metrics.cpp
   src/parallel.cpp

@@ -9,6 +9,7 @@
 #include "progress.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
+#include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
 
 namespace fs = std::filesystem;
@@ -31,6 +32,8 @@ void printStatistics(const Statistics& stats, const std::string& indent) {
   std::cout.flags(flags);
   std::cout.precision(precision);
 }
+
+std::string formatTime(double seconds) { return io::exactText(seconds); }
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -101,7 +104,7 @@ double animationDuration(const Arguments& args, const Animation& animation) {
     if (!(rate > 0)) throw Error("--rate must be positive");
     const double D = animation.durationForFrameRate(rate);
     if (!(D > 0))
-      throw Error("--rate " + formatNumber(rate) + " gives a duration of " + formatNumber(D) + " s for " +
+      throw Error("--rate " + formatNumber(rate) + " gives a duration of " + formatTime(D) + " s for " +
                   std::to_string(animation.frameCount()) + " reference frames; it must be positive");
     return D;
   }
@@ -110,12 +113,15 @@ double animationDuration(const Arguments& args, const Animation& animation) {
   return D;
 }
 
-double timeArgument(const Arguments& args, double duration) {
+double timeArgument(const Arguments& args, const Animation& animation, double duration) {
   const double t = args.number("time", 0.0);
-  if (t < 0 || t > duration)
-    throw Error("--time " + formatNumber(t) + " is outside the animation, which lasts [0, " + formatNumber(duration) +
-                "] s");
-  return t;
+  const double precision = animation.timePrecision(duration);
+  if (t < -precision || t > duration + precision)
+    throw Error("--time " + formatTime(t) + " is outside the animation, which lasts [0, " + formatTime(duration) +
+                "] s" +
+                (precision > 0 ? " (times within " + formatNumber(precision) + " s of its keys are the same key)"
+                               : std::string()));
+  return std::clamp(t, 0.0, duration);
 }
 
 std::vector<double> evenTimes(long long frames, double duration) {

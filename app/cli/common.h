@@ -33,6 +33,9 @@ std::vector<std::string> concat(std::vector<std::string> a, const std::vector<st
 
 void printStatistics(const Statistics& stats, const std::string& indent = "  ");
 std::string formatNumber(double x);  // 6 significant digits
+// Animation times and durations in messages: the shortest text that reads back
+// to the same double (io::exactText), so two times that differ never print alike.
+std::string formatTime(double seconds);
 
 // Output options are checked before any work: --out must be a file that can be
 // written, --out-dir a folder that can be written or created, and only one of them.
@@ -62,7 +65,7 @@ const Animation& animationOf(const Character& c, const std::string& alternative 
 // --duration D, or --rate R (reference frames per second), else the default.
 double animationDuration(const Arguments& args, const Animation& animation);
 // --time T, which must lie in the animation's [0, D].
-double timeArgument(const Arguments& args, double duration);
+double timeArgument(const Arguments& args, const Animation& animation, double duration);
 // `frames` evenly spaced instants of [0, duration] (0 alone for one frame).
 std::vector<double> evenTimes(long long frames, double duration);
 

@@ -335,6 +335,11 @@ PoseParameters Animation::sample(double t, double duration, bool loop) const {
   return blendFrames(rotations_, worldTranslations_, boneCount_, l0, position - l0);
 }
 
+double Animation::timePrecision(double duration) const {
+  if (!clip_ || !(clip_->duration() > 0)) return 0;
+  return clip_->timePrecision() * duration / clip_->duration();
+}
+
 double Animation::durationForFrameRate(double rate) const {
   if (!(rate > 0)) throw Error("animation: reference frame rate must be positive");
   return (frameCount_ - 1) / rate;

@@ -27,6 +27,7 @@ add_executable(test_core
   test_animation.cpp
   test_kinematics.cpp
   test_node_animation.cpp
+  test_clips_and_layout.cpp
   test_character.cpp
   test_metrics.cpp
   test_parameters.cpp

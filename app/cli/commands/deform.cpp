@@ -29,7 +29,7 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
   double duration = 0;
   if (!args.has("pose")) {
     duration = animationDuration(args, animationOf(c, "use --pose FILE"));
-    if (!args.has("out-dir")) timeArgument(args, duration);  // checked before the solve
+    if (!args.has("out-dir")) timeArgument(args, *c.animation, duration);  // checked before the solve
   }
   const PoseParameters pose = args.has("pose") ? loadPose(c.skeleton, args.required("pose")) : PoseParameters();
   const auto sessionPointer = weightedSession(*bench, args, setup);
@@ -77,10 +77,11 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
               << std::setprecision(3) << msPerFrame << " ms per frame)\n"
               << std::defaultfloat << std::setprecision(6);
   } else {
-    const double t = timeArgument(args, duration);
+    const double t = timeArgument(args, *c.animation, duration);
     session.deform(c.animation->sample(t, duration, loop), V);
     io::writeObj(args.required("out"), V, c.mesh.F);
-    std::cout << "wrote " << args.required("out") << " at t = " << t << " s of " << duration << " s\n";
+    std::cout << "wrote " << args.required("out") << " at t = " << formatTime(t) << " s of " << formatTime(duration)
+              << " s\n";
   }
   printFrameStatistics(session);
   return 0;

@@ -61,7 +61,7 @@ int cmdExport(const Arguments& args, PluginManager& plugins) {
   else
     std::cout << what.clips.size() << (what.clips.size() == 1 ? " clip" : " clips")
               << " with the file's keys and interpolation";
-  std::cout << " over " << formatNumber(duration) << " s as "
+  std::cout << " over " << formatTime(duration) << " s as "
             << (as == "skinned" ? "a skinned rig (mesh, skeleton, weights, joint animation)"
                                 : "morph targets baked from '" + setup.deformer.name + "'")
             << " with " << writerInfo.name << '\n';

@@ -29,10 +29,14 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
             << (c.weights ? "present (" + std::to_string(c.weights->cols()) + " bones; --solver file uses them)"
                           : std::string("none of its own"))
             << '\n';
+  if (!c.parts.empty()) {
+    std::cout << "parts of the file:    " << c.parts.size() << '\n';
+    for (const ImportedPart& part : c.parts) std::cout << "  " << part.part << ": " << part.outcome << '\n';
+  }
   if (!c.clips.empty()) {
     std::cout << "animation clips:      " << c.clips.size() << '\n';
     for (std::size_t i = 0; i < c.clips.size(); ++i)
-      std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatNumber(c.clips[i].clip->duration()) << " s, "
+      std::cout << "  " << i << ": '" << c.clips[i].name << "' " << formatTime(c.clips[i].clip->duration()) << " s, "
                 << c.clips[i].clip->keyTimes().size() << " keys\n";
     std::cout << "playing:              " << animationDescription(c) << '\n';
   }

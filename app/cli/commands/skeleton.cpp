@@ -45,9 +45,9 @@ int cmdSkeleton(const Arguments& args, PluginManager& plugins) {
         writeFrameFolder(*dir, "skeleton_", frames,
                          [&](long long i, std::ostream& out) { write(times[static_cast<std::size_t>(i)], out); }),
         "skeleton_", *dir);
-    std::cout << "wrote " << frames << " skeleton frames over " << duration << " s to " << *dir << '\n';
+    std::cout << "wrote " << frames << " skeleton frames over " << formatTime(duration) << " s to " << *dir << '\n';
   } else {
-    const double t = timeArgument(args, duration);
+    const double t = timeArgument(args, *c.animation, duration);
     const std::string out = args.required("out");
     io::writeFileAtomically(out, [&](std::ostream& stream) { write(t, stream); });
     std::cout << "wrote skeleton at t = " << t << " s of " << duration << " s (" << c.skeleton.boneCount()

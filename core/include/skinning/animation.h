@@ -179,6 +179,10 @@ class Animation {
   // for reference frames 30 per second (motion capture), but at least 2 seconds
   // (short clips such as hand's 2 frames).
   double defaultDuration() const;
+  // How far a time played over `duration` may lie outside [0, duration] and
+  // still be its first or last key: the clip's timePrecision stretched to
+  // `duration`; 0 for course frames.
+  double timePrecision(double duration) const;
 
  private:
   int boneCount_;
