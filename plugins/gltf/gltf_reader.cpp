@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -90,6 +91,15 @@ void load(const fs::path& path, Source& source) {
     if (in.gcount() < 4) source.fail("is too short to be a glTF file (" + std::to_string(in.gcount()) + " bytes)");
   }
   const bool binary = std::memcmp(magic, "glTF", 4) == 0;
+  const std::string convert =
+      "; only glTF 2.0 is supported: convert it, e.g. with the Khronos glTF 1.0-to-2.0 converter";
+  if (binary) {  // binary glTF 1.0 (KHR_binary_glTF) has version 1 in its header
+    std::ifstream in(path, std::ios::binary);
+    unsigned char header[8] = {};
+    in.read(reinterpret_cast<char*>(header), 8);
+    if (in.gcount() == 8 && header[4] == 1 && header[5] == 0 && header[6] == 0 && header[7] == 0)
+      source.fail("is glTF 1.0 (binary glTF version 1)" + convert);
+  }
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&skipImage, nullptr);
   std::string error, warnings;
@@ -100,6 +110,9 @@ void load(const fs::path& path, Source& source) {
   } catch (const std::exception& e) {
     source.fail(std::string("tinygltf failed: ") + e.what());
   }
+  // tinygltf parses the asset first and skips glTF 1.0's dictionaries (meshes, nodes as objects) without a word.
+  const std::string& version = source.model.asset.version;
+  if (!version.empty() && version[0] == '1') source.fail("is glTF 1.0 (asset.version " + version + ")" + convert);
   if (!ok) {
     const std::string why = oneLine(error.empty() ? warnings : error);
     source.fail(std::string("tinygltf cannot load it as glTF ") + (binary ? "binary (GLB)" : "JSON") + ": " +
@@ -195,18 +208,21 @@ NodeTransform restTransform(const Source& s, int n) {
   return t;
 }
 
-// The skin's joints and their bind pose.
+// The skin's joints and their inverse bind matrices.
 struct SkinData {
   int index = -1;
-  std::vector<int> joints;                   // K nodes: bone k is joints[k]
+  std::vector<int> joints;                   // K nodes: joint k of the skin is node joints[k]
   std::vector<Eigen::Matrix4d> inverseBind;  // K
-  Eigen::MatrixXd heads;                     // K x 3 bind positions
-  std::vector<Eigen::Vector3d> axisY;        // K unit bind-space +Y axes (leaf tails point along them)
 };
+
+std::string skinName(const Source& s, int skinIndex) {
+  const std::string& name = s.model.skins[skinIndex].name;
+  return "skin " + std::to_string(skinIndex) + (name.empty() ? "" : " ('" + name + "')");
+}
 
 SkinData readSkin(const Source& s, int skinIndex) {
   const tinygltf::Skin& skin = s.model.skins[skinIndex];
-  const std::string where = "skin " + std::to_string(skinIndex) + (skin.name.empty() ? "" : " ('" + skin.name + "')");
+  const std::string where = skinName(s, skinIndex);
   SkinData d;
   d.index = skinIndex;
   d.joints = skin.joints;
@@ -236,25 +252,130 @@ SkinData readSkin(const Source& s, int skinIndex) {
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 4; ++r) d.inverseBind[k](r, c) = m(k, 4 * c + r);
   }
-  d.heads.resize(K, 3);
-  d.axisY.resize(K);
   for (int k = 0; k < K; ++k) {
     const Eigen::Matrix4d& ibm = d.inverseBind[k];
-    const std::string which =
-        "inverse bind matrix of joint " + std::to_string(k) + " (" + s.nodeName(d.joints[k]) + ")";
+    const std::string which = "inverse bind matrix of joint " + std::to_string(k) + " (" + s.nodeName(d.joints[k]) +
+                              ") of " + where;
     if ((ibm.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-5)
       s.fail(which + " is not affine (its last row is not 0 0 0 1)");
     const Eigen::Matrix3d A = ibm.topLeftCorner<3, 3>();
     if (!(std::abs(A.determinant()) > 1e-12 * std::pow(std::max(1e-300, A.cwiseAbs().maxCoeff()), 3)))
       s.fail(which + " is not invertible");
-    Eigen::Matrix4d bind = Eigen::Matrix4d::Identity();
-    bind.topLeftCorner<3, 3>() = A.inverse();
-    bind.topRightCorner<3, 1>() = -bind.topLeftCorner<3, 3>() * ibm.topRightCorner<3, 1>();
-    d.heads.row(k) = bind.topRightCorner<3, 1>().transpose();
-    const Eigen::Vector3d y = bind.block<3, 1>(0, 1);
-    d.axisY[k] = y.norm() > 0 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d::UnitY();
   }
   return d;
+}
+
+// Inverse of an affine 4 x 4 matrix (last row 0 0 0 1; the caller checked the 3 x 3 part is invertible).
+Eigen::Matrix4d affineInverse(const Eigen::Matrix4d& M) {
+  Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+  inv.topLeftCorner<3, 3>() = M.topLeftCorner<3, 3>().inverse();
+  inv.topRightCorner<3, 1>() = -inv.topLeftCorner<3, 3>() * M.topRightCorner<3, 1>();
+  return inv;
+}
+
+// The same matrix within float32 noise: relative 1e-5 for the linear part, and for the translation relative to the
+// larger of the translations and the linear part.
+bool sameMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  const double linear = std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
+  const double move = std::max({linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(),
+                                b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
+  return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
+         (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
+}
+
+std::string matrixText(const Eigen::Matrix4d& m) {
+  std::string out = "[";
+  char buffer[32];
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buffer, sizeof buffer, "%.9g", m(r, c));
+      if (c > 0) out += ' ';
+      out += buffer;
+    }
+    out += r == 3 ? "]" : "; ";
+  }
+  return out;
+}
+
+// The skeleton's bones: the union of the read skins' joints, each with its inverse bind matrix in the first skin's
+// mesh space.
+struct Bones {
+  std::vector<int> nodes;                    // B joint nodes
+  std::vector<Eigen::Matrix4d> inverseBind;  // B
+  std::vector<int> skinOf;                   // B: the skin that brought the bone
+  std::vector<int> ofNode;                   // N: bone of each node, -1
+};
+
+// What merging one skin into the bones gave.
+struct SkinMerge {
+  std::vector<int> boneOfJoint;                                // K: bone of each joint of the skin
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();     // T: v_first = T v_skin
+  bool moved = false;                                          // T is not the identity
+  int shared = 0, added = 0, firstAdded = -1;
+  std::vector<int> sharedWith;                                 // skins whose bones it shares
+};
+
+// Adds the skin's joints not yet in the skeleton. Joints already there must have the same inverse bind matrix, or
+// all be bound in another mesh space: IBM_skin = IBM_bone * T for one T (then v = T v_skin, new joints IBM * T^-1).
+SkinMerge mergeSkin(const Source& s, const SkinData& skin, Bones& bones) {
+  SkinMerge out;
+  const int K = static_cast<int>(skin.joints.size());
+  out.boneOfJoint.assign(K, -1);
+  int reference = -1;  // a shared joint whose matrices differ
+  for (int k = 0; k < K; ++k) {
+    const int b = bones.ofNode[skin.joints[k]];
+    if (b < 0) continue;
+    ++out.shared;
+    if (std::find(out.sharedWith.begin(), out.sharedWith.end(), bones.skinOf[b]) == out.sharedWith.end())
+      out.sharedWith.push_back(bones.skinOf[b]);
+    if (reference < 0 && !sameMatrix(bones.inverseBind[b], skin.inverseBind[k])) reference = k;
+  }
+  if (reference >= 0) {
+    const int b = bones.ofNode[skin.joints[reference]];
+    out.transform = affineInverse(bones.inverseBind[b]) * skin.inverseBind[reference];
+    out.moved = true;
+    for (int k = 0; k < K; ++k) {
+      const int c = bones.ofNode[skin.joints[k]];
+      if (c < 0 || sameMatrix(bones.inverseBind[c] * out.transform, skin.inverseBind[k])) continue;
+      const int n = skin.joints[k];
+      s.fail(skinName(s, skin.index) + " and " + skinName(s, bones.skinOf[c]) + " bind joint " + s.nodeName(n) +
+             " differently, and not in another mesh space (inverse bind matrices IBM_B = IBM_A * T for one T over "
+             "every shared joint): inverse bind matrix " +
+             matrixText(bones.inverseBind[c]) + " in " + skinName(s, bones.skinOf[c]) + ", " +
+             matrixText(skin.inverseBind[k]) + " in " + skinName(s, skin.index) + " (joint " +
+             s.nodeName(skin.joints[reference]) + " implies T = " + matrixText(out.transform) + ")");
+    }
+  }
+  const Eigen::Matrix4d back = affineInverse(out.transform);
+  for (int k = 0; k < K; ++k) {
+    const int n = skin.joints[k];
+    if (bones.ofNode[n] >= 0) {
+      out.boneOfJoint[k] = bones.ofNode[n];
+      continue;
+    }
+    const int b = static_cast<int>(bones.nodes.size());
+    if (out.firstAdded < 0) out.firstAdded = b;
+    ++out.added;
+    bones.nodes.push_back(n);
+    bones.inverseBind.push_back(out.moved ? Eigen::Matrix4d(skin.inverseBind[k] * back) : skin.inverseBind[k]);
+    bones.skinOf.push_back(skin.index);
+    bones.ofNode[n] = b;
+    out.boneOfJoint[k] = b;
+  }
+  return out;
+}
+
+// Bind-space heads (translations of inverse(IBM)) and unit +Y axes of the bones.
+void bindFrames(const Bones& bones, Eigen::MatrixXd& heads, std::vector<Eigen::Vector3d>& axisY) {
+  const int B = static_cast<int>(bones.nodes.size());
+  heads.resize(B, 3);
+  axisY.resize(B);
+  for (int b = 0; b < B; ++b) {
+    const Eigen::Matrix4d bind = affineInverse(bones.inverseBind[b]);
+    heads.row(b) = bind.topRightCorner<3, 1>().transpose();
+    const Eigen::Vector3d y = bind.block<3, 1>(0, 1);
+    axisY[b] = y.norm() > 0 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d::UnitY();
+  }
 }
 
 // Appends the triangles of one primitive (vertex indices local to it) to `faces`, offset by `first`.
@@ -298,16 +419,30 @@ int setIndex(const std::string& attribute, const std::string& prefix) {
   return n;
 }
 
-struct MeshData {
-  Mesh mesh;
-  Eigen::MatrixXd weights;  // #V x K, as in the file (normalized later)
-  bool hasWeights = false;  // some primitive has a JOINTS_0 / WEIGHTS_0 set
+// One mesh node as the character reads it: a skinned node's mesh (its skin's joints mapped to bones, its positions
+// moved by `transform` into the first skin's mesh space) or a rigid node's (every vertex on one bone, its positions
+// placed in bind space by `transform`).
+struct MeshUse {
+  int node = -1, mesh = -1;
+  int skin = -1;                 // -1: rigid
+  std::vector<int> boneOfJoint;  // skinned: the bone of each joint of the skin
+  int bone = -1;                 // rigid: the bone it follows
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();
+  bool identity = true;
+  Eigen::Index first = 0, count = 0;  // its vertices (set by readMeshes)
 };
 
-// Reads every triangle primitive of the meshes (in this order) into one mesh, with their skin weights.
-MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
+struct MeshData {
+  Mesh mesh;
+  Eigen::MatrixXd weights;  // #V x B, as in the file (normalized later)
+  bool hasWeights = false;  // some primitive has a JOINTS_0 / WEIGHTS_0 set, or a rigid mesh is read
+};
+
+// Reads every triangle primitive of the used meshes (in this order) into one mesh, with their skin weights.
+MeshData readMeshes(const Source& s, std::vector<MeshUse>& uses, int B) {
   struct Piece {
-    int mesh, primitive;
+    std::size_t use;
+    int primitive;
     Eigen::Index first, count;
   };
   std::vector<Piece> pieces;
@@ -316,7 +451,11 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
   Eigen::Index vertexCount = 0;
   int degenerate = 0;
   bool morphTargets = false;
-  for (int m : meshes) {
+  std::set<std::pair<int, int>> reported;  // (mesh, primitive) already reported as left out
+  for (std::size_t u = 0; u < uses.size(); ++u) {
+    MeshUse& use = uses[u];
+    use.first = vertexCount;
+    const int m = use.mesh;
     const tinygltf::Mesh& mesh = s.model.meshes[m];
     for (int p = 0; p < static_cast<int>(mesh.primitives.size()); ++p) {
       const tinygltf::Primitive& prim = mesh.primitives[p];
@@ -326,7 +465,7 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
         s.fail(where + " has mode " + std::to_string(mode) + " (glTF defines 0 to 6)");
       if (mode < TINYGLTF_MODE_TRIANGLES) {
         static const char* kNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
-        s.note(where + " draws " + kNames[mode] + ", not triangles; left out");
+        if (reported.insert({m, p}).second) s.note(where + " draws " + kNames[mode] + ", not triangles; left out");
         continue;
       }
       morphTargets = morphTargets || !prim.targets.empty();
@@ -335,6 +474,11 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
       RowMatrixXd V = readAccessor(
           s.model, it->second, {"POSITION of " + where, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT}}, s.file);
       const Eigen::Index count = V.rows();
+      if (!use.identity) {
+        const Eigen::Matrix3d A = use.transform.topLeftCorner<3, 3>();
+        const Eigen::RowVector3d t = use.transform.topRightCorner<3, 1>().transpose();
+        V = (V * A.transpose()).rowwise() + t;
+      }
       std::vector<std::uint32_t> index;
       if (prim.indices >= 0) {
         const RowMatrixXd I =
@@ -356,13 +500,14 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
         index.resize(static_cast<std::size_t>(count));
         for (Eigen::Index i = 0; i < count; ++i) index[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(i);
       }
-      if (vertexCount + count > std::numeric_limits<int>::max()) s.fail("the skinned mesh has too many vertices");
+      if (vertexCount + count > std::numeric_limits<int>::max()) s.fail("the character has too many vertices");
       const int dropped = triangulate(s, where, mode, index, vertexCount, faces);
       degenerate += dropped;
-      pieces.push_back({m, p, vertexCount, count});
+      pieces.push_back({u, p, vertexCount, count});
       positions.push_back(std::move(V));
       vertexCount += count;
     }
+    use.count = vertexCount - use.first;
   }
   if (morphTargets) s.note("morph targets of the skinned mesh are ignored");
   if (degenerate > 0)
@@ -377,10 +522,17 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
   for (std::size_t f = 0; f < faces.size(); ++f) out.mesh.F.row(static_cast<Eigen::Index>(f)) = faces[f].transpose();
   positions.clear();
 
-  out.weights = Eigen::MatrixXd::Zero(vertexCount, K);
+  out.weights = Eigen::MatrixXd::Zero(vertexCount, B);
   for (const Piece& piece : pieces) {
-    const tinygltf::Primitive& prim = s.model.meshes[piece.mesh].primitives[piece.primitive];
-    const std::string where = s.primitiveName(piece.mesh, piece.primitive);
+    const MeshUse& use = uses[piece.use];
+    if (use.skin < 0) {  // rigid: weight 1 on the joint it follows
+      out.weights.block(piece.first, use.bone, piece.count, 1).setOnes();
+      out.hasWeights = true;
+      continue;
+    }
+    const int K = static_cast<int>(use.boneOfJoint.size());
+    const tinygltf::Primitive& prim = s.model.meshes[use.mesh].primitives[piece.primitive];
+    const std::string where = s.primitiveName(use.mesh, piece.primitive);
     std::map<int, std::pair<int, int>> sets;  // n -> (JOINTS_n accessor, WEIGHTS_n accessor)
     for (const auto& [name, accessor] : prim.attributes) {
       if (const int n = setIndex(name, "JOINTS_"); n >= 0) {
@@ -417,15 +569,15 @@ MeshData readMeshes(const Source& s, const std::vector<int>& meshes, int K) {
           double w = W(i, c);
           if (joint >= K)
             s.fail(jointsName + " (accessor " + std::to_string(pair.first) + "): vertex " + std::to_string(i) +
-                   " names joint " + std::to_string(static_cast<long long>(joint)) + ", but the skin has " +
-                   std::to_string(K) + " joints");
+                   " names joint " + std::to_string(static_cast<long long>(joint)) + ", but " +
+                   skinName(s, use.skin) + " has " + std::to_string(K) + " joints");
           if (w < 0) {
             if (w < -kNegativeWeightNoise)
               s.fail(weightsName + " (accessor " + std::to_string(pair.second) + "): vertex " + std::to_string(i) +
                      " has the negative weight " + std::to_string(w));
             w = 0;
           }
-          out.weights(piece.first + i, static_cast<Eigen::Index>(joint)) += w;
+          out.weights(piece.first + i, use.boneOfJoint[static_cast<std::size_t>(joint)]) += w;
         }
       }
       out.hasWeights = true;
@@ -444,13 +596,15 @@ void normalizeWeights(const Source& s, const Eigen::MatrixXd& V, const Eigen::Ma
   }
 }
 
-// Bones from the skin: parents, heads, tails by core's rule (skin_import.h, docs/formats.md).
-Skeleton buildSkeleton(const Source& s, const SkinData& skin, const std::vector<int>& nodeParent,
-                       const Eigen::MatrixXd& V, std::vector<int>& boneParent) {
+// Bones from the merged skins: parents, heads, tails by core's rule (skin_import.h, docs/formats.md).
+Skeleton buildSkeleton(const Source& s, const Bones& bones, const std::vector<int>& nodeParent,
+                       const Eigen::MatrixXd& V, Eigen::MatrixXd& heads) {
+  std::vector<Eigen::Vector3d> axisY;
+  bindFrames(bones, heads, axisY);
   try {
-    return skeletonFromJoints(skin.heads, skin.axisY, skin.joints, nodeParent, V, &boneParent);
+    return skeletonFromJoints(heads, axisY, bones.nodes, nodeParent, V);
   } catch (const Error& error) {
-    s.fail(std::string("skin ") + std::to_string(skin.index) + ": " + error.what());
+    s.fail(std::string("the skeleton of the skins: ") + error.what());
   }
 }
 
@@ -485,7 +639,7 @@ std::vector<double> keyTimes(const Source& s, const RowMatrixXd& input, const st
   return times;
 }
 
-std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& nodes, const SkinData& skin,
+std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& nodes, const Bones& bones,
                                           const Skeleton& skeleton) {
   const int N = static_cast<int>(nodes.parent.size());
   std::vector<AnimationClip> clips;
@@ -572,7 +726,7 @@ std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& 
     }
     try {
       clips.push_back(
-          {name, std::make_shared<NodeAnimation>(nodes, skin.joints, skin.inverseBind, skeleton, tracks, name)});
+          {name, std::make_shared<NodeAnimation>(nodes, bones.nodes, bones.inverseBind, skeleton, tracks, name)});
     } catch (const Error& error) {
       s.fail(clipName + ": " + error.what());
     }
@@ -591,14 +745,14 @@ std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& 
 }
 
 // K bone names from the joint nodes; empty and repeated names become "joint N".
-std::vector<std::string> boneNames(const Source& s, const SkinData& skin) {
-  const int K = static_cast<int>(skin.joints.size());
+std::vector<std::string> boneNames(const Source& s, const std::vector<int>& joints) {
+  const int K = static_cast<int>(joints.size());
   std::map<std::string, int> uses;
-  for (int n : skin.joints) ++uses[s.model.nodes[n].name];
+  for (int n : joints) ++uses[s.model.nodes[n].name];
   std::vector<std::string> names(K);
   std::set<std::string> taken;
   for (int k = 0; k < K; ++k) {
-    const std::string& own = s.model.nodes[skin.joints[k]].name;
+    const std::string& own = s.model.nodes[joints[k]].name;
     if (!own.empty() && uses[own] == 1) {
       names[k] = own;
       taken.insert(own);
@@ -632,9 +786,8 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
   const tinygltf::Model& model = s.model;
   const int N = static_cast<int>(model.nodes.size());
 
-  // 1. The skinned mesh: nodes with both a mesh and a skin; the first one's skin, every node with that skin.
-  int skinIndex = -1;
-  std::vector<int> meshes, skinnedNodes, otherSkins;
+  // 1. The skinned nodes (both a mesh and a skin) and their skins, in the order their first node appears.
+  std::vector<int> skinOrder;
   for (int n = 0; n < N; ++n) {
     const tinygltf::Node& node = model.nodes[n];
     if (node.mesh >= static_cast<int>(model.meshes.size()) || node.mesh < -1)
@@ -644,25 +797,13 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
       s.fail(s.nodeName(n) + " names skin " + std::to_string(node.skin) + ", but the file has " +
              std::to_string(model.skins.size()));
     if (node.mesh < 0 || node.skin < 0) continue;
-    if (skinIndex < 0) skinIndex = node.skin;
-    if (node.skin != skinIndex) {
-      otherSkins.push_back(n);
-      continue;
-    }
-    skinnedNodes.push_back(n);
-    if (std::find(meshes.begin(), meshes.end(), node.mesh) == meshes.end()) meshes.push_back(node.mesh);
+    if (std::find(skinOrder.begin(), skinOrder.end(), node.skin) == skinOrder.end()) skinOrder.push_back(node.skin);
   }
-  if (skinIndex < 0)
+  if (skinOrder.empty())
     s.fail("no skinned mesh (no node has both a mesh and a skin; " + std::to_string(model.meshes.size()) + " meshes, " +
            std::to_string(model.skins.size()) + " skins)");
-  if (!otherSkins.empty()) {
-    std::string list;
-    for (int n : otherSkins) list += (list.empty() ? "" : ", ") + std::to_string(n);
-    s.note("only the meshes of skin " + std::to_string(skinIndex) + " are read; skinned nodes " + list +
-           " use other skins and are left out");
-  }
 
-  // 2. Hierarchy and skin.
+  // 2. Hierarchy, rest globals, and the skins merged into one skeleton.
   const std::vector<int> nodeParent = nodeParents(s);
   NodeHierarchy nodes;
   nodes.parent = nodeParent;
@@ -672,26 +813,204 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
     nodes.rest.push_back(restTransform(s, n));
     nodes.names.push_back(model.nodes[n].name);
   }
-  SkinData skin = readSkin(s, skinIndex);
-  const int K = static_cast<int>(skin.joints.size());
+  std::vector<Eigen::Matrix4d> restGlobal(N);
+  {
+    std::vector<bool> done(N, false);
+    for (int start = 0; start < N; ++start) {
+      std::vector<int> path;
+      for (int n = start; n >= 0 && !done[n]; n = nodeParent[n]) path.push_back(n);
+      for (auto it = path.rbegin(); it != path.rend(); ++it) {
+        const int n = *it;
+        const Eigen::Matrix4d L = nodes.rest[n].matrix();
+        restGlobal[n] = nodeParent[n] >= 0 ? Eigen::Matrix4d(restGlobal[nodeParent[n]] * L) : L;
+        done[n] = true;
+      }
+    }
+  }
+  Bones bones;
+  bones.ofNode.assign(N, -1);
+  std::map<int, SkinMerge> merges;
+  for (int skinIndex : skinOrder) merges[skinIndex] = mergeSkin(s, readSkin(s, skinIndex), bones);
+  const int B = static_cast<int>(bones.nodes.size());
 
-  // 3. Mesh and weights.
-  MeshData mesh = readMeshes(s, meshes, K);
-  std::vector<int> boneParent;
+  // Nodes some animation moves (translation, rotation or scale), with the first such animation.
+  std::vector<int> animatedBy(N, -1);
+  for (int a = 0; a < static_cast<int>(model.animations.size()); ++a)
+    for (const auto& channel : model.animations[a].channels) {
+      const std::string& path = channel.target_path;
+      if ((path == "translation" || path == "rotation" || path == "scale") && channel.target_node >= 0 &&
+          channel.target_node < N && animatedBy[channel.target_node] < 0)
+        animatedBy[channel.target_node] = a;
+    }
+
+  // 3. Every mesh node: skinned (each mesh once per skin), rigid below a joint, or not read.
+  std::vector<MeshUse> uses;
+  std::vector<int> useOfNode(N, -1);  // the use that reads the node's vertices
+  std::map<std::pair<int, int>, int> skinnedUse;  // (mesh, skin) -> use
+  std::vector<int> unread;
+  for (int n = 0; n < N; ++n) {
+    const tinygltf::Node& node = model.nodes[n];
+    if (node.mesh < 0) continue;
+    MeshUse use;
+    use.node = n;
+    use.mesh = node.mesh;
+    if (node.skin >= 0) {
+      const auto [it, added] = skinnedUse.try_emplace({node.mesh, node.skin}, static_cast<int>(uses.size()));
+      if (!added) {
+        useOfNode[n] = it->second;
+        continue;
+      }
+      const SkinMerge& merge = merges.at(node.skin);
+      use.skin = node.skin;
+      use.boneOfJoint = merge.boneOfJoint;
+      use.transform = merge.transform;
+      use.identity = !merge.moved;
+    } else {
+      int joint = n;
+      while (joint >= 0 && bones.ofNode[joint] < 0) joint = nodeParent[joint];
+      if (joint < 0) {
+        unread.push_back(n);
+        continue;
+      }
+      for (int m = n; m != joint; m = nodeParent[m])
+        if (animatedBy[m] >= 0) {
+          const tinygltf::Animation& animation = model.animations[animatedBy[m]];
+          s.fail("mesh " + std::to_string(node.mesh) + " on " + s.nodeName(n) + " hangs below joint " +
+                 s.nodeName(joint) + " without a skin, but " + s.nodeName(m) + (m == n ? " itself" : " between them") +
+                 " is animated (animation " + std::to_string(animatedBy[m]) +
+                 (animation.name.empty() ? "" : " ('" + animation.name + "')") +
+                 "): the mesh would not follow the joint rigidly");
+        }
+      const Eigen::Matrix4d& G = restGlobal[joint];
+      if (!(std::abs(G.topLeftCorner<3, 3>().determinant()) > 1e-300))
+        s.fail("mesh " + std::to_string(node.mesh) + " on " + s.nodeName(n) + " follows joint " +
+               s.nodeName(joint) + ", whose rest transform is not invertible");
+      use.bone = bones.ofNode[joint];
+      // v_bind = IBM_j^-1 * G_j(rest)^-1 * G_n(rest) * v: LBS with weight 1 on j gives G_j(t) G_j(rest)^-1 G_n(rest) v,
+      // which is G_n(t) v while the nodes from j down to n are not animated.
+      use.transform = affineInverse(bones.inverseBind[use.bone]) * affineInverse(G) * restGlobal[n];
+      use.identity = false;
+    }
+    useOfNode[n] = static_cast<int>(uses.size());
+    uses.push_back(std::move(use));
+  }
+  MeshData mesh = readMeshes(s, uses, B);
+
   Character character;
   character.directory = file;
-  character.skeleton = buildSkeleton(s, skin, nodeParent, mesh.mesh.V, boneParent);
+  Eigen::MatrixXd heads;
+  character.skeleton = buildSkeleton(s, bones, nodeParent, mesh.mesh.V, heads);
   if (mesh.hasWeights) {
-    normalizeWeights(s, mesh.mesh.V, skin.heads, mesh.weights);
+    normalizeWeights(s, mesh.mesh.V, heads, mesh.weights);
     character.weights = std::move(mesh.weights);
   } else {
     s.note("the skinned mesh has no JOINTS_0 / WEIGHTS_0: the character comes without skin weights");
   }
   character.mesh = std::move(mesh.mesh);
 
-  // 4. Clips and names.
-  character.clips = readAnimations(s, nodes, skin, character.skeleton);
-  character.boneNames = boneNames(s, skin);
+  // 4. What became of every part of the file.
+  auto meshName = [&](int m) {
+    const std::string& name = model.meshes[m].name;
+    return "mesh " + std::to_string(m) + (name.empty() ? "" : " ('" + name + "')");
+  };
+  auto triangleVertices = [&](int m) {
+    std::size_t count = 0;
+    for (const auto& prim : model.meshes[m].primitives) {
+      if (prim.mode < TINYGLTF_MODE_TRIANGLES) continue;
+      const auto it = prim.attributes.find("POSITION");
+      if (it != prim.attributes.end() && it->second >= 0 && it->second < static_cast<int>(model.accessors.size()))
+        count += model.accessors[it->second].count;
+    }
+    return count;
+  };
+  auto range = [](const MeshUse& use) {
+    return use.count == 0 ? std::string("no vertices (no triangles)")
+                          : "vertices " + std::to_string(use.first) + ".." + std::to_string(use.first + use.count - 1);
+  };
+  std::set<int> meshesListed;
+  for (int n = 0; n < N; ++n) {
+    const tinygltf::Node& node = model.nodes[n];
+    if (node.mesh < 0) continue;
+    ImportedPart part;
+    part.part = meshName(node.mesh) + " on " + s.nodeName(n) + ": " + std::to_string(triangleVertices(node.mesh)) +
+                " vertices";
+    const int u = useOfNode[n];
+    if (u < 0) {
+      part.outcome = "not read: it does not move with the skeleton (no skin, no joint above it)";
+      character.parts.push_back(part);
+      continue;
+    }
+    const MeshUse& use = uses[static_cast<std::size_t>(u)];
+    if (use.skin >= 0) {
+      part.outcome = "skinned by " + skinName(s, use.skin) + (use.identity ? "" : " (moved into the first skin's mesh space)") +
+                     ": " + (use.node == n ? range(use)
+                                           : "the " + range(use) + " of " + s.nodeName(use.node) +
+                                                 " (the same mesh and skin, read once)");
+    } else {
+      part.outcome = "follows joint " + s.nodeName(bones.nodes[use.bone]) + " rigidly (bone " +
+                     std::to_string(use.bone) + ", weight 1): " + range(use);
+    }
+    character.parts.push_back(part);
+    if (!meshesListed.insert(node.mesh).second) continue;
+    const tinygltf::Mesh& m = model.meshes[node.mesh];
+    for (int p = 0; p < static_cast<int>(m.primitives.size()); ++p) {
+      const tinygltf::Primitive& prim = m.primitives[p];
+      if (prim.mode < TINYGLTF_MODE_TRIANGLES) {
+        static const char* kNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+        character.parts.push_back({s.primitiveName(node.mesh, p) + ": " + kNames[prim.mode],
+                                   "left out: it draws no triangles"});
+      }
+      if (!prim.targets.empty())
+        character.parts.push_back({s.primitiveName(node.mesh, p) + ": " + std::to_string(prim.targets.size()) +
+                                       " morph targets",
+                                   "ignored: morph targets are not supported (the base shape is read)"});
+    }
+  }
+  const int firstSkin = skinOrder.front();
+  for (int k = 0; k < static_cast<int>(model.skins.size()); ++k) {
+    ImportedPart part;
+    part.part = skinName(s, k) + ": " + std::to_string(model.skins[k].joints.size()) + " joints";
+    const auto it = merges.find(k);
+    if (it == merges.end()) {
+      part.outcome = "not read: no mesh node uses it";
+    } else if (k == firstSkin) {
+      part.outcome = "the skeleton's first skin: bones 0.." + std::to_string(it->second.added - 1);
+    } else {
+      const SkinMerge& merge = it->second;
+      std::string with;
+      for (int other : merge.sharedWith) with += (with.empty() ? "" : ", ") + skinName(s, other);
+      const std::string added = merge.added == 0 ? std::string()
+                                                 : "; " + std::to_string(merge.added) + " more joints as bones " +
+                                                       std::to_string(merge.firstAdded) + ".." +
+                                                       std::to_string(merge.firstAdded + merge.added - 1);
+      if (merge.shared == 0) {
+        part.outcome = "merged into the skeleton (no joint shared with the skins before it): bones " +
+                       std::to_string(merge.firstAdded) + ".." + std::to_string(merge.firstAdded + merge.added - 1);
+      } else if (merge.moved) {
+        part.outcome = "merged into the skeleton, bound in another mesh space: its meshes transformed into " +
+                       skinName(s, firstSkin) + "'s (" + std::to_string(merge.shared) + " joints shared with " +
+                       with + ")" + added;
+      } else {
+        part.outcome = "merged into the skeleton (" +
+                       (merge.added == 0 && merge.shared == static_cast<int>(merge.boneOfJoint.size())
+                            ? "the same joints and inverse bind matrices as " + with
+                            : std::to_string(merge.shared) + " joints shared with " + with +
+                                  ", the same inverse bind matrices") +
+                       ")" + added;
+      }
+    }
+    character.parts.push_back(part);
+  }
+  if (!unread.empty()) {
+    std::string list;
+    for (int n : unread) list += (list.empty() ? "" : ", ") + s.nodeName(n);
+    s.note(std::to_string(unread.size()) + " mesh node" + (unread.size() == 1 ? "" : "s") +
+           " not read: no skin and no joint above (they do not move with the skeleton): " + list);
+  }
+
+  // 5. Clips and names.
+  character.clips = readAnimations(s, nodes, bones, character.skeleton);
+  character.boneNames = boneNames(s, bones.nodes);
   return character;
 }
 
