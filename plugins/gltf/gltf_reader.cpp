@@ -331,20 +331,35 @@ SkinMerge mergeSkin(const Source& s, const SkinData& skin, Bones& bones) {
     if (reference < 0 && !sameMatrix(bones.inverseBind[b], skin.inverseBind[k])) reference = k;
   }
   if (reference >= 0) {
+    // Two candidates: the identity (the same mesh space, one joint bound differently) and the T the first differing
+    // joint implies (another mesh space). The one that fits more shared joints names the joint that does not fit.
     const int b = bones.ofNode[skin.joints[reference]];
-    out.transform = affineInverse(bones.inverseBind[b]) * skin.inverseBind[reference];
-    out.moved = true;
-    for (int k = 0; k < K; ++k) {
+    const Eigen::Matrix4d T = affineInverse(bones.inverseBind[b]) * skin.inverseBind[reference];
+    auto misfits = [&](const Eigen::Matrix4d& candidate) {
+      std::vector<int> out;
+      for (int k = 0; k < K; ++k) {
+        const int c = bones.ofNode[skin.joints[k]];
+        if (c >= 0 && !sameMatrix(bones.inverseBind[c] * candidate, skin.inverseBind[k])) out.push_back(k);
+      }
+      return out;
+    };
+    const std::vector<int> same = misfits(Eigen::Matrix4d::Identity()), moved = misfits(T);
+    if (!moved.empty()) {
+      const bool sameSpace = same.size() <= moved.size();
+      const int k = sameSpace ? same.front() : moved.front();
       const int c = bones.ofNode[skin.joints[k]];
-      if (c < 0 || sameMatrix(bones.inverseBind[c] * out.transform, skin.inverseBind[k])) continue;
-      const int n = skin.joints[k];
-      s.fail(skinName(s, skin.index) + " and " + skinName(s, bones.skinOf[c]) + " bind joint " + s.nodeName(n) +
-             " differently, and not in another mesh space (inverse bind matrices IBM_B = IBM_A * T for one T over "
-             "every shared joint): inverse bind matrix " +
-             matrixText(bones.inverseBind[c]) + " in " + skinName(s, bones.skinOf[c]) + ", " +
-             matrixText(skin.inverseBind[k]) + " in " + skinName(s, skin.index) + " (joint " +
-             s.nodeName(skin.joints[reference]) + " implies T = " + matrixText(out.transform) + ")");
+      const std::string A = skinName(s, bones.skinOf[c]), Bname = skinName(s, skin.index);
+      s.fail(Bname + " and " + A + " bind joint " + s.nodeName(skin.joints[k]) +
+             " differently: its inverse bind matrix is " + matrixText(bones.inverseBind[c]) + " in " + A + " and " +
+             matrixText(skin.inverseBind[k]) + " in " + Bname + ", " +
+             (sameSpace ? "while " + std::to_string(out.shared - static_cast<int>(same.size())) +
+                              " other shared joints have the same matrices in both"
+                        : "not " + A + "'s times the transform T = " + matrixText(T) + " that joint " +
+                              s.nodeName(skin.joints[reference]) + " implies (IBM_B = IBM_A * T)") +
+             "; the skins cannot be one skeleton");
     }
+    out.transform = T;
+    out.moved = true;
   }
   const Eigen::Matrix4d back = affineInverse(out.transform);
   for (int k = 0; k < K; ++k) {

@@ -595,64 +595,168 @@ SpecSkinning specSkinning(const tinygltf::Model& m, int animation, double fileSe
     return global[n];
   };
 
-  int skinIndex = -1;
-  std::vector<int> meshes;
-  for (const auto& node : m.nodes) {
-    if (node.mesh < 0 || node.skin < 0) continue;
-    if (skinIndex < 0) skinIndex = node.skin;
-    if (node.skin == skinIndex && std::find(meshes.begin(), meshes.end(), node.mesh) == meshes.end())
-      meshes.push_back(node.mesh);
-  }
-  if (skinIndex < 0) throw std::runtime_error("reference: no skinned mesh");
-  const tinygltf::Skin& skin = m.skins[skinIndex];
-  const int K = static_cast<int>(skin.joints.size());
-  std::vector<Eigen::Matrix4d> M(K);
-  std::vector<double> ibm;
-  int sixteen = 0;
-  if (skin.inverseBindMatrices >= 0) ibm = values(m, skin.inverseBindMatrices, sixteen);
-  for (int j = 0; j < K; ++j) {
-    Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
-    if (!ibm.empty())
-      for (int c = 0; c < 4; ++c)
-        for (int r = 0; r < 4; ++r) inv(r, c) = ibm[16 * j + 4 * c + r];
-    M[j] = globalOf(skin.joints[j]) * inv;
-  }
+  // Skins in the order their first mesh node appears; bones: the union of their joints, in first appearance.
+  std::vector<int> skinOrder;
+  for (const auto& node : m.nodes)
+    if (node.mesh >= 0 && node.skin >= 0 &&
+        std::find(skinOrder.begin(), skinOrder.end(), node.skin) == skinOrder.end())
+      skinOrder.push_back(node.skin);
+  if (skinOrder.empty()) throw std::runtime_error("reference: no skinned mesh");
+  SpecSkinning out;
+  std::vector<int> boneOf(N, -1);
+  for (int s : skinOrder)
+    for (int j : m.skins[s].joints)
+      if (boneOf[j] < 0) {
+        boneOf[j] = static_cast<int>(out.bones.size());
+        out.bones.push_back(j);
+      }
+  const int B = static_cast<int>(out.bones.size());
+  // The glTF skinning matrices G_j * IBM_j of every joint of a skin, in the skin's own mesh space.
+  auto skinMatrices = [&](int s) {
+    const tinygltf::Skin& skin = m.skins[s];
+    const int K = static_cast<int>(skin.joints.size());
+    std::vector<Eigen::Matrix4d> M(K);
+    std::vector<double> ibm;
+    int sixteen = 0;
+    if (skin.inverseBindMatrices >= 0) ibm = values(m, skin.inverseBindMatrices, sixteen);
+    for (int j = 0; j < K; ++j) {
+      Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+      if (!ibm.empty())
+        for (int c = 0; c < 4; ++c)
+          for (int r = 0; r < 4; ++r) inv(r, c) = ibm[16 * j + 4 * c + r];
+      M[j] = globalOf(skin.joints[j]) * inv;
+    }
+    return M;
+  };
 
-  std::vector<Eigen::Vector3d> rest;
+  // Mesh nodes in node order: a skinned node's mesh once per (mesh, skin), posed by the specification's formula in
+  // its skin's mesh space; a mesh node without a skin below a joint (or on one) at its node's global transform
+  // G_n(t) (glTF draws it there), with weight 1 on that joint; other meshes without a skin are not the character's.
+  std::vector<Eigen::Vector3d> rest, posed;
   std::vector<Eigen::VectorXd> weights;
-  for (int mi : meshes)
-    for (const auto& p : m.meshes[mi].primitives) {
+  std::vector<std::pair<int, int>> seen;
+  for (int n = 0; n < N; ++n) {
+    const tinygltf::Node& node = m.nodes[n];
+    if (node.mesh < 0) continue;
+    int joint = -1;
+    std::vector<Eigen::Matrix4d> M;
+    if (node.skin >= 0) {
+      if (std::find(seen.begin(), seen.end(), std::make_pair(node.mesh, node.skin)) != seen.end()) continue;
+      seen.emplace_back(node.mesh, node.skin);
+      M = skinMatrices(node.skin);
+    } else {
+      for (joint = n; joint >= 0 && boneOf[joint] < 0;) joint = parent[joint];
+      if (joint < 0) continue;
+    }
+    for (const auto& p : m.meshes[node.mesh].primitives) {
       const int mode = p.mode < 0 ? 4 : p.mode;
       if (mode < 4) continue;
-      int n = 0;
-      const std::vector<double> pos = values(m, p.attributes.at("POSITION"), n);
+      int n3 = 0;
+      const std::vector<double> pos = values(m, p.attributes.at("POSITION"), n3);
       const std::size_t first = rest.size(), count = pos.size() / 3;
       for (std::size_t i = 0; i < count; ++i) {
         rest.emplace_back(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]);
-        weights.push_back(Eigen::VectorXd::Zero(K));
+        weights.push_back(Eigen::VectorXd::Zero(B));
       }
+      if (node.skin < 0) {
+        for (std::size_t i = 0; i < count; ++i) {
+          weights[first + i](boneOf[joint]) = 1;
+          posed.push_back((globalOf(n) * rest[first + i].homogeneous()).head<3>());
+        }
+        continue;
+      }
+      const std::vector<int>& joints = m.skins[node.skin].joints;
+      std::vector<Eigen::VectorXd> own(count, Eigen::VectorXd::Zero(static_cast<Eigen::Index>(joints.size())));
       for (int set = 0; p.attributes.count("JOINTS_" + std::to_string(set)); ++set) {
         int four = 0;
         const std::vector<double> J = values(m, p.attributes.at("JOINTS_" + std::to_string(set)), four);
         const std::vector<double> W = values(m, p.attributes.at("WEIGHTS_" + std::to_string(set)), four);
         for (std::size_t i = 0; i < count; ++i)
-          for (int c = 0; c < 4; ++c) weights[first + i](static_cast<int>(J[4 * i + c])) += W[4 * i + c];
+          for (int c = 0; c < 4; ++c) own[i](static_cast<int>(J[4 * i + c])) += W[4 * i + c];
+      }
+      for (std::size_t i = 0; i < count; ++i) {
+        const double sum = normalizeWeights ? own[i].sum() : 1.0;
+        Eigen::Vector4d x = Eigen::Vector4d::Zero();
+        for (Eigen::Index k = 0; k < own[i].size(); ++k) {
+          if (own[i](k) == 0) continue;
+          x += own[i](k) / sum * (M[k] * rest[first + i].homogeneous());
+          weights[first + i](boneOf[joints[k]]) += own[i](k);
+        }
+        posed.push_back(x.head<3>());
       }
     }
-  SpecSkinning out;
+  }
   const Eigen::Index V = static_cast<Eigen::Index>(rest.size());
   out.restPositions.resize(V, 3);
-  out.weights.resize(V, K);
+  out.weights.resize(V, B);
   out.posed.resize(V, 3);
   for (Eigen::Index i = 0; i < V; ++i) {
     out.restPositions.row(i) = rest[i].transpose();
     out.weights.row(i) = weights[i].transpose();
-    const double sum = normalizeWeights ? weights[i].sum() : 1.0;
-    Eigen::Vector4d x = Eigen::Vector4d::Zero();
-    for (int j = 0; j < K; ++j)
-      if (weights[i](j) != 0) x += weights[i](j) / sum * (M[j] * rest[i].homogeneous());
-    out.posed.row(i) = x.head<3>().transpose();
+    out.posed.row(i) = posed[i].transpose();
   }
+  return out;
+}
+
+Eigen::Matrix4d restGlobal(const tinygltf::Model& m, int node) {
+  std::vector<int> parent(m.nodes.size(), -1);
+  for (std::size_t n = 0; n < m.nodes.size(); ++n)
+    for (int c : m.nodes[n].children) parent[c] = static_cast<int>(n);
+  Eigen::Matrix4d G = Eigen::Matrix4d::Identity();
+  for (int n = node; n >= 0; n = parent[n]) G = nodeTrs(m.nodes[n]).local() * G;
+  return G;
+}
+
+int addSkin(ModelBuilder& b, const std::string& name, const std::vector<int>& joints,
+            const std::vector<Eigen::Matrix4d>& inverseBind) {
+  std::vector<float> ibm;
+  for (const Eigen::Matrix4d& inv : inverseBind)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) ibm.push_back(static_cast<float>(inv(r, c)));
+  tinygltf::Skin skin;
+  skin.name = name;
+  skin.joints = joints;
+  skin.inverseBindMatrices = b.floats(ibm, TINYGLTF_TYPE_MAT4);
+  b.model.skins.push_back(skin);
+  return static_cast<int>(b.model.skins.size()) - 1;
+}
+
+int addBox(ModelBuilder& b, const std::string& name, const Eigen::Vector3d& center, double size) {
+  std::vector<Eigen::Vector3d> V;
+  for (int i = 0; i < 8; ++i)
+    V.push_back(center + 0.5 * size * Eigen::Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  const std::vector<unsigned> index = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                       2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  tinygltf::Primitive p;
+  p.mode = TINYGLTF_MODE_TRIANGLES;
+  p.attributes["POSITION"] = b.floats(toFloats(V), TINYGLTF_TYPE_VEC3);
+  p.indices = b.integers(index, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  tinygltf::Mesh mesh;
+  mesh.name = name;
+  mesh.primitives.push_back(p);
+  b.model.meshes.push_back(mesh);
+  return static_cast<int>(b.model.meshes.size()) - 1;
+}
+
+void transformPositions(ModelBuilder& b, int mesh, const Eigen::Matrix4d& M) {
+  for (auto& p : b.model.meshes.at(mesh).primitives) {
+    int n = 0;
+    const std::vector<double> pos = values(b.model, p.attributes.at("POSITION"), n);
+    std::vector<Eigen::Vector3d> moved;
+    for (std::size_t i = 0; i + 2 < pos.size(); i += 3)
+      moved.push_back((M * Eigen::Vector4d(pos[i], pos[i + 1], pos[i + 2], 1)).head<3>());
+    p.attributes["POSITION"] = b.floats(toFloats(moved), TINYGLTF_TYPE_VEC3);
+  }
+}
+
+std::vector<Eigen::Matrix4d> inverseBindMatrices(const tinygltf::Model& m, int skin) {
+  const tinygltf::Skin& s = m.skins.at(skin);
+  int sixteen = 0;
+  const std::vector<double> ibm = values(m, s.inverseBindMatrices, sixteen);
+  std::vector<Eigen::Matrix4d> out(s.joints.size());
+  for (std::size_t j = 0; j < out.size(); ++j)
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) out[j](r, c) = ibm[16 * j + 4 * c + r];
   return out;
 }
 

@@ -63,15 +63,31 @@ tinygltf::Model loadModel(const std::filesystem::path& file);
 
 // The glTF specification's skinning, computed from the model alone (independently of the reader and of
 // NodeAnimation): node-local TRS from the nodes, channels sampled by their own interpolation at `fileSeconds`,
-// globals G = G_parent * L, and for every vertex v' = sum_j w_j (G_j * IBM_j) v with the file's raw weights
-// (divided by their sum when `normalizeWeights`). Vertices in the reader's order: skinned nodes of the first
-// skinned node's skin in node order, each mesh once, triangle primitives in order. animation < 0: rest pose.
+// globals G = G_parent * L, and for every vertex of a skinned node v' = sum_j w_j (G_j * IBM_j) v with its own
+// skin's joints and inverse bind matrices (in that skin's mesh space) and the file's raw weights (divided by their
+// sum when `normalizeWeights`); a mesh node without a skin drawn at its global transform, v' = G_n v, when it is a
+// joint or below one (other unskinned meshes are left out). Vertices in node order: every (mesh, skin) of the
+// skinned nodes once, every unskinned mesh node below a joint, triangle primitives in order. Bones: the union of
+// the skins' joints in first appearance (skins in the order their first mesh node appears). animation < 0: rest.
 struct SpecSkinning {
-  Eigen::MatrixXd restPositions;  // #V x 3
-  Eigen::MatrixXd weights;        // #V x K as in the file
+  Eigen::MatrixXd restPositions;  // #V x 3 as in the file (each mesh in its own space)
+  Eigen::MatrixXd weights;        // #V x B as in the file, columns the bones; 1 on the joint for unskinned meshes
   Eigen::MatrixXd posed;          // #V x 3
+  std::vector<int> bones;         // B joint nodes
 };
 SpecSkinning specSkinning(const tinygltf::Model& model, int animation, double fileSeconds, bool normalizeWeights);
+
+// The global transform of a node in the rest pose (the nodes' own TRS or matrix).
+Eigen::Matrix4d restGlobal(const tinygltf::Model& model, int node);
+// Appends a skin with these joints and inverse bind matrices (stored as FLOAT); returns its index.
+int addSkin(ModelBuilder& builder, const std::string& name, const std::vector<int>& joints,
+            const std::vector<Eigen::Matrix4d>& inverseBind);
+// Appends a mesh: one indexed TRIANGLES box (8 vertices, 12 triangles) around `center`; returns its index.
+int addBox(ModelBuilder& builder, const std::string& name, const Eigen::Vector3d& center, double size);
+// Gives every primitive of the mesh new POSITION accessors: the old positions moved by M (stored as FLOAT).
+void transformPositions(ModelBuilder& builder, int mesh, const Eigen::Matrix4d& M);
+// The skin's inverse bind matrices as the model stores them.
+std::vector<Eigen::Matrix4d> inverseBindMatrices(const tinygltf::Model& model, int skin);
 
 // First key time over every translation / rotation / scale channel of the animation (the clip's time zero).
 double firstKeyTime(const tinygltf::Model& model, int animation);
