@@ -254,8 +254,8 @@ SkinData readSkin(const Source& s, int skinIndex) {
   }
   for (int k = 0; k < K; ++k) {
     const Eigen::Matrix4d& ibm = d.inverseBind[k];
-    const std::string which = "inverse bind matrix of joint " + std::to_string(k) + " (" + s.nodeName(d.joints[k]) +
-                              ") of " + where;
+    const std::string which =
+        "inverse bind matrix of joint " + std::to_string(k) + " (" + s.nodeName(d.joints[k]) + ") of " + where;
     if ((ibm.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-5)
       s.fail(which + " is not affine (its last row is not 0 0 0 1)");
     const Eigen::Matrix3d A = ibm.topLeftCorner<3, 3>();
@@ -276,9 +276,10 @@ Eigen::Matrix4d affineInverse(const Eigen::Matrix4d& M) {
 // The same matrix within float32 noise: relative 1e-5 for the linear part, and for the translation relative to the
 // larger of the translations and the linear part.
 bool sameMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
-  const double linear = std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
-  const double move = std::max({linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(),
-                                b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
+  const double linear =
+      std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
+  const double move = std::max(
+      {linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(), b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
   return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
          (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
 }
@@ -308,11 +309,11 @@ struct Bones {
 
 // What merging one skin into the bones gave.
 struct SkinMerge {
-  std::vector<int> boneOfJoint;                                // K: bone of each joint of the skin
-  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();     // T: v_first = T v_skin
-  bool moved = false;                                          // T is not the identity
+  std::vector<int> boneOfJoint;                             // K: bone of each joint of the skin
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();  // T: v_first = T v_skin
+  bool moved = false;                                       // T is not the identity
   int shared = 0, added = 0, firstAdded = -1;
-  std::vector<int> sharedWith;                                 // skins whose bones it shares
+  std::vector<int> sharedWith;  // skins whose bones it shares
 };
 
 // Adds the skin's joints not yet in the skeleton. Joints already there must have the same inverse bind matrix, or
@@ -584,8 +585,8 @@ MeshData readMeshes(const Source& s, std::vector<MeshUse>& uses, int B) {
           double w = W(i, c);
           if (joint >= K)
             s.fail(jointsName + " (accessor " + std::to_string(pair.first) + "): vertex " + std::to_string(i) +
-                   " names joint " + std::to_string(static_cast<long long>(joint)) + ", but " +
-                   skinName(s, use.skin) + " has " + std::to_string(K) + " joints");
+                   " names joint " + std::to_string(static_cast<long long>(joint)) + ", but " + skinName(s, use.skin) +
+                   " has " + std::to_string(K) + " joints");
           if (w < 0) {
             if (w < -kNegativeWeightNoise)
               s.fail(weightsName + " (accessor " + std::to_string(pair.second) + "): vertex " + std::to_string(i) +
@@ -860,7 +861,7 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
 
   // 3. Every mesh node: skinned (each mesh once per skin), rigid below a joint, or not read.
   std::vector<MeshUse> uses;
-  std::vector<int> useOfNode(N, -1);  // the use that reads the node's vertices
+  std::vector<int> useOfNode(N, -1);              // the use that reads the node's vertices
   std::map<std::pair<int, int>, int> skinnedUse;  // (mesh, skin) -> use
   std::vector<int> unread;
   for (int n = 0; n < N; ++n) {
@@ -898,8 +899,8 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
         }
       const Eigen::Matrix4d& G = restGlobal[joint];
       if (!(std::abs(G.topLeftCorner<3, 3>().determinant()) > 1e-300))
-        s.fail("mesh " + std::to_string(node.mesh) + " on " + s.nodeName(n) + " follows joint " +
-               s.nodeName(joint) + ", whose rest transform is not invertible");
+        s.fail("mesh " + std::to_string(node.mesh) + " on " + s.nodeName(n) + " follows joint " + s.nodeName(joint) +
+               ", whose rest transform is not invertible");
       use.bone = bones.ofNode[joint];
       // v_bind = IBM_j^-1 * G_j(rest)^-1 * G_n(rest) * v: LBS with weight 1 on j gives G_j(t) G_j(rest)^-1 G_n(rest) v,
       // which is G_n(t) v while the nodes from j down to n are not animated.
@@ -947,8 +948,8 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
     const tinygltf::Node& node = model.nodes[n];
     if (node.mesh < 0) continue;
     ImportedPart part;
-    part.part = meshName(node.mesh) + " on " + s.nodeName(n) + ": " + std::to_string(triangleVertices(node.mesh)) +
-                " vertices";
+    part.part =
+        meshName(node.mesh) + " on " + s.nodeName(n) + ": " + std::to_string(triangleVertices(node.mesh)) + " vertices";
     const int u = useOfNode[n];
     if (u < 0) {
       part.outcome = "not read: it does not move with the skeleton (no skin, no joint above it)";
@@ -957,10 +958,11 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
     }
     const MeshUse& use = uses[static_cast<std::size_t>(u)];
     if (use.skin >= 0) {
-      part.outcome = "skinned by " + skinName(s, use.skin) + (use.identity ? "" : " (moved into the first skin's mesh space)") +
-                     ": " + (use.node == n ? range(use)
-                                           : "the " + range(use) + " of " + s.nodeName(use.node) +
-                                                 " (the same mesh and skin, read once)");
+      part.outcome = "skinned by " + skinName(s, use.skin) +
+                     (use.identity ? "" : " (moved into the first skin's mesh space)") + ": " +
+                     (use.node == n ? range(use)
+                                    : "the " + range(use) + " of " + s.nodeName(use.node) +
+                                          " (the same mesh and skin, read once)");
     } else {
       part.outcome = "follows joint " + s.nodeName(bones.nodes[use.bone]) + " rigidly (bone " +
                      std::to_string(use.bone) + ", weight 1): " + range(use);
@@ -972,13 +974,13 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
       const tinygltf::Primitive& prim = m.primitives[p];
       if (prim.mode < TINYGLTF_MODE_TRIANGLES) {
         static const char* kNames[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
-        character.parts.push_back({s.primitiveName(node.mesh, p) + ": " + kNames[prim.mode],
-                                   "left out: it draws no triangles"});
+        character.parts.push_back(
+            {s.primitiveName(node.mesh, p) + ": " + kNames[prim.mode], "left out: it draws no triangles"});
       }
       if (!prim.targets.empty())
-        character.parts.push_back({s.primitiveName(node.mesh, p) + ": " + std::to_string(prim.targets.size()) +
-                                       " morph targets",
-                                   "ignored: morph targets are not supported (the base shape is read)"});
+        character.parts.push_back(
+            {s.primitiveName(node.mesh, p) + ": " + std::to_string(prim.targets.size()) + " morph targets",
+             "ignored: morph targets are not supported (the base shape is read)"});
     }
   }
   const int firstSkin = skinOrder.front();
@@ -994,24 +996,26 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
       const SkinMerge& merge = it->second;
       std::string with;
       for (int other : merge.sharedWith) with += (with.empty() ? "" : ", ") + skinName(s, other);
-      const std::string added = merge.added == 0 ? std::string()
-                                                 : "; " + std::to_string(merge.added) + " more joints as bones " +
-                                                       std::to_string(merge.firstAdded) + ".." +
-                                                       std::to_string(merge.firstAdded + merge.added - 1);
+      const std::string bonesAdded = merge.added == 1 ? "bone " + std::to_string(merge.firstAdded)
+                                                      : "bones " + std::to_string(merge.firstAdded) + ".." +
+                                                            std::to_string(merge.firstAdded + merge.added - 1);
+      const std::string added = merge.added == 0
+                                    ? std::string()
+                                    : "; " + std::to_string(merge.added) +
+                                          (merge.added == 1 ? " more joint as " : " more joints as ") + bonesAdded;
       if (merge.shared == 0) {
-        part.outcome = "merged into the skeleton (no joint shared with the skins before it): bones " +
-                       std::to_string(merge.firstAdded) + ".." + std::to_string(merge.firstAdded + merge.added - 1);
+        part.outcome = "merged into the skeleton (no joint shared with the skins before it): " + bonesAdded;
       } else if (merge.moved) {
         part.outcome = "merged into the skeleton, bound in another mesh space: its meshes transformed into " +
-                       skinName(s, firstSkin) + "'s (" + std::to_string(merge.shared) + " joints shared with " +
-                       with + ")" + added;
-      } else {
-        part.outcome = "merged into the skeleton (" +
-                       (merge.added == 0 && merge.shared == static_cast<int>(merge.boneOfJoint.size())
-                            ? "the same joints and inverse bind matrices as " + with
-                            : std::to_string(merge.shared) + " joints shared with " + with +
-                                  ", the same inverse bind matrices") +
+                       skinName(s, firstSkin) + "'s (" + std::to_string(merge.shared) + " joints shared with " + with +
                        ")" + added;
+      } else {
+        part.outcome =
+            "merged into the skeleton (" +
+            (merge.added == 0 && merge.shared == static_cast<int>(merge.boneOfJoint.size())
+                 ? "the same joints and inverse bind matrices as " + with
+                 : std::to_string(merge.shared) + " joints shared with " + with + ", the same inverse bind matrices") +
+            ")" + added;
       }
     }
     character.parts.push_back(part);

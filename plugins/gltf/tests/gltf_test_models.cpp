@@ -598,8 +598,7 @@ SpecSkinning specSkinning(const tinygltf::Model& m, int animation, double fileSe
   // Skins in the order their first mesh node appears; bones: the union of their joints, in first appearance.
   std::vector<int> skinOrder;
   for (const auto& node : m.nodes)
-    if (node.mesh >= 0 && node.skin >= 0 &&
-        std::find(skinOrder.begin(), skinOrder.end(), node.skin) == skinOrder.end())
+    if (node.mesh >= 0 && node.skin >= 0 && std::find(skinOrder.begin(), skinOrder.end(), node.skin) == skinOrder.end())
       skinOrder.push_back(node.skin);
   if (skinOrder.empty()) throw std::runtime_error("reference: no skinned mesh");
   SpecSkinning out;

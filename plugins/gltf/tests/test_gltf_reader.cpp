@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <limits>
 
 #include "deformer_fixtures.h"
@@ -508,6 +509,330 @@ TEST(GltfBadFiles, NotAGltfFile) {
   expectFileError(dir.path() / "absent.gltf", {"no such file"});
   fs::create_directories(dir.path() / "folder.gltf");
   expectFileError(dir.path() / "folder.gltf", {"is a folder"});
+}
+
+// ---------------------------------------------------------------------------------------------------------------
+// The whole character: every skinned mesh with its skin, meshes that hang below joints, and what became of each part.
+
+// Rest-pose positions of the joints' nodes as nodes (the makeCharacter rig): 0 Armature, 1 hip, 2 hip_offset,
+// 3 spine, 4 twin, 5 head, 6 prop, 7 body.
+constexpr int kArmature = 0, kHip = 1, kSpine = 3, kHead = 5;
+
+int vertexCountOfTriangles(const tinygltf::Model& m, int mesh) {
+  int count = 0;
+  for (const auto& p : m.meshes[mesh].primitives)
+    if (p.mode >= TINYGLTF_MODE_TRIANGLES) count += static_cast<int>(m.accessors[p.attributes.at("POSITION")].count);
+  return count;
+}
+
+// makeCharacter plus `copies` copies of the tube, each on its own node with its own skin: the same joints and
+// inverse bind matrices listed in another order (JOINTS_n index each skin's own list), and in the last copy "prop"
+// replaced by a new joint "tail" below hip (a bone only that skin brings).
+tinygltf::Model multiSkin(int copies) {
+  gt::ModelBuilder b;
+  b.model = gt::makeCharacter();
+  tinygltf::Model& m = b.model;
+  const std::vector<int> joints0 = m.skins[0].joints;
+  const std::vector<Eigen::Matrix4d> ibm0 = gt::inverseBindMatrices(m, 0);
+  const int tail = b.node("tail", {0.3, 0.1, 0});
+  m.nodes[kHip].children.push_back(tail);
+  for (int c = 0; c < copies; ++c) {
+    std::vector<int> joints;
+    std::vector<Eigen::Matrix4d> ibm;
+    for (std::size_t k = 0; k < joints0.size(); ++k) {
+      const std::size_t j = (k + static_cast<std::size_t>(c) + 1) % joints0.size();
+      joints.push_back(joints0[j]);
+      ibm.push_back(ibm0[j]);
+      if (c == copies - 1 && joints.back() == joints0[4]) {
+        joints.back() = tail;
+        ibm.back() = gt::restGlobal(m, tail).inverse();
+      }
+    }
+    const int skin = gt::addSkin(b, "skin copy " + std::to_string(c), joints, ibm);
+    m.meshes.push_back(m.meshes[0]);
+    m.meshes.back().name = "tube " + std::to_string(c + 1);
+    const int node = b.node("body " + std::to_string(c + 1));
+    m.nodes[node].mesh = static_cast<int>(m.meshes.size()) - 1;
+    m.nodes[node].skin = skin;
+    m.nodes[kArmature].children.push_back(node);
+  }
+  return m;
+}
+
+TEST(GltfWholeCharacter, EverySkinnedMeshIsReadAndSkinsSharingJointsAreOneSkeleton) {
+  const ScratchFolder dir("gltf_multiskin");
+  const int copies = 5;
+  const tinygltf::Model model = multiSkin(copies);
+  const fs::path file = gt::write(model, dir.path(), "multi", gt::Container::kGlb);
+  WarningCollector warnings;
+  const Character c = readFile(file);
+  const tinygltf::Model written = gt::loadModel(file);
+  int total = 0;
+  for (int mesh = 0; mesh <= copies; ++mesh) total += vertexCountOfTriangles(written, mesh);
+  // Before: only the first skin's mesh (total / 6 vertices) was read.
+  EXPECT_EQ(c.mesh.vertexCount(), total);
+  EXPECT_EQ(total, (copies + 1) * vertexCountOfTriangles(written, 0));
+  // Bones: skin 0's five joints in its order, then "tail" from the last copy.
+  EXPECT_EQ(c.boneNames, (std::vector<std::string>{"hip", "spine", "twin", "head", "prop", "tail"}));
+  EXPECT_EQ(c.skeleton.parents(), (Eigen::VectorXi(6) << -1, 0, 1, 1, -1, 0).finished());
+  const gt::SpecSkinning rest = gt::specSkinning(written, -1, 0.0, false);
+  EXPECT_EQ(rest.bones, (std::vector<int>{1, 3, 4, 5, 6, 8}));
+  expectFileOrderAndWeights(c, written, true);  // positions as in the file, JOINTS_n remapped to the merged bones
+  EXPECT_GE(expectFrameworkMatchesSpec(c, written, false), 20);
+  // The copies reuse the tube's JOINTS_n data, but their skins list the joints in another order: JOINTS_n index k of
+  // copy c names joint (k + c + 1) % 5 of skin 0, so its weights are the tube's with the columns moved there.
+  const Eigen::Index n0 = vertexCountOfTriangles(written, 0);
+  for (int copy = 0; copy + 1 < copies; ++copy)
+    for (int k = 0; k < 5; ++k)
+      EXPECT_EQ(c.weights->col((k + copy + 1) % 5).segment((copy + 1) * n0, n0), c.weights->col(k).head(n0))
+          << "copy " << copy << " joint " << k;
+  EXPECT_FALSE(warnings.contains("use other skins"));
+}
+
+TEST(GltfWholeCharacter, PartsListEveryMeshNodeAndSkin) {
+  const ScratchFolder dir("gltf_parts");
+  tinygltf::Model model = multiSkin(2);
+  // A second node with mesh 0 and skin 0 (read once) and one with mesh 0 and skin 1 (read again, with skin 1).
+  for (int skin : {0, 1}) {
+    tinygltf::Node node;
+    node.name = "again " + std::to_string(skin);
+    node.mesh = 0;
+    node.skin = skin;
+    model.nodes.push_back(node);
+  }
+  // An unused skin.
+  model.skins.push_back(model.skins[0]);
+  model.skins.back().name = "spare";
+  const fs::path file = gt::write(model, dir.path(), "parts", gt::Container::kGlb);
+  const Character c = readFile(file);
+  const int n0 = vertexCountOfTriangles(model, 0);
+  EXPECT_EQ(c.mesh.vertexCount(), 4 * n0);  // mesh 0 (skin 0), tube 1, tube 2, mesh 0 with skin 1
+  for (const auto& p : c.parts) std::cout << "  " << p.part << " -> " << p.outcome << "\n";
+  // Mesh nodes: body, body 1, body 2, again 0, again 1 (each LINES primitive once per mesh), then the 4 skins.
+  ASSERT_EQ(c.parts.size(), 5u + 3u + 4u);
+  const std::string n = std::to_string(n0);
+  EXPECT_EQ(c.parts[0].part, "mesh 0 ('tube') on node 7 ('body'): " + n + " vertices");
+  EXPECT_EQ(c.parts[0].outcome, "skinned by skin 0 ('rig'): vertices 0.." + std::to_string(n0 - 1));
+  EXPECT_EQ(c.parts[1].part, "mesh 0 ('tube') primitive 3: LINES");
+  EXPECT_EQ(c.parts[1].outcome, "left out: it draws no triangles");
+  EXPECT_EQ(c.parts[2].outcome, "skinned by skin 1 ('skin copy 0'): vertices " + n + ".." + std::to_string(2 * n0 - 1));
+  EXPECT_EQ(c.parts[6].part, "mesh 0 ('tube') on node 11 ('again 0'): " + n + " vertices");
+  EXPECT_EQ(c.parts[6].outcome, "skinned by skin 0 ('rig'): the vertices 0.." + std::to_string(n0 - 1) +
+                                    " of node 7 ('body') (the same mesh and skin, read once)");
+  EXPECT_EQ(c.parts[7].outcome, "skinned by skin 1 ('skin copy 0'): vertices " + std::to_string(3 * n0) + ".." +
+                                    std::to_string(4 * n0 - 1));
+  EXPECT_EQ(c.parts[8].part, "skin 0 ('rig'): 5 joints");
+  EXPECT_EQ(c.parts[8].outcome, "the skeleton's first skin: bones 0..4");
+  EXPECT_EQ(c.parts[9].outcome,
+            "merged into the skeleton (the same joints and inverse bind matrices as skin 0 ('rig'))");
+  EXPECT_EQ(c.parts[10].outcome,
+            "merged into the skeleton (4 joints shared with skin 0 ('rig'), the same inverse bind matrices); 1 more "
+            "joint as bone 5");
+  EXPECT_EQ(c.parts[11].part, "skin 3 ('spare'): 5 joints");
+  EXPECT_EQ(c.parts[11].outcome, "not read: no mesh node uses it");
+  expectFrameworkMatchesSpec(c, gt::loadModel(file), false);
+}
+
+// Skin 1 binds the same joints as skin 0 in another mesh space: IBM_1 = IBM_0 * T, its mesh stored as T^-1 v; with
+// a new joint of its own ("tail", IBM in skin 1's space).
+TEST(GltfWholeCharacter, SkinsBoundInAnotherMeshSpaceAreTransformedExactly) {
+  const ScratchFolder dir("gltf_meshspace");
+  gt::ModelBuilder b;
+  b.model = gt::makeCharacter();
+  tinygltf::Model& m = b.model;
+  Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+  T.topLeftCorner<3, 3>() = 1.5 * Eigen::AngleAxisd(0.5, Eigen::Vector3d(0.2, 1, 0.3).normalized()).toRotationMatrix();
+  T.topRightCorner<3, 1>() = Eigen::Vector3d(1, -2, 0.5);
+  const int tail = b.node("tail", {0.3, 0.1, 0});
+  m.nodes[kHip].children.push_back(tail);
+  std::vector<int> joints = m.skins[0].joints;
+  std::vector<Eigen::Matrix4d> ibm = gt::inverseBindMatrices(m, 0);
+  joints.push_back(tail);
+  ibm.push_back(gt::restGlobal(m, tail).inverse());
+  for (auto& x : ibm) x = x * T;
+  const int skin = gt::addSkin(b, "other space", joints, ibm);
+  m.meshes.push_back(m.meshes[0]);
+  const int mesh = static_cast<int>(m.meshes.size()) - 1;
+  gt::transformPositions(b, mesh, T.inverse());
+  const int node = b.node("clothes");
+  m.nodes[node].mesh = mesh;
+  m.nodes[node].skin = skin;
+  const fs::path file = gt::write(m, dir.path(), "space", gt::Container::kGlb);
+  const Character c = readFile(file);
+  const tinygltf::Model written = gt::loadModel(file);
+  const Eigen::Index n0 = vertexCountOfTriangles(written, 0);
+  ASSERT_EQ(c.mesh.vertexCount(), 2 * n0);
+  // In skin 0's space the second mesh is the first one again (float32 storage of T^-1 v aside).
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  const double same = maxRowDistance(c.mesh.V.bottomRows(n0), c.mesh.V.topRows(n0)) / diagonal;
+  EXPECT_LT(same, 1e-6);
+  EXPECT_EQ(c.skeleton.boneCount(), 6);
+  double worst = 0;
+  for (std::size_t a = 0; a < c.clips.size(); ++a) {
+    const double start = gt::firstKeyTime(written, static_cast<int>(a));
+    for (double t : checkTimes(*c.clips[a].clip)) {
+      const gt::SpecSkinning spec = gt::specSkinning(written, static_cast<int>(a), start + t, false);
+      worst = std::max(worst, maxRowDistance(frameworkLbs(c, *c.clips[a].clip, t), spec.posed) / diagonal);
+    }
+  }
+  EXPECT_LT(worst, 1e-6);
+  std::cout << "  mesh-space merge: max LBS error / diagonal " << worst << ", copy vs original " << same << "\n";
+  ASSERT_GE(c.parts.size(), 2u);
+  EXPECT_NE(c.parts.back().outcome.find("bound in another mesh space: its meshes transformed into skin 0 ('rig')'s"),
+            std::string::npos)
+      << c.parts.back().outcome;
+}
+
+TEST(GltfWholeCharacter, SkinsBindingASharedJointInconsistentlyAreRefusedByName) {
+  const ScratchFolder dir("gltf_inconsistent");
+  for (int variant = 0; variant < 2; ++variant) {
+    gt::ModelBuilder b;
+    b.model = gt::makeCharacter();
+    tinygltf::Model& m = b.model;
+    std::vector<Eigen::Matrix4d> ibm = gt::inverseBindMatrices(m, 0);
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.topRightCorner<3, 1>() = Eigen::Vector3d(0.25, 0, 0);
+    if (variant == 0) {
+      ibm[1] = ibm[1] * T;  // spine alone bound elsewhere
+    } else {
+      for (auto& x : ibm) x = x * T;  // another mesh space ...
+      ibm[3] = ibm[3] * T;            // ... except head, moved twice
+    }
+    const int skin = gt::addSkin(b, "odd", m.skins[0].joints, ibm);
+    m.meshes.push_back(m.meshes[0]);
+    const int node = b.node("clothes");
+    m.nodes[node].mesh = static_cast<int>(m.meshes.size()) - 1;
+    m.nodes[node].skin = skin;
+    const std::string joint = variant == 0 ? "node 3 ('spine')" : "node 5 ('head')";
+    expectFileError(
+        gt::write(m, dir.path(), "odd" + std::to_string(variant), gt::Container::kGlb),
+        {"skin 1 ('odd') and skin 0 ('rig') bind joint " + joint + " differently", "cannot be one skeleton"});
+  }
+}
+
+// A hat below the head through a non-joint pivot: no skin, it follows the head rigidly; the ground has no joint
+// above it and is not read.
+tinygltf::Model withHat(bool animatedPivot) {
+  gt::ModelBuilder b;
+  b.model = gt::makeCharacter();
+  tinygltf::Model& m = b.model;
+  const int pivot = b.node("hat_pivot", {0, 0.3, 0.1}, Eigen::Vector4d(std::sin(0.2), 0, 0, std::cos(0.2)));
+  const int hat = b.node("hat", {0.1, 0.2, 0}, Eigen::Vector4d(0, std::sin(0.3), 0, std::cos(0.3)), {1, 0.5, 1});
+  m.nodes[kHead].children.push_back(pivot);
+  m.nodes[pivot].children.push_back(hat);
+  m.nodes[hat].mesh = gt::addBox(b, "hat", {0, 0.1, 0}, 0.3);
+  const int ground = b.node("ground", {0, -1, 0});
+  m.nodes[ground].mesh = gt::addBox(b, "ground", Eigen::Vector3d::Zero(), 5);
+  m.scenes[0].nodes.push_back(ground);
+  if (animatedPivot) {
+    tinygltf::Animation& walk = m.animations[0];
+    tinygltf::AnimationSampler s = walk.samplers[0];
+    s.output = b.floats({0, 0.3f, 0.1f, 0, 0.5f, 0.1f, 0, 0.3f, 0.2f}, TINYGLTF_TYPE_VEC3);
+    walk.samplers.push_back(s);
+    tinygltf::AnimationChannel channel;
+    channel.sampler = static_cast<int>(walk.samplers.size()) - 1;
+    channel.target_node = pivot;
+    channel.target_path = "translation";
+    walk.channels.push_back(channel);
+  }
+  return m;
+}
+
+TEST(GltfWholeCharacter, MeshBelowAJointFollowsItRigidlyAndStaticMeshesAreListedNotRead) {
+  const ScratchFolder dir("gltf_rigid");
+  const fs::path file = gt::write(withHat(false), dir.path(), "hat", gt::Container::kGltfExternal);
+  WarningCollector warnings;
+  const Character c = readFile(file);
+  const tinygltf::Model written = gt::loadModel(file);
+  const int n0 = vertexCountOfTriangles(written, 0);
+  ASSERT_EQ(c.mesh.vertexCount(), n0 + 8);  // the tube and the hat; not the ground
+  EXPECT_EQ(c.mesh.faceCount() - 12,
+            readFile(gt::write(gt::makeCharacter(), dir.path(), "plain", gt::Container::kGlb)).mesh.faceCount());
+  // The hat's rows: weight 1 on the head.
+  EXPECT_EQ(c.weights->bottomRows(8).col(3), Eigen::VectorXd::Ones(8));
+  EXPECT_EQ(c.weights->bottomRows(8).sum(), 8.0);
+  // At every time of both clips (the head translates with hip, rotates with spine, scales) the hat is where glTF
+  // draws it, G_hat(t) v, and the tube follows the specification's formula.
+  EXPECT_GE(expectFrameworkMatchesSpec(c, written, false), 20);
+  // And at rest, the hat in bind space is G_hat(rest) v (the bind pose of this rig is its rest pose).
+  const Eigen::Matrix4d G = gt::restGlobal(written, 9);
+  const gt::SpecSkinning rest = gt::specSkinning(written, -1, 0.0, false);
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Vector3d expected = (G * rest.restPositions.row(n0 + i).transpose().homogeneous()).head<3>();
+    EXPECT_LT((c.mesh.V.row(n0 + i).transpose() - expected).norm(), 1e-6);
+  }
+  // Parts: body, its LINES primitive, hat, ground, skin 0.
+  ASSERT_EQ(c.parts.size(), 5u);
+  EXPECT_EQ(c.parts[2].part, "mesh 1 ('hat') on node 9 ('hat'): 8 vertices");
+  EXPECT_EQ(c.parts[2].outcome, "follows joint node 5 ('head') rigidly (bone 3, weight 1): vertices " +
+                                    std::to_string(n0) + ".." + std::to_string(n0 + 7));
+  EXPECT_EQ(c.parts[3].part, "mesh 2 ('ground') on node 10 ('ground'): 8 vertices");
+  EXPECT_EQ(c.parts[3].outcome, "not read: it does not move with the skeleton (no skin, no joint above it)");
+  EXPECT_TRUE(warnings.contains("1 mesh node not read"))
+      << (warnings.warnings().empty() ? "" : warnings.warnings().back());
+}
+
+TEST(GltfWholeCharacter, MeshBelowAJointThroughAnAnimatedNodeIsRefused) {
+  const ScratchFolder dir("gltf_rigid_animated");
+  expectFileError(gt::write(withHat(true), dir.path(), "hat", gt::Container::kGlb),
+                  {"mesh 1 on node 9 ('hat') hangs below joint node 5 ('head')", "node 8 ('hat_pivot') between them",
+                   "animation 0 ('walk')", "would not follow the joint rigidly"});
+}
+
+TEST(GltfWholeCharacter, Gltf1IsRefusedWithAConversionHint) {
+  const ScratchFolder dir("gltf_one");
+  const fs::path file = dir.path() / "old.gltf";
+  std::ofstream(file) << R"({"asset": {"version": "1.0"}, "scene": "defaultScene",
+    "scenes": {"defaultScene": {"nodes": ["node_1"]}},
+    "nodes": {"node_1": {"meshes": ["mesh_1"], "name": "box", "children": []}},
+    "meshes": {"mesh_1": {"primitives": [{"attributes": {"POSITION": "accessor_1"}, "indices": "accessor_2",
+                                           "material": "material_1", "mode": 4}]}},
+    "accessors": {"accessor_1": {"bufferView": "view_1", "byteOffset": 0, "byteStride": 12, "componentType": 5126,
+                                 "count": 3, "type": "VEC3"},
+                  "accessor_2": {"bufferView": "view_1", "byteOffset": 36, "componentType": 5123, "count": 3,
+                                 "type": "SCALAR"}},
+    "bufferViews": {"view_1": {"buffer": "buffer_1", "byteOffset": 0, "byteLength": 42}},
+    "buffers": {"buffer_1": {"uri": "old.bin", "byteLength": 42, "type": "arraybuffer"}},
+    "materials": {"material_1": {"values": {}}}})";
+  expectFileError(file, {"is glTF 1.0 (asset.version 1.0); only glTF 2.0 is supported: convert it, e.g. with the "
+                         "Khronos glTF 1.0-to-2.0 converter"});
+  // Binary glTF 1.0 (KHR_binary_glTF): version 1 in the header.
+  const fs::path glb = dir.path() / "old.glb";
+  const std::string json = R"({"asset":{"version":"1.0"}})";
+  std::string bytes = "glTF";
+  auto u32 = [&](std::uint32_t v) { bytes.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(1);
+  u32(static_cast<std::uint32_t>(20 + json.size()));
+  u32(static_cast<std::uint32_t>(json.size()));
+  u32(0);
+  bytes += json;
+  std::ofstream(glb, std::ios::binary) << bytes;
+  expectFileError(glb, {"is glTF 1.0 (binary glTF version 1); only glTF 2.0 is supported"});
+}
+
+// CesiumMan: Khronos glTF sample model by Cesium (https://cesium.com/), CC BY 4.0 (see the README.md beside it in
+// the shared data folder; the file is read from there, never copied into the repository).
+fs::path cesiumMan() { return test::sharedDataDir() / "gltf" / "CesiumMan" / "CesiumMan.glb"; }
+
+TEST(GltfCesiumMan, EveryVertexIsReadAndFollowsTheSpecification) {
+  if (!fs::exists(cesiumMan())) GTEST_SKIP() << cesiumMan() << " not found";
+  const Character c = readFile(cesiumMan());
+  const tinygltf::Model model = gt::loadModel(cesiumMan());
+  int total = 0, meshNodes = 0;
+  for (const auto& node : model.nodes)
+    if (node.mesh >= 0) {
+      ++meshNodes;
+      total += vertexCountOfTriangles(model, node.mesh);
+    }
+  EXPECT_EQ(meshNodes, 1);
+  EXPECT_EQ(c.mesh.vertexCount(), total);
+  EXPECT_EQ(total, 3273);
+  EXPECT_EQ(c.skeleton.boneCount(), 19);
+  EXPECT_EQ(connectedComponents(c.mesh).count, 138);
+  expectFileOrderAndWeights(c, model, false);
+  EXPECT_GE(expectFrameworkMatchesSpec(c, model, true), 20);
+  ASSERT_FALSE(c.parts.empty());
+  EXPECT_EQ(c.parts.front().outcome.rfind("skinned by skin 0", 0), 0u) << c.parts.front().outcome;
 }
 
 }  // namespace
