@@ -656,7 +656,7 @@ std::vector<double> keyTimes(const Source& s, const RowMatrixXd& input, const st
 }
 
 std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& nodes, const Bones& bones,
-                                          const Skeleton& skeleton) {
+                                          const Skeleton& skeleton, std::vector<ImportedPart>& parts) {
   const int N = static_cast<int>(nodes.parent.size());
   std::vector<AnimationClip> clips;
   std::set<std::string> names;
@@ -747,6 +747,13 @@ std::vector<AnimationClip> readAnimations(const Source& s, const NodeHierarchy& 
       s.fail(clipName + ": " + error.what());
     }
   }
+  if (morphChannels > 0)
+    parts.push_back({"animations: " + std::to_string(morphChannels) + " morph-target weight channels",
+                     "ignored: morph targets are not supported"});
+  if (otherChannels > 0)
+    parts.push_back({"animations: " + std::to_string(otherChannels) +
+                         " channels without a node translation, rotation or scale target",
+                     "ignored"});
   if (morphChannels > 0)
     s.note(std::to_string(morphChannels) + " morph-target weight channels ignored (morph targets are not supported)");
   if (otherChannels > 0)
@@ -1028,7 +1035,7 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
   }
 
   // 5. Clips and names.
-  character.clips = readAnimations(s, nodes, bones, character.skeleton);
+  character.clips = readAnimations(s, nodes, bones, character.skeleton, character.parts);
   character.boneNames = boneNames(s, bones.nodes);
   return character;
 }

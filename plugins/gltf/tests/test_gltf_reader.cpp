@@ -3,7 +3,9 @@
 // skinning formula (gltf_test_models.h); and the errors of malformed files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -518,6 +520,29 @@ TEST(GltfBadFiles, NotAGltfFile) {
 // 3 spine, 4 twin, 5 head, 6 prop, 7 body.
 constexpr int kArmature = 0, kHip = 1, kSpine = 3, kHead = 5;
 
+// With SKINNING_GLTF_KEEP=DIR set, a copy of a generated file goes to DIR (to look at it with `skinning info`).
+void keepForInspection(const fs::path& file) {
+  const char* dir = std::getenv("SKINNING_GLTF_KEEP");
+  if (dir == nullptr || *dir == 0) return;
+  fs::create_directories(dir);
+  fs::copy_file(file, fs::path(dir) / file.filename(), fs::copy_options::overwrite_existing);
+}
+
+// The largest distance between the framework's LBS and the specification's skinning over every clip, at the times
+// checkTimes gives, divided by the bounding-box diagonal.
+double worstSpecError(const Character& c, const tinygltf::Model& model, bool normalizeWeights) {
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  double worst = 0;
+  for (std::size_t a = 0; a < c.clips.size(); ++a) {
+    const double start = gt::firstKeyTime(model, static_cast<int>(a));
+    for (double t : checkTimes(*c.clips[a].clip)) {
+      const gt::SpecSkinning spec = gt::specSkinning(model, static_cast<int>(a), start + t, normalizeWeights);
+      worst = std::max(worst, maxRowDistance(frameworkLbs(c, *c.clips[a].clip, t), spec.posed) / diagonal);
+    }
+  }
+  return worst;
+}
+
 int vertexCountOfTriangles(const tinygltf::Model& m, int mesh) {
   int count = 0;
   for (const auto& p : m.meshes[mesh].primitives)
@@ -564,6 +589,7 @@ TEST(GltfWholeCharacter, EverySkinnedMeshIsReadAndSkinsSharingJointsAreOneSkelet
   const int copies = 5;
   const tinygltf::Model model = multiSkin(copies);
   const fs::path file = gt::write(model, dir.path(), "multi", gt::Container::kGlb);
+  keepForInspection(file);
   WarningCollector warnings;
   const Character c = readFile(file);
   const tinygltf::Model written = gt::loadModel(file);
@@ -579,6 +605,9 @@ TEST(GltfWholeCharacter, EverySkinnedMeshIsReadAndSkinsSharingJointsAreOneSkelet
   EXPECT_EQ(rest.bones, (std::vector<int>{1, 3, 4, 5, 6, 8}));
   expectFileOrderAndWeights(c, written, true);  // positions as in the file, JOINTS_n remapped to the merged bones
   EXPECT_GE(expectFrameworkMatchesSpec(c, written, false), 20);
+  std::cout << "  multi-skin: " << c.mesh.vertexCount()
+            << " vertices read (the first skin's mesh: " << vertexCountOfTriangles(written, 0)
+            << "), max LBS error / diagonal " << worstSpecError(c, written, false) << "\n";
   // The copies reuse the tube's JOINTS_n data, but their skins list the joints in another order: JOINTS_n index k of
   // copy c names joint (k + c + 1) % 5 of skin 0, so its weights are the tube's with the columns moved there.
   const Eigen::Index n0 = vertexCountOfTriangles(written, 0);
@@ -608,8 +637,11 @@ TEST(GltfWholeCharacter, PartsListEveryMeshNodeAndSkin) {
   const int n0 = vertexCountOfTriangles(model, 0);
   EXPECT_EQ(c.mesh.vertexCount(), 4 * n0);  // mesh 0 (skin 0), tube 1, tube 2, mesh 0 with skin 1
   for (const auto& p : c.parts) std::cout << "  " << p.part << " -> " << p.outcome << "\n";
-  // Mesh nodes: body, body 1, body 2, again 0, again 1 (each LINES primitive once per mesh), then the 4 skins.
-  ASSERT_EQ(c.parts.size(), 5u + 3u + 4u);
+  // Mesh nodes: body, body 1, body 2, again 0, again 1 (each LINES primitive once per mesh), the 4 skins, and the
+  // morph-target weight channel of animation 1.
+  ASSERT_EQ(c.parts.size(), 5u + 3u + 4u + 1u);
+  EXPECT_EQ(c.parts[12].part, "animations: 1 morph-target weight channels");
+  EXPECT_EQ(c.parts[12].outcome, "ignored: morph targets are not supported");
   const std::string n = std::to_string(n0);
   EXPECT_EQ(c.parts[0].part, "mesh 0 ('tube') on node 7 ('body'): " + n + " vertices");
   EXPECT_EQ(c.parts[0].outcome, "skinned by skin 0 ('rig'): vertices 0.." + std::to_string(n0 - 1));
@@ -658,6 +690,7 @@ TEST(GltfWholeCharacter, SkinsBoundInAnotherMeshSpaceAreTransformedExactly) {
   m.nodes[node].mesh = mesh;
   m.nodes[node].skin = skin;
   const fs::path file = gt::write(m, dir.path(), "space", gt::Container::kGlb);
+  keepForInspection(file);
   const Character c = readFile(file);
   const tinygltf::Model written = gt::loadModel(file);
   const Eigen::Index n0 = vertexCountOfTriangles(written, 0);
@@ -667,20 +700,21 @@ TEST(GltfWholeCharacter, SkinsBoundInAnotherMeshSpaceAreTransformedExactly) {
   const double same = maxRowDistance(c.mesh.V.bottomRows(n0), c.mesh.V.topRows(n0)) / diagonal;
   EXPECT_LT(same, 1e-6);
   EXPECT_EQ(c.skeleton.boneCount(), 6);
-  double worst = 0;
-  for (std::size_t a = 0; a < c.clips.size(); ++a) {
-    const double start = gt::firstKeyTime(written, static_cast<int>(a));
-    for (double t : checkTimes(*c.clips[a].clip)) {
-      const gt::SpecSkinning spec = gt::specSkinning(written, static_cast<int>(a), start + t, false);
-      worst = std::max(worst, maxRowDistance(frameworkLbs(c, *c.clips[a].clip, t), spec.posed) / diagonal);
-    }
-  }
+  const double worst = worstSpecError(c, written, false);
   EXPECT_LT(worst, 1e-6);
   std::cout << "  mesh-space merge: max LBS error / diagonal " << worst << ", copy vs original " << same << "\n";
-  ASSERT_GE(c.parts.size(), 2u);
-  EXPECT_NE(c.parts.back().outcome.find("bound in another mesh space: its meshes transformed into skin 0 ('rig')'s"),
-            std::string::npos)
-      << c.parts.back().outcome;
+  const auto skin1 = std::find_if(c.parts.begin(), c.parts.end(),
+                                  [](const ImportedPart& p) { return p.part == "skin 1 ('other space'): 6 joints"; });
+  ASSERT_NE(skin1, c.parts.end());
+  EXPECT_EQ(skin1->outcome,
+            "merged into the skeleton, bound in another mesh space: its meshes transformed into skin 0 ('rig')'s (5 "
+            "joints shared with skin 0 ('rig')); 1 more joint as bone 5");
+  const auto clothes = std::find_if(c.parts.begin(), c.parts.end(), [](const ImportedPart& p) {
+    return p.part.find("on node 9 ('clothes')") != std::string::npos;
+  });
+  ASSERT_NE(clothes, c.parts.end());
+  EXPECT_EQ(clothes->outcome, "skinned by skin 1 ('other space') (moved into the first skin's mesh space): vertices " +
+                                  std::to_string(n0) + ".." + std::to_string(2 * n0 - 1));
 }
 
 TEST(GltfWholeCharacter, SkinsBindingASharedJointInconsistentlyAreRefusedByName) {
@@ -740,7 +774,8 @@ tinygltf::Model withHat(bool animatedPivot) {
 
 TEST(GltfWholeCharacter, MeshBelowAJointFollowsItRigidlyAndStaticMeshesAreListedNotRead) {
   const ScratchFolder dir("gltf_rigid");
-  const fs::path file = gt::write(withHat(false), dir.path(), "hat", gt::Container::kGltfExternal);
+  const fs::path file = gt::write(withHat(false), dir.path(), "hat", gt::Container::kGlb);
+  keepForInspection(file);
   WarningCollector warnings;
   const Character c = readFile(file);
   const tinygltf::Model written = gt::loadModel(file);
@@ -754,6 +789,7 @@ TEST(GltfWholeCharacter, MeshBelowAJointFollowsItRigidlyAndStaticMeshesAreListed
   // At every time of both clips (the head translates with hip, rotates with spine, scales) the hat is where glTF
   // draws it, G_hat(t) v, and the tube follows the specification's formula.
   EXPECT_GE(expectFrameworkMatchesSpec(c, written, false), 20);
+  std::cout << "  rigid hat: max LBS error / diagonal " << worstSpecError(c, written, false) << "\n";
   // And at rest, the hat in bind space is G_hat(rest) v (the bind pose of this rig is its rest pose).
   const Eigen::Matrix4d G = gt::restGlobal(written, 9);
   const gt::SpecSkinning rest = gt::specSkinning(written, -1, 0.0, false);
@@ -761,8 +797,8 @@ TEST(GltfWholeCharacter, MeshBelowAJointFollowsItRigidlyAndStaticMeshesAreListed
     const Eigen::Vector3d expected = (G * rest.restPositions.row(n0 + i).transpose().homogeneous()).head<3>();
     EXPECT_LT((c.mesh.V.row(n0 + i).transpose() - expected).norm(), 1e-6);
   }
-  // Parts: body, its LINES primitive, hat, ground, skin 0.
-  ASSERT_EQ(c.parts.size(), 5u);
+  // Parts: body, its LINES primitive, hat, ground, skin 0, the morph weight channel.
+  ASSERT_EQ(c.parts.size(), 6u);
   EXPECT_EQ(c.parts[2].part, "mesh 1 ('hat') on node 9 ('hat'): 8 vertices");
   EXPECT_EQ(c.parts[2].outcome, "follows joint node 5 ('head') rigidly (bone 3, weight 1): vertices " +
                                     std::to_string(n0) + ".." + std::to_string(n0 + 7));
@@ -831,6 +867,7 @@ TEST(GltfCesiumMan, EveryVertexIsReadAndFollowsTheSpecification) {
   EXPECT_EQ(connectedComponents(c.mesh).count, 138);
   expectFileOrderAndWeights(c, model, false);
   EXPECT_GE(expectFrameworkMatchesSpec(c, model, true), 20);
+  std::cout << "  CesiumMan: max LBS error / diagonal " << worstSpecError(c, model, true) << "\n";
   ASSERT_FALSE(c.parts.empty());
   EXPECT_EQ(c.parts.front().outcome.rfind("skinned by skin 0", 0), 0u) << c.parts.front().outcome;
 }
