@@ -45,10 +45,6 @@ int cmdInfo(const Arguments& args, PluginManager& plugins) {
     for (int k = 0; k < K; ++k) std::cout << ' ' << k << ':' << c.boneNames[static_cast<std::size_t>(k)];
     std::cout << '\n';
   }
-  if (!c.parts.empty()) {
-    std::cout << "parts of the file:    " << c.parts.size() << '\n';
-    for (const ImportedPart& part : c.parts) std::cout << "  " << part.part << ": " << part.outcome << '\n';
-  }
   std::error_code ec;
   if (!fs::is_regular_file(c.handlesPath(), ec)) {
     std::cout << "handles:              none (no handles.dmat)\n";
