@@ -205,6 +205,39 @@ TEST(Evaluation, ReferencePosesCompareWithTheFilesOwnSkinning) {
   EXPECT_LT(largest, 1.0);
 }
 
+// The table of docs/formats.md ("How close automatic weights come to an
+// artist's"): CesiumMan (Cesium, CC BY 4.0) re-skinned by harmonic and heat
+// weights on cylinder handles, against its own skin, mean RMS and max over the clip.
+TEST(Evaluation, AutomaticWeightsOnCesiumManMatchTheDocumentedTable) {
+  const auto file = test::sharedDataDir() / "gltf" / "CesiumMan" / "CesiumMan.glb";
+  if (!std::filesystem::exists(file) || !registry().characterReaders.find("gltf") || !has({"lbs"}) ||
+      !registry().weightSolvers.find("harmonic") || !registry().weightSolvers.find("heat") ||
+      !registry().handleSelectors.find("cylinder"))
+    GTEST_SKIP() << "needs CesiumMan and the gltf, lbs, harmonic, heat and cylinder plugins";
+  evaluation::Plan plan;
+  plan.characters = {file.string()};
+  plan.deformers = {{"lbs", {}}};
+  plan.poseSets = {"reference"};
+  plan.handles = {"cylinder", {}};
+  struct Row {
+    const char* solver;
+    double rmsMean, max;  // docs/formats.md, rounded there to 3 and 2 decimals
+  };
+  for (const Row& row : {Row{"harmonic", 0.919, 5.25}, Row{"heat", 0.467, 4.30}}) {
+    SCOPED_TRACE(row.solver);
+    plan.solver = {row.solver, {}};
+    const auto rows = evaluation::run(registry(), plan);
+    ASSERT_EQ(rows.size(), 30u);
+    double sum = 0, largest = 0;
+    for (const auto& r : rows) {
+      sum += r.rmsPercent;
+      largest = std::max(largest, r.maxPercent);
+    }
+    EXPECT_NEAR(sum / rows.size(), row.rmsMean, 0.0005);
+    EXPECT_NEAR(largest, row.max, 0.005);
+  }
+}
+
 TEST(Evaluation, SelfIntersectingFacesAreCounted) {
   // Two triangles, one piercing the other: both count; apart: none.
   Eigen::MatrixXd V(6, 3);

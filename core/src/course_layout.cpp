@@ -101,8 +101,8 @@ CourseLayout courseLayout(const Character& source, const std::vector<double>& ti
     posedBones(source.skeleton, exact, exactHeads, exactTails);
     posedBones(c.skeleton, forwardKinematics(c.skeleton, course), heads, tails);
     for (int i = 0; i < K; ++i) {
-      const double d = std::max((heads.row(i) - exactHeads.row(kept[i])).norm(),
-                                (tails.row(i) - exactTails.row(kept[i])).norm());
+      const double d =
+          std::max((heads.row(i) - exactHeads.row(kept[i])).norm(), (tails.row(i) - exactTails.row(kept[i])).norm());
       if (d > tolerance)
         out.lostWhat.insert(c.skeleton.parent(i) < 0 && i != root
                                 ? "roots other than bone " + std::to_string(root) + " move"

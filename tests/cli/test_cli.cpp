@@ -520,19 +520,46 @@ TEST(CliFormats, ConvertWritesTheCourseLayoutThatPlaysTheSameMotion) {
   const ProcessResult convert = skinningCli({"convert", kRiggedSimple.string(), "--out-dir", dir.string()});
   ASSERT_TRUE(succeeds(convert));
   EXPECT_EQ(convert.out.find("cannot represent"), std::string::npos) << convert.out;
-  for (const std::string f : {"rest.obj", "rest.skel", "pose.dmat", "rootpos.dmat", "W.dmat"})
+  for (const std::string f : {"rest.obj", "rest.skel", "pose.dmat", "rootpos.dmat", "times.dmat", "W.dmat"})
     EXPECT_TRUE(fs::exists(dir / f)) << f;
-  // At the reference frames (30 per second) the folder and the file give the same shape.
-  const std::string duration = "2.0416666666666665";  // the clip's own duration (49/24 s)
-  for (const std::string t : {"0.3333333333333333", "1.0333333333333334"}) {
+  // The folder keeps the clip's key times and duration: no --duration needed, and
+  // at the keys and between them the folder and the file give the same shape.
+  const ProcessResult info = skinningCli({"info", dir.string()});
+  ASSERT_TRUE(succeeds(info));
+  for (const std::string t : {"0", "0.3333333333333333", "1.0333333333333334", "2.0416663959622383"}) {
     SCOPED_TRACE(t);
-    ASSERT_TRUE(succeeds(skinningCli({"deform", dir.string(), "--solver", "file", "--deformer", "lbs", "--duration",
-                                      duration, "--time", t, "--out", (s / "folder.obj").string()})));
+    ASSERT_TRUE(succeeds(skinningCli({"deform", dir.string(), "--solver", "file", "--deformer", "lbs", "--time", t,
+                                      "--out", (s / "folder.obj").string()})));
     ASSERT_TRUE(succeeds(skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--deformer", "lbs",
                                       "--time", t, "--out", (s / "file.obj").string()})));
     const Eigen::MatrixXd file = objVertices(s / "file.obj");
     EXPECT_LT(largestDistance(objVertices(s / "folder.obj"), file), 1e-5 * diagonalOf(file));
   }
+  const ProcessResult exported =
+      skinningCli({"export", dir.string(), "--solver", "file", "--out", (s / "a.glb").string()});
+  ASSERT_TRUE(succeeds(exported));
+  EXPECT_NE(exported.out.find("over 2.0416663959622383 s"), std::string::npos) << exported.out;
+}
+
+// A clip's duration is the difference of two float32 key times: the end a user
+// reads off the file (2.0416667) is the clip's end, and times in messages read
+// back to the same double.
+TEST(CliArguments, TimesAreComparedWithinThePrecisionOfTheKeys) {
+  SKIP_WITHOUT_GLTF();
+  if (!fs::exists(kRiggedSimple)) GTEST_SKIP() << kRiggedSimple << " not found";
+  ScratchFolder s("cli");
+  const std::string out = (s / "o.obj").string();
+  const ProcessResult end =
+      skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--time", "2.0416667", "--out", out});
+  ASSERT_TRUE(succeeds(end));
+  EXPECT_NE(end.out.find("at t = 2.0416663959622383 s of 2.0416663959622383 s"), std::string::npos) << end.out;
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"deform", kRiggedSimple.string(), "--solver", "file", "--time", "2.0417", "--out", out}), "deform",
+      "--time 2.0417 is outside the animation, which lasts [0, 2.0416663959622383] s"));
+  const ProcessResult info = skinningCli({"info", kRiggedSimple.string()});
+  EXPECT_NE(info.out.find("playing:              together: the 2 clips at once (2.0416663959622383 s)"),
+            std::string::npos)
+      << info.out;
 }
 
 // skinning evaluate writes the three report files, one CSV row per cell and pose,

@@ -70,15 +70,15 @@ struct Rig {
                                       Interpolation interpolation = Interpolation::Linear) const {
     std::vector<NodeTracks> tracks(4);
     tracks[2].translation = {{0.0, 0.5, 1.25}, {{0, 1, 0}, {0.3, 1.2, 0.1}, {0.6, 1.0, -0.2}}, interpolation};
-    tracks[2].rotation = {{0.0, 0.5, 1.25},
-                          {about(Eigen::Vector3d::UnitY(), 0), about(Eigen::Vector3d::UnitY(), 40),
-                           about(Eigen::Vector3d(1, 1, 0), 25)},
-                          interpolation};
-    tracks[3].rotation = {{0.0, 1.0}, {about(Eigen::Vector3d::UnitX(), 0), about(Eigen::Vector3d::UnitX(), 60)},
-                          interpolation};
+    tracks[2].rotation = {
+        {0.0, 0.5, 1.25},
+        {about(Eigen::Vector3d::UnitY(), 0), about(Eigen::Vector3d::UnitY(), 40), about(Eigen::Vector3d(1, 1, 0), 25)},
+        interpolation};
+    tracks[3].rotation = {
+        {0.0, 1.0}, {about(Eigen::Vector3d::UnitX(), 0), about(Eigen::Vector3d::UnitX(), 60)}, interpolation};
     if (helpers)
-      tracks[1].rotation = {{0.0, 1.25}, {about(Eigen::Vector3d::UnitZ(), 30), about(Eigen::Vector3d::UnitZ(), 70)},
-                            interpolation};
+      tracks[1].rotation = {
+          {0.0, 1.25}, {about(Eigen::Vector3d::UnitZ(), 30), about(Eigen::Vector3d::UnitZ(), 70)}, interpolation};
     return std::make_shared<NodeAnimation>(nodes, joints, inverseBind, skeleton, tracks, name);
   }
 

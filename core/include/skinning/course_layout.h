@@ -20,12 +20,12 @@
 namespace skinning {
 
 struct CourseLayout {
-  Character character;        // the kept bones (skeleton, weights, names); animation: the frames below
-  std::vector<int> keptBones;  // k bones of the source character, in order (bone i is source bone keptBones[i])
-  Eigen::MatrixXd rotations;  // k*L x 4 [x y z w], frame-major: pose.dmat
-  Eigen::MatrixXd rootPositions;  // L x 3 world positions of the primary root's head: rootpos.dmat
-  Eigen::MatrixXd times;          // L x 1 seconds: times.dmat
-  double lost = 0;                // largest joint displacement (head or tail) the layout cannot hold
+  Character character;             // the kept bones (skeleton, weights, names); animation: the frames below
+  std::vector<int> keptBones;      // k bones of the source character, in order (bone i is source bone keptBones[i])
+  Eigen::MatrixXd rotations;       // k*L x 4 [x y z w], frame-major: pose.dmat
+  Eigen::MatrixXd rootPositions;   // L x 3 world positions of the primary root's head: rootpos.dmat
+  Eigen::MatrixXd times;           // L x 1 seconds: times.dmat
+  double lost = 0;                 // largest joint displacement (head or tail) the layout cannot hold
   std::set<std::string> lostWhat;  // "joints translate", "joints scale", "roots other than bone 0 move"
 };
 
