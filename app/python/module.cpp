@@ -314,6 +314,19 @@ PYBIND11_MODULE(skinning, m) {
             return out;
           },
           "Animation clips of an imported file: [{name, duration, key_count}].")
+      .def_property_readonly(
+          "playing", [](const PyCharacter& c) { return animationDescription(*c.character); },
+          "What the animation plays, as `skinning info` says it (chosen by the one rule of every host: the first "
+          "clip, or every clip at once when they animate different joints, unless animation= names one); '' for "
+          "course folders.")
+      .def_property_readonly(
+          "parts",
+          [](const PyCharacter& c) {
+            py::list out;
+            for (const ImportedPart& part : c.character->parts) out.append(py::make_tuple(part.part, part.outcome));
+            return out;
+          },
+          "Every mesh, skin and other part of an imported file and what became of it: [(part, outcome)].")
       .def(
           "sample_pose",
           [](const PyCharacter& c, py::object t, py::object duration, bool loop) {

@@ -500,6 +500,20 @@ def test_gltf_file_with_its_own_weights():
     assert np.max(np.abs(s.deform_pose(rest_rotations(c.bone_count)) - c.V)) <= 1e-9 * max(1.0, np.abs(c.V).max())
 
 
+def test_the_clip_rule_is_the_clis():
+    # RiggedSimple's two clips animate different joints: at once by default; `all` plays them one after another.
+    c = skinning.load(need(RIGGED_SIMPLE))
+    assert c.playing.startswith("together: the 2 clips at once")
+    assert any(outcome.startswith("skinned by skin 0") for _, outcome in c.parts)
+    a = skinning.load(need(RIGGED_SIMPLE), animation="all")
+    assert a.playing.startswith("all: the 2 clips one after another")
+    assert abs(a.default_duration - sum(clip["duration"] for clip in a.clips)) < 1e-12
+    cli = os.environ.get("SKINNING_CLI") or shutil.which("skinning")
+    if cli:
+        info = subprocess.run([cli, "info", str(need(RIGGED_SIMPLE))], capture_output=True, text=True, check=True)
+        assert "playing:              " + c.playing in info.stdout
+
+
 # ---- the documented example -----------------------------------------------------
 
 
