@@ -7,7 +7,7 @@ if(NOT TinyGLTF_FOUND)
 endif()
 
 skinning_add_plugin(gltf
-  SOURCES gltf_reader.cpp gltf_accessors.cpp gltf_writer.cpp
+  SOURCES gltf_reader.cpp gltf_accessors.cpp gltf_preflight.cpp gltf_writer.cpp
   LIBRARIES TinyGLTF::TinyGLTF
   # The suites and their generated test models (tests/gltf_test_models.*), never part of the plugin.
   TESTS tests/test_gltf_reader.cpp tests/test_gltf_robustness.cpp tests/test_gltf_writer.cpp

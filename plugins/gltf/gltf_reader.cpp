@@ -20,6 +20,7 @@
 #include <Eigen/LU>
 
 #include "gltf_accessors.h"
+#include "gltf_preflight.h"
 #include "skinning/error.h"
 #include "skinning/mesh.h"
 #include "skinning/node_animation.h"
@@ -78,44 +79,30 @@ std::string oneLine(std::string text) {
   return out;
 }
 
-// Parses the file with tinygltf (binary when it starts with the GLB magic "glTF", JSON otherwise).
+// Parses the file with tinygltf (binary when it starts with the GLB magic "glTF", JSON otherwise), after the checks
+// of gltf_preflight.h on its bytes, reading buffers only from regular files.
 void load(const fs::path& path, Source& source) {
-  std::error_code ec;
-  if (fs::is_directory(path, ec)) source.fail("is a folder, not a glTF file");
-  if (!fs::exists(path, ec)) source.fail("no such file");
-  char magic[4] = {};
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) source.fail("cannot be opened");
-    in.read(magic, 4);
-    if (in.gcount() < 4) source.fail("is too short to be a glTF file (" + std::to_string(in.gcount()) + " bytes)");
-  }
-  const bool binary = std::memcmp(magic, "glTF", 4) == 0;
-  const std::string convert =
-      "; only glTF 2.0 is supported: convert it, e.g. with the Khronos glTF 1.0-to-2.0 converter";
-  if (binary) {  // binary glTF 1.0 (KHR_binary_glTF) has version 1 in its header
-    std::ifstream in(path, std::ios::binary);
-    unsigned char header[8] = {};
-    in.read(reinterpret_cast<char*>(header), 8);
-    if (in.gcount() == 8 && header[4] == 1 && header[5] == 0 && header[6] == 0 && header[7] == 0)
-      source.fail("is glTF 1.0 (binary glTF version 1)" + convert);
-  }
+  const gltf::CheckedFile checked = gltf::preflight(path);
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&skipImage, nullptr);
+  loader.SetFsCallbacks(gltf::regularFileCallbacks());
   std::string error, warnings;
   bool ok = false;
+  std::error_code ec;
+  const fs::path absolute = fs::absolute(path, ec);
+  const std::string folder = (ec ? path : absolute).parent_path().string();
+  const auto length = static_cast<unsigned int>(checked.bytes.size());
   try {
-    ok = binary ? loader.LoadBinaryFromFile(&source.model, &error, &warnings, path.string())
-                : loader.LoadASCIIFromFile(&source.model, &error, &warnings, path.string());
+    ok = checked.binary
+             ? loader.LoadBinaryFromMemory(&source.model, &error, &warnings, checked.bytes.data(), length, folder)
+             : loader.LoadASCIIFromString(&source.model, &error, &warnings,
+                                          reinterpret_cast<const char*>(checked.bytes.data()), length, folder);
   } catch (const std::exception& e) {
     source.fail(std::string("tinygltf failed: ") + e.what());
   }
-  // tinygltf parses the asset first and skips glTF 1.0's dictionaries (meshes, nodes as objects) without a word.
-  const std::string& version = source.model.asset.version;
-  if (!version.empty() && version[0] == '1') source.fail("is glTF 1.0 (asset.version " + version + ")" + convert);
   if (!ok) {
     const std::string why = oneLine(error.empty() ? warnings : error);
-    source.fail(std::string("tinygltf cannot load it as glTF ") + (binary ? "binary (GLB)" : "JSON") + ": " +
+    source.fail(std::string("tinygltf cannot load it as glTF ") + (checked.binary ? "binary (GLB)" : "JSON") + ": " +
                 (why.empty() ? "no reason given" : why));
   }
   if (!warnings.empty()) source.note("tinygltf: " + oneLine(warnings));

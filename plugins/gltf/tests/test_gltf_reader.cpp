@@ -501,7 +501,7 @@ TEST(GltfBadFiles, NotAGltfFile) {
   const ScratchFolder dir("gltf_garbage");
   const fs::path text = dir.path() / "garbage.gltf";
   std::ofstream(text) << "this is not JSON {";
-  expectFileError(text, {"tinygltf cannot load it as glTF JSON"});
+  expectFileError(text, {"is not valid JSON", "line 1, column 2"});
   const fs::path glb = dir.path() / "short.glb";
   std::ofstream(glb) << "glTF";
   expectFileError(glb, {});

@@ -10,6 +10,10 @@
 #include <iterator>
 #include <random>
 
+#include <sys/stat.h>
+
+#include <nlohmann/json.hpp>
+
 #include "gltf_reader.h"
 #include "gltf_test_models.h"
 #include "scratch_folder.h"
@@ -53,6 +57,128 @@ TEST(GltfRobustness, ImagesAreIgnoredEvenWhenTheirBufferViewIsBroken) {
   WarningCollector quiet;
   const Character c = plugins::GltfReader().read(file);
   EXPECT_GT(c.mesh.vertexCount(), 0);
+}
+
+// The message of reading `file`, which must fail with a FileError naming the file.
+std::string failureOf(const fs::path& file) {
+  WarningCollector quiet;
+  try {
+    plugins::GltfReader().read(file);
+  } catch (const FileError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(file.string()), std::string::npos) << message;
+    return message;
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "not a FileError: " << e.what();
+    return e.what();
+  }
+  ADD_FAILURE() << file << " was read";
+  return {};
+}
+
+// The generated character as embedded .gltf text, changed by `edit` (a JSON document) and written as `name`.
+fs::path editedGltf(const ScratchFolder& dir, const std::string& name,
+                    const std::function<void(nlohmann::json&)>& edit) {
+  const fs::path source = gt::write(gt::makeCharacter(), dir.path(), name + "_source", gt::Container::kGltfEmbedded);
+  nlohmann::json document = nlohmann::json::parse(slurp(source));
+  edit(document);
+  const fs::path file = dir.path() / (name + ".gltf");
+  spit(file, document.dump());
+  return file;
+}
+
+// A legal file whose extras nest 30,000 levels deep: refused before any recursive parser sees it (tinygltf's
+// overflowed the stack), as .gltf and as .glb; 500 levels still read.
+TEST(GltfPreflight, DeepJsonNestingIsRefusedBeforeParsing) {
+  const ScratchFolder dir("gltf_deep");
+  const std::string text = slurp(gt::write(gt::makeCharacter(), dir.path(), "plain", gt::Container::kGltfEmbedded));
+  const std::size_t brace = text.find('{');
+  auto nested = [&](int depth) {
+    return text.substr(0, brace + 1) + "\"extras\":" + std::string(depth, '[') + std::string(depth, ']') + "," +
+           text.substr(brace + 1);
+  };
+  spit(dir / "deep.gltf", nested(30000));
+  EXPECT_NE(failureOf(dir / "deep.gltf").find("nests deeper than 1000 levels"), std::string::npos);
+  spit(dir / "fine.gltf", nested(500));
+  WarningCollector quiet;
+  EXPECT_GT(plugins::GltfReader().read(dir / "fine.gltf").mesh.vertexCount(), 0);
+  // The same JSON in a GLB container (buffer embedded as a data URI, so one chunk).
+  std::string json = nested(30000);
+  while (json.size() % 4) json += ' ';
+  std::string glb = "glTF";
+  auto put32 = [&](std::uint32_t x) {
+    for (int i = 0; i < 4; ++i) glb += static_cast<char>((x >> (8 * i)) & 0xFF);
+  };
+  put32(2);
+  put32(static_cast<std::uint32_t>(12 + 8 + json.size()));
+  put32(static_cast<std::uint32_t>(json.size()));
+  put32(0x4E4F534Au);
+  glb += json;
+  spit(dir / "deep.glb", glb);
+  EXPECT_NE(failureOf(dir / "deep.glb").find("nests deeper than 1000 levels"), std::string::npos);
+}
+
+// Integers tinygltf would replace with defaults or wrap are refused with their JSON path.
+TEST(GltfPreflight, OutOfRangeIntegersAreRefusedByPath) {
+  const ScratchFolder dir("gltf_integers");
+  struct Case {
+    const char* name;
+    std::function<void(nlohmann::json&)> edit;
+    const char* expected;
+  };
+  const std::vector<Case> cases{
+      {"negative_offset", [](nlohmann::json& d) { d["accessors"][0]["byteOffset"] = -12; },
+       "accessors[0].byteOffset is -12"},
+      {"negative_view", [](nlohmann::json& d) { d["accessors"][0]["bufferView"] = -5; },
+       "accessors[0].bufferView is -5"},
+      {"huge_offset", [](nlohmann::json& d) { d["bufferViews"][0]["byteOffset"] = 18446744073709551615ull; },
+       "bufferViews[0].byteOffset is 18446744073709551615"},
+      {"wrapped_attribute",
+       [](nlohmann::json& d) { d["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = 4294967298ull; },
+       "meshes[0].primitives[0].attributes.POSITION is 4294967298"},
+      {"wrapped_child", [](nlohmann::json& d) { d["nodes"][0]["children"][0] = 4294967299ull; },
+       "nodes[0].children[0] is 4294967299"},
+      {"wrapped_joint", [](nlohmann::json& d) { d["skins"][0]["joints"][1] = 4294967299ull; },
+       "skins[0].joints[1] is 4294967299"},
+      {"fraction", [](nlohmann::json& d) { d["nodes"][0]["mesh"] = 0.5; }, "nodes[0].mesh is 0.5"},
+      {"draco", [](nlohmann::json& d) { d["extensionsRequired"] = {"KHR_draco_mesh_compression"}; },
+       "requires the extension KHR_draco_mesh_compression"},
+      {"version3", [](nlohmann::json& d) { d["asset"]["version"] = "3.0"; },
+       "asset.version is '3.0'; only glTF 2.x is supported"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const std::string message = failureOf(editedGltf(dir, c.name, c.edit));
+    EXPECT_NE(message.find(c.expected), std::string::npos) << message;
+  }
+  // Negative numbers inside extras are anyone's business; a harmless required extension is fine.
+  WarningCollector quiet;
+  const fs::path fine = editedGltf(dir, "fine", [](nlohmann::json& d) {
+    d["extras"] = {{"bufferView", -1}, {"children", {-4}}};
+    d["extensionsRequired"] = {"KHR_materials_unlit"};
+  });
+  EXPECT_GT(plugins::GltfReader().read(fine).mesh.vertexCount(), 0);
+}
+
+// A buffer URI naming a FIFO or a folder is refused at once, naming it (a FIFO used to block forever, a folder
+// gave "std::bad_alloc").
+TEST(GltfPreflight, BuffersAreReadOnlyFromRegularFiles) {
+  const ScratchFolder dir("gltf_special");
+  const fs::path main = gt::write(gt::makeCharacter(), dir.path(), "external", gt::Container::kGltfExternal);
+  nlohmann::json document = nlohmann::json::parse(slurp(main));
+  ASSERT_TRUE(document["buffers"][0].contains("uri"));
+  ASSERT_EQ(::mkfifo((dir / "pipe.bin").c_str(), 0600), 0);
+  fs::create_directories(dir / "folder.bin");
+  for (const std::string uri : {"pipe.bin", "folder.bin"}) {
+    SCOPED_TRACE(uri);
+    document["buffers"][0]["uri"] = uri;
+    spit(dir / "special.gltf", document.dump());
+    const std::string message = failureOf(dir / "special.gltf");
+    EXPECT_NE(message.find(uri), std::string::npos) << message;
+    EXPECT_NE(message.find(uri == "pipe.bin" ? "not a regular file" : "is a folder"), std::string::npos) << message;
+  }
+  ASSERT_EQ(::mkfifo((dir / "pipe.gltf").c_str(), 0600), 0);
+  EXPECT_NE(failureOf(dir / "pipe.gltf").find("not a regular file"), std::string::npos);
 }
 
 // What a successful read must satisfy whatever the file was.
