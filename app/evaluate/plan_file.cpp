@@ -2,6 +2,8 @@
 // nlohmann/json (Debian's nlohmann-json3-dev), which is compiled here only.
 #include "plan_file.h"
 
+#include "skinning/io/text_reader.h"
+
 #include <fstream>
 #include <sstream>
 
@@ -184,11 +186,7 @@ std::string planToJson(const Plan& plan) {
 }
 
 Plan readPlanFile(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw Error(file.string() + ": cannot open the experiment file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  std::string s = text.str();
+  std::string s = io::readInputFile(file, file.string());
   if (s.rfind("\xEF\xBB\xBF", 0) == 0) s.erase(0, 3);  // a UTF-8 byte order mark
   return parsePlan(s, file.string(), file.parent_path());
 }

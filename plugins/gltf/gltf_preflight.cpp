@@ -18,7 +18,8 @@ namespace fs = std::filesystem;
 using Json = nlohmann::json;
 
 constexpr std::uint64_t kMaxFileBytes = 0xFFFFFFFFull;  // tinygltf's loaders take 32-bit lengths
-const std::string kConvert = "; only glTF 2.0 is supported: convert it, e.g. with the Khronos glTF 1.0-to-2.0 converter";
+const std::string kConvert =
+    "; only glTF 2.0 is supported: convert it, e.g. with the Khronos glTF 1.0-to-2.0 converter";
 
 // Why `path` cannot be read as an input, or "" (a regular file within the cap).
 std::string notReadable(const std::string& path, std::uint64_t& size) {
@@ -67,10 +68,27 @@ void checkDepth(const std::string& file, const char* text, std::size_t length) {
 
 // Keys of the glTF 2.0 schema whose values are indices or counts (whole numbers).
 const std::set<std::string>& indexKeys() {
-  static const std::set<std::string> keys{"bufferView", "count",  "componentType", "buffer", "byteStride", "indices",
-                                          "material",   "mode",   "mesh",          "skin",   "camera",     "skeleton",
-                                          "inverseBindMatrices", "sampler", "node", "input", "output", "source",
-                                          "scene",      "texCoord", "index"};
+  static const std::set<std::string> keys{"bufferView",
+                                          "count",
+                                          "componentType",
+                                          "buffer",
+                                          "byteStride",
+                                          "indices",
+                                          "material",
+                                          "mode",
+                                          "mesh",
+                                          "skin",
+                                          "camera",
+                                          "skeleton",
+                                          "inverseBindMatrices",
+                                          "sampler",
+                                          "node",
+                                          "input",
+                                          "output",
+                                          "source",
+                                          "scene",
+                                          "texCoord",
+                                          "index"};
   return keys;
 }
 const std::set<std::string>& byteKeys() {
@@ -149,7 +167,8 @@ void checkDocument(const std::string& file, const char* text, std::size_t length
     if (version == asset->end()) continue;
     if (!version->is_string()) throw FileError(file, 0, std::string("asset.") + key + " is not a string");
     const std::string v = version->get<std::string>();
-    if (!v.empty() && v[0] == '1') throw FileError(file, 0, "is glTF 1.0 (asset." + std::string(key) + " " + v + ")" + kConvert);
+    if (!v.empty() && v[0] == '1')
+      throw FileError(file, 0, "is glTF 1.0 (asset." + std::string(key) + " " + v + ")" + kConvert);
     if (v.rfind("2.", 0) != 0)
       throw FileError(file, 0, "asset." + std::string(key) + " is '" + v + "'; only glTF 2.x is supported");
   }
@@ -211,14 +230,16 @@ CheckedFile preflight(const fs::path& path) {
   if (size < 20) throw FileError(file, 0, "is a GLB file too short for its header and first chunk");
   const std::uint32_t version = little32(b + 4), length = little32(b + 8);
   if (version == 1) throw FileError(file, 0, "is glTF 1.0 (binary glTF version 1)" + kConvert);
-  if (version != 2) throw FileError(file, 0, "is binary glTF version " + std::to_string(version) + "; only 2 is supported");
+  if (version != 2)
+    throw FileError(file, 0, "is binary glTF version " + std::to_string(version) + "; only 2 is supported");
   if (length != size)
-    throw FileError(file, 0,
-                    "its GLB header says " + std::to_string(length) + " bytes, but the file has " + std::to_string(size));
+    throw FileError(
+        file, 0, "its GLB header says " + std::to_string(length) + " bytes, but the file has " + std::to_string(size));
   const std::uint32_t jsonLength = little32(b + 12), jsonType = little32(b + 16);
   if (jsonType != 0x4E4F534Au) throw FileError(file, 0, "its first GLB chunk is not JSON");
   if (jsonLength > size - 20)
-    throw FileError(file, 0, "its JSON chunk of " + std::to_string(jsonLength) + " bytes runs past the end of the file");
+    throw FileError(file, 0,
+                    "its JSON chunk of " + std::to_string(jsonLength) + " bytes runs past the end of the file");
   checkDocument(file, reinterpret_cast<const char*>(b + 20), jsonLength);
   return out;
 }

@@ -10,10 +10,13 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
+#include <fstream>
 #include <functional>
 #include <iostream>
 #include <map>
 #include <random>
+
+#include <sys/stat.h>
 
 #include "core_test_util.h"
 #include "skinning/animation.h"
@@ -543,4 +546,32 @@ TEST(ReaderRobustness, AnimationLoadOnMutatedPoses) {
     }
   }
   EXPECT_GT(successes, 0);
+}
+
+// Inputs that are not regular files: a FIFO without a writer reads as empty at
+// once (it used to block open() forever), /dev/zero is refused at the special-
+// file limit instead of read until memory runs out, and a folder is refused.
+// (A pipe with a writer, e.g. `--pose <(cat eg0.dmat)`, is read in full.)
+TEST(ReaderRobustness, SpecialFilesNeitherHangNorRunAway) {
+  const ScratchFolder dir("special_files");
+  const fs::path fifo = dir / "pipe.dmat";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(io::readInputFile(fifo), "");
+  try {
+    io::readDmat(fifo);
+    ADD_FAILURE() << "an empty FIFO is not a matrix";
+  } catch (const FileError& e) {
+    EXPECT_NE(std::string(e.what()).find("empty file"), std::string::npos) << e.what();
+  }
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  if (fs::exists("/dev/zero")) {
+    try {
+      io::readDmat("/dev/zero");
+      ADD_FAILURE() << "/dev/zero was read";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("gives more than 256 MiB"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(io::readInputFile(dir.path()), FileError);
 }

@@ -2,13 +2,17 @@
 // A whole file as bytes, private to core's readers (TextReader, the DMAT
 // reader): a regular file is memory-mapped (no copy, no zero-fill: the pages
 // are read in as they are used), anything else (a pipe, /dev/stdin) is read
-// into memory.
+// into memory, at most kSpecialFileLimit bytes (/dev/zero is refused, not read
+// until memory runs out), and a FIFO without a writer reads as empty instead of
+// blocking.
 #include <filesystem>
 #include <memory>
 #include <string>
 #include <string_view>
 
 namespace skinning::io::detail {
+
+constexpr std::size_t kSpecialFileLimit = std::size_t(256) << 20;
 
 struct FileBytes {
   std::shared_ptr<const void> owner;  // the mapping or the string; bytes are valid while it lives

@@ -18,6 +18,13 @@
 
 namespace skinning::io {
 
+// The whole of an input file as text, by the rules of every reader of the
+// project: a regular file in full; a pipe or device (/dev/stdin, a process
+// substitution) up to 256 MiB, refused beyond; a FIFO without a writer reads as
+// empty instead of blocking. Throws FileError(name or path, 0, ...) for a
+// folder, a file that cannot be opened or read, or one over the limit.
+std::string readInputFile(const std::filesystem::path& path, const std::string& name = "");
+
 class TextReader {
  public:
   // Reads the whole file. Throws FileError(path, 0, ...) if `path` is a directory
