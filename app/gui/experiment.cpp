@@ -25,6 +25,12 @@ class Reader {
                 problem.toStdString());
   }
   bool has(const QString& key) const { return object_.contains(key); }
+  // Fails on the first key of the object that is not one of `known` (a
+  // misspelt key must not silently leave its setting at the default).
+  void onlyKeys(const QStringList& known) const {
+    for (const QString& key : object_.keys())
+      if (!known.contains(key)) fail(key, "is not a key here (known: " + known.join(", ") + ")");
+  }
   QJsonValue value(const QString& key) const { return object_.value(key); }
 
   void number(const QString& key, double& out, double lo, double hi) const {
@@ -66,6 +72,7 @@ class Reader {
   void method(const QString& key, MethodChoice& out) const {
     if (!has(key)) return;
     const Reader m = object(key);
+    m.onlyKeys({"name", "parameters"});
     QString name = QString::fromStdString(out.name);
     m.string("name", name);
     out.name = name.toStdString();
@@ -103,6 +110,8 @@ ViewerSettings readExperiment(const QString& path) {
         "not valid JSON at byte " + std::to_string(parseError.offset) + ": " + parseError.errorString().toStdString());
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
+  root.onlyKeys(
+      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -123,6 +132,7 @@ ViewerSettings readExperiment(const QString& path) {
     s.views.clear();
     for (int i = 0; i < views.size(); ++i) {
       const Reader v = root.element("views", views, i);
+      v.onlyKeys({"handles", "solver", "deformer"});
       ViewSpec spec = i > 0 ? s.views.front() : ViewSpec{};
       v.method("handles", spec.handles);
       v.method("solver", spec.solver);
@@ -131,6 +141,7 @@ ViewerSettings readExperiment(const QString& path) {
     }
   }
   const Reader color = root.object("color");
+  color.onlyKeys({"mode", "bone", "reference", "fixed_range", "lo", "hi"});
   color.string("mode", s.colorMode);
   color.integer("bone", s.bone, 0, 1 << 20);
   color.string("reference", s.reference);
@@ -140,6 +151,7 @@ ViewerSettings readExperiment(const QString& path) {
   color.number("hi", s.rangeHi, -1e300, 1e300);
   root.boolean("overlay", s.overlay);
   const Reader pose = root.object("pose");
+  pose.onlyKeys({"source", "example", "time", "duration", "pose_file", "bones"});
   pose.string("source", s.poseSource);
   if (!QStringList{"animation", "rest", "example", "stress"}.contains(s.poseSource))
     pose.fail("source", "must be animation, rest, example or stress");
@@ -152,6 +164,7 @@ ViewerSettings readExperiment(const QString& path) {
     const QJsonArray bones = pose.array("bones");
     for (int i = 0; i < bones.size(); ++i) {
       const Reader b = pose.element("bones", bones, i);
+      b.onlyKeys({"bone", "twist", "bend", "side"});
       int bone = 0;
       b.integer("bone", bone, 0, 1 << 20);
       BoneRotation r;
@@ -168,6 +181,7 @@ ViewerSettings readExperiment(const QString& path) {
   resolve(s.staticMesh);
   if (root.has("camera")) {
     const Reader camera = root.object("camera");
+    camera.onlyKeys({"center", "distance", "yaw", "pitch", "orthographic", "zoom"});
     CameraState c;
     if (camera.has("center")) {
       const QJsonArray center = camera.array("center");
@@ -191,6 +205,7 @@ ViewerSettings readExperiment(const QString& path) {
     s.orthographic = c.orthographic;
   }
   const Reader display = root.object("display");
+  display.onlyKeys({"skeleton", "mesh", "wireframe", "flat", "skeleton_on_top"});
   display.boolean("skeleton", s.showSkeleton);
   display.boolean("mesh", s.showMesh);
   display.boolean("wireframe", s.render.wireframe);

@@ -239,8 +239,18 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
                              .arg(c.examples.size()));
   const int K = c.skeleton.boneCount();
   boneRotations_.assign(static_cast<std::size_t>(K), BoneRotation{});
-  for (std::size_t b = 0; b < settings_.boneRotations.size() && b < boneRotations_.size(); ++b)
-    boneRotations_[b] = settings_.boneRotations[b];
+  for (std::size_t b = 0; b < settings_.boneRotations.size(); ++b) {
+    if (b < boneRotations_.size()) {
+      boneRotations_[b] = settings_.boneRotations[b];
+    } else if (!settings_.boneRotations[b].isIdentity()) {
+      const QString message =
+          QString("posed bone %1 does not exist (the character has %2 bones); its rotation is not applied")
+              .arg(b)
+              .arg(K);
+      if (configurationError_.isEmpty()) configurationError_ = message;
+      appendLog("error: " + message);
+    }
+  }
   settings_.boneRotations.clear();  // applied once
   {
     const QSignalBlocker block(boneSpin_);

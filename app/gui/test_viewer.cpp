@@ -490,6 +490,29 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   }
   std::ofstream(file) << "{not json";
   EXPECT_THROW(gui::readExperiment(QString::fromStdString(file.string())), Error);
+  // Unknown and misspelt keys are refused by name (they used to leave their setting at its default).
+  for (const auto& [json, key] : std::vector<std::pair<std::string, std::string>>{
+           {R"({"version": 1, "bogus_key": 1})", "\"bogus_key\" is not a key here"},
+           {R"({"version": 1, "views": [{"deformerr": {"name": "dqs"}}]})", "\"views[0].deformerr\" is not a key"},
+           {R"({"version": 1, "views": [{"deformer": {"nmae": "dqs"}}]})", "\"views[0].deformer.nmae\""},
+           {R"({"version": 1, "pose": {"bones": [{"bone": 1, "twits": 30}]}})", "\"pose.bones[0].twits\""}}) {
+    std::ofstream(file, std::ios::trunc) << json;
+    try {
+      gui::readExperiment(QString::fromStdString(file.string()));
+      ADD_FAILURE() << json << " was read";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+  }
+  // A posed bone the character does not have is an error in the window, not dropped.
+  gui::ViewerSettings extra = defaults();
+  extra.boneRotations.assign(100, BoneRotation{});
+  extra.boneRotations[99] = BoneRotation{30, 0, 0};
+  gui::MainWindow posed(plugins(), extra);
+  posed.show();
+  EXPECT_FALSE(posed.waitUntilReady());
+  EXPECT_NE(posed.lastError().toStdString().find("posed bone 99 does not exist"), std::string::npos)
+      << posed.lastError().toStdString();
 }
 
 // ---------------------------------------------------------------------------
