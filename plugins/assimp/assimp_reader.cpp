@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 #include <map>
@@ -113,50 +114,283 @@ NodeTransform decompose(const Source& s, const Eigen::Matrix4d& M, const std::st
   return t;
 }
 
-// The skin: K bones in the order their names first appear in the skinned meshes.
-struct SkinData {
-  std::vector<std::string> names;            // K aiBone names
-  std::vector<int> joints;                   // K nodes
-  std::vector<Eigen::Matrix4d> inverseBind;  // K: offset * inverse(meshGlobal) of the first mesh naming the bone
-  Eigen::MatrixXd heads;                     // K x 3 bind positions
-  std::vector<Eigen::Vector3d> axisY;        // K unit bind-space +Y axes
-};
+// Inverse of an affine 4 x 4 matrix (last row 0 0 0 1; the caller checked the 3 x 3 part is invertible).
+Eigen::Matrix4d affineInverse(const Eigen::Matrix4d& M) {
+  Eigen::Matrix4d inv = Eigen::Matrix4d::Identity();
+  inv.topLeftCorner<3, 3>() = M.topLeftCorner<3, 3>().inverse();
+  inv.topRightCorner<3, 1>() = -inv.topLeftCorner<3, 3>() * M.topRightCorner<3, 1>();
+  return inv;
+}
 
-struct MeshData {
-  Mesh mesh;
-  Eigen::MatrixXd weights;  // #V x K as in the file (normalized later)
-};
+bool invertible(const Eigen::Matrix4d& M) {
+  const Eigen::Matrix3d A = M.topLeftCorner<3, 3>();
+  return std::abs(A.determinant()) > 1e-12 * std::pow(std::max(1e-300, A.cwiseAbs().maxCoeff()), 3);
+}
+
+// The same matrix within float32 noise: relative 1e-5 for the linear part, and for the translation relative to the
+// larger of the translations and the linear part (the glTF reader's rule).
+bool sameMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  const double linear =
+      std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
+  const double move = std::max(
+      {linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(), b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
+  return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
+         (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
+}
+
+std::string matrixText(const Eigen::Matrix4d& m) {
+  std::string out = "[";
+  char buffer[32];
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buffer, sizeof buffer, "%.9g", m(r, c));
+      if (c > 0) out += ' ';
+      out += buffer;
+    }
+    out += r == 3 ? "]" : "; ";
+  }
+  return out;
+}
+
+std::string nodeName(const Nodes& nodes, int n) {
+  const std::string name = nodes.node[n]->mName.C_Str();
+  return "node " + std::to_string(n) + (name.empty() ? "" : " ('" + name + "')");
+}
 
 std::string meshName(const aiMesh* mesh, unsigned m) {
   const std::string name = mesh->mName.C_Str();
   return "mesh " + std::to_string(m) + (name.empty() ? "" : " ('" + name + "')");
 }
 
-// Input: the scene, its flattened nodes. Output: the skin (bones, bind matrices) and the concatenated skinned
-// meshes with their weights (#V x K).
-void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes, SkinData& skin, MeshData& out) {
-  // The node of each mesh: the first node (pre-order) that instances it; meshes no node uses sit at the origin.
-  std::vector<int> meshNode(scene->mNumMeshes, -1);
-  for (std::size_t i = 0; i < nodes.node.size(); ++i) {
+// The skeleton's bones: one per distinct aiBone name of the skinned meshes (first appearance), each bound in the
+// first skinned mesh's bind space.
+struct SkinData {
+  std::vector<std::string> names;            // K aiBone names
+  std::vector<int> joints;                   // K nodes
+  std::vector<Eigen::Matrix4d> inverseBind;  // K: offset * inverse(meshGlobal), in the first skinned mesh's space
+  std::vector<unsigned> meshOf;              // K: the mesh that brought the bone
+  std::map<std::string, int> byName;         // bone of each name
+  std::vector<int> ofNode;                   // N: bone of each node, -1
+  Eigen::MatrixXd heads;                     // K x 3 bind positions
+  std::vector<Eigen::Vector3d> axisY;        // K unit bind-space +Y axes
+};
+
+// One mesh as the character reads it: a skinned mesh (its aiBones mapped to bones, its vertices moved by `transform`
+// into the first skinned mesh's bind space) or a mesh without bones that follows one bone rigidly (its vertices
+// placed in bind space by `transform`).
+struct MeshUse {
+  unsigned mesh = 0;
+  int node = -1;  // -1: in no node (skinned meshes only, read at the origin)
+  bool skinned = false;
+  std::vector<int> boneOfBone;                              // skinned: the bone of each aiBone of the mesh
+  int bone = -1;                                            // rigid: the bone it follows
+  Eigen::Matrix4d transform = Eigen::Matrix4d::Identity();  // v_character = transform * v_local
+  bool moved = false;                                   // skinned: bound in another space than the first skinned mesh
+  Eigen::Matrix4d space = Eigen::Matrix4d::Identity();  // skinned: T, IBM_mesh = IBM_first * T
+  int shared = 0, added = 0, firstAdded = -1;
+  std::vector<unsigned> sharedWith;  // skinned: meshes whose bones it shares
+  Eigen::Index first = 0, count = 0;
+  int skippedFaces = 0;  // points and lines left out
+};
+
+// Adds the bones of skinned mesh m not yet in the skeleton. Bones already there must have the same bind (offset *
+// inverse(meshGlobal)), or all be bound in another space: IBM_mesh = IBM_bone * T for one T (then the mesh's
+// vertices are moved by T, its new bones bound by IBM * T^-1). Otherwise a FileError names the bone.
+void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinData& skin, MeshUse& use) {
+  const aiMesh* mesh = scene->mMeshes[use.mesh];
+  const std::string where = meshName(mesh, use.mesh);
+  const Eigen::Matrix4d meshGlobal = use.node >= 0 ? nodes.global[use.node] : Eigen::Matrix4d::Identity();
+  if (!invertible(meshGlobal)) s.fail("the node of " + where + " has a transform that is not invertible");
+  const Eigen::Matrix4d meshGlobalInverse = affineInverse(meshGlobal);
+  // The mesh's own bones, by name (a name repeated within the mesh must bind alike).
+  std::vector<std::string> names;
+  std::vector<Eigen::Matrix4d> ibms, offsets;
+  std::map<std::string, int> local;
+  std::vector<int> localOf(mesh->mNumBones);
+  for (unsigned k = 0; k < mesh->mNumBones; ++k) {
+    const aiBone* bone = mesh->mBones[k];
+    if (bone == nullptr) s.fail(where + " lists a bone that does not exist");
+    const std::string name = bone->mName.C_Str();
+    const std::string which = where + " bone " + std::to_string(k) + " ('" + name + "')";
+    const Eigen::Matrix4d offset = toEigen(bone->mOffsetMatrix);
+    if (!isFinite(offset)) s.fail(which + " has a non-finite offset matrix");
+    if (nodes.byName.find(name) == nodes.byName.end()) s.fail(which + " has no node of its name in the node hierarchy");
+    const Eigen::Matrix4d ibm = offset * meshGlobalInverse;
+    const auto [it, added] = local.try_emplace(name, static_cast<int>(names.size()));
+    if (added) {
+      names.push_back(name);
+      ibms.push_back(ibm);
+      offsets.push_back(offset);
+    } else if (!sameMatrix(ibms[it->second], ibm)) {
+      s.fail(where + " names bone '" + name + "' twice with different offset matrices: " +
+             matrixText(offsets[it->second]) + " and " + matrixText(offset));
+    }
+    localOf[k] = it->second;
+  }
+  const int L = static_cast<int>(names.size());
+  std::vector<int> known(L, -1);  // the skeleton's bone of each local bone, if already there
+  int reference = -1;             // a shared bone whose bind differs
+  for (int l = 0; l < L; ++l) {
+    const auto it = skin.byName.find(names[l]);
+    if (it == skin.byName.end()) continue;
+    known[l] = it->second;
+    ++use.shared;
+    const unsigned from = skin.meshOf[it->second];
+    if (std::find(use.sharedWith.begin(), use.sharedWith.end(), from) == use.sharedWith.end())
+      use.sharedWith.push_back(from);
+    if (reference < 0 && !sameMatrix(skin.inverseBind[it->second], ibms[l])) reference = l;
+  }
+  if (reference >= 0) {
+    // Two candidates: the identity (the same space, one bone bound differently) and the T the first differing bone
+    // implies (another space). The one that fits more shared bones names the bone that does not fit.
+    const Eigen::Matrix4d& first = skin.inverseBind[known[reference]];
+    if (!invertible(first) || !invertible(ibms[reference]))
+      s.fail("the offset matrix of bone '" + names[reference] + "' is not invertible");
+    const Eigen::Matrix4d T = affineInverse(first) * ibms[reference];
+    auto misfits = [&](const Eigen::Matrix4d& candidate) {
+      std::vector<int> out;
+      for (int l = 0; l < L; ++l)
+        if (known[l] >= 0 && !sameMatrix(skin.inverseBind[known[l]] * candidate, ibms[l])) out.push_back(l);
+      return out;
+    };
+    const std::vector<int> same = misfits(Eigen::Matrix4d::Identity()), moved = misfits(T);
+    if (!moved.empty()) {
+      const bool sameSpace = same.size() <= moved.size();
+      const int l = sameSpace ? same.front() : moved.front();
+      const int b = known[l];
+      const unsigned other = skin.meshOf[b];
+      const std::string A = meshName(scene->mMeshes[other], other);
+      // The other mesh's offset matrix as in the file: IBM_b (first space) = offset_other * inverse(G_other).
+      const aiMesh* otherMesh = scene->mMeshes[other];
+      Eigen::Matrix4d otherOffset = Eigen::Matrix4d::Zero();
+      for (unsigned k = 0; k < otherMesh->mNumBones; ++k)
+        if (otherMesh->mBones[k] != nullptr && names[l] == otherMesh->mBones[k]->mName.C_Str()) {
+          otherOffset = toEigen(otherMesh->mBones[k]->mOffsetMatrix);
+          break;
+        }
+      s.fail(where + " and " + A + " bind bone '" + names[l] + "' differently: its offset matrix is " +
+             matrixText(otherOffset) + " in " + A + " and " + matrixText(offsets[l]) + " in " + where +
+             " (compared as offset * inverse(mesh node global)), " +
+             (sameSpace ? "while " + std::to_string(use.shared - static_cast<int>(same.size())) +
+                              " other shared bones bind alike in both"
+                        : "not " + A + "'s times the transform T = " + matrixText(T) + " that bone '" +
+                              names[reference] + "' implies (IBM = IBM_" + A + " * T)") +
+             "; the meshes cannot be one skeleton");
+    }
+    use.space = T;
+    use.moved = true;
+  }
+  const Eigen::Matrix4d back = affineInverse(use.space);
+  std::vector<int> boneOfLocal(L, -1);
+  for (int l = 0; l < L; ++l) {
+    if (known[l] >= 0) {
+      boneOfLocal[l] = known[l];
+      continue;
+    }
+    const int b = static_cast<int>(skin.names.size());
+    if (use.firstAdded < 0) use.firstAdded = b;
+    ++use.added;
+    const int node = nodes.byName.at(names[l]);
+    if (skin.ofNode[node] >= 0) s.fail("bone '" + names[l] + "' and another bone use one node");
+    skin.names.push_back(names[l]);
+    skin.joints.push_back(node);
+    skin.inverseBind.push_back(use.moved ? Eigen::Matrix4d(ibms[l] * back) : ibms[l]);
+    skin.meshOf.push_back(use.mesh);
+    skin.byName[names[l]] = b;
+    skin.ofNode[node] = b;
+    boneOfLocal[l] = b;
+  }
+  use.boneOfBone.resize(mesh->mNumBones);
+  for (unsigned k = 0; k < mesh->mNumBones; ++k) use.boneOfBone[k] = boneOfLocal[localOf[k]];
+  use.transform = use.moved ? Eigen::Matrix4d(use.space * meshGlobal) : meshGlobal;
+}
+
+struct MeshData {
+  Mesh mesh;
+  Eigen::MatrixXd weights;  // #V x K as in the file (normalized later)
+};
+
+bool hasBones(const aiMesh* mesh) { return mesh->mNumBones > 0 && mesh->mBones != nullptr; }
+
+// Input: the scene, its flattened nodes, the nodes some animation moves (the first such animation, or -1). Output:
+// the skin (bones, bind matrices), every mesh read (skinned, or rigid below a bone) concatenated in the scene's mesh
+// order with weights (#V x K), and the parts: what became of every mesh.
+void readMeshes(const Source& s, const aiScene* scene, const Nodes& nodes, const std::vector<int>& animatedBy,
+                SkinData& skin, MeshData& out, std::vector<ImportedPart>& parts) {
+  const int N = static_cast<int>(nodes.node.size());
+  // The nodes that instance each mesh, in pre-order.
+  std::vector<std::vector<int>> meshNodes(scene->mNumMeshes);
+  for (int i = 0; i < N; ++i) {
     const aiNode* n = nodes.node[i];
-    if (n->mNumMeshes > 0 && n->mMeshes == nullptr)
-      s.fail("node '" + std::string(n->mName.C_Str()) + "' has no mesh list");
+    if (n->mNumMeshes > 0 && n->mMeshes == nullptr) s.fail(nodeName(nodes, i) + " has no mesh list");
     for (unsigned k = 0; k < n->mNumMeshes; ++k) {
       const unsigned m = n->mMeshes[k];
-      if (m >= scene->mNumMeshes)
-        s.fail("node '" + std::string(n->mName.C_Str()) + "' names a mesh that does not exist");
-      if (meshNode[m] < 0) meshNode[m] = static_cast<int>(i);
+      if (m >= scene->mNumMeshes) s.fail(nodeName(nodes, i) + " names a mesh that does not exist");
+      meshNodes[m].push_back(i);
     }
   }
-  std::vector<unsigned> skinned;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+    if (scene->mMeshes[m] == nullptr) s.fail("mesh " + std::to_string(m) + " does not exist");
+
+  // 1. The skinned meshes (those with bones), merged into one skeleton in mesh order.
+  skin.ofNode.assign(N, -1);
+  std::vector<MeshUse> skinnedUse(scene->mNumMeshes);
+  int skinnedCount = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    if (!hasBones(scene->mMeshes[m])) continue;
+    MeshUse& use = skinnedUse[m];
+    use.mesh = m;
+    use.skinned = true;
+    use.node = meshNodes[m].empty() ? -1 : meshNodes[m].front();
+    mergeMesh(s, scene, nodes, skin, use);
+    ++skinnedCount;
+  }
+  if (skinnedCount == 0) s.fail("no skinned mesh (" + std::to_string(scene->mNumMeshes) + " meshes, none with bones)");
+
+  // 2. Every mesh: skinned (read once, on its first node), rigid below a bone (once per node), or not read.
+  std::vector<MeshUse> uses;
+  std::vector<std::vector<std::pair<int, int>>> meshOutcome(scene->mNumMeshes);  // (node, use or -1)
+  std::vector<int> unread;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
-    if (mesh != nullptr && mesh->mNumBones > 0 && mesh->mBones != nullptr && mesh->mNumVertices > 0)
-      skinned.push_back(m);
+    if (hasBones(mesh)) {
+      meshOutcome[m].push_back({skinnedUse[m].node, static_cast<int>(uses.size())});
+      uses.push_back(skinnedUse[m]);
+      continue;
+    }
+    for (int n : meshNodes[m]) {
+      int joint = n;
+      while (joint >= 0 && skin.ofNode[joint] < 0) joint = nodes.parent[joint];
+      if (joint < 0) {
+        meshOutcome[m].push_back({n, -1});
+        unread.push_back(n);
+        continue;
+      }
+      for (int i = n; i != joint; i = nodes.parent[i])
+        if (animatedBy[i] >= 0) {
+          const std::string own = scene->mAnimations[animatedBy[i]]->mName.C_Str();
+          s.fail(meshName(mesh, m) + " on " + nodeName(nodes, n) + " has no bones and hangs below bone '" +
+                 skin.names[skin.ofNode[joint]] + "', but " + nodeName(nodes, i) +
+                 (i == n ? " itself" : " between them") + " is animated (animation " + std::to_string(animatedBy[i]) +
+                 (own.empty() ? "" : " ('" + own + "')") + "): the mesh would not follow the bone rigidly");
+        }
+      const Eigen::Matrix4d& G = nodes.global[joint];
+      if (!invertible(G))
+        s.fail(meshName(mesh, m) + " on " + nodeName(nodes, n) + " follows bone '" + skin.names[skin.ofNode[joint]] +
+               "', whose rest transform is not invertible");
+      MeshUse use;
+      use.mesh = m;
+      use.node = n;
+      use.bone = skin.ofNode[joint];
+      // v_bind = IBM_b^-1 * G_b(rest)^-1 * G_n(rest) * v: LBS with weight 1 on b gives G_b(t) G_b(rest)^-1 G_n(rest) v,
+      // which is G_n(t) v while the nodes from b down to n are not animated.
+      use.transform = affineInverse(skin.inverseBind[use.bone]) * affineInverse(G) * nodes.global[n];
+      meshOutcome[m].push_back({n, static_cast<int>(uses.size())});
+      uses.push_back(std::move(use));
+    }
   }
-  if (skinned.empty()) s.fail("no skinned mesh (" + std::to_string(scene->mNumMeshes) + " meshes, none with bones)");
 
-  std::map<std::string, int> boneOf;
+  // 3. Vertices, triangles and weights of the uses, in order.
   std::vector<Eigen::Vector3d> positions;
   std::vector<Eigen::Vector3i> faces;
   struct Influence {
@@ -165,32 +399,25 @@ void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes
     double weight;
   };
   std::vector<Influence> influences;
-  int skippedFaces = 0, degenerate = 0, unplaced = 0;
-  double worstBindMismatch = 0;
-  for (unsigned m : skinned) {
-    const aiMesh* mesh = scene->mMeshes[m];
-    const std::string where = meshName(mesh, m);
-    if (mesh->mVertices == nullptr) s.fail(where + " has no vertex positions");
-    const Eigen::Matrix4d meshGlobal = meshNode[m] >= 0 ? nodes.global[meshNode[m]] : Eigen::Matrix4d::Identity();
-    if (meshNode[m] < 0) ++unplaced;
-    const Eigen::Matrix3d A = meshGlobal.topLeftCorner<3, 3>();
-    if (!(std::abs(A.determinant()) > 1e-12 * std::pow(std::max(1e-300, A.cwiseAbs().maxCoeff()), 3)))
-      s.fail("the node of " + where + " has a transform that is not invertible");
-    const Eigen::Matrix4d meshGlobalInverse = meshGlobal.inverse();
-    const Eigen::Index first = static_cast<Eigen::Index>(positions.size());
-    if (first + mesh->mNumVertices > std::numeric_limits<int>::max())
-      s.fail("the skinned meshes have too many vertices");
+  int degenerate = 0;
+  for (MeshUse& use : uses) {
+    const aiMesh* mesh = scene->mMeshes[use.mesh];
+    const std::string where = meshName(mesh, use.mesh);
+    if (mesh->mNumVertices > 0 && mesh->mVertices == nullptr) s.fail(where + " has no vertex positions");
+    use.first = static_cast<Eigen::Index>(positions.size());
+    if (use.first + mesh->mNumVertices > std::numeric_limits<int>::max()) s.fail("the character has too many vertices");
+    use.count = mesh->mNumVertices;
     for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
       const aiVector3D& p = mesh->mVertices[v];
       const Eigen::Vector4d x(p.x, p.y, p.z, 1.0);
       if (!x.allFinite()) s.fail(where + ": vertex " + std::to_string(v) + " is not finite");
-      positions.push_back((meshGlobal * x).head<3>());
+      positions.push_back((use.transform * x).head<3>());
     }
     if (mesh->mNumFaces > 0 && mesh->mFaces == nullptr) s.fail(where + " has no face list");
     for (unsigned f = 0; f < mesh->mNumFaces; ++f) {
       const aiFace& face = mesh->mFaces[f];
       if (face.mNumIndices != 3 || face.mIndices == nullptr) {
-        ++skippedFaces;
+        ++use.skippedFaces;
         continue;
       }
       const unsigned a = face.mIndices[0], b = face.mIndices[1], c = face.mIndices[2];
@@ -201,28 +428,16 @@ void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes
         ++degenerate;
         continue;
       }
-      faces.emplace_back(static_cast<int>(first + a), static_cast<int>(first + b), static_cast<int>(first + c));
+      faces.emplace_back(static_cast<int>(use.first + a), static_cast<int>(use.first + b),
+                         static_cast<int>(use.first + c));
+    }
+    if (!use.skinned) {
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) influences.push_back({use.first + v, use.bone, 1.0});
+      continue;
     }
     for (unsigned k = 0; k < mesh->mNumBones; ++k) {
       const aiBone* bone = mesh->mBones[k];
-      if (bone == nullptr) s.fail(where + " lists a bone that does not exist");
-      const std::string name = bone->mName.C_Str();
-      const std::string which = where + " bone " + std::to_string(k) + " ('" + name + "')";
-      const Eigen::Matrix4d offset = toEigen(bone->mOffsetMatrix);
-      if (!isFinite(offset)) s.fail(which + " has a non-finite offset matrix");
-      const Eigen::Matrix4d ibm = offset * meshGlobalInverse;
-      auto [it, added] = boneOf.try_emplace(name, static_cast<int>(skin.names.size()));
-      if (added) {
-        const auto node = nodes.byName.find(name);
-        if (node == nodes.byName.end()) s.fail(which + " has no node of its name in the node hierarchy");
-        skin.names.push_back(name);
-        skin.joints.push_back(node->second);
-        skin.inverseBind.push_back(ibm);
-      } else {
-        const Eigen::Matrix4d& known = skin.inverseBind[it->second];
-        worstBindMismatch = std::max(worstBindMismatch,
-                                     (known - ibm).cwiseAbs().maxCoeff() / std::max(1.0, known.cwiseAbs().maxCoeff()));
-      }
+      const std::string which = where + " bone " + std::to_string(k) + " ('" + bone->mName.C_Str() + "')";
       if (bone->mNumWeights > 0 && bone->mWeights == nullptr) s.fail(which + " has no weight list");
       for (unsigned w = 0; w < bone->mNumWeights; ++w) {
         const aiVertexWeight& vw = bone->mWeights[w];
@@ -238,18 +453,12 @@ void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes
                    std::to_string(weight));
           weight = 0;
         }
-        influences.push_back({first + vw.mVertexId, it->second, weight});
+        influences.push_back({use.first + vw.mVertexId, use.boneOfBone[k], weight});
       }
     }
   }
-  if (skippedFaces > 0)
-    s.note(std::to_string(skippedFaces) + " points and lines of the skinned meshes left out (triangles only)");
   if (degenerate > 0)
     s.note(std::to_string(degenerate) + " degenerate triangles (a vertex repeated) left out of the skinned mesh");
-  if (unplaced > 0) s.note(std::to_string(unplaced) + " skinned meshes are in no node; read at the origin");
-  if (worstBindMismatch > 1e-5)
-    s.note("skinned meshes disagree on a bone's bind pose (relative difference " + std::to_string(worstBindMismatch) +
-           "); the first mesh's is used");
   if (faces.empty()) s.fail("the skinned mesh has no triangles");
 
   const int K = static_cast<int>(skin.names.size());
@@ -267,13 +476,97 @@ void readSkinnedMeshes(const Source& s, const aiScene* scene, const Nodes& nodes
     const std::string which = "the offset matrix of bone '" + skin.names[k] + "'";
     if ((ibm.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-5)
       s.fail(which + " is not affine (its last row is not 0 0 0 1)");
-    const Eigen::Matrix3d B = ibm.topLeftCorner<3, 3>();
-    if (!(std::abs(B.determinant()) > 1e-12 * std::pow(std::max(1e-300, B.cwiseAbs().maxCoeff()), 3)))
-      s.fail(which + " is not invertible");
-    const Eigen::Matrix3d bindLinear = B.inverse();
+    if (!invertible(ibm)) s.fail(which + " is not invertible");
+    const Eigen::Matrix3d bindLinear = ibm.topLeftCorner<3, 3>().inverse();
     skin.heads.row(k) = (-bindLinear * ibm.topRightCorner<3, 1>()).transpose();
     const Eigen::Vector3d y = bindLinear.col(1);
     skin.axisY[k] = y.norm() > 0 ? Eigen::Vector3d(y.normalized()) : Eigen::Vector3d::UnitY();
+  }
+
+  // 4. What became of every mesh, in mesh order.
+  auto range = [](const MeshUse& use) {
+    return use.count == 0 ? std::string("no vertices")
+                          : "vertices " + std::to_string(use.first) + ".." + std::to_string(use.first + use.count - 1);
+  };
+  auto bonesText = [](int first, int count) {
+    return count == 1 ? "bone " + std::to_string(first)
+                      : "bones " + std::to_string(first) + ".." + std::to_string(first + count - 1);
+  };
+  bool firstSkinned = true;
+  int unplaced = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const aiMesh* mesh = scene->mMeshes[m];
+    const std::string size = std::to_string(mesh->mNumVertices) + " vertices";
+    const std::string bonesOwn =
+        hasBones(mesh) ? ", " + std::to_string(mesh->mNumBones) + (mesh->mNumBones == 1 ? " bone" : " bones") : "";
+    if (meshNodes[m].empty() && !hasBones(mesh))
+      parts.push_back({meshName(mesh, m) + " in no node: " + size, "not read: no node uses it"});
+    for (const auto& [n, u] : meshOutcome[m]) {
+      ImportedPart part;
+      part.part = meshName(mesh, m) + (n >= 0 ? " on " + nodeName(nodes, n) : std::string(" in no node")) + ": " +
+                  size + bonesOwn;
+      if (u < 0) {
+        part.outcome = "not read: it does not move with the skeleton (no bones, no bone above it)";
+        parts.push_back(part);
+        continue;
+      }
+      const MeshUse& use = uses[static_cast<std::size_t>(u)];
+      if (!use.skinned) {
+        part.outcome = "follows bone '" + skin.names[use.bone] + "' rigidly (bone " + std::to_string(use.bone) +
+                       ", weight 1, from " + nodeName(nodes, skin.joints[use.bone]) + "): " + range(use);
+      } else {
+        std::string with;
+        for (unsigned other : use.sharedWith)
+          with += (with.empty() ? "" : ", ") + meshName(scene->mMeshes[other], other);
+        const std::string added = use.added == 0 ? std::string() : bonesText(use.firstAdded, use.added);
+        std::string how;
+        if (firstSkinned) {
+          how = " (the skeleton's first skinned mesh: " + added + ")";
+        } else if (use.shared == 0) {
+          how = " (no bone shared with the meshes before it: " + added + ")";
+        } else {
+          how = " (" + std::to_string(use.shared) + " bones shared with " + with +
+                (use.moved ? ", bound in another space: its vertices transformed by T = " + matrixText(use.space) +
+                                 " into the first skinned mesh's bind space"
+                           : ", the same offset matrices") +
+                (use.added == 0 ? std::string() : "; " + std::to_string(use.added) + " more as " + added) + ")";
+        }
+        part.outcome = "skinned" + how + (use.node < 0 ? ", read at the origin (in no node)" : "") + ": " + range(use);
+        if (use.node < 0) ++unplaced;
+        firstSkinned = false;
+      }
+      parts.push_back(part);
+    }
+    if (hasBones(mesh))
+      for (std::size_t i = 1; i < meshNodes[m].size(); ++i)
+        parts.push_back({meshName(mesh, m) + " on " + nodeName(nodes, meshNodes[m][i]) + ": " + size + bonesOwn,
+                         "skinned: the vertices of its first node " + nodeName(nodes, meshNodes[m].front()) +
+                             " (skinning does not depend on the node; read once)"});
+    for (const auto& [n, u] : meshOutcome[m]) {
+      if (u < 0) continue;
+      const MeshUse& use = uses[static_cast<std::size_t>(u)];
+      if (use.skippedFaces > 0)
+        parts.push_back({meshName(mesh, m) + ": " + std::to_string(use.skippedFaces) + " points and lines",
+                         "left out: they are not triangles (the vertices are read)"});
+      break;
+    }
+    if (mesh->mNumAnimMeshes > 0 && (hasBones(mesh) || !meshOutcome[m].empty()))
+      parts.push_back({meshName(mesh, m) + ": " + std::to_string(mesh->mNumAnimMeshes) + " morph targets",
+                       "ignored: morph targets are not supported (the base shape is read)"});
+  }
+  parts.push_back(
+      {"skeleton: " + std::to_string(K) + " bones (the distinct aiBone names of " + std::to_string(skinnedCount) +
+           (skinnedCount == 1 ? " skinned mesh)" : " skinned meshes)"),
+       "bones 0.." + std::to_string(K - 1) + ", each on the first node of its name; parents from the node tree"});
+  int skipped = 0;
+  for (const MeshUse& use : uses) skipped += use.skippedFaces;
+  if (skipped > 0) s.note(std::to_string(skipped) + " points and lines of the meshes left out (triangles only)");
+  if (unplaced > 0) s.note(std::to_string(unplaced) + " skinned meshes are in no node; read at the origin");
+  if (!unread.empty()) {
+    std::string list;
+    for (int n : unread) list += (list.empty() ? "" : ", ") + nodeName(nodes, n);
+    s.note(std::to_string(unread.size()) + " mesh node" + (unread.size() == 1 ? "" : "s") +
+           " not read: no bones and no bone above (they do not move with the skeleton): " + list);
   }
 }
 
@@ -328,7 +621,7 @@ std::vector<double> ticksOf(const Key* keys, unsigned count) {
 
 std::vector<AnimationClip> readAnimations(const Source& s, const aiScene* scene, const Nodes& nodes,
                                           const NodeHierarchy& hierarchy, const SkinData& skin,
-                                          const Skeleton& skeleton) {
+                                          const Skeleton& skeleton, std::vector<ImportedPart>& parts) {
   const int N = static_cast<int>(nodes.node.size());
   std::vector<AnimationClip> clips;
   std::set<std::string> names;
@@ -406,9 +699,16 @@ std::vector<AnimationClip> readAnimations(const Source& s, const aiScene* scene,
       s.fail(clipName + ": " + error.what());
     }
   }
-  if (unknownNodes > 0)
+  if (unknownNodes > 0) {
+    parts.push_back({"animations: " + std::to_string(unknownNodes) + " node channels naming no node of the hierarchy",
+                     "ignored: they move nothing"});
     s.note(std::to_string(unknownNodes) + " animation channels name no node of the hierarchy; ignored");
-  if (meshChannels > 0) s.note(std::to_string(meshChannels) + " mesh and morph animation channels ignored");
+  }
+  if (meshChannels > 0) {
+    parts.push_back({"animations: " + std::to_string(meshChannels) + " mesh and morph-mesh channels",
+                     "ignored: mesh and morph animation are not supported"});
+    s.note(std::to_string(meshChannels) + " mesh and morph animation channels ignored");
+  }
   if (repeatedKeys > 0)
     s.note(std::to_string(repeatedKeys) +
            " animation keys at the same time as the key before were dropped (the later "
@@ -522,11 +822,25 @@ Character AssimpReader::readCharacter(const std::filesystem::path& path) {
     hierarchy.names.push_back(name);
   }
 
-  // 2. Skinned meshes, skin and weights.
+  // Nodes some animation moves, with the first such animation (-1: none).
+  std::vector<int> animatedBy(N, -1);
+  if (scene->mNumAnimations > 0 && scene->mAnimations == nullptr) s.fail("the scene has no animation list");
+  for (unsigned a = 0; a < scene->mNumAnimations; ++a) {
+    const aiAnimation* animation = scene->mAnimations[a];
+    if (animation == nullptr || (animation->mNumChannels > 0 && animation->mChannels == nullptr)) continue;
+    for (unsigned c = 0; c < animation->mNumChannels; ++c) {
+      const aiNodeAnim* channel = animation->mChannels[c];
+      if (channel == nullptr) continue;
+      const auto node = nodes.byName.find(channel->mNodeName.C_Str());
+      if (node != nodes.byName.end() && animatedBy[node->second] < 0) animatedBy[node->second] = static_cast<int>(a);
+    }
+  }
+
+  // 2. Every mesh (skinned, rigid below a bone, or not read), the skin and weights.
   SkinData skin;
   MeshData mesh;
-  readSkinnedMeshes(s, scene, nodes, skin, mesh);
   Character character;
+  readMeshes(s, scene, nodes, animatedBy, skin, mesh, character.parts);
   character.directory = path;
   character.skeleton = buildSkeleton(s, skin, nodes, mesh.mesh.V);
   normalizeWeights(s, mesh.mesh.V, skin.heads, mesh.weights);
@@ -534,7 +848,7 @@ Character AssimpReader::readCharacter(const std::filesystem::path& path) {
   character.mesh = std::move(mesh.mesh);
 
   // 3. Clips and names.
-  character.clips = readAnimations(s, scene, nodes, hierarchy, skin, character.skeleton);
+  character.clips = readAnimations(s, scene, nodes, hierarchy, skin, character.skeleton, character.parts);
   character.boneNames = skin.names;
   return character;
 }
