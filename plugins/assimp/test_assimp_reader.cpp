@@ -18,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +29,7 @@
 #include "deformer_fixtures.h"
 #include "scratch_folder.h"
 #include "skinning/animation.h"
+#include "skinning/character.h"
 #include "skinning/error.h"
 #include "skinning/mesh.h"
 #include "skinning/node_animation.h"
@@ -326,14 +328,36 @@ double clipStart(const aiScene* scene, int a) {
   return std::isfinite(start) ? start : 0.0;
 }
 
-// v' = sum_j w_j (Global_j(t) * Offset_j) v over every mesh with bones (scene order), weights divided by their sum.
+// The nodes instancing each mesh (pre-order) that are, or lie below, a node named like one of `bones`.
+void meshesBelowBones(const aiNode* node, const std::set<std::string>& bones, bool below,
+                      std::vector<std::vector<std::string>>& out) {
+  below = below || bones.count(node->mName.C_Str()) > 0;
+  if (below)
+    for (unsigned k = 0; k < node->mNumMeshes; ++k) out[node->mMeshes[k]].push_back(node->mName.C_Str());
+  for (unsigned c = 0; c < node->mNumChildren; ++c) meshesBelowBones(node->mChildren[c], bones, below, out);
+}
+
+// In the scene's mesh order: v' = sum_j w_j (Global_j(t) * Offset_j) v for every mesh with bones (weights divided by
+// their sum), and v' = Global_node(t) * v for every node below a bone that instances a mesh without bones (where
+// Assimp's scene draws it).
 Eigen::MatrixXd assimpSkinning(const aiScene* scene, int a, double fileSeconds) {
   std::map<std::string, Eigen::Matrix4d> global;
   nodeGlobals(scene, a, fileSeconds, scene->mRootNode, Eigen::Matrix4d::Identity(), global);
+  std::set<std::string> bones;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m)
+    for (unsigned b = 0; b < scene->mMeshes[m]->mNumBones; ++b)
+      bones.insert(scene->mMeshes[m]->mBones[b]->mName.C_Str());
+  std::vector<std::vector<std::string>> rigid(scene->mNumMeshes);
+  meshesBelowBones(scene->mRootNode, bones, false, rigid);
   std::vector<Eigen::Vector3d> out;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
     const aiMesh* mesh = scene->mMeshes[m];
-    if (mesh->mNumBones == 0) continue;
+    if (mesh->mNumBones == 0) {
+      for (const std::string& node : rigid[m])
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v)
+          out.push_back((global.at(node) * vec(mesh->mVertices[v]).homogeneous()).head<3>());
+      continue;
+    }
     std::vector<Eigen::Vector3d> sum(mesh->mNumVertices, Eigen::Vector3d::Zero());
     std::vector<double> total(mesh->mNumVertices, 0.0);
     for (unsigned b = 0; b < mesh->mNumBones; ++b) {
@@ -549,6 +573,496 @@ TEST(AssimpErrors, SceneWithoutBonesIsNoSkinnedMesh) {
     ADD_FAILURE() << "a scene without bones was read";
   } catch (const FileError& e) {
     EXPECT_NE(std::string(e.what()).find("no skinned mesh"), std::string::npos) << e.what();
+  }
+}
+
+// ---- Whole characters: several meshes, generated as Collada text. ------------------------------------------------
+
+// A mesh of a generated scene: skinned when it has joints (a controller with its own joint list, inverse bind
+// matrices and bind shape matrix), else a plain geometry. `lines` adds a <lines> element (Assimp makes it a mesh of
+// its own with the same bones).
+struct DaeMesh {
+  std::string name;
+  std::vector<Eigen::Vector3d> positions;
+  std::vector<int> triangles;
+  std::vector<int> lines;
+  std::vector<std::string> joints;
+  std::vector<Eigen::Matrix4d> inverseBinds;
+  Eigen::Matrix4d bindShape = Eigen::Matrix4d::Identity();
+  std::vector<std::vector<std::pair<int, double>>> weights;  // per vertex: (index into joints, weight)
+};
+
+// A node: a joint or a plain node, under `parent` ("" for the scene root), optionally instancing mesh `mesh`, with
+// matrix keys at the scene's key times (empty: not animated).
+struct DaeNode {
+  std::string name, parent;
+  bool joint = false;
+  Eigen::Matrix4d local = Eigen::Matrix4d::Identity();
+  int mesh = -1;
+  std::vector<Eigen::Matrix4d> keys;
+};
+
+struct DaeScene {
+  std::vector<DaeMesh> meshes;
+  std::vector<DaeNode> nodes;
+  std::vector<double> times = {0, 0.5, 1.0};
+};
+
+std::string ints(const std::vector<int>& values) {
+  std::string out;
+  for (std::size_t i = 0; i < values.size(); ++i) out.append(i ? " " : "").append(std::to_string(values[i]));
+  return out;
+}
+
+std::string source(const std::string& id, const std::vector<double>& values, int stride, const std::string& params) {
+  std::ostringstream x;
+  x << "<source id=\"" << id << "\"><float_array id=\"" << id << "-array\" count=\"" << values.size() << "\">"
+    << numbers(values) << "</float_array><technique_common><accessor source=\"#" << id << "-array\" count=\""
+    << values.size() / static_cast<std::size_t>(stride) << "\" stride=\"" << stride << "\">" << params
+    << "</accessor></technique_common></source>\n";
+  return x.str();
+}
+
+std::string collada(const DaeScene& scene) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+    << "<COLLADA xmlns=\"http://www.collada.org/2005/11/COLLADASchema\" version=\"1.4.1\">\n"
+    << "  <asset><unit name=\"meter\" meter=\"1\"/><up_axis>Y_UP</up_axis></asset>\n  <library_geometries>\n";
+  const std::string xyz =
+      "<param name=\"X\" type=\"float\"/><param name=\"Y\" type=\"float\"/><param name=\"Z\" type=\"float\"/>";
+  for (const DaeMesh& m : scene.meshes) {
+    std::vector<double> p;
+    for (const Eigen::Vector3d& v : m.positions) p.insert(p.end(), {v.x(), v.y(), v.z()});
+    x << "    <geometry id=\"" << m.name << "-mesh\" name=\"" << m.name << "\"><mesh>\n      "
+      << source(m.name + "-positions", p, 3, xyz) << "      <vertices id=\"" << m.name
+      << "-vertices\"><input semantic=\"POSITION\" source=\"#" << m.name << "-positions\"/></vertices>\n"
+      << "      <triangles count=\"" << m.triangles.size() / 3 << "\"><input semantic=\"VERTEX\" source=\"#" << m.name
+      << "-vertices\" offset=\"0\"/><p>" << ints(m.triangles) << "</p></triangles>\n";
+    if (!m.lines.empty())
+      x << "      <lines count=\"" << m.lines.size() / 2 << "\"><input semantic=\"VERTEX\" source=\"#" << m.name
+        << "-vertices\" offset=\"0\"/><p>" << ints(m.lines) << "</p></lines>\n";
+    x << "    </mesh></geometry>\n";
+  }
+  x << "  </library_geometries>\n  <library_controllers>\n";
+  for (const DaeMesh& m : scene.meshes) {
+    if (m.joints.empty()) continue;
+    std::string names;
+    for (const std::string& j : m.joints) names += (names.empty() ? "" : " ") + j;
+    std::vector<double> binds, weights;
+    for (const Eigen::Matrix4d& b : m.inverseBinds) {
+      const std::vector<double> r = rows(b);
+      binds.insert(binds.end(), r.begin(), r.end());
+    }
+    std::vector<int> vcount, v;
+    for (const auto& row : m.weights) {
+      vcount.push_back(static_cast<int>(row.size()));
+      for (const auto& [j, w] : row) {
+        v.push_back(j);
+        v.push_back(static_cast<int>(weights.size()));
+        weights.push_back(w);
+      }
+    }
+    const std::string id = m.name + "-skin";
+    x << "    <controller id=\"" << id << "\" name=\"" << id << "\"><skin source=\"#" << m.name << "-mesh\">\n"
+      << "      <bind_shape_matrix>" << numbers(rows(m.bindShape)) << "</bind_shape_matrix>\n"
+      << "      <source id=\"" << id << "-joints\"><Name_array id=\"" << id << "-joints-array\" count=\""
+      << m.joints.size() << "\">" << names << "</Name_array><technique_common><accessor source=\"#" << id
+      << "-joints-array\" count=\"" << m.joints.size()
+      << "\" stride=\"1\"><param name=\"JOINT\" type=\"name\"/></accessor></technique_common></source>\n      "
+      << source(id + "-binds", binds, 16, "<param name=\"TRANSFORM\" type=\"float4x4\"/>") << "      "
+      << source(id + "-weights", weights, 1, "<param name=\"WEIGHT\" type=\"float\"/>")
+      << "      <joints><input semantic=\"JOINT\" source=\"#" << id << "-joints\"/><input semantic=\"INV_BIND_MATRIX\" "
+      << "source=\"#" << id << "-binds\"/></joints>\n"
+      << "      <vertex_weights count=\"" << m.weights.size() << "\"><input semantic=\"JOINT\" source=\"#" << id
+      << "-joints\" offset=\"0\"/><input semantic=\"WEIGHT\" source=\"#" << id << "-weights\" offset=\"1\"/>"
+      << "<vcount>" << ints(vcount) << "</vcount><v>" << ints(v) << "</v></vertex_weights>\n"
+      << "    </skin></controller>\n";
+  }
+  x << "  </library_controllers>\n  <library_animations>\n    <animation id=\"move\" name=\"move\">\n";
+  for (const DaeNode& n : scene.nodes) {
+    if (n.keys.empty()) continue;
+    std::vector<double> out;
+    for (const Eigen::Matrix4d& m : n.keys) {
+      const std::vector<double> r = rows(m);
+      out.insert(out.end(), r.begin(), r.end());
+    }
+    std::vector<std::string> linear(n.keys.size(), "LINEAR");
+    std::string interp;
+    for (const std::string& l : linear) interp += (interp.empty() ? "" : " ") + l;
+    const std::string id = n.name + "-anim";
+    x << "      <animation id=\"" << id << "\">\n        "
+      << source(id + "-in", scene.times, 1, "<param name=\"TIME\" type=\"float\"/>") << "        "
+      << source(id + "-out", out, 16, "<param name=\"TRANSFORM\" type=\"float4x4\"/>") << "        <source id=\"" << id
+      << "-interp\"><Name_array id=\"" << id << "-interp-array\" count=\"" << n.keys.size() << "\">" << interp
+      << "</Name_array><technique_common><accessor source=\"#" << id << "-interp-array\" count=\"" << n.keys.size()
+      << "\" stride=\"1\"><param name=\"INTERPOLATION\" type=\"name\"/></accessor></technique_common></source>\n"
+      << "        <sampler id=\"" << id << "-sampler\"><input semantic=\"INPUT\" source=\"#" << id << "-in\"/>"
+      << "<input semantic=\"OUTPUT\" source=\"#" << id << "-out\"/><input semantic=\"INTERPOLATION\" source=\"#" << id
+      << "-interp\"/></sampler>\n"
+      << "        <channel source=\"#" << id << "-sampler\" target=\"" << n.name << "/transform\"/>\n"
+      << "      </animation>\n";
+  }
+  x << "    </animation>\n  </library_animations>\n"
+    << "  <library_visual_scenes><visual_scene id=\"Scene\" name=\"Scene\">\n";
+  std::string root;
+  for (const DaeNode& n : scene.nodes)
+    if (n.joint && root.empty()) root = n.name;
+  const std::function<void(const std::string&)> children = [&](const std::string& parent) {
+    for (const DaeNode& n : scene.nodes) {
+      if (n.parent != parent) continue;
+      x << "<node id=\"" << n.name << "\" name=\"" << n.name << "\" sid=\"" << n.name << "\" type=\""
+        << (n.joint ? "JOINT" : "NODE") << "\"><matrix sid=\"transform\">" << numbers(rows(n.local)) << "</matrix>\n";
+      if (n.mesh >= 0) {
+        const DaeMesh& m = scene.meshes[static_cast<std::size_t>(n.mesh)];
+        if (m.joints.empty())
+          x << "<instance_geometry url=\"#" << m.name << "-mesh\"/>\n";
+        else
+          x << "<instance_controller url=\"#" << m.name << "-skin\"><skeleton>#" << root
+            << "</skeleton></instance_controller>\n";
+      }
+      children(n.name);
+      x << "</node>\n";
+    }
+  };
+  children("");
+  x << "  </visual_scene></library_visual_scenes>\n  <scene><instance_visual_scene url=\"#Scene\"/></scene>\n"
+    << "</COLLADA>\n";
+  return x.str();
+}
+
+Eigen::Vector3d apply(const Eigen::Matrix4d& m, const Eigen::Vector3d& v) { return (m * v.homogeneous()).head<3>(); }
+
+// The character of the whole-character tests: an Armature (rotated 20 degrees about Z, moved by (0.2, 0, 0)) with
+// the joints Root, Mid, Tip 1 apart along +Y, animated as the tube fixture's "wave", and no meshes yet.
+struct Rig {
+  Eigen::Matrix4d armature = trs(Eigen::Vector3d(0.2, 0, 0), axisAngle(20, Eigen::Vector3d::UnitZ()));
+  std::vector<std::string> joints = {"Root", "Mid", "Tip"};
+  std::vector<Eigen::Matrix4d> world;  // bind (rest) globals of the joints
+  DaeScene scene;
+
+  Rig() {
+    scene.nodes.push_back({"Armature", "", false, armature, -1, {}});
+    const std::vector<double>& t = scene.times;
+    for (int j = 0; j < 3; ++j) {
+      DaeNode n{joints[j], j == 0 ? "Armature" : joints[j - 1],
+                true,      trs(Eigen::Vector3d(0, j == 0 ? 0 : 1, 0), Eigen::Quaterniond::Identity()),
+                -1,        {}};
+      for (std::size_t k = 0; k < t.size(); ++k) {
+        const double s = t[k];
+        if (j == 0)
+          n.keys.push_back(trs(Eigen::Vector3d(0.3 * s, 0.2 * std::sin(kPi * s), 0.1 * s),
+                               axisAngle(50 * s, Eigen::Vector3d::UnitY())));
+        if (j == 1)
+          n.keys.push_back(
+              trs(Eigen::Vector3d(0, 1, 0), axisAngle(40 * s + 10.0 * k * k, Eigen::Vector3d(0.2, 0.1, 1))));
+        if (j == 2)
+          n.keys.push_back(
+              trs(Eigen::Vector3d(0, 1 + 0.2 * s, 0), axisAngle(k == 1 ? -25 : 45 * s, Eigen::Vector3d::UnitX())));
+      }
+      world.push_back((j == 0 ? armature : world[j - 1]) * n.local);
+      scene.nodes.push_back(n);
+    }
+  }
+
+  // A tube of `radius` along the bones (7 rings, y = 0 ... 3 in the armature), hat weights on Root, Mid, Tip, bound
+  // with the joints in `order`, its geometry written in the space `local` (the vertices are local^-1 * world), the
+  // inverse bind matrices world_j^-1 * bind and the bind shape matrix `shape`, on a node with matrix `node`.
+  DaeMesh tube(const std::string& name, double radius, const std::vector<int>& order, const Eigen::Matrix4d& local,
+               const Eigen::Matrix4d& bind, const Eigen::Matrix4d& shape) const {
+    DaeMesh m;
+    m.name = name;
+    m.bindShape = shape;
+    for (int j : order) {
+      m.joints.push_back(joints[j]);
+      m.inverseBinds.push_back(world[j].inverse() * bind);
+    }
+    std::vector<int> slot(3);
+    for (int i = 0; i < 3; ++i) slot[order[i]] = i;
+    const int rings = 7, sides = 8;
+    for (int r = 0; r < rings; ++r) {
+      const double y = 0.5 * r;
+      double w[3] = {0, 0, 0};
+      if (y <= 0.5) {
+        w[0] = 1;
+      } else if (y <= 1.5) {
+        w[1] = y - 0.5;
+        w[0] = 1 - w[1];
+      } else if (y <= 2.5) {
+        w[2] = y - 1.5;
+        w[1] = 1 - w[2];
+      } else {
+        w[2] = 1;
+      }
+      for (int s = 0; s < sides; ++s) {
+        const double a = 2 * kPi * s / sides;
+        const Eigen::Vector3d world(radius * std::cos(a), y, radius * std::sin(a));
+        m.positions.push_back(apply(local.inverse() * armature, world));
+        std::vector<std::pair<int, double>> row;
+        for (int j = 0; j < 3; ++j)
+          if (w[j] > 0) row.push_back({slot[j], w[j]});
+        m.weights.push_back(row);
+      }
+    }
+    for (int r = 0; r + 1 < rings; ++r)
+      for (int s = 0; s < sides; ++s) {
+        const int a = r * sides + s, b = r * sides + (s + 1) % sides;
+        m.triangles.insert(m.triangles.end(), {a, a + sides, b, b, a + sides, b + sides});
+      }
+    return m;
+  }
+
+  void add(const DaeMesh& mesh, const std::string& node, const std::string& parent, const Eigen::Matrix4d& local) {
+    scene.meshes.push_back(mesh);
+    scene.nodes.push_back({node, parent, false, local, static_cast<int>(scene.meshes.size()) - 1, {}});
+  }
+};
+
+// A box of half size h around c (8 vertices, 12 triangles), no bones.
+DaeMesh box(const std::string& name, const Eigen::Vector3d& c, double h) {
+  DaeMesh m;
+  m.name = name;
+  for (int i = 0; i < 8; ++i)
+    m.positions.push_back(c + h * Eigen::Vector3d(i & 1 ? 1 : -1, i & 2 ? 1 : -1, i & 4 ? 1 : -1));
+  m.triangles = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+  return m;
+}
+
+struct Read {
+  fs::path file;
+  Character c;
+  std::vector<std::string> warnings;
+};
+
+Read readScene(const ScratchFolder& dir, const DaeScene& scene, const std::string& name) {
+  Read r;
+  r.file = dir.path() / name;
+  spit(r.file, collada(scene));
+  if (const char* keep = std::getenv("SKINNING_ASSIMP_KEEP"))
+    fs::copy_file(r.file, fs::path(keep) / name, fs::copy_options::overwrite_existing);
+  WarningCollector warnings;
+  r.c = plugins::AssimpReader().read(r.file);
+  r.warnings = warnings.warnings();
+  return r;
+}
+
+// The first part whose text contains `part`, or nullptr.
+const ImportedPart* findPart(const Character& c, const std::string& part) {
+  for (const ImportedPart& p : c.parts)
+    if (p.part.find(part) != std::string::npos) return &p;
+  return nullptr;
+}
+
+std::string partsText(const Character& c) {
+  std::string out;
+  for (const ImportedPart& p : c.parts) out += "  " + p.part + " -> " + p.outcome + "\n";
+  return out;
+}
+
+std::string refusal(const ScratchFolder& dir, const DaeScene& scene, const std::string& name) {
+  const fs::path file = dir.path() / name;
+  spit(file, collada(scene));
+  WarningCollector warnings;
+  try {
+    plugins::AssimpReader().read(file);
+  } catch (const FileError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(AssimpWhole, TwoSkinnedMeshesBindingSharedBonesAlikeAreBothRead) {
+  ScratchFolder dir("assimp_two");
+  Rig rig;
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  // Outer: on a node with the armature's transform, bind shape the same. Inner: joints in another order, on a node
+  // moved by (0.5, 0, 0) from the armature with the bind shape that node's transform: the same binds in world space.
+  const Eigen::Matrix4d innerNode = rig.armature * trs(Eigen::Vector3d(0.5, 0, 0), Eigen::Quaterniond::Identity());
+  rig.add(rig.tube("Outer", 0.3, {0, 1, 2}, rig.armature, I, rig.armature), "OuterNode", "", rig.armature);
+  rig.add(rig.tube("Inner", 0.15, {2, 0, 1}, innerNode, I, innerNode), "InnerNode", "", innerNode);
+  const Read r = readScene(dir, rig.scene, "two.dae");
+  Assimp::Importer importer;
+  const aiScene* scene = importScene(importer, r.file);
+  ASSERT_NE(scene, nullptr);
+  ASSERT_EQ(scene->mNumMeshes, 2u);
+  EXPECT_EQ(r.c.mesh.vertexCount(), scene->mMeshes[0]->mNumVertices + scene->mMeshes[1]->mNumVertices);
+  EXPECT_EQ(r.c.skeleton.boneCount(), 3);
+  expectRowsSumToOne(r.c);
+  const double error = worstLbsError(r.c, scene);
+  EXPECT_LT(error, 1e-6);
+  const double moved = (frameworkLbs(r.c, *r.c.clips[0].clip, 1.0) - r.c.mesh.V).rowwise().norm().maxCoeff();
+  EXPECT_GT(moved, 0.1);
+  std::printf("two skinned meshes: %lld vertices, largest LBS difference %.3g of the diagonal\n",
+              static_cast<long long>(r.c.mesh.vertexCount()), error);
+  const ImportedPart* outer = findPart(r.c, "('Outer-mesh')");
+  const ImportedPart* inner = findPart(r.c, "('Inner-mesh')");
+  ASSERT_NE(outer, nullptr) << partsText(r.c);
+  ASSERT_NE(inner, nullptr) << partsText(r.c);
+  EXPECT_EQ(outer->outcome.rfind("skinned (the skeleton's first skinned mesh: bones 0..2): vertices 0..", 0), 0u)
+      << outer->outcome;
+  EXPECT_NE(inner->outcome.find("3 bones shared with mesh"), std::string::npos) << inner->outcome;
+  EXPECT_NE(inner->outcome.find("the same offset matrices"), std::string::npos) << inner->outcome;
+  const ImportedPart* skeleton = findPart(r.c, "skeleton: 3 bones");
+  ASSERT_NE(skeleton, nullptr) << partsText(r.c);
+  for (const std::string& w : r.warnings) EXPECT_EQ(w.find("disagree"), std::string::npos) << w;
+}
+
+TEST(AssimpWhole, MeshBoundInAnotherSpaceIsTransformedAndExact) {
+  ScratchFolder dir("assimp_space");
+  Rig rig;
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  // Inner's geometry is written in a space X (rotated and moved), its inverse bind matrices world_j^-1 * X, on a
+  // node at the origin: every shared bone's offset differs from Outer's by the one transform X.
+  const Eigen::Matrix4d X =
+      rig.armature * trs(Eigen::Vector3d(0.1, -0.4, 0.3), axisAngle(35, Eigen::Vector3d(1, 0.5, 0)));
+  rig.add(rig.tube("Outer", 0.3, {0, 1, 2}, rig.armature, I, rig.armature), "OuterNode", "", rig.armature);
+  rig.add(rig.tube("Inner", 0.15, {1, 2, 0}, X, X, I), "InnerNode", "", I);
+  const Read r = readScene(dir, rig.scene, "space.dae");
+  Assimp::Importer importer;
+  const aiScene* scene = importScene(importer, r.file);
+  ASSERT_NE(scene, nullptr);
+  ASSERT_EQ(scene->mNumMeshes, 2u);
+  EXPECT_EQ(r.c.skeleton.boneCount(), 3);
+  const double error = worstLbsError(r.c, scene);
+  EXPECT_LT(error, 1e-6);
+  // Without the transform (the old reader: the first mesh's binds, Inner's vertices as they are) the rest mesh of
+  // Inner would be off by |X v - v|.
+  const aiMesh* innerMesh = std::string(scene->mMeshes[1]->mName.C_Str()).find("Inner") != std::string::npos
+                                ? scene->mMeshes[1]
+                                : scene->mMeshes[0];
+  double off = 0;
+  for (unsigned v = 0; v < innerMesh->mNumVertices; ++v) {
+    const Eigen::Vector3d p = vec(innerMesh->mVertices[v]);
+    off = std::max(off, (apply(X, p) - p).norm());
+  }
+  const double diagonal = boundingBoxDiagonal(r.c.mesh.V);
+  EXPECT_GT(off / diagonal, 0.1);
+  std::printf("mesh bound in another space: largest LBS difference %.3g of the diagonal (without the transform %.3g)\n",
+              error, off / diagonal);
+  const ImportedPart* inner = findPart(r.c, "('Inner-mesh')");
+  ASSERT_NE(inner, nullptr) << partsText(r.c);
+  EXPECT_NE(inner->outcome.find("bound in another space: its vertices transformed by T = ["), std::string::npos)
+      << inner->outcome;
+}
+
+TEST(AssimpWhole, InconsistentOffsetsAreRefusedNamingTheBone) {
+  ScratchFolder dir("assimp_refuse");
+  Rig rig;
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  rig.add(rig.tube("Outer", 0.3, {0, 1, 2}, rig.armature, I, rig.armature), "OuterNode", "", rig.armature);
+  DaeMesh inner = rig.tube("Inner", 0.15, {0, 1, 2}, rig.armature, I, rig.armature);
+  inner.inverseBinds[1] = trs(Eigen::Vector3d(0, 0.3, 0), Eigen::Quaterniond::Identity()) * inner.inverseBinds[1];
+  rig.add(inner, "InnerNode", "", rig.armature);
+  const std::string message = refusal(dir, rig.scene, "refuse.dae");
+  ASSERT_FALSE(message.empty()) << "inconsistent offset matrices were read";
+  EXPECT_NE(message.find("bind bone 'Mid' differently"), std::string::npos) << message;
+  EXPECT_NE(message.find("('Outer-mesh')"), std::string::npos) << message;
+  EXPECT_NE(message.find("('Inner-mesh')"), std::string::npos) << message;
+  EXPECT_NE(message.find("its offset matrix is ["), std::string::npos) << message;
+  EXPECT_NE(message.find("2 other shared bones bind alike"), std::string::npos) << message;
+  std::printf("refused: %s\n", message.c_str());
+}
+
+// Outer skinned; a Hat (box) on a pivot node below Tip, a Visor on the Tip joint node itself, a Ground at the root.
+Rig rigidRig() {
+  Rig rig;
+  const Eigen::Matrix4d I = Eigen::Matrix4d::Identity();
+  rig.add(rig.tube("Outer", 0.3, {0, 1, 2}, rig.armature, I, rig.armature), "OuterNode", "", rig.armature);
+  DaeMesh hat = box("Hat", Eigen::Vector3d(0, 0.2, 0), 0.1);
+  hat.lines = {0, 7, 1, 6};
+  Eigen::Matrix4d scaled = trs(Eigen::Vector3d(0, 0.1, 0), axisAngle(-15, Eigen::Vector3d(1, 0, 0)));
+  scaled.topLeftCorner<3, 3>() *= 1.5;
+  rig.scene.nodes.push_back({"HatPivot",
+                             "Tip",
+                             false,
+                             trs(Eigen::Vector3d(0.1, 0.6, -0.05), axisAngle(30, Eigen::Vector3d(0, 0, 1))),
+                             -1,
+                             {}});
+  rig.add(hat, "HatNode", "HatPivot", scaled);
+  rig.add(box("Visor", Eigen::Vector3d(0.2, 0, 0), 0.05), "VisorNode", "Mid", I);
+  rig.add(box("Ground", Eigen::Vector3d(0, -0.5, 0), 1.0), "GroundNode", "", I);
+  return rig;
+}
+
+TEST(AssimpWhole, MeshWithoutBonesBelowABoneFollowsItRigidly) {
+  ScratchFolder dir("assimp_rigid");
+  Rig rig = rigidRig();
+  const Read r = readScene(dir, rig.scene, "rigid.dae");
+  Assimp::Importer importer;
+  const aiScene* scene = importScene(importer, r.file);
+  ASSERT_NE(scene, nullptr);
+  std::printf("parts of rigid.dae:\n%s", partsText(r.c).c_str());
+  // Every mesh Assimp made, and the vertices the reader took.
+  unsigned skinned = 0, hat = 0, ground = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+    const std::string name = scene->mMeshes[m]->mName.C_Str();
+    (scene->mMeshes[m]->mNumBones > 0           ? skinned
+     : name.find("Ground") != std::string::npos ? ground
+                                                : hat) += scene->mMeshes[m]->mNumVertices;
+  }
+  EXPECT_GT(hat, 0u);
+  EXPECT_EQ(ground, 36u);  // Collada: one vertex per face corner
+  EXPECT_EQ(r.c.mesh.vertexCount(), skinned + hat);
+  std::printf("rigid: %u skinned + %u hat vertices read (%u before: skinned only), ground's %u not read\n", skinned,
+              hat, skinned, ground);
+  expectRowsSumToOne(r.c);
+  // The hat: weight 1 on Tip; LBS draws it at G_HatPivot(t) * v_local at every time.
+  const ImportedPart* hatPart = findPart(r.c, "('Hat-mesh')");
+  ASSERT_NE(hatPart, nullptr) << partsText(r.c);
+  EXPECT_NE(hatPart->outcome.find("follows bone 'Tip' rigidly (bone 2, weight 1"), std::string::npos)
+      << hatPart->outcome;
+  const ImportedPart* groundPart = findPart(r.c, "('Ground-mesh')");
+  ASSERT_NE(groundPart, nullptr) << partsText(r.c);
+  EXPECT_EQ(groundPart->outcome, "not read: it does not move with the skeleton (no bones, no bone above it)");
+  EXPECT_NE(findPart(r.c, "skeleton: 3 bones"), nullptr) << partsText(r.c);
+  int groundWarnings = 0;
+  for (const std::string& w : r.warnings)
+    groundWarnings += w.find("not read: no bones and no bone above") != std::string::npos;
+  EXPECT_EQ(groundWarnings, 1);
+  const double error = worstLbsError(r.c, scene);
+  EXPECT_LT(error, 1e-6);
+  std::printf("rigid hat: largest LBS difference %.3g of the diagonal (skinned meshes and the hat)\n", error);
+  // The hat's vertices (the range its part names) move and keep their shape (the check is not vacuous).
+  const std::size_t at = hatPart->outcome.rfind("vertices ");
+  ASSERT_NE(at, std::string::npos) << hatPart->outcome;
+  const Eigen::Index first = std::stol(hatPart->outcome.substr(at + 9));
+  const Eigen::Index last = std::stol(hatPart->outcome.substr(hatPart->outcome.find("..", at) + 2));
+  ASSERT_EQ(last - first + 1, 36);
+  for (Eigen::Index i = first; i <= last; ++i) EXPECT_EQ(r.c.weights->row(i).maxCoeff(), 1.0);
+  const Eigen::MatrixXd at1 = frameworkLbs(r.c, *r.c.clips[0].clip, 1.0);
+  EXPECT_GT((at1 - r.c.mesh.V).middleRows(first, 36).rowwise().norm().minCoeff(), 0.1);
+  const double side = (at1.row(first) - at1.row(first + 7)).norm(),
+               rest = (r.c.mesh.V.row(first) - r.c.mesh.V.row(first + 7)).norm();
+  EXPECT_NEAR(side, rest, 1e-6);  // rigid (the keys are float32)
+}
+
+TEST(AssimpWhole, PointsAndLinesAreListedAsLeftOut) {
+  ScratchFolder dir("assimp_lines");
+  Rig rig = rigidRig();
+  const Read r = readScene(dir, rig.scene, "lines.dae");
+  bool listed = false;
+  for (const ImportedPart& p : r.c.parts)
+    listed = listed || (p.part.find("points and lines") != std::string::npos &&
+                        p.outcome.rfind("left out: they are not triangles", 0) == 0);
+  EXPECT_TRUE(listed) << partsText(r.c);
+}
+
+TEST(AssimpWhole, AnimatedNodeBetweenBoneAndMeshIsRefused) {
+  ScratchFolder dir("assimp_pivot");
+  for (const std::string animated : {"HatPivot", "HatNode"}) {
+    Rig rig = rigidRig();
+    for (DaeNode& n : rig.scene.nodes)
+      if (n.name == animated)
+        for (double t : rig.scene.times)
+          n.keys.push_back(n.local * trs(Eigen::Vector3d(0, t, 0), Eigen::Quaterniond::Identity()));
+    const std::string message = refusal(dir, rig.scene, animated + ".dae");
+    ASSERT_FALSE(message.empty()) << "a mesh below animated " << animated << " was read";
+    EXPECT_NE(message.find("hangs below bone 'Tip'"), std::string::npos) << message;
+    EXPECT_NE(
+        message.find("('" + animated + "')" + (animated == "HatNode" ? " itself" : " between them") + " is animated"),
+        std::string::npos)
+        << message;
+    std::printf("refused: %s\n", message.c_str());
   }
 }
 
