@@ -1036,6 +1036,37 @@ TEST(AssimpWhole, MeshWithoutBonesBelowABoneFollowsItRigidly) {
   EXPECT_NEAR(side, rest, 1e-6);  // rigid (the keys are float32)
 }
 
+// The rigid scene exported by Assimp to ASCII FBX and read back: the FBX reader path of the rule (one key per
+// channel after Debian's 5.2 export, so this checks the bind and the placement, not motion).
+TEST(AssimpWhole, RigidMeshesSurviveTheAsciiFbxExport) {
+  ScratchFolder dir("assimp_rigid_fbx");
+  Rig rig = rigidRig();
+  const fs::path dae = dir.path() / "rigid.dae";
+  spit(dae, collada(rig.scene));
+  Assimp::Importer source;
+  const aiScene* scene = importScene(source, dae);
+  ASSERT_NE(scene, nullptr);
+  const fs::path fbx = dir.path() / "rigid.fbx";
+  Assimp::Exporter exporter;
+  ASSERT_EQ(exporter.Export(scene, "fbxa", fbx.string()), aiReturn_SUCCESS) << exporter.GetErrorString();
+  WarningCollector warnings;
+  const Character c = plugins::AssimpReader().read(fbx);
+  std::printf("parts of rigid.fbx:\n%s", partsText(c).c_str());
+  Assimp::Importer back;
+  const aiScene* read = importScene(back, fbx);
+  ASSERT_NE(read, nullptr);
+  const double error = worstLbsError(c, read);
+  EXPECT_LT(error, 1e-6);
+  std::printf("rigid fbxa: %lld vertices, largest LBS difference %.3g of the diagonal\n",
+              static_cast<long long>(c.mesh.vertexCount()), error);
+  const ImportedPart* hat = findPart(c, "Hat");
+  ASSERT_NE(hat, nullptr) << partsText(c);
+  EXPECT_NE(hat->outcome.find("follows bone 'Tip' rigidly"), std::string::npos) << hat->outcome;
+  const ImportedPart* ground = findPart(c, "Ground");
+  ASSERT_NE(ground, nullptr) << partsText(c);
+  EXPECT_EQ(ground->outcome.rfind("not read", 0), 0u) << ground->outcome;
+}
+
 TEST(AssimpWhole, PointsAndLinesAreListedAsLeftOut) {
   ScratchFolder dir("assimp_lines");
   Rig rig = rigidRig();
