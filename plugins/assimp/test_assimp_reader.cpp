@@ -981,6 +981,10 @@ Rig rigidRig() {
   rig.add(hat, "HatNode", "HatPivot", scaled);
   rig.add(box("Visor", Eigen::Vector3d(0.2, 0, 0), 0.05), "VisorNode", "Mid", I);
   rig.add(box("Ground", Eigen::Vector3d(0, -0.5, 0), 1.0), "GroundNode", "", I);
+  // A badge on the Root joint node itself.
+  rig.scene.meshes.push_back(box("Badge", Eigen::Vector3d(0.3, 0.2, 0), 0.05));
+  for (DaeNode& n : rig.scene.nodes)
+    if (n.name == "Root") n.mesh = static_cast<int>(rig.scene.meshes.size()) - 1;
   return rig;
 }
 
@@ -1003,8 +1007,10 @@ TEST(AssimpWhole, MeshWithoutBonesBelowABoneFollowsItRigidly) {
   EXPECT_GT(hat, 0u);
   EXPECT_EQ(ground, 36u);  // Collada: one vertex per face corner
   EXPECT_EQ(r.c.mesh.vertexCount(), skinned + hat);
-  std::printf("rigid: %u skinned + %u hat vertices read (%u before: skinned only), ground's %u not read\n", skinned,
-              hat, skinned, ground);
+  std::printf(
+      "rigid: %u skinned + %u rigid (hat, lines, visor, badge) vertices read (%u before: skinned only), ground's %u "
+      "not read\n",
+      skinned, hat, skinned, ground);
   expectRowsSumToOne(r.c);
   // The hat: weight 1 on Tip; LBS draws it at G_HatPivot(t) * v_local at every time.
   const ImportedPart* hatPart = findPart(r.c, "('Hat-mesh')");
@@ -1015,6 +1021,9 @@ TEST(AssimpWhole, MeshWithoutBonesBelowABoneFollowsItRigidly) {
   ASSERT_NE(groundPart, nullptr) << partsText(r.c);
   EXPECT_EQ(groundPart->outcome, "not read: it does not move with the skeleton (no bones, no bone above it)");
   EXPECT_NE(findPart(r.c, "skeleton: 3 bones"), nullptr) << partsText(r.c);
+  const ImportedPart* badge = findPart(r.c, "('Badge-mesh')");
+  ASSERT_NE(badge, nullptr) << partsText(r.c);
+  EXPECT_NE(badge->outcome.find("follows bone 'Root' rigidly (bone 0, weight 1"), std::string::npos) << badge->outcome;
   int groundWarnings = 0;
   for (const std::string& w : r.warnings)
     groundWarnings += w.find("not read: no bones and no bone above") != std::string::npos;
