@@ -729,9 +729,26 @@ void configure(Assimp::Importer& importer) {
 // accessor longer than its array, ...) make Assimp call abort(). So the file is first parsed in a forked child
 // process (its stderr silenced); only when the child survives is it read here. Input: the file; throws FileError
 // when the child was killed by a signal.
+// Fails closed: a child that cannot be forked or waited for refuses the file; it is never parsed unguarded.
 void probeInChild(const Source& s) {
+  // A host that ignores SIGCHLD (or sets SA_NOCLDWAIT) has its children reaped by the kernel, so waitpid could
+  // never see how the probe ended: the default disposition holds while the probe runs, and is restored after.
+  struct sigaction previous {};
+  struct sigaction standard {};
+  standard.sa_handler = SIG_DFL;
+  sigemptyset(&standard.sa_mask);
+  const bool changed = ::sigaction(SIGCHLD, &standard, &previous) == 0;
+  struct Restore {
+    bool changed;
+    struct sigaction previous;
+    ~Restore() {
+      if (changed) ::sigaction(SIGCHLD, &previous, nullptr);
+    }
+  } restore{changed, previous};
   const pid_t pid = ::fork();
-  if (pid < 0) return;  // no child: read in-process, unguarded
+  if (pid < 0)
+    s.fail(std::string("cannot contain Assimp's parse in a child process (fork failed: ") + std::strerror(errno) +
+           "); the file is not parsed unguarded");
   if (pid == 0) {
     const int null = ::open("/dev/null", O_WRONLY);
     if (null >= 0) {
@@ -750,7 +767,12 @@ void probeInChild(const Source& s) {
   for (double waited = 0;; waited += 0.005) {
     const pid_t done = ::waitpid(pid, &status, WNOHANG);
     if (done == pid) break;
-    if (done < 0 && errno != EINTR) return;
+    if (done < 0 && errno != EINTR) {
+      const int error = errno;
+      ::kill(pid, SIGKILL);
+      s.fail(std::string("cannot learn how Assimp's parse in a child process ended (waitpid: ") + std::strerror(error) +
+             "); the file is not parsed unguarded");
+    }
     if (waited > limit) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);

@@ -5,6 +5,8 @@
 // Malformed files (truncated, mutated, garbage, empty, missing) give skinning::Error, never a crash.
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 #include <assimp/config.h>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
@@ -552,6 +554,41 @@ TEST(AssimpErrors, MissingEmptyGarbageAndFolderAreFileErrors) {
   const std::string text = colladaTube().text;
   spit(dir.path() / "half.dae", text.substr(0, text.size() / 2));
   expectFileError(dir.path() / "half.dae");
+}
+
+// A weight index beyond the skin's weight array (the second number of the first <v> pair) makes Assimp abort
+// (SIGABRT in ColladaLoader): contained in a child, the read is a FileError, also when the host ignores SIGCHLD
+// (its children would be reaped unseen, and the file was then parsed in-process, unguarded: the host aborted).
+TEST(AssimpErrors, ACrashOfAssimpIsContainedEvenWhenTheHostIgnoresSigchld) {
+  ScratchFolder dir("assimp_crash");
+  std::string text = colladaTube().text;
+  const std::size_t v = text.find("<v>");
+  ASSERT_NE(v, std::string::npos);
+  const std::size_t weight = text.find(' ', v) + 1;  // "<v>J W J W ...": the first weight index
+  text.replace(weight, text.find(' ', weight) - weight, "65536");
+  const fs::path file = dir.path() / "weight_index.dae";
+  spit(file, text);
+  plugins::AssimpReader reader;
+  WarningCollector quiet;
+  auto expectContained = [&] {
+    try {
+      reader.read(file);
+      ADD_FAILURE() << "read";
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("Assimp crashed reading it (signal 6"), std::string::npos) << e.what();
+    }
+  };
+  expectContained();
+  struct sigaction ignore {
+  }, previous{};
+  ignore.sa_handler = SIG_IGN;
+  sigemptyset(&ignore.sa_mask);
+  ASSERT_EQ(::sigaction(SIGCHLD, &ignore, &previous), 0);
+  expectContained();
+  struct sigaction now {};
+  ::sigaction(SIGCHLD, nullptr, &now);
+  EXPECT_EQ(now.sa_handler, SIG_IGN) << "the host's disposition is restored";
+  ::sigaction(SIGCHLD, &previous, nullptr);
 }
 
 TEST(AssimpErrors, SceneWithoutBonesIsNoSkinnedMesh) {
