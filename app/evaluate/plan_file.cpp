@@ -110,6 +110,14 @@ Plan parsePlan(const std::string& text, const std::string& name, const std::file
   json root;
   try {
     root = json::parse(text, nullptr, true, /*ignore_comments=*/true);
+  } catch (const json::out_of_range& e) {
+    // e.g. "[json.exception.out_of_range.406] number overflow parsing '1e400'": find the number's line.
+    std::string what = e.what();
+    const auto quote = what.find('\'');
+    const std::string number = quote == std::string::npos ? "" : what.substr(quote + 1, what.rfind('\'') - quote - 1);
+    const auto at = number.empty() ? std::string::npos : text.find(number);
+    throw Error(name + ":" + std::to_string(at == std::string::npos ? 1 : lineAt(text, at)) + ": the number " +
+                (number.empty() ? std::string("here") : number) + " does not fit a double");
   } catch (const json::parse_error& e) {
     // e.what() is "[json.exception.parse_error.101] parse error at line L, column C: ..."; keep the problem.
     std::string what = e.what();
@@ -139,8 +147,10 @@ Plan parsePlan(const std::string& text, const std::string& name, const std::file
         if (!v.is_array()) r.fail(key, "expected a list of methods");
         for (const auto& item : v) plan.deformers.push_back(r.method(key, item));
       }
+      if (plan.deformers.empty()) r.fail(key, "is empty; name at least one deformer, or leave the key out");
     } else if (key == "poses") {
       plan.poseSets = r.strings(key, v);
+      if (plan.poseSets.empty()) r.fail(key, "is empty; name at least one pose set, or leave the key out");
     } else if (key == "stress_bones") {
       plan.stressBones.clear();
       if (v.is_string() && v.get<std::string>() == "all") continue;

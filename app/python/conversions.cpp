@@ -86,11 +86,14 @@ std::vector<std::string> parameterAssignments(py::handle parameters) {
 
 Eigen::MatrixXd matrixArgument(py::handle array, const std::string& what, const std::string& expected,
                                Eigen::Index rows, Eigen::Index cols) {
-  py::array_t<double> a = doubleArray(array, what, expected);
-  if (a.ndim() != 2) throw Error(what + ": expected a 2-D array (" + expected + "), got shape " + shapeText(a));
-  if ((rows >= 0 && a.shape(0) != rows) || (cols >= 0 && a.shape(1) != cols))
+  // The shape is checked before the conversion to float64, which copies (a
+  // broadcast view of 10^9 rows must be an error about its shape, not MemoryError).
+  const py::array raw = numericArray(array, what, expected);
+  if (raw.ndim() != 2) throw Error(what + ": expected a 2-D array (" + expected + "), got shape " + shapeText(raw));
+  if ((rows >= 0 && raw.shape(0) != rows) || (cols >= 0 && raw.shape(1) != cols))
     throw Error(what + ": expected shape (" + indexText(rows) + ", " + indexText(cols) + ") (" + expected + "), got " +
-                shapeText(a));
+                shapeText(raw));
+  py::array_t<double> a = doubleArray(raw, what, expected);
   const auto view = a.unchecked<2>();
   Eigen::MatrixXd M(view.shape(0), view.shape(1));
   for (py::ssize_t j = 0; j < view.shape(1); ++j)

@@ -437,7 +437,9 @@ PYBIND11_MODULE(skinning, m) {
       .def(
           "set_weights",
           [](PySession& s, py::object weights) {
-            Eigen::MatrixXd W = matrixArgument(weights, "weights", "#V x K");
+            const Character& c = s.session->character();
+            Eigen::MatrixXd W =
+                matrixArgument(weights, "weights", "#V x K", c.mesh.vertexCount(), c.skeleton.boneCount());
             s.locked([&](Session& session) { session.setWeights(std::move(W)); });
           },
           py::arg("weights"), "Sets the weights: #V x K numbers, C- or F-ordered (copied).")

@@ -10,6 +10,8 @@
 #include <regex>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include <Eigen/Core>
 
 #include "run_process.h"
@@ -620,4 +622,22 @@ TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
   EXPECT_TRUE(
       failsCleanly(skinningCli({"evaluate", "--config", (s / "bad.json").string(), "--out-dir", (s / "bad").string()}),
                    "evaluate", "bad.json:3: \"stress_step\": unknown key"));
+  // Empty lists, numbers beyond a double and a folder or FIFO as the file are errors naming the file and line.
+  for (const auto& [content, message] : std::vector<std::pair<std::string, std::string>>{
+           {"{\n  \"characters\": [\"x\"],\n  \"poses\": []\n}\n", "empty.json:3: \"poses\": is empty"},
+           {"{\n  \"characters\": [\"x\"],\n  \"deformers\": []\n}\n", "empty.json:3: \"deformers\": is empty"},
+           {"{\n  \"characters\": [\"x\"],\n  \"stress_steps\": 1e400\n}\n",
+            "empty.json:3: the number 1e400 does not fit a double"}}) {
+    std::ofstream(s / "empty.json", std::ios::trunc) << content;
+    EXPECT_TRUE(failsCleanly(
+        skinningCli({"evaluate", "--config", (s / "empty.json").string(), "--out-dir", (s / "empty").string()}),
+        "evaluate", message));
+  }
+  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", "--config", s.path().string(), "--out-dir", (s / "dir").string()}),
+                           "evaluate", "is a directory, expected a file"));
+  ASSERT_EQ(::mkfifo((s / "fifo.json").c_str(), 0600), 0);
+  // A FIFO nobody writes to reads as empty at once (it used to block forever).
+  EXPECT_TRUE(failsCleanly(
+      skinningCli({"evaluate", "--config", (s / "fifo.json").string(), "--out-dir", (s / "fifo").string()}), "evaluate",
+      "fifo.json"));
 }

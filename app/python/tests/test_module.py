@@ -196,6 +196,13 @@ def test_set_weights_with_the_sessions_own_weights_deforms_identically(hand, han
         assert np.array_equal(s.deform(0.5), expected)
 
 
+def test_a_huge_broadcast_array_is_refused_by_its_shape_before_any_copy(hand):
+    huge = np.broadcast_to(np.zeros((1, hand.bone_count)), (10**9, hand.bone_count))
+    s = skinning.Session(hand)
+    with pytest.raises(skinning.Error, match=r"weights: expected shape \(%d, %d\)" % (hand.vertex_count, hand.bone_count)):
+        s.set_weights(huge)
+
+
 def test_handles_roundtrip_and_types(hand, hand_weights):
     H = hand_weights[0]
     s = skinning.Session(hand)
