@@ -369,7 +369,7 @@ def test_bad_parameters_and_order_of_steps(hand, hand_weights):
 def test_wrong_weights_raise_errors_not_crashes(hand, hand_weights):
     W = hand_weights[1]
     s = skinning.Session(hand)
-    with pytest.raises(skinning.Error, match="expected a 4780 x 20 matrix, got 4780 x 19"):
+    with pytest.raises(skinning.Error, match=r"expected shape \(4780, 20\) \(#V x K\), got \(4780, 19\)"):
         s.set_weights(W[:, :-1])
     with pytest.raises(skinning.Error, match="2-D array"):
         s.set_weights(np.zeros((2, 3, 4)))

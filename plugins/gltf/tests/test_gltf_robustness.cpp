@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -179,6 +180,93 @@ TEST(GltfPreflight, BuffersAreReadOnlyFromRegularFiles) {
   }
   ASSERT_EQ(::mkfifo((dir / "pipe.gltf").c_str(), 0600), 0);
   EXPECT_NE(failureOf(dir / "pipe.gltf").find("not a regular file"), std::string::npos);
+}
+
+// Structure mutations of the JSON (not of its bytes): a number anywhere replaced by an extreme one, a key removed,
+// an array element duplicated, a value's type changed; written as .gltf and as .glb. Every read gives a character or
+// a FileError naming the file, nothing else and never a crash (fixed seed, 400 mutants).
+TEST(GltfRobustness, JsonStructureMutationsReadOrThrowFileError) {
+  const ScratchFolder dir("gltf_structure");
+  const fs::path source = gt::write(gt::makeCharacter(), dir.path(), "source", gt::Container::kGltfEmbedded);
+  const nlohmann::json original = nlohmann::json::parse(slurp(source));
+  std::mt19937 random(20261221);
+  // Every value of the document by JSON pointer, outside the buffers (their data URIs are the geometry's bytes).
+  std::vector<nlohmann::json::json_pointer> values;
+  std::function<void(const nlohmann::json&, const nlohmann::json::json_pointer&)> collect =
+      [&](const nlohmann::json& node, const nlohmann::json::json_pointer& at) {
+        if (at.to_string() == "/buffers") return;
+        if (!at.empty()) values.push_back(at);
+        if (node.is_object())
+          for (const auto& [key, value] : node.items()) collect(value, at / key);
+        if (node.is_array())
+          for (std::size_t i = 0; i < node.size(); ++i) collect(node[i], at / i);
+      };
+  collect(original, nlohmann::json::json_pointer());
+  ASSERT_GT(values.size(), 100u);
+  const std::vector<nlohmann::json> extremes{-1,
+                                             0,
+                                             1,
+                                             2147483648ll,
+                                             4294967299ll,
+                                             18446744073709551615ull,
+                                             1e300,
+                                             -0.5,
+                                             "text",
+                                             nullptr,
+                                             nlohmann::json::array(),
+                                             nlohmann::json::object()};
+  int read = 0, refused = 0;
+  for (int m = 0; m < 400; ++m) {
+    nlohmann::json mutant = original;
+    const auto& at = values[random() % values.size()];
+    const int kind = static_cast<int>(random() % 3);
+    if (kind == 0) {
+      mutant[at] = extremes[random() % extremes.size()];
+    } else if (kind == 1) {
+      const auto parent = at.parent_pointer();
+      if (mutant[parent].is_object())
+        mutant[parent].erase(at.back());
+      else
+        mutant[parent].erase(static_cast<std::size_t>(std::stoul(at.back())));
+    } else {
+      const auto parent = at.parent_pointer();
+      if (mutant[parent].is_array())
+        mutant[parent].push_back(mutant[at]);
+      else
+        mutant[at] = nlohmann::json::array({mutant[at]});
+    }
+    const std::string json = mutant.dump();
+    const fs::path file = dir / ("mutant" + std::string(m % 2 ? ".glb" : ".gltf"));
+    if (m % 2) {
+      std::string padded = json;
+      while (padded.size() % 4) padded += ' ';
+      std::string glb = "glTF";
+      auto put32 = [&](std::uint32_t x) {
+        for (int i = 0; i < 4; ++i) glb += static_cast<char>((x >> (8 * i)) & 0xFF);
+      };
+      put32(2);
+      put32(static_cast<std::uint32_t>(20 + padded.size()));
+      put32(static_cast<std::uint32_t>(padded.size()));
+      put32(0x4E4F534Au);
+      spit(file, glb + padded);
+    } else {
+      spit(file, json);
+    }
+    WarningCollector quiet;
+    try {
+      const Character c = plugins::GltfReader().read(file);
+      ASSERT_TRUE(c.mesh.V.allFinite()) << at.to_string();
+      ++read;
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string()), std::string::npos) << at.to_string() << ": " << e.what();
+      ++refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "mutation " << m << " at " << at.to_string() << ": not a FileError: " << e.what();
+    }
+  }
+  std::printf("glTF structure mutations: %d read, %d refused\n", read, refused);
+  EXPECT_GT(read, 0);
+  EXPECT_GT(refused, 0);
 }
 
 // What a successful read must satisfy whatever the file was.
