@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "skinning/error.h"
 #include "skinning/mesh.h"
@@ -103,6 +104,29 @@ SkinWeightReport normalizeSkinWeights(const Eigen::MatrixXd& V, const Eigen::Mat
     W.row(i) /= sum;
   }
   return report;
+}
+
+bool sameBindMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  const double linear =
+      std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
+  const double move = std::max(
+      {linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(), b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
+  return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
+         (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
+}
+
+std::string matrixText(const Eigen::Matrix4d& m) {
+  std::string out = "[";
+  char buffer[32];
+  for (int r = 0; r < 4; ++r) {
+    for (int c = 0; c < 4; ++c) {
+      std::snprintf(buffer, sizeof buffer, "%.9g", m(r, c));
+      if (c > 0) out += ' ';
+      out += buffer;
+    }
+    out += r == 3 ? "]" : "; ";
+  }
+  return out;
 }
 
 }  // namespace skinning

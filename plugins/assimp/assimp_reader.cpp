@@ -127,31 +127,6 @@ bool invertible(const Eigen::Matrix4d& M) {
   return std::abs(A.determinant()) > 1e-12 * std::pow(std::max(1e-300, A.cwiseAbs().maxCoeff()), 3);
 }
 
-// The same matrix within float32 noise: relative 1e-5 for the linear part, and for the translation relative to the
-// larger of the translations and the linear part (the glTF reader's rule).
-bool sameMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
-  const double linear =
-      std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
-  const double move = std::max(
-      {linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(), b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
-  return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
-         (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
-}
-
-std::string matrixText(const Eigen::Matrix4d& m) {
-  std::string out = "[";
-  char buffer[32];
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) {
-      std::snprintf(buffer, sizeof buffer, "%.9g", m(r, c));
-      if (c > 0) out += ' ';
-      out += buffer;
-    }
-    out += r == 3 ? "]" : "; ";
-  }
-  return out;
-}
-
 std::string nodeName(const Nodes& nodes, int n) {
   const std::string name = nodes.node[n]->mName.C_Str();
   return "node " + std::to_string(n) + (name.empty() ? "" : " ('" + name + "')");
@@ -221,7 +196,7 @@ void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinDa
       names.push_back(name);
       ibms.push_back(ibm);
       offsets.push_back(offset);
-    } else if (!sameMatrix(ibms[it->second], ibm)) {
+    } else if (!sameBindMatrix(ibms[it->second], ibm)) {
       s.fail(where + " names bone '" + name + "' twice with different offset matrices: " +
              matrixText(offsets[it->second]) + " and " + matrixText(offset));
     }
@@ -238,7 +213,7 @@ void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinDa
     const unsigned from = skin.meshOf[it->second];
     if (std::find(use.sharedWith.begin(), use.sharedWith.end(), from) == use.sharedWith.end())
       use.sharedWith.push_back(from);
-    if (reference < 0 && !sameMatrix(skin.inverseBind[it->second], ibms[l])) reference = l;
+    if (reference < 0 && !sameBindMatrix(skin.inverseBind[it->second], ibms[l])) reference = l;
   }
   if (reference >= 0) {
     // Two candidates: the identity (the same space, one bone bound differently) and the T the first differing bone
@@ -250,7 +225,7 @@ void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinDa
     auto misfits = [&](const Eigen::Matrix4d& candidate) {
       std::vector<int> out;
       for (int l = 0; l < L; ++l)
-        if (known[l] >= 0 && !sameMatrix(skin.inverseBind[known[l]] * candidate, ibms[l])) out.push_back(l);
+        if (known[l] >= 0 && !sameBindMatrix(skin.inverseBind[known[l]] * candidate, ibms[l])) out.push_back(l);
       return out;
     };
     const std::vector<int> same = misfits(Eigen::Matrix4d::Identity()), moved = misfits(T);

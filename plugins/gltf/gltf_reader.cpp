@@ -260,31 +260,6 @@ Eigen::Matrix4d affineInverse(const Eigen::Matrix4d& M) {
   return inv;
 }
 
-// The same matrix within float32 noise: relative 1e-5 for the linear part, and for the translation relative to the
-// larger of the translations and the linear part.
-bool sameMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
-  const double linear =
-      std::max(a.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), b.topLeftCorner<3, 3>().cwiseAbs().maxCoeff());
-  const double move = std::max(
-      {linear, a.topRightCorner<3, 1>().cwiseAbs().maxCoeff(), b.topRightCorner<3, 1>().cwiseAbs().maxCoeff()});
-  return (a.topLeftCorner<3, 3>() - b.topLeftCorner<3, 3>()).cwiseAbs().maxCoeff() <= 1e-5 * linear &&
-         (a.topRightCorner<3, 1>() - b.topRightCorner<3, 1>()).cwiseAbs().maxCoeff() <= 1e-5 * move;
-}
-
-std::string matrixText(const Eigen::Matrix4d& m) {
-  std::string out = "[";
-  char buffer[32];
-  for (int r = 0; r < 4; ++r) {
-    for (int c = 0; c < 4; ++c) {
-      std::snprintf(buffer, sizeof buffer, "%.9g", m(r, c));
-      if (c > 0) out += ' ';
-      out += buffer;
-    }
-    out += r == 3 ? "]" : "; ";
-  }
-  return out;
-}
-
 // The skeleton's bones: the union of the read skins' joints, each with its inverse bind matrix in the first skin's
 // mesh space.
 struct Bones {
@@ -316,7 +291,7 @@ SkinMerge mergeSkin(const Source& s, const SkinData& skin, Bones& bones) {
     ++out.shared;
     if (std::find(out.sharedWith.begin(), out.sharedWith.end(), bones.skinOf[b]) == out.sharedWith.end())
       out.sharedWith.push_back(bones.skinOf[b]);
-    if (reference < 0 && !sameMatrix(bones.inverseBind[b], skin.inverseBind[k])) reference = k;
+    if (reference < 0 && !sameBindMatrix(bones.inverseBind[b], skin.inverseBind[k])) reference = k;
   }
   if (reference >= 0) {
     // Two candidates: the identity (the same mesh space, one joint bound differently) and the T the first differing
@@ -327,7 +302,7 @@ SkinMerge mergeSkin(const Source& s, const SkinData& skin, Bones& bones) {
       std::vector<int> out;
       for (int k = 0; k < K; ++k) {
         const int c = bones.ofNode[skin.joints[k]];
-        if (c >= 0 && !sameMatrix(bones.inverseBind[c] * candidate, skin.inverseBind[k])) out.push_back(k);
+        if (c >= 0 && !sameBindMatrix(bones.inverseBind[c] * candidate, skin.inverseBind[k])) out.push_back(k);
       }
       return out;
     };

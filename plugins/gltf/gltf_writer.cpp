@@ -114,6 +114,21 @@ void addWeights(BufferBuilder& buffers, const Eigen::MatrixXd& W, tinygltf::Prim
 
 std::vector<double> asVector(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+// A sampler (input and output accessors, interpolation) and the channel that applies it to `path` of `node`.
+void addChannel(tinygltf::Animation& animation, int input, int output, const char* interpolation, int node,
+                const std::string& path) {
+  tinygltf::AnimationSampler sampler;
+  sampler.input = input;
+  sampler.output = output;
+  sampler.interpolation = interpolation;
+  animation.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
+  channel.target_node = node;
+  channel.target_path = path;
+  animation.channels.push_back(channel);
+}
+
 const char* interpolationName(Interpolation interpolation) {
   switch (interpolation) {
     case Interpolation::Step:
@@ -141,16 +156,8 @@ void addTrack(BufferBuilder& buffers, tinygltf::Animation& animation, const KeyT
     const double factor = cubic && i % 3 != 1 ? 1.0 / scale : 1.0;
     for (double x : components(track.values[i])) output.push_back(static_cast<float>(factor * x));
   }
-  tinygltf::AnimationSampler sampler;
-  sampler.input = buffers.floats(input, TINYGLTF_TYPE_SCALAR, true);
-  sampler.output = buffers.floats(output, type, false);
-  sampler.interpolation = interpolationName(track.interpolation);
-  animation.samplers.push_back(sampler);
-  tinygltf::AnimationChannel channel;
-  channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
-  channel.target_node = node;
-  channel.target_path = path;
-  animation.channels.push_back(channel);
+  addChannel(animation, buffers.floats(input, TINYGLTF_TYPE_SCALAR, true), buffers.floats(output, type, false),
+             interpolationName(track.interpolation), node, path);
 }
 
 // The clips' node hierarchy as nodes 1 + n (below the mesh node 0), their skin,
@@ -269,16 +276,7 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
     if (F > 0) mesh.weights[0] = 1.0;
     std::vector<float> keyed(F * F, 0.0f);
     for (std::size_t f = 0; f < F; ++f) keyed[f * F + f] = 1.0f;
-    tinygltf::AnimationSampler sampler;
-    sampler.input = input;
-    sampler.output = buffers.floats(keyed, TINYGLTF_TYPE_SCALAR, false);
-    sampler.interpolation = "LINEAR";
-    animation.samplers.push_back(sampler);
-    tinygltf::AnimationChannel channel;
-    channel.sampler = 0;
-    channel.target_node = 0;
-    channel.target_path = "weights";
-    animation.channels.push_back(channel);
+    addChannel(animation, input, buffers.floats(keyed, TINYGLTF_TYPE_SCALAR, false), "LINEAR", 0, "weights");
   } else if (!what.clips.empty()) {
     addWeights(buffers, what.weights, primitive);
     addNodeRig(buffers, model, scene, what);
@@ -347,16 +345,7 @@ void GltfWriter::write(const std::filesystem::path& file, const CharacterExport&
           {"rotation", {&R[b], TINYGLTF_TYPE_VEC4}},
           {"scale", {&S[b], TINYGLTF_TYPE_VEC3}}};
       for (const auto& [path, data] : channels) {
-        tinygltf::AnimationSampler sampler;
-        sampler.input = input;
-        sampler.output = buffers.floats(*data.first, data.second, false);
-        sampler.interpolation = "LINEAR";
-        animation.samplers.push_back(sampler);
-        tinygltf::AnimationChannel channel;
-        channel.sampler = static_cast<int>(animation.samplers.size()) - 1;
-        channel.target_node = 1 + b;
-        channel.target_path = path;
-        animation.channels.push_back(channel);
+        addChannel(animation, input, buffers.floats(*data.first, data.second, false), "LINEAR", 1 + b, path);
       }
     }
   }

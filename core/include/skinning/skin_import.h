@@ -37,6 +37,14 @@ struct SkinWeightReport {
 // Makes every row of W (#V x K) sum to 1: rows are divided by their sum; rows
 // without weight get weight 1 on the bone whose head (K x 3) is nearest to the
 // vertex (V #V x 3). Throws Error when a row's sum is not finite.
+// Two bind (or offset) matrices the same within float32 noise: relative 1e-5
+// for the linear part, and for the translation relative to the larger of the
+// translations and the linear part. Readers merge skins by it.
+bool sameBindMatrix(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b);
+
+// A 4 x 4 matrix for messages, row by row: "[a b c d; e f g h; ...]" (9 digits).
+std::string matrixText(const Eigen::Matrix4d& m);
+
 SkinWeightReport normalizeSkinWeights(const Eigen::MatrixXd& V, const Eigen::MatrixXd& heads, Eigen::MatrixXd& W,
                                       double tolerance = 1e-3);
 
