@@ -4,6 +4,12 @@
 // commit() and then replaces exactly the files of its pattern; the checks of
 // output paths.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
 
 #include <atomic>
 #include <filesystem>
@@ -25,6 +31,9 @@ using skinning::test::throwsError;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Stages of an OutputFolder: ".partial-*" inside the folder, ".NAME.partial-*" beside it.
+bool isStage(const std::string& name) { return name.find(".partial-") != std::string::npos; }
 
 // Name -> content of every entry of a folder (sub-folders as "<folder>").
 std::map<std::string, std::string> listing(const fs::path& folder) {
@@ -144,6 +153,7 @@ TEST(OutputFolder, NothingChangesBeforeCommitAndCommitReplacesTheRun) {
     for (int i = 0; i < 3; ++i)
       run.write("frame_" + std::to_string(i) + ".obj", [&](std::ostream& s) { s << "new " << i; });
     // Staged only: the folder's own files are as before, plus one hidden stage.
+    // (inside the folder, or beside it when the commit swaps the folder).
     auto now = listing(out);
     int stages = 0;
     for (auto it = now.begin(); it != now.end();)
@@ -153,6 +163,8 @@ TEST(OutputFolder, NothingChangesBeforeCommitAndCommitReplacesTheRun) {
       } else {
         ++it;
       }
+    for (const auto& [name, content] : listing(dir.path()))
+      if (name.rfind(".frames.partial-", 0) == 0 && content == "<folder>") ++stages;
     EXPECT_EQ(stages, 1);
     EXPECT_EQ(now, before);
     EXPECT_EQ(run.commit(), 2) << "frame_3 and frame_4 of the earlier run";
@@ -231,4 +243,241 @@ TEST(OutputChecks, WritableFilesAndFoldersAreCheckedBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(dir / "new")) << "checking creates nothing";
   EXPECT_GT(io::availableBytes(dir.path()), 0);
   EXPECT_GT(io::availableBytes(dir / "not" / "yet"), 0) << "measured on the nearest existing folder";
+}
+
+// ---- all or nothing under kill -9, locks, recovery ---------------------------
+
+namespace {
+
+// Everything under `folder`, recursively: relative name -> content (folders
+// "<folder>", symbolic links "-> target").
+std::map<std::string, std::string> tree(const fs::path& folder) {
+  std::map<std::string, std::string> out;
+  for (auto it = fs::recursive_directory_iterator(folder); it != fs::recursive_directory_iterator(); ++it) {
+    const std::string name = fs::relative(it->path(), folder).string();
+    if (it->is_symlink())
+      out[name] = "-> " + fs::read_symlink(it->path()).string();
+    else
+      out[name] = it->is_directory() ? "<folder>" : readFile(it->path());
+  }
+  return out;
+}
+
+std::string frameName(int i) {
+  char name[32];
+  std::snprintf(name, sizeof name, "frame_%04d.obj", i);
+  return name;
+}
+
+// The folder an earlier run left: `count` frames "old i" and entries it does not own.
+void earlierRun(const fs::path& out, int count) {
+  fs::create_directories(out / "sub" / "deeper");
+  for (int i = 0; i < count; ++i) std::ofstream(out / frameName(i)) << "old " << i;
+  std::ofstream(out / "notes.txt") << "mine";
+  std::ofstream(out / "other.obj") << "not frame_";
+  std::ofstream(out / "sub" / "frame_0000.obj") << "in a sub-folder";
+  std::ofstream(out / "sub" / "deeper" / "x.txt") << "deep";
+  fs::create_directory(out / "frame_folder.obj");  // of the pattern, but a folder: kept
+  fs::create_symlink("notes.txt", out / "link");
+}
+
+std::map<std::string, std::string> notOwned(const std::map<std::string, std::string>& all) {
+  std::map<std::string, std::string> out;
+  for (const auto& [name, content] : all)
+    if (!(name.rfind("frame_", 0) == 0 && name.size() == 14 && content != "<folder>")) out[name] = content;
+  return out;
+}
+std::map<std::string, std::string> ownedOnly(const std::map<std::string, std::string>& all) {
+  std::map<std::string, std::string> out;
+  for (const auto& [name, content] : all)
+    if (name.rfind("frame_", 0) == 0 && name.size() == 14 && content != "<folder>") out[name] = content;
+  return out;
+}
+std::map<std::string, std::string> frames(int count, const char* word) {
+  std::map<std::string, std::string> out;
+  for (int i = 0; i < count; ++i) out[frameName(i)] = word + std::string(" ") + std::to_string(i);
+  return out;
+}
+
+int stepsTaken = 0, killAtStep = -1;
+void killAtHook(const char*) {
+  if (++stepsTaken == killAtStep) ::raise(SIGKILL);
+}
+
+// In a child process: a run of `count` frames "new i" into `out`, killed at its
+// `killAt`-th step (never when -1), from inside `out` when `fromInside` (which
+// makes the commit journaled). The number of steps goes to `stepsFile`.
+// Returns true when the child was killed.
+bool runInChild(const fs::path& out, int count, int killAt, bool fromInside, const fs::path& stepsFile) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    if (fromInside && ::chdir(out.c_str()) != 0) ::_exit(4);
+    stepsTaken = 0;
+    killAtStep = killAt;
+    io::setOutputStepHook(killAtHook);
+    try {
+      io::OutputFolder run(out, "frame_", ".obj");
+      if (run.swapsAtCommit() == fromInside) ::_exit(5);
+      for (int i = 0; i < count; ++i) run.write(frameName(i), [&](std::ostream& s) { s << "new " << i; });
+      run.commit();
+    } catch (...) {
+      ::_exit(3);
+    }
+    std::ofstream(stepsFile) << stepsTaken;
+    ::_exit(0);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  if (WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) return true;
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "child status " << status;
+  return false;
+}
+
+// Kills runs of 200 frames over an earlier run of 210 at many steps, from the
+// first staged file to the last deletion after the commit, and checks the folder.
+void killAtEveryStage(bool journaled) {
+  const ScratchFolder dir("output");
+  const fs::path out = dir / "frames", stepsFile = dir / "steps.txt";
+  const int oldCount = 210, newCount = 200;
+  const auto oldFrames = frames(oldCount, "old"), newFrames = frames(newCount, "new");
+  // A run to completion: how many steps there are.
+  earlierRun(out, oldCount);
+  const auto others = notOwned(tree(out));
+  ASSERT_FALSE(runInChild(out, newCount, -1, journaled, stepsFile));
+  const int steps = std::stoi(readFile(stepsFile));
+  EXPECT_EQ(ownedOnly(tree(out)), newFrames);
+  EXPECT_EQ(notOwned(tree(out)), others);
+  std::vector<int> killPoints = {1, newCount / 2, newCount};
+  for (int k = newCount + 1; k <= std::min(steps, newCount + 12); ++k) killPoints.push_back(k);
+  for (int k = newCount + 13; k < steps; k += 23) killPoints.push_back(k);
+  killPoints.push_back(steps);
+  int oldSeen = 0, newSeen = 0, mixedBeforeRecovery = 0;
+  for (const int k : killPoints) {
+    SCOPED_TRACE("killed at step " + std::to_string(k) + " of " + std::to_string(steps));
+    fs::remove_all(out);
+    earlierRun(out, oldCount);
+    ASSERT_TRUE(runInChild(out, newCount, k, journaled, stepsFile));
+    const auto seen = ownedOnly(tree(out));
+    const bool wasOld = seen == oldFrames, wasNew = seen == newFrames;
+    if (!wasOld && !wasNew) ++mixedBeforeRecovery;
+    if (!journaled) {
+      EXPECT_TRUE(wasOld || wasNew) << seen.size() << " frames, a mix";
+    }
+    // The next run (here one that writes nothing) cleans up.
+    { io::OutputFolder next(out, "skeleton_", ".obj"); }
+    const auto after = tree(out);
+    EXPECT_EQ(notOwned(after), others) << "entries the runs do not own, after recovery";
+    const auto kept = ownedOnly(after);
+    EXPECT_TRUE(kept == oldFrames || kept == newFrames) << kept.size() << " frames after recovery, a mix";
+    if (!journaled) {
+      EXPECT_EQ(kept == newFrames, wasNew) << "recovery changed the run";
+    }
+    (kept == newFrames ? newSeen : oldSeen)++;
+    for (const auto& [name, content] : listing(dir.path()))
+      EXPECT_FALSE(isStage(name)) << name << " left beside the folder";
+    for (const auto& [name, content] : after) EXPECT_FALSE(isStage(name)) << name << " left in the folder";
+  }
+  std::printf(
+      "[ kill -9 ] %s commit: %zu kill points of %d steps: %d left the old run, %d the new, %d showed a mix "
+      "before the next run's recovery, 0 after\n",
+      journaled ? "journaled" : "swap", killPoints.size(), steps, oldSeen, newSeen, mixedBeforeRecovery);
+  EXPECT_GT(oldSeen, 0);
+  EXPECT_GT(newSeen, 0);
+}
+
+}  // namespace
+
+TEST(OutputFolder, KillNineAtAnyStepLeavesTheOldRunOrTheNewNeverAMix) { killAtEveryStage(false); }
+
+TEST(OutputFolder, KillNineDuringAJournaledCommitIsRolledForwardByTheNextRun) { killAtEveryStage(true); }
+
+TEST(OutputFolder, TheCommitSwapsTheFolderKeepingWhatItDoesNotOwn) {
+  const ScratchFolder dir("output");
+  const fs::path out = dir / "frames";
+  earlierRun(out, 5);
+  ::chmod(out.c_str(), 0750);
+  const auto others = notOwned(tree(out));
+  struct stat notesBefore {};
+  ::stat((out / "notes.txt").c_str(), &notesBefore);
+  {
+    io::OutputFolder run(out, "frame_", ".obj");
+    EXPECT_TRUE(run.swapsAtCommit()) << "a folder of ours with a writable parent on " << out;
+    for (int i = 0; i < 3; ++i) run.write(frameName(i), [&](std::ostream& s) { s << "new " << i; });
+    EXPECT_EQ(run.commit(), 2);
+  }
+  const auto after = tree(out);
+  EXPECT_EQ(ownedOnly(after), frames(3, "new"));
+  EXPECT_EQ(notOwned(after), others) << "sub-folders, links, files of other names unchanged";
+  struct stat notesAfter {
+  }, folder{};
+  ::stat((out / "notes.txt").c_str(), &notesAfter);
+  EXPECT_EQ(notesAfter.st_ino, notesBefore.st_ino) << "the same file, not a copy";
+  EXPECT_EQ(notesAfter.st_nlink, 1u);
+  EXPECT_EQ(notesAfter.st_mtim.tv_nsec, notesBefore.st_mtim.tv_nsec);
+  ::stat(out.c_str(), &folder);
+  EXPECT_EQ(folder.st_mode & 07777, 0750u) << "the folder's permissions are kept";
+  EXPECT_EQ(listing(dir.path()).size(), 1u) << "nothing left beside the folder";
+}
+
+TEST(OutputFolder, ASecondWriterOfTheFolderIsRefused) {
+  const ScratchFolder dir("output");
+  const fs::path out = dir / "frames";
+  fs::create_directories(out);
+  fs::create_symlink("frames", dir / "alias");
+  {
+    io::OutputFolder first(out, "frame_", ".obj");
+    first.write(frameName(0), [](std::ostream& s) { s << "first"; });
+    EXPECT_TRUE(throwsError([&] { io::OutputFolder(out, "frame_", ".obj"); }, "another run is writing to this folder"));
+    EXPECT_TRUE(throwsError([&] { io::OutputFolder(dir / "alias", "skeleton_", ".obj"); },
+                            "another run is writing to this folder"))
+        << "any name of the folder, any pattern";
+    first.commit();
+    // Committed (the folder swapped) but alive: still locked.
+    EXPECT_TRUE(throwsError([&] { io::OutputFolder(out, "frame_", ".obj"); }, "another run is writing to this folder"));
+  }
+  EXPECT_NO_THROW(io::OutputFolder(out, "frame_", ".obj"));
+  EXPECT_EQ(listing(out), (std::map<std::string, std::string>{{frameName(0), "first"}}));
+}
+
+// Two processes writing runs into one folder again and again: each run is
+// refused or committed whole, and the folder always ends with one run.
+TEST(OutputFolder, ConcurrentWritersNeverMixTheirFrames) {
+  const ScratchFolder dir("output");
+  const fs::path out = dir / "frames";
+  fs::create_directories(out);
+  std::vector<pid_t> children;
+  for (int c = 0; c < 2; ++c) {
+    const pid_t child = ::fork();
+    if (child == 0) {
+      int refused = 0;
+      for (int k = 0; k < 15; ++k) {
+        try {
+          io::OutputFolder run(out, "frame_", ".obj");
+          const int count = 30 + 10 * c + k;
+          for (int i = 0; i < count; ++i)
+            run.write(frameName(i), [&](std::ostream& s) { s << c << ' ' << k << ' ' << count; });
+          run.commit();
+        } catch (const Error&) {
+          ++refused;
+        }
+      }
+      ::_exit(refused);
+    }
+    children.push_back(child);
+  }
+  int refused = 0;
+  for (const pid_t child : children) {
+    int status = 0;
+    ::waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    refused += WEXITSTATUS(status);
+  }
+  const auto seen = listing(out);
+  ASSERT_FALSE(seen.empty());
+  const std::string run = seen.begin()->second;
+  const int count = std::stoi(run.substr(run.rfind(' ') + 1));
+  EXPECT_EQ(static_cast<int>(seen.size()), count);
+  for (const auto& [name, content] : seen) EXPECT_EQ(content, run) << name << ": frames of two runs";
+  std::printf("[ concurrent ] 2 writers x 15 runs: %d refused, the folder holds one run of %d frames\n", refused,
+              count);
 }
