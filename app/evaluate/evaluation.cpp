@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -18,6 +19,7 @@
 #include "skinning/io/output_file.h"
 #include "skinning/metrics.h"
 #include "skinning/parallel.h"
+#include "skinning/plugin/registry.h"
 
 namespace skinning::evaluation {
 
@@ -312,13 +314,63 @@ namespace {
 
 // ---- the per-cell cache (Plan::cacheDir) ----------------------------------------
 
-// Everything that determines a cell's rows (not the timings).
-std::string cellKey(const Plan& plan, const std::string& character, const MethodChoice& deformer) {
-  std::ostringstream key;
+// What a character's reader can have read, as "name size hash;" for each
+// regular file: for a folder every regular file in it (recursively, sorted by
+// name); for a file (glTF, FBX, ...) the file and every regular file beside it
+// in its folder (buffers, textures), as the files a reader follows are not
+// listed. Hashes are FNV-1a 64 over the bytes: the course's inputs are a few MB.
+// Files a reader reaches outside that folder (../x.bin) are not covered.
+std::string inputFingerprint(const std::string& character, const std::filesystem::path& cacheDir) {
+  namespace fs = std::filesystem;
   std::error_code ec;
-  key << "v5|" << plan.selfIntersections << '|' << character << '|'
-      << std::filesystem::last_write_time(character, ec).time_since_epoch().count() << '|' << methodLabel(plan.handles)
-      << '|' << methodLabel(plan.solver) << '|' << methodLabel(deformer) << '|' << plan.stressSteps;
+  const fs::path root = fs::is_directory(character, ec) ? fs::path(character) : fs::path(character).parent_path();
+  const fs::path rootOrDot = root.empty() ? fs::path(".") : root;
+  const fs::path cache = cacheDir.empty() ? fs::path() : fs::weakly_canonical(cacheDir, ec);
+  std::vector<fs::path> files;
+  if (fs::is_directory(character, ec)) {
+    for (auto it = fs::recursive_directory_iterator(rootOrDot, ec); !ec && it != fs::recursive_directory_iterator();
+         it.increment(ec)) {
+      if (it->is_directory(ec) && !cache.empty() && fs::weakly_canonical(it->path(), ec) == cache) {
+        it.disable_recursion_pending();  // the cache itself, when kept in the character's folder
+        continue;
+      }
+      if (it->is_regular_file(ec)) files.push_back(it->path());
+    }
+  } else {
+    for (const auto& entry : fs::directory_iterator(rootOrDot, ec))
+      if (entry.is_regular_file(ec)) files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  std::ostringstream out;
+  out << "files:";  // never empty (empty marks a character that changed while read)
+  std::vector<char> buffer(1 << 16);
+  for (const auto& file : files) {
+    std::uint64_t hash = 14695981039346656037ull;
+    std::uint64_t size = 0;
+    std::ifstream in(file, std::ios::binary);
+    while (in) {
+      in.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
+      const std::streamsize n = in.gcount();
+      for (std::streamsize k = 0; k < n; ++k) {
+        hash ^= static_cast<unsigned char>(buffer[static_cast<std::size_t>(k)]);
+        hash *= 1099511628211ull;
+      }
+      size += static_cast<std::uint64_t>(n);
+    }
+    out << fs::relative(file, rootOrDot, ec).string() << ' ' << size << ' ' << std::hex << hash << std::dec << ';';
+  }
+  return out.str();
+}
+
+// Everything that determines a cell's rows (not the timings): the plan's
+// methods and parameters, the plugin API version and what the character's
+// reader read (inputFingerprint, taken once per character and run).
+std::string cellKey(const Plan& plan, const std::string& character, const std::string& fingerprint,
+                    const MethodChoice& deformer) {
+  std::ostringstream key;
+  key << "v6|api" << SKINNING_PLUGIN_API_VERSION << '|' << plan.selfIntersections << '|' << character << '|'
+      << fingerprint << '|' << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|'
+      << methodLabel(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
   char name[40];
@@ -429,7 +481,15 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
   // Characters and their weights, one after the other (a weight solve uses the
   // machine by itself; cells are many and small).
   std::vector<Prepared> prepared;
-  for (const std::string& path : plan.characters) prepared.push_back(prepare(registry, plan, path));
+  // What each character's reader reads, before and after it reads: a character
+  // edited meanwhile is evaluated but neither read from nor written to the cache.
+  std::vector<std::string> fingerprints;
+  for (const std::string& path : plan.characters) {
+    const std::string before = plan.cacheDir.empty() ? std::string() : inputFingerprint(path, plan.cacheDir);
+    prepared.push_back(prepare(registry, plan, path));
+    const std::string after = plan.cacheDir.empty() ? std::string() : inputFingerprint(path, plan.cacheDir);
+    fingerprints.push_back(before == after ? before : std::string());
+  }
   // The cells, in grid order; each is evaluated by one worker into its own slot,
   // so the rows (and the CSV) do not depend on the number of workers.
   struct Cell {
@@ -453,7 +513,8 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
     std::filesystem::create_directories(plan.cacheDir);
     for (Cell& cell : cells) {
       const std::size_t i = static_cast<std::size_t>(cell.character - prepared.data());
-      cell.cacheFile = (plan.cacheDir / cellKey(plan, plan.characters[i], *cell.deformer)).string();
+      if (fingerprints[i].empty()) continue;  // changed while read: not cached
+      cell.cacheFile = (plan.cacheDir / cellKey(plan, plan.characters[i], fingerprints[i], *cell.deformer)).string();
       cell.fromCache = deserialize(cell.cacheFile, cell.rows);
     }
   }

@@ -41,7 +41,8 @@ struct Plan {
   int stressSteps = 7;           // poses per sweep (twist and bend each)
   int workers = 0;               // threads evaluating cells at once; 0: every core
   // When set, each finished cell's rows are saved there (one file per cell,
-  // written atomically, named by a hash of everything that determines the cell),
+  // written atomically, named by a hash of everything that determines the cell:
+  // the bytes of the character's files, the plugin API version, the methods),
   // and a cell whose file exists is read back instead of evaluated: a killed run
   // resumes where it stopped. The caller removes the folder when it is done.
   std::filesystem::path cacheDir;

@@ -3,6 +3,7 @@
 // of docs/results.md; the report formats are complete.
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <fstream>
 #include <iterator>
 
@@ -177,6 +178,60 @@ TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
   plan.stressSteps = 4;  // another plan: nothing reused
   const auto third = evaluation::run(registry(), plan);
   EXPECT_NE(third.front().volumeRatio, 0.125);
+}
+
+// The cache is keyed on what the reader read: rest.obj edited in place (same
+// size, its own and its folder's modification times put back) is noticed, the
+// cells are evaluated again, and the results equal a fresh run's.
+TEST(Evaluation, AnInPlaceEditOfACharacterFileIsNotServedFromTheCache) {
+  if (!has({"lbs", "dqs"})) GTEST_SKIP();
+  namespace fs = std::filesystem;
+  const test::ScratchFolder scratch("evaluation");
+  const fs::path hand = scratch / "hand";
+  fs::copy(test::projectDataDir() / "default", hand);
+  evaluation::Plan plan;
+  plan.characters = {hand.string()};
+  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.poseSets = {"stress"};
+  plan.stressBones = {1};
+  plan.stressSteps = 3;
+  plan.cacheDir = scratch / "cache";
+  const auto first = evaluation::run(registry(), plan);
+  // One digit of the first vertex, written over the file in place.
+  const fs::path rest = hand / "rest.obj";
+  const auto folderTime = fs::last_write_time(hand), fileTime = fs::last_write_time(rest);
+  std::string text;
+  {
+    std::ifstream in(rest, std::ios::binary);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t line = text.find("\nv ") + 1;
+  std::size_t digit = line + 2;
+  for (int seen = 0; digit < text.size(); ++digit)
+    if (std::isdigit(static_cast<unsigned char>(text[digit])) && ++seen == 3) break;
+  ASSERT_LT(digit, text.find('\n', line));
+  text[digit] = text[digit] == '9' ? '1' : static_cast<char>(text[digit] + 1);
+  {
+    std::fstream out(rest, std::ios::in | std::ios::out | std::ios::binary);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+  }
+  fs::last_write_time(rest, fileTime);
+  fs::last_write_time(hand, folderTime);
+  ASSERT_EQ(fs::last_write_time(hand), folderTime);
+  std::vector<std::string> messages;
+  const auto resumed = evaluation::run(registry(), plan, [&](const std::string& m) { messages.push_back(m); });
+  for (const auto& m : messages) EXPECT_EQ(m.find("done in an earlier run"), std::string::npos) << m;
+  evaluation::Plan fresh = plan;
+  fresh.cacheDir.clear();
+  const auto expected = evaluation::run(registry(), fresh);
+  EXPECT_EQ(evaluation::toCsv(resumed), evaluation::toCsv(expected)) << "the resumed run equals a fresh one";
+  EXPECT_NE(evaluation::toCsv(resumed), evaluation::toCsv(first)) << "the edit changes the results";
+  // Unchanged input: the cells are read back.
+  messages.clear();
+  const auto again = evaluation::run(registry(), plan, [&](const std::string& m) { messages.push_back(m); });
+  EXPECT_EQ(evaluation::toCsv(again), evaluation::toCsv(expected));
+  ASSERT_FALSE(messages.empty());
+  EXPECT_NE(messages.front().find("done in an earlier run"), std::string::npos) << messages.front();
 }
 
 // A character with its own weights (glTF): the reference pose set compares a

@@ -3,7 +3,10 @@
 // datasets where a case needs one). Each test asserts the exit status, the
 // message and the state of the output files afterwards. Faults of plugins come
 // from the test-only plugin skinning_plugin_faulty.so (tests/support/faulty_plugin).
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -283,6 +286,28 @@ TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
   ASSERT_TRUE(succeeds(skinningCli({"skeleton", kDefault.string(), "--frames", "1", "--out-dir", dir.string()})));
   EXPECT_EQ(listing(dir),
             (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "notes.txt", "skeleton_0000.obj"}));
+}
+
+// A folder another run is writing to (its lock held here, as a running
+// `skinning` holds it: flock on the folder) is refused; nothing is changed or
+// left behind, and once the lock is gone the run goes ahead.
+TEST(CliOutputs, ARunIntoAFolderAnotherRunIsWritingIsRefused) {
+  ScratchFolder s("cli");
+  const fs::path dir = s / "frames";
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--frames", "2", "--out-dir", dir.string()})));
+  const auto before = listing(dir);
+  const std::string first = readFile(dir / "frame_0001.obj");
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  EXPECT_TRUE(failsCleanly(skinningCli({"deform", kDefault.string(), "--frames", "3", "--out-dir", dir.string()}),
+                           "deform", dir.string() + ": another run is writing to this folder"));
+  ::close(fd);
+  EXPECT_EQ(listing(dir), before);
+  EXPECT_EQ(readFile(dir / "frame_0001.obj"), first);
+  EXPECT_EQ(listing(s.path()), (std::vector<std::string>{"frames"})) << "no stage left beside the folder";
+  ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--frames", "3", "--out-dir", dir.string()})));
+  EXPECT_EQ(listing(dir).size(), 3u);
 }
 
 TEST(CliOutputs, OutputPathsAreCheckedBeforeAnyWork) {
