@@ -437,6 +437,15 @@ TEST(OutputFolder, ASecondWriterOfTheFolderIsRefused) {
   }
   EXPECT_NO_THROW(io::OutputFolder(out, "frame_", ".obj"));
   EXPECT_EQ(listing(out), (std::map<std::string, std::string>{{frameName(0), "first"}}));
+  // Two runs into a folder that neither found: the refused one does not remove
+  // the (still empty) folder from under the other.
+  const fs::path fresh = dir / "fresh";
+  io::OutputFolder maker(fresh, "frame_", ".obj");
+  EXPECT_TRUE(throwsError([&] { io::OutputFolder(fresh, "frame_", ".obj"); }, "another run is writing"));
+  ASSERT_TRUE(fs::is_directory(fresh));
+  maker.write(frameName(0), [](std::ostream& s) { s << "made"; });
+  EXPECT_EQ(maker.commit(), 0);
+  EXPECT_EQ(listing(fresh), (std::map<std::string, std::string>{{frameName(0), "made"}}));
 }
 
 // Two processes writing runs into one folder again and again: each run is

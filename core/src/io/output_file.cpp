@@ -270,6 +270,11 @@ void syncFolder(const fs::path& dir) {
 int lockFolder(const fs::path& dir) {
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (fd < 0 && errno == ENOENT) {  // a failed run that had made it removed it again: make it anew
+      std::error_code ec;
+      fs::create_directories(dir, ec);
+      continue;
+    }
     if (fd < 0) throw Error(dir.string() + ": cannot open the folder: " + errnoText(errno));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
@@ -330,10 +335,12 @@ OutputFolder::OutputFolder(fs::path directory, std::string ownedPrefix, std::str
   created_ = !fs::exists(directory_, ec);
   fs::create_directories(directory_, ec);
   if (ec) throw Error(directory_.string() + ": cannot create the folder: " + ec.message());
+  bool locked = false;  // refused: the folder is another run's, even if this one made it
   try {
     real_ = fs::canonical(directory_, ec);
     if (ec) throw Error(directory_.string() + ": cannot resolve the folder: " + ec.message());
     lock_ = lockFolder(real_);
+    locked = true;
     recover();
     // The swap needs a writable parent on the same file system, a folder of ours
     // that is not the working folder.
@@ -378,8 +385,8 @@ OutputFolder::OutputFolder(fs::path directory, std::string ownedPrefix, std::str
     }
   } catch (...) {
     if (!stage_.empty()) fs::remove_all(stage_, ec);
+    if (created_ && locked) fs::remove(directory_, ec);  // only if still empty
     closeLocks();
-    if (created_) fs::remove(directory_, ec);
     throw;
   }
 }
@@ -396,8 +403,8 @@ OutputFolder::~OutputFolder() {
     fs::remove_all(stage_, ec);
     fs::remove(fs::path(stage_.string() + ".moved"), ec);
   }
+  if (created_ && !committed_) fs::remove(directory_, ec);  // only if still empty; while locked
   closeLocks();
-  if (created_ && !committed_) fs::remove(directory_, ec);  // only if still empty
 }
 
 // Removes what killed runs of this folder left; run while holding the lock.
