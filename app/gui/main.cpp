@@ -25,6 +25,7 @@
 #include "image_output.h"
 #include "main_window.h"
 #include "skinning/error.h"
+#include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
 #include "skinning/method_text.h"
 #include "skinning/parallel.h"
@@ -65,6 +66,9 @@ std::string formatNumber(double x) {
   out << x;
   return out.str();
 }
+
+// Times in messages read back to the same double (as the CLI's).
+std::string formatTime(double seconds) { return io::exactText(seconds); }
 
 // "WIDTHxHEIGHT": digits, 'x', digits; each side in [kMinWindowSide, kMaxWindowSide].
 QSize parseSize(const std::string& text) {
@@ -276,8 +280,8 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
   if (bones < 1) throw Error(settings.dataset.toStdString() + ": the character has no bones");
   if (experiment) {
     if (settings.bone >= bones)
-      throw Error("the experiment's bone " + std::to_string(settings.bone) + " does not exist (the character has " +
-                  std::to_string(bones) + " bones)");
+      throw Error(*args.value("experiment") + ": \"color.bone\" " + std::to_string(settings.bone) +
+                  " does not exist (the character has " + std::to_string(bones) + " bones)");
   } else {
     settings.bone = static_cast<int>(args.integer("bone", 0, 0, bones - 1));
     if (args.has("twist") || args.has("bend") || args.has("side")) {
@@ -291,8 +295,8 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
                 std::to_string(c.examples.size()) + " example poses)");
   const double D = gui::MainWindow::initialDuration(c, settings.duration);
   if (settings.time < 0 || settings.time > D)
-    throw Error("--time " + formatNumber(settings.time) + " is outside the animation, which lasts [0, " +
-                formatNumber(D) + "] s");
+    throw Error((experiment ? *args.value("experiment") + ": \"pose.time\" " : std::string("--time ")) +
+                formatTime(settings.time) + " is outside the animation, which lasts [0, " + formatTime(D) + "] s");
 }
 
 // Throws if the window reported an error while rendering (a deformer that failed).
@@ -331,7 +335,11 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     // The first frame is drawn as soon as the methods are set up: it may fail too.
     const std::string what =
         window.frameFailed() ? "rendering the first frame failed: " : "setting up the methods failed: ";
-    throw Error(what + window.lastError().toStdString());
+    // From an experiment file: name it (its "views" set the methods up).
+    const std::string source = args.has("experiment")
+                                   ? " (the methods of \"views\" in the experiment " + *args.value("experiment") + ")"
+                                   : std::string();
+    throw Error(what + window.lastError().toStdString() + source);
   }
   if (screenshot) {
     QImage image = window.renderAt(settings.time, args.has("window") ? QSize() : size);

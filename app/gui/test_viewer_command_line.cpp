@@ -329,6 +329,14 @@ TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
                  (dir / "x.png").string()});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.output.find("cannot be combined with --experiment"), std::string::npos) << r.output;
+  // A method the loaded plugins lack: the message names the experiment that asked for it.
+  std::ofstream(dir / "unknown.json") << R"({"views": [{"deformer": {"name": "nosuch"}}]})";
+  r = runViewer({"--experiment", (dir / "unknown.json").string(), "--screenshot", (dir / "bad.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("no deformer plugin named 'nosuch'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the methods of \"views\" in the experiment " + (dir / "unknown.json").string()),
+            std::string::npos)
+      << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
   EXPECT_FALSE(fs::exists(dir / "x.png"));
 }

@@ -181,6 +181,22 @@ void checkDocument(const std::string& file, const char* text, std::size_t length
                             ", which this reader does not support (a loader must refuse a required extension it "
                             "cannot honour)");
     }
+  // URIs are relative to the file or data: URIs (glTF 2.0, 2.8); an absolute path would name a file elsewhere
+  // on this machine only, and tinygltf would look for it below the file's folder.
+  for (const char* list : {"buffers", "images"}) {
+    const auto items = document.find(list);
+    if (items == document.end() || !items->is_array()) continue;
+    for (std::size_t i = 0; i < items->size(); ++i) {
+      const auto uri = (*items)[i].find("uri");
+      if (uri == (*items)[i].end() || !uri->is_string()) continue;
+      const std::string text = uri->get<std::string>();
+      if (!text.empty() && (text[0] == '/' || text.rfind("file:", 0) == 0))
+        throw FileError(file, 0,
+                        std::string(list) + "[" + std::to_string(i) + "].uri is the absolute path '" + text +
+                            "'; glTF URIs are relative to the file (or data: URIs), so the file would not travel: "
+                            "give the path relative to the .gltf");
+    }
+  }
   checkIndices(file, document, "");
 }
 

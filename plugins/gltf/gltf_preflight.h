@@ -11,6 +11,8 @@
 //   - asset.version and asset.minVersion are 2.x (1.x gets the conversion hint);
 //   - extensionsRequired names only extensions that change no geometry
 //     (materials, textures, lights), others are refused by name;
+//   - buffer and image URIs are relative paths or data: URIs (an absolute
+//     path is refused with the reason: it would not travel with the file);
 //   - every index and byte offset, length, count and stride of the glTF schema
 //     (outside "extras" and "extensions") is a whole number from 0 to 2^31 - 1
 //     (byte offsets and lengths: to 2^53), named by its JSON path when it is not.

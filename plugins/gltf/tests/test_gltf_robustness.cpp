@@ -178,6 +178,9 @@ TEST(GltfPreflight, BuffersAreReadOnlyFromRegularFiles) {
     EXPECT_NE(message.find(uri), std::string::npos) << message;
     EXPECT_NE(message.find(uri == "pipe.bin" ? "not a regular file" : "is a folder"), std::string::npos) << message;
   }
+  document["buffers"][0]["uri"] = (dir / "external.bin").string();  // absolute
+  spit(dir / "absolute.gltf", document.dump());
+  EXPECT_NE(failureOf(dir / "absolute.gltf").find("buffers[0].uri is the absolute path"), std::string::npos);
   ASSERT_EQ(::mkfifo((dir / "pipe.gltf").c_str(), 0600), 0);
   EXPECT_NE(failureOf(dir / "pipe.gltf").find("not a regular file"), std::string::npos);
 }
