@@ -150,7 +150,10 @@ double partitionOfUnityError(const Eigen::MatrixXd& W) {
 
 std::unique_ptr<Session> weightedSession(Workbench& bench, const Arguments& args, const MethodSet& setup) {
   std::unique_ptr<Session> session = bench.session();
-  if (!setup.handles.name.empty()) session->selectHandles(setup.handles);
+  if (!setup.handles.name.empty()) {
+    ProgressPrinter progress("handles: " + setup.handles.name);  // selectors report no stages: the time alone
+    session->selectHandles(setup.handles);
+  }
   if (auto file = args.value("weights")) {
     session->setWeights(io::readDmat(*file));
     std::cout << "weights: read " << *file << '\n';

@@ -735,8 +735,11 @@ void probeInChild(const Source& s) {
     const aiScene* scene = importer.ReadFile(s.file, kImportFlags);
     ::_exit(scene != nullptr ? 0 : 1);
   }
-  // Some malformed files make Assimp loop; the child gets SKINNING_ASSIMP_TIMEOUT seconds (default 60).
-  double limit = 60;
+  // Some malformed files make Assimp loop; the child gets SKINNING_ASSIMP_TIMEOUT seconds (default 10 s plus 1 s
+  // per MiB of the file: a looping 20 kB Collada file used to stall every read for 60 s).
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(s.file, ec);
+  double limit = 10 + (ec ? 0.0 : static_cast<double>(bytes) / (1 << 20));
   if (const char* env = std::getenv("SKINNING_ASSIMP_TIMEOUT")) limit = std::max(0.1, std::atof(env));
   int status = 0;
   for (double waited = 0;; waited += 0.005) {

@@ -203,6 +203,14 @@ def test_a_huge_broadcast_array_is_refused_by_its_shape_before_any_copy(hand):
         s.set_weights(huge)
 
 
+def test_a_fifo_as_a_handle_file_is_an_error_not_a_hang(hand, tmp_path):
+    fifo = tmp_path / "handles.dmat"
+    os.mkfifo(fifo)
+    s = skinning.Session(hand)
+    with pytest.raises(skinning.FileError, match="empty file"):
+        s.select_handles("file", {"path": str(fifo)})
+
+
 def test_handles_roundtrip_and_types(hand, hand_weights):
     H = hand_weights[0]
     s = skinning.Session(hand)
