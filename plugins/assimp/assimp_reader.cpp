@@ -792,6 +792,7 @@ Character AssimpReader::readCharacter(const std::filesystem::path& path) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) s.fail("is a folder, not a character file");
   if (!fs::exists(path, ec)) s.fail("no such file");
+  if (!fs::is_regular_file(path, ec)) s.fail("is not a regular file (a FIFO, device or socket); only files are read");
   const auto size = fs::file_size(path, ec);
   if (ec) s.fail("cannot be read (" + ec.message() + ")");
   if (size == 0) s.fail("is empty");

@@ -661,6 +661,9 @@ TEST(CliEvaluate, ExperimentFilesAndParameterSets) {
   EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", "--config", s.path().string(), "--out-dir", (s / "dir").string()}),
                            "evaluate", "is a directory, expected a file"));
   ASSERT_EQ(::mkfifo((s / "fifo.json").c_str(), 0600), 0);
+  EXPECT_TRUE(failsCleanly(skinningCli({"evaluate", "--config", "/dev/zero", "--out-dir", (s / "zero").string()}),
+                           "evaluate",
+                           "/dev/zero: is not a regular file (a pipe or device) and gives more than 256 MiB"));
   // A FIFO nobody writes to reads as empty at once (it used to block forever).
   EXPECT_TRUE(failsCleanly(
       skinningCli({"evaluate", "--config", (s / "fifo.json").string(), "--out-dir", (s / "fifo").string()}), "evaluate",
