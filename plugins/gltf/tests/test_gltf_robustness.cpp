@@ -178,6 +178,21 @@ TEST(GltfPreflight, BuffersAreReadOnlyFromRegularFiles) {
     EXPECT_NE(message.find(uri), std::string::npos) << message;
     EXPECT_NE(message.find(uri == "pipe.bin" ? "not a regular file" : "is a folder"), std::string::npos) << message;
   }
+  // An image URI naming the FIFO: images are never decoded, but their files are read, and this one must not hang.
+  document["buffers"][0]["uri"] = "external.bin";
+  document["images"] = nlohmann::json::array({{{"uri", "pipe.bin"}, {"mimeType", "image/png"}}});
+  spit(dir / "image.gltf", document.dump());
+  {
+    WarningCollector quiet;
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      plugins::GltfReader().read(dir / "image.gltf");
+    } catch (const FileError& e) {
+      EXPECT_NE(std::string(e.what()).find("pipe.bin"), std::string::npos) << e.what();
+    }
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), 5.0);
+  }
+  document.erase("images");
   document["buffers"][0]["uri"] = (dir / "external.bin").string();  // absolute
   spit(dir / "absolute.gltf", document.dump());
   EXPECT_NE(failureOf(dir / "absolute.gltf").find("buffers[0].uri is the absolute path"), std::string::npos);
