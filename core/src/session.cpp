@@ -187,7 +187,8 @@ void chooseAnimation(Character& c, const std::string& choice, const std::string&
     c.animationChoice = std::move(what);
   };
   std::string wanted = choice;
-  if (wanted.empty()) wanted = c.clips.size() == 1 || !clipOverlap(c).empty() ? "0" : "together";
+  const std::string overlap = c.clips.size() > 1 && (wanted.empty() || wanted == "together") ? clipOverlap(c) : "";
+  if (wanted.empty()) wanted = c.clips.size() == 1 || !overlap.empty() ? "0" : "together";
   if (wanted == "all") {
     std::vector<std::shared_ptr<const PoseClip>> parts;
     for (const auto& clip : c.clips) parts.push_back(clip.clip);
@@ -196,7 +197,7 @@ void chooseAnimation(Character& c, const std::string& choice, const std::string&
   }
   if (wanted == "together") {
     if (c.clips.size() == 1) return play(c.clips.front().clip, "together");
-    if (const std::string overlap = clipOverlap(c); !overlap.empty())
+    if (!overlap.empty())
       throw Error(file + ": --animation together plays every clip at once, but " + overlap +
                   "; play them one after another (--animation all) or one by one (an index or a name)");
     std::vector<std::shared_ptr<const NodeAnimation>> nodeClips;

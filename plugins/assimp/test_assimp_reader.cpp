@@ -88,6 +88,22 @@ struct Fixture {
   int faceCount = 2 * (kRings - 1) * kSides;
 };
 
+// The tube's weights at height y: hats centered at 0.5 (Root), 1.5 (Mid) and 2.5 (Tip), summing to 1.
+void hatWeights(double y, double w[3]) {
+  w[0] = w[1] = w[2] = 0;
+  if (y <= 0.5) {
+    w[0] = 1;
+  } else if (y <= 1.5) {
+    w[1] = y - 0.5;
+    w[0] = 1 - w[1];
+  } else if (y <= 2.5) {
+    w[2] = y - 1.5;
+    w[1] = 1 - w[2];
+  } else {
+    w[2] = 1;
+  }
+}
+
 Fixture colladaTube(bool unnormalizedWeights = false) {
   Fixture fx;
   const Eigen::Matrix4d armature = trs(Eigen::Vector3d(0.2, 0, 0), axisAngle(20, Eigen::Vector3d::UnitZ()));
@@ -101,19 +117,8 @@ Fixture colladaTube(bool unnormalizedWeights = false) {
   std::vector<int> vcount, v;
   for (int r = 0; r < Fixture::kRings; ++r) {
     const double y = 0.5 * r;
-    // Hat weights centered at 0.5 (Root), 1.5 (Mid), 2.5 (Tip).
-    double w[3] = {0, 0, 0};
-    if (y <= 0.5) {
-      w[0] = 1;
-    } else if (y <= 1.5) {
-      w[1] = y - 0.5;
-      w[0] = 1 - w[1];
-    } else if (y <= 2.5) {
-      w[2] = y - 1.5;
-      w[1] = 1 - w[2];
-    } else {
-      w[2] = 1;
-    }
+    double w[3];
+    hatWeights(y, w);
     for (int s = 0; s < Fixture::kSides; ++s) {
       const double a = 2 * kPi * s / Fixture::kSides;
       positions.insert(positions.end(), {0.3 * std::cos(a), y, 0.3 * std::sin(a)});
@@ -818,18 +823,8 @@ struct Rig {
     const int rings = 7, sides = 8;
     for (int r = 0; r < rings; ++r) {
       const double y = 0.5 * r;
-      double w[3] = {0, 0, 0};
-      if (y <= 0.5) {
-        w[0] = 1;
-      } else if (y <= 1.5) {
-        w[1] = y - 0.5;
-        w[0] = 1 - w[1];
-      } else if (y <= 2.5) {
-        w[2] = y - 1.5;
-        w[1] = 1 - w[2];
-      } else {
-        w[2] = 1;
-      }
+      double w[3];
+      hatWeights(y, w);
       for (int s = 0; s < sides; ++s) {
         const double a = 2 * kPi * s / sides;
         const Eigen::Vector3d world(radius * std::cos(a), y, radius * std::sin(a));

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
-#include <set>
 
 #include "../common.h"
 #include "skinning/course_layout.h"

@@ -77,6 +77,20 @@ std::string failureOf(const fs::path& file) {
   return {};
 }
 
+// A GLB file of one JSON chunk (buffers embedded as data URIs), the JSON padded with spaces to 4 bytes.
+std::string glbOf(std::string json) {
+  while (json.size() % 4) json += ' ';
+  std::string glb = "glTF";
+  auto put32 = [&](std::uint32_t x) {
+    for (int i = 0; i < 4; ++i) glb += static_cast<char>((x >> (8 * i)) & 0xFF);
+  };
+  put32(2);
+  put32(static_cast<std::uint32_t>(12 + 8 + json.size()));
+  put32(static_cast<std::uint32_t>(json.size()));
+  put32(0x4E4F534Au);
+  return glb + json;
+}
+
 // The generated character as embedded .gltf text, changed by `edit` (a JSON document) and written as `name`.
 fs::path editedGltf(const ScratchFolder& dir, const std::string& name,
                     const std::function<void(nlohmann::json&)>& edit) {
@@ -104,18 +118,7 @@ TEST(GltfPreflight, DeepJsonNestingIsRefusedBeforeParsing) {
   WarningCollector quiet;
   EXPECT_GT(plugins::GltfReader().read(dir / "fine.gltf").mesh.vertexCount(), 0);
   // The same JSON in a GLB container (buffer embedded as a data URI, so one chunk).
-  std::string json = nested(30000);
-  while (json.size() % 4) json += ' ';
-  std::string glb = "glTF";
-  auto put32 = [&](std::uint32_t x) {
-    for (int i = 0; i < 4; ++i) glb += static_cast<char>((x >> (8 * i)) & 0xFF);
-  };
-  put32(2);
-  put32(static_cast<std::uint32_t>(12 + 8 + json.size()));
-  put32(static_cast<std::uint32_t>(json.size()));
-  put32(0x4E4F534Au);
-  glb += json;
-  spit(dir / "deep.glb", glb);
+  spit(dir / "deep.glb", glbOf(nested(30000)));
   EXPECT_NE(failureOf(dir / "deep.glb").find("nests deeper than 1000 levels"), std::string::npos);
 }
 
@@ -255,21 +258,7 @@ TEST(GltfRobustness, JsonStructureMutationsReadOrThrowFileError) {
     }
     const std::string json = mutant.dump();
     const fs::path file = dir / ("mutant" + std::string(m % 2 ? ".glb" : ".gltf"));
-    if (m % 2) {
-      std::string padded = json;
-      while (padded.size() % 4) padded += ' ';
-      std::string glb = "glTF";
-      auto put32 = [&](std::uint32_t x) {
-        for (int i = 0; i < 4; ++i) glb += static_cast<char>((x >> (8 * i)) & 0xFF);
-      };
-      put32(2);
-      put32(static_cast<std::uint32_t>(20 + padded.size()));
-      put32(static_cast<std::uint32_t>(padded.size()));
-      put32(0x4E4F534Au);
-      spit(file, glb + padded);
-    } else {
-      spit(file, json);
-    }
+    spit(file, m % 2 ? glbOf(json) : json);
     WarningCollector quiet;
     try {
       const Character c = plugins::GltfReader().read(file);
