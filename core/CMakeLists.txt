@@ -47,10 +47,10 @@ target_include_directories(skinning_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set_target_properties(skinning_core PROPERTIES EXPORT_NAME core VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 add_library(skinning::core ALIAS skinning_core)
-# CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp only, as an
-# object library of its own: CGAL's compile flags (-frounding-math, which keeps
+# CGAL (header-only) is compiled in src/geometry/bone_proximity.cpp and
+# src/geometry/self_intersections.cpp only, as an object library of its own: CGAL's compile flags (-frounding-math, which keeps
 # square roots from vectorizing) stay in that file and off the kernels.
-add_library(skinning_core_cgal OBJECT src/geometry/bone_proximity.cpp)
+add_library(skinning_core_cgal OBJECT src/geometry/bone_proximity.cpp src/geometry/self_intersections.cpp)
 target_include_directories(skinning_core_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(skinning_core_cgal PRIVATE Eigen3::Eigen CGAL::CGAL)
 set_target_properties(skinning_core_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)

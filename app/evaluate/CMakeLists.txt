@@ -2,9 +2,8 @@
 # sets, measured with core's metrics. Used by `skinning evaluate`.
 # Experiment files are JSON, read with nlohmann/json (header-only, in plan_file.cpp only).
 find_package(nlohmann_json 3 REQUIRED)
-add_library(skinning_evaluation STATIC evaluation.cpp plan_file.cpp self_intersections.cpp)
-# CGAL (self-intersections) is compiled in self_intersections.cpp only.
-target_link_libraries(skinning_evaluation PUBLIC skinning_core PRIVATE CGAL::CGAL nlohmann_json::nlohmann_json)
+add_library(skinning_evaluation STATIC evaluation.cpp plan_file.cpp)
+target_link_libraries(skinning_evaluation PUBLIC skinning_core PRIVATE nlohmann_json::nlohmann_json)
 target_include_directories(skinning_evaluation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 skinning_warnings(skinning_evaluation)
 

@@ -13,13 +13,13 @@
 #include <set>
 #include <sstream>
 
-#include "self_intersections.h"
 #include "skinning/bone_posing.h"
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
 #include "skinning/metrics.h"
 #include "skinning/parallel.h"
 #include "skinning/plugin/registry.h"
+#include "skinning/self_intersections.h"
 
 namespace skinning::evaluation {
 

@@ -9,7 +9,6 @@
 
 #include "evaluation.h"
 #include "scratch_folder.h"
-#include "self_intersections.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
 
@@ -291,20 +290,4 @@ TEST(Evaluation, AutomaticWeightsOnCesiumManMatchTheDocumentedTable) {
     EXPECT_NEAR(sum / rows.size(), row.rmsMean, 0.0005);
     EXPECT_NEAR(largest, row.max, 0.005);
   }
-}
-
-TEST(Evaluation, SelfIntersectingFacesAreCounted) {
-  // Two triangles, one piercing the other: both count; apart: none.
-  Eigen::MatrixXd V(6, 3);
-  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.2, -1, 0.2, 0.2, 1, 1, 1, 0;
-  Eigen::MatrixXi F(2, 3);
-  F << 0, 1, 2, 3, 4, 5;
-  EXPECT_EQ(evaluation::selfIntersectingFaces(V, F), 2);
-  V.bottomRows(3).col(0).array() += 5.0;
-  EXPECT_EQ(evaluation::selfIntersectingFaces(V, F), 0);
-  // The default character at rest is a clean surface.
-  const Character c = Character::load(test::projectDataDir() / "default");
-  int skipped = -1;
-  EXPECT_EQ(evaluation::selfIntersectingFaces(c.mesh.V, c.mesh.F, &skipped), 0);
-  EXPECT_EQ(skipped, 0);
 }

@@ -9,8 +9,11 @@
 #include <Eigen/Geometry>
 
 #include "core_test_util.h"
+#include "skinning/character.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
+#include "skinning/self_intersections.h"
+#include "test_data.h"
 
 using namespace skinning;
 using skinning::test::throwsError;
@@ -366,4 +369,20 @@ TEST(Metrics, BadShapesAndIndicesThrow) {
   const Eigen::MatrixXi quads = Eigen::MatrixXi::Zero(2, 4);
   EXPECT_TRUE(throwsError([&] { vertexAreaChange(V, V, quads); }, "F must be #F x 3"));
   EXPECT_TRUE(throwsError([&] { isClosedSurface(quads); }, "isClosedSurface: F must be #F x 3"));
+}
+
+TEST(SelfIntersections, PiercingTrianglesAreCountedAndACleanSurfaceHasNone) {
+  // Two triangles, one piercing the other: both count; apart: none.
+  Eigen::MatrixXd V(6, 3);
+  V << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0.2, 0.2, -1, 0.2, 0.2, 1, 1, 1, 0;
+  Eigen::MatrixXi F(2, 3);
+  F << 0, 1, 2, 3, 4, 5;
+  EXPECT_EQ(selfIntersectingFaces(V, F), 2);
+  V.bottomRows(3).col(0).array() += 5.0;
+  EXPECT_EQ(selfIntersectingFaces(V, F), 0);
+  // The default character at rest is a clean surface.
+  const Character c = Character::load(test::projectDataDir() / "default");
+  int skipped = -1;
+  EXPECT_EQ(selfIntersectingFaces(c.mesh.V, c.mesh.F, &skipped), 0);
+  EXPECT_EQ(skipped, 0);
 }

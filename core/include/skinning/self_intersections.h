@@ -1,10 +1,13 @@
 #pragma once
 // Self-intersections of a deformed surface (CGAL's
 // Polygon_mesh_processing::self_intersections, a box-intersection sweep over the
-// triangles). CGAL stays in self_intersections.cpp.
+// triangles, O(#F log #F); about 20 ms for the hand's 9,556 triangles). CGAL
+// stays in core/src/geometry/self_intersections.cpp. A deformed surface that
+// passes through itself encloses no meaningful volume: the evaluation harness
+// and the viewer flag such poses beside their volume.
 #include <Eigen/Core>
 
-namespace skinning::evaluation {
+namespace skinning {
 
 // The number of triangles of F (over the positions V, #V x 3) that intersect
 // another triangle they share no vertex or edge with. Triangles the halfedge
@@ -12,4 +15,4 @@ namespace skinning::evaluation {
 // the test; `skipped` (optional) receives their number.
 int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
 
-}  // namespace skinning::evaluation
+}  // namespace skinning

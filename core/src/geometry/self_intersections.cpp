@@ -1,4 +1,4 @@
-#include "self_intersections.h"
+#include "skinning/self_intersections.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-namespace skinning::evaluation {
+namespace skinning {
 
 int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped) {
   using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
@@ -35,4 +35,4 @@ int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, in
   return static_cast<int>(faces.size());
 }
 
-}  // namespace skinning::evaluation
+}  // namespace skinning
