@@ -168,24 +168,37 @@ double twistCollapse(const Character& character, int bone, const SkeletonPose& p
   const double length = (tail - head).norm();
   if (!(length > 0)) return NAN;
   const Eigen::Vector3d axis = (tail - head) / length;
-  // The posed axis of the bone: where its transform takes the rest head and tail.
+  // The direction of the posed bone: where its transform takes the rest axis.
   const auto& X = pose.affine[static_cast<std::size_t>(bone)];
-  const Eigen::Vector3d posedHead = X.leftCols<3>() * head + X.col(3), posedTail = X.leftCols<3>() * tail + X.col(3);
-  const Eigen::Vector3d posedAxis = (posedTail - posedHead).normalized();
+  const Eigen::Vector3d posedAxis = (X.leftCols<3>() * axis).normalized();
   constexpr int kSlices = 8;
   const double band = 0.25 * length;
-  std::vector<double> restSum(kSlices, 0.0), posedSum(kSlices, 0.0);
+  // The slice of each vertex in the band (by its rest position), -1 outside.
+  std::vector<int> slice(static_cast<std::size_t>(character.mesh.V.rows()), -1);
+  std::vector<Eigen::Vector3d> restCentroid(kSlices, Eigen::Vector3d::Zero()),
+      posedCentroid(kSlices, Eigen::Vector3d::Zero());
   std::vector<int> count(kSlices, 0);
   for (Eigen::Index i = 0; i < character.mesh.V.rows(); ++i) {
-    const Eigen::Vector3d x = character.mesh.V.row(i).transpose();
-    const double along = (x - head).dot(axis);
+    const double along = (character.mesh.V.row(i).transpose() - head).dot(axis);
     if (along < -band || along >= band) continue;
-    const int slice = std::clamp(static_cast<int>((along + band) / (2 * band) * kSlices), 0, kSlices - 1);
-    const Eigen::Vector3d y = posed.row(i).transpose();
-    restSum[slice] += (x - head - along * axis).norm();
-    const double posedAlong = (y - posedHead).dot(posedAxis);
-    posedSum[slice] += (y - posedHead - posedAlong * posedAxis).norm();
-    ++count[slice];
+    const int k = std::clamp(static_cast<int>((along + band) / (2 * band) * kSlices), 0, kSlices - 1);
+    slice[static_cast<std::size_t>(i)] = k;
+    restCentroid[k] += character.mesh.V.row(i).transpose();
+    posedCentroid[k] += posed.row(i).transpose();
+    ++count[k];
+  }
+  // Per slice: the mean distance of its vertices from the slice's own centre,
+  // across the axis, deformed over rest. Measured about the deformed slice's
+  // centroid rather than the posed bone, so a method whose surface drifts as a
+  // whole (per-face stitching) is not read as a swollen or collapsed joint.
+  std::vector<double> restSum(kSlices, 0.0), posedSum(kSlices, 0.0);
+  for (Eigen::Index i = 0; i < character.mesh.V.rows(); ++i) {
+    const int k = slice[static_cast<std::size_t>(i)];
+    if (k < 0) continue;
+    const Eigen::Vector3d x = character.mesh.V.row(i).transpose() - restCentroid[k] / count[k];
+    const Eigen::Vector3d y = posed.row(i).transpose() - posedCentroid[k] / count[k];
+    restSum[k] += (x - x.dot(axis) * axis).norm();
+    posedSum[k] += (y - y.dot(posedAxis) * posedAxis).norm();
   }
   double smallest = NAN;
   for (int k = 0; k < kSlices; ++k) {
@@ -368,7 +381,7 @@ std::string inputFingerprint(const std::string& character, const std::filesystem
 std::string cellKey(const Plan& plan, const std::string& character, const std::string& fingerprint,
                     const MethodChoice& deformer) {
   std::ostringstream key;
-  key << "v6|api" << SKINNING_PLUGIN_API_VERSION << '|' << plan.selfIntersections << '|' << character << '|'
+  key << "v7|api" << SKINNING_PLUGIN_API_VERSION << '|' << plan.selfIntersections << '|' << character << '|'
       << fingerprint << '|' << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|'
       << methodLabel(deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
@@ -665,9 +678,9 @@ std::string summaryTable(const std::vector<Row>& rows) {
     cells[key].push_back(&r);
   }
   std::ostringstream out;
-  out << "| character | deformer | poses | n | RMS to truth % (mean / max) | volume ratio (min) | area change p95 "
-         "(max) | edge distortion p95 (max) | twist collapse (min) | deform ms (mean) |\n"
-      << "|---|---|---|---|---|---|---|---|---|---|\n";
+  out << "| character | deformer | poses | n | RMS to truth % (mean / max) | volume ratio (min) | self-intersecting "
+         "poses | area change p95 (max) | edge distortion p95 (max) | twist collapse (min) | deform ms (mean) |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto stat = [](const std::vector<const Row*>& rs, double Row::*field, bool wantMin) {
     double mean = 0, extreme = NAN;
     int n = 0;
@@ -697,8 +710,23 @@ std::string summaryTable(const std::vector<Row>& rows) {
     const auto edgeMax = stat(rs, &Row::edgeDistortionMax, false);
     const auto twist = stat(rs, &Row::twistCollapse, true);
     const auto ms = stat(rs, &Row::deformMs, false);
+    // The pose of the smallest volume, and how many poses pass through themselves.
+    const Row* smallestVolume = nullptr;
+    int intersecting = 0, counted = 0;
+    for (const Row* r : rs) {
+      if (!std::isnan(r->volumeRatio) && (!smallestVolume || r->volumeRatio < smallestVolume->volumeRatio))
+        smallestVolume = r;
+      if (std::isnan(r->selfIntersectingFaces)) continue;
+      ++counted;
+      if (r->selfIntersectingFaces > 0) ++intersecting;
+    }
+    std::string volumeText = show(volume.second);
+    if (smallestVolume && smallestVolume->selfIntersectingFaces > 0) volumeText += " (self-intersecting)";
+    const std::string intersectingText =
+        counted ? std::to_string(intersecting) + " of " + std::to_string(counted) : std::string("–");
     out << "| " << first.character << " | " << first.deformer << " | " << first.poseSet << " | " << rs.size() << " | "
-        << show(rms.first) << " / " << show(rms.second) << " | " << show(volume.second) << " | " << show(area.first)
+        << show(rms.first) << " / " << show(rms.second) << " | " << volumeText << " | " << intersectingText << " | "
+        << show(area.first)
         << " (" << show(areaMax.second) << ") | " << show(edge.first) << " (" << show(edgeMax.second) << ") | "
         << show(twist.second) << " | " << show(ms.first) << " |\n";
   }

@@ -46,9 +46,10 @@ struct Plan {
   // and a cell whose file exists is read back instead of evaluated: a killed run
   // resumes where it stopped. The caller removes the folder when it is done.
   std::filesystem::path cacheDir;
-  // Count self-intersecting triangles per pose (CGAL; tens of milliseconds per
-  // pose on 20k triangles, so off unless asked for).
-  bool selfIntersections = false;
+  // Count self-intersecting triangles per pose (CGAL; about 20 ms per pose on
+  // 10k triangles). On by default: the volume of a surface that passes through
+  // itself is not its volume, so a pose that self-intersects is flagged.
+  bool selfIntersections = true;
 };
 
 // One evaluated pose of one cell. NaN where a metric does not apply.
@@ -64,16 +65,19 @@ struct Row {
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
   double twistCollapse = NAN;      // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
   double stitchingResidual = NAN;  // deformers that stitch per-face transforms: their relative residual
-  double selfIntersectingFaces = NAN;  // triangles crossing another one (Plan::selfIntersections)
+  double selfIntersectingFaces = NAN;  // triangles crossing another one (Plan::selfIntersections), else NaN
   double deformMs = NAN, bindMs = NAN;
 };
 
 // The smallest cross-section around the head joint of `bone`, relative to rest:
 // the vertices whose rest position lies within a quarter of the bone length of
-// the joint along the bone's axis, in 8 slices; per slice the mean distance to
-// the posed bone axis over the same distance at rest; the smallest slice. 1 for
-// a rigid motion, close to 0 for LBS's candy wrapper at a 180 degree twist. NaN
-// when no vertex lies in the band. rest, posed: #V x 3.
+// the joint along the bone's axis, in 8 slices; per slice the mean distance of
+// its vertices from the slice's centroid, across the bone's axis (the posed
+// bone's direction for the deformed mesh), over the same at rest; the smallest
+// slice. About the slice's own centroid, so a surface that drifts as a whole
+// (per-face stitching) keeps 1; 1 for a rigid motion, close to 0 for LBS's
+// candy wrapper at a 180 degree twist. NaN when no vertex lies in the band.
+// posed: #V x 3.
 double twistCollapse(const Character& character, int bone, const SkeletonPose& pose, const Eigen::MatrixXd& posed);
 
 // Runs the plan: characters and their weights one after the other, then the
@@ -108,6 +112,8 @@ std::string toCsv(const std::vector<Row>& rows);
 std::string timingsCsv(const std::vector<Row>& rows);
 std::string toJson(const std::vector<Row>& rows);
 // Per cell and pose set: poses, mean and max of each metric, as a Markdown table.
+// The smallest volume ratio is marked "(self-intersecting)" when its pose
+// passes through itself, and a column counts such poses.
 std::string summaryTable(const std::vector<Row>& rows);
 
 }  // namespace skinning::evaluation

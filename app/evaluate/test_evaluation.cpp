@@ -71,6 +71,31 @@ TEST(Evaluation, TwistOf180DegreesCollapsesLbsButNotDqs) {
   for (const auto& r : rows) EXPECT_GE(r.deformMs, 0.0);
 }
 
+// The measure is taken about each slice's own centre: a deformed surface that
+// drifts as a whole keeps 1 (the old measure, about the posed bone axis, read
+// per-face's drift on big_vegas as a cross-section of 1.93), and shrinking the
+// band's cross-sections by one factor about their centres gives that factor.
+TEST(Evaluation, TwistCollapseIgnoresDriftAndMeasuresTheCrossSection) {
+  const Character c = Character::load(test::projectDataDir() / "default");
+  const SkeletonPose rest = forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
+  const int bone = 1;
+  Eigen::MatrixXd drifted = c.mesh.V;
+  drifted.rowwise() += Eigen::RowVector3d(0.3, -0.2, 0.15) * boundingBoxDiagonal(c.mesh.V);
+  EXPECT_NEAR(evaluation::twistCollapse(c, bone, rest, drifted), 1.0, 1e-12);
+  // Squeeze every vertex towards the bone's axis by 0.4: the vertices of one
+  // slice share the axis point's neighbourhood, so each slice's spread across
+  // the axis (about its centroid) shrinks by exactly 0.4.
+  const Eigen::RowVector3d head = c.skeleton.heads().row(bone), tail = c.skeleton.tails().row(bone);
+  const Eigen::RowVector3d axis = (tail - head).normalized();
+  Eigen::MatrixXd squeezed = c.mesh.V;
+  for (Eigen::Index i = 0; i < squeezed.rows(); ++i) {
+    const Eigen::RowVector3d x = c.mesh.V.row(i) - head;
+    const Eigen::RowVector3d along = x.dot(axis) * axis;
+    squeezed.row(i) = head + along + 0.4 * (x - along);
+  }
+  EXPECT_NEAR(evaluation::twistCollapse(c, bone, rest, squeezed), 0.4, 1e-12);
+}
+
 // Leave-one-out on context-aware: the errors of docs/results.md ("Leave-one-out,
 // error against the held-out example", RMS / diagonal), to 1%.
 TEST(Evaluation, LeaveOneOutOnContextAwareReproducesTheResultsTable) {

@@ -24,6 +24,7 @@
 #include "conversions.h"
 #include "evaluation_bindings.h"
 #include "host.h"
+#include "skinning/bone_posing.h"
 #include "skinning/parallel.h"
 #include "skinning/workbench.h"
 
@@ -337,6 +338,24 @@ PYBIND11_MODULE(skinning, m) {
           },
           py::arg("t"), py::arg("duration") = py::none(), py::arg("loop") = false,
           "The animation's pose parameters at t seconds, as a dict accepted by Session.deform_pose(**pose).")
+      .def(
+          "bone_pose",
+          [](const PyCharacter& c, int bone, double twist, double bend, double side) {
+            const Skeleton& skeleton = c.character->skeleton;
+            return poseToDict(call(false, [&] {
+              if (bone < 0 || bone >= skeleton.boneCount())
+                throw Error("bone_pose: bone " + std::to_string(bone) + " is not in [0, " +
+                            std::to_string(skeleton.boneCount()) + ")");
+              std::vector<BoneRotation> edits(static_cast<std::size_t>(skeleton.boneCount()));
+              edits[static_cast<std::size_t>(bone)] = {twist, bend, side};
+              PoseParameters pose = PoseParameters::rest(skeleton.boneCount());
+              applyBoneRotations(skeleton, edits, pose);
+              return pose;
+            }));
+          },
+          py::arg("bone"), py::arg("twist") = 0.0, py::arg("bend") = 0.0, py::arg("side") = 0.0,
+          "The rest pose with one bone rotated about its own axes (degrees: twist along the bone, bend and "
+          "side across it), as the viewer's --bone B --twist T --pose rest; a dict for Session.deform_pose(**pose).")
       .def("__repr__", [](const PyCharacter& c) {
         return "<skinning.Character '" + c.character->directory.string() +
                "': " + std::to_string(c.character->mesh.vertexCount()) + " vertices, " +

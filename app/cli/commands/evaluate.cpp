@@ -91,7 +91,7 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
   plan.workers = static_cast<int>(args.integer("workers", plan.workers, 0, 1024));
   // Finished cells are kept here until the report is written: a killed run resumes.
   plan.cacheDir = out / ".cells";
-  plan.selfIntersections = plan.selfIntersections || args.has("self-intersections");
+  if (args.has("no-self-intersections")) plan.selfIntersections = false;
   if (args.has("fresh")) fs::remove_all(plan.cacheDir);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<evaluation::Row> rows = evaluation::run(
@@ -147,14 +147,15 @@ Command evaluateCommand() {
           "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore "
           "them)\n"
           "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
-          "  --self-intersections counts self-intersecting triangles per pose (CGAL, slower)\n"
+          "  self-intersecting triangles are counted per pose (CGAL, ~20 ms a pose on 10k triangles), so a volume\n"
+          "  measured through a surface that passes through itself is flagged; --no-self-intersections skips it\n"
           "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
           "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, "
           "report.md",
           "measure and compare deformers over characters and poses",
           {"config", "handles", "handles-param", "solver", "solver-param", "deformer", "poses", "stress-bones",
            "stress-steps", "workers", "out-dir"},
-          {"fresh", "no-plots", "self-intersections"},
+          {"fresh", "no-plots", "no-self-intersections"},
           cmdEvaluate};
 }
 

@@ -5,7 +5,8 @@ python3-matplotlib is installed, or by hand):
     plot_evaluation.py REPORT_DIR
 
 reads REPORT_DIR/results.csv and timings.csv and writes, as PNG into REPORT_DIR:
-  volume_vs_twist.png    volume ratio against the twist angle, per character and deformer
+  volume_vs_twist.png    volume ratio against the twist angle, per character and deformer; poses whose
+                         surface intersects itself are ringed (their volume is not a volume)
   collapse_vs_twist.png  twist collapse (smallest cross-section / rest) against the twist angle
   error_per_example.png  RMS distance to the ground truth per example (examples and leave-one-out)
   time_per_frame.png     deform time per frame against the vertex count, per deformer (log-log)
@@ -49,7 +50,9 @@ def main(folder):
         curves = defaultdict(list)
         for r in rows:
             if r["pose_set"] == "stress" and number(r["bend_degrees"]) == 0 and number(r[metric]) is not None:
-                curves[(r["character"], r["deformer"], r["bone"])].append((number(r["twist_degrees"]), number(r[metric])))
+                crossing = (number(r.get("self_intersecting_faces")) or 0) > 0
+                curves[(r["character"], r["deformer"], r["bone"])].append(
+                    (number(r["twist_degrees"]), number(r[metric]), crossing))
         if not curves:
             continue
         # One panel per character; one color per deformer in every panel, one line style per bone.
@@ -57,6 +60,7 @@ def main(folder):
         deformers = sorted({d for _, d, _ in curves})
         colors = {d: plt.get_cmap("tab10")(i % 10) for i, d in enumerate(deformers)}
         styles = ["-", "--", ":", "-."]
+        flagged = False
         columns = min(len(characters), 3)
         rows_ = (len(characters) + columns - 1) // columns
         figure, axes = plt.subplots(rows_, columns, figsize=(4.2 * columns + 1.8, 3.4 * rows_), squeeze=False,
@@ -71,6 +75,12 @@ def main(folder):
                 axis.plot([p[0] for p in points], [p[1] for p in points], marker="o", markersize=3,
                           color=colors[deformer], linestyle=styles[bones.index(bone) % len(styles)],
                           label=deformer if len(bones) == 1 else f"{deformer}, bone {bone}")
+                # Poses where the surface passes through itself: a hollow ring (their volume is not a volume).
+                crossing = [p for p in points if p[2]]
+                if crossing:
+                    axis.plot([p[0] for p in crossing], [p[1] for p in crossing], linestyle="none", marker="o",
+                              markersize=8, markerfacecolor="none", markeredgecolor=colors[deformer])
+                    flagged = True
             axis.set_title(character + (f" (bone {bones[0]})" if len(bones) == 1 else ""), fontsize=9)
             axis.set_xlabel("twist about the bone axis (degrees)", fontsize=8)
             axis.grid(alpha=0.3)
@@ -85,7 +95,8 @@ def main(folder):
                     handles.append(h)
                     names.append(n)
         figure.legend(handles, names, fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 0.95))
-        figure.suptitle(f"{label} under twist", fontsize=10)
+        figure.suptitle(f"{label} under twist" + ("  (ringed: the surface intersects itself)" if flagged else ""),
+                        fontsize=10)
         save(figure, name)
 
     # Error per example.

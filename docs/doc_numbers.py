@@ -1,0 +1,564 @@
+#!/usr/bin/env python3
+"""Every number the docs quote that the project can compute, computed.
+
+A quoted number in docs/*.md is marked by an HTML comment right before it,
+naming the claim that computes it (invisible in the rendered page):
+
+    DQS keeps the tube round (<!--=twist.dqs_vs_lbs.max-->4.55% of the diagonal)
+
+Each claim below is a function that computes the value through the project's
+own pipeline (the Python module `skinning`: the CLI's plugins, defaults and
+Session; `skinning.evaluate_cell` for the evaluation harness's metrics; the CLI
+itself where a doc quotes its output), with its format and tolerance. A table
+the docs show whole is written between <!--table:NAME--> and <!--/table-->.
+
+    doc_numbers.py check     recompute every claim and compare with the docs
+                         (ctest docs.numbers): a changed behaviour that makes a
+                         doc wrong fails, naming the file, line, claim, the
+                         quoted and the fresh value
+    doc_numbers.py update    rewrite the marked numbers and tables with fresh values
+                         (docs/figures/make_figures.sh runs it)
+    doc_numbers.py list      every claim with its fresh value and how it is computed
+
+Environment: PYTHONPATH holding the built module (build/python), SKINNING_CLI
+(default build/bin/skinning), SKINNING_SHARED_DATA (default ../shared/data).
+Timings are not claims: they depend on the machine and come from the Google
+Benchmark programs, whose command the docs give beside each time.
+"""
+import csv
+import functools
+import io
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+DATA = os.environ.get("SKINNING_SHARED_DATA", os.path.join(ROOT, "..", "shared", "data"))
+CLI = os.environ.get("SKINNING_CLI", os.path.join(ROOT, "build", "bin", "skinning"))
+DOCS = os.path.join(ROOT, "docs")
+
+import skinning  # noqa: E402  (after the path set-up above; PYTHONPATH names the build)
+
+CLAIMS = {}  # id -> Claim
+TABLES = {}  # name -> function returning the table's Markdown
+
+
+class Claim:
+    def __init__(self, name, function, fmt, tolerance, relative):
+        self.name, self.function, self.fmt = name, function, fmt
+        self.tolerance, self.relative = tolerance, relative
+        self.__doc__ = function.__doc__
+
+    @functools.cached_property
+    def value(self):
+        return float(self.function())
+
+    def text(self):
+        return self.fmt.format(self.value)
+
+    def agrees(self, quoted):
+        """The quoted number (text) stands for the fresh value: within the tolerance
+        (absolute, or relative when `relative`), and never farther than one unit of
+        the quoted number's last digit plus the tolerance."""
+        q = float(quoted.replace(",", ""))
+        v = self.value
+        if math.isnan(v):
+            return False
+        if self.relative:
+            return abs(q - v) <= self.tolerance * max(abs(v), 1e-300)
+        return abs(q - v) <= last_digit_unit(quoted) + self.tolerance
+
+
+def last_digit_unit(text):
+    """One unit of the last digit of a number as written: 0.328 -> 0.001, 5.7 -> 0.1,
+    4780 -> 1, 7e-17 -> 1e-17, 1.8e-3 -> 1e-4."""
+    mantissa, _, exponent = text.replace(",", "").lower().partition("e")
+    decimals = len(mantissa.partition(".")[2])
+    return 10.0 ** (-decimals + (int(exponent) if exponent else 0))
+
+
+def claim(name, fmt="{:.3g}", tolerance=0.0, relative=False):
+    """Registers a claim: `fmt` writes the value as the docs quote it; `tolerance`
+    is what the value may move (beyond the last quoted digit) across machines and
+    libraries before the doc counts as wrong; relative=True for values that only
+    matter to their order of magnitude (round-off levels such as 1e-16)."""
+    def register(function):
+        assert name not in CLAIMS, name
+        CLAIMS[name] = Claim(name, function, fmt, tolerance, relative)
+        return function
+    return register
+
+
+def table(name):
+    def register(function):
+        TABLES[name] = function
+        return function
+    return register
+
+
+# --- the pipeline, cached --------------------------------------------------
+
+def dataset(name):
+    return os.path.join(ROOT, "data", "default") if name == "default" else os.path.join(DATA, name)
+
+
+@functools.lru_cache(maxsize=None)
+def character(name):
+    return skinning.load(dataset(name))
+
+
+def method(text):
+    """'cylinder(separation=0)' -> ('cylinder', {'separation': '0'}); None -> (None, {})."""
+    if not text:
+        return None, {}
+    name, _, rest = text.partition("(")
+    parameters = {}
+    for assignment in filter(None, rest.rstrip(")").split(",")):
+        key, _, value = assignment.partition("=")
+        parameters[key.strip()] = value.strip()
+    return name, parameters
+
+
+@functools.lru_cache(maxsize=None)
+def session(name, deformer, handles=None, solver=None):
+    """A bound session of the default pipeline; handles/solver/deformer as method
+    texts ('lbs', 'context(mode=vertex)'); None: the default of every host."""
+    s = skinning.Session(character(name))
+    h, hp = method(handles)
+    s.select_handles(h, hp) if h else s.select_handles()
+    w, wp = method(solver)
+    s.solve_weights(w, wp) if w else s.solve_weights()
+    d, dp = method(deformer)
+    s.bind(d, dp)
+    return s
+
+
+def diagonal(name):
+    V = character(name).V
+    return float(np.linalg.norm(V.max(axis=0) - V.min(axis=0)))
+
+
+def distance_percent(name, A, B):
+    """(RMS, max) of the per-vertex distances between A and B, % of the rest diagonal."""
+    d = np.linalg.norm(A - B, axis=1)
+    return 100 * math.sqrt(float(np.mean(d * d))) / diagonal(name), 100 * float(d.max()) / diagonal(name)
+
+
+@functools.lru_cache(maxsize=None)
+def frame(name, deformer, t, duration, handles=None):
+    return session(name, deformer, handles).deform(t, duration)
+
+
+@functools.lru_cache(maxsize=None)
+def bone_posed(name, deformer, bone, twist=0.0, bend=0.0, handles=None):
+    return session(name, deformer, handles).deform_pose(**character(name).bone_pose(bone, twist=twist, bend=bend))
+
+
+def rest_posed(name, deformer):
+    K = character(name).bone_count
+    return session(name, deformer).deform_pose(np.tile([0.0, 0.0, 0.0, 1.0], (K, 1)))
+
+
+@functools.lru_cache(maxsize=None)
+def evaluation(name, deformers, poses, handles=None, stress_bones=None, stress_steps=7):
+    """The evaluation harness's rows (results.csv) for one character, as dicts."""
+    plan = {"characters": [dataset(name)], "deformers": list(deformers), "poses": list(poses),
+            "stress_steps": stress_steps}
+    if handles:
+        plan["handles"] = handles
+    if stress_bones is not None:
+        plan["stress_bones"] = list(stress_bones)
+    text = skinning.evaluation_csv_header()
+    for c, d, _ in skinning.evaluation_cells(plan):
+        text += skinning.evaluate_cell(plan, c, d)
+    return list(csv.DictReader(io.StringIO(text)))
+
+
+def row(rows, deformer, pose):
+    for r in rows:
+        if r["deformer"] == deformer and r["pose"] == pose:
+            return r
+    raise KeyError(f"no row {deformer} / {pose}")
+
+
+def cli(*arguments):
+    return subprocess.run([CLI, *arguments], check=True, capture_output=True, text=True).stdout
+
+
+def edge_distortion_max(name, V):
+    """max over the edges of | length / rest length - 1 | (numpy, independent of core's metric)."""
+    F = character(name).F
+    E = np.unique(np.sort(np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    rest = np.linalg.norm(character(name).V[E[:, 0]] - character(name).V[E[:, 1]], axis=1)
+    posed = np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1)
+    keep = rest > 0
+    return float(np.max(np.abs(posed[keep] / rest[keep] - 1)))
+
+
+# --- docs/results.md -------------------------------------------------------
+
+def child_offsets(name):
+    """Per child bone: the distance of its head from its parent's tail, % of the diagonal."""
+    c = character(name)
+    heads, tails, parents = np.asarray(c.heads), np.asarray(c.tails), np.asarray(c.parents)
+    children = [b for b in range(c.bone_count) if parents[b] >= 0]
+    return np.array([np.linalg.norm(heads[b] - tails[parents[b]]) for b in children]) / diagonal(name) * 100
+
+
+@claim("skeleton.vegas.children", "{:.0f}")
+def _():
+    """big_vegas: bones with a parent (rest.skel)."""
+    return len(child_offsets("big_vegas"))
+
+
+@claim("skeleton.vegas.offset", "{:.0f}")
+def _():
+    """big_vegas: child bones whose head is not exactly at the parent's tail."""
+    return int(np.sum(child_offsets("big_vegas") > 0))
+
+
+@claim("skeleton.vegas.offset_large", "{:.0f}")
+def _():
+    """big_vegas: child bones whose head is more than 0.1% of the diagonal from the parent's tail."""
+    return int(np.sum(child_offsets("big_vegas") > 0.1))
+
+
+@functools.lru_cache(maxsize=None)
+def handle_comparison(name, handles):
+    """`skinning handles DIR --handles H --compare-to file`: (mean IoU, mean coverage, IoU of all handles)."""
+    h, p = method(handles)
+    arguments = ["handles", dataset(name), "--handles", h]
+    for k, v in p.items():
+        arguments += ["--param", f"{k}={v}"]
+    text = cli(*arguments, "--compare-to", "file")
+    m = re.search(r"IoU ([0-9.]+), coverage ([0-9.]+)", text)
+    everything = re.search(r"^\s*all(?:\s+\d+){4}\s+([0-9.]+)", text, re.M)
+    return float(m.group(1)), float(m.group(2)), float(everything.group(1))
+
+
+for _data in ("hand", "doozy"):
+    for _handles, _key in (("geometric", "geometric"), ("cylinder(separation=0)", "cylinder0"),
+                           ("cylinder", "cylinder")):
+        for _i, _what in ((0, "iou"), (1, "coverage")):
+            claim(f"handles.{_data}.{_key}.{_what}", "{:.3f}")(
+                (lambda d, h, i: lambda: handle_comparison(d, h)[i])(_data, _handles, _i))
+            CLAIMS[f"handles.{_data}.{_key}.{_what}"].__doc__ = (
+                f"`skinning handles {_data} --handles {_handles} --compare-to file`: mean {_what} of the reference")
+
+
+claim("handles.doozy.cylinder.all_iou", "{:.3f}")(lambda: handle_comparison("doozy", "cylinder")[2])
+CLAIMS["handles.doozy.cylinder.all_iou"].__doc__ = "the same comparison on doozy: IoU of all handles together (row 'all')"
+
+for _separation in (0, 1, 2):
+    claim(f"fist.separation{_separation}.edge_max", "{:.2g}")(
+        (lambda sep: lambda: edge_distortion_max(
+            "hand", frame("hand", "lbs", 1.0, 2.0, f"cylinder(separation={sep})")))(_separation))
+    CLAIMS[f"fist.separation{_separation}.edge_max"].__doc__ = (
+        f"hand, cylinder(separation={_separation}) handles, harmonic, LBS at the closed fist (t = 1 s of 2 s): "
+        "largest |edge length / rest - 1|")
+
+
+@claim("weights.pou_before_clamping", "{:.0e}", tolerance=100, relative=True)
+def _():
+    """Largest partition-of-unity error of the harmonic weights before clamping, over the course datasets."""
+    return max(session(d, "lbs").weight_statistics()["partition of unity error before clamping"]
+               for d in ("hand", "cylinder", "sphere", "context-aware", "big_vegas", "doozy", "mousey"))
+
+
+@claim("weights.pou_after_clamping", "{:.0e}", tolerance=100, relative=True)
+def _():
+    """Largest partition-of-unity error of the harmonic weights after clamping, over the course datasets."""
+    return max(session(d, "lbs").weight_statistics()["partition of unity error after clamping"]
+               for d in ("hand", "cylinder", "sphere", "context-aware", "big_vegas", "doozy", "mousey"))
+
+
+@claim("weights.doozy.handleless_components", "{:.0f}")
+def _():
+    """doozy: connected components without a handle vertex (harmonic weights' statistics)."""
+    return session("doozy", "lbs").weight_statistics()["handle-less components"]
+
+
+@claim("weights.doozy.handleless_vertices", "{:.0f}")
+def _():
+    """doozy: vertices of the components without a handle vertex."""
+    return session("doozy", "lbs").weight_statistics()["handle-less component vertices"]
+
+
+def fist(deformer):
+    return frame("hand", deformer, 1.0, 2.0)
+
+
+for _d in ("dqs", "perface"):
+    for _i, _what in ((0, "rms"), (1, "max")):
+        claim(f"hand.fist.{_d}_vs_lbs.{_what}", "{:.3g}")(
+            (lambda d, i: lambda: distance_percent("hand", fist(d), fist("lbs"))[i])(_d, _i))
+        CLAIMS[f"hand.fist.{_d}_vs_lbs.{_what}"].__doc__ = (
+            f"hand at the closed fist (t = 1 s of 2 s): {_what} distance of {_d} from LBS, % of the diagonal")
+
+TWIST = 150.0  # the twist figure's angle (docs/figures/experiments/twist_lbs_dqs_perface.json)
+
+
+def twisted(deformer):
+    return bone_posed("cylinder", deformer, 1, twist=TWIST, handles="cylinder")
+
+
+for _d in ("dqs", "perface"):
+    for _i, _what in ((0, "rms"), (1, "max")):
+        claim(f"twist.{_d}_vs_lbs.{_what}", "{:.3g}")(
+            (lambda d, i: lambda: distance_percent("cylinder", twisted(d), twisted("lbs"))[i])(_d, _i))
+        CLAIMS[f"twist.{_d}_vs_lbs.{_what}"].__doc__ = (
+            f"cylinder, bone 1 twisted {TWIST:g} degrees at rest, cylinder handles: {_what} distance of {_d} from "
+            "LBS, % of the diagonal")
+
+
+def stress(name, deformers=("lbs", "dqs", "perface"), bone=1, handles=None):
+    return evaluation(name, tuple(deformers), ("stress",), handles, (bone,))
+
+
+for _d in ("lbs", "dqs", "perface"):
+    for _angle in (150, 180):
+        claim(f"twist{_angle}.{_d}.volume", "{:.1f}")(
+            (lambda d, a: lambda: 100 * float(row(stress("cylinder", handles="cylinder"), d,
+                                                    f"bone 1 twist {a}")["volume_ratio"]))(_d, _angle))
+        CLAIMS[f"twist{_angle}.{_d}.volume"].__doc__ = (
+            f"skinning evaluate cylinder --handles cylinder --deformer {_d} --poses stress --stress-bones 1: "
+            f"volume at twist {_angle}, % of rest")
+        claim(f"twist{_angle}.{_d}.collapse", "{:.2f}")(
+            (lambda d, a: lambda: float(row(stress("cylinder", handles="cylinder"), d,
+                                              f"bone 1 twist {a}")["twist_collapse"]))(_d, _angle))
+        CLAIMS[f"twist{_angle}.{_d}.collapse"].__doc__ = (
+            f"the same evaluation: twist collapse (smallest cross-section about its centre / rest) at twist {_angle}")
+        if _angle != 180:
+            continue
+        claim(f"twist{_angle}.{_d}.self_intersecting", "{:.0f}")(
+            (lambda d, a: lambda: float(row(stress("cylinder", handles="cylinder"), d,
+                                              f"bone 1 twist {a}")["self_intersecting_faces"]))(_d, _angle))
+        CLAIMS[f"twist{_angle}.{_d}.self_intersecting"].__doc__ = (
+            f"the same evaluation: self-intersecting faces at twist {_angle}")
+
+
+def mid(name, deformer, t, duration):
+    return frame(name, deformer, t, duration)
+
+
+for _name, _a, _b, _t, _D in (("big_vegas", "dqs", "lbs", 3.0, 6.0), ("doozy", "perface", "dqs", 3.0, 6.0)):
+    for _i, _what in ((0, "rms"), (1, "max")):
+        _id = f"{_name}.mid.{_a}_vs_{_b}.{_what}"
+        claim(_id, "{:.3g}")((lambda n, a, b, t, D, i: lambda: distance_percent(
+            n, mid(n, a, t, D), mid(n, b, t, D))[i])(_name, _a, _b, _t, _D, _i))
+        CLAIMS[_id].__doc__ = f"{_name} at t = {_t:g} s of {_D:g} s: {_what} distance of {_a} from {_b}, % of the diagonal"
+
+
+# --- context-aware deformation ----------------------------------------------
+
+CONTEXT = "context-aware"
+
+
+@functools.lru_cache(maxsize=None)
+def unposed_rms(mode):
+    """Per example: RMS distance of the unposed example to the rest shape, % of the diagonal."""
+    s = session(CONTEXT, f"context(mode={mode})")
+    rest = character(CONTEXT).V
+    return [distance_percent(CONTEXT, U, rest)[0] for U in s.unposed_examples()]
+
+
+for _mode, _key in (("vertex", "vertex"), ("face-polar", "face")):
+    claim(f"unpose.{_key}.min", "{:.2f}")((lambda m: lambda: min(unposed_rms(m)))(_mode))
+    CLAIMS[f"unpose.{_key}.min"].__doc__ = f"context(mode={_mode}): smallest RMS of an unposed example to rest, % of the diagonal"
+    claim(f"unpose.{_key}.max", "{:.2f}")((lambda m: lambda: max(unposed_rms(m)))(_mode))
+    CLAIMS[f"unpose.{_key}.max"].__doc__ = f"context(mode={_mode}): largest RMS of an unposed example to rest, % of the diagonal"
+
+
+CONTEXT_DEFORMERS = ("lbs", "context(mode=vertex)", "perface", "context(mode=face-linear)",
+                     "context(mode=face-polar)", "context(mode=face-polar,nuance=per-face)",
+                     "context(include-rest=false)", "context")
+
+
+@functools.lru_cache(maxsize=None)
+def context_rows(name=CONTEXT):
+    return evaluation(name, CONTEXT_DEFORMERS if name == CONTEXT else ("lbs", "context"), ("examples", "loo"))
+
+
+def example_rms(deformer, example, name=CONTEXT, pose_set="examples"):
+    """RMS distance to the example shape at its pose, % of the diagonal (the evaluation's examples / loo rows)."""
+    rows = [r for r in context_rows(name) if r["pose_set"] == pose_set and r["deformer"] == deformer]
+    if not rows and pose_set == "loo":
+        # A deformer that does not learn from examples has no leave-one-out cell:
+        # held out or not, it deforms the same way.
+        return example_rms(deformer, example, name, "examples")
+    pose = f"eg{example}" if pose_set == "examples" else f"without eg{example}"
+    for r in rows:
+        if r["pose"] in (pose, f"example {example}", f"eg{example}", f"without eg{example}"):
+            return float(r["rms_percent"])
+    raise KeyError(f"{name} {deformer} {pose_set} {pose}: poses {[r['pose'] for r in rows]}")
+
+
+def example_max_over(deformer, name=CONTEXT, field="rms_percent"):
+    return max(float(r[field]) for r in context_rows(name) if r["pose_set"] == "examples" and r["deformer"] == deformer)
+
+
+for _deformer, _key, _fmt in (("context(mode=vertex)", "vertex", "{:.0e}"), ("context(mode=face-polar)", "face", "{:.2g}"),
+                              ("context(mode=face-polar,nuance=per-face)", "face_nuance", "{:.0e}")):
+    claim(f"context.exact.{_key}", _fmt, tolerance=(100 if _fmt == "{:.0e}" else 0.0),
+          relative=_fmt == "{:.0e}")((lambda d: lambda: example_max_over(d) / 100)(_deformer))
+    CLAIMS[f"context.exact.{_key}"].__doc__ = (
+        f"{CONTEXT}, {_deformer} at the example poses: largest RMS distance to the example / diagonal")
+
+claim("context.eg1.lbs.rms", "{:.2f}")(lambda: example_rms("lbs", 1))
+claim("context.eg1.lbs.max", "{:.2f}")(
+    lambda: float(row([r for r in context_rows() if r["pose_set"] == "examples"], "lbs", "eg1")["max_percent"]))
+claim("context.eg1.vertex.rms", "{:.0e}", tolerance=100, relative=True)(lambda: example_rms("context(mode=vertex)", 1))
+
+
+def loo(deformer):
+    return [example_rms(deformer, j, pose_set="loo") for j in range(character(CONTEXT).example_count)]
+
+
+claim("context.loo.mean", "{:.3f}")(lambda: float(np.mean(loo("context"))))
+claim("context.loo.max", "{:.3f}")(lambda: float(np.max(loo("context"))))
+claim("context.loo_without_rest.mean", "{:.3f}")(lambda: float(np.mean(loo("context(include-rest=false)"))))
+claim("context.loo_without_rest.max", "{:.3f}")(lambda: float(np.max(loo("context(include-rest=false)"))))
+
+
+@table("loo")
+def _():
+    """Leave-one-out on context-aware: RMS distance to the held-out example / diagonal (evaluation, --poses loo)."""
+    columns = (("lbs", "lbs"), ("context vertex", "context(mode=vertex)"), ("perface", "perface"),
+               ("eq. 9", "context(mode=face-linear)"), ("eq. 10", "context(mode=face-polar)"))
+    lines = ["| held out | " + " | ".join(c for c, _ in columns) + " |", "|---" * (len(columns) + 1) + "|"]
+    for j in range(character(CONTEXT).example_count):
+        lines.append(f"| eg{j} | " + " | ".join(f"{example_rms(d, j, pose_set='loo') * 10:.2f}e-3" for _, d in columns)
+                     + " |")
+    return "\n".join(lines)
+
+
+@claim("context.rest.with_rest", "{:.0e}", tolerance=1e4, relative=True)
+def _():
+    """context-aware at the rest pose: largest distance of context (include-rest=true) from LBS, % of the diagonal."""
+    return max(distance_percent(CONTEXT, rest_posed(CONTEXT, "context"), rest_posed(CONTEXT, "lbs"))[1], 1e-300)
+
+
+for _i, _what in ((0, "rms"), (1, "max")):
+    claim(f"context.rest.without_rest.{_what}", "{:.2f}")((lambda i: lambda: distance_percent(
+        CONTEXT, rest_posed(CONTEXT, "context(include-rest=false)"), character(CONTEXT).V)[i])(_i))
+
+
+for _i, _what in ((0, "rms"), (1, "max")):
+    claim(f"context.eq9_vs_eq10.{_what}", "{:.2g}")((lambda i: lambda: distance_percent(
+        CONTEXT, mid(CONTEXT, "context(mode=face-linear)", 4.0, 8.0),
+        mid(CONTEXT, "context(mode=face-polar)", 4.0, 8.0))[i])(_i))
+
+
+claim("default.context.exact", "{:.0e}", tolerance=1e3, relative=True)(
+    lambda: example_max_over("context", "default") / 100)
+claim("default.lbs.eg0", "{:.2f}")(lambda: example_rms("lbs", 0, "default"))
+
+
+@claim("default.eq9_vs_eq10.mean", "{:.1g}")
+def _():
+    """data/default over 41 frames of its 2 s animation: mean RMS distance of eq. 9 from eq. 10, % of the diagonal."""
+    values = []
+    for k in range(41):
+        t = 2.0 * k / 40
+        values.append(distance_percent("default", mid("default", "context(mode=face-linear)", t, 2.0),
+                                       mid("default", "context(mode=face-polar)", t, 2.0))[0])
+    return float(np.mean(values))
+
+
+
+for _name, _text in {
+        "context.eg1.lbs.rms": "context-aware, reference handles, LBS at eg1's pose: RMS distance to eg1, % of the diagonal",
+        "context.eg1.lbs.max": "the same: largest distance, % of the diagonal",
+        "context.eg1.vertex.rms": "context (per-vertex) at eg1's pose: RMS distance to eg1, % of the diagonal",
+        "context.loo.mean": "context, leave-one-out: mean over the held-out examples of the RMS distance, % of the diagonal",
+        "context.loo.max": "the same: the largest of the four",
+        "context.loo_without_rest.mean": "context(include-rest=false), leave-one-out: mean RMS distance, % of the diagonal",
+        "context.loo_without_rest.max": "the same: the largest of the four",
+        "context.rest.without_rest.rms": "context(include-rest=false) at the rest pose: RMS distance to the rest shape, %",
+        "context.rest.without_rest.max": "the same: largest distance, % of the diagonal",
+        "context.eq9_vs_eq10.rms": "context-aware at t = 4 s of 8 s: RMS distance of eq. 9 (face-linear) from eq. 10 (face-polar), %",
+        "context.eq9_vs_eq10.max": "the same: largest distance, % of the diagonal",
+        "default.context.exact": "data/default, context at its example poses: largest RMS distance to the example / diagonal",
+        "default.lbs.eg0": "data/default, LBS at eg0's pose: RMS distance to eg0, % of the diagonal"}.items():
+    CLAIMS[_name].__doc__ = _text
+
+
+# --- the docs ----------------------------------------------------------------
+
+MARK = re.compile(r"<!--=([A-Za-z0-9_.\-]+)-->([-+]?(?:\d[\d,]*(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?)")
+TABLE = re.compile(r"<!--table:([A-Za-z0-9_.\-]+)-->\n(.*?)<!--/table-->", re.S)
+
+
+def doc_files():
+    return sorted(os.path.join(DOCS, f) for f in os.listdir(DOCS) if f.endswith(".md")) + \
+        [os.path.join(ROOT, "README.md")]
+
+
+def check():
+    failures, seen = [], set()
+    for path in doc_files():
+        text = open(path, encoding="utf-8").read()
+        for m in MARK.finditer(text):
+            line = text.count("\n", 0, m.start()) + 1
+            where = f"{os.path.relpath(path, ROOT)}:{line}"
+            name, quoted = m.group(1), m.group(2)
+            seen.add(name)
+            if name not in CLAIMS:
+                failures.append(f"{where}: no claim named '{name}' in docs/doc_numbers.py")
+                continue
+            try:
+                ok = CLAIMS[name].agrees(quoted)
+                fresh = CLAIMS[name].text()
+            except Exception as e:  # noqa: BLE001  (a claim that cannot be computed is a failure, named)
+                failures.append(f"{where}: claim '{name}' could not be computed: {e}")
+                continue
+            if not ok:
+                failures.append(f"{where}: '{name}' quoted {quoted}, computed {fresh} ({CLAIMS[name].value!r})")
+        for m in TABLE.finditer(text):
+            line = text.count("\n", 0, m.start()) + 1
+            name = m.group(1)
+            if name not in TABLES:
+                failures.append(f"{os.path.relpath(path, ROOT)}:{line}: no table named '{name}'")
+            elif m.group(2).strip() != TABLES[name]().strip():
+                failures.append(f"{os.path.relpath(path, ROOT)}:{line}: table '{name}' differs from a fresh one:\n"
+                                + TABLES[name]())
+    unused = sorted(set(CLAIMS) - seen)
+    if unused:
+        failures.append("claims no doc quotes (quote them or remove them): " + ", ".join(unused))
+    for f in failures:
+        print(f)
+    print(f"{len(seen)} claims quoted, {len(failures)} problem(s)")
+    return 1 if failures else 0
+
+
+def update():
+    for path in doc_files():
+        text = open(path, encoding="utf-8").read()
+        new = MARK.sub(lambda m: f"<!--={m.group(1)}-->{CLAIMS[m.group(1)].text()}", text)
+        new = TABLE.sub(lambda m: f"<!--table:{m.group(1)}-->\n{TABLES[m.group(1)]().strip()}\n<!--/table-->", new)
+        if new != text:
+            # All or nothing: the new text goes beside the doc, then is renamed over it.
+            with tempfile.NamedTemporaryFile("w", dir=os.path.dirname(path), delete=False, encoding="utf-8") as f:
+                f.write(new)
+            os.replace(f.name, path)
+            print(f"updated {os.path.relpath(path, ROOT)}")
+    return 0
+
+
+def listing():
+    for name, c in sorted(CLAIMS.items()):
+        print(f"{name} = {c.text()}    # {(c.__doc__ or '').strip()}")
+    return 0
+
+
+if __name__ == "__main__":
+    command = sys.argv[1] if len(sys.argv) > 1 else "check"
+    commands = {"check": check, "update": update, "list": listing}
+    if command not in commands:
+        sys.exit(f"usage: doc_numbers.py check|update|list (not '{command}')")
+    sys.exit(commands[command]())
