@@ -59,7 +59,7 @@ class Claim:
         return float(self.function())
 
     def text(self):
-        return self.fmt.format(self.value)
+        return self.fmt(self.value) if callable(self.fmt) else self.fmt.format(self.value)
 
     def agrees(self, quoted):
         """The quoted number (text) stands for the fresh value: within the tolerance
@@ -80,6 +80,12 @@ def last_digit_unit(text):
     mantissa, _, exponent = text.replace(",", "").lower().partition("e")
     decimals = len(mantissa.partition(".")[2])
     return 10.0 ** (-decimals + (int(exponent) if exponent else 0))
+
+
+def short_scientific(x):
+    """Two significant digits in the docs' short scientific form: 6.6e-4, 1.1e-4."""
+    mantissa, exponent = f"{x:.1e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def claim(name, fmt="{:.3g}", tolerance=0.0, relative=False):
@@ -342,6 +348,15 @@ for _d in ("lbs", "dqs", "perface"):
             f"the same evaluation: self-intersecting faces at twist {_angle}")
 
 
+for _d in ("lbs", "perface"):
+    claim(f"hand.stress.{_d}.volume", "{:.3f}")(
+        (lambda d: lambda: min(float(r["volume_ratio"]) for r in stress("hand", ("lbs", "dqs", "perface"),
+                                                                          handles="cylinder") if r["deformer"] == d))(_d))
+    CLAIMS[f"hand.stress.{_d}.volume"].__doc__ = (
+        f"skinning evaluate hand --handles cylinder --deformer lbs,dqs,perface --poses stress --stress-bones 1: "
+        f"the smallest volume ratio of {_d}")
+
+
 def mid(name, deformer, t, duration):
     return frame(name, deformer, t, duration)
 
@@ -413,6 +428,8 @@ claim("context.eg1.lbs.rms", "{:.2f}")(lambda: example_rms("lbs", 1))
 claim("context.eg1.lbs.max", "{:.2f}")(
     lambda: float(row([r for r in context_rows() if r["pose_set"] == "examples"], "lbs", "eg1")["max_percent"]))
 claim("context.eg1.vertex.rms", "{:.0e}", tolerance=100, relative=True)(lambda: example_rms("context(mode=vertex)", 1))
+claim("context.eg1.context.max", "{:.0e}", tolerance=100, relative=True)(
+    lambda: float(row([r for r in context_rows() if r["pose_set"] == "examples"], "context", "eg1")["max_percent"]))
 
 
 def loo(deformer):
@@ -454,6 +471,23 @@ for _i, _what in ((0, "rms"), (1, "max")):
         mid(CONTEXT, "context(mode=face-polar)", 4.0, 8.0))[i])(_i))
 
 
+@functools.lru_cache(maxsize=None)
+def eq9_vs_eq10_over_animation(name, duration, frames):
+    """Per frame of the animation: RMS distance of eq. 9 from eq. 10 / diagonal."""
+    out = []
+    for k in range(frames):
+        t = duration * k / (frames - 1)
+        out.append(distance_percent(name, mid(name, "context(mode=face-linear)", t, duration),
+                                    mid(name, "context(mode=face-polar)", t, duration))[0] / 100)
+    return out
+
+
+claim("context.anim.eq9_vs_eq10.mean", short_scientific)(lambda: float(np.mean(eq9_vs_eq10_over_animation(CONTEXT, 8.0, 81))))
+CLAIMS["context.anim.eq9_vs_eq10.mean"].__doc__ = (
+    "context-aware, 81 frames of its 8 s animation: mean RMS distance of eq. 9 from eq. 10 / diagonal")
+claim("context.anim.eq9_vs_eq10.max", short_scientific)(lambda: float(np.max(eq9_vs_eq10_over_animation(CONTEXT, 8.0, 81))))
+CLAIMS["context.anim.eq9_vs_eq10.max"].__doc__ = "the same: the largest frame's RMS / diagonal"
+
 claim("default.context.exact", "{:.0e}", tolerance=1e3, relative=True)(
     lambda: example_max_over("context", "default") / 100)
 claim("default.lbs.eg0", "{:.2f}")(lambda: example_rms("lbs", 0, "default"))
@@ -475,6 +509,7 @@ for _name, _text in {
         "context.eg1.lbs.rms": "context-aware, reference handles, LBS at eg1's pose: RMS distance to eg1, % of the diagonal",
         "context.eg1.lbs.max": "the same: largest distance, % of the diagonal",
         "context.eg1.vertex.rms": "context (per-vertex) at eg1's pose: RMS distance to eg1, % of the diagonal",
+        "context.eg1.context.max": "context (the defaults) at eg1's pose: largest distance to eg1, % of the diagonal",
         "context.loo.mean": "context, leave-one-out: mean over the held-out examples of the RMS distance, % of the diagonal",
         "context.loo.max": "the same: the largest of the four",
         "context.loo_without_rest.mean": "context(include-rest=false), leave-one-out: mean RMS distance, % of the diagonal",
@@ -486,6 +521,84 @@ for _name, _text in {
         "default.context.exact": "data/default, context at its example poses: largest RMS distance to the example / diagonal",
         "default.lbs.eg0": "data/default, LBS at eg0's pose: RMS distance to eg0, % of the diagonal"}.items():
     CLAIMS[_name].__doc__ = _text
+
+
+# --- docs/evaluation.md: the grid of docs/examples/evaluation/methods_grid.json
+
+GRID_CHARACTERS = ("cylinder", "hand", "context-aware", "big_vegas")
+
+
+@functools.lru_cache(maxsize=None)
+def grid():
+    """`skinning evaluate --config docs/examples/evaluation/methods_grid.json` on the four
+    characters: (report.md's table without the machine-dependent time column, the rows)."""
+    with tempfile.TemporaryDirectory() as out:
+        cli("evaluate", "--config", os.path.join(ROOT, "docs", "examples", "evaluation", "methods_grid.json"),
+            *[dataset(c) for c in GRID_CHARACTERS], "--out-dir", out, "--no-plots", "--workers", "1")
+        report = open(os.path.join(out, "report.md"), encoding="utf-8").read()
+        with open(os.path.join(out, "results.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+    lines = [line for line in report.splitlines() if line.startswith("|")]
+    table_lines = ["|".join(line.split("|")[:-2]) + "|" for line in lines]  # drop "deform ms (mean)"
+    return "\n".join(table_lines), rows
+
+
+@table("methods_grid")
+def _():
+    """The evaluation grid's summary table (report.md), without its timing column."""
+    return grid()[0]
+
+
+def grid_stat(character, deformer, pose_set, field, pick=min):
+    values = [float(r[field]) for r in grid()[1] if r["character"] == character and r["deformer"] == deformer
+              and r["pose_set"] == pose_set and r[field] != ""]
+    return pick(values)
+
+
+for _id, _args, _text in (
+        ("grid.context.examples.context", ("context-aware", "context", "examples", "rms_percent", max), "{:.0e}"),
+        ("grid.context.loo.mean", ("context-aware", "context", "loo", "rms_percent", np.mean), "{:.2f}"),
+        ("grid.context.loo.max", ("context-aware", "context", "loo", "rms_percent", max), "{:.2f}"),
+        ("grid.context.examples.lbs", ("context-aware", "lbs", "examples", "rms_percent", np.mean), "{:.2f}"),
+        ("grid.context.examples.lbs2", ("context-aware", "lbs(max-influences=2)", "examples", "rms_percent", np.mean),
+         "{:.2f}"),
+        ("grid.hand.lbs.collapse", ("hand", "lbs", "stress", "twist_collapse", min), "{:.2f}"),
+        ("grid.hand.perface.collapse", ("hand", "perface", "stress", "twist_collapse", min), "{:.2f}"),
+        ("grid.vegas.lbs.collapse", ("big_vegas", "lbs", "stress", "twist_collapse", min), "{:.2f}"),
+        ("grid.vegas.perface.collapse", ("big_vegas", "perface", "stress", "twist_collapse", min), "{:.2f}"),
+        ("grid.vegas.dqs.collapse", ("big_vegas", "dqs", "stress", "twist_collapse", min), "{:.2f}"),
+        ("grid.hand.dqs.area_max", ("hand", "dqs", "stress", "area_change_max", max), "{:.1f}"),
+        ("grid.hand.lbs.edge_p95", ("hand", "lbs", "stress", "edge_distortion_p95", np.mean), "{:.2f}")):
+    claim(_id, _text.replace("{:.0e}", "{:.0e}"), tolerance=(100 if _text == "{:.0e}" else 0.0),
+          relative=_text == "{:.0e}")((lambda a: lambda: float(grid_stat(*a)))(_args))
+    CLAIMS[_id].__doc__ = (f"the grid of docs/examples/evaluation/methods_grid.json: {_args[0]}, {_args[1]}, "
+                           f"{_args[2]} poses, {_args[4].__name__} of {_args[3]}")
+
+
+def grid_pose(character, deformer, pose, field):
+    return float(row([r for r in grid()[1] if r["character"] == character], deformer, pose)[field])
+
+
+for _pose, _key in (("bone 1 twist 30", "twist30"), ("bone 1 bend 150", "bend150")):
+    claim(f"grid.hand.lbs.edge_p95.{_key}", "{:.2f}")(
+        (lambda p: lambda: grid_pose("hand", "lbs", p, "edge_distortion_p95"))(_pose))
+    CLAIMS[f"grid.hand.lbs.edge_p95.{_key}"].__doc__ = f"the grid: hand, lbs, '{_pose}': 95th percentile edge distortion"
+claim("grid.hand.dqs.crossing.bend150", "{:.0f}")(lambda: grid_pose("hand", "dqs", "bone 1 bend 150",
+                                                                      "self_intersecting_faces"))
+CLAIMS["grid.hand.dqs.crossing.bend150"].__doc__ = "the grid: hand, dqs, 'bone 1 bend 150': self-intersecting faces"
+
+
+def default_stress():
+    return evaluation("default", ("lbs", "dqs"), ("stress",), None, (1,))
+
+
+for _d in ("lbs", "dqs"):
+    for _pose, _key in (("bone 1 twist 180", "twist180"), ("bone 1 bend 150", "bend150")):
+        claim(f"default.{_key}.{_d}.self_intersecting", "{:.0f}")(
+            (lambda d, p: lambda: float(row(default_stress(), d, p)["self_intersecting_faces"]))(_d, _pose))
+        CLAIMS[f"default.{_key}.{_d}.self_intersecting"].__doc__ = (
+            f"skinning evaluate data/default --deformer lbs,dqs --poses stress --stress-bones 1: self-intersecting "
+            f"faces of {_d} at '{_pose}'")
 
 
 # --- the docs ----------------------------------------------------------------

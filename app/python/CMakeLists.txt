@@ -82,6 +82,12 @@ if(SKINNING_BUILD_TESTS)
     set_tests_properties(python.module PROPERTIES
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR};SKINNING_CLI=$<TARGET_FILE:skinning>;PYTHONDONTWRITEBYTECODE=1"
       TIMEOUT 300)
+    # Every number the docs quote from a claim of docs/doc_numbers.py, recomputed.
+    add_test(NAME docs.numbers
+      COMMAND "${_skinning_py_test}" -W ignore ${PROJECT_SOURCE_DIR}/docs/doc_numbers.py check)
+    set_tests_properties(docs.numbers PROPERTIES
+      ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR};SKINNING_CLI=$<TARGET_FILE:skinning>;PYTHONDONTWRITEBYTECODE=1"
+      TIMEOUT 600)
     # The evaluation grid on a Dask LocalCluster equals the single-process CSV.
     execute_process(COMMAND "${_skinning_py_test}" -c "import distributed"
                     RESULT_VARIABLE _skinning_no_dask OUTPUT_QUIET ERROR_QUIET)

@@ -5,6 +5,8 @@
 // stays in core/src/geometry/self_intersections.cpp. A deformed surface that
 // passes through itself encloses no meaningful volume: the evaluation harness
 // and the viewer flag such poses beside their volume.
+#include <vector>
+
 #include <Eigen/Core>
 
 namespace skinning {
@@ -14,5 +16,10 @@ namespace skinning {
 // structure cannot hold (non-manifold edges, repeated vertices) are left out of
 // the test; `skipped` (optional) receives their number.
 int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
+
+// The same triangles, by row of F, ascending: to tell the crossings a
+// deformation made from those the rest mesh already has (a character whose
+// clothes overlap its body, or whose example shapes touch themselves).
+std::vector<int> selfIntersectingFaceList(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
 
 }  // namespace skinning
