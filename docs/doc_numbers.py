@@ -235,13 +235,28 @@ def _():
 
 
 @functools.lru_cache(maxsize=None)
-def handle_comparison(name, handles):
-    """`skinning handles DIR --handles H --compare-to file`: (mean IoU, mean coverage, IoU of all handles)."""
+def handle_output(name, handles):
+    """`skinning handles DIR --handles H [--param k=v] --compare-to file`: (stdout, stderr)."""
     h, p = method(handles)
     arguments = ["handles", dataset(name), "--handles", h]
     for k, v in p.items():
         arguments += ["--param", f"{k}={v}"]
-    text = cli(*arguments, "--compare-to", "file")
+    done = subprocess.run([CLI, *arguments, "--compare-to", "file"], check=True, capture_output=True, text=True)
+    return done.stdout, done.stderr
+
+
+def handle_table_text(name, handles):
+    """The comparison table of that command (per bone, 'all', the mean line), without the timings above it."""
+    text = handle_output(name, handles)[0]
+    start = text.index(" bone  selected")
+    end = text.index("\n", text.index("mean over the"))
+    return text[start:end]
+
+
+@functools.lru_cache(maxsize=None)
+def handle_comparison(name, handles):
+    """`skinning handles DIR --handles H --compare-to file`: (mean IoU, mean coverage, IoU of all handles)."""
+    text = handle_output(name, handles)[0]
     m = re.search(r"IoU ([0-9.]+), coverage ([0-9.]+)", text)
     everything = re.search(r"^\s*all(?:\s+\d+){4}\s+([0-9.]+)", text, re.M)
     return float(m.group(1)), float(m.group(2)), float(everything.group(1))
@@ -257,8 +272,101 @@ for _data in ("hand", "doozy"):
                 f"`skinning handles {_data} --handles {_handles} --compare-to file`: mean {_what} of the reference")
 
 
-claim("handles.doozy.cylinder.all_iou", "{:.3f}")(lambda: handle_comparison("doozy", "cylinder")[2])
-CLAIMS["handles.doozy.cylinder.all_iou"].__doc__ = "the same comparison on doozy: IoU of all handles together (row 'all')"
+for _data, _handles, _key in (("doozy", "cylinder", "cylinder"), ("doozy", "geometric", "geometric")):
+    claim(f"handles.{_data}.{_key}.all_iou", "{:.3f}")(
+        (lambda d, h: lambda: handle_comparison(d, h)[2])(_data, _handles))
+    CLAIMS[f"handles.{_data}.{_key}.all_iou"].__doc__ = (
+        f"`skinning handles {_data} --handles {_handles} --compare-to file`: IoU of all handles together (row 'all')")
+for _i, _what in ((0, "iou"), (1, "coverage")):
+    claim(f"handles.hand.cylinder1.{_what}", "{:.3f}")((lambda i: lambda: handle_comparison(
+        "hand", "cylinder(separation=1)")[i])(_i))
+    CLAIMS[f"handles.hand.cylinder1.{_what}"].__doc__ = (
+        f"`skinning handles hand --handles cylinder --param separation=1 --compare-to file`: mean {_what}")
+
+
+@claim("handles.hand.cylinder.freed", "{:.0f}")
+def _():
+    """`skinning handles hand --handles cylinder`: 'vertices freed between bones' (separation=2)."""
+    return float(re.search(r"vertices freed between bones: (\d+)", handle_output("hand", "cylinder")[0]).group(1))
+
+
+@claim("handles.hand.cylinder0.cross_edges", "{:.0f}")
+def _():
+    """hand, cylinder(separation=0) handles: mesh edges whose two vertices are handles of different bones (numpy)."""
+    H = np.asarray(session("hand", "lbs", "cylinder(separation=0)").handles)
+    F = character("hand").F
+    E = np.unique(np.sort(np.vstack([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    a, b = H[E[:, 0]], H[E[:, 1]]
+    return int(np.sum((a >= 0) & (b >= 0) & (a != b)))
+
+
+def fist_volumes():
+    """Volume / rest of LBS at the closed fist for separation 0, 1, 2 (numpy divergence theorem; the hand is closed)."""
+    F = character("hand").F
+
+    def volume(V):
+        return float(np.sum(np.einsum("ij,ij->i", V[F[:, 0]], np.cross(V[F[:, 1]], V[F[:, 2]])))) / 6
+
+    rest = volume(character("hand").V)
+    return [volume(frame("hand", "lbs", 1.0, 2.0, f"cylinder(separation={sep})")) / rest * 100 for sep in (0, 1, 2)]
+
+
+claim("fist.volume.min", "{:.1f}")(lambda: min(fist_volumes()))
+CLAIMS["fist.volume.min"].__doc__ = "hand, LBS at the closed fist, cylinder handles, separation 0/1/2: smallest volume, % of rest"
+claim("fist.volume.max", "{:.1f}")(lambda: max(fist_volumes()))
+CLAIMS["fist.volume.max"].__doc__ = "the same: largest volume, % of rest"
+
+
+def reference_share(name):
+    """Share of the vertices that are reference handles (handles.dmat), %."""
+    text = handle_output(name, "geometric")[0]
+    reference = int(re.search(r"^\s*all\s+\d+\s+(\d+)", text, re.M).group(1))
+    return 100 * reference / character(name).vertex_count
+
+
+claim("handles.context.reference_share", "{:.0f}")(lambda: reference_share("context-aware"))
+CLAIMS["handles.context.reference_share"].__doc__ = "context-aware: reference handle vertices / all vertices, %"
+claim("handles.cylinder.reference_share", "{:.0f}")(lambda: reference_share("cylinder"))
+CLAIMS["handles.cylinder.reference_share"].__doc__ = "cylinder: reference handle vertices / all vertices, %"
+claim("handles.cylinder0.coverage.min3", "{:.0f}")(
+    lambda: 100 * min(handle_comparison(d, "cylinder(separation=0)")[1] for d in ("hand", "doozy", "mousey")))
+CLAIMS["handles.cylinder0.coverage.min3"].__doc__ = "cylinder(separation=0) on hand, doozy, mousey: smallest mean coverage, %"
+claim("handles.cylinder0.coverage.max3", "{:.0f}")(
+    lambda: 100 * max(handle_comparison(d, "cylinder(separation=0)")[1] for d in ("hand", "doozy", "mousey")))
+CLAIMS["handles.cylinder0.coverage.max3"].__doc__ = "the same: largest mean coverage, %"
+
+def filled_bones(name, handles):
+    """Bones the selector's own rule left empty (then filled with the nearest free vertices)."""
+    m = re.search(r"(\d+) of \d+ bones got no vertex by their own rule", handle_output(name, handles)[1])
+    return int(m.group(1)) if m else 0
+
+
+ALL_DATASETS = ("hand", "cylinder", "context-aware", "doozy", "mousey", "big_vegas", "sphere")
+
+
+@table("handles_all")
+def _():
+    """Per dataset: mean IoU / coverage of the reference handles for each selector, bones filled in brackets."""
+    selectors = ("geometric", "cylinder(separation=0)", "cylinder")
+    lines = ["| dataset | #V | K | reference handle vertices (bones without) | geometric | cylinder, separation=0 "
+             "| cylinder (default, separation=2) |", "|---|---|---|---|---|---|---|"]
+    for name in ALL_DATASETS:
+        c = character(name)
+        text = handle_output(name, "geometric")[0]
+        reference = int(re.search(r"^\s*all\s+\d+\s+(\d+)", text, re.M).group(1))
+        with_reference = int(re.search(r"mean over the (\d+) bones", text).group(1))
+        cells = [f"{handle_comparison(name, h)[0]:.3f} / {handle_comparison(name, h)[1]:.3f} ({filled_bones(name, h)})"
+                 for h in selectors]
+        lines.append(f"| {name} | {c.vertex_count} | {c.bone_count} | {reference} ({c.bone_count - with_reference}) | "
+                     + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+for _name, _data, _handles in (("handles_hand_geometric", "hand", "geometric"),
+                               ("handles_hand_cylinder0", "hand", "cylinder(separation=0)"),
+                               ("handles_doozy_cylinder0", "doozy", "cylinder(separation=0)")):
+    table(_name)((lambda d, h: lambda: "```\n" + handle_table_text(d, h) + "\n```")(_data, _handles))
+
 
 for _separation in (0, 1, 2):
     claim(f"fist.separation{_separation}.edge_max", "{:.2g}")(
@@ -586,6 +694,15 @@ for _pose, _key in (("bone 1 twist 30", "twist30"), ("bone 1 bend 150", "bend150
 claim("grid.hand.dqs.crossing.bend150", "{:.0f}")(lambda: grid_pose("hand", "dqs", "bone 1 bend 150",
                                                                       "self_intersecting_faces"))
 CLAIMS["grid.hand.dqs.crossing.bend150"].__doc__ = "the grid: hand, dqs, 'bone 1 bend 150': self-intersecting faces"
+
+
+for _d in ("lbs", "dqs"):
+    claim(f"hand.file.bend150.{_d}.area_max", "{:.3g}")(
+        (lambda d: lambda: float(row(evaluation("hand", ("lbs", "dqs"), ("stress",), None, (1,)), d,
+                                     "bone 1 bend 150")["area_change_max"]))(_d))
+    CLAIMS[f"hand.file.bend150.{_d}.area_max"].__doc__ = (
+        f"skinning evaluate hand --deformer lbs,dqs --poses stress --stress-bones 1 (reference handles): largest "
+        f"area change of {_d} at 'bone 1 bend 150'")
 
 
 def default_stress():

@@ -40,7 +40,7 @@ std::vector<Command> commands() {
 
 void printUsage() {
   std::cout << "skinning: skeletal deformation of triangle meshes\n\nusage:\n";
-  for (const auto& c : commands()) std::cout << "  " << std::left << std::setw(10) << c.name << c.summary << '\n';
+  for (const auto& c : commands()) std::cout << "  " << std::left << std::setw(12) << c.name << c.summary << '\n';
   std::cout << "\n'skinning COMMAND --help' shows a command's options; every command takes --threads N (default: "
                "every core). Plugins are searched in "
                "$SKINNING_PLUGIN_PATH, next to the executable and in the build tree.\n";

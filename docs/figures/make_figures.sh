@@ -1,18 +1,32 @@
 #!/usr/bin/env bash
-# Renders every "Required Output" figure and animation of the task into this
-# folder, from the reference datasets in ../shared/data, with the project's own
-# viewer (headless under Xvfb) and CLI. docs/results.md shows and discusses them.
+# Makes every figure, animation, table and quoted number of docs/: renders the
+# "Required Output" figures and animations of the task and the other docs'
+# pictures from the reference datasets in ../shared/data with the project's own
+# viewer (headless under Xvfb) and CLI, then rewrites the numbers and tables the
+# docs quote (docs/doc_numbers.py update). docs/results.md shows and discusses them.
+#
+# All or nothing: the pictures are rendered into a stage beside this folder and
+# replace it only when every one was made; a failed or killed run leaves the
+# committed figures as they were.
 #
 # usage: docs/figures/make_figures.sh [BUILD_DIR]      (default: build)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${1:-$root/build}
 data=${SKINNING_SHARED_DATA:-$root/../shared/data}
-out=$root/docs/figures
+final=$root/docs/figures
 viewer=$build/bin/skinning-viewer
 cli=$build/bin/skinning
 [ -x "$viewer" ] || { echo "build the viewer first (./run build)"; exit 1; }
 [ -d "$data/hand" ] || { echo "no datasets in $data"; exit 1; }
+out=$root/docs/.figures.stage
+rm -rf "$out"
+mkdir -p "$out"
+cp -r "$final/experiments" "$final/make_figures.sh" "$out/"
+# Temporary inputs (handle files, weight maps) get names that say what they are:
+# their names may appear in captions.
+work=$(mktemp -d)
+trap 'rm -rf "$work" "$out"' EXIT
 export QT_QPA_PLATFORM=xcb
 xrun() { xvfb-run -a -s "-screen 0 1600x1000x24" "$@" 2>&1 | grep -v XDG_RUNTIME_DIR; }
 size=${SIZE:-760x520}
@@ -42,8 +56,9 @@ for h in file geometric cylinder; do
   shot handles_hand_$h "$data/hand" --handles $h --color handles --no-skeleton --pitch 0 --pose rest
 done
 for b in 2 7 13; do
-  shot handle_hand_bone${b}_file      "$data/hand" --handles file      --color handle --bone $b --pitch 0 --pose rest
-  shot handle_hand_bone${b}_geometric "$data/hand" --handles geometric --color handle --bone $b --pitch 0 --pose rest
+  for h in file geometric cylinder; do
+    shot handle_hand_bone${b}_$h "$data/hand" --handles $h --color handle --bone $b --pitch 0 --pose rest
+  done
 done
 "$cli" handles "$data/hand" --handles geometric --compare-to file > "$out/handles_hand_geometric_vs_file.txt"
 "$cli" handles "$data/hand" --handles cylinder --compare-to file > "$out/handles_hand_cylinder_vs_file.txt"
@@ -62,7 +77,8 @@ shot weights_hand_blended "$data/hand" --color bones --no-skeleton --pitch 0 --p
 
 # 5-7. LBS, DQS (beside LBS), per-face (beside LBS).
 # LBS with the reference handles beside the project's own (cylinder).
-gif lbs_hand_file_vs_cylinder "$data/hand" --handles file --deformer lbs --view handles=cylinder --duration 2 --frames 40 --pitch 0
+gif lbs_hand_file_vs_cylinder "$data/hand" --handles file --deformer lbs --view handles=cylinder --color difference \
+  --duration 2 --frames 40 --pitch 0
 # The template's row: LBS, DQS and per-face on the hand, one GIF each, 2 s.
 gif lbs_hand            "$data/hand" --deformer lbs --duration 2 --frames 40 --pitch 0
 gif dqs_hand            "$data/hand" --deformer dqs --duration 2 --frames 40 --pitch 0
@@ -75,17 +91,17 @@ gif party_mousey_dqs_7s "$data/mousey" --deformer dqs --duration 7 --frames 105 
 # The hand's three methods at the closed fist, as distances to LBS.
 xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --view deformer=perface --color difference \
   --duration 2 --time 1.0 --pitch 0 --size 1500x520 --screenshot "$out/hand_lbs_dqs_perface_difference.png"
-gif dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 2 --frames 31 --yaw 90
-shot dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --duration 1 --time 0.9 --yaw 90
-gif dqs_vs_lbs_vegas    "$data/big_vegas" --deformer lbs --compare dqs --duration 6 --frames 61 --pitch 0
-gif perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --duration 2 --frames 31 --pitch 0
-shot perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --duration 1 --time 1 --pitch 0
-gif perface_vs_dqs_doozy "$data/doozy" --deformer dqs --compare perface --duration 6 --frames 61 --pitch 0
+gif dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --color difference --duration 2 --frames 31 --yaw 90
+shot dqs_vs_lbs_cylinder "$data/cylinder" --deformer lbs --compare dqs --color difference --duration 1 --time 0.9 --yaw 90
+gif dqs_vs_lbs_vegas    "$data/big_vegas" --deformer lbs --compare dqs --color difference --duration 6 --frames 61 --pitch 0
+gif perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --color difference --duration 2 --frames 31 --pitch 0
+shot perface_vs_lbs_hand "$data/hand" --deformer lbs --compare perface --color difference --duration 1 --time 1 --pitch 0
+gif perface_vs_dqs_doozy "$data/doozy" --deformer dqs --compare perface --color difference --duration 6 --frames 61 --pitch 0
 
 # 8. Context-aware deformation: unposed examples (per-vertex and per-face), the
 #    animation with context beside plain LBS, eq. 9 beside eq. 10.
 ca="$data/context-aware"
-tmp=$(mktemp -d)
+tmp=$work/unposed
 "$cli" unpose "$ca" --deformer context --param mode=vertex --out-dir "$tmp/vertex" > "$out/unpose_vertex.txt"
 "$cli" unpose "$ca" --deformer context --param mode=face-polar --out-dir "$tmp/face" > "$out/unpose_face.txt"
 # Square pictures the figure fills (T-pose arms included).
@@ -95,12 +111,11 @@ for j in 0 1 2 3; do
   portrait unposed_face_eg$j   "$ca" --obj "$tmp/face/eg${j}_unposed.obj" --no-skeleton --pitch 0
   portrait example_eg$j        "$ca" --obj "$ca/eg$j.obj" --no-skeleton --pitch 0
 done
-rm -rf "$tmp"
-gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param mode=vertex --duration 8 --frames 81 --pitch 0
-gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
-gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --duration 8 --frames 81 --pitch 0
+gif context_vertex_vs_lbs "$ca" --deformer lbs --compare context --compare-param mode=vertex --color difference --duration 8 --frames 81 --pitch 0
+gif context_eq9_vs_eq10   "$ca" --deformer context --param mode=face-linear --compare context --compare-param mode=face-polar --color difference --duration 8 --frames 81 --pitch 0
+gif context_face_vs_vertex "$ca" --deformer context --param mode=vertex --compare context --compare-param mode=face-polar --color difference --duration 8 --frames 81 --pitch 0
 # The project's own character (data/default): context from its generated examples.
-gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --duration 2 --frames 41 --zoom 1.6 --target 1.3,-0.7,0
+gif context_vs_lbs_default "$root/data/default" --deformer lbs --compare context --color difference --duration 2 --frames 41
 
 # The viewer as a comparison instrument (docs/viewer.md): each picture is an
 # experiment file (docs/figures/experiments/), rendered headless at a fixed size;
@@ -141,13 +156,12 @@ experiment blend_twist_area             cylinder blend_twist_area --size 1500x42
 # cor at the context-aware elbow; blend with a map that ramps across the joint.
 xrun "$viewer" "$data/context-aware" --deformer dqs --view deformer=cor --view deformer=lbs --color difference \
   --reference view1 --pose rest --bone 19 --side 90 --target 0.45,0.12,-0.045 --zoom 3.5 --size 1500x480 --screenshot "$out/cor_elbow_difference.png"
-map=$(mktemp --suffix=.dmat)
+map=$work/blend_ramp_across_the_joint.dmat
 awk '/^v / { z = $4; b = (z + 0.2) / 0.4; if (b < 0) b = 0; if (b > 1) b = 1; v[n++] = b }
      END { print 1, n; for (i = 0; i < n; ++i) print v[i] }' "$data/cylinder/rest.obj" > "$map"
 xrun "$viewer" "$data/cylinder" --handles cylinder --deformer dqs --view "deformer=blend(blend-map=$map)" --view deformer=lbs \
   --color difference --reference view1 --pose rest --bone 1 --twist 120 --bend 60 --yaw 90 --size 1500x420 \
   --screenshot "$out/blend_map_difference.png"
-rm -f "$map"
 # Weights of one finger bone with small handles, where the solvers differ
 # (bbw takes minutes here: 46k unknowns in its last active set system).
 xrun "$viewer" "$data/hand" --handles cylinder --handles-param radius=1 --handles-param trim=0.45 \
@@ -156,7 +170,7 @@ xrun "$viewer" "$data/hand" --handles cylinder --handles-param radius=1 --handle
 # Pure bone heat needs no handles: a handle file of -1 per vertex.
 heat_figure() {  # NAME DATASET BONE [camera flags]
   local name=$1 dataset=$2 bone=$3 none; shift 3
-  none=$(mktemp --suffix=.dmat)
+  none=$work/no_handles_$dataset.dmat
   awk -v n="$(grep -c '^v ' "$data/$dataset/rest.obj")" 'BEGIN { print 1, n; for (i = 0; i < n; ++i) print -1 }' > "$none"
   xrun "$viewer" "$data/$dataset" --handles file --handles-param "path=$none" --solver heat \
     --view handles=file,solver=heat --view handles=file,solver=harmonic --color weights --bone "$bone" --pose rest \
@@ -168,11 +182,25 @@ heat_figure heat_vs_harmonic_doozy doozy 5 --target 0,1.15,0 --distance 2.3
 
 # The evaluation harness (docs/evaluation.md): its plots of the grid in
 # docs/examples/evaluation/methods_grid.json, the characters taken from $data.
-report=$(mktemp -d)
+report=$work/evaluation
 "$cli" evaluate --config "$root/docs/examples/evaluation/methods_grid.json" \
   "$data/cylinder" "$data/hand" "$data/context-aware" "$data/big_vegas" --out-dir "$report" > /dev/null
+# The stress sweep's outlier (docs/evaluation.md): the hand's bone 1 bent by 150 degrees.
+xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --color area --pose rest --bone 1 --bend 150 \
+  --size 1400x600 --screenshot "$out/hand_bend150_area.png"
 for plot in volume_vs_twist collapse_vs_twist error_per_example time_per_frame; do
   cp "$report/$plot.png" "$out/evaluation_$plot.png"
 done
-rm -rf "$report"
-echo "figures written to $out"
+# The Python example's plot (docs/python.md).
+PYTHONPATH=$build/python python3 "$root/docs/examples/python/compare_lbs_dqs_volume.py" "$data/hand" \
+  --out "$out/python_volume_hand.png" > /dev/null
+
+# Every picture was made: the stage replaces the folder at once (the old one
+# is kept until the new one is in place).
+rm -rf "$final.old"
+mv "$final" "$final.old"
+mv "$out" "$final"
+rm -rf "$final.old"
+echo "figures written to $final"
+# The numbers and tables the docs quote, from the same build.
+PYTHONPATH=$build/python SKINNING_CLI=$cli SKINNING_SHARED_DATA=$data python3 -W ignore "$root/docs/doc_numbers.py" update
