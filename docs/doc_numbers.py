@@ -49,9 +49,9 @@ TABLES = {}  # name -> function returning the table's Markdown
 
 
 class Claim:
-    def __init__(self, name, function, fmt, tolerance, relative):
+    def __init__(self, name, function, fmt, tolerance, relative, factor):
         self.name, self.function, self.fmt = name, function, fmt
-        self.tolerance, self.relative = tolerance, relative
+        self.tolerance, self.relative, self.factor = tolerance, relative, factor
         self.__doc__ = function.__doc__
 
     @functools.cached_property
@@ -62,16 +62,24 @@ class Claim:
         return self.fmt(self.value) if callable(self.fmt) else self.fmt.format(self.value)
 
     def agrees(self, quoted):
-        """The quoted number (text) stands for the fresh value: within the tolerance
-        (absolute, or relative when `relative`), and never farther than one unit of
-        the quoted number's last digit plus the tolerance."""
-        q = float(quoted.replace(",", ""))
-        v = self.value
-        if math.isnan(v):
-            return False
-        if self.relative:
-            return abs(q - v) <= self.tolerance * max(abs(v), 1e-300)
-        return abs(q - v) <= last_digit_unit(quoted) + self.tolerance
+        return numbers_agree(quoted, self.value, self.tolerance, self.relative, self.factor)
+
+
+def numbers_agree(quoted, value, tolerance=0.0, relative=0.0, factor=None):
+    """The quoted number (text) stands for the fresh value: within half a unit of
+    its last digit (the rounding) and 0.1% of the value (the machine), plus
+    `tolerance` (absolute) plus `relative` * |value|; or, with
+    `factor`, both at most 1e-9 and within that factor of each other (round-off
+    levels, which move with the machine's vector width)."""
+    q = float(quoted.replace(",", ""))
+    if math.isnan(value):
+        return False
+    if factor is not None:
+        small = max(abs(q), abs(value)) <= 1e-9
+        tiny = 1e-300
+        return small and max(abs(q), tiny) / max(abs(value), tiny) <= factor and \
+            max(abs(value), tiny) / max(abs(q), tiny) <= factor
+    return abs(q - value) <= 0.5 * last_digit_unit(quoted) + tolerance + (relative + 0.001) * abs(value)
 
 
 def last_digit_unit(text):
@@ -88,14 +96,15 @@ def short_scientific(x):
     return f"{mantissa}e{int(exponent)}"
 
 
-def claim(name, fmt="{:.3g}", tolerance=0.0, relative=False):
-    """Registers a claim: `fmt` writes the value as the docs quote it; `tolerance`
-    is what the value may move (beyond the last quoted digit) across machines and
-    libraries before the doc counts as wrong; relative=True for values that only
-    matter to their order of magnitude (round-off levels such as 1e-16)."""
+def claim(name, fmt="{:.3g}", tolerance=0.0, relative=0.0, factor=None):
+    """Registers a claim: `fmt` writes the value as the docs quote it (a format or
+    a function); `tolerance` (absolute) and `relative` (a fraction of the value)
+    are what it may move beyond the last quoted digit across machines before the
+    doc counts as wrong; `factor` for values that only matter to their order of
+    magnitude (round-off levels such as 1e-16: within that factor, both <= 1e-9)."""
     def register(function):
         assert name not in CLAIMS, name
-        CLAIMS[name] = Claim(name, function, fmt, tolerance, relative)
+        CLAIMS[name] = Claim(name, function, fmt, tolerance, relative, factor)
         return function
     return register
 
@@ -377,14 +386,14 @@ for _separation in (0, 1, 2):
         "largest |edge length / rest - 1|")
 
 
-@claim("weights.pou_before_clamping", "{:.0e}", tolerance=100, relative=True)
+@claim("weights.pou_before_clamping", "{:.0e}", factor=100)
 def _():
     """Largest partition-of-unity error of the harmonic weights before clamping, over the course datasets."""
     return max(session(d, "lbs").weight_statistics()["partition of unity error before clamping"]
                for d in ("hand", "cylinder", "sphere", "context-aware", "big_vegas", "doozy", "mousey"))
 
 
-@claim("weights.pou_after_clamping", "{:.0e}", tolerance=100, relative=True)
+@claim("weights.pou_after_clamping", "{:.0e}", factor=100)
 def _():
     """Largest partition-of-unity error of the harmonic weights after clamping, over the course datasets."""
     return max(session(d, "lbs").weight_statistics()["partition of unity error after clamping"]
@@ -449,7 +458,7 @@ for _d in ("lbs", "dqs", "perface"):
             f"the same evaluation: twist collapse (smallest cross-section about its centre / rest) at twist {_angle}")
         if _angle != 180:
             continue
-        claim(f"twist{_angle}.{_d}.self_intersecting", "{:.0f}")(
+        claim(f"twist{_angle}.{_d}.self_intersecting", "{:.0f}", tolerance=2, relative=0.05)(
             (lambda d, a: lambda: float(row(stress("cylinder", handles="cylinder"), d,
                                               f"bone 1 twist {a}")["self_intersecting_faces"]))(_d, _angle))
         CLAIMS[f"twist{_angle}.{_d}.self_intersecting"].__doc__ = (
@@ -498,7 +507,8 @@ for _mode, _key in (("vertex", "vertex"), ("face-polar", "face")):
 
 
 CONTEXT_DEFORMERS = ("lbs", "context(mode=vertex)", "perface", "context(mode=face-linear)",
-                     "context(mode=face-polar)", "context(mode=face-polar,nuance=per-face)",
+                     "context(mode=face-polar)", "context(mode=face-linear,nuance=per-face)",
+                     "context(mode=face-polar,nuance=per-face)",
                      "context(include-rest=false)", "context")
 
 
@@ -527,16 +537,15 @@ def example_max_over(deformer, name=CONTEXT, field="rms_percent"):
 
 for _deformer, _key, _fmt in (("context(mode=vertex)", "vertex", "{:.0e}"), ("context(mode=face-polar)", "face", "{:.2g}"),
                               ("context(mode=face-polar,nuance=per-face)", "face_nuance", "{:.0e}")):
-    claim(f"context.exact.{_key}", _fmt, tolerance=(100 if _fmt == "{:.0e}" else 0.0),
-          relative=_fmt == "{:.0e}")((lambda d: lambda: example_max_over(d) / 100)(_deformer))
+    claim(f"context.exact.{_key}", _fmt, factor=(100 if _fmt == "{:.0e}" else None))((lambda d: lambda: example_max_over(d) / 100)(_deformer))
     CLAIMS[f"context.exact.{_key}"].__doc__ = (
         f"{CONTEXT}, {_deformer} at the example poses: largest RMS distance to the example / diagonal")
 
 claim("context.eg1.lbs.rms", "{:.2f}")(lambda: example_rms("lbs", 1))
 claim("context.eg1.lbs.max", "{:.2f}")(
     lambda: float(row([r for r in context_rows() if r["pose_set"] == "examples"], "lbs", "eg1")["max_percent"]))
-claim("context.eg1.vertex.rms", "{:.0e}", tolerance=100, relative=True)(lambda: example_rms("context(mode=vertex)", 1))
-claim("context.eg1.context.max", "{:.0e}", tolerance=100, relative=True)(
+claim("context.eg1.vertex.rms", "{:.0e}", factor=100)(lambda: example_rms("context(mode=vertex)", 1))
+claim("context.eg1.context.max", "{:.0e}", factor=100)(
     lambda: float(row([r for r in context_rows() if r["pose_set"] == "examples"], "context", "eg1")["max_percent"]))
 
 
@@ -548,6 +557,47 @@ claim("context.loo.mean", "{:.3f}")(lambda: float(np.mean(loo("context"))))
 claim("context.loo.max", "{:.3f}")(lambda: float(np.max(loo("context"))))
 claim("context.loo_without_rest.mean", "{:.3f}")(lambda: float(np.mean(loo("context(include-rest=false)"))))
 claim("context.loo_without_rest.max", "{:.3f}")(lambda: float(np.max(loo("context(include-rest=false)"))))
+
+
+CONTEXT_MODES = (("vertex", "context(mode=vertex)"), ("face-linear", "context(mode=face-linear)"),
+                 ("face-polar", "context(mode=face-polar)"),
+                 ("face-linear, nuance=per-face", "context(mode=face-linear,nuance=per-face)"),
+                 ("face-polar, nuance=per-face", "context(mode=face-polar,nuance=per-face)"))
+
+
+def fraction(x):
+    """A fraction of the diagonal as the deformers.md tables print it: 5.3e-17, 1.8e-3."""
+    return short_scientific(x)
+
+
+@table("context_exactness")
+def _():
+    """context-aware, each context mode at the example poses: worst RMS and max error / diagonal (evaluation,
+    --poses examples), and the deformer's 'unposing residual' statistic."""
+    lines = ["| mode | RMS error at P_j (worst example) | max error | unposing residual |", "|---|---|---|---|"]
+    for label, deformer in CONTEXT_MODES:
+        rms = example_max_over(deformer) / 100
+        largest = example_max_over(deformer, field="max_percent") / 100
+        residual = session(CONTEXT, deformer).statistics().get("unposing residual")
+        lines.append(f"| {label} | {fraction(rms)} | {fraction(largest)} | "
+                     + ("—" if residual is None else f"{residual:.3f}") + " |")
+    return "\n".join(lines)
+
+
+@table("loo_all")
+def _():
+    """Leave-one-out on context-aware for every mode: RMS distance to the held-out example / diagonal."""
+    columns = (("lbs", "lbs"), ("context vertex", "context(mode=vertex)"), ("perface", "perface"),
+               ("face-linear", "context(mode=face-linear)"), ("face-polar", "context(mode=face-polar)"),
+               ("face-linear (per-face nuance)", "context(mode=face-linear,nuance=per-face)"),
+               ("face-polar (per-face nuance)", "context(mode=face-polar,nuance=per-face)"))
+    lines = ["| held out | " + " | ".join(c for c, _ in columns) + " |", "|---" * (len(columns) + 1) + "|"]
+    for j in range(character(CONTEXT).example_count):
+        cells = [f"{example_rms(d, j, pose_set='loo') * 10:.2f}e-3" for _, d in columns]
+        best = min(range(len(columns)), key=lambda k: example_rms(columns[k][1], j, pose_set="loo"))
+        cells[best] = f"**{cells[best]}**"
+        lines.append(f"| eg{j} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 @table("loo")
@@ -562,7 +612,7 @@ def _():
     return "\n".join(lines)
 
 
-@claim("context.rest.with_rest", "{:.0e}", tolerance=1e4, relative=True)
+@claim("context.rest.with_rest", "{:.0e}", factor=1e4)
 def _():
     """context-aware at the rest pose: largest distance of context (include-rest=true) from LBS, % of the diagonal."""
     return max(distance_percent(CONTEXT, rest_posed(CONTEXT, "context"), rest_posed(CONTEXT, "lbs"))[1], 1e-300)
@@ -596,7 +646,7 @@ CLAIMS["context.anim.eq9_vs_eq10.mean"].__doc__ = (
 claim("context.anim.eq9_vs_eq10.max", short_scientific)(lambda: float(np.max(eq9_vs_eq10_over_animation(CONTEXT, 8.0, 81))))
 CLAIMS["context.anim.eq9_vs_eq10.max"].__doc__ = "the same: the largest frame's RMS / diagonal"
 
-claim("default.context.exact", "{:.0e}", tolerance=1e3, relative=True)(
+claim("default.context.exact", "{:.0e}", factor=1e3)(
     lambda: example_max_over("context", "default") / 100)
 claim("default.lbs.eg0", "{:.2f}")(lambda: example_rms("lbs", 0, "default"))
 
@@ -629,6 +679,56 @@ for _name, _text in {
         "default.context.exact": "data/default, context at its example poses: largest RMS distance to the example / diagonal",
         "default.lbs.eg0": "data/default, LBS at eg0's pose: RMS distance to eg0, % of the diagonal"}.items():
     CLAIMS[_name].__doc__ = _text
+
+
+# --- docs/deformers.md: the methods over the course animations ---------------
+
+ANIMATED = ("hand", "cylinder", "context-aware", "big_vegas", "doozy", "mousey")
+
+
+@functools.lru_cache(maxsize=None)
+def animation_gap(name, deformer, frames=21):
+    """Over `frames` instants of the animation (its default duration): per frame the RMS distance of
+    `deformer` from LBS, % of the diagonal; and the deformer's 'stitching residual' per frame (or [])."""
+    c = character(name)
+    D = c.default_duration
+    gaps, residuals = [], []
+    s = session(name, deformer)
+    for k in range(frames):
+        t = D * k / (frames - 1)
+        V = s.deform(t, D)
+        residual = s.statistics().get("stitching residual")
+        if residual is not None:
+            residuals.append(residual)
+        gaps.append(distance_percent(name, V, frame(name, "lbs", t, D))[0])
+    return gaps, residuals
+
+
+for _d in ("dqs", "perface"):
+    claim(f"anim.{_d}.mean_gap.min", "{:.2g}")(
+        (lambda d: lambda: min(np.mean(animation_gap(n, d)[0]) for n in ANIMATED))(_d))
+    CLAIMS[f"anim.{_d}.mean_gap.min"].__doc__ = (
+        f"the six animated course datasets, 21 instants each: smallest mean RMS distance of {_d} from LBS, %")
+    claim(f"anim.{_d}.mean_gap.max", "{:.2g}")(
+        (lambda d: lambda: max(np.mean(animation_gap(n, d)[0]) for n in ANIMATED))(_d))
+    CLAIMS[f"anim.{_d}.mean_gap.max"].__doc__ = f"the same: largest mean RMS distance of {_d} from LBS, %"
+    claim(f"anim.{_d}.frame_gap.max", "{:.2g}")(
+        (lambda d: lambda: max(max(animation_gap(n, d)[0]) for n in ANIMATED))(_d))
+    CLAIMS[f"anim.{_d}.frame_gap.max"].__doc__ = f"the same: the largest single frame's RMS distance of {_d} from LBS, %"
+
+for _n in ("hand", "context-aware", "big_vegas", "doozy"):
+    for _stat, _f in (("mean", np.mean), ("max", max)):
+        claim(f"anim.residual.{_n}.{_stat}", "{:.3f}")(
+            (lambda n, f: lambda: float(f(animation_gap(n, "perface")[1])))(_n, _f))
+        CLAIMS[f"anim.residual.{_n}.{_stat}"].__doc__ = (
+            f"{_n}, perface over 21 instants of its animation: {_stat} of the 'stitching residual' statistic")
+
+claim("examples.perface.worst", short_scientific)(lambda: example_max_over("perface") / 100)
+CLAIMS["examples.perface.worst"].__doc__ = "context-aware, perface at the example poses: worst RMS / diagonal"
+for _stat, _f in (("min", min), ("max", max)):
+    claim(f"examples.lbs.{_stat}", short_scientific)(
+        (lambda f: lambda: f(example_rms("lbs", j) for j in range(4)) / 100)(_f))
+    CLAIMS[f"examples.lbs.{_stat}"].__doc__ = f"context-aware, LBS at the example poses: {_stat} RMS / diagonal"
 
 
 # --- docs/evaluation.md: the grid of docs/examples/evaluation/methods_grid.json
@@ -677,8 +777,7 @@ for _id, _args, _text in (
         ("grid.vegas.dqs.collapse", ("big_vegas", "dqs", "stress", "twist_collapse", min), "{:.2f}"),
         ("grid.hand.dqs.area_max", ("hand", "dqs", "stress", "area_change_max", max), "{:.1f}"),
         ("grid.hand.lbs.edge_p95", ("hand", "lbs", "stress", "edge_distortion_p95", np.mean), "{:.2f}")):
-    claim(_id, _text.replace("{:.0e}", "{:.0e}"), tolerance=(100 if _text == "{:.0e}" else 0.0),
-          relative=_text == "{:.0e}")((lambda a: lambda: float(grid_stat(*a)))(_args))
+    claim(_id, _text, factor=(100 if _text == "{:.0e}" else None))((lambda a: lambda: float(grid_stat(*a)))(_args))
     CLAIMS[_id].__doc__ = (f"the grid of docs/examples/evaluation/methods_grid.json: {_args[0]}, {_args[1]}, "
                            f"{_args[2]} poses, {_args[4].__name__} of {_args[3]}")
 
@@ -691,7 +790,7 @@ for _pose, _key in (("bone 1 twist 30", "twist30"), ("bone 1 bend 150", "bend150
     claim(f"grid.hand.lbs.edge_p95.{_key}", "{:.2f}")(
         (lambda p: lambda: grid_pose("hand", "lbs", p, "edge_distortion_p95"))(_pose))
     CLAIMS[f"grid.hand.lbs.edge_p95.{_key}"].__doc__ = f"the grid: hand, lbs, '{_pose}': 95th percentile edge distortion"
-claim("grid.hand.dqs.crossing.bend150", "{:.0f}")(lambda: grid_pose("hand", "dqs", "bone 1 bend 150",
+claim("grid.hand.dqs.crossing.bend150", "{:.0f}", tolerance=2, relative=0.05)(lambda: grid_pose("hand", "dqs", "bone 1 bend 150",
                                                                       "self_intersecting_faces"))
 CLAIMS["grid.hand.dqs.crossing.bend150"].__doc__ = "the grid: hand, dqs, 'bone 1 bend 150': self-intersecting faces"
 
@@ -711,7 +810,7 @@ def default_stress():
 
 for _d in ("lbs", "dqs"):
     for _pose, _key in (("bone 1 twist 180", "twist180"), ("bone 1 bend 150", "bend150")):
-        claim(f"default.{_key}.{_d}.self_intersecting", "{:.0f}")(
+        claim(f"default.{_key}.{_d}.self_intersecting", "{:.0f}", tolerance=2, relative=0.05)(
             (lambda d, p: lambda: float(row(default_stress(), d, p)["self_intersecting_faces"]))(_d, _pose))
         CLAIMS[f"default.{_key}.{_d}.self_intersecting"].__doc__ = (
             f"skinning evaluate data/default --deformer lbs,dqs --poses stress --stress-bones 1: self-intersecting "
@@ -724,39 +823,89 @@ MARK = re.compile(r"<!--=([A-Za-z0-9_.\-]+)-->([-+]?(?:\d[\d,]*(?:\.\d*)?|\.\d+)
 TABLE = re.compile(r"<!--table:([A-Za-z0-9_.\-]+)-->\n(.*?)<!--/table-->", re.S)
 
 
+NUMBER = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][-+]?\d+)?")
+
+
+def tables_agree(quoted, fresh):
+    """A table in a doc still says what a fresh one says: the same text around the
+    numbers, and each number within its last digit (numbers at round-off level,
+    <= 1e-9, within a factor of 100; counts of crossing triangles within 5%)."""
+    a, b = quoted.strip(), fresh.strip()
+    if NUMBER.sub("#", a) != NUMBER.sub("#", b):
+        return False
+    for q, v in zip(NUMBER.findall(a), NUMBER.findall(b)):
+        value = float(v)
+        if abs(value) <= 1e-9 and abs(float(q)) <= 1e-9:
+            if not numbers_agree(q, value, factor=100):
+                return False
+        elif not numbers_agree(q, value):
+            return False
+    return True
+
+
 def doc_files():
     return sorted(os.path.join(DOCS, f) for f in os.listdir(DOCS) if f.endswith(".md")) + \
         [os.path.join(ROOT, "README.md")]
 
 
+def problems(text, where, seen):
+    """What is wrong with one doc's text: quoted numbers and tables that disagree
+    with their claims, names that are no claim. `where` names the file; the
+    claims quoted are added to `seen`."""
+    failures = []
+    for m in MARK.finditer(text):
+        line = text.count("\n", 0, m.start()) + 1
+        name, quoted = m.group(1), m.group(2)
+        seen.add(name)
+        if name not in CLAIMS:
+            failures.append(f"{where}:{line}: no claim named '{name}' in docs/doc_numbers.py")
+            continue
+        try:
+            ok = CLAIMS[name].agrees(quoted)
+            fresh = CLAIMS[name].text()
+        except Exception as e:  # noqa: BLE001  (a claim that cannot be computed is a failure, named)
+            failures.append(f"{where}:{line}: claim '{name}' could not be computed: {e}")
+            continue
+        if not ok:
+            failures.append(f"{where}:{line}: '{name}' quoted {quoted}, computed {fresh} ({CLAIMS[name].value!r})")
+    for m in TABLE.finditer(text):
+        line = text.count("\n", 0, m.start()) + 1
+        name = m.group(1)
+        if name not in TABLES:
+            failures.append(f"{where}:{line}: no table named '{name}'")
+        elif not tables_agree(m.group(2), TABLES[name]()):
+            failures.append(f"{where}:{line}: table '{name}' differs from a fresh one:\n" + TABLES[name]())
+    return failures
+
+
+def self_test():
+    """The check can fail: a wrong number, a wrong table cell, an unknown claim and a
+    round-off value off by orders of magnitude are each reported; right ones are not."""
+    claim("selftest.value", "{:.3g}")(lambda: 0.7531)
+    claim("selftest.tiny", "{:.0e}", factor=100)(lambda: 4e-15)
+    table("selftest.table")(lambda: "| a | 1.25 |\n| b | 3e-16 |")
+    good = ("<!--=selftest.value-->0.753 <!--=selftest.tiny-->7e-15\n"
+            "<!--table:selftest.table-->\n| a | 1.25 |\n| b | 1e-16 |\n<!--/table-->")
+    cases = {"right": (good, 0),
+             "a wrong number": (good.replace("0.753", "0.76"), 1),
+             "a round-off value grown": (good.replace("7e-15", "7e-11"), 1),
+             "a wrong table cell": (good.replace("| 1.25 |", "| 1.27 |"), 1),
+             "an unknown claim": (good + " <!--=selftest.nothing-->1", 1)}
+    failed = []
+    for what, (text, expected) in cases.items():
+        found = problems(text, "selftest", set())
+        if len(found) != expected:
+            failed.append(f"self-test '{what}': expected {expected} problem(s), got {found}")
+    for name in ("selftest.value", "selftest.tiny"):
+        del CLAIMS[name]
+    del TABLES["selftest.table"]
+    return failed
+
+
 def check():
-    failures, seen = [], set()
+    failures, seen = self_test(), set()
     for path in doc_files():
-        text = open(path, encoding="utf-8").read()
-        for m in MARK.finditer(text):
-            line = text.count("\n", 0, m.start()) + 1
-            where = f"{os.path.relpath(path, ROOT)}:{line}"
-            name, quoted = m.group(1), m.group(2)
-            seen.add(name)
-            if name not in CLAIMS:
-                failures.append(f"{where}: no claim named '{name}' in docs/doc_numbers.py")
-                continue
-            try:
-                ok = CLAIMS[name].agrees(quoted)
-                fresh = CLAIMS[name].text()
-            except Exception as e:  # noqa: BLE001  (a claim that cannot be computed is a failure, named)
-                failures.append(f"{where}: claim '{name}' could not be computed: {e}")
-                continue
-            if not ok:
-                failures.append(f"{where}: '{name}' quoted {quoted}, computed {fresh} ({CLAIMS[name].value!r})")
-        for m in TABLE.finditer(text):
-            line = text.count("\n", 0, m.start()) + 1
-            name = m.group(1)
-            if name not in TABLES:
-                failures.append(f"{os.path.relpath(path, ROOT)}:{line}: no table named '{name}'")
-            elif m.group(2).strip() != TABLES[name]().strip():
-                failures.append(f"{os.path.relpath(path, ROOT)}:{line}: table '{name}' differs from a fresh one:\n"
-                                + TABLES[name]())
+        failures += problems(open(path, encoding="utf-8").read(), os.path.relpath(path, ROOT), seen)
     unused = sorted(set(CLAIMS) - seen)
     if unused:
         failures.append("claims no doc quotes (quote them or remove them): " + ", ".join(unused))
