@@ -44,7 +44,7 @@ if(SKINNING_BUILD_TESTS)
   target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib GTest::gtest_main)
   skinning_warnings(test_frame_composer)
   target_compile_definitions(test_frame_composer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
+    SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}" SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
   add_dependencies(test_frame_composer skinning_all_plugins skinning_plugin_faulty)
   add_test(NAME viewer.frame_composer COMMAND test_frame_composer)
 endif()

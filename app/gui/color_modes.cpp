@@ -5,6 +5,7 @@
 
 #include "colors.h"
 #include "skinning/metrics.h"
+#include "skinning/self_intersections.h"
 
 namespace skinning::gui {
 
@@ -21,22 +22,33 @@ Legend boneLegend(const QString& title, Eigen::Index bones) {
   return legend;
 }
 
-Legend barLegend(const QString& title, double lo, double hi, Ramp ramp) {
+// A bar over [lo, hi] whose tick labels show value * labelScale + unit.
+Legend barLegend(const QString& title, double lo, double hi, Ramp ramp, double labelScale, const QString& unit) {
   Legend legend;
   legend.title = title;
   legend.lo = lo;
   legend.hi = hi;
+  legend.labelScale = labelScale;
+  legend.unit = unit;
   legend.colors = rampSamples(ramp);
   return legend;
 }
 
 QString percent(double value) { return QString::number(value, 'g', 3) + "%"; }
 
-QString volumeText(const Mesh& rest, const Eigen::MatrixXd& V, bool closed) {
+// The volume ratio of V to rest for a closed surface; with checkIntersections,
+// flagged when V passes through itself (its volume then means nothing).
+QString volumeText(const Mesh& rest, const Eigen::MatrixXd& V, bool closed, bool checkIntersections) {
   if (!closed) return "volume: open surface, not measured";
   const double ratio = volumeRatio(rest.V, V, rest.F);
-  return std::isfinite(ratio) ? QString("volume %1 of rest").arg(percent(100 * ratio))
-                              : QString("volume: rest volume ~0");
+  QString text =
+      std::isfinite(ratio) ? QString("volume %1 of rest").arg(percent(100 * ratio)) : QString("volume: rest volume ~0");
+  if (checkIntersections) {
+    if (const int faces = selfIntersectingFaces(V, rest.F); faces > 0)
+      text += QString(" (self-intersecting: %1 faces; the volume of a self-intersecting surface is not meaningful)")
+                  .arg(faces);
+  }
+  return text;
 }
 
 }  // namespace
@@ -71,6 +83,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   bool diverging = false;
   Ramp ramp = Ramp::Error;  // zero light: measures of what went wrong
   QString title;
+  double labelScale = 1;  // the bar's labels: value * labelScale + unit
+  QString unit;
   switch (in.mode) {
     case ColorMode::Shading:
       return out;
@@ -100,35 +114,41 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
       return out;
     case ColorMode::Weights:
       ramp = Ramp::Sequential;  // as the course's weight figures
-      title = QString("weight of bone %1").arg(in.bone);
+      title = QString("weight of bone %1 (0 to 1)").arg(in.bone);
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].weights && in.views[i].weights->rows() == n && in.bone < in.views[i].weights->cols())
           values[i] = in.views[i].weights->col(in.bone);
       break;
     case ColorMode::Influences:
       ramp = Ramp::Sequential;
-      title = "influences per vertex (w > 1e-6)";
+      title = "influences per vertex (bones with w > 1e-6)";
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].weights && in.views[i].weights->rows() == n)
           values[i] = influenceCounts(*in.views[i].weights).cast<double>();
       break;
     case ColorMode::Difference: {
       const Eigen::MatrixXd* reference = in.reference ? in.reference : (count ? in.views[0].V : nullptr);
-      title = "distance to " + in.referenceName + " (units)";
+      title = "distance to " + in.referenceName + " (% of the bounding-box diagonal)";
+      labelScale = 100 / std::max(diagonal, 1e-300);
+      unit = "%";
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].V && reference && reference->rows() == n)
           values[i] = vertexDistances(*in.views[i].V, *reference);
       break;
     }
     case ColorMode::Area:
-      title = "area change vs rest (ratio - 1)";
+      title = "area change vs rest (% of the rest one-ring area)";
+      labelScale = 100;
+      unit = "%";
       diverging = true;
       ramp = Ramp::Diverging;
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].V) values[i] = vertexAreaChange(rest.V, *in.views[i].V, rest.F);
       break;
     case ColorMode::Edges:
-      title = "edge-length distortion max |l/l0 - 1|";
+      title = "edge-length distortion max |l/l0 - 1| (% of the rest length)";
+      labelScale = 100;
+      unit = "%";
       for (std::size_t i = 0; i < count; ++i)
         if (in.views[i].V)
           values[i] =
@@ -153,7 +173,7 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   for (std::size_t i = 0; i < count; ++i) {
     if (!values[i].size()) continue;
     out[i].colors = scalarColors(values[i], lo, hi, ramp);
-    out[i].legend = barLegend(title, lo, hi, ramp);
+    out[i].legend = barLegend(title, lo, hi, ramp, labelScale, unit);
     const Eigen::VectorXd& v = values[i];
     switch (in.mode) {
       case ColorMode::Difference: {
@@ -172,13 +192,13 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
         out[i].readout = QString("area change %1 .. %2; %3")
                              .arg(v.minCoeff(), 0, 'g', 3)
                              .arg(v.maxCoeff(), 0, 'g', 3)
-                             .arg(volumeText(rest, *in.views[i].V, closed));
+                             .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
         break;
       case ColorMode::Edges:
         out[i].readout = QString("edge distortion max %1, mean %2; %3")
                              .arg(v.maxCoeff(), 0, 'g', 3)
                              .arg(v.mean(), 0, 'g', 3)
-                             .arg(volumeText(rest, *in.views[i].V, closed));
+                             .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
         break;
       case ColorMode::Influences:
         out[i].readout = QString("influences: max %1, mean %2").arg(v.maxCoeff()).arg(v.mean(), 0, 'g', 3);

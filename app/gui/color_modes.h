@@ -17,7 +17,11 @@
 //   area        local area change against the rest shape (one-ring area ratio - 1)
 //   edges       edge-length distortion max |l/l0 - 1| over a vertex's edges
 //   influences  number of weights above 1e-6 per vertex
-// area and edges also print the volume ratio to rest (closed surfaces only).
+// area and edges also print the volume ratio to rest (closed surfaces only),
+// flagged "self-intersecting: N faces" when the deformed surface passes through
+// itself (checked only when ColoringInput::checkSelfIntersections is set).
+// The bars' labels carry their unit: % of the bounding-box diagonal
+// (difference), % (area, edges), weights 0..1, influence counts.
 #include <QString>
 #include <QStringList>
 #include <optional>
@@ -59,7 +63,7 @@ struct ViewColoring {
   Eigen::MatrixXd colors;  // #V x 3
   Legend legend;
   QString readout;          // one line for the caption (may be empty)
-  double rms = 0, max = 0;  // difference mode: distance to the reference (units)
+  double rms = 0, max = 0;  // difference mode: distance to the reference (mesh units)
 };
 
 struct ColoringInput {
@@ -76,6 +80,9 @@ struct ColoringInput {
   // For the edges mode: the rest edge lengths of rest->F, found once per mesh;
   // computed here when null.
   const EdgeDistortionMeter* edgeMeter = nullptr;
+  // Whether the volume readouts test the deformed surfaces for self-intersections
+  // (~20 ms for 10k triangles: hosts set it for still frames, not during playback).
+  bool checkSelfIntersections = false;
 };
 
 // Colors every view. The resulting ranges are in each legend (lo, hi).

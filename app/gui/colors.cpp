@@ -5,10 +5,32 @@
 
 namespace skinning::gui {
 
+namespace {
+
+// 32 colors chosen by farthest-point sampling in CIE Lab (sRGB gamut, L* 30..88,
+// chroma >= 25, away from the gray of unassigned vertices): every pair differs
+// by at least 30 (CIE76 delta E), and consecutive bones differ most.
+constexpr unsigned char kBonePalette[][3] = {
+    {219, 18, 18},  {0, 255, 0},     {0, 0, 255},     {0, 200, 255},   {73, 91, 0},     {255, 109, 219},
+    {255, 219, 0},  {255, 182, 164}, {55, 237, 164},  {0, 73, 182},    {109, 55, 73},   {182, 109, 0},
+    {109, 182, 0},  {237, 0, 255},   {0, 109, 109},   {200, 0, 91},    {182, 164, 237}, {200, 219, 146},
+    {128, 0, 164},  {0, 91, 146},    {146, 237, 219}, {146, 109, 73},  {36, 146, 91},   {182, 73, 55},
+    {128, 73, 146}, {182, 128, 255}, {0, 55, 219},    {255, 200, 109}, {219, 128, 164}, {164, 164, 36},
+    {0, 146, 255},  {73, 237, 91}};
+constexpr int kBonePaletteSize = static_cast<int>(sizeof(kBonePalette) / sizeof(kBonePalette[0]));
+
+}  // namespace
+
 Eigen::RowVector3d boneColor(int bone) {
-  const double hue = std::fmod(bone * 137.50776, 360.0) / 360.0;
-  const QColor c = QColor::fromHsvF(static_cast<float>(hue), 0.75f, 0.95f);
-  return {c.redF(), c.greenF(), c.blueF()};
+  const int k = std::abs(bone);
+  const unsigned char* c = kBonePalette[k % kBonePaletteSize];
+  const Eigen::RowVector3d base(c[0] / 255.0, c[1] / 255.0, c[2] / 255.0);
+  // Beyond the table: the same hues, alternately darker and lighter per round.
+  const int round = k / kBonePaletteSize;
+  if (round == 0) return base;
+  const double t = std::min(0.6, 0.3 * ((round + 1) / 2));
+  return round % 2 ? Eigen::RowVector3d((1 - t) * base)
+                   : Eigen::RowVector3d(base + t * (Eigen::RowVector3d::Ones() - base));
 }
 
 Eigen::MatrixXd handleColors(const Eigen::VectorXi& handles, int onlyBone) {

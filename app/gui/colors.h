@@ -8,7 +8,9 @@
 
 namespace skinning::gui {
 
-// A distinct color for bone k (golden-angle hues).
+// A distinct color for bone k: a fixed table of 32 colors separated in hue and
+// lightness (any two differ by delta E >= 30); beyond it the table again, darker
+// or lighter.
 Eigen::RowVector3d boneColor(int bone);
 // Handles: bone color for handle vertices, light gray for the rest. With
 // onlyBone >= 0, only that bone's handle is colored.

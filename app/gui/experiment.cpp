@@ -56,6 +56,13 @@ class Reader {
     if (!value(key).isString()) fail(key, "must be a string");
     out = value(key).toString();
   }
+  // A string that must be one of `choices`.
+  void choice(const QString& key, QString& out, const QStringList& choices) const {
+    QString text = out;
+    string(key, text);
+    if (!choices.contains(text)) fail(key, "is \"" + text + "\", not one of " + choices.join(", "));
+    out = text;
+  }
   Reader object(const QString& key) const {
     if (has(key) && !value(key).isObject()) fail(key, "must be an object");
     return Reader(file_, path_.isEmpty() ? key : path_ + "." + key, value(key).toObject());
@@ -205,8 +212,10 @@ ViewerSettings readExperiment(const QString& path) {
     s.orthographic = c.orthographic;
   }
   const Reader display = root.object("display");
-  display.onlyKeys({"skeleton", "mesh", "wireframe", "flat", "skeleton_on_top"});
+  display.onlyKeys({"skeleton", "mesh", "wireframe", "flat", "skeleton_on_top", "skeleton_style", "bone_labels"});
   display.boolean("skeleton", s.showSkeleton);
+  display.choice("skeleton_style", s.skeletonStyle, kSkeletonStyles);
+  display.choice("bone_labels", s.boneLabels, kBoneLabelChoices);
   display.boolean("mesh", s.showMesh);
   display.boolean("wireframe", s.render.wireframe);
   display.boolean("flat", s.render.flat);
@@ -245,7 +254,9 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"mesh", s.showMesh},
                                            {"wireframe", s.render.wireframe},
                                            {"flat", s.render.flat},
-                                           {"skeleton_on_top", s.render.skeletonOnTop}}}};
+                                           {"skeleton_on_top", s.render.skeletonOnTop},
+                                           {"skeleton_style", s.skeletonStyle},
+                                           {"bone_labels", s.boneLabels}}}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

@@ -18,9 +18,11 @@
 //    "truth": "mesh.obj", "obj": "shown.obj",
 //    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
 //               "zoom": 1},                   // zoom: without center/distance, closer than the framing
-//    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true}}
+//    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
+//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"}}
 // Relative paths are relative to the experiment file's folder.
 #include <QString>
+#include <QStringList>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -32,6 +34,12 @@
 namespace skinning::gui {
 
 inline constexpr int kMaxViews = 4;
+
+// ViewerSettings::skeletonStyle: "auto" draws the skeleton thin and translucent
+// in comparisons (the difference mode, or more than one view) and full otherwise.
+inline const QStringList kSkeletonStyles = {"auto", "thin", "full"};
+// ViewerSettings::boneLabels: "auto" numbers the bones in the handles and bones modes.
+inline const QStringList kBoneLabelChoices = {"auto", "on", "off"};
 
 // The methods of one view: handles -> weights -> deformer. Empty names are the
 // workbench's defaults (workbench.h), resolved for the character on screen.
@@ -54,6 +62,8 @@ struct ViewerSettings {
   QString poseFile;                         // a .dmat of reference frames played instead of the character's animation
   std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
   bool showSkeleton = true;
+  QString skeletonStyle = "auto";  // one of kSkeletonStyles
+  QString boneLabels = "auto";     // one of kBoneLabelChoices
   bool showMesh = true;
   RenderOptions render;
   std::optional<CameraState> camera;  // unset: framed to the character

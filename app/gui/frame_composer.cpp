@@ -1,8 +1,12 @@
 #include "frame_composer.h"
 
+#include <QDir>
+#include <QFileInfo>
 #include <QStringList>
+#include <algorithm>
 #include <chrono>
 
+#include "colors.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
 
@@ -22,12 +26,17 @@ void append(Mesh& into, Eigen::MatrixXd& colors, const Mesh& part, const Eigen::
   into = std::move(both);
 }
 
-// The skeleton at `pose` as one colored triangle mesh, the selected bone in blue.
-void skeletonDrawing(const Character& c, const SkeletonPose& pose, int selected, Mesh& bones,
+// Bone radius of the thin skeleton against the full one.
+constexpr double kThinSkeletonScale = 0.35;
+constexpr float kThinSkeletonAlpha = 0.35f;
+
+// The skeleton at `pose` as one colored triangle mesh, the selected bone in blue;
+// thin: bones and joints at kThinSkeletonScale of the full radius.
+void skeletonDrawing(const Character& c, const SkeletonPose& pose, int selected, bool thin, Mesh& bones,
                      Eigen::MatrixXd& boneColors) {
   Eigen::MatrixXd heads, tails;
   posedBones(c.skeleton, pose, heads, tails);
-  const double radius = 0.006 * boundingBoxDiagonal(c.mesh.V);
+  const double radius = (thin ? kThinSkeletonScale : 1.0) * 0.006 * boundingBoxDiagonal(c.mesh.V);
   bones = skeletonMesh(heads, tails, radius);
   boneColors = Eigen::RowVector3d(0.95, 0.55, 0.1).replicate(bones.V.rows(), 1);
   // Parent links: a thin grey line from a parent's tail to a child's head where
@@ -51,7 +60,37 @@ void skeletonDrawing(const Character& c, const SkeletonPose& pose, int selected,
   }
 }
 
+// Each bone's number at the middle of the bone at `pose`, in the bone's color.
+std::vector<Label> boneNumberLabels(const Character& c, const SkeletonPose& pose) {
+  Eigen::MatrixXd heads, tails;
+  posedBones(c.skeleton, pose, heads, tails);
+  std::vector<Label> labels;
+  for (Eigen::Index k = 0; k < heads.rows(); ++k)
+    labels.push_back({0.5 * (heads.row(k) + tails.row(k)).transpose(), QString::number(k),
+                      toQColor(boneColor(static_cast<int>(k)))});
+  return labels;
+}
+
 }  // namespace
+
+bool thinSkeleton(const QString& style, ColorMode mode, int views) {
+  if (style == "thin") return true;
+  if (style == "full") return false;
+  return mode == ColorMode::Difference || views > 1;
+}
+
+bool showsBoneLabels(const QString& choice, ColorMode mode) {
+  if (choice == "on") return true;
+  if (choice == "off") return false;
+  return mode == ColorMode::Handles || mode == ColorMode::Bones;
+}
+
+QString displayName(const QString& path) {
+  QString trimmed = QDir::fromNativeSeparators(path);
+  while (trimmed.size() > 1 && trimmed.endsWith('/')) trimmed.chop(1);
+  const QString name = QFileInfo(trimmed).fileName();
+  return name.isEmpty() ? trimmed : name;
+}
 
 QString methodLabel(const Registry& r, const std::string& kind, const MethodChoice& choice) {
   const std::vector<ParameterSpec>* specs = nullptr;
@@ -74,7 +113,13 @@ QString methodLabel(const Registry& r, const std::string& kind, const MethodChoi
       } catch (...) {
         continue;
       }
-      if (current.toText(a.substr(0, eq)) != defaults.toText(a.substr(0, eq))) changed << QString::fromStdString(a);
+      const std::string key = a.substr(0, eq);
+      if (current.toText(key) == defaults.toText(key)) continue;
+      const auto spec =
+          std::find_if(specs->begin(), specs->end(), [&](const ParameterSpec& p) { return p.name == key; });
+      const bool file = spec != specs->end() && spec->type == ParameterType::FilePath;
+      changed << (file ? QString::fromStdString(key) + "=" + displayName(QString::fromStdString(a.substr(eq + 1)))
+                       : QString::fromStdString(a));
     }
   }
   const QString name = QString::fromStdString(choice.name);
@@ -100,7 +145,11 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
 
   const auto deformStart = std::chrono::steady_clock::now();
   const SkeletonPose pose = forwardKinematics(c.skeleton, in.pose);
-  if (showSkeleton) skeletonDrawing(c, pose, in.bone, out.skeleton, out.skeletonColors);
+  const bool thin = thinSkeleton(in.skeletonStyle, in.mode, n);
+  out.skeletonAlpha = thin ? kThinSkeletonAlpha : 1.0f;
+  if (showSkeleton) skeletonDrawing(c, pose, in.bone, thin, out.skeleton, out.skeletonColors);
+  const bool labels = showsBoneLabels(in.boneLabels, in.mode) && !staticMesh;
+  if (labels) out.boneLabels = boneNumberLabels(c, pose);
 
   // Deform every view.
   std::vector<QString> names(static_cast<std::size_t>(n)), failures(static_cast<std::size_t>(n));
@@ -142,6 +191,7 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
   if (in.mode == ColorMode::Edges && !edgeMeter_)
     edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
   coloring.edgeMeter = edgeMeter_.get();
+  coloring.checkSelfIntersections = in.checkSelfIntersections;
   if (in.reference) {
     coloring.reference = in.reference;
     coloring.referenceName = in.referenceName;
@@ -168,9 +218,12 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
     ComposedView& result = out.views[static_cast<std::size_t>(i)];
     result.shown = !(out.overlay && i > 0);
     if (!result.shown) continue;
-    if (!result.deformed && showSkeleton && out.restSkeleton.V.rows() == 0)
-      skeletonDrawing(c, forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount())), in.bone,
-                      out.restSkeleton, out.restSkeletonColors);
+    const bool needsRest = !result.deformed && (showSkeleton || labels);
+    if (needsRest && out.restSkeleton.V.rows() == 0 && out.restBoneLabels.empty()) {
+      const SkeletonPose rest = forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
+      if (showSkeleton) skeletonDrawing(c, rest, in.bone, thin, out.restSkeleton, out.restSkeletonColors);
+      if (labels) out.restBoneLabels = boneNumberLabels(c, rest);
+    }
 
     const QString header = QString("view %1: %2").arg(i + 1).arg(names[static_cast<std::size_t>(i)]);
     if (!in.ready) {

@@ -13,8 +13,9 @@
 //     readouts);
 //   - writes the caption: the methods, the time, the readout, or the error;
 // and once for the frame: the skeleton as a triangle mesh (the selected bone
-// thicker and blue, grey links where a child's head leaves its parent's tail),
-// posed and, for views that show the rest mesh, at rest; the CPU timings.
+// thicker and blue, grey links where a child's head leaves its parent's tail;
+// thin and translucent in comparisons), posed and, for views that show the rest
+// mesh, at rest; the bone numbers; the CPU timings.
 #include <QColor>
 #include <QString>
 #include <chrono>
@@ -41,8 +42,13 @@ struct FrameTiming {
 
 // (milliseconds are measured with core's millisecondsSince, session.h)
 
+// The last component of a file or folder path ("/tmp/x/hand/" -> "hand"), so
+// captions and the window never show the machine's paths.
+QString displayName(const QString& path);
+
 // The plugin name and the parameters that differ from its declared defaults,
-// e.g. "lbs" or "harmonic (order=2)". kind: "handles", "solver" or "deformer".
+// e.g. "lbs" or "harmonic (order=2)"; file parameters by their file name only
+// ("file (path=weights.dmat)"). kind: "handles", "solver" or "deformer".
 QString methodLabel(const Registry& registry, const std::string& kind, const MethodChoice& choice);
 
 // What one view of the frame is made from.
@@ -71,8 +77,19 @@ struct FrameInput {
   const Eigen::MatrixXd* staticMesh = nullptr;  // --obj: shown instead of the deformed mesh, no skeleton
   QString staticMeshName;
   bool showSkeleton = true, showMesh = true;
-  bool overlay = false;  // view 2 over view 1 (applies with at least two views)
+  QString skeletonStyle = "auto";  // kSkeletonStyles: see thinSkeleton
+  QString boneLabels = "auto";     // kBoneLabelChoices: see showsBoneLabels
+  bool overlay = false;            // view 2 over view 1 (applies with at least two views)
+  // The volume readouts test for self-intersections (still frames: screenshots,
+  // GIF frames, paused playback; not while playing).
+  bool checkSelfIntersections = false;
 };
+
+// Whether the skeleton is drawn thin and translucent: style "thin", or "auto"
+// in a comparison (the difference mode, or more than one view).
+bool thinSkeleton(const QString& style, ColorMode mode, int views);
+// Whether the bones are numbered: "on", or "auto" in the handles and bones modes.
+bool showsBoneLabels(const QString& choice, ColorMode mode);
 
 struct ComposedView {
   Eigen::MatrixXd V;      // #V x 3 deformed positions; empty where the view has none (rest mesh shown)
@@ -92,6 +109,9 @@ struct ComposedFrame {
   // when a shown view has no result); colors #V x 3 of each mesh.
   Mesh skeleton, restSkeleton;
   Eigen::MatrixXd skeletonColors, restSkeletonColors;
+  float skeletonAlpha = 1.0f;  // < 1: the thin, translucent style
+  // Bone numbers at the middles of the bones, posed and at rest (empty when off).
+  std::vector<Label> boneLabels, restBoneLabels;
   FrameTiming timing;  // deform and color
 };
 

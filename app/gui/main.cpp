@@ -46,7 +46,8 @@ constexpr const char* kUsage =
     "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
-    "       [--no-skeleton] [--skeleton-behind] [--no-mesh] [--wireframe] [--flat]\n"
+    "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
+    "       [--no-mesh] [--wireframe] [--flat]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
     "       [--threads N (default: every core)]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
@@ -59,7 +60,9 @@ constexpr const char* kUsage =
     "--experiment loads a state saved by the viewer (File > Save experiment); only --screenshot, --record,\n"
     "--frames and --size may be given with it. With --screenshot or --record the viewer renders and exits\n"
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
-    "(controls included) at --size.\n";
+    "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
+    "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
+    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -131,11 +134,12 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles",      "solver", "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",   "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",  "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",   "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",   "ortho",    "obj",       "truth",       "animation"};
+    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
+    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
+    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
+    "bone-labels",  "no-bone-labels"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -247,6 +251,20 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       settings.camera = camera;
     }
     settings.showSkeleton = !args.has("no-skeleton");
+    if (auto style = args.value("skeleton")) {
+      if (*style == "none") {
+        settings.showSkeleton = false;
+      } else if (*style == "thin" || *style == "full") {
+        if (args.has("no-skeleton")) throw Error("--skeleton " + *style + " contradicts --no-skeleton");
+        settings.skeletonStyle = QString::fromStdString(*style);
+      } else {
+        throw Error("--skeleton '" + *style + "': expected thin, full or none");
+      }
+    }
+    if (args.has("bone-labels") && args.has("no-bone-labels"))
+      throw Error("--bone-labels and --no-bone-labels contradict each other");
+    if (args.has("bone-labels")) settings.boneLabels = "on";
+    if (args.has("no-bone-labels")) settings.boneLabels = "off";
     settings.showMesh = !args.has("no-mesh");
     settings.render.wireframe = args.has("wireframe");
     settings.render.flat = args.has("flat");
@@ -342,6 +360,9 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     throw Error(what + window.lastError().toStdString() + source);
   }
   if (screenshot) {
+    // A still picture: framed to the meshes it shows (a recording keeps the framing of the whole animation).
+    window.renderAt(settings.time, QSize(64, 64));
+    window.frameShownMeshes();
     QImage image = window.renderAt(settings.time, args.has("window") ? QSize() : size);
     if (args.has("window")) image = window.grabWindow();
     checkFrame(window, image, settings.time);
@@ -388,8 +409,9 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads"},
-        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window"});
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
+         "no-bone-labels"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

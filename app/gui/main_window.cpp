@@ -63,7 +63,7 @@ class SpaceFilter : public QObject {
 
 MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
     : plugins_(plugins), settings_(settings) {
-  setWindowTitle("skinning viewer");
+  setWindowTitle("skinning viewer");  // with the dataset's name once loaded (setCharacter), never its path
   if (settings_.views.empty()) settings_.views.push_back(ViewSpec{});
   if (static_cast<int>(settings_.views.size()) > kMaxViews) settings_.views.resize(kMaxViews);
   auto* viewArea = new QWidget;
@@ -197,6 +197,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     composer_.reset();
   }
   settings_.dataset = dir;
+  setWindowTitle("skinning viewer: " + displayName(dir));
   const Character& c = *character_;
   {
     const QSignalBlocker block(clipCombo_);
@@ -231,7 +232,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   readMesh(settings_.staticMesh, staticV_);
   readMesh(settings_.truthMesh, truthV_);
   datasetLabel_->setText(QString("%1\n%2 vertices, %3 faces, %4 bones, %5 reference frames, %6 examples")
-                             .arg(dir)
+                             .arg(displayName(dir))
                              .arg(c.mesh.vertexCount())
                              .arg(c.mesh.faceCount())
                              .arg(c.skeleton.boneCount())
@@ -264,6 +265,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     durationSpin_->setValue(initialDuration(c, settings_.duration));
   }
   frameCharacter();
+  explicitCamera_ = settings_.camera && (settings_.camera->center.allFinite() || settings_.camera->distance > 0);
   if (!settings_.camera && settings_.zoom != 1.0) {
     settings_.camera = camera_.state();
     settings_.camera->yaw = settings_.yaw;
@@ -287,26 +289,39 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   }
   time_ = std::clamp(time_, 0.0, duration());
   syncTimeSlider();
-  appendLog("loaded " + dir);
+  appendLog("loaded " + displayName(dir));
   rebuild();
 }
 
 void MainWindow::frameCharacter() {
   if (!character_) return;
   const Character& c = *character_;
-  // Frame what the animation sweeps: the rest mesh and the posed joints of every
-  // reference frame, so the character stays in view while it plays.
+  // Frame the rest mesh and the posed joints of every reference frame, so the
+  // character stays in view while it plays; the views fit this box's projection.
   Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
-  const double margin = 0.1 * (hi - lo).minCoeff();
   for (int l = 0; c.animation && l < c.animation->frameCount(); ++l) {
     Eigen::MatrixXd heads, tails;
     posedBones(c.skeleton, forwardKinematics(c.skeleton, c.animation->frame(l)), heads, tails);
     for (const Eigen::MatrixXd* J : {&heads, &tails}) {
-      lo = lo.cwiseMin(J->colwise().minCoeff().transpose() - Eigen::Vector3d::Constant(margin));
-      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose() + Eigen::Vector3d::Constant(margin));
+      lo = lo.cwiseMin(J->colwise().minCoeff().transpose());
+      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose());
     }
   }
-  camera_.frame(0.5 * (lo + hi), 0.5 * (hi - lo).norm());
+  camera_.frame(lo, hi);
+}
+
+void MainWindow::frameShownMeshes() {
+  if (!character_ || explicitCamera_) return;
+  const Eigen::MatrixXd& rest = character_->mesh.V;
+  Eigen::Vector3d lo = rest.colwise().maxCoeff(), hi = rest.colwise().minCoeff();  // empty, then grown
+  const int n = overlayCheck_->isChecked() ? std::min(2, viewCount()) : viewCount();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::MatrixXd& V =
+        frameV_[static_cast<std::size_t>(i)].rows() == rest.rows() ? frameV_[static_cast<std::size_t>(i)] : rest;
+    lo = lo.cwiseMin(V.colwise().minCoeff().transpose());
+    hi = hi.cwiseMax(V.colwise().maxCoeff().transpose());
+  }
+  camera_.refit(lo, hi);
 }
 
 void MainWindow::updateBoneTree() {
@@ -358,7 +373,8 @@ void MainWindow::loadPoseFile(const QString& path) {
     poseFileAnimation_ = std::make_unique<Animation>(Animation::load(character_->skeleton, path.toStdString(), ""));
     settings_.poseFile = QString();
     poseFilePath_ = path;
-    appendLog(QString("pose file %1: %2 reference frames").arg(path).arg(poseFileAnimation_->frameCount()));
+    appendLog(
+        QString("pose file %1: %2 reference frames").arg(displayName(path)).arg(poseFileAnimation_->frameCount()));
     poseCombo_->setCurrentIndex(poseCombo_->findData("animation"));
     refreshFrame();
   } catch (...) {
@@ -521,6 +537,10 @@ void MainWindow::refreshFrame() {
   input.staticMesh = &staticV_;
   input.staticMeshName = QFileInfo(settings_.staticMesh).fileName();
   input.showSkeleton = skeletonCheck_->isChecked();
+  input.skeletonStyle = skeletonStyleCombo_->currentText();
+  input.boneLabels = boneLabelsCombo_->currentText();
+  // Self-intersections (~20 ms) only for still frames: pictures and paused playback.
+  input.checkSelfIntersections = rendering_ || !timer_.isActive();
   input.showMesh = meshCheck_->isChecked();
   input.overlay = overlayCheck_->isChecked();
   ComposedFrame frame = composer_.compose(input);
@@ -540,7 +560,8 @@ void MainWindow::refreshFrame() {
 
   // Hand everything to the views.
   const auto uploadStart = std::chrono::steady_clock::now();
-  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
+  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked(),
+                             frame.skeletonAlpha};
   const Eigen::MatrixXd noV(0, 3);
   const Eigen::MatrixXi noF(0, 3);
   for (int i = 0; i < n; ++i) {
@@ -553,6 +574,7 @@ void MainWindow::refreshFrame() {
       view->setSkeleton(frame.skeleton.V, frame.skeleton.F, frame.skeletonColors);
     else
       view->setSkeleton(frame.restSkeleton.V, frame.restSkeleton.F, frame.restSkeletonColors);
+    view->setLabels(v.deformed ? frame.boneLabels : frame.restBoneLabels);
     if (input.showMesh)
       view->setMesh(v.deformed ? frameV_[static_cast<std::size_t>(i)] : c.mesh.V, c.mesh.F,
                     v.deformed ? coloring.colors : uniformColors(c.mesh.vertexCount()));

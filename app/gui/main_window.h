@@ -78,6 +78,11 @@ class MainWindow : public QMainWindow {
   // its widget size, or (size given) the whole picture at exactly `size` pixels.
   // A deformer that fails makes lastError() non-empty (hosts that write images check it).
   QImage renderAt(double t, const QSize& size = {});
+  // Fits the framing to the meshes of the frame on screen (each shown view's
+  // deformed mesh, else the rest mesh) instead of everything the animation
+  // sweeps, keeping angles and zoom: for still pictures (--screenshot). A camera
+  // given with a target or a distance (command line, experiment) is left alone.
+  void frameShownMeshes();
   // The whole window as it is on screen (controls, views with their captions and
   // legends, log), e.g. for documentation.
   QImage grabWindow();
@@ -165,6 +170,8 @@ class MainWindow : public QMainWindow {
   bool busy_ = false, rebuildPending_ = false;
   QString lastError_, configurationError_;
   double time_ = 0;
+  bool rendering_ = false;                        // renderAt: a still frame for a picture (full checks)
+  bool explicitCamera_ = false;                   // the settings gave the camera's target or distance
   Eigen::MatrixXd staticV_;                       // from ViewerSettings::staticMesh
   Eigen::MatrixXd truthV_;                        // from ViewerSettings::truthMesh
   std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
@@ -188,7 +195,7 @@ class MainWindow : public QMainWindow {
   QCheckBox* overlayCheck_;
   QLabel* datasetLabel_;
   QComboBox* clipCombo_;  // the clip of an imported file: all, or one
-  QComboBox *colorCombo_, *referenceCombo_, *poseCombo_;
+  QComboBox *colorCombo_, *referenceCombo_, *poseCombo_, *skeletonStyleCombo_, *boneLabelsCombo_;
   QCheckBox *fixedRangeCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_, *wireframeCheck_, *flatCheck_, *onTopCheck_,
       *orthoCheck_;
   QDoubleSpinBox *rangeLoSpin_, *rangeHiSpin_, *durationSpin_, *speedSpin_;

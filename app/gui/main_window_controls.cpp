@@ -168,6 +168,19 @@ QWidget* MainWindow::buildControls() {
   wireframeCheck_ = new QCheckBox("wireframe");
   flatCheck_ = new QCheckBox("flat shading");
   orthoCheck_ = new QCheckBox("orthographic");
+  // The skeleton's style and the bone numbers (experiment.h: kSkeletonStyles, kBoneLabelChoices).
+  skeletonStyleCombo_ = new QComboBox;
+  skeletonStyleCombo_->setObjectName("skeletonStyle");
+  skeletonStyleCombo_->addItems(kSkeletonStyles);
+  skeletonStyleCombo_->setToolTip("auto: thin and translucent in comparisons (difference mode or several views)");
+  boneLabelsCombo_ = new QComboBox;
+  boneLabelsCombo_->setObjectName("boneLabels");
+  boneLabelsCombo_->addItems(kBoneLabelChoices);
+  boneLabelsCombo_->setToolTip("auto: bone numbers in the handles and bones modes");
+  auto* styleRow = new QHBoxLayout;
+  styleRow->addWidget(skeletonStyleCombo_);
+  styleRow->addWidget(new QLabel("bone numbers"));
+  styleRow->addWidget(boneLabelsCombo_);
   auto* checks = new QGridLayout;
   checks->addWidget(meshCheck_, 0, 0);
   checks->addWidget(skeletonCheck_, 0, 1);
@@ -179,9 +192,12 @@ QWidget* MainWindow::buildControls() {
   displayLayout->addRow("compare with", referenceCombo_);
   displayLayout->addRow("range", rangeRow);
   displayLayout->addRow("bone", boneSpin_);
+  displayLayout->addRow("skeleton", styleRow);
   displayLayout->addRow(checks);
   connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
   connect(referenceCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
+  for (QComboBox* combo : {skeletonStyleCombo_, boneLabelsCombo_})
+    connect(combo, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
   connect(fixedRangeCheck_, &QCheckBox::toggled, this, &MainWindow::recolor);
   connect(rangeLoSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::recolor);
   connect(rangeHiSpin_, &QDoubleSpinBox::valueChanged, this, &MainWindow::recolor);
@@ -358,6 +374,7 @@ QWidget* MainWindow::buildAnimationBar() {
       timer_.start(15);
     } else {
       timer_.stop();
+      refreshFrame();  // the still frame: with the checks skipped during playback (self-intersections)
     }
   });
   auto step = [this](int direction) {
@@ -508,10 +525,10 @@ void MainWindow::populateMethods() {
     fill(v.solver, v.solverForm, r.weightSolvers, spec.solver, "weight solver", report);
     fill(v.deformer, v.deformerForm, r.deformers, spec.deformer, "deformer", report);
   }
-  const QSignalBlocker blocks[] = {QSignalBlocker(viewCountSpin_),  QSignalBlocker(colorCombo_),
-                                   QSignalBlocker(referenceCombo_), QSignalBlocker(fixedRangeCheck_),
-                                   QSignalBlocker(rangeLoSpin_),    QSignalBlocker(rangeHiSpin_),
-                                   QSignalBlocker(overlayCheck_)};
+  const QSignalBlocker blocks[] = {
+      QSignalBlocker(viewCountSpin_),   QSignalBlocker(colorCombo_),         QSignalBlocker(referenceCombo_),
+      QSignalBlocker(fixedRangeCheck_), QSignalBlocker(rangeLoSpin_),        QSignalBlocker(rangeHiSpin_),
+      QSignalBlocker(overlayCheck_),    QSignalBlocker(skeletonStyleCombo_), QSignalBlocker(boneLabelsCombo_)};
   viewCountSpin_->setValue(count);
   if (!parseColorMode(settings_.colorMode)) configurationError("unknown color mode '" + settings_.colorMode + "'");
   colorCombo_->setCurrentText(settings_.colorMode);
@@ -521,6 +538,12 @@ void MainWindow::populateMethods() {
   rangeHiSpin_->setValue(settings_.rangeHi);
   overlayCheck_->setChecked(settings_.overlay);
   skeletonCheck_->setChecked(settings_.showSkeleton);
+  if (!kSkeletonStyles.contains(settings_.skeletonStyle))
+    configurationError("unknown skeleton style '" + settings_.skeletonStyle + "'");
+  skeletonStyleCombo_->setCurrentText(settings_.skeletonStyle);
+  if (!kBoneLabelChoices.contains(settings_.boneLabels))
+    configurationError("unknown bone-label choice '" + settings_.boneLabels + "'");
+  boneLabelsCombo_->setCurrentText(settings_.boneLabels);
   meshCheck_->setChecked(settings_.showMesh);
   wireframeCheck_->setChecked(settings_.render.wireframe);
   flatCheck_->setChecked(settings_.render.flat);

@@ -26,7 +26,9 @@ namespace skinning::gui {
 QImage MainWindow::renderAt(double t, const QSize& size) {
   time_ = std::clamp(t, 0.0, duration());
   syncTimeSlider();
+  rendering_ = true;  // a picture: the still-frame checks run even during playback
   refreshFrame();
+  rendering_ = false;
   QApplication::processEvents();
   const int n = overlayCheck_->isChecked() ? 1 : viewCount();
   // 1-3 views side by side, 4 in a 2 x 2 grid (as on screen).
@@ -106,6 +108,8 @@ ViewerSettings MainWindow::currentSettings() const {
   s.poseFile = poseFileAnimation_ ? poseFilePath_ : QString();
   s.boneRotations = boneRotations_;
   s.showSkeleton = skeletonCheck_->isChecked();
+  s.skeletonStyle = skeletonStyleCombo_->currentText();
+  s.boneLabels = boneLabelsCombo_->currentText();
   s.showMesh = meshCheck_->isChecked();
   s.render = {wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
   s.camera = camera_.state();

@@ -12,44 +12,126 @@ namespace skinning::gui {
 
 namespace {
 constexpr double kHalfFieldOfView = 17.5;  // degrees, across the narrower side
-}  // namespace
+constexpr int kBarWidth = 14, kSwatchBox = 11, kMargin = 10;
 
-void OrbitCamera::frame(const Eigen::Vector3d& center, double radius) {
-  state_.center = center;
-  radius_ = std::max(radius, 1e-9);
-  // The bounding sphere fits the field of view with a margin.
-  state_.distance = radius_ / std::sin(kHalfFieldOfView * M_PI / 180.0);
-  emit changed();
+QFont overlayFont() {
+  QFont font("Sans");
+  font.setPixelSize(13);
+  return font;
 }
 
-QMatrix4x4 OrbitCamera::view() const {
+// A tick label: 3 significant digits, in plain notation where that stays short
+// (0.00123, 12.3, 1230), scientific only for very small or large values.
+QString tickText(double value, const QString& unit) {
+  const double a = std::abs(value);
+  QString text;
+  if (a < 1e-12) {
+    text = "0";
+  } else if (a >= 1e-3 && a < 1e5) {
+    const int decimals = std::max(0, 2 - static_cast<int>(std::floor(std::log10(a))));
+    text = QString::number(value, 'f', decimals);
+    if (text.contains('.')) {
+      while (text.endsWith('0')) text.chop(1);
+      if (text.endsWith('.')) text.chop(1);
+    }
+  } else {
+    text = QString::number(value, 'g', 3);
+  }
+  return text + unit;
+}
+
+// The swatches fitted in `width`: how many per row, how many shown, rows.
+struct SwatchGrid {
+  int cell = 0, columns = 1, shown = 0, rows = 0;
+};
+SwatchGrid swatchGrid(const QFontMetrics& metrics, int width, int count) {
+  SwatchGrid g;
+  g.cell = kSwatchBox + 6 + metrics.horizontalAdvance("000");
+  g.columns = std::max(1, (width - 2 * kMargin) / g.cell);
+  g.shown = std::min(count, g.columns * 3);
+  g.rows = (g.shown + g.columns - 1) / g.columns;
+  return g;
+}
+// The camera's view matrix: orbit about state.center.
+QMatrix4x4 viewMatrix(const CameraState& state) {
   QMatrix4x4 m;
-  m.translate(0, 0, static_cast<float>(-state_.distance));
-  m.rotate(static_cast<float>(state_.pitch), 1, 0, 0);
-  m.rotate(static_cast<float>(state_.yaw), 0, 1, 0);
-  const Eigen::Vector3d& c = state_.center;
+  m.translate(0, 0, static_cast<float>(-state.distance));
+  m.rotate(static_cast<float>(state.pitch), 1, 0, 0);
+  m.rotate(static_cast<float>(state.yaw), 0, 1, 0);
+  const Eigen::Vector3d& c = state.center;
   m.translate(static_cast<float>(-c.x()), static_cast<float>(-c.y()), static_cast<float>(-c.z()));
   return m;
 }
 
-QMatrix4x4 OrbitCamera::projection(double aspect) const {
+// The camera's projection for a view of `aspect` (width / height); radius: the framed size.
+QMatrix4x4 projectionMatrix(const CameraState& state, double radius, double aspect) {
   QMatrix4x4 m;
   const double tanHalf = std::tan(kHalfFieldOfView * M_PI / 180.0);
-  const float nearPlane = static_cast<float>(std::max(0.02 * radius_, state_.distance - 10 * radius_));
-  const float farPlane = static_cast<float>(state_.distance + 10 * radius_);
-  if (state_.orthographic) {
+  const float nearPlane = static_cast<float>(std::max(0.02 * radius, state.distance - 10 * radius));
+  const float farPlane = static_cast<float>(state.distance + 10 * radius);
+  if (state.orthographic) {
     // The same visible extent at the target as the perspective view.
-    const double halfHeight = state_.distance * tanHalf / std::min(1.0, aspect);
+    const double halfHeight = state.distance * tanHalf / std::min(1.0, aspect);
     m.ortho(static_cast<float>(-halfHeight * aspect), static_cast<float>(halfHeight * aspect),
-            static_cast<float>(-halfHeight), static_cast<float>(halfHeight), 0.02f * static_cast<float>(radius_),
+            static_cast<float>(-halfHeight), static_cast<float>(halfHeight), 0.02f * static_cast<float>(radius),
             farPlane);
     return m;
   }
   const double fovy = aspect >= 1.0 ? 2 * kHalfFieldOfView : 2.0 * std::atan(tanHalf / aspect) * 180.0 / M_PI;
-  m.perspective(static_cast<float>(fovy), static_cast<float>(aspect), std::min(nearPlane, 0.02f * float(radius_)),
+  m.perspective(static_cast<float>(fovy), static_cast<float>(aspect), std::min(nearPlane, 0.02f * float(radius)),
                 farPlane);
   return m;
 }
+
+}  // namespace
+
+void OrbitCamera::frame(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  boxLo_ = lo;
+  boxHi_ = hi;
+  state_.center = 0.5 * (lo + hi);
+  radius_ = std::max(0.5 * (hi - lo).norm(), 1e-9);
+  // The bounding sphere fits the field of view (fitted() then fills the view with the box).
+  state_.distance = framedDistance_ = radius_ / std::sin(kHalfFieldOfView * M_PI / 180.0);
+  emit changed();
+}
+
+void OrbitCamera::refit(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  const Eigen::Vector3d offset = state_.center - 0.5 * (boxLo_ + boxHi_);
+  const double zoom = framedDistance_ > 0 ? state_.distance / framedDistance_ : 1.0;
+  frame(lo, hi);
+  state_.center += offset;
+  state_.distance *= zoom;
+  emit changed();
+}
+
+QMatrix4x4 OrbitCamera::fittedProjection(double aspect) const {
+  const QMatrix4x4 actual = projection(aspect);
+  if (!(framedDistance_ > 0)) return actual;
+  // The framing camera: the box's center at the framing distance, the current angles.
+  CameraState framing = state_;
+  framing.center = 0.5 * (boxLo_ + boxHi_);
+  framing.distance = framedDistance_;
+  const QMatrix4x4 m = projectionMatrix(framing, radius_, aspect) * viewMatrix(framing);
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Eigen::Vector3d p((corner & 1 ? boxHi_ : boxLo_).x(), (corner & 2 ? boxHi_ : boxLo_).y(),
+                            (corner & 4 ? boxHi_ : boxLo_).z());
+    const QVector3D ndc = m.map(QVector3D(float(p.x()), float(p.y()), float(p.z())));
+    x0 = std::min(x0, double(ndc.x())), x1 = std::max(x1, double(ndc.x()));
+    y0 = std::min(y0, double(ndc.y())), y1 = std::max(y1, double(ndc.y()));
+  }
+  if (!(x1 > x0) || !(y1 > y0)) return actual;
+  // Scale about the box's projected center, in clip space (x' = s (x - c w)).
+  const double scale = 2 * kFitFraction / std::max(x1 - x0, y1 - y0);
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  const QMatrix4x4 fit(float(scale), 0, 0, float(-scale * cx), 0, float(scale), 0, float(-scale * cy), 0, 0, 1, 0, 0, 0,
+                       0, 1);
+  return fit * actual;
+}
+
+QMatrix4x4 OrbitCamera::view() const { return viewMatrix(state_); }
+
+QMatrix4x4 OrbitCamera::projection(double aspect) const { return projectionMatrix(state_, radius_, aspect); }
 
 void OrbitCamera::rotate(double dx, double dy) {
   state_.yaw += dx;
@@ -113,12 +195,13 @@ in vec3 vertexColor;
 uniform int flatShading;
 uniform vec4 overrideColor;   // alpha > 0: this color (wireframe, overlay) instead of the vertex colors
 uniform int unlit;
+uniform float alphaScale;     // translucency of the whole draw (the thin skeleton)
 out vec4 fragment;
 void main() {
   vec3 n = flatShading == 1 ? normalize(cross(dFdx(viewPosition), dFdy(viewPosition))) : normalize(viewNormal);
   float diffuse = abs(n.z);            // headlight, two-sided
   vec3 base = overrideColor.a > 0.0 ? overrideColor.rgb : vertexColor;
-  float alpha = overrideColor.a > 0.0 ? overrideColor.a : 1.0;
+  float alpha = (overrideColor.a > 0.0 ? overrideColor.a : 1.0) * alphaScale;
   fragment = vec4(unlit == 1 ? base : base * (0.25 + 0.75 * diffuse), alpha);
 })";
 }  // namespace
@@ -177,6 +260,42 @@ void MeshView::setRenderOptions(const RenderOptions& options) {
   update();
 }
 
+void MeshView::setLabels(std::vector<Label> labels) {
+  labels_ = std::move(labels);
+  update();
+}
+
+int MeshView::barColumnWidth(const QFontMetrics& metrics) const {
+  if (legend_.colors.empty()) return 0;
+  int labelWidth = 0;
+  for (double v : {legend_.lo, 0.5 * (legend_.lo + legend_.hi), legend_.hi})
+    labelWidth = std::max(labelWidth, metrics.horizontalAdvance(tickText(v * legend_.labelScale, legend_.unit)));
+  // Room for the bar and its labels, and for the title wrapped above it.
+  return std::max(kMargin + kBarWidth + 4 + labelWidth + 12, metrics.horizontalAdvance("bounding-box diagonal)") + 16);
+}
+
+int MeshView::swatchRowsHeight(const QFontMetrics& metrics, int width) const {
+  if (legend_.swatches.empty()) return 0;
+  const SwatchGrid g = swatchGrid(metrics, width, static_cast<int>(legend_.swatches.size()));
+  return 8 + g.rows * (kSwatchBox + 5) + metrics.height() + 2 + 6;
+}
+
+QRect MeshView::sceneRect(const QSize& size) const {
+  const QFontMetrics metrics(overlayFont());
+  const int right = barColumnWidth(metrics);
+  const int bottom = swatchRowsHeight(metrics, size.width() - right);
+  int top = 0;
+  if (!caption_.isEmpty())
+    top = 8 + metrics
+                  .boundingRect(QRect(0, 0, std::max(1, size.width() - 2 * kMargin), 100000),
+                                Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap, caption_)
+                  .height();
+  // Never less than half the view for the scene.
+  top = std::min(top, size.height() / 4);
+  const int height = std::max(size.height() / 2, size.height() - top - bottom);
+  return QRect(0, std::min(top, size.height() - height), std::max(size.width() / 2, size.width() - right), height);
+}
+
 void MeshView::initializeGL() {
   initializeOpenGLFunctions();
   program_.addShaderFromSourceCode(QOpenGLShader::Vertex, kVertexShader);
@@ -216,13 +335,17 @@ void MeshView::draw(Buffers& b) {
   b.vao.release();
 }
 
-void MeshView::paintScene(int width, int height) {
+void MeshView::paintScene(int width, int height, const QRect& scene) {
   glViewport(0, 0, width, height);
   glClearColor(0.96f, 0.96f, 0.97f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  // The scene only in its rectangle (GL counts rows from the bottom).
+  glViewport(scene.x(), height - scene.y() - scene.height(), scene.width(), scene.height());
   program_.bind();
   program_.setUniformValue("modelView", camera_->view());
-  program_.setUniformValue("projection", camera_->projection(width / std::max(1.0, double(height))));
+  program_.setUniformValue("projection",
+                           camera_->fittedProjection(scene.width() / std::max(1.0, double(scene.height()))));
+  program_.setUniformValue("alphaScale", 1.0f);
   program_.setUniformValue("flatShading", options_.flat ? 1 : 0);
   program_.setUniformValue("overrideColor", QVector4D(0, 0, 0, 0));
   program_.setUniformValue("unlit", 0);
@@ -260,72 +383,108 @@ void MeshView::paintScene(int width, int height) {
   program_.setUniformValue("flatShading", 0);
   // On top: the skeleton is always visible, drawn over the mesh with its own depth order.
   if (options_.skeletonOnTop) glClear(GL_DEPTH_BUFFER_BIT);
+  if (options_.skeletonAlpha < 1.0f) {
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    program_.setUniformValue("alphaScale", options_.skeletonAlpha);
+  }
   draw(skeleton_);
+  glDisable(GL_BLEND);
+  program_.setUniformValue("alphaScale", 1.0f);
   program_.release();
 }
 
 void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
   painter.setRenderHint(QPainter::Antialiasing);
   painter.setRenderHint(QPainter::TextAntialiasing);
-  QFont font("Sans");
-  font.setPixelSize(13);
+  const QFont font = overlayFont();
   painter.setFont(font);
+  const QFontMetrics metrics(font);
+  const QRect scene = sceneRect(area.size()).translated(area.topLeft());
+  paintLabels(painter, scene);
   if (!caption_.isEmpty()) {
     painter.setPen(captionColor_);
-    painter.drawText(area.adjusted(10, 8, -10, -8), Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap, caption_);
+    painter.drawText(area.adjusted(kMargin, 8, -kMargin, -8), Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap,
+                     caption_);
   }
-  if (legend_.empty()) return;
-  const QFontMetrics metrics(font);
   if (!legend_.colors.empty()) {
-    // A vertical bar at the right edge: hi at the top, lo at the bottom, the title above.
-    const int barWidth = 14, barHeight = std::max(60, area.height() * 2 / 5);
-    const int labelWidth = metrics.horizontalAdvance("-0.0000e+00");
-    const int x = area.right() - 12 - labelWidth - barWidth, y = area.top() + (area.height() - barHeight) / 2;
+    // A vertical bar in the right column (the scene is framed left of it): hi at
+    // the top, lo at the bottom, the title with its unit wrapped above.
+    const int column = barColumnWidth(metrics);
+    const int barHeight = std::max(60, area.height() * 2 / 5);
+    const int x = area.right() - column + kMargin, y = area.top() + (area.height() - barHeight) / 2;
     const int n = static_cast<int>(legend_.colors.size());
     for (int i = 0; i < barHeight; ++i) {
       const int index = std::clamp((barHeight - 1 - i) * n / barHeight, 0, n - 1);
-      painter.fillRect(QRect(x, y + i, barWidth, 1), legend_.colors[static_cast<std::size_t>(index)]);
+      painter.fillRect(QRect(x, y + i, kBarWidth, 1), legend_.colors[static_cast<std::size_t>(index)]);
     }
     painter.setPen(QColor(40, 40, 40));
-    painter.drawRect(QRect(x, y, barWidth, barHeight));
+    painter.drawRect(QRect(x, y, kBarWidth, barHeight));
+    const int labelWidth = column - kMargin - kBarWidth - 4;
     auto label = [&](double value, int atY) {
-      painter.drawText(QRect(x + barWidth + 4, atY - 9, labelWidth + 8, 18), Qt::AlignLeft | Qt::AlignVCenter,
-                       QString::number(value, 'g', 3));
+      painter.drawText(QRect(x + kBarWidth + 4, atY - 9, labelWidth, 18), Qt::AlignLeft | Qt::AlignVCenter,
+                       tickText(value * legend_.labelScale, legend_.unit));
     };
     label(legend_.hi, y);
     label(0.5 * (legend_.lo + legend_.hi), y + barHeight / 2);
     label(legend_.lo, y + barHeight);
-    const QRect titleBox(area.left() + 10, y - 10 - 2 * metrics.height(), area.width() - 20, 2 * metrics.height() + 4);
-    painter.drawText(titleBox, Qt::AlignRight | Qt::AlignBottom | Qt::TextWordWrap, legend_.title);
+    const int titleHeight = 5 * metrics.height();
+    const QRect titleBox(x - 4, y - 8 - titleHeight, column - kMargin, titleHeight);
+    painter.drawText(titleBox, Qt::AlignLeft | Qt::AlignBottom | Qt::TextWordWrap, legend_.title);
   }
   if (!legend_.swatches.empty()) {
-    // Labeled swatches along the bottom edge (bone colors and numbers).
-    const int box = 11, cell = box + 6 + metrics.horizontalAdvance("000");
-    const int columns = std::max(1, (area.width() - 20) / cell);
-    const int shown = std::min<int>(static_cast<int>(legend_.swatches.size()), columns * 3);
-    const int rows = (shown + columns - 1) / columns;
-    int y = area.bottom() - 8 - rows * (box + 5);
+    // Labeled swatches along the bottom edge (bone colors and numbers), below the scene.
+    const int width = area.width() - barColumnWidth(metrics);
+    const SwatchGrid g = swatchGrid(metrics, width, static_cast<int>(legend_.swatches.size()));
+    int y = area.bottom() - 8 - g.rows * (kSwatchBox + 5);
     painter.setPen(QColor(40, 40, 40));
-    painter.drawText(QRect(area.left() + 10, y - metrics.height() - 2, area.width() - 20, metrics.height()),
+    painter.drawText(QRect(area.left() + kMargin, y - metrics.height() - 2, width - 2 * kMargin, metrics.height()),
                      Qt::AlignLeft,
-                     legend_.title + (shown < static_cast<int>(legend_.swatches.size())
-                                          ? QString(" (first %1 of %2)").arg(shown).arg(legend_.swatches.size())
+                     legend_.title + (g.shown < static_cast<int>(legend_.swatches.size())
+                                          ? QString(" (first %1 of %2)").arg(g.shown).arg(legend_.swatches.size())
                                           : QString()));
-    for (int i = 0; i < shown; ++i) {
-      const int cx = area.left() + 10 + (i % columns) * cell, cy = y + (i / columns) * (box + 5);
+    for (int i = 0; i < g.shown; ++i) {
+      const int cx = area.left() + kMargin + (i % g.columns) * g.cell, cy = y + (i / g.columns) * (kSwatchBox + 5);
       const auto& [text, color] = legend_.swatches[static_cast<std::size_t>(i)];
-      painter.fillRect(QRect(cx, cy, box, box), color);
-      painter.drawRect(QRect(cx, cy, box, box));
-      painter.drawText(QRect(cx + box + 3, cy - 3, cell - box - 3, box + 6), Qt::AlignLeft | Qt::AlignVCenter, text);
+      painter.fillRect(QRect(cx, cy, kSwatchBox, kSwatchBox), color);
+      painter.drawRect(QRect(cx, cy, kSwatchBox, kSwatchBox));
+      painter.drawText(QRect(cx + kSwatchBox + 3, cy - 3, g.cell - kSwatchBox - 3, kSwatchBox + 6),
+                       Qt::AlignLeft | Qt::AlignVCenter, text);
     }
   }
+}
+
+void MeshView::paintLabels(QPainter& painter, const QRect& scene) {
+  if (labels_.empty()) return;
+  const QMatrix4x4 m =
+      camera_->fittedProjection(scene.width() / std::max(1.0, double(scene.height()))) * camera_->view();
+  const QFontMetrics metrics(painter.font());
+  for (const Label& label : labels_) {
+    const QVector3D ndc =
+        m.map(QVector3D(float(label.position.x()), float(label.position.y()), float(label.position.z())));
+    if (std::abs(ndc.x()) > 1 || std::abs(ndc.y()) > 1 || std::abs(ndc.z()) > 1) continue;
+    const QPointF at(scene.left() + (ndc.x() + 1) * 0.5 * scene.width(),
+                     scene.top() + (1 - ndc.y()) * 0.5 * scene.height());
+    // A box of the bone's color with a dark outline; the text black or white, whichever reads.
+    const int w = metrics.horizontalAdvance(label.text) + 6, h = metrics.height();
+    const QRectF box(at.x() - w / 2.0, at.y() - h / 2.0, w, h);
+    painter.setPen(QPen(QColor(30, 30, 30), 1));
+    painter.setBrush(label.color);
+    painter.drawRoundedRect(box, 3, 3);
+    painter.setPen(label.color.lightnessF() > 0.55 ? Qt::black : Qt::white);
+    painter.drawText(box, Qt::AlignCenter, label.text);
+  }
+  painter.setBrush(Qt::NoBrush);
 }
 
 void MeshView::paintGL() {
   const auto start = std::chrono::steady_clock::now();
   const qreal ratio = devicePixelRatio();
-  paintScene(static_cast<int>(width() * ratio), static_cast<int>(height() * ratio));
-  if (!caption_.isEmpty() || !legend_.empty()) {
+  const QRect scene = sceneRect(size());
+  paintScene(static_cast<int>(width() * ratio), static_cast<int>(height() * ratio),
+             QRect(QPoint(int(scene.x() * ratio), int(scene.y() * ratio)),
+                   QSize(int(scene.width() * ratio), int(scene.height() * ratio))));
+  if (!caption_.isEmpty() || !legend_.empty() || !labels_.empty()) {
     QPainter painter(this);
     paintOverlayText(painter, rect());
   }
@@ -343,7 +502,7 @@ QImage MeshView::render(const QSize& size) {
   format.setSamples(4);
   QOpenGLFramebufferObject target(size, format);
   target.bind();
-  paintScene(size.width(), size.height());
+  paintScene(size.width(), size.height(), sceneRect(size));
   {
     QOpenGLPaintDevice device(size);
     QPainter painter(&device);
@@ -356,9 +515,12 @@ QImage MeshView::render(const QSize& size) {
 }
 
 QVector3D MeshView::project(const Eigen::Vector3d& p) const {
-  const QMatrix4x4 m = camera_->projection(width() / std::max(1.0, double(height()))) * camera_->view();
+  const QRect scene = sceneRect(size());
+  const QMatrix4x4 m =
+      camera_->fittedProjection(scene.width() / std::max(1.0, double(scene.height()))) * camera_->view();
   const QVector3D ndc = m.map(QVector3D(float(p.x()), float(p.y()), float(p.z())));
-  return {float((ndc.x() + 1) * 0.5 * width()), float((1 - ndc.y()) * 0.5 * height()), float((ndc.z() + 1) * 0.5)};
+  return {float(scene.left() + (ndc.x() + 1) * 0.5 * scene.width()),
+          float(scene.top() + (1 - ndc.y()) * 0.5 * scene.height()), float((ndc.z() + 1) * 0.5)};
 }
 
 void MeshView::mousePressEvent(QMouseEvent* e) { lastMouse_ = pressMouse_ = e->position().toPoint(); }

@@ -38,10 +38,20 @@ struct CameraState {
 class OrbitCamera : public QObject {
   Q_OBJECT
  public:
-  // Looks at the sphere (center, radius) from a distance that fits it in view.
-  void frame(const Eigen::Vector3d& center, double radius);
+  // Looks at the box [lo, hi] from a distance that fits its bounding sphere in
+  // view; fitted() then scales the picture so the box's projection fills the view.
+  void frame(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
+  // Frames the box [lo, hi] instead of the framed one, keeping the angles and
+  // what the user changed on top of the framing (zoom factor, pan offset).
+  void refit(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi);
   QMatrix4x4 view() const;
   QMatrix4x4 projection(double aspect) const;
+  // projection(aspect), then scaled and shifted in the image plane so the framed
+  // box's projection (seen from the framing distance at the current angles)
+  // fills kFitFraction of the view's width or height, centered; zoom, pan and
+  // distance act on top of that. Without a framed box: projection(aspect).
+  QMatrix4x4 fittedProjection(double aspect) const;
+  static constexpr double kFitFraction = 0.88;
   void rotate(double dxDegrees, double dyDegrees);
   void zoom(double factor);
   // Moves the target by a fraction of the visible height (dx right, dy up).
@@ -58,22 +68,35 @@ class OrbitCamera : public QObject {
  private:
   CameraState state_;
   double radius_ = 1.0;
+  double framedDistance_ = 0;  // 0: no box framed
+  Eigen::Vector3d boxLo_ = Eigen::Vector3d::Zero(), boxHi_ = Eigen::Vector3d::Zero();
 };
 
 // A color legend: a continuous bar (colors sampled from `colors` over [lo, hi])
 // or a list of labeled swatches (bone colors).
 struct Legend {
-  QString title;  // e.g. "distance to view 1 (units)"
+  QString title;  // with the unit, e.g. "distance to view 1 (% of the bounding-box diagonal)"
   double lo = 0, hi = 1;
+  // The tick labels show value * labelScale followed by unit (e.g. 100 / diagonal and "%").
+  double labelScale = 1;
+  QString unit;
   std::vector<QColor> colors;                        // the bar from lo (first) to hi (last); empty: no bar
   std::vector<std::pair<QString, QColor>> swatches;  // labeled entries (at most ~24 are drawn)
   bool empty() const { return colors.empty() && swatches.empty(); }
 };
 
 struct RenderOptions {
-  bool wireframe = false;     // triangle edges over the surface
-  bool flat = false;          // per-face normals instead of smooth vertex normals
-  bool skeletonOnTop = true;  // skeleton drawn over the mesh (else with depth)
+  bool wireframe = false;      // triangle edges over the surface
+  bool flat = false;           // per-face normals instead of smooth vertex normals
+  bool skeletonOnTop = true;   // skeleton drawn over the mesh (else with depth)
+  float skeletonAlpha = 1.0f;  // < 1: the skeleton translucent (the thin style of comparisons)
+};
+
+// A text tag at a world point (bone numbers), drawn in a box of its color.
+struct Label {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  QString text;
+  QColor color;
 };
 
 class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
@@ -94,6 +117,11 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   void setLegend(const Legend& legend);
   const Legend& legend() const { return legend_; }
   void setRenderOptions(const RenderOptions& options);
+  void setLabels(std::vector<Label> labels);
+  const std::vector<Label>& labels() const { return labels_; }
+  // The part of a view of `size` pixels the 3D scene is framed in: left of the
+  // color bar, above the swatches, below the caption.
+  QRect sceneRect(const QSize& size) const;
 
   // The view at exactly `size` pixels (offscreen), caption and legend included.
   QImage render(const QSize& size);
@@ -126,8 +154,14 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
                    const Eigen::Vector3f& uniformColor);
   void upload(Buffers& b);
   void draw(Buffers& b);
-  void paintScene(int width, int height);
+  // Clears the whole width x height target and draws the scene into `scene`
+  // (top-left origin, in the target's pixels).
+  void paintScene(int width, int height, const QRect& scene);
   void paintOverlayText(QPainter& painter, const QRect& area);
+  void paintLabels(QPainter& painter, const QRect& scene);
+  // Widths the legend takes: the right column of the bar, the bottom rows of swatches.
+  int barColumnWidth(const QFontMetrics& metrics) const;
+  int swatchRowsHeight(const QFontMetrics& metrics, int width) const;
 
   OrbitCamera* camera_;
   QOpenGLShaderProgram program_;
@@ -136,6 +170,7 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   QString caption_;
   QColor captionColor_ = Qt::black;
   Legend legend_;
+  std::vector<Label> labels_;
   RenderOptions options_;
   QPoint lastMouse_, pressMouse_;
   bool initialized_ = false;

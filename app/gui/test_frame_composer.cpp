@@ -2,12 +2,19 @@
 // character: positions are Session::deform's at the pose, exactly; colors,
 // legends and the skeleton drawing have their shapes; captions name the methods
 // and follow the color mode; a deformer failing on a frame is reported once and
-// not called again. No display is needed: nothing here creates a widget.
+// not called again; the skeleton style and bone numbers of comparisons and bone
+// modes; file parameters captioned by file name; the bone palette's contrast;
+// the self-intersection flag of the volume readout. No display is needed:
+// nothing here creates a widget.
 #include <gtest/gtest.h>
 
+#include <QRegularExpression>
+#include <cmath>
+#include <filesystem>
 #include <memory>
 #include <ostream>
 
+#include "colors.h"
 #include "frame_composer.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
@@ -213,4 +220,137 @@ TEST(FrameComposer, MethodLabelsNameTheParametersThatDifferFromTheDefaults) {
   EXPECT_EQ(gui::methodLabel(r, "deformer", {"faulty", {"fault=error", "stage=deform"}}), "faulty (stage=deform)");
   EXPECT_EQ(gui::methodLabel(r, "deformer", {"lbs", {}}), "lbs");
   EXPECT_EQ(gui::methodLabel(r, "deformer", {"no-such", {"a=1"}}), "no-such");
+}
+
+TEST(FrameComposer, FileParametersAreCaptionedByTheirFileNameOnly) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Registry& r = f->plugins.registry();
+  if (!r.handleSelectors.find("file")) GTEST_SKIP() << "needs the file handle selector";
+  const QString label = gui::methodLabel(r, "handles", {"file", {"path=/tmp/tmp.Ab12/handles.dmat"}});
+  EXPECT_EQ(label, "file (path=handles.dmat)");
+  EXPECT_EQ(gui::displayName("/work/shared/data/hand/"), "hand");
+  EXPECT_EQ(gui::displayName("/work/shared/data/hand"), "hand");
+  EXPECT_EQ(gui::displayName("model.glb"), "model.glb");
+}
+
+namespace {
+
+// CIE Lab of an sRGB color in [0, 1] (D65 white).
+Eigen::Vector3d srgbToLab(const Eigen::RowVector3d& rgb) {
+  auto linear = [](double c) { return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4); };
+  const double r = linear(rgb(0)), g = linear(rgb(1)), b = linear(rgb(2));
+  const double x = (0.4124564 * r + 0.3575761 * g + 0.1804375 * b) / 0.95047;
+  const double y = 0.2126729 * r + 0.7151522 * g + 0.0721750 * b;
+  const double z = (0.0193339 * r + 0.1191920 * g + 0.9503041 * b) / 1.08883;
+  auto f = [](double t) { return t > 216.0 / 24389.0 ? std::cbrt(t) : (24389.0 / 27.0 * t + 16.0) / 116.0; };
+  return {116 * f(y) - 16, 500 * (f(x) - f(y)), 200 * (f(y) - f(z))};
+}
+
+}  // namespace
+
+// Any two of the first 32 bone colors are told apart (CIE76 delta E >= 15), and
+// later bones still get colors unlike the bone 32 before them.
+TEST(BoneColors, TheFirst32BonesArePairwiseDistinguishable) {
+  // The conversion itself: white, black and sRGB red.
+  EXPECT_NEAR(srgbToLab({1, 1, 1})(0), 100.0, 1e-3);
+  EXPECT_NEAR(srgbToLab({0, 0, 0})(0), 0.0, 1e-9);
+  EXPECT_NEAR((srgbToLab({1, 0, 0}) - Eigen::Vector3d(53.24, 80.09, 67.20)).norm(), 0.0, 0.1);
+  double closest = 1e300;
+  int a = -1, b = -1;
+  for (int i = 0; i < 32; ++i)
+    for (int j = i + 1; j < 32; ++j)
+      if (const double d = (srgbToLab(gui::boneColor(i)) - srgbToLab(gui::boneColor(j))).norm(); d < closest)
+        closest = d, a = i, b = j;
+  EXPECT_GE(closest, 15.0) << "bones " << a << " and " << b;
+  for (int k = 32; k < 96; ++k) {
+    const Eigen::RowVector3d c = gui::boneColor(k);
+    EXPECT_TRUE((c.array() >= 0).all() && (c.array() <= 1).all()) << k;
+    EXPECT_GE((srgbToLab(c) - srgbToLab(gui::boneColor(k - 32))).norm(), 10.0) << k;
+  }
+}
+
+// In comparisons the skeleton is thin and translucent; the bone modes number the bones.
+TEST(FrameComposer, ComparisonsDrawTheSkeletonThinAndBoneModesNumberTheBones) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  gui::FrameComposer composer;
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Difference);
+  const gui::ComposedFrame thin = composer.compose(in);
+  EXPECT_LT(thin.skeletonAlpha, 0.5f);
+  EXPECT_TRUE(thin.boneLabels.empty());
+  in.skeletonStyle = "full";
+  const gui::ComposedFrame full = composer.compose(in);
+  EXPECT_EQ(full.skeletonAlpha, 1.0f);
+  auto extent = [](const Mesh& m) { return (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm(); };
+  // The same bones, a smaller radius: the drawing's box shrinks by about the radius.
+  EXPECT_LT(extent(thin.skeleton), extent(full.skeleton));
+  EXPECT_TRUE(gui::thinSkeleton("auto", gui::ColorMode::Shading, 2));
+  EXPECT_FALSE(gui::thinSkeleton("auto", gui::ColorMode::Shading, 1));
+  EXPECT_TRUE(gui::thinSkeleton("auto", gui::ColorMode::Difference, 1));
+  EXPECT_FALSE(gui::thinSkeleton("full", gui::ColorMode::Difference, 2));
+  EXPECT_TRUE(gui::thinSkeleton("thin", gui::ColorMode::Shading, 1));
+
+  in = twoViews(*f, gui::ColorMode::Handles);
+  in.views.resize(1);
+  const gui::ComposedFrame handles = composer.compose(in);
+  EXPECT_EQ(handles.skeletonAlpha, 1.0f);
+  const int K = character(*f).skeleton.boneCount();
+  ASSERT_EQ(static_cast<int>(handles.boneLabels.size()), K);
+  for (int k = 0; k < K; ++k) {
+    EXPECT_EQ(handles.boneLabels[static_cast<std::size_t>(k)].text, QString::number(k));
+    EXPECT_EQ(handles.boneLabels[static_cast<std::size_t>(k)].color, gui::toQColor(gui::boneColor(k)));
+  }
+  in.boneLabels = "off";
+  EXPECT_TRUE(composer.compose(in).boneLabels.empty());
+  EXPECT_TRUE(gui::showsBoneLabels("auto", gui::ColorMode::Bones));
+  EXPECT_FALSE(gui::showsBoneLabels("auto", gui::ColorMode::Weights));
+  EXPECT_TRUE(gui::showsBoneLabels("on", gui::ColorMode::Weights));
+}
+
+// The cylinder with bone 1 twisted: at 180 degrees LBS collapses the middle and
+// passes through itself (99 faces with the default file handles and harmonic
+// weights), at 90 degrees neither LBS nor DQS does. The volume readout says so,
+// for still frames (checkSelfIntersections) only. (DQS, too, intersects itself
+// from about 120 degrees here: 39 faces at 180.)
+TEST(FrameComposer, TheVolumeReadoutFlagsASelfIntersectingPose) {
+  const std::string dir = SKINNING_SHARED_DATA_DIR "/cylinder";
+  if (!std::filesystem::exists(dir + "/rest.obj")) GTEST_SKIP() << "needs " << dir;
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Registry& r = f->plugins.registry();
+  const auto bench = Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, dir)));
+  const Character& c = bench->character();
+  const MethodSet lbsSetup = bench->resolve({{}, {}, {"lbs", {}}}), dqsSetup = bench->resolve({{}, {}, {"dqs", {}}});
+  const std::unique_ptr<Session> lbs = bench->session(lbsSetup), dqs = bench->session(dqsSetup);
+  gui::FrameInput in;
+  in.character = &c;
+  in.registry = &r;
+  in.views = {{lbs.get(), lbsSetup, {}}, {dqs.get(), dqsSetup, {}}};
+  in.ready = true;
+  in.atRest = true;
+  in.mode = gui::ColorMode::Area;
+  auto twisted = [&](double degrees) {
+    std::vector<BoneRotation> rotations(static_cast<std::size_t>(c.skeleton.boneCount()));
+    rotations[1].twist = degrees;
+    PoseParameters pose = PoseParameters::rest(c.skeleton.boneCount());
+    applyBoneRotations(c.skeleton, rotations, pose);
+    return pose;
+  };
+  const QRegularExpression flag(
+      "volume [0-9.]+% of rest \\(self-intersecting: [1-9][0-9]* faces; the volume of a self-intersecting surface "
+      "is not meaningful\\)");
+  gui::FrameComposer composer;
+  in.checkSelfIntersections = true;
+  in.pose = twisted(180);
+  const QString full = composer.compose(in).views[0].caption;
+  EXPECT_TRUE(full.contains(flag)) << full.toStdString();
+  in.pose = twisted(90);
+  for (const gui::ComposedView& v : composer.compose(in).views) {
+    EXPECT_TRUE(v.caption.contains("volume ")) << v.caption.toStdString();
+    EXPECT_FALSE(v.caption.contains("self-intersecting")) << v.caption.toStdString();
+  }
+  in.pose = twisted(180);
+  in.checkSelfIntersections = false;  // playback: not tested
+  EXPECT_FALSE(composer.compose(in).views[0].caption.contains("self-intersecting"));
 }

@@ -267,6 +267,50 @@ TEST(ViewerComparison, EveryColorModeHasALegendInTheScreenshot) {
   }
 }
 
+// The legend has a margin of its own: the scene is framed left of the color bar
+// (and above the bone swatches), so no mesh pixel lies under the legend, and the
+// fitted camera fills most of what is left.
+TEST(ViewerComparison, TheLegendHasItsOwnMarginAndTheMeshFillsTheRest) {
+  gui::ViewerSettings s = defaults();
+  s.poseSource = "rest";
+  const QSize size(900, 420);
+  for (const char* mode : {"weights", "handles"}) {
+    SCOPED_TRACE(mode);
+    s.colorMode = mode;
+    gui::MainWindow window(plugins(), s);
+    show(window);
+    window.renderAt(0.0, size);
+    window.frameShownMeshes();  // as --screenshot does
+    window.renderAt(0.0, size);
+    gui::MeshView* view = window.view(0);
+    const QRect scene = view->sceneRect(size);
+    const bool bar = std::string(mode) == "weights";
+    if (bar)
+      EXPECT_LT(scene.right(), size.width() - 80) << "a column for the bar and its labels";
+    else
+      EXPECT_LT(scene.bottom(), size.height() - 30) << "rows for the swatches";
+    const QImage with = view->render(size);
+    // The same view without the mesh, the skeleton and the bone numbers: only the scene's pixels change.
+    view->setMesh(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3), Eigen::MatrixXd(0, 3));
+    view->setSkeleton(Eigen::MatrixXd(0, 3), Eigen::MatrixXi(0, 3));
+    view->setLabels({});
+    const QImage without = view->render(size);
+    int outside = 0, x0 = size.width(), x1 = -1, y0 = size.height(), y1 = -1;
+    for (int y = 0; y < size.height(); ++y)
+      for (int x = 0; x < size.width(); ++x) {
+        if (with.pixel(x, y) == without.pixel(x, y)) continue;
+        if (!scene.contains(x, y)) ++outside;
+        x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+      }
+    EXPECT_EQ(outside, 0) << "mesh pixels under the legend";
+    ASSERT_GE(x1, x0) << "the mesh is drawn";
+    // The rest mesh's projected box fills ~88% of the scene's width or height.
+    const double fill = std::max(double(x1 - x0 + 1) / scene.width(), double(y1 - y0 + 1) / scene.height());
+    EXPECT_GT(fill, 0.7) << x0 << ".." << x1 << " x " << y0 << ".." << y1;
+    EXPECT_LE(fill, 1.0);
+  }
+}
+
 // The character's example poses are the ground truth: at example j, the
 // reference-reproducing methods match it, and the map measures it.
 TEST(ViewerComparison, GroundTruthAtAnExamplePose) {
