@@ -104,9 +104,8 @@ void OrbitCamera::refit(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   emit changed();
 }
 
-QMatrix4x4 OrbitCamera::fittedProjection(double aspect) const {
-  const QMatrix4x4 actual = projection(aspect);
-  if (!(framedDistance_ > 0)) return actual;
+QMatrix4x4 OrbitCamera::fitTransform(double aspect) const {
+  if (!(framedDistance_ > 0)) return {};
   // The framing camera: the box's center at the framing distance, the current angles.
   CameraState framing = state_;
   framing.center = 0.5 * (boxLo_ + boxHi_);
@@ -120,14 +119,15 @@ QMatrix4x4 OrbitCamera::fittedProjection(double aspect) const {
     x0 = std::min(x0, double(ndc.x())), x1 = std::max(x1, double(ndc.x()));
     y0 = std::min(y0, double(ndc.y())), y1 = std::max(y1, double(ndc.y()));
   }
-  if (!(x1 > x0) || !(y1 > y0)) return actual;
+  if (!(x1 > x0) || !(y1 > y0)) return {};
   // Scale about the box's projected center, in clip space (x' = s (x - c w)).
   const double scale = 2 * kFitFraction / std::max(x1 - x0, y1 - y0);
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-  const QMatrix4x4 fit(float(scale), 0, 0, float(-scale * cx), 0, float(scale), 0, float(-scale * cy), 0, 0, 1, 0, 0, 0,
-                       0, 1);
-  return fit * actual;
+  return QMatrix4x4(float(scale), 0, 0, float(-scale * cx), 0, float(scale), 0, float(-scale * cy), 0, 0, 1, 0, 0, 0, 0,
+                    1);
 }
+
+QMatrix4x4 OrbitCamera::fittedProjection(double aspect) const { return fitTransform(aspect) * projection(aspect); }
 
 QMatrix4x4 OrbitCamera::view() const { return viewMatrix(state_); }
 
@@ -148,7 +148,9 @@ void OrbitCamera::pan(double dxFraction, double dyFraction) {
   // Screen axes in world coordinates: the rows of the view rotation.
   const QMatrix4x4 v = view();
   const Eigen::Vector3d right(v(0, 0), v(0, 1), v(0, 2)), up(v(1, 0), v(1, 1), v(1, 2));
-  const double height = 2 * state_.distance * std::tan(kHalfFieldOfView * M_PI / 180.0);
+  // The visible height at the target, narrowed by the fit (so the mesh follows the mouse).
+  const double height =
+      2 * state_.distance * std::tan(kHalfFieldOfView * M_PI / 180.0) / std::max(1e-6, double(fitTransform(1.0)(1, 1)));
   state_.center -= height * (dxFraction * right - dyFraction * up);
   emit changed();
 }
@@ -271,7 +273,7 @@ int MeshView::barColumnWidth(const QFontMetrics& metrics) const {
   for (double v : {legend_.lo, 0.5 * (legend_.lo + legend_.hi), legend_.hi})
     labelWidth = std::max(labelWidth, metrics.horizontalAdvance(tickText(v * legend_.labelScale, legend_.unit)));
   // Room for the bar and its labels, and for the title wrapped above it.
-  return std::max(kMargin + kBarWidth + 4 + labelWidth + 12, metrics.horizontalAdvance("bounding-box diagonal)") + 16);
+  return std::max(kMargin + kBarWidth + 4 + labelWidth + 12, metrics.horizontalAdvance("bounding-box") + 16);
 }
 
 int MeshView::swatchRowsHeight(const QFontMetrics& metrics, int width) const {
@@ -428,7 +430,7 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
     label(legend_.hi, y);
     label(0.5 * (legend_.lo + legend_.hi), y + barHeight / 2);
     label(legend_.lo, y + barHeight);
-    const int titleHeight = 5 * metrics.height();
+    const int titleHeight = 6 * metrics.height();
     const QRect titleBox(x - 4, y - 8 - titleHeight, column - kMargin, titleHeight);
     painter.drawText(titleBox, Qt::AlignLeft | Qt::AlignBottom | Qt::TextWordWrap, legend_.title);
   }

@@ -66,6 +66,8 @@ class OrbitCamera : public QObject {
   void changed();
 
  private:
+  // The image-plane scale and shift of fittedProjection (identity without a framed box).
+  QMatrix4x4 fitTransform(double aspect) const;
   CameraState state_;
   double radius_ = 1.0;
   double framedDistance_ = 0;  // 0: no box framed
