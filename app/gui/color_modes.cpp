@@ -189,15 +189,13 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
         break;
       }
       case ColorMode::Area:
-        out[i].readout = QString("area change %1 .. %2; %3")
-                             .arg(v.minCoeff(), 0, 'g', 3)
-                             .arg(v.maxCoeff(), 0, 'g', 3)
+        out[i].readout = QString("area change %1 .. %2; %3")  // in %, as the bar
+                             .arg(percent(100 * v.minCoeff()), percent(100 * v.maxCoeff()))
                              .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
         break;
       case ColorMode::Edges:
-        out[i].readout = QString("edge distortion max %1, mean %2; %3")
-                             .arg(v.maxCoeff(), 0, 'g', 3)
-                             .arg(v.mean(), 0, 'g', 3)
+        out[i].readout = QString("edge distortion max %1, mean %2; %3")  // in %, as the bar
+                             .arg(percent(100 * v.maxCoeff()), percent(100 * v.mean()))
                              .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
         break;
       case ColorMode::Influences:

@@ -2,6 +2,7 @@
 
 #include <QDir>
 #include <QFileInfo>
+#include <QRegularExpression>
 #include <QStringList>
 #include <algorithm>
 #include <chrono>
@@ -90,6 +91,19 @@ QString displayName(const QString& path) {
   while (trimmed.size() > 1 && trimmed.endsWith('/')) trimmed.chop(1);
   const QString name = QFileInfo(trimmed).fileName();
   return name.isEmpty() ? trimmed : name;
+}
+
+QString withoutPaths(const QString& text) {
+  // A path starts a word with '/' or '~/' and runs to a space, quote, colon, comma or bracket.
+  static const QRegularExpression path(R"((?<![\w.~])~?/(?:[^\s/:'",;()\[\]]+/*)+)");
+  QString out;
+  qsizetype at = 0;
+  for (auto it = path.globalMatch(text); it.hasNext();) {
+    const QRegularExpressionMatch m = it.next();
+    out += text.mid(at, m.capturedStart() - at) + displayName(m.captured());
+    at = m.capturedEnd();
+  }
+  return out + text.mid(at);
 }
 
 QString methodLabel(const Registry& r, const std::string& kind, const MethodChoice& choice) {
@@ -230,7 +244,7 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       if (in.busy) {
         result.caption = QString("view %1: computing handles, weights and binding...").arg(i + 1);
       } else if (!in.setupError.isEmpty()) {
-        result.caption = "set-up failed: " + in.setupError + "\nChange a method or a parameter to retry.";
+        result.caption = "set-up failed: " + withoutPaths(in.setupError) + "\nChange a method or a parameter to retry.";
         result.captionColor = Qt::red;
       }
       continue;
@@ -239,7 +253,7 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       result.caption = QString(
                            "%1\ndeformation failed: %2\nShowing the rest pose; change a method or a parameter "
                            "to retry.")
-                           .arg(header, failures[static_cast<std::size_t>(i)]);
+                           .arg(header, withoutPaths(failures[static_cast<std::size_t>(i)]));
       result.captionColor = Qt::red;
       continue;
     }

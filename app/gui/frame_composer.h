@@ -45,6 +45,9 @@ struct FrameTiming {
 // The last component of a file or folder path ("/tmp/x/hand/" -> "hand"), so
 // captions and the window never show the machine's paths.
 QString displayName(const QString& path);
+// `text` (an error message, a log line) with every absolute path in it ("/a/b/c.dmat",
+// "~/x/y") shortened to its last component ("c.dmat", "y").
+QString withoutPaths(const QString& text);
 
 // The plugin name and the parameters that differ from its declared defaults,
 // e.g. "lbs" or "harmonic (order=2)"; file parameters by their file name only

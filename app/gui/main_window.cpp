@@ -695,8 +695,9 @@ QString MainWindow::inspectorText() const {
   return lines.join("\n");
 }
 
-void MainWindow::appendLog(const QString& line) { log_->appendPlainText(line); }
+// The log and the status line name files, never the machine's folders.
+void MainWindow::appendLog(const QString& line) { log_->appendPlainText(withoutPaths(line)); }
 
-void MainWindow::setStatus(const QString& text) { statusLabel_->setText(text); }
+void MainWindow::setStatus(const QString& text) { statusLabel_->setText(withoutPaths(text)); }
 
 }  // namespace skinning::gui

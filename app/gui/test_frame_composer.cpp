@@ -232,6 +232,9 @@ TEST(FrameComposer, FileParametersAreCaptionedByTheirFileNameOnly) {
   EXPECT_EQ(gui::displayName("/work/shared/data/hand/"), "hand");
   EXPECT_EQ(gui::displayName("/work/shared/data/hand"), "hand");
   EXPECT_EQ(gui::displayName("model.glb"), "model.glb");
+  EXPECT_EQ(gui::withoutPaths("/tmp/tmp.Ab12/handles.dmat: cannot read (see /work/x/)"),
+            "handles.dmat: cannot read (see x)");
+  EXPECT_EQ(gui::withoutPaths("loaded ~/data/hand, max |l/l0 - 1| = 2 / 3"), "loaded hand, max |l/l0 - 1| = 2 / 3");
 }
 
 namespace {
