@@ -413,8 +413,15 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
     // A vertical bar in the right column (the scene is framed left of it): hi at
     // the top, lo at the bottom, the title with its unit wrapped above.
     const int column = barColumnWidth(metrics);
-    const int barHeight = std::max(60, area.height() * 2 / 5);
-    const int x = area.right() - column + kMargin, y = area.top() + (area.height() - barHeight) / 2;
+    // Centered, but below the caption with room for the title (as wrapped in the column).
+    const int x = area.right() - column + kMargin;
+    const int titleHeight = metrics
+                                .boundingRect(QRect(0, 0, column - kMargin, 100000),
+                                              Qt::AlignLeft | Qt::AlignTop | Qt::TextWordWrap, legend_.title)
+                                .height();
+    const int lowest = scene.top() + 8 + titleHeight + 8;
+    const int barHeight = std::max(40, std::min(area.height() * 2 / 5, area.bottom() - 20 - lowest));
+    const int y = std::max(area.top() + (area.height() - barHeight) / 2, lowest);
     const int n = static_cast<int>(legend_.colors.size());
     for (int i = 0; i < barHeight; ++i) {
       const int index = std::clamp((barHeight - 1 - i) * n / barHeight, 0, n - 1);
@@ -430,7 +437,6 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
     label(legend_.hi, y);
     label(0.5 * (legend_.lo + legend_.hi), y + barHeight / 2);
     label(legend_.lo, y + barHeight);
-    const int titleHeight = 6 * metrics.height();
     const QRect titleBox(x - 4, y - 8 - titleHeight, column - kMargin, titleHeight);
     painter.drawText(titleBox, Qt::AlignLeft | Qt::AlignBottom | Qt::TextWordWrap, legend_.title);
   }
