@@ -220,18 +220,9 @@ struct Prepared {
   std::vector<Pose> poses;
   bool closed = false;
   std::unique_ptr<EdgeDistortionMeter> edges;
-  std::vector<int> restCrossings;  // faces the rest mesh itself has crossing another (Plan::selfIntersections)
+  std::unique_ptr<SelfIntersectionMeter> crossings;  // Plan::selfIntersections only
   std::string name;
 };
-
-// The faces of F crossing another one at V that do not at rest: what a
-// deformation made. Both lists ascending (selfIntersectingFaceList).
-double newSelfIntersections(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const std::vector<int>& rest) {
-  const std::vector<int> now = selfIntersectingFaceList(V, F);
-  std::vector<int> made;
-  std::set_difference(now.begin(), now.end(), rest.begin(), rest.end(), std::back_inserter(made));
-  return static_cast<double>(made.size());
-}
 
 // Evaluates one cell (a character and a deformer) into `rows`.
 void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& prepared, const MethodChoice& deformer,
@@ -278,7 +269,7 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     if (declaresStitchingResidual)
       if (const auto residual = findStatistic(cell.deformer().statistics(), kStitchingResidual))
         row.stitchingResidual = *residual;
-    if (plan.selfIntersections) row.selfIntersectingFaces = newSelfIntersections(V, c.mesh.F, prepared.restCrossings);
+    if (prepared.crossings) row.selfIntersectingFaces = (*prepared.crossings)(V);
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
@@ -293,7 +284,7 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     held.deform(c.examples[j].pose, V);
     row.deformMs = millisecondsSince(start);
     measure(row, c, V, &c.examples[j].V, prepared.closed, *prepared.edges);
-    if (plan.selfIntersections) row.selfIntersectingFaces = newSelfIntersections(V, c.mesh.F, prepared.restCrossings);
+    if (prepared.crossings) row.selfIntersectingFaces = (*prepared.crossings)(V);
     rows.push_back(std::move(row));
   }
 }
@@ -325,7 +316,7 @@ Prepared prepare(const Registry& registry, const Plan& plan, const std::string& 
   p.poses = posesOf(c, plan);
   p.closed = isClosedSurface(c.mesh.F);
   p.edges = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
-  if (plan.selfIntersections) p.restCrossings = selfIntersectingFaceList(c.mesh.V, c.mesh.F);
+  if (plan.selfIntersections) p.crossings = std::make_unique<SelfIntersectionMeter>(c.mesh.V, c.mesh.F);
   p.name = std::filesystem::path(path).filename().string();
   return p;
 }

@@ -38,13 +38,15 @@ QString percent(double value) { return QString::number(value, 'g', 3) + "%"; }
 
 // The volume ratio of V to rest for a closed surface; with checkIntersections,
 // flagged when V passes through itself (its volume then means nothing).
-QString volumeText(const Mesh& rest, const Eigen::MatrixXd& V, bool closed, bool checkIntersections) {
+QString volumeText(const Mesh& rest, const Eigen::MatrixXd& V, bool closed, bool checkIntersections,
+                   const SelfIntersectionMeter* meter) {
   if (!closed) return "volume: open surface, not measured";
   const double ratio = volumeRatio(rest.V, V, rest.F);
   QString text =
       std::isfinite(ratio) ? QString("volume %1 of rest").arg(percent(100 * ratio)) : QString("volume: rest volume ~0");
   if (checkIntersections) {
-    if (const int faces = selfIntersectingFaces(V, rest.F); faces > 0)
+    const int faces = meter ? (*meter)(V) : SelfIntersectionMeter(rest.V, rest.F)(V);
+    if (faces > 0)
       text += QString(" (self-intersecting: %1 faces; the volume of a self-intersecting surface is not meaningful)")
                   .arg(faces);
   }
@@ -189,14 +191,16 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
         break;
       }
       case ColorMode::Area:
-        out[i].readout = QString("area change %1 .. %2; %3")  // in %, as the bar
-                             .arg(percent(100 * v.minCoeff()), percent(100 * v.maxCoeff()))
-                             .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
+        out[i].readout =
+            QString("area change %1 .. %2; %3")  // in %, as the bar
+                .arg(percent(100 * v.minCoeff()), percent(100 * v.maxCoeff()))
+                .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections, in.crossingMeter));
         break;
       case ColorMode::Edges:
-        out[i].readout = QString("edge distortion max %1, mean %2; %3")  // in %, as the bar
-                             .arg(percent(100 * v.maxCoeff()), percent(100 * v.mean()))
-                             .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections));
+        out[i].readout =
+            QString("edge distortion max %1, mean %2; %3")  // in %, as the bar
+                .arg(percent(100 * v.maxCoeff()), percent(100 * v.mean()))
+                .arg(volumeText(rest, *in.views[i].V, closed, in.checkSelfIntersections, in.crossingMeter));
         break;
       case ColorMode::Influences:
         out[i].readout = QString("influences: max %1, mean %2").arg(v.maxCoeff()).arg(v.mean(), 0, 'g', 3);

@@ -32,6 +32,7 @@
 #include "mesh_view.h"
 #include "skinning/mesh.h"
 #include "skinning/metrics.h"
+#include "skinning/self_intersections.h"
 
 namespace skinning::gui {
 
@@ -81,8 +82,12 @@ struct ColoringInput {
   // computed here when null.
   const EdgeDistortionMeter* edgeMeter = nullptr;
   // Whether the volume readouts test the deformed surfaces for self-intersections
-  // (~20 ms for 10k triangles: hosts set it for still frames, not during playback).
+  // (~20 ms for 10k triangles: hosts set it for still frames, not during playback),
+  // counting the faces that cross another one and did not at rest, as the
+  // evaluation does. crossingMeter: the rest mesh's own crossings, found once per
+  // mesh; computed here when null.
   bool checkSelfIntersections = false;
+  const SelfIntersectionMeter* crossingMeter = nullptr;
 };
 
 // Colors every view. The resulting ranges are in each legend (lo, hi).

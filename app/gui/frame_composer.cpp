@@ -143,6 +143,7 @@ QString methodLabel(const Registry& r, const std::string& kind, const MethodChoi
 void FrameComposer::reset() {
   closedSurface_.reset();
   edgeMeter_.reset();
+  crossingMeter_.reset();
 }
 
 ComposedFrame FrameComposer::compose(const FrameInput& in) {
@@ -206,6 +207,9 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
     edgeMeter_ = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
   coloring.edgeMeter = edgeMeter_.get();
   coloring.checkSelfIntersections = in.checkSelfIntersections;
+  if (in.checkSelfIntersections && !crossingMeter_)
+    crossingMeter_ = std::make_unique<SelfIntersectionMeter>(c.mesh.V, c.mesh.F);
+  coloring.crossingMeter = crossingMeter_.get();
   if (in.reference) {
     coloring.reference = in.reference;
     coloring.referenceName = in.referenceName;

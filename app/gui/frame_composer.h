@@ -128,6 +128,7 @@ class FrameComposer {
  private:
   std::optional<bool> closedSurface_;
   std::unique_ptr<EdgeDistortionMeter> edgeMeter_;
+  std::unique_ptr<SelfIntersectionMeter> crossingMeter_;  // rest crossings, once per mesh
 };
 
 }  // namespace skinning::gui

@@ -19,6 +19,12 @@ viewer=$build/bin/skinning-viewer
 cli=$build/bin/skinning
 [ -x "$viewer" ] || { echo "build the viewer first (./run build)"; exit 1; }
 [ -d "$data/hand" ] || { echo "no datasets in $data"; exit 1; }
+# A Python 3 with numpy and matplotlib, for the plots and the numbers.
+py=""
+for candidate in ${PYTHON:-} python3 /usr/bin/python3; do
+  if "$candidate" -c "import numpy, matplotlib" 2>/dev/null; then py=$candidate; break; fi
+done
+[ -n "$py" ] || { echo "no python3 with numpy and matplotlib (set PYTHON=...)"; exit 1; }
 out=$root/docs/.figures.stage
 rm -rf "$out"
 mkdir -p "$out"
@@ -67,7 +73,7 @@ done
 # bones (separation 0, 1, 2 rings), LBS at the closed fist, edge distortion.
 xrun "$viewer" "$data/hand" --handles cylinder --handles-param separation=0 --deformer lbs \
   --view "handles=cylinder(separation=1)" --view "handles=cylinder(separation=2)" --duration 2 --time 1.0 \
-  --pitch 0 --zoom 1.8 --color edges --size 1500x560 --screenshot "$out/fist_cylinder_separation.png"
+  --pitch 0 --color edges --size 1500x560 --screenshot "$out/fist_cylinder_separation.png"
 
 # 4.2 Harmonic weights of three bones.
 for b in 2 7 13; do
@@ -85,9 +91,9 @@ gif dqs_hand            "$data/hand" --deformer dqs --duration 2 --frames 40 --p
 gif perface_hand        "$data/hand" --deformer perface --duration 2 --frames 40 --pitch 0
 # Party!: DQS on big_vegas (5 s), doozy (4 s) and mousey (7 s), 15 frames per
 # second (6.67 cs a frame: the delays alternate 7 and 6 cs to add up exactly).
-gif party_vegas_dqs_5s  "$data/big_vegas" --deformer dqs --duration 5 --frames 75 --pitch 0 --no-skeleton --zoom 1.5
-gif party_doozy_dqs_4s  "$data/doozy" --deformer dqs --duration 4 --frames 60 --pitch 0 --no-skeleton --zoom 1.3
-gif party_mousey_dqs_7s "$data/mousey" --deformer dqs --duration 7 --frames 105 --pitch 0 --no-skeleton --zoom 1.7
+gif party_vegas_dqs_5s  "$data/big_vegas" --deformer dqs --duration 5 --frames 75 --pitch 0 --no-skeleton
+gif party_doozy_dqs_4s  "$data/doozy" --deformer dqs --duration 4 --frames 60 --pitch 0 --no-skeleton --zoom 1.1
+gif party_mousey_dqs_7s "$data/mousey" --deformer dqs --duration 7 --frames 105 --pitch 0 --no-skeleton --zoom 1.3
 # The hand's three methods at the closed fist, as distances to LBS.
 xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --view deformer=perface --color difference \
   --duration 2 --time 1.0 --pitch 0 --size 1500x520 --screenshot "$out/hand_lbs_dqs_perface_difference.png"
@@ -101,11 +107,13 @@ gif perface_vs_dqs_doozy "$data/doozy" --deformer dqs --compare perface --color 
 # 8. Context-aware deformation: unposed examples (per-vertex and per-face), the
 #    animation with context beside plain LBS, eq. 9 beside eq. 10.
 ca="$data/context-aware"
+# Run inside the work folder with relative output folders: the saved output names
+# them as unposed/vertex/..., not as a path of this machine.
 tmp=$work/unposed
-"$cli" unpose "$ca" --deformer context --param mode=vertex --out-dir "$tmp/vertex" > "$out/unpose_vertex.txt"
-"$cli" unpose "$ca" --deformer context --param mode=face-polar --out-dir "$tmp/face" > "$out/unpose_face.txt"
+(cd "$work" && "$cli" unpose "$ca" --deformer context --param mode=vertex --out-dir unposed/vertex) > "$out/unpose_vertex.txt"
+(cd "$work" && "$cli" unpose "$ca" --deformer context --param mode=face-polar --out-dir unposed/face) > "$out/unpose_face.txt"
 # Square pictures the figure fills (T-pose arms included).
-portrait() { local name=$1; shift; xrun "$viewer" "$@" --zoom 1.3 --size 640x680 --screenshot "$out/$name.png"; }
+portrait() { local name=$1; shift; xrun "$viewer" "$@" --size 640x680 --screenshot "$out/$name.png"; }
 for j in 0 1 2 3; do
   portrait unposed_vertex_eg$j "$ca" --obj "$tmp/vertex/eg${j}_unposed.obj" --no-skeleton --pitch 0
   portrait unposed_face_eg$j   "$ca" --obj "$tmp/face/eg${j}_unposed.obj" --no-skeleton --pitch 0
@@ -134,9 +142,9 @@ experiment viewer_context_truth context-aware context_example_truth --size 1500x
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
 # Comparisons as distance maps (docs/results.md): LBS vs DQS on big_vegas,
 # LBS and context against the example shape eg1, eq. 9 vs eq. 10.
-xrun "$viewer" "$data/doozy" --deformer dqs --compare perface --color difference --duration 6 --time 3 --pitch 0 --zoom 1.3 \
+xrun "$viewer" "$data/doozy" --deformer dqs --compare perface --color difference --duration 6 --time 3 --pitch 0 \
   --size 1500x620 --screenshot "$out/perface_dqs_doozy_difference.png"
-xrun "$viewer" "$data/big_vegas" --deformer lbs --compare dqs --color difference --duration 6 --time 3 --pitch 0 --zoom 1.4 \
+xrun "$viewer" "$data/big_vegas" --deformer lbs --compare dqs --color difference --duration 6 --time 3 --pitch 0 \
   --size 1500x620 --screenshot "$out/vegas_lbs_dqs_difference.png"
 xrun "$viewer" "$ca" --deformer lbs --compare context --compare-param mode=vertex --color difference --reference truth \
   --pose example:1 --pitch 0 --size 1500x620 --screenshot "$out/context_vs_lbs_truth_eg1.png"
@@ -186,13 +194,15 @@ report=$work/evaluation
 "$cli" evaluate --config "$root/docs/examples/evaluation/methods_grid.json" \
   "$data/cylinder" "$data/hand" "$data/context-aware" "$data/big_vegas" --out-dir "$report" > /dev/null
 # The stress sweep's outlier (docs/evaluation.md): the hand's bone 1 bent by 150 degrees.
+xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --color bones --bone-labels --pose rest --bone 1 \
+  --bend 150 --size 1400x600 --screenshot "$out/hand_bend150_bones.png"
 xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --color area --pose rest --bone 1 --bend 150 \
   --size 1400x600 --screenshot "$out/hand_bend150_area.png"
 for plot in volume_vs_twist collapse_vs_twist error_per_example time_per_frame; do
   cp "$report/$plot.png" "$out/evaluation_$plot.png"
 done
 # The Python example's plot (docs/python.md).
-PYTHONPATH=$build/python python3 "$root/docs/examples/python/compare_lbs_dqs_volume.py" "$data/hand" \
+PYTHONPATH=$build/python "$py" "$root/docs/examples/python/compare_lbs_dqs_volume.py" "$data/hand" \
   --out "$out/python_volume_hand.png" > /dev/null
 
 # Every picture was made: the stage replaces the folder at once (the old one
@@ -203,4 +213,4 @@ mv "$out" "$final"
 rm -rf "$final.old"
 echo "figures written to $final"
 # The numbers and tables the docs quote, from the same build.
-PYTHONPATH=$build/python SKINNING_CLI=$cli SKINNING_SHARED_DATA=$data python3 -W ignore "$root/docs/doc_numbers.py" update
+PYTHONPATH=$build/python SKINNING_CLI=$cli SKINNING_SHARED_DATA=$data "$py" -W ignore "$root/docs/doc_numbers.py" update

@@ -6,6 +6,7 @@
 #include "skinning/error.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/output_file.h"
+#include "skinning/mesh.h"
 
 namespace fs = std::filesystem;
 
@@ -32,10 +33,12 @@ int cmdUnpose(const Arguments& args, PluginManager& plugins) {
     folder.write(c.examples[j].name + "_unposed.obj",
                  [&](std::ostream& out) { io::writeObj(out, unposed[j], c.mesh.F); });
   folder.commit();
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
   for (std::size_t j = 0; j < unposed.size(); ++j) {
     const double rms = std::sqrt((unposed[j] - c.mesh.V).rowwise().squaredNorm().mean());
     std::cout << "wrote " << (dir / (c.examples[j].name + "_unposed.obj")).string()
-              << " (RMS distance to the rest shape " << rms << ")\n";
+              << " (RMS distance to the rest shape " << rms << ", " << 100 * rms / diagonal
+              << "% of the bounding-box diagonal)\n";
   }
   return 0;
 }

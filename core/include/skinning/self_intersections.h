@@ -22,4 +22,20 @@ int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, in
 // clothes overlap its body, or whose example shapes touch themselves).
 std::vector<int> selfIntersectingFaceList(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
 
+// The triangles a deformation made cross: those crossing another one at V that
+// do not at rest. The rest mesh's own crossings (clothes over a body) are found
+// once, at construction. Used by the evaluation harness and the viewer's
+// volume readout, so both count the same faces.
+// rest #V x 3, F #F x 3; V #V x 3.
+class SelfIntersectionMeter {
+ public:
+  SelfIntersectionMeter(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& F);
+  int operator()(const Eigen::MatrixXd& V) const;
+  const std::vector<int>& restCrossings() const { return rest_; }
+
+ private:
+  Eigen::MatrixXi F_;
+  std::vector<int> rest_;  // ascending
+};
+
 }  // namespace skinning

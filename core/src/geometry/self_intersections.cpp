@@ -51,4 +51,14 @@ int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, in
   return static_cast<int>(selfIntersectingFaceList(V, F, skipped).size());
 }
 
+SelfIntersectionMeter::SelfIntersectionMeter(const Eigen::MatrixXd& rest, const Eigen::MatrixXi& F)
+    : F_(F), rest_(selfIntersectingFaceList(rest, F)) {}
+
+int SelfIntersectionMeter::operator()(const Eigen::MatrixXd& V) const {
+  const std::vector<int> now = selfIntersectingFaceList(V, F_);
+  std::vector<int> made;
+  std::set_difference(now.begin(), now.end(), rest_.begin(), rest_.end(), std::back_inserter(made));
+  return static_cast<int>(made.size());
+}
+
 }  // namespace skinning
