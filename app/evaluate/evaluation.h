@@ -65,8 +65,8 @@ struct Row {
   double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
   double twistCollapse = NAN;      // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
   double stitchingResidual = NAN;  // deformers that stitch per-face transforms: their relative residual
-  // Triangles crossing another one that do not at rest (the rest mesh's own
-  // overlaps, e.g. clothes on a body, are not counted); NaN unless
+  // Triangles crossing another one that do not at rest (SelfIntersectionMeter:
+  // the rest mesh's own crossings are not counted); NaN unless
   // Plan::selfIntersections.
   double selfIntersectingFaces = NAN;
   double deformMs = NAN, bindMs = NAN;

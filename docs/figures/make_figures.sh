@@ -53,8 +53,8 @@ gif()  {
 #    plays exactly its duration (the delays add up to it).
 gif skeleton_hand_2s      "$data/hand" --no-mesh --duration 2 --frames 40 --pitch 0
 gif skeleton_hand_4s      "$data/hand" --no-mesh --duration 4 --frames 80 --pitch 0
-gif skeleton_vegas_5s     "$data/big_vegas" --no-mesh --duration 5 --frames 100 --pitch 0 --zoom 1.6
-gif skeleton_vegas_10s    "$data/big_vegas" --no-mesh --duration 10 --frames 200 --pitch 0 --zoom 1.6
+gif skeleton_vegas_5s     "$data/big_vegas" --no-mesh --duration 5 --frames 100 --pitch 0
+gif skeleton_vegas_10s    "$data/big_vegas" --no-mesh --duration 10 --frames 200 --pitch 0
 
 # 4.1 Handles: all bones by bone ID for each selector, and three single bones
 #     (reference `file` beside `geometric`).

@@ -18,12 +18,12 @@ namespace skinning {
 int selfIntersectingFaces(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
 
 // The same triangles, by row of F, ascending: to tell the crossings a
-// deformation made from those the rest mesh already has (a character whose
-// clothes overlap its body, or whose example shapes touch themselves).
+// deformation made from those the rest mesh already has (big_vegas's rest
+// mesh crosses itself in many places).
 std::vector<int> selfIntersectingFaceList(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int* skipped = nullptr);
 
 // The triangles a deformation made cross: those crossing another one at V that
-// do not at rest. The rest mesh's own crossings (clothes over a body) are found
+// do not at rest. The rest mesh's own crossings are found
 // once, at construction. Used by the evaluation harness and the viewer's
 // volume readout, so both count the same faces.
 // rest #V x 3, F #F x 3; V #V x 3.
