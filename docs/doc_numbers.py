@@ -902,8 +902,24 @@ def self_test():
     return failed
 
 
+MACHINE_PATH = re.compile(r"(?<![\w.])/(?:tmp|work|home|root|usr/src)/\S*")
+
+
+def machine_paths():
+    """The command outputs saved beside the figures name no path of the machine that made them."""
+    found = []
+    folder = os.path.join(DOCS, "figures")
+    for name in sorted(os.listdir(folder)):
+        if name.endswith(".txt"):
+            text = open(os.path.join(folder, name), encoding="utf-8").read()
+            for m in MACHINE_PATH.finditer(text):
+                line = text.count("\n", 0, m.start()) + 1
+                found.append(f"docs/figures/{name}:{line}: a path of the machine that made it: {m.group(0)}")
+    return found
+
+
 def check():
-    failures, seen = self_test(), set()
+    failures, seen = self_test() + machine_paths(), set()
     for path in doc_files():
         failures += problems(open(path, encoding="utf-8").read(), os.path.relpath(path, ROOT), seen)
     unused = sorted(set(CLAIMS) - seen)

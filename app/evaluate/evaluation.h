@@ -46,7 +46,7 @@ struct Plan {
   // and a cell whose file exists is read back instead of evaluated: a killed run
   // resumes where it stopped. The caller removes the folder when it is done.
   std::filesystem::path cacheDir;
-  // Count self-intersecting triangles per pose (CGAL; about 20 ms per pose on
+  // Count self-intersecting triangles per pose (CGAL; about 13 ms per pose on
   // 10k triangles). On by default: the volume of a surface that passes through
   // itself is not its volume, so a pose that self-intersects is flagged.
   bool selfIntersections = true;

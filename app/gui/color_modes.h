@@ -82,7 +82,7 @@ struct ColoringInput {
   // computed here when null.
   const EdgeDistortionMeter* edgeMeter = nullptr;
   // Whether the volume readouts test the deformed surfaces for self-intersections
-  // (~20 ms for 10k triangles: hosts set it for still frames, not during playback),
+  // (about 13 ms for the hand's 9,556 triangles: hosts set it for still frames, not during playback),
   // counting the faces that cross another one and did not at rest, as the
   // evaluation does. crossingMeter: the rest mesh's own crossings, found once per
   // mesh; computed here when null.

@@ -539,7 +539,7 @@ void MainWindow::refreshFrame() {
   input.showSkeleton = skeletonCheck_->isChecked();
   input.skeletonStyle = skeletonStyleCombo_->currentText();
   input.boneLabels = boneLabelsCombo_->currentText();
-  // Self-intersections (~20 ms) only for still frames: pictures and paused playback.
+  // Self-intersections (tens of ms) only for still frames: pictures and paused playback.
   input.checkSelfIntersections = rendering_ || !timer_.isActive();
   input.showMesh = meshCheck_->isChecked();
   input.overlay = overlayCheck_->isChecked();

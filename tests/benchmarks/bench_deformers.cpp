@@ -1,4 +1,5 @@
-// Benchmarks of the deformers on the reference datasets (single thread). Run with
+// Benchmarks of the deformers on the reference datasets. The kernels use every
+// core; pin the program to one (taskset -c 0) for single-thread numbers. Run with
 // --benchmark_repetitions=5 --benchmark_report_aggregates_only=true and read the
 // medians (the machines are shared and noisy).
 //

@@ -147,7 +147,7 @@ Command evaluateCommand() {
           "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore "
           "them)\n"
           "  plots (PNG, embedded in report.md) with python3-matplotlib unless --no-plots;\n"
-          "  self-intersecting triangles are counted per pose (CGAL, ~20 ms a pose on 10k triangles), so a volume\n"
+          "  self-intersecting triangles are counted per pose (CGAL, ~13 ms a pose on 10k triangles), so a volume\n"
           "  measured through a surface that passes through itself is flagged; --no-self-intersections skips it\n"
           "  a grid of deformers over characters and pose sets, measured (distance to truth, volume, area and edge\n"
           "  distortion, twist collapse); writes results.csv (independent of --workers), timings.csv, results.json, "

@@ -1,7 +1,8 @@
 #pragma once
 // Self-intersections of a deformed surface (CGAL's
 // Polygon_mesh_processing::self_intersections, a box-intersection sweep over the
-// triangles, O(#F log #F); about 20 ms for the hand's 9,556 triangles). CGAL
+// triangles, O(#F log #F); 13 ms for the hand's 9,556 triangles, 51 ms for
+// context-aware's 36,902: bench_evaluation --benchmark_filter=BM_SelfIntersectingFaces). CGAL
 // stays in core/src/geometry/self_intersections.cpp. A deformed surface that
 // passes through itself encloses no meaningful volume: the evaluation harness
 // and the viewer flag such poses beside their volume.
