@@ -474,15 +474,11 @@ for _d in ("lbs", "perface"):
         f"the smallest volume ratio of {_d}")
 
 
-def mid(name, deformer, t, duration):
-    return frame(name, deformer, t, duration)
-
-
 for _name, _a, _b, _t, _D in (("big_vegas", "dqs", "lbs", 3.0, 6.0), ("doozy", "perface", "dqs", 3.0, 6.0)):
     for _i, _what in ((0, "rms"), (1, "max")):
         _id = f"{_name}.mid.{_a}_vs_{_b}.{_what}"
         claim(_id, "{:.3g}")((lambda n, a, b, t, D, i: lambda: distance_percent(
-            n, mid(n, a, t, D), mid(n, b, t, D))[i])(_name, _a, _b, _t, _D, _i))
+            n, frame(n, a, t, D), frame(n, b, t, D))[i])(_name, _a, _b, _t, _D, _i))
         CLAIMS[_id].__doc__ = f"{_name} at t = {_t:g} s of {_D:g} s: {_what} distance of {_a} from {_b}, % of the diagonal"
 
 
@@ -526,7 +522,7 @@ def example_rms(deformer, example, name=CONTEXT, pose_set="examples"):
         return example_rms(deformer, example, name, "examples")
     pose = f"eg{example}" if pose_set == "examples" else f"without eg{example}"
     for r in rows:
-        if r["pose"] in (pose, f"example {example}", f"eg{example}", f"without eg{example}"):
+        if r["pose"] == pose:
             return float(r["rms_percent"])
     raise KeyError(f"{name} {deformer} {pose_set} {pose}: poses {[r['pose'] for r in rows]}")
 
@@ -565,11 +561,6 @@ CONTEXT_MODES = (("vertex", "context(mode=vertex)"), ("face-linear", "context(mo
                  ("face-polar, nuance=per-face", "context(mode=face-polar,nuance=per-face)"))
 
 
-def fraction(x):
-    """A fraction of the diagonal as the deformers.md tables print it: 5.3e-17, 1.8e-3."""
-    return short_scientific(x)
-
-
 @table("context_exactness")
 def _():
     """context-aware, each context mode at the example poses: worst RMS and max error / diagonal (evaluation,
@@ -579,7 +570,7 @@ def _():
         rms = example_max_over(deformer) / 100
         largest = example_max_over(deformer, field="max_percent") / 100
         residual = session(CONTEXT, deformer).statistics().get("unposing residual")
-        lines.append(f"| {label} | {fraction(rms)} | {fraction(largest)} | "
+        lines.append(f"| {label} | {short_scientific(rms)} | {short_scientific(largest)} | "
                      + ("—" if residual is None else f"{residual:.3f}") + " |")
     return "\n".join(lines)
 
@@ -625,8 +616,8 @@ for _i, _what in ((0, "rms"), (1, "max")):
 
 for _i, _what in ((0, "rms"), (1, "max")):
     claim(f"context.eq9_vs_eq10.{_what}", "{:.2g}")((lambda i: lambda: distance_percent(
-        CONTEXT, mid(CONTEXT, "context(mode=face-linear)", 4.0, 8.0),
-        mid(CONTEXT, "context(mode=face-polar)", 4.0, 8.0))[i])(_i))
+        CONTEXT, frame(CONTEXT, "context(mode=face-linear)", 4.0, 8.0),
+        frame(CONTEXT, "context(mode=face-polar)", 4.0, 8.0))[i])(_i))
 
 
 @functools.lru_cache(maxsize=None)
@@ -635,8 +626,8 @@ def eq9_vs_eq10_over_animation(name, duration, frames):
     out = []
     for k in range(frames):
         t = duration * k / (frames - 1)
-        out.append(distance_percent(name, mid(name, "context(mode=face-linear)", t, duration),
-                                    mid(name, "context(mode=face-polar)", t, duration))[0] / 100)
+        out.append(distance_percent(name, frame(name, "context(mode=face-linear)", t, duration),
+                                    frame(name, "context(mode=face-polar)", t, duration))[0] / 100)
     return out
 
 
@@ -657,8 +648,8 @@ def _():
     values = []
     for k in range(41):
         t = 2.0 * k / 40
-        values.append(distance_percent("default", mid("default", "context(mode=face-linear)", t, 2.0),
-                                       mid("default", "context(mode=face-polar)", t, 2.0))[0])
+        values.append(distance_percent("default", frame("default", "context(mode=face-linear)", t, 2.0),
+                                       frame("default", "context(mode=face-polar)", t, 2.0))[0])
     return float(np.mean(values))
 
 
