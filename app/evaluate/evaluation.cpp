@@ -162,53 +162,6 @@ void measure(Row& row, const Character& c, const Eigen::MatrixXd& V, const Eigen
 
 }  // namespace
 
-double twistCollapse(const Character& character, int bone, const SkeletonPose& pose, const Eigen::MatrixXd& posed) {
-  const Skeleton& s = character.skeleton;
-  const Eigen::Vector3d head = s.heads().row(bone).transpose(), tail = s.tails().row(bone).transpose();
-  const double length = (tail - head).norm();
-  if (!(length > 0)) return NAN;
-  const Eigen::Vector3d axis = (tail - head) / length;
-  // The direction of the posed bone: where its transform takes the rest axis.
-  const auto& X = pose.affine[static_cast<std::size_t>(bone)];
-  const Eigen::Vector3d posedAxis = (X.leftCols<3>() * axis).normalized();
-  constexpr int kSlices = 8;
-  const double band = 0.25 * length;
-  // The slice of each vertex in the band (by its rest position), -1 outside.
-  std::vector<int> slice(static_cast<std::size_t>(character.mesh.V.rows()), -1);
-  std::vector<Eigen::Vector3d> restCentroid(kSlices, Eigen::Vector3d::Zero()),
-      posedCentroid(kSlices, Eigen::Vector3d::Zero());
-  std::vector<int> count(kSlices, 0);
-  for (Eigen::Index i = 0; i < character.mesh.V.rows(); ++i) {
-    const double along = (character.mesh.V.row(i).transpose() - head).dot(axis);
-    if (along < -band || along >= band) continue;
-    const int k = std::clamp(static_cast<int>((along + band) / (2 * band) * kSlices), 0, kSlices - 1);
-    slice[static_cast<std::size_t>(i)] = k;
-    restCentroid[k] += character.mesh.V.row(i).transpose();
-    posedCentroid[k] += posed.row(i).transpose();
-    ++count[k];
-  }
-  // Per slice: the mean distance of its vertices from the slice's own centre,
-  // across the axis, deformed over rest. Measured about the deformed slice's
-  // centroid rather than the posed bone, so a method whose surface drifts as a
-  // whole (per-face stitching) is not read as a swollen or collapsed joint.
-  std::vector<double> restSum(kSlices, 0.0), posedSum(kSlices, 0.0);
-  for (Eigen::Index i = 0; i < character.mesh.V.rows(); ++i) {
-    const int k = slice[static_cast<std::size_t>(i)];
-    if (k < 0) continue;
-    const Eigen::Vector3d x = character.mesh.V.row(i).transpose() - restCentroid[k] / count[k];
-    const Eigen::Vector3d y = posed.row(i).transpose() - posedCentroid[k] / count[k];
-    restSum[k] += (x - x.dot(axis) * axis).norm();
-    posedSum[k] += (y - y.dot(posedAxis) * posedAxis).norm();
-  }
-  double smallest = NAN;
-  for (int k = 0; k < kSlices; ++k) {
-    if (count[k] == 0 || !(restSum[k] > 0)) continue;
-    const double ratio = posedSum[k] / restSum[k];
-    if (std::isnan(smallest) || ratio < smallest) smallest = ratio;
-  }
-  return smallest;
-}
-
 namespace {
 
 // One character's shared data: its weights (solved once) and what every cell
@@ -264,7 +217,10 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
                                    : p.truth      ? p.truth.get()
                                                   : nullptr;
     measure(row, c, V, truth, prepared.closed, *prepared.edges);
-    if (p.bone >= 0 && p.bend == 0) row.twistCollapse = twistCollapse(c, p.bone, pose, V);  // twist sweep only
+    if (p.bone >= 0 && p.bend == 0)
+      row.twistCollapse = twistCollapse(
+          c.mesh.V, V, c.skeleton.heads().row(p.bone).transpose(), c.skeleton.tails().row(p.bone).transpose(),
+          pose.affine[static_cast<std::size_t>(p.bone)].leftCols<3>());  // twist sweep only
     if (declaresStitchingResidual)
       if (const auto residual = findStatistic(cell.deformer().statistics(), kStitchingResidual))
         row.stitchingResidual = *residual;

@@ -72,16 +72,7 @@ struct Row {
   double deformMs = NAN, bindMs = NAN;
 };
 
-// The smallest cross-section around the head joint of `bone`, relative to rest:
-// the vertices whose rest position lies within a quarter of the bone length of
-// the joint along the bone's axis, in 8 slices; per slice the mean distance of
-// its vertices from the slice's centroid, across the bone's axis (the posed
-// bone's direction for the deformed mesh), over the same at rest; the smallest
-// slice. About the slice's own centroid, so a surface that drifts as a whole
-// (per-face stitching) keeps 1; 1 for a rigid motion, close to 0 for LBS's
-// candy wrapper at a 180 degree twist. NaN when no vertex lies in the band.
-// posed: #V x 3.
-double twistCollapse(const Character& character, int bone, const SkeletonPose& pose, const Eigen::MatrixXd& posed);
+// Twist collapse (Row::twistCollapse): core's twistCollapse (skinning/metrics.h).
 
 // Runs the plan: characters and their weights one after the other, then the
 // cells on `workers` threads (each cell on one thread, into its own slot, so the

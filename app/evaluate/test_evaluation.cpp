@@ -81,7 +81,9 @@ TEST(Evaluation, TwistCollapseIgnoresDriftAndMeasuresTheCrossSection) {
   const int bone = 1;
   Eigen::MatrixXd drifted = c.mesh.V;
   drifted.rowwise() += Eigen::RowVector3d(0.3, -0.2, 0.15) * boundingBoxDiagonal(c.mesh.V);
-  EXPECT_NEAR(evaluation::twistCollapse(c, bone, rest, drifted), 1.0, 1e-12);
+  EXPECT_NEAR(twistCollapse(c.mesh.V, drifted, c.skeleton.heads().row(bone).transpose(),
+                            c.skeleton.tails().row(bone).transpose(), rest.affine[bone].leftCols<3>()),
+              1.0, 1e-12);
   // Squeeze every vertex towards the bone's axis by 0.4: the vertices of one
   // slice share the axis point's neighbourhood, so each slice's spread across
   // the axis (about its centroid) shrinks by exactly 0.4.
@@ -93,7 +95,9 @@ TEST(Evaluation, TwistCollapseIgnoresDriftAndMeasuresTheCrossSection) {
     const Eigen::RowVector3d along = x.dot(axis) * axis;
     squeezed.row(i) = head + along + 0.4 * (x - along);
   }
-  EXPECT_NEAR(evaluation::twistCollapse(c, bone, rest, squeezed), 0.4, 1e-12);
+  EXPECT_NEAR(twistCollapse(c.mesh.V, squeezed, c.skeleton.heads().row(bone).transpose(),
+                            c.skeleton.tails().row(bone).transpose(), rest.affine[bone].leftCols<3>()),
+              0.4, 1e-12);
 }
 
 // Leave-one-out on context-aware: the errors of docs/results.md ("Leave-one-out,

@@ -225,4 +225,53 @@ Eigen::VectorXi influenceCounts(const Eigen::MatrixXd& W, double threshold) {
   return counts;
 }
 
+double twistCollapse(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& posed, const Eigen::Vector3d& head,
+                     const Eigen::Vector3d& tail, const Eigen::Matrix3d& boneLinear) {
+  checkPositions("twistCollapse", "rest", rest);
+  checkPositions("twistCollapse", "posed", posed);
+  if (posed.rows() != rest.rows())
+    throw Error("twistCollapse: posed has " + std::to_string(posed.rows()) + " rows, rest " +
+                std::to_string(rest.rows()));
+  const double length = (tail - head).norm();
+  if (!(length > 0)) return NAN;
+  const Eigen::Vector3d axis = (tail - head) / length;
+  const Eigen::Vector3d posedAxis = (boneLinear * axis).normalized();
+  constexpr int kSlices = 8;
+  const double band = 0.25 * length;
+  // The slice of each vertex in the band (by its rest position), -1 outside.
+  std::vector<int> slice(static_cast<std::size_t>(rest.rows()), -1);
+  std::vector<Eigen::Vector3d> restCentroid(kSlices, Eigen::Vector3d::Zero()),
+      posedCentroid(kSlices, Eigen::Vector3d::Zero());
+  std::vector<int> count(kSlices, 0);
+  for (Eigen::Index i = 0; i < rest.rows(); ++i) {
+    const double along = (rest.row(i).transpose() - head).dot(axis);
+    if (along < -band || along >= band) continue;
+    const int k = std::clamp(static_cast<int>((along + band) / (2 * band) * kSlices), 0, kSlices - 1);
+    slice[static_cast<std::size_t>(i)] = k;
+    restCentroid[k] += rest.row(i).transpose();
+    posedCentroid[k] += posed.row(i).transpose();
+    ++count[k];
+  }
+  // Per slice: the mean distance of its vertices from the slice's own centre,
+  // across the axis, deformed over rest. Measured about the deformed slice's
+  // centroid rather than the posed bone, so a method whose surface drifts as a
+  // whole (per-face stitching) is not read as a swollen or collapsed joint.
+  std::vector<double> restSum(kSlices, 0.0), posedSum(kSlices, 0.0);
+  for (Eigen::Index i = 0; i < rest.rows(); ++i) {
+    const int k = slice[static_cast<std::size_t>(i)];
+    if (k < 0) continue;
+    const Eigen::Vector3d x = rest.row(i).transpose() - restCentroid[k] / count[k];
+    const Eigen::Vector3d y = posed.row(i).transpose() - posedCentroid[k] / count[k];
+    restSum[k] += (x - x.dot(axis) * axis).norm();
+    posedSum[k] += (y - y.dot(posedAxis) * posedAxis).norm();
+  }
+  double smallest = NAN;
+  for (int k = 0; k < kSlices; ++k) {
+    if (count[k] == 0 || !(restSum[k] > 0)) continue;
+    const double ratio = posedSum[k] / restSum[k];
+    if (std::isnan(smallest) || ratio < smallest) smallest = ratio;
+  }
+  return smallest;
+}
+
 }  // namespace skinning

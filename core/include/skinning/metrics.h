@@ -93,4 +93,19 @@ double volumeRatio(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& deformed,
 // W  #V x K. Returns #V.
 Eigen::VectorXi influenceCounts(const Eigen::MatrixXd& W, double threshold = 1e-6);
 
+// Twist collapse: the smallest cross-section around a joint, relative to rest
+// (1 = none, close to 0 for LBS's candy wrapper at a 180 degree twist). The
+// vertices whose rest position lies within a quarter of the bone's length of
+// `head` along the bone's axis fall into 8 slices; per slice, the mean distance
+// of its vertices from the slice's own centroid across the axis (the posed
+// bone's direction, boneLinear * axis, for the deformed mesh), deformed over
+// rest; the smallest slice. About each slice's centroid, so a surface that
+// drifts as a whole (per-face stitching) keeps 1 and a rigid motion gives 1.
+//   rest, posed  #V x 3 (Error otherwise)
+//   head, tail   the bone's rest end points
+//   boneLinear   the linear 3 x 3 part of the bone's pose transform
+// NaN for a bone of zero length or when no vertex lies in the band.
+double twistCollapse(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& posed, const Eigen::Vector3d& head,
+                     const Eigen::Vector3d& tail, const Eigen::Matrix3d& boneLinear);
+
 }  // namespace skinning
