@@ -37,6 +37,7 @@ add_library(skinning_core SHARED
   src/geometry/weight_problem.cpp
   src/geometry/smoothing.cpp
   src/geometry/crease.cpp
+  src/geometry/cross_section.cpp
   src/geometry/quaternion_blend.cpp
   src/geometry/subdivision.cpp
   src/handle_claims.cpp

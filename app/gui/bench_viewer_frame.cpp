@@ -11,11 +11,15 @@
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
 //                                   skeleton mesh, caption), then the vertex buffer
+//   BM_ViewerComposeSlice/<deformer>/<mode> BM_ViewerCompose with the slice plane on (across bone 3 at
+//                                   its joint): counters color_ms, slice_ms and color_slice_ms (their sum)
+//                                   are compose's own FrameTiming, per frame of the one view
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -129,7 +133,7 @@ void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::C
   }
 }
 
-void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
+void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode, bool slice) {
   Fixture* f = fixture();
   if (!f) return state.SkipWithError("context-aware or the plugins are missing");
   Session& s = session(*f, deformer);
@@ -142,8 +146,10 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   input.ready = true;
   input.mode = mode;
   input.bone = 3;
+  input.slice.on = slice;
   gui::VertexBuffer buffer;
   int i = 0;
+  double color = 0, sliceTime = 0;
   for (auto _ : state) {
     input.time = f->duration * (i++ % 30) / 29.0;
     input.duration = f->duration;
@@ -151,6 +157,14 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
     const gui::ComposedFrame frame = composer.compose(input);
     const gui::ComposedView& view = frame.views.front();
     gui::fillVertexBuffer(view.V, c.mesh.F, &view.coloring.colors, {0.8f, 0.8f, 0.8f}, buffer);
+    color += frame.timing.color;
+    sliceTime += frame.timing.slice;
+  }
+  if (slice) {
+    const double n = std::max<double>(1, static_cast<double>(state.iterations()));
+    state.counters["color_ms"] = color / n;
+    state.counters["slice_ms"] = sliceTime / n;
+    state.counters["color_slice_ms"] = (color + sliceTime) / n;
   }
 }
 
@@ -175,7 +189,13 @@ const int registered = [] {
     for (const auto& [name, mode] : modes)
       if (mode != ColorMode::Difference)  // needs a second view
         benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
-                                     BM_ViewerCompose, deformer, mode)
+                                     BM_ViewerCompose, deformer, mode, false)
+            ->Unit(benchmark::kMillisecond);
+  for (const char* deformer : {"lbs", "dqs"})
+    for (const auto& [name, mode] : modes)
+      if (mode != ColorMode::Difference)
+        benchmark::RegisterBenchmark((std::string("BM_ViewerComposeSlice/") + deformer + "/" + name).c_str(),
+                                     BM_ViewerCompose, deformer, mode, true)
             ->Unit(benchmark::kMillisecond);
   return 0;
 }();

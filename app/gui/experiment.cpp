@@ -118,7 +118,8 @@ ViewerSettings readExperiment(const QString& path) {
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
   root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display"});
+      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display",
+       "slice"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -220,6 +221,21 @@ ViewerSettings readExperiment(const QString& path) {
   display.boolean("wireframe", s.render.wireframe);
   display.boolean("flat", s.render.flat);
   display.boolean("skeleton_on_top", s.render.skeletonOnTop);
+  // The slice plane (slice_plane.h): {"on": false, "at": 0, "tilt": [0, 0]}.
+  const Reader slice = root.object("slice");
+  slice.onlyKeys({"on", "at", "tilt"});
+  slice.boolean("on", s.slice.on);
+  slice.number("at", s.slice.at, 0, 1);
+  if (slice.has("tilt")) {
+    const QJsonArray tilt = slice.array("tilt");
+    if (tilt.size() != 2 || !tilt[0].isDouble() || !tilt[1].isDouble())
+      slice.fail("tilt", "must be two numbers [A, B] (degrees)");
+    for (int k = 0; k < 2; ++k)
+      if (std::abs(tilt[k].toDouble()) > kMaxSliceTilt)
+        slice.fail("tilt", QString("has %1, outside [-%2, %2] degrees").arg(tilt[k].toDouble()).arg(kMaxSliceTilt));
+    s.slice.tiltA = tilt[0].toDouble();
+    s.slice.tiltB = tilt[1].toDouble();
+  }
   return s;
 }
 
@@ -257,6 +273,8 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"skeleton_on_top", s.render.skeletonOnTop},
                                            {"skeleton_style", s.skeletonStyle},
                                            {"bone_labels", s.boneLabels}}}};
+  root["slice"] = QJsonObject{
+      {"on", s.slice.on}, {"at", s.slice.at}, {"tilt", QJsonArray{s.slice.tiltA, s.slice.tiltB}}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

@@ -19,7 +19,8 @@
 //    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
 //               "zoom": 1},                   // zoom: without center/distance, closer than the framing
 //    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
-//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"}}
+//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"},
+//    "slice": {"on": false, "at": 0, "tilt": [0, 0]}}  // at in [0, 1] along color.bone; tilt degrees
 // Relative paths are relative to the experiment file's folder.
 #include <QString>
 #include <QStringList>
@@ -28,6 +29,7 @@
 #include <vector>
 
 #include "mesh_view.h"
+#include "slice_plane.h"
 #include "skinning/bone_posing.h"
 #include "skinning/workbench.h"
 
@@ -72,6 +74,7 @@ struct ViewerSettings {
   double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  SliceSettings slice;  // the slice plane through the selected bone
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.
   std::shared_ptr<Character> character;

@@ -229,6 +229,7 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
   for (int i = 0; i < n; ++i)
     out.views[static_cast<std::size_t>(i)].coloring = std::move(colorings[static_cast<std::size_t>(i)]);
   out.timing.color = millisecondsSince(colorStart);
+  composeSlice(in, pose, out);
 
   // Captions, and the rest skeleton for the views that show the rest mesh.
   const QString stale = in.busy ? "[updating: the methods are being set up]\n" : QString();
@@ -294,6 +295,7 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
                        .arg(in.time, 0, 'f', 2);
       }
       if (!result.coloring.readout.isEmpty()) caption += "\n" + result.coloring.readout;
+      if (out.slice.on) caption += "\n" + sectionReadout(result.section);
     }
   }
   return out;

@@ -15,10 +15,13 @@
 // and once for the frame: the skeleton as a triangle mesh (the selected bone
 // thicker and blue, grey links where a child's head leaves its parent's tail;
 // thin and translucent in comparisons), posed and, for views that show the rest
-// mesh, at rest; the bone numbers; the CPU timings.
+// mesh, at rest; the bone numbers; the CPU timings; with the slice plane on,
+// every view's cross-section by it, the section area as % of the rest section,
+// the twist collapse of the selected bone, and the inset that overlays them.
 #include <QColor>
 #include <QString>
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -28,6 +31,7 @@
 
 #include "color_modes.h"
 #include "experiment.h"
+#include "section_inset.h"
 #include "skinning/session.h"
 
 namespace skinning::gui {
@@ -38,6 +42,7 @@ struct FrameTiming {
   double color = 0;   // color mode, legend and readouts
   double upload = 0;  // filling the views' vertex buffers
   double draw = 0;    // the views' last paint (upload to the GPU and draw calls)
+  double slice = 0;   // the slice plane: every view's cross-section, outline and twist collapse
 };
 
 // (milliseconds are measured with core's millisecondsSince, session.h)
@@ -86,6 +91,7 @@ struct FrameInput {
   // The volume readouts test for self-intersections (still frames: screenshots,
   // GIF frames, paused playback; not while playing).
   bool checkSelfIntersections = false;
+  SliceSettings slice;  // the slice plane through the selected bone (slice_plane.h)
 };
 
 // Whether the skeleton is drawn thin and translucent: style "thin", or "auto"
@@ -103,6 +109,16 @@ struct ComposedView {
   QString newFrameError;            // the deformer failed on this frame (the first time)
   double deformMilliseconds = 0;
   bool shown = false;  // drawn in a view of its own (not hidden by the overlay)
+  // The slice plane's cut of the mesh the view shows (the deformed mesh by the
+  // posed plane, or the rest mesh by the rest plane); empty when the slice is off.
+  struct Section {
+    std::vector<SectionLoop> loops;  // every loop and chain of the cut
+    int measured = -1;               // the loop around the bone (loopAround at the plane's origin), -1: none
+    double area = std::nan("");      // the measured loop's area (mesh units squared)
+    double percentOfRest = std::nan("");  // area / the rest section's area * 100
+    double twistCollapse = std::nan("");  // core's twistCollapse of the selected bone for this view's mesh
+    Mesh outline;                         // tubes along the loops, for drawing
+  } section;
 };
 
 struct ComposedFrame {
@@ -116,7 +132,22 @@ struct ComposedFrame {
   // Bone numbers at the middles of the bones, posed and at rest (empty when off).
   std::vector<Label> boneLabels, restBoneLabels;
   FrameTiming timing;  // deform and color
+  // The slice plane (when FrameInput::slice.on): the plane at rest and posed, the
+  // rest mesh's section (the 100% of every view), the square that draws the plane
+  // (posed, and at rest for views that show the rest mesh) and the 2-D inset.
+  struct Slice {
+    bool on = false;
+    PlaneFrame rest, posed;
+    std::vector<SectionLoop> restLoops;
+    int restMeasured = -1;
+    double restArea = std::nan("");
+    Mesh square, restSquare;
+    SectionInset inset;
+  } slice;
 };
+
+// The caption line of a view's section: "section 71.3% of rest, twist collapse 0.40".
+QString sectionReadout(const ComposedView::Section& section);
 
 // Composes frames of one character; reset() when the character changes (it
 // keeps what is computed once per mesh: closedness, rest edge lengths).
@@ -126,6 +157,9 @@ class FrameComposer {
   void reset();
 
  private:
+  // The slice plane's part of compose() (frame_composer_slice.cpp): fills
+  // out.slice and every view's section; before the captions, which show it.
+  void composeSlice(const FrameInput& input, const SkeletonPose& pose, ComposedFrame& out);
   std::optional<bool> closedSurface_;
   std::unique_ptr<EdgeDistortionMeter> edgeMeter_;
   std::unique_ptr<SelfIntersectionMeter> crossingMeter_;  // rest crossings, once per mesh

@@ -13,6 +13,7 @@
 #include <QSurfaceFormat>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -48,6 +49,7 @@ constexpr const char* kUsage =
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
     "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
+    "       [--slice [--slice-at T] [--slice-tilt A,B]]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
     "       [--threads N (default: every core)]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
@@ -62,7 +64,10 @@ constexpr const char* kUsage =
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
     "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
-    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
+    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n"
+    "--slice: a plane across bone --bone at T in [0, 1] from its head (the joint, default 0) to its tail,\n"
+    "tilted by A and B degrees in [-89, 89] (default 0,0), moving with the bone: every view's section\n"
+    "outline, and an inset with the section areas (% of rest) and the twist collapse.\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -132,6 +137,27 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
   return degrees;
 }
 
+// --slice, --slice-at T, --slice-tilt A,B (slice_plane.h).
+void parseSlice(const cli::Arguments& args, gui::SliceSettings& slice) {
+  slice.on = args.has("slice");
+  if (!slice.on && (args.has("slice-at") || args.has("slice-tilt")))
+    throw Error(std::string("--") + (args.has("slice-at") ? "slice-at" : "slice-tilt") + " needs --slice");
+  if (args.has("slice-at")) {
+    slice.at = args.number("slice-at", 0.0);
+    if (!(slice.at >= 0 && slice.at <= 1))
+      throw Error("--slice-at " + formatNumber(slice.at) + " is outside [0, 1] (0: the bone's head, 1: its tail)");
+  }
+  if (auto tilt = args.value("slice-tilt")) {
+    std::stringstream in(*tilt);
+    char comma = 0;
+    if (!(in >> slice.tiltA >> comma >> slice.tiltB) || comma != ',' || !(in >> std::ws).eof() ||
+        !std::isfinite(slice.tiltA) || !std::isfinite(slice.tiltB))
+      throw Error("--slice-tilt '" + *tilt + "': expected A,B in degrees, e.g. 20,0");
+    if (std::abs(slice.tiltA) > gui::kMaxSliceTilt || std::abs(slice.tiltB) > gui::kMaxSliceTilt)
+      throw Error("--slice-tilt " + *tilt + ": each angle must lie in [-89, 89] degrees");
+  }
+}
+
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
     "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
@@ -139,7 +165,7 @@ const std::vector<std::string> kStateOptions = {
     "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
     "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
     "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels"};
+    "bone-labels",  "no-bone-labels", "slice", "slice-at", "slice-tilt"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -272,6 +298,7 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     settings.staticMesh = QString::fromStdString(args.value("obj", ""));
     settings.truthMesh = QString::fromStdString(args.value("truth", ""));
     settings.animation = args.value("animation", "");
+    parseSlice(args, settings.slice);
   }
   if (auto size = args.value("size")) parseSize(*size);
   args.integer("frames", 48, 2, kMaxFrames);
@@ -409,9 +436,10 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",
+         "slice-at",     "slice-tilt"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
-         "no-bone-labels"});
+         "no-bone-labels", "slice"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

@@ -543,6 +543,7 @@ void MainWindow::refreshFrame() {
   input.checkSelfIntersections = rendering_ || !timer_.isActive();
   input.showMesh = meshCheck_->isChecked();
   input.overlay = overlayCheck_->isChecked();
+  input.slice = sliceSettings();
   ComposedFrame frame = composer_.compose(input);
 
   // Failures on this frame are reported once: the view is not deformed again.
@@ -586,6 +587,13 @@ void MainWindow::refreshFrame() {
     else
       view->setOverlay(noV, noF, QColor());
     view->setCaption(v.caption, v.captionColor);
+    // The slice plane: the square and the view's outline; the inset in the last view on screen.
+    const Mesh& square = v.deformed ? frame.slice.square : frame.slice.restSquare;
+    view->setSlice(square.V.rows() ? square.V : noV, square.V.rows() ? square.F : noF,
+                   v.section.outline.V.rows() ? v.section.outline.V : noV,
+                   v.section.outline.V.rows() ? v.section.outline.F : noF, viewColor(i));
+    const bool lastShown = i == (frame.overlay ? 0 : n - 1);
+    view->setInset(lastShown ? frame.slice.inset : SectionInset{});
   }
   timing_.upload = millisecondsSince(uploadStart);
   double draw = 0;

@@ -199,6 +199,10 @@ class MainWindow : public QMainWindow {
   QCheckBox *fixedRangeCheck_, *skeletonCheck_, *meshCheck_, *loopCheck_, *wireframeCheck_, *flatCheck_, *onTopCheck_,
       *orthoCheck_;
   QDoubleSpinBox *rangeLoSpin_, *rangeHiSpin_, *durationSpin_, *speedSpin_;
+  // The slice plane (slice_plane.h): on/off, position along the selected bone, two tilts.
+  QCheckBox* sliceCheck_;
+  QDoubleSpinBox *sliceAtSpin_, *sliceTiltASpin_, *sliceTiltBSpin_;
+  SliceSettings sliceSettings() const;
   QSpinBox* boneSpin_;
   QTreeWidget* boneTree_;
   QSlider *twistSlider_, *bendSlider_, *sideSlider_;

@@ -194,6 +194,38 @@ QWidget* MainWindow::buildControls() {
   displayLayout->addRow("bone", boneSpin_);
   displayLayout->addRow("skeleton", styleRow);
   displayLayout->addRow(checks);
+  // The slice plane through the selected bone (slice_plane.h).
+  sliceCheck_ = new QCheckBox("slice");
+  sliceCheck_->setObjectName("slice");
+  sliceCheck_->setToolTip(
+      "A plane across the selected bone: its section outline in every view, and an inset that overlays them with "
+      "the section area as % of rest and the twist collapse");
+  sliceAtSpin_ = new QDoubleSpinBox;
+  sliceAtSpin_->setObjectName("sliceAt");
+  sliceAtSpin_->setRange(0, 1);
+  sliceAtSpin_->setSingleStep(0.05);
+  sliceAtSpin_->setToolTip("where along the bone: 0 at the head (the joint), 1 at the tail");
+  sliceTiltASpin_ = new QDoubleSpinBox;
+  sliceTiltBSpin_ = new QDoubleSpinBox;
+  for (QDoubleSpinBox* spin : {sliceTiltASpin_, sliceTiltBSpin_}) {
+    spin->setRange(-kMaxSliceTilt, kMaxSliceTilt);
+    spin->setSingleStep(5);
+    spin->setSuffix(QString::fromUtf8("\u00b0"));
+    spin->setToolTip("tilt of the plane from perpendicular to the bone (degrees about its two in-plane axes)");
+  }
+  sliceTiltASpin_->setObjectName("sliceTiltA");
+  sliceTiltBSpin_->setObjectName("sliceTiltB");
+  auto* sliceRow = new QHBoxLayout;
+  sliceRow->addWidget(sliceCheck_);
+  sliceRow->addWidget(new QLabel("at"));
+  sliceRow->addWidget(sliceAtSpin_);
+  sliceRow->addWidget(new QLabel("tilt"));
+  sliceRow->addWidget(sliceTiltASpin_);
+  sliceRow->addWidget(sliceTiltBSpin_);
+  displayLayout->addRow("slice", sliceRow);
+  connect(sliceCheck_, &QCheckBox::toggled, this, &MainWindow::refreshFrame);
+  for (QDoubleSpinBox* spin : {sliceAtSpin_, sliceTiltASpin_, sliceTiltBSpin_})
+    connect(spin, &QDoubleSpinBox::valueChanged, this, &MainWindow::refreshFrame);
   connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
   connect(referenceCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
   for (QComboBox* combo : {skeletonStyleCombo_, boneLabelsCombo_})
@@ -549,10 +581,18 @@ void MainWindow::populateMethods() {
   flatCheck_->setChecked(settings_.render.flat);
   onTopCheck_->setChecked(settings_.render.skeletonOnTop);
   orthoCheck_->setChecked(settings_.camera ? settings_.camera->orthographic : settings_.orthographic);
+  sliceAtSpin_->setValue(settings_.slice.at);
+  sliceTiltASpin_->setValue(settings_.slice.tiltA);
+  sliceTiltBSpin_->setValue(settings_.slice.tiltB);
+  sliceCheck_->setChecked(settings_.slice.on);
   layoutViews();
 }
 
 int MainWindow::viewCount() const { return viewCountSpin_->value(); }
+
+SliceSettings MainWindow::sliceSettings() const {
+  return {sliceCheck_->isChecked(), sliceAtSpin_->value(), sliceTiltASpin_->value(), sliceTiltBSpin_->value()};
+}
 
 void MainWindow::layoutViews() {
   // 1-3 views side by side, 4 in a 2 x 2 grid; overlay shows view 1 only.

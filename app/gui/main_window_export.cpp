@@ -112,6 +112,7 @@ ViewerSettings MainWindow::currentSettings() const {
   s.boneLabels = boneLabelsCombo_->currentText();
   s.showMesh = meshCheck_->isChecked();
   s.render = {wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};
+  s.slice = sliceSettings();
   s.camera = camera_.state();
   s.staticMesh = settings_.staticMesh;
   s.truthMesh = settings_.truthMesh;

@@ -216,7 +216,7 @@ MeshView::MeshView(OrbitCamera* camera, QWidget* parent) : QOpenGLWidget(parent)
 MeshView::~MeshView() {
   if (!initialized_) return;
   makeCurrent();
-  for (Buffers* b : {&mesh_, &skeleton_, &overlay_}) {
+  for (Buffers* b : {&mesh_, &skeleton_, &overlay_, &slicePlane_, &sliceOutline_}) {
     b->vertices.destroy();
     b->indices.destroy();
     b->vao.destroy();
@@ -262,6 +262,27 @@ void MeshView::setRenderOptions(const RenderOptions& options) {
   update();
 }
 
+void MeshView::setSlice(const Eigen::MatrixXd& planeV, const Eigen::MatrixXi& planeF, const Eigen::MatrixXd& outlineV,
+                        const Eigen::MatrixXi& outlineF, const QColor& outlineColor) {
+  fill(slicePlane_, planeV, planeF, nullptr, Eigen::Vector3f(0.55f, 0.7f, 0.9f));
+  fill(sliceOutline_, outlineV, outlineF, nullptr,
+       Eigen::Vector3f(float(outlineColor.redF()), float(outlineColor.greenF()), float(outlineColor.blueF())));
+  outlineColor_ = outlineColor;
+  update();
+}
+
+void MeshView::setInset(const SectionInset& inset) {
+  inset_ = inset;
+  update();
+}
+
+QRect MeshView::insetRect(const QSize& size) const {
+  if (inset_.empty()) return {};
+  const QRect scene = sceneRect(size);
+  const int side = insetPlotSide(size), height = insetHeight(inset_, side);
+  return QRect(scene.left() + kMargin, std::max(scene.top(), scene.bottom() - kMargin - height), side, height);
+}
+
 void MeshView::setLabels(std::vector<Label> labels) {
   labels_ = std::move(labels);
   update();
@@ -303,7 +324,7 @@ void MeshView::initializeGL() {
   program_.addShaderFromSourceCode(QOpenGLShader::Vertex, kVertexShader);
   program_.addShaderFromSourceCode(QOpenGLShader::Fragment, kFragmentShader);
   program_.link();
-  for (Buffers* b : {&mesh_, &skeleton_, &overlay_}) {
+  for (Buffers* b : {&mesh_, &skeleton_, &overlay_, &slicePlane_, &sliceOutline_}) {
     b->vao.create();
     b->vertices.create();
     b->indices.create();
@@ -381,8 +402,27 @@ void MeshView::paintScene(int width, int height, const QRect& scene) {
     glDepthMask(GL_TRUE);
     glDisable(GL_BLEND);
   }
+  if (slicePlane_.indexCount > 0 || slicePlane_.dirty) {
+    // The slice plane: translucent, tested against the mesh's depth but not writing it.
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    program_.setUniformValue("unlit", 1);
+    program_.setUniformValue("overrideColor", QVector4D(0.55f, 0.7f, 0.9f, 0.35f));
+    draw(slicePlane_);
+    program_.setUniformValue("unlit", 0);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
+  }
   program_.setUniformValue("overrideColor", QVector4D(0, 0, 0, 0));
   program_.setUniformValue("flatShading", 0);
+  if (sliceOutline_.indexCount > 0 || sliceOutline_.dirty) {
+    // The section outline over the mesh (it lies on the surface), flat in the view's color.
+    glClear(GL_DEPTH_BUFFER_BIT);
+    program_.setUniformValue("unlit", 1);
+    draw(sliceOutline_);
+    program_.setUniformValue("unlit", 0);
+  }
   // On top: the skeleton is always visible, drawn over the mesh with its own depth order.
   if (options_.skeletonOnTop) glClear(GL_DEPTH_BUFFER_BIT);
   if (options_.skeletonAlpha < 1.0f) {
@@ -404,6 +444,7 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
   const QFontMetrics metrics(font);
   const QRect scene = sceneRect(area.size()).translated(area.topLeft());
   paintLabels(painter, scene);
+  if (!inset_.empty()) paintSectionInset(painter, insetRect(area.size()).translated(area.topLeft()), inset_);
   if (!caption_.isEmpty()) {
     painter.setPen(captionColor_);
     painter.drawText(area.adjusted(kMargin, 8, -kMargin, -8), Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap,
@@ -492,7 +533,7 @@ void MeshView::paintGL() {
   paintScene(static_cast<int>(width() * ratio), static_cast<int>(height() * ratio),
              QRect(QPoint(int(scene.x() * ratio), int(scene.y() * ratio)),
                    QSize(int(scene.width() * ratio), int(scene.height() * ratio))));
-  if (!caption_.isEmpty() || !legend_.empty() || !labels_.empty()) {
+  if (!caption_.isEmpty() || !legend_.empty() || !labels_.empty() || !inset_.empty()) {
     QPainter painter(this);
     paintOverlayText(painter, rect());
   }

@@ -23,6 +23,7 @@
 
 #include <Eigen/Core>
 
+#include "section_inset.h"
 #include "vertex_buffer.h"
 
 namespace skinning::gui {
@@ -119,6 +120,17 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   void setLegend(const Legend& legend);
   const Legend& legend() const { return legend_; }
   void setRenderOptions(const RenderOptions& options);
+  // The slice plane (slice_plane.h): its square (planeV/F, translucent) and the
+  // section outline (tubes outlineV/F, drawn over the mesh in outlineColor);
+  // empty V hides each.
+  void setSlice(const Eigen::MatrixXd& planeV, const Eigen::MatrixXi& planeF, const Eigen::MatrixXd& outlineV,
+                const Eigen::MatrixXi& outlineF, const QColor& outlineColor);
+  // The 2-D section inset, drawn into the bottom-left corner of the scene
+  // (above the swatches); empty: none.
+  void setInset(const SectionInset& inset);
+  const SectionInset& inset() const { return inset_; }
+  // Where the inset is drawn in a view of `size` pixels (empty without an inset).
+  QRect insetRect(const QSize& size) const;
   void setLabels(std::vector<Label> labels);
   const std::vector<Label>& labels() const { return labels_; }
   // The part of a view of `size` pixels the 3D scene is framed in: left of the
@@ -167,7 +179,9 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
 
   OrbitCamera* camera_;
   QOpenGLShaderProgram program_;
-  Buffers mesh_, skeleton_, overlay_;
+  Buffers mesh_, skeleton_, overlay_, slicePlane_, sliceOutline_;
+  QColor outlineColor_;
+  SectionInset inset_;
   QColor overlayColor_;
   QString caption_;
   QColor captionColor_ = Qt::black;

@@ -171,19 +171,6 @@ gui::ViewerSettings twoViews(const char* first, const char* second) {
   return s;
 }
 
-// Pixels whose color is within `tolerance` (sum of channel differences) of `color`.
-int pixelsNear(const QImage& image, const QRect& area, const QColor& color, int tolerance = 30) {
-  int count = 0;
-  for (int y = std::max(0, area.top()); y <= std::min(image.height() - 1, area.bottom()); ++y)
-    for (int x = std::max(0, area.left()); x <= std::min(image.width() - 1, area.right()); ++x) {
-      const QColor c = image.pixelColor(x, y);
-      if (std::abs(c.red() - color.red()) + std::abs(c.green() - color.green()) + std::abs(c.blue() - color.blue()) <=
-          tolerance)
-        ++count;
-    }
-  return count;
-}
-
 void show(gui::MainWindow& window) {
   window.resize(1300, 800);
   window.show();

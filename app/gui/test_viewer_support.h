@@ -3,6 +3,8 @@
 // process, test_viewer_command_line.cpp runs the skinning-viewer binary.
 #include <QColor>
 #include <QImage>
+#include <QRect>
+#include <algorithm>
 #include <cstdlib>
 
 // Fraction of pixels that differ clearly from the background color.
@@ -18,4 +20,17 @@ inline double coverage(const QImage& image, int x0, int x1) {
         ++covered;
     }
   return total ? static_cast<double>(covered) / total : 0.0;
+}
+
+// Pixels whose color is within `tolerance` (sum of channel differences) of `color`.
+inline int pixelsNear(const QImage& image, const QRect& area, const QColor& color, int tolerance = 30) {
+  int count = 0;
+  for (int y = std::max(0, area.top()); y <= std::min(image.height() - 1, area.bottom()); ++y)
+    for (int x = std::max(0, area.left()); x <= std::min(image.width() - 1, area.right()); ++x) {
+      const QColor c = image.pixelColor(x, y);
+      if (std::abs(c.red() - color.red()) + std::abs(c.green() - color.green()) + std::abs(c.blue() - color.blue()) <=
+          tolerance)
+        ++count;
+    }
+  return count;
 }

@@ -45,6 +45,7 @@ add_executable(test_core
   test_smoothing.cpp
   test_polyharmonic.cpp
   test_crease.cpp
+  test_cross_section.cpp
   test_simd.cpp
   test_output_file.cpp
   test_face_rotations.cpp
