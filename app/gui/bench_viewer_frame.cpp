@@ -12,14 +12,13 @@
 //                                   FrameComposer::compose for one view (pose, deform, colors,
 //                                   skeleton mesh, caption), then the vertex buffer
 //   BM_ViewerComposeSlice/<deformer>/<mode> BM_ViewerCompose with the slice plane on (across bone 3 at
-//                                   its joint): counters color_ms, slice_ms and color_slice_ms (their sum)
-//                                   are compose's own FrameTiming, per frame of the one view
+//                                   its joint): minus BM_ViewerCompose, the slice's CPU time per view
+//   BM_ViewerCrossSection           core's crossSection alone, one deformed view
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
 #include <benchmark/benchmark.h>
 
-#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
@@ -133,6 +132,17 @@ void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::C
   }
 }
 
+// core's crossSection of one deformed view by the plane across bone 3 at its joint.
+void BM_ViewerCrossSection(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Eigen::MatrixXd V;
+  deformAt(*f, *f->lbs, 15, V);
+  const Character& c = f->lbs->character();
+  const PlaneFrame plane = gui::restSlicePlane(c.skeleton, 3, {});
+  for (auto _ : state) benchmark::DoNotOptimize(crossSection(V, c.mesh.F, plane));
+}
+
 void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode, bool slice) {
   Fixture* f = fixture();
   if (!f) return state.SkipWithError("context-aware or the plugins are missing");
@@ -149,7 +159,6 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   input.slice.on = slice;
   gui::VertexBuffer buffer;
   int i = 0;
-  double color = 0, sliceTime = 0;
   for (auto _ : state) {
     input.time = f->duration * (i++ % 30) / 29.0;
     input.duration = f->duration;
@@ -157,14 +166,6 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
     const gui::ComposedFrame frame = composer.compose(input);
     const gui::ComposedView& view = frame.views.front();
     gui::fillVertexBuffer(view.V, c.mesh.F, &view.coloring.colors, {0.8f, 0.8f, 0.8f}, buffer);
-    color += frame.timing.color;
-    sliceTime += frame.timing.slice;
-  }
-  if (slice) {
-    const double n = std::max<double>(1, static_cast<double>(state.iterations()));
-    state.counters["color_ms"] = color / n;
-    state.counters["slice_ms"] = sliceTime / n;
-    state.counters["color_slice_ms"] = (color + sliceTime) / n;
   }
 }
 
@@ -180,6 +181,7 @@ const int registered = [] {
     benchmark::RegisterBenchmark((std::string("BM_ViewerColors/") + name).c_str(), BM_ViewerColors, mode)
         ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerCrossSection", BM_ViewerCrossSection)->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,

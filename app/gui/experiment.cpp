@@ -117,9 +117,8 @@ ViewerSettings readExperiment(const QString& path) {
         "not valid JSON at byte " + std::to_string(parseError.offset) + ": " + parseError.errorString().toStdString());
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
-  root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display",
-       "slice"});
+  root.onlyKeys({"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera",
+                 "display", "slice"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -273,8 +272,8 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"skeleton_on_top", s.render.skeletonOnTop},
                                            {"skeleton_style", s.skeletonStyle},
                                            {"bone_labels", s.boneLabels}}}};
-  root["slice"] = QJsonObject{
-      {"on", s.slice.on}, {"at", s.slice.at}, {"tilt", QJsonArray{s.slice.tiltA, s.slice.tiltB}}};
+  root["slice"] =
+      QJsonObject{{"on", s.slice.on}, {"at", s.slice.at}, {"tilt", QJsonArray{s.slice.tiltA, s.slice.tiltB}}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

@@ -29,9 +29,9 @@
 #include <vector>
 
 #include "mesh_view.h"
-#include "slice_plane.h"
 #include "skinning/bone_posing.h"
 #include "skinning/workbench.h"
+#include "slice_plane.h"
 
 namespace skinning::gui {
 
@@ -71,9 +71,9 @@ struct ViewerSettings {
   std::optional<CameraState> camera;  // unset: framed to the character
   double yaw = 0, pitch = 10;         // used when camera is unset
   bool orthographic = false;
-  double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
-  QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
-  QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  double zoom = 1.0;    // > 1 moves the framed camera closer (distance / zoom)
+  QString staticMesh;   // an OBJ (same vertex count) shown instead of the deformed mesh
+  QString truthMesh;    // an OBJ (same vertex count): the ground truth of the difference mode
   SliceSettings slice;  // the slice plane through the selected bone
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.

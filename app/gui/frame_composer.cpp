@@ -144,6 +144,7 @@ void FrameComposer::reset() {
   closedSurface_.reset();
   edgeMeter_.reset();
   crossingMeter_.reset();
+  restSection_.reset();
 }
 
 ComposedFrame FrameComposer::compose(const FrameInput& in) {

@@ -112,9 +112,9 @@ struct ComposedView {
   // The slice plane's cut of the mesh the view shows (the deformed mesh by the
   // posed plane, or the rest mesh by the rest plane); empty when the slice is off.
   struct Section {
-    std::vector<SectionLoop> loops;  // every loop and chain of the cut
-    int measured = -1;               // the loop around the bone (loopAround at the plane's origin), -1: none
-    double area = std::nan("");      // the measured loop's area (mesh units squared)
+    std::vector<SectionLoop> loops;       // every loop and chain of the cut
+    int measured = -1;                    // the loop around the bone (loopAround at the plane's origin), -1: none
+    double area = std::nan("");           // the measured loop's area (mesh units squared)
     double percentOfRest = std::nan("");  // area / the rest section's area * 100
     double twistCollapse = std::nan("");  // core's twistCollapse of the selected bone for this view's mesh
     Mesh outline;                         // tubes along the loops, for drawing
@@ -163,6 +163,13 @@ class FrameComposer {
   std::optional<bool> closedSurface_;
   std::unique_ptr<EdgeDistortionMeter> edgeMeter_;
   std::unique_ptr<SelfIntersectionMeter> crossingMeter_;  // rest crossings, once per mesh
+  // The rest section of the slice plane, kept while the bone and the slice settings stay.
+  struct RestSection {
+    int bone = -1;
+    double at = 0, tiltA = 0, tiltB = 0;
+    std::vector<SectionLoop> loops;
+  };
+  std::optional<RestSection> restSection_;
 };
 
 }  // namespace skinning::gui

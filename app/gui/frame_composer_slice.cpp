@@ -12,7 +12,7 @@ namespace {
 
 // Room around the rest section in the plane's square, and the outline's radius
 // (of the bounding-box diagonal).
-constexpr double kSquareMargin = 1.3, kOutlineRadius = 0.0025;
+constexpr double kSquareMargin = 1.3, kOutlineRadius = 0.004;
 
 // "71.3%" or "n/a".
 QString percentText(double percent) {
@@ -34,7 +34,12 @@ void FrameComposer::composeSlice(const FrameInput& in, const SkeletonPose& pose,
   slice.rest = restSlicePlane(c.skeleton, in.bone, in.slice);
   slice.posed = movedPlane(slice.rest, pose.affine[bone]);
   const Eigen::Vector2d origin = Eigen::Vector2d::Zero();  // where the plane meets the bone
-  slice.restLoops = crossSection(c.mesh.V, c.mesh.F, slice.rest);
+  const SliceSettings& settings = in.slice;
+  if (!restSection_ || restSection_->bone != in.bone || restSection_->at != settings.at ||
+      restSection_->tiltA != settings.tiltA || restSection_->tiltB != settings.tiltB)
+    restSection_ =
+        RestSection{in.bone, settings.at, settings.tiltA, settings.tiltB, crossSection(c.mesh.V, c.mesh.F, slice.rest)};
+  slice.restLoops = restSection_->loops;
   slice.restMeasured = loopAround(slice.restLoops, origin);
   const double diagonal = boundingBoxDiagonal(c.mesh.V);
   double half = 0.1 * diagonal;  // no rest section: a square of a tenth of the character
@@ -51,8 +56,8 @@ void FrameComposer::composeSlice(const FrameInput& in, const SkeletonPose& pose,
   SectionInset& inset = slice.inset;
   inset.title = QString("section of bone %1 at %2 (rest dashed)").arg(in.bone).arg(in.slice.at, 0, 'f', 2);
   if (slice.restMeasured >= 0)
-    inset.curves.push_back({slice.restLoops[static_cast<std::size_t>(slice.restMeasured)].plane, true,
-                            kRestSectionColor, true});
+    inset.curves.push_back(
+        {slice.restLoops[static_cast<std::size_t>(slice.restMeasured)].plane, true, kRestSectionColor, true});
   for (std::size_t i = 0; i < out.views.size(); ++i) {
     ComposedView& view = out.views[i];
     ComposedView::Section& section = view.section;

@@ -160,12 +160,12 @@ void parseSlice(const cli::Arguments& args, gui::SliceSettings& slice) {
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels", "slice", "slice-at", "slice-tilt"};
+    "handles",      "solver",         "deformer", "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param", "view",           "color",    "reference", "range",       "overlay",         "bone",
+    "pose",         "twist",          "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",    "flat",           "duration", "time",      "yaw",         "pitch",           "distance",
+    "target",       "zoom",           "ortho",    "obj",       "truth",       "animation",       "skeleton",
+    "bone-labels",  "no-bone-labels", "slice",    "slice-at",  "slice-tilt"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -432,12 +432,11 @@ int main(int argc, char** argv) {
   try {
     const cli::Arguments args(
         argc, argv, 1,
-        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
-         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
-         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
-         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",
-         "slice-at",     "slice-tilt"},
+        {"handles", "solver",     "deformer",  "compare",   "param", "compare-param", "handles-param", "solver-param",
+         "view",    "color",      "reference", "range",     "bone",  "pose",          "twist",         "bend",
+         "side",    "duration",   "time",      "yaw",       "pitch", "distance",      "target",        "zoom",
+         "size",    "screenshot", "record",    "frames",    "obj",   "truth",         "animation",     "experiment",
+         "threads", "skeleton",   "slice-at",  "slice-tilt"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels", "slice"});
     if (args.helpRequested()) {

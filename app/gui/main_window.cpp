@@ -607,7 +607,8 @@ void MainWindow::refreshFrame() {
                             .arg(perView.join(" + "))
                             .arg(timing_.color, 0, 'f', 2)
                             .arg(timing_.upload, 0, 'f', 2)
-                            .arg(timing_.draw, 0, 'f', 2));
+                            .arg(timing_.draw, 0, 'f', 2) +
+                        (frame.slice.on ? QString(", slice %1 ms").arg(timing_.slice, 0, 'f', 2) : QString()));
   if (inspectedVertex_ >= 0) inspectorLabel_->setText(inspectorText());
 }
 void MainWindow::reportFrameError(const QString& message) {

@@ -279,8 +279,8 @@ void MeshView::setInset(const SectionInset& inset) {
 QRect MeshView::insetRect(const QSize& size) const {
   if (inset_.empty()) return {};
   const QRect scene = sceneRect(size);
-  const int side = insetPlotSide(size), height = insetHeight(inset_, side);
-  return QRect(scene.left() + kMargin, std::max(scene.top(), scene.bottom() - kMargin - height), side, height);
+  const QSize inset = insetSize(inset_, size);
+  return QRect(QPoint(scene.left() + kMargin, std::max(scene.top(), scene.bottom() - kMargin - inset.height())), inset);
 }
 
 void MeshView::setLabels(std::vector<Label> labels) {

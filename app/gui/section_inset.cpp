@@ -18,16 +18,19 @@ QFont insetFont() {
 }  // namespace
 
 QColor viewColor(int view) {
-  static const QColor colors[] = {QColor(20, 80, 200), QColor(220, 30, 30), QColor(20, 150, 50),
-                                  QColor(150, 50, 190)};
+  static const QColor colors[] = {QColor(20, 80, 200), QColor(220, 30, 30), QColor(20, 150, 50), QColor(150, 50, 190)};
   return colors[static_cast<std::size_t>(std::abs(view)) % 4];
 }
 
-int insetPlotSide(const QSize& size) { return std::clamp(std::min(size.width(), size.height()) / 3, 120, 240); }
-
-int insetHeight(const SectionInset& inset, int side) {
+QSize insetSize(const SectionInset& inset, const QSize& size) {
   const QFontMetrics metrics(insetFont());
-  return kPad + metrics.height() + side + static_cast<int>(inset.lines.size()) * metrics.height() + kPad;
+  const int side = std::clamp(std::min(size.width(), size.height()) / 3, 120, 240);
+  // Room for the text as measured here, with slack for a paint device of another resolution.
+  int width = std::max(side, metrics.horizontalAdvance(inset.title) + 3 * kPad);
+  for (const auto& line : inset.lines) width = std::max(width, metrics.horizontalAdvance(line.first) + 3 * kPad);
+  const auto lines = static_cast<int>(inset.lines.size());
+  return {std::min(width, std::max(side, size.width() * 3 / 5)),
+          kPad + metrics.height() + side + lines * metrics.height() + kPad};
 }
 
 void paintSectionInset(QPainter& painter, const QRect& box, const SectionInset& inset) {
@@ -36,14 +39,16 @@ void paintSectionInset(QPainter& painter, const QRect& box, const SectionInset& 
   painter.setFont(insetFont());
   const QFontMetrics metrics(painter.font());
   painter.setPen(QPen(QColor(120, 120, 120), 1));
-  painter.setBrush(QColor(255, 255, 255, 235));
+  painter.setBrush(QColor(255, 255, 255, 245));
   painter.drawRect(box);
   painter.setBrush(Qt::NoBrush);
   painter.setPen(QColor(40, 40, 40));
   painter.drawText(QRect(box.left() + kPad, box.top() + kPad, box.width() - 2 * kPad, metrics.height()),
-                   Qt::AlignLeft | Qt::AlignVCenter, metrics.elidedText(inset.title, Qt::ElideRight, box.width()));
-  const int side = box.width();
-  const QRect plot(box.left() + kPad, box.top() + kPad + metrics.height(), side - 2 * kPad, side - 2 * kPad);
+                   Qt::AlignLeft | Qt::AlignVCenter,
+                   metrics.elidedText(inset.title, Qt::ElideRight, box.width() - 2 * kPad));
+  const auto lines = static_cast<int>(inset.lines.size());
+  const int side = box.height() - 2 * kPad - (1 + lines) * metrics.height();
+  const QRect plot(box.left() + (box.width() - side) / 2, box.top() + kPad + metrics.height(), side, side);
 
   // One scale for every curve, centered on the plane's origin (where it meets the bone).
   double extent = 0;
@@ -55,22 +60,29 @@ void paintSectionInset(QPainter& painter, const QRect& box, const SectionInset& 
   painter.setPen(QPen(QColor(190, 190, 190), 1));
   painter.drawLine(toPixel(0, 0) + QPointF(-5, 0), toPixel(0, 0) + QPointF(5, 0));
   painter.drawLine(toPixel(0, 0) + QPointF(0, -5), toPixel(0, 0) + QPointF(0, 5));
-  for (const InsetCurve& curve : inset.curves) {
+  std::vector<const InsetCurve*> order;  // solid curves first, dashed ones over them
+  for (const InsetCurve& curve : inset.curves)
+    if (!curve.dashed) order.push_back(&curve);
+  for (const InsetCurve& curve : inset.curves)
+    if (curve.dashed) order.push_back(&curve);
+  for (const InsetCurve* each : order) {
+    const InsetCurve& curve = *each;
     if (curve.points.rows() < 2) continue;
     QPainterPath path(toPixel(curve.points(0, 0), curve.points(0, 1)));
     for (Eigen::Index i = 1; i < curve.points.rows(); ++i) path.lineTo(toPixel(curve.points(i, 0), curve.points(i, 1)));
     if (curve.closed) path.closeSubpath();
-    QPen pen(curve.color, curve.dashed ? 1.5 : 2.5);
+    QPen pen(curve.color, curve.dashed ? 1.5 : 2.5);  // a cosmetic width in pixels
     if (curve.dashed) pen.setStyle(Qt::DashLine);
     pen.setJoinStyle(Qt::RoundJoin);
     painter.setPen(pen);
     painter.drawPath(path);
   }
-  int y = plot.bottom() + kPad;
+  int y = plot.bottom() + 1;
   for (const auto& [text, color] : inset.lines) {
     painter.setPen(color);
     painter.drawText(QRect(box.left() + kPad, y, box.width() - 2 * kPad, metrics.height()),
-                     Qt::AlignLeft | Qt::AlignVCenter, metrics.elidedText(text, Qt::ElideRight, box.width() - 2 * kPad));
+                     Qt::AlignLeft | Qt::AlignVCenter,
+                     metrics.elidedText(text, Qt::ElideRight, box.width() - 2 * kPad));
     y += metrics.height();
   }
   painter.restore();

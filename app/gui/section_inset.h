@@ -31,19 +31,16 @@ struct InsetCurve {
 };
 
 struct SectionInset {
-  QString title;                                   // e.g. "section of bone 1 at 0.00 (rest dashed)"
-  std::vector<InsetCurve> curves;                  // drawn in order, scaled together to fit
-  std::vector<std::pair<QString, QColor>> lines;   // readouts under the plot
+  QString title;                                  // e.g. "section of bone 1 at 0.00 (rest dashed)"
+  std::vector<InsetCurve> curves;                 // drawn in order, scaled together to fit
+  std::vector<std::pair<QString, QColor>> lines;  // readouts under the plot
   bool empty() const { return curves.empty() && lines.empty(); }
 };
 
-// Side of the inset's plot (pixels) in a view of `size`: a third of the smaller side, within [120, 240].
-int insetPlotSide(const QSize& size);
-// Height of the whole inset (title, plot, readout lines) for a plot of `side` pixels.
-int insetHeight(const SectionInset& inset, int side);
-// Draws `inset` into `box` (insetPlotSide wide, insetHeight high): a light box,
-// the title, the curves fitted with one scale (the plane's origin, where it
-// meets the bone, marked by a cross), the readouts.
+// The inset's size in a view of `size` pixels: a square plot of a third of the
+// view's smaller side (within [120, 240] pixels) under the title, the readout
+// lines under it, as wide as the widest line (at most 3/5 of the view's width).
+QSize insetSize(const SectionInset& inset, const QSize& size);
 void paintSectionInset(QPainter& painter, const QRect& box, const SectionInset& inset);
 
 }  // namespace skinning::gui

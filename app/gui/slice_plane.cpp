@@ -11,9 +11,9 @@ PlaneFrame restSlicePlane(const Skeleton& skeleton, int bone, const SliceSetting
   const Eigen::Vector3d axis = tail - head;
   PlaneFrame frame = planeFrame(head + settings.at * axis, axis.norm() > 0 ? axis : Eigen::Vector3d::UnitZ());
   const double degrees = M_PI / 180.0;
-  const Eigen::Matrix3d tilt = (Eigen::AngleAxisd(settings.tiltB * degrees, frame.v) *
-                                Eigen::AngleAxisd(settings.tiltA * degrees, frame.u))
-                                   .toRotationMatrix();
+  const Eigen::Matrix3d tilt =
+      (Eigen::AngleAxisd(settings.tiltB * degrees, frame.v) * Eigen::AngleAxisd(settings.tiltA * degrees, frame.u))
+          .toRotationMatrix();
   frame.u = tilt * frame.u;
   frame.v = tilt * frame.v;
   frame.normal = tilt * frame.normal;

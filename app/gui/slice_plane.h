@@ -22,7 +22,7 @@ inline constexpr double kMaxSliceTilt = 89.0;  // degrees, either angle
 
 struct SliceSettings {
   bool on = false;
-  double at = 0;  // along the selected bone, [0, 1] from head to tail
+  double at = 0;                // along the selected bone, [0, 1] from head to tail
   double tiltA = 0, tiltB = 0;  // degrees in [-kMaxSliceTilt, kMaxSliceTilt]
 };
 

@@ -117,7 +117,8 @@ double spanGrowth(const Eigen::MatrixXd& rest, const Eigen::MatrixXd& V, const E
         return std::acos(std::clamp(across(M, a).normalized().dot(across(M, b).normalized()), -1.0, 1.0));
       };
       growth = std::max(growth, span(V) - span(rest));
-      for (int k : {a, b}) *radiusChange = std::max(*radiusChange, std::abs(across(V, k).norm() - across(rest, k).norm()));
+      for (int k : {a, b})
+        *radiusChange = std::max(*radiusChange, std::abs(across(V, k).norm() - across(rest, k).norm()));
     }
   return growth;
 }
@@ -140,7 +141,8 @@ TEST(FrameComposerSlice, AtRestEverySectionIsTheRestSection) {
     // Deformed at the rest pose: the rest positions up to the round-off of the weighted sums.
     EXPECT_NEAR(s.percentOfRest, 100.0, 1e-9) << i;
     EXPECT_NEAR(s.twistCollapse, 1.0, 1e-9) << i;
-    EXPECT_TRUE(frame.views[static_cast<std::size_t>(i)].caption.contains("section 100.0% of rest, twist collapse 1.00"))
+    EXPECT_TRUE(
+        frame.views[static_cast<std::size_t>(i)].caption.contains("section 100.0% of rest, twist collapse 1.00"))
         << frame.views[static_cast<std::size_t>(i)].caption.toStdString();
   }
   // The rest section is the cylinder's ring at the joint: the area the test's own slicing gives.
@@ -148,7 +150,8 @@ TEST(FrameComposerSlice, AtRestEverySectionIsTheRestSection) {
   EXPECT_NEAR(frame.slice.restArea, greenArea(c.mesh.V, c.mesh.F, frame.slice.rest.origin, frame.slice.rest.normal),
               1e-12);
   // The plane goes through the joint, perpendicular to the bone.
-  const Eigen::Vector3d head = c.skeleton.heads().row(kBone).transpose(), tail = c.skeleton.tails().row(kBone).transpose();
+  const Eigen::Vector3d head = c.skeleton.heads().row(kBone).transpose(),
+                        tail = c.skeleton.tails().row(kBone).transpose();
   EXPECT_NEAR((frame.slice.rest.origin - head).norm(), 0, 1e-15);
   EXPECT_NEAR(frame.slice.rest.normal.dot((tail - head).normalized()), 1, 1e-12);
   // The inset: the rest section (dashed) and one curve and one line per view, in the views' colors.
@@ -222,7 +225,8 @@ TEST(FrameComposerSlice, TiltedAndAlongTheBone) {
   in.slice.tiltA = 30;
   gui::FrameComposer composer;
   const gui::ComposedFrame frame = composer.compose(in);
-  const Eigen::Vector3d head = c.skeleton.heads().row(kBone).transpose(), tail = c.skeleton.tails().row(kBone).transpose();
+  const Eigen::Vector3d head = c.skeleton.heads().row(kBone).transpose(),
+                        tail = c.skeleton.tails().row(kBone).transpose();
   EXPECT_NEAR((frame.slice.rest.origin - 0.5 * (head + tail)).norm(), 0, 1e-12);
   EXPECT_NEAR(frame.slice.rest.normal.dot((tail - head).normalized()), std::cos(30 * M_PI / 180), 1e-12);
   EXPECT_NEAR(frame.slice.restArea, greenArea(c.mesh.V, c.mesh.F, frame.slice.rest.origin, frame.slice.rest.normal),

@@ -1,5 +1,5 @@
 // The slice plane in the real window (under Xvfb), on the default character with
-// LBS and DQS side by side and bone 1 twisted: the inset is drawn where
+// LBS and DQS side by side and bone 1 twisted by 90 degrees: the inset is drawn where
 // MeshView::insetRect says, in the last view, with each view's outline color and
 // the dashed rest section; the plane and the outline change the 3-D picture of
 // every view (view 1's outline in its own color); the captions carry the section
@@ -34,7 +34,7 @@ PluginManager& slicePlugins() {
   return manager;
 }
 
-// LBS | DQS on the default character at rest with bone 1 twisted by 150 degrees, sliced at its joint.
+// LBS | DQS on the default character at rest with bone 1 twisted by 90 degrees, sliced at its joint.
 gui::ViewerSettings twistedJoint() {
   gui::ViewerSettings s;
   s.dataset = SKINNING_SOURCE_DATA_DIR "/default";
@@ -44,8 +44,9 @@ gui::ViewerSettings twistedJoint() {
   s.poseSource = "rest";
   s.bone = 1;
   s.boneRotations.assign(4, BoneRotation{});
-  s.boneRotations[1].twist = 150;
+  s.boneRotations[1].twist = 90;
   s.slice.on = true;
+  s.yaw = 50;  // the plane and the section's ring seen at an angle
   return s;
 }
 
@@ -91,10 +92,14 @@ TEST(ViewerSlice, InsetOutlinesAndPlaneAreInThePicture) {
   EXPECT_GT(pixelsNear(on, left, gui::viewColor(0)), 30);
   EXPECT_LT(pixelsNear(on, left, gui::viewColor(1)), 5);
   const QRect rightAboveInset(600, 0, 600, inset.top());
-  EXPECT_GT(pixelsNear(on, rightAboveInset, gui::viewColor(1)) + pixelsNear(on, QRect(inset.right() + 1, inset.top(), 1200 - inset.right() - 1, inset.height()), gui::viewColor(1)), 30);
+  EXPECT_GT(pixelsNear(on, rightAboveInset, gui::viewColor(1)) +
+                pixelsNear(on, QRect(inset.right() + 1, inset.top(), 1200 - inset.right() - 1, inset.height()),
+                           gui::viewColor(1)),
+            30);
   // The captions carry the readout.
   for (int i = 0; i < 2; ++i)
-    EXPECT_TRUE(window.view(i)->caption().contains(QRegularExpression("section [0-9.]+% of rest, twist collapse [0-9.]+")))
+    EXPECT_TRUE(
+        window.view(i)->caption().contains(QRegularExpression("section [0-9.]+% of rest, twist collapse [0-9.]+")))
         << window.view(i)->caption().toStdString();
 
   // Off: no inset, no outline; the plane and the outline had changed view 1's scene.
@@ -125,11 +130,11 @@ TEST(ViewerSlice, ExperimentFileKeepsTheSliceAndNamesBadKeys) {
   EXPECT_EQ(loaded.slice.at, 0.25);
   EXPECT_EQ(loaded.slice.tiltA, 20);
   EXPECT_EQ(loaded.slice.tiltB, -10);
-  for (const auto& [text, key] : std::vector<std::pair<std::string, std::string>>{
-           {R"({"slice": {"at": 2}})", "\"slice.at\""},
-           {R"({"slice": {"tilt": [100, 0]}})", "\"slice.tilt\""},
-           {R"({"slice": {"tilt": 5}})", "\"slice.tilt\""},
-           {R"({"slice": {"of": true}})", "\"slice.of\""}}) {
+  for (const auto& [text, key] :
+       std::vector<std::pair<std::string, std::string>>{{R"({"slice": {"at": 2}})", "\"slice.at\""},
+                                                        {R"({"slice": {"tilt": [100, 0]}})", "\"slice.tilt\""},
+                                                        {R"({"slice": {"tilt": 5}})", "\"slice.tilt\""},
+                                                        {R"({"slice": {"of": true}})", "\"slice.of\""}}) {
     std::ofstream(file) << text;
     try {
       gui::readExperiment(QString::fromStdString(file.string()));

@@ -56,8 +56,7 @@ TestMesh prism(int n, double r, double z0, double z1, int rings = 2) {
 TestMesh box(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   TestMesh m;
   m.V.resize(8, 3);
-  for (int c = 0; c < 8; ++c)
-    m.V.row(c) << (c & 1 ? hi : lo).x(), (c & 2 ? hi : lo).y(), (c & 4 ? hi : lo).z();
+  for (int c = 0; c < 8; ++c) m.V.row(c) << (c & 1 ? hi : lo).x(), (c & 2 ? hi : lo).y(), (c & 4 ? hi : lo).z();
   m.F.resize(12, 3);
   m.F << 0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4, 2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5;
   return m;
@@ -116,7 +115,9 @@ TEST(CrossSection, FrameIsOrthonormalAndMapsBothWays) {
 
 TEST(CrossSection, CubeThroughItsMiddleItsVerticesAndAlongAFace) {
   const TestMesh m = box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Ones());
-  auto cut = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) { return crossSection(m.V, m.F, planeFrame(p, n)); };
+  auto cut = [&](const Eigen::Vector3d& p, const Eigen::Vector3d& n) {
+    return crossSection(m.V, m.F, planeFrame(p, n));
+  };
   auto middle = cut(Eigen::Vector3d(0.5, 0.5, 0.5), Eigen::Vector3d::UnitZ());
   ASSERT_EQ(middle.size(), 1u);
   EXPECT_NEAR(middle[0].area, 1.0, 1e-14);
@@ -154,10 +155,10 @@ TEST(CrossSection, TwoBodiesGiveTwoLoopsAndThePointPicksItsOwn) {
     const int i = loopAround(loops, frame.toPlane(p));
     return i < 0 ? -1.0 : loops[static_cast<std::size_t>(i)].area;
   };
-  EXPECT_NEAR(areaAround(Eigen::Vector3d(2, 0, 0)), 1.0, 1e-14);         // in the arm
-  EXPECT_NEAR(areaAround(Eigen::Vector3d(-0.5, 0, 0.5)), 4.0, 1e-14);    // in the torso
-  EXPECT_NEAR(areaAround(Eigen::Vector3d(-1.4, 0, 0)), 0.04, 1e-14);     // the smallest loop around it
-  EXPECT_NEAR(areaAround(Eigen::Vector3d(3.4, 0, 0)), 1.0, 1e-14);       // outside: the nearest loop (the arm)
+  EXPECT_NEAR(areaAround(Eigen::Vector3d(2, 0, 0)), 1.0, 1e-14);       // in the arm
+  EXPECT_NEAR(areaAround(Eigen::Vector3d(-0.5, 0, 0.5)), 4.0, 1e-14);  // in the torso
+  EXPECT_NEAR(areaAround(Eigen::Vector3d(-1.4, 0, 0)), 0.04, 1e-14);   // the smallest loop around it
+  EXPECT_NEAR(areaAround(Eigen::Vector3d(3.4, 0, 0)), 1.0, 1e-14);     // outside: the nearest loop (the arm)
   EXPECT_EQ(loopAround({}, Eigen::Vector2d::Zero()), -1);
 }
 

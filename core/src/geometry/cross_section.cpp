@@ -49,7 +49,8 @@ SectionLoop makeLoop(const std::vector<Eigen::Vector3d>& points, const std::vect
     loop.plane.row(i) = frame.toPlane(p).transpose();
   }
   const Eigen::Index segments = closed ? n : n - 1;
-  for (Eigen::Index i = 0; i < segments; ++i) loop.perimeter += (loop.plane.row((i + 1) % n) - loop.plane.row(i)).norm();
+  for (Eigen::Index i = 0; i < segments; ++i)
+    loop.perimeter += (loop.plane.row((i + 1) % n) - loop.plane.row(i)).norm();
   if (n == 0) return loop;
   loop.centroid = loop.plane.colwise().mean().transpose();
   if (!closed) return loop;
@@ -75,38 +76,49 @@ std::vector<SectionLoop> crossSection(const Eigen::MatrixXd& V, const Eigen::Mat
   if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
     throw Error("crossSection: F indexes a vertex outside V");
   // Above: signed distance >= 0 (a vertex on the plane counts as above).
-  const Eigen::VectorXd distance = (V.rowwise() - frame.origin.transpose()) * frame.normal;
-  std::vector<Eigen::Vector3d> points;            // one per crossed edge
+  const Eigen::VectorXd distance =
+      V * frame.normal - Eigen::VectorXd::Constant(V.rows(), frame.origin.dot(frame.normal));
+  std::vector<unsigned char> above(static_cast<std::size_t>(V.rows()));
+  for (Eigen::Index i = 0; i < V.rows(); ++i) above[static_cast<std::size_t>(i)] = distance[i] >= 0 ? 1 : 0;
+  std::vector<Eigen::Vector3d> points;             // one per crossed edge
   std::unordered_map<std::uint64_t, int> pointOf;  // undirected edge -> its point
   std::vector<std::array<int, 2>> segments;        // pairs of points, one per crossed face
   auto edgePoint = [&](int a, int b) {
-    const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
     const auto [it, added] = pointOf.emplace(key, static_cast<int>(points.size()));
     if (added) {
       // From the vertex above (d >= 0) to the one below (d < 0): the denominator is > 0.
-      const int up = distance[a] >= 0 ? a : b, down = up == a ? b : a;
+      const int up = above[static_cast<std::size_t>(a)] ? a : b, down = up == a ? b : a;
       const double t = distance[up] / (distance[up] - distance[down]);
       points.push_back(V.row(up).transpose() + t * (V.row(down) - V.row(up)).transpose());
     }
     return it->second;
   };
+  const int* corner[3] = {F.col(0).data(), F.col(1).data(), F.col(2).data()};  // F is column-major
   for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const int v[3] = {corner[0][f], corner[1][f], corner[2][f]};
+    const int up = above[static_cast<std::size_t>(v[0])] + above[static_cast<std::size_t>(v[1])] +
+                   above[static_cast<std::size_t>(v[2])];
+    if (up == 0 || up == 3) continue;  // the face lies on one side
     int crossed[2], count = 0;
     for (int e = 0; e < 3; ++e) {
-      const int a = F(f, e), b = F(f, (e + 1) % 3);
-      if ((distance[a] >= 0) != (distance[b] >= 0)) crossed[count++] = edgePoint(a, b);
+      const int a = v[e], b = v[(e + 1) % 3];
+      if (above[static_cast<std::size_t>(a)] != above[static_cast<std::size_t>(b)]) crossed[count++] = edgePoint(a, b);
     }
-    if (count == 2) segments.push_back({crossed[0], crossed[1]});
+    segments.push_back({crossed[0], crossed[1]});
   }
 
   // The segments at each point (compressed rows), then walks along unused segments.
   const std::size_t P = points.size();
   std::vector<int> start(P + 1, 0), at(2 * segments.size());
-  for (const auto& s : segments) ++start[static_cast<std::size_t>(s[0]) + 1], ++start[static_cast<std::size_t>(s[1]) + 1];
+  for (const auto& s : segments)
+    ++start[static_cast<std::size_t>(s[0]) + 1], ++start[static_cast<std::size_t>(s[1]) + 1];
   for (std::size_t p = 0; p < P; ++p) start[p + 1] += start[p];
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (std::size_t s = 0; s < segments.size(); ++s)
-    for (int end : segments[s]) at[static_cast<std::size_t>(fill[static_cast<std::size_t>(end)]++)] = static_cast<int>(s);
+    for (int end : segments[s])
+      at[static_cast<std::size_t>(fill[static_cast<std::size_t>(end)]++)] = static_cast<int>(s);
   std::vector<char> used(segments.size(), 0);
   auto nextSegment = [&](int point) {
     for (int i = start[static_cast<std::size_t>(point)]; i < start[static_cast<std::size_t>(point) + 1]; ++i)
