@@ -26,6 +26,7 @@ add_library(skinning_core SHARED
   src/io/npy.cpp
   src/io/mapped_file.cpp
   src/io/skeleton_io.cpp
+  src/io/experiment_file.cpp
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp
   src/geometry/sparse_cholesky.cpp
@@ -55,7 +56,9 @@ target_include_directories(skinning_core_cgal PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(skinning_core_cgal PRIVATE Eigen3::Eigen CGAL::CGAL)
 set_target_properties(skinning_core_cgal PROPERTIES POSITION_INDEPENDENT_CODE ON)
 skinning_warnings(skinning_core_cgal)
-target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE OpenMeshCore skinning_core_cgal ${CMAKE_DL_LIBS})
+# Experiment files are JSON, read with nlohmann/json (header-only, in src/io/experiment_file.cpp only).
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(skinning_core PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json OpenMeshCore skinning_core_cgal ${CMAKE_DL_LIBS})
 target_compile_definitions(skinning_core PRIVATE
   SKINNING_BUILD_PLUGIN_DIR="${SKINNING_PLUGIN_OUTPUT_DIR}" SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
   _USE_MATH_DEFINES)

@@ -16,6 +16,7 @@
 #include "evaluation.h"
 #include "skinning/character.h"
 #include "skinning/error.h"
+#include "skinning/experiment_file.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/self_intersections.h"
 
@@ -33,7 +34,7 @@ void BM_EvaluateStressGrid(benchmark::State& state) {
   if (plugins.libraries().empty()) plugins.loadDefaultPaths();
   evaluation::Plan plan;
   plan.characters = {dir.string()};
-  plan.deformers = {{"lbs", {}}, {"dqs", {}}, {"perface", {}}, {"context", {}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"dqs", {}}, {"perface", {}}, {"context", {}}});
   plan.poseSets = {"stress"};
   plan.stressBones = {5, 9};
   plan.stressSteps = 11;

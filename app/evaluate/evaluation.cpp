@@ -168,7 +168,7 @@ namespace {
 // of it needs.
 struct Prepared {
   std::shared_ptr<Workbench> bench;  // the character, its handles and weights (cached)
-  MethodSet setup;                   // resolved; the deformer is each cell's own
+  std::vector<MethodSet> setups;     // plan.methods resolved for this character
   std::vector<Pose> poses;
   bool closed = false;
   std::unique_ptr<EdgeDistortionMeter> edges;
@@ -176,19 +176,20 @@ struct Prepared {
   std::string name;
 };
 
-// Evaluates one cell (a character and a deformer) into `rows`.
-void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& prepared, const MethodChoice& deformer,
+// Evaluates one cell (a character and plan.methods[method]) into `rows`.
+void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& prepared, std::size_t method,
                   std::vector<Row>& rows) {
   const Character& c = prepared.bench->character();
+  const MethodSet& setup = prepared.setups[method];
+  const MethodChoice& deformer = setup.deformer;
   const auto& info = registry.deformers.get(deformer.name, "deformer");
-  const std::unique_ptr<Session> bound =
-      prepared.bench->session({prepared.setup.handles, prepared.setup.solver, deformer});
+  const std::unique_ptr<Session> bound = prepared.bench->session(setup);
   Session& cell = *bound;
   auto rowFor = [&](const std::string& set, const std::string& pose, double bindMs) {
     Row row;
     row.character = prepared.name;
-    row.handles = prepared.setup.handles.name.empty() ? "-" : methodLabel(prepared.setup.handles);
-    row.solver = methodLabel(prepared.setup.solver);
+    row.handles = setup.handles.name.empty() ? "-" : methodLabel(setup.handles);
+    row.solver = methodLabel(setup.solver);
     row.deformer = methodLabel(deformer);
     row.poseSet = set;
     row.pose = pose;
@@ -230,7 +231,7 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
   if (!loo || !info.capabilities.needsExamples || c.examples.size() < 2) return;
   for (std::size_t j = 0; j < c.examples.size(); ++j) {
-    const std::unique_ptr<Session> heldOut = prepared.bench->weightedSession(prepared.setup);
+    const std::unique_ptr<Session> heldOut = prepared.bench->weightedSession(setup);
     Session& held = *heldOut;
     held.leaveOutExample(static_cast<int>(j));
     held.bindDeformer(deformer);
@@ -250,12 +251,15 @@ namespace {
 
 void checkPlan(const Registry& registry, const Plan& plan) {
   if (plan.characters.empty()) throw Error("evaluate: name at least one character");
-  if (plan.deformers.empty()) throw Error("evaluate: name at least one deformer");
-  // Every method and parameter is checked before any work.
-  for (const auto& d : plan.deformers) registry.deformers.parameters(d.name, d.parameters, "deformer");
-  registry.weightSolvers.parameters(plan.solver.name, plan.solver.parameters, "weight solver");
-  if (!plan.handles.name.empty())
-    registry.handleSelectors.parameters(plan.handles.name, plan.handles.parameters, "handle selector");
+  if (plan.methods.empty()) throw Error("evaluate: name at least one method (deformer)");
+  // Every named method and parameter is checked before any work (the
+  // defaults are checked per character by Workbench::resolve).
+  for (const MethodSet& m : plan.methods) {
+    if (!m.deformer.name.empty()) registry.deformers.parameters(m.deformer.name, m.deformer.parameters, "deformer");
+    if (!m.solver.name.empty()) registry.weightSolvers.parameters(m.solver.name, m.solver.parameters, "weight solver");
+    if (!m.handles.name.empty())
+      registry.handleSelectors.parameters(m.handles.name, m.handles.parameters, "handle selector");
+  }
   for (const auto& set : plan.poseSets)
     if (set != "animation" && set != "stress" && set != "examples" && set != "loo" && set != "reference")
       throw Error("unknown pose set '" + set + "' (animation, stress, examples, loo, reference)");
@@ -266,8 +270,12 @@ Prepared prepare(const Registry& registry, const Plan& plan, const std::string& 
   Prepared p;
   p.bench = Workbench::create(registry, std::make_shared<const Character>(loadCharacter(registry, path)));
   const Character& c = p.bench->character();
-  p.setup = p.bench->resolve({plan.handles, plan.solver, {}});
-  p.bench->weights(p.setup.handles, p.setup.solver);  // once, before the cells share them
+  for (const MethodSet& m : plan.methods) {
+    p.setups.push_back(p.bench->resolve(m));
+    // Once per distinct (handles, solver), before the cells share them: the
+    // workbench returns the cached weights for a pair already solved.
+    p.bench->weights(p.setups.back().handles, p.setups.back().solver);
+  }
   p.poses = posesOf(c, plan);
   p.closed = isClosedSurface(c.mesh.F);
   p.edges = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
@@ -277,8 +285,11 @@ Prepared prepare(const Registry& registry, const Plan& plan, const std::string& 
 }
 
 bool skipped(const Registry& registry, const Character& c, const MethodChoice& deformer) {
-  return registry.deformers.get(deformer.name, "deformer").capabilities.needsExamples && c.examples.empty();
+  const std::string name = deformer.name.empty() ? kDefaultDeformer : deformer.name;
+  return registry.deformers.get(name, "deformer").capabilities.needsExamples && c.examples.empty();
 }
+
+std::string defaultedLabel(const MethodChoice& m) { return m.name.empty() ? "default" : methodLabel(m); }
 
 }  // namespace
 
@@ -338,11 +349,11 @@ std::string inputFingerprint(const std::string& character, const std::filesystem
 // methods and parameters, the plugin API version and what the character's
 // reader read (inputFingerprint, taken once per character and run).
 std::string cellKey(const Plan& plan, const std::string& character, const std::string& fingerprint,
-                    const MethodChoice& deformer) {
+                    const MethodSet& method) {
   std::ostringstream key;
-  key << "v7|api" << SKINNING_PLUGIN_API_VERSION << '|' << plan.selfIntersections << '|' << character << '|'
-      << fingerprint << '|' << methodLabel(plan.handles) << '|' << methodLabel(plan.solver) << '|'
-      << methodLabel(deformer) << '|' << plan.stressSteps;
+  key << "v8|api" << SKINNING_PLUGIN_API_VERSION << '|' << plan.selfIntersections << '|' << character << '|'
+      << fingerprint << '|' << methodLabel(method.handles) << '|' << methodLabel(method.solver) << '|'
+      << methodLabel(method.deformer) << '|' << plan.stressSteps;
   for (const auto& set : plan.poseSets) key << '|' << set;
   for (int b : plan.stressBones) key << "|b" << b;
   char name[40];
@@ -421,29 +432,42 @@ bool deserialize(const std::filesystem::path& file, std::vector<Row>& rows) {
 
 }  // namespace
 
+std::vector<std::string> methodLabels(const std::vector<MethodSet>& methods) {
+  bool same = true;
+  for (const MethodSet& m : methods)
+    same = same && methodLabel(m.handles) == methodLabel(methods.front().handles) &&
+           methodLabel(m.solver) == methodLabel(methods.front().solver);
+  std::vector<std::string> labels;
+  for (const MethodSet& m : methods)
+    labels.push_back(same ? defaultedLabel(m.deformer)
+                          : defaultedLabel(m.deformer) + " with " + defaultedLabel(m.handles) + " handles, " +
+                                defaultedLabel(m.solver) + " weights");
+  return labels;
+}
+
 std::vector<CellId> cells(const Registry& registry, const Plan& plan) {
   checkPlan(registry, plan);
+  const std::vector<std::string> labels = methodLabels(plan.methods);
   std::vector<CellId> ids;
   for (std::size_t i = 0; i < plan.characters.size(); ++i) {
     const Character c = loadCharacter(registry, plan.characters[i]);
-    for (std::size_t d = 0; d < plan.deformers.size(); ++d)
-      if (!skipped(registry, c, plan.deformers[d]))
-        ids.push_back(
-            {static_cast<int>(i), static_cast<int>(d),
-             std::filesystem::path(plan.characters[i]).filename().string() + " / " + methodLabel(plan.deformers[d])});
+    for (std::size_t m = 0; m < plan.methods.size(); ++m)
+      if (!skipped(registry, c, plan.methods[m].deformer))
+        ids.push_back({static_cast<int>(i), static_cast<int>(m),
+                       std::filesystem::path(plan.characters[i]).filename().string() + " / " + labels[m]});
   }
   return ids;
 }
 
 std::vector<Row> runCell(const Registry& registry, const Plan& plan, const CellId& cell) {
   checkPlan(registry, plan);
-  if (cell.character < 0 || cell.character >= static_cast<int>(plan.characters.size()) || cell.deformer < 0 ||
-      cell.deformer >= static_cast<int>(plan.deformers.size()))
-    throw Error("evaluate: cell (" + std::to_string(cell.character) + ", " + std::to_string(cell.deformer) +
+  if (cell.character < 0 || cell.character >= static_cast<int>(plan.characters.size()) || cell.method < 0 ||
+      cell.method >= static_cast<int>(plan.methods.size()))
+    throw Error("evaluate: cell (" + std::to_string(cell.character) + ", " + std::to_string(cell.method) +
                 ") is not in the plan");
   const Prepared prepared = prepare(registry, plan, plan.characters[static_cast<std::size_t>(cell.character)]);
   std::vector<Row> rows;
-  evaluateCell(registry, plan, prepared, plan.deformers[static_cast<std::size_t>(cell.deformer)], rows);
+  evaluateCell(registry, plan, prepared, static_cast<std::size_t>(cell.method), rows);
   return rows;
 }
 
@@ -466,27 +490,29 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
   // so the rows (and the CSV) do not depend on the number of workers.
   struct Cell {
     const Prepared* character;
-    const MethodChoice* deformer;
+    std::size_t method;
     std::vector<Row> rows;
     std::exception_ptr error;
     std::string cacheFile;  // empty without a cache
     bool fromCache = false;
   };
+  const std::vector<std::string> labels = methodLabels(plan.methods);
   std::vector<Cell> cells;
   for (const Prepared& p : prepared)
-    for (const MethodChoice& deformer : plan.deformers) {
-      if (skipped(registry, p.bench->character(), deformer)) {
-        if (progress) progress(p.name + " / " + deformer.name + ": skipped (needs example poses)");
+    for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+      if (skipped(registry, p.bench->character(), plan.methods[m].deformer)) {
+        if (progress) progress(p.name + " / " + labels[m] + ": skipped (needs example poses)");
         continue;
       }
-      cells.push_back({&p, &deformer, {}, nullptr, {}, false});
+      cells.push_back({&p, m, {}, nullptr, {}, false});
     }
   if (!plan.cacheDir.empty()) {
     std::filesystem::create_directories(plan.cacheDir);
     for (Cell& cell : cells) {
       const std::size_t i = static_cast<std::size_t>(cell.character - prepared.data());
       if (fingerprints[i].empty()) continue;  // changed while read: not cached
-      cell.cacheFile = (plan.cacheDir / cellKey(plan, plan.characters[i], fingerprints[i], *cell.deformer)).string();
+      cell.cacheFile =
+          (plan.cacheDir / cellKey(plan, plan.characters[i], fingerprints[i], plan.methods[cell.method])).string();
       cell.fromCache = deserialize(cell.cacheFile, cell.rows);
     }
   }
@@ -502,7 +528,7 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
     Cell& cell = cells[k];
     if (!cell.fromCache) {
       try {
-        evaluateCell(registry, plan, *cell.character, *cell.deformer, cell.rows);
+        evaluateCell(registry, plan, *cell.character, cell.method, cell.rows);
         if (!cell.cacheFile.empty()) io::writeFileAtomically(cell.cacheFile, serialize(cell.rows));
       } catch (...) {
         cell.error = std::current_exception();
@@ -515,8 +541,8 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
       const double eta = elapsed / static_cast<double>(done) * static_cast<double>(cells.size() - done);
       char text[96];
       std::snprintf(text, sizeof text, "[%zu/%zu cells, %.1f s, ETA %.1f s] ", done, cells.size(), elapsed, eta);
-      progress(text + cell.character->name + " / " + methodLabel(*cell.deformer) + ": " +
-               std::to_string(cell.rows.size()) + " poses" +
+      progress(text + cell.character->name + " / " + labels[cell.method] + ": " + std::to_string(cell.rows.size()) +
+               " poses" +
                (cell.error       ? " FAILED"
                 : cell.fromCache ? " (done in an earlier run)"
                                  : ""));
@@ -629,15 +655,25 @@ std::string toJson(const std::vector<Row>& rows) {
 
 std::string summaryTable(const std::vector<Row>& rows) {
   // Cells in first-appearance order.
+  // The deformer names a cell's method when every row has the same handles
+  // and solver; otherwise the method column says them too.
+  bool sameWeights = true;
+  for (const Row& r : rows)
+    sameWeights = sameWeights && r.handles == rows.front().handles && r.solver == rows.front().solver;
+  auto methodOf = [&](const Row& r) {
+    if (sameWeights) return r.deformer;
+    return r.deformer + " with " + (r.handles == "-" ? "" : r.handles + " handles, ") + r.solver + " weights";
+  };
   std::vector<std::string> order;
   std::map<std::string, std::vector<const Row*>> cells;
   for (const Row& r : rows) {
-    const std::string key = r.character + " | " + r.deformer + " | " + r.poseSet;
+    const std::string key = r.character + " | " + methodOf(r) + " | " + r.poseSet;
     if (!cells.count(key)) order.push_back(key);
     cells[key].push_back(&r);
   }
   std::ostringstream out;
-  out << "| character | deformer | poses | n | RMS to truth % (mean / max) | volume ratio (min) | self-intersecting "
+  out << "| character | " << (sameWeights ? "deformer" : "method")
+      << " | poses | n | RMS to truth % (mean / max) | volume ratio (min) | self-intersecting "
          "poses | area change p95 (max) | edge distortion p95 (max) | twist collapse (min) | deform ms (mean) |\n"
       << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   auto stat = [](const std::vector<const Row*>& rs, double Row::*field, bool wantMin) {
@@ -683,7 +719,7 @@ std::string summaryTable(const std::vector<Row>& rows) {
     if (smallestVolume && smallestVolume->selfIntersectingFaces > 0) volumeText += " (self-intersecting)";
     const std::string intersectingText =
         counted ? std::to_string(intersecting) + " of " + std::to_string(counted) : std::string("–");
-    out << "| " << first.character << " | " << first.deformer << " | " << first.poseSet << " | " << rs.size() << " | "
+    out << "| " << first.character << " | " << methodOf(first) << " | " << first.poseSet << " | " << rs.size() << " | "
         << show(rms.first) << " / " << show(rms.second) << " | " << volumeText << " | " << intersectingText << " | "
         << show(area.first) << " (" << show(areaMax.second) << ") | " << show(edge.first) << " ("
         << show(edgeMax.second) << ") | " << show(twist.second) << " | " << show(ms.first) << " |\n";

@@ -4,9 +4,11 @@
 // Session and the plugins, and writes nothing itself (the CLI's `evaluate`
 // command writes the report).
 //
-// Grid: characters x deformers (one handle selector and weight solver per run;
-// weights are solved once per character and shared by its deformers). Each cell
-// (character, deformer) is bound once and evaluated over all its poses.
+// Grid: characters x methods, each method a full pipeline (handle selector,
+// weight solver, deformer: a MethodSet, as a view of the viewer). Weights are
+// solved once per character and distinct (handles, solver), and shared by the
+// methods that use them (the Workbench's cache). Each cell (character, method)
+// is bound once and evaluated over all its poses.
 //
 // Pose sets:
 //   animation  the character's reference frames (imported clips: 30 samples)
@@ -32,10 +34,11 @@ namespace skinning::evaluation {
 
 struct Plan {
   std::vector<std::string> characters;  // folders or importable files
-  MethodChoice handles{
-      "", {}};  // empty name: the workbench default per character (none for a solver using the character weights)
-  MethodChoice solver{kDefaultWeightSolver, {}};
-  std::vector<MethodChoice> deformers;
+  // The grid's methods. Empty names are the workbench's defaults, resolved per
+  // character (Workbench::resolve: no handles for a solver using the
+  // character's weights). methodsForDeformers (skinning/experiment_file.h)
+  // makes the list of one handle selector and solver with several deformers.
+  std::vector<MethodSet> methods;
   std::vector<std::string> poseSets{"animation", "stress", "examples"};
   std::vector<int> stressBones;  // empty: every bone
   int stressSteps = 7;           // poses per sweep (twist and bend each)
@@ -89,9 +92,14 @@ std::vector<Row> run(const Registry& registry, const Plan& plan,
 // leave out the cells that would be skipped (a deformer that needs examples on
 // a character without any).
 struct CellId {
-  int character = 0, deformer = 0;  // indices into plan.characters / plan.deformers
-  std::string description;          // "hand / lbs"
+  int character = 0, method = 0;  // indices into plan.characters / plan.methods
+  std::string description;        // "hand / lbs" (methodLabels)
 };
+// The label of each of plan.methods in progress messages and cell
+// descriptions: the deformer ("lbs(max-influences=2)") when every method has
+// the same handles and solver, else also those ("lbs with cylinder handles,
+// bbw weights"; "default" for an empty name).
+std::vector<std::string> methodLabels(const std::vector<MethodSet>& methods);
 std::vector<CellId> cells(const Registry& registry, const Plan& plan);
 // One cell: prepares its character (handles, weights) and evaluates the cell.
 // The rows equal those run() gives for this cell, so concatenating the cells'
@@ -106,6 +114,8 @@ std::string toCsv(const std::vector<Row>& rows);
 std::string timingsCsv(const std::vector<Row>& rows);
 std::string toJson(const std::vector<Row>& rows);
 // Per cell and pose set: poses, mean and max of each metric, as a Markdown table.
+// The method column is the deformer, with the handles and solver when the rows'
+// methods differ in them.
 // The smallest volume ratio is marked "(self-intersecting)" when its pose
 // passes through itself, and a column counts such poses.
 std::string summaryTable(const std::vector<Row>& rows);

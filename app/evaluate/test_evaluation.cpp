@@ -9,6 +9,7 @@
 
 #include "evaluation.h"
 #include "scratch_folder.h"
+#include "skinning/experiment_file.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
 
@@ -48,7 +49,7 @@ TEST(Evaluation, TwistOf180DegreesCollapsesLbsButNotDqs) {
   if (!has({"lbs", "dqs"})) GTEST_SKIP() << "needs the lbs, dqs and harmonic plugins";
   evaluation::Plan plan;
   plan.characters = {(test::projectDataDir() / "default").string()};
-  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"dqs", {}}});
   plan.poseSets = {"stress"};
   plan.stressBones = {1};
   plan.stressSteps = 5;
@@ -107,7 +108,7 @@ TEST(Evaluation, LeaveOneOutOnContextAwareReproducesTheResultsTable) {
   SKINNING_REQUIRE_DATASET(c, "context-aware");
   evaluation::Plan plan;
   plan.characters = {(test::sharedDataDir() / "context-aware").string()};
-  plan.deformers = {{"lbs", {}}, {"context", {}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"context", {}}});
   plan.poseSets = {"examples", "loo"};
   const auto rows = evaluation::run(registry(), plan);
   const double lbs[] = {3.99e-3, 3.66e-3, 3.42e-3, 3.67e-3}, context[] = {3.75e-3, 0.46e-3, 1.31e-3, 0.59e-3};
@@ -142,7 +143,7 @@ TEST(Evaluation, ResultsAreBitIdenticalForOneAndTwoWorkers) {
   if (!has({"lbs", "dqs", "context"})) GTEST_SKIP() << "needs the lbs, dqs, context and harmonic plugins";
   evaluation::Plan plan;
   plan.characters = {(test::projectDataDir() / "default").string()};
-  plan.deformers = {{"lbs", {}}, {"dqs", {}}, {"context", {}}, {"lbs", {"max-influences=2"}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"dqs", {}}, {"context", {}}, {"lbs", {"max-influences=2"}}});
   plan.poseSets = {"stress", "examples", "loo"};
   plan.stressSteps = 3;
   plan.workers = 1;
@@ -167,7 +168,7 @@ TEST(Evaluation, FinishedCellsAreReadBackAndNotRecomputed) {
   const std::filesystem::path cache = scratch / "cache";  // made by the run
   evaluation::Plan plan;
   plan.characters = {(test::projectDataDir() / "default").string()};
-  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"dqs", {}}});
   plan.poseSets = {"stress"};
   plan.stressBones = {1};
   plan.stressSteps = 3;
@@ -219,7 +220,7 @@ TEST(Evaluation, AnInPlaceEditOfACharacterFileIsNotServedFromTheCache) {
   fs::copy(test::projectDataDir() / "default", hand);
   evaluation::Plan plan;
   plan.characters = {hand.string()};
-  plan.deformers = {{"lbs", {}}, {"dqs", {}}};
+  plan.methods = methodsForDeformers({}, {{"lbs", {}}, {"dqs", {}}});
   plan.poseSets = {"stress"};
   plan.stressBones = {1};
   plan.stressSteps = 3;
@@ -273,14 +274,12 @@ TEST(Evaluation, ReferencePosesCompareWithTheFilesOwnSkinning) {
     GTEST_SKIP() << "needs RiggedSimple and the gltf, lbs, file and harmonic plugins";
   evaluation::Plan plan;
   plan.characters = {file.string()};
-  plan.deformers = {{"lbs", {}}};
+  plan.methods = {{{}, {"file", {}}, {"lbs", {}}}};
   plan.poseSets = {"reference"};
-  plan.solver = {"file", {}};
   const auto own = evaluation::run(registry(), plan);
   ASSERT_EQ(own.size(), 30u);
   for (const auto& r : own) EXPECT_LT(r.maxPercent, 1e-10) << r.pose;
-  plan.solver = {"harmonic", {}};
-  plan.handles = {"cylinder", {}};
+  plan.methods = {{{"cylinder", {}}, {"harmonic", {}}, {"lbs", {}}}};
   const auto harmonic = evaluation::run(registry(), plan);
   double largest = 0;
   for (const auto& r : harmonic) largest = std::max(largest, r.maxPercent);
@@ -299,16 +298,14 @@ TEST(Evaluation, AutomaticWeightsOnCesiumManMatchTheDocumentedTable) {
     GTEST_SKIP() << "needs CesiumMan and the gltf, lbs, harmonic, heat and cylinder plugins";
   evaluation::Plan plan;
   plan.characters = {file.string()};
-  plan.deformers = {{"lbs", {}}};
   plan.poseSets = {"reference"};
-  plan.handles = {"cylinder", {}};
   struct Row {
     const char* solver;
     double rmsMean, max;  // docs/formats.md, rounded there to 3 and 2 decimals
   };
   for (const Row& row : {Row{"harmonic", 0.919, 5.25}, Row{"heat", 0.467, 4.30}}) {
     SCOPED_TRACE(row.solver);
-    plan.solver = {row.solver, {}};
+    plan.methods = {{{"cylinder", {}}, {row.solver, {}}, {"lbs", {}}}};
     const auto rows = evaluation::run(registry(), plan);
     ASSERT_EQ(rows.size(), 30u);
     double sum = 0, largest = 0;

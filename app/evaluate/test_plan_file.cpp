@@ -8,10 +8,12 @@
 #include "plan_file.h"
 #include "scratch_folder.h"
 #include "skinning/error.h"
+#include "skinning/experiment_file.h"
 
 using namespace skinning;
 using evaluation::parseMethodList;
 using evaluation::parsePlan;
+using skinning::methodLabel;
 
 namespace {
 
@@ -68,12 +70,19 @@ TEST(PlanFile, EveryKeyIsRead) {
                               "grid.json", "/base/dir");
   EXPECT_EQ(plan.characters, (std::vector<std::string>{"/base/dir/hand", "/data/model.glb"}))
       << "relative to the file's folder";
-  EXPECT_EQ(plan.handles.name, "cylinder");
-  EXPECT_EQ(plan.handles.parameters, (std::vector<std::string>{"fill-empty=false", "radius=0.5"}));
-  EXPECT_EQ(plan.solver.name, "harmonic");
-  ASSERT_EQ(plan.deformers.size(), 3u);
-  EXPECT_EQ(plan.deformers[1].parameters, std::vector<std::string>{"max-influences=4"});
-  EXPECT_EQ(plan.deformers[2].name, "perface");
+  // The shorthand: one method per deformer, each with the handles and the solver.
+  ASSERT_EQ(plan.methods.size(), 3u);
+  for (const MethodSet& m : plan.methods) {
+    EXPECT_EQ(m.handles.name, "cylinder");
+    EXPECT_EQ(m.handles.parameters, (std::vector<std::string>{"fill-empty=false", "radius=0.5"}));
+    EXPECT_EQ(m.solver.name, "harmonic");
+    EXPECT_TRUE(m.solver.parameters.empty());
+  }
+  EXPECT_EQ(plan.methods[0].deformer.name, "lbs");
+  EXPECT_TRUE(plan.methods[0].deformer.parameters.empty());
+  EXPECT_EQ(plan.methods[1].deformer.parameters, std::vector<std::string>{"max-influences=4"});
+  EXPECT_EQ(plan.methods[2].deformer.name, "perface");
+  EXPECT_EQ(plan.methods[2].deformer.parameters, std::vector<std::string>{"weighting=area"});
   EXPECT_EQ(plan.poseSets, (std::vector<std::string>{"stress", "loo"}));
   EXPECT_EQ(plan.stressBones, (std::vector<int>{1, 3}));
   EXPECT_EQ(plan.stressSteps, 5);
@@ -85,26 +94,145 @@ TEST(PlanFile, EveryKeyIsRead) {
   const evaluation::Plan fresh;
   EXPECT_EQ(defaults.poseSets, fresh.poseSets);
   EXPECT_EQ(defaults.stressSteps, fresh.stressSteps);
-  EXPECT_EQ(defaults.solver.name, fresh.solver.name);
+  EXPECT_TRUE(defaults.methods.empty()) << "no methods: the command line's default deformers apply";
+  // With default deformers (skinning evaluate's lbs,dqs), the file's handles and solver.
+  const auto withDefaults = evaluation::planOf(
+      parseExperimentFile(R"({"characters": ["hand"], "solver": "bbw"})", "grid.json", "/base"), "lbs,dqs");
+  ASSERT_EQ(withDefaults.methods.size(), 2u);
+  EXPECT_EQ(withDefaults.methods[1].deformer.name, "dqs");
+  EXPECT_EQ(withDefaults.methods[1].solver.name, "bbw");
+  EXPECT_EQ(withDefaults.methods[1].handles.name, "");
+}
+
+// The version-2 "methods" list: every method its own handles, solver and
+// deformer; an entry without one takes the first entry's, the first the top level's.
+TEST(PlanFile, MethodsWithTheirOwnHandlesAndSolvers) {
+  const auto plan = parsePlan(R"json({
+    "version": 2,
+    "character": "hand",
+    "handles": "cylinder",
+    "methods": [
+      {"solver": {"name": "bbw", "parameters": ["order=2"]}, "deformer": "lbs"},
+      {"deformer": "dqs"},
+      {"handles": "file", "solver": "harmonic", "deformer": "lbs(max-influences=2)"}
+    ]
+  })json",
+                              "grid.json", "/base");
+  EXPECT_EQ(plan.characters, std::vector<std::string>{"/base/hand"}) << "\"character\" is one character";
+  ASSERT_EQ(plan.methods.size(), 3u);
+  EXPECT_EQ(plan.methods[0].handles.name, "cylinder");
+  EXPECT_EQ(plan.methods[0].solver.name, "bbw");
+  EXPECT_EQ(plan.methods[0].solver.parameters, std::vector<std::string>{"order=2"});
+  EXPECT_EQ(plan.methods[1].handles.name, "cylinder");
+  EXPECT_EQ(plan.methods[1].solver.parameters, std::vector<std::string>{"order=2"}) << "the first entry's";
+  EXPECT_EQ(plan.methods[1].deformer.name, "dqs");
+  EXPECT_EQ(plan.methods[2].handles.name, "file");
+  EXPECT_EQ(plan.methods[2].solver.name, "harmonic");
+  EXPECT_EQ(plan.methods[2].deformer.parameters, std::vector<std::string>{"max-influences=2"});
+  // Saved and read back: the same methods.
+  const auto back = parsePlan(evaluation::planToJson(plan), "saved.json", "/elsewhere");
+  ASSERT_EQ(back.methods.size(), 3u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(methodLabel(back.methods[i].handles), methodLabel(plan.methods[i].handles)) << i;
+    EXPECT_EQ(methodLabel(back.methods[i].solver), methodLabel(plan.methods[i].solver)) << i;
+    EXPECT_EQ(methodLabel(back.methods[i].deformer), methodLabel(plan.methods[i].deformer)) << i;
+  }
+  // Cell labels say the handles and solver when the methods differ in them.
+  const auto labels = evaluation::methodLabels(plan.methods);
+  EXPECT_EQ(labels[0], "lbs with cylinder handles, bbw(order=2) weights");
+  EXPECT_EQ(labels[2], "lbs(max-influences=2) with file handles, harmonic weights");
+  EXPECT_EQ(evaluation::methodLabels(methodsForDeformers({{"cylinder", {}}, {}, {}}, parseMethodList("lbs,dqs"))),
+            (std::vector<std::string>{"lbs", "dqs"}));
+}
+
+// A file the viewer saved (version 1, its views and display keys) is a plan:
+// its views are the methods, its viewer keys are read and not used.
+TEST(PlanFile, ViewerVersionOneFileIsAPlan) {
+  const auto plan = parsePlan(R"json({
+    "version": 1,
+    "character": "../shared/data/cylinder",
+    "views": [
+      {"handles": {"name": "cylinder"}, "solver": {"name": "harmonic"},
+       "deformer": {"name": "deltamush", "parameters": ["max-influences=1"]}},
+      {"deformer": {"name": "ddm", "parameters": ["max-influences=1"]}}
+    ],
+    "color": {"mode": "difference", "bone": 1, "reference": "view 1"},
+    "pose": {"source": "rest", "bones": [{"bone": 1, "bend": 90}]},
+    "camera": {"yaw": 90, "pitch": 0},
+    "display": {"skeleton": true, "skeleton_style": "thin"}
+  })json",
+                              "figure.json", "/docs/figures/experiments");
+  EXPECT_EQ(plan.characters, std::vector<std::string>{"/docs/shared/data/cylinder"});
+  ASSERT_EQ(plan.methods.size(), 2u);
+  EXPECT_EQ(plan.methods[0].deformer.name, "deltamush");
+  EXPECT_EQ(plan.methods[1].deformer.name, "ddm");
+  EXPECT_EQ(plan.methods[1].deformer.parameters, std::vector<std::string>{"max-influences=1"});
+  EXPECT_EQ(plan.methods[1].handles.name, "cylinder") << "from the first view";
+  EXPECT_EQ(plan.methods[1].solver.name, "harmonic");
+  EXPECT_EQ(plan.poseSets, evaluation::Plan{}.poseSets) << "the evaluation's keys keep their defaults";
+}
+
+// Unknown keys are refused at every level, with the line they are on.
+TEST(PlanFile, UnknownKeysAtEveryLevelNameTheirLine) {
+  const std::string file = R"json({
+  "version": 2,
+  "characters": ["hand"],
+  "methods": [
+    {"deformer": "lbs"},
+    {"deformer": "dqs",
+     "solvr": "bbw"}
+  ],
+  "color": {"mode": "weights",
+            "fixed_rang": true},
+  "pose": {"bones": [{"bone": 1},
+                     {"bone": 2, "twits": 30}]},
+  "camera": {"yaw": 3},
+  "displai": {}
+})json";
+  auto without = [&](const std::string& line) {
+    std::string text = file;
+    text.erase(text.find(line), line.size());
+    return text;
+  };
+  // The first problem in key order is reported; removing it reveals the next.
+  EXPECT_NE(messageOf(file).find("grid.json:10: \"color.fixed_rang\": unknown key (mode, bone,"), std::string::npos)
+      << messageOf(file);
+  std::string text = without("\n            \"fixed_rang\": true");
+  EXPECT_NE(messageOf(text).find("grid.json:14: \"displai\": unknown key"), std::string::npos) << messageOf(text);
+  text.erase(text.find(",\n  \"displai\": {}"), std::string(",\n  \"displai\": {}").size());
+  EXPECT_NE(messageOf(text).find("grid.json:7: \"methods[1].solvr\": unknown key (handles, solver, deformer)"),
+            std::string::npos)
+      << messageOf(text);
+  text.erase(text.find(",\n     \"solvr\": \"bbw\""), std::string(",\n     \"solvr\": \"bbw\"").size());
+  EXPECT_NE(messageOf(text).find("grid.json:12: \"pose.bones[1].twits\": unknown key (bone, twist, bend, side)"),
+            std::string::npos)
+      << messageOf(text);
+  EXPECT_NE(messageOf("{\n  \"methods\": [{\"deformer\": {\"name\": \"lbs\",\n   \"params\": []}}]}")
+                .find("grid.json:3: \"methods[0].deformer.params\": unknown key (name, parameters)"),
+            std::string::npos)
+      << messageOf("{\n  \"methods\": [{\"deformer\": {\"name\": \"lbs\",\n   \"params\": []}}]}");
+  EXPECT_NE(messageOf(R"({"deformers": ["lbs"], "methods": [{}]})").find("not both"), std::string::npos);
+  EXPECT_NE(messageOf(R"({"version": 3})").find("\"version\": 3 is outside 1..2"), std::string::npos);
 }
 
 TEST(PlanFile, SavedPlanReadsBackEqual) {
   evaluation::Plan plan;
   plan.characters = {"/data/hand", "/data/context-aware"};
-  plan.handles = {"cylinder", {"fill-empty=false"}};
-  plan.deformers = {{"lbs", {}}, {"lbs", {"max-influences=2"}}, {"dqs", {}}};
+  plan.methods = methodsForDeformers({{"cylinder", {"fill-empty=false"}}, {}, {}},
+                                     {{"lbs", {}}, {"lbs", {"max-influences=2"}}, {"dqs", {}}});
   plan.poseSets = {"stress"};
   plan.stressBones = {2};
   plan.stressSteps = 9;
   plan.selfIntersections = true;
   const auto back = parsePlan(evaluation::planToJson(plan), "saved.json", "/elsewhere");
   EXPECT_EQ(back.characters, plan.characters);
-  EXPECT_EQ(back.handles.name, plan.handles.name);
-  EXPECT_EQ(back.handles.parameters, plan.handles.parameters);
-  ASSERT_EQ(back.deformers.size(), 3u);
+  ASSERT_EQ(back.methods.size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) {
-    EXPECT_EQ(back.deformers[i].name, plan.deformers[i].name);
-    EXPECT_EQ(back.deformers[i].parameters, plan.deformers[i].parameters);
+    EXPECT_EQ(back.methods[i].handles.name, "cylinder");
+    EXPECT_EQ(back.methods[i].handles.parameters, std::vector<std::string>{"fill-empty=false"});
+    EXPECT_EQ(back.methods[i].solver.name, "");
+    EXPECT_EQ(back.methods[i].deformer.name, plan.methods[i].deformer.name);
+    EXPECT_EQ(back.methods[i].deformer.parameters, plan.methods[i].deformer.parameters);
   }
   EXPECT_EQ(back.poseSets, plan.poseSets);
   EXPECT_EQ(back.stressBones, plan.stressBones);
@@ -121,13 +249,15 @@ TEST(PlanFile, ErrorsNameTheFileTheLineAndTheProblem) {
                 .find("grid.json:3: \"stres_steps\": unknown key"),
             std::string::npos);
   EXPECT_NE(
-      messageOf("{\n\n  \"stress_steps\": \"seven\"\n}").find("grid.json:3: \"stress_steps\": expected an integer"),
+      messageOf("{\n\n  \"stress_steps\": \"seven\"\n}").find("grid.json:3: \"stress_steps\": must be an integer"),
       std::string::npos);
   EXPECT_NE(messageOf("{\"stress_steps\": 1}").find("outside 2..181"), std::string::npos);
-  EXPECT_NE(messageOf("{\"deformers\": [{\"nam\": \"lbs\"}]}").find("a method is a name or an object"),
-            std::string::npos);
-  EXPECT_NE(messageOf("{\"deformers\": [{\"name\": \"lbs\", \"params\": {}}]}").find("unknown key \"params\""),
-            std::string::npos);
+  EXPECT_NE(
+      messageOf("{\"deformers\": [{\"nam\": \"lbs\"}]}").find("\"deformers[0].nam\": unknown key (name, parameters)"),
+      std::string::npos);
+  EXPECT_NE(
+      messageOf("{\"deformers\": [{\"name\": \"lbs\", \"params\": {}}]}").find("\"deformers[0].params\": unknown key"),
+      std::string::npos);
   EXPECT_NE(messageOf("{\"solver\": {\"name\": \"harmonic\", \"parameters\": {\"x\": [1]}}}").find("a parameter value"),
             std::string::npos);
   EXPECT_NE(messageOf("[1, 2]").find("grid.json:1: an experiment file is a JSON object"), std::string::npos);
@@ -142,6 +272,6 @@ TEST(PlanFile, ReadsFilesWithByteOrderMarkAndCrLf) {
       << "\xEF\xBB\xBF{\r\n  \"characters\": [\"hand\"],\r\n  \"deformers\": \"lbs,dqs\"\r\n}\r\n";
   const auto plan = evaluation::readPlanFile(file);
   EXPECT_EQ(plan.characters, std::vector<std::string>{(folder / "hand").string()});
-  EXPECT_EQ(plan.deformers.size(), 2u);
+  EXPECT_EQ(plan.methods.size(), 2u);
   EXPECT_THROW(evaluation::readPlanFile(folder / "missing.json"), Error);
 }

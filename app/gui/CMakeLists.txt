@@ -23,12 +23,12 @@ skinning_warnings(skinning-viewer)
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp)
-  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
+  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_evaluation skinning_test_support GTest::gtest)
   skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
+    SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>" SKINNING_CLI_BINARY="$<TARGET_FILE:skinning>"
     SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
-  add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning_plugin_faulty)
+  add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning skinning_plugin_faulty)
   if(XVFB_RUN)
     # Two entries, so ctest -j can run the in-process and the command-line halves side by side.
     add_test(NAME viewer.window

@@ -1,26 +1,14 @@
 #pragma once
-// The viewer's whole state as plain data, and its experiment file: a small JSON
-// document that reproduces a picture (character, methods and parameters per
-// view, color mode and range, pose, camera, display options).
+// The viewer's whole state as plain data, and its experiment file: the format
+// shared with `skinning evaluate --config` (core's skinning/experiment_file.h,
+// documented in docs/experiments.md), which reproduces a picture (character,
+// methods and parameters per view, color mode and range, pose, camera, display).
 //
-//   skinning-viewer --experiment F.json --screenshot out.png
+//   skinning-viewer --experiment F.json [--methods 1,3] --screenshot out.png
 //
-// Format (version 1; every key optional, defaults as in ViewerSettings):
-//   {"version": 1, "character": "path", "animation": "all",
-//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]},
-//               "solver": {...}, "deformer": {...}}, ...],           // 1 to 4 views
-//    "color": {"mode": "difference", "bone": 3, "reference": "view 1" | "truth",
-//              "fixed_range": false, "lo": 0, "hi": 1},
-//    "overlay": false,
-//    "pose": {"source": "animation" | "rest" | "example" | "stress", "example": 0,
-//             "time": 0.5, "duration": 2, "pose_file": "pose.dmat",
-//             "bones": [{"bone": 3, "twist": 90, "bend": 0, "side": 0}]},
-//    "truth": "mesh.obj", "obj": "shown.obj",
-//    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
-//               "zoom": 1},                   // zoom: without center/distance, closer than the framing
-//    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
-//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"}}
-// Relative paths are relative to the experiment file's folder.
+// Here the file's first character is shown and its methods are the views (at
+// most kMaxViews; pick some of a larger grid with --methods). Relative paths
+// are relative to the experiment file's folder.
 #include <QString>
 #include <QStringList>
 #include <memory>
@@ -29,6 +17,7 @@
 
 #include "mesh_view.h"
 #include "skinning/bone_posing.h"
+#include "skinning/experiment_file.h"
 #include "skinning/workbench.h"
 
 namespace skinning::gui {
@@ -77,10 +66,19 @@ struct ViewerSettings {
   std::shared_ptr<Character> character;
 };
 
-// Throws Error naming the file and the key for unreadable files, bad JSON, or
-// values of the wrong type or out of range.
-ViewerSettings readExperiment(const QString& path);
-// The JSON text (written by the caller, atomically).
+// The settings of an experiment file. `methods` picks the file's methods shown
+// as views (1-based, at most kMaxViews; empty: all of them). Throws Error
+// naming the file (and the line and key) for unreadable files, bad JSON,
+// unknown keys, values of the wrong type or out of range, more than kMaxViews
+// methods (with their count) when none are picked, and a pick outside the list.
+ViewerSettings readExperiment(const QString& path, const std::vector<int>& methods = {});
+// The experiment file of the settings (as ExperimentFile) and its JSON text
+// (written by the caller, atomically).
+ExperimentFile experimentOf(const ViewerSettings& settings);
 std::string experimentJson(const ViewerSettings& settings);
+// The settings of an experiment file (the conversion of readExperiment);
+// `name` is used in messages.
+ViewerSettings settingsOf(const ExperimentFile& experiment, const std::string& name,
+                          const std::vector<int>& methods = {});
 
 }  // namespace skinning::gui

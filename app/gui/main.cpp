@@ -39,7 +39,7 @@ constexpr long long kMaxFrames = 10000;
 constexpr double kMaxPitch = 89.0;
 
 constexpr const char* kUsage =
-    "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json]\n"
+    "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json [--methods 1,3]]\n"
     "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
     "       [--view [deformer=M][,handles=M][,solver=M]] (repeatable: up to 4 views; M: NAME or NAME(k=v,...))\n"
@@ -57,8 +57,10 @@ constexpr const char* kUsage =
     "--duration D in [0.1, 600] s (default: the animation's); --time T in [0, D]; --pitch in [-89, 89];\n"
     "--size WxH: the picture in pixels (views side by side), 64 to 8192 a side; --frames N in [2, 10000]\n"
     "(default 48). --twist/--bend/--side rotate bone --bone about its own axes (degrees), on top of the pose.\n"
-    "--experiment loads a state saved by the viewer (File > Save experiment); only --screenshot, --record,\n"
-    "--frames and --size may be given with it. With --screenshot or --record the viewer renders and exits\n"
+    "--experiment loads an experiment file (docs/experiments.md: one saved by the viewer, File > Save\n"
+    "experiment, or by skinning evaluate); its methods are the views, at most 4: --methods 1,3 picks some\n"
+    "(1-based). Only --methods, --screenshot, --record, --frames and --size may be given with it. With --screenshot or "
+    "--record the viewer renders and exits\n"
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
     "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
@@ -150,10 +152,24 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     for (const auto& option : kStateOptions)
       if (args.has(option))
         throw Error("--" + option + " cannot be combined with --experiment (the file gives the state)");
-    settings = gui::readExperiment(QString::fromStdString(*experiment));
+    std::vector<int> methods;
+    if (auto picked = args.value("methods")) {
+      std::stringstream list(*picked);
+      for (std::string item; std::getline(list, item, ',');) {
+        try {
+          std::size_t used = 0;
+          methods.push_back(std::stoi(item, &used));
+          if (used != item.size()) throw Error("");
+        } catch (...) {
+          throw Error("--methods '" + *picked + "': expected method numbers from 1, separated by commas (1,3)");
+        }
+      }
+    }
+    settings = gui::readExperiment(QString::fromStdString(*experiment), methods);
     if (!args.positional().empty()) settings.dataset = QString::fromStdString(args.positional()[0]);
     if (settings.dataset.isEmpty()) settings.dataset = QString::fromStdString(defaultCharacterPath().string());
   } else {
+    if (args.has("methods")) throw Error("--methods picks the methods of an --experiment file; give --experiment");
     settings.dataset = args.positional().empty() ? QString::fromStdString(defaultCharacterPath().string())
                                                  : QString::fromStdString(args.positional()[0]);
     // An empty handle selector name: the character's default (checkAgainstCharacter).
@@ -355,7 +371,7 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
         window.frameFailed() ? "rendering the first frame failed: " : "setting up the methods failed: ";
     // From an experiment file: name it (its "views" set the methods up).
     const std::string source = args.has("experiment")
-                                   ? " (the methods of \"views\" in the experiment " + *args.value("experiment") + ")"
+                                   ? " (the methods (views) of the experiment " + *args.value("experiment") + ")"
                                    : std::string();
     throw Error(what + window.lastError().toStdString() + source);
   }
@@ -409,7 +425,7 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",      "methods"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

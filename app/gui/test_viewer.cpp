@@ -536,8 +536,8 @@ TEST(ViewerComparison, ExperimentFilesRoundTripTheWholeState) {
   EXPECT_THROW(gui::readExperiment(QString::fromStdString(file.string())), Error);
   // Unknown and misspelt keys are refused by name (they used to leave their setting at its default).
   for (const auto& [json, key] : std::vector<std::pair<std::string, std::string>>{
-           {R"({"version": 1, "bogus_key": 1})", "\"bogus_key\" is not a key here"},
-           {R"({"version": 1, "views": [{"deformerr": {"name": "dqs"}}]})", "\"views[0].deformerr\" is not a key"},
+           {R"({"version": 1, "bogus_key": 1})", ":1: \"bogus_key\": unknown key"},
+           {R"({"version": 1, "views": [{"deformerr": {"name": "dqs"}}]})", "\"views[0].deformerr\": unknown key"},
            {R"({"version": 1, "views": [{"deformer": {"nmae": "dqs"}}]})", "\"views[0].deformer.nmae\""},
            {R"({"version": 1, "pose": {"bones": [{"bone": 1, "twits": 30}]}})", "\"pose.bones[0].twits\""}}) {
     std::ofstream(file, std::ios::trunc) << json;

@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "experiment.h"
+#include "plan_file.h"
 #include "scratch_folder.h"
 #include "test_viewer_support.h"
 
@@ -40,13 +42,14 @@ struct RunResult {
 };
 
 struct RunOptions {
-  bool withoutDisplay = false;   // DISPLAY, WAYLAND_DISPLAY and QT_QPA_PLATFORM removed
-  long long fileSizeLimit = -1;  // RLIMIT_FSIZE in bytes (ulimit -f)
-  bool unprivileged = false;     // run as nobody if we are root (so permissions apply)
+  bool withoutDisplay = false;                  // DISPLAY, WAYLAND_DISPLAY and QT_QPA_PLATFORM removed
+  long long fileSizeLimit = -1;                 // RLIMIT_FSIZE in bytes (ulimit -f)
+  bool unprivileged = false;                    // run as nobody if we are root (so permissions apply)
+  std::string binary = SKINNING_VIEWER_BINARY;  // the program run
 };
 
 RunResult runViewer(const std::vector<std::string>& arguments, const RunOptions& options = {}) {
-  std::vector<std::string> args = {SKINNING_VIEWER_BINARY};
+  std::vector<std::string> args = {options.binary};
   args.insert(args.end(), arguments.begin(), arguments.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
@@ -337,7 +340,7 @@ TEST(ViewerCommandLine, ExperimentFilesAndExactSizes) {
   r = runViewer({"--experiment", (dir / "unknown.json").string(), "--screenshot", (dir / "bad.png").string()});
   EXPECT_EQ(r.exitCode, 1);
   EXPECT_NE(r.output.find("no deformer plugin named 'nosuch'"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("the methods of \"views\" in the experiment " + (dir / "unknown.json").string()),
+  EXPECT_NE(r.output.find("the methods (views) of the experiment " + (dir / "unknown.json").string()),
             std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "bad.png"));
@@ -414,4 +417,173 @@ TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
       EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
     EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
   }
+}
+
+// ---------------------------------------------------------------------------
+// One experiment format for the viewer and `skinning evaluate --config`
+// (skinning/experiment_file.h).
+
+namespace {
+
+// Three views that differ in each step, with parameters.
+skinning::gui::ViewerSettings threeViews() {
+  skinning::gui::ViewerSettings s;
+  s.dataset = QString::fromStdString(kDefault);
+  s.views = {{{"cylinder", {"fill-empty=false"}}, {"harmonic", {"max-influences=4"}}, {"lbs", {}}},
+             {{"cylinder", {"fill-empty=false"}}, {"harmonic", {"max-influences=4"}}, {"dqs", {}}},
+             {{"file", {}}, {"harmonic", {}}, {"lbs", {"max-influences=2"}}}};
+  s.colorMode = "difference";
+  s.bone = 1;
+  return s;
+}
+
+}  // namespace
+
+TEST(ViewerCommandLine, SavedViewerStateIsAnEvaluationPlan) {
+  const skinning::gui::ViewerSettings s = threeViews();
+  const skinning::evaluation::Plan plan =
+      skinning::evaluation::parsePlan(skinning::gui::experimentJson(s), "saved.json", "/");
+  EXPECT_EQ(plan.characters, std::vector<std::string>{kDefault});
+  ASSERT_EQ(plan.methods.size(), 3u) << "each view is a method";
+  for (std::size_t i = 0; i < 3; ++i) {
+    SCOPED_TRACE(i);
+    EXPECT_EQ(plan.methods[i].handles.name, s.views[i].handles.name);
+    EXPECT_EQ(plan.methods[i].handles.parameters, s.views[i].handles.parameters);
+    EXPECT_EQ(plan.methods[i].solver.name, s.views[i].solver.name);
+    EXPECT_EQ(plan.methods[i].solver.parameters, s.views[i].solver.parameters);
+    EXPECT_EQ(plan.methods[i].deformer.name, s.views[i].deformer.name);
+    EXPECT_EQ(plan.methods[i].deformer.parameters, s.views[i].deformer.parameters);
+  }
+  EXPECT_EQ(plan.poseSets, skinning::evaluation::Plan{}.poseSets);
+}
+
+TEST(ViewerCommandLine, SavedEvaluationPlanOpensInTheViewer) {
+  skinning::evaluation::Plan plan;
+  plan.characters = {kDefault, "/data/other"};
+  plan.methods = {{{"cylinder", {}}, {"bbw", {"order=2"}}, {"lbs", {}}}, {{}, {"harmonic", {}}, {"dqs", {}}}};
+  plan.poseSets = {"stress"};
+  const skinning::ExperimentFile file =
+      skinning::parseExperimentFile(skinning::evaluation::planToJson(plan), "experiment.json", "/");
+  const skinning::gui::ViewerSettings s = skinning::gui::settingsOf(file, "experiment.json");
+  EXPECT_EQ(s.dataset.toStdString(), kDefault) << "the first character";
+  ASSERT_EQ(s.views.size(), 2u);
+  EXPECT_EQ(s.views[0].handles.name, "cylinder");
+  EXPECT_EQ(s.views[0].solver.parameters, std::vector<std::string>{"order=2"});
+  EXPECT_EQ(s.views[1].handles.name, "") << "the character's default handles";
+  EXPECT_EQ(s.views[1].solver.name, "harmonic");
+  EXPECT_EQ(s.views[1].deformer.name, "dqs");
+  EXPECT_EQ(s.colorMode, skinning::gui::ViewerSettings{}.colorMode) << "the viewer's keys keep their defaults";
+  // Picked methods (1-based) in the order given.
+  const skinning::gui::ViewerSettings picked = skinning::gui::settingsOf(file, "experiment.json", {2, 1});
+  ASSERT_EQ(picked.views.size(), 2u);
+  EXPECT_EQ(picked.views[0].deformer.name, "dqs");
+  EXPECT_EQ(picked.views[1].deformer.name, "lbs");
+}
+
+// A version-1 file of the docs' figures reads to the state its keys give.
+TEST(ViewerCommandLine, VersionOneFigureExperimentReadsAsBefore) {
+  const fs::path figure = fs::path(SKINNING_SOURCE_DATA_DIR) / ".." / "docs" / "figures" / "experiments" /
+                          "bend_onehot_ddm_vs_deltamush.json";
+  const skinning::gui::ViewerSettings s = skinning::gui::readExperiment(QString::fromStdString(figure.string()));
+  EXPECT_EQ(s.dataset.toStdString(),
+            (figure.parent_path() / "../../../../shared/data/cylinder").lexically_normal().string());
+  ASSERT_EQ(s.views.size(), 3u);
+  for (const auto& v : s.views) {
+    EXPECT_EQ(v.handles.name, "cylinder") << "later views take the first one's";
+    EXPECT_EQ(v.solver.name, "harmonic");
+    EXPECT_EQ(v.deformer.parameters, std::vector<std::string>{"max-influences=1"});
+  }
+  EXPECT_EQ(s.views[0].deformer.name, "deltamush");
+  EXPECT_EQ(s.views[1].deformer.name, "ddm");
+  EXPECT_EQ(s.views[2].deformer.name, "lbs");
+  EXPECT_EQ(s.colorMode, "difference");
+  EXPECT_EQ(s.bone, 1);
+  EXPECT_EQ(s.reference, "view 1");
+  EXPECT_EQ(s.poseSource, "rest");
+  ASSERT_EQ(s.boneRotations.size(), 2u);
+  EXPECT_EQ(s.boneRotations[1].bend, 90);
+  EXPECT_EQ(s.boneRotations[1].twist, 0);
+  EXPECT_FALSE(s.camera.has_value()) << "no center: framed to the character";
+  EXPECT_EQ(s.yaw, 90);
+  EXPECT_EQ(s.pitch, 0);
+  EXPECT_EQ(s.zoom, 1);
+  // Saved again (version 2) and read back: the same state.
+  const skinning::gui::ViewerSettings again = skinning::gui::settingsOf(
+      skinning::parseExperimentFile(skinning::gui::experimentJson(s), "again.json", "/"), "again.json");
+  EXPECT_EQ(skinning::gui::experimentJson(again), skinning::gui::experimentJson(s));
+  EXPECT_NE(skinning::gui::experimentJson(s).find("\"version\": 2"), std::string::npos);
+}
+
+TEST(ViewerCommandLine, MoreThanFourMethodsNeedAPick) {
+  const ScratchFolder dir("viewer");
+  std::ofstream(dir / "grid.json") << R"({"version": 2, "character": ")" << kDefault << R"(",
+    "deformers": ["rigid", "lbs", "dqs", "rigid", "lbs"]})";
+  const std::string grid = (dir / "grid.json").string();
+  RunResult r = runViewer({"--experiment", grid, "--screenshot", (dir / "all.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find(grid + ": 5 methods, the viewer shows at most 4"), std::string::npos) << r.output;
+  r = runViewer({"--experiment", grid, "--methods", "1,6", "--screenshot", (dir / "all.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("--methods: method 6 is not in " + grid + " (it has 5 methods"), std::string::npos)
+      << r.output;
+  r = runViewer({"--experiment", grid, "--methods", "1,x", "--screenshot", (dir / "all.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("--methods '1,x'"), std::string::npos) << r.output;
+  r = runViewer({"--experiment", grid, "--methods", "1,2,3,4,5", "--screenshot", (dir / "all.png").string()});
+  EXPECT_EQ(r.exitCode, 1);
+  EXPECT_NE(r.output.find("--methods: 5 methods"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "all.png"));
+  // Methods 1 and 4 (both rigid) give the picture of two rigid views given by flags.
+  const std::vector<std::string> picked = {"--experiment", grid,      "--methods",    "1,4",
+                                           "--size",       "320x200", "--screenshot", (dir / "picked.png").string()};
+  r = runViewer(picked);
+  ASSERT_EQ(r.exitCode, 0) << describe(picked, r);
+  const std::vector<std::string> flags = {kDefault,    "--deformer",   "rigid",
+                                          "--compare", "rigid",        "--size",
+                                          "320x200",   "--screenshot", (dir / "flags.png").string()};
+  r = runViewer(flags);
+  ASSERT_EQ(r.exitCode, 0) << describe(flags, r);
+  QImage a, b;
+  ASSERT_TRUE(a.load(QString::fromStdString((dir / "picked.png").string())));
+  ASSERT_TRUE(b.load(QString::fromStdString((dir / "flags.png").string())));
+  EXPECT_EQ(a.size(), QSize(320, 200));
+  EXPECT_EQ(a, b);
+}
+
+// What the viewer saves, `skinning evaluate --config` runs: its views are the grid's methods.
+TEST(ViewerCommandLine, EvaluateRunsAFileTheViewerSaved) {
+  const ScratchFolder dir("viewer");
+  skinning::gui::ViewerSettings s;
+  s.dataset = QString::fromStdString(kDefault);
+  s.views = {{{}, {}, {"lbs", {}}}, {{}, {}, {"dqs", {}}}};
+  std::ofstream(dir / "saved.json") << skinning::gui::experimentJson(s);
+  RunOptions cli;
+  cli.binary = SKINNING_CLI_BINARY;
+  const std::vector<std::string> args = {"evaluate",
+                                         "--config",
+                                         (dir / "saved.json").string(),
+                                         "--poses",
+                                         "stress",
+                                         "--stress-bones",
+                                         "1",
+                                         "--stress-steps",
+                                         "3",
+                                         "--no-plots",
+                                         "--no-self-intersections",
+                                         "--out-dir",
+                                         (dir / "report").string()};
+  const RunResult r = runViewer(args, cli);
+  ASSERT_EQ(r.exitCode, 0) << describe(args, r);
+  const std::string csv = readFile(dir / "report" / "results.csv");
+  // 2 methods x (3 twist + 2 bend poses), plus the header.
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 2 * 5) << csv;
+  EXPECT_NE(csv.find(",\"lbs\",stress,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find(",\"dqs\",stress,"), std::string::npos) << csv;
+  // What it saved beside the report opens in the viewer with the same methods.
+  const skinning::gui::ViewerSettings back =
+      skinning::gui::readExperiment(QString::fromStdString((dir / "report" / "experiment.json").string()));
+  ASSERT_EQ(back.views.size(), 2u);
+  EXPECT_EQ(back.views[0].deformer.name, "lbs");
+  EXPECT_EQ(back.views[1].deformer.name, "dqs");
+  EXPECT_EQ(fs::path(back.dataset.toStdString()), fs::absolute(kDefault).lexically_normal());
 }

@@ -35,25 +35,26 @@ void bindEvaluation(py::module_& m) {
         const evaluation::Plan plan = call(false, [&] { return planOf(d); });  // Python's json: with the GIL
         const auto ids = call(true, [&] { return evaluation::cells(manager->registry(), plan); });
         py::list out;
-        for (const auto& id : ids) out.append(py::make_tuple(id.character, id.deformer, id.description));
+        for (const auto& id : ids) out.append(py::make_tuple(id.character, id.method, id.description));
         return out;
       },
       py::arg("plan"),
-      "The cells of an evaluation plan, in grid order: a list of (character index, deformer index, description). "
-      "plan: a dict with the keys of an experiment file ({characters, deformers, handles, solver, poses, "
-      "stress_bones, stress_steps, ...}, docs/evaluation.md), or the path of one (`skinning evaluate --config`).");
+      "The cells of an evaluation plan, in grid order: a list of (character index, method index, description). "
+      "plan: a dict with the keys of an experiment file ({characters, methods or handles + solver + deformers, "
+      "poses, stress_bones, stress_steps, ...}, docs/experiments.md), or the path of one (`skinning evaluate "
+      "--config`); the methods are its \"methods\" list, or one per deformer of the shorthand.");
   m.def(
       "evaluate_cell",
-      [](const py::object& d, int character, int deformer) {
+      [](const py::object& d, int character, int method) {
         const auto manager = pluginManager();
         const evaluation::Plan plan = call(false, [&] { return planOf(d); });
         return call(true, [&] {
-          const auto rows = evaluation::runCell(manager->registry(), plan, {character, deformer, ""});
+          const auto rows = evaluation::runCell(manager->registry(), plan, {character, method, ""});
           std::string csv = evaluation::toCsv(rows);
           return csv.substr(csv.find('\n') + 1);  // the rows without the header
         });
       },
-      py::arg("plan"), py::arg("character"), py::arg("deformer"),
+      py::arg("plan"), py::arg("character"), py::arg("method"),
       "Evaluates one cell (prepares its character: handles and weights) and returns its rows as CSV lines without "
       "the header; evaluation_csv_header() + the cells' lines in the order of evaluation_cells() is "
       "`skinning evaluate`'s results.csv, byte for byte.");
@@ -64,7 +65,8 @@ void bindEvaluation(py::module_& m) {
         return py::module_::import("json").attr("loads")(text);
       },
       py::arg("path"),
-      "An experiment file (`skinning evaluate --config`) as a plan dict, its character paths made absolute, "
+      "An experiment file (`skinning evaluate --config`, docs/experiments.md) as a plan dict, its character paths made "
+      "absolute, "
       "defaults filled in: what to hand to cluster workers that may not see the file.");
   m.def(
       "evaluation_csv_header",

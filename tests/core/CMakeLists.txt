@@ -64,3 +64,10 @@ endif()
 add_dependencies(test_core ${test_plugin_targets})
 gtest_discover_tests(test_core DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "SKINNING_SHARED_DATA=${SKINNING_SHARED_DATA_DIR}" TIMEOUT 120)
+
+# The experiment file (skinning/experiment_file.h): a binary of its own, so the
+# format's tests build without the rest of test_core.
+add_executable(test_experiment_file test_experiment_file.cpp)
+target_link_libraries(test_experiment_file PRIVATE skinning_core GTest::gtest_main)
+skinning_warnings(test_experiment_file)
+gtest_discover_tests(test_experiment_file DISCOVERY_TIMEOUT 60)

@@ -66,15 +66,24 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
   fs::create_directories(out, made);  // an existing folder is fine; the check below names any problem
   io::checkWritableDirectory(out);
   // An experiment file first; flags given beside it override its values.
-  evaluation::Plan plan;
-  if (auto config = args.value("config")) plan = evaluation::readPlanFile(*config);
-  if (!args.positional().empty()) plan.characters = args.positional();
-  if (args.has("handles") || args.has("handles-param"))
-    plan.handles = {args.value("handles", plan.handles.name), args.all("handles-param")};
-  if (args.has("solver") || args.has("solver-param"))
-    plan.solver = {args.value("solver", plan.solver.name), args.all("solver-param")};
-  if (args.has("deformer") || plan.deformers.empty())
-    plan.deformers = evaluation::parseMethodList(args.value("deformer", "lbs,dqs"));
+  // The methods: --handles / --solver replace those of every method of the
+  // file, --deformer replaces its methods by one per deformer.
+  ExperimentFile experiment;
+  if (auto config = args.value("config")) experiment = readExperimentFile(*config);
+  if (!args.positional().empty()) experiment.characters = args.positional();
+  auto overrideStep = [&](const char* name, const char* parameters, MethodChoice MethodSet::*step) {
+    if (!args.has(name) && !args.has(parameters)) return;
+    const MethodChoice choice{args.value(name, (experiment.defaults.*step).name), args.all(parameters)};
+    experiment.defaults.*step = choice;
+    for (MethodSet& m : experiment.methods) m.*step = choice;
+  };
+  overrideStep("handles", "handles-param", &MethodSet::handles);
+  overrideStep("solver", "solver-param", &MethodSet::solver);
+  if (auto deformers = args.value("deformer"))
+    experiment.methods =
+        methodsForDeformers(experiment.methods.empty() ? experiment.defaults : experiment.methods.front(),
+                            evaluation::parseMethodList(*deformers));
+  evaluation::Plan plan = evaluation::planOf(experiment, evaluation::kDefaultDeformers);
   if (args.has("poses")) plan.poseSets = commaList(*args.value("poses"));
   if (auto bones = args.value("stress-bones")) {
     plan.stressBones.clear();
@@ -142,7 +151,9 @@ Command evaluateCommand() {
           "                  [--poses animation,stress,examples,loo,reference] [--stress-bones all|K,K] "
           "[--stress-steps N]\n"
           "                  [--workers N (default: every core)] [--fresh] --out-dir DIR\n"
-          "  --config: the grid as a JSON file (docs/evaluation.md); flags beside it override its values;\n"
+          "  --config: the grid as an experiment file (docs/experiments.md; one the viewer saved works too: its views\n"
+          "  are the methods); flags beside it override its values (--handles, --solver: of every method;\n"
+          "  --deformer: the methods become one per deformer);\n"
           "  a deformer may appear several times with different parameters in parentheses, each its own cell;\n"
           "  a killed run resumes: finished cells are kept in DIR/.cells until the report is written (--fresh: ignore "
           "them)\n"

@@ -24,8 +24,8 @@ import tempfile
 def evaluate(cell, plan):
     """One task: runs on a worker, which imports the module itself."""
     import skinning
-    character, deformer, _ = cell
-    return skinning.evaluate_cell(plan, character, deformer)
+    character, method, _ = cell
+    return skinning.evaluate_cell(plan, character, method)
 
 
 def main():
