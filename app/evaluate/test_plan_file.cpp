@@ -162,7 +162,7 @@ TEST(PlanFile, ViewerVersionOneFileIsAPlan) {
     "display": {"skeleton": true, "skeleton_style": "thin"}
   })json",
                               "figure.json", "/docs/figures/experiments");
-  EXPECT_EQ(plan.characters, std::vector<std::string>{"/docs/shared/data/cylinder"});
+  EXPECT_EQ(plan.characters, std::vector<std::string>{"/docs/figures/shared/data/cylinder"});
   ASSERT_EQ(plan.methods.size(), 2u);
   EXPECT_EQ(plan.methods[0].deformer.name, "deltamush");
   EXPECT_EQ(plan.methods[1].deformer.name, "ddm");
@@ -180,33 +180,29 @@ TEST(PlanFile, UnknownKeysAtEveryLevelNameTheirLine) {
   "methods": [
     {"deformer": "lbs"},
     {"deformer": "dqs",
-     "solvr": "bbw"}
+     "solver": "bbw"}
   ],
   "color": {"mode": "weights",
-            "fixed_rang": true},
+            "fixed_range": true},
   "pose": {"bones": [{"bone": 1},
-                     {"bone": 2, "twits": 30}]},
+                     {"bone": 2, "twist": 30}]},
   "camera": {"yaw": 3},
-  "displai": {}
+  "display": {}
 })json";
-  auto without = [&](const std::string& line) {
-    std::string text = file;
-    text.erase(text.find(line), line.size());
-    return text;
+  EXPECT_EQ(messageOf(file), "(no error)");
+  struct Typo {
+    std::string key, misspelt, expected;
   };
-  // The first problem in key order is reported; removing it reveals the next.
-  EXPECT_NE(messageOf(file).find("grid.json:10: \"color.fixed_rang\": unknown key (mode, bone,"), std::string::npos)
-      << messageOf(file);
-  std::string text = without("\n            \"fixed_rang\": true");
-  EXPECT_NE(messageOf(text).find("grid.json:14: \"displai\": unknown key"), std::string::npos) << messageOf(text);
-  text.erase(text.find(",\n  \"displai\": {}"), std::string(",\n  \"displai\": {}").size());
-  EXPECT_NE(messageOf(text).find("grid.json:7: \"methods[1].solvr\": unknown key (handles, solver, deformer)"),
-            std::string::npos)
-      << messageOf(text);
-  text.erase(text.find(",\n     \"solvr\": \"bbw\""), std::string(",\n     \"solvr\": \"bbw\"").size());
-  EXPECT_NE(messageOf(text).find("grid.json:12: \"pose.bones[1].twits\": unknown key (bone, twist, bend, side)"),
-            std::string::npos)
-      << messageOf(text);
+  for (const Typo& t : std::vector<Typo>{
+           {"\"solver\"", "\"solvr\"", "grid.json:7: \"methods[1].solvr\": unknown key (handles, solver, deformer)"},
+           {"\"fixed_range\"", "\"fixed_rang\"",
+            "grid.json:10: \"color.fixed_rang\": unknown key (mode, bone, reference, fixed_range, lo, hi)"},
+           {"\"twist\"", "\"twits\"", "grid.json:12: \"pose.bones[1].twits\": unknown key (bone, twist, bend, side)"},
+           {"\"display\"", "\"displai\"", "grid.json:14: \"displai\": unknown key (version, characters,"}}) {
+    std::string text = file;
+    text.replace(text.find(t.key), t.key.size(), t.misspelt);
+    EXPECT_NE(messageOf(text).find(t.expected), std::string::npos) << messageOf(text);
+  }
   EXPECT_NE(messageOf("{\n  \"methods\": [{\"deformer\": {\"name\": \"lbs\",\n   \"params\": []}}]}")
                 .find("grid.json:3: \"methods[0].deformer.params\": unknown key (name, parameters)"),
             std::string::npos)

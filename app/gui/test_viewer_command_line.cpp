@@ -14,6 +14,7 @@
 #include <QImage>
 #include <QSize>
 #include <QString>
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <filesystem>
@@ -512,6 +513,20 @@ TEST(ViewerCommandLine, VersionOneFigureExperimentReadsAsBefore) {
       skinning::parseExperimentFile(skinning::gui::experimentJson(s), "again.json", "/"), "again.json");
   EXPECT_EQ(skinning::gui::experimentJson(again), skinning::gui::experimentJson(s));
   EXPECT_NE(skinning::gui::experimentJson(s).find("\"version\": 2"), std::string::npos);
+  // Every figure's file reads (a view per method) and, saved again, reads back to the same state.
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(figure.parent_path())) {
+    SCOPED_TRACE(entry.path().string());
+    const skinning::gui::ViewerSettings read =
+        skinning::gui::readExperiment(QString::fromStdString(entry.path().string()));
+    EXPECT_EQ(read.views.size(), std::max<std::size_t>(1, skinning::readExperimentFile(entry.path()).methods.size()));
+    const std::string saved = skinning::gui::experimentJson(read);
+    EXPECT_EQ(skinning::gui::experimentJson(
+                  skinning::gui::settingsOf(skinning::parseExperimentFile(saved, "saved.json", "/"), "saved.json")),
+              saved);
+    ++files;
+  }
+  EXPECT_GE(files, 10);
 }
 
 TEST(ViewerCommandLine, MoreThanFourMethodsNeedAPick) {

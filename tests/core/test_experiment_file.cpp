@@ -5,6 +5,7 @@
 
 #include "skinning/error.h"
 #include "skinning/experiment_file.h"
+#include "skinning/method_text.h"
 
 using namespace skinning;
 
@@ -116,12 +117,11 @@ TEST(ExperimentFile, LeftOutKeysAreUnsetAndPathsAreRelativeToTheFile) {
   EXPECT_EQ(parseExperimentFile("{\"version\": 1}", "e.json", "/").version, 1);
   // "stress_bones": "all" is the empty list; "deformers" as one method-list string.
   const ExperimentFile s =
-      parseExperimentFile(R"({"stress_bones": "all", "deformers": "lbs,dqs(x=1)"
-})", "e.json", "/");
+      parseExperimentFile(R"json({"stress_bones": "all", "deformers": "lbs,dqs(x=1)"})json", "e.json", "/");
   ASSERT_TRUE(s.evaluation.stressBones.has_value());
-EXPECT_TRUE(s.evaluation.stressBones->empty());
-ASSERT_EQ(s.methods.size(), 2u);
-EXPECT_EQ(s.methods[1].deformer.parameters, std::vector<std::string>{"x=1"});
+  EXPECT_TRUE(s.evaluation.stressBones->empty());
+  ASSERT_EQ(s.methods.size(), 2u);
+  EXPECT_EQ(s.methods[1].deformer.parameters, std::vector<std::string>{"x=1"});
 }
 
 TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {

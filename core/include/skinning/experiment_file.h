@@ -83,11 +83,11 @@ struct ExperimentDisplay {
 
 // The evaluation's keys (evaluation::Plan).
 struct ExperimentEvaluation {
-  std::optional<std::vector<std::string>> poses;     // pose sets: animation, stress, examples, loo, reference
-  std::optional<std::vector<int>> stressBones;       // "stress_bones"; empty: "all"
-  std::optional<int> stressSteps;                    // "stress_steps", 2 .. 181
-  std::optional<int> workers;                        // 0: every core
-  std::optional<bool> selfIntersections;             // "self_intersections"
+  std::optional<std::vector<std::string>> poses;  // pose sets: animation, stress, examples, loo, reference
+  std::optional<std::vector<int>> stressBones;    // "stress_bones"; empty: "all"
+  std::optional<int> stressSteps;                 // "stress_steps", 2 .. 181
+  std::optional<int> workers;                     // 0: every core
+  std::optional<bool> selfIntersections;          // "self_intersections"
 };
 
 struct ExperimentFile {
@@ -104,10 +104,10 @@ struct ExperimentFile {
   ExperimentEvaluation evaluation;  // skinning evaluate only
   // The viewer's keys (skinning-viewer only).
   ExperimentColor color;
-  std::optional<bool> overlay;                    // view 2 drawn translucent over view 1
+  std::optional<bool> overlay;  // view 2 drawn translucent over view 1
   ExperimentPose pose;
-  std::optional<std::string> truth;               // an OBJ: the difference mode's ground truth
-  std::optional<std::string> obj;                 // an OBJ shown instead of the deformed mesh
+  std::optional<std::string> truth;  // an OBJ: the difference mode's ground truth
+  std::optional<std::string> obj;    // an OBJ shown instead of the deformed mesh
   ExperimentCamera camera;
   ExperimentDisplay display;
 };

@@ -23,7 +23,8 @@ using OrderedJson = nlohmann::ordered_json;
 
 // 1-based line of a byte offset.
 int lineAt(const std::string& text, std::size_t byte) {
-  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(std::min(byte, text.size())), '\n'));
+  return 1 + static_cast<int>(std::count(
+                 text.begin(), text.begin() + static_cast<std::ptrdiff_t>(std::min(byte, text.size())), '\n'));
 }
 
 // The line of every key path of the text ("color.mode", "methods[1].solver";
@@ -201,7 +202,8 @@ class FieldReader {
     if (const Json* v = find(key)) {
       if (!v->is_number()) fail(key, "must be a number");
       const double x = v->get<double>();
-      if (!(x >= lo && x <= hi)) fail(key, numberText(x) + " is outside [" + numberText(lo) + ", " + numberText(hi) + "]");
+      if (!(x >= lo && x <= hi))
+        fail(key, numberText(x) + " is outside [" + numberText(lo) + ", " + numberText(hi) + "]");
       out = x;
     }
   }
@@ -282,7 +284,7 @@ class FieldReader {
     }
   }
   void characters(std::vector<std::string>& out) {
-    std::optional<std::vector<std::string>> list, one;
+    std::optional<std::vector<std::string>> list;
     strings("characters", list);
     std::optional<std::string> single;
     text("character", single);
@@ -298,7 +300,8 @@ class FieldReader {
     const Json* deformers = find("deformers");
     const char* listKey = object_.contains("methods") ? "methods" : "views";
     const Json* list = find(listKey);
-    if (object_.contains("methods") && object_.contains("views")) fail("views", "give \"methods\" or \"views\", not both");
+    if (object_.contains("methods") && object_.contains("views"))
+      fail("views", "give \"methods\" or \"views\", not both");
     if (deformers && list) fail("deformers", std::string("give \"deformers\" or \"") + listKey + "\", not both");
     if (deformers) {
       std::vector<MethodChoice> choices;
@@ -318,7 +321,8 @@ class FieldReader {
       e.methods = methodsForDeformers(e.defaults, choices);
     }
     if (list) {
-      if (!list->is_array() || list->empty()) fail(listKey, "must be a list of at least one {\"handles\", \"solver\", \"deformer\"}");
+      if (!list->is_array() || list->empty())
+        fail(listKey, "must be a list of at least one {\"handles\", \"solver\", \"deformer\"}");
       e.methods.clear();
       for (std::size_t i = 0; i < list->size(); ++i) {
         const std::string path = at(listKey) + "[" + std::to_string(i) + "]";
@@ -326,7 +330,10 @@ class FieldReader {
         if (!item.is_object()) source_.fail(path, "must be an object {\"handles\", \"solver\", \"deformer\"}");
         MethodSet m = i == 0 ? e.defaults : e.methods.front();
         for (const auto& [key, value] : item.items()) {
-          MethodChoice* step = key == "handles" ? &m.handles : key == "solver" ? &m.solver : key == "deformer" ? &m.deformer : nullptr;
+          MethodChoice* step = key == "handles"    ? &m.handles
+                               : key == "solver"   ? &m.solver
+                               : key == "deformer" ? &m.deformer
+                                                   : nullptr;
           if (!step) source_.fail(path + "." + key, "unknown key (handles, solver, deformer)");
           *step = readMethod(source_, path + "." + key, value);
         }
@@ -352,10 +359,12 @@ class FieldReader {
     return it == object_.end() ? nullptr : &*it;
   }
   int integerOf(const char* key, const Json& v, int lo, int hi) const {
-    if (!v.is_number_integer() && !(v.is_number_float() && v.get<double>() == static_cast<double>(static_cast<long long>(v.get<double>()))))
+    if (!v.is_number_integer() &&
+        !(v.is_number_float() && v.get<double>() == static_cast<double>(static_cast<long long>(v.get<double>()))))
       fail(key, "must be an integer, not " + std::string(v.type_name()));
     const long long n = v.is_number_integer() ? v.get<long long>() : static_cast<long long>(v.get<double>());
-    if (n < lo || n > hi) fail(key, std::to_string(n) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+    if (n < lo || n > hi)
+      fail(key, std::to_string(n) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
     return static_cast<int>(n);
   }
   static std::string numberText(double x) {
@@ -402,7 +411,8 @@ class FieldWriter {
     if (!v) return;
     OrderedJson list = OrderedJson::array();
     for (const auto& b : *v)
-      list.push_back({{"bone", b.bone}, {"twist", b.rotation.twist}, {"bend", b.rotation.bend}, {"side", b.rotation.side}});
+      list.push_back(
+          {{"bone", b.bone}, {"twist", b.rotation.twist}, {"bend", b.rotation.bend}, {"side", b.rotation.side}});
     object_[key] = list;
   }
   void characters(const std::vector<std::string>& c) {
