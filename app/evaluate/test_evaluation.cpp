@@ -10,6 +10,7 @@
 #include "evaluation.h"
 #include "scratch_folder.h"
 #include "skinning/experiment_file.h"
+#include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
 
