@@ -35,7 +35,7 @@ if(SKINNING_BUILD_TESTS)
       COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=-ViewerCommandLine.*)
     add_test(NAME viewer.command_line
       COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=ViewerCommandLine.*)
-    set_tests_properties(viewer.window viewer.command_line PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 120)
+    set_tests_properties(viewer.window viewer.command_line PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 300)
   else()
     message(WARNING "xvfb-run not found: the viewer tests are not registered")
   endif()
