@@ -18,6 +18,7 @@
 #include "frame_composer.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
+#include "test_composer_fixture.h"
 
 // Readable QStrings in failure messages.
 void PrintTo(const QString& s, std::ostream* os) { *os << '"' << s.toStdString() << '"'; }
@@ -26,31 +27,11 @@ using namespace skinning;
 
 namespace {
 
-struct Fixture {
-  PluginManager plugins;  // first: destroyed after everything its plugins made
-  std::shared_ptr<Workbench> bench;
-  std::unique_ptr<Session> lbs, dqs;
-  MethodSet lbsSetup, dqsSetup;
-};
+using Fixture = LbsDqsFixture;
 
 Fixture* fixture() {
-  static std::unique_ptr<Fixture> f;
-  static bool tried = false;
-  if (tried) return f.get();
-  tried = true;
-  auto p = std::make_unique<Fixture>();
-  p->plugins.loadDefaultPaths();
-  p->plugins.loadDirectory(SKINNING_FAULTY_PLUGIN_DIR);
-  const Registry& r = p->plugins.registry();
-  if (!r.deformers.find("lbs") || !r.deformers.find("dqs") || !r.deformers.find("faulty")) return nullptr;
-  p->bench =
-      Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, SKINNING_SOURCE_DATA_DIR "/default")));
-  // As the window's combo boxes name them: every step resolved.
-  p->lbsSetup = p->bench->resolve({{}, {}, {"lbs", {}}});
-  p->dqsSetup = p->bench->resolve({{}, {}, {"dqs", {}}});
-  p->lbs = p->bench->session(p->lbsSetup);
-  p->dqs = p->bench->session(p->dqsSetup);
-  f = std::move(p);
+  static const std::unique_ptr<Fixture> f =
+      makeLbsDqsFixture(SKINNING_SOURCE_DATA_DIR "/default", SKINNING_FAULTY_PLUGIN_DIR, "faulty");
   return f.get();
 }
 

@@ -19,35 +19,16 @@
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
+#include "test_composer_fixture.h"
 
 using namespace skinning;
 
 namespace {
 
-struct Cylinder {
-  PluginManager plugins;  // first: destroyed after everything its plugins made
-  std::shared_ptr<Workbench> bench;
-  std::unique_ptr<Session> lbs, dqs;
-  MethodSet lbsSetup, dqsSetup;
-};
+using Cylinder = LbsDqsFixture;
 
 Cylinder* cylinder() {
-  static std::unique_ptr<Cylinder> f;
-  static bool tried = false;
-  if (tried) return f.get();
-  tried = true;
-  const std::string dir = SKINNING_SHARED_DATA_DIR "/cylinder";
-  if (!std::filesystem::is_directory(dir)) return nullptr;
-  auto p = std::make_unique<Cylinder>();
-  p->plugins.loadDefaultPaths();
-  const Registry& r = p->plugins.registry();
-  if (!r.deformers.find("lbs") || !r.deformers.find("dqs")) return nullptr;
-  p->bench = Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, dir)));
-  p->lbsSetup = p->bench->resolve({{}, {}, {"lbs", {}}});
-  p->dqsSetup = p->bench->resolve({{}, {}, {"dqs", {}}});
-  p->lbs = p->bench->session(p->lbsSetup);
-  p->dqs = p->bench->session(p->dqsSetup);
-  f = std::move(p);
+  static const std::unique_ptr<Cylinder> f = makeLbsDqsFixture(SKINNING_SHARED_DATA_DIR "/cylinder");
   return f.get();
 }
 

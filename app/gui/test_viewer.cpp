@@ -39,8 +39,6 @@
 using namespace skinning;
 namespace fs = std::filesystem;
 
-namespace {
-
 PluginManager& plugins() {
   static PluginManager manager;
   static bool loaded = false;
@@ -50,6 +48,8 @@ PluginManager& plugins() {
   }
   return manager;
 }
+
+namespace {
 
 gui::ViewerSettings defaults() {
   gui::ViewerSettings s;

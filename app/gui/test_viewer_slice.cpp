@@ -24,16 +24,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PluginManager& slicePlugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
-
 // LBS | DQS on the default character at rest with bone 1 twisted by 90 degrees, sliced at its joint.
 gui::ViewerSettings twistedJoint() {
   gui::ViewerSettings s;
@@ -50,8 +40,14 @@ gui::ViewerSettings twistedJoint() {
   return s;
 }
 
+void showReady(gui::MainWindow& window) {
+  window.resize(1300, 800);
+  window.show();
+  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+}
+
 bool haveLbsAndDqs() {
-  const Registry& r = slicePlugins().registry();
+  const Registry& r = plugins().registry();
   return r.deformers.find("lbs") && r.deformers.find("dqs");
 }
 
@@ -70,10 +66,8 @@ int changedPixels(const QImage& a, const QImage& b, const QRect& area) {
 
 TEST(ViewerSlice, InsetOutlinesAndPlaneAreInThePicture) {
   if (!haveLbsAndDqs()) GTEST_SKIP() << "needs lbs and dqs";
-  gui::MainWindow window(slicePlugins(), twistedJoint());
-  window.resize(1300, 800);
-  window.show();
-  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+  gui::MainWindow window(plugins(), twistedJoint());
+  showReady(window);
   const QSize viewSize(600, 500);
   const QImage on = window.renderAt(0.0, QSize(1200, 500));
   ASSERT_EQ(on.size(), QSize(1200, 500));
@@ -115,10 +109,8 @@ TEST(ViewerSlice, InsetOutlinesAndPlaneAreInThePicture) {
 
 TEST(ViewerSlice, ExperimentFileKeepsTheSliceAndNamesBadKeys) {
   if (!haveLbsAndDqs()) GTEST_SKIP() << "needs lbs and dqs";
-  gui::MainWindow window(slicePlugins(), twistedJoint());
-  window.resize(1300, 800);
-  window.show();
-  ASSERT_TRUE(window.waitUntilReady()) << window.lastError().toStdString();
+  gui::MainWindow window(plugins(), twistedJoint());
+  showReady(window);
   window.findChild<QDoubleSpinBox*>("sliceAt")->setValue(0.25);
   window.findChild<QDoubleSpinBox*>("sliceTiltA")->setValue(20);
   window.findChild<QDoubleSpinBox*>("sliceTiltB")->setValue(-10);

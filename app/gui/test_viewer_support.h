@@ -7,6 +7,11 @@
 #include <algorithm>
 #include <cstdlib>
 
+#include "skinning/plugin/plugin_manager.h"
+
+// The default plugins, loaded once (test_viewer.cpp).
+skinning::PluginManager& plugins();
+
 // Fraction of pixels that differ clearly from the background color.
 inline double coverage(const QImage& image, int x0, int x1) {
   const QColor background = image.pixelColor(1, image.height() - 2);
