@@ -16,6 +16,7 @@ add_library(skinning_core SHARED
   src/course_layout.cpp
   src/method_text.cpp
   src/metrics.cpp
+  src/pose_metrics.cpp
   src/parallel.cpp
   src/huge_pages.cpp
   src/io/text_reader.cpp

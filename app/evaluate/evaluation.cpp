@@ -19,25 +19,11 @@
 #include "skinning/metrics.h"
 #include "skinning/parallel.h"
 #include "skinning/plugin/registry.h"
-#include "skinning/self_intersections.h"
+#include "skinning/pose_metrics.h"
 
 namespace skinning::evaluation {
 
 namespace {
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return NAN;
-  const std::size_t k =
-      std::min(values.size() - 1, static_cast<std::size_t>(p * static_cast<double>(values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
-  return values[k];
-}
-
-std::vector<double> absolute(const Eigen::VectorXd& v) {
-  std::vector<double> out(static_cast<std::size_t>(v.size()));
-  for (Eigen::Index i = 0; i < v.size(); ++i) out[static_cast<std::size_t>(i)] = std::abs(v(i));
-  return out;
-}
 
 struct Pose {
   std::string set, name;
@@ -125,41 +111,6 @@ std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
   return poses;
 }
 
-void measure(Row& row, const Character& c, const Eigen::MatrixXd& V, const Eigen::MatrixXd* truth, bool closed,
-             const EdgeDistortionMeter& edges) {
-  const double diagonal = boundingBoxDiagonal(c.mesh.V);
-  if (truth) {
-    const DistanceSummary s = summarizeDistances(vertexDistances(V, *truth), diagonal);
-    row.rmsPercent = s.rmsPercent();
-    row.maxPercent = s.maxPercent();
-    // Angle between the vertex normals of the result and of the ground truth.
-    const Eigen::MatrixXd N = vertexNormals(V, c.mesh.F), T = vertexNormals(*truth, c.mesh.F);
-    double sum = 0, largest = 0;
-    int counted = 0;
-    for (Eigen::Index i = 0; i < N.rows(); ++i) {
-      const double nn = N.row(i).norm(), tt = T.row(i).norm();
-      if (!(nn > 0) || !(tt > 0)) continue;  // a vertex in no (non-degenerate) triangle
-      const double angle = std::acos(std::clamp(N.row(i).dot(T.row(i)) / (nn * tt), -1.0, 1.0)) * 180.0 / M_PI;
-      sum += angle;
-      largest = std::max(largest, angle);
-      ++counted;
-    }
-    if (counted) {
-      row.normalDeviationMean = sum / counted;
-      row.normalDeviationMax = largest;
-    }
-  }
-  if (closed) row.volumeRatio = volumeRatio(c.mesh.V, V, c.mesh.F);
-  const std::vector<double> area = absolute(vertexAreaChange(c.mesh.V, V, c.mesh.F));
-  row.areaChangeP95 = percentile(area, 0.95);
-  row.areaChangeMax = area.empty() ? NAN : *std::max_element(area.begin(), area.end());
-  const Eigen::VectorXd e = edges(V);
-  const std::vector<double> edge(e.data(), e.data() + e.size());
-  row.edgeDistortionMean = e.size() ? e.mean() : NAN;
-  row.edgeDistortionP95 = percentile(edge, 0.95);
-  row.edgeDistortionMax = e.size() ? e.maxCoeff() : NAN;
-}
-
 }  // namespace
 
 namespace {
@@ -170,9 +121,7 @@ struct Prepared {
   std::shared_ptr<Workbench> bench;  // the character, its handles and weights (cached)
   MethodSet setup;                   // resolved; the deformer is each cell's own
   std::vector<Pose> poses;
-  bool closed = false;
-  std::unique_ptr<EdgeDistortionMeter> edges;
-  std::unique_ptr<SelfIntersectionMeter> crossings;  // Plan::selfIntersections only
+  std::unique_ptr<PoseMeter> meter;  // counts self-intersections when Plan::selfIntersections
   std::string name;
 };
 
@@ -216,15 +165,12 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     const Eigen::MatrixXd* truth = p.example >= 0 ? &c.examples[static_cast<std::size_t>(p.example)].V
                                    : p.truth      ? p.truth.get()
                                                   : nullptr;
-    measure(row, c, V, truth, prepared.closed, *prepared.edges);
-    if (p.bone >= 0 && p.bend == 0)
-      row.twistCollapse = twistCollapse(
-          c.mesh.V, V, c.skeleton.heads().row(p.bone).transpose(), c.skeleton.tails().row(p.bone).transpose(),
-          pose.affine[static_cast<std::size_t>(p.bone)].leftCols<3>());  // twist sweep only
+    static_cast<PoseMetrics&>(row) = (*prepared.meter)(V, truth);
+    if (p.bone >= 0 && p.bend == 0)  // twist sweep only
+      row.twistCollapse = boneTwistCollapse(c.skeleton, c.mesh.V, V, pose, p.bone);
     if (declaresStitchingResidual)
       if (const auto residual = findStatistic(cell.deformer().statistics(), kStitchingResidual))
         row.stitchingResidual = *residual;
-    if (prepared.crossings) row.selfIntersectingFaces = (*prepared.crossings)(V);
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
@@ -238,8 +184,7 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     const auto start = std::chrono::steady_clock::now();
     held.deform(c.examples[j].pose, V);
     row.deformMs = millisecondsSince(start);
-    measure(row, c, V, &c.examples[j].V, prepared.closed, *prepared.edges);
-    if (prepared.crossings) row.selfIntersectingFaces = (*prepared.crossings)(V);
+    static_cast<PoseMetrics&>(row) = (*prepared.meter)(V, &c.examples[j].V);
     rows.push_back(std::move(row));
   }
 }
@@ -269,9 +214,7 @@ Prepared prepare(const Registry& registry, const Plan& plan, const std::string& 
   p.setup = p.bench->resolve({plan.handles, plan.solver, {}});
   p.bench->weights(p.setup.handles, p.setup.solver);  // once, before the cells share them
   p.poses = posesOf(c, plan);
-  p.closed = isClosedSurface(c.mesh.F);
-  p.edges = std::make_unique<EdgeDistortionMeter>(c.mesh.V, c.mesh.F);
-  if (plan.selfIntersections) p.crossings = std::make_unique<SelfIntersectionMeter>(c.mesh.V, c.mesh.F);
+  p.meter = std::make_unique<PoseMeter>(c.mesh, plan.selfIntersections);
   p.name = std::filesystem::path(path).filename().string();
   return p;
 }

@@ -26,6 +26,7 @@
 
 #include <Eigen/Core>
 
+#include "skinning/pose_metrics.h"
 #include "skinning/workbench.h"
 
 namespace skinning::evaluation {
@@ -52,23 +53,16 @@ struct Plan {
   bool selfIntersections = true;
 };
 
-// One evaluated pose of one cell. NaN where a metric does not apply.
-struct Row {
+// One evaluated pose of one cell: its metrics (PoseMetrics, skinning/pose_metrics.h:
+// distances and normal deviations to the ground truth, volume ratio, area change,
+// edge distortion, twist collapse on twist poses, self-intersecting faces unless
+// Plan::selfIntersections is off) and what it is. NaN where a metric does not apply.
+struct Row : PoseMetrics {
   std::string character, handles, solver, deformer, poseSet, pose;
   int vertices = 0, faces = 0;  // the character's mesh
   int bone = -1;                // stressed bone, else -1
   double twistDegrees = 0, bendDegrees = 0;
-  double rmsPercent = NAN, maxPercent = NAN;                   // distance to the ground truth, % of the rest diagonal
-  double normalDeviationMean = NAN, normalDeviationMax = NAN;  // angle to the ground truth's vertex normals, degrees
-  double volumeRatio = NAN;                                    // closed meshes only
-  double areaChangeP95 = NAN, areaChangeMax = NAN;             // |one-ring area ratio - 1|
-  double edgeDistortionMean = NAN, edgeDistortionP95 = NAN, edgeDistortionMax = NAN;
-  double twistCollapse = NAN;      // twist poses: smallest cross-section at the joint / rest (1 = none, 0 = collapsed)
   double stitchingResidual = NAN;  // deformers that stitch per-face transforms: their relative residual
-  // Triangles crossing another one that do not at rest (SelfIntersectionMeter:
-  // the rest mesh's own crossings are not counted); NaN unless
-  // Plan::selfIntersections.
-  double selfIntersectingFaces = NAN;
   double deformMs = NAN, bindMs = NAN;
 };
 

@@ -5,7 +5,8 @@ set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
 add_library(skinning_viewer_lib STATIC main_window.cpp main_window_controls.cpp main_window_pipeline.cpp
   main_window_export.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
+  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp metrics_timeline.cpp metrics_panel.cpp
+  main_window_metrics.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -22,7 +23,7 @@ skinning_warnings(skinning-viewer)
 # by the test itself (so running the executable by hand works the same).
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
-  add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp)
+  add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp test_viewer_metrics.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
   skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
@@ -47,6 +48,13 @@ if(SKINNING_BUILD_TESTS)
     SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}" SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
   add_dependencies(test_frame_composer skinning_all_plugins skinning_plugin_faulty)
   add_test(NAME viewer.frame_composer COMMAND test_frame_composer)
+  # The metrics over time (metrics_timeline.h) are Qt-free: no display either.
+  add_executable(test_metrics_timeline test_metrics_timeline.cpp)
+  target_link_libraries(test_metrics_timeline PRIVATE skinning_viewer_lib GTest::gtest_main)
+  skinning_warnings(test_metrics_timeline)
+  target_compile_definitions(test_metrics_timeline PRIVATE SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}")
+  add_dependencies(test_metrics_timeline skinning_all_plugins)
+  add_test(NAME viewer.metrics_timeline COMMAND test_metrics_timeline)
 endif()
 
 # bench_viewer_frame: the viewer's per-frame CPU work (deform, colors, vertex buffer).

@@ -11,6 +11,11 @@
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
 //                                   skeleton mesh, caption), then the vertex buffer
+//   BM_MetricsPlotPaint             the metrics panel's repaint when the time marker moves:
+//                                   4 plots of 2 views x 60 samples, 1200 x 420 pixels
+//                                   (QT_QPA_PLATFORM=offscreen unless set)
+//   BM_MetricsSample/<deformer>     one sample of the panel's background computation for one
+//                                   view: deform, PoseMeter (no self-intersections), twist collapse
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
@@ -21,7 +26,12 @@
 #include <map>
 #include <memory>
 
+#include <QApplication>
+#include <QImage>
+#include <cmath>
+
 #include "color_modes.h"
+#include "metrics_panel.h"
 #include "frame_composer.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
@@ -154,6 +164,60 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   }
 }
 
+void BM_MetricsPlotPaint(benchmark::State& state) {
+  if (!QApplication::instance()) {
+    if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+    static int argc = 1;
+    static char name[] = "bench_viewer_frame";
+    static char* argv[] = {name, nullptr};
+    new QApplication(argc, argv);  // lives until the process ends
+  }
+  auto timeline = std::make_shared<gui::MetricsTimeline>();
+  timeline->duration = 4;
+  timeline->times = gui::sampleTimes(60, 4);
+  timeline->metrics = {gui::TimelineMetric::Volume, gui::TimelineMetric::TwistCollapse,
+                       gui::TimelineMetric::AreaChange, gui::TimelineMetric::EdgeDistortion};
+  timeline->closedSurface = true;
+  timeline->views.resize(2);
+  timeline->errors.resize(2);
+  timeline->values.assign(2, std::vector<PoseMetrics>(60));
+  for (std::size_t v = 0; v < 2; ++v)
+    for (std::size_t s = 0; s < 60; ++s) {
+      PoseMetrics& m = timeline->values[v][s];
+      m.volumeRatio = 1 - 0.05 * std::sin(0.1 * static_cast<double>(s + 7 * v));
+      m.twistCollapse = 1 - 0.5 * std::sin(0.05 * static_cast<double>(s));
+      m.areaChangeP95 = 0.1 * std::cos(0.2 * static_cast<double>(s));
+      m.edgeDistortionMax = 0.2 * std::sin(0.3 * static_cast<double>(s + v));
+    }
+  gui::MetricsPlot plot;
+  plot.setMetrics(timeline->metrics);
+  plot.setTimeline(timeline);
+  plot.resize(1200, 420);
+  QImage image(1200, 420, QImage::Format_RGB32);
+  int i = 0;
+  for (auto _ : state) {
+    plot.setTime(4.0 * (i++ % 100) / 99.0);
+    plot.render(&image);
+  }
+}
+
+void BM_MetricsSample(benchmark::State& state, const std::string& deformer) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Session& s = session(*f, deformer);
+  const Character& c = s.character();
+  const PoseMeter meter(c.mesh, false);
+  Eigen::MatrixXd V;
+  int i = 0;
+  for (auto _ : state) {
+    const SkeletonPose pose = forwardKinematics(c.skeleton, c.animation->sample(f->duration * (i++ % 30) / 29.0, f->duration));
+    s.deform(pose, V);
+    PoseMetrics m = meter(V, &V);
+    m.twistCollapse = boneTwistCollapse(c.skeleton, c.mesh.V, V, pose, 3);
+    benchmark::DoNotOptimize(m);
+  }
+}
+
 const int registered = [] {
   using gui::ColorMode;
   const std::pair<const char*, ColorMode> modes[] = {
@@ -177,6 +241,10 @@ const int registered = [] {
         benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
                                      BM_ViewerCompose, deformer, mode)
             ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_MetricsPlotPaint", BM_MetricsPlotPaint)->Unit(benchmark::kMillisecond);
+  for (const char* deformer : {"lbs", "dqs"})
+    benchmark::RegisterBenchmark((std::string("BM_MetricsSample/") + deformer).c_str(), BM_MetricsSample, deformer)
+        ->Unit(benchmark::kMillisecond);
   return 0;
 }();
 

@@ -8,6 +8,7 @@
 #include <QJsonObject>
 #include <cmath>
 
+#include "metrics_timeline.h"
 #include "skinning/error.h"
 
 namespace skinning::gui {
@@ -118,7 +119,8 @@ ViewerSettings readExperiment(const QString& path) {
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
   root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display"});
+      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display",
+                "metrics"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -220,6 +222,19 @@ ViewerSettings readExperiment(const QString& path) {
   display.boolean("wireframe", s.render.wireframe);
   display.boolean("flat", s.render.flat);
   display.boolean("skeleton_on_top", s.render.skeletonOnTop);
+  const Reader metrics = root.object("metrics");
+  metrics.onlyKeys({"shown", "samples"});
+  if (metrics.has("shown"))
+    for (const QJsonValue& key : metrics.array("shown")) {
+      if (!key.isString() || !parseTimelineMetric(key.toString().toStdString())) {
+        QStringList keys;
+        for (const auto& info : timelineMetrics()) keys << info.key;
+        metrics.fail("shown", "must be an array of metric names (" + keys.join(", ") + ")");
+      }
+      if (!s.metrics.contains(key.toString())) s.metrics << key.toString();
+    }
+  metrics.integer("samples", s.metricsSamples, 0, kMaxMetricsSamples);
+  if (s.metricsSamples == 1) metrics.fail("samples", "is 1; give 0 (the default) or 2 or more");
   return s;
 }
 
@@ -257,6 +272,8 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"skeleton_on_top", s.render.skeletonOnTop},
                                            {"skeleton_style", s.skeletonStyle},
                                            {"bone_labels", s.boneLabels}}}};
+  if (!s.metrics.isEmpty() || s.metricsSamples > 0)
+    root["metrics"] = QJsonObject{{"shown", QJsonArray::fromStringList(s.metrics)}, {"samples", s.metricsSamples}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

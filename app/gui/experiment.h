@@ -19,7 +19,9 @@
 //    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
 //               "zoom": 1},                   // zoom: without center/distance, closer than the framing
 //    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
-//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"}}
+//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"},
+//    "metrics": {"shown": ["volume", "rms", "max", "twist", "self-intersections", "area", "edges"],
+//                "samples": 0}}                // the metrics panel (metrics_timeline.h); 0: default samples
 // Relative paths are relative to the experiment file's folder.
 #include <QString>
 #include <QStringList>
@@ -34,6 +36,8 @@
 namespace skinning::gui {
 
 inline constexpr int kMaxViews = 4;
+// ViewerSettings::metricsSamples: at most this many samples of the timeline.
+inline constexpr int kMaxMetricsSamples = 10000;
 
 // ViewerSettings::skeletonStyle: "auto" draws the skeleton thin and translucent
 // in comparisons (the difference mode, or more than one view) and full otherwise.
@@ -72,6 +76,11 @@ struct ViewerSettings {
   double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  // The metrics panel: the metrics plotted over time (keys of timelineMetrics(),
+  // metrics_timeline.h) and the number of samples (0: every reference frame of
+  // the animation or pose file, 60 for clips and the stress test).
+  QStringList metrics;
+  int metricsSamples = 0;
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.
   std::shared_ptr<Character> character;

@@ -52,6 +52,8 @@ constexpr const char* kUsage =
     "       [--threads N (default: every core)]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
     "       [--screenshot FILE.png [--window] | --record FILE.gif|FILE.mp4 [--frames N]]\n"
+    "       [--metrics all|NAME,NAME,... (volume,rms,max,twist,self-intersections,area,edges)]\n"
+    "       [--metrics-samples N] [--metrics-csv FILE.csv] [--metrics-plot FILE.png]\n"
     "\n"
     "DIR: a character folder (default: the project's data/default). --bone K in [0, bones - 1];\n"
     "--duration D in [0.1, 600] s (default: the animation's); --time T in [0, D]; --pitch in [-89, 89];\n"
@@ -62,7 +64,10 @@ constexpr const char* kUsage =
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
     "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
-    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
+    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n"
+    "--metrics: the metrics panel under the views plots these over the whole animation, one curve per view;\n"
+    "--metrics-samples N in [2, 10000] (default: every reference frame; 60 for clips and the stress test).\n"
+    "--metrics-csv / --metrics-plot write them (all metrics unless --metrics names some) and exit.\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -139,7 +144,21 @@ const std::vector<std::string> kStateOptions = {
     "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
     "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
     "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels"};
+    "bone-labels",  "no-bone-labels", "metrics", "metrics-samples"};
+
+// --metrics LIST: "all" or metric keys separated by commas (metrics_timeline.h).
+QStringList parseMetrics(const std::string& text) {
+  QStringList keys, known;
+  for (const auto& info : gui::timelineMetrics()) known << info.key;
+  if (text == "all") return known;
+  for (const QString& key : QString::fromStdString(text).split(',')) {
+    if (!gui::parseTimelineMetric(key.trimmed().toStdString()))
+      throw Error("--metrics '" + text + "': '" + key.trimmed().toStdString() + "' is not a metric (all, " +
+                  known.join(", ").toStdString() + ")");
+    if (!keys.contains(key.trimmed())) keys << key.trimmed();
+  }
+  return keys;
+}
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -272,6 +291,26 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     settings.staticMesh = QString::fromStdString(args.value("obj", ""));
     settings.truthMesh = QString::fromStdString(args.value("truth", ""));
     settings.animation = args.value("animation", "");
+    if (auto metrics = args.value("metrics")) settings.metrics = parseMetrics(*metrics);
+    if (args.has("metrics-samples"))
+      settings.metricsSamples = static_cast<int>(args.integer("metrics-samples", 0, 2, gui::kMaxMetricsSamples));
+  }
+  // The metrics outputs write every metric unless some are chosen.
+  if ((args.has("metrics-csv") || args.has("metrics-plot")) && settings.metrics.isEmpty())
+    settings.metrics = parseMetrics("all");
+  if (auto csv = args.value("metrics-csv")) io::checkWritableFile(*csv);
+  if (auto plot = args.value("metrics-plot")) {
+    if (std::filesystem::path(*plot).extension() != ".png")
+      throw Error("--metrics-plot " + *plot + ": expected a .png file");
+    io::checkWritableFile(*plot);
+  }
+  {
+    std::vector<std::string> outputs;
+    for (const char* option : {"screenshot", "record", "metrics-csv", "metrics-plot"})
+      if (auto path = args.value(option)) outputs.push_back(*path);
+    for (std::size_t i = 0; i < outputs.size(); ++i)
+      for (std::size_t j = i + 1; j < outputs.size(); ++j)
+        if (outputs[i] == outputs[j]) throw Error("two outputs name the same file " + outputs[i]);
   }
   if (auto size = args.value("size")) parseSize(*size);
   args.integer("frames", 48, 2, kMaxFrames);
@@ -283,8 +322,6 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       throw Error("--record " + *record + ": expected a .gif or .mp4 file");
     io::checkWritableFile(*record);
   }
-  if (args.has("screenshot") && args.has("record") && *args.value("screenshot") == *args.value("record"))
-    throw Error("--screenshot and --record name the same file");
   return settings;
 }
 
@@ -330,6 +367,8 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   checkAgainstCharacter(args, settings, plugins.registry());
   const auto screenshot = args.value("screenshot");
   const auto record = args.value("record");
+  const auto metricsCsv = args.value("metrics-csv");
+  const auto metricsPlot = args.value("metrics-plot");
 
   QSurfaceFormat format;
   format.setVersion(3, 3);
@@ -347,7 +386,7 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   const QSize size = args.value("size") ? parseSize(*args.value("size")) : QSize();
   if (args.has("window") && size.isValid()) window.resize(size);
   window.show();
-  if (!screenshot && !record) return app.exec();
+  if (!screenshot && !record && !metricsCsv && !metricsPlot) return app.exec();
 
   if (!window.waitUntilReady()) {
     // The first frame is drawn as soon as the methods are set up: it may fail too.
@@ -359,6 +398,11 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
                                    : std::string();
     throw Error(what + window.lastError().toStdString() + source);
   }
+  // The metrics over time, for their outputs and for a window screenshot that shows the panel.
+  if (metricsCsv || metricsPlot || (screenshot && args.has("window") && !settings.metrics.isEmpty())) {
+    if (!window.waitForMetrics())
+      throw Error("computing the metrics over time failed: " + window.lastMetricsError().toStdString());
+  }
   if (screenshot) {
     // A still picture: framed to the meshes it shows (a recording keeps the framing of the whole animation).
     window.renderAt(settings.time, QSize(64, 64));
@@ -368,6 +412,17 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     checkFrame(window, image, settings.time);
     gui::writePng(image, *screenshot);
     std::cout << "wrote " << *screenshot << " (" << image.width() << "x" << image.height() << ")\n";
+  }
+  if (metricsCsv) {
+    window.writeMetricsCsv(QString::fromStdString(*metricsCsv));
+    std::cout << "wrote " << *metricsCsv << " (" << window.metricsTimeline()->times.size() << " samples)\n";
+  }
+  if (metricsPlot) {
+    window.seek(settings.time);
+    const int rows = static_cast<int>(window.metricsPanel()->chosenMetrics().size());
+    const QImage image = window.renderMetricsPanel(size.isValid() ? size : QSize(1000, 40 + 110 * rows));
+    gui::writePng(image, *metricsPlot);
+    std::cout << "wrote " << *metricsPlot << " (" << image.width() << "x" << image.height() << ")\n";
   }
   if (record) {
     const long long frames = args.integer("frames", 48, 2, kMaxFrames);
@@ -409,7 +464,8 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",
+         "metrics",      "metrics-samples", "metrics-csv", "metrics-plot"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

@@ -95,9 +95,12 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   viewerLayout->addWidget(viewArea, 1);
   viewerLayout->addWidget(buildAnimationBar());
   right->addWidget(viewer);
+  right->addWidget(buildMetricsPanel());
   right->addWidget(log_);
   right->setStretchFactor(0, 5);
-  right->setStretchFactor(1, 1);
+  right->setStretchFactor(1, 2);
+  right->setStretchFactor(2, 1);
+  right->setSizes({600, 260, 120});  // in proportion: the views first, then the metrics panel, the log
   auto* main = new QSplitter;
   main->addWidget(buildControls());
   main->addWidget(right);
@@ -120,6 +123,7 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   camera_.setAngles(settings_.yaw, settings_.pitch);
   camera_.setOrthographic(settings_.orthographic);
   populateMethods();
+  applyMetricsSettings();
   time_ = settings_.time;
   if (settings_.character)
     setCharacter(settings_.dataset, std::move(settings_.character));
@@ -133,6 +137,9 @@ MainWindow::~MainWindow() {
   watcher_.waitForFinished();
   // A set-up still running when the window closes: its result was never taken.
   if (busy_ && watcher_.future().resultCount() > 0) delete watcher_.result();
+  if (metricsCancel_) *metricsCancel_ = true;
+  metricsWatcher_.waitForFinished();
+  if (metricsBusy_ && metricsWatcher_.future().resultCount() > 0) delete metricsWatcher_.result();
 }
 
 // ---------------------------------------------------------------------------
@@ -601,6 +608,7 @@ void MainWindow::refreshFrame() {
                             .arg(timing_.upload, 0, 'f', 2)
                             .arg(timing_.draw, 0, 'f', 2));
   if (inspectedVertex_ >= 0) inspectorLabel_->setText(inspectorText());
+  updateMetrics();
 }
 void MainWindow::reportFrameError(const QString& message) {
   // Called once per view and pipeline: the view is not deformed again.

@@ -41,6 +41,8 @@
 #include "experiment.h"
 #include "frame_composer.h"
 #include "mesh_view.h"
+#include "metrics_panel.h"
+#include "metrics_timeline.h"
 #include "parameter_form.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
@@ -114,6 +116,26 @@ class MainWindow : public QMainWindow {
   const FrameTiming& frameTiming() const { return timing_; }
   // Advances playback by `seconds` of wall-clock time (what the timer does).
   void advance(double seconds);
+  // Shows time t (seconds, clamped to the duration), as a click in the metrics panel does.
+  void seek(double t);
+
+  // The metrics panel (main_window_metrics.cpp): the chosen metrics of every
+  // view over the whole pose source, computed off the GUI thread whenever the
+  // methods, the pose source, the reference, the selected bone or the hand-set
+  // pose change (a running computation is cancelled and redone).
+  MetricsPanel* metricsPanel() const { return metricsPanel_; }
+  // Blocks (processing events) until the metrics of the current state are
+  // computed; false when no metric is chosen, the methods are not set up, or it
+  // failed (lastMetricsError()).
+  bool waitForMetrics();
+  // The last finished computation (null before the first).
+  std::shared_ptr<const MetricsTimeline> metricsTimeline() const { return metricsTimeline_; }
+  QString lastMetricsError() const { return metricsError_; }
+  // The panel as an image at `size` (its widget size when invalid), e.g. for --metrics-plot.
+  QImage renderMetricsPanel(const QSize& size = {});
+  // Writes timelineCsv of the current metrics, atomically. Throws Error when
+  // there are none (waitForMetrics first).
+  void writeMetricsCsv(const QString& path) const;
 
  private slots:
   void chooseDataset();
@@ -159,6 +181,14 @@ class MainWindow : public QMainWindow {
   void openExperiment();
   void saveExperimentAs();
   std::vector<QImage> renderFrames(int frames, const QSize& size);
+  // The metrics panel (main_window_metrics.cpp).
+  QWidget* buildMetricsPanel();
+  void updateMetrics();  // the marker; a new computation when the state changed
+  void metricsFinished();
+  std::string metricsStateKey() const;
+  int metricsSampleCount() const;
+  void exportMetricsCsv();
+  void applyMetricsSettings();  // settings_.metrics and metricsSamples to the panel
 
   PluginManager& plugins_;
   ViewerSettings settings_;
@@ -210,6 +240,16 @@ class MainWindow : public QMainWindow {
   QProgressBar* progress_;
   QPushButton* cancelButton_;
   QPlainTextEdit* log_;
+
+  // The metrics panel's computation.
+  MetricsPanel* metricsPanel_ = nullptr;
+  int metricsSamples_ = 0;  // ViewerSettings::metricsSamples
+  QFutureWatcher<MetricsTimeline*> metricsWatcher_;
+  std::shared_ptr<std::atomic<bool>> metricsCancel_;
+  bool metricsBusy_ = false;
+  std::string metricsRunningKey_, metricsDoneKey_;  // the state of the running and of the last finished computation
+  std::shared_ptr<const MetricsTimeline> metricsTimeline_;
+  QString metricsError_;
 };
 
 }  // namespace skinning::gui

@@ -435,6 +435,7 @@ void MainWindow::buildMenus() {
   action(exports, "Animation (MP4, ffmpeg)...", QKeySequence("Ctrl+M"), [this] { exportAnimation("mp4"); });
   action(exports, "OBJ frames of view 1...", QKeySequence(), [this] { exportObjFrames(); });
   action(exports, "glTF of view 1...", QKeySequence(), [this] { exportGltf(); });
+  action(exports, "Metrics over time (CSV)...", QKeySequence(), [this] { exportMetricsCsv(); });
   QMenu* view = menuBar()->addMenu("&View");
   action(view, "Frame all", QKeySequence("F"), [this] { frameCharacter(); });
   // The camera only: the pose, the methods and the time stay.

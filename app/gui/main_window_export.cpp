@@ -115,6 +115,8 @@ ViewerSettings MainWindow::currentSettings() const {
   s.camera = camera_.state();
   s.staticMesh = settings_.staticMesh;
   s.truthMesh = settings_.truthMesh;
+  for (TimelineMetric m : metricsPanel_->chosenMetrics()) s.metrics << timelineMetricInfo(m).key;
+  s.metricsSamples = metricsSamples_;
   return s;
 }
 
@@ -131,6 +133,7 @@ void MainWindow::openExperiment() {
     settings_ = loaded;
     configurationError_.clear();
     populateMethods();
+    applyMetricsSettings();
     time_ = settings_.time;
     loadDataset(settings_.dataset);
     appendLog("opened experiment " + file);

@@ -415,3 +415,66 @@ TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
     EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
   }
 }
+
+// ---------------------------------------------------------------------------
+// The metrics over time, headless: --metrics-csv and --metrics-plot.
+
+TEST(ViewerCommandLine, MetricsOverTimeAsCsvAndPlot) {
+  const ScratchFolder dir("viewer");
+  const std::vector<std::string> args = {
+      kDefault,           "--deformer",      "lbs",
+      "--compare",        "dqs",             "--pose",
+      "stress",           "--bone",          "1",
+      "--metrics",        "volume,rms,twist", "--metrics-samples",
+      "11",               "--metrics-csv",   (dir / "metrics.csv").string(),
+      "--metrics-plot",   (dir / "metrics.png").string(), "--size",
+      "800x300"};
+  const RunResult r = runViewer(args);
+  ASSERT_EQ(r.exitCode, 0) << describe(args, r);
+  std::istringstream csv(readFile(dir / "metrics.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "\"time [s]\",\"view 1 (file / harmonic / lbs): volume ratio to rest [ratio, 1 = rest]\","
+            "\"view 1 (file / harmonic / lbs): twist collapse of the selected bone [ratio, 1 = none]\","
+            "\"view 2 (file / harmonic / dqs): volume ratio to rest [ratio, 1 = rest]\","
+            "\"view 2 (file / harmonic / dqs): RMS distance to view 1 [% of the rest diagonal]\","
+            "\"view 2 (file / harmonic / dqs): twist collapse of the selected bone [ratio, 1 = none]\"");
+  std::vector<std::vector<double>> rows;
+  while (std::getline(csv, line)) {
+    std::vector<double> row;
+    std::stringstream fields(line);
+    std::string field;
+    while (std::getline(fields, field, ',')) row.push_back(std::stod(field));
+    rows.push_back(row);
+  }
+  ASSERT_EQ(rows.size(), 11u);
+  ASSERT_EQ(rows[0].size(), 6u);
+  // t = 0 is the rest pose: volume 1, the views agree, nothing collapsed.
+  EXPECT_EQ(rows[0][0], 0.0);
+  EXPECT_NEAR(rows[0][1], 1.0, 1e-12);
+  EXPECT_NEAR(rows[0][4], 0.0, 1e-12);
+  EXPECT_NEAR(rows[0][2], 1.0, 1e-9);
+  // Sample 5 of 11 is the middle: the 180 degree twist, where LBS pinches and DQS does not.
+  EXPECT_NEAR(rows[5][0] / rows[10][0], 0.5, 1e-12);
+  EXPECT_LT(rows[5][2], rows[5][5] - 0.1);
+  QImage plot;
+  ASSERT_TRUE(plot.load(QString::fromStdString((dir / "metrics.png").string())));
+  EXPECT_EQ(plot.size(), QSize(800, 300));
+  EXPECT_EQ(fileNames(dir).size(), 2u) << "no temporary files left";
+
+  // Bad metric options are errors naming the option, before the display opens.
+  const std::vector<std::pair<std::vector<std::string>, std::string>> bad = {
+      {{"--metrics", "volume,nope"}, "--metrics 'volume,nope'"},
+      {{"--metrics-samples", "1"}, "--metrics-samples"},
+      {{"--metrics-plot", (dir / "plot.jpg").string()}, "--metrics-plot"},
+      {{"--metrics-csv", (dir / "same.png").string(), "--screenshot", (dir / "same.png").string()}, "same file"},
+  };
+  for (const auto& [extra, fragment] : bad) {
+    std::vector<std::string> a = {kDefault};
+    a.insert(a.end(), extra.begin(), extra.end());
+    const RunResult e = runViewer(a, {.withoutDisplay = true});
+    EXPECT_EQ(e.exitCode, 1) << describe(a, e);
+    EXPECT_NE(e.output.find(fragment), std::string::npos) << describe(a, e);
+  }
+}
