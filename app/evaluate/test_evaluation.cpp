@@ -9,6 +9,7 @@
 
 #include "evaluation.h"
 #include "scratch_folder.h"
+#include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
 

@@ -31,8 +31,8 @@
 #include <cmath>
 
 #include "color_modes.h"
-#include "metrics_panel.h"
 #include "frame_composer.h"
+#include "metrics_panel.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
@@ -175,8 +175,8 @@ void BM_MetricsPlotPaint(benchmark::State& state) {
   auto timeline = std::make_shared<gui::MetricsTimeline>();
   timeline->duration = 4;
   timeline->times = gui::sampleTimes(60, 4);
-  timeline->metrics = {gui::TimelineMetric::Volume, gui::TimelineMetric::TwistCollapse,
-                       gui::TimelineMetric::AreaChange, gui::TimelineMetric::EdgeDistortion};
+  timeline->metrics = {gui::TimelineMetric::Volume, gui::TimelineMetric::TwistCollapse, gui::TimelineMetric::AreaChange,
+                       gui::TimelineMetric::EdgeDistortion};
   timeline->closedSurface = true;
   timeline->views.resize(2);
   timeline->errors.resize(2);
@@ -210,7 +210,8 @@ void BM_MetricsSample(benchmark::State& state, const std::string& deformer) {
   Eigen::MatrixXd V;
   int i = 0;
   for (auto _ : state) {
-    const SkeletonPose pose = forwardKinematics(c.skeleton, c.animation->sample(f->duration * (i++ % 30) / 29.0, f->duration));
+    const SkeletonPose pose =
+        forwardKinematics(c.skeleton, c.animation->sample(f->duration * (i++ % 30) / 29.0, f->duration));
     s.deform(pose, V);
     PoseMetrics m = meter(V, &V);
     m.twistCollapse = boneTwistCollapse(c.skeleton, c.mesh.V, V, pose, 3);

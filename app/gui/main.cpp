@@ -138,13 +138,16 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 }
 
 // Options that describe the picture; --experiment replaces them all.
-const std::vector<std::string> kStateOptions = {
-    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels", "metrics", "metrics-samples"};
+const std::vector<std::string> kStateOptions = {"handles",        "solver",        "deformer",       "compare",
+                                                "param",          "compare-param", "handles-param",  "solver-param",
+                                                "view",           "color",         "reference",      "range",
+                                                "overlay",        "bone",          "pose",           "twist",
+                                                "bend",           "side",          "no-skeleton",    "skeleton-behind",
+                                                "no-mesh",        "wireframe",     "flat",           "duration",
+                                                "time",           "yaw",           "pitch",          "distance",
+                                                "target",         "zoom",          "ortho",          "obj",
+                                                "truth",          "animation",     "skeleton",       "bone-labels",
+                                                "no-bone-labels", "metrics",       "metrics-samples"};
 
 // --metrics LIST: "all" or metric keys separated by commas (metrics_timeline.h).
 QStringList parseMetrics(const std::string& text) {
@@ -458,16 +461,16 @@ int main(int argc, char** argv) {
   // plugin library, which the manager's destructor unloads).
   PluginManager plugins;
   try {
-    const cli::Arguments args(
-        argc, argv, 1,
-        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
-         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
-         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
-         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",
-         "metrics",      "metrics-samples", "metrics-csv", "metrics-plot"},
-        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
-         "no-bone-labels"});
+    const cli::Arguments args(argc, argv, 1,
+                              {"handles",       "solver",       "deformer", "compare",  "param",     "compare-param",
+                               "handles-param", "solver-param", "view",     "color",    "reference", "range",
+                               "bone",          "pose",         "twist",    "bend",     "side",      "duration",
+                               "time",          "yaw",          "pitch",    "distance", "target",    "zoom",
+                               "size",          "screenshot",   "record",   "frames",   "obj",       "truth",
+                               "animation",     "experiment",   "threads",  "skeleton", "metrics",   "metrics-samples",
+                               "metrics-csv",   "metrics-plot"},
+                              {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho",
+                               "window", "bone-labels", "no-bone-labels"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

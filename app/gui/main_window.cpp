@@ -100,7 +100,7 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
   right->setStretchFactor(0, 5);
   right->setStretchFactor(1, 2);
   right->setStretchFactor(2, 1);
-  right->setSizes({600, 260, 120});  // in proportion: the views first, then the metrics panel, the log
+  right->setSizes({500, 300, 90});  // in proportion: the views first, then the metrics panel, the log
   auto* main = new QSplitter;
   main->addWidget(buildControls());
   main->addWidget(right);

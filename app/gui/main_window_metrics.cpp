@@ -18,6 +18,7 @@
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
+#include "skinning/parallel.h"
 
 namespace skinning::gui {
 
@@ -53,7 +54,7 @@ int MainWindow::metricsSampleCount() const {
   const QString source = poseCombo_->currentData().toString();
   if (source == "stress") return kDefaultMetricsSamples;
   if (source == "animation") {
-    const Animation* animation = poseFileAnimation_ ? poseFileAnimation_.get()
+    const Animation* animation = poseFileAnimation_      ? poseFileAnimation_.get()
                                  : character_->animation ? &*character_->animation
                                                          : nullptr;
     if (animation && animation->clip()) return kDefaultMetricsSamples;
@@ -70,7 +71,8 @@ std::string MainWindow::metricsStateKey() const {
   key += "|" + poseFilePath_.toStdString() + std::to_string(reinterpret_cast<std::uintptr_t>(poseFileAnimation_.get()));
   key += "|" + io::exactText(duration()) + "|" + std::to_string(boneSpin_->value());
   for (const BoneRotation& r : boneRotations_)
-    if (!r.isIdentity()) key += "|" + io::exactText(r.twist) + "," + io::exactText(r.bend) + "," + io::exactText(r.side);
+    if (!r.isIdentity())
+      key += "|" + io::exactText(r.twist) + "," + io::exactText(r.bend) + "," + io::exactText(r.side);
   QString truthName;
   const bool truth = referenceCombo_->currentText() == "truth" && groundTruth(&truthName);
   key += "|" + (truth ? truthName.toStdString() : std::string("view 1"));
@@ -117,7 +119,8 @@ void MainWindow::updateMetrics() {
       view.setup = workbench_->resolve(viewSpec(i));
       QStringList label;
       if (!view.setup.handles.name.empty()) label << methodLabel(registry, "handles", view.setup.handles);
-      label << methodLabel(registry, "solver", view.setup.solver) << methodLabel(registry, "deformer", view.setup.deformer);
+      label << methodLabel(registry, "solver", view.setup.solver)
+            << methodLabel(registry, "deformer", view.setup.deformer);
       view.label = label.join(" / ").toStdString();
       // The reference of the difference mode, the same for every view: the truth
       // when there is one, else view 1. A reference chosen per view plugs in
@@ -147,24 +150,28 @@ void MainWindow::updateMetrics() {
   metricsPanel_->showProgress(0, QString("computing %1 samples...").arg(request.times.size()));
   QPointer<MainWindow> self(this);
   const int samples = static_cast<int>(request.times.size());
-  metricsWatcher_.setFuture(QtConcurrent::run([request = std::move(request), cancel, self, samples]() -> MetricsTimeline* {
-    auto out = std::make_unique<MetricsTimeline>();
-    try {
-      *out = computeTimeline(request, [&](double fraction) {
-        QMetaObject::invokeMethod(
-            self.data(),
-            [self, fraction, samples] {
-              if (self && self->metricsBusy_)
-                self->metricsPanel_->showProgress(fraction, QString("computing %1 samples...").arg(samples));
-            },
-            Qt::QueuedConnection);
-        return !cancel->load();
-      });
-    } catch (...) {
-      out->failure = currentExceptionMessage();
-    }
-    return out.release();
-  }));
+  metricsWatcher_.setFuture(
+      QtConcurrent::run([request = std::move(request), cancel, self, samples]() -> MetricsTimeline* {
+        auto out = std::make_unique<MetricsTimeline>();
+        const auto progress = [&](double fraction) {
+          QMetaObject::invokeMethod(
+              self.data(),
+              [self, fraction, samples] {
+                if (self && self->metricsBusy_)
+                  self->metricsPanel_->showProgress(fraction, QString("computing %1 samples...").arg(samples));
+              },
+              Qt::QueuedConnection);
+          return !cancel->load();
+        };
+        try {
+          // One thread of its own (a task arena of one): the GUI thread's per-frame
+          // loops never run this computation's chunks while they wait.
+          withThreadLimit(1, [&] { *out = computeTimeline(request, progress); });
+        } catch (...) {
+          out->failure = currentExceptionMessage();
+        }
+        return out.release();
+      }));
 }
 
 void MainWindow::metricsFinished() {

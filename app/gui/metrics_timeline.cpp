@@ -10,13 +10,17 @@ namespace skinning::gui {
 
 const std::vector<TimelineMetricInfo>& timelineMetrics() {
   static const std::vector<TimelineMetricInfo> metrics = {
-      {TimelineMetric::Volume, "volume", "volume ratio to rest", "ratio, 1 = rest"},
-      {TimelineMetric::RmsDistance, "rms", "RMS distance", "% of the rest diagonal"},
-      {TimelineMetric::MaxDistance, "max", "max distance", "% of the rest diagonal"},
-      {TimelineMetric::TwistCollapse, "twist", "twist collapse of the selected bone", "ratio, 1 = none"},
-      {TimelineMetric::SelfIntersections, "self-intersections", "self-intersecting faces", "faces"},
-      {TimelineMetric::AreaChange, "area", "area change p95 |one-ring area ratio - 1|", "fraction"},
-      {TimelineMetric::EdgeDistortion, "edges", "edge distortion max |l/l0 - 1|", "fraction"},
+      {TimelineMetric::Volume, "volume", "volume ratio to rest", "ratio, 1 = rest", &PoseMetrics::volumeRatio},
+      {TimelineMetric::RmsDistance, "rms", "RMS distance", "% of the rest diagonal", &PoseMetrics::rmsPercent},
+      {TimelineMetric::MaxDistance, "max", "max distance", "% of the rest diagonal", &PoseMetrics::maxPercent},
+      {TimelineMetric::TwistCollapse, "twist", "twist collapse of the selected bone", "ratio, 1 = none",
+       &PoseMetrics::twistCollapse},
+      {TimelineMetric::SelfIntersections, "self-intersections", "self-intersecting faces", "faces",
+       &PoseMetrics::selfIntersectingFaces},
+      {TimelineMetric::AreaChange, "area", "area change p95 |one-ring area ratio - 1|", "fraction",
+       &PoseMetrics::areaChangeP95},
+      {TimelineMetric::EdgeDistortion, "edges", "edge distortion max |l/l0 - 1|", "fraction",
+       &PoseMetrics::edgeDistortionMax},
   };
   return metrics;
 }
@@ -33,25 +37,7 @@ std::optional<TimelineMetric> parseTimelineMetric(const std::string& key) {
   return std::nullopt;
 }
 
-double timelineValue(const PoseMetrics& m, TimelineMetric metric) {
-  switch (metric) {
-    case TimelineMetric::Volume:
-      return m.volumeRatio;
-    case TimelineMetric::RmsDistance:
-      return m.rmsPercent;
-    case TimelineMetric::MaxDistance:
-      return m.maxPercent;
-    case TimelineMetric::TwistCollapse:
-      return m.twistCollapse;
-    case TimelineMetric::SelfIntersections:
-      return m.selfIntersectingFaces;
-    case TimelineMetric::AreaChange:
-      return m.areaChangeP95;
-    case TimelineMetric::EdgeDistortion:
-      return m.edgeDistortionMax;
-  }
-  return NAN;
-}
+double timelineValue(const PoseMetrics& m, TimelineMetric metric) { return m.*timelineMetricInfo(metric).field; }
 
 bool needsReference(TimelineMetric metric) {
   return metric == TimelineMetric::RmsDistance || metric == TimelineMetric::MaxDistance;
@@ -73,8 +59,9 @@ MetricsTimeline computeTimeline(const TimelineRequest& request, const std::funct
   const Character& c = request.workbench->character();
   const int n = static_cast<int>(request.views.size());
   for (const TimelineView& v : request.views) {
-    if (v.referenceView >= n) throw Error("computeTimeline: reference view " + std::to_string(v.referenceView + 1) +
-                                          " does not exist (" + std::to_string(n) + " views)");
+    if (v.referenceView >= n)
+      throw Error("computeTimeline: reference view " + std::to_string(v.referenceView + 1) + " does not exist (" +
+                  std::to_string(n) + " views)");
     if (v.referenceMesh && v.referenceMesh->rows() != c.mesh.V.rows())
       throw Error("computeTimeline: the reference mesh " + v.referenceName + " has " +
                   std::to_string(v.referenceMesh->rows()) + " vertices, the character " +
@@ -102,7 +89,8 @@ MetricsTimeline computeTimeline(const TimelineRequest& request, const std::funct
   std::vector<std::unique_ptr<Session>> sessions(static_cast<std::size_t>(n));
   for (int i = 0; i < n; ++i) {
     try {
-      sessions[static_cast<std::size_t>(i)] = request.workbench->session(request.views[static_cast<std::size_t>(i)].setup);
+      sessions[static_cast<std::size_t>(i)] =
+          request.workbench->session(request.views[static_cast<std::size_t>(i)].setup);
     } catch (...) {
       out.errors[static_cast<std::size_t>(i)] = currentExceptionMessage();
     }

@@ -25,13 +25,22 @@
 namespace skinning::gui {
 
 // The metrics the panel plots, one plot each.
-enum class TimelineMetric { Volume, RmsDistance, MaxDistance, TwistCollapse, SelfIntersections, AreaChange, EdgeDistortion };
+enum class TimelineMetric {
+  Volume,
+  RmsDistance,
+  MaxDistance,
+  TwistCollapse,
+  SelfIntersections,
+  AreaChange,
+  EdgeDistortion
+};
 
 struct TimelineMetricInfo {
   TimelineMetric metric;
   const char* key;    // in experiment files and --metrics: volume, rms, max, twist, self-intersections, area, edges
   const char* title;  // for the plot and the CSV header
   const char* unit;   // "ratio", "% of the rest diagonal", "faces", ...
+  double PoseMetrics::*field;  // where PoseMetrics holds it (timelineValue)
 };
 // Every metric, in the panel's order.
 const std::vector<TimelineMetricInfo>& timelineMetrics();
@@ -68,10 +77,10 @@ struct TimelineView {
 struct TimelineRequest {
   std::shared_ptr<Workbench> workbench;  // the character and its cached handles and weights
   std::vector<TimelineView> views;
-  std::vector<double> times;          // seconds, ascending, within [0, duration]
-  std::vector<PoseParameters> poses;  // one per time (K bones)
-  double duration = 1;                // of the pose source, seconds (the plot's x range)
-  int bone = 0;                       // twist collapse of this bone
+  std::vector<double> times;            // seconds, ascending, within [0, duration]
+  std::vector<PoseParameters> poses;    // one per time (K bones)
+  double duration = 1;                  // of the pose source, seconds (the plot's x range)
+  int bone = 0;                         // twist collapse of this bone
   std::vector<TimelineMetric> metrics;  // what to compute (self-intersections are counted only when asked)
 };
 
@@ -79,10 +88,10 @@ struct MetricsTimeline {
   std::vector<double> times;
   double duration = 1;
   std::vector<TimelineMetric> metrics;
-  std::vector<TimelineView> views;                  // the request's (labels, references)
-  std::vector<std::vector<PoseMetrics>> values;     // [view][sample]; NaN fields where not computed
-  std::vector<std::string> errors;                  // per view: why it has no values (empty: none)
-  bool closedSurface = false;                       // the volume ratio applies
+  std::vector<TimelineView> views;               // the request's (labels, references)
+  std::vector<std::vector<PoseMetrics>> values;  // [view][sample]; NaN fields where not computed
+  std::vector<std::string> errors;               // per view: why it has no values (empty: none)
+  bool closedSurface = false;                    // the volume ratio applies
   bool cancelled = false;
   std::string failure;  // set by a host whose computeTimeline threw (the request did not fit)
 };

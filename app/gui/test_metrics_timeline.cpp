@@ -15,21 +15,14 @@
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/self_intersections.h"
+#include "test_viewer_support.h"
 
 using namespace skinning;
 using namespace skinning::gui;
 
 namespace {
 
-PluginManager& plugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+PluginManager& plugins() { return loadedPlugins(); }
 
 const std::string kCylinder = SKINNING_SHARED_DATA_DIR "/cylinder";
 constexpr int kBone = 1;  // the cylinder's second bone: the twisted one

@@ -421,14 +421,25 @@ TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
 
 TEST(ViewerCommandLine, MetricsOverTimeAsCsvAndPlot) {
   const ScratchFolder dir("viewer");
-  const std::vector<std::string> args = {
-      kDefault,           "--deformer",      "lbs",
-      "--compare",        "dqs",             "--pose",
-      "stress",           "--bone",          "1",
-      "--metrics",        "volume,rms,twist", "--metrics-samples",
-      "11",               "--metrics-csv",   (dir / "metrics.csv").string(),
-      "--metrics-plot",   (dir / "metrics.png").string(), "--size",
-      "800x300"};
+  const std::vector<std::string> args = {kDefault,
+                                         "--deformer",
+                                         "lbs",
+                                         "--compare",
+                                         "dqs",
+                                         "--pose",
+                                         "stress",
+                                         "--bone",
+                                         "1",
+                                         "--metrics",
+                                         "volume,rms,twist",
+                                         "--metrics-samples",
+                                         "11",
+                                         "--metrics-csv",
+                                         (dir / "metrics.csv").string(),
+                                         "--metrics-plot",
+                                         (dir / "metrics.png").string(),
+                                         "--size",
+                                         "800x300"};
   const RunResult r = runViewer(args);
   ASSERT_EQ(r.exitCode, 0) << describe(args, r);
   std::istringstream csv(readFile(dir / "metrics.csv"));

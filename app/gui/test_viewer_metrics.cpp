@@ -17,20 +17,13 @@
 #include "metrics_panel.h"
 #include "scratch_folder.h"
 #include "skinning/error.h"
+#include "test_viewer_support.h"
 
 using namespace skinning;
 
 namespace {
 
-PluginManager& metricsPlugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+PluginManager& metricsPlugins() { return loadedPlugins(); }
 
 // LBS and DQS on the default character, bone 1's stress test, two metrics.
 gui::ViewerSettings stressSettings() {

@@ -1,9 +1,23 @@
 #pragma once
-// What the two halves of test_viewer share: test_viewer.cpp drives the window in
-// process, test_viewer_command_line.cpp runs the skinning-viewer binary.
+// What the viewer's tests share: test_viewer.cpp and test_viewer_metrics.cpp
+// drive the window in process, test_viewer_command_line.cpp runs the
+// skinning-viewer binary; test_metrics_timeline.cpp needs no display.
 #include <QColor>
 #include <QImage>
 #include <cstdlib>
+
+#include "skinning/plugin/plugin_manager.h"
+
+// The plugins on the default search path, loaded once for the whole process.
+inline skinning::PluginManager& loadedPlugins() {
+  static skinning::PluginManager manager;
+  static bool loaded = false;
+  if (!loaded) {
+    manager.loadDefaultPaths();
+    loaded = true;
+  }
+  return manager;
+}
 
 // Fraction of pixels that differ clearly from the background color.
 inline double coverage(const QImage& image, int x0, int x1) {

@@ -142,7 +142,7 @@ experiment viewer_context_truth context-aware context_example_truth --size 1500x
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
 # The metrics panel (docs/viewer.md, "Metrics over time"): LBS vs DQS under the
 # stress test of bone 1, at t = 2 s of 4 s (the 180 degree twist).
-xrun "$viewer" "$data/cylinder" --handles cylinder --deformer lbs --compare dqs --pose stress --bone 1 --duration 4 --time 2 \
+xrun "$viewer" "$data/cylinder" --handles cylinder --deformer lbs --compare dqs --pose stress --bone 1 --duration 4 --time 2 --yaw 25 --pitch 15 \
   --metrics volume,twist,rms,self-intersections --window --size 1500x1100 --screenshot "$out/viewer_metrics.png"
 # Comparisons as distance maps (docs/results.md): LBS vs DQS on big_vegas,
 # LBS and context against the example shape eg1, eq. 9 vs eq. 10.
