@@ -9,10 +9,7 @@
 
 #include "evaluation.h"
 #include "scratch_folder.h"
-<<<<<<< HEAD
-=======
 #include "skinning/experiment_file.h"
->>>>>>> main
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "test_data.h"
