@@ -601,6 +601,9 @@ TEST(ViewerCommandLine, EvaluateRunsAFileTheViewerSaved) {
   EXPECT_EQ(back.views[0].deformer.name, "lbs");
   EXPECT_EQ(back.views[1].deformer.name, "dqs");
   EXPECT_EQ(fs::path(back.dataset.toStdString()), fs::absolute(kDefault).lexically_normal());
+}
+
+// ---------------------------------------------------------------------------
 // The metrics over time, headless: --metrics-csv and --metrics-plot.
 
 TEST(ViewerCommandLine, MetricsOverTimeAsCsvAndPlot) {
