@@ -36,11 +36,13 @@ MetricsPlot::MetricsPlot() {
 void MetricsPlot::setTimeline(std::shared_ptr<const MetricsTimeline> timeline) {
   timeline_ = std::move(timeline);
   if (timeline_) duration_ = timeline_->duration;
+  cacheStale_ = true;
   update();
 }
 
 void MetricsPlot::setMetrics(const std::vector<TimelineMetric>& metrics) {
   metrics_ = metrics;
+  cacheStale_ = true;
   updateGeometry();
   update();
 }
@@ -54,6 +56,7 @@ void MetricsPlot::setTime(double seconds) {
 void MetricsPlot::setDuration(double seconds) {
   if (!(seconds > 0) || seconds == duration_) return;
   duration_ = seconds;
+  cacheStale_ = true;
   update();
 }
 
@@ -80,7 +83,36 @@ void MetricsPlot::mouseMoveEvent(QMouseEvent* event) {
 }
 
 void MetricsPlot::paintEvent(QPaintEvent*) {
+  // The curves change with the timeline, not with the time: drawn once into a
+  // picture, then only the marker per frame.
+  const qreal ratio = devicePixelRatioF();
+  const QSize pixels = size() * ratio;
+  if (cacheStale_ || cache_.size() != pixels) {
+    cache_ = QImage(pixels, QImage::Format_RGB32);
+    cache_.setDevicePixelRatio(ratio);
+    QPainter c(&cache_);
+    drawCurves(c);
+    cacheStale_ = false;
+  }
   QPainter p(this);
+  p.drawImage(0, 0, cache_);
+  const int rows = static_cast<int>(metrics_.size());
+  if (rows == 0) return;
+  const int left = plotLeft(), width = plotWidth();
+  const int rowHeight = std::max(20, (height() - kLegend - kAxis) / rows);
+  const int axisTop = kLegend + rows * rowHeight - 2;
+  QFont small = font();
+  small.setPointSizeF(std::max(6.0, small.pointSizeF() * 0.85));
+  p.setFont(small);
+  const int x = left + static_cast<int>(std::lround(std::clamp(time_ / duration_, 0.0, 1.0) * width));
+  p.setPen(QPen(kTimeMarkerColor, 1));
+  p.drawLine(x, kLegend, x, kLegend + rows * rowHeight - 4);
+  p.setPen(QColor(90, 90, 90));
+  p.drawText(QRect(left, axisTop, width, kAxis), Qt::AlignHCenter | Qt::AlignVCenter,
+             QString("t = %1 s").arg(time_, 0, 'f', 3));
+}
+
+void MetricsPlot::drawCurves(QPainter& p) const {
   p.fillRect(rect(), Qt::white);
   const int rows = static_cast<int>(metrics_.size());
   if (rows == 0) return;
@@ -171,13 +203,6 @@ void MetricsPlot::paintEvent(QPaintEvent*) {
   p.setPen(QColor(90, 90, 90));
   p.drawText(QRect(left, axisTop, width, kAxis), Qt::AlignLeft | Qt::AlignVCenter, "0 s");
   p.drawText(QRect(left, axisTop, width, kAxis), Qt::AlignRight | Qt::AlignVCenter, tickText(duration_) + " s");
-  // The current time, on top of everything.
-  const int x = left + static_cast<int>(std::lround(std::clamp(time_ / duration_, 0.0, 1.0) * width));
-  p.setPen(QPen(kTimeMarkerColor, 1));
-  p.drawLine(x, kLegend, x, kLegend + rows * rowHeight - 4);
-  p.setPen(QColor(90, 90, 90));
-  p.drawText(QRect(left, axisTop, width, kAxis), Qt::AlignHCenter | Qt::AlignVCenter,
-             QString("t = %1 s").arg(time_, 0, 'f', 3));
 }
 
 MetricsPanel::MetricsPanel() {

@@ -11,6 +11,7 @@
 // The panel only shows: the window computes the timeline off the GUI thread
 // (main_window_metrics.cpp) and hands it over with setTimeline.
 #include <QColor>
+#include <QImage>
 #include <QWidget>
 #include <memory>
 #include <vector>
@@ -18,6 +19,7 @@
 #include "metrics_timeline.h"
 
 class QCheckBox;
+class QPainter;
 class QLabel;
 class QProgressBar;
 
@@ -58,6 +60,10 @@ class MetricsPlot : public QWidget {
   void mouseMoveEvent(QMouseEvent* event) override;
 
  private:
+  void drawCurves(QPainter& painter) const;  // everything but the time marker
+
+  QImage cache_;  // drawCurves at the widget's size
+  bool cacheStale_ = true;
   std::shared_ptr<const MetricsTimeline> timeline_;
   std::vector<TimelineMetric> metrics_;
   double time_ = 0, duration_ = 1;

@@ -83,8 +83,9 @@ struct ExperimentDisplay {
 
 // "metrics": the viewer's metrics panel (app/gui/metrics_timeline.h).
 struct ExperimentMetrics {
-  std::optional<std::vector<std::string>> shown;  // the metrics plotted: volume, rms, max, twist, self-intersections, area, edges
-  std::optional<int> samples;                     // samples of the timeline, 0 (the default) or 2 .. 10000
+  std::optional<std::vector<std::string>>
+      shown;                   // the metrics plotted: volume, rms, max, twist, self-intersections, area, edges
+  std::optional<int> samples;  // samples of the timeline, 0 (the default) or 2 .. 10000
 };
 
 // The evaluation's keys (evaluation::Plan).
