@@ -124,4 +124,9 @@ std::vector<QColor> rampSamples(Ramp ramp, int samples) {
   return colors;
 }
 
+QColor viewColor(int view) {
+  static const QColor colors[] = {QColor(20, 80, 200), QColor(220, 30, 30), QColor(20, 150, 50), QColor(150, 50, 190)};
+  return colors[static_cast<std::size_t>(std::abs(view)) % 4];
+}
+
 }  // namespace skinning::gui

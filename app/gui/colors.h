@@ -38,5 +38,8 @@ Eigen::MatrixXd uniformColors(Eigen::Index n);
 // `samples` colors of a ramp from 0 to 1, for a legend's bar.
 std::vector<QColor> rampSamples(Ramp ramp, int samples = 64);
 QColor toQColor(const Eigen::RowVector3d& c);
+// The color of view i (0-based) wherever views are told apart in one picture
+// (section outlines and the inset, the metrics curves): blue, red, green, purple.
+QColor viewColor(int view);
 
 }  // namespace skinning::gui

@@ -2,6 +2,7 @@
 // core/src/io/experiment_file.cpp) converted to and from ViewerSettings.
 #include "experiment.h"
 
+#include "metrics_timeline.h"
 #include "skinning/error.h"
 
 namespace skinning::gui {
@@ -94,6 +95,18 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
     s.slice.tiltA = e.slice.tilt->x();
     s.slice.tiltB = e.slice.tilt->y();
   }
+  // The metrics panel: names of timelineMetrics(), the samples 0 or >= 2.
+  if (e.metrics.shown)
+    for (const std::string& key : *e.metrics.shown) {
+      if (!parseTimelineMetric(key)) {
+        std::string known;
+        for (const auto& info : timelineMetrics()) known += (known.empty() ? "" : ", ") + std::string(info.key);
+        throw Error(name + ": \"metrics.shown\": '" + key + "' is not a metric (" + known + ")");
+      }
+      if (!s.metrics.contains(QString::fromStdString(key))) s.metrics << QString::fromStdString(key);
+    }
+  take(e.metrics.samples, s.metricsSamples);
+  if (s.metricsSamples == 1) throw Error(name + ": \"metrics.samples\": 1; give 0 (the default) or 2 or more");
   return s;
 }
 
@@ -129,6 +142,11 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
                s.skeletonStyle.toStdString(),
                s.boneLabels.toStdString()};
   e.slice = {s.slice.on, s.slice.at, Eigen::Vector2d(s.slice.tiltA, s.slice.tiltB)};
+  if (!s.metrics.isEmpty() || s.metricsSamples > 0) {
+    std::vector<std::string> shown;
+    for (const QString& key : s.metrics) shown.push_back(key.toStdString());
+    e.metrics = {shown, s.metricsSamples};
+  }
   return e;
 }
 

@@ -24,6 +24,8 @@
 namespace skinning::gui {
 
 inline constexpr int kMaxViews = 4;
+// ViewerSettings::metricsSamples: at most this many samples of the timeline.
+inline constexpr int kMaxMetricsSamples = 10000;
 
 // ViewerSettings::skeletonStyle: "auto" draws the skeleton thin and translucent
 // in comparisons (the difference mode, or more than one view) and full otherwise.
@@ -63,6 +65,12 @@ struct ViewerSettings {
   QString staticMesh;   // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;    // an OBJ (same vertex count): the ground truth of the difference mode
   SliceSettings slice;  // the slice plane through the selected bone
+  // The metrics panel ("metrics" in the experiment file): the metrics plotted
+  // over time (keys of timelineMetrics(), metrics_timeline.h) and the number of
+  // samples (0: every reference frame of the animation or pose file, 60 for
+  // clips and the stress test).
+  QStringList metrics;
+  int metricsSamples = 0;
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.
   std::shared_ptr<Character> character;

@@ -116,6 +116,8 @@ ViewerSettings MainWindow::currentSettings() const {
   s.camera = camera_.state();
   s.staticMesh = settings_.staticMesh;
   s.truthMesh = settings_.truthMesh;
+  for (TimelineMetric m : metricsPanel_->chosenMetrics()) s.metrics << timelineMetricInfo(m).key;
+  s.metricsSamples = metricsSamples_;
   return s;
 }
 
@@ -132,6 +134,7 @@ void MainWindow::openExperiment() {
     settings_ = loaded;
     configurationError_.clear();
     populateMethods();
+    applyMetricsSettings();
     time_ = settings_.time;
     loadDataset(settings_.dataset);
     appendLog("opened experiment " + file);

@@ -17,11 +17,6 @@ QFont insetFont() {
 }
 }  // namespace
 
-QColor viewColor(int view) {
-  static const QColor colors[] = {QColor(20, 80, 200), QColor(220, 30, 30), QColor(20, 150, 50), QColor(150, 50, 190)};
-  return colors[static_cast<std::size_t>(std::abs(view)) % 4];
-}
-
 QSize insetSize(const SectionInset& inset, const QSize& size) {
   const QFontMetrics metrics(insetFont());
   const int side = std::clamp(std::min(size.width(), size.height()) / 3, 120, 240);

@@ -13,13 +13,12 @@
 
 #include <Eigen/Core>
 
+#include "colors.h"
+
 class QPainter;
 
 namespace skinning::gui {
 
-// The color of view i (0-based) in the inset and of its outline in 3-D: blue,
-// red, green, purple.
-QColor viewColor(int view);
 // The rest section's dashed outline in the inset.
 inline const QColor kRestSectionColor(70, 70, 70);
 

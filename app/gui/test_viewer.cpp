@@ -39,15 +39,7 @@
 using namespace skinning;
 namespace fs = std::filesystem;
 
-PluginManager& plugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+PluginManager& plugins() { return loadedPlugins(); }
 
 namespace {
 

@@ -1,6 +1,7 @@
 #pragma once
-// What the two halves of test_viewer share: test_viewer.cpp drives the window in
-// process, test_viewer_command_line.cpp runs the skinning-viewer binary.
+// What the viewer's tests share: test_viewer.cpp and test_viewer_metrics.cpp
+// drive the window in process, test_viewer_command_line.cpp runs the
+// skinning-viewer binary; test_metrics_timeline.cpp needs no display.
 #include <QColor>
 #include <QImage>
 #include <QRect>
@@ -9,6 +10,16 @@
 
 #include "skinning/plugin/plugin_manager.h"
 
+// The plugins on the default search path, loaded once for the whole process.
+inline skinning::PluginManager& loadedPlugins() {
+  static skinning::PluginManager manager;
+  static bool loaded = false;
+  if (!loaded) {
+    manager.loadDefaultPaths();
+    loaded = true;
+  }
+  return manager;
+}
 // The default plugins, loaded once (test_viewer.cpp).
 skinning::PluginManager& plugins();
 

@@ -88,6 +88,13 @@ struct ExperimentSlice {
   std::optional<Eigen::Vector2d> tilt;  // "tilt": [A, B] degrees, each in [-89, 89]
 };
 
+// "metrics": the viewer's metrics panel (app/gui/metrics_timeline.h).
+struct ExperimentMetrics {
+  std::optional<std::vector<std::string>>
+      shown;                   // the metrics plotted: volume, rms, max, twist, self-intersections, area, edges
+  std::optional<int> samples;  // samples of the timeline, 0 (the default) or 2 .. 10000
+};
+
 // The evaluation's keys (evaluation::Plan).
 struct ExperimentEvaluation {
   std::optional<std::vector<std::string>> poses;  // pose sets: animation, stress, examples, loo, reference
@@ -118,6 +125,7 @@ struct ExperimentFile {
   ExperimentCamera camera;
   ExperimentDisplay display;
   ExperimentSlice slice;
+  ExperimentMetrics metrics;
 };
 
 // Reads an experiment file (JSON, // comments allowed). Relative paths

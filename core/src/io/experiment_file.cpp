@@ -181,6 +181,8 @@ template <class V>
 void visitFields(V& v, ExperimentDisplay& d);
 template <class V>
 void visitFields(V& v, ExperimentSlice& s);
+template <class V>
+void visitFields(V& v, ExperimentMetrics& m);
 
 OrderedJson methodJson(const MethodChoice& m) {
   if (m.parameters.empty()) return OrderedJson(m.name);
@@ -516,6 +518,12 @@ void visitFields(V& v, ExperimentSlice& s) {
 }
 
 template <class V>
+void visitFields(V& v, ExperimentMetrics& m) {
+  v.strings("shown", m.shown);  // the names are checked by the viewer (app/gui/experiment.cpp)
+  v.integer("samples", m.samples, 0, 10000);
+}
+
+template <class V>
 void visitFields(V& v, ExperimentEvaluation& e) {
   v.strings("poses", e.poses);
   v.integers("stress_bones", e.stressBones, 0, 1 << 20, "all");
@@ -539,6 +547,7 @@ void visitFields(V& v, ExperimentFile& e) {
   v.group("camera", e.camera);
   v.group("display", e.display);
   v.group("slice", e.slice);
+  v.group("metrics", e.metrics);
 }
 
 }  // namespace
