@@ -23,6 +23,7 @@ add_library(skinning_core SHARED
   src/io/number_parsing.cpp
   src/io/dmat.cpp
   src/io/obj.cpp
+  src/io/ply.cpp
   src/io/npy.cpp
   src/io/mapped_file.cpp
   src/io/skeleton_io.cpp

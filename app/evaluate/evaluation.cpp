@@ -17,6 +17,7 @@
 #include "skinning/error.h"
 #include "skinning/io/output_file.h"
 #include "skinning/metrics.h"
+#include "skinning/own_skinning.h"
 #include "skinning/parallel.h"
 #include "skinning/plugin/registry.h"
 #include "skinning/self_intersections.h"
@@ -46,21 +47,6 @@ struct Pose {
   double twist = 0, bend = 0;
   std::shared_ptr<const Eigen::MatrixXd> truth{};  // a reference shape other than an example (set "reference")
 };
-
-// The character's own skinning at a pose: sum_k w_ik (A_k x_i + c_k) with the
-// weights that came with the file (glTF/FBX skin, W.dmat), i.e. what the file's
-// own viewers show (the glTF specification's formula).
-Eigen::MatrixXd ownSkinning(const Character& c, const PoseParameters& parameters) {
-  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
-  const Eigen::MatrixXd& W = *c.weights;
-  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(c.mesh.V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    const Eigen::Vector4d x = c.mesh.V.row(i).transpose().homogeneous();
-    for (Eigen::Index k = 0; k < W.cols(); ++k)
-      if (W(i, k) != 0) V.row(i) += W(i, k) * (pose.affine[static_cast<std::size_t>(k)] * x).transpose();
-  }
-  return V;
-}
 
 // The poses of one character for the requested sets (loo is handled per cell).
 std::vector<Pose> posesOf(const Character& c, const Plan& plan) {

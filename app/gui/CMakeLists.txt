@@ -5,7 +5,7 @@ set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
 add_library(skinning_viewer_lib STATIC main_window.cpp main_window_controls.cpp main_window_pipeline.cpp
   main_window_export.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
+  color_modes.cpp references.cpp value_export.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

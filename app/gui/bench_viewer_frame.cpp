@@ -5,7 +5,8 @@
 //
 //   BM_ViewerDeform/<deformer>      sample the animation, forward kinematics, Session::deform
 //   BM_ViewerColors/<mode>          colorViews for one view (legend and readout included);
-//                                   difference compares with a second, DQS view
+//                                   difference, signed and the weight differences compare
+//                                   with a second, DQS view (two views colored: an upper bound)
 //   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
 //   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
@@ -83,7 +84,8 @@ std::vector<gui::ViewColoring> colors(Fixture& f, Session& s, gui::ColorMode mod
   input.closed = f.closed;  // once per mesh, as the window does
   input.edgeMeter = f.edgeMeter.get();
   input.views.push_back({&V, &s.handles(), &s.weights()});
-  if (mode == gui::ColorMode::Difference) input.views.push_back({&other, &f.dqs->handles(), &f.dqs->weights()});
+  // The comparing modes: a second, DQS view, compared with view 1 (the default reference).
+  if (gui::comparesWithReference(mode)) input.views.push_back({&other, &f.dqs->handles(), &f.dqs->weights()});
   return gui::colorViews(input);
 }
 
@@ -158,7 +160,9 @@ const int registered = [] {
   using gui::ColorMode;
   const std::pair<const char*, ColorMode> modes[] = {
       {"shading", ColorMode::Shading},       {"weights", ColorMode::Weights}, {"bones", ColorMode::Bones},
-      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges}};
+      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges},
+      {"signed", ColorMode::Signed},         {"weight-difference", ColorMode::WeightDifference},
+      {"weight-difference-all", ColorMode::WeightDifferenceAll}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);
@@ -173,7 +177,7 @@ const int registered = [] {
           ->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
-      if (mode != ColorMode::Difference)  // needs a second view
+      if (!gui::comparesWithReference(mode))  // needs a second view
         benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
                                      BM_ViewerCompose, deformer, mode)
             ->Unit(benchmark::kMillisecond);

@@ -11,8 +11,43 @@ namespace skinning::gui {
 
 namespace {
 
-const QStringList kNames = {"shading",    "handles", "handle", "weights",   "bones",
-                            "difference", "area",    "edges",  "influences"};
+const QStringList kNames = {"shading", "handles",    "handle", "weights",           "bones",
+                            "difference", "area", "edges", "influences", "signed", "weight-difference",
+                            "weight-difference-all"};
+
+// The reference of view i (ViewFrame's rules): positions, weights (views only),
+// the view's index (or -1), its name, or why there is none.
+struct Reference {
+  const Eigen::MatrixXd* V = nullptr;
+  const Eigen::MatrixXd* weights = nullptr;
+  int view = -1;
+  QString name, error;
+};
+
+Reference referenceOf(const ColoringInput& in, std::size_t i) {
+  const ViewFrame& f = in.views[i];
+  Reference r;
+  if (!f.referenceError.isEmpty()) {
+    r.error = f.referenceError;
+    return r;
+  }
+  if (f.referenceView >= 0 || (!f.reference && !in.reference)) {
+    r.view = std::max(0, f.referenceView);
+    if (r.view >= static_cast<int>(in.views.size())) {
+      r.error = QString("view %1 does not exist").arg(r.view + 1);
+      return r;
+    }
+    const ViewFrame& other = in.views[static_cast<std::size_t>(r.view)];
+    r.V = other.V;
+    r.weights = other.weights;
+    r.name = f.referenceName.isEmpty() ? QString("view %1").arg(r.view + 1) : f.referenceName;
+    if (!r.V) r.error = QString("%1 has no result on this frame").arg(r.name);
+    return r;
+  }
+  r.V = f.reference ? f.reference : in.reference;
+  r.name = f.reference ? f.referenceName : in.referenceName;
+  return r;
+}
 
 Legend boneLegend(const QString& title, Eigen::Index bones) {
   Legend legend;
@@ -32,6 +67,32 @@ Legend barLegend(const QString& title, double lo, double hi, Ramp ramp, double l
   legend.unit = unit;
   legend.colors = rampSamples(ramp);
   return legend;
+}
+
+// The PLY property name and unit of each continuous mode's values.
+QString valueName(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::Weights: return "weight";
+    case ColorMode::Difference: return "distance";
+    case ColorMode::Signed: return "signed_deviation";
+    case ColorMode::Area: return "area_change";
+    case ColorMode::Edges: return "edge_distortion";
+    case ColorMode::Influences: return "influence_count";
+    case ColorMode::WeightDifference: return "weight_difference";
+    case ColorMode::WeightDifferenceAll: return "weight_difference_all";
+    default: return "value";
+  }
+}
+
+QString valueUnit(ColorMode mode) {
+  switch (mode) {
+    case ColorMode::Difference:
+    case ColorMode::Signed: return "mesh units";
+    case ColorMode::Area: return "ratio - 1 of the rest one-ring area";
+    case ColorMode::Edges: return "max |l/l0 - 1|";
+    case ColorMode::Influences: return "bones with w > 1e-6";
+    default: return "weight, 0 to 1";
+  }
 }
 
 QString percent(double value) { return QString::number(value, 'g', 3) + "%"; }
@@ -65,11 +126,18 @@ std::optional<ColorMode> parseColorMode(const QString& name) {
 
 QString colorModeName(ColorMode mode) { return kNames[static_cast<int>(mode)]; }
 
+bool comparesWithReference(ColorMode mode) {
+  return mode == ColorMode::Difference || mode == ColorMode::Signed || mode == ColorMode::WeightDifference ||
+         mode == ColorMode::WeightDifferenceAll;
+}
+
 QString colorModeHelp() {
   return "shading: plain; handles: handle vertices by bone; handle: the chosen bone's handle; weights: w_k of the "
-         "chosen bone; bones: bone colors blended by the weights; difference: distance of each view to view 1 (or "
-         "to the ground truth); area: local area change against rest; edges: edge-length distortion; influences: "
-         "weights above 1e-6 per vertex";
+         "chosen bone; bones: bone colors blended by the weights; difference: distance of each view to its reference "
+         "(view 1, rest, another view, an example, the ground truth); area: local area change against rest; edges: edge-length distortion; influences: "
+         "weights above 1e-6 per vertex; signed: signed deviation from each view's reference along its normals (red "
+         "outward, blue inward); weight-difference: |w_A,k - w_B,k| of the chosen bone between a view and its "
+         "reference view; weight-difference-all: 1/2 sum_k |w_A,k - w_B,k|";
 }
 
 std::vector<ViewColoring> colorViews(const ColoringInput& in) {
@@ -105,6 +173,9 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
           out[i].legend = boneLegend("handles by bone", bones);
         }
         out[i].readout = QString("%1 handle vertices").arg((in.views[i].handles->array() >= 0).count());
+        out[i].values = in.views[i].handles->cast<double>();
+        out[i].valueName = "handle_bone";
+        out[i].valueUnit = "bone index (-1: not a handle)";
       }
       return out;
     case ColorMode::Bones:
@@ -128,14 +199,62 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
         if (in.views[i].weights && in.views[i].weights->rows() == n)
           values[i] = influenceCounts(*in.views[i].weights).cast<double>();
       break;
-    case ColorMode::Difference: {
-      const Eigen::MatrixXd* reference = in.reference ? in.reference : (count ? in.views[0].V : nullptr);
-      title = "distance to " + in.referenceName + " (% of the bounding-box diagonal)";
+    case ColorMode::Difference:
+    case ColorMode::Signed: {
+      const bool sign = in.mode == ColorMode::Signed;
       labelScale = 100 / std::max(diagonal, 1e-300);
       unit = "%";
-      for (std::size_t i = 0; i < count; ++i)
-        if (in.views[i].V && reference && reference->rows() == n)
-          values[i] = vertexDistances(*in.views[i].V, *reference);
+      if (sign) {
+        diverging = true;
+        ramp = Ramp::Diverging;
+      }
+      QStringList names;
+      for (std::size_t i = 0; i < count; ++i) {
+        const Reference r = referenceOf(in, i);
+        out[i].referenceName = r.name;
+        if (!r.error.isEmpty()) {
+          out[i].readout = "no reference: " + r.error;
+          continue;
+        }
+        if (!in.views[i].V || !r.V) continue;
+        if (r.V->rows() != n) {
+          out[i].readout = QString("no reference: %1 has %2 vertices, the mesh %3").arg(r.name).arg(r.V->rows()).arg(n);
+          continue;
+        }
+        if (!names.contains(r.name)) names << r.name;
+        values[i] = sign ? signedDeviations(*in.views[i].V, *r.V, rest.F) : vertexDistances(*in.views[i].V, *r.V);
+      }
+      const QString to = names.size() == 1 ? names.front() : QString("each view's reference");
+      // The signed title names no reference (the caption does): it is long enough with the sign convention.
+      title = sign ? QString("signed deviation along the reference's normals, + outward (% of the diagonal)")
+                   : "distance to " + to + " (% of the bounding-box diagonal)";
+      break;
+    }
+    case ColorMode::WeightDifference:
+    case ColorMode::WeightDifferenceAll: {
+      const bool all = in.mode == ColorMode::WeightDifferenceAll;
+      title = all ? QString("weight difference 1/2 sum_k |w_A,k - w_B,k| (0 to 1)")
+                  : QString("weight difference |w_A - w_B| of bone %1 (0 to 1)").arg(in.bone);
+      for (std::size_t i = 0; i < count; ++i) {
+        const Reference r = referenceOf(in, i);
+        out[i].referenceName = r.name;
+        const Eigen::MatrixXd* A = in.views[i].weights;
+        QString refused = r.error;
+        if (refused.isEmpty() && r.view < 0)
+          refused = QString("the reference (%1) is not a view: weight differences compare two views' weights").arg(r.name);
+        else if (refused.isEmpty() && (!A || !r.weights))
+          refused = QString("%1 has no weights yet").arg(A ? r.name : QString("this view"));
+        else if (refused.isEmpty() && (A->cols() != r.weights->cols() || A->rows() != r.weights->rows()))
+          refused = QString("this view's weights are %1 x %2, those of %3 %4 x %5 (different bone counts)")
+                        .arg(A->rows()).arg(A->cols()).arg(r.name).arg(r.weights->rows()).arg(r.weights->cols());
+        else if (refused.isEmpty() && !all && in.bone >= A->cols())
+          refused = QString("bone %1 does not exist").arg(in.bone);
+        if (!refused.isEmpty()) {
+          out[i].readout = "weight difference refused: " + refused;
+          continue;
+        }
+        values[i] = weightDifferences(*A, *r.weights, all ? -1 : in.bone);
+      }
       break;
     }
     case ColorMode::Area:
@@ -162,28 +281,52 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   if (in.range.fixed) {
     lo = in.range.lo;
     hi = in.range.hi;
-  } else if (in.mode == ColorMode::Weights) {
+  } else if (in.mode == ColorMode::Weights || in.mode == ColorMode::WeightDifference ||
+             in.mode == ColorMode::WeightDifferenceAll) {
     hi = 1;
   } else {
     for (const auto& v : values)
       if (v.size()) hi = std::max(hi, diverging ? v.cwiseAbs().maxCoeff() : v.maxCoeff());
-    if (!(hi > 0)) hi = diverging ? 1e-6 : (in.mode == ColorMode::Difference ? 1e-9 * std::max(diagonal, 1e-300) : 1);
+    const bool inUnits = in.mode == ColorMode::Difference || in.mode == ColorMode::Signed;
+    if (!(hi > 0)) hi = inUnits ? 1e-9 * std::max(diagonal, 1e-300) : (diverging ? 1e-6 : 1);
     if (diverging) lo = -hi;
   }
   const bool measuresVolume = in.mode == ColorMode::Area || in.mode == ColorMode::Edges;
   const bool closed = measuresVolume && (in.closed ? *in.closed : isClosedSurface(rest.F));
   for (std::size_t i = 0; i < count; ++i) {
     if (!values[i].size()) continue;
+    out[i].values = values[i];
+    out[i].valueName = valueName(in.mode);
+    out[i].valueUnit = valueUnit(in.mode);
     out[i].colors = scalarColors(values[i], lo, hi, ramp);
     out[i].legend = barLegend(title, lo, hi, ramp, labelScale, unit);
     const Eigen::VectorXd& v = values[i];
     switch (in.mode) {
+      case ColorMode::Signed: {
+        out[i].mostInward = v.minCoeff();
+        out[i].mostOutward = v.maxCoeff();
+        const double toPercent = 100 / std::max(diagonal, 1e-300);
+        out[i].readout = QString("vs %1: most inward %2 (%3), most outward %4 (%5 of diagonal)")
+                             .arg(out[i].referenceName)
+                             .arg(out[i].mostInward, 0, 'g', 3)
+                             .arg(percent(toPercent * out[i].mostInward))
+                             .arg(out[i].mostOutward, 0, 'g', 3)
+                             .arg(percent(toPercent * out[i].mostOutward));
+        break;
+      }
+      case ColorMode::WeightDifference:
+      case ColorMode::WeightDifferenceAll:
+        out[i].readout = QString("vs %1: weight difference max %2, mean %3")
+                             .arg(out[i].referenceName)
+                             .arg(v.maxCoeff(), 0, 'g', 3)
+                             .arg(v.mean(), 0, 'g', 3);
+        break;
       case ColorMode::Difference: {
         const DistanceSummary s = summarizeDistances(v, diagonal);
         out[i].rms = s.rms;
         out[i].max = s.max;
         out[i].readout = QString("vs %1: RMS %2 (%3), max %4 (%5 of diagonal)")
-                             .arg(in.referenceName)
+                             .arg(out[i].referenceName)
                              .arg(s.rms, 0, 'g', 3)
                              .arg(percent(s.rmsPercent()))
                              .arg(s.max, 0, 'g', 3)

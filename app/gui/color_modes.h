@@ -9,8 +9,20 @@
 //   handle      the selected bone's handle only
 //   weights     w_k of the selected bone, 0..1
 //   bones       bone colors blended by the weights (legend: bone numbers)
-//   difference  per-vertex distance to the reference (view 1 or the ground
-//               truth); RMS / max in units and in % of the rest diagonal
+//   difference  per-vertex distance to the view's reference (ViewFrame:
+//               by default view 1, or the ground truth); RMS / max in units
+//               and in % of the rest diagonal
+//   signed      signed deviation (V_i - R_i) . n_i from the view's reference R
+//               along R's unit area-weighted vertex normals (metrics.h
+//               signedDeviations): positive outward (red), negative inward
+//               (blue), white at zero; range symmetric [-r, r], r the largest
+//               |value| over all views (or fixed); legend in % of the rest
+//               diagonal; readout: most inward / most outward
+//   weight-difference      |w_A,k - w_B,k| for the selected bone k between the
+//                          view's weights A and its reference view's B
+//   weight-difference-all  1/2 sum_k |w_A,k - w_B,k| over all bones, in [0, 1]
+//               (both: legend 0..1; refused in the readout when the
+//               reference is not a view or the bone counts differ)
 // Measures of error (difference, edges) use a ramp that is light at zero, the
 // signed area change a blue-white-red one, weights and influences the course's
 // dark-to-yellow ramp.
@@ -36,7 +48,23 @@
 
 namespace skinning::gui {
 
-enum class ColorMode { Shading, Handles, Handle, Weights, Bones, Difference, Area, Edges, Influences };
+enum class ColorMode {
+  Shading,
+  Handles,
+  Handle,
+  Weights,
+  Bones,
+  Difference,
+  Area,
+  Edges,
+  Influences,
+  Signed,
+  WeightDifference,
+  WeightDifferenceAll
+};
+// Whether the mode compares each view with its reference (difference, signed,
+// the weight differences).
+bool comparesWithReference(ColorMode mode);
 
 QStringList colorModeNames();  // in enum order: "shading", "handles", ...
 std::optional<ColorMode> parseColorMode(const QString& name);
@@ -54,10 +82,21 @@ struct ColorRange {
 
 // One view's data for a frame. Pointers may be null where the view has nothing
 // (a failed deformer: V null; a solver not run yet: weights null).
+//
+// The view's reference (difference, signed, weight differences), first match:
+//   referenceError set          the reference cannot be used (the readout says why)
+//   referenceView >= 0          that view of the frame (its V; its weights for the weight differences)
+//   reference set               those positions (rest, an example, a truth mesh or sequence frame)
+//   ColoringInput::reference    the same, for every view without one of its own
+//   otherwise                   view 1 (view 1 itself then shows zero)
 struct ViewFrame {
   const Eigen::MatrixXd* V = nullptr;        // #V x 3 deformed positions
   const Eigen::VectorXi* handles = nullptr;  // #V bone indices or -1
   const Eigen::MatrixXd* weights = nullptr;  // #V x K
+  int referenceView = -1;                      // index into ColoringInput::views, or -1
+  const Eigen::MatrixXd* reference = nullptr;  // #V x 3
+  QString referenceName;                       // for the readout ("rest", "view 2", ...)
+  QString referenceError;
 };
 
 struct ViewColoring {
@@ -65,13 +104,22 @@ struct ViewColoring {
   Legend legend;
   QString readout;          // one line for the caption (may be empty)
   double rms = 0, max = 0;  // difference mode: distance to the reference (mesh units)
+  // The per-vertex values the colors show (#V; empty where the view has none,
+  // and in the shading and bones modes), before the ramp: what the values
+  // export writes. valueName names them (a PLY property: "distance",
+  // "signed_deviation", ...), valueUnit their unit; referenceName is what the
+  // view was compared with (empty for modes that compare nothing).
+  Eigen::VectorXd values;
+  QString valueName, valueUnit, referenceName;
+  double mostInward = 0, mostOutward = 0;  // signed mode: the smallest and largest value (mesh units)
 };
 
 struct ColoringInput {
   ColorMode mode = ColorMode::Shading;
   const Mesh* rest = nullptr;  // rest shape (V, F)
   std::vector<ViewFrame> views;
-  const Eigen::MatrixXd* reference = nullptr;  // difference: what views are compared with; null: view 1
+  // What views without a reference of their own are compared with (ViewFrame); null: view 1.
+  const Eigen::MatrixXd* reference = nullptr;
   QString referenceName = "view 1";
   int bone = 0;
   ColorRange range;

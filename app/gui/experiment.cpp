@@ -8,6 +8,7 @@
 #include <QJsonObject>
 #include <cmath>
 
+#include "references.h"
 #include "skinning/error.h"
 
 namespace skinning::gui {
@@ -118,7 +119,8 @@ ViewerSettings readExperiment(const QString& path) {
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
   root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display"});
+      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "truth_sequence", "obj",
+       "camera", "display"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -139,12 +141,17 @@ ViewerSettings readExperiment(const QString& path) {
     s.views.clear();
     for (int i = 0; i < views.size(); ++i) {
       const Reader v = root.element("views", views, i);
-      v.onlyKeys({"handles", "solver", "deformer"});
+      v.onlyKeys({"handles", "solver", "deformer", "reference"});
       ViewSpec spec = i > 0 ? s.views.front() : ViewSpec{};
       v.method("handles", spec.handles);
       v.method("solver", spec.solver);
       v.method("deformer", spec.deformer);
       s.views.push_back(spec);
+      QString reference;
+      v.string("reference", reference);
+      const auto choice = parseReference(reference);
+      if (!choice) v.fail("reference", "must be \"\", rest, view K, example N, truth, sequence or skin");
+      s.viewReferences.push_back(referenceText(*choice));
     }
   }
   const Reader color = root.object("color");
@@ -184,6 +191,8 @@ ViewerSettings readExperiment(const QString& path) {
   }
   root.string("truth", s.truthMesh);
   resolve(s.truthMesh);
+  root.string("truth_sequence", s.truthSequence);
+  resolve(s.truthSequence);
   root.string("obj", s.staticMesh);
   resolve(s.staticMesh);
   if (root.has("camera")) {
@@ -225,9 +234,13 @@ ViewerSettings readExperiment(const QString& path) {
 
 std::string experimentJson(const ViewerSettings& s) {
   QJsonArray views;
-  for (const ViewSpec& v : s.views)
-    views.append(QJsonObject{
-        {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}});
+  for (std::size_t i = 0; i < s.views.size(); ++i) {
+    const ViewSpec& v = s.views[i];
+    QJsonObject view{
+        {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}};
+    if (i < s.viewReferences.size() && !s.viewReferences[i].isEmpty()) view["reference"] = s.viewReferences[i];
+    views.append(view);
+  }
   QJsonArray bones;
   for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
     if (!s.boneRotations[b].isIdentity())
@@ -258,6 +271,7 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"skeleton_style", s.skeletonStyle},
                                            {"bone_labels", s.boneLabels}}}};
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
+  if (!s.truthSequence.isEmpty()) root["truth_sequence"] = s.truthSequence;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {
     const CameraState& c = *s.camera;

@@ -7,7 +7,7 @@
 //
 // Format (version 1; every key optional, defaults as in ViewerSettings):
 //   {"version": 1, "character": "path", "animation": "all",
-//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]},
+//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]}, "reference": "rest",  // "reference": per view (references.h), optional
 //               "solver": {...}, "deformer": {...}}, ...],           // 1 to 4 views
 //    "color": {"mode": "difference", "bone": 3, "reference": "view 1" | "truth",
 //              "fixed_range": false, "lo": 0, "hi": 1},
@@ -15,7 +15,7 @@
 //    "pose": {"source": "animation" | "rest" | "example" | "stress", "example": 0,
 //             "time": 0.5, "duration": 2, "pose_file": "pose.dmat",
 //             "bones": [{"bone": 3, "twist": 90, "bend": 0, "side": 0}]},
-//    "truth": "mesh.obj", "obj": "shown.obj",
+//    "truth": "mesh.obj", "truth_sequence": "frames/", "obj": "shown.obj",
 //    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
 //               "zoom": 1},                   // zoom: without center/distance, closer than the framing
 //    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
@@ -72,6 +72,10 @@ struct ViewerSettings {
   double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
   QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
   QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  QString truthSequence;  // a folder of OBJ frames: the "sequence" reference (references.h)
+  // Per view (parallel to `views`, may be shorter): what the view is compared with
+  // (references.h: "", "rest", "view 2", "example 0", "truth", "sequence", "skin").
+  std::vector<QString> viewReferences;
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.
   std::shared_ptr<Character> character;

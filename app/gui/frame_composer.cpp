@@ -8,6 +8,8 @@
 #include <chrono>
 
 #include "colors.h"
+#include "references.h"
+#include "skinning/own_skinning.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
 
@@ -77,7 +79,7 @@ std::vector<Label> boneNumberLabels(const Character& c, const SkeletonPose& pose
 bool thinSkeleton(const QString& style, ColorMode mode, int views) {
   if (style == "thin") return true;
   if (style == "full") return false;
-  return mode == ColorMode::Difference || views > 1;
+  return comparesWithReference(mode) || views > 1;
 }
 
 bool showsBoneLabels(const QString& choice, ColorMode mode) {
@@ -138,6 +140,67 @@ QString methodLabel(const Registry& r, const std::string& kind, const MethodChoi
   }
   const QString name = QString::fromStdString(choice.name);
   return changed.isEmpty() ? name : name + " (" + changed.join(", ") + ")";
+}
+
+void FrameComposer::resolveReference(const FrameInput& in, int i, ViewFrame& frame, bool& skinDone) {
+  using Kind = ReferenceChoice::Kind;
+  const Character& c = *in.character;
+  const QString& text = in.views[static_cast<std::size_t>(i)].reference;
+  const std::optional<ReferenceChoice> choice = parseReference(text);
+  if (!choice) {
+    frame.referenceError = QString("'%1' names no reference").arg(text);
+    return;
+  }
+  const int views = static_cast<int>(in.views.size());
+  const bool sequence = in.truthSequence && !in.truthSequence->empty();
+  frame.referenceError = referenceProblem(*choice, i, views, c, in.truth != nullptr, sequence);
+  if (!frame.referenceError.isEmpty()) return;
+  switch (choice->kind) {
+    case Kind::Default:
+      break;
+    case Kind::Rest:
+      frame.reference = &c.mesh.V;
+      frame.referenceName = "rest";
+      break;
+    case Kind::View:
+      frame.referenceView = choice->index;
+      frame.referenceName = QString("view %1").arg(choice->index + 1);
+      break;
+    case Kind::Example:
+      frame.reference = &c.examples[static_cast<std::size_t>(choice->index)].V;
+      frame.referenceName =
+          QString("example %1 (%2)")
+              .arg(choice->index)
+              .arg(QString::fromStdString(c.examples[static_cast<std::size_t>(choice->index)].name));
+      break;
+    case Kind::Truth:
+      frame.reference = in.truth;
+      frame.referenceName = in.truthName.isEmpty() ? QString("truth") : in.truthName;
+      break;
+    case Kind::Sequence: {
+      const int k = sequenceFrameAt(in.time, in.duration, static_cast<int>(in.truthSequence->size()));
+      frame.reference = &(*in.truthSequence)[static_cast<std::size_t>(k)];
+      frame.referenceName = QString("%1 frame %2").arg(in.truthSequenceName).arg(k);
+      break;
+    }
+    case Kind::Skin:
+      if (!skinDone) {
+        try {
+          ownSkin_ = ownSkinning(c, in.pose);
+        } catch (...) {
+          ownSkin_.resize(0, 3);
+          frame.referenceError = QString::fromStdString(currentExceptionMessage());
+        }
+        skinDone = true;
+      }
+      if (ownSkin_.rows() != c.mesh.V.rows()) {
+        if (frame.referenceError.isEmpty()) frame.referenceError = "the character's own skinning failed";
+        return;
+      }
+      frame.reference = &ownSkin_;
+      frame.referenceName = "own skin";
+      break;
+  }
 }
 
 void FrameComposer::reset() {
@@ -214,10 +277,13 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
     coloring.reference = in.reference;
     coloring.referenceName = in.referenceName;
   }
+  const bool compares = comparesWithReference(in.mode);
+  bool skinDone = false;
   for (int i = 0; i < n; ++i) {
     ComposedView& result = out.views[static_cast<std::size_t>(i)];
     result.deformed = result.V.rows() == c.mesh.V.rows();
     ViewFrame frame;
+    if (compares) resolveReference(in, i, frame, skinDone);
     if (result.deformed) frame.V = &result.V;
     if (const Session* s = hasSession(i) ? in.views[static_cast<std::size_t>(i)].session : nullptr) {
       if (s->hasHandles()) frame.handles = &s->handles();
@@ -273,7 +339,8 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       // only when the pose is not the rest pose).
       const bool handlesOnly = in.mode == ColorMode::Handles || in.mode == ColorMode::Handle;
       const bool weightsOnly =
-          in.mode == ColorMode::Weights || in.mode == ColorMode::Bones || in.mode == ColorMode::Influences;
+          in.mode == ColorMode::Weights || in.mode == ColorMode::Bones || in.mode == ColorMode::Influences ||
+          in.mode == ColorMode::WeightDifference || in.mode == ColorMode::WeightDifferenceAll;
       const QString at = in.atRest ? QString() : QString("   t = %1 s").arg(in.time, 0, 'f', 2);
       const QString handlesText = spec.handles.name.empty()
                                       ? QString("no handles")

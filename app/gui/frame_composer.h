@@ -9,8 +9,9 @@
 //     (Session::deform: forward kinematics once for all views); a deformer
 //     that fails is reported in newFrameError once, and a view with an earlier
 //     frameError is not deformed again (it shows the rest mesh);
-//   - colors all views together (color_modes.h: shared ranges, legends,
-//     readouts);
+//   - resolves each view's reference (references.h) for the modes that
+//     compare, and colors all views together (color_modes.h: shared ranges,
+//     legends, readouts);
 //   - writes the caption: the methods, the time, the readout, or the error;
 // and once for the frame: the skeleton as a triangle mesh (the selected bone
 // thicker and blue, grey links where a child's head leaves its parent's tail;
@@ -59,6 +60,7 @@ struct ComposerView {
   Session* session = nullptr;  // the view's bound session; null: none yet (the rest mesh is shown)
   ViewSpec spec;               // the methods chosen for the view, named in its caption
   QString frameError;          // a failure on an earlier frame: the view is not deformed again
+  QString reference;           // what the view is compared with (references.h); empty: the default
 };
 
 // The state of the window for one frame.
@@ -75,8 +77,16 @@ struct FrameInput {
   ColorMode mode = ColorMode::Shading;
   int bone = 0;  // the selected bone (blue; the handle and weights modes)
   ColorRange range;
-  const Eigen::MatrixXd* reference = nullptr;  // difference mode: the ground truth; null: view 1
+  // The default reference of views whose ComposerView::reference is empty; null: view 1.
+  const Eigen::MatrixXd* reference = nullptr;
   QString referenceName;
+  // What the per-view references "truth" and "sequence" name (references.h):
+  // the ground truth (#V x 3) and the truth sequence's frames (each #V x 3; the
+  // frame at `time` is sequenceFrameAt(time, duration, frames)); null: none loaded.
+  const Eigen::MatrixXd* truth = nullptr;
+  QString truthName;
+  const std::vector<Eigen::MatrixXd>* truthSequence = nullptr;
+  QString truthSequenceName;
   const Eigen::MatrixXd* staticMesh = nullptr;  // --obj: shown instead of the deformed mesh, no skeleton
   QString staticMeshName;
   bool showSkeleton = true, showMesh = true;
@@ -126,9 +136,13 @@ class FrameComposer {
   void reset();
 
  private:
+  // The reference of view i (ComposerView::reference) into `frame`; the own
+  // skinning is computed once per frame (skinDone).
+  void resolveReference(const FrameInput& in, int i, ViewFrame& frame, bool& skinDone);
   std::optional<bool> closedSurface_;
   std::unique_ptr<EdgeDistortionMeter> edgeMeter_;
   std::unique_ptr<SelfIntersectionMeter> crossingMeter_;  // rest crossings, once per mesh
+  Eigen::MatrixXd ownSkin_;                                // the "skin" reference of the frame
 };
 
 }  // namespace skinning::gui

@@ -24,6 +24,8 @@
 #include "gif_writer.h"
 #include "image_output.h"
 #include "main_window.h"
+#include "references.h"
+#include "value_export.h"
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
@@ -42,9 +44,11 @@ constexpr const char* kUsage =
     "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json]\n"
     "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-    "       [--view [deformer=M][,handles=M][,solver=M]] (repeatable: up to 4 views; M: NAME or NAME(k=v,...))\n"
-    "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
-    "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
+    "       [--view [deformer=M][,handles=M][,solver=M][,reference=R]] (repeatable: up to 4 views; M: NAME or\n"
+    "       NAME(k=v,...))\n"
+    "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences|signed|\n"
+    "        weight-difference|weight-difference-all]\n"
+    "       [--reference R] [--truth-sequence FOLDER] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
     "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
@@ -52,6 +56,7 @@ constexpr const char* kUsage =
     "       [--threads N (default: every core)]\n"
     "       [--size WxH] [--obj FILE.obj (shown instead of the deformation)] [--truth FILE.obj]\n"
     "       [--screenshot FILE.png [--window] | --record FILE.gif|FILE.mp4 [--frames N]]\n"
+    "       [--export-values FILE.csv|FILE.ply]\n"
     "\n"
     "DIR: a character folder (default: the project's data/default). --bone K in [0, bones - 1];\n"
     "--duration D in [0.1, 600] s (default: the animation's); --time T in [0, D]; --pitch in [-89, 89];\n"
@@ -62,7 +67,13 @@ constexpr const char* kUsage =
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
     "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
-    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
+    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n"
+    "R, what a view is compared with (difference, signed, weight-difference modes): view1 (default: every view\n"
+    "vs view 1), truth (the example shape at an example pose, else --truth), rest, viewK, exampleN, sequence\n"
+    "(frame round(t / D * (L - 1)) of the L OBJ files of --truth-sequence, in name order) or skin (the file's\n"
+    "own linear blend skinning). --reference sets every view's (view K itself keeps the default when R is viewK),\n"
+    "--view ...,reference=R one view's. --export-values writes the values the colors show, for every view, at\n"
+    "--time: one CSV column per view, or FILE_view1.ply, FILE_view2.ply, ... (then exits, as --screenshot).\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -96,14 +107,22 @@ QSize parseSize(const std::string& text) {
 // One --view SPEC: [deformer=M][,handles=M][,solver=M], each M a method with
 // optional parameters, name(key=value,...) (skinning/method_text.h); unnamed
 // steps are those of the first view.
-gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
+gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first, QString& reference) {
   gui::ViewSpec spec = first;
   bool any = false;
   for (const std::string& part : splitOutsideParentheses(text)) {
     const auto eq = part.find('=');
     const std::string k = part.substr(0, eq), v = eq == std::string::npos ? "" : part.substr(eq + 1);
     if (eq == std::string::npos || v.empty())
-      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME]");
+      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME][,reference=R]");
+    if (k == "reference") {
+      const auto choice = gui::parseReference(QString::fromStdString(v));
+      if (!choice || choice->kind == gui::ReferenceChoice::Kind::Default)
+        throw Error("--view '" + text + "': reference '" + v +
+                    "': expected rest, viewK, exampleN, truth, sequence or skin");
+      reference = gui::referenceText(*choice);
+      continue;
+    }
     MethodChoice method;
     try {
       method = parseMethod(v);
@@ -117,11 +136,12 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
     } else if (k == "solver") {
       spec.solver = method;
     } else {
-      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver)");
+      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver, reference)");
     }
     any = true;
   }
-  if (!any) throw Error("--view '" + text + "': name a deformer, handles or solver (deformer=NAME)");
+  if (!any && reference.isEmpty())
+    throw Error("--view '" + text + "': name a deformer, handles, solver or reference (deformer=NAME)");
   return spec;
 }
 
@@ -139,7 +159,7 @@ const std::vector<std::string> kStateOptions = {
     "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
     "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
     "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels"};
+    "bone-labels",  "no-bone-labels", "truth-sequence"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -166,19 +186,37 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       second.deformer = MethodChoice{*compare, args.all("compare-param")};
       settings.views.push_back(second);
     }
-    for (const auto& spec : args.all("view")) settings.views.push_back(parseView(spec, first));
+    std::vector<QString> ownReferences(settings.views.size());
+    for (const auto& spec : args.all("view")) {
+      ownReferences.emplace_back();
+      settings.views.push_back(parseView(spec, first, ownReferences.back()));
+    }
     if (static_cast<int>(settings.views.size()) > gui::kMaxViews)
       throw Error("at most " + std::to_string(gui::kMaxViews) + " views (--compare and --view), got " +
                   std::to_string(settings.views.size()));
+    // --reference: the legacy choices view1 and truth for every view, or one reference for all.
+    const std::string reference = args.value("reference", "view1");
+    settings.reference = reference == "truth" ? "truth" : "view 1";
+    QString all;
+    if (reference != "view1" && reference != "truth") {
+      const auto choice = gui::parseReference(QString::fromStdString(reference));
+      if (!choice || choice->kind == gui::ReferenceChoice::Kind::Default)
+        throw Error("--reference '" + reference +
+                    "': expected view1, truth, rest, viewK, exampleN, sequence or skin");
+      all = gui::referenceText(*choice);
+    }
+    settings.viewReferences.clear();
+    for (std::size_t i = 0; i < settings.views.size(); ++i) {
+      const QString own = ownReferences[i];
+      const bool isSelf = all == QString("view %1").arg(i + 1);
+      settings.viewReferences.push_back(!own.isEmpty() ? own : (isSelf ? QString() : all));
+    }
+    settings.truthSequence = QString::fromStdString(args.value("truth-sequence", ""));
 
     const std::string color = args.value("color", "shading");
     if (!gui::parseColorMode(QString::fromStdString(color)))
       throw Error("--color '" + color + "': expected one of " + gui::colorModeNames().join("|").toStdString());
     settings.colorMode = QString::fromStdString(color);
-    const std::string reference = args.value("reference", "view1");
-    if (reference != "view1" && reference != "truth")
-      throw Error("--reference '" + reference + "': expected view1 or truth");
-    settings.reference = reference == "truth" ? "truth" : "view 1";
     if (auto range = args.value("range")) {
       const auto colon = range->find(':');
       double lo = 0, hi = 0;
@@ -283,6 +321,7 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       throw Error("--record " + *record + ": expected a .gif or .mp4 file");
     io::checkWritableFile(*record);
   }
+  if (auto values = args.value("export-values")) gui::checkValuesPath(*values);
   if (args.has("screenshot") && args.has("record") && *args.value("screenshot") == *args.value("record"))
     throw Error("--screenshot and --record name the same file");
   return settings;
@@ -311,6 +350,29 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
   if (settings.poseSource == "example" && settings.example >= static_cast<int>(c.examples.size()))
     throw Error("example " + std::to_string(settings.example) + " does not exist (the character has " +
                 std::to_string(c.examples.size()) + " example poses)");
+  // Each view's reference: the view itself, a missing view, an example out of range, a
+  // truth sequence of the wrong vertex count (named by its file), no own weights.
+  const bool hasTruth = !settings.truthMesh.isEmpty() || settings.poseSource == "example";
+  bool hasSequence = false;
+  if (!settings.truthSequence.isEmpty()) {
+    try {
+      hasSequence = !gui::readTruthSequence(settings.truthSequence, c.mesh.vertexCount()).empty();
+    } catch (const Error& e) {
+      throw Error((experiment ? *args.value("experiment") + ": \"truth_sequence\": " : std::string("--truth-sequence: ")) +
+                  e.what());
+    }
+  }
+  const int views = static_cast<int>(settings.views.size());
+  for (int i = 0; i < static_cast<int>(settings.viewReferences.size()) && i < views; ++i) {
+    const QString& text = settings.viewReferences[static_cast<std::size_t>(i)];
+    const auto choice = gui::parseReference(text);
+    const QString problem =
+        choice ? gui::referenceProblem(*choice, i, views, c, hasTruth, hasSequence) : "names no reference";
+    if (!problem.isEmpty())
+      throw Error((experiment ? *args.value("experiment") + ": \"views\"[" + std::to_string(i) + "].reference"
+                              : std::string("--reference/--view reference")) +
+                  " '" + text.toStdString() + "' of view " + std::to_string(i + 1) + ": " + problem.toStdString());
+  }
   const double D = gui::MainWindow::initialDuration(c, settings.duration);
   if (settings.time < 0 || settings.time > D)
     throw Error((experiment ? *args.value("experiment") + ": \"pose.time\" " : std::string("--time ")) +
@@ -347,7 +409,8 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   const QSize size = args.value("size") ? parseSize(*args.value("size")) : QSize();
   if (args.has("window") && size.isValid()) window.resize(size);
   window.show();
-  if (!screenshot && !record) return app.exec();
+  const auto values = args.value("export-values");
+  if (!screenshot && !record && !values) return app.exec();
 
   if (!window.waitUntilReady()) {
     // The first frame is drawn as soon as the methods are set up: it may fail too.
@@ -368,6 +431,13 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     checkFrame(window, image, settings.time);
     gui::writePng(image, *screenshot);
     std::cout << "wrote " << *screenshot << " (" << image.width() << "x" << image.height() << ")\n";
+  }
+  if (values) {
+    // The values of the frame at --time, as a screenshot would show them.
+    const QImage image = window.renderAt(settings.time, QSize(64, 64));
+    checkFrame(window, image, settings.time);
+    for (const auto& file : window.exportValues(QString::fromStdString(*values)))
+      std::cout << "wrote " << file.string() << "\n";
   }
   if (record) {
     const long long frames = args.integer("frames", 48, 2, kMaxFrames);
@@ -409,7 +479,8 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton", "truth-sequence",
+         "export-values"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

@@ -25,6 +25,7 @@
 
 #include "colors.h"
 #include "main_window_parts.h"
+#include "references.h"
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
@@ -231,6 +232,17 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   };
   readMesh(settings_.staticMesh, staticV_);
   readMesh(settings_.truthMesh, truthV_);
+  truthSequence_.clear();
+  if (!settings_.truthSequence.isEmpty()) {
+    try {
+      truthSequence_ = readTruthSequence(settings_.truthSequence, c.mesh.vertexCount());
+    } catch (...) {
+      const QString message = QString::fromStdString(currentExceptionMessage());
+      if (configurationError_.isEmpty()) configurationError_ = message;
+      appendLog("error: " + message);
+    }
+  }
+  fillReferenceCombos();  // the examples of this character
   datasetLabel_->setText(QString("%1\n%2 vertices, %3 faces, %4 bones, %5 reference frames, %6 examples")
                              .arg(displayName(dir))
                              .arg(c.mesh.vertexCount())
@@ -516,8 +528,9 @@ void MainWindow::refreshFrame() {
     ViewResult* result = ready && i < static_cast<int>(pipeline_->views.size())
                              ? pipeline_->views[static_cast<std::size_t>(i)].get()
                              : nullptr;
-    input.views.push_back(
-        {result ? result->session.get() : nullptr, viewSpec(i), result ? result->frameError : QString()});
+    input.views.push_back({result ? result->session.get() : nullptr, viewSpec(i),
+                           result ? result->frameError : QString(),
+                           viewControls_[static_cast<std::size_t>(i)]->reference->currentData().toString()});
   }
   input.ready = ready;
   input.busy = busy_;
@@ -533,6 +546,11 @@ void MainWindow::refreshFrame() {
   if (const Eigen::MatrixXd* truth = referenceCombo_->currentText() == "truth" ? groundTruth(&truthName) : nullptr) {
     input.reference = truth;
     input.referenceName = truthName;
+  }
+  input.truth = groundTruth(&input.truthName);
+  if (!truthSequence_.empty()) {
+    input.truthSequence = &truthSequence_;
+    input.truthSequenceName = displayName(settings_.truthSequence);
   }
   input.staticMesh = &staticV_;
   input.staticMeshName = QFileInfo(settings_.staticMesh).fileName();

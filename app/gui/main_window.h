@@ -33,6 +33,7 @@
 #include <QMainWindow>
 #include <QTimer>
 #include <atomic>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <optional>
@@ -98,6 +99,10 @@ class MainWindow : public QMainWindow {
   ViewerSettings currentSettings() const;
   // Writes currentSettings() as JSON, atomically. Throws Error.
   void saveExperiment(const QString& path) const;
+  // Writes the per-vertex values of the current color mode for every view of
+  // the last frame (value_export.h: FILE.csv, or FILE_view<i>.ply); returns the
+  // files written. Throws Error.
+  std::vector<std::filesystem::path> exportValues(const QString& path) const;
 
   // For tests and scripts: the views, their last coloring, selection and posing.
   int viewCount() const;
@@ -156,6 +161,8 @@ class MainWindow : public QMainWindow {
   void exportAnimation(const QString& format);  // "gif" | "mp4"
   void exportObjFrames();
   void exportGltf();
+  void exportValuesAs(const QString& format);  // "csv" | "ply"
+  void fillReferenceCombos();
   void openExperiment();
   void saveExperimentAs();
   std::vector<QImage> renderFrames(int frames, const QSize& size);
@@ -174,6 +181,7 @@ class MainWindow : public QMainWindow {
   bool explicitCamera_ = false;                   // the settings gave the camera's target or distance
   Eigen::MatrixXd staticV_;                       // from ViewerSettings::staticMesh
   Eigen::MatrixXd truthV_;                        // from ViewerSettings::truthMesh
+  std::vector<Eigen::MatrixXd> truthSequence_;    // from ViewerSettings::truthSequence
   std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
   QString poseFilePath_;
   std::vector<BoneRotation> boneRotations_;

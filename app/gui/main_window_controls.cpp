@@ -57,6 +57,20 @@ QWidget* MainWindow::buildViewControls(int i) {
   methodBox("Handle selection", "handles", controls->handles, controls->handlesForm);
   methodBox("Skinning weights", "solver", controls->solver, controls->solverForm);
   methodBox("Deformer", "deformer", controls->deformer, controls->deformerForm);
+  {
+    // What the comparing color modes (difference, signed, weight differences) compare this view with.
+    auto* row = new QHBoxLayout;
+    controls->reference = new QComboBox;
+    controls->reference->setObjectName(QString("view%1Reference").arg(i + 1));
+    controls->reference->setToolTip(
+        "Reference of this view in the difference, signed and weight-difference modes: the default (the window's "
+        "\"compare with\"), rest, another view, an example shape, the ground truth, the truth sequence's frame "
+        "at this time, or the character's own skinning");
+    row->addWidget(new QLabel("compare with"));
+    row->addWidget(controls->reference, 1);
+    layout->addLayout(row);
+    connect(controls->reference, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
+  }
   viewControls_.push_back(std::move(controls));
   return page;
 }
@@ -435,6 +449,8 @@ void MainWindow::buildMenus() {
   action(exports, "Animation (MP4, ffmpeg)...", QKeySequence("Ctrl+M"), [this] { exportAnimation("mp4"); });
   action(exports, "OBJ frames of view 1...", QKeySequence(), [this] { exportObjFrames(); });
   action(exports, "glTF of view 1...", QKeySequence(), [this] { exportGltf(); });
+  action(exports, "Per-vertex values (CSV)...", QKeySequence(), [this] { exportValuesAs("csv"); });
+  action(exports, "Per-vertex values (PLY, one per view)...", QKeySequence(), [this] { exportValuesAs("ply"); });
   QMenu* view = menuBar()->addMenu("&View");
   action(view, "Frame all", QKeySequence("F"), [this] { frameCharacter(); });
   // The camera only: the pose, the methods and the time stay.
@@ -525,6 +541,7 @@ void MainWindow::populateMethods() {
     fill(v.solver, v.solverForm, r.weightSolvers, spec.solver, "weight solver", report);
     fill(v.deformer, v.deformerForm, r.deformers, spec.deformer, "deformer", report);
   }
+  fillReferenceCombos();
   const QSignalBlocker blocks[] = {
       QSignalBlocker(viewCountSpin_),   QSignalBlocker(colorCombo_),         QSignalBlocker(referenceCombo_),
       QSignalBlocker(fixedRangeCheck_), QSignalBlocker(rangeLoSpin_),        QSignalBlocker(rangeHiSpin_),
@@ -550,6 +567,34 @@ void MainWindow::populateMethods() {
   onTopCheck_->setChecked(settings_.render.skeletonOnTop);
   orthoCheck_->setChecked(settings_.camera ? settings_.camera->orthographic : settings_.orthographic);
   layoutViews();
+}
+
+void MainWindow::fillReferenceCombos() {
+  // Every choice the character allows; those that do not apply on a frame (a view
+  // beyond the view count, no truth loaded) are refused in the view's caption.
+  QStringList choices{""};
+  choices << "rest";
+  for (int k = 0; k < kMaxViews; ++k) choices << QString("view %1").arg(k + 1);
+  if (character_)
+    for (std::size_t j = 0; j < character_->examples.size(); ++j) choices << QString("example %1").arg(j);
+  choices << "truth" << "sequence" << "skin";
+  for (int i = 0; i < kMaxViews; ++i) {
+    QComboBox* combo = viewControls_[static_cast<std::size_t>(i)]->reference;
+    const QSignalBlocker block(combo);
+    const QString wanted = i < static_cast<int>(settings_.viewReferences.size())
+                               ? settings_.viewReferences[static_cast<std::size_t>(i)]
+                               : QString();
+    combo->clear();
+    for (const QString& c : choices)
+      if (c != QString("view %1").arg(i + 1)) combo->addItem(c.isEmpty() ? QString("default") : c, c);
+    const int at = combo->findData(wanted);
+    if (at < 0 && character_ && i < static_cast<int>(settings_.viewReferences.size())) {
+      const QString message = QString("view %1: reference '%2' is not available").arg(i + 1).arg(wanted);
+      if (configurationError_.isEmpty()) configurationError_ = message;
+      appendLog("error: " + message);
+    }
+    combo->setCurrentIndex(std::max(0, at));
+  }
 }
 
 int MainWindow::viewCount() const { return viewCountSpin_->value(); }

@@ -17,6 +17,7 @@
 #include "gif_writer.h"
 #include "image_output.h"
 #include "main_window_parts.h"
+#include "value_export.h"
 #include "skinning/error.h"
 #include "skinning/frame_export.h"
 #include "skinning/io/output_file.h"
@@ -115,7 +116,38 @@ ViewerSettings MainWindow::currentSettings() const {
   s.camera = camera_.state();
   s.staticMesh = settings_.staticMesh;
   s.truthMesh = settings_.truthMesh;
+  s.truthSequence = settings_.truthSequence;
+  s.viewReferences.clear();
+  for (int i = 0; i < viewCount(); ++i)
+    s.viewReferences.push_back(viewControls_[static_cast<std::size_t>(i)]->reference->currentData().toString());
   return s;
+}
+
+std::vector<std::filesystem::path> MainWindow::exportValues(const QString& path) const {
+  if (!pipeline_) throw Error("nothing to export: the methods are not set up");
+  const Registry& r = plugins_.registry();
+  std::vector<ViewValues> views;
+  for (int i = 0; i < viewCount(); ++i) {
+    const ViewSpec spec = viewSpec(i);
+    const QString label = QString("view %1: %2 (handles %3, weights %4)")
+                              .arg(i + 1)
+                              .arg(methodLabel(r, "deformer", spec.deformer), methodLabel(r, "handles", spec.handles),
+                                   methodLabel(r, "solver", spec.solver));
+    views.push_back({label, &colorings_[static_cast<std::size_t>(i)], &frameV_[static_cast<std::size_t>(i)]});
+  }
+  const ColorMode mode = parseColorMode(colorCombo_->currentText()).value_or(ColorMode::Shading);
+  return writeViewValues(path.toStdString(), mode, views, character_->mesh.F);
+}
+
+void MainWindow::exportValuesAs(const QString& format) {
+  try {
+    const QString file = QFileDialog::getSaveFileName(this, "Export the per-vertex values of the color mode",
+                                                      "values." + format, format.toUpper() + " (*." + format + ")");
+    if (file.isEmpty()) return;
+    for (const auto& written : exportValues(file)) appendLog("wrote " + QString::fromStdString(written.string()));
+  } catch (...) {
+    appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
+  }
 }
 
 void MainWindow::saveExperiment(const QString& path) const {

@@ -7,15 +7,23 @@
 // the self-intersection flag of the volume readout. No display is needed:
 // nothing here creates a widget.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <QRegularExpression>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <ostream>
 
 #include "colors.h"
 #include "frame_composer.h"
+#include "references.h"
+#include "skinning/bone_posing.h"
+#include "skinning/error.h"
+#include "skinning/io/obj.h"
+#include "value_export.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
 
@@ -356,4 +364,286 @@ TEST(FrameComposer, TheVolumeReadoutFlagsASelfIntersectingPose) {
   in.pose = twisted(180);
   in.checkSelfIntersections = false;  // playback: not tested
   EXPECT_FALSE(composer.compose(in).views[0].caption.contains("self-intersecting"));
+}
+
+// ---------------------------------------------------------------------------
+// References per view, signed deviation, weight differences, values out (issue 25)
+
+namespace {
+
+// The rest pose with bone `bone` twisted by `degrees` (what the window's twist slider does).
+PoseParameters twistedPose(const Character& c, int bone, double degrees) {
+  std::vector<BoneRotation> rotations(static_cast<std::size_t>(c.skeleton.boneCount()));
+  rotations[static_cast<std::size_t>(bone)].twist = degrees;
+  PoseParameters p = PoseParameters::rest(c.skeleton.boneCount());
+  applyBoneRotations(c.skeleton, rotations, p);
+  return p;
+}
+
+// Unit area-weighted vertex normals, written here again (not mesh.h's) for the expectations.
+Eigen::MatrixXd normalsOf(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(V.rows(), 3);
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector3d a = V.row(F(f, 0)), b = V.row(F(f, 1)), c = V.row(F(f, 2));
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    for (int k = 0; k < 3; ++k) N.row(F(f, k)) += cross.transpose();
+  }
+  for (Eigen::Index i = 0; i < N.rows(); ++i)
+    if (N.row(i).norm() > 0) N.row(i).normalize();
+  return N;
+}
+
+std::filesystem::path scratchFolder(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("skinning_test_composer_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace
+
+// DQS against LBS at a 150 degree twist of bone 1: at the joint ring (vertices
+// weighted about half to bone 1 and half to its parent) LBS collapses towards
+// the axis and DQS keeps the radius, so DQS vs LBS is outward (positive) there
+// and LBS vs DQS inward (negative); the values are (V - R) . n_R with the
+// normals computed here.
+TEST(FrameComposer, SignedDeviationOfDqsAgainstLbsAtATwistHasTheExpectedSigns) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Character& c = character(*f);
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Signed);
+  in.pose = twistedPose(c, 1, 150);
+  in.views[0].reference = "view 2";
+  in.views[1].reference = "view 1";
+  gui::FrameComposer composer;
+  const gui::ComposedFrame frame = composer.compose(in);
+  Eigen::MatrixXd lbs, dqs;
+  f->lbs->deform(in.pose, lbs);
+  f->dqs->deform(in.pose, dqs);
+  const Eigen::MatrixXd nLbs = normalsOf(lbs, c.mesh.F), nDqs = normalsOf(dqs, c.mesh.F);
+  const Eigen::VectorXd& lbsVsDqs = frame.views[0].coloring.values;
+  const Eigen::VectorXd& dqsVsLbs = frame.views[1].coloring.values;
+  ASSERT_EQ(lbsVsDqs.size(), c.mesh.V.rows());
+  ASSERT_EQ(dqsVsLbs.size(), c.mesh.V.rows());
+  EXPECT_EQ(frame.views[1].coloring.valueName, "signed_deviation");
+  const Eigen::MatrixXd& W = f->lbs->weights();
+  const int parent = c.skeleton.parent(1);
+  ASSERT_GE(parent, 0);
+  int ring = 0;
+  for (Eigen::Index i = 0; i < lbsVsDqs.size(); ++i) {
+    EXPECT_NEAR(dqsVsLbs(i), (dqs.row(i) - lbs.row(i)).dot(nLbs.row(i)), 1e-12) << i;
+    EXPECT_NEAR(lbsVsDqs(i), (lbs.row(i) - dqs.row(i)).dot(nDqs.row(i)), 1e-12) << i;
+    if (std::abs(W(i, 1) - 0.5) < 0.1 && W(i, 1) + W(i, parent) > 0.95) {
+      ++ring;
+      EXPECT_GT(dqsVsLbs(i), 0.0) << "DQS outward of LBS's collapse at joint vertex " << i;
+      EXPECT_LT(lbsVsDqs(i), 0.0) << "LBS inward of DQS at joint vertex " << i;
+    }
+  }
+  EXPECT_GT(ring, 10) << "the joint ring has vertices";
+  // The shared, symmetric range and the readout.
+  const double r = std::max(lbsVsDqs.cwiseAbs().maxCoeff(), dqsVsLbs.cwiseAbs().maxCoeff());
+  EXPECT_EQ(frame.views[1].coloring.legend.hi, r);
+  EXPECT_EQ(frame.views[1].coloring.legend.lo, -r);
+  EXPECT_EQ(frame.views[1].coloring.mostOutward, dqsVsLbs.maxCoeff());
+  EXPECT_TRUE(frame.views[1].coloring.readout.startsWith("vs view 1: most inward"))
+      << frame.views[1].coloring.readout.toStdString();
+  // Colors: the diverging ramp at (value - lo) / (hi - lo).
+  for (Eigen::Index i = 0; i < dqsVsLbs.size(); i += 97)
+    EXPECT_LT((frame.views[1].coloring.colors.row(i) - gui::divergingColor(0.5 + 0.5 * dqsVsLbs(i) / r)).norm(),
+              1e-12);
+}
+
+// Two views with the same methods give the same positions: view 3 against view 2 is exactly zero
+// (distance and signed), and white in the signed mode.
+TEST(FrameComposer, AViewAgainstAnotherWithTheSameMethodsIsExactlyZero) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  std::unique_ptr<Session> again = f->bench->session(f->dqsSetup);
+  for (const gui::ColorMode mode : {gui::ColorMode::Difference, gui::ColorMode::Signed}) {
+    gui::FrameInput in = twoViews(*f, mode);
+    in.views.push_back({again.get(), f->dqsSetup, {}, "view 2"});
+    in.views[1].reference = "rest";
+    const gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+    const gui::ViewColoring& third = frame.views[2].coloring;
+    ASSERT_EQ(third.values.size(), character(*f).mesh.V.rows());
+    EXPECT_EQ(third.values.cwiseAbs().maxCoeff(), 0.0);
+    EXPECT_EQ(third.referenceName, "view 2");
+    EXPECT_GT(frame.views[1].coloring.values.cwiseAbs().maxCoeff(), 0.0) << "view 2 vs rest moved";
+    if (mode == gui::ColorMode::Signed)
+      for (Eigen::Index i = 0; i < third.colors.rows(); ++i)
+        ASSERT_LT((third.colors.row(i) - Eigen::RowVector3d(1, 1, 1)).norm(), 0.02) << "white at zero, vertex " << i;
+  }
+}
+
+// example N: the distance to the character's example shape N, per vertex.
+TEST(FrameComposer, AnExampleReferenceGivesTheDistanceToTheExampleShape) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Character& c = character(*f);
+  ASSERT_GE(c.examples.size(), 3u);
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Difference);
+  in.views[0].reference = "example 2";
+  in.views[1].reference = "example 9";  // out of range: refused in the readout
+  const gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+  Eigen::MatrixXd V;
+  f->lbs->deform(in.pose, V);
+  const Eigen::VectorXd& d = frame.views[0].coloring.values;
+  ASSERT_EQ(d.size(), V.rows());
+  for (Eigen::Index i = 0; i < d.size(); ++i) {
+    const double dx = V(i, 0) - c.examples[2].V(i, 0), dy = V(i, 1) - c.examples[2].V(i, 1),
+                 dz = V(i, 2) - c.examples[2].V(i, 2);
+    EXPECT_NEAR(d(i), std::sqrt(dx * dx + dy * dy + dz * dz), 1e-15) << i;
+  }
+  EXPECT_TRUE(frame.views[0].coloring.readout.startsWith("vs example 2")) << frame.views[0].coloring.readout.toStdString();
+  EXPECT_EQ(frame.views[1].coloring.values.size(), 0);
+  EXPECT_TRUE(frame.views[1].coloring.readout.contains("example 9 does not exist"))
+      << frame.views[1].coloring.readout.toStdString();
+}
+
+// A truth sequence of L OBJ frames: at t = k / (L - 1) * D the reference is frame k;
+// a frame with the wrong vertex count is refused, naming the file.
+TEST(FrameComposer, TheTruthSequenceAtFrameKIsTheDistanceToThatObj) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Character& c = character(*f);
+  const auto dir = scratchFolder("sequence");
+  const int L = 4;
+  std::vector<Eigen::MatrixXd> written;
+  for (int k = 0; k < L; ++k) {
+    written.push_back(c.mesh.V.rowwise() + Eigen::RowVector3d(0.01 * k, -0.02 * k, 0.005 * k * k));
+    io::writeObj(dir / ("frame_" + std::to_string(k) + ".obj"), written.back(), c.mesh.F);
+  }
+  const std::vector<Eigen::MatrixXd> frames = gui::readTruthSequence(QString::fromStdString(dir.string()), c.mesh.V.rows());
+  ASSERT_EQ(frames.size(), static_cast<std::size_t>(L));
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Difference);
+  in.truthSequence = &frames;
+  in.truthSequenceName = "sequence";
+  in.views[0].reference = "sequence";
+  for (const int k : {0, 2, 3}) {
+    SCOPED_TRACE(k);
+    in.time = in.duration * k / (L - 1);
+    in.pose = c.animation->sample(in.time, in.duration);
+    const gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+    Eigen::MatrixXd V;
+    f->lbs->deform(in.pose, V);
+    const Eigen::VectorXd& d = frame.views[0].coloring.values;
+    ASSERT_EQ(d.size(), V.rows());
+    for (Eigen::Index i = 0; i < d.size(); i += 13)
+      EXPECT_NEAR(d(i), (V.row(i) - written[static_cast<std::size_t>(k)].row(i)).norm(), 1e-9) << i;
+    EXPECT_TRUE(frame.views[0].coloring.readout.startsWith(QString("vs sequence frame %1").arg(k)));
+  }
+  EXPECT_EQ(gui::sequenceFrameAt(0.49, 1.0, 3), 1);
+  EXPECT_EQ(gui::sequenceFrameAt(0.24, 1.0, 3), 0);
+  io::writeObj(dir / "frame_9.obj", c.mesh.V.topRows(10), Eigen::MatrixXi(0, 3));
+  try {
+    gui::readTruthSequence(QString::fromStdString(dir.string()), c.mesh.V.rows());
+    ADD_FAILURE() << "a frame with 10 vertices is refused";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame_9.obj"), std::string::npos) << e.what();
+  }
+}
+
+// Weight differences between a view and its reference view, per bone and over all bones;
+// refused (in the readout) against a reference that is not a view.
+TEST(FrameComposer, WeightDifferenceIsTheAbsoluteDifferenceOfTheViewsWeights) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  if (!f->plugins.registry().weightSolvers.find("biharmonic")) GTEST_SKIP() << "needs the biharmonic solver";
+  const MethodSet other = f->bench->resolve({{}, {"biharmonic", {}}, {"lbs", {}}});
+  std::unique_ptr<Session> biharmonic = f->bench->session(other);
+  const Eigen::MatrixXd& A = f->lbs->weights();
+  const Eigen::MatrixXd& B = biharmonic->weights();
+  ASSERT_EQ(A.cols(), B.cols());
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::WeightDifference);
+  in.views[1] = {biharmonic.get(), other, {}, "view 1"};
+  in.views[0].reference = "rest";
+  in.bone = 2;
+  gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+  const Eigen::VectorXd& one = frame.views[1].coloring.values;
+  ASSERT_EQ(one.size(), A.rows());
+  for (Eigen::Index i = 0; i < A.rows(); ++i) EXPECT_EQ(one(i), std::abs(B(i, 2) - A(i, 2))) << i;
+  EXPECT_GT(one.maxCoeff(), 0.0) << "harmonic and biharmonic weights differ";
+  EXPECT_EQ(frame.views[1].coloring.legend.lo, 0.0);
+  EXPECT_EQ(frame.views[1].coloring.legend.hi, 1.0);
+  EXPECT_EQ(frame.views[0].coloring.values.size(), 0);
+  EXPECT_TRUE(frame.views[0].coloring.readout.contains("refused")) << frame.views[0].coloring.readout.toStdString();
+  EXPECT_TRUE(frame.views[0].caption.contains("refused")) << frame.views[0].caption.toStdString();
+
+  in.mode = gui::ColorMode::WeightDifferenceAll;
+  frame = gui::FrameComposer().compose(in);
+  const Eigen::VectorXd& all = frame.views[1].coloring.values;
+  ASSERT_EQ(all.size(), A.rows());
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    double sum = 0;
+    for (Eigen::Index k = 0; k < A.cols(); ++k) sum += std::abs(A(i, k) - B(i, k));
+    EXPECT_NEAR(all(i), 0.5 * sum, 1e-15) << i;
+    EXPECT_LE(all(i), 1.0 + 1e-12);
+  }
+}
+
+// The exported CSV and PLY files parse back to exactly the values the colors show,
+// and the PLY's positions and faces are the view's deformed mesh.
+TEST(FrameComposer, ExportedValuesParseBackToTheColorValues) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const Character& c = character(*f);
+  gui::FrameInput in = twoViews(*f, gui::ColorMode::Signed);
+  in.views[0].reference = "rest";
+  const gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+  std::vector<gui::ViewValues> views;
+  for (int i = 0; i < 2; ++i)
+    views.push_back({QString("view %1: method %1").arg(i + 1), &frame.views[static_cast<std::size_t>(i)].coloring,
+                     &frame.views[static_cast<std::size_t>(i)].V});
+  const auto dir = scratchFolder("values");
+  const auto csv = gui::writeViewValues(dir / "values.csv", in.mode, views, c.mesh.F);
+  ASSERT_EQ(csv.size(), 1u);
+  {
+    std::ifstream file(csv.front());
+    std::string line;
+    while (std::getline(file, line) && line.rfind("#", 0) == 0) {
+    }
+    EXPECT_EQ(line, "vertex,view 1: method 1 vs rest (mesh units),view 2: method 2 vs view 1 (mesh units)");
+    for (Eigen::Index i = 0; i < c.mesh.V.rows(); ++i) {
+      ASSERT_TRUE(std::getline(file, line));
+      std::stringstream row(line);
+      std::string index, a, b;
+      std::getline(row, index, ',');
+      std::getline(row, a, ',');
+      std::getline(row, b, ',');
+      ASSERT_EQ(std::stoll(index), i);
+      ASSERT_EQ(std::stod(a), frame.views[0].coloring.values(i)) << i;
+      ASSERT_EQ(std::stod(b), frame.views[1].coloring.values(i)) << i;
+    }
+  }
+  const auto ply = gui::writeViewValues(dir / "values.ply", in.mode, views, c.mesh.F);
+  ASSERT_EQ(ply.size(), 2u);
+  for (int v = 0; v < 2; ++v) {
+    SCOPED_TRACE(v);
+    EXPECT_EQ(ply[static_cast<std::size_t>(v)], dir / ("values_view" + std::to_string(v + 1) + ".ply"));
+    std::ifstream file(ply[static_cast<std::size_t>(v)]);
+    std::string line;
+    bool property = false;
+    while (std::getline(file, line) && line != "end_header")
+      if (line == "property double signed_deviation") property = true;
+    EXPECT_TRUE(property);
+    const gui::ComposedView& view = frame.views[static_cast<std::size_t>(v)];
+    for (Eigen::Index i = 0; i < c.mesh.V.rows(); ++i) {
+      double x = 0, y = 0, z = 0, value = 0;
+      file >> x >> y >> z >> value;
+      ASSERT_EQ(Eigen::RowVector3d(x, y, z), view.V.row(i)) << i;
+      ASSERT_EQ(value, view.coloring.values(i)) << i;
+    }
+    for (Eigen::Index t = 0; t < c.mesh.F.rows(); ++t) {
+      int n = 0, a = 0, b = 0, d = 0;
+      file >> n >> a >> b >> d;
+      ASSERT_EQ(n, 3);
+      ASSERT_EQ(Eigen::RowVector3i(a, b, d), c.mesh.F.row(t)) << t;
+    }
+  }
+  in.mode = gui::ColorMode::Shading;
+  const gui::ComposedFrame plain = gui::FrameComposer().compose(in);
+  std::vector<gui::ViewValues> none{{"view 1", &plain.views[0].coloring, &plain.views[0].V}};
+  EXPECT_THROW(gui::writeViewValues(dir / "none.csv", in.mode, none, c.mesh.F), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "none.csv"));
 }

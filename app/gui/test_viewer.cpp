@@ -691,3 +691,86 @@ int main(int argc, char** argv) {
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
 }
+
+// ---------------------------------------------------------------------------
+// Signed deviation and references per view (issue 25)
+
+namespace {
+
+// Scene pixels (legend excluded) that are clearly red (r above g and b by 60),
+// clearly blue (b above r by 60), and colored at all (any channel spread > 25).
+struct Hues {
+  int red = 0, blue = 0, colored = 0, mesh = 0;
+};
+Hues huesOf(const QImage& image, const QRect& scene) {
+  Hues h;
+  const QColor background = image.pixelColor(scene.left() + 1, scene.bottom() - 1);
+  for (int y = scene.top(); y <= scene.bottom(); ++y)
+    for (int x = scene.left(); x <= scene.right(); ++x) {
+      const QColor c = image.pixelColor(x, y);
+      if (c == background) continue;
+      ++h.mesh;
+      if (c.red() > c.green() + 60 && c.red() > c.blue() + 60) ++h.red;
+      if (c.blue() > c.red() + 60) ++h.blue;
+      if (std::max({c.red(), c.green(), c.blue()}) - std::min({c.red(), c.green(), c.blue()}) > 25) ++h.colored;
+    }
+  return h;
+}
+
+}  // namespace
+
+// LBS and DQS at a 150 degree twist, each compared with the other, and a third
+// DQS view compared with view 2: view 2 (DQS vs LBS) is red where DQS keeps the
+// joint LBS collapses, view 1 (LBS vs DQS) blue there, view 3 white (zero).
+// The per-view combo boxes show the references; the experiment file keeps them.
+TEST(ViewerComparison, SignedDeviationIsRedOutwardBlueInwardAndWhiteAtZero) {
+  if (!hasDeformers({"lbs", "dqs"})) GTEST_SKIP() << "needs lbs and dqs";
+  gui::ViewerSettings s = twoViews("lbs", "dqs");
+  s.views.push_back(s.views.back());
+  s.viewReferences = {"view 2", "view 1", "view 2"};
+  s.colorMode = "signed";
+  s.poseSource = "rest";
+  s.bone = 1;
+  s.showSkeleton = false;
+  s.boneRotations.assign(4, BoneRotation{});
+  s.boneRotations[1].twist = 150;
+  gui::MainWindow window(plugins(), s);
+  show(window);
+  const QSize size(500, 360);
+  window.renderAt(0.0, QSize(3 * size.width(), size.height()));
+  Hues hues[3];
+  for (int i = 0; i < 3; ++i) {
+    gui::MeshView* view = window.view(i);
+    hues[i] = huesOf(view->render(size), view->sceneRect(size));
+    EXPECT_GT(hues[i].mesh, 1000) << "view " << i + 1 << " shows the mesh";
+  }
+  EXPECT_GT(hues[1].red, 100) << "DQS outward of LBS: red";
+  EXPECT_GT(hues[1].red, 5 * hues[1].blue);
+  EXPECT_GT(hues[0].blue, 100) << "LBS inward of DQS: blue";
+  EXPECT_GT(hues[0].blue, 5 * hues[0].red);
+  EXPECT_EQ(hues[2].colored, 0) << "view 3 equals view 2: white (shaded gray) everywhere";
+  EXPECT_EQ(window.coloring(2).values.cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_TRUE(window.coloring(1).readout.contains("most outward")) << window.coloring(1).readout.toStdString();
+  const auto* combo = window.findChild<QComboBox*>("view2Reference");
+  ASSERT_NE(combo, nullptr);
+  EXPECT_EQ(combo->currentData().toString(), "view 1");
+  EXPECT_EQ(window.currentSettings().viewReferences, (std::vector<QString>{"view 2", "view 1", "view 2"}));
+  const gui::ViewerSettings again = gui::readExperiment([&] {
+    const QString path = QString::fromStdString((fs::temp_directory_path() / "signed_references.json").string());
+    window.saveExperiment(path);
+    return path;
+  }());
+  EXPECT_EQ(again.viewReferences, (std::vector<QString>{"view 2", "view 1", "view 2"}));
+  // The combo box changes the reference: view 2 against rest.
+  const_cast<QComboBox*>(combo)->setCurrentIndex(combo->findData("rest"));
+  window.renderAt(0.0);
+  EXPECT_TRUE(window.coloring(1).readout.startsWith("vs rest")) << window.coloring(1).readout.toStdString();
+  // Weight differences need a view as reference: refused in view 2's caption for rest, not a crash.
+  auto* color = window.findChild<QComboBox*>("color");
+  ASSERT_NE(color, nullptr);
+  color->setCurrentText("weight-difference");
+  window.renderAt(0.0);
+  EXPECT_TRUE(window.view(1)->caption().contains("weight difference refused")) << window.view(1)->caption().toStdString();
+  EXPECT_TRUE(window.coloring(2).readout.startsWith("vs view 2: weight difference max 0"))
+      << window.coloring(2).readout.toStdString();
+}

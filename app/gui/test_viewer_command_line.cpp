@@ -415,3 +415,88 @@ TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
     EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
   }
 }
+
+// ---------------------------------------------------------------------------
+// References per view and the values export (issue 25)
+
+// Every bad reference is refused before the display opens, naming the view and why.
+TEST(ViewerCommandLine, RefusesBadReferencesBeforeTheDisplayOpens) {
+  const ScratchFolder dir("viewer");
+  const fs::path sequence = dir.path() / "sequence";
+  fs::create_directories(sequence);
+  {
+    std::ofstream(sequence / "frame_0.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  }
+  struct Case {
+    std::vector<std::string> args;
+    std::vector<std::string> expected;
+  };
+  const std::vector<Case> cases = {
+      {{"--view", "deformer=rigid,reference=view2"}, {"view 2", "cannot be its own reference"}},
+      {{"--view", "deformer=rigid,reference=view4"}, {"view 4 does not exist"}},
+      {{"--reference", "example9"}, {"example 9 does not exist", "4 example poses"}},
+      {{"--reference", "sideways"}, {"--reference 'sideways'", "rest, viewK, exampleN"}},
+      {{"--view", "reference=upside"}, {"--view 'reference=upside'", "reference 'upside'"}},
+      {{"--reference", "sequence"}, {"no truth sequence", "--truth-sequence"}},
+      {{"--reference", "skin"}, {"without its own skin weights"}},
+      {{"--reference", "sequence", "--truth-sequence", sequence.string()}, {"frame_0.obj", "3 vertices"}},
+      {{"--export-values", (dir.path() / "values.txt").string()}, {"--export-values", ".csv or .ply"}},
+  };
+  for (const Case& c : cases) {
+    const RunResult r = runViewer(fast(c.args), {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(c.args, r);
+    for (const auto& fragment : c.expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(c.args, r);
+  }
+}
+
+// --export-values writes the values of every view at --time: a CSV with one column per
+// view, or one PLY per view appearing together; a headless run like --screenshot.
+TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
+  const ScratchFolder dir("viewer");
+  const std::string csv = (dir.path() / "signed.csv").string();
+  const std::vector<std::string> views = {"--color", "signed", "--reference", "rest", "--view",
+                                          "deformer=rigid,reference=view1", "--pose", "example:1"};
+  std::vector<std::string> args = views;
+  args.insert(args.end(), {"--export-values", csv});
+  RunResult r = runViewer(fast(args));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<std::string> comments;
+  while (std::getline(in, line) && line.rfind("#", 0) == 0) comments.push_back(line);
+  EXPECT_EQ(line.rfind("vertex,view 1: rigid", 0), 0u) << line;
+  EXPECT_NE(line.find("vs rest (mesh units)"), std::string::npos) << line;
+  EXPECT_NE(line.find("view 2: rigid"), std::string::npos) << line;
+  EXPECT_NE(line.find("vs view 1 (mesh units)"), std::string::npos) << line;
+  ASSERT_FALSE(comments.empty());
+  EXPECT_EQ(comments.front(), "# color mode: signed");
+  int rows = 0;
+  bool moved = false;
+  while (std::getline(in, line)) {
+    std::stringstream row(line);
+    std::string index, a, b;
+    std::getline(row, index, ',');
+    std::getline(row, a, ',');
+    std::getline(row, b, ',');
+    EXPECT_EQ(std::stoi(index), rows++);
+    moved = moved || std::stod(a) != 0;
+    EXPECT_EQ(std::stod(b), 0.0) << "the same methods: view 2 equals view 1";
+  }
+  EXPECT_EQ(rows, 2082) << "one row per vertex of the default character";
+  EXPECT_TRUE(moved) << "view 1 moved from rest at example 1";
+
+  args = views;
+  args.insert(args.end(), {"--export-values", (dir.path() / "signed.ply").string()});
+  r = runViewer(fast(args));
+  ASSERT_EQ(r.exitCode, 0) << r.output;
+  for (const char* name : {"signed_view1.ply", "signed_view2.ply"}) {
+    std::ifstream ply(dir.path() / name);
+    ASSERT_TRUE(ply) << name;
+    std::string header, l;
+    while (std::getline(ply, l) && l != "end_header") header += l + "\n";
+    EXPECT_NE(header.find("element vertex 2082\n"), std::string::npos) << header;
+    EXPECT_NE(header.find("property double signed_deviation\n"), std::string::npos) << header;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "signed.ply")) << "one file per view, named _viewI";
+}

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 
+#include <Eigen/Geometry>
+
 #include "skinning/error.h"
+#include "skinning/own_skinning.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/skeleton_io.h"
@@ -100,6 +103,23 @@ Eigen::MatrixXd faceWeights(const Eigen::MatrixXi& F, const Eigen::MatrixXd& W) 
   Eigen::MatrixXd H(F.rows(), W.cols());
   for (Eigen::Index f = 0; f < F.rows(); ++f) H.row(f) = (W.row(F(f, 0)) + W.row(F(f, 1)) + W.row(F(f, 2))) / 3.0;
   return H;
+}
+
+Eigen::MatrixXd ownSkinning(const Character& c, const PoseParameters& parameters) {
+  if (!c.weights) throw Error("ownSkinning: the character came without skin weights");
+  const Eigen::MatrixXd& W = *c.weights;
+  if (W.rows() != c.mesh.V.rows() || W.cols() != c.skeleton.boneCount())
+    throw Error("ownSkinning: the weights are " + std::to_string(W.rows()) + " x " + std::to_string(W.cols()) +
+                ", expected #V x K = " + std::to_string(c.mesh.V.rows()) + " x " +
+                std::to_string(c.skeleton.boneCount()));
+  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(c.mesh.V.rows(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i) {
+    const Eigen::Vector4d x = c.mesh.V.row(i).transpose().homogeneous();
+    for (Eigen::Index k = 0; k < W.cols(); ++k)
+      if (W(i, k) != 0) V.row(i) += W(i, k) * (pose.affine[static_cast<std::size_t>(k)] * x).transpose();
+  }
+  return V;
 }
 
 }  // namespace skinning

@@ -72,6 +72,33 @@ Eigen::VectorXd vertexDistances(const Eigen::MatrixXd& A, const Eigen::MatrixXd&
   return d;
 }
 
+Eigen::VectorXd signedDeviations(const Eigen::MatrixXd& V, const Eigen::MatrixXd& R, const Eigen::MatrixXi& F) {
+  checkSameVertices("signedDeviations", R, V, "R", "V");
+  checkFaces("signedDeviations", F, R.rows());
+  return signedDeviationsAlong(V, R, vertexNormals(R, F));
+}
+
+Eigen::VectorXd signedDeviationsAlong(const Eigen::MatrixXd& V, const Eigen::MatrixXd& R,
+                                      const Eigen::MatrixXd& normals) {
+  checkSameVertices("signedDeviationsAlong", R, V, "R", "V");
+  checkSameVertices("signedDeviationsAlong", R, normals, "R", "normals");
+  Eigen::VectorXd s(V.rows());
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    s(i) = (position(V, static_cast<int>(i)) - position(R, static_cast<int>(i))).dot(position(normals, static_cast<int>(i)));
+  return s;
+}
+
+Eigen::VectorXd weightDifferences(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int bone) {
+  if (A.rows() != B.rows() || A.cols() != B.cols())
+    throw Error("weightDifferences: the weights have different shapes (" + std::to_string(A.rows()) + " x " +
+                std::to_string(A.cols()) + " and " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) +
+                ")");
+  if (bone >= A.cols())
+    throw Error("weightDifferences: bone " + std::to_string(bone) + " outside [0, " + std::to_string(A.cols()) + ")");
+  if (bone >= 0) return (A.col(bone) - B.col(bone)).cwiseAbs();
+  return 0.5 * (A - B).cwiseAbs().rowwise().sum();
+}
+
 double DistanceSummary::rmsPercent() const { return diagonal > 0 ? 100.0 * rms / diagonal : 0.0; }
 
 double DistanceSummary::maxPercent() const { return diagonal > 0 ? 100.0 * max / diagonal : 0.0; }

@@ -136,6 +136,9 @@ experiment() {  # NAME DATASET EXPERIMENT [more viewer flags]
 experiment viewer_window        cylinder      twist_lbs_dqs_perface --window --size 1500x950
 experiment viewer_twist_difference cylinder   twist_lbs_dqs_perface --size 1500x420
 experiment viewer_twist_area    cylinder      twist_area_change --size 1500x420
+# Signed deviation (docs/viewer.md "Signed deviation, references and weight differences"):
+# LBS against DQS (the candy wrapper inward, blue) and DQS against LBS (outward, red).
+experiment viewer_twist_signed  cylinder      twist_signed_lbs_dqs --size 1200x420
 experiment viewer_handles       hand          hand_handles_three_selectors --size 1500x480
 experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
 experiment viewer_context_truth context-aware context_example_truth --size 1500x480

@@ -20,6 +20,7 @@ endforeach()
 add_executable(test_core
   test_dmat.cpp
   test_obj.cpp
+  test_ply.cpp
   test_skeleton.cpp
   test_io_robustness.cpp
   test_number_parsing.cpp

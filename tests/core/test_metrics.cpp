@@ -386,3 +386,114 @@ TEST(SelfIntersections, PiercingTrianglesAreCountedAndACleanSurfaceHasNone) {
   EXPECT_EQ(selfIntersectingFaces(c.mesh.V, c.mesh.F, &skipped), 0);
   EXPECT_EQ(skipped, 0);
 }
+
+namespace {
+
+// A UV sphere of radius r about c: `rings` latitudes between the poles, `segments`
+// longitudes; counter-clockwise seen from outside.
+skinning::Mesh uvSphere(double r, const Eigen::RowVector3d& c, int rings, int segments) {
+  skinning::Mesh m;
+  m.V.resize(2 + rings * segments, 3);
+  m.V.row(0) = c + Eigen::RowVector3d(0, 0, r);
+  m.V.row(1) = c - Eigen::RowVector3d(0, 0, r);
+  for (int a = 0; a < rings; ++a)
+    for (int b = 0; b < segments; ++b) {
+      const double theta = EIGEN_PI * (a + 1) / (rings + 1), phi = 2 * EIGEN_PI * b / segments;
+      m.V.row(2 + a * segments + b) =
+          c + r * Eigen::RowVector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta));
+    }
+  std::vector<Eigen::RowVector3i> faces;
+  auto at = [&](int a, int b) { return 2 + a * segments + (b % segments); };
+  for (int b = 0; b < segments; ++b) {
+    faces.emplace_back(0, at(0, b), at(0, b + 1));
+    faces.emplace_back(1, at(rings - 1, b + 1), at(rings - 1, b));
+    for (int a = 0; a + 1 < rings; ++a) {
+      faces.emplace_back(at(a, b), at(a + 1, b), at(a + 1, b + 1));
+      faces.emplace_back(at(a, b), at(a + 1, b + 1), at(a, b + 1));
+    }
+  }
+  m.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  for (std::size_t f = 0; f < faces.size(); ++f) m.F.row(static_cast<Eigen::Index>(f)) = faces[f];
+  return m;
+}
+
+}  // namespace
+
+// A sphere of radius r scaled by s about its centre moves every vertex by
+// (s - 1) r along its radial direction u_i, so the deviation is (s - 1) r cos a_i,
+// a_i the angle between u_i and the area-weighted normal n_i. Every triangle is
+// inscribed in the sphere: its normal points from the centre to its circumcentre,
+// which lies at distance rho_f (circumradius) from each of its corners, so it is
+// within asin(rho_f / r) of u_i; a positive sum of vectors in that cone stays in
+// it. Bound: |dev_i - (s - 1) r| <= |s - 1| r (1 - cos max_f asin(rho_f / r)).
+TEST(Metrics, SignedDeviationOfAScaledSphereIsTheRadialGrowth) {
+  const double r = 0.7;
+  const Eigen::RowVector3d centre(0.3, -1.0, 2.0);
+  const skinning::Mesh sphere = uvSphere(r, centre, 12, 24);
+  std::vector<double> cone(static_cast<std::size_t>(sphere.V.rows()), 0.0);  // max asin(rho/r) per vertex
+  for (Eigen::Index f = 0; f < sphere.F.rows(); ++f) {
+    const Eigen::RowVector3d a = sphere.V.row(sphere.F(f, 0)), b = sphere.V.row(sphere.F(f, 1)),
+                             c = sphere.V.row(sphere.F(f, 2));
+    const double area = 0.5 * (b - a).cross(c - a).norm();
+    const double rho = (b - a).norm() * (c - b).norm() * (a - c).norm() / (4 * area);
+    ASSERT_LT(rho, r);
+    for (int k = 0; k < 3; ++k) {
+      double& angle = cone[static_cast<std::size_t>(sphere.F(f, k))];
+      angle = std::max(angle, std::asin(rho / r));
+    }
+  }
+  for (const double s : {1.2, 0.75}) {
+    SCOPED_TRACE(s);
+    const Eigen::MatrixXd scaled = ((sphere.V.rowwise() - centre) * s).rowwise() + centre;
+    const Eigen::VectorXd dev = skinning::signedDeviations(scaled, sphere.V, sphere.F);
+    ASSERT_EQ(dev.size(), sphere.V.rows());
+    for (Eigen::Index i = 0; i < dev.size(); ++i) {
+      const double bound = std::abs(s - 1) * r * (1 - std::cos(cone[static_cast<std::size_t>(i)])) + 1e-12;
+      EXPECT_NEAR(dev(i), (s - 1) * r, bound) << "vertex " << i;
+      EXPECT_EQ(dev(i) > 0, s > 1) << "grown: outward (positive); shrunk: inward";
+    }
+    // The bound is tight enough to mean something: a few percent of the deviation.
+    EXPECT_LT(*std::max_element(cone.begin(), cone.end()), 0.3);
+  }
+}
+
+// A flat grid in z = 0 (counter-clockwise from +z, normals +z) translated by t:
+// every vertex deviates by exactly t_z; a translation within the plane by 0.
+TEST(Metrics, SignedDeviationOfATranslatedPlaneIsTheNormalComponent) {
+  const int n = 5;
+  Eigen::MatrixXd V(n * n, 3);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) V.row(y * n + x) << 0.25 * x, 0.5 * y, 0.0;
+  Eigen::MatrixXi F(2 * (n - 1) * (n - 1), 3);
+  int f = 0;
+  for (int y = 0; y + 1 < n; ++y)
+    for (int x = 0; x + 1 < n; ++x) {
+      const int a = y * n + x;
+      F.row(f++) << a, a + 1, a + n + 1;
+      F.row(f++) << a, a + n + 1, a + n;
+    }
+  const Eigen::MatrixXd up = V.rowwise() + Eigen::RowVector3d(0.3, -0.2, 0.125);
+  const Eigen::VectorXd dev = skinning::signedDeviations(up, V, F);
+  for (Eigen::Index i = 0; i < dev.size(); ++i) EXPECT_NEAR(dev(i), 0.125, 1e-15);
+  const Eigen::MatrixXd down = V.rowwise() + Eigen::RowVector3d(0.0, 0.0, -0.5);
+  EXPECT_NEAR(skinning::signedDeviations(down, V, F).maxCoeff(), -0.5, 1e-15);
+  const Eigen::MatrixXd slid = V.rowwise() + Eigen::RowVector3d(1.0, 2.0, 0.0);
+  EXPECT_NEAR(skinning::signedDeviations(slid, V, F).cwiseAbs().maxCoeff(), 0.0, 1e-15);
+  EXPECT_THROW(skinning::signedDeviations(up.topRows(3), V, F), skinning::Error);
+}
+
+TEST(Metrics, WeightDifferencesPerBoneAndTotalVariation) {
+  Eigen::MatrixXd A(3, 3), B(3, 3);
+  A << 1, 0, 0, 0.5, 0.5, 0, 0.2, 0.3, 0.5;
+  B << 0, 1, 0, 0.5, 0.5, 0, 0.1, 0.6, 0.3;
+  const Eigen::VectorXd bone1 = skinning::weightDifferences(A, B, 1);
+  EXPECT_DOUBLE_EQ(bone1(0), 1.0);
+  EXPECT_DOUBLE_EQ(bone1(1), 0.0);
+  EXPECT_NEAR(bone1(2), 0.3, 1e-15);
+  const Eigen::VectorXd all = skinning::weightDifferences(A, B, -1);
+  EXPECT_DOUBLE_EQ(all(0), 1.0) << "disjoint rows: the largest difference";
+  EXPECT_DOUBLE_EQ(all(1), 0.0);
+  EXPECT_NEAR(all(2), 0.5 * (0.1 + 0.3 + 0.2), 1e-15);
+  EXPECT_THROW(skinning::weightDifferences(A, B.leftCols(2), 0), skinning::Error);
+  EXPECT_THROW(skinning::weightDifferences(A, B, 3), skinning::Error);
+}

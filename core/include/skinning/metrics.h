@@ -22,6 +22,26 @@ namespace skinning {
 // A, B  #V x 3 (same shape, else Error). Returns #V.
 Eigen::VectorXd vertexDistances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B);
 
+// Signed deviation of V from a reference R along R's normals: per vertex
+// s_i = (V_i - R_i) . n_i, with n = vertexNormals(R, F) (mesh.h: unit,
+// area-weighted, i.e. the normalized sum of the incident triangles' cross
+// products). Positive: V_i lies outside R (on the side n points to, outward
+// for counter-clockwise triangles), negative: inside. Vertices in no triangle
+// (zero normal) get 0.
+// V, R  #V x 3 (same shape); F  #F x 3. Returns #V. Error as above.
+Eigen::VectorXd signedDeviations(const Eigen::MatrixXd& V, const Eigen::MatrixXd& R, const Eigen::MatrixXi& F);
+// The same with R's unit normals given (#V x 3, e.g. vertexNormals(R, F)), for
+// a reference whose normals are kept across frames (the rest shape).
+Eigen::VectorXd signedDeviationsAlong(const Eigen::MatrixXd& V, const Eigen::MatrixXd& R,
+                                      const Eigen::MatrixXd& normals);
+
+// How two weight matrices of one mesh differ per vertex.
+// A, B  #V x K (same shape, else Error naming the shapes).
+// bone in [0, K): |A_ik - B_ik|; bone < 0 (all bones): 1/2 sum_k |A_ik - B_ik|,
+// which lies in [0, 1] for rows that are partitions of unity (the total
+// variation distance of the two rows). Returns #V. bone >= K is an Error.
+Eigen::VectorXd weightDifferences(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int bone);
+
 struct DistanceSummary {
   double rms = 0, max = 0;    // in model units
   int maxVertex = -1;         // row of the largest distance (-1 when empty)
