@@ -83,9 +83,16 @@ std::vector<gui::ViewColoring> colors(Fixture& f, Session& s, gui::ColorMode mod
   input.bone = 3;
   input.closed = f.closed;  // once per mesh, as the window does
   input.edgeMeter = f.edgeMeter.get();
-  input.views.push_back({&V, &s.handles(), &s.weights()});
+  auto view = [](const Eigen::MatrixXd& positions, const Session& session) {
+    gui::ViewFrame frame;
+    frame.V = &positions;
+    frame.handles = &session.handles();
+    frame.weights = &session.weights();
+    return frame;
+  };
+  input.views.push_back(view(V, s));
   // The comparing modes: a second, DQS view, compared with view 1 (the default reference).
-  if (gui::comparesWithReference(mode)) input.views.push_back({&other, &f.dqs->handles(), &f.dqs->weights()});
+  if (gui::comparesWithReference(mode)) input.views.push_back(view(other, *f.dqs));
   return gui::colorViews(input);
 }
 
@@ -140,7 +147,7 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   gui::FrameInput input;
   input.character = &c;
   input.registry = &s.registry();
-  input.views.push_back({&s, {s.handlesResult().method, s.weightsResult().method, s.deformerMethod()}, {}});
+  input.views.push_back({&s, {s.handlesResult().method, s.weightsResult().method, s.deformerMethod()}, {}, {}});
   input.ready = true;
   input.mode = mode;
   input.bone = 3;

@@ -70,7 +70,7 @@ gui::FrameInput twoViews(Fixture& f, gui::ColorMode mode) {
   gui::FrameInput in;
   in.character = &c;
   in.registry = &f.plugins.registry();
-  in.views = {{f.lbs.get(), f.lbsSetup, {}}, {f.dqs.get(), f.dqsSetup, {}}};
+  in.views = {{f.lbs.get(), f.lbsSetup, {}, {}}, {f.dqs.get(), f.dqsSetup, {}, {}}};
   in.ready = true;
   in.duration = c.animation->defaultDuration();
   in.time = 0.6 * in.duration;
@@ -176,7 +176,7 @@ TEST(FrameComposer, CaptionsFollowTheColorModeTheSetUpAndTheOverlay) {
   // Not set up: the rest mesh (no positions), the rest skeleton, and what is happening.
   in.showSkeleton = true;
   in.ready = false;
-  in.views = {{nullptr, f->lbsSetup, {}}};
+  in.views = {{nullptr, f->lbsSetup, {}, {}}};
   in.busy = true;
   gui::ComposedFrame waiting = composer.compose(in);
   EXPECT_FALSE(waiting.views[0].deformed);
@@ -201,7 +201,7 @@ TEST(FrameComposer, ADeformerFailingOnAFrameIsReportedOnceAndNotCalledAgain) {
   std::unique_ptr<Session> faulty = f->bench->session(setup);
   gui::FrameComposer composer;
   gui::FrameInput in = twoViews(*f, gui::ColorMode::Shading);
-  in.views.front() = {faulty.get(), setup, {}};
+  in.views.front() = {faulty.get(), setup, {}, {}};
   const gui::ComposedFrame first = composer.compose(in);
   const gui::ComposedView& failed = first.views[0];
   EXPECT_FALSE(failed.deformed);
@@ -337,7 +337,7 @@ TEST(FrameComposer, TheVolumeReadoutFlagsASelfIntersectingPose) {
   gui::FrameInput in;
   in.character = &c;
   in.registry = &r;
-  in.views = {{lbs.get(), lbsSetup, {}}, {dqs.get(), dqsSetup, {}}};
+  in.views = {{lbs.get(), lbsSetup, {}, {}}, {dqs.get(), dqsSetup, {}, {}}};
   in.ready = true;
   in.atRest = true;
   in.mode = gui::ColorMode::Area;
@@ -470,9 +470,14 @@ TEST(FrameComposer, AViewAgainstAnotherWithTheSameMethodsIsExactlyZero) {
     EXPECT_EQ(third.values.cwiseAbs().maxCoeff(), 0.0);
     EXPECT_EQ(third.referenceName, "view 2");
     EXPECT_GT(frame.views[1].coloring.values.cwiseAbs().maxCoeff(), 0.0) << "view 2 vs rest moved";
-    if (mode == gui::ColorMode::Signed)
+    if (mode == gui::ColorMode::Signed) {
+      // The diverging ramp's middle: (near) white, a gray without hue.
+      const Eigen::RowVector3d middle = gui::divergingColor(0.5);
+      EXPECT_GT(middle.minCoeff(), 0.9);
+      EXPECT_LT(middle.maxCoeff() - middle.minCoeff(), 0.01);
       for (Eigen::Index i = 0; i < third.colors.rows(); ++i)
-        ASSERT_LT((third.colors.row(i) - Eigen::RowVector3d(1, 1, 1)).norm(), 0.02) << "white at zero, vertex " << i;
+        ASSERT_EQ(third.colors.row(i), middle) << "white at zero, vertex " << i;
+    }
   }
 }
 

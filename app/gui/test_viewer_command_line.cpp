@@ -456,7 +456,8 @@ TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
   const ScratchFolder dir("viewer");
   const std::string csv = (dir.path() / "signed.csv").string();
   const std::vector<std::string> views = {"--color", "signed", "--reference", "rest", "--view",
-                                          "deformer=rigid,reference=view1", "--pose", "example:1"};
+                                          "deformer=rigid,reference=view1", "--pose", "rest", "--bone", "0",
+                                          "--twist", "90"};
   std::vector<std::string> args = views;
   args.insert(args.end(), {"--export-values", csv});
   RunResult r = runViewer(fast(args));
@@ -465,7 +466,7 @@ TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
   std::string line;
   std::vector<std::string> comments;
   while (std::getline(in, line) && line.rfind("#", 0) == 0) comments.push_back(line);
-  EXPECT_EQ(line.rfind("vertex,view 1: rigid", 0), 0u) << line;
+  EXPECT_EQ(line.rfind("vertex,\"view 1: rigid", 0), 0u) << "names with commas are quoted: " << line;
   EXPECT_NE(line.find("vs rest (mesh units)"), std::string::npos) << line;
   EXPECT_NE(line.find("view 2: rigid"), std::string::npos) << line;
   EXPECT_NE(line.find("vs view 1 (mesh units)"), std::string::npos) << line;
@@ -484,7 +485,7 @@ TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
     EXPECT_EQ(std::stod(b), 0.0) << "the same methods: view 2 equals view 1";
   }
   EXPECT_EQ(rows, 2082) << "one row per vertex of the default character";
-  EXPECT_TRUE(moved) << "view 1 moved from rest at example 1";
+  EXPECT_TRUE(moved) << "view 1 moved from rest: bone 0 twisted";
 
   args = views;
   args.insert(args.end(), {"--export-values", (dir.path() / "signed.ply").string()});
