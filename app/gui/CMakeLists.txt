@@ -41,7 +41,7 @@ if(SKINNING_BUILD_TESTS)
   endif()
   # The frame composer creates no widget: a plain test, no display needed.
   add_executable(test_frame_composer test_frame_composer.cpp)
-  target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib GTest::gtest_main)
+  target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest_main)
   skinning_warnings(test_frame_composer)
   target_compile_definitions(test_frame_composer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}" SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")

@@ -165,11 +165,15 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
 
 const int registered = [] {
   using gui::ColorMode;
-  const std::pair<const char*, ColorMode> modes[] = {
-      {"shading", ColorMode::Shading},       {"weights", ColorMode::Weights}, {"bones", ColorMode::Bones},
-      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges},
-      {"signed", ColorMode::Signed},         {"weight-difference", ColorMode::WeightDifference},
-      {"weight-difference-all", ColorMode::WeightDifferenceAll}};
+  const std::pair<const char*, ColorMode> modes[] = {{"shading", ColorMode::Shading},
+                                                     {"weights", ColorMode::Weights},
+                                                     {"bones", ColorMode::Bones},
+                                                     {"difference", ColorMode::Difference},
+                                                     {"area", ColorMode::Area},
+                                                     {"edges", ColorMode::Edges},
+                                                     {"signed", ColorMode::Signed},
+                                                     {"weight-difference", ColorMode::WeightDifference},
+                                                     {"weight-difference-all", ColorMode::WeightDifferenceAll}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);

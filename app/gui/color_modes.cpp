@@ -11,8 +11,17 @@ namespace skinning::gui {
 
 namespace {
 
-const QStringList kNames = {"shading", "handles",    "handle", "weights",           "bones",
-                            "difference", "area", "edges", "influences", "signed", "weight-difference",
+const QStringList kNames = {"shading",
+                            "handles",
+                            "handle",
+                            "weights",
+                            "bones",
+                            "difference",
+                            "area",
+                            "edges",
+                            "influences",
+                            "signed",
+                            "weight-difference",
                             "weight-difference-all"};
 
 // The reference of view i (ViewFrame's rules): positions, weights (views only),
@@ -72,26 +81,40 @@ Legend barLegend(const QString& title, double lo, double hi, Ramp ramp, double l
 // The PLY property name and unit of each continuous mode's values.
 QString valueName(ColorMode mode) {
   switch (mode) {
-    case ColorMode::Weights: return "weight";
-    case ColorMode::Difference: return "distance";
-    case ColorMode::Signed: return "signed_deviation";
-    case ColorMode::Area: return "area_change";
-    case ColorMode::Edges: return "edge_distortion";
-    case ColorMode::Influences: return "influence_count";
-    case ColorMode::WeightDifference: return "weight_difference";
-    case ColorMode::WeightDifferenceAll: return "weight_difference_all";
-    default: return "value";
+    case ColorMode::Weights:
+      return "weight";
+    case ColorMode::Difference:
+      return "distance";
+    case ColorMode::Signed:
+      return "signed_deviation";
+    case ColorMode::Area:
+      return "area_change";
+    case ColorMode::Edges:
+      return "edge_distortion";
+    case ColorMode::Influences:
+      return "influence_count";
+    case ColorMode::WeightDifference:
+      return "weight_difference";
+    case ColorMode::WeightDifferenceAll:
+      return "weight_difference_all";
+    default:
+      return "value";
   }
 }
 
 QString valueUnit(ColorMode mode) {
   switch (mode) {
     case ColorMode::Difference:
-    case ColorMode::Signed: return "mesh units";
-    case ColorMode::Area: return "ratio - 1 of the rest one-ring area";
-    case ColorMode::Edges: return "max |l/l0 - 1|";
-    case ColorMode::Influences: return "bones with w > 1e-6";
-    default: return "weight, 0 to 1";
+    case ColorMode::Signed:
+      return "mesh units";
+    case ColorMode::Area:
+      return "ratio - 1 of the rest one-ring area";
+    case ColorMode::Edges:
+      return "max |l/l0 - 1|";
+    case ColorMode::Influences:
+      return "bones with w > 1e-6";
+    default:
+      return "weight, 0 to 1";
   }
 }
 
@@ -134,7 +157,8 @@ bool comparesWithReference(ColorMode mode) {
 QString colorModeHelp() {
   return "shading: plain; handles: handle vertices by bone; handle: the chosen bone's handle; weights: w_k of the "
          "chosen bone; bones: bone colors blended by the weights; difference: distance of each view to its reference "
-         "(view 1, rest, another view, an example, the ground truth); area: local area change against rest; edges: edge-length distortion; influences: "
+         "(view 1, rest, another view, an example, the ground truth); area: local area change against rest; edges: "
+         "edge-length distortion; influences: "
          "weights above 1e-6 per vertex; signed: signed deviation from each view's reference along its normals (red "
          "outward, blue inward); weight-difference: |w_A,k - w_B,k| of the chosen bone between a view and its "
          "reference view; weight-difference-all: 1/2 sum_k |w_A,k - w_B,k|";
@@ -241,12 +265,17 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
         const Eigen::MatrixXd* A = in.views[i].weights;
         QString refused = r.error;
         if (refused.isEmpty() && r.view < 0)
-          refused = QString("the reference (%1) is not a view: weight differences compare two views' weights").arg(r.name);
+          refused =
+              QString("the reference (%1) is not a view: weight differences compare two views' weights").arg(r.name);
         else if (refused.isEmpty() && (!A || !r.weights))
           refused = QString("%1 has no weights yet").arg(A ? r.name : QString("this view"));
         else if (refused.isEmpty() && (A->cols() != r.weights->cols() || A->rows() != r.weights->rows()))
           refused = QString("this view's weights are %1 x %2, those of %3 %4 x %5 (different bone counts)")
-                        .arg(A->rows()).arg(A->cols()).arg(r.name).arg(r.weights->rows()).arg(r.weights->cols());
+                        .arg(A->rows())
+                        .arg(A->cols())
+                        .arg(r.name)
+                        .arg(r.weights->rows())
+                        .arg(r.weights->cols());
         else if (refused.isEmpty() && !all && in.bone >= A->cols())
           refused = QString("bone %1 does not exist").arg(in.bone);
         if (!refused.isEmpty()) {

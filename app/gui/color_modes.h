@@ -90,9 +90,9 @@ struct ColorRange {
 //   ColoringInput::reference    the same, for every view without one of its own
 //   otherwise                   view 1 (view 1 itself then shows zero)
 struct ViewFrame {
-  const Eigen::MatrixXd* V = nullptr;        // #V x 3 deformed positions
-  const Eigen::VectorXi* handles = nullptr;  // #V bone indices or -1
-  const Eigen::MatrixXd* weights = nullptr;  // #V x K
+  const Eigen::MatrixXd* V = nullptr;          // #V x 3 deformed positions
+  const Eigen::VectorXi* handles = nullptr;    // #V bone indices or -1
+  const Eigen::MatrixXd* weights = nullptr;    // #V x K
   int referenceView = -1;                      // index into ColoringInput::views, or -1
   const Eigen::MatrixXd* reference = nullptr;  // #V x 3
   QString referenceName;                       // for the readout ("rest", "view 2", ...)

@@ -118,9 +118,8 @@ ViewerSettings readExperiment(const QString& path) {
         "not valid JSON at byte " + std::to_string(parseError.offset) + ": " + parseError.errorString().toStdString());
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
-  root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "truth_sequence", "obj",
-       "camera", "display"});
+  root.onlyKeys({"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "truth_sequence",
+                 "obj", "camera", "display"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));

@@ -7,7 +7,8 @@
 //
 // Format (version 1; every key optional, defaults as in ViewerSettings):
 //   {"version": 1, "character": "path", "animation": "all",
-//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]}, "reference": "rest",  // "reference": per view (references.h), optional
+//    "views": [{"handles": {"name": "file", "parameters": ["k=v"]}, "reference": "rest",  // "reference": per view
+//    (references.h), optional
 //               "solver": {...}, "deformer": {...}}, ...],           // 1 to 4 views
 //    "color": {"mode": "difference", "bone": 3, "reference": "view 1" | "truth",
 //              "fixed_range": false, "lo": 0, "hi": 1},
@@ -69,9 +70,9 @@ struct ViewerSettings {
   std::optional<CameraState> camera;  // unset: framed to the character
   double yaw = 0, pitch = 10;         // used when camera is unset
   bool orthographic = false;
-  double zoom = 1.0;   // > 1 moves the framed camera closer (distance / zoom)
-  QString staticMesh;  // an OBJ (same vertex count) shown instead of the deformed mesh
-  QString truthMesh;   // an OBJ (same vertex count): the ground truth of the difference mode
+  double zoom = 1.0;      // > 1 moves the framed camera closer (distance / zoom)
+  QString staticMesh;     // an OBJ (same vertex count) shown instead of the deformed mesh
+  QString truthMesh;      // an OBJ (same vertex count): the ground truth of the difference mode
   QString truthSequence;  // a folder of OBJ frames: the "sequence" reference (references.h)
   // Per view (parallel to `views`, may be shorter): what the view is compared with
   // (references.h: "", "rest", "view 2", "example 0", "truth", "sequence", "skin").

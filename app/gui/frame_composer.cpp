@@ -9,9 +9,9 @@
 
 #include "colors.h"
 #include "references.h"
-#include "skinning/own_skinning.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
+#include "skinning/own_skinning.h"
 
 namespace skinning::gui {
 
@@ -168,10 +168,9 @@ void FrameComposer::resolveReference(const FrameInput& in, int i, ViewFrame& fra
       break;
     case Kind::Example:
       frame.reference = &c.examples[static_cast<std::size_t>(choice->index)].V;
-      frame.referenceName =
-          QString("example %1 (%2)")
-              .arg(choice->index)
-              .arg(QString::fromStdString(c.examples[static_cast<std::size_t>(choice->index)].name));
+      frame.referenceName = QString("example %1 (%2)")
+                                .arg(choice->index)
+                                .arg(QString::fromStdString(c.examples[static_cast<std::size_t>(choice->index)].name));
       break;
     case Kind::Truth:
       frame.reference = in.truth;
@@ -338,9 +337,9 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       // Modes that show the set-up (handles, weights) name only what they show (no deformer; the time
       // only when the pose is not the rest pose).
       const bool handlesOnly = in.mode == ColorMode::Handles || in.mode == ColorMode::Handle;
-      const bool weightsOnly =
-          in.mode == ColorMode::Weights || in.mode == ColorMode::Bones || in.mode == ColorMode::Influences ||
-          in.mode == ColorMode::WeightDifference || in.mode == ColorMode::WeightDifferenceAll;
+      const bool weightsOnly = in.mode == ColorMode::Weights || in.mode == ColorMode::Bones ||
+                               in.mode == ColorMode::Influences || in.mode == ColorMode::WeightDifference ||
+                               in.mode == ColorMode::WeightDifferenceAll;
       const QString at = in.atRest ? QString() : QString("   t = %1 s").arg(in.time, 0, 'f', 2);
       const QString handlesText = spec.handles.name.empty()
                                       ? QString("no handles")

@@ -142,7 +142,7 @@ class FrameComposer {
   std::optional<bool> closedSurface_;
   std::unique_ptr<EdgeDistortionMeter> edgeMeter_;
   std::unique_ptr<SelfIntersectionMeter> crossingMeter_;  // rest crossings, once per mesh
-  Eigen::MatrixXd ownSkin_;                                // the "skin" reference of the frame
+  Eigen::MatrixXd ownSkin_;                               // the "skin" reference of the frame
 };
 
 }  // namespace skinning::gui

@@ -25,12 +25,12 @@
 #include "image_output.h"
 #include "main_window.h"
 #include "references.h"
-#include "value_export.h"
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
 #include "skinning/method_text.h"
 #include "skinning/parallel.h"
+#include "value_export.h"
 
 using namespace skinning;
 
@@ -154,11 +154,11 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
+    "handles",      "solver",         "deformer",      "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param", "view",           "color",         "reference", "range",       "overlay",         "bone",
+    "pose",         "twist",          "bend",          "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",    "flat",           "duration",      "time",      "yaw",         "pitch",           "distance",
+    "target",       "zoom",           "ortho",         "obj",       "truth",       "animation",       "skeleton",
     "bone-labels",  "no-bone-labels", "truth-sequence"};
 
 // Builds the settings from the arguments and checks every option that does not
@@ -201,8 +201,7 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (reference != "view1" && reference != "truth") {
       const auto choice = gui::parseReference(QString::fromStdString(reference));
       if (!choice || choice->kind == gui::ReferenceChoice::Kind::Default)
-        throw Error("--reference '" + reference +
-                    "': expected view1, truth, rest, viewK, exampleN, sequence or skin");
+        throw Error("--reference '" + reference + "': expected view1, truth, rest, viewK, exampleN, sequence or skin");
       all = gui::referenceText(*choice);
     }
     settings.viewReferences.clear();
@@ -358,8 +357,9 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
     try {
       hasSequence = !gui::readTruthSequence(settings.truthSequence, c.mesh.vertexCount()).empty();
     } catch (const Error& e) {
-      throw Error((experiment ? *args.value("experiment") + ": \"truth_sequence\": " : std::string("--truth-sequence: ")) +
-                  e.what());
+      throw Error(
+          (experiment ? *args.value("experiment") + ": \"truth_sequence\": " : std::string("--truth-sequence: ")) +
+          e.what());
     }
   }
   const int views = static_cast<int>(settings.views.size());
@@ -479,7 +479,7 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton", "truth-sequence",
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",      "truth-sequence",
          "export-values"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});

@@ -577,7 +577,9 @@ void MainWindow::fillReferenceCombos() {
   for (int k = 0; k < kMaxViews; ++k) choices << QString("view %1").arg(k + 1);
   if (character_)
     for (std::size_t j = 0; j < character_->examples.size(); ++j) choices << QString("example %1").arg(j);
-  choices << "truth" << "sequence" << "skin";
+  choices << "truth"
+          << "sequence"
+          << "skin";
   for (int i = 0; i < kMaxViews; ++i) {
     QComboBox* combo = viewControls_[static_cast<std::size_t>(i)]->reference;
     const QSignalBlocker block(combo);

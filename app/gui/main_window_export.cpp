@@ -17,10 +17,10 @@
 #include "gif_writer.h"
 #include "image_output.h"
 #include "main_window_parts.h"
-#include "value_export.h"
 #include "skinning/error.h"
 #include "skinning/frame_export.h"
 #include "skinning/io/output_file.h"
+#include "value_export.h"
 
 namespace skinning::gui {
 

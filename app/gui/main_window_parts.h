@@ -21,7 +21,7 @@ inline constexpr int kSliderSteps = 1000;
 struct MainWindow::ViewControls {
   QComboBox *handles, *solver, *deformer;
   ParameterForm *handlesForm, *solverForm, *deformerForm;
-  QComboBox* reference = nullptr;  // what the view is compared with (references.h; item data: the choice's text)
+  QComboBox *reference = nullptr;  // what the view is compared with (references.h; item data: the choice's text)
 };
 
 // One view's bound session; kept across rebuilds while its methods are unchanged.

@@ -32,13 +32,20 @@ std::optional<ReferenceChoice> parseReference(const QString& text) {
 QString referenceText(const ReferenceChoice& choice) {
   using Kind = ReferenceChoice::Kind;
   switch (choice.kind) {
-    case Kind::Default: return "";
-    case Kind::Rest: return "rest";
-    case Kind::View: return QString("view %1").arg(choice.index + 1);
-    case Kind::Example: return QString("example %1").arg(choice.index);
-    case Kind::Truth: return "truth";
-    case Kind::Sequence: return "sequence";
-    case Kind::Skin: return "skin";
+    case Kind::Default:
+      return "";
+    case Kind::Rest:
+      return "rest";
+    case Kind::View:
+      return QString("view %1").arg(choice.index + 1);
+    case Kind::Example:
+      return QString("example %1").arg(choice.index);
+    case Kind::Truth:
+      return "truth";
+    case Kind::Sequence:
+      return "sequence";
+    case Kind::Skin:
+      return "skin";
   }
   return "";
 }
@@ -63,8 +70,7 @@ QString referenceProblem(const ReferenceChoice& choice, int view, int views, con
     case Kind::Sequence:
       return hasSequence ? QString() : QString("no truth sequence: give --truth-sequence FOLDER");
     case Kind::Skin:
-      return c.weights ? QString()
-                       : QString("the character came without its own skin weights (glTF/FBX skin, W.dmat)");
+      return c.weights ? QString() : QString("the character came without its own skin weights (glTF/FBX skin, W.dmat)");
     default:
       return {};
   }

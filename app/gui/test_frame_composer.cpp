@@ -14,18 +14,19 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <ostream>
+#include <sstream>
 
 #include "colors.h"
+#include "csv_fields.h"
 #include "frame_composer.h"
 #include "references.h"
 #include "skinning/bone_posing.h"
 #include "skinning/error.h"
 #include "skinning/io/obj.h"
-#include "value_export.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
+#include "value_export.h"
 
 // Readable QStrings in failure messages.
 void PrintTo(const QString& s, std::ostream* os) { *os << '"' << s.toStdString() << '"'; }
@@ -394,8 +395,8 @@ Eigen::MatrixXd normalsOf(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
 }
 
 std::filesystem::path scratchFolder(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() /
-                   ("skinning_test_composer_" + std::to_string(::getpid())) / name;
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("skinning_test_composer_" + std::to_string(::getpid())) / name;
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
@@ -450,8 +451,7 @@ TEST(FrameComposer, SignedDeviationOfDqsAgainstLbsAtATwistHasTheExpectedSigns) {
       << frame.views[1].coloring.readout.toStdString();
   // Colors: the diverging ramp at (value - lo) / (hi - lo).
   for (Eigen::Index i = 0; i < dqsVsLbs.size(); i += 97)
-    EXPECT_LT((frame.views[1].coloring.colors.row(i) - gui::divergingColor(0.5 + 0.5 * dqsVsLbs(i) / r)).norm(),
-              1e-12);
+    EXPECT_LT((frame.views[1].coloring.colors.row(i) - gui::divergingColor(0.5 + 0.5 * dqsVsLbs(i) / r)).norm(), 1e-12);
 }
 
 // Two views with the same methods give the same positions: view 3 against view 2 is exactly zero
@@ -500,7 +500,8 @@ TEST(FrameComposer, AnExampleReferenceGivesTheDistanceToTheExampleShape) {
                  dz = V(i, 2) - c.examples[2].V(i, 2);
     EXPECT_NEAR(d(i), std::sqrt(dx * dx + dy * dy + dz * dz), 1e-15) << i;
   }
-  EXPECT_TRUE(frame.views[0].coloring.readout.startsWith("vs example 2")) << frame.views[0].coloring.readout.toStdString();
+  EXPECT_TRUE(frame.views[0].coloring.readout.startsWith("vs example 2"))
+      << frame.views[0].coloring.readout.toStdString();
   EXPECT_EQ(frame.views[1].coloring.values.size(), 0);
   EXPECT_TRUE(frame.views[1].coloring.readout.contains("example 9 does not exist"))
       << frame.views[1].coloring.readout.toStdString();
@@ -519,7 +520,8 @@ TEST(FrameComposer, TheTruthSequenceAtFrameKIsTheDistanceToThatObj) {
     written.push_back(c.mesh.V.rowwise() + Eigen::RowVector3d(0.01 * k, -0.02 * k, 0.005 * k * k));
     io::writeObj(dir / ("frame_" + std::to_string(k) + ".obj"), written.back(), c.mesh.F);
   }
-  const std::vector<Eigen::MatrixXd> frames = gui::readTruthSequence(QString::fromStdString(dir.string()), c.mesh.V.rows());
+  const std::vector<Eigen::MatrixXd> frames =
+      gui::readTruthSequence(QString::fromStdString(dir.string()), c.mesh.V.rows());
   ASSERT_EQ(frames.size(), static_cast<std::size_t>(L));
   gui::FrameInput in = twoViews(*f, gui::ColorMode::Difference);
   in.truthSequence = &frames;
@@ -611,14 +613,11 @@ TEST(FrameComposer, ExportedValuesParseBackToTheColorValues) {
     EXPECT_EQ(line, "vertex,view 1: method 1 vs rest (mesh units),view 2: method 2 vs view 1 (mesh units)");
     for (Eigen::Index i = 0; i < c.mesh.V.rows(); ++i) {
       ASSERT_TRUE(std::getline(file, line));
-      std::stringstream row(line);
-      std::string index, a, b;
-      std::getline(row, index, ',');
-      std::getline(row, a, ',');
-      std::getline(row, b, ',');
-      ASSERT_EQ(std::stoll(index), i);
-      ASSERT_EQ(std::stod(a), frame.views[0].coloring.values(i)) << i;
-      ASSERT_EQ(std::stod(b), frame.views[1].coloring.values(i)) << i;
+      const std::vector<std::string> row = test::csvFields(line);
+      ASSERT_EQ(row.size(), 3u);
+      ASSERT_EQ(std::stoll(row[0]), i);
+      ASSERT_EQ(std::stod(row[1]), frame.views[0].coloring.values(i)) << i;
+      ASSERT_EQ(std::stod(row[2]), frame.views[1].coloring.values(i)) << i;
     }
   }
   const auto ply = gui::writeViewValues(dir / "values.ply", in.mode, views, c.mesh.F);

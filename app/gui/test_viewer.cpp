@@ -770,7 +770,8 @@ TEST(ViewerComparison, SignedDeviationIsRedOutwardBlueInwardAndWhiteAtZero) {
   ASSERT_NE(color, nullptr);
   color->setCurrentText("weight-difference");
   window.renderAt(0.0);
-  EXPECT_TRUE(window.view(1)->caption().contains("weight difference refused")) << window.view(1)->caption().toStdString();
+  EXPECT_TRUE(window.view(1)->caption().contains("weight difference refused"))
+      << window.view(1)->caption().toStdString();
   EXPECT_TRUE(window.coloring(2).readout.startsWith("vs view 2: weight difference max 0"))
       << window.coloring(2).readout.toStdString();
 }

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_fields.h"
 #include "scratch_folder.h"
 #include "test_viewer_support.h"
 
@@ -424,9 +425,7 @@ TEST(ViewerCommandLine, RefusesBadReferencesBeforeTheDisplayOpens) {
   const ScratchFolder dir("viewer");
   const fs::path sequence = dir.path() / "sequence";
   fs::create_directories(sequence);
-  {
-    std::ofstream(sequence / "frame_0.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
-  }
+  { std::ofstream(sequence / "frame_0.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"; }
   struct Case {
     std::vector<std::string> args;
     std::vector<std::string> expected;
@@ -455,9 +454,9 @@ TEST(ViewerCommandLine, RefusesBadReferencesBeforeTheDisplayOpens) {
 TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
   const ScratchFolder dir("viewer");
   const std::string csv = (dir.path() / "signed.csv").string();
-  const std::vector<std::string> views = {"--color", "signed", "--reference", "rest", "--view",
-                                          "deformer=rigid,reference=view1", "--pose", "rest", "--bone", "0",
-                                          "--twist", "90"};
+  const std::vector<std::string> views = {
+      "--color", "signed", "--reference", "rest", "--view",  "deformer=rigid,reference=view1",
+      "--pose",  "rest",   "--bone",      "0",    "--twist", "90"};
   std::vector<std::string> args = views;
   args.insert(args.end(), {"--export-values", csv});
   RunResult r = runViewer(fast(args));
@@ -475,14 +474,11 @@ TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
   int rows = 0;
   bool moved = false;
   while (std::getline(in, line)) {
-    std::stringstream row(line);
-    std::string index, a, b;
-    std::getline(row, index, ',');
-    std::getline(row, a, ',');
-    std::getline(row, b, ',');
-    EXPECT_EQ(std::stoi(index), rows++);
-    moved = moved || std::stod(a) != 0;
-    EXPECT_EQ(std::stod(b), 0.0) << "the same methods: view 2 equals view 1";
+    const std::vector<std::string> row = skinning::test::csvFields(line);
+    ASSERT_EQ(row.size(), 3u) << line;
+    EXPECT_EQ(std::stoi(row[0]), rows++);
+    moved = moved || std::stod(row[1]) != 0;
+    EXPECT_EQ(std::stod(row[2]), 0.0) << "the same methods: view 2 equals view 1";
   }
   EXPECT_EQ(rows, 2082) << "one row per vertex of the default character";
   EXPECT_TRUE(moved) << "view 1 moved from rest: bone 0 twisted";

@@ -49,10 +49,13 @@ std::vector<std::filesystem::path> writeViewValues(const std::filesystem::path& 
   std::vector<std::filesystem::path> written;
   if (path.extension() == ".csv") {
     std::vector<io::VertexColumn> columns;
-    for (const int i : with) columns.push_back({describe(views[static_cast<std::size_t>(i)]), views[static_cast<std::size_t>(i)].coloring->values});
-    io::writeVertexCsv(path, columns,
-                       {modeLine, "values: " + views[static_cast<std::size_t>(with.front())].coloring->valueName.toStdString() +
-                                      ", exactly what the colors show (before the color ramp)"});
+    for (const int i : with)
+      columns.push_back(
+          {describe(views[static_cast<std::size_t>(i)]), views[static_cast<std::size_t>(i)].coloring->values});
+    io::writeVertexCsv(
+        path, columns,
+        {modeLine, "values: " + views[static_cast<std::size_t>(with.front())].coloring->valueName.toStdString() +
+                       ", exactly what the colors show (before the color ramp)"});
     written.push_back(path);
     return written;
   }

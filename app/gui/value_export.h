@@ -23,7 +23,7 @@
 namespace skinning::gui {
 
 struct ViewValues {
-  QString label;                        // "view 1: lbs (handles: file, weights: harmonic)"
+  QString label;                           // "view 1: lbs (handles: file, weights: harmonic)"
   const ViewColoring* coloring = nullptr;  // values, their name, unit and reference
   const Eigen::MatrixXd* V = nullptr;      // #V x 3 positions shown (the deformed mesh)
 };

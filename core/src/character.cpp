@@ -5,10 +5,10 @@
 #include <Eigen/Geometry>
 
 #include "skinning/error.h"
-#include "skinning/own_skinning.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/obj.h"
 #include "skinning/io/skeleton_io.h"
+#include "skinning/own_skinning.h"
 
 namespace skinning {
 namespace {

@@ -84,15 +84,15 @@ Eigen::VectorXd signedDeviationsAlong(const Eigen::MatrixXd& V, const Eigen::Mat
   checkSameVertices("signedDeviationsAlong", R, normals, "R", "normals");
   Eigen::VectorXd s(V.rows());
   for (Eigen::Index i = 0; i < V.rows(); ++i)
-    s(i) = (position(V, static_cast<int>(i)) - position(R, static_cast<int>(i))).dot(position(normals, static_cast<int>(i)));
+    s(i) = (position(V, static_cast<int>(i)) - position(R, static_cast<int>(i)))
+               .dot(position(normals, static_cast<int>(i)));
   return s;
 }
 
 Eigen::VectorXd weightDifferences(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, int bone) {
   if (A.rows() != B.rows() || A.cols() != B.cols())
     throw Error("weightDifferences: the weights have different shapes (" + std::to_string(A.rows()) + " x " +
-                std::to_string(A.cols()) + " and " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) +
-                ")");
+                std::to_string(A.cols()) + " and " + std::to_string(B.rows()) + " x " + std::to_string(B.cols()) + ")");
   if (bone >= A.cols())
     throw Error("weightDifferences: bone " + std::to_string(bone) + " outside [0, " + std::to_string(A.cols()) + ")");
   if (bone >= 0) return (A.col(bone) - B.col(bone)).cwiseAbs();

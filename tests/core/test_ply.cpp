@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "csv_fields.h"
 #include "skinning/error.h"
 #include "skinning/io/ply.h"
 
@@ -25,7 +26,9 @@ std::filesystem::path scratch(const std::string& name) {
   return dir / name;
 }
 
-double number(const std::string& token) { return token == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(token); }
+double number(const std::string& token) {
+  return token == "nan" ? std::numeric_limits<double>::quiet_NaN() : std::stod(token);
+}
 
 }  // namespace
 
@@ -106,16 +109,14 @@ TEST(Ply, CsvHasCommentsAQuotedHeaderAndExactRows) {
   EXPECT_EQ(line, "# mode: signed");
   std::getline(in, line);
   EXPECT_EQ(line, "vertex,\"view 1: lbs, vs rest\",view 2");
+  EXPECT_EQ(skinning::test::csvFields(line), (std::vector<std::string>{"vertex", "view 1: lbs, vs rest", "view 2"}));
   for (int i = 0; i < 3; ++i) {
     ASSERT_TRUE(std::getline(in, line));
-    std::istringstream row(line);
-    std::string index, x, y;
-    std::getline(row, index, ',');
-    std::getline(row, x, ',');
-    std::getline(row, y, ',');
-    EXPECT_EQ(std::stoi(index), i);
-    EXPECT_EQ(std::stod(x), a(i));
-    EXPECT_EQ(std::stod(y), b(i));
+    const std::vector<std::string> row = skinning::test::csvFields(line);
+    ASSERT_EQ(row.size(), 3u);
+    EXPECT_EQ(std::stoi(row[0]), i);
+    EXPECT_EQ(std::stod(row[1]), a(i));
+    EXPECT_EQ(std::stod(row[2]), b(i));
   }
   EXPECT_FALSE(std::getline(in, line));
   EXPECT_THROW(skinning::io::writeVertexCsv(path, {{"a", a}, {"b", Eigen::VectorXd::Zero(2)}}), skinning::Error);

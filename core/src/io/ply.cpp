@@ -53,8 +53,10 @@ std::string oneLine(std::string text) {
 
 void writePly(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
               const std::vector<VertexColumn>& columns, const std::vector<std::string>& comments) {
-  if (V.cols() != 3 && V.rows() > 0) throw Error("writePly: V must be #V x 3, got " + std::to_string(V.cols()) + " columns");
-  if (F.cols() != 3 && F.rows() > 0) throw Error("writePly: F must be #F x 3, got " + std::to_string(F.cols()) + " columns");
+  if (V.cols() != 3 && V.rows() > 0)
+    throw Error("writePly: V must be #V x 3, got " + std::to_string(V.cols()) + " columns");
+  if (F.cols() != 3 && F.rows() > 0)
+    throw Error("writePly: F must be #F x 3, got " + std::to_string(F.cols()) + " columns");
   if (F.size() > 0 && (F.minCoeff() < 0 || F.maxCoeff() >= V.rows()))
     throw Error("writePly: a face index lies outside [0, " + std::to_string(V.rows()) + ")");
   checkColumns("writePly", columns, V.rows());
@@ -71,7 +73,8 @@ void writePly(std::ostream& out, const Eigen::MatrixXd& V, const Eigen::MatrixXi
     header += oneLine(c);
     header += '\n';
   }
-  header += "element vertex " + std::to_string(V.rows()) + "\nproperty double x\nproperty double y\nproperty double z\n";
+  header +=
+      "element vertex " + std::to_string(V.rows()) + "\nproperty double x\nproperty double y\nproperty double z\n";
   for (const VertexColumn& c : columns) {
     header += "property double ";
     header += c.name;
