@@ -203,7 +203,7 @@ QWidget* MainWindow::buildControls() {
   checks->addWidget(flatCheck_, 1, 1);
   checks->addWidget(orthoCheck_, 1, 2);
   displayLayout->addRow("color", colorCombo_);
-  displayLayout->addRow("compare with", referenceCombo_);
+  displayLayout->addRow("default reference", referenceCombo_);
   displayLayout->addRow("range", rangeRow);
   displayLayout->addRow("bone", boneSpin_);
   displayLayout->addRow("skeleton", styleRow);

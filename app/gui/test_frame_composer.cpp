@@ -651,3 +651,40 @@ TEST(FrameComposer, ExportedValuesParseBackToTheColorValues) {
   EXPECT_THROW(gui::writeViewValues(dir / "none.csv", in.mode, none, c.mesh.F), Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "none.csv"));
 }
+
+// "skin": the file's own linear blend skinning. LBS with the file's own weights
+// (solver `file`) reproduces it, so the distance is ~0; the rest pose is not it.
+TEST(FrameComposer, TheOwnSkinReferenceIsTheFilesLinearBlendSkinning) {
+  Fixture* f = fixture();
+  if (!f) GTEST_SKIP() << "needs the lbs, dqs and faulty plugins";
+  const std::string file = SKINNING_SHARED_DATA_DIR "/gltf/RiggedSimple/RiggedSimple.gltf";
+  const Registry& r = f->plugins.registry();
+  if (!std::filesystem::exists(file) || !r.weightSolvers.find("file")) GTEST_SKIP() << "needs RiggedSimple and `file`";
+  auto bench = Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, file)));
+  const Character& c = bench->character();
+  ASSERT_TRUE(c.weights.has_value());
+  const MethodSet own = bench->resolve({{}, {"file", {}}, {"lbs", {}}});
+  std::unique_ptr<Session> lbs = bench->session(own);
+  gui::FrameInput in;
+  in.character = &c;
+  in.registry = &r;
+  in.views = {{lbs.get(), own, {}, "skin"}, {lbs.get(), own, {}, "rest"}};
+  in.ready = true;
+  in.duration = c.animation->defaultDuration();
+  in.time = 0.4 * in.duration;
+  in.pose = c.animation->sample(in.time, in.duration);
+  in.mode = gui::ColorMode::Difference;
+  const gui::ComposedFrame frame = gui::FrameComposer().compose(in);
+  const double diagonal = boundingBoxDiagonal(c.mesh.V);
+  ASSERT_EQ(frame.views[0].coloring.values.size(), c.mesh.V.rows());
+  EXPECT_LT(frame.views[0].coloring.values.maxCoeff(), 1e-9 * diagonal);
+  EXPECT_EQ(frame.views[0].coloring.referenceName, "own skin");
+  EXPECT_GT(frame.views[1].coloring.values.maxCoeff(), 1e-3 * diagonal) << "the pose moved the mesh";
+  // A character without its own weights refuses "skin" in the readout.
+  gui::FrameInput plain = twoViews(*f, gui::ColorMode::Difference);
+  plain.views[0].reference = "skin";
+  const gui::ComposedFrame refused = gui::FrameComposer().compose(plain);
+  EXPECT_EQ(refused.views[0].coloring.values.size(), 0);
+  EXPECT_TRUE(refused.views[0].coloring.readout.contains("without its own skin weights"))
+      << refused.views[0].coloring.readout.toStdString();
+}
