@@ -131,7 +131,7 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {
   for (const Case& c : std::vector<Case>{
            {"{\n  \"colour\": {}\n}", "e.json:2: \"colour\": unknown key (version, characters, character,"},
            {"{\n  // a comment \"color\": {\n  \"color\": {\n    \"mode\": \"weights\",\n    \"hii\": 1}}",
-            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi)"},
+            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, references, fixed_range, lo, hi)"},
            {"{\"display\": {\n\"skeleton_style\": \"bold\"}}",
             "e.json:2: \"display.skeleton_style\": is \"bold\", not one of auto, thin, full"},
            {"{\"camera\": {\"pitch\": 95}}", "e.json:1: \"camera.pitch\": 95 is outside [-89, 89]"},
