@@ -196,7 +196,7 @@ TEST(PlanFile, UnknownKeysAtEveryLevelNameTheirLine) {
   for (const Typo& t : std::vector<Typo>{
            {"\"solver\"", "\"solvr\"", "grid.json:7: \"methods[1].solvr\": unknown key (handles, solver, deformer)"},
            {"\"fixed_range\"", "\"fixed_rang\"",
-            "grid.json:10: \"color.fixed_rang\": unknown key (mode, bone, reference, references, fixed_range, lo, hi)"},
+            "grid.json:10: \"color.fixed_rang\": unknown key (mode, bone, reference, fixed_range, lo, hi, references)"},
            {"\"twist\"", "\"twits\"", "grid.json:12: \"pose.bones[1].twits\": unknown key (bone, twist, bend, side)"},
            {"\"display\"", "\"displai\"", "grid.json:14: \"displai\": unknown key (version, characters,"}}) {
     std::string text = file;

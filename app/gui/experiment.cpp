@@ -119,7 +119,7 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
   if (!s.dataset.isEmpty()) e.characters = {s.dataset.toStdString()};
   e.animation = s.animation;
   e.methods = s.views;
-  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), {}, s.fixedRange, s.rangeLo, s.rangeHi};
+  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi, {}};
   if (std::any_of(s.viewReferences.begin(), s.viewReferences.end(), [](const QString& r) { return !r.isEmpty(); })) {
     e.color.references.emplace();
     for (std::size_t i = 0; i < s.views.size(); ++i)

@@ -63,7 +63,7 @@ struct ViewerSettings {
   QString truthMesh;      // an OBJ (same vertex count): the ground truth of the difference mode
   QString truthSequence;  // a folder of OBJ frames: the "sequence" reference (references.h)
   // Per view (parallel to `views`, may be shorter): what the view is compared with
-  // (references.h: "", "rest", "view 2", "example 0", "truth", "sequence", "skin").
+  // (references.h: "", "rest", "view 2", "example 0", "truth", "sequence", "skin"); the file's "color.references".
   std::vector<QString> viewReferences;
   // The character of `dataset`, if the host loaded it already (to check its
   // options against it); otherwise the window loads `dataset`.

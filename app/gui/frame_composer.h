@@ -99,7 +99,7 @@ struct FrameInput {
 };
 
 // Whether the skeleton is drawn thin and translucent: style "thin", or "auto"
-// in a comparison (the difference mode, or more than one view).
+// in a comparison (a mode that compares with a reference, or more than one view).
 bool thinSkeleton(const QString& style, ColorMode mode, int views);
 // Whether the bones are numbered: "on", or "auto" in the handles and bones modes.
 bool showsBoneLabels(const QString& choice, ColorMode mode);

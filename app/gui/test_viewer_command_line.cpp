@@ -500,6 +500,9 @@ TEST(ViewerCommandLine, ExportsThePerVertexValuesOfEveryView) {
     EXPECT_NE(header.find("property double signed_deviation\n"), std::string::npos) << header;
   }
   EXPECT_FALSE(fs::exists(dir.path() / "signed.ply")) << "one file per view, named _viewI";
+}
+
+// ---------------------------------------------------------------------------
 // One experiment format for the viewer and `skinning evaluate --config`
 // (skinning/experiment_file.h).
 

@@ -30,10 +30,11 @@ ExperimentFile everyKey() {
                {{"cylinder", {"radius=0.5"}}, {"harmonic", {"max-influences=4"}}, {"dqs", {}}},
                {{}, {"file", {}}, {"lbs", {"max-influences=2"}}}};
   e.evaluation = {std::vector<std::string>{"stress", "loo"}, std::vector<int>{1, 3}, 5, 2, false};
-  e.color = {"difference", 3, "truth", true, -0.5, 0.25};
+  e.color = {"difference", 3, "truth", true, -0.5, 0.25, std::vector<std::string>{"", "view 1", "example 2"}};
   e.overlay = true;
   e.pose = {"example", 2, 0.75, 3.5, "/data/pose.dmat", std::vector<ExperimentBoneRotation>{{1, {30, -20, 5}}}};
   e.truth = "/data/truth.obj";
+  e.truthSequence = "/data/frames";
   e.obj = "/data/shown.obj";
   e.camera = {Eigen::Vector3d(1, -2, 0.5), 4.5, 30, -15, 2, true};
   e.display = {false, true, true, false, false, "thin", "off"};
@@ -71,6 +72,7 @@ TEST(ExperimentFile, EveryKeyReadsBackEqual) {
   EXPECT_EQ(back.color.fixedRange, true);
   EXPECT_EQ(back.color.lo, -0.5);
   EXPECT_EQ(back.color.hi, 0.25);
+  EXPECT_EQ(back.color.references, (std::vector<std::string>{"", "view 1", "example 2"}));
   EXPECT_EQ(back.overlay, true);
   EXPECT_EQ(back.pose.source, "example");
   EXPECT_EQ(back.pose.example, 2);
@@ -84,6 +86,7 @@ TEST(ExperimentFile, EveryKeyReadsBackEqual) {
   EXPECT_EQ((*back.pose.bones)[0].rotation.bend, -20);
   EXPECT_EQ((*back.pose.bones)[0].rotation.side, 5);
   EXPECT_EQ(back.truth, "/data/truth.obj");
+  EXPECT_EQ(back.truthSequence, "/data/frames");
   EXPECT_EQ(back.obj, "/data/shown.obj");
   ASSERT_TRUE(back.camera.center.has_value());
   EXPECT_EQ(*back.camera.center, Eigen::Vector3d(1, -2, 0.5));
@@ -131,7 +134,7 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {
   for (const Case& c : std::vector<Case>{
            {"{\n  \"colour\": {}\n}", "e.json:2: \"colour\": unknown key (version, characters, character,"},
            {"{\n  // a comment \"color\": {\n  \"color\": {\n    \"mode\": \"weights\",\n    \"hii\": 1}}",
-            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, references, fixed_range, lo, hi)"},
+            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi, references)"},
            {"{\"display\": {\n\"skeleton_style\": \"bold\"}}",
             "e.json:2: \"display.skeleton_style\": is \"bold\", not one of auto, thin, full"},
            {"{\"camera\": {\"pitch\": 95}}", "e.json:1: \"camera.pitch\": 95 is outside [-89, 89]"},

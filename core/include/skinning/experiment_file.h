@@ -47,12 +47,12 @@ struct ExperimentColor {
   std::optional<std::string> mode;       // a color mode name (app/gui/color_modes.h)
   std::optional<int> bone;               // the selected bone
   std::optional<std::string> reference;  // the default reference of the comparing modes: "view 1" or "truth"
+  std::optional<bool> fixedRange;        // "fixed_range"
+  std::optional<double> lo, hi;          // the fixed range
   // "references": per method (view), in order, what it is compared with
   // (app/gui/references.h: "" the default, "rest", "view 2", "example 0",
   // "truth", "sequence", "skin"; checked by the viewer).
   std::optional<std::vector<std::string>> references;
-  std::optional<bool> fixedRange;        // "fixed_range"
-  std::optional<double> lo, hi;          // the fixed range
 };
 
 // One entry of "pose.bones": a bone's rotation on top of the pose, degrees.
@@ -110,9 +110,9 @@ struct ExperimentFile {
   ExperimentColor color;
   std::optional<bool> overlay;  // view 2 drawn translucent over view 1
   ExperimentPose pose;
-  std::optional<std::string> truth;  // an OBJ: the difference mode's ground truth
+  std::optional<std::string> truth;          // an OBJ: the difference mode's ground truth
   std::optional<std::string> truthSequence;  // "truth_sequence": a folder of OBJ frames (the "sequence" reference)
-  std::optional<std::string> obj;    // an OBJ shown instead of the deformed mesh
+  std::optional<std::string> obj;            // an OBJ shown instead of the deformed mesh
   ExperimentCamera camera;
   ExperimentDisplay display;
 };

@@ -457,10 +457,10 @@ void visitFields(V& v, ExperimentColor& c) {
   v.text("mode", c.mode);
   v.integer("bone", c.bone, 0, 1 << 20);
   v.text("reference", c.reference, kReferences);
-  v.strings("references", c.references);
   v.flag("fixed_range", c.fixedRange);
   v.number("lo", c.lo, -1e300, 1e300);
   v.number("hi", c.hi, -1e300, 1e300);
+  v.strings("references", c.references);
 }
 
 template <class V>
