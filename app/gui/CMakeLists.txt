@@ -5,7 +5,7 @@ set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
 add_library(skinning_viewer_lib STATIC main_window.cpp main_window_controls.cpp main_window_pipeline.cpp
   main_window_export.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp
+  color_modes.cpp references.cpp value_export.cpp experiment.cpp image_output.cpp vertex_buffer.cpp
   frame_composer_slice.cpp slice_plane.cpp section_inset.cpp metrics_timeline.cpp metrics_panel.cpp
   main_window_metrics.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
@@ -44,7 +44,7 @@ if(SKINNING_BUILD_TESTS)
   endif()
   # The frame composer creates no widget: a plain test, no display needed.
   add_executable(test_frame_composer test_frame_composer.cpp test_frame_composer_slice.cpp)
-  target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib GTest::gtest_main)
+  target_link_libraries(test_frame_composer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest_main)
   skinning_warnings(test_frame_composer)
   target_compile_definitions(test_frame_composer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_SHARED_DATA_DIR="${SKINNING_SHARED_DATA_DIR}" SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")

@@ -5,7 +5,8 @@
 //
 //   BM_ViewerDeform/<deformer>      sample the animation, forward kinematics, Session::deform
 //   BM_ViewerColors/<mode>          colorViews for one view (legend and readout included);
-//                                   difference compares with a second, DQS view
+//                                   difference, signed and the weight differences compare
+//                                   with a second, DQS view (two views colored: an upper bound)
 //   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
 //   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
@@ -95,8 +96,16 @@ std::vector<gui::ViewColoring> colors(Fixture& f, Session& s, gui::ColorMode mod
   input.bone = 3;
   input.closed = f.closed;  // once per mesh, as the window does
   input.edgeMeter = f.edgeMeter.get();
-  input.views.push_back({&V, &s.handles(), &s.weights()});
-  if (mode == gui::ColorMode::Difference) input.views.push_back({&other, &f.dqs->handles(), &f.dqs->weights()});
+  auto view = [](const Eigen::MatrixXd& positions, const Session& session) {
+    gui::ViewFrame frame;
+    frame.V = &positions;
+    frame.handles = &session.handles();
+    frame.weights = &session.weights();
+    return frame;
+  };
+  input.views.push_back(view(V, s));
+  // The comparing modes: a second, DQS view, compared with view 1 (the default reference).
+  if (gui::comparesWithReference(mode)) input.views.push_back(view(other, *f.dqs));
   return gui::colorViews(input);
 }
 
@@ -162,7 +171,7 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   gui::FrameInput input;
   input.character = &c;
   input.registry = &s.registry();
-  input.views.push_back({&s, {s.handlesResult().method, s.weightsResult().method, s.deformerMethod()}, {}});
+  input.views.push_back({&s, {s.handlesResult().method, s.weightsResult().method, s.deformerMethod()}, {}, {}});
   input.ready = true;
   input.mode = mode;
   input.bone = 3;
@@ -236,9 +245,15 @@ void BM_MetricsSample(benchmark::State& state, const std::string& deformer) {
 
 const int registered = [] {
   using gui::ColorMode;
-  const std::pair<const char*, ColorMode> modes[] = {
-      {"shading", ColorMode::Shading},       {"weights", ColorMode::Weights}, {"bones", ColorMode::Bones},
-      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges}};
+  const std::pair<const char*, ColorMode> modes[] = {{"shading", ColorMode::Shading},
+                                                     {"weights", ColorMode::Weights},
+                                                     {"bones", ColorMode::Bones},
+                                                     {"difference", ColorMode::Difference},
+                                                     {"area", ColorMode::Area},
+                                                     {"edges", ColorMode::Edges},
+                                                     {"signed", ColorMode::Signed},
+                                                     {"weight-difference", ColorMode::WeightDifference},
+                                                     {"weight-difference-all", ColorMode::WeightDifferenceAll}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);
@@ -254,7 +269,7 @@ const int registered = [] {
           ->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
-      if (mode != ColorMode::Difference)  // needs a second view
+      if (!gui::comparesWithReference(mode))  // needs a second view
         benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
                                      BM_ViewerCompose, deformer, mode, false)
             ->Unit(benchmark::kMillisecond);

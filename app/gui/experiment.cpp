@@ -2,7 +2,10 @@
 // core/src/io/experiment_file.cpp) converted to and from ViewerSettings.
 #include "experiment.h"
 
+#include <algorithm>
+
 #include "metrics_timeline.h"
+#include "references.h"
 #include "skinning/error.h"
 
 namespace skinning::gui {
@@ -48,6 +51,21 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
   take(e.color.mode, s.colorMode);
   take(e.color.bone, s.bone);
   take(e.color.reference, s.reference);
+  if (e.color.references) {
+    // Per view: the picked methods' references (with --methods, the K of "view K" is the file's numbering).
+    const std::vector<std::string>& all = *e.color.references;
+    const int views = static_cast<int>(s.views.size());
+    for (int i = 0; i < views; ++i) {
+      const int m = methods.empty() ? i : methods[static_cast<std::size_t>(i)] - 1;
+      const QString text =
+          m < static_cast<int>(all.size()) ? QString::fromStdString(all[static_cast<std::size_t>(m)]) : QString();
+      const auto choice = parseReference(text);
+      if (!choice)
+        throw Error(name + ": \"color.references\"[" + std::to_string(m) + "]: \"" + text.toStdString() +
+                    "\" names no reference (\"\", rest, view K, example N, truth, sequence, skin)");
+      s.viewReferences.push_back(referenceText(*choice));
+    }
+  }
   take(e.color.fixedRange, s.fixedRange);
   take(e.color.lo, s.rangeLo);
   take(e.color.hi, s.rangeHi);
@@ -64,6 +82,7 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
       s.boneRotations[k] = b.rotation;
     }
   take(e.truth, s.truthMesh);
+  take(e.truthSequence, s.truthSequence);
   take(e.obj, s.staticMesh);
   // A camera with a center is the saved camera; without one the view is framed
   // to the character, then turned by yaw and pitch.
@@ -119,13 +138,19 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
   if (!s.dataset.isEmpty()) e.characters = {s.dataset.toStdString()};
   e.animation = s.animation;
   e.methods = s.views;
-  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi};
+  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi, {}};
+  if (std::any_of(s.viewReferences.begin(), s.viewReferences.end(), [](const QString& r) { return !r.isEmpty(); })) {
+    e.color.references.emplace();
+    for (std::size_t i = 0; i < s.views.size(); ++i)
+      e.color.references->push_back(i < s.viewReferences.size() ? s.viewReferences[i].toStdString() : std::string());
+  }
   e.overlay = s.overlay;
   std::vector<ExperimentBoneRotation> bones;
   for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
     if (!s.boneRotations[b].isIdentity()) bones.push_back({static_cast<int>(b), s.boneRotations[b]});
   e.pose = {s.poseSource.toStdString(), s.example, s.time, s.duration, given(s.poseFile), bones};
   e.truth = given(s.truthMesh);
+  e.truthSequence = given(s.truthSequence);
   e.obj = given(s.staticMesh);
   if (s.camera) {
     const CameraState& c = *s.camera;

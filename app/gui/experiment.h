@@ -61,9 +61,13 @@ struct ViewerSettings {
   std::optional<CameraState> camera;  // unset: framed to the character
   double yaw = 0, pitch = 10;         // used when camera is unset
   bool orthographic = false;
-  double zoom = 1.0;    // > 1 moves the framed camera closer (distance / zoom)
-  QString staticMesh;   // an OBJ (same vertex count) shown instead of the deformed mesh
-  QString truthMesh;    // an OBJ (same vertex count): the ground truth of the difference mode
+  double zoom = 1.0;      // > 1 moves the framed camera closer (distance / zoom)
+  QString staticMesh;     // an OBJ (same vertex count) shown instead of the deformed mesh
+  QString truthMesh;      // an OBJ (same vertex count): the ground truth of the difference mode
+  QString truthSequence;  // a folder of OBJ frames: the "sequence" reference (references.h)
+  // Per view (parallel to `views`, may be shorter): what the view is compared with
+  // (references.h: "", "rest", "view 2", "example 0", "truth", "sequence", "skin"); the file's "color.references".
+  std::vector<QString> viewReferences;
   SliceSettings slice;  // the slice plane through the selected bone
   // The metrics panel ("metrics" in the experiment file): the metrics plotted
   // over time (keys of timelineMetrics(), metrics_timeline.h) and the number of

@@ -40,7 +40,7 @@ gui::FrameInput twisted(Cylinder& f, double twist) {
   gui::FrameInput in;
   in.character = &c;
   in.registry = &f.plugins.registry();
-  in.views = {{f.lbs.get(), f.lbsSetup, {}}, {f.dqs.get(), f.dqsSetup, {}}};
+  in.views = {{f.lbs.get(), f.lbsSetup, {}, {}}, {f.dqs.get(), f.dqsSetup, {}, {}}};
   in.ready = true;
   in.pose = PoseParameters::rest(c.skeleton.boneCount());
   std::vector<BoneRotation> edits(static_cast<std::size_t>(c.skeleton.boneCount()));
@@ -110,7 +110,7 @@ TEST(FrameComposerSlice, AtRestEverySectionIsTheRestSection) {
   Cylinder* f = cylinder();
   if (!f) GTEST_SKIP() << "needs the cylinder and the lbs and dqs plugins";
   gui::FrameInput in = twisted(*f, 0);
-  in.views.push_back({nullptr, f->lbsSetup, {}});  // a view without a session shows the rest mesh
+  in.views.push_back({nullptr, f->lbsSetup, {}, {}});  // a view without a session shows the rest mesh
   gui::FrameComposer composer;
   const gui::ComposedFrame frame = composer.compose(in);
   ASSERT_TRUE(frame.slice.on);

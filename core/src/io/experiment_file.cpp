@@ -477,6 +477,7 @@ void visitFields(V& v, ExperimentColor& c) {
   v.flag("fixed_range", c.fixedRange);
   v.number("lo", c.lo, -1e300, 1e300);
   v.number("hi", c.hi, -1e300, 1e300);
+  v.strings("references", c.references);
 }
 
 template <class V>
@@ -543,6 +544,7 @@ void visitFields(V& v, ExperimentFile& e) {
   v.flag("overlay", e.overlay);
   v.group("pose", e.pose);
   v.filePath("truth", e.truth);
+  v.filePath("truth_sequence", e.truthSequence);
   v.filePath("obj", e.obj);
   v.group("camera", e.camera);
   v.group("display", e.display);
