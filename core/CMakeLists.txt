@@ -34,6 +34,9 @@ add_library(skinning_core SHARED
   src/geometry/poisson_stitching.cpp
   src/geometry/laplacian.cpp
   src/geometry/polyharmonic.cpp
+  src/geometry/tet_laplacian.cpp
+  src/geometry/tetrahedralize.cpp
+  src/geometry/weight_domain.cpp
   src/geometry/weight_problem.cpp
   src/geometry/smoothing.cpp
   src/geometry/crease.cpp

@@ -9,7 +9,6 @@
 #include <Eigen/SparseCore>
 
 #include "skinning/character.h"
-#include "skinning/geometry/polyharmonic.h"
 #include "skinning/geometry/sparse_cholesky.h"
 #include "skinning/geometry/weight_problem.h"
 
@@ -206,19 +205,14 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   };
   report_ = BoundedBiharmonicReport{};
   BoundedBiharmonicReport r;
-  const Mesh& mesh = character.mesh;
   const int K = character.skeleton.boneCount();
-  checkWeightProblem(mesh, handles, K, "bbw");
-
-  stage(0.0, "components");
-  const HandleSplit split = splitByHandles(mesh, handles);
+  stage(0.0, options_.domain.volume ? "tetrahedral mesh" : "k-harmonic matrix");
+  const PolyharmonicProblem problem =
+      polyharmonicProblem(character, handles, options_.domain, options_.order, "bbw", progress);
+  const HandleSplit& split = problem.split;
   const auto n = static_cast<Eigen::Index>(split.freeVertices.size());
-
-  stage(0.05, "k-harmonic matrix");
-  int degenerate = 0;
-  Sparse Q, Qfc;
-  splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &degenerate), split.freeIndex, split.fixedIndex, Q,
-              Qfc);
+  const Sparse& Q = problem.Qff;
+  const Sparse& Qfc = problem.Qfc;
   const Eigen::MatrixXd B = timesFixedValues(Qfc, split, K);  // linear terms of the handles
 
   // The unconstrained minimizer: the start.
@@ -241,7 +235,7 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   // are rescaled, and the start of the coupled problem, which is then only a
   // few active set iterations away. Bones without handles stay at 0 (as
   // harmonic weights give them).
-  const std::vector<int> counts = handleCounts(handles, K);
+  const std::vector<int> counts = handleCounts(problem.domain.handles, K);
   const double boundTolerance = 1e-10;
   for (int j = 0; j < K; ++j) {
     stage(0.1 + 0.3 * j / K, "bone " + std::to_string(j) + " within the bounds");
@@ -328,9 +322,10 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
   r.unityError = partitionOfUnityError(X);
   r.largestViolation = clampAndRenormalize(X);
   keepLargestInfluences(X, options_.maxInfluences);
-  Eigen::MatrixXd W = assembleWeights(mesh, split, X, K);
-  warnAboutSplit(split, handles, K, degenerate, "bbw");
+  Eigen::MatrixXd W = problem.surfaceWeights(X, K);
+  problem.warn(K, "bbw");
   stage(1.0, "done");
+  r.domain = problem.domain.report;
   r.totalMs = millisecondsSince(start);
   report_ = r;
   return W;
@@ -338,19 +333,21 @@ Eigen::MatrixXd BoundedBiharmonicWeights::solve(const Character& character, cons
 
 Statistics BoundedBiharmonicWeights::statistics() const {
   const BoundedBiharmonicReport& r = report_;
-  return {{"iterations", double(r.iterations)},
-          {"converged", r.converged ? 1.0 : 0.0},
-          {"active set changes in the last iteration", double(r.lastChanges)},
-          {"free pairs", double(r.freePairs)},
-          {"unknowns", double(r.unknowns)},
-          {"largest bound violation", r.largestViolation},
-          {"partition of unity error", r.unityError},
-          {"smallest relative multiplier", r.smallestMultiplier},
-          {"largest iterations of one bone alone", double(r.boneIterations)},
-          {"energy", r.energy},
-          {"unconstrained energy", r.unconstrainedEnergy},
-          {"factor ms", r.factorMs},
-          {"total ms", r.totalMs}};
+  Statistics statistics = {{"iterations", double(r.iterations)},
+                           {"converged", r.converged ? 1.0 : 0.0},
+                           {"active set changes in the last iteration", double(r.lastChanges)},
+                           {"free pairs", double(r.freePairs)},
+                           {"unknowns", double(r.unknowns)},
+                           {"largest bound violation", r.largestViolation},
+                           {"partition of unity error", r.unityError},
+                           {"smallest relative multiplier", r.smallestMultiplier},
+                           {"largest iterations of one bone alone", double(r.boneIterations)},
+                           {"energy", r.energy},
+                           {"unconstrained energy", r.unconstrainedEnergy},
+                           {"factor ms", r.factorMs},
+                           {"total ms", r.totalMs}};
+  appendDomainStatistics(r.domain, statistics);
+  return statistics;
 }
 
 WeightSolverInfo BoundedBiharmonicWeights::info() {
@@ -369,6 +366,7 @@ WeightSolverInfo BoundedBiharmonicWeights::info() {
                             "Initial active set: the unconstrained weights below this value start at 0"),
       ParameterSpec::integer("max-influences", 0, 0, 64,
                              "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
+  for (ParameterSpec& spec : weightDomainParameters()) info.parameters.push_back(std::move(spec));
   info.create = [](const ParameterSet& p) {
     BoundedBiharmonicOptions o;
     o.coupled = p.text("partition-of-unity") == "constraint";
@@ -376,6 +374,7 @@ WeightSolverInfo BoundedBiharmonicWeights::info() {
     o.maxIterations = static_cast<int>(p.integer("max-iterations"));
     o.startThreshold = p.number("start-threshold");
     o.maxInfluences = static_cast<int>(p.integer("max-influences"));
+    o.domain = weightDomainOptions(p);
     return std::make_unique<BoundedBiharmonicWeights>(o);
   };
   return info;

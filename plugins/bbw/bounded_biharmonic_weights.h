@@ -35,15 +35,17 @@
 // parameter, no bound_relax_factor), and it is what libigl does (igl::active_set,
 // there per bone and without the coupling).
 //
-// Surface only: the paper solves on a tetrahedral mesh of the volume (TetGen);
-// here, as in most uses of igl::bbw on surface meshes, the energy is that of
-// the surface. Weights may therefore cross thin gaps the volume would keep
-// apart (e.g. between fingers that touch).
+// domain=surface (the default), as in most uses of igl::bbw on surface meshes:
+// the energy is that of the surface, so weights may cross thin gaps the volume
+// would keep apart (e.g. between fingers that touch). domain=volume, as in the
+// paper: the same QP on a tetrahedral mesh of each closed component (TetGen,
+// geometry/weight_domain.h), with points along the bones fixed too.
 //
 // Inputs : V #V x 3, F #F x 3 (character.mesh), K bones, handles #V (bone or -1).
 // Output : W #V x K in [0, 1], rows summing to 1, one-hot on handles. Bones
 //          without handle vertices get 0 (as in `harmonic`); components without
 //          handles take the nearest vertex's row (geometry/weight_problem.h).
+#include "skinning/geometry/weight_domain.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
@@ -54,6 +56,7 @@ struct BoundedBiharmonicOptions {
   double startThreshold = 1e-3;  // initial active set: unconstrained weights below this
   int maxInfluences = 0;         // keep the N largest weights per vertex afterwards; 0 keeps all
   bool coupled = true;           // partition of unity as a constraint (false: per bone, then rows rescaled)
+  VolumeDomainOptions domain;    // surface, or the volume (geometry/weight_domain.h)
 };
 
 struct BoundedBiharmonicReport {
@@ -70,6 +73,7 @@ struct BoundedBiharmonicReport {
   double energy = 0;               // sum_j 1/2 w_j^T Q w_j over the free rows (with the handle terms)
   double unconstrainedEnergy = 0;  // the same for the unconstrained (biharmonic) weights
   double factorMs = 0, totalMs = 0;
+  WeightDomainReport domain;  // the tetrahedral mesh (domain=volume)
 };
 
 class BoundedBiharmonicWeights : public WeightSolver {

@@ -176,3 +176,50 @@ TEST(BoundedBiharmonicWeights, BadInputIsAClearError) {
   }
   EXPECT_TRUE(cancelled);
 }
+
+// ---- domain=volume ------------------------------------------------------------------------
+
+// The paper's setting: the capped cylinder filled with tetrahedra, the bones
+// alone as constraints. The QP's solution keeps the bounds to 1e-8 and sums
+// to 1 to 1e-9 before any clean-up, the active set settles with non-negative
+// multipliers (the KKT conditions), and the middle ring gets 1/2 by symmetry.
+TEST(BoundedBiharmonicWeights, VolumeKeepsTheBoundsAndThePartitionOfUnity) {
+  const test::CappedCylinder cylinder = test::makeCappedCylinder(8, 12);
+  for (const char* coupling : {"constraint", "normalize"}) {
+    SCOPED_TRACE(coupling);
+    BoundedBiharmonicOptions o;
+    o.domain.volume = true;
+    o.domain.tetSize = 0.05;
+    o.coupled = std::string(coupling) == "constraint";
+    BoundedBiharmonicWeights solver(o);
+    const Eigen::MatrixXd W = solver.solve(cylinder.character, cylinder.handles);
+    test::expectValidWeights(W, cylinder.handles, 2);
+    const Statistics s = solver.statistics();
+    EXPECT_EQ(test::statistic(s, "converged"), 1.0);
+    EXPECT_LE(test::statistic(s, "largest bound violation"), 1e-8);
+    if (o.coupled) {
+      EXPECT_LE(test::statistic(s, "partition of unity error"), 1e-9);
+      EXPECT_GE(test::statistic(s, "smallest relative multiplier"), -1e-9);
+    }
+    EXPECT_GT(test::statistic(s, "tetrahedra"), 100);
+    const auto& V = cylinder.character.mesh.V;
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      if (std::abs(V(v, 0) - 2.0) < 1e-9) {
+        EXPECT_NEAR(W(v, 0), 0.5, 0.02) << v;
+      }
+  }
+}
+
+// With the tube's handle vertices as well: they stay one-hot.
+TEST(BoundedBiharmonicWeights, VolumeKeepsTheHandlesExact) {
+  TubeOptions coarse;
+  coarse.ringsPerBone = 6;
+  coarse.sides = 12;
+  const SyntheticCharacter tube = makeTube(coarse);
+  BoundedBiharmonicOptions o;
+  o.domain.volume = true;
+  BoundedBiharmonicWeights solver(o);
+  const Eigen::MatrixXd W = solver.solve(tube.character, tube.handles);
+  test::expectValidWeights(W, tube.handles, tube.character.skeleton.boneCount());
+  EXPECT_LE(test::statistic(solver.statistics(), "largest bound violation"), 1e-8);
+}

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <string>
 
-#include "skinning/geometry/polyharmonic.h"
 #include "skinning/geometry/sparse_cholesky.h"
 #include "skinning/geometry/weight_problem.h"
 
@@ -30,23 +29,19 @@ Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const 
   };
   report_ = BiharmonicReport{};
   BiharmonicReport r;
-  const Mesh& mesh = character.mesh;
   const int K = character.skeleton.boneCount();
   const std::string who = "biharmonic weights";
-  checkWeightProblem(mesh, handles, K, who);
-
-  stage(0.0, "components");
-  const HandleSplit split = splitByHandles(mesh, handles);
-
-  stage(0.1, "k-harmonic matrix");
-  auto t = Clock::now();
-  Eigen::SparseMatrix<double> Qff, Qfc;
-  splitBlocks(polyharmonicMatrix(mesh.V, mesh.F, options_.order, &r.degenerateFaces), split.freeIndex, split.fixedIndex,
-              Qff, Qfc);
-  r.matrixMs = millisecondsSince(t);
+  stage(0.0, options_.domain.volume ? "tetrahedral mesh" : "k-harmonic matrix");
+  const PolyharmonicProblem problem =
+      polyharmonicProblem(character, handles, options_.domain, options_.order, who, progress);
+  const HandleSplit& split = problem.split;
+  const Eigen::SparseMatrix<double>& Qff = problem.Qff;
+  const Eigen::SparseMatrix<double>& Qfc = problem.Qfc;
+  r.degenerateFaces = problem.domain.report.degenerateElements;
+  r.matrixMs = problem.matrixMs;
 
   stage(0.3, "factorization");
-  t = Clock::now();
+  auto t = Clock::now();
   SparseCholesky cholesky;
   cholesky.factor(Qff, who + ": the order-" + std::to_string(options_.order) + " matrix of the " +
                            std::to_string(split.freeVertices.size()) + " free vertices");
@@ -64,13 +59,14 @@ Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const 
   r.negativeShare = X.size() ? double((X.array() < -1e-9).count()) / double(X.size()) : 0.0;
   r.largestViolation = clampAndRenormalize(X);
   keepLargestInfluences(X, options_.maxInfluences);
-  Eigen::MatrixXd W = assembleWeights(mesh, split, X, K);
-  warnAboutSplit(split, handles, K, r.degenerateFaces, who);
+  Eigen::MatrixXd W = problem.surfaceWeights(X, K);
+  problem.warn(K, who);
   stage(1.0, "done");
 
   r.freeVertices = static_cast<int>(split.freeVertices.size());
   r.handleVertices = static_cast<int>(split.fixedVertices.size());
   r.handlelessVertices = split.handlelessVertexCount();
+  r.domain = problem.domain.report;
   r.totalMs = millisecondsSince(start);
   report_ = r;
   return W;
@@ -78,18 +74,20 @@ Eigen::MatrixXd BiharmonicWeightSolver::solve(const Character& character, const 
 
 Statistics BiharmonicWeightSolver::statistics() const {
   const BiharmonicReport& r = report_;
-  return {{"order", double(options_.order)},
-          {"free vertices", double(r.freeVertices)},
-          {"handle vertices", double(r.handleVertices)},
-          {"handle-less component vertices", double(r.handlelessVertices)},
-          {"degenerate faces", double(r.degenerateFaces)},
-          {"partition of unity error before clamping", r.unityErrorBeforeClamping},
-          {"largest bound violation before clamping", r.largestViolation},
-          {"negative weight share", r.negativeShare},
-          {"matrix ms", r.matrixMs},
-          {"factor ms", r.factorMs},
-          {"solve ms", r.solveMs},
-          {"total ms", r.totalMs}};
+  Statistics statistics = {{"order", double(options_.order)},
+                           {"free vertices", double(r.freeVertices)},
+                           {"handle vertices", double(r.handleVertices)},
+                           {"handle-less component vertices", double(r.handlelessVertices)},
+                           {"degenerate faces", double(r.degenerateFaces)},
+                           {"partition of unity error before clamping", r.unityErrorBeforeClamping},
+                           {"largest bound violation before clamping", r.largestViolation},
+                           {"negative weight share", r.negativeShare},
+                           {"matrix ms", r.matrixMs},
+                           {"factor ms", r.factorMs},
+                           {"solve ms", r.solveMs},
+                           {"total ms", r.totalMs}};
+  appendDomainStatistics(r.domain, statistics);
+  return statistics;
 }
 
 WeightSolverInfo BiharmonicWeightSolver::info() {
@@ -100,10 +98,12 @@ WeightSolverInfo BiharmonicWeightSolver::info() {
   info.parameters = {ParameterSpec::integer("order", 2, 1, 3, "k: 1 harmonic, 2 biharmonic, 3 triharmonic"),
                      ParameterSpec::integer("max-influences", 0, 0, 64,
                                             "Keep only the N largest weights per vertex and renormalize; 0 keeps all")};
+  for (ParameterSpec& spec : weightDomainParameters()) info.parameters.push_back(std::move(spec));
   info.create = [](const ParameterSet& p) {
     BiharmonicOptions o;
     o.order = static_cast<int>(p.integer("order"));
     o.maxInfluences = static_cast<int>(p.integer("max-influences"));
+    o.domain = weightDomainOptions(p);
     return std::make_unique<BiharmonicWeightSolver>(o);
   };
   return info;

@@ -24,13 +24,15 @@
 // Real meshes: components without handles take the nearest vertex's row, bones
 // without handles get zero weight, degenerate triangles are skipped (all
 // warned; geometry/weight_problem.h).
+#include "skinning/geometry/weight_domain.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
 
 struct BiharmonicOptions {
-  int order = 2;          // k
-  int maxInfluences = 0;  // keep the N largest weights per vertex; 0 keeps all
+  int order = 2;               // k
+  int maxInfluences = 0;       // keep the N largest weights per vertex; 0 keeps all
+  VolumeDomainOptions domain;  // surface, or the volume (geometry/weight_domain.h)
 };
 
 struct BiharmonicReport {
@@ -39,6 +41,7 @@ struct BiharmonicReport {
   double largestViolation = 0;          // max distance outside [0, 1] before clamping
   double negativeShare = 0;             // share of the free vertices' weights below -1e-9
   double matrixMs = 0, factorMs = 0, solveMs = 0, totalMs = 0;
+  WeightDomainReport domain;  // the tetrahedral mesh (domain=volume)
 };
 
 class BiharmonicWeightSolver : public WeightSolver {

@@ -117,7 +117,7 @@ TEST(BiharmonicWeightSolver, BadInputIsAClearError) {
   const SyntheticCharacter tube = makeTube();
   EXPECT_THROW(solve(tube.character, Eigen::VectorXi::Constant(3, 0), 2), Error);
   EXPECT_THROW(solve(tube.character, Eigen::VectorXi::Constant(tube.handles.size(), -1), 2), Error);
-  EXPECT_THROW(BiharmonicWeightSolver(BiharmonicOptions{4, 0}), Error);
+  EXPECT_THROW(BiharmonicWeightSolver(BiharmonicOptions{4, 0, {}}), Error);
   bool cancelled = false;
   try {
     BiharmonicWeightSolver().solve(tube.character, tube.handles, [](double, std::string_view) { return false; });
@@ -125,4 +125,51 @@ TEST(BiharmonicWeightSolver, BadInputIsAClearError) {
     cancelled = true;
   }
   EXPECT_TRUE(cancelled);
+}
+
+// ---- domain=volume ------------------------------------------------------------------------
+
+namespace {
+
+Eigen::MatrixXd solveInVolume(const test::CappedCylinder& cylinder, int order, BiharmonicWeightSolver* out = nullptr) {
+  BiharmonicOptions o;
+  o.order = order;
+  o.domain.volume = true;
+  o.domain.tetSize = 0.05;
+  BiharmonicWeightSolver solver(o);
+  Eigen::MatrixXd W = solver.solve(cylinder.character, cylinder.handles);
+  if (out) *out = solver;
+  return W;
+}
+
+}  // namespace
+
+// k = 1 in the volume is the harmonic plugin's volume solve (the same
+// tetrahedral mesh: TetGen is deterministic).
+TEST(BiharmonicWeightSolver, VolumeOrderOneEqualsVolumeHarmonicWeights) {
+  const test::CappedCylinder cylinder = test::makeCappedCylinder(8, 12);
+  const Eigen::MatrixXd W1 = solveInVolume(cylinder, 1);
+  const Eigen::MatrixXd H =
+      test::solverWeights(cylinder.character, cylinder.handles, "harmonic", {"domain=volume", "tet-size=0.05"});
+  ASSERT_EQ(W1.rows(), H.rows());
+  EXPECT_LT((W1 - H).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// k = 1, 2, 3 in the volume: rows sum to 1 before clamping (Q 1 = 0), the
+// contract after it, and the symmetric answer 1/2 on the middle ring.
+TEST(BiharmonicWeightSolver, VolumeOrdersKeepThePartitionOfUnity) {
+  const test::CappedCylinder cylinder = test::makeCappedCylinder(8, 12);
+  const auto& V = cylinder.character.mesh.V;
+  for (int order = 1; order <= 3; ++order) {
+    SCOPED_TRACE("order " + std::to_string(order));
+    BiharmonicWeightSolver solver;
+    const Eigen::MatrixXd W = solveInVolume(cylinder, order, &solver);
+    test::expectValidWeights(W, cylinder.handles, 2);
+    EXPECT_LT(test::statistic(solver.statistics(), "partition of unity error before clamping"), 1e-9);
+    EXPECT_GT(test::statistic(solver.statistics(), "tetrahedra"), 100);
+    for (Eigen::Index v = 0; v < V.rows(); ++v)
+      if (std::abs(V(v, 0) - 2.0) < 1e-9) {
+        EXPECT_NEAR(W(v, 0), 0.5, 0.02) << v;
+      }
+  }
 }

@@ -9,7 +9,6 @@
 #include <utility>
 #include <vector>
 
-#include "skinning/geometry/laplacian.h"
 #include "skinning/geometry/sparse_cholesky.h"
 #include "skinning/geometry/weight_problem.h"
 
@@ -39,32 +38,30 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   const Mesh& mesh = character.mesh;
   const Eigen::Index n = mesh.vertexCount();
   const int K = character.skeleton.boneCount();
-  checkWeightProblem(mesh, handles, K, "harmonic weights");
+  const std::string who = "harmonic weights";
   r.vertices = static_cast<int>(n);
   r.bones = K;
 
-  // Partition the vertices: fixed (handles), free (solved), and the vertices of
-  // components without handles (decided afterwards).
-  stage(0.0, "components");
-  const HandleSplit split = splitByHandles(mesh, handles);
+  // The domain (the surface, or tetrahedra with the bone samples), its
+  // vertices split into fixed (handles), free (solved), and the vertices of
+  // components without handles (decided afterwards), and the blocks of -L.
+  stage(0.0, options_.domain.volume ? "tetrahedral mesh" : "Laplacian");
+  const PolyharmonicProblem problem = polyharmonicProblem(character, handles, options_.domain, 1, who, progress);
+  const HandleSplit& split = problem.split;
   const int freeCount = static_cast<int>(split.freeVertices.size());
-
-  stage(0.1, "Laplacian");
-  auto t = Clock::now();
-  const LaplacianBlocks blocks = cotangentLaplacianBlocks(mesh.V, mesh.F, split.freeIndex, split.fixedIndex);
-  r.laplacianMs = millisecondsSince(t);
+  r.laplacianMs = problem.matrixMs;
 
   stage(0.3, "factorization");
-  t = Clock::now();
+  auto t = Clock::now();
   SparseCholesky cholesky;
-  cholesky.factor(blocks.Aff,
+  cholesky.factor(problem.Qff,
                   "harmonic weights: cotangent Laplacian of the " + std::to_string(freeCount) + " free vertices");
   r.factorMs = millisecondsSince(t);
 
   // Right-hand sides -A_fc W_c, with W_c the 0/1 indicator of each bone's handle.
   stage(0.7, "solve");
   t = Clock::now();
-  Eigen::MatrixXd X = -timesFixedValues(blocks.Afc, split, K);
+  Eigen::MatrixXd X = -timesFixedValues(problem.Qfc, split, K);
   // A bone without handle vertices has a zero right-hand side, so a zero
   // solution: solve only the others' columns.
   std::vector<int> solved;
@@ -93,20 +90,21 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
   r.largestClampingViolation = clampAndRenormalize(X);
   keepLargestInfluences(X, options_.maxInfluences);
   r.unityErrorAfterClamping = partitionOfUnityError(X);
-  Eigen::MatrixXd W = assembleWeights(mesh, split, X, K);
+  Eigen::MatrixXd W = problem.surfaceWeights(X, K);
   r.handlelessComponents = static_cast<int>(split.handlelessComponents.size());
   r.handlelessVertices = split.handlelessVertexCount();
-  const std::vector<int> counts = handleCounts(handles, K);
+  const std::vector<int> counts = handleCounts(problem.domain.handles, K);
   for (int k = 0; k < K; ++k)
     if (counts[k] == 0) r.bonesWithoutHandles.push_back(k);
-  warnAboutSplit(split, handles, K, blocks.degenerateFaces, "harmonic weights");
+  problem.warn(K, who);
 
   stage(1.0, "done");
 
   r.freeVertices = freeCount;
   r.handleVertices = static_cast<int>(split.fixedBone.size());
   r.components = split.components;
-  r.degenerateFaces = blocks.degenerateFaces;
+  r.degenerateFaces = problem.domain.report.degenerateElements;
+  r.domain = problem.domain.report;
   r.totalMs = millisecondsSince(start);
   report_ = std::move(r);
   return W;
@@ -114,22 +112,24 @@ Eigen::MatrixXd HarmonicWeightSolver::solve(const Character& character, const Ei
 
 Statistics HarmonicWeightSolver::statistics() const {
   const HarmonicReport& r = report_;
-  return {{"vertices", double(r.vertices)},
-          {"bones", double(r.bones)},
-          {"free vertices", double(r.freeVertices)},
-          {"handle vertices", double(r.handleVertices)},
-          {"bones without handles", double(r.bonesWithoutHandles.size())},
-          {"connected components", double(r.components)},
-          {"handle-less components", double(r.handlelessComponents)},
-          {"handle-less component vertices", double(r.handlelessVertices)},
-          {"degenerate faces", double(r.degenerateFaces)},
-          {"partition of unity error before clamping", r.unityErrorBeforeClamping},
-          {"largest clamping violation", r.largestClampingViolation},
-          {"partition of unity error after clamping", r.unityErrorAfterClamping},
-          {"laplacian ms", r.laplacianMs},
-          {"factor ms", r.factorMs},
-          {"solve ms", r.solveMs},
-          {"total ms", r.totalMs}};
+  Statistics statistics = {{"vertices", double(r.vertices)},
+                           {"bones", double(r.bones)},
+                           {"free vertices", double(r.freeVertices)},
+                           {"handle vertices", double(r.handleVertices)},
+                           {"bones without handles", double(r.bonesWithoutHandles.size())},
+                           {"connected components", double(r.components)},
+                           {"handle-less components", double(r.handlelessComponents)},
+                           {"handle-less component vertices", double(r.handlelessVertices)},
+                           {"degenerate faces", double(r.degenerateFaces)},
+                           {"partition of unity error before clamping", r.unityErrorBeforeClamping},
+                           {"largest clamping violation", r.largestClampingViolation},
+                           {"partition of unity error after clamping", r.unityErrorAfterClamping},
+                           {"laplacian ms", r.laplacianMs},
+                           {"factor ms", r.factorMs},
+                           {"solve ms", r.solveMs},
+                           {"total ms", r.totalMs}};
+  appendDomainStatistics(r.domain, statistics);
+  return statistics;
 }
 
 WeightSolverInfo HarmonicWeightSolver::info() {
@@ -140,9 +140,11 @@ WeightSolverInfo HarmonicWeightSolver::info() {
       "max-influences", 0, 0, 64,
       "Keep only the N largest weights per vertex and renormalize (production skinning stores 4 to 8); "
       "0 keeps all")};
+  for (ParameterSpec& spec : weightDomainParameters()) info.parameters.push_back(std::move(spec));
   info.create = [](const ParameterSet& p) {
     HarmonicOptions options;
     options.maxInfluences = static_cast<int>(p.integer("max-influences"));
+    options.domain = weightDomainOptions(p);
     return std::make_unique<HarmonicWeightSolver>(options);
   };
   return info;

@@ -26,16 +26,22 @@
 //     0.35 on doozy); the weights are clamped to [0, 1] and the rows
 //     renormalized; the largest violation before clamping is reported.
 //   - If the factorization fails, solve() throws skinning::Error saying so.
+// domain=volume (geometry/weight_domain.h): the same Laplace equation on a
+// tetrahedral mesh of each closed component (the tetrahedral cotangent
+// Laplacian, tet_laplacian.h), with points sampled along the bones fixed as
+// well as the handle vertices; the surface rows are read off.
 // Optionally only the largest `maxInfluences` weights of each vertex are kept
 // (rows renormalized), as production skinning stores 4 to 8 per vertex.
 #include <vector>
 
+#include "skinning/geometry/weight_domain.h"
 #include "skinning/plugin/registry.h"
 
 namespace skinning::plugins {
 
 struct HarmonicOptions {
-  int maxInfluences = 0;  // keep the N largest weights per vertex; 0 keeps all
+  int maxInfluences = 0;       // keep the N largest weights per vertex; 0 keeps all
+  VolumeDomainOptions domain;  // surface, or the volume (geometry/weight_domain.h)
 };
 
 // What the last solve() measured.
@@ -52,6 +58,7 @@ struct HarmonicReport {
   double largestClampingViolation = 0;  // max distance of a weight outside [0, 1] before clamping
   double unityErrorAfterClamping = 0;   // of the returned weights
   double laplacianMs = 0, factorMs = 0, solveMs = 0, totalMs = 0;
+  WeightDomainReport domain;  // the tetrahedral mesh (domain=volume)
 };
 
 class HarmonicWeightSolver : public WeightSolver {

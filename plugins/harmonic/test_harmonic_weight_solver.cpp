@@ -13,6 +13,7 @@ using plugins::HarmonicOptions;
 using plugins::HarmonicReport;
 using plugins::HarmonicWeightSolver;
 using skinning::test::expectValidWeights;
+using skinning::test::statistic;
 
 namespace {
 
@@ -258,7 +259,8 @@ TEST(HarmonicWeightSolver, MaxInfluencesKeepsTheLargestWeightsRenormalized) {
   for (Eigen::Index v = 0; v < handles.size(); ++v)
     if (tube.character.mesh.V(v, 1) < 0.1) handles(v) = -1;
   const Eigen::MatrixXd all = HarmonicWeightSolver().solve(tube.character, handles);
-  const Eigen::MatrixXd two = HarmonicWeightSolver(HarmonicOptions{.maxInfluences = 2}).solve(tube.character, handles);
+  const Eigen::MatrixXd two =
+      HarmonicWeightSolver(HarmonicOptions{.maxInfluences = 2, .domain = {}}).solve(tube.character, handles);
   expectValidWeights(two, handles, 6);
   EXPECT_LE((two.array() > 0).rowwise().count().maxCoeff(), 2);
   EXPECT_GT((all.array() > 1e-6).rowwise().count().maxCoeff(), 2);  // the limit did something
@@ -287,7 +289,7 @@ TEST(HarmonicWeightSolver, BadInputIsAClearError) {
   Eigen::VectorXi outOfRange = tube.handles;
   outOfRange(3) = 4;
   EXPECT_NE(message(outOfRange).find("outside -1..3"), std::string::npos);
-  EXPECT_THROW(HarmonicWeightSolver(HarmonicOptions{.maxInfluences = -1}), Error);
+  EXPECT_THROW(HarmonicWeightSolver(HarmonicOptions{.maxInfluences = -1, .domain = {}}), Error);
   Character broken = tube.character;
   broken.mesh.V(7, 1) = std::numeric_limits<double>::quiet_NaN();
   try {
@@ -306,18 +308,176 @@ TEST(HarmonicWeightSolver, ProgressCanCancel) {
     return stage != "factorization";
   };
   EXPECT_THROW(HarmonicWeightSolver().solve(tube.character, tube.handles, cancelAtFactorization), Cancelled);
-  EXPECT_EQ(stages, (std::vector<std::string>{"components", "Laplacian", "factorization"}));
+  EXPECT_EQ(stages, (std::vector<std::string>{"Laplacian", "factorization"}));
 }
 
 TEST(HarmonicWeightSolver, RegistersWithItsParameter) {
   Registry registry;
   registry.add(HarmonicWeightSolver::info());
   const auto& info = registry.weightSolvers.get("harmonic", "weight solver");
-  ASSERT_EQ(info.parameters.size(), 1u);
+  ASSERT_EQ(info.parameters.size(), 3u);
   EXPECT_EQ(info.parameters[0].name, "max-influences");
+  EXPECT_EQ(info.parameters[1].name, "domain");
+  EXPECT_EQ(info.parameters[2].name, "tet-size");
   auto solver = registry.weightSolvers.create("harmonic", {"max-influences=1"}, "weight solver");
   const SyntheticCharacter tube = makeTube();
   const Eigen::MatrixXd W = solver->solve(tube.character, tube.handles);
   EXPECT_EQ((W.array() > 0).rowwise().count().maxCoeff(), 1);
   EXPECT_THROW(registry.weightSolvers.create("harmonic", {"max-influences=-2"}, "weight solver"), Error);
+}
+
+// ---- domain=volume ------------------------------------------------------------------------
+
+namespace {
+
+HarmonicOptions volumeOptions(double tetSize = 0) {
+  HarmonicOptions o;
+  o.domain.volume = true;
+  o.domain.tetSize = tetSize;
+  return o;
+}
+
+}  // namespace
+
+// The capped cylinder with two bones that do not touch, no handle vertices:
+// the bones alone fix the weights, and between them the weight of bone 0 on
+// the surface is linear in x (1/2 at the middle by symmetry), independent of
+// the angle around the axis.
+TEST(HarmonicWeightSolver, VolumeWeightIsLinearAlongTheAxisBetweenTheBones) {
+  const test::CappedCylinder cylinder = test::makeCappedCylinder();
+  HarmonicWeightSolver solver(volumeOptions(0.03));
+  const Eigen::MatrixXd W = solver.solve(cylinder.character, cylinder.handles);
+  expectValidWeights(W, cylinder.handles, 2);
+  const Statistics s = solver.statistics();
+  EXPECT_EQ(statistic(s, "solid components"), 1);
+  EXPECT_GT(statistic(s, "tetrahedra"), 1000);
+  EXPECT_GT(statistic(s, "bone samples"), 10);
+  EXPECT_LT(statistic(s, "partition of unity error before clamping"), 1e-9);
+  EXPECT_EQ(statistic(s, "largest clamping violation"), 0.0);
+  // The surface vertices in the gap, a radius away from the bones' tips, and
+  // the straight line through their weights (least squares).
+  const auto& V = cylinder.character.mesh.V;
+  const double from = cylinder.boneEnd + 0.3, to = cylinder.boneStart - 0.3;
+  Eigen::MatrixXd A(0, 2);
+  Eigen::VectorXd b(0);
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    if (V(v, 0) >= from && V(v, 0) <= to) {
+      A.conservativeResize(A.rows() + 1, 2);
+      b.conservativeResize(b.size() + 1);
+      A.row(A.rows() - 1) << 1.0, V(v, 0) - 2.0;
+      b(b.size() - 1) = W(v, 0);
+    }
+  ASSERT_GT(A.rows(), 40);
+  const Eigen::Vector2d line = A.colPivHouseholderQr().solve(b);
+  const double residual = (A * line - b).cwiseAbs().maxCoeff();
+  std::printf(
+      "[volume harmonic] gap line: w(2) = %.4f, slope %.4f (1D between the tips: %.4f), largest residual %.2e\n",
+      line(0), line(1), -1.0 / (cylinder.boneStart - cylinder.boneEnd), residual);
+  EXPECT_NEAR(line(0), 0.5, 0.01);
+  EXPECT_LT(residual, 0.01);
+  // Steeper than nowhere, flatter than the full drop across the gap's inner part.
+  EXPECT_LT(line(1), -0.5 / (cylinder.boneStart - cylinder.boneEnd));
+  EXPECT_GT(line(1), -1.0 / (to - from));
+  // Near each bone the weight is that bone's: above 0.9 around the middle of bone 0.
+  for (Eigen::Index v = 0; v < V.rows(); ++v)
+    if (std::abs(V(v, 0) - 0.9) < 0.1) {
+      EXPECT_GT(W(v, 0), 0.9) << v;
+    }
+}
+
+// Handle vertices stay exact in the volume; the bones add their samples.
+TEST(HarmonicWeightSolver, VolumeKeepsTheHandlesExact) {
+  const SyntheticCharacter tube = makeTube();
+  HarmonicWeightSolver solver(volumeOptions());
+  const Eigen::MatrixXd W = solver.solve(tube.character, tube.handles);
+  expectValidWeights(W, tube.handles, tube.character.skeleton.boneCount());
+  EXPECT_LT(statistic(solver.statistics(), "partition of unity error before clamping"), 1e-9);
+  EXPECT_EQ(statistic(solver.statistics(), "bones outside the solids"), 0);
+}
+
+// An open component (a square sheet), a closed one without a bone inside (a
+// tetrahedron) and a bone outside the mesh: counted and warned; the sheet and
+// the tetrahedron take the nearest solved weights, the outside bone none.
+TEST(HarmonicWeightSolver, VolumeCountsAndWarnsAboutWhatItCannotFill) {
+  test::CappedCylinder cylinder = test::makeCappedCylinder(8, 12);
+  Mesh sheet;
+  sheet.V.resize(4, 3);
+  sheet.V << 0.8, 0.5, -0.1, 1.0, 0.5, -0.1, 1.0, 0.5, 0.1, 0.8, 0.5, 0.1;
+  sheet.F.resize(2, 3);
+  sheet.F << 0, 1, 2, 0, 2, 3;
+  Character c = withExtraComponent(withExtraComponent(cylinder.character, sheet),
+                                   tetrahedron(Eigen::RowVector3d(3.1, 0.6, 0), 0.05));
+  Eigen::MatrixXd heads(3, 3), tails(3, 3);
+  heads << c.skeleton.heads(), Eigen::RowVector3d(2, 3, 0);
+  tails << c.skeleton.tails(), Eigen::RowVector3d(2, 4, 0);
+  Eigen::MatrixXi edges(2, 2);
+  edges << 0, 1, 0, 2;
+  c.skeleton = Skeleton(heads, tails, edges);
+  c.animation.reset();
+  const Eigen::VectorXi handles = Eigen::VectorXi::Constant(c.mesh.vertexCount(), -1);
+  WarningCollector warnings;
+  HarmonicWeightSolver solver(volumeOptions());
+  const Eigen::MatrixXd W = solver.solve(c, handles);
+  expectValidWeights(W, handles, 3);
+  const Statistics s = solver.statistics();
+  EXPECT_EQ(statistic(s, "solid components"), 2);  // the cylinder and the tetrahedron
+  EXPECT_EQ(statistic(s, "open components"), 1);
+  EXPECT_EQ(statistic(s, "surface-solved vertices"), 4);
+  EXPECT_EQ(statistic(s, "bones outside the solids"), 1);
+  EXPECT_EQ(statistic(s, "handle-less components"), 2);  // the sheet, the tetrahedron
+  EXPECT_TRUE(warnings.contains("1 open and 0 self-intersecting of 3 components"))
+      << ::testing::PrintToString(warnings.warnings());
+  EXPECT_TRUE(warnings.contains("1 bones lie outside every filled component (bones 2)"));
+  EXPECT_TRUE(warnings.contains("contain no handle vertex"));
+  EXPECT_EQ(W.col(2).maxCoeff(), 0.0);
+  const Eigen::Index n = cylinder.character.mesh.vertexCount();
+  for (int v = 0; v < 4; ++v) EXPECT_GT(W(n + v, 0), 0.9) << "sheet vertex " << v;        // beside bone 0
+  for (int v = 4; v < 8; ++v) EXPECT_GT(W(n + v, 1), 0.9) << "tetrahedron vertex " << v;  // beside bone 1
+}
+
+// Self-intersecting: two overlapping closed tubes in one component cannot be
+// filled; they are solved on the surface with their handles.
+TEST(HarmonicWeightSolver, VolumeSolvesSelfIntersectingComponentsOnTheSurface) {
+  const SyntheticCharacter tube = makeTube();
+  Character c = tube.character;
+  // Glue a shifted copy to the tube by sharing nothing but overlapping it, and
+  // merge the two into one component through a shared vertex.
+  Mesh copy = tube.character.mesh;
+  copy.V.col(1).array() += 0.2;
+  c = withExtraComponent(c, copy);
+  const Eigen::Index n = tube.character.mesh.vertexCount();
+  for (Eigen::Index f = tube.character.mesh.faceCount(); f < c.mesh.faceCount(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (c.mesh.F(f, k) == n) c.mesh.F(f, k) = 0;  // vertex 0 shared: one (non-manifold) component
+  Eigen::VectorXi handles(c.mesh.vertexCount());
+  handles << tube.handles, tube.handles;
+  handles(n) = -1;
+  WarningCollector warnings;
+  HarmonicWeightSolver solver(volumeOptions());
+  const Eigen::MatrixXd W = solver.solve(c, handles);
+  expectValidWeights(W, handles, tube.character.skeleton.boneCount());
+  const Statistics s = solver.statistics();
+  EXPECT_EQ(statistic(s, "solid components"), 0);
+  EXPECT_EQ(statistic(s, "open components") + statistic(s, "self-intersecting components"), 1);
+  EXPECT_EQ(statistic(s, "tetrahedra"), 0);
+  EXPECT_TRUE(warnings.contains("cannot be filled"));
+}
+
+TEST(HarmonicWeightSolver, VolumeRegistersItsParametersAndNeedsAConstraint) {
+  Registry registry;
+  registry.add(HarmonicWeightSolver::info());
+  auto solver = registry.weightSolvers.create("harmonic", {"domain=volume", "tet-size=0.1"}, "weight solver");
+  const test::CappedCylinder cylinder = test::makeCappedCylinder(6, 10);
+  const Eigen::MatrixXd W = solver->solve(cylinder.character, cylinder.handles);
+  expectValidWeights(W, cylinder.handles, 2);
+  EXPECT_THROW(registry.weightSolvers.create("harmonic", {"domain=solid"}, "weight solver"), Error);
+  // No handles and the bones moved out of the cylinder: nothing fixes the weights.
+  Character away = cylinder.character;
+  away.skeleton = Skeleton(away.skeleton.heads().rowwise() + Eigen::RowVector3d(0, 5, 0),
+                           away.skeleton.tails().rowwise() + Eigen::RowVector3d(0, 5, 0), Eigen::MatrixXi(0, 2));
+  away.animation.reset();
+  EXPECT_THROW(solver->solve(away, cylinder.handles), Error);
+  // On the surface the same input is an error too (no handles).
+  HarmonicWeightSolver surface;
+  EXPECT_THROW(surface.solve(cylinder.character, cylinder.handles), Error);
 }

@@ -44,6 +44,7 @@ add_executable(test_core
   test_handle_comparison.cpp
   test_smoothing.cpp
   test_polyharmonic.cpp
+  test_tet_laplacian.cpp
   test_crease.cpp
   test_simd.cpp
   test_output_file.cpp

@@ -57,7 +57,8 @@ const Eigen::VectorXi& referenceHandles(const std::string& name) {
   return it->second;
 }
 
-Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles, const std::string& solver) {
+Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles, const std::string& solver,
+                              const std::vector<std::string>& parameters) {
   static PluginManager plugins;  // lives until exit: solvers it made may be cached by callers
   static std::once_flag loaded;
   std::call_once(loaded, [] { plugins.loadDefaultPaths(); });
@@ -68,7 +69,7 @@ Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles
   }
   Session session(plugins.registry(), c);
   session.setHandles(handles);
-  session.solveWeights({solver, {}});
+  session.solveWeights({solver, parameters});
   return session.weights();
 }
 

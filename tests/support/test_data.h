@@ -31,8 +31,9 @@ const Eigen::VectorXi& referenceHandles(const std::string& name);
 // installed SDK's plugin folder), as the tools load it. c: the character,
 // handles: #V bone indices or -1. Returns #V x K. Throws Error when no such
 // plugin is found (the message lists the search path) or the solver fails.
+// parameters: "key=value" each, as on the command line.
 Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles,
-                              const std::string& solver = "harmonic");
+                              const std::string& solver = "harmonic", const std::vector<std::string>& parameters = {});
 
 }  // namespace skinning::test
 

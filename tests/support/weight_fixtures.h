@@ -11,11 +11,15 @@
 // there: k = 1 gives 1 - t, k = 2 the cubic smoothstep 1 - 3t^2 + 2t^3,
 // k = 3 the quintic 1 - 10t^3 + 15t^4 - 6t^5 (with t = x).
 #include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 
 #include "skinning/character.h"
+#include "skinning/synthetic.h"
 
 namespace skinning::test {
 
@@ -59,6 +63,38 @@ inline Strip makeStrip(int columnsPerUnit = 50, double margin = 0.2, double heig
   return s;
 }
 
+// A capped cylinder (core's makeTube: radius 0.3 around the x axis, x from 0
+// to 4, flat fanned caps) with two collinear bones on the axis that do not
+// touch: bone 0 from x = 0.4 to 1.4, bone 1 from 2.6 to 3.6. No handle
+// vertices (all -1): in the volume the bones alone constrain the weights.
+// Between the bones the cross-section is constant and both bones are far, so
+// the harmonic weight of bone 0 there is, up to the meshing, the 1D solution:
+// linear in x, 1/2 at x = 2 by symmetry.
+struct CappedCylinder {
+  Character character;
+  Eigen::VectorXi handles;                                 // all -1
+  static constexpr double boneEnd = 1.4, boneStart = 2.6;  // where bone 0 ends and bone 1 starts
+};
+
+inline CappedCylinder makeCappedCylinder(int ringsPerBone = 12, int sides = 16) {
+  TubeOptions options;
+  options.bones = 2;
+  options.ringsPerBone = ringsPerBone;
+  options.sides = sides;
+  options.radius = 0.3;
+  options.length = 4.0;
+  CappedCylinder c;
+  c.character = makeTube(options).character;
+  Eigen::MatrixXd heads(2, 3), tails(2, 3);
+  heads << 0.4, 0, 0, CappedCylinder::boneStart, 0, 0;
+  tails << CappedCylinder::boneEnd, 0, 0, 3.6, 0, 0;
+  Eigen::MatrixXi edges(1, 2);
+  edges << 0, 1;
+  c.character.skeleton = Skeleton(heads, tails, edges);
+  c.handles = Eigen::VectorXi::Constant(c.character.mesh.vertexCount(), -1);
+  return c;
+}
+
 // The WeightSolver contract: W #V x K, finite, in [0, 1], rows summing to 1 (to
 // 1e-12), exactly one-hot on handle vertices (handles #V, bone or -1).
 inline void expectValidWeights(const Eigen::MatrixXd& W, const Eigen::VectorXi& handles, int boneCount) {
@@ -76,6 +112,15 @@ inline void expectValidWeights(const Eigen::MatrixXd& W, const Eigen::VectorXi& 
     if (W.row(v) != expected) ++wrongHandleRows;  // exact: 1 and 0, no rounding
   }
   EXPECT_EQ(wrongHandleRows, 0);
+}
+
+// The value of the named entry of a solver's statistics() (a test failure and
+// 0 when there is none).
+inline double statistic(const std::vector<std::pair<std::string, double>>& statistics, const std::string& name) {
+  for (const auto& [key, value] : statistics)
+    if (key == name) return value;
+  ADD_FAILURE() << "no statistic " << name;
+  return 0;
 }
 
 // The analytic k-harmonic weight of bone 0 at t in [0, 1] (see above).

@@ -27,12 +27,18 @@ Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::MatrixXd& V, const E
   if (order < 1 || order > 3) throw Error("polyharmonic matrix: order " + std::to_string(order) + " is not 1, 2 or 3");
   const Eigen::SparseMatrix<double> L = cotangentLaplacian(V, F, degenerateFaces);
   if (order == 1) return -L;
-  Eigen::VectorXd areas = lumpedVertexAreas(V, F);
-  const double positive = (areas.array() > 0).count();
-  const double mean = positive > 0 ? areas.sum() / positive : 1.0;
-  for (Eigen::Index i = 0; i < areas.size(); ++i)
-    if (!(areas(i) > 0)) areas(i) = mean;
-  const Eigen::VectorXd inverse = areas.cwiseInverse();
+  return polyharmonicMatrix(L, lumpedVertexAreas(V, F), order);
+}
+
+Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::SparseMatrix<double>& L, Eigen::VectorXd mass, int order) {
+  if (order < 1 || order > 3) throw Error("polyharmonic matrix: order " + std::to_string(order) + " is not 1, 2 or 3");
+  if (L.rows() != L.cols() || L.rows() != mass.size()) throw Error("polyharmonic matrix: L and mass sizes differ");
+  if (order == 1) return -L;
+  const double positive = (mass.array() > 0).count();
+  const double mean = positive > 0 ? mass.cwiseMax(0.0).sum() / positive : 1.0;
+  for (Eigen::Index i = 0; i < mass.size(); ++i)
+    if (!(mass(i) > 0)) mass(i) = mean;
+  const Eigen::VectorXd inverse = mass.cwiseInverse();
   // M^-1 L: rows of L scaled (L is symmetric, so scale its columns' entries by row).
   Eigen::SparseMatrix<double> MinvL = inverse.asDiagonal() * L;
   Eigen::SparseMatrix<double> Q = L * MinvL;  // L M^-1 L

@@ -28,6 +28,12 @@ Eigen::VectorXd lumpedVertexAreas(const Eigen::MatrixXd& V, const Eigen::MatrixX
 Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, int order,
                                                int* degenerateFaces = nullptr);
 
+// The same Q from any Laplacian L (#n x #n, symmetric, negative semi-definite,
+// L 1 = 0: a surface's, a tetrahedral mesh's of tet_laplacian.h, or a sum of
+// such on disjoint vertex sets) and its lumped mass (#n; entries that are not
+// positive take the mean of the positive ones). Error for another order.
+Eigen::SparseMatrix<double> polyharmonicMatrix(const Eigen::SparseMatrix<double>& L, Eigen::VectorXd mass, int order);
+
 // The blocks A_ff (#free x #free) and A_fc (#free x #fixed) of a #V x #V matrix,
 // for freeIndex / fixedIndex as in LaplacianBlocks (entries of vertices that are
 // neither are dropped).
