@@ -187,6 +187,21 @@ heat_figure() {  # NAME DATASET BONE [camera flags]
 }
 heat_figure heat_vs_harmonic_hand  hand  7
 heat_figure heat_vs_harmonic_doozy doozy 5 --target 0,1.15,0 --distance 2.3
+# Weights solved in the volume (docs/weights.md): surface harmonic from the
+# reference handles, then harmonic and biharmonic in the volume with the bones
+# alone as constraints (a handle file of -1 per vertex).
+volume_figure() {  # NAME DATASET BONE [camera flags]
+  local name=$1 dataset=$2 bone=$3 none; shift 3
+  none=$work/no_handles_$dataset.dmat
+  awk -v n="$(grep -c '^v ' "$data/$dataset/rest.obj")" 'BEGIN { print 1, n; for (i = 0; i < n; ++i) print -1 }' > "$none"
+  xrun "$viewer" "$data/$dataset" --solver harmonic \
+    --view "handles=file(path=$none),solver=harmonic(domain=volume)" \
+    --view "handles=file(path=$none),solver=biharmonic(domain=volume)" --color weights --bone "$bone" --pose rest \
+    "$@" --size 1500x560 --screenshot "$out/$name.png"
+  rm -f "$none"
+}
+volume_figure weights_volume_hand          hand          7
+volume_figure weights_volume_context_aware context-aware 12
 
 # The evaluation harness (docs/evaluation.md): its plots of the grid in
 # docs/examples/evaluation/methods_grid.json, the characters taken from $data.

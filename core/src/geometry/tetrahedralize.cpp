@@ -47,7 +47,8 @@ class ScratchFolder {
   fs::path path_;
 };
 
-void writePoly(const fs::path& file, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& points) {
+void writePoly(const fs::path& file, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F,
+               const Eigen::MatrixXd& points) {
   std::ofstream out(file);
   out.precision(17);
   out << V.rows() + points.rows() << " 3 0 0\n";
@@ -86,8 +87,9 @@ Matrix readTable(const fs::path& file, int columns) {
   for (long r = 0; r < count; ++r) {
     long index = 0;
     if (!nextRecord(in, record) || !(record >> index)) throw Error("tetrahedralize: " + file.string() + ": short file");
-    if (index != r) throw Error("tetrahedralize: " + file.filename().string() + ": row " + std::to_string(r) +
-                                " is numbered " + std::to_string(index));
+    if (index != r)
+      throw Error("tetrahedralize: " + file.filename().string() + ": row " + std::to_string(r) + " is numbered " +
+                  std::to_string(index));
     for (int c = 0; c < columns; ++c)
       if (!(record >> M(r, c)))
         throw Error("tetrahedralize: " + file.filename().string() + ": bad row " + std::to_string(r));
@@ -162,9 +164,9 @@ TetMesh tetrahedralizeSurface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
   const Eigen::Index given = V.rows() + points.rows();
   if (mesh.V.rows() < given) throw Error("tetrahedralize: TetGen dropped input vertices (duplicates?)");
   const double scale = std::max(1.0, V.cwiseAbs().maxCoeff());
-  const double moved = std::max((mesh.V.topRows(V.rows()) - V).cwiseAbs().maxCoeff(),
-                                points.rows() ? (mesh.V.middleRows(V.rows(), points.rows()) - points).cwiseAbs().maxCoeff()
-                                              : 0.0);
+  const double moved =
+      std::max((mesh.V.topRows(V.rows()) - V).cwiseAbs().maxCoeff(),
+               points.rows() ? (mesh.V.middleRows(V.rows(), points.rows()) - points).cwiseAbs().maxCoeff() : 0.0);
   if (!(moved <= 1e-12 * scale)) throw Error("tetrahedralize: TetGen moved input vertices by " + std::to_string(moved));
   if (mesh.T.size() && (mesh.T.minCoeff() < 0 || mesh.T.maxCoeff() >= mesh.V.rows()))
     throw Error("tetrahedralize: TetGen wrote a tetrahedron index outside its vertices");

@@ -179,8 +179,10 @@ WeightDomain volumeWeightDomain(const Mesh& mesh, const Skeleton& skeleton, cons
       const Eigen::Index sample = i - static_cast<Eigen::Index>(vertices.size());
       const int bone = sample < points.rows() ? sampleBone[static_cast<std::size_t>(inside[sample])] : -1;
       extraHandles.push_back(bone);
-      if (bone >= 0) boneInside[static_cast<std::size_t>(bone)] = 1, ++r.boneSamples;
-      else ++r.interiorVertices;
+      if (bone >= 0)
+        boneInside[static_cast<std::size_t>(bone)] = 1, ++r.boneSamples;
+      else
+        ++r.interiorVertices;
     }
     for (Eigen::Index t = 0; t < solid.T.rows(); ++t)
       tets.emplace_back(global[solid.T(t, 0)], global[solid.T(t, 1)], global[solid.T(t, 2)], global[solid.T(t, 3)]);
@@ -198,7 +200,8 @@ WeightDomain volumeWeightDomain(const Mesh& mesh, const Skeleton& skeleton, cons
     d.mesh.V.row(n + static_cast<Eigen::Index>(i)) = extraVertices[i];
     d.handles(n + static_cast<Eigen::Index>(i)) = extraHandles[i];
   }
-  Eigen::MatrixXi T(static_cast<Eigen::Index>(tets.size()), 4), S(static_cast<Eigen::Index>(surfaceTriangles.size()), 3);
+  Eigen::MatrixXi T(static_cast<Eigen::Index>(tets.size()), 4),
+      S(static_cast<Eigen::Index>(surfaceTriangles.size()), 3);
   for (std::size_t t = 0; t < tets.size(); ++t) T.row(static_cast<Eigen::Index>(t)) = tets[t].transpose();
   for (std::size_t f = 0; f < surfaceTriangles.size(); ++f) S.row(static_cast<Eigen::Index>(f)) = surfaceTriangles[f];
   addTetFaces(T, connectivity);
@@ -226,13 +229,15 @@ WeightDomain volumeWeightDomain(const Mesh& mesh, const Skeleton& skeleton, cons
 
   auto listed = [](const std::vector<int>& list) {
     std::string text;
-    for (std::size_t i = 0; i < std::min<std::size_t>(list.size(), 10); ++i) text += (i ? ", " : "") + std::to_string(list[i]);
+    for (std::size_t i = 0; i < std::min<std::size_t>(list.size(), 10); ++i)
+      text += (i ? ", " : "") + std::to_string(list[i]);
     return text + (list.size() > 10 ? ", ..." : "");
   };
   if (!open.empty() || !intersecting.empty())
     warn(who + ": " + std::to_string(open.size()) + " open and " + std::to_string(intersecting.size()) +
          " self-intersecting of " + std::to_string(r.components) + " components (" +
-         std::to_string(r.surfaceSolvedVertices) + " vertices with the rejected ones) cannot be filled: solved on "
+         std::to_string(r.surfaceSolvedVertices) +
+         " vertices with the rejected ones) cannot be filled: solved on "
          "the surface with their handle vertices, or given the nearest solved row without any (components " +
          listed(open.empty() ? intersecting : open) + ")");
   if (r.bonesOutside > 0) {

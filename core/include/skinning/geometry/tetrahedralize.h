@@ -32,7 +32,6 @@ struct TetMesh {
 // given. Throws Error with TetGen's message when the program is missing, fails
 // (e.g. on self-intersecting triangles), or drops or moves an input vertex.
 TetMesh tetrahedralizeSurface(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& points,
-                              const TetrahedralizeOptions& options = {},
-                              const std::function<bool()>& keepGoing = {});
+                              const TetrahedralizeOptions& options = {}, const std::function<bool()>& keepGoing = {});
 
 }  // namespace skinning

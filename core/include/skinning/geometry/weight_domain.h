@@ -35,10 +35,10 @@ class Skeleton;
 struct Character;
 
 struct VolumeDomainOptions {
-  bool volume = false;      // false: the surface alone (the solvers' behaviour before volumes)
-  double tetSize = 0;       // the largest tetrahedron's edge as a fraction of the bounding box diagonal
-                            // (TetGen -a, the regular tetrahedron's volume); 0: TetGen's quality bound alone
-  double sampleSpacing = 0; // distance between bone samples; 0: the mean surface edge length
+  bool volume = false;       // false: the surface alone (the solvers' behaviour before volumes)
+  double tetSize = 0;        // the largest tetrahedron's edge as a fraction of the bounding box diagonal
+                             // (TetGen -a, the regular tetrahedron's volume); 0: TetGen's quality bound alone
+  double sampleSpacing = 0;  // distance between bone samples; 0: the mean surface edge length
 };
 
 struct WeightDomainReport {
@@ -50,17 +50,17 @@ struct WeightDomainReport {
   int rejectedComponents = 0;          // closed, TetGen failed: solved on the surface
   int surfaceSolvedVertices = 0;       // vertices of those three kinds
   int tetrahedra = 0, domainVertices = 0, interiorVertices = 0;  // interior: neither surface nor bone samples
-  int boneSamples = 0;                 // inside a solid component (fixed vertices)
-  int bonesOutside = 0;                // bones with no sample inside any solid component
-  int degenerateElements = 0;          // tetrahedra and triangles the Laplacian skipped
-  double meshMs = 0;                   // the tetrahedral meshing (all components)
+  int boneSamples = 0;                                           // inside a solid component (fixed vertices)
+  int bonesOutside = 0;                                          // bones with no sample inside any solid component
+  int degenerateElements = 0;                                    // tetrahedra and triangles the Laplacian skipped
+  double meshMs = 0;                                             // the tetrahedral meshing (all components)
 };
 
 struct WeightDomain {
-  Mesh mesh;                       // #D x 3 vertices (the surface's first), faces: connectivity only
-  Eigen::VectorXi handles;         // #D: the given handles, each bone sample's bone, -1 elsewhere
-  Eigen::SparseMatrix<double> L;   // #D x #D, negative semi-definite, L 1 = 0
-  Eigen::VectorXd mass;            // #D lumped areas (surface) and volumes (solids)
+  Mesh mesh;                      // #D x 3 vertices (the surface's first), faces: connectivity only
+  Eigen::VectorXi handles;        // #D: the given handles, each bone sample's bone, -1 elsewhere
+  Eigen::SparseMatrix<double> L;  // #D x #D, negative semi-definite, L 1 = 0
+  Eigen::VectorXd mass;           // #D lumped areas (surface) and volumes (solids)
   Eigen::Index surfaceVertexCount = 0;
   WeightDomainReport report;
 };
