@@ -11,6 +11,9 @@
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
 //                                   skeleton mesh, caption), then the vertex buffer
+//   BM_ViewerComposeSlice/<deformer>/<mode> BM_ViewerCompose with the slice plane on (across bone 3 at
+//                                   its joint): minus BM_ViewerCompose, the slice's CPU time per view
+//   BM_ViewerCrossSection           core's crossSection alone, one deformed view
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
@@ -129,7 +132,18 @@ void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::C
   }
 }
 
-void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
+// core's crossSection of one deformed view by the plane across bone 3 at its joint.
+void BM_ViewerCrossSection(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  Eigen::MatrixXd V;
+  deformAt(*f, *f->lbs, 15, V);
+  const Character& c = f->lbs->character();
+  const PlaneFrame plane = gui::restSlicePlane(c.skeleton, 3, {});
+  for (auto _ : state) benchmark::DoNotOptimize(crossSection(V, c.mesh.F, plane));
+}
+
+void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui::ColorMode mode, bool slice) {
   Fixture* f = fixture();
   if (!f) return state.SkipWithError("context-aware or the plugins are missing");
   Session& s = session(*f, deformer);
@@ -142,6 +156,7 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   input.ready = true;
   input.mode = mode;
   input.bone = 3;
+  input.slice.on = slice;
   gui::VertexBuffer buffer;
   int i = 0;
   for (auto _ : state) {
@@ -166,6 +181,7 @@ const int registered = [] {
     benchmark::RegisterBenchmark((std::string("BM_ViewerColors/") + name).c_str(), BM_ViewerColors, mode)
         ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerCrossSection", BM_ViewerCrossSection)->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,
@@ -175,7 +191,13 @@ const int registered = [] {
     for (const auto& [name, mode] : modes)
       if (mode != ColorMode::Difference)  // needs a second view
         benchmark::RegisterBenchmark((std::string("BM_ViewerCompose/") + deformer + "/" + name).c_str(),
-                                     BM_ViewerCompose, deformer, mode)
+                                     BM_ViewerCompose, deformer, mode, false)
+            ->Unit(benchmark::kMillisecond);
+  for (const char* deformer : {"lbs", "dqs"})
+    for (const auto& [name, mode] : modes)
+      if (mode != ColorMode::Difference)
+        benchmark::RegisterBenchmark((std::string("BM_ViewerComposeSlice/") + deformer + "/" + name).c_str(),
+                                     BM_ViewerCompose, deformer, mode, true)
             ->Unit(benchmark::kMillisecond);
   return 0;
 }();

@@ -39,8 +39,6 @@
 using namespace skinning;
 namespace fs = std::filesystem;
 
-namespace {
-
 PluginManager& plugins() {
   static PluginManager manager;
   static bool loaded = false;
@@ -50,6 +48,8 @@ PluginManager& plugins() {
   }
   return manager;
 }
+
+namespace {
 
 gui::ViewerSettings defaults() {
   gui::ViewerSettings s;
@@ -169,19 +169,6 @@ gui::ViewerSettings twoViews(const char* first, const char* second) {
   s.views.push_back(s.views.front());
   s.views.back().deformer = MethodChoice{second, {}};
   return s;
-}
-
-// Pixels whose color is within `tolerance` (sum of channel differences) of `color`.
-int pixelsNear(const QImage& image, const QRect& area, const QColor& color, int tolerance = 30) {
-  int count = 0;
-  for (int y = std::max(0, area.top()); y <= std::min(image.height() - 1, area.bottom()); ++y)
-    for (int x = std::max(0, area.left()); x <= std::min(image.width() - 1, area.right()); ++x) {
-      const QColor c = image.pixelColor(x, y);
-      if (std::abs(c.red() - color.red()) + std::abs(c.green() - color.green()) + std::abs(c.blue() - color.blue()) <=
-          tolerance)
-        ++count;
-    }
-  return count;
 }
 
 void show(gui::MainWindow& window) {

@@ -140,6 +140,9 @@ experiment viewer_handles       hand          hand_handles_three_selectors --siz
 experiment viewer_weights       hand          hand_weights_harmonic_vs_cylinder --size 1200x480
 experiment viewer_context_truth context-aware context_example_truth --size 1500x480
 experiment viewer_overlay       hand          hand_overlay_lbs_dqs --size 700x480
+# The slice plane (docs/viewer.md "Cross-sections"): LBS's pinched section vs DQS's round one at the joint.
+xrun "$viewer" "$data/cylinder" --deformer lbs --compare dqs --pose rest --bone 1 --twist 150 --slice --yaw 40 \
+  --size 1200x520 --screenshot "$out/viewer_cross_section.png"
 # Comparisons as distance maps (docs/results.md): LBS vs DQS on big_vegas,
 # LBS and context against the example shape eg1, eq. 9 vs eq. 10.
 xrun "$viewer" "$data/doozy" --deformer dqs --compare perface --color difference --duration 6 --time 3 --pitch 0 \

@@ -81,6 +81,13 @@ struct ExperimentDisplay {
   std::optional<std::string> boneLabels;                               // "bone_labels": auto, on, off
 };
 
+// "slice": the viewer's slice plane across the selected bone (app/gui/slice_plane.h).
+struct ExperimentSlice {
+  std::optional<bool> on;
+  std::optional<double> at;             // along the bone, 0 (head) .. 1 (tail)
+  std::optional<Eigen::Vector2d> tilt;  // "tilt": [A, B] degrees, each in [-89, 89]
+};
+
 // The evaluation's keys (evaluation::Plan).
 struct ExperimentEvaluation {
   std::optional<std::vector<std::string>> poses;  // pose sets: animation, stress, examples, loo, reference
@@ -110,6 +117,7 @@ struct ExperimentFile {
   std::optional<std::string> obj;    // an OBJ shown instead of the deformed mesh
   ExperimentCamera camera;
   ExperimentDisplay display;
+  ExperimentSlice slice;
 };
 
 // Reads an experiment file (JSON, // comments allowed). Relative paths
