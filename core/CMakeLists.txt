@@ -10,6 +10,7 @@ add_library(skinning_core SHARED
   src/skin_import.cpp
   src/character.cpp
   src/synthetic.cpp
+  src/reference_frames.cpp
   src/session.cpp
   src/workbench.cpp
   src/frame_export.cpp

@@ -773,6 +773,52 @@ for _id, _args, _text in (
                            f"{_args[2]} poses, {_args[4].__name__} of {_args[3]}")
 
 
+# --- docs/weights.md "Fitted weights: the yardstick" and docs/evaluation.md: the gap to fitted LBS
+
+FITTED_GRID = os.path.join(ROOT, "docs", "examples", "evaluation", "fitted_weights.json")
+
+
+@functools.lru_cache(maxsize=None)
+def fitted_grid():
+    """`skinning evaluate --config docs/examples/evaluation/fitted_weights.json --workers 1`: (the gap table of
+    report.md, the rows of results.csv)."""
+    with tempfile.TemporaryDirectory() as out:
+        cli("evaluate", "--config", FITTED_GRID, "--out-dir", out, "--no-plots", "--workers", "1")
+        report = open(os.path.join(out, "report.md"), encoding="utf-8").read()
+        with open(os.path.join(out, "results.csv"), newline="") as f:
+            rows = list(csv.DictReader(f))
+    gaps = report.split("## Gap to fitted weights", 1)[1]
+    return "\n".join(line for line in gaps.splitlines() if line.startswith("|")), rows
+
+
+@table("fitted_gaps")
+def _():
+    """The gap table (report.md, "Gap to fitted weights") of the fitted-weights grid."""
+    return fitted_grid()[0]
+
+
+def fitted_mean(character, solver, deformer, pose_set):
+    """Mean RMS (% of the diagonal) of one method of the fitted-weights grid over a pose set, from results.csv."""
+    values = [float(r["rms_percent"]) for r in fitted_grid()[1] if r["character"] == character
+              and r["solver"] == solver and r["deformer"] == deformer and r["pose_set"] == pose_set]
+    assert values, (character, solver, deformer, pose_set)
+    return float(np.mean(values))
+
+
+for _character, _key in (("context-aware", "context"), ("default", "default")):
+    for _set in ("examples", "loo"):
+        for _solver, _deformer in (("fit", "lbs"), ("fit", "dqs"), ("harmonic", "lbs"), ("bbw", "lbs"),
+                                   ("heat", "lbs"), ("harmonic", "context")):
+            if _set == "loo" and _solver != "fit" and _deformer != "context":
+                continue  # only methods that learn from examples have loo rows
+            if _set == "examples" and _deformer == "context":
+                continue  # round-off (it reproduces its examples): quoted in evaluation.md
+            _id = f"fitgap.{_key}.{_set}.{_solver}.{_deformer}"
+            claim(_id, "{:.3g}")((lambda a: lambda: fitted_mean(*a))((_character, _solver, _deformer, _set)))
+            CLAIMS[_id].__doc__ = (f"docs/examples/evaluation/fitted_weights.json: {_character}, {_solver} weights "
+                                   f"with {_deformer}, mean RMS % over the {_set} poses")
+
+
 def grid_pose(character, deformer, pose, field):
     return float(row([r for r in grid()[1] if r["character"] == character], deformer, pose)[field])
 

@@ -19,6 +19,7 @@
 #include "skinning/metrics.h"
 #include "skinning/parallel.h"
 #include "skinning/plugin/registry.h"
+#include "skinning/reference_frames.h"
 #include "skinning/self_intersections.h"
 
 namespace skinning::evaluation {
@@ -47,21 +48,6 @@ struct Pose {
   std::shared_ptr<const Eigen::MatrixXd> truth{};  // a reference shape other than an example (set "reference")
 };
 
-// The character's own skinning at a pose: sum_k w_ik (A_k x_i + c_k) with the
-// weights that came with the file (glTF/FBX skin, W.dmat), i.e. what the file's
-// own viewers show (the glTF specification's formula).
-Eigen::MatrixXd ownSkinning(const Character& c, const PoseParameters& parameters) {
-  const SkeletonPose pose = forwardKinematics(c.skeleton, parameters);
-  const Eigen::MatrixXd& W = *c.weights;
-  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(c.mesh.V.rows(), 3);
-  for (Eigen::Index i = 0; i < V.rows(); ++i) {
-    const Eigen::Vector4d x = c.mesh.V.row(i).transpose().homogeneous();
-    for (Eigen::Index k = 0; k < W.cols(); ++k)
-      if (W(i, k) != 0) V.row(i) += W(i, k) * (pose.affine[static_cast<std::size_t>(k)] * x).transpose();
-  }
-  return V;
-}
-
 // The poses of one character for the requested sets (loo is handled per cell).
 std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
   std::vector<Pose> poses;
@@ -69,14 +55,9 @@ std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
   for (const std::string& set : plan.poseSets) {
     if (set == "animation") {
       if (!c.animation) continue;
-      const bool clip = c.animation->clip() != nullptr;
-      const int n = clip ? 30 : c.animation->frameCount();
-      const double D = c.animation->defaultDuration();
-      for (int l = 0; l < n; ++l) {
-        Pose p{"animation", "frame " + std::to_string(l), {}};
-        p.parameters = clip ? c.animation->sample(D * l / std::max(1, n - 1), D) : c.animation->frame(l);
-        poses.push_back(std::move(p));
-      }
+      const std::vector<PoseParameters> frames = referencePoses(*c.animation);
+      for (std::size_t l = 0; l < frames.size(); ++l)
+        poses.push_back({"animation", "frame " + std::to_string(l), frames[l]});
     } else if (set == "stress") {
       std::vector<int> bones = plan.stressBones;
       if (bones.empty())
@@ -106,12 +87,9 @@ std::vector<Pose> posesOf(const Character& c, const Plan& plan) {
       // The character's animation played with its own weights: the reference a
       // researcher compares a re-skinning against (characters with weights only).
       if (!c.animation || !c.weights) continue;
-      const bool clip = c.animation->clip() != nullptr;
-      const int n = clip ? 30 : c.animation->frameCount();
-      const double D = c.animation->defaultDuration();
-      for (int l = 0; l < n; ++l) {
-        Pose p{"reference", "frame " + std::to_string(l), {}};
-        p.parameters = clip ? c.animation->sample(D * l / std::max(1, n - 1), D) : c.animation->frame(l);
+      const std::vector<PoseParameters> frames = referencePoses(*c.animation);
+      for (std::size_t l = 0; l < frames.size(); ++l) {
+        Pose p{"reference", "frame " + std::to_string(l), frames[l]};
         p.truth = std::make_shared<const Eigen::MatrixXd>(ownSkinning(c, p.parameters));
         poses.push_back(std::move(p));
       }
@@ -229,11 +207,24 @@ void evaluateCell(const Registry& registry, const Plan& plan, const Prepared& pr
     rows.push_back(std::move(row));
   }
   const bool loo = std::find(plan.poseSets.begin(), plan.poseSets.end(), "loo") != plan.poseSets.end();
-  if (!loo || !info.capabilities.needsExamples || c.examples.size() < 2) return;
+  // A solver that learns from examples is fitted again without example j.
+  const bool solverLearns = registry.weightSolvers.get(setup.solver.name, "weight solver").capabilities.needsExamples;
+  if (!loo || !(info.capabilities.needsExamples || solverLearns) || c.examples.size() < 2) return;
   for (std::size_t j = 0; j < c.examples.size(); ++j) {
-    const std::unique_ptr<Session> heldOut = prepared.bench->weightedSession(setup);
+    std::unique_ptr<Session> heldOut;
+    if (solverLearns) {
+      // A copy of the character without example j: its weights are solved on
+      // the others, and a deformer that learns from examples binds to the others.
+      Character without = c;
+      without.examples.erase(without.examples.begin() + static_cast<std::ptrdiff_t>(j));
+      heldOut = std::make_unique<Session>(registry, std::move(without));
+      if (!setup.handles.name.empty()) heldOut->setHandles(prepared.bench->handles(setup.handles));
+      heldOut->solveWeights(setup.solver);
+    } else {
+      heldOut = prepared.bench->weightedSession(setup);
+      heldOut->leaveOutExample(static_cast<int>(j));
+    }
     Session& held = *heldOut;
-    held.leaveOutExample(static_cast<int>(j));
     held.bindDeformer(deformer);
     Row row = rowFor("loo", "without " + c.examples[j].name, held.bindMilliseconds());
     const auto start = std::chrono::steady_clock::now();
@@ -653,17 +644,83 @@ std::string toJson(const std::vector<Row>& rows) {
   return out.str();
 }
 
+namespace {
+
+// Whether every row has the same handles and solver: then the deformer names a
+// cell's method, otherwise the method column says the handles and solver too.
+bool sameWeightsIn(const std::vector<Row>& rows) {
+  bool same = true;
+  for (const Row& r : rows) same = same && r.handles == rows.front().handles && r.solver == rows.front().solver;
+  return same;
+}
+
+std::string methodColumn(const Row& r, bool sameWeights) {
+  if (sameWeights) return r.deformer;
+  return r.deformer + " with " + (r.handles == "-" ? "" : r.handles + " handles, ") + r.solver + " weights";
+}
+
+std::string shortNumber(double x) {
+  if (std::isnan(x)) return std::string("–");
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", x);
+  return std::string(text);
+}
+
+// The plugin name of a method label ("fit(max-influences=2)" -> "fit").
+std::string nameOfLabel(const std::string& label) { return label.substr(0, label.find('(')); }
+
+}  // namespace
+
+std::string gapTable(const Registry& registry, const std::vector<Row>& rows) {
+  auto isYardstick = [&](const Row& r) {
+    const auto* solver = registry.weightSolvers.find(nameOfLabel(r.solver));
+    const auto* deformer = registry.deformers.find(nameOfLabel(r.deformer));
+    return solver && deformer && solver->capabilities.needsExamples && deformer->capabilities.exportsAsSkinnedRig;
+  };
+  const bool sameWeights = !rows.empty() && sameWeightsIn(rows);
+  // Per character and pose set: the methods' mean RMS in first-appearance order.
+  struct Mean {
+    double sum = 0;
+    int n = 0;
+    double value() const { return n ? sum / n : NAN; }
+  };
+  std::vector<std::string> groups;
+  std::map<std::string, std::vector<std::string>> methods;  // group -> methods in order
+  std::map<std::string, Mean> means;                        // group | method -> mean
+  std::map<std::string, std::string> yardstick;             // group -> its fitted LBS method
+  for (const Row& r : rows) {
+    if (std::isnan(r.rmsPercent)) continue;
+    const std::string group = r.character + " | " + r.poseSet, method = methodColumn(r, sameWeights);
+    if (!methods.count(group)) groups.push_back(group);
+    auto& list = methods[group];
+    if (std::find(list.begin(), list.end(), method) == list.end()) list.push_back(method);
+    Mean& m = means[group + " | " + method];
+    m.sum += r.rmsPercent;
+    ++m.n;
+    if (isYardstick(r) && !yardstick.count(group)) yardstick[group] = method;
+  }
+  std::ostringstream out;
+  for (const std::string& group : groups) {
+    if (!yardstick.count(group)) continue;
+    const double fit = means[group + " | " + yardstick[group]].value();
+    for (const std::string& method : methods[group]) {
+      const double rms = means[group + " | " + method].value();
+      const std::size_t bar = group.find(" | ");
+      out << "| " << group.substr(0, bar) << " | " << group.substr(bar + 3) << " | " << method << " | "
+          << shortNumber(rms) << " | " << (method == yardstick[group] ? "(the fit)" : shortNumber(rms - fit)) << " | "
+          << (method == yardstick[group] || !(fit > 0) ? std::string("–") : shortNumber(rms / fit)) << " |\n";
+    }
+  }
+  if (out.str().empty()) return "";
+  return "| character | poses | " + std::string(sameWeights ? "deformer" : "method") +
+         " | RMS to truth % (mean) | gap to fitted LBS (points) | / fitted LBS |\n|---|---|---|---|---|---|\n" +
+         out.str();
+}
+
 std::string summaryTable(const std::vector<Row>& rows) {
   // Cells in first-appearance order.
-  // The deformer names a cell's method when every row has the same handles
-  // and solver; otherwise the method column says them too.
-  bool sameWeights = true;
-  for (const Row& r : rows)
-    sameWeights = sameWeights && r.handles == rows.front().handles && r.solver == rows.front().solver;
-  auto methodOf = [&](const Row& r) {
-    if (sameWeights) return r.deformer;
-    return r.deformer + " with " + (r.handles == "-" ? "" : r.handles + " handles, ") + r.solver + " weights";
-  };
+  const bool sameWeights = sameWeightsIn(rows);
+  auto methodOf = [&](const Row& r) { return methodColumn(r, sameWeights); };
   std::vector<std::string> order;
   std::map<std::string, std::vector<const Row*>> cells;
   for (const Row& r : rows) {
@@ -688,12 +745,7 @@ std::string summaryTable(const std::vector<Row>& rows) {
     }
     return std::pair(n ? mean / n : NAN, extreme);
   };
-  auto show = [](double x) {
-    if (std::isnan(x)) return std::string("–");
-    char text[32];
-    std::snprintf(text, sizeof text, "%.4g", x);
-    return std::string(text);
-  };
+  const auto show = shortNumber;
   for (const std::string& key : order) {
     const auto& rs = cells[key];
     const Row& first = *rs.front();

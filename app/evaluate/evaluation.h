@@ -15,7 +15,8 @@
 //   stress     per stressed bone: twist 0..180 degrees about the bone axis, then
 //              bend 0..150 degrees, `stressSteps` poses each (core's stressPose)
 //   examples   the example poses, with their shapes as ground truth
-//   loo        leave-one-out, for deformers that learn from examples: bound
+//   loo        leave-one-out, for deformers and weight solvers that learn from
+//              examples: bound (and, for such a solver, its weights solved)
 //              without example j, evaluated at example j against its shape
 //   reference  characters that come with their own weights (glTF/FBX skins,
 //              W.dmat): the animation, with the file's own linear blend
@@ -119,5 +120,15 @@ std::string toJson(const std::vector<Row>& rows);
 // The smallest volume ratio is marked "(self-intersecting)" when its pose
 // passes through itself, and a column counts such poses.
 std::string summaryTable(const std::vector<Row>& rows);
+// The yardstick of the weight solvers ("Fitted weights" in docs/weights.md):
+// per character and pose set with a ground truth (examples, loo, reference),
+// each method's mean RMS and its gap to fitted LBS, the first method whose
+// solver learns from examples (a weight solver's Capabilities::needsExamples:
+// `fit`) and
+// whose deformer is the linear blend (Capabilities::exportsAsSkinnedRig: `lbs`).
+// gap = method's mean RMS - fitted LBS's mean RMS, in points of % of the
+// diagonal (negative: the method beats the best LBS weights on this data), and
+// their ratio. A Markdown table; empty when the rows have no such method.
+std::string gapTable(const Registry& registry, const std::vector<Row>& rows);
 
 }  // namespace skinning::evaluation

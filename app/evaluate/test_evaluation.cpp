@@ -318,3 +318,58 @@ TEST(Evaluation, AutomaticWeightsOnCesiumManMatchTheDocumentedTable) {
     EXPECT_NEAR(largest, row.max, 0.005);
   }
 }
+
+// The yardstick: `fit` weights are a method like any other. At `examples` they
+// are fitted to every example; at `loo` the harness fits them again without
+// example j (checked against a fit made here without it) and evaluates at j.
+// The gap table compares every method with fitted LBS.
+TEST(Evaluation, FittedWeightsAreSolvedAgainWithoutTheHeldOutExample) {
+  if (!has({"lbs", "dqs"}) || !registry().weightSolvers.find("fit")) GTEST_SKIP() << "needs fit, lbs, dqs, harmonic";
+  const std::string dataset = (test::projectDataDir() / "default").string();
+  evaluation::Plan plan;
+  plan.characters = {dataset};
+  plan.methods = {{{}, {"fit", {}}, {"lbs", {}}}, {{}, {"fit", {}}, {"dqs", {}}}, {{}, {"harmonic", {}}, {"lbs", {}}}};
+  plan.poseSets = {"examples", "loo"};
+  plan.selfIntersections = false;
+  const auto rows = evaluation::run(registry(), plan);
+  const Character c = loadCharacter(registry(), dataset);
+  const std::size_t J = c.examples.size();
+  ASSERT_GE(J, 2u);
+  ASSERT_EQ(rows.size(), 2 * J + 2 * J + J);  // harmonic + lbs learns nothing: no loo rows
+  // Example 0 held out, by hand: fit on the others, LBS at example 0.
+  Character without = c;
+  without.examples.erase(without.examples.begin());
+  Session held(registry(), without);
+  held.solveWeights({"fit", {}});
+  held.bindDeformer({"lbs", {}});
+  Eigen::MatrixXd V;
+  held.deform(c.examples[0].pose, V);
+  const double expected =
+      summarizeDistances(vertexDistances(V, c.examples[0].V), boundingBoxDiagonal(c.mesh.V)).rmsPercent();
+  const evaluation::Row* loo = nullptr;
+  const evaluation::Row* trained = nullptr;
+  for (const auto& r : rows) {
+    if (r.solver == "fit" && r.deformer == "lbs" && r.pose == "without " + c.examples[0].name) loo = &r;
+    if (r.solver == "fit" && r.deformer == "lbs" && r.pose == c.examples[0].name) trained = &r;
+  }
+  ASSERT_TRUE(loo && trained);
+  EXPECT_NEAR(loo->rmsPercent, expected, 1e-12 * (1 + expected));
+  EXPECT_GT(loo->rmsPercent, trained->rmsPercent) << "an example the fit did not see is missed by more";
+  // The gap table: fitted LBS is the yardstick, each other method's gap is its
+  // mean RMS minus the fit's.
+  const std::string gaps = evaluation::gapTable(registry(), rows);
+  double fitMean = 0, harmonicMean = 0;
+  for (const auto& r : rows)
+    if (r.poseSet == "examples" && r.deformer == "lbs") (r.solver == "fit" ? fitMean : harmonicMean) += r.rmsPercent;
+  fitMean /= static_cast<double>(J);
+  harmonicMean /= static_cast<double>(J);
+  EXPECT_LT(fitMean, harmonicMean) << "no weights do better than the fitted ones at the examples they were fitted to";
+  char text[64];
+  std::snprintf(text, sizeof text, "| %.4g | %.4g | %.4g |", harmonicMean, harmonicMean - fitMean,
+                harmonicMean / fitMean);
+  EXPECT_NE(gaps.find("| default | examples | lbs with file handles, harmonic weights " + std::string(text)),
+            std::string::npos)
+      << gaps;
+  EXPECT_NE(gaps.find("| default | loo | lbs with fit weights | "), std::string::npos) << gaps;
+  EXPECT_EQ(evaluation::gapTable(registry(), {}), "");
+}

@@ -271,7 +271,7 @@ HandlesResult computeHandles(const Registry& registry, const Character& characte
 WeightsResult computeWeights(const Registry& registry, const Character& character, const MethodChoice& method,
                              std::shared_ptr<const Eigen::VectorXi> handles, const ProgressCallback& progress) {
   const WeightSolverInfo& info = registry.weightSolvers.get(method.name, "weight solver");
-  if (!handles && info.capabilities.usesCharacterWeights)  // the solver ignores them
+  if (!handles && ignoresHandles(info.capabilities))  // the solver ignores them
     handles = std::make_shared<const Eigen::VectorXi>(Eigen::VectorXi::Constant(character.mesh.vertexCount(), -1));
   if (!handles) throw Error("solve weights: select handles first");
   checkHandles(character, *handles);
@@ -337,10 +337,10 @@ void Session::setHandles(HandlesResult result) {
 void Session::solveWeights(const MethodChoice& choice, const ProgressCallback& progress) {
   const MethodChoice method = withDefaultName(choice, kDefaultWeightSolver);
   const WeightSolverInfo& info = registry_.weightSolvers.get(method.name, "weight solver");
-  const bool ownWeights = info.capabilities.usesCharacterWeights;
-  if (!hasHandles() && !ownWeights) throw Error("solve weights: select handles first");
+  const bool noHandles = ignoresHandles(info.capabilities);
+  if (!hasHandles() && !noHandles) throw Error("solve weights: select handles first");
   // Through the workbench's cache when the handles are known by method (or not needed).
-  WeightsResult result = workbench_ && (ownWeights || !handles_.method.name.empty())
+  WeightsResult result = workbench_ && (noHandles || !handles_.method.name.empty())
                              ? workbench_->weights(handles_.method, method, progress)
                              : computeWeights(registry_, *character_, method, handles_.value, progress);
   setWeights(std::move(result));  // keeps the handles

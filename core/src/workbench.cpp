@@ -55,8 +55,9 @@ Workbench::Workbench(const Registry& registry, std::shared_ptr<const Character> 
     : registry_(registry), character_(std::move(character)) {}
 
 bool Workbench::solverUsesHandles(const MethodChoice& solver) const {
-  return !registry_.weightSolvers.get(solver.name.empty() ? kDefaultWeightSolver : solver.name, "weight solver")
-              .capabilities.usesCharacterWeights;
+  return !ignoresHandles(
+      registry_.weightSolvers.get(solver.name.empty() ? kDefaultWeightSolver : solver.name, "weight solver")
+          .capabilities);
 }
 
 MethodSet Workbench::resolve(MethodSet setup) const {
@@ -65,7 +66,8 @@ MethodSet Workbench::resolve(MethodSet setup) const {
     setup.handles.name = defaultHandleSelector(*character_);
   if (setup.handles.name.empty() && !setup.handles.parameters.empty())
     throw Error("handle parameters given, but weight solver '" + setup.solver.name +
-                "' uses the character's own weights and no handle selector is named");
+                "' reads no handles (it uses the character's own weights or fits its examples) and no handle selector "
+                "is named");
   if (setup.deformer.name.empty()) setup.deformer.name = kDefaultDeformer;
   if (!setup.handles.name.empty()) methodKey(registry_, "handle selector", setup.handles);
   methodKey(registry_, "weight solver", setup.solver);

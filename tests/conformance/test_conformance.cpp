@@ -378,11 +378,16 @@ INSTANTIATE_TEST_SUITE_P(Plugins, HandleSelectorConformance,
 class WeightSolverConformance : public PluginConformance<WeightSolver> {
  protected:
   bool usesCharacterWeights() const { return info().capabilities.usesCharacterWeights; }
+  // A weight solver's needsExamples: it fits Character::examples (`fit`).
+  bool learnsFromExamples() const { return info().capabilities.needsExamples; }
   // A solver that returns the character's own weights gets a character that has
   // some (smooth along the tube's axis), and is not held to the handle contract.
+  // So does a solver that learns from examples: without examples it fits the
+  // character's own skin at its reference frames (the tube and the hand have
+  // animations), and it reads no handles either.
   Character prepared(const Character& c) const {
     Character copy = c;
-    if (!usesCharacterWeights()) return copy;
+    if (!usesCharacterWeights() && !learnsFromExamples()) return copy;
     const int K = c.skeleton.boneCount();
     Eigen::MatrixXd W(c.mesh.vertexCount(), K);
     for (Eigen::Index i = 0; i < W.rows(); ++i)
@@ -391,7 +396,7 @@ class WeightSolverConformance : public PluginConformance<WeightSolver> {
     return copy;
   }
   Eigen::VectorXi contractHandles(const Eigen::VectorXi& handles) const {
-    return usesCharacterWeights() ? Eigen::VectorXi::Constant(handles.size(), -1) : handles;
+    return usesCharacterWeights() || learnsFromExamples() ? Eigen::VectorXi::Constant(handles.size(), -1) : handles;
   }
   void solveAndCheck(const Character& c, const Eigen::VectorXi& handles, const ProgressCallback& progress = {},
                      const ParameterSet* parameters = nullptr) {
@@ -442,6 +447,20 @@ TEST_P(WeightSolverConformance, CancellationIsHonoured) {
   }
   if (progress.calls == 0) GTEST_SKIP() << GetParam() << " reports no progress, so it cannot be cancelled";
   EXPECT_TRUE(cancelled) << "the progress callback returned false: solve() must throw skinning::Cancelled";
+}
+
+TEST_P(WeightSolverConformance, ALearnerWithoutTrainingDataIsAClearError) {
+  // Like `file` without weights: a solver that learns from examples, given a
+  // character with no examples and no skin of its own, throws an Error.
+  SKIP_IF_NONE_LOADED("weight solver");
+  if (!learnsFromExamples()) GTEST_SKIP() << GetParam() << " does not learn from examples";
+  std::string message;
+  try {
+    make()->solve(tube().character(), tube().tube.handles);
+  } catch (const Error& e) {
+    message = e.what();
+  }
+  EXPECT_FALSE(message.empty()) << "solve() must throw skinning::Error naming what is missing";
 }
 
 TEST_P(WeightSolverConformance, EveryParameterCornerKeepsTheContract) {

@@ -27,7 +27,10 @@ int cmdDescribe(const Arguments& args, PluginManager& plugins) {
           std::find(args.positional().begin(), args.positional().end(), p.name) == args.positional().end())
         continue;
       std::cout << kind << " " << p.name << ": " << p.description << '\n';
-      if (p.capabilities.needsExamples) std::cout << "  needs example poses\n";
+      if (p.capabilities.needsExamples)
+        std::cout << (std::string(kind) == "weight-solver"
+                          ? "  fitted to example shapes (or frames of the character's own skin); reads no handles\n"
+                          : "  needs example poses\n");
       for (const auto& s : p.parameters) {
         std::cout << "  --param " << s.name << "=<" << toString(s.type) << "> (default "
                   << ParameterSet(p.parameters).toText(s.name) << ")";

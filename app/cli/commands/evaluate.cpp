@@ -120,6 +120,12 @@ int cmdEvaluate(const Arguments& args, PluginManager& plugins) {
             "- 1| (95th percentile and max over vertices); edge-length distortion |l/l0 - 1| per vertex; twist "
             "collapse (stress poses): the smallest cross-section at the stressed joint relative to rest (1: none, 0: "
             "collapsed to the axis); deform time of one frame, bind time of the cell.\n";
+  if (const std::string gaps = evaluation::gapTable(plugins.registry(), rows); !gaps.empty())
+    report << "\n## Gap to fitted weights\n\nEach method's mean RMS distance to the ground truth against linear blend "
+              "skinning with weights fitted to the examples (solver `fit`, the lowest error LBS can reach on the "
+              "poses it was fitted to; at `loo` fitted without the held-out example): gap = method - fitted LBS, in "
+              "points of % of the diagonal.\n\n"
+           << gaps;
   io::writeFileAtomically(out / "experiment.json", evaluation::planToJson(plan));
   io::writeFileAtomically(out / "results.csv", evaluation::toCsv(rows));
   io::writeFileAtomically(out / "timings.csv", evaluation::timingsCsv(rows));

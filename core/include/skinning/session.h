@@ -122,6 +122,12 @@ class Session {
   double bindMs_ = 0;
 };
 
+// Whether a weight solver reads no handles: it returns the character's own
+// weights (Capabilities::usesCharacterWeights) or fits the character's example
+// shapes (a weight solver's Capabilities::needsExamples, e.g. `fit`). Hosts
+// need not select handles for it.
+inline bool ignoresHandles(const Capabilities& solver) { return solver.usesCharacterWeights || solver.needsExamples; }
+
 // The plugin calls behind Session's steps and Workbench's cache, for one
 // method on one character; `method` must name a plugin (no defaults here).
 HandlesResult computeHandles(const Registry& registry, const Character& character, const MethodChoice& method);

@@ -26,7 +26,7 @@ namespace skinning {
 // What a method needs and offers, declared by the plugin, so hosts ask the
 // method instead of comparing its name (version 7 added the last two).
 struct Capabilities {
-  bool needsExamples = false;  // Deformer needs BindInput::examples
+  bool needsExamples = false;  // Deformer: needs BindInput::examples; WeightSolver: fits Character::examples
   // The output is a least-squares fit (e.g. Poisson stitching): exact
   // contracts (rest pose, examples) hold only up to the fit's residual.
   bool leastSquaresFit = false;
