@@ -41,8 +41,8 @@ FitTarget fitTarget(const Character& c) {
   return target;
 }
 
-double simplexObjective(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda,
-                        const Eigen::VectorXd& prior, const Eigen::VectorXd& w) {
+double simplexObjective(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda, const Eigen::VectorXd& prior,
+                        const Eigen::VectorXd& w) {
   double f = (B * w - b).squaredNorm();
   if (lambda > 0) f += lambda * (w - prior).squaredNorm();
   return f;
@@ -172,8 +172,7 @@ Eigen::VectorXd fitOnSimplex(const Eigen::MatrixXd& B, const Eigen::VectorXd& b,
 }
 
 Eigen::VectorXd fitWithInfluenceLimit(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda,
-                                      const Eigen::VectorXd& prior, int maxInfluences,
-                                      Eigen::VectorXd* unrestricted) {
+                                      const Eigen::VectorXd& prior, int maxInfluences, Eigen::VectorXd* unrestricted) {
   const Eigen::VectorXd full = fitOnSimplex(B, b, lambda, prior);
   if (unrestricted) *unrestricted = full;
   const Eigen::Index nonZeros = (full.array() > 0).count();

@@ -89,8 +89,8 @@ FitTarget fitTarget(const Character& c);
 Eigen::VectorXd fitOnSimplex(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda,
                              const Eigen::VectorXd& prior, const std::vector<int>& allowed = {});
 // The objective above at w.
-double simplexObjective(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda,
-                        const Eigen::VectorXd& prior, const Eigen::VectorXd& w);
+double simplexObjective(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, double lambda, const Eigen::VectorXd& prior,
+                        const Eigen::VectorXd& w);
 // fitOnSimplex with at most maxInfluences non-zeros (0: no limit), by the rule
 // in the file comment. unrestricted (optional) receives the fit without the
 // limit (K).

@@ -53,7 +53,8 @@ PoseParameters randomPose(int K, std::mt19937& random) {
   PoseParameters p = PoseParameters::rest(K);
   for (int k = 0; k < K; ++k) {
     const Eigen::Vector3d axis(normal(random), normal(random), normal(random));
-    p.local[static_cast<std::size_t>(k)] = Eigen::Quaterniond(Eigen::AngleAxisd(0.8 * normal(random), axis.normalized()));
+    p.local[static_cast<std::size_t>(k)] =
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.8 * normal(random), axis.normalized()));
   }
   return p;
 }
@@ -62,6 +63,16 @@ PoseParameters randomPose(int K, std::mt19937& random) {
 void addExamples(Character& c, const Eigen::MatrixXd& W, const std::vector<PoseParameters>& poses) {
   for (std::size_t j = 0; j < poses.size(); ++j)
     c.examples.push_back({"eg" + std::to_string(j), blend(c, W, poses[j]), poses[j]});
+}
+
+// The default tube with `count` examples: LBS of knownWeights(4) at random poses.
+Character tubeWithExamples(unsigned seed, int count) {
+  Character c = makeTube().character;
+  std::mt19937 random(seed);
+  std::vector<PoseParameters> poses;
+  for (int j = 0; j < count; ++j) poses.push_back(randomPose(c.skeleton.boneCount(), random));
+  addExamples(c, knownWeights(c, 4), poses);
+  return c;
 }
 
 // The smallest singular value of vertex i's problem on the plane sum w = 0:
@@ -191,9 +202,10 @@ TEST(FitOnSimplex, InfluenceLimitRuleAgainstTheBestSupport) {
     worstRatio = std::max(worstRatio, rule / best);
   }
   ASSERT_GT(limited, 50);
-  std::printf("influence limit m = 2 of 6 bones: binding in %d of 200 problems; the rule found the best support in %d "
-              "of them; worst objective / best objective %.3f\n",
-              limited, optimal, worstRatio);
+  std::printf(
+      "influence limit m = 2 of 6 bones: binding in %d of 200 problems; the rule found the best support in %d "
+      "of them; worst objective / best objective %.3f\n",
+      limited, optimal, worstRatio);
   EXPECT_GT(optimal, limited / 2);
 }
 
@@ -233,7 +245,8 @@ TEST(FittedWeightSolver, OneExamplePerBonePoseIsReproduced) {
   std::vector<PoseParameters> poses;
   for (int k = 0; k < K; ++k) {
     PoseParameters p = PoseParameters::rest(K);
-    p.local[static_cast<std::size_t>(k)] = Eigen::Quaterniond(Eigen::AngleAxisd(50.0 * M_PI / 180, Eigen::Vector3d(0.3, 0.4, 1).normalized()));
+    p.local[static_cast<std::size_t>(k)] =
+        Eigen::Quaterniond(Eigen::AngleAxisd(50.0 * M_PI / 180, Eigen::Vector3d(0.3, 0.4, 1).normalized()));
     poses.push_back(p);
   }
   addExamples(c, truth, poses);
@@ -247,12 +260,7 @@ TEST(FittedWeightSolver, OneExamplePerBonePoseIsReproduced) {
 TEST(FittedWeightSolver, ConstraintsHoldExactlyOnDataLbsCannotReproduce) {
   // Examples that are LBS plus a smooth bulge: no weights reproduce them, the
   // fit is a compromise, and the constraints still hold exactly.
-  SyntheticCharacter tube = makeTube();
-  Character& c = tube.character;
-  std::mt19937 random(5);
-  std::vector<PoseParameters> poses;
-  for (int j = 0; j < 4; ++j) poses.push_back(randomPose(c.skeleton.boneCount(), random));
-  addExamples(c, knownWeights(c, 4), poses);
+  Character c = tubeWithExamples(5, 4);
   for (ExamplePose& e : c.examples)
     for (Eigen::Index i = 0; i < e.V.rows(); ++i) e.V.row(i) *= 1.0 + 0.05 * std::sin(3.0 * c.mesh.V(i, 0));
   for (int m : {1, 2, 3}) {
@@ -276,12 +284,7 @@ TEST(FittedWeightSolver, ConstraintsHoldExactlyOnDataLbsCannotReproduce) {
 }
 
 TEST(FittedWeightSolver, BitIdenticalForOneAndTwoThreads) {
-  SyntheticCharacter tube = makeTube();
-  Character& c = tube.character;
-  std::mt19937 random(9);
-  std::vector<PoseParameters> poses;
-  for (int j = 0; j < 3; ++j) poses.push_back(randomPose(c.skeleton.boneCount(), random));
-  addExamples(c, knownWeights(c, 4), poses);
+  Character c = tubeWithExamples(9, 3);
   for (ExamplePose& e : c.examples) e.V.col(1) *= 1.02;  // not exactly LBS
   const int before = threadCount();
   const Eigen::VectorXi none = Eigen::VectorXi::Constant(c.mesh.vertexCount(), -1);
@@ -306,8 +309,9 @@ TEST(FittedWeightSolver, FitsTheCharactersOwnSkinAtItsReferenceFrames) {
   EXPECT_EQ(*findStatistic(solver.statistics(), "fitted shapes"), static_cast<double>(c.animation->frameCount()));
   const double diagonal = boundingBoxDiagonal(c.mesh.V);
   for (int l = 0; l < c.animation->frameCount(); ++l)
-    EXPECT_LT((blend(c, W, c.animation->frame(l)) - blend(c, *c.weights, c.animation->frame(l))).rowwise().norm().maxCoeff(),
-              1e-9 * diagonal);
+    EXPECT_LT(
+        (blend(c, W, c.animation->frame(l)) - blend(c, *c.weights, c.animation->frame(l))).rowwise().norm().maxCoeff(),
+        1e-9 * diagonal);
 }
 
 TEST(FittedWeightSolver, RefusesCharactersWithoutTrainingDataNamingWhatIsMissing) {
