@@ -88,6 +88,12 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
   take(e.display.wireframe, s.render.wireframe);
   take(e.display.flat, s.render.flat);
   take(e.display.skeletonOnTop, s.render.skeletonOnTop);
+  take(e.slice.on, s.slice.on);
+  take(e.slice.at, s.slice.at);
+  if (e.slice.tilt) {
+    s.slice.tiltA = e.slice.tilt->x();
+    s.slice.tiltB = e.slice.tilt->y();
+  }
   return s;
 }
 
@@ -122,6 +128,7 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
                s.render.skeletonOnTop,
                s.skeletonStyle.toStdString(),
                s.boneLabels.toStdString()};
+  e.slice = {s.slice.on, s.slice.at, Eigen::Vector2d(s.slice.tiltA, s.slice.tiltB)};
   return e;
 }
 

@@ -37,6 +37,7 @@ ExperimentFile everyKey() {
   e.obj = "/data/shown.obj";
   e.camera = {Eigen::Vector3d(1, -2, 0.5), 4.5, 30, -15, 2, true};
   e.display = {false, true, true, false, false, "thin", "off"};
+  e.slice = {true, 0.25, Eigen::Vector2d(20, -10)};
   return e;
 }
 
@@ -99,6 +100,9 @@ TEST(ExperimentFile, EveryKeyReadsBackEqual) {
   EXPECT_EQ(back.display.skeletonOnTop, false);
   EXPECT_EQ(back.display.skeletonStyle, "thin");
   EXPECT_EQ(back.display.boneLabels, "off");
+  EXPECT_EQ(back.slice.on, true);
+  EXPECT_EQ(back.slice.at, 0.25);
+  EXPECT_EQ(back.slice.tilt, Eigen::Vector2d(20, -10));
   // Written again: the same text.
   EXPECT_EQ(experimentFileJson(back), text);
 }
@@ -144,6 +148,9 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {
             "e.json:2: \"pose.bones[1].bone\": must be an integer"},
            {"{\"character\": \"a\", \"characters\": [\"b\"]}", "\"character\": give \"characters\" or \"character\""},
            {"{\"overlay\": 1}", "e.json:1: \"overlay\": must be true or false"},
+           {"{\"slice\": {\n\"at\": 1.5}}", "e.json:2: \"slice.at\": 1.5 is outside [0, 1]"},
+           {"{\"slice\": {\"tilt\": [90, 0]}}", "e.json:1: \"slice.tilt\": has a number outside [-89, 89]"},
+           {"{\"slice\": {\"tilt\": 5}}", "e.json:1: \"slice.tilt\": must be a list of 2 numbers"},
            {"{\n\n\"poses\": []}", "e.json:3: \"poses\": is empty"},
        }) {
     EXPECT_NE(messageOf(c.text).find(c.expected), std::string::npos) << c.text << "\n -> " << messageOf(c.text);

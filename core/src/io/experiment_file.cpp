@@ -179,6 +179,8 @@ template <class V>
 void visitFields(V& v, ExperimentCamera& c);
 template <class V>
 void visitFields(V& v, ExperimentDisplay& d);
+template <class V>
+void visitFields(V& v, ExperimentSlice& s);
 
 OrderedJson methodJson(const MethodChoice& m) {
   if (m.parameters.empty()) return OrderedJson(m.name);
@@ -252,6 +254,16 @@ class FieldReader {
       if (!v->is_array() || v->size() != 3 || !(*v)[0].is_number() || !(*v)[1].is_number() || !(*v)[2].is_number())
         fail(key, "must be a list of 3 numbers");
       out = Eigen::Vector3d((*v)[0].get<double>(), (*v)[1].get<double>(), (*v)[2].get<double>());
+    }
+  }
+  void vector2(const char* key, std::optional<Eigen::Vector2d>& out, double lo, double hi) {
+    if (const Json* v = find(key)) {
+      if (!v->is_array() || v->size() != 2 || !(*v)[0].is_number() || !(*v)[1].is_number())
+        fail(key, "must be a list of 2 numbers");
+      const Eigen::Vector2d x((*v)[0].get<double>(), (*v)[1].get<double>());
+      if (!(x.minCoeff() >= lo && x.maxCoeff() <= hi))
+        fail(key, "has a number outside [" + numberText(lo) + ", " + numberText(hi) + "]");
+      out = x;
     }
   }
   // A nested object, read by its own visitFields.
@@ -400,6 +412,9 @@ class FieldWriter {
   void vector3(const char* key, const std::optional<Eigen::Vector3d>& v) {
     if (v) object_[key] = {v->x(), v->y(), v->z()};
   }
+  void vector2(const char* key, const std::optional<Eigen::Vector2d>& v, double, double) {
+    if (v) object_[key] = {v->x(), v->y()};
+  }
   template <class Group>
   void group(const char* key, Group& g) {
     OrderedJson nested = OrderedJson::object();
@@ -494,6 +509,13 @@ void visitFields(V& v, ExperimentDisplay& d) {
 }
 
 template <class V>
+void visitFields(V& v, ExperimentSlice& s) {
+  v.flag("on", s.on);
+  v.number("at", s.at, 0, 1);
+  v.vector2("tilt", s.tilt, -89, 89);
+}
+
+template <class V>
 void visitFields(V& v, ExperimentEvaluation& e) {
   v.strings("poses", e.poses);
   v.integers("stress_bones", e.stressBones, 0, 1 << 20, "all");
@@ -516,6 +538,7 @@ void visitFields(V& v, ExperimentFile& e) {
   v.filePath("obj", e.obj);
   v.group("camera", e.camera);
   v.group("display", e.display);
+  v.group("slice", e.slice);
 }
 
 }  // namespace
