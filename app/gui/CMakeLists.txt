@@ -5,7 +5,7 @@ set(CMAKE_AUTOMOC ON)
 # Everything but main() is a library, so the GUI test drives the same window.
 add_library(skinning_viewer_lib STATIC main_window.cpp main_window_controls.cpp main_window_pipeline.cpp
   main_window_export.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
-  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
+  color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp character_surface.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -22,7 +22,7 @@ skinning_warnings(skinning-viewer)
 # by the test itself (so running the executable by hand works the same).
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
-  add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp)
+  add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp test_viewer_surface.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
   skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"

@@ -7,6 +7,9 @@
 //   BM_ViewerColors/<mode>          colorViews for one view (legend and readout included);
 //                                   difference compares with a second, DQS view
 //   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
+//   BM_ViewerTextureCoordinates     the texture and checker modes' UV buffer (once per character, not per
+//                                   frame), with synthetic UVs (context-aware has none): x and y of the rest
+//                                   mesh scaled to [0, 1]
 //   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
@@ -114,6 +117,19 @@ void BM_ViewerFill(benchmark::State& state) {
   for (auto _ : state) gui::fillVertexBuffer(V, f->lbs->character().mesh.F, &C, {0.8f, 0.8f, 0.8f}, buffer);
 }
 
+void BM_ViewerTextureCoordinates(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  const Eigen::MatrixXd& V = f->lbs->character().mesh.V;
+  const Eigen::RowVector2d lo = V.leftCols(2).colwise().minCoeff(), hi = V.leftCols(2).colwise().maxCoeff();
+  const Eigen::MatrixXd UV = (V.leftCols(2).rowwise() - lo).array().rowwise() / (hi - lo).array();
+  std::vector<float> buffer;
+  for (auto _ : state) {
+    gui::fillTextureCoordinates(UV, buffer);
+    benchmark::DoNotOptimize(buffer.data());
+  }
+}
+
 void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
   Fixture* f = fixture();
   if (!f) return state.SkipWithError("context-aware or the plugins are missing");
@@ -158,7 +174,8 @@ const int registered = [] {
   using gui::ColorMode;
   const std::pair<const char*, ColorMode> modes[] = {
       {"shading", ColorMode::Shading},       {"weights", ColorMode::Weights}, {"bones", ColorMode::Bones},
-      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges}};
+      {"difference", ColorMode::Difference}, {"area", ColorMode::Area},       {"edges", ColorMode::Edges},
+      {"texture", ColorMode::Texture},       {"checker", ColorMode::Checker}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);
@@ -166,6 +183,8 @@ const int registered = [] {
     benchmark::RegisterBenchmark((std::string("BM_ViewerColors/") + name).c_str(), BM_ViewerColors, mode)
         ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerTextureCoordinates", BM_ViewerTextureCoordinates)
+      ->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,

@@ -11,8 +11,8 @@ namespace skinning::gui {
 
 namespace {
 
-const QStringList kNames = {"shading",    "handles", "handle", "weights",   "bones",
-                            "difference", "area",    "edges",  "influences"};
+const QStringList kNames = {"shading", "handles",    "handle",  "weights", "bones",  "difference",
+                            "area",    "edges",      "influences", "texture", "checker"};
 
 Legend boneLegend(const QString& title, Eigen::Index bones) {
   Legend legend;
@@ -69,7 +69,8 @@ QString colorModeHelp() {
   return "shading: plain; handles: handle vertices by bone; handle: the chosen bone's handle; weights: w_k of the "
          "chosen bone; bones: bone colors blended by the weights; difference: distance of each view to view 1 (or "
          "to the ground truth); area: local area change against rest; edges: edge-length distortion; influences: "
-         "weights above 1e-6 per vertex";
+         "weights above 1e-6 per vertex; texture: the file's base-colour texture; checker: a UV checkerboard "
+         "(squares per UV unit: checker scale), which shows how a method stretches, shears or twists the surface";
 }
 
 std::vector<ViewColoring> colorViews(const ColoringInput& in) {
@@ -89,6 +90,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   QString unit;
   switch (in.mode) {
     case ColorMode::Shading:
+    case ColorMode::Texture:  // the surface is sampled in the fragment shader (mesh_view.h: SurfaceStyle)
+    case ColorMode::Checker:
       return out;
     case ColorMode::Handles:
     case ColorMode::Handle:

@@ -17,6 +17,10 @@
 //   area        local area change against the rest shape (one-ring area ratio - 1)
 //   edges       edge-length distortion max |l/l0 - 1| over a vertex's edges
 //   influences  number of weights above 1e-6 per vertex
+//   texture     the character's base-colour texture (Character::baseColorTexture) at its texture coordinates
+//   checker     a UV checkerboard of ViewerSettings::checkerScale squares per UV unit
+// texture and checker need texture coordinates; their colors are the shading mode's (the surface is sampled per
+// pixel by MeshView, RenderOptions::surface), so the per-frame CPU work is the shading mode's.
 // area and edges also print the volume ratio to rest (closed surfaces only),
 // flagged "self-intersecting: N faces" when the deformed surface passes through
 // itself (checked only when ColoringInput::checkSelfIntersections is set).
@@ -36,7 +40,7 @@
 
 namespace skinning::gui {
 
-enum class ColorMode { Shading, Handles, Handle, Weights, Bones, Difference, Area, Edges, Influences };
+enum class ColorMode { Shading, Handles, Handle, Weights, Bones, Difference, Area, Edges, Influences, Texture, Checker };
 
 QStringList colorModeNames();  // in enum order: "shading", "handles", ...
 std::optional<ColorMode> parseColorMode(const QString& name);

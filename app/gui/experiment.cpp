@@ -139,16 +139,20 @@ ViewerSettings readExperiment(const QString& path) {
     s.views.clear();
     for (int i = 0; i < views.size(); ++i) {
       const Reader v = root.element("views", views, i);
-      v.onlyKeys({"handles", "solver", "deformer"});
+      v.onlyKeys({"handles", "solver", "deformer", "skeleton"});
       ViewSpec spec = i > 0 ? s.views.front() : ViewSpec{};
       v.method("handles", spec.handles);
       v.method("solver", spec.solver);
       v.method("deformer", spec.deformer);
       s.views.push_back(spec);
+      QString skeleton = "default";
+      v.choice("skeleton", skeleton, kViewSkeletonStyles);
+      s.viewSkeletonStyles.push_back(skeleton);
     }
   }
   const Reader color = root.object("color");
-  color.onlyKeys({"mode", "bone", "reference", "fixed_range", "lo", "hi"});
+  color.onlyKeys({"mode", "bone", "reference", "fixed_range", "lo", "hi", "checker_scale"});
+  color.integer("checker_scale", s.checkerScale, 1, 1024);
   color.string("mode", s.colorMode);
   color.integer("bone", s.bone, 0, 1 << 20);
   color.string("reference", s.reference);
@@ -225,9 +229,14 @@ ViewerSettings readExperiment(const QString& path) {
 
 std::string experimentJson(const ViewerSettings& s) {
   QJsonArray views;
-  for (const ViewSpec& v : s.views)
-    views.append(QJsonObject{
-        {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}});
+  for (std::size_t i = 0; i < s.views.size(); ++i) {
+    const ViewSpec& v = s.views[i];
+    QJsonObject view{
+        {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}};
+    if (i < s.viewSkeletonStyles.size() && s.viewSkeletonStyles[i] != "default" && !s.viewSkeletonStyles[i].isEmpty())
+      view["skeleton"] = s.viewSkeletonStyles[i];
+    views.append(view);
+  }
   QJsonArray bones;
   for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
     if (!s.boneRotations[b].isIdentity())
@@ -247,7 +256,8 @@ std::string experimentJson(const ViewerSettings& s) {
                                          {"reference", s.reference},
                                          {"fixed_range", s.fixedRange},
                                          {"lo", s.rangeLo},
-                                         {"hi", s.rangeHi}}},
+                                         {"hi", s.rangeHi},
+                                         {"checker_scale", s.checkerScale}}},
                    {"overlay", s.overlay},
                    {"pose", pose},
                    {"display", QJsonObject{{"skeleton", s.showSkeleton},

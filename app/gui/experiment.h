@@ -8,9 +8,10 @@
 // Format (version 1; every key optional, defaults as in ViewerSettings):
 //   {"version": 1, "character": "path", "animation": "all",
 //    "views": [{"handles": {"name": "file", "parameters": ["k=v"]},
-//               "solver": {...}, "deformer": {...}}, ...],           // 1 to 4 views
+//               "solver": {...}, "deformer": {...},
+//               "skeleton": "default" | "full" | "thin" | "translucent" | "none"}, ...],  // 1 to 4 views
 //    "color": {"mode": "difference", "bone": 3, "reference": "view 1" | "truth",
-//              "fixed_range": false, "lo": 0, "hi": 1},
+//              "fixed_range": false, "lo": 0, "hi": 1, "checker_scale": 16},
 //    "overlay": false,
 //    "pose": {"source": "animation" | "rest" | "example" | "stress", "example": 0,
 //             "time": 0.5, "duration": 2, "pose_file": "pose.dmat",
@@ -19,7 +20,7 @@
 //    "camera": {"center": [x, y, z], "distance": 3, "yaw": 0, "pitch": 10, "orthographic": false,
 //               "zoom": 1},                   // zoom: without center/distance, closer than the framing
 //    "display": {"skeleton": true, "mesh": true, "wireframe": false, "flat": false, "skeleton_on_top": true,
-//                "skeleton_style": "auto" | "thin" | "full", "bone_labels": "auto" | "on" | "off"}}
+//                "skeleton_style": "auto" | "thin" | "full" | "translucent", "bone_labels": "auto" | "on" | "off"}}
 // Relative paths are relative to the experiment file's folder.
 #include <QString>
 #include <QStringList>
@@ -37,7 +38,10 @@ inline constexpr int kMaxViews = 4;
 
 // ViewerSettings::skeletonStyle: "auto" draws the skeleton thin and translucent
 // in comparisons (the difference mode, or more than one view) and full otherwise.
-inline const QStringList kSkeletonStyles = {"auto", "thin", "full"};
+// "translucent": the full radius, translucent.
+inline const QStringList kSkeletonStyles = {"auto", "thin", "full", "translucent"};
+// ViewerSettings::viewSkeletonStyles: a view's own style; "default" follows skeletonStyle, "none" hides it there.
+inline const QStringList kViewSkeletonStyles = {"default", "full", "thin", "translucent", "none"};
 // ViewerSettings::boneLabels: "auto" numbers the bones in the handles and bones modes.
 inline const QStringList kBoneLabelChoices = {"auto", "on", "off"};
 
@@ -63,6 +67,10 @@ struct ViewerSettings {
   std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
   bool showSkeleton = true;
   QString skeletonStyle = "auto";  // one of kSkeletonStyles
+  // Per view (index as views; missing entries "default"): one of kViewSkeletonStyles.
+  std::vector<QString> viewSkeletonStyles;
+  // The checker color mode's squares per UV unit (1 to 1024).
+  int checkerScale = 16;
   QString boneLabels = "auto";     // one of kBoneLabelChoices
   bool showMesh = true;
   RenderOptions render;

@@ -80,6 +80,14 @@ bool thinSkeleton(const QString& style, ColorMode mode, int views) {
   return mode == ColorMode::Difference || views > 1;
 }
 
+SkeletonLook skeletonLook(const QString& style, ColorMode mode, int views) {
+  SkeletonLook look;
+  look.shown = style != "none";
+  look.thin = style != "translucent" && thinSkeleton(style, mode, views);
+  look.alpha = look.thin || style == "translucent" ? kThinSkeletonAlpha : 1.0f;
+  return look;
+}
+
 bool showsBoneLabels(const QString& choice, ColorMode mode) {
   if (choice == "on") return true;
   if (choice == "off") return false;
@@ -160,8 +168,9 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
 
   const auto deformStart = std::chrono::steady_clock::now();
   const SkeletonPose pose = forwardKinematics(c.skeleton, in.pose);
-  const bool thin = thinSkeleton(in.skeletonStyle, in.mode, n);
-  out.skeletonAlpha = thin ? kThinSkeletonAlpha : 1.0f;
+  const SkeletonLook look = skeletonLook(in.skeletonStyle, in.mode, n);
+  const bool thin = look.thin;
+  out.skeletonAlpha = look.alpha;
   if (showSkeleton) skeletonDrawing(c, pose, in.bone, thin, out.skeleton, out.skeletonColors);
   const bool labels = showsBoneLabels(in.boneLabels, in.mode) && !staticMesh;
   if (labels) out.boneLabels = boneNumberLabels(c, pose);
@@ -241,6 +250,22 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
       const SkeletonPose rest = forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
       if (showSkeleton) skeletonDrawing(c, rest, in.bone, thin, out.restSkeleton, out.restSkeletonColors);
       if (labels) out.restBoneLabels = boneNumberLabels(c, rest);
+    }
+
+    // A view of its own skeleton style.
+    if (i < static_cast<int>(in.viewSkeletonStyles.size()) && !staticMesh) {
+      const QString& style = in.viewSkeletonStyles[static_cast<std::size_t>(i)];
+      const SkeletonLook own = skeletonLook(style, in.mode, n);
+      if (!style.isEmpty() && style != "default" && (!(own == look) || !showSkeleton)) {
+        result.ownSkeleton = true;
+        result.skeletonAlpha = own.alpha;
+        if (own.shown) {
+          const SkeletonPose at = result.deformed
+                                      ? pose
+                                      : forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
+          skeletonDrawing(c, at, in.bone, own.thin, result.skeleton, result.skeletonColors);
+        }
+      }
     }
 
     const QString header = QString("view %1: %2").arg(i + 1).arg(names[static_cast<std::size_t>(i)]);

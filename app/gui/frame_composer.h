@@ -81,6 +81,9 @@ struct FrameInput {
   QString staticMeshName;
   bool showSkeleton = true, showMesh = true;
   QString skeletonStyle = "auto";  // kSkeletonStyles: see thinSkeleton
+  // Per view (index as views; missing or "default": skeletonStyle): kViewSkeletonStyles. A view whose style
+  // draws differently from skeletonStyle gets its own drawing (ComposedView::ownSkeleton); "none" hides it there.
+  std::vector<QString> viewSkeletonStyles;
   QString boneLabels = "auto";     // kBoneLabelChoices: see showsBoneLabels
   bool overlay = false;            // view 2 over view 1 (applies with at least two views)
   // The volume readouts test for self-intersections (still frames: screenshots,
@@ -91,6 +94,15 @@ struct FrameInput {
 // Whether the skeleton is drawn thin and translucent: style "thin", or "auto"
 // in a comparison (the difference mode, or more than one view).
 bool thinSkeleton(const QString& style, ColorMode mode, int views);
+// How a skeleton style draws (kSkeletonStyles or "none"): shown, thin (bones at a third of the radius), alpha
+// (translucent: 0.35). "translucent" is the full radius at alpha 0.35; "thin" (and "auto" in a comparison) thin
+// at alpha 0.35; "full" opaque.
+struct SkeletonLook {
+  bool shown = true, thin = false;
+  float alpha = 1.0f;
+  bool operator==(const SkeletonLook& o) const { return shown == o.shown && thin == o.thin && alpha == o.alpha; }
+};
+SkeletonLook skeletonLook(const QString& style, ColorMode mode, int views);
 // Whether the bones are numbered: "on", or "auto" in the handles and bones modes.
 bool showsBoneLabels(const QString& choice, ColorMode mode);
 
@@ -103,6 +115,11 @@ struct ComposedView {
   QString newFrameError;            // the deformer failed on this frame (the first time)
   double deformMilliseconds = 0;
   bool shown = false;  // drawn in a view of its own (not hidden by the overlay)
+  // A per-view skeleton style that draws differently from the frame's: this view's drawing (empty: hidden).
+  bool ownSkeleton = false;
+  Mesh skeleton;
+  Eigen::MatrixXd skeletonColors;
+  float skeletonAlpha = 1.0f;
 };
 
 struct ComposedFrame {

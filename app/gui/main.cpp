@@ -21,6 +21,7 @@
 #include <sstream>
 
 #include "../cli/arguments.h"
+#include "character_surface.h"
 #include "gif_writer.h"
 #include "image_output.h"
 #include "main_window.h"
@@ -42,11 +43,13 @@ constexpr const char* kUsage =
     "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json]\n"
     "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-    "       [--view [deformer=M][,handles=M][,solver=M]] (repeatable: up to 4 views; M: NAME or NAME(k=v,...))\n"
-    "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
+    "       [--view [deformer=M][,handles=M][,solver=M][,skeleton=S]] (repeatable: up to 4 views;\n"
+    "        M: NAME or NAME(k=v,...); S: full|thin|translucent|none, that view's skeleton)\n"
+    "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences|texture|checker]\n"
+    "       [--checker-scale N (squares per UV unit, 1 to 1024; default 16)]\n"
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
-    "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
+    "       [--skeleton thin|full|translucent|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
     "       [--threads N (default: every core)]\n"
@@ -60,7 +63,8 @@ constexpr const char* kUsage =
     "--experiment loads a state saved by the viewer (File > Save experiment); only --screenshot, --record,\n"
     "--frames and --size may be given with it. With --screenshot or --record the viewer renders and exits\n"
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
-    "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
+    "(controls included) at --size. --skeleton: thin and translucent, translucent at full size, or full (default:\n"
+    "thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
     "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
 
@@ -96,14 +100,22 @@ QSize parseSize(const std::string& text) {
 // One --view SPEC: [deformer=M][,handles=M][,solver=M], each M a method with
 // optional parameters, name(key=value,...) (skinning/method_text.h); unnamed
 // steps are those of the first view.
-gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
+// skeleton=S sets that view's skeleton style (gui::kViewSkeletonStyles) in *skeleton.
+gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first, QString* skeleton) {
   gui::ViewSpec spec = first;
   bool any = false;
   for (const std::string& part : splitOutsideParentheses(text)) {
     const auto eq = part.find('=');
     const std::string k = part.substr(0, eq), v = eq == std::string::npos ? "" : part.substr(eq + 1);
     if (eq == std::string::npos || v.empty())
-      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME]");
+      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME][,skeleton=STYLE]");
+    if (k == "skeleton") {
+      const QString style = QString::fromStdString(v);
+      if (style == "default" || !gui::kViewSkeletonStyles.contains(style))
+        throw Error("--view '" + text + "': skeleton=" + v + ": expected full, thin, translucent or none");
+      *skeleton = style;
+      continue;
+    }
     MethodChoice method;
     try {
       method = parseMethod(v);
@@ -117,7 +129,7 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
     } else if (k == "solver") {
       spec.solver = method;
     } else {
-      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver)");
+      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver, skeleton)");
     }
     any = true;
   }
@@ -139,7 +151,7 @@ const std::vector<std::string> kStateOptions = {
     "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
     "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
     "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels"};
+    "bone-labels",  "no-bone-labels", "checker-scale"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -166,7 +178,12 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       second.deformer = MethodChoice{*compare, args.all("compare-param")};
       settings.views.push_back(second);
     }
-    for (const auto& spec : args.all("view")) settings.views.push_back(parseView(spec, first));
+    settings.viewSkeletonStyles.assign(settings.views.size(), "default");
+    for (const auto& spec : args.all("view")) {
+      QString skeleton = "default";
+      settings.views.push_back(parseView(spec, first, &skeleton));
+      settings.viewSkeletonStyles.push_back(skeleton);
+    }
     if (static_cast<int>(settings.views.size()) > gui::kMaxViews)
       throw Error("at most " + std::to_string(gui::kMaxViews) + " views (--compare and --view), got " +
                   std::to_string(settings.views.size()));
@@ -175,6 +192,10 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (!gui::parseColorMode(QString::fromStdString(color)))
       throw Error("--color '" + color + "': expected one of " + gui::colorModeNames().join("|").toStdString());
     settings.colorMode = QString::fromStdString(color);
+    if (args.has("checker-scale")) {
+      if (color != "checker") throw Error("--checker-scale is only used with --color checker");
+      settings.checkerScale = static_cast<int>(args.integer("checker-scale", 16, 1, 1024));
+    }
     const std::string reference = args.value("reference", "view1");
     if (reference != "view1" && reference != "truth")
       throw Error("--reference '" + reference + "': expected view1 or truth");
@@ -254,11 +275,11 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (auto style = args.value("skeleton")) {
       if (*style == "none") {
         settings.showSkeleton = false;
-      } else if (*style == "thin" || *style == "full") {
+      } else if (*style == "thin" || *style == "full" || *style == "translucent") {
         if (args.has("no-skeleton")) throw Error("--skeleton " + *style + " contradicts --no-skeleton");
         settings.skeletonStyle = QString::fromStdString(*style);
       } else {
-        throw Error("--skeleton '" + *style + "': expected thin, full or none");
+        throw Error("--skeleton '" + *style + "': expected thin, full, translucent or none");
       }
     }
     if (args.has("bone-labels") && args.has("no-bone-labels"))
@@ -311,6 +332,13 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
   if (settings.poseSource == "example" && settings.example >= static_cast<int>(c.examples.size()))
     throw Error("example " + std::to_string(settings.example) + " does not exist (the character has " +
                 std::to_string(c.examples.size()) + " example poses)");
+  // The texture and checker modes need the character's texture coordinates (and texture).
+  if (const auto mode = gui::parseColorMode(settings.colorMode)) {
+    const QString why = gui::unavailableReason(*mode, gui::characterSurface(c, settings.dataset));
+    if (!why.isEmpty())
+      throw Error((experiment ? *args.value("experiment") + ": \"color.mode\" " : std::string("--color ")) +
+                  settings.colorMode.toStdString() + ": " + why.toStdString());
+  }
   const double D = gui::MainWindow::initialDuration(c, settings.duration);
   if (settings.time < 0 || settings.time > D)
     throw Error((experiment ? *args.value("experiment") + ": \"pose.time\" " : std::string("--time ")) +
@@ -409,7 +437,7 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton", "checker-scale"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

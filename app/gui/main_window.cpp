@@ -16,12 +16,14 @@
 #include <QSlider>
 #include <QSpinBox>
 #include <QSplitter>
+#include <QStandardItemModel>
 #include <QStatusBar>
 #include <QTreeWidget>
 #include <QVBoxLayout>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "colors.h"
 #include "main_window_parts.h"
@@ -58,6 +60,55 @@ class SpaceFilter : public QObject {
   QWidget* window_;
   std::function<void()> toggle_;
 };
+
+// The box the character's animation sweeps, so it stays in view while it plays: every vertex moved rigidly by the
+// bone it depends on most (its largest weight; without weights the bone nearest to it at rest) at up to 64 of the
+// animation's reference frames, and the posed joints. Without an animation: the rest mesh. The bind-space rest mesh
+// itself is left out when there is an animation: an imported file's bind space may lie elsewhere than where its
+// clips play (CesiumMan is bound Z-up and plays Y-up), and framing both left the character in a corner.
+// Output: lo, hi (3-vectors).
+void sweptBox(const Character& c, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  const Eigen::MatrixXd& V = c.mesh.V;
+  lo = V.colwise().minCoeff();
+  hi = V.colwise().maxCoeff();
+  const int K = c.skeleton.boneCount();
+  if (!c.animation || c.animation->frameCount() == 0 || K == 0) return;
+  Eigen::VectorXi bone(V.rows());
+  if (c.weights && c.weights->rows() == V.rows() && c.weights->cols() == K) {
+    for (Eigen::Index i = 0; i < V.rows(); ++i) c.weights->row(i).maxCoeff(&bone(i));
+  } else {
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, forwardKinematics(c.skeleton, PoseParameters::rest(K)), heads, tails);
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < K; ++k) {
+        const Eigen::RowVector3d a = heads.row(k), d = tails.row(k) - heads.row(k);
+        const double t = d.squaredNorm() > 0 ? std::clamp((V.row(i) - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+        const double distance = (V.row(i) - (a + t * d)).squaredNorm();
+        if (distance < best) best = distance, bone(i) = k;
+      }
+    }
+  }
+  lo.setConstant(std::numeric_limits<double>::infinity());
+  hi.setConstant(-std::numeric_limits<double>::infinity());
+  const int frames = c.animation->frameCount(), samples = std::min(frames, 64);
+  for (int s = 0; s < samples; ++s) {
+    const int l = samples == 1 ? 0 : static_cast<int>(std::lround(double(s) * (frames - 1) / (samples - 1)));
+    const SkeletonPose pose = forwardKinematics(c.skeleton, c.animation->frame(l));
+    for (Eigen::Index i = 0; i < V.rows(); ++i) {
+      const Eigen::Matrix<double, 3, 4>& A = pose.affine[static_cast<std::size_t>(bone(i))];
+      const Eigen::Vector3d p = A.leftCols<3>() * V.row(i).transpose() + A.col(3);
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    Eigen::MatrixXd heads, tails;
+    posedBones(c.skeleton, pose, heads, tails);
+    for (const Eigen::MatrixXd* J : {&heads, &tails}) {
+      lo = lo.cwiseMin(J->colwise().minCoeff().transpose());
+      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose());
+    }
+  }
+}
 
 }  // namespace
 
@@ -264,6 +315,7 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     const QSignalBlocker block(durationSpin_);
     durationSpin_->setValue(initialDuration(c, settings_.duration));
   }
+  updateSurfaceModes();
   frameCharacter();
   explicitCamera_ = settings_.camera && (settings_.camera->center.allFinite() || settings_.camera->distance > 0);
   if (!settings_.camera && settings_.zoom != 1.0) {
@@ -293,20 +345,38 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
   rebuild();
 }
 
+void MainWindow::updateSurfaceModes() {
+  const Character& c = *character_;
+  surface_ = characterSurface(c, displayName(QString::fromStdString(c.directory.string())));
+  const Eigen::MatrixXd none(0, 2);
+  for (MeshView* view : views_) {
+    view->setTextureCoordinates(surface_.hasCoordinates ? *c.textureCoordinates : none);
+    view->setTexture(surface_.texture);
+  }
+  if (!surface_.hasCoordinates && c.baseColorTexture) appendLog("note: " + surface_.textureProblem);
+  if (surface_.hasCoordinates && !surface_.textureProblem.isEmpty() && c.baseColorTexture)
+    appendLog("error: " + surface_.textureProblem);
+  auto* model = qobject_cast<QStandardItemModel*>(colorCombo_->model());
+  for (ColorMode mode : {ColorMode::Texture, ColorMode::Checker}) {
+    QStandardItem* item = model ? model->item(static_cast<int>(mode)) : nullptr;
+    if (!item) continue;
+    const QString why = unavailableReason(mode, surface_);
+    item->setEnabled(why.isEmpty());
+    item->setToolTip(why.isEmpty() ? QString() : colorModeName(mode) + " is not available: " + why);
+  }
+  const auto current = parseColorMode(colorCombo_->currentText());
+  if (current && !unavailableReason(*current, surface_).isEmpty()) {
+    appendLog("color mode " + colorModeName(*current) + " is not available: " + unavailableReason(*current, surface_) +
+              "; showing shading");
+    const QSignalBlocker block(colorCombo_);
+    colorCombo_->setCurrentText("shading");
+  }
+}
+
 void MainWindow::frameCharacter() {
   if (!character_) return;
-  const Character& c = *character_;
-  // Frame the rest mesh and the posed joints of every reference frame, so the
-  // character stays in view while it plays; the views fit this box's projection.
-  Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
-  for (int l = 0; c.animation && l < c.animation->frameCount(); ++l) {
-    Eigen::MatrixXd heads, tails;
-    posedBones(c.skeleton, forwardKinematics(c.skeleton, c.animation->frame(l)), heads, tails);
-    for (const Eigen::MatrixXd* J : {&heads, &tails}) {
-      lo = lo.cwiseMin(J->colwise().minCoeff().transpose());
-      hi = hi.cwiseMax(J->colwise().maxCoeff().transpose());
-    }
-  }
+  Eigen::Vector3d lo, hi;
+  sweptBox(*character_, lo, hi);
   camera_.frame(lo, hi);
 }
 
@@ -538,6 +608,8 @@ void MainWindow::refreshFrame() {
   input.staticMeshName = QFileInfo(settings_.staticMesh).fileName();
   input.showSkeleton = skeletonCheck_->isChecked();
   input.skeletonStyle = skeletonStyleCombo_->currentText();
+  for (int i = 0; i < n; ++i)
+    input.viewSkeletonStyles.push_back(viewControls_[static_cast<std::size_t>(i)]->skeleton->currentText());
   input.boneLabels = boneLabelsCombo_->currentText();
   // Self-intersections (tens of ms) only for still frames: pictures and paused playback.
   input.checkSelfIntersections = rendering_ || !timer_.isActive();
@@ -560,17 +632,25 @@ void MainWindow::refreshFrame() {
 
   // Hand everything to the views.
   const auto uploadStart = std::chrono::steady_clock::now();
-  const RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked(),
-                             frame.skeletonAlpha};
+  RenderOptions render{wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked(),
+                       frame.skeletonAlpha};
+  render.surface = input.mode == ColorMode::Texture   ? SurfaceStyle::Texture
+                   : input.mode == ColorMode::Checker ? SurfaceStyle::Checker
+                                                      : SurfaceStyle::VertexColors;
+  render.checkerScale = static_cast<float>(checkerSpin_->value());
   const Eigen::MatrixXd noV(0, 3);
   const Eigen::MatrixXi noF(0, 3);
   for (int i = 0; i < n; ++i) {
     const ComposedView& v = frame.views[static_cast<std::size_t>(i)];
     if (!v.shown) continue;
     MeshView* view = views_[static_cast<std::size_t>(i)];
-    view->setRenderOptions(render);
+    RenderOptions own = render;
+    if (v.ownSkeleton) own.skeletonAlpha = v.skeletonAlpha;
+    view->setRenderOptions(own);
     const ViewColoring& coloring = colorings_[static_cast<std::size_t>(i)];
-    if (v.deformed)
+    if (v.ownSkeleton)
+      view->setSkeleton(v.skeleton.V, v.skeleton.F, v.skeletonColors);
+    else if (v.deformed)
       view->setSkeleton(frame.skeleton.V, frame.skeleton.F, frame.skeletonColors);
     else
       view->setSkeleton(frame.restSkeleton.V, frame.restSkeleton.F, frame.restSkeletonColors);

@@ -37,6 +37,7 @@
 #include <memory>
 #include <optional>
 
+#include "character_surface.h"
 #include "color_modes.h"
 #include "experiment.h"
 #include "frame_composer.h"
@@ -139,6 +140,9 @@ class MainWindow : public QMainWindow {
   void populateMethods();
   void appendLog(const QString& line);
   void layoutViews();
+  // The texture and checker modes for the character on screen: each view's texture coordinates and texture, the
+  // color list's entries enabled (or disabled with the reason as their tooltip).
+  void updateSurfaceModes();
   // Points the camera at what the character's animation sweeps.
   void frameCharacter();
   void updateBoneTree();
@@ -177,6 +181,7 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
   QString poseFilePath_;
   std::vector<BoneRotation> boneRotations_;
+  CharacterSurface surface_;  // the character's texture coordinates and decoded texture
   std::vector<ViewColoring> colorings_;
   std::vector<Eigen::MatrixXd> frameV_;  // the last frame of each view (empty where it failed)
   int inspectedVertex_ = -1;
@@ -200,6 +205,7 @@ class MainWindow : public QMainWindow {
       *orthoCheck_;
   QDoubleSpinBox *rangeLoSpin_, *rangeHiSpin_, *durationSpin_, *speedSpin_;
   QSpinBox* boneSpin_;
+  QSpinBox* checkerSpin_;  // the checker mode's squares per UV unit
   QTreeWidget* boneTree_;
   QSlider *twistSlider_, *bendSlider_, *sideSlider_;
   QLabel* inspectorLabel_;

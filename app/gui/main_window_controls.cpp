@@ -57,6 +57,18 @@ QWidget* MainWindow::buildViewControls(int i) {
   methodBox("Handle selection", "handles", controls->handles, controls->handlesForm);
   methodBox("Skinning weights", "solver", controls->solver, controls->solverForm);
   methodBox("Deformer", "deformer", controls->deformer, controls->deformerForm);
+  // This view's skeleton, over the Display box's style (experiment.h: kViewSkeletonStyles).
+  auto* skeletonRow = new QHBoxLayout;
+  skeletonRow->addWidget(new QLabel("skeleton"));
+  controls->skeleton = new QComboBox;
+  controls->skeleton->setObjectName(prefix.isEmpty() ? QString("viewSkeleton") : prefix + "Skeleton");
+  controls->skeleton->addItems(kViewSkeletonStyles);
+  controls->skeleton->setToolTip(
+      "This view's skeleton: default (the Display box's style), full, thin, translucent or none (hidden), so the "
+      "compared region stays visible");
+  skeletonRow->addWidget(controls->skeleton, 1);
+  layout->addLayout(skeletonRow);
+  connect(controls->skeleton, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
   viewControls_.push_back(std::move(controls));
   return page;
 }
@@ -141,6 +153,12 @@ QWidget* MainWindow::buildControls() {
   colorCombo_->setObjectName("color");
   colorCombo_->addItems(colorModeNames());
   colorCombo_->setToolTip(colorModeHelp());
+  checkerSpin_ = new QSpinBox;
+  checkerSpin_->setObjectName("checkerScale");
+  checkerSpin_->setRange(1, 1024);
+  checkerSpin_->setValue(16);
+  checkerSpin_->setSuffix(" squares per UV unit");
+  checkerSpin_->setToolTip("checker mode: the number of squares per unit of u and of v");
   referenceCombo_ = new QComboBox;
   referenceCombo_->setObjectName("reference");
   referenceCombo_->addItems({"view 1", "truth"});
@@ -189,12 +207,14 @@ QWidget* MainWindow::buildControls() {
   checks->addWidget(flatCheck_, 1, 1);
   checks->addWidget(orthoCheck_, 1, 2);
   displayLayout->addRow("color", colorCombo_);
+  displayLayout->addRow("checker", checkerSpin_);
   displayLayout->addRow("compare with", referenceCombo_);
   displayLayout->addRow("range", rangeRow);
   displayLayout->addRow("bone", boneSpin_);
   displayLayout->addRow("skeleton", styleRow);
   displayLayout->addRow(checks);
   connect(colorCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
+  connect(checkerSpin_, &QSpinBox::valueChanged, this, &MainWindow::refreshFrame);
   connect(referenceCombo_, &QComboBox::currentIndexChanged, this, &MainWindow::recolor);
   for (QComboBox* combo : {skeletonStyleCombo_, boneLabelsCombo_})
     connect(combo, &QComboBox::currentIndexChanged, this, &MainWindow::refreshFrame);
@@ -524,6 +544,13 @@ void MainWindow::populateMethods() {
     fill(v.handles, v.handlesForm, r.handleSelectors, spec.handles, "handle selector", report);
     fill(v.solver, v.solverForm, r.weightSolvers, spec.solver, "weight solver", report);
     fill(v.deformer, v.deformerForm, r.deformers, spec.deformer, "deformer", report);
+    const QSignalBlocker b4(v.skeleton);
+    const QString style = i < static_cast<int>(settings_.viewSkeletonStyles.size())
+                              ? settings_.viewSkeletonStyles[static_cast<std::size_t>(i)]
+                              : QString("default");
+    if (!kViewSkeletonStyles.contains(style)) configurationError("unknown skeleton style '" + style + "' of view " +
+                                                                  QString::number(i + 1));
+    v.skeleton->setCurrentText(kViewSkeletonStyles.contains(style) ? style : QString("default"));
   }
   const QSignalBlocker blocks[] = {
       QSignalBlocker(viewCountSpin_),   QSignalBlocker(colorCombo_),         QSignalBlocker(referenceCombo_),
@@ -532,6 +559,10 @@ void MainWindow::populateMethods() {
   viewCountSpin_->setValue(count);
   if (!parseColorMode(settings_.colorMode)) configurationError("unknown color mode '" + settings_.colorMode + "'");
   colorCombo_->setCurrentText(settings_.colorMode);
+  {
+    const QSignalBlocker block(checkerSpin_);
+    checkerSpin_->setValue(settings_.checkerScale);
+  }
   referenceCombo_->setCurrentText(settings_.reference);
   fixedRangeCheck_->setChecked(settings_.fixedRange);
   rangeLoSpin_->setValue(settings_.rangeLo);

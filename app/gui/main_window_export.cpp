@@ -109,6 +109,9 @@ ViewerSettings MainWindow::currentSettings() const {
   s.boneRotations = boneRotations_;
   s.showSkeleton = skeletonCheck_->isChecked();
   s.skeletonStyle = skeletonStyleCombo_->currentText();
+  for (int i = 0; i < viewCount(); ++i)
+    s.viewSkeletonStyles.push_back(viewControls_[static_cast<std::size_t>(i)]->skeleton->currentText());
+  s.checkerScale = checkerSpin_->value();
   s.boneLabels = boneLabelsCombo_->currentText();
   s.showMesh = meshCheck_->isChecked();
   s.render = {wireframeCheck_->isChecked(), flatCheck_->isChecked(), onTopCheck_->isChecked()};

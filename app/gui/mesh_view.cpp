@@ -178,13 +178,16 @@ const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
 layout(location = 2) in vec3 color;
+layout(location = 3) in vec2 uv;
 uniform mat4 modelView;
 uniform mat4 projection;
 out vec3 viewNormal;
 out vec3 viewPosition;
 out vec3 vertexColor;
+out vec2 textureCoordinates;
 void main() {
   viewNormal = mat3(modelView) * normal;
+  textureCoordinates = uv;
   vec4 p = modelView * vec4(position, 1.0);
   viewPosition = p.xyz;
   vertexColor = color;
@@ -194,6 +197,12 @@ const char* kFragmentShader = R"(#version 330 core
 in vec3 viewNormal;
 in vec3 viewPosition;
 in vec3 vertexColor;
+in vec2 textureCoordinates;
+uniform int surface;          // 0 the vertex colors, 1 the texture, 2 the checkerboard (SurfaceStyle)
+uniform sampler2D baseColor;
+uniform float checkerScale;
+uniform vec3 checkerLight;
+uniform vec3 checkerDark;
 uniform int flatShading;
 uniform vec4 overrideColor;   // alpha > 0: this color (wireframe, overlay) instead of the vertex colors
 uniform int unlit;
@@ -202,7 +211,14 @@ out vec4 fragment;
 void main() {
   vec3 n = flatShading == 1 ? normalize(cross(dFdx(viewPosition), dFdy(viewPosition))) : normalize(viewNormal);
   float diffuse = abs(n.z);            // headlight, two-sided
-  vec3 base = overrideColor.a > 0.0 ? overrideColor.rgb : vertexColor;
+  vec3 base = vertexColor;
+  if (surface == 1) {
+    base = texture(baseColor, textureCoordinates).rgb;
+  } else if (surface == 2) {
+    vec2 square = floor(textureCoordinates * checkerScale);
+    base = mod(square.x + square.y, 2.0) < 0.5 ? checkerLight : checkerDark;
+  }
+  if (overrideColor.a > 0.0) base = overrideColor.rgb;
   float alpha = (overrideColor.a > 0.0 ? overrideColor.a : 1.0) * alphaScale;
   fragment = vec4(unlit == 1 ? base : base * (0.25 + 0.75 * diffuse), alpha);
 })";
@@ -216,6 +232,8 @@ MeshView::MeshView(OrbitCamera* camera, QWidget* parent) : QOpenGLWidget(parent)
 MeshView::~MeshView() {
   if (!initialized_) return;
   makeCurrent();
+  surface_.texture.reset();
+  surface_.coordinates.destroy();
   for (Buffers* b : {&mesh_, &skeleton_, &overlay_}) {
     b->vertices.destroy();
     b->indices.destroy();
@@ -233,6 +251,49 @@ void MeshView::fill(Buffers& b, const Eigen::MatrixXd& V, const Eigen::MatrixXi&
 void MeshView::setMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C) {
   fill(mesh_, V, F, &C, Eigen::Vector3f(0.8f, 0.8f, 0.8f));
   update();
+}
+
+void MeshView::setTextureCoordinates(const Eigen::MatrixXd& UV) {
+  fillTextureCoordinates(UV, surface_.cpu);
+  surface_.dirty = true;
+  update();
+}
+
+void MeshView::setTexture(const QImage& image) {
+  surface_.image = image;
+  surface_.imageDirty = true;
+  update();
+}
+
+void MeshView::uploadSurface() {
+  // Attribute 3 only while there are as many coordinates as the mesh has vertices (the GPU never reads past them).
+  const bool fits = !surface_.cpu.empty() && surface_.cpu.size() / 2 == mesh_.cpu.data.size() / 9;
+  if (surface_.dirty || fits != surface_.present) {
+    mesh_.vao.bind();
+    surface_.coordinates.bind();
+    if (fits) {
+      surface_.coordinates.allocate(surface_.cpu.data(), static_cast<int>(surface_.cpu.size() * sizeof(float)));
+      glVertexAttribPointer(3, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), nullptr);
+      glEnableVertexAttribArray(3);
+    } else {
+      glDisableVertexAttribArray(3);
+    }
+    mesh_.vao.release();
+    surface_.present = fits;
+    surface_.dirty = false;
+  }
+  if (surface_.imageDirty) {
+    surface_.texture.reset();
+    if (!surface_.image.isNull()) {
+      // Row 0 of the image at v = 0 (glTF's convention): uploaded as is, not mirrored.
+      surface_.texture = std::make_unique<QOpenGLTexture>(surface_.image.convertToFormat(QImage::Format_RGBA8888),
+                                                          QOpenGLTexture::GenerateMipMaps);
+      surface_.texture->setMinificationFilter(QOpenGLTexture::LinearMipMapLinear);
+      surface_.texture->setMagnificationFilter(QOpenGLTexture::Linear);
+      surface_.texture->setWrapMode(QOpenGLTexture::Repeat);
+    }
+    surface_.imageDirty = false;
+  }
 }
 
 void MeshView::setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C) {
@@ -317,6 +378,7 @@ void MeshView::initializeGL() {
     }
     b->vao.release();
   }
+  surface_.coordinates.create();
   initialized_ = true;
 }
 
@@ -351,6 +413,18 @@ void MeshView::paintScene(int width, int height, const QRect& scene) {
   program_.setUniformValue("flatShading", options_.flat ? 1 : 0);
   program_.setUniformValue("overrideColor", QVector4D(0, 0, 0, 0));
   program_.setUniformValue("unlit", 0);
+  uploadSurface();
+  const bool textured = options_.surface == SurfaceStyle::Texture && surface_.texture;
+  const int surface = !surface_.present                                ? 0
+                      : textured                                       ? 1
+                      : options_.surface == SurfaceStyle::Checker ? 2
+                                                                       : 0;
+  program_.setUniformValue("surface", surface);
+  program_.setUniformValue("checkerScale", options_.checkerScale);
+  program_.setUniformValue("checkerLight", QVector3D(kCheckerLight[0], kCheckerLight[1], kCheckerLight[2]));
+  program_.setUniformValue("checkerDark", QVector3D(kCheckerDark[0], kCheckerDark[1], kCheckerDark[2]));
+  program_.setUniformValue("baseColor", 0);
+  if (surface == 1) surface_.texture->bind(0);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glPolygonMode(GL_FRONT_AND_BACK, GL_FILL);
@@ -359,6 +433,8 @@ void MeshView::paintScene(int width, int height, const QRect& scene) {
     glPolygonOffset(1.0f, 1.0f);
   }
   draw(mesh_);
+  program_.setUniformValue("surface", 0);  // the wireframe, the overlay and the skeleton keep their colors
+  if (surface == 1) surface_.texture->release(0);
   glDisable(GL_POLYGON_OFFSET_FILL);
   if (options_.wireframe) {
     glPolygonMode(GL_FRONT_AND_BACK, GL_LINE);

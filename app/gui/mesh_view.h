@@ -16,9 +16,11 @@
 #include <QOpenGLBuffer>
 #include <QOpenGLFunctions_3_3_Core>
 #include <QOpenGLShaderProgram>
+#include <QOpenGLTexture>
 #include <QOpenGLVertexArrayObject>
 #include <QOpenGLWidget>
 #include <QPoint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -87,12 +89,21 @@ struct Legend {
   bool empty() const { return colors.empty() && swatches.empty(); }
 };
 
+// What colors the mesh's surface: its per-vertex colors, or per pixel from its texture coordinates
+// (MeshView::setTextureCoordinates) the texture (MeshView::setTexture) or a checkerboard.
+enum class SurfaceStyle { VertexColors, Texture, Checker };
+
 struct RenderOptions {
   bool wireframe = false;      // triangle edges over the surface
   bool flat = false;           // per-face normals instead of smooth vertex normals
   bool skeletonOnTop = true;   // skeleton drawn over the mesh (else with depth)
   float skeletonAlpha = 1.0f;  // < 1: the skeleton translucent (the thin style of comparisons)
+  SurfaceStyle surface = SurfaceStyle::VertexColors;
+  float checkerScale = 16;  // Checker: squares per UV unit (u and v)
 };
+
+// The two colors of the checkerboard (before lighting): the square (floor(u s) + floor(v s)) even is light.
+inline constexpr float kCheckerLight[3] = {0.95f, 0.95f, 0.93f}, kCheckerDark[3] = {0.2f, 0.24f, 0.34f};
 
 // A text tag at a world point (bone numbers), drawn in a box of its color.
 struct Label {
@@ -111,6 +122,12 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   void setMesh(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C);
   // Empty V hides it; C (#V x 3, optional) colors it (e.g. the selected bone).
   void setSkeleton(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd& C = {});
+  // Texture coordinates of the mesh's vertices, #V x 2 (v = 0 at the image's top row), for the Texture and
+  // Checker surfaces; uploaded once (they change with the character only). Empty: none (those surfaces then draw
+  // every pixel at (0, 0)).
+  void setTextureCoordinates(const Eigen::MatrixXd& UV);
+  // The base-colour texture (repeated, mipmapped); a null image removes it.
+  void setTexture(const QImage& image);
   // A second mesh drawn translucent over the first (empty V hides it).
   void setOverlay(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const QColor& color);
   // Drawn over the top-left corner, wrapped to the view's width; errors in red.
@@ -152,6 +169,16 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
     bool dirty = false;
     VertexBuffer cpu;  // filled per frame, uploaded at the next paint
   };
+  // The mesh's texture coordinates (attribute 3) and texture, uploaded when changed.
+  struct SurfaceData {
+    QOpenGLBuffer coordinates{QOpenGLBuffer::VertexBuffer};
+    std::vector<float> cpu;  // #V x 2
+    bool dirty = false, present = false;
+    std::unique_ptr<QOpenGLTexture> texture;
+    QImage image;
+    bool imageDirty = false;
+  };
+  void uploadSurface();
   static void fill(Buffers& b, const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd* C,
                    const Eigen::Vector3f& uniformColor);
   void upload(Buffers& b);
@@ -168,6 +195,7 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   OrbitCamera* camera_;
   QOpenGLShaderProgram program_;
   Buffers mesh_, skeleton_, overlay_;
+  SurfaceData surface_;
   QColor overlayColor_;
   QString caption_;
   QColor captionColor_ = Qt::black;

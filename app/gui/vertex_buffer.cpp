@@ -27,4 +27,12 @@ void fillVertexBuffer(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const 
     for (int k = 0; k < 3; ++k) out.triangles[static_cast<std::size_t>(3 * f + k)] = static_cast<unsigned>(F(f, k));
 }
 
+void fillTextureCoordinates(const Eigen::MatrixXd& UV, std::vector<float>& out) {
+  out.resize(static_cast<std::size_t>(UV.cols() == 2 ? UV.rows() * 2 : 0));
+  for (Eigen::Index i = 0; UV.cols() == 2 && i < UV.rows(); ++i) {
+    out[static_cast<std::size_t>(2 * i)] = static_cast<float>(UV(i, 0));
+    out[static_cast<std::size_t>(2 * i + 1)] = static_cast<float>(UV(i, 1));
+  }
+}
+
 }  // namespace skinning::gui

@@ -19,4 +19,8 @@ struct VertexBuffer {
 void fillVertexBuffer(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F, const Eigen::MatrixXd* C,
                       const Eigen::Vector3f& uniformColor, VertexBuffer& out);
 
+// UV #V x 2 as #V x 2 floats (the texture and checker modes' second vertex buffer, filled once per character:
+// the texture coordinates do not change per frame). A UV of another shape gives an empty `out`.
+void fillTextureCoordinates(const Eigen::MatrixXd& UV, std::vector<float>& out);
+
 }  // namespace skinning::gui

@@ -1,6 +1,7 @@
 #include "skinning/character.h"
 
 #include <algorithm>
+#include <fstream>
 
 #include "skinning/error.h"
 #include "skinning/io/dmat.h"
@@ -100,6 +101,57 @@ Eigen::MatrixXd faceWeights(const Eigen::MatrixXi& F, const Eigen::MatrixXd& W) 
   Eigen::MatrixXd H(F.rows(), W.cols());
   for (Eigen::Index f = 0; f < F.rows(); ++f) H.row(f) = (W.row(F(f, 0)) + W.row(F(f, 1)) + W.row(F(f, 2))) / 3.0;
   return H;
+}
+
+}  // namespace skinning
+
+namespace skinning {
+
+std::string imageMimeType(const std::vector<unsigned char>& bytes) {
+  auto starts = [&](std::initializer_list<unsigned char> prefix, std::size_t at = 0) {
+    if (bytes.size() < at + prefix.size()) return false;
+    std::size_t i = at;
+    for (unsigned char c : prefix)
+      if (bytes[i++] != c) return false;
+    return true;
+  };
+  if (starts({0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'})) return "image/png";
+  if (starts({0xff, 0xd8, 0xff})) return "image/jpeg";
+  if (starts({'B', 'M'})) return "image/bmp";
+  if (starts({'G', 'I', 'F', '8'})) return "image/gif";
+  if (starts({'R', 'I', 'F', 'F'}) && starts({'W', 'E', 'B', 'P'}, 8)) return "image/webp";
+  return {};
+}
+
+bool readImageFile(const std::filesystem::path& file, EncodedImage& out, std::string& why) {
+  std::error_code ec;
+  std::string name = "'";
+  name.append(file.string()).append("'");
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    why = name;
+    why.append(std::filesystem::exists(file, ec) ? " is not a regular file" : " does not exist");
+    return false;
+  }
+  const auto size = std::filesystem::file_size(file, ec);
+  if (ec) {
+    why = "cannot read " + name + ": " + ec.message();
+    return false;
+  }
+  if (size == 0 || size > (std::uintmax_t{512} << 20)) {
+    why = name;
+    why.append(size == 0 ? " is empty" : " is larger than 512 MiB");
+    return false;
+  }
+  std::ifstream in(file, std::ios::binary);
+  std::vector<unsigned char> bytes(static_cast<std::size_t>(size));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) {
+    why = "cannot read " + name;
+    return false;
+  }
+  out.encoded = std::move(bytes);
+  out.file = file;
+  if (out.mimeType.empty()) out.mimeType = imageMimeType(out.encoded);
+  return true;
 }
 
 }  // namespace skinning

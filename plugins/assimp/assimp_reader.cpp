@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
+#include <optional>
 #include <memory>
 #include <set>
 #include <string>
@@ -27,6 +28,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include "skinning/character.h"
 #include "skinning/error.h"
 #include "skinning/mesh.h"
 #include "skinning/node_animation.h"
@@ -283,9 +285,173 @@ void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinDa
 struct MeshData {
   Mesh mesh;
   Eigen::MatrixXd weights;  // #V x K as in the file (normalized later)
+  std::optional<Eigen::MatrixXd> textureCoordinates;  // #V x 2 (readSurface)
+  std::optional<EncodedImage> baseColorTexture;
 };
 
 bool hasBones(const aiMesh* mesh) { return mesh->mNumBones > 0 && mesh->mBones != nullptr; }
+
+// The base-colour texture of material `index` (aiTextureType_BASE_COLOR, else DIFFUSE, first slot): its path and
+// UV channel, or an empty path.
+struct BaseColor {
+  std::string path;  // as the file names it: "*0" for an embedded texture, else a file path
+  unsigned channel = 0;
+};
+
+BaseColor baseColorOf(const aiScene* scene, unsigned index) {
+  BaseColor b;
+  if (index >= scene->mNumMaterials || scene->mMaterials == nullptr || scene->mMaterials[index] == nullptr) return b;
+  const aiMaterial* material = scene->mMaterials[index];
+  for (aiTextureType type : {aiTextureType_BASE_COLOR, aiTextureType_DIFFUSE}) {
+    aiString path;
+    unsigned channel = 0;
+    if (material->GetTextureCount(type) > 0 &&
+        material->GetTexture(type, 0, &path, nullptr, &channel) == aiReturn_SUCCESS && path.length > 0) {
+      b.path = path.C_Str();
+      b.channel = channel;
+      return b;
+    }
+  }
+  return b;
+}
+
+std::string materialName(const aiScene* scene, unsigned index) {
+  std::string name;
+  if (index < scene->mNumMaterials && scene->mMaterials != nullptr && scene->mMaterials[index] != nullptr)
+    name = scene->mMaterials[index]->GetName().C_Str();
+  return "material " + std::to_string(index) + (name.empty() ? "" : " ('" + name + "')");
+}
+
+// The encoded image a base-colour path names: an embedded compressed texture ("*N" or its file name), else a file
+// next to the character's file (absolute paths as given). False with `why` when it cannot be had.
+bool readBaseColorImage(const Source& s, const aiScene* scene, const std::string& path, EncodedImage& out,
+                        std::string& why) {
+  out.name = "texture '" + path + "'";
+  if (const aiTexture* embedded = scene->GetEmbeddedTexture(path.c_str())) {
+    if (embedded->mHeight != 0 || embedded->pcData == nullptr) {
+      why = "it is embedded as " + std::to_string(embedded->mWidth) + " x " + std::to_string(embedded->mHeight) +
+            " uncompressed texels, which are not read";
+      return false;
+    }
+    const auto* bytes = reinterpret_cast<const unsigned char*>(embedded->pcData);
+    out.encoded.assign(bytes, bytes + embedded->mWidth);
+    out.mimeType = imageMimeType(out.encoded);
+    if (out.encoded.empty()) why = "the embedded texture holds no bytes";
+    return !out.encoded.empty();
+  }
+  if (!path.empty() && path[0] == '*') {
+    why = "it names embedded texture " + path + ", which the file does not have";
+    return false;
+  }
+  std::string local = path;
+  std::replace(local.begin(), local.end(), '\\', '/');
+  const fs::path named(local);
+  const fs::path file = named.is_absolute() ? named : fs::path(s.file).parent_path() / named;
+  if (readImageFile(file, out, why)) return true;
+  // Exporters often store an absolute path of another machine: try the file name next to the character.
+  const fs::path beside = fs::path(s.file).parent_path() / named.filename();
+  std::string besideWhy;
+  if (beside != file && readImageFile(beside, out, besideWhy)) {
+    why.clear();
+    return true;
+  }
+  return false;
+}
+
+// Texture coordinates (#V x 2, v flipped to v = 0 at the image's top: Assimp keeps v = 0 at the bottom) when every
+// read mesh has the UV channel its base colour uses (channel 0 without one), and the first base-colour texture
+// that reads; what became of the materials, the other UV channels and the vertex colours goes to `parts`.
+void readSurface(const Source& s, const aiScene* scene, const std::vector<MeshUse>& uses, Eigen::Index vertexCount,
+                 MeshData& out, std::vector<ImportedPart>& parts) {
+  std::vector<unsigned> materialOrder;
+  std::set<unsigned> meshesSeen;
+  std::vector<std::string> missing;
+  std::map<std::string, int> unused;  // other UV channels and colour sets -> meshes
+  for (const MeshUse& use : uses) {
+    const aiMesh* mesh = scene->mMeshes[use.mesh];
+    const unsigned material = mesh->mMaterialIndex;
+    if (std::find(materialOrder.begin(), materialOrder.end(), material) == materialOrder.end())
+      materialOrder.push_back(material);
+    const unsigned channel = baseColorOf(scene, material).channel;
+    if (channel >= AI_MAX_NUMBER_OF_TEXTURECOORDS || mesh->mTextureCoords[channel] == nullptr)
+      missing.push_back(meshName(mesh, use.mesh));
+    if (!meshesSeen.insert(use.mesh).second) continue;
+    for (unsigned c = 0; c < AI_MAX_NUMBER_OF_TEXTURECOORDS; ++c)
+      if (mesh->mTextureCoords[c] != nullptr && c != channel) ++unused["UV channel " + std::to_string(c)];
+    for (unsigned c = 0; c < AI_MAX_NUMBER_OF_COLOR_SETS; ++c)
+      if (mesh->mColors[c] != nullptr) ++unused["vertex colour set " + std::to_string(c)];
+    if (mesh->mNormals != nullptr) ++unused["normals"];
+    if (mesh->mTangents != nullptr) ++unused["tangents"];
+  }
+  if (missing.empty()) {
+    Eigen::MatrixXd uv(vertexCount, 2);
+    for (const MeshUse& use : uses) {
+      const aiMesh* mesh = scene->mMeshes[use.mesh];
+      const aiVector3D* t = mesh->mTextureCoords[baseColorOf(scene, mesh->mMaterialIndex).channel];
+      for (Eigen::Index v = 0; v < use.count; ++v) {
+        const aiVector3D& p = t[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y))
+          s.fail(meshName(mesh, use.mesh) + ": the texture coordinates of vertex " + std::to_string(v) +
+                 " are not finite");
+        uv(use.first + v, 0) = p.x;
+        uv(use.first + v, 1) = 1.0 - p.y;
+      }
+    }
+    parts.push_back({"texture coordinates of " + std::to_string(uses.size()) +
+                         (uses.size() == 1 ? " mesh: " : " meshes: ") + std::to_string(vertexCount) + " vertices",
+                     "read (v flipped to the image's top-down rows), one vertex per position and UV as Assimp gives "
+                     "them, seams kept"});
+    out.textureCoordinates = std::move(uv);
+  } else if (missing.size() < uses.size()) {
+    parts.push_back({"texture coordinates of " + std::to_string(uses.size() - missing.size()) + " of " +
+                         std::to_string(uses.size()) + " meshes",
+                     "not read: " + missing.front() +
+                         (missing.size() > 1 ? " and " + std::to_string(missing.size() - 1) + " more have" : " has") +
+                         " none (the character has texture coordinates for every vertex or none)"});
+  }
+  if (!unused.empty()) {
+    std::string list;
+    for (const auto& [name, count] : unused)
+      list += (list.empty() ? "" : ", ") + name + " (" + std::to_string(count) + (count == 1 ? " mesh)" : " meshes)");
+    parts.push_back({"vertex data: " + list,
+                     "not read: normals are computed from the deformed surface; tangents, colours and the other UV "
+                     "channels are not used"});
+  }
+  std::string shown;
+  for (unsigned m : materialOrder) {
+    const BaseColor base = baseColorOf(scene, m);
+    std::string outcome;
+    if (base.path.empty()) {
+      outcome = "no base-colour or diffuse texture";
+    } else if (!shown.empty()) {
+      outcome = base.path == shown ? "base colour: texture '" + shown + "' (shown)"
+                                   : "base colour: texture '" + base.path +
+                                         "' not shown: the character shows one base-colour texture, '" + shown + "'";
+    } else {
+      EncodedImage image;
+      std::string why;
+      if (readBaseColorImage(s, scene, base.path, image, why)) {
+        shown = base.path;
+        outcome = "base colour: texture '" + shown + "' (" + (image.mimeType.empty() ? "unknown type" : image.mimeType) +
+                  ", " + std::to_string(image.encoded.size()) + " bytes), shown";
+        out.baseColorTexture = std::move(image);
+      } else {
+        outcome = "base colour: texture '" + base.path + "' not read: " + why;
+        s.note(materialName(scene, m) + ": " + outcome);
+      }
+    }
+    parts.push_back({materialName(scene, m), outcome + "; not read: its colours, other texture maps and shading"});
+  }
+  for (unsigned m = 0; m < scene->mNumMaterials; ++m)
+    if (std::find(materialOrder.begin(), materialOrder.end(), m) == materialOrder.end())
+      parts.push_back({materialName(scene, m), "not read: no read mesh uses it"});
+  if (scene->mNumTextures > 0)
+    parts.push_back({std::to_string(scene->mNumTextures) + " embedded textures",
+                     shown.empty() || scene->GetEmbeddedTexture(shown.c_str()) == nullptr
+                         ? std::string("not read: none is the base colour shown")
+                         : "one is the base colour shown; the others are not read"});
+}
+
 
 // Input: the scene, its flattened nodes, the nodes some animation moves (the first such animation, or -1). Output:
 // the skin (bones, bind matrices), every mesh read (skinned, or rigid below a bone) concatenated in the scene's mesh
@@ -533,6 +699,7 @@ void readMeshes(const Source& s, const aiScene* scene, const Nodes& nodes, const
       {"skeleton: " + std::to_string(K) + " bones (the distinct aiBone names of " + std::to_string(skinnedCount) +
            (skinnedCount == 1 ? " skinned mesh)" : " skinned meshes)"),
        "bones 0.." + std::to_string(K - 1) + ", each on the first node of its name; parents from the node tree"});
+  readSurface(s, scene, uses, out.mesh.V.rows(), out, parts);
   int skipped = 0;
   for (const MeshUse& use : uses) skipped += use.skippedFaces;
   if (skipped > 0) s.note(std::to_string(skipped) + " points and lines of the meshes left out (triangles only)");
@@ -847,6 +1014,8 @@ Character AssimpReader::readCharacter(const std::filesystem::path& path) {
   normalizeWeights(s, mesh.mesh.V, skin.heads, mesh.weights);
   character.weights = std::move(mesh.weights);
   character.mesh = std::move(mesh.mesh);
+  character.textureCoordinates = std::move(mesh.textureCoordinates);
+  character.baseColorTexture = std::move(mesh.baseColorTexture);
 
   // 3. Clips and names.
   character.clips = readAnimations(s, scene, nodes, hierarchy, skin, character.skeleton, character.parts);

@@ -44,6 +44,7 @@ constexpr double kNegativeWeightNoise = 1e-6;
 // Everything the steps below share: the file name for messages and the parsed model.
 struct Source {
   std::string file;
+  std::string folder;  // the file's folder, where external images and buffers are
   tinygltf::Model model;
 
   [[noreturn]] void fail(const std::string& problem) const { throw FileError(file, 0, problem); }
@@ -53,6 +54,14 @@ struct Source {
     const std::string& name = model.nodes[n].name;
     return "node " + std::to_string(n) + (name.empty() ? "" : " ('" + name + "')");
   }
+  std::string materialName(int m) const {
+    const std::string& name = model.materials[static_cast<std::size_t>(m)].name;
+    return "material " + std::to_string(m) + (name.empty() ? "" : " ('" + name + "')");
+  }
+  std::string imageName(int i) const {
+    const std::string& name = model.images[static_cast<std::size_t>(i)].name;
+    return "image " + std::to_string(i) + (name.empty() ? "" : " ('" + name + "')");
+  }
   std::string primitiveName(int mesh, int primitive) const {
     const std::string& name = model.meshes[mesh].name;
     return "mesh " + std::to_string(mesh) + (name.empty() ? "" : " ('" + name + "')") + " primitive " +
@@ -60,8 +69,16 @@ struct Source {
   }
 };
 
-// Images are not needed: the loader's decode step is replaced by one that keeps nothing.
-bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+// Images are never decoded here (hosts decode the base-colour texture): the loader's decode step keeps the encoded
+// bytes of images given by a URI (data URI or external file; `as_is` marks them as not decoded). Images in a
+// bufferView are left alone: tinygltf hands them over without checking the bufferView's range, so
+// encodedImage() reads them with its own checks.
+bool keepEncodedImage(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  if (image->bufferView < 0 && bytes != nullptr && size > 0) {
+    image->image.assign(bytes, bytes + size);
+    image->as_is = true;
+  }
   return true;
 }
 
@@ -84,13 +101,14 @@ std::string oneLine(std::string text) {
 void load(const fs::path& path, Source& source) {
   const gltf::CheckedFile checked = gltf::preflight(path);
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(&skipImage, nullptr);
+  loader.SetImageLoader(&keepEncodedImage, nullptr);
   loader.SetFsCallbacks(gltf::regularFileCallbacks());
   std::string error, warnings;
   bool ok = false;
   std::error_code ec;
   const fs::path absolute = fs::absolute(path, ec);
   const std::string folder = (ec ? path : absolute).parent_path().string();
+  source.folder = folder;
   const auto length = static_cast<unsigned int>(checked.bytes.size());
   try {
     ok = checked.binary
@@ -410,20 +428,24 @@ struct MeshUse {
   Eigen::Index first = 0, count = 0;  // its vertices (set by readMeshes)
 };
 
+// One triangle primitive of a used mesh and the vertices it gave.
+struct Piece {
+  std::size_t use;
+  int primitive;
+  Eigen::Index first, count;
+};
+
 struct MeshData {
   Mesh mesh;
+  std::vector<Piece> pieces;  // in vertex order
   Eigen::MatrixXd weights;  // #V x B, as in the file (normalized later)
   bool hasWeights = false;  // some primitive has a JOINTS_0 / WEIGHTS_0 set, or a rigid mesh is read
 };
 
 // Reads every triangle primitive of the used meshes (in this order) into one mesh, with their skin weights.
 MeshData readMeshes(const Source& s, std::vector<MeshUse>& uses, int B) {
-  struct Piece {
-    std::size_t use;
-    int primitive;
-    Eigen::Index first, count;
-  };
-  std::vector<Piece> pieces;
+  MeshData out;
+  std::vector<Piece>& pieces = out.pieces;
   std::vector<RowMatrixXd> positions;
   std::vector<Eigen::Vector3i> faces;
   Eigen::Index vertexCount = 0;
@@ -492,7 +514,6 @@ MeshData readMeshes(const Source& s, std::vector<MeshUse>& uses, int B) {
     s.note(std::to_string(degenerate) + " degenerate triangles (a vertex repeated) left out of the skinned mesh");
   if (faces.empty()) s.fail("the skinned mesh has no triangles");
 
-  MeshData out;
   out.mesh.V.resize(vertexCount, 3);
   for (std::size_t i = 0; i < pieces.size(); ++i)
     out.mesh.V.middleRows(pieces[i].first, pieces[i].count) = positions[i];
@@ -561,6 +582,206 @@ MeshData readMeshes(const Source& s, std::vector<MeshUse>& uses, int B) {
       out.hasWeights = true;
     }
   }
+  return out;
+}
+
+// The base-colour texture a primitive's material names (glTF pbrMetallicRoughness.baseColorTexture).
+struct BaseColor {
+  int material = -1;  // -1: no material
+  int texture = -1;   // -1: none
+  int texCoord = 0;   // its TEXCOORD_n set
+};
+
+BaseColor baseColorOf(const Source& s, int mesh, int primitive) {
+  const tinygltf::Primitive& prim = s.model.meshes[mesh].primitives[primitive];
+  BaseColor b;
+  if (prim.material < 0) return b;
+  if (prim.material >= static_cast<int>(s.model.materials.size()))
+    s.fail(s.primitiveName(mesh, primitive) + " names material " + std::to_string(prim.material) +
+           ", but the file has " + std::to_string(s.model.materials.size()));
+  b.material = prim.material;
+  const tinygltf::TextureInfo& info = s.model.materials[prim.material].pbrMetallicRoughness.baseColorTexture;
+  if (info.index < 0) return b;
+  if (info.index >= static_cast<int>(s.model.textures.size()))
+    s.fail(s.materialName(prim.material) + "'s baseColorTexture names texture " + std::to_string(info.index) +
+           ", but the file has " + std::to_string(s.model.textures.size()));
+  if (info.texCoord < 0)
+    s.fail(s.materialName(prim.material) + "'s baseColorTexture has texCoord " + std::to_string(info.texCoord));
+  b.texture = info.index;
+  b.texCoord = info.texCoord;
+  return b;
+}
+
+// The encoded bytes of image i: kept from its URI by keepEncodedImage, or read from its bufferView (every index
+// and byte range checked). Empty bytes with `why` set when there are none (an external file that could not be read).
+EncodedImage encodedImage(const Source& s, int i, std::string& why) {
+  const tinygltf::Image& image = s.model.images[static_cast<std::size_t>(i)];
+  EncodedImage out;
+  out.name = s.imageName(i);
+  out.mimeType = image.mimeType;
+  if (image.bufferView >= 0) {
+    const auto& views = s.model.bufferViews;
+    if (image.bufferView >= static_cast<int>(views.size()))
+      s.fail(out.name + " names bufferView " + std::to_string(image.bufferView) + ", but the file has " +
+             std::to_string(views.size()));
+    const tinygltf::BufferView& view = views[static_cast<std::size_t>(image.bufferView)];
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(s.model.buffers.size()))
+      s.fail(out.name + ": bufferView " + std::to_string(image.bufferView) + " names buffer " +
+             std::to_string(view.buffer) + ", but the file has " + std::to_string(s.model.buffers.size()));
+    const std::vector<unsigned char>& data = s.model.buffers[static_cast<std::size_t>(view.buffer)].data;
+    if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset)
+      s.fail(out.name + ": bufferView " + std::to_string(image.bufferView) + " (bytes " +
+             std::to_string(view.byteOffset) + " + " + std::to_string(view.byteLength) + ") lies beyond buffer " +
+             std::to_string(view.buffer) + "'s " + std::to_string(data.size()) + " bytes");
+    const auto begin = data.begin() + static_cast<std::ptrdiff_t>(view.byteOffset);
+    out.encoded.assign(begin, begin + static_cast<std::ptrdiff_t>(view.byteLength));
+  } else {
+    out.encoded = image.image;
+    if (!image.uri.empty() && image.uri.rfind("data:", 0) != 0) out.file = fs::path(s.folder) / image.uri;
+    if (out.encoded.empty())
+      why = out.file.empty() ? "it holds no bytes" : "its file '" + out.file.string() + "' could not be read";
+  }
+  if (out.encoded.empty() && why.empty()) why = "it holds no bytes";
+  if (out.mimeType.empty()) out.mimeType = imageMimeType(out.encoded);
+  return out;
+}
+
+// Texture coordinates and the base-colour texture of the read primitives, and what became of the file's materials,
+// textures, images and the vertex attributes the character does not use (added to `parts`).
+// Inputs: the uses and pieces readMeshes read (pieces in vertex order), the vertex count. Outputs: #V x 2
+// coordinates when every piece has the TEXCOORD_n set its base colour uses (TEXCOORD_0 without one), as in the
+// file; the first base-colour texture whose image has bytes.
+struct Surface {
+  std::optional<Eigen::MatrixXd> textureCoordinates;
+  std::optional<EncodedImage> baseColorTexture;
+};
+
+Surface readSurface(const Source& s, const std::vector<MeshUse>& uses, const std::vector<Piece>& pieces,
+                    Eigen::Index vertexCount, std::vector<ImportedPart>& parts) {
+  Surface out;
+  const tinygltf::Model& model = s.model;
+  std::vector<BaseColor> bases;
+  std::vector<int> materialOrder, textureOrder;
+  for (const Piece& piece : pieces) {
+    bases.push_back(baseColorOf(s, uses[piece.use].mesh, piece.primitive));
+    const BaseColor& b = bases.back();
+    if (b.material >= 0 && std::find(materialOrder.begin(), materialOrder.end(), b.material) == materialOrder.end())
+      materialOrder.push_back(b.material);
+    if (b.texture >= 0 && std::find(textureOrder.begin(), textureOrder.end(), b.texture) == textureOrder.end())
+      textureOrder.push_back(b.texture);
+  }
+
+  // 1. The base-colour texture: the first one (in vertex order) whose image has bytes.
+  int shownImage = -1;
+  std::map<int, std::string> textureOutcome;
+  for (int t : textureOrder) {
+    const int image = model.textures[static_cast<std::size_t>(t)].source;
+    std::string why;
+    if (image < 0 || image >= static_cast<int>(model.images.size())) {
+      why = image < 0 ? "its image is given only by an extension (" +
+                            std::to_string(model.textures[static_cast<std::size_t>(t)].extensions.size()) +
+                            " extensions), which is not read"
+                      : "it names image " + std::to_string(image) + ", but the file has " +
+                            std::to_string(model.images.size());
+    } else if (shownImage >= 0 && image != shownImage) {
+      why = "the character shows one base-colour texture, " + s.imageName(shownImage);
+    } else if (shownImage < 0) {
+      EncodedImage encoded = encodedImage(s, image, why);
+      if (why.empty()) {
+        shownImage = image;
+        out.baseColorTexture = std::move(encoded);
+      }
+    }
+    textureOutcome[t] = why.empty() ? "the base-colour texture (" + s.imageName(image) + ")" : "not shown: " + why;
+  }
+
+  // 2. Texture coordinates: each piece's base-colour set, every vertex or none.
+  std::vector<std::string> missing;
+  std::set<std::string> readSets;
+  std::vector<int> setOf(pieces.size());
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const Piece& piece = pieces[i];
+    const tinygltf::Primitive& prim = model.meshes[uses[piece.use].mesh].primitives[piece.primitive];
+    setOf[i] = bases[i].texture >= 0 ? bases[i].texCoord : 0;
+    const std::string name = "TEXCOORD_" + std::to_string(setOf[i]);
+    if (prim.attributes.count(name) == 0) missing.push_back(s.primitiveName(uses[piece.use].mesh, piece.primitive));
+  }
+  if (missing.empty()) {
+    Eigen::MatrixXd uv(vertexCount, 2);
+    for (std::size_t i = 0; i < pieces.size(); ++i) {
+      const Piece& piece = pieces[i];
+      const int mesh = uses[piece.use].mesh;
+      const std::string name = "TEXCOORD_" + std::to_string(setOf[i]);
+      const RowMatrixXd T =
+          readAccessor(model, model.meshes[mesh].primitives[piece.primitive].attributes.at(name),
+                       {name + " of " + s.primitiveName(mesh, piece.primitive),
+                        {TINYGLTF_TYPE_VEC2},
+                        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                         TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                        IntegerValues::kNormalized},
+                       s.file);
+      if (T.rows() != piece.count)
+        s.fail(name + " of " + s.primitiveName(mesh, piece.primitive) + " has " + std::to_string(T.rows()) +
+               " elements for " + std::to_string(piece.count) + " vertices");
+      uv.middleRows(piece.first, piece.count) = T;
+      readSets.insert(name);
+    }
+    std::string sets;
+    for (const auto& name : readSets) sets += (sets.empty() ? "" : ", ") + name;
+    parts.push_back({sets + " of " + std::to_string(pieces.size()) +
+                         (pieces.size() == 1 ? " primitive: " : " primitives: ") + std::to_string(vertexCount) +
+                         " vertices",
+                     "the texture coordinates of every vertex (as in the file: one vertex per position and UV, seams "
+                     "kept)"});
+    out.textureCoordinates = std::move(uv);
+  } else if (missing.size() < pieces.size()) {
+    parts.push_back({"texture coordinates of " + std::to_string(pieces.size() - missing.size()) + " of " +
+                         std::to_string(pieces.size()) + " primitives",
+                     "not read: " + missing.front() +
+                         (missing.size() > 1 ? " and " + std::to_string(missing.size() - 1) + " more have" : " has") +
+                         " none (the character has texture coordinates for every vertex or none)"});
+  }
+
+  // 3. Vertex attributes the character does not use, counted by name over the read primitives.
+  std::map<std::string, int> unused;
+  for (std::size_t i = 0; i < pieces.size(); ++i) {
+    const Piece& piece = pieces[i];
+    for (const auto& [name, accessor] : model.meshes[uses[piece.use].mesh].primitives[piece.primitive].attributes) {
+      if (name == "POSITION" || setIndex(name, "JOINTS_") >= 0 || setIndex(name, "WEIGHTS_") >= 0) continue;
+      if (out.textureCoordinates && name == "TEXCOORD_" + std::to_string(setOf[i])) continue;
+      ++unused[name];
+    }
+  }
+  if (!unused.empty()) {
+    std::string list;
+    for (const auto& [name, count] : unused)
+      list += (list.empty() ? "" : ", ") + name + " (" + std::to_string(count) +
+              (count == 1 ? " primitive)" : " primitives)");
+    parts.push_back({"attributes " + list,
+                     "not read: normals are computed from the deformed surface; tangents, colours and the other "
+                     "texture coordinate sets are not used"});
+  }
+
+  // 4. Materials, textures and images.
+  for (int m : materialOrder) {
+    const tinygltf::Material& material = model.materials[static_cast<std::size_t>(m)];
+    const int t = material.pbrMetallicRoughness.baseColorTexture.index;
+    parts.push_back({s.materialName(m),
+                     (t >= 0 ? "base colour: texture " + std::to_string(t) + ", " + textureOutcome[t]
+                             : std::string("no base-colour texture")) +
+                         "; not read: its colour factors, metallic-roughness, normal, occlusion and emissive maps, "
+                         "alpha mode and the texture's sampler (the viewer repeats and filters linearly)"});
+  }
+  for (int t = 0; t < static_cast<int>(model.textures.size()); ++t)
+    if (textureOutcome.count(t) == 0)
+      parts.push_back({"texture " + std::to_string(t), "not read: no read primitive's base colour uses it"});
+  for (int i = 0; i < static_cast<int>(model.images.size()); ++i) {
+    if (i == shownImage) continue;
+    parts.push_back({s.imageName(i), "not read: it is not the base-colour texture the character shows"});
+  }
+  for (int m = 0; m < static_cast<int>(model.materials.size()); ++m)
+    if (std::find(materialOrder.begin(), materialOrder.end(), m) == materialOrder.end())
+      parts.push_back({s.materialName(m), "not read: no read primitive uses it"});
   return out;
 }
 
@@ -891,6 +1112,7 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
   } else {
     s.note("the skinned mesh has no JOINTS_0 / WEIGHTS_0: the character comes without skin weights");
   }
+  const Eigen::Index vertexCount = mesh.mesh.V.rows();
   character.mesh = std::move(mesh.mesh);
 
   // 4. What became of every part of the file.
@@ -995,6 +1217,10 @@ Character GltfReader::readCharacter(const std::filesystem::path& file) {
     s.note(std::to_string(unread.size()) + " mesh node" + (unread.size() == 1 ? "" : "s") +
            " not read: no skin and no joint above (they do not move with the skeleton): " + list);
   }
+
+  Surface surface = readSurface(s, uses, mesh.pieces, vertexCount, character.parts);
+  character.textureCoordinates = std::move(surface.textureCoordinates);
+  character.baseColorTexture = std::move(surface.baseColorTexture);
 
   // 5. Clips and names.
   character.clips = readAnimations(s, nodes, bones, character.skeleton, character.parts);

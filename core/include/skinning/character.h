@@ -51,6 +51,27 @@ struct ImportedPart {
   std::string outcome;
 };
 
+// An image as a file holds it, not decoded (core stays free of image libraries; hosts decode it).
+//   encoded   the file's bytes (PNG, JPEG, ...), empty when only `file` is known
+//   mimeType  "image/png", "image/jpeg", ... (from the file, or from the bytes' signature; may be empty)
+//   file      the external image file it was read from, or empty when it was embedded
+//   name      what it is in the character's file, for messages: "image 0 ('skin') of material 0 ('body')"
+struct EncodedImage {
+  std::vector<unsigned char> encoded;
+  std::string mimeType;
+  std::filesystem::path file;
+  std::string name;
+};
+
+// The MIME type of an encoded image from its first bytes: "image/png", "image/jpeg", "image/bmp",
+// "image/gif", "image/webp"; empty when not recognized.
+std::string imageMimeType(const std::vector<unsigned char>& bytes);
+
+// Reads an external image file into out.encoded (out.file = file, out.mimeType from the bytes when unset).
+// Returns false with `why` ("'x.png' is not a regular file", "cannot read 'x.png'", "'x.png' is empty") instead of
+// throwing: a missing texture is reported, not fatal. Files above 512 MiB are refused the same way.
+bool readImageFile(const std::filesystem::path& file, EncodedImage& out, std::string& why);
+
 struct Character {
   std::filesystem::path directory;  // the dataset folder, or the file an imported character came from
   Mesh mesh;
@@ -66,6 +87,13 @@ struct Character {
   // Every mesh, skin and other part an imported file holds and what became of
   // it, in file order (`skinning info` lists them); empty for course folders.
   std::vector<ImportedPart> parts;
+  // Texture coordinates: #V x 2, one (u, v) row per mesh vertex, v = 0 at the top row of the image (glTF's
+  // convention; readers of formats with v = 0 at the bottom flip v). Vertices on a UV seam are separate vertices
+  // (as the file has them), so a vertex has exactly one (u, v). Absent when the file has none for every read vertex.
+  std::optional<Eigen::MatrixXd> textureCoordinates;
+  // The base-colour texture the texture coordinates index (glTF baseColorTexture, FBX/Collada diffuse); absent
+  // when the file names none or it could not be read (then a part says why).
+  std::optional<EncodedImage> baseColorTexture;
 
   // Loads the folder. Throws FileError for a missing rest.obj/rest.skel and for
   // any malformed file; examples whose vertex count differs from the rest mesh

@@ -873,3 +873,98 @@ TEST(GltfCesiumMan, EveryVertexIsReadAndFollowsTheSpecification) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------------------------
+// Texture coordinates and the base-colour texture (CesiumMan, Khronos sample, CC BY 4.0: ../shared/data/gltf)
+
+namespace {
+
+// Width and height from a baseline or progressive JPEG's SOF marker, read here without an image library.
+std::pair<int, int> jpegSize(const std::vector<unsigned char>& b) {
+  for (std::size_t i = 2; i + 9 < b.size();) {
+    if (b[i] != 0xff) return {0, 0};
+    const int marker = b[i + 1];
+    const std::size_t length = (std::size_t{b[i + 2]} << 8) | b[i + 3];
+    if (marker == 0xc0 || marker == 0xc1 || marker == 0xc2)
+      return {(b[i + 7] << 8) | b[i + 8], (b[i + 5] << 8) | b[i + 6]};
+    i += 2 + length;
+  }
+  return {0, 0};
+}
+
+}  // namespace
+
+TEST(GltfTexture, CesiumManCoordinatesAreTheFilesAccessorOneVertexPerPositionAndUv) {
+  if (!fs::exists(cesiumMan())) GTEST_SKIP() << cesiumMan() << " not found";
+  const Character c = readFile(cesiumMan());
+  // The file, read independently: TEXCOORD_0 of mesh 0 primitive 0, FLOAT VEC2, straight from its buffer.
+  const tinygltf::Model model = gt::loadModel(cesiumMan());
+  const tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+  const tinygltf::Accessor& accessor = model.accessors[static_cast<std::size_t>(prim.attributes.at("TEXCOORD_0"))];
+  ASSERT_EQ(accessor.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
+  const std::size_t stride = view.byteStride ? view.byteStride : 8;
+  const unsigned char* base = model.buffers[static_cast<std::size_t>(view.buffer)].data.data() + view.byteOffset +
+                              accessor.byteOffset;
+  ASSERT_TRUE(c.textureCoordinates.has_value());
+  const Eigen::MatrixXd& uv = *c.textureCoordinates;
+  ASSERT_EQ(uv.rows(), static_cast<Eigen::Index>(accessor.count));
+  ASSERT_EQ(uv.rows(), c.mesh.vertexCount());
+  ASSERT_EQ(uv.cols(), 2);
+  EXPECT_EQ(uv.rows(), 3273);
+  for (std::size_t i = 0; i < accessor.count; ++i) {
+    float u = 0, v = 0;
+    std::memcpy(&u, base + i * stride, 4);
+    std::memcpy(&v, base + i * stride + 4, 4);
+    ASSERT_EQ(uv(static_cast<Eigen::Index>(i), 0), static_cast<double>(u)) << "vertex " << i;
+    ASSERT_EQ(uv(static_cast<Eigen::Index>(i), 1), static_cast<double>(v)) << "vertex " << i;
+  }
+  // The range is the accessor's min and max.
+  EXPECT_FLOAT_EQ(static_cast<float>(uv.col(0).minCoeff()), static_cast<float>(accessor.minValues[0]));
+  EXPECT_FLOAT_EQ(static_cast<float>(uv.col(1).minCoeff()), static_cast<float>(accessor.minValues[1]));
+  EXPECT_FLOAT_EQ(static_cast<float>(uv.col(0).maxCoeff()), static_cast<float>(accessor.maxValues[0]));
+  EXPECT_FLOAT_EQ(static_cast<float>(uv.col(1).maxCoeff()), static_cast<float>(accessor.maxValues[1]));
+  // Seams stay: vertices at one position with different UVs are separate vertices (brute force over pairs).
+  int seamPairs = 0;
+  for (Eigen::Index i = 0; i < uv.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < uv.rows(); ++j)
+      if ((c.mesh.V.row(i) - c.mesh.V.row(j)).squaredNorm() == 0 && (uv.row(i) - uv.row(j)).squaredNorm() > 0)
+        ++seamPairs;
+  EXPECT_GT(seamPairs, 0) << "CesiumMan has UV seams: one position with several UVs";
+}
+
+TEST(GltfTexture, CesiumManBaseColorTextureIsTheFilesJpegAndEveryPartIsNamed) {
+  if (!fs::exists(cesiumMan())) GTEST_SKIP() << cesiumMan() << " not found";
+  const Character c = readFile(cesiumMan());
+  ASSERT_TRUE(c.baseColorTexture.has_value());
+  const EncodedImage& image = *c.baseColorTexture;
+  EXPECT_EQ(image.mimeType, "image/jpeg");
+  EXPECT_TRUE(image.file.empty()) << "embedded in the GLB";
+  // The bytes are image 0's bufferView, byte for byte.
+  const tinygltf::Model model = gt::loadModel(cesiumMan());
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(model.images[0].bufferView)];
+  const auto& data = model.buffers[static_cast<std::size_t>(view.buffer)].data;
+  ASSERT_EQ(image.encoded.size(), view.byteLength);
+  EXPECT_TRUE(std::equal(image.encoded.begin(), image.encoded.end(),
+                         data.begin() + static_cast<std::ptrdiff_t>(view.byteOffset)));
+  EXPECT_EQ(jpegSize(image.encoded), std::make_pair(1024, 1024));
+  EXPECT_EQ(imageMimeType(image.encoded), "image/jpeg");
+  // What the file holds and the character does not use is named in the parts.
+  auto outcomeOf = [&](const std::string& part) {
+    for (const ImportedPart& p : c.parts)
+      if (p.part.rfind(part, 0) == 0) return p.outcome;
+    return std::string("(no part)");
+  };
+  EXPECT_NE(outcomeOf("TEXCOORD_0 of 1 primitive").find("texture coordinates of every vertex"), std::string::npos);
+  EXPECT_NE(outcomeOf("attributes NORMAL (1 primitive)").find("not read"), std::string::npos);
+  EXPECT_NE(outcomeOf("material 0 ('Cesium_Man-effect')").find("base colour: texture 0, the base-colour texture"),
+            std::string::npos);
+  EXPECT_NE(outcomeOf("material 0 ('Cesium_Man-effect')").find("not read: its colour factors"), std::string::npos);
+}
+
+TEST(GltfTexture, ACharacterWithoutTexcoordHasNoCoordinatesAndNoTexture) {
+  if (!fs::exists(riggedSimple())) GTEST_SKIP() << riggedSimple() << " not found";
+  const Character c = readFile(riggedSimple());
+  EXPECT_FALSE(c.textureCoordinates.has_value());
+  EXPECT_FALSE(c.baseColorTexture.has_value());
+}
