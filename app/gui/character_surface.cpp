@@ -27,8 +27,8 @@ QImage decode(const EncodedImage& image, QString& why) {
 
 CharacterSurface characterSurface(const Character& c, const QString& name) {
   CharacterSurface s;
-  s.hasCoordinates = c.textureCoordinates && c.textureCoordinates->rows() == c.mesh.vertexCount() &&
-                     c.textureCoordinates->cols() == 2;
+  s.hasCoordinates =
+      c.textureCoordinates && c.textureCoordinates->rows() == c.mesh.vertexCount() && c.textureCoordinates->cols() == 2;
   if (!s.hasCoordinates) {
     s.checkerProblem = name + " has no texture coordinates (UVs)";
     s.textureProblem = s.checkerProblem;

@@ -11,8 +11,8 @@ namespace skinning::gui {
 
 namespace {
 
-const QStringList kNames = {"shading", "handles",    "handle",  "weights", "bones",  "difference",
-                            "area",    "edges",      "influences", "texture", "checker"};
+const QStringList kNames = {"shading", "handles", "handle",     "weights", "bones",  "difference",
+                            "area",    "edges",   "influences", "texture", "checker"};
 
 Legend boneLegend(const QString& title, Eigen::Index bones) {
   Legend legend;

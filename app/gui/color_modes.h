@@ -40,7 +40,19 @@
 
 namespace skinning::gui {
 
-enum class ColorMode { Shading, Handles, Handle, Weights, Bones, Difference, Area, Edges, Influences, Texture, Checker };
+enum class ColorMode {
+  Shading,
+  Handles,
+  Handle,
+  Weights,
+  Bones,
+  Difference,
+  Area,
+  Edges,
+  Influences,
+  Texture,
+  Checker
+};
 
 QStringList colorModeNames();  // in enum order: "shading", "handles", ...
 std::optional<ColorMode> parseColorMode(const QString& name);

@@ -260,9 +260,8 @@ ComposedFrame FrameComposer::compose(const FrameInput& in) {
         result.ownSkeleton = true;
         result.skeletonAlpha = own.alpha;
         if (own.shown) {
-          const SkeletonPose at = result.deformed
-                                      ? pose
-                                      : forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
+          const SkeletonPose at =
+              result.deformed ? pose : forwardKinematics(c.skeleton, PoseParameters::rest(c.skeleton.boneCount()));
           skeletonDrawing(c, at, in.bone, own.thin, result.skeleton, result.skeletonColors);
         }
       }

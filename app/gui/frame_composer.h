@@ -84,8 +84,8 @@ struct FrameInput {
   // Per view (index as views; missing or "default": skeletonStyle): kViewSkeletonStyles. A view whose style
   // draws differently from skeletonStyle gets its own drawing (ComposedView::ownSkeleton); "none" hides it there.
   std::vector<QString> viewSkeletonStyles;
-  QString boneLabels = "auto";     // kBoneLabelChoices: see showsBoneLabels
-  bool overlay = false;            // view 2 over view 1 (applies with at least two views)
+  QString boneLabels = "auto";  // kBoneLabelChoices: see showsBoneLabels
+  bool overlay = false;         // view 2 over view 1 (applies with at least two views)
   // The volume readouts test for self-intersections (still frames: screenshots,
   // GIF frames, paused playback; not while playing).
   bool checkSelfIntersections = false;

@@ -49,7 +49,8 @@ constexpr const char* kUsage =
     "       [--checker-scale N (squares per UV unit, 1 to 1024; default 16)]\n"
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
-    "       [--skeleton thin|full|translucent|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
+    "       [--skeleton thin|full|translucent|none] [--no-skeleton] [--skeleton-behind] "
+    "[--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
     "       [--threads N (default: every core)]\n"
@@ -146,11 +147,11 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
+    "handles",      "solver",         "deformer",     "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param", "view",           "color",        "reference", "range",       "overlay",         "bone",
+    "pose",         "twist",          "bend",         "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",    "flat",           "duration",     "time",      "yaw",         "pitch",           "distance",
+    "target",       "zoom",           "ortho",        "obj",       "truth",       "animation",       "skeleton",
     "bone-labels",  "no-bone-labels", "checker-scale"};
 
 // Builds the settings from the arguments and checks every option that does not
@@ -437,7 +438,7 @@ int main(int argc, char** argv) {
          "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
          "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
          "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton", "checker-scale"},
+         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",      "checker-scale"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

@@ -548,8 +548,8 @@ void MainWindow::populateMethods() {
     const QString style = i < static_cast<int>(settings_.viewSkeletonStyles.size())
                               ? settings_.viewSkeletonStyles[static_cast<std::size_t>(i)]
                               : QString("default");
-    if (!kViewSkeletonStyles.contains(style)) configurationError("unknown skeleton style '" + style + "' of view " +
-                                                                  QString::number(i + 1));
+    if (!kViewSkeletonStyles.contains(style))
+      configurationError("unknown skeleton style '" + style + "' of view " + QString::number(i + 1));
     v.skeleton->setCurrentText(kViewSkeletonStyles.contains(style) ? style : QString("default"));
   }
   const QSignalBlocker blocks[] = {

@@ -21,7 +21,7 @@ inline constexpr int kSliderSteps = 1000;
 struct MainWindow::ViewControls {
   QComboBox *handles, *solver, *deformer;
   ParameterForm *handlesForm, *solverForm, *deformerForm;
-  QComboBox* skeleton;  // the view's skeleton style (kViewSkeletonStyles)
+  QComboBox *skeleton;  // the view's skeleton style (kViewSkeletonStyles)
 };
 
 // One view's bound session; kept across rebuilds while its methods are unchanged.

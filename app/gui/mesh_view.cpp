@@ -415,10 +415,7 @@ void MeshView::paintScene(int width, int height, const QRect& scene) {
   program_.setUniformValue("unlit", 0);
   uploadSurface();
   const bool textured = options_.surface == SurfaceStyle::Texture && surface_.texture;
-  const int surface = !surface_.present                                ? 0
-                      : textured                                       ? 1
-                      : options_.surface == SurfaceStyle::Checker ? 2
-                                                                       : 0;
+  const int surface = !surface_.present ? 0 : textured ? 1 : options_.surface == SurfaceStyle::Checker ? 2 : 0;
   program_.setUniformValue("surface", surface);
   program_.setUniformValue("checkerScale", options_.checkerScale);
   program_.setUniformValue("checkerLight", QVector3D(kCheckerLight[0], kCheckerLight[1], kCheckerLight[2]));

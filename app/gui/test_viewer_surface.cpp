@@ -7,6 +7,7 @@
 #include <QStandardItemModel>
 #include <cmath>
 #include <filesystem>
+#include <iostream>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,9 @@
 #include "frame_composer.h"
 #include "main_window.h"
 #include "mesh_view.h"
+#include "skinning/animation.h"
 #include "skinning/mesh.h"
+#include "skinning/session.h"
 #include "test_viewer_support.h"
 
 using namespace skinning;
@@ -82,11 +85,25 @@ std::vector<int> visibleVertices(const gui::MeshView& view, const Eigen::MatrixX
     if (!front[static_cast<std::size_t>(i)] || faces[static_cast<std::size_t>(i)] == 0) continue;
     if (p.x() < 4 || p.y() < 4 || p.x() > size.width() - 5 || p.y() > size.height() - 5) continue;
     bool hidden = false;
-    for (Eigen::Index j = 0; j < n && !hidden; ++j) {
-      if (j == i) continue;
-      const QVector3D& q = s[static_cast<std::size_t>(j)];
-      if ((V.row(i) - V.row(j)).squaredNorm() == 0) hidden = true;  // a seam: which side is drawn is undecided
-      if (std::hypot(q.x() - p.x(), q.y() - p.y()) < 10 && q.z() < p.z() - 2e-3) hidden = true;
+    for (Eigen::Index j = 0; j < n && !hidden; ++j)
+      if (j != i && (V.row(i) - V.row(j)).squaredNorm() == 0) hidden = true;  // a seam: which side shows is undecided
+    // Occluded: a triangle not around the vertex covers its pixel (and 2 px around it) nearer to the camera
+    // (window depth is linear across a projected triangle).
+    for (Eigen::Index f = 0; f < F.rows() && !hidden; ++f) {
+      if (F(f, 0) == i || F(f, 1) == i || F(f, 2) == i) continue;
+      const QVector3D a = s[static_cast<std::size_t>(F(f, 0))], b = s[static_cast<std::size_t>(F(f, 1))],
+                      c = s[static_cast<std::size_t>(F(f, 2))];
+      const double area = (b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x());
+      if (std::abs(area) < 1e-9) continue;
+      for (int dy = -2; dy <= 2 && !hidden; dy += 2)
+        for (int dx = -2; dx <= 2 && !hidden; dx += 2) {
+          const double x = p.x() + dx, y = p.y() + dy;
+          const double wa = ((b.x() - x) * (c.y() - y) - (b.y() - y) * (c.x() - x)) / area;
+          const double wb = ((c.x() - x) * (a.y() - y) - (c.y() - y) * (a.x() - x)) / area;
+          const double wc = 1 - wa - wb;
+          if (wa < 0 || wb < 0 || wc < 0) continue;
+          if (wa * a.z() + wb * b.z() + wc * c.z() < p.z() - 1e-4) hidden = true;
+        }
     }
     if (hidden) continue;
     out.push_back(static_cast<int>(i));
@@ -96,9 +113,9 @@ std::vector<int> visibleVertices(const gui::MeshView& view, const Eigen::MatrixX
 }
 
 // The view's picture at its widget size (so project() matches its pixels) in color mode `mode`.
-QImage viewPicture(gui::MainWindow& window, const QString& mode) {
+QImage viewPicture(gui::MainWindow& window, const QString& mode, double time = 0.0) {
   window.findChild<QComboBox*>("color")->setCurrentText(mode);
-  window.renderAt(0.0);
+  window.renderAt(time);
   gui::MeshView* view = window.view(0);
   return view->render(view->size());
 }
@@ -111,21 +128,35 @@ TEST(ViewerSurface, CheckerAlternatesByTheParityOfTheVertexsUvSquare) {
   REQUIRE_FILE(cesiumMan());
   gui::ViewerSettings s = cesiumSettings("checker");
   s.checkerScale = 8;
+  // Standing at t = 0.9 s (its rest pose lies along the view axis), skinned by the file's own weights with LBS,
+  // recomputed below.
+  s.poseSource = "animation";
+  s.time = 0.9;
+  s.views.front().solver = MethodChoice{"file", {}};
   gui::MainWindow window(surfacePlugins(), s);
   showWindow(window);
   EXPECT_EQ(window.findChild<QSpinBox*>("checkerScale")->value(), 8);
-  const QImage checker = viewPicture(window, "checker");
-  const QImage shading = viewPicture(window, "shading");
+  const QImage checker = viewPicture(window, "checker", 0.9);
+  const QImage shading = viewPicture(window, "shading", 0.9);
   const Character c = loadCharacter(surfacePlugins().registry(), cesiumMan(), "");
   ASSERT_TRUE(c.textureCoordinates.has_value());
+  ASSERT_TRUE(c.weights.has_value());
   const Eigen::MatrixXd& uv = *c.textureCoordinates;
+  // LBS at the window's pose: v' = sum_k w_k (A_k v + t_k).
+  const SkeletonPose pose = forwardKinematics(c.skeleton, c.animation->sample(0.9, window.duration()));
+  Eigen::MatrixXd V = Eigen::MatrixXd::Zero(c.mesh.vertexCount(), 3);
+  for (Eigen::Index i = 0; i < V.rows(); ++i)
+    for (int k = 0; k < c.skeleton.boneCount(); ++k)
+      if (const double w = (*c.weights)(i, k); w != 0) {
+        const auto& A = pose.affine[static_cast<std::size_t>(k)];
+        V.row(i) += w * (A.leftCols<3>() * c.mesh.V.row(i).transpose() + A.col(3)).transpose();
+      }
   std::vector<QPoint> pixels;
-  const std::vector<int> visible = visibleVertices(*window.view(0), c.mesh.V, c.mesh.F, checker.size(), pixels);
+  const std::vector<int> visible = visibleVertices(*window.view(0), V, c.mesh.F, checker.size(), pixels);
   ASSERT_GT(visible.size(), 40u);
-  const double lightLum = 0.2126 * gui::kCheckerLight[0] + 0.7152 * gui::kCheckerLight[1] +
-                          0.0722 * gui::kCheckerLight[2];
-  const double darkLum =
-      0.2126 * gui::kCheckerDark[0] + 0.7152 * gui::kCheckerDark[1] + 0.0722 * gui::kCheckerDark[2];
+  const double lightLum =
+      0.2126 * gui::kCheckerLight[0] + 0.7152 * gui::kCheckerLight[1] + 0.0722 * gui::kCheckerLight[2];
+  const double darkLum = 0.2126 * gui::kCheckerDark[0] + 0.7152 * gui::kCheckerDark[1] + 0.0722 * gui::kCheckerDark[2];
   const double threshold = 0.5 * (lightLum + darkLum) / 0.8;  // the shading mode's grey is 0.8
   int tested[2] = {0, 0}, right[2] = {0, 0};
   for (std::size_t k = 0; k < visible.size(); ++k) {
@@ -138,7 +169,11 @@ TEST(ViewerSurface, CheckerAlternatesByTheParityOfTheVertexsUvSquare) {
     const int parity = static_cast<int>(std::floor(su) + std::floor(sv)) & 1;  // 0: light
     const double ratio = luminance(checker.pixelColor(pixels[k])) / lit;
     ++tested[parity];
-    right[parity] += parity == 0 ? ratio > threshold : ratio < threshold;
+    const bool ok = parity == 0 ? ratio > threshold : ratio < threshold;
+    right[parity] += ok;
+    if (!ok)
+      std::cout << "  vertex " << i << " uv " << uv(i, 0) << ", " << uv(i, 1) << " pixel " << pixels[k].x() << ","
+                << pixels[k].y() << " ratio " << ratio << " lit " << lit << "\n";
   }
   ASSERT_GE(tested[0], 8) << "light squares tested";
   ASSERT_GE(tested[1], 8) << "dark squares tested";
@@ -221,12 +256,13 @@ TEST(ViewerSurface, ModesWithoutTextureCoordinatesAreDisabledWithTheReason) {
 }
 
 // Framing on load: the mesh's pixels span at least 70% of the view's width or height (non-background pixels),
-// for CesiumMan at t = 0.9 s, the hand and data/default, in the window's own framing (as playback and recordings
-// see it) and in a screenshot's.
+// for CesiumMan at t = 0.9 s, the hand and data/default: a screenshot's framing (the frame shown); and the window's
+// (what playback and recordings use) over 8 instants of the animation: the union of the mesh's pixels fills 70%, and
+// no mesh pixel touches the view's edge (the character stays in view while it plays).
 TEST(ViewerSurface, ALoadedCharacterFillsItsView) {
-  std::vector<std::pair<std::string, double>> cases = {{cesiumMan(), 0.9},
-                                                       {kShared + "/hand", 0.0},
-                                                       {SKINNING_SOURCE_DATA_DIR "/default", 0.0}};
+  std::vector<std::pair<std::string, double>> cases = {
+      {cesiumMan(), 0.9}, {kShared + "/hand", 0.0}, {SKINNING_SOURCE_DATA_DIR "/default", 0.0}};
+  const QSize size(800, 800);
   for (const auto& [dataset, time] : cases) {
     SCOPED_TRACE(dataset);
     if (!fs::exists(dataset)) continue;
@@ -237,13 +273,11 @@ TEST(ViewerSurface, ALoadedCharacterFillsItsView) {
     s.time = time;
     gui::MainWindow window(surfacePlugins(), s);
     showWindow(window);
-    for (bool still : {false, true}) {
-      SCOPED_TRACE(still ? "screenshot framing" : "window framing");
-      if (still) window.frameShownMeshes();
-      const QImage image = window.renderAt(time, QSize(800, 800));
-      const QRect scene = window.view(0)->sceneRect(QSize(800, 800));
+    // The mesh's pixel box in the scene (x0, y0, x1, y1), grown into `box`; false when it touches the scene's edge.
+    auto grow = [&](const QImage& image, QRect& box) {
+      const QRect scene = window.view(0)->sceneRect(size);
       const QColor background = image.pixelColor(1, image.height() - 2);
-      int x0 = image.width(), x1 = -1, y0 = image.height(), y1 = -1;
+      bool inside = true;
       for (int y = scene.top(); y <= scene.bottom(); ++y)
         for (int x = scene.left(); x <= scene.right(); ++x) {
           const QColor c = image.pixelColor(x, y);
@@ -251,13 +285,26 @@ TEST(ViewerSurface, ALoadedCharacterFillsItsView) {
                   std::abs(c.blue() - background.blue()) <=
               40)
             continue;
-          x0 = std::min(x0, x), x1 = std::max(x1, x), y0 = std::min(y0, y), y1 = std::max(y1, y);
+          box = box.united(QRect(x, y, 1, 1));
+          if (x == scene.left() || x == scene.right() || y == scene.top() || y == scene.bottom()) inside = false;
         }
-      ASSERT_GE(x1, x0) << "the mesh is drawn";
-      const double fill = std::max(double(x1 - x0 + 1) / scene.width(), double(y1 - y0 + 1) / scene.height());
-      EXPECT_GE(fill, 0.7) << "pixels " << x0 << ".." << x1 << " x " << y0 << ".." << y1 << " of the scene "
-                           << scene.width() << " x " << scene.height();
+      return inside;
+    };
+    auto fill = [&](const QRect& box) {
+      const QRect scene = window.view(0)->sceneRect(size);
+      return std::max(double(box.width()) / scene.width(), double(box.height()) / scene.height());
+    };
+    QRect played;
+    for (int k = 0; k < 8; ++k) {
+      const QImage image = window.renderAt(window.duration() * k / 7.0, size);
+      EXPECT_TRUE(grow(image, played)) << "the mesh leaves the view at t = " << window.duration() * k / 7.0;
     }
+    EXPECT_GE(fill(played), 0.7) << "window framing over the animation: " << played.width() << " x " << played.height();
+    window.renderAt(time, size);
+    window.frameShownMeshes();
+    QRect still;
+    EXPECT_TRUE(grow(window.renderAt(time, size), still));
+    EXPECT_GE(fill(still), 0.7) << "screenshot framing: " << still.width() << " x " << still.height();
   }
 }
 

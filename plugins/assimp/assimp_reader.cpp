@@ -18,8 +18,8 @@
 #include <cstdlib>
 #include <limits>
 #include <map>
-#include <optional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
 #include <utility>
@@ -284,7 +284,7 @@ void mergeMesh(const Source& s, const aiScene* scene, const Nodes& nodes, SkinDa
 
 struct MeshData {
   Mesh mesh;
-  Eigen::MatrixXd weights;  // #V x K as in the file (normalized later)
+  Eigen::MatrixXd weights;                            // #V x K as in the file (normalized later)
   std::optional<Eigen::MatrixXd> textureCoordinates;  // #V x 2 (readSurface)
   std::optional<EncodedImage> baseColorTexture;
 };
@@ -432,8 +432,9 @@ void readSurface(const Source& s, const aiScene* scene, const std::vector<MeshUs
       std::string why;
       if (readBaseColorImage(s, scene, base.path, image, why)) {
         shown = base.path;
-        outcome = "base colour: texture '" + shown + "' (" + (image.mimeType.empty() ? "unknown type" : image.mimeType) +
-                  ", " + std::to_string(image.encoded.size()) + " bytes), shown";
+        outcome = "base colour: texture '" + shown + "' (" +
+                  (image.mimeType.empty() ? "unknown type" : image.mimeType) + ", " +
+                  std::to_string(image.encoded.size()) + " bytes), shown";
         out.baseColorTexture = std::move(image);
       } else {
         outcome = "base colour: texture '" + base.path + "' not read: " + why;
@@ -451,7 +452,6 @@ void readSurface(const Source& s, const aiScene* scene, const std::vector<MeshUs
                          ? std::string("not read: none is the base colour shown")
                          : "one is the base colour shown; the others are not read"});
 }
-
 
 // Input: the scene, its flattened nodes, the nodes some animation moves (the first such animation, or -1). Output:
 // the skin (bones, bind matrices), every mesh read (skinned, or rigid below a bone) concatenated in the scene's mesh

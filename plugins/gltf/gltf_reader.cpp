@@ -438,8 +438,8 @@ struct Piece {
 struct MeshData {
   Mesh mesh;
   std::vector<Piece> pieces;  // in vertex order
-  Eigen::MatrixXd weights;  // #V x B, as in the file (normalized later)
-  bool hasWeights = false;  // some primitive has a JOINTS_0 / WEIGHTS_0 set, or a rigid mesh is read
+  Eigen::MatrixXd weights;    // #V x B, as in the file (normalized later)
+  bool hasWeights = false;    // some primitive has a JOINTS_0 / WEIGHTS_0 set, or a rigid mesh is read
 };
 
 // Reads every triangle primitive of the used meshes (in this order) into one mesh, with their skin weights.
@@ -712,14 +712,13 @@ Surface readSurface(const Source& s, const std::vector<MeshUse>& uses, const std
       const Piece& piece = pieces[i];
       const int mesh = uses[piece.use].mesh;
       const std::string name = "TEXCOORD_" + std::to_string(setOf[i]);
-      const RowMatrixXd T =
-          readAccessor(model, model.meshes[mesh].primitives[piece.primitive].attributes.at(name),
-                       {name + " of " + s.primitiveName(mesh, piece.primitive),
-                        {TINYGLTF_TYPE_VEC2},
-                        {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                         TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                        IntegerValues::kNormalized},
-                       s.file);
+      const RowMatrixXd T = readAccessor(model, model.meshes[mesh].primitives[piece.primitive].attributes.at(name),
+                                         {name + " of " + s.primitiveName(mesh, piece.primitive),
+                                          {TINYGLTF_TYPE_VEC2},
+                                          {TINYGLTF_COMPONENT_TYPE_FLOAT, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                           TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
+                                          IntegerValues::kNormalized},
+                                         s.file);
       if (T.rows() != piece.count)
         s.fail(name + " of " + s.primitiveName(mesh, piece.primitive) + " has " + std::to_string(T.rows()) +
                " elements for " + std::to_string(piece.count) + " vertices");

@@ -904,8 +904,8 @@ TEST(GltfTexture, CesiumManCoordinatesAreTheFilesAccessorOneVertexPerPositionAnd
   ASSERT_EQ(accessor.componentType, TINYGLTF_COMPONENT_TYPE_FLOAT);
   const tinygltf::BufferView& view = model.bufferViews[static_cast<std::size_t>(accessor.bufferView)];
   const std::size_t stride = view.byteStride ? view.byteStride : 8;
-  const unsigned char* base = model.buffers[static_cast<std::size_t>(view.buffer)].data.data() + view.byteOffset +
-                              accessor.byteOffset;
+  const unsigned char* base =
+      model.buffers[static_cast<std::size_t>(view.buffer)].data.data() + view.byteOffset + accessor.byteOffset;
   ASSERT_TRUE(c.textureCoordinates.has_value());
   const Eigen::MatrixXd& uv = *c.textureCoordinates;
   ASSERT_EQ(uv.rows(), static_cast<Eigen::Index>(accessor.count));
