@@ -23,19 +23,19 @@ skinning_warnings(skinning-viewer)
 if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp test_viewer_surface.cpp)
-  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
+  target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_evaluation skinning_test_support GTest::gtest)
   skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-    SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"
+    SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>" SKINNING_CLI_BINARY="$<TARGET_FILE:skinning>"
     SKINNING_FAULTY_PLUGIN_DIR="${SKINNING_FAULTY_PLUGIN_DIR}")
-  add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning_plugin_faulty)
+  add_dependencies(test_viewer skinning_all_plugins skinning-viewer skinning skinning_plugin_faulty)
   if(XVFB_RUN)
     # Two entries, so ctest -j can run the in-process and the command-line halves side by side.
     add_test(NAME viewer.window
       COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=-ViewerCommandLine.*)
     add_test(NAME viewer.command_line
       COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x800x24" $<TARGET_FILE:test_viewer> --gtest_filter=ViewerCommandLine.*)
-    set_tests_properties(viewer.window viewer.command_line PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 120)
+    set_tests_properties(viewer.window viewer.command_line PROPERTIES ENVIRONMENT "QT_QPA_PLATFORM=xcb" TIMEOUT 300)
   else()
     message(WARNING "xvfb-run not found: the viewer tests are not registered")
   endif()
