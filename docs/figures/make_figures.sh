@@ -198,6 +198,13 @@ xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --color bones --b
   --bend 150 --size 1400x600 --screenshot "$out/hand_bend150_bones.png"
 xrun "$viewer" "$data/hand" --deformer lbs --view deformer=dqs --color area --pose rest --bone 1 --bend 150 \
   --size 1400x600 --screenshot "$out/hand_bend150_area.png"
+# Textures and the checkerboard (docs/viewer.md): CesiumMan (Cesium, Khronos glTF sample models, CC BY 4.0;
+# the captions credit it) with its own texture, and the checkerboard with a twisted bone, LBS beside DQS.
+cesium=$data/gltf/CesiumMan/CesiumMan.glb
+xrun "$viewer" "$cesium" --solver file --deformer lbs --color texture --time 0.9 --skeleton none \
+  --size 640x760 --screenshot "$out/viewer_cesium_texture.png"
+xrun "$viewer" "$cesium" --solver file --deformer lbs --view deformer=dqs --color checker --checker-scale 24 \
+  --time 0.9 --bone 1 --twist 100 --skeleton none --size 1200x760 --screenshot "$out/viewer_cesium_checker_lbs_dqs.png"
 for plot in volume_vs_twist collapse_vs_twist error_per_example time_per_frame; do
   cp "$report/$plot.png" "$out/evaluation_$plot.png"
 done
