@@ -13,6 +13,7 @@
 
 #include "character_surface.h"
 #include "frame_composer.h"
+#include "experiment.h"
 #include "main_window.h"
 #include "mesh_view.h"
 #include "skinning/animation.h"
@@ -338,7 +339,12 @@ TEST(ViewerSurface, EachViewHasItsOwnSkeletonStyle) {
   const gui::ViewerSettings saved = window.currentSettings();
   ASSERT_EQ(saved.viewSkeletonStyles.size(), 2u);
   EXPECT_EQ(saved.viewSkeletonStyles[1], "none");
-  EXPECT_NE(gui::experimentJson(saved).find("\"skeleton\": \"none\""), std::string::npos);
+  const std::string json = gui::experimentJson(saved);
+  EXPECT_NE(json.find("view_skeletons"), std::string::npos) << json;
+  const gui::ViewerSettings read = gui::settingsOf(parseExperimentFile(json, "saved.json", "."), "saved.json");
+  ASSERT_EQ(read.viewSkeletonStyles.size(), 2u);
+  EXPECT_EQ(read.viewSkeletonStyles[0], "default");
+  EXPECT_EQ(read.viewSkeletonStyles[1], "none");
   const gui::SkeletonLook thin = gui::skeletonLook("thin", gui::ColorMode::Shading, 1);
   const gui::SkeletonLook translucent = gui::skeletonLook("translucent", gui::ColorMode::Shading, 1);
   EXPECT_TRUE(thin.thin);
