@@ -114,8 +114,8 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
   if (!s.dataset.isEmpty()) e.characters = {s.dataset.toStdString()};
   e.animation = s.animation;
   e.methods = s.views;
-  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi,
-             s.checkerScale};
+  e.color = {
+      s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi, s.checkerScale};
   e.overlay = s.overlay;
   std::vector<ExperimentBoneRotation> bones;
   for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
@@ -142,9 +142,9 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
     if (style != "default" && !style.isEmpty()) {
       e.display.viewSkeletons.emplace();
       for (std::size_t i = 0; i < s.views.size(); ++i)
-        e.display.viewSkeletons->push_back(
-            i < s.viewSkeletonStyles.size() && !s.viewSkeletonStyles[i].isEmpty() ? s.viewSkeletonStyles[i].toStdString()
-                                                                                   : std::string("default"));
+        e.display.viewSkeletons->push_back(i < s.viewSkeletonStyles.size() && !s.viewSkeletonStyles[i].isEmpty()
+                                               ? s.viewSkeletonStyles[i].toStdString()
+                                               : std::string("default"));
       break;
     }
   return e;

@@ -60,7 +60,7 @@ struct ViewerSettings {
   std::vector<QString> viewSkeletonStyles;
   // The checker color mode's squares per UV unit, 1 to 1024 ("color.checker_scale").
   int checkerScale = 16;
-  QString boneLabels = "auto";     // one of kBoneLabelChoices
+  QString boneLabels = "auto";  // one of kBoneLabelChoices
   bool showMesh = true;
   RenderOptions render;
   std::optional<CameraState> camera;  // unset: framed to the character

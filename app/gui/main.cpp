@@ -448,16 +448,15 @@ int main(int argc, char** argv) {
   // plugin library, which the manager's destructor unloads).
   PluginManager plugins;
   try {
-    const cli::Arguments args(
-        argc, argv, 1,
-        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
-         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
-         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
-         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",      "methods",
-         "checker-scale"},
-        {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
-         "no-bone-labels"});
+    const cli::Arguments args(argc, argv, 1,
+                              {"handles",       "solver",       "deformer", "compare",  "param",     "compare-param",
+                               "handles-param", "solver-param", "view",     "color",    "reference", "range",
+                               "bone",          "pose",         "twist",    "bend",     "side",      "duration",
+                               "time",          "yaw",          "pitch",    "distance", "target",    "zoom",
+                               "size",          "screenshot",   "record",   "frames",   "obj",       "truth",
+                               "animation",     "experiment",   "threads",  "skeleton", "methods",   "checker-scale"},
+                              {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho",
+                               "window", "bone-labels", "no-bone-labels"});
     if (args.helpRequested()) {
       std::cout << kUsage;
       std::cout.flush();

@@ -41,15 +41,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PluginManager& plugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+PluginManager& plugins() { return loadedPlugins(); }
 
 gui::ViewerSettings defaults() {
   gui::ViewerSettings s;

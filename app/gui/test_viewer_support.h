@@ -5,6 +5,19 @@
 #include <QImage>
 #include <cstdlib>
 
+#include "skinning/plugin/plugin_manager.h"
+
+// The build's plugins, loaded once for the whole test executable.
+inline skinning::PluginManager& loadedPlugins() {
+  static skinning::PluginManager manager;
+  static bool loaded = false;
+  if (!loaded) {
+    manager.loadDefaultPaths();
+    loaded = true;
+  }
+  return manager;
+}
+
 // Fraction of pixels that differ clearly from the background color.
 inline double coverage(const QImage& image, int x0, int x1) {
   const QColor background = image.pixelColor(1, image.height() - 2);

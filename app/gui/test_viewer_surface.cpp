@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "character_surface.h"
-#include "frame_composer.h"
 #include "experiment.h"
+#include "frame_composer.h"
 #include "main_window.h"
 #include "mesh_view.h"
 #include "skinning/animation.h"
@@ -26,15 +26,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-PluginManager& surfacePlugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+PluginManager& surfacePlugins() { return loadedPlugins(); }
 
 const std::string kShared = SKINNING_SOURCE_DATA_DIR "/../../shared/data";
 std::string cesiumMan() { return kShared + "/gltf/CesiumMan/CesiumMan.glb"; }
