@@ -8,6 +8,9 @@
 //                                   difference, signed and the weight differences compare
 //                                   with a second, DQS view (two views colored: an upper bound)
 //   BM_ViewerFill                   vertex normals and the interleaved vertex buffer of one view
+//   BM_ViewerTextureCoordinates     the texture and checker modes' UV buffer (once per character, not per
+//                                   frame), with synthetic UVs (context-aware has none): x and y of the rest
+//                                   mesh scaled to [0, 1]
 //   BM_ViewerFrame/<deformer>/<mode> all three: the CPU time of one frame of one view
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
@@ -136,6 +139,19 @@ void BM_ViewerFill(benchmark::State& state) {
   for (auto _ : state) gui::fillVertexBuffer(V, f->lbs->character().mesh.F, &C, {0.8f, 0.8f, 0.8f}, buffer);
 }
 
+void BM_ViewerTextureCoordinates(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  const Eigen::MatrixXd& V = f->lbs->character().mesh.V;
+  const Eigen::RowVector2d lo = V.leftCols(2).colwise().minCoeff(), hi = V.leftCols(2).colwise().maxCoeff();
+  const Eigen::MatrixXd UV = (V.leftCols(2).rowwise() - lo).array().rowwise() / (hi - lo).array();
+  std::vector<float> buffer;
+  for (auto _ : state) {
+    gui::fillTextureCoordinates(UV, buffer);
+    benchmark::DoNotOptimize(buffer.data());
+  }
+}
+
 void BM_ViewerFrame(benchmark::State& state, const std::string& deformer, gui::ColorMode mode) {
   Fixture* f = fixture();
   if (!f) return state.SkipWithError("context-aware or the plugins are missing");
@@ -253,7 +269,9 @@ const int registered = [] {
                                                      {"edges", ColorMode::Edges},
                                                      {"signed", ColorMode::Signed},
                                                      {"weight-difference", ColorMode::WeightDifference},
-                                                     {"weight-difference-all", ColorMode::WeightDifferenceAll}};
+                                                     {"weight-difference-all", ColorMode::WeightDifferenceAll},
+                                                     {"texture", ColorMode::Texture},
+                                                     {"checker", ColorMode::Checker}};
   for (const char* deformer : {"lbs", "dqs"})
     benchmark::RegisterBenchmark((std::string("BM_ViewerDeform/") + deformer).c_str(), BM_ViewerDeform, deformer)
         ->Unit(benchmark::kMillisecond);
@@ -262,6 +280,8 @@ const int registered = [] {
         ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerCrossSection", BM_ViewerCrossSection)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerTextureCoordinates", BM_ViewerTextureCoordinates)
+      ->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,

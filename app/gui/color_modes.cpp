@@ -22,7 +22,9 @@ const QStringList kNames = {"shading",
                             "influences",
                             "signed",
                             "weight-difference",
-                            "weight-difference-all"};
+                            "weight-difference-all",
+                            "texture",
+                            "checker"};
 
 // The reference of view i (ViewFrame's rules): positions, weights (views only),
 // the view's index (or -1), its name, or why there is none.
@@ -161,7 +163,9 @@ QString colorModeHelp() {
          "edge-length distortion; influences: "
          "weights above 1e-6 per vertex; signed: signed deviation from each view's reference along its normals (red "
          "outward, blue inward); weight-difference: |w_A,k - w_B,k| of the chosen bone between a view and its "
-         "reference view; weight-difference-all: 1/2 sum_k |w_A,k - w_B,k|";
+         "reference view; weight-difference-all: 1/2 sum_k |w_A,k - w_B,k|; texture: the file's base-colour texture; "
+         "checker: a UV checkerboard (squares per UV unit: checker scale), which shows how a method stretches, shears "
+         "or twists the surface";
 }
 
 std::vector<ViewColoring> colorViews(const ColoringInput& in) {
@@ -181,6 +185,8 @@ std::vector<ViewColoring> colorViews(const ColoringInput& in) {
   QString unit;
   switch (in.mode) {
     case ColorMode::Shading:
+    case ColorMode::Texture:  // the surface is sampled in the fragment shader (mesh_view.h: SurfaceStyle)
+    case ColorMode::Checker:
       return out;
     case ColorMode::Handles:
     case ColorMode::Handle:

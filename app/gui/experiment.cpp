@@ -69,6 +69,7 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
   take(e.color.fixedRange, s.fixedRange);
   take(e.color.lo, s.rangeLo);
   take(e.color.hi, s.rangeHi);
+  take(e.color.checkerScale, s.checkerScale);
   take(e.overlay, s.overlay);
   take(e.pose.source, s.poseSource);
   take(e.pose.example, s.example);
@@ -126,6 +127,19 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
     }
   take(e.metrics.samples, s.metricsSamples);
   if (s.metricsSamples == 1) throw Error(name + ": \"metrics.samples\": 1; give 0 (the default) or 2 or more");
+  if (e.display.viewSkeletons) {
+    // One per method of the file; with --methods, those of the picked ones.
+    const std::vector<std::string>& styles = *e.display.viewSkeletons;
+    for (const std::string& style : styles)
+      if (!kViewSkeletonStyles.contains(QString::fromStdString(style)))
+        throw Error(name + ": \"display.view_skeletons\": \"" + style + "\" is not one of " +
+                    kViewSkeletonStyles.join(", ").toStdString());
+    s.viewSkeletonStyles.clear();
+    for (std::size_t i = 0; i < s.views.size(); ++i) {
+      const std::size_t from = methods.empty() ? i : static_cast<std::size_t>(methods[i] - 1);
+      s.viewSkeletonStyles.push_back(from < styles.size() ? QString::fromStdString(styles[from]) : "default");
+    }
+  }
   return s;
 }
 
@@ -138,7 +152,14 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
   if (!s.dataset.isEmpty()) e.characters = {s.dataset.toStdString()};
   e.animation = s.animation;
   e.methods = s.views;
-  e.color = {s.colorMode.toStdString(), s.bone, s.reference.toStdString(), s.fixedRange, s.rangeLo, s.rangeHi, {}};
+  e.color = {s.colorMode.toStdString(),
+             s.bone,
+             s.reference.toStdString(),
+             s.fixedRange,
+             s.rangeLo,
+             s.rangeHi,
+             {},
+             s.checkerScale};
   if (std::any_of(s.viewReferences.begin(), s.viewReferences.end(), [](const QString& r) { return !r.isEmpty(); })) {
     e.color.references.emplace();
     for (std::size_t i = 0; i < s.views.size(); ++i)
@@ -165,7 +186,17 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
                s.render.flat,
                s.render.skeletonOnTop,
                s.skeletonStyle.toStdString(),
-               s.boneLabels.toStdString()};
+               s.boneLabels.toStdString(),
+               std::nullopt};
+  for (const QString& style : s.viewSkeletonStyles)
+    if (style != "default" && !style.isEmpty()) {
+      e.display.viewSkeletons.emplace();
+      for (std::size_t i = 0; i < s.views.size(); ++i)
+        e.display.viewSkeletons->push_back(i < s.viewSkeletonStyles.size() && !s.viewSkeletonStyles[i].isEmpty()
+                                               ? s.viewSkeletonStyles[i].toStdString()
+                                               : std::string("default"));
+      break;
+    }
   e.slice = {s.slice.on, s.slice.at, Eigen::Vector2d(s.slice.tiltA, s.slice.tiltB)};
   if (!s.metrics.isEmpty() || s.metricsSamples > 0) {
     std::vector<std::string> shown;

@@ -29,7 +29,10 @@ inline constexpr int kMaxMetricsSamples = 10000;
 
 // ViewerSettings::skeletonStyle: "auto" draws the skeleton thin and translucent
 // in comparisons (the difference mode, or more than one view) and full otherwise.
-inline const QStringList kSkeletonStyles = {"auto", "thin", "full"};
+// "translucent": the full radius, translucent.
+inline const QStringList kSkeletonStyles = {"auto", "thin", "full", "translucent"};
+// ViewerSettings::viewSkeletonStyles: a view's own style; "default" follows skeletonStyle, "none" hides it there.
+inline const QStringList kViewSkeletonStyles = {"default", "full", "thin", "translucent", "none"};
 // ViewerSettings::boneLabels: "auto" numbers the bones in the handles and bones modes.
 inline const QStringList kBoneLabelChoices = {"auto", "on", "off"};
 
@@ -55,7 +58,12 @@ struct ViewerSettings {
   std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
   bool showSkeleton = true;
   QString skeletonStyle = "auto";  // one of kSkeletonStyles
-  QString boneLabels = "auto";     // one of kBoneLabelChoices
+  // Per view (index as views; missing entries "default"): one of kViewSkeletonStyles
+  // (experiment files: "display.view_skeletons").
+  std::vector<QString> viewSkeletonStyles;
+  // The checker color mode's squares per UV unit, 1 to 1024 ("color.checker_scale").
+  int checkerScale = 16;
+  QString boneLabels = "auto";  // one of kBoneLabelChoices
   bool showMesh = true;
   RenderOptions render;
   std::optional<CameraState> camera;  // unset: framed to the character

@@ -22,6 +22,7 @@
 #include <sstream>
 
 #include "../cli/arguments.h"
+#include "character_surface.h"
 #include "gif_writer.h"
 #include "image_output.h"
 #include "main_window.h"
@@ -45,13 +46,15 @@ constexpr const char* kUsage =
     "usage: skinning-viewer [DIR|MODEL] [--animation N|NAME|all] [--experiment FILE.json [--methods 1,3]]\n"
     "       [--handles NAME] [--solver NAME] [--deformer NAME] [--compare NAME]\n"
     "       [--param k=v] [--compare-param k=v] [--handles-param k=v] [--solver-param k=v]\n"
-    "       [--view [deformer=M][,handles=M][,solver=M][,reference=R]] (repeatable: up to 4 views; M: NAME or\n"
-    "       NAME(k=v,...))\n"
+    "       [--view [deformer=M][,handles=M][,solver=M][,reference=R][,skeleton=S]] (repeatable: up to 4 views;\n"
+    "        M: NAME or NAME(k=v,...); S: full|thin|translucent|none, that view's skeleton)\n"
     "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences|signed|\n"
-    "        weight-difference|weight-difference-all]\n"
+    "        weight-difference|weight-difference-all|texture|checker]\n"
+    "       [--checker-scale N (squares per UV unit, 1 to 1024; default 16)]\n"
     "       [--reference R] [--truth-sequence FOLDER] [--range LO:HI] [--overlay] [--bone K]\n"
     "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
-    "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
+    "       [--skeleton thin|full|translucent|none] [--no-skeleton] [--skeleton-behind] "
+    "[--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
     "       [--slice [--slice-at T] [--slice-tilt A,B]]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
@@ -71,7 +74,8 @@ constexpr const char* kUsage =
     "(1-based). Only --methods, --screenshot, --record, --frames, --size, --metrics-csv and --metrics-plot\n"
     "may be given with it. With --screenshot or --record the viewer renders and exits\n"
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
-    "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
+    "(controls included) at --size. --skeleton: thin and translucent, translucent at full size, or full (default:\n"
+    "thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
     "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n"
     "--slice: a plane across bone --bone at T in [0, 1] from its head (the joint, default 0) to its tail,\n"
@@ -119,20 +123,30 @@ QSize parseSize(const std::string& text) {
 // One --view SPEC: [deformer=M][,handles=M][,solver=M], each M a method with
 // optional parameters, name(key=value,...) (skinning/method_text.h); unnamed
 // steps are those of the first view.
-gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first, QString& reference) {
+// reference=R sets that view's reference (references.h) in `reference`;
+// skeleton=S sets that view's skeleton style (gui::kViewSkeletonStyles) in *skeleton.
+gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first, QString& reference, QString* skeleton) {
   gui::ViewSpec spec = first;
   bool any = false;
   for (const std::string& part : splitOutsideParentheses(text)) {
     const auto eq = part.find('=');
     const std::string k = part.substr(0, eq), v = eq == std::string::npos ? "" : part.substr(eq + 1);
     if (eq == std::string::npos || v.empty())
-      throw Error("--view '" + text + "': expected deformer=NAME[,handles=NAME][,solver=NAME][,reference=R]");
+      throw Error("--view '" + text +
+                  "': expected deformer=NAME[,handles=NAME][,solver=NAME][,reference=R][,skeleton=STYLE]");
     if (k == "reference") {
       const auto choice = gui::parseReference(QString::fromStdString(v));
       if (!choice || choice->kind == gui::ReferenceChoice::Kind::Default)
         throw Error("--view '" + text + "': reference '" + v +
                     "': expected rest, viewK, exampleN, truth, sequence or skin");
       reference = gui::referenceText(*choice);
+      continue;
+    }
+    if (k == "skeleton") {
+      const QString style = QString::fromStdString(v);
+      if (style == "default" || !gui::kViewSkeletonStyles.contains(style))
+        throw Error("--view '" + text + "': skeleton=" + v + ": expected full, thin, translucent or none");
+      *skeleton = style;
       continue;
     }
     MethodChoice method;
@@ -148,7 +162,7 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first, QSt
     } else if (k == "solver") {
       spec.solver = method;
     } else {
-      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver, reference)");
+      throw Error("--view '" + text + "': unknown key '" + k + "' (deformer, handles, solver, reference, skeleton)");
     }
     any = true;
   }
@@ -187,13 +201,13 @@ void parseSlice(const cli::Arguments& args, gui::SliceSettings& slice) {
 
 // Options that describe the picture; --experiment replaces them all.
 const std::vector<std::string> kStateOptions = {
-    "handles",       "solver",         "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param",  "view",           "color",    "reference", "range",       "overlay",         "bone",
-    "pose",          "twist",          "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",     "flat",           "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",        "zoom",           "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",   "no-bone-labels", "slice",    "slice-at",  "slice-tilt",  "metrics",         "metrics-samples",
-    "truth-sequence"};
+    "handles",        "solver",         "deformer", "compare",   "param",       "compare-param",   "handles-param",
+    "solver-param",   "view",           "color",    "reference", "range",       "overlay",         "bone",
+    "pose",           "twist",          "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
+    "wireframe",      "flat",           "duration", "time",      "yaw",         "pitch",           "distance",
+    "target",         "zoom",           "ortho",    "obj",       "truth",       "animation",       "skeleton",
+    "bone-labels",    "no-bone-labels", "slice",    "slice-at",  "slice-tilt",  "metrics",         "metrics-samples",
+    "truth-sequence", "checker-scale"};
 
 // --metrics LIST: "all" or metric keys separated by commas (metrics_timeline.h).
 QStringList parseMetrics(const std::string& text) {
@@ -249,9 +263,12 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       settings.views.push_back(second);
     }
     std::vector<QString> ownReferences(settings.views.size());
+    settings.viewSkeletonStyles.assign(settings.views.size(), "default");
     for (const auto& spec : args.all("view")) {
       ownReferences.emplace_back();
-      settings.views.push_back(parseView(spec, first, ownReferences.back()));
+      QString skeleton = "default";
+      settings.views.push_back(parseView(spec, first, ownReferences.back(), &skeleton));
+      settings.viewSkeletonStyles.push_back(skeleton);
     }
     if (static_cast<int>(settings.views.size()) > gui::kMaxViews)
       throw Error("at most " + std::to_string(gui::kMaxViews) + " views (--compare and --view), got " +
@@ -278,6 +295,10 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (!gui::parseColorMode(QString::fromStdString(color)))
       throw Error("--color '" + color + "': expected one of " + gui::colorModeNames().join("|").toStdString());
     settings.colorMode = QString::fromStdString(color);
+    if (args.has("checker-scale")) {
+      if (color != "checker") throw Error("--checker-scale is only used with --color checker");
+      settings.checkerScale = static_cast<int>(args.integer("checker-scale", 16, 1, 1024));
+    }
     if (auto range = args.value("range")) {
       const auto colon = range->find(':');
       double lo = 0, hi = 0;
@@ -353,11 +374,11 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
     if (auto style = args.value("skeleton")) {
       if (*style == "none") {
         settings.showSkeleton = false;
-      } else if (*style == "thin" || *style == "full") {
+      } else if (*style == "thin" || *style == "full" || *style == "translucent") {
         if (args.has("no-skeleton")) throw Error("--skeleton " + *style + " contradicts --no-skeleton");
         settings.skeletonStyle = QString::fromStdString(*style);
       } else {
-        throw Error("--skeleton '" + *style + "': expected thin, full or none");
+        throw Error("--skeleton '" + *style + "': expected thin, full, translucent or none");
       }
     }
     if (args.has("bone-labels") && args.has("no-bone-labels"))
@@ -453,6 +474,13 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
       throw Error((experiment ? *args.value("experiment") + ": \"color.references\"[" + std::to_string(i) + "]"
                               : std::string("--reference/--view reference")) +
                   " '" + text.toStdString() + "' of view " + std::to_string(i + 1) + ": " + problem.toStdString());
+  }
+  // The texture and checker modes need the character's texture coordinates (and texture).
+  if (const auto mode = gui::parseColorMode(settings.colorMode)) {
+    const QString why = gui::unavailableReason(*mode, gui::characterSurface(c, settings.dataset));
+    if (!why.isEmpty())
+      throw Error((experiment ? *args.value("experiment") + ": \"color.mode\" " : std::string("--color ")) +
+                  settings.colorMode.toStdString() + ": " + why.toStdString());
   }
   const double D = gui::MainWindow::initialDuration(c, settings.duration);
   if (settings.time < 0 || settings.time > D)
@@ -586,7 +614,7 @@ int main(int argc, char** argv) {
                                               "skeleton",      "methods",      "slice-at",
                                               "slice-tilt",    "metrics",      "metrics-samples",
                                               "metrics-csv",   "metrics-plot", "truth-sequence",
-                                              "export-values"},
+                                              "export-values", "checker-scale"},
                               {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho",
                                "window", "bone-labels", "no-bone-labels", "slice"});
     if (args.helpRequested()) {

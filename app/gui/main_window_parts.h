@@ -22,6 +22,7 @@ struct MainWindow::ViewControls {
   QComboBox *handles, *solver, *deformer;
   ParameterForm *handlesForm, *solverForm, *deformerForm;
   QComboBox *reference = nullptr;  // what the view is compared with (references.h; item data: the choice's text)
+  QComboBox *skeleton = nullptr;   // the view's skeleton style (kViewSkeletonStyles)
 };
 
 // One view's bound session; kept across rebuilds while its methods are unchanged.

@@ -30,14 +30,15 @@ ExperimentFile everyKey() {
                {{"cylinder", {"radius=0.5"}}, {"harmonic", {"max-influences=4"}}, {"dqs", {}}},
                {{}, {"file", {}}, {"lbs", {"max-influences=2"}}}};
   e.evaluation = {std::vector<std::string>{"stress", "loo"}, std::vector<int>{1, 3}, 5, 2, false};
-  e.color = {"difference", 3, "truth", true, -0.5, 0.25, std::vector<std::string>{"", "view 1", "example 2"}};
+  e.color = {"difference", 3, "truth", true, -0.5, 0.25, std::vector<std::string>{"", "view 1", "example 2"}, 24};
   e.overlay = true;
   e.pose = {"example", 2, 0.75, 3.5, "/data/pose.dmat", std::vector<ExperimentBoneRotation>{{1, {30, -20, 5}}}};
   e.truth = "/data/truth.obj";
   e.truthSequence = "/data/frames";
   e.obj = "/data/shown.obj";
   e.camera = {Eigen::Vector3d(1, -2, 0.5), 4.5, 30, -15, 2, true};
-  e.display = {false, true, true, false, false, "thin", "off"};
+  e.display = {false, true,   true,  false,
+               false, "thin", "off", std::vector<std::string>{"default", "none", "translucent"}};
   e.slice = {true, 0.25, Eigen::Vector2d(20, -10)};
   return e;
 }
@@ -138,7 +139,7 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {
   for (const Case& c : std::vector<Case>{
            {"{\n  \"colour\": {}\n}", "e.json:2: \"colour\": unknown key (version, characters, character,"},
            {"{\n  // a comment \"color\": {\n  \"color\": {\n    \"mode\": \"weights\",\n    \"hii\": 1}}",
-            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi, references)"},
+            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi, references, checker_scale)"},
            {"{\"display\": {\n\"skeleton_style\": \"bold\"}}",
             "e.json:2: \"display.skeleton_style\": is \"bold\", not one of auto, thin, full"},
            {"{\"camera\": {\"pitch\": 95}}", "e.json:1: \"camera.pitch\": 95 is outside [-89, 89]"},

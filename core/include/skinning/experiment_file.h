@@ -53,6 +53,7 @@ struct ExperimentColor {
   // (app/gui/references.h: "" the default, "rest", "view 2", "example 0",
   // "truth", "sequence", "skin"; checked by the viewer).
   std::optional<std::vector<std::string>> references;
+  std::optional<int> checkerScale;  // "checker_scale": the checker mode's squares per UV unit, 1 .. 1024
 };
 
 // One entry of "pose.bones": a bone's rotation on top of the pose, degrees.
@@ -81,8 +82,10 @@ struct ExperimentCamera {
 // "display": what the viewer draws.
 struct ExperimentDisplay {
   std::optional<bool> skeleton, mesh, wireframe, flat, skeletonOnTop;  // "skeleton_on_top"
-  std::optional<std::string> skeletonStyle;                            // "skeleton_style": auto, thin, full
-  std::optional<std::string> boneLabels;                               // "bone_labels": auto, on, off
+  std::optional<std::string> skeletonStyle;  // "skeleton_style": auto, thin, full, translucent
+  std::optional<std::string> boneLabels;     // "bone_labels": auto, on, off
+  // "view_skeletons": each view's own skeleton style (default, full, thin, translucent, none), in view order.
+  std::optional<std::vector<std::string>> viewSkeletons;
 };
 
 // "slice": the viewer's slice plane across the selected bone (app/gui/slice_plane.h).

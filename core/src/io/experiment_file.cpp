@@ -466,7 +466,8 @@ class FieldWriter {
 
 const std::vector<std::string> kPoseSources = {"animation", "rest", "example", "stress"};
 const std::vector<std::string> kReferences = {"view 1", "truth"};
-const std::vector<std::string> kSkeletonStyles = {"auto", "thin", "full"};
+const std::vector<std::string> kSkeletonStyles = {"auto", "thin", "full", "translucent"};
+const std::vector<std::string> kViewSkeletonStyles = {"default", "full", "thin", "translucent", "none"};
 const std::vector<std::string> kBoneLabels = {"auto", "on", "off"};
 
 template <class V>
@@ -478,6 +479,7 @@ void visitFields(V& v, ExperimentColor& c) {
   v.number("lo", c.lo, -1e300, 1e300);
   v.number("hi", c.hi, -1e300, 1e300);
   v.strings("references", c.references);
+  v.integer("checker_scale", c.checkerScale, 1, 1024);
 }
 
 template <class V>
@@ -509,6 +511,7 @@ void visitFields(V& v, ExperimentDisplay& d) {
   v.flag("skeleton_on_top", d.skeletonOnTop);
   v.text("skeleton_style", d.skeletonStyle, kSkeletonStyles);
   v.text("bone_labels", d.boneLabels, kBoneLabels);
+  v.strings("view_skeletons", d.viewSkeletons);
 }
 
 template <class V>
