@@ -41,6 +41,7 @@ add_library(skinning_core SHARED
   src/geometry/subdivision.cpp
   src/handle_claims.cpp
   src/bone_posing.cpp
+  src/keyed_clip.cpp
   src/handle_comparison.cpp)
 target_include_directories(skinning_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

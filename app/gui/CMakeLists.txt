@@ -6,6 +6,8 @@ set(CMAKE_AUTOMOC ON)
 add_library(skinning_viewer_lib STATIC main_window.cpp main_window_controls.cpp main_window_pipeline.cpp
   main_window_export.cpp frame_composer.cpp mesh_view.cpp parameter_form.cpp colors.cpp gif_writer.cpp
   color_modes.cpp experiment.cpp image_output.cpp vertex_buffer.cpp)
+# Posing by hand and keyed clips.
+target_sources(skinning_viewer_lib PRIVATE main_window_posing.cpp rotation_gizmo.cpp)
 target_link_libraries(skinning_viewer_lib PUBLIC skinning_core
   Qt6::Widgets Qt6::OpenGLWidgets Qt6::OpenGL Qt6::Concurrent GIF::GIF)
 target_include_directories(skinning_viewer_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
@@ -24,6 +26,9 @@ if(SKINNING_BUILD_TESTS)
   find_program(XVFB_RUN xvfb-run)
   add_executable(test_viewer test_viewer.cpp test_viewer_command_line.cpp)
   target_link_libraries(test_viewer PRIVATE skinning_viewer_lib skinning_test_support GTest::gtest)
+  find_package(Qt6 REQUIRED COMPONENTS Test)
+  target_sources(test_viewer PRIVATE test_viewer_posing.cpp)  # posing by hand (QTest drags)
+  target_link_libraries(test_viewer PRIVATE Qt6::Test)
   skinning_warnings(test_viewer)
   target_compile_definitions(test_viewer PRIVATE SKINNING_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
     SKINNING_VIEWER_BINARY="$<TARGET_FILE:skinning-viewer>"

@@ -117,8 +117,8 @@ ViewerSettings readExperiment(const QString& path) {
         "not valid JSON at byte " + std::to_string(parseError.offset) + ": " + parseError.errorString().toStdString());
   if (!document.isObject()) throw FileError(path.toStdString(), 0, "the experiment must be a JSON object");
   const Reader root(path, "", document.object());
-  root.onlyKeys(
-      {"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera", "display"});
+  root.onlyKeys({"version", "character", "animation", "views", "color", "overlay", "pose", "truth", "obj", "camera",
+                 "display", "clip"});
   const QDir folder = QFileInfo(path).absoluteDir();
   auto resolve = [&](QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isRelative()) p = QDir::cleanPath(folder.filePath(p));
@@ -160,17 +160,19 @@ ViewerSettings readExperiment(const QString& path) {
   const Reader pose = root.object("pose");
   pose.onlyKeys({"source", "example", "time", "duration", "pose_file", "bones"});
   pose.string("source", s.poseSource);
-  if (!QStringList{"animation", "rest", "example", "stress"}.contains(s.poseSource))
-    pose.fail("source", "must be animation, rest, example or stress");
+  if (!QStringList{"animation", "rest", "example", "stress", "clip"}.contains(s.poseSource))
+    pose.fail("source", "must be animation, rest, example, stress or clip");
   pose.integer("example", s.example, 0, 1 << 20);
   pose.number("time", s.time, 0, 1e6);
   pose.number("duration", s.duration, 0, 1e6);
   pose.string("pose_file", s.poseFile);
   resolve(s.poseFile);
-  if (pose.has("bones")) {
-    const QJsonArray bones = pose.array("bones");
+  // [{"bone": 3, "twist": 90, "bend": 0, "side": 0}, ...] into per-bone angles.
+  auto readBones = [](const Reader& parent, std::vector<BoneRotation>& rotations) {
+    if (!parent.has("bones")) return;
+    const QJsonArray bones = parent.array("bones");
     for (int i = 0; i < bones.size(); ++i) {
-      const Reader b = pose.element("bones", bones, i);
+      const Reader b = parent.element("bones", bones, i);
       b.onlyKeys({"bone", "twist", "bend", "side"});
       int bone = 0;
       b.integer("bone", bone, 0, 1 << 20);
@@ -178,8 +180,29 @@ ViewerSettings readExperiment(const QString& path) {
       b.number("twist", r.twist, -360, 360);
       b.number("bend", r.bend, -360, 360);
       b.number("side", r.side, -360, 360);
-      if (static_cast<int>(s.boneRotations.size()) <= bone) s.boneRotations.resize(static_cast<std::size_t>(bone) + 1);
-      s.boneRotations[static_cast<std::size_t>(bone)] = r;
+      if (static_cast<int>(rotations.size()) <= bone) rotations.resize(static_cast<std::size_t>(bone) + 1);
+      rotations[static_cast<std::size_t>(bone)] = r;
+    }
+  };
+  readBones(pose, s.boneRotations);
+  // The keyed clip: {"keys": [{"time": 0.5, "bones": [...], "root": [x, y, z]}, ...]}.
+  if (root.has("clip")) {
+    const Reader clip = root.object("clip");
+    clip.onlyKeys({"keys"});
+    const QJsonArray keys = clip.array("keys");
+    for (int i = 0; i < keys.size(); ++i) {
+      const Reader k = clip.element("keys", keys, i);
+      k.onlyKeys({"time", "bones", "root"});
+      PoseKey key;
+      k.number("time", key.time, -1e6, 1e6);
+      readBones(k, key.bones);
+      if (k.has("root")) {
+        const QJsonArray root3 = k.array("root");
+        if (root3.size() != 3 || !root3[0].isDouble() || !root3[1].isDouble() || !root3[2].isDouble())
+          k.fail("root", "must be an array of 3 numbers");
+        key.worldTranslation = {root3[0].toDouble(), root3[1].toDouble(), root3[2].toDouble()};
+      }
+      s.keys.push_back(std::move(key));
     }
   }
   root.string("truth", s.truthMesh);
@@ -212,7 +235,9 @@ ViewerSettings readExperiment(const QString& path) {
     s.orthographic = c.orthographic;
   }
   const Reader display = root.object("display");
-  display.onlyKeys({"skeleton", "mesh", "wireframe", "flat", "skeleton_on_top", "skeleton_style", "bone_labels"});
+  display.onlyKeys(
+      {"skeleton", "mesh", "wireframe", "flat", "skeleton_on_top", "skeleton_style", "bone_labels", "gizmo"});
+  display.choice("gizmo", s.gizmo, kGizmoChoices);
   display.boolean("skeleton", s.showSkeleton);
   display.choice("skeleton_style", s.skeletonStyle, kSkeletonStyles);
   display.choice("bone_labels", s.boneLabels, kBoneLabelChoices);
@@ -228,15 +253,21 @@ std::string experimentJson(const ViewerSettings& s) {
   for (const ViewSpec& v : s.views)
     views.append(QJsonObject{
         {"handles", methodJson(v.handles)}, {"solver", methodJson(v.solver)}, {"deformer", methodJson(v.deformer)}});
-  QJsonArray bones;
-  for (std::size_t b = 0; b < s.boneRotations.size(); ++b)
-    if (!s.boneRotations[b].isIdentity())
-      bones.append(QJsonObject{{"bone", static_cast<int>(b)},
-                               {"twist", s.boneRotations[b].twist},
-                               {"bend", s.boneRotations[b].bend},
-                               {"side", s.boneRotations[b].side}});
-  QJsonObject pose{
-      {"source", s.poseSource}, {"example", s.example}, {"time", s.time}, {"duration", s.duration}, {"bones", bones}};
+  auto bonesJson = [](const std::vector<BoneRotation>& rotations) {
+    QJsonArray bones;
+    for (std::size_t b = 0; b < rotations.size(); ++b)
+      if (!rotations[b].isIdentity())
+        bones.append(QJsonObject{{"bone", static_cast<int>(b)},
+                                 {"twist", rotations[b].twist},
+                                 {"bend", rotations[b].bend},
+                                 {"side", rotations[b].side}});
+    return bones;
+  };
+  QJsonObject pose{{"source", s.poseSource},
+                   {"example", s.example},
+                   {"time", s.time},
+                   {"duration", s.duration},
+                   {"bones", bonesJson(s.boneRotations)}};
   if (!s.poseFile.isEmpty()) pose["pose_file"] = s.poseFile;
   QJsonObject root{{"version", 1},
                    {"character", s.dataset},
@@ -256,7 +287,18 @@ std::string experimentJson(const ViewerSettings& s) {
                                            {"flat", s.render.flat},
                                            {"skeleton_on_top", s.render.skeletonOnTop},
                                            {"skeleton_style", s.skeletonStyle},
-                                           {"bone_labels", s.boneLabels}}}};
+                                           {"bone_labels", s.boneLabels},
+                                           {"gizmo", s.gizmo}}}};
+  if (!s.keys.empty()) {
+    QJsonArray keys;
+    for (const PoseKey& key : s.keys) {
+      QJsonObject k{{"time", key.time}, {"bones", bonesJson(key.bones)}};
+      if (!key.worldTranslation.isZero(0))
+        k["root"] = QJsonArray{key.worldTranslation.x(), key.worldTranslation.y(), key.worldTranslation.z()};
+      keys.append(k);
+    }
+    root["clip"] = QJsonObject{{"keys", keys}};
+  }
   if (!s.truthMesh.isEmpty()) root["truth"] = s.truthMesh;
   if (!s.staticMesh.isEmpty()) root["obj"] = s.staticMesh;
   if (s.camera) {

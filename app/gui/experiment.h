@@ -29,6 +29,7 @@
 
 #include "mesh_view.h"
 #include "skinning/bone_posing.h"
+#include "skinning/keyed_clip.h"
 #include "skinning/workbench.h"
 
 namespace skinning::gui {
@@ -61,6 +62,8 @@ struct ViewerSettings {
   double time = 0;
   QString poseFile;                         // a .dmat of reference frames played instead of the character's animation
   std::vector<BoneRotation> boneRotations;  // per bone (K, or empty), applied on top of the pose
+  std::vector<PoseKey> keys;                // the keyed clip (keyed_clip.h): pose source "clip" plays it
+  QString gizmo = "auto";                   // rotation gizmo: one of kGizmoChoices
   bool showSkeleton = true;
   QString skeletonStyle = "auto";  // one of kSkeletonStyles
   QString boneLabels = "auto";     // one of kBoneLabelChoices

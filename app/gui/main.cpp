@@ -13,6 +13,7 @@
 #include <QSurfaceFormat>
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
@@ -27,6 +28,7 @@
 #include "skinning/error.h"
 #include "skinning/io/number_parsing.h"
 #include "skinning/io/output_file.h"
+#include "skinning/keyed_clip.h"
 #include "skinning/method_text.h"
 #include "skinning/parallel.h"
 
@@ -45,7 +47,10 @@ constexpr const char* kUsage =
     "       [--view [deformer=M][,handles=M][,solver=M]] (repeatable: up to 4 views; M: NAME or NAME(k=v,...))\n"
     "       [--color shading|handles|handle|weights|bones|difference|area|edges|influences]\n"
     "       [--reference view1|truth] [--range LO:HI] [--overlay] [--bone K]\n"
-    "       [--pose animation|rest|stress|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
+    "       [--pose animation|rest|stress|clip|example:N] [--twist DEG] [--bend DEG] [--side DEG]\n"
+    "       [--pose-bone K:TWIST,BEND,SIDE (repeatable)] [--gizmo auto|on|off]\n"
+    "       [--key T:K:TWIST,BEND,SIDE (repeatable)] [--clip FILE.glb|DIR/pose.dmat] [--save-clip "
+    "FILE.glb|DIR/pose.dmat]\n"
     "       [--skeleton thin|full|none] [--no-skeleton] [--skeleton-behind] [--bone-labels|--no-bone-labels]\n"
     "       [--no-mesh] [--wireframe] [--flat]\n"
     "       [--duration D] [--time T] [--yaw DEG] [--pitch DEG] [--distance D] [--target X,Y,Z] [--zoom Z] [--ortho]\n"
@@ -62,7 +67,12 @@ constexpr const char* kUsage =
     "(under xvfb-run without a display); .mp4 needs ffmpeg. --window: the screenshot shows the whole window\n"
     "(controls included) at --size. --skeleton: thin and translucent, or full (default: thin in comparisons,\n"
     "i.e. --color difference or several views; --no-skeleton is --skeleton none). Bone numbers are drawn in the\n"
-    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n";
+    "handles and bones modes unless --no-bone-labels; --bone-labels draws them in every mode.\n"
+    "--pose-bone K:T,B,S poses bone K by hand (twist, bend, side degrees), once per bone; --gizmo: the rotation\n"
+    "gizmo of the selected bone (auto: on screen only; on: in pictures too). --key T:K:T,B,S keys bone K at time T\n"
+    "(several --key at one T make one key); --clip loads keys from a glTF clip or a course clip (pose.dmat with\n"
+    "times.dmat beside it); --pose clip plays the keys. --save-clip writes the keys as glTF (view 1's rig; its\n"
+    "deformer must export as a skinned rig) or as DIR/pose.dmat + times.dmat, then exits (after any picture).\n";
 
 std::string formatNumber(double x) {
   std::ostringstream out;
@@ -125,6 +135,30 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
   return spec;
 }
 
+// "K:TWIST,BEND,SIDE" of --pose-bone and --key: bone K in [0, bones - 1], angles in [-360, 360] degrees.
+std::pair<int, BoneRotation> parseBoneAngles(const std::string& option, const std::string& text, int bones) {
+  const std::string form = "--" + option + " '" + text + "': expected K:TWIST,BEND,SIDE (bone, degrees)";
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw Error(form);
+  long long bone = 0;
+  double angles[3] = {0, 0, 0};
+  if (io::parseInteger(text.substr(0, colon), bone) != io::NumberStatus::Ok) throw Error(form);
+  std::string rest = text.substr(colon + 1);
+  for (int i = 0; i < 3; ++i) {
+    const auto comma = rest.find(',');
+    if ((i < 2) != (comma != std::string::npos) ||
+        io::parseDouble(rest.substr(0, comma), angles[i]) != io::NumberStatus::Ok)
+      throw Error(form);
+    if (angles[i] < -360 || angles[i] > 360)
+      throw Error("--" + option + " " + text + ": " + formatNumber(angles[i]) + " is outside [-360, 360] degrees");
+    rest = comma == std::string::npos ? std::string() : rest.substr(comma + 1);
+  }
+  if (bone < 0 || bone >= bones)
+    throw Error("--" + option + " " + text + ": bone " + std::to_string(bone) + " does not exist (the character has " +
+                std::to_string(bones) + " bones)");
+  return {static_cast<int>(bone), BoneRotation{angles[0], angles[1], angles[2]}};
+}
+
 double parseAngle(const cli::Arguments& args, const std::string& option) {
   const double degrees = args.number(option, 0.0);
   if (degrees < -360 || degrees > 360)
@@ -133,13 +167,17 @@ double parseAngle(const cli::Arguments& args, const std::string& option) {
 }
 
 // Options that describe the picture; --experiment replaces them all.
-const std::vector<std::string> kStateOptions = {
-    "handles",      "solver",        "deformer", "compare",   "param",       "compare-param",   "handles-param",
-    "solver-param", "view",          "color",    "reference", "range",       "overlay",         "bone",
-    "pose",         "twist",         "bend",     "side",      "no-skeleton", "skeleton-behind", "no-mesh",
-    "wireframe",    "flat",          "duration", "time",      "yaw",         "pitch",           "distance",
-    "target",       "zoom",          "ortho",    "obj",       "truth",       "animation",       "skeleton",
-    "bone-labels",  "no-bone-labels"};
+const std::vector<std::string> kStateOptions = {"handles",        "solver",        "deformer",      "compare",
+                                                "param",          "compare-param", "handles-param", "solver-param",
+                                                "view",           "color",         "reference",     "range",
+                                                "overlay",        "bone",          "pose",          "twist",
+                                                "bend",           "side",          "no-skeleton",   "skeleton-behind",
+                                                "no-mesh",        "wireframe",     "flat",          "duration",
+                                                "time",           "yaw",           "pitch",         "distance",
+                                                "target",         "zoom",          "ortho",         "obj",
+                                                "truth",          "animation",     "skeleton",      "bone-labels",
+                                                "no-bone-labels", "pose-bone",     "key",           "clip",
+                                                "gizmo"};
 
 // Builds the settings from the arguments and checks every option that does not
 // need the character. Output paths are checked here, before any rendering.
@@ -215,10 +253,15 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       } catch (...) {
         throw Error("--pose '" + pose + "': expected example:N with N a non-negative integer");
       }
-    } else if (pose == "animation" || pose == "rest" || pose == "stress") {
+    } else if (pose == "animation" || pose == "rest" || pose == "stress" || pose == "clip") {
       settings.poseSource = QString::fromStdString(pose);
     } else {
-      throw Error("--pose '" + pose + "': expected animation, rest, stress or example:N");
+      throw Error("--pose '" + pose + "': expected animation, rest, stress, clip or example:N");
+    }
+    if (auto gizmo = args.value("gizmo")) {
+      if (!gui::kGizmoChoices.contains(QString::fromStdString(*gizmo)))
+        throw Error("--gizmo '" + *gizmo + "': expected auto, on or off");
+      settings.gizmo = QString::fromStdString(*gizmo);
     }
     settings.yaw = args.number("yaw", 0.0);
     settings.pitch = args.number("pitch", 10.0);
@@ -283,6 +326,8 @@ gui::ViewerSettings parseSettings(const cli::Arguments& args) {
       throw Error("--record " + *record + ": expected a .gif or .mp4 file");
     io::checkWritableFile(*record);
   }
+  if (args.has("save-clip") && args.has("screenshot") && *args.value("screenshot") == *args.value("save-clip"))
+    throw Error("--screenshot and --save-clip name the same file");
   if (args.has("screenshot") && args.has("record") && *args.value("screenshot") == *args.value("record"))
     throw Error("--screenshot and --record name the same file");
   return settings;
@@ -302,10 +347,59 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
                   " does not exist (the character has " + std::to_string(bones) + " bones)");
   } else {
     settings.bone = static_cast<int>(args.integer("bone", 0, 0, bones - 1));
+    settings.boneRotations.assign(static_cast<std::size_t>(bones), BoneRotation{});
+    std::vector<bool> posed(static_cast<std::size_t>(bones), false);
     if (args.has("twist") || args.has("bend") || args.has("side")) {
-      settings.boneRotations.assign(static_cast<std::size_t>(bones), BoneRotation{});
       settings.boneRotations[static_cast<std::size_t>(settings.bone)] =
           BoneRotation{parseAngle(args, "twist"), parseAngle(args, "bend"), parseAngle(args, "side")};
+      posed[static_cast<std::size_t>(settings.bone)] = true;
+    }
+    for (const std::string& text : args.all("pose-bone")) {
+      const auto [bone, rotation] = parseBoneAngles("pose-bone", text, bones);
+      if (posed[static_cast<std::size_t>(bone)])
+        throw Error("--pose-bone " + text + ": bone " + std::to_string(bone) +
+                    " is posed twice (--pose-bone, or --bone with --twist/--bend/--side)");
+      posed[static_cast<std::size_t>(bone)] = true;
+      settings.boneRotations[static_cast<std::size_t>(bone)] = rotation;
+    }
+    if (args.has("clip") && args.has("key")) throw Error("--clip and --key both give the keys; use one");
+    if (auto clip = args.value("clip")) settings.keys = readKeyedClip(registry, c.skeleton, *clip).keys();
+    const double D = gui::MainWindow::initialDuration(c, settings.duration);
+    for (const std::string& text : args.all("key")) {
+      // T:K:TWIST,BEND,SIDE; keys at one time are one key.
+      const auto colon = text.find(':');
+      double t = 0;
+      if (colon == std::string::npos || io::parseDouble(text.substr(0, colon), t) != io::NumberStatus::Ok)
+        throw Error("--key '" + text + "': expected T:K:TWIST,BEND,SIDE (seconds, bone, degrees)");
+      if (t < 0 || t > D)
+        throw Error("--key " + text + ": time " + formatTime(t) + " is outside the animation, which lasts [0, " +
+                    formatTime(D) + "] s");
+      const auto [bone, rotation] = parseBoneAngles("key", text.substr(colon + 1), bones);
+      auto key =
+          std::find_if(settings.keys.begin(), settings.keys.end(), [&](const PoseKey& k) { return k.time == t; });
+      if (key == settings.keys.end())
+        key = settings.keys.insert(settings.keys.end(),
+                                   PoseKey{t, std::vector<BoneRotation>(static_cast<std::size_t>(bones))});
+      if (!key->bones[static_cast<std::size_t>(bone)].isIdentity())
+        throw Error("--key " + text + ": bone " + std::to_string(bone) + " is keyed twice at t = " + formatTime(t));
+      key->bones[static_cast<std::size_t>(bone)] = rotation;
+    }
+  }
+  if (experiment)
+    for (const PoseKey& key : settings.keys)
+      if (static_cast<int>(key.bones.size()) > bones)
+        for (std::size_t b = static_cast<std::size_t>(bones); b < key.bones.size(); ++b)
+          if (!key.bones[b].isIdentity())
+            throw Error(*args.value("experiment") + ": \"clip\" key at t = " + formatTime(key.time) + " poses bone " +
+                        std::to_string(b) + ", which does not exist (the character has " + std::to_string(bones) +
+                        " bones)");
+  if (auto save = args.value("save-clip")) {
+    if (settings.keys.empty()) throw Error("--save-clip " + *save + ": there are no keys (give --key or --clip)");
+    if (isCharacterFile(*save)) {
+      writerFor(registry, *save);
+      io::checkWritableFile(*save);
+    } else {
+      checkKeyedClipFolder(keyedClipFolder(*save));
     }
   }
   if (settings.poseSource == "example" && settings.example >= static_cast<int>(c.examples.size()))
@@ -347,7 +441,8 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
   const QSize size = args.value("size") ? parseSize(*args.value("size")) : QSize();
   if (args.has("window") && size.isValid()) window.resize(size);
   window.show();
-  if (!screenshot && !record) return app.exec();
+  const auto saveClip = args.value("save-clip");
+  if (!screenshot && !record && !saveClip) return app.exec();
 
   if (!window.waitUntilReady()) {
     // The first frame is drawn as soon as the methods are set up: it may fail too.
@@ -391,6 +486,10 @@ int run(const cli::Arguments& args, PluginManager& plugins, char* program) {
     }
     std::cout << "wrote " << *record << " (" << frames << " frames over " << D << " s, " << w << "x" << h << ")\n";
   }
+  if (saveClip) {
+    window.saveClip(QString::fromStdString(*saveClip));
+    std::cout << "wrote the clip (" << window.keys().size() << " keys) to " << *saveClip << "\n";
+  }
   return 0;
 }
 
@@ -405,11 +504,11 @@ int main(int argc, char** argv) {
   try {
     const cli::Arguments args(
         argc, argv, 1,
-        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
-         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
-         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
-         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton"},
+        {"handles", "solver",     "deformer",  "compare", "param", "compare-param", "handles-param", "solver-param",
+         "view",    "color",      "reference", "range",   "bone",  "pose",          "twist",         "bend",
+         "side",    "duration",   "time",      "yaw",     "pitch", "distance",      "target",        "zoom",
+         "size",    "screenshot", "record",    "frames",  "obj",   "truth",         "animation",     "experiment",
+         "threads", "skeleton",   "pose-bone", "key",     "clip",  "save-clip",     "gizmo"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

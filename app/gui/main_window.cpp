@@ -79,6 +79,7 @@ MainWindow::MainWindow(PluginManager& plugins, const ViewerSettings& settings)
       else
         pickBone(i, p);
     });
+    connect(view, &MeshView::gizmoDragged, this, &MainWindow::dragGizmo);
     views_.push_back(view);
   }
   colorings_.resize(kMaxViews);
@@ -193,6 +194,8 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
                                      .parameters);
       }
     poseFileAnimation_.reset();
+    keys_.clear();
+    keyedClip_.reset();
     inspectedVertex_ = -1;
     composer_.reset();
   }
@@ -253,6 +256,23 @@ void MainWindow::setCharacter(const QString& dir, std::shared_ptr<Character> cha
     }
   }
   settings_.boneRotations.clear();  // applied once
+  if (!settings_.keys.empty()) {
+    KeyedClip keys;
+    for (PoseKey key : settings_.keys) {
+      for (std::size_t b = static_cast<std::size_t>(K); b < key.bones.size(); ++b)
+        if (!key.bones[b].isIdentity() && configurationError_.isEmpty())
+          configurationError_ = QString(
+                                    "the key at t = %1 s poses bone %2, which does not exist (the character has "
+                                    "%3 bones)")
+                                    .arg(key.time)
+                                    .arg(b)
+                                    .arg(K);
+      key.bones.resize(static_cast<std::size_t>(K));
+      keys.setKey(std::move(key));
+    }
+    settings_.keys.clear();
+    setKeys(std::move(keys));
+  }
   {
     const QSignalBlocker block(boneSpin_);
     boneSpin_->setRange(0, std::max(0, K - 1));
@@ -342,6 +362,7 @@ void MainWindow::updateBoneTree() {
     items[static_cast<std::size_t>(b)] = item;
   }
   boneTree_->expandAll();
+  markPosedBones();
   const int bone = boneSpin_->value();
   if (bone >= 0 && bone < static_cast<int>(items.size()) && items[static_cast<std::size_t>(bone)])
     boneTree_->setCurrentItem(items[static_cast<std::size_t>(bone)]);
@@ -354,6 +375,7 @@ void MainWindow::updatePoseSources() {
   poseCombo_->addItem("animation", "animation");
   poseCombo_->addItem("rest pose", "rest");
   poseCombo_->addItem("stress test of the selected bone", "stress");
+  poseCombo_->addItem("keyed clip (the keys below)", "clip");
   for (std::size_t j = 0; character_ && j < character_->examples.size(); ++j)
     poseCombo_->addItem(QString("example %1 (%2)").arg(j).arg(QString::fromStdString(character_->examples[j].name)),
                         QString("example:%1").arg(j));
@@ -452,6 +474,7 @@ void MainWindow::setBoneRotation(int bone, const BoneRotation& rotation) {
   if (bone < 0 || bone >= static_cast<int>(boneRotations_.size())) return;
   boneRotations_[static_cast<std::size_t>(bone)] = rotation;
   if (bone == selectedBone()) syncBoneSliders();
+  markPosedBones();
   refreshFrame();
 }
 
@@ -467,6 +490,8 @@ PoseParameters MainWindow::poseAt(double t) const {
       p = poseFileAnimation_->sample(t, duration());
     else if (c.animation)
       p = c.animation->sample(t, duration());
+  } else if (source == "clip") {
+    if (keyedClip_) p = keyedClipAt(*keyedClip_, keys_.keys().front().time, t);
   } else if (source == "stress") {
     p = stressPose(c.skeleton, std::clamp(boneSpin_->value(), 0, K - 1), t / duration());
   } else if (source.startsWith("example:")) {
@@ -564,6 +589,7 @@ void MainWindow::refreshFrame() {
                              frame.skeletonAlpha};
   const Eigen::MatrixXd noV(0, 3);
   const Eigen::MatrixXi noF(0, 3);
+  const GizmoRings gizmo = gizmoFor(input.bone, input.pose);
   for (int i = 0; i < n; ++i) {
     const ComposedView& v = frame.views[static_cast<std::size_t>(i)];
     if (!v.shown) continue;
@@ -586,6 +612,7 @@ void MainWindow::refreshFrame() {
     else
       view->setOverlay(noV, noF, QColor());
     view->setCaption(v.caption, v.captionColor);
+    view->setGizmo(gizmo);
   }
   timing_.upload = millisecondsSince(uploadStart);
   double draw = 0;

@@ -42,6 +42,7 @@
 #include "frame_composer.h"
 #include "mesh_view.h"
 #include "parameter_form.h"
+#include "skinning/keyed_clip.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"
 
@@ -115,6 +116,26 @@ class MainWindow : public QMainWindow {
   // Advances playback by `seconds` of wall-clock time (what the timer does).
   void advance(double seconds);
 
+  // ---- Posing by hand and keyed clips (main_window_posing.cpp) ----
+  const std::vector<BoneRotation>& boneRotations() const { return boneRotations_; }
+  // The vertices view i shows (#V x 3; empty where it failed), as the last frame deformed them.
+  const Eigen::MatrixXd& frameVertices(int i) const { return frameV_[static_cast<std::size_t>(i)]; }
+  void resetAllBones();
+  // The rotation gizmo of `bone` under `pose` (FK): rings about the axes that
+  // changing only its twist, bend or side angle turns the bone about, at its posed head.
+  GizmoRings gizmoFor(int bone, const PoseParameters& pose) const;
+  const KeyedClip& keys() const { return keys_; }
+  // Key: the hand pose of every bone at time(), replacing a key at that time; returns its index.
+  int addKey();
+  void removeKey(int i);
+  void moveKeyToCurrentTime(int i);
+  // Writes the keys: a character file (.glb, .gltf: view 1's rig with the clip as
+  // its animation, key times from 0) or a course clip (DIR/pose.dmat or DIR:
+  // pose.dmat and times.dmat, all at once). Throws Error.
+  void saveClip(const QString& path);
+  // Replaces the keys by a clip file's (readKeyedClip) and plays it (pose source "clip"). Throws Error.
+  void loadClip(const QString& path);
+
  private slots:
   void chooseDataset();
   void chooseFile();
@@ -133,6 +154,11 @@ class MainWindow : public QMainWindow {
   QWidget* buildPosingControls();
   QWidget* buildAnimationBar();
   void buildMenus();
+  QWidget* buildKeyControls();
+  void setKeys(KeyedClip keys);  // the keyed clip, its list and the "clip" pose source
+  void updateKeyList();
+  void markPosedBones();                     // the bone tree's marks of the hand-posed bones
+  void dragGizmo(int ring, double degrees);  // a view's gizmo drag on the selected bone
   void loadDataset(const QString& dir);
   void setCharacter(const QString& dir, std::shared_ptr<Character> character);
   void reportFrameError(const QString& message);
@@ -177,6 +203,10 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<Animation> poseFileAnimation_;  // a loaded pose .dmat, played instead of the animation
   QString poseFilePath_;
   std::vector<BoneRotation> boneRotations_;
+  KeyedClip keys_;
+  std::shared_ptr<const KeyframeClip> keyedClip_;  // keys_ as a clip (null: no keys)
+  QTreeWidget* keyList_;
+  QComboBox* gizmoCombo_;
   std::vector<ViewColoring> colorings_;
   std::vector<Eigen::MatrixXd> frameV_;  // the last frame of each view (empty where it failed)
   int inspectedVertex_ = -1;

@@ -207,6 +207,7 @@ QWidget* MainWindow::buildControls() {
   connect(orthoCheck_, &QCheckBox::toggled, this, [this](bool on) { camera_.setOrthographic(on); });
   layout->addWidget(display);
   layout->addWidget(buildPosingControls());
+  layout->addWidget(buildKeyControls());
 
   inspectorLabel_ = new QLabel("Ctrl+click a vertex to inspect it; click a bone to select it.");
   inspectorLabel_->setObjectName("inspector");
@@ -267,7 +268,7 @@ QWidget* MainWindow::buildPosingControls() {
 
   boneTree_ = new QTreeWidget;
   boneTree_->setObjectName("boneTree");
-  boneTree_->setHeaderLabels({"bone", "name"});
+  boneTree_->setHeaderLabels({"bone", "name", "hand pose"});
   boneTree_->setMinimumHeight(140);
   boneTree_->header()->setStretchLastSection(true);
   connect(boneTree_, &QTreeWidget::currentItemChanged, this, [this](QTreeWidgetItem* item) {
@@ -281,11 +282,13 @@ QWidget* MainWindow::buildPosingControls() {
     s->setObjectName(name);
     s->setRange(-180, 180);
     s->setToolTip(tip);
-    connect(s, &QSlider::valueChanged, this, [this] {
+    // A slider sets its own angle only (the others keep what the gizmo gave them).
+    connect(s, &QSlider::valueChanged, this, [this, s] {
       const int bone = selectedBone();
-      if (bone < 0) return;
-      setBoneRotation(bone, BoneRotation{double(twistSlider_->value()), double(bendSlider_->value()),
-                                         double(sideSlider_->value())});
+      if (bone < 0 || bone >= static_cast<int>(boneRotations_.size())) return;
+      BoneRotation r = boneRotations_[static_cast<std::size_t>(bone)];
+      (s == twistSlider_ ? r.twist : s == bendSlider_ ? r.bend : r.side) = s->value();
+      setBoneRotation(bone, r);
     });
     sliders->addRow(name, s);
     return s;
@@ -303,11 +306,7 @@ QWidget* MainWindow::buildPosingControls() {
   connect(resetBone, &QPushButton::clicked, this, [this] {
     if (selectedBone() >= 0) setBoneRotation(selectedBone(), {});
   });
-  connect(resetAll, &QPushButton::clicked, this, [this] {
-    boneRotations_.assign(boneRotations_.size(), BoneRotation{});
-    syncBoneSliders();
-    refreshFrame();
-  });
+  connect(resetAll, &QPushButton::clicked, this, &MainWindow::resetAllBones);
   connect(stress, &QPushButton::clicked, this, [this] {
     poseCombo_->setCurrentIndex(poseCombo_->findData("stress"));
     time_ = 0;

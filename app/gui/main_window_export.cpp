@@ -41,7 +41,7 @@ QImage MainWindow::renderAt(double t, const QSize& size) {
       const int h = size.height() / rows + (i / columns == rows - 1 ? size.height() % rows : 0);
       images.push_back(view->render(QSize(w, h)));
     } else {
-      images.push_back(view->grabFramebuffer());
+      images.push_back(view->grabPicture());
     }
   }
   if (n == 1) return images.front();
@@ -72,7 +72,7 @@ QImage MainWindow::grabWindow() {
   QPainter painter(&image);
   for (MeshView* view : views_)
     if (view->isVisible())
-      painter.drawImage(QRectF(view->mapTo(this, QPoint(0, 0)), view->size()), view->grabFramebuffer());
+      painter.drawImage(QRectF(view->mapTo(this, QPoint(0, 0)), view->size()), view->grabPicture());
   painter.end();
   return image;
 }
@@ -107,6 +107,8 @@ ViewerSettings MainWindow::currentSettings() const {
   s.time = time_;
   s.poseFile = poseFileAnimation_ ? poseFilePath_ : QString();
   s.boneRotations = boneRotations_;
+  s.keys = keys_.keys();
+  s.gizmo = gizmoCombo_->currentText();
   s.showSkeleton = skeletonCheck_->isChecked();
   s.skeletonStyle = skeletonStyleCombo_->currentText();
   s.boneLabels = boneLabelsCombo_->currentText();

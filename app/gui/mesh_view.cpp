@@ -210,6 +210,7 @@ void main() {
 
 MeshView::MeshView(OrbitCamera* camera, QWidget* parent) : QOpenGLWidget(parent), camera_(camera) {
   setMinimumSize(200, 200);
+  setMouseTracking(true);  // the gizmo's hover highlight
   connect(camera_, &OrbitCamera::changed, this, qOverload<>(&QWidget::update));
 }
 
@@ -396,7 +397,7 @@ void MeshView::paintScene(int width, int height, const QRect& scene) {
   program_.release();
 }
 
-void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
+void MeshView::paintOverlayText(QPainter& painter, const QRect& area, bool picture) {
   painter.setRenderHint(QPainter::Antialiasing);
   painter.setRenderHint(QPainter::TextAntialiasing);
   const QFont font = overlayFont();
@@ -404,6 +405,11 @@ void MeshView::paintOverlayText(QPainter& painter, const QRect& area) {
   const QFontMetrics metrics(font);
   const QRect scene = sceneRect(area.size()).translated(area.topLeft());
   paintLabels(painter, scene);
+  if (gizmo_.visible && (!picture || gizmo_.inPictures)) {
+    const Projector project = [&](const Eigen::Vector3d& p) { return projectIn(scene, p); };
+    const double radius = gizmoWorldRadius(gizmo_, project, screenRight());
+    paintGizmo(painter, gizmo_, project, radius, picture ? -1 : highlightedRing());
+  }
   if (!caption_.isEmpty()) {
     painter.setPen(captionColor_);
     painter.drawText(area.adjusted(kMargin, 8, -kMargin, -8), Qt::AlignTop | Qt::AlignLeft | Qt::TextWordWrap,
@@ -492,9 +498,9 @@ void MeshView::paintGL() {
   paintScene(static_cast<int>(width() * ratio), static_cast<int>(height() * ratio),
              QRect(QPoint(int(scene.x() * ratio), int(scene.y() * ratio)),
                    QSize(int(scene.width() * ratio), int(scene.height() * ratio))));
-  if (!caption_.isEmpty() || !legend_.empty() || !labels_.empty()) {
+  if (!caption_.isEmpty() || !legend_.empty() || !labels_.empty() || gizmo_.visible) {
     QPainter painter(this);
-    paintOverlayText(painter, rect());
+    paintOverlayText(painter, rect(), picturing_);
   }
   drawMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
@@ -514,7 +520,7 @@ QImage MeshView::render(const QSize& size) {
   {
     QOpenGLPaintDevice device(size);
     QPainter painter(&device);
-    paintOverlayText(painter, QRect(QPoint(0, 0), size));
+    paintOverlayText(painter, QRect(QPoint(0, 0), size), true);
   }
   QImage image = target.toImage();
   target.release();
@@ -522,8 +528,16 @@ QImage MeshView::render(const QSize& size) {
   return image.convertToFormat(QImage::Format_RGB32);
 }
 
-QVector3D MeshView::project(const Eigen::Vector3d& p) const {
-  const QRect scene = sceneRect(size());
+QImage MeshView::grabPicture() {
+  picturing_ = true;
+  QImage image = grabFramebuffer();
+  picturing_ = false;
+  return image;
+}
+
+QVector3D MeshView::project(const Eigen::Vector3d& p) const { return projectIn(sceneRect(size()), p); }
+
+QVector3D MeshView::projectIn(const QRect& scene, const Eigen::Vector3d& p) const {
   const QMatrix4x4 m =
       camera_->fittedProjection(scene.width() / std::max(1.0, double(scene.height()))) * camera_->view();
   const QVector3D ndc = m.map(QVector3D(float(p.x()), float(p.y()), float(p.z())));
@@ -531,10 +545,58 @@ QVector3D MeshView::project(const Eigen::Vector3d& p) const {
           float(scene.top() + (1 - ndc.y()) * 0.5 * scene.height()), float((ndc.z() + 1) * 0.5)};
 }
 
-void MeshView::mousePressEvent(QMouseEvent* e) { lastMouse_ = pressMouse_ = e->position().toPoint(); }
+Eigen::Vector3d MeshView::screenRight() const {
+  // The first row of the view's rotation: the world direction of the image's x axis.
+  const QMatrix4x4 v = camera_->view();
+  return Eigen::Vector3d(v(0, 0), v(0, 1), v(0, 2)).normalized();
+}
+
+// ---------------------------------------------------------------------------
+// The rotation gizmo
+
+void MeshView::setGizmo(const GizmoRings& gizmo) {
+  gizmo_ = gizmo;
+  if (!gizmo_.visible) hoveredRing_ = dragRing_ = -1;
+  update();
+}
+
+double MeshView::gizmoRadius() const {
+  return gizmoWorldRadius(
+      gizmo_, [this](const Eigen::Vector3d& p) { return project(p); }, screenRight());
+}
+
+int MeshView::gizmoRingAt(const QPoint& position) const {
+  return skinning::gui::gizmoRingAt(
+      gizmo_, [this](const Eigen::Vector3d& p) { return project(p); }, gizmoRadius(), QPointF(position));
+}
+
+void MeshView::mousePressEvent(QMouseEvent* e) {
+  lastMouse_ = pressMouse_ = e->position().toPoint();
+  // A left press on a ring grabs it; anywhere else the drag orbits (or pans).
+  dragRing_ = e->button() == Qt::LeftButton && !(e->modifiers() & Qt::ShiftModifier) ? gizmoRingAt(pressMouse_) : -1;
+  if (dragRing_ >= 0) {
+    dragSign_ = gizmoDragSign(
+        gizmo_, [this](const Eigen::Vector3d& p) { return project(p); }, gizmoRadius(), dragRing_);
+    update();
+  }
+}
 
 void MeshView::mouseMoveEvent(QMouseEvent* e) {
   const QPoint p = e->position().toPoint();
+  if (dragRing_ >= 0) {
+    const QPointF center = project(gizmo_.center).toPointF();
+    const double degrees = dragSign_ * sweptAngle(center, QPointF(lastMouse_), QPointF(p)) * 180.0 / M_PI;
+    lastMouse_ = p;
+    if (degrees != 0) emit gizmoDragged(dragRing_, degrees);
+    return;
+  }
+  if (!e->buttons()) {
+    const int ring = gizmo_.visible ? gizmoRingAt(p) : -1;
+    if (ring != hoveredRing_) {
+      hoveredRing_ = ring;
+      update();
+    }
+  }
   const bool panning = (e->buttons() & (Qt::RightButton | Qt::MiddleButton)) ||
                        ((e->buttons() & Qt::LeftButton) && (e->modifiers() & Qt::ShiftModifier));
   if (panning)
@@ -546,6 +608,11 @@ void MeshView::mouseMoveEvent(QMouseEvent* e) {
 }
 
 void MeshView::mouseReleaseEvent(QMouseEvent* e) {
+  if (dragRing_ >= 0 && e->button() == Qt::LeftButton) {
+    dragRing_ = -1;  // a press on a ring is never a click that picks
+    update();
+    return;
+  }
   // A click (no drag) picks.
   if (e->button() == Qt::LeftButton && (e->position().toPoint() - pressMouse_).manhattanLength() <= 3)
     emit clicked(e->position().toPoint(), e->modifiers());

@@ -10,7 +10,9 @@
 //
 // Mouse: left drag orbits, right or middle drag (or shift + left) pans, wheel
 // zooms; a click without drag emits clicked() with the pixel and modifiers
-// (the window picks bones and vertices with project()).
+// (the window picks bones and vertices with project()). With the rotation gizmo
+// shown (rotation_gizmo.h), a left drag that starts on a ring turns the bone
+// (gizmoDragged) instead of orbiting, and the ring under the mouse is highlighted.
 #include <QColor>
 #include <QMatrix4x4>
 #include <QOpenGLBuffer>
@@ -23,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "rotation_gizmo.h"
 #include "vertex_buffer.h"
 
 namespace skinning::gui {
@@ -127,13 +130,26 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
 
   // The view at exactly `size` pixels (offscreen), caption and legend included.
   QImage render(const QSize& size);
+  // The view at its widget size as a picture (grabFramebuffer; the gizmo only
+  // when it is shown in pictures).
+  QImage grabPicture();
   // Pixel position (widget coordinates) and depth in [0, 1] of a world point.
   QVector3D project(const Eigen::Vector3d& p) const;
+  // The rotation gizmo (hidden by default); its rings' world radius at this
+  // widget's size; the ring under widget pixel `position` (-1: none); the ring
+  // highlighted (hovered or dragged, -1: none).
+  void setGizmo(const GizmoRings& gizmo);
+  const GizmoRings& gizmo() const { return gizmo_; }
+  double gizmoRadius() const;
+  int gizmoRingAt(const QPoint& position) const;
+  int highlightedRing() const { return dragRing_ >= 0 ? dragRing_ : hoveredRing_; }
   // Milliseconds the last paint took on the CPU side (buffer upload and draw calls).
   double drawMilliseconds() const { return drawMs_; }
 
  signals:
   void clicked(QPoint position, Qt::KeyboardModifiers modifiers);
+  // A drag on ring `ring` turned by `degrees` about its axis (right-handed) since the last signal.
+  void gizmoDragged(int ring, double degrees);
 
  protected:
   void initializeGL() override;
@@ -159,7 +175,11 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   // Clears the whole width x height target and draws the scene into `scene`
   // (top-left origin, in the target's pixels).
   void paintScene(int width, int height, const QRect& scene);
-  void paintOverlayText(QPainter& painter, const QRect& area);
+  // picture: render() (the gizmo only when it is shown in pictures).
+  void paintOverlayText(QPainter& painter, const QRect& area, bool picture);
+  // project() for a scene rectangle of any picture; the camera's right axis in the world.
+  QVector3D projectIn(const QRect& scene, const Eigen::Vector3d& p) const;
+  Eigen::Vector3d screenRight() const;
   void paintLabels(QPainter& painter, const QRect& scene);
   // Widths the legend takes: the right column of the bar, the bottom rows of swatches.
   int barColumnWidth(const QFontMetrics& metrics) const;
@@ -175,7 +195,11 @@ class MeshView : public QOpenGLWidget, protected QOpenGLFunctions_3_3_Core {
   std::vector<Label> labels_;
   RenderOptions options_;
   QPoint lastMouse_, pressMouse_;
+  GizmoRings gizmo_;
+  int hoveredRing_ = -1, dragRing_ = -1;
+  double dragSign_ = 1;
   bool initialized_ = false;
+  bool picturing_ = false;  // grabPicture() is painting
   double drawMs_ = 0;
 };
 

@@ -415,3 +415,80 @@ TEST(ViewerCommandLine, PluginFaultsInHeadlessRunsExitWithTheMessage) {
     EXPECT_FALSE(fs::exists(shot)) << describe(c.args, r);
   }
 }
+
+// ---------------------------------------------------------------------------
+// Posing by hand and keyed clips: --pose-bone, --key, --clip, --save-clip, --gizmo.
+
+// kFast with lbs (a deformer whose rig glTF can hold) instead of rigid.
+std::vector<std::string> fastLbs(std::vector<std::string> extra) {
+  std::vector<std::string> args = fast(std::move(extra));
+  for (std::size_t i = 0; i + 1 < args.size(); ++i)
+    if (args[i] == "--deformer") args[i + 1] = "lbs";
+  return args;
+}
+
+std::vector<std::string> namesIn(const fs::path& folder) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(folder)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+TEST(ViewerCommandLine, PosingOptionsAreCheckedBeforeTheDisplayOpens) {
+  const ScratchFolder dir("vposing");
+  const std::string weights = dir.write("W.dmat", "1 1\n0.5\n").string();
+  const std::vector<std::pair<std::vector<std::string>, std::vector<std::string>>> cases = {
+      {{"--pose-bone", "1:30,0"}, {"--pose-bone '1:30,0'", "K:TWIST,BEND,SIDE"}},
+      {{"--pose-bone", "x:30,0,0"}, {"--pose-bone 'x:30,0,0'"}},
+      {{"--pose-bone", "99:30,0,0"}, {"--pose-bone 99:30,0,0", "bone 99 does not exist"}},
+      {{"--pose-bone", "1:400,0,0"}, {"--pose-bone 1:400,0,0", "[-360, 360]"}},
+      {{"--pose-bone", "1:30,0,0", "--pose-bone", "1:0,10,0"}, {"bone 1 is posed twice"}},
+      {{"--bone", "2", "--twist", "30", "--pose-bone", "2:0,10,0"}, {"bone 2 is posed twice"}},
+      {{"--key", "0.5:1"}, {"--key '0.5:1'"}},
+      {{"--key", "q:1:30,0,0"}, {"--key 'q:1:30,0,0'", "T:K:TWIST,BEND,SIDE"}},
+      {{"--key", "99:1:30,0,0"}, {"--key 99:1:30,0,0", "outside the animation"}},
+      {{"--key", "0:1:30,0,0", "--key", "0:1:0,5,0"}, {"bone 1 is keyed twice"}},
+      {{"--save-clip", (dir / "c" / "pose.dmat").string()}, {"--save-clip", "there are no keys"}},
+      {{"--key", "0:1:30,0,0", "--save-clip", dir.path().string()}, {"W.dmat", "not a clip's file"}},
+      {{"--key", "0:1:30,0,0", "--save-clip", (dir / "walk.dmat").string()}, {"walk.dmat", "DIR/pose.dmat"}},
+      {{"--key", "0:1:30,0,0", "--save-clip", (dir / "clip.xyz").string()}, {"clip.xyz"}},
+      {{"--clip", (dir / "none" / "pose.dmat").string()}, {"pose.dmat"}},
+      {{"--gizmo", "maybe"}, {"--gizmo 'maybe'", "auto, on or off"}},
+      {{"--pose", "clips"}, {"--pose 'clips'", "clip"}},
+  };
+  for (const auto& [extra, expected] : cases) {
+    const std::vector<std::string> args = fast(extra);
+    const RunResult r = runViewer(args, {.withoutDisplay = true});
+    EXPECT_EQ(r.exitCode, 1) << describe(args, r);
+    for (const auto& fragment : expected)
+      EXPECT_NE(r.output.find(fragment), std::string::npos) << "'" << fragment << "' missing: " << describe(args, r);
+  }
+  EXPECT_TRUE(fs::exists(weights));
+  EXPECT_FALSE(fs::exists(dir / "pose.dmat"));
+}
+
+TEST(ViewerCommandLine, KeysSavedAsACourseClipAndAsGltfAndLoadedBack) {
+  const ScratchFolder dir("vkeys");
+  const std::string folder = (dir / "clip").string();
+  const std::vector<std::string> save = fastLbs(
+      {"--key", "0:1:30,0,0", "--key", "1:1:-20,40,0", "--key", "1:3:0,0,60", "--save-clip", folder + "/pose.dmat"});
+  const RunResult r = runViewer(save);
+  ASSERT_EQ(r.exitCode, 0) << describe(save, r);
+  EXPECT_EQ(namesIn(folder), (std::vector<std::string>{"pose.dmat", "times.dmat"}));
+  // times.dmat: the two key times; pose.dmat: K rows per key.
+  EXPECT_EQ(readFile(dir / "clip" / "times.dmat").substr(0, 4), "1 2\n");
+  // The clip plays back from the folder and is written again as glTF.
+  const std::string glb = (dir / "clip.glb").string(), shot = (dir / "clip.png").string();
+  const std::vector<std::string> convert = fastLbs(
+      {"--clip", folder, "--pose", "clip", "--time", "0.5", "--gizmo", "on", "--screenshot", shot, "--save-clip", glb});
+  const RunResult c = runViewer(convert);
+  ASSERT_EQ(c.exitCode, 0) << describe(convert, c);
+  EXPECT_TRUE(fs::file_size(glb) > 0);
+  EXPECT_FALSE(QImage(QString::fromStdString(shot)).isNull());
+  // And the glTF loads back as a clip.
+  const std::vector<std::string> reload =
+      fastLbs({"--clip", glb, "--pose", "clip", "--save-clip", (dir / "again").string()});
+  const RunResult a = runViewer(reload);
+  ASSERT_EQ(a.exitCode, 0) << describe(reload, a);
+  EXPECT_EQ(readFile(dir / "again" / "times.dmat").substr(0, 4), "1 2\n");
+}

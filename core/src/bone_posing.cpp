@@ -36,6 +36,19 @@ Eigen::Quaterniond boneRotation(const Skeleton& skeleton, int bone, const BoneRo
       .normalized();
 }
 
+BoneRotation boneAngles(const Skeleton& skeleton, int bone, const Eigen::Quaterniond& q) {
+  const BoneAxes axes = boneAxes(skeleton, bone);
+  // boneRotation is B Rx(twist) Ry(bend) Rz(side) B^T with B = [twist bend side].
+  Eigen::Matrix3d B;
+  B << axes.twist, axes.bend, axes.side;
+  const Eigen::Vector3d a = matrixToEuler(B.transpose() * q.normalized().toRotationMatrix() * B, "XYZ") * 180.0 / M_PI;
+  // Rx(a) Ry(b) Rz(c) = Rx(a + 180) Ry(180 - b) Rz(c + 180): of the two, the smaller angles.
+  auto wrap = [](double degrees) { return degrees > 180 ? degrees - 360 : degrees <= -180 ? degrees + 360 : degrees; };
+  const Eigen::Vector3d other(wrap(a(0) + 180), wrap(180 - a(1)), wrap(a(2) + 180));
+  const Eigen::Vector3d& best = other.cwiseAbs().sum() < a.cwiseAbs().sum() ? other : a;
+  return {best(0), best(1), best(2)};
+}
+
 void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits, PoseParameters& parameters) {
   if (edits.empty()) return;
   const int K = skeleton.boneCount();

@@ -35,6 +35,7 @@ add_executable(test_core
   test_sparse_cholesky.cpp
   test_handle_claims.cpp
   test_bone_posing.cpp
+  test_keyed_clip.cpp
   test_mesh_helpers.cpp
   test_parallel.cpp
   test_subdivision.cpp

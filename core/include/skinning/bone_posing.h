@@ -34,6 +34,11 @@ struct BoneRotation {
 // The local rotation R_twist * R_bend * R_side of bone b for these angles.
 Eigen::Quaterniond boneRotation(const Skeleton& skeleton, int bone, const BoneRotation& angles);
 
+// The angles of a rotation about bone b's own axes: boneRotation(skeleton, b,
+// boneAngles(skeleton, b, q)) is q (up to sign, to rounding). Of the two
+// decompositions, the one with the smaller sum of |angles|; each in (-180, 180].
+BoneRotation boneAngles(const Skeleton& skeleton, int bone, const Eigen::Quaterniond& q);
+
 // Applies per-bone edits (K entries, or empty: nothing) to `parameters` in place,
 // as described above. Throws Error when `edits` is neither empty nor K long.
 void applyBoneRotations(const Skeleton& skeleton, const std::vector<BoneRotation>& edits, PoseParameters& parameters);
