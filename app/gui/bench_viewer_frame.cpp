@@ -11,6 +11,11 @@
 //   BM_ViewerCompose/<deformer>/<mode> what the window runs per frame without the upload:
 //                                   FrameComposer::compose for one view (pose, deform, colors,
 //                                   skeleton mesh, caption), then the vertex buffer
+//   BM_ViewerGizmo                  the rotation gizmo of one view per frame: FK, the rings
+//                                   (rotation_gizmo.h), the hover test and the painting
+//                                   (QPainter on an 800 x 600 image)
+//   BM_ViewerKeyedClip              the pose source "clip": a clip of 10 keys posing every
+//                                   bone, sampled (SLERP) with hand rotations on top
 //
 // Draw time (GPU upload and draw calls) is measured by the window itself
 // (FrameTiming::draw, shown in the timing line) since it needs a GL context.
@@ -21,7 +26,13 @@
 #include <map>
 #include <memory>
 
+#include <QImage>
+#include <QMatrix4x4>
+#include <QPainter>
+
 #include "color_modes.h"
+#include "rotation_gizmo.h"
+#include "skinning/keyed_clip.h"
 #include "frame_composer.h"
 #include "skinning/error.h"
 #include "skinning/metrics.h"
@@ -154,6 +165,56 @@ void BM_ViewerCompose(benchmark::State& state, const std::string& deformer, gui:
   }
 }
 
+void BM_ViewerGizmo(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  const Character& c = f->lbs->character();
+  // A camera looking at the character from 3 of its sizes, as a view frames it.
+  const Eigen::Vector3d lo = c.mesh.V.colwise().minCoeff(), hi = c.mesh.V.colwise().maxCoeff();
+  const Eigen::Vector3d middle = 0.5 * (lo + hi);
+  const float size = static_cast<float>((hi - lo).norm());
+  QMatrix4x4 m;
+  m.perspective(35.0f, 800.0f / 600.0f, 0.01f * size, 10.0f * size);
+  m.lookAt(QVector3D(float(middle.x()), float(middle.y()), float(middle.z()) + 3 * size),
+           QVector3D(float(middle.x()), float(middle.y()), float(middle.z())), QVector3D(0, 1, 0));
+  const gui::Projector project = [&](const Eigen::Vector3d& p) {
+    const QVector3D ndc = m.map(QVector3D(float(p.x()), float(p.y()), float(p.z())));
+    return QVector3D((ndc.x() + 1) * 400.0f, (1 - ndc.y()) * 300.0f, (ndc.z() + 1) * 0.5f);
+  };
+  QImage image(800, 600, QImage::Format_RGB32);
+  int i = 0;
+  for (auto _ : state) {
+    const PoseParameters pose = c.animation->sample(f->duration * (i++ % 30) / 29.0, f->duration);
+    const gui::GizmoRings g = gui::gizmoRings(c.skeleton, forwardKinematics(c.skeleton, pose), 3, {20, 10, 5});
+    const double radius = gui::gizmoWorldRadius(g, project, Eigen::Vector3d::UnitX());
+    benchmark::DoNotOptimize(gui::gizmoRingAt(g, project, radius, QPointF(400, 300)));
+    QPainter painter(&image);
+    gui::paintGizmo(painter, g, project, radius, 1);
+  }
+}
+
+void BM_ViewerKeyedClip(benchmark::State& state) {
+  Fixture* f = fixture();
+  if (!f) return state.SkipWithError("context-aware or the plugins are missing");
+  const Character& c = f->lbs->character();
+  const int K = c.skeleton.boneCount();
+  KeyedClip keys;
+  for (int l = 0; l < 10; ++l) {
+    PoseKey key;
+    key.time = 0.2 * l;
+    for (int b = 0; b < K; ++b) key.bones.push_back({10.0 * l, 5.0 * b, -3.0 * l});
+    keys.setKey(std::move(key));
+  }
+  const auto clip = keys.clip(c.skeleton);
+  const std::vector<BoneRotation> hand(static_cast<std::size_t>(K), BoneRotation{15, 0, 0});
+  int i = 0;
+  for (auto _ : state) {
+    PoseParameters p = keyedClipAt(*clip, 0.0, 1.8 * (i++ % 30) / 29.0);
+    applyBoneRotations(c.skeleton, hand, p);
+    benchmark::DoNotOptimize(p);
+  }
+}
+
 const int registered = [] {
   using gui::ColorMode;
   const std::pair<const char*, ColorMode> modes[] = {
@@ -166,6 +227,8 @@ const int registered = [] {
     benchmark::RegisterBenchmark((std::string("BM_ViewerColors/") + name).c_str(), BM_ViewerColors, mode)
         ->Unit(benchmark::kMillisecond);
   benchmark::RegisterBenchmark("BM_ViewerFill", BM_ViewerFill)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerGizmo", BM_ViewerGizmo)->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("BM_ViewerKeyedClip", BM_ViewerKeyedClip)->Unit(benchmark::kMillisecond);
   for (const char* deformer : {"lbs", "dqs"})
     for (const auto& [name, mode] : modes)
       benchmark::RegisterBenchmark((std::string("BM_ViewerFrame/") + deformer + "/" + name).c_str(), BM_ViewerFrame,

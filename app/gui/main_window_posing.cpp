@@ -139,23 +139,11 @@ GizmoRings MainWindow::gizmoFor(int bone, const PoseParameters& pose) const {
   GizmoRings g;
   const QString choice = gizmoCombo_->currentText();
   if (!character_ || choice == "off" || bone < 0 || bone >= character_->skeleton.boneCount()) return g;
-  const Skeleton& skeleton = character_->skeleton;
-  const SkeletonPose posed = forwardKinematics(skeleton, pose);
-  Eigen::MatrixXd heads, tails;
-  posedBones(skeleton, posed, heads, tails);
   const BoneRotation r = bone < static_cast<int>(boneRotations_.size())
                              ? boneRotations_[static_cast<std::size_t>(bone)]
                              : BoneRotation{};
-  // The bone's frame before its hand rotation: R_world = W * R_t * R_b * R_s.
-  const Eigen::Quaterniond W = posed.bones[static_cast<std::size_t>(bone)].rotation * boneRotation(skeleton, bone, r).inverse();
-  const Eigen::Quaterniond Rt = boneRotation(skeleton, bone, {r.twist, 0, 0});
-  const Eigen::Quaterniond Rb = boneRotation(skeleton, bone, {0, r.bend, 0});
-  const BoneAxes axes = boneAxes(skeleton, bone);
-  g.visible = true;
+  g = gizmoRings(character_->skeleton, forwardKinematics(character_->skeleton, pose), bone, r);
   g.inPictures = choice == "on";
-  g.center = heads.row(bone).transpose();
-  g.axes = {(W * axes.twist).normalized(), (W * (Rt * axes.bend)).normalized(),
-            (W * (Rt * (Rb * axes.side))).normalized()};
   return g;
 }
 

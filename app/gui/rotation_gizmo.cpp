@@ -20,6 +20,23 @@ double segmentDistance(const QPointF& p, const QPointF& a, const QPointF& b) {
 }
 }  // namespace
 
+GizmoRings gizmoRings(const Skeleton& skeleton, const SkeletonPose& posed, int bone, const BoneRotation& hand) {
+  Eigen::MatrixXd heads, tails;
+  posedBones(skeleton, posed, heads, tails);
+  // The bone's frame before its hand rotation: R_world = W * R_t * R_b * R_s.
+  const Eigen::Quaterniond W =
+      posed.bones[static_cast<std::size_t>(bone)].rotation * boneRotation(skeleton, bone, hand).inverse();
+  const Eigen::Quaterniond Rt = boneRotation(skeleton, bone, {hand.twist, 0, 0});
+  const Eigen::Quaterniond Rb = boneRotation(skeleton, bone, {0, hand.bend, 0});
+  const BoneAxes axes = boneAxes(skeleton, bone);
+  GizmoRings g;
+  g.visible = true;
+  g.center = heads.row(bone).transpose();
+  g.axes = {(W * axes.twist).normalized(), (W * (Rt * axes.bend)).normalized(),
+            (W * (Rt * (Rb * axes.side))).normalized()};
+  return g;
+}
+
 QColor gizmoColor(int ring) {
   static const QColor colors[3] = {QColor(225, 40, 40), QColor(40, 185, 40), QColor(40, 80, 235)};
   return colors[std::clamp(ring, 0, 2)];

@@ -22,6 +22,8 @@
 
 #include <Eigen/Core>
 
+#include "skinning/bone_posing.h"
+
 class QPainter;
 
 namespace skinning::gui {
@@ -40,6 +42,11 @@ struct GizmoRings {
   std::array<Eigen::Vector3d, 3> axes{Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
                                       Eigen::Vector3d::UnitZ()};  // unit, world: twist, bend, side
 };
+
+// The rings of `bone` posed by `posed` (forwardKinematics of a pose that includes
+// the hand rotation `hand` of the bone): at its posed head, about W t, W R_t b and
+// W R_t R_b s (see above). Visible, not in pictures.
+GizmoRings gizmoRings(const Skeleton& skeleton, const SkeletonPose& posed, int bone, const BoneRotation& hand);
 
 // Twist red, bend green, side blue (opaque, exact on the front half of a ring).
 QColor gizmoColor(int ring);

@@ -188,6 +188,10 @@ heat_figure() {  # NAME DATASET BONE [camera flags]
 heat_figure heat_vs_harmonic_hand  hand  7
 heat_figure heat_vs_harmonic_doozy doozy 5 --target 0,1.15,0 --distance 2.3
 
+# Posing by hand (docs/viewer.md): three bones posed with --pose-bone, the rotation gizmo of bone 12 in the picture.
+xrun "$viewer" "$data/hand" --deformer lbs --pose rest --pitch 0 --yaw 30 --pose-bone 12:0,50,0 --pose-bone 16:0,45,0 \
+  --pose-bone 5:30,0,-25 --bone 12 --gizmo on --size 900x620 --screenshot "$out/posing_gizmo.png"
+
 # The evaluation harness (docs/evaluation.md): its plots of the grid in
 # docs/examples/evaluation/methods_grid.json, the characters taken from $data.
 report=$work/evaluation
