@@ -31,10 +31,10 @@
 #include <QPainter>
 
 #include "color_modes.h"
-#include "rotation_gizmo.h"
-#include "skinning/keyed_clip.h"
 #include "frame_composer.h"
+#include "rotation_gizmo.h"
 #include "skinning/error.h"
+#include "skinning/keyed_clip.h"
 #include "skinning/metrics.h"
 #include "skinning/plugin/plugin_manager.h"
 #include "skinning/workbench.h"

@@ -138,8 +138,11 @@ gui::ViewSpec parseView(const std::string& text, const gui::ViewSpec& first) {
 }
 
 // "K:TWIST,BEND,SIDE" of --pose-bone and --key: bone K in [0, bones - 1], angles in [-360, 360] degrees.
-std::pair<int, BoneRotation> parseBoneAngles(const std::string& option, const std::string& text, int bones) {
-  const std::string form = "--" + option + " '" + text + "': expected K:TWIST,BEND,SIDE (bone, degrees)";
+// Messages quote `whole`, the option's value (--key's starts with the time).
+std::pair<int, BoneRotation> parseBoneAngles(const std::string& option, const std::string& text, int bones,
+                                             const std::string& whole) {
+  const std::string form = "--" + option + " '" + whole + "': expected " + (option == "key" ? "T:" : "") +
+                           "K:TWIST,BEND,SIDE (" + (option == "key" ? "seconds, " : "") + "bone, degrees)";
   const auto colon = text.find(':');
   if (colon == std::string::npos) throw Error(form);
   long long bone = 0;
@@ -152,11 +155,11 @@ std::pair<int, BoneRotation> parseBoneAngles(const std::string& option, const st
         io::parseDouble(rest.substr(0, comma), angles[i]) != io::NumberStatus::Ok)
       throw Error(form);
     if (angles[i] < -360 || angles[i] > 360)
-      throw Error("--" + option + " " + text + ": " + formatNumber(angles[i]) + " is outside [-360, 360] degrees");
+      throw Error("--" + option + " " + whole + ": " + formatNumber(angles[i]) + " is outside [-360, 360] degrees");
     rest = comma == std::string::npos ? std::string() : rest.substr(comma + 1);
   }
   if (bone < 0 || bone >= bones)
-    throw Error("--" + option + " " + text + ": bone " + std::to_string(bone) + " does not exist (the character has " +
+    throw Error("--" + option + " " + whole + ": bone " + std::to_string(bone) + " does not exist (the character has " +
                 std::to_string(bones) + " bones)");
   return {static_cast<int>(bone), BoneRotation{angles[0], angles[1], angles[2]}};
 }
@@ -371,7 +374,7 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
       posed[static_cast<std::size_t>(settings.bone)] = true;
     }
     for (const std::string& text : args.all("pose-bone")) {
-      const auto [bone, rotation] = parseBoneAngles("pose-bone", text, bones);
+      const auto [bone, rotation] = parseBoneAngles("pose-bone", text, bones, text);
       if (posed[static_cast<std::size_t>(bone)])
         throw Error("--pose-bone " + text + ": bone " + std::to_string(bone) +
                     " is posed twice (--pose-bone, or --bone with --twist/--bend/--side)");
@@ -390,7 +393,7 @@ void checkAgainstCharacter(const cli::Arguments& args, gui::ViewerSettings& sett
       if (t < 0 || t > D)
         throw Error("--key " + text + ": time " + formatTime(t) + " is outside the animation, which lasts [0, " +
                     formatTime(D) + "] s");
-      const auto [bone, rotation] = parseBoneAngles("key", text.substr(colon + 1), bones);
+      const auto [bone, rotation] = parseBoneAngles("key", text.substr(colon + 1), bones, text);
       auto key =
           std::find_if(settings.keys.begin(), settings.keys.end(), [&](const PoseKey& k) { return k.time == t; });
       if (key == settings.keys.end())
@@ -520,12 +523,11 @@ int main(int argc, char** argv) {
   try {
     const cli::Arguments args(
         argc, argv, 1,
-        {"handles",      "solver", "deformer",  "compare",    "param",      "compare-param", "handles-param",
-         "solver-param", "view",   "color",     "reference",  "range",      "bone",          "pose",
-         "twist",        "bend",   "side",      "duration",   "time",       "yaw",           "pitch",
-         "distance",     "target", "zoom",      "size",       "screenshot", "record",        "frames",
-         "obj",          "truth",  "animation", "experiment", "threads",    "skeleton",      "methods",
-         "pose-bone",    "key",    "clip",      "save-clip",  "gizmo"},
+        {"handles", "solver",     "deformer",  "compare",   "param", "compare-param", "handles-param", "solver-param",
+         "view",    "color",      "reference", "range",     "bone",  "pose",          "twist",         "bend",
+         "side",    "duration",   "time",      "yaw",       "pitch", "distance",      "target",        "zoom",
+         "size",    "screenshot", "record",    "frames",    "obj",   "truth",         "animation",     "experiment",
+         "threads", "skeleton",   "methods",   "pose-bone", "key",   "clip",          "save-clip",     "gizmo"},
         {"no-skeleton", "no-mesh", "overlay", "skeleton-behind", "wireframe", "flat", "ortho", "window", "bone-labels",
          "no-bone-labels"});
     if (args.helpRequested()) {

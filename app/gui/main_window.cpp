@@ -612,7 +612,7 @@ void MainWindow::refreshFrame() {
     else
       view->setOverlay(noV, noF, QColor());
     view->setCaption(v.caption, v.captionColor);
-    view->setGizmo(gizmo);
+    view->setGizmo(v.deformed ? gizmo : GizmoRings{});  // a view showing the rest mesh cannot be posed
   }
   timing_.upload = millisecondsSince(uploadStart);
   double draw = 0;

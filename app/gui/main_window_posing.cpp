@@ -88,26 +88,27 @@ QWidget* MainWindow::buildKeyControls() {
   }));
   layout->addLayout(row);
   auto* files = new QHBoxLayout;
-  files->addWidget(button("Save clip...", "saveClip", "pose.dmat + times.dmat (a folder), or glTF (view 1's rig)", [this] {
-    const QString file = QFileDialog::getSaveFileName(this, "Save the keyed clip", "clip.glb",
-                                                      "glTF (*.glb *.gltf);;Course clip folder (pose.dmat)");
+  // A file from the dialog, then `use` it; a failure is reported in the log.
+  auto withFile = [this](const QString& file, void (MainWindow::*use)(const QString&)) {
     if (file.isEmpty()) return;
     try {
-      saveClip(file);
+      (this->*use)(file);
     } catch (...) {
       appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
     }
-  }));
-  files->addWidget(button("Load clip...", "loadClip", "Keys from a glTF clip or a pose.dmat (+ times.dmat)", [this] {
-    const QString file = QFileDialog::getOpenFileName(this, "Load a clip", QFileInfo(settings_.dataset).path(),
-                                                      "Clips (*.glb *.gltf pose.dmat)");
-    if (file.isEmpty()) return;
-    try {
-      loadClip(file);
-    } catch (...) {
-      appendLog("error: " + QString::fromStdString(currentExceptionMessage()));
-    }
-  }));
+  };
+  files->addWidget(
+      button("Save clip...", "saveClip", "pose.dmat + times.dmat (a folder), or glTF (view 1's rig)", [this, withFile] {
+        withFile(QFileDialog::getSaveFileName(this, "Save the keyed clip", "clip.glb",
+                                              "glTF (*.glb *.gltf);;Course clip folder (pose.dmat)"),
+                 &MainWindow::saveClip);
+      }));
+  files->addWidget(
+      button("Load clip...", "loadClip", "Keys from a glTF clip or a pose.dmat (+ times.dmat)", [this, withFile] {
+        withFile(QFileDialog::getOpenFileName(this, "Load a clip", QFileInfo(settings_.dataset).path(),
+                                              "Clips (*.glb *.gltf pose.dmat)"),
+                 &MainWindow::loadClip);
+      }));
   layout->addLayout(files);
   return box;
 }
@@ -139,9 +140,8 @@ GizmoRings MainWindow::gizmoFor(int bone, const PoseParameters& pose) const {
   GizmoRings g;
   const QString choice = gizmoCombo_->currentText();
   if (!character_ || choice == "off" || bone < 0 || bone >= character_->skeleton.boneCount()) return g;
-  const BoneRotation r = bone < static_cast<int>(boneRotations_.size())
-                             ? boneRotations_[static_cast<std::size_t>(bone)]
-                             : BoneRotation{};
+  const BoneRotation r =
+      bone < static_cast<int>(boneRotations_.size()) ? boneRotations_[static_cast<std::size_t>(bone)] : BoneRotation{};
   g = gizmoRings(character_->skeleton, forwardKinematics(character_->skeleton, pose), bone, r);
   g.inPictures = choice == "on";
   return g;

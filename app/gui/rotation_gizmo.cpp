@@ -79,8 +79,8 @@ int gizmoRingAt(const GizmoRings& gizmo, const Projector& project, double radius
 }
 
 double gizmoDragSign(const GizmoRings& gizmo, const Projector& project, double radius, int ring) {
-  const double towards = project(gizmo.center + radius * gizmo.axes[static_cast<std::size_t>(ring)]).z() -
-                         project(gizmo.center).z();
+  const double towards =
+      project(gizmo.center + radius * gizmo.axes[static_cast<std::size_t>(ring)]).z() - project(gizmo.center).z();
   return towards > 0 ? 1.0 : -1.0;
 }
 
@@ -90,8 +90,7 @@ double sweptAngle(const QPointF& center, const QPointF& from, const QPointF& to)
   return std::atan2(a.x() * b.y() - a.y() * b.x(), a.x() * b.x() + a.y() * b.y());
 }
 
-void paintGizmo(QPainter& painter, const GizmoRings& gizmo, const Projector& project, double radius,
-                int highlighted) {
+void paintGizmo(QPainter& painter, const GizmoRings& gizmo, const Projector& project, double radius, int highlighted) {
   if (!(radius > 0)) return;
   painter.save();
   painter.setRenderHint(QPainter::Antialiasing);

@@ -74,7 +74,6 @@ double gizmoDragSign(const GizmoRings& gizmo, const Projector& project, double r
 double sweptAngle(const QPointF& center, const QPointF& from, const QPointF& to);
 
 // Draws the rings (the back halves faded; `highlighted` wider and lighter, -1 none).
-void paintGizmo(QPainter& painter, const GizmoRings& gizmo, const Projector& project, double radius,
-                int highlighted);
+void paintGizmo(QPainter& painter, const GizmoRings& gizmo, const Projector& project, double radius, int highlighted);
 
 }  // namespace skinning::gui

@@ -39,8 +39,7 @@
 using namespace skinning;
 namespace fs = std::filesystem;
 
-namespace {
-
+// The default plugins, loaded once (test_viewer_posing.cpp uses them too).
 PluginManager& plugins() {
   static PluginManager manager;
   static bool loaded = false;
@@ -50,6 +49,8 @@ PluginManager& plugins() {
   }
   return manager;
 }
+
+namespace {
 
 gui::ViewerSettings defaults() {
   gui::ViewerSettings s;

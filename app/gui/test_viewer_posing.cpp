@@ -26,17 +26,9 @@
 using namespace skinning;
 namespace fs = std::filesystem;
 
-namespace {
+PluginManager& plugins();  // test_viewer.cpp's: the default plugins, loaded once
 
-PluginManager& posingPlugins() {
-  static PluginManager manager;
-  static bool loaded = false;
-  if (!loaded) {
-    manager.loadDefaultPaths();
-    loaded = true;
-  }
-  return manager;
-}
+namespace {
 
 // The default character at rest, view 1 with `deformer`, bone 1 selected.
 gui::ViewerSettings restPose(const char* deformer) {
@@ -56,7 +48,8 @@ void showWindow(gui::MainWindow& window) {
 
 double angleOf(const BoneRotation& r, int ring) { return ring == 0 ? r.twist : ring == 1 ? r.bend : r.side; }
 
-// The signed angle from a to b about c, in the widget's coordinates (y down), computed here with atan2 of cross and dot.
+// The signed angle from a to b about c, in the widget's coordinates (y down), computed here with atan2 of cross and
+// dot.
 double signedAngle(const QPointF& c, const QPointF& a, const QPointF& b) {
   const double ax = a.x() - c.x(), ay = a.y() - c.y(), bx = b.x() - c.x(), by = b.y() - c.y();
   return std::atan2(ax * by - ay * bx, ax * bx + ay * by);
@@ -68,7 +61,7 @@ double rotationDistance(const Eigen::Quaterniond& a, const Eigen::Quaterniond& b
 
 // A session of the window's methods, made here (the same plugins, the same character).
 std::unique_ptr<Session> sessionOf(const char* deformer) {
-  const Registry& r = posingPlugins().registry();
+  const Registry& r = plugins().registry();
   static std::shared_ptr<Workbench> bench =
       Workbench::create(r, std::make_shared<const Character>(loadCharacter(r, SKINNING_SOURCE_DATA_DIR "/default")));
   return bench->session(bench->resolve({{}, {}, {deformer, {}}}));
@@ -82,7 +75,7 @@ TEST(ViewerPosing, DraggingARingTurnsTheBoneByTheSweptAngle) {
   gui::ViewerSettings s = restPose("rigid");
   s.yaw = 35;  // oblique: no ring edge-on
   s.pitch = 25;
-  gui::MainWindow window(posingPlugins(), s);
+  gui::MainWindow window(plugins(), s);
   showWindow(window);
   window.selectBone(1);
   gui::MeshView* view = window.view(0);
@@ -131,11 +124,9 @@ TEST(ViewerPosing, DraggingARingTurnsTheBoneByTheSweptAngle) {
     for (double b = start; b <= start + 60 + 1e-9; b += 5) path.push_back(onRing(b).toPoint());
     // A rotation about an axis pointing away from the viewer turns the same way as
     // the widget's y-down angles; towards the viewer, the other way.
-    const double sign =
-        view->project(gizmo.center + radius * axis).z() > view->project(gizmo.center).z() ? 1.0 : -1.0;
+    const double sign = view->project(gizmo.center + radius * axis).z() > view->project(gizmo.center).z() ? 1.0 : -1.0;
     double swept = 0;  // over the pixels actually sent
-    for (std::size_t k = 1; k < path.size(); ++k)
-      swept += signedAngle(center, QPointF(path[k - 1]), QPointF(path[k]));
+    for (std::size_t k = 1; k < path.size(); ++k) swept += signedAngle(center, QPointF(path[k - 1]), QPointF(path[k]));
     const double continuous = signedAngle(center, onRing(start), onRing(start + 60));
     const BoneRotation before = window.boneRotations()[1];
     const Eigen::Vector3d tailBefore = tail();
@@ -151,7 +142,9 @@ TEST(ViewerPosing, DraggingARingTurnsTheBoneByTheSweptAngle) {
     // Against the continuous circle: each end point is rounded by at most 0.5 px
     // in x and y (0.71 px), which turns it by at most asin(0.71 / its distance
     // from the centre) about the centre.
-    auto bound = [&](const QPointF& p) { return std::asin(0.7072 / std::hypot(p.x() - center.x(), p.y() - center.y())); };
+    auto bound = [&](const QPointF& p) {
+      return std::asin(0.7072 / std::hypot(p.x() - center.x(), p.y() - center.y()));
+    };
     EXPECT_NEAR(change * M_PI / 180.0, sign * continuous, bound(onRing(start)) + bound(onRing(start + 60)));
     EXPECT_GT(std::abs(change), 10.0);
     // The bone turned about the ring's axis through the joint by that angle.
@@ -188,7 +181,7 @@ TEST(ViewerPosing, TheGizmoRingsAreInThePictureOnlyWhenAsked) {
   gui::ViewerSettings s = restPose("rigid");
   s.gizmo = "on";
   s.showMesh = false;  // the rings over the background and the skeleton
-  gui::MainWindow window(posingPlugins(), s);
+  gui::MainWindow window(plugins(), s);
   showWindow(window);
   auto ringPixels = [&](const QImage& image) {
     const QVector3D c = window.view(0)->project(window.view(0)->gizmo().center);
@@ -205,7 +198,8 @@ TEST(ViewerPosing, TheGizmoRingsAreInThePictureOnlyWhenAsked) {
   for (const char* choice : {"off", "auto"}) {
     window.findChild<QComboBox*>("gizmo")->setCurrentText(choice);
     const std::array<int, 3> none = ringPixels(window.renderAt(0.0));
-    for (int ring = 0; ring < 3; ++ring) EXPECT_EQ(none[static_cast<std::size_t>(ring)], 0) << choice << " ring " << ring;
+    for (int ring = 0; ring < 3; ++ring)
+      EXPECT_EQ(none[static_cast<std::size_t>(ring)], 0) << choice << " ring " << ring;
   }
   EXPECT_TRUE(window.view(0)->gizmo().visible) << "auto: on screen";
   window.findChild<QComboBox*>("gizmo")->setCurrentText("off");
@@ -215,7 +209,7 @@ TEST(ViewerPosing, TheGizmoRingsAreInThePictureOnlyWhenAsked) {
 // Two bones posed by hand, one after the other: both rotations are kept, the tree
 // marks them, and the frame is Session::deform's at the combined pose, exactly.
 TEST(ViewerPosing, SeveralBonesPosedAtOnceAreOnePose) {
-  gui::MainWindow window(posingPlugins(), restPose("lbs"));
+  gui::MainWindow window(plugins(), restPose("lbs"));
   showWindow(window);
   window.selectBone(1);
   window.findChild<QSlider*>("twist")->setValue(40);
@@ -259,7 +253,7 @@ TEST(ViewerPosing, SeveralBonesPosedAtOnceAreOnePose) {
   EXPECT_EQ(read.boneRotations[1].twist, 40);
   EXPECT_EQ(read.boneRotations[3].bend, -25);
   EXPECT_EQ(read.boneRotations[3].side, 15);
-  gui::MainWindow again(posingPlugins(), read);
+  gui::MainWindow again(plugins(), read);
   showWindow(again);
   again.renderAt(0.0);
   EXPECT_TRUE(again.frameVertices(0) == expected) << "the experiment gives the same frame";
@@ -274,7 +268,7 @@ TEST(ViewerPosing, SeveralBonesPosedAtOnceAreOnePose) {
 // Keys make a clip: at a key's time its pose, halfway between two keys the SLERP
 // of their rotations; saved as pose.dmat + times.dmat and as glTF, both read back.
 TEST(ViewerPosing, KeysMakeAClipSavedAsCourseFilesAndGltf) {
-  gui::MainWindow window(posingPlugins(), restPose("lbs"));
+  gui::MainWindow window(plugins(), restPose("lbs"));
   showWindow(window);
   const Character c = Character::load(SKINNING_SOURCE_DATA_DIR "/default");
   const int K = c.skeleton.boneCount();
@@ -322,8 +316,7 @@ TEST(ViewerPosing, KeysMakeAClipSavedAsCourseFilesAndGltf) {
   // pose.dmat + times.dmat, read back through Animation::load.
   skinning::test::ScratchFolder dir("vpk");
   window.saveClip(QString::fromStdString((dir / "clip" / "pose.dmat").string()));
-  const Animation course =
-      Animation::load(c.skeleton, dir / "clip" / "pose.dmat", "", dir / "clip" / "times.dmat");
+  const Animation course = Animation::load(c.skeleton, dir / "clip" / "pose.dmat", "", dir / "clip" / "times.dmat");
   ASSERT_EQ(course.frameCount(), 2);
   for (int l = 0; l < 2; ++l) {
     const PoseParameters expected = window.keys().keyPose(c.skeleton, l);
@@ -335,7 +328,7 @@ TEST(ViewerPosing, KeysMakeAClipSavedAsCourseFilesAndGltf) {
   // to float precision (components rounded to float: 2^-24 relative, so 1e-6).
   const fs::path gltf = dir / "clip.glb";
   window.saveClip(QString::fromStdString(gltf.string()));
-  const Character back = loadCharacter(posingPlugins().registry(), gltf);
+  const Character back = loadCharacter(plugins().registry(), gltf);
   ASSERT_TRUE(back.animation);
   ASSERT_EQ(back.skeleton.boneCount(), K);
   for (int l = 0; l < 2; ++l) {

@@ -30,8 +30,8 @@ int KeyedClip::setKey(PoseKey key) {
   auto same = std::find_if(keys_.begin(), keys_.end(),
                            [&](const PoseKey& k) { return std::abs(k.time - key.time) <= kSameTime; });
   if (same != keys_.end()) keys_.erase(same);
-  const auto at = std::upper_bound(keys_.begin(), keys_.end(), key.time,
-                                   [](double t, const PoseKey& k) { return t < k.time; });
+  const auto at =
+      std::upper_bound(keys_.begin(), keys_.end(), key.time, [](double t, const PoseKey& k) { return t < k.time; });
   const auto inserted = keys_.insert(at, std::move(key));  // may reallocate: begin() after it
   return static_cast<int>(inserted - keys_.begin());
 }
@@ -153,7 +153,8 @@ bool isCharacterFile(const fs::path& path) {
 fs::path keyedClipFolder(const fs::path& path) {
   if (path.extension() == ".dmat") {
     if (path.filename() != "pose.dmat")
-      throw Error(path.string() + ": a course clip is a folder's pose.dmat (with times.dmat beside it); name "
+      throw Error(path.string() +
+                  ": a course clip is a folder's pose.dmat (with times.dmat beside it); name "
                   "DIR/pose.dmat or DIR");
     return path.parent_path().empty() ? fs::path(".") : path.parent_path();
   }

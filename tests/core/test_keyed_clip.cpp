@@ -141,8 +141,8 @@ TEST(KeyedClip, ACharactersFolderIsRefused) {
 
 TEST(BoneAngles, ReproduceTheRotation) {
   const Skeleton s = test::twoBoneChain();
-  for (const BoneRotation& r : {BoneRotation{-30, 0, 0}, BoneRotation{170, -80, 120}, BoneRotation{0, 95, 0},
-                                BoneRotation{-179, 10, -179}}) {
+  for (const BoneRotation& r :
+       {BoneRotation{-30, 0, 0}, BoneRotation{170, -80, 120}, BoneRotation{0, 95, 0}, BoneRotation{-179, 10, -179}}) {
     const Eigen::Quaterniond q = boneRotation(s, 1, r);
     const BoneRotation angles = boneAngles(s, 1, q);
     EXPECT_LT(rotationDistance(boneRotation(s, 1, angles), q), 1e-12);

@@ -84,9 +84,9 @@ struct ExperimentDisplay {
 
 // One key of "clip.keys": the hand pose of the bones at a time (keyed_clip.h).
 struct ExperimentKey {
-  double time = 0;                              // seconds
-  std::vector<ExperimentBoneRotation> bones;    // the bones it poses
-  std::optional<Eigen::Vector3d> root;          // the world translation of the root (absent: zero)
+  double time = 0;                            // seconds
+  std::vector<ExperimentBoneRotation> bones;  // the bones it poses
+  std::optional<Eigen::Vector3d> root;        // the world translation of the root (absent: zero)
 };
 
 // "clip": the viewer's keyed clip, played by the pose source "clip".

@@ -25,8 +25,8 @@ namespace skinning {
 class Registry;
 
 struct PoseKey {
-  double time = 0;                   // seconds on the host's timeline
-  std::vector<BoneRotation> bones;   // K angles, one per bone (identity: not posed)
+  double time = 0;                  // seconds on the host's timeline
+  std::vector<BoneRotation> bones;  // K angles, one per bone (identity: not posed)
   Eigen::Vector3d worldTranslation = Eigen::Vector3d::Zero();
   // How many bones this key poses (angles other than zero).
   int posedBoneCount() const;

@@ -266,45 +266,44 @@ class FieldReader {
       nested.finish();
     }
   }
-  void boneRotations(const char* key, std::optional<std::vector<ExperimentBoneRotation>>& out) {
+  // A list of objects at `key`, each read by read(FieldReader&, path) into one item.
+  template <class Item, class Read>
+  void objects(const char* key, std::optional<std::vector<Item>>& out, Read read) {
     if (const Json* v = find(key)) {
       if (!v->is_array()) fail(key, "must be a list of objects");
       out.emplace();
       for (std::size_t i = 0; i < v->size(); ++i) {
         const std::string path = at(key) + "[" + std::to_string(i) + "]";
         if (!(*v)[i].is_object()) source_.fail(path, "must be an object");
-        FieldReader b(source_, (*v)[i], path);
-        std::optional<int> bone;
-        std::optional<double> twist, bend, side;
-        b.integer("bone", bone, 0, 1 << 20);
-        b.number("twist", twist, -360, 360);
-        b.number("bend", bend, -360, 360);
-        b.number("side", side, -360, 360);
-        b.finish();
-        out->push_back({bone.value_or(0), {twist.value_or(0), bend.value_or(0), side.value_or(0)}});
+        FieldReader item(source_, (*v)[i], path);
+        out->push_back(read(item, path));
+        item.finish();
       }
     }
   }
+  void boneRotations(const char* key, std::optional<std::vector<ExperimentBoneRotation>>& out) {
+    objects(key, out, [](FieldReader& b, const std::string&) {
+      std::optional<int> bone;
+      std::optional<double> twist, bend, side;
+      b.integer("bone", bone, 0, 1 << 20);
+      b.number("twist", twist, -360, 360);
+      b.number("bend", bend, -360, 360);
+      b.number("side", side, -360, 360);
+      return ExperimentBoneRotation{bone.value_or(0), {twist.value_or(0), bend.value_or(0), side.value_or(0)}};
+    });
+  }
   // "clip.keys": [{"time": T, "bones": [...], "root": [x, y, z]}, ...].
   void keys(const char* key, std::optional<std::vector<ExperimentKey>>& out) {
-    if (const Json* v = find(key)) {
-      if (!v->is_array()) fail(key, "must be a list of objects");
-      out.emplace();
-      for (std::size_t i = 0; i < v->size(); ++i) {
-        const std::string path = at(key) + "[" + std::to_string(i) + "]";
-        if (!(*v)[i].is_object()) source_.fail(path, "must be an object");
-        FieldReader k(source_, (*v)[i], path);
-        std::optional<double> time;
-        std::optional<std::vector<ExperimentBoneRotation>> bones;
-        std::optional<Eigen::Vector3d> root;
-        k.number("time", time, -1e6, 1e6);
-        k.boneRotations("bones", bones);
-        k.vector3("root", root);
-        k.finish();
-        if (!time) source_.fail(path, "a key needs its \"time\"");
-        out->push_back({*time, bones.value_or(std::vector<ExperimentBoneRotation>{}), root});
-      }
-    }
+    objects(key, out, [this](FieldReader& k, const std::string& path) {
+      std::optional<double> time;
+      std::optional<std::vector<ExperimentBoneRotation>> bones;
+      std::optional<Eigen::Vector3d> root;
+      k.number("time", time, -1e6, 1e6);
+      k.boneRotations("bones", bones);
+      k.vector3("root", root);
+      if (!time) source_.fail(path, "a key needs its \"time\"");
+      return ExperimentKey{*time, bones.value_or(std::vector<ExperimentBoneRotation>{}), root};
+    });
   }
   void characters(std::vector<std::string>& out) {
     std::optional<std::vector<std::string>> list;
