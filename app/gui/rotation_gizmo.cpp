@@ -100,11 +100,14 @@ void paintGizmo(QPainter& painter, const GizmoRings& gizmo, const Projector& pro
     std::vector<QVector3D> pixels;
     for (const Eigen::Vector3d& p : circle) pixels.push_back(project(p));
     QPainterPath front, back;
+    const QPainterPath* previous = nullptr;
     for (std::size_t k = 1; k < pixels.size(); ++k) {
-      // A segment behind the joint's depth is on the far half of the ring.
+      // A segment behind the joint's depth is on the far half of the ring; each
+      // half is one polyline per stretch (few subpaths: cheap to stroke).
       QPainterPath& path = 0.5 * (pixels[k - 1].z() + pixels[k].z()) > centerDepth ? back : front;
-      path.moveTo(pixels[k - 1].toPointF());
+      if (&path != previous) path.moveTo(pixels[k - 1].toPointF());
       path.lineTo(pixels[k].toPointF());
+      previous = &path;
     }
     const bool lit = ring == highlighted;
     QColor color = lit ? gizmoColor(ring).lighter(140) : gizmoColor(ring);
