@@ -140,6 +140,19 @@ ViewerSettings settingsOf(const ExperimentFile& e, const std::string& name, cons
       s.viewSkeletonStyles.push_back(from < styles.size() ? QString::fromStdString(styles[from]) : "default");
     }
   }
+  take(e.display.gizmo, s.gizmo);
+  if (e.clip.keys)
+    for (const ExperimentKey& k : *e.clip.keys) {
+      PoseKey key;
+      key.time = k.time;
+      key.worldTranslation = k.root.value_or(Eigen::Vector3d::Zero());
+      for (const ExperimentBoneRotation& b : k.bones) {
+        const auto bone = static_cast<std::size_t>(b.bone);
+        if (key.bones.size() <= bone) key.bones.resize(bone + 1);
+        key.bones[bone] = b.rotation;
+      }
+      s.keys.push_back(std::move(key));
+    }
   return s;
 }
 
@@ -187,7 +200,8 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
                s.render.skeletonOnTop,
                s.skeletonStyle.toStdString(),
                s.boneLabels.toStdString(),
-               std::nullopt};
+               std::nullopt,
+               s.gizmo.toStdString()};
   for (const QString& style : s.viewSkeletonStyles)
     if (style != "default" && !style.isEmpty()) {
       e.display.viewSkeletons.emplace();
@@ -202,6 +216,16 @@ ExperimentFile experimentOf(const ViewerSettings& s) {
     std::vector<std::string> shown;
     for (const QString& key : s.metrics) shown.push_back(key.toStdString());
     e.metrics = {shown, s.metricsSamples};
+  }
+  if (!s.keys.empty()) {
+    e.clip.keys.emplace();
+    for (const PoseKey& key : s.keys) {
+      ExperimentKey k{key.time, {}, std::nullopt};
+      for (std::size_t b = 0; b < key.bones.size(); ++b)
+        if (!key.bones[b].isIdentity()) k.bones.push_back({static_cast<int>(b), key.bones[b]});
+      if (!key.worldTranslation.isZero(0)) k.root = key.worldTranslation;
+      e.clip.keys->push_back(std::move(k));
+    }
   }
   return e;
 }

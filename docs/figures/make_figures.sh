@@ -213,6 +213,10 @@ volume_figure() {  # NAME DATASET BONE [camera flags]
 volume_figure weights_volume_hand          hand          7
 volume_figure weights_volume_context_aware context-aware 12
 
+# Posing by hand (docs/viewer.md): three bones posed with --pose-bone, the rotation gizmo of bone 12 in the picture.
+xrun "$viewer" "$data/hand" --deformer lbs --pose rest --pitch 0 --yaw 30 --pose-bone 12:0,50,0 --pose-bone 16:0,45,0 \
+  --pose-bone 5:30,0,-25 --bone 12 --gizmo on --size 900x620 --screenshot "$out/posing_gizmo.png"
+
 # The evaluation harness (docs/evaluation.md): its plots of the grid in
 # docs/examples/evaluation/methods_grid.json, the characters taken from $data.
 report=$work/evaluation

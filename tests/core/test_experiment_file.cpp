@@ -37,8 +37,8 @@ ExperimentFile everyKey() {
   e.truthSequence = "/data/frames";
   e.obj = "/data/shown.obj";
   e.camera = {Eigen::Vector3d(1, -2, 0.5), 4.5, 30, -15, 2, true};
-  e.display = {false, true,   true,  false,
-               false, "thin", "off", std::vector<std::string>{"default", "none", "translucent"}};
+  e.display = {
+      false, true, true, false, false, "thin", "off", std::vector<std::string>{"default", "none", "translucent"}, "on"};
   e.slice = {true, 0.25, Eigen::Vector2d(20, -10)};
   return e;
 }
@@ -139,7 +139,8 @@ TEST(ExperimentFile, UnknownKeysAndBadValuesNameTheFileTheLineAndThePath) {
   for (const Case& c : std::vector<Case>{
            {"{\n  \"colour\": {}\n}", "e.json:2: \"colour\": unknown key (version, characters, character,"},
            {"{\n  // a comment \"color\": {\n  \"color\": {\n    \"mode\": \"weights\",\n    \"hii\": 1}}",
-            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi, references, checker_scale)"},
+            "e.json:5: \"color.hii\": unknown key (mode, bone, reference, fixed_range, lo, hi, references, "
+            "checker_scale)"},
            {"{\"display\": {\n\"skeleton_style\": \"bold\"}}",
             "e.json:2: \"display.skeleton_style\": is \"bold\", not one of auto, thin, full"},
            {"{\"camera\": {\"pitch\": 95}}", "e.json:1: \"camera.pitch\": 95 is outside [-89, 89]"},

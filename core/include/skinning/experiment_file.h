@@ -64,7 +64,7 @@ struct ExperimentBoneRotation {
 
 // "pose": what the viewer plays or holds.
 struct ExperimentPose {
-  std::optional<std::string> source;  // "animation", "rest", "example" or "stress"
+  std::optional<std::string> source;  // "animation", "rest", "example", "stress" or "clip"
   std::optional<int> example;
   std::optional<double> time, duration;  // seconds
   std::optional<std::string> poseFile;   // "pose_file": a .dmat of reference frames (resolved to the file's folder)
@@ -86,6 +86,7 @@ struct ExperimentDisplay {
   std::optional<std::string> boneLabels;     // "bone_labels": auto, on, off
   // "view_skeletons": each view's own skeleton style (default, full, thin, translucent, none), in view order.
   std::optional<std::vector<std::string>> viewSkeletons;
+  std::optional<std::string> gizmo;  // "gizmo": auto, on, off
 };
 
 // "slice": the viewer's slice plane across the selected bone (app/gui/slice_plane.h).
@@ -100,6 +101,18 @@ struct ExperimentMetrics {
   std::optional<std::vector<std::string>>
       shown;                   // the metrics plotted: volume, rms, max, twist, self-intersections, area, edges
   std::optional<int> samples;  // samples of the timeline, 0 (the default) or 2 .. 10000
+};
+
+// One key of "clip.keys": the hand pose of the bones at a time (keyed_clip.h).
+struct ExperimentKey {
+  double time = 0;                            // seconds
+  std::vector<ExperimentBoneRotation> bones;  // the bones it poses
+  std::optional<Eigen::Vector3d> root;        // the world translation of the root (absent: zero)
+};
+
+// "clip": the viewer's keyed clip, played by the pose source "clip".
+struct ExperimentClip {
+  std::optional<std::vector<ExperimentKey>> keys;
 };
 
 // The evaluation's keys (evaluation::Plan).
@@ -134,6 +147,7 @@ struct ExperimentFile {
   ExperimentDisplay display;
   ExperimentSlice slice;
   ExperimentMetrics metrics;
+  ExperimentClip clip;
 };
 
 // Reads an experiment file (JSON, // comments allowed). Relative paths

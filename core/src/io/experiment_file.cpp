@@ -183,6 +183,8 @@ template <class V>
 void visitFields(V& v, ExperimentSlice& s);
 template <class V>
 void visitFields(V& v, ExperimentMetrics& m);
+template <class V>
+void visitFields(V& v, ExperimentClip& c);
 
 OrderedJson methodJson(const MethodChoice& m) {
   if (m.parameters.empty()) return OrderedJson(m.name);
@@ -278,24 +280,44 @@ class FieldReader {
       nested.finish();
     }
   }
-  void boneRotations(const char* key, std::optional<std::vector<ExperimentBoneRotation>>& out) {
+  // A list of objects at `key`, each read by read(FieldReader&, path) into one item.
+  template <class Item, class Read>
+  void objects(const char* key, std::optional<std::vector<Item>>& out, Read read) {
     if (const Json* v = find(key)) {
       if (!v->is_array()) fail(key, "must be a list of objects");
       out.emplace();
       for (std::size_t i = 0; i < v->size(); ++i) {
         const std::string path = at(key) + "[" + std::to_string(i) + "]";
         if (!(*v)[i].is_object()) source_.fail(path, "must be an object");
-        FieldReader b(source_, (*v)[i], path);
-        std::optional<int> bone;
-        std::optional<double> twist, bend, side;
-        b.integer("bone", bone, 0, 1 << 20);
-        b.number("twist", twist, -360, 360);
-        b.number("bend", bend, -360, 360);
-        b.number("side", side, -360, 360);
-        b.finish();
-        out->push_back({bone.value_or(0), {twist.value_or(0), bend.value_or(0), side.value_or(0)}});
+        FieldReader item(source_, (*v)[i], path);
+        out->push_back(read(item, path));
+        item.finish();
       }
     }
+  }
+  void boneRotations(const char* key, std::optional<std::vector<ExperimentBoneRotation>>& out) {
+    objects(key, out, [](FieldReader& b, const std::string&) {
+      std::optional<int> bone;
+      std::optional<double> twist, bend, side;
+      b.integer("bone", bone, 0, 1 << 20);
+      b.number("twist", twist, -360, 360);
+      b.number("bend", bend, -360, 360);
+      b.number("side", side, -360, 360);
+      return ExperimentBoneRotation{bone.value_or(0), {twist.value_or(0), bend.value_or(0), side.value_or(0)}};
+    });
+  }
+  // "clip.keys": [{"time": T, "bones": [...], "root": [x, y, z]}, ...].
+  void keys(const char* key, std::optional<std::vector<ExperimentKey>>& out) {
+    objects(key, out, [this](FieldReader& k, const std::string& path) {
+      std::optional<double> time;
+      std::optional<std::vector<ExperimentBoneRotation>> bones;
+      std::optional<Eigen::Vector3d> root;
+      k.number("time", time, -1e6, 1e6);
+      k.boneRotations("bones", bones);
+      k.vector3("root", root);
+      if (!time) source_.fail(path, "a key needs its \"time\"");
+      return ExperimentKey{*time, bones.value_or(std::vector<ExperimentBoneRotation>{}), root};
+    });
   }
   void characters(std::vector<std::string>& out) {
     std::optional<std::vector<std::string>> list;
@@ -432,6 +454,19 @@ class FieldWriter {
           {{"bone", b.bone}, {"twist", b.rotation.twist}, {"bend", b.rotation.bend}, {"side", b.rotation.side}});
     object_[key] = list;
   }
+  void keys(const char* key, const std::optional<std::vector<ExperimentKey>>& v) {
+    if (!v) return;
+    OrderedJson list = OrderedJson::array();
+    for (const ExperimentKey& k : *v) {
+      OrderedJson item = OrderedJson::object();
+      FieldWriter w(item);
+      w.number("time", k.time, 0, 0);
+      w.boneRotations("bones", k.bones);
+      w.vector3("root", k.root);
+      list.push_back(item);
+    }
+    object_[key] = list;
+  }
   void characters(const std::vector<std::string>& c) {
     if (!c.empty()) object_["characters"] = c;
   }
@@ -464,7 +499,8 @@ class FieldWriter {
 
 // ---- the schema: one line per key ------------------------------------------
 
-const std::vector<std::string> kPoseSources = {"animation", "rest", "example", "stress"};
+const std::vector<std::string> kPoseSources = {"animation", "rest", "example", "stress", "clip"};
+const std::vector<std::string> kGizmoChoices = {"auto", "on", "off"};
 const std::vector<std::string> kReferences = {"view 1", "truth"};
 const std::vector<std::string> kSkeletonStyles = {"auto", "thin", "full", "translucent"};
 const std::vector<std::string> kViewSkeletonStyles = {"default", "full", "thin", "translucent", "none"};
@@ -512,6 +548,7 @@ void visitFields(V& v, ExperimentDisplay& d) {
   v.text("skeleton_style", d.skeletonStyle, kSkeletonStyles);
   v.text("bone_labels", d.boneLabels, kBoneLabels);
   v.strings("view_skeletons", d.viewSkeletons);
+  v.text("gizmo", d.gizmo, kGizmoChoices);
 }
 
 template <class V>
@@ -525,6 +562,11 @@ template <class V>
 void visitFields(V& v, ExperimentMetrics& m) {
   v.strings("shown", m.shown);  // the names are checked by the viewer (app/gui/experiment.cpp)
   v.integer("samples", m.samples, 0, 10000);
+}
+
+template <class V>
+void visitFields(V& v, ExperimentClip& c) {
+  v.keys("keys", c.keys);
 }
 
 template <class V>
@@ -553,6 +595,7 @@ void visitFields(V& v, ExperimentFile& e) {
   v.group("display", e.display);
   v.group("slice", e.slice);
   v.group("metrics", e.metrics);
+  v.group("clip", e.clip);
 }
 
 }  // namespace
