@@ -73,8 +73,11 @@ std::unique_ptr<Session> sessionOf(const char* deformer) {
 // axis by the swept angle; the other two angles stay; the sliders follow.
 TEST(ViewerPosing, DraggingARingTurnsTheBoneByTheSweptAngle) {
   gui::ViewerSettings s = restPose("rigid");
-  s.yaw = 35;  // oblique: no ring edge-on
-  s.pitch = 25;
+  // Oblique, so that every ring has a stretch of 60 degrees clear of the others
+  // under the mouse. The search below is sensitive to the framing: with the
+  // framing to what the animation sweeps, 35 / 25 left the side ring covered.
+  s.yaw = 40;
+  s.pitch = 30;
   gui::MainWindow window(plugins(), s);
   showWindow(window);
   window.selectBone(1);
