@@ -23,6 +23,20 @@ void adviseHugePages(void* data, std::size_t bytes) {
 }
 
 void* adviseMalloc(std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  // A block of a few MiB (a factor's columns at tens of thousands of unknowns)
+  // is mostly not made of whole aligned huge pages: give it its own, rounded up
+  // to whole huge pages, so it faults in at a few 2 MiB pages instead of
+  // hundreds of 4 KiB ones.
+  constexpr std::size_t huge = std::size_t{2} << 20;
+  if (bytes >= kHugePageAlignedFrom && bytes < kHugePageMinimum) {
+    const std::size_t rounded = (bytes + huge - 1) & ~(huge - 1);
+    void* p = nullptr;
+    if (posix_memalign(&p, huge, rounded) != 0) return nullptr;
+    madvise(p, rounded, MADV_HUGEPAGE);
+    return p;
+  }
+#endif
   void* p = std::malloc(bytes);
   adviseHugePages(p, bytes);
   return p;

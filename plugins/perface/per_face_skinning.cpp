@@ -13,16 +13,16 @@ void PerFaceSkinning::bind(const BindInput& input, const ProgressCallback& progr
   SparseWeights W = bindWeights(input.weights, n, input.skeleton, 0, "perface");
   std::vector<int> fixed = rootHandleVertices(input.skeleton, input.handles, n, "perface", &fixedBone_);
   if (progress && !progress(0.1, "per-face weights")) throw Cancelled();
-  rest_ = input.rest;
-  blender_.bind(rest_.F, std::move(W));
+  blender_.bind(input.rest.F, std::move(W));
   if (progress && !progress(0.3, "factoring the Poisson system")) throw Cancelled();
-  stitching_.bind(rest_, fixed);
-  centroids_.bind(stitching_.looseComponents(), blender_.weights(), rest_.V);
+  stitching_.bind(input.rest, fixed);
+  centroids_.bind(stitching_.looseComponents(), blender_.weights(), input.rest.V);
   if (!stitching_.looseComponents().empty())
     warn("perface: " + std::to_string(stitching_.looseComponents().size()) +
          " mesh components contain no root-handle vertex; each is pinned by its centroid at its LBS position");
-  faceRotations_.assign(static_cast<std::size_t>(rest_.faceCount()), Eigen::Quaterniond::Identity());
-  targets_.assign(static_cast<std::size_t>(rest_.faceCount()), Eigen::Matrix3d::Identity());
+  fixedRest_.resize(static_cast<Eigen::Index>(fixed.size()), 3);
+  for (std::size_t r = 0; r < fixed.size(); ++r)
+    fixedRest_.row(static_cast<Eigen::Index>(r)) = input.rest.V.row(fixed[r]);
   fixedPositions_.resize(static_cast<Eigen::Index>(fixed.size()), 3);
   bound_ = true;
   bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -36,12 +36,14 @@ void PerFaceSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
     throw Error("perface: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " +
                 std::to_string(blender_.weights().boneCount()));
   blender_.blend(pose.bones, faceRotations_);
+  targets_.resize(faceRotations_.size());
   parallelFor(static_cast<std::int64_t>(targets_.size()), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t f = b; f < e; ++f) targets_[f] = faceRotations_[f].toRotationMatrix();
   });
   const std::vector<int>& fixed = stitching_.fixedVertices();
   for (std::size_t r = 0; r < fixed.size(); ++r)
-    fixedPositions_.row(r) = pose.bones[fixedBone_[r]].apply(rest_.V.row(fixed[r]).transpose()).transpose();
+    fixedPositions_.row(r) =
+        pose.bones[fixedBone_[r]].apply(fixedRest_.row(static_cast<Eigen::Index>(r)).transpose()).transpose();
   centroids_.evaluate(pose.bones, nullptr, looseTargets_);
   stitching_.solve(targets_, fixedPositions_, looseTargets_, X_);
   V = X_;
@@ -54,6 +56,8 @@ Statistics PerFaceSkinning::statistics() const {
                   {"degenerate faces", stitching_.degenerateFaces()},
                   {"free vertices", static_cast<double>(stitching_.freeVertexCount())},
                   {"factor ms", stitching_.factorMilliseconds()},
+                  {"analysis ms", stitching_.factorization().analysisMilliseconds()},
+                  {"nested dissection tried", stitching_.factorization().triedNestedDissection() ? 1.0 : 0.0},
                   {"factor non-zeros", stitching_.factorNonZeros()},
                   {"bind ms", bindMs_}};
   if (deformed_) {

@@ -43,11 +43,12 @@ class PerFaceSkinning : public Deformer {
 
  private:
   StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
-  Mesh rest_;
+  Eigen::MatrixXd fixedRest_;      // #fixed x 3: the fixed vertices' rest positions
   FaceRotationBlender blender_;
   PoissonStitching stitching_;
   LbsCentroids centroids_;
   std::vector<int> fixedBone_;  // per fixed vertex: its root bone
+  // Per-frame buffers, sized by the first deform() and kept.
   std::vector<Eigen::Quaterniond> faceRotations_;
   std::vector<Eigen::Matrix3d> targets_;  // #F rotation matrices
   Eigen::MatrixXd fixedPositions_, looseTargets_, X_;

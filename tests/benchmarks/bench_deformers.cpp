@@ -17,11 +17,14 @@
 // a few of the deformer's statistics (stitching residual, influences per vertex).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 #include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "context_aware_deformer.h"
 #include "delta_mush.h"
@@ -152,16 +155,37 @@ void BM_Bind(benchmark::State& state, const std::string& dataset, const Method& 
   const Prepared* p = usable(state, dataset, method);
   if (!p) return;
   const WarningSink previous = setWarningSink([](const std::string&) {});
+  // As Session rebinds: the new deformer binds while the previous one is still
+  // alive, and replaces it after (its memory is freed inside the timed loop).
+  std::unique_ptr<Deformer> bound;
   for (auto _ : state) {
     auto deformer = create(method);
     deformer->bind(bindInput(*p, method));
-    benchmark::DoNotOptimize(deformer.get());
+    bound = std::move(deformer);
+    benchmark::DoNotOptimize(bound.get());
   }
+  bound.reset();
   setWarningSink(previous);
 }
 
+// The datasets: context-aware and doozy, or the comma-separated folder names in
+// SKINNING_BENCH_DATASETS (under the data folder, e.g. the other course characters
+// or subdivided ones; tools/peer_compare.sh uses it).
+std::vector<std::string> datasets() {
+  const char* env = std::getenv("SKINNING_BENCH_DATASETS");
+  if (!env || !*env) return {"context-aware", "doozy"};
+  std::vector<std::string> names;
+  std::string list = env;
+  for (std::size_t at = 0; at <= list.size();) {
+    const std::size_t comma = std::min(list.find(',', at), list.size());
+    if (comma > at) names.push_back(list.substr(at, comma - at));
+    at = comma + 1;
+  }
+  return names;
+}
+
 const bool registered = [] {
-  for (const std::string dataset : {"context-aware", "doozy"})
+  for (const std::string& dataset : datasets())
     for (const Method& m : methods()) {
       benchmark::RegisterBenchmark(("BM_Deform/" + dataset + "/" + m.label).c_str(), BM_Deform, dataset, m)
           ->Unit(benchmark::kMillisecond);

@@ -11,10 +11,10 @@
 //                                   time as a multiple of streaming them (x_bound)
 //   BM_Bind/<method>/<V>            one bind(); "mem B/v": heap bytes the bound
 //                                   deformer holds, per vertex
-//   BM_BindReference/<what>/<V>     the precompute libigl does for the same
-//                                   method, reimplemented here with Eigen (this
-//                                   project does not link libigl): igl::lbs_matrix
-//                                   and igl::grad + G^T A G + SimplicialLDLT
+//                                   (perface: "analysis_ms", "factor_ms", "nd_tried"
+//                                   of its sparse factorization). libigl's side of
+//                                   the binds is measured by its own code, with
+//                                   ../shared/peer (tools/peer_compare.sh)
 //   BM_Harmonic/<V>                 harmonic weights from the subdivided handles
 //   BM_ReadObj, BM_WriteObj, BM_WriteNpy, BM_WriteDmatBinary /<V>: the I/O of one frame
 //
@@ -30,8 +30,6 @@
 #include <map>
 #include <memory>
 #include <sstream>
-
-#include <Eigen/SparseCholesky>
 
 #include "context_aware_deformer.h"
 #include "dual_quaternion_skinning.h"
@@ -222,6 +220,7 @@ void BM_Bind(benchmark::State& state, const Method& method, int subdivisions) {
   const Level* l = usable(state, subdivisions);
   if (!l) return;
   double bytes = 0;
+  Statistics statistics;
   const WarningSink previous = setWarningSink([](const std::string&) {});
   for (auto _ : state) {
     state.PauseTiming();  // creating the plugin object and mallinfo2 (a heap walk) are not the bind
@@ -232,74 +231,18 @@ void BM_Bind(benchmark::State& state, const Method& method, int subdivisions) {
     benchmark::DoNotOptimize(deformer.get());
     state.PauseTiming();
     bytes = static_cast<double>(heapInUse()) - static_cast<double>(before);
+    statistics = deformer->statistics();
     deformer.reset();
     state.ResumeTiming();
   }
   setWarningSink(previous);
   state.counters["V"] = static_cast<double>(l->character.mesh.vertexCount());
   state.counters["mem B/v"] = bytes / static_cast<double>(l->character.mesh.vertexCount());
-}
-
-// igl::lbs_matrix: the dense #V x 4K matrix M with M(i, 4k + c) = w_ik [p_i, 1]_c,
-// so that a frame is V = M T (T the 4K x 3 stacked bone transforms).
-void BM_BindReference_LbsMatrix(benchmark::State& state, int subdivisions) {
-  const Level* l = usable(state, subdivisions);
-  if (!l) return;
-  const Eigen::MatrixXd& P = l->character.mesh.V;
-  const Eigen::MatrixXd& W = l->weights;
-  for (auto _ : state) {
-    const Eigen::Index n = P.rows(), K = W.cols();
-    Eigen::MatrixXd M(n, 4 * K);
-    for (Eigen::Index k = 0; k < K; ++k) {
-      for (int c = 0; c < 3; ++c) M.col(4 * k + c) = W.col(k).cwiseProduct(P.col(c));
-      M.col(4 * k + 3) = W.col(k);
-    }
-    benchmark::DoNotOptimize(M.data());
-  }
-}
-
-// The precompute of a per-face Poisson stitching in libigl's style: igl::grad
-// (3#F x #V), G^T A G with A the face areas, the handle rows and columns removed
-// (min_quad_with_fixed), and a SimplicialLDLT factorization.
-void BM_BindReference_GradFactor(benchmark::State& state, int subdivisions) {
-  const Level* l = usable(state, subdivisions);
-  if (!l) return;
-  const Mesh& mesh = l->character.mesh;
-  const Eigen::Index n = mesh.vertexCount(), m = mesh.faceCount();
-  std::vector<int> index(static_cast<std::size_t>(n), -1);
-  Eigen::Index free = 0;
-  for (Eigen::Index v = 0; v < n; ++v)
-    if (l->handles(v) != 0) index[v] = static_cast<int>(free++);  // bone 0 (the root) fixed
-  for (auto _ : state) {
-    std::vector<Eigen::Triplet<double>> t;
-    t.reserve(9 * static_cast<std::size_t>(m));
-    Eigen::VectorXd area(3 * m);
-    for (Eigen::Index f = 0; f < m; ++f) {
-      const Eigen::Vector3d p[3] = {mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2))};
-      const Eigen::Vector3d c = (p[1] - p[0]).cross(p[2] - p[0]);
-      const double a2 = c.norm();
-      const Eigen::Vector3d u = c / a2;
-      for (int i = 0; i < 3; ++i) {
-        const Eigen::Vector3d g = u.cross(p[(i + 2) % 3] - p[(i + 1) % 3]) / a2;
-        for (int d = 0; d < 3; ++d) t.emplace_back(static_cast<int>(d * m + f), mesh.F(f, i), g(d));
-      }
-      area.segment<1>(f).setConstant(0.5 * a2);
-      area(m + f) = area(2 * m + f) = 0.5 * a2;
-    }
-    Eigen::SparseMatrix<double> G(3 * m, n);
-    G.setFromTriplets(t.begin(), t.end());
-    const Eigen::SparseMatrix<double> Q = G.transpose() * area.asDiagonal() * G;
-    std::vector<Eigen::Triplet<double>> kept;
-    kept.reserve(static_cast<std::size_t>(Q.nonZeros()));
-    for (Eigen::Index c = 0; c < Q.outerSize(); ++c)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(Q, c); it; ++it)
-        if (index[it.row()] >= 0 && index[it.col()] >= 0)
-          kept.emplace_back(index[it.row()], index[it.col()], it.value());
-    Eigen::SparseMatrix<double> Aff(free, free);
-    Aff.setFromTriplets(kept.begin(), kept.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Aff);
-    benchmark::DoNotOptimize(solver.info());
-  }
+  // The sparse factorization's share (perface): analysis (ordering) and the whole factorization,
+  // and whether CHOLMOD also tried a nested-dissection ordering.
+  for (const auto& [name, key] : {std::pair{"analysis ms", "analysis_ms"}, std::pair{"factor ms", "factor_ms"},
+                                  std::pair{"nested dissection tried", "nd_tried"}})
+    if (const auto value = findStatistic(statistics, name)) state.counters[key] = *value;
 }
 
 void BM_Harmonic(benchmark::State& state, int subdivisions) {
@@ -356,13 +299,6 @@ const bool registered = [] {
       bind->Unit(benchmark::kMillisecond)->UseRealTime();
       if (s >= 2) bind->Iterations(1);
     }
-    for (auto* reference :
-         {benchmark::RegisterBenchmark(("BM_BindReference/lbs_matrix/" + V).c_str(), BM_BindReference_LbsMatrix, s),
-          benchmark::RegisterBenchmark(("BM_BindReference/grad+factor/" + V).c_str(), BM_BindReference_GradFactor,
-                                       s)}) {
-      reference->Unit(benchmark::kMillisecond)->UseRealTime();
-      if (s >= 2) reference->Iterations(1);
-    }
     benchmark::RegisterBenchmark(("BM_Harmonic/" + V).c_str(), BM_Harmonic, s)
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime()
@@ -395,17 +331,11 @@ const bool registered = [] {
         ->UseRealTime()
         ->Iterations(1);
   }
-  // The binds on the hand, against libigl's precompute.
+  // The binds on the hand (libigl's side: ../shared/peer, docs/performance.md).
   benchmark::RegisterBenchmark("BM_Bind/lbs/hand", BM_Bind, methods()[0], -1)
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
   benchmark::RegisterBenchmark("BM_Bind/perface/hand", BM_Bind, methods()[2], -1)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime();
-  benchmark::RegisterBenchmark("BM_BindReference/lbs_matrix/hand", BM_BindReference_LbsMatrix, -1)
-      ->Unit(benchmark::kMillisecond)
-      ->UseRealTime();
-  benchmark::RegisterBenchmark("BM_BindReference/grad+factor/hand", BM_BindReference_GradFactor, -1)
       ->Unit(benchmark::kMillisecond)
       ->UseRealTime();
   return true;

@@ -14,6 +14,9 @@
 namespace skinning {
 
 constexpr std::size_t kHugePageMinimum = std::size_t{8} << 20;
+// adviseMalloc gives blocks from this size up to kHugePageMinimum whole,
+// aligned huge pages of their own.
+constexpr std::size_t kHugePageAlignedFrom = std::size_t{1} << 20;
 
 // Advises the whole 2 MiB pages inside [data, data + bytes). Never fails (the
 // advice is only a hint).

@@ -201,7 +201,7 @@ void FaceRotationBlender::bind(const Eigen::MatrixXi& F, SparseWeights W) {
   singleBoneFaces_ = static_cast<int>(std::count(single_.begin(), single_.end(), 1));
   boneTable_.assign(static_cast<std::size_t>(K), PackedRow{});
   quaternions_.assign(4 * static_cast<std::size_t>(K), 0.0);
-  vertexTable_.assign(kRow * static_cast<std::size_t>(n), 0.0);
+  vertexTable_.clear();  // a per-frame buffer: sized by the first blend()
 }
 
 void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::vector<Eigen::Quaterniond>& out) {
@@ -219,6 +219,7 @@ void FaceRotationBlender::blend(const std::vector<RigidTransform>& bones, std::v
     t[9] = q[3] * q[3];
     for (int c = 0; c < 4; ++c) quaternions[4 * k + c] = q[c];
   }
+  vertexTable_.resize(kRow * static_cast<std::size_t>(W_.vertexCount()));
   blendTable(W_, boneTable_, vertexTable_.data());
   out.resize(static_cast<std::size_t>(F_.rows()));
   static_assert(sizeof(Eigen::Quaterniond) == 4 * sizeof(double));

@@ -127,6 +127,11 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
   std::vector<Rows> chunks(static_cast<std::size_t>(chunkCount(freeCount, grain)));
   parallelChunks(freeCount, grain, [&](std::int64_t chunk, std::int64_t begin, std::int64_t end) {
     Rows& out = chunks[static_cast<std::size_t>(chunk)];
+    // At most two neighbours per corner and the diagonal per row: sized once, never regrown.
+    const std::size_t rows = static_cast<std::size_t>(end - begin);
+    const std::size_t bound = 2 * static_cast<std::size_t>(rowStart[end] - rowStart[begin]) + rows;
+    out.ffLength.reserve(rows), out.fcLength.reserve(rows);
+    out.ffIndex.reserve(bound), out.ffValue.reserve(bound), out.fcIndex.reserve(bound), out.fcValue.reserve(bound);
     for (std::int64_t r = begin; r < end; ++r) {
       const int v = rowVertex[r];
       const std::size_t ffBegin = out.ffIndex.size(), fcBegin = out.fcIndex.size();

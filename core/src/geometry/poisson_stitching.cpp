@@ -1,5 +1,6 @@
 #include "skinning/geometry/poisson_stitching.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -56,17 +57,18 @@ void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
   scaledGradients_.assign(9 * static_cast<std::size_t>(m), 0.0);
   normals_.assign(3 * static_cast<std::size_t>(m), 0.0);
   areas_ = Eigen::VectorXd::Zero(m);
-  degenerate_ = 0;
-  Mesh counted;
-  counted.V = rest.V;
-  counted.F.resize(m, 3);
-  Eigen::Index kept = 0;
+  degenerate_ = static_cast<int>(std::count(degenerate.begin(), degenerate.end(), true));
+  // The faces that count: the rest mesh itself unless some are degenerate (no copy of V or F then).
+  Mesh withoutDegenerate;
+  if (degenerate_ > 0) {
+    withoutDegenerate.V = rest.V;
+    withoutDegenerate.F.resize(m - degenerate_, 3);
+    for (Eigen::Index f = 0, kept = 0; f < m; ++f)
+      if (!degenerate[f]) withoutDegenerate.F.row(kept++) = rest.F.row(f);
+  }
+  const Mesh& counted = degenerate_ > 0 ? withoutDegenerate : rest;
   for (Eigen::Index f = 0; f < m; ++f) {
-    if (degenerate[f]) {
-      ++degenerate_;
-      continue;
-    }
-    counted.F.row(kept++) = rest.F.row(f);
+    if (degenerate[f]) continue;
     const Eigen::Vector3d p[3] = {rest.V.row(rest.F(f, 0)), rest.V.row(rest.F(f, 1)), rest.V.row(rest.F(f, 2))};
     const Eigen::Vector3d cross = (p[1] - p[0]).cross(p[2] - p[0]);
     const double doubleArea = cross.norm();
@@ -79,7 +81,6 @@ void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
     }
     Eigen::Map<Eigen::Vector3d>(normals_.data() + 3 * f) = normal;
   }
-  counted.F.conservativeResize(kept, 3);
 
   // Vertex roles: fixed, free, or the anchor of a loose component.
   Eigen::VectorXi fixedIndex = Eigen::VectorXi::Constant(n, -1);

@@ -1,6 +1,7 @@
 #include "skinning/geometry/sparse_cholesky.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <mutex>
@@ -118,6 +119,9 @@ struct SparseCholesky::Impl {
 #endif
   Eigen::Index n = 0;
   double lnz = 0;
+  std::string ordering;
+  bool triedNestedDissection = false;
+  double analysisMs = 0, numericMs = 0;
   bool factored = false;
   std::mutex workspaceMutex;
   std::vector<std::vector<double>> workspace;  // per column group of a solve
@@ -146,14 +150,42 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
     impl_->super = A.rows() >= Impl::kSupernodalFrom;
     cholmod_common& common = impl_->common();
     common.print = 0;
+    // The factor is never modified (no updates or downdates): allocate each column
+    // of a simplicial L at its exact count instead of with 20% + 5 entries of room
+    // to grow. Less memory to touch at the factorization and to stream per solve;
+    // the values, and every solve's result, are the same.
+    common.grow0 = 0;
+    common.grow2 = 0;
+    using Clock = std::chrono::steady_clock;
     auto run = [&](auto& solver) {
+      const auto start = Clock::now();
       solver.analyzePattern(A);
+      const auto analysed = Clock::now();
+      impl_->analysisMs = std::chrono::duration<double, std::milli>(analysed - start).count();
       if (common.status == CHOLMOD_OUT_OF_MEMORY)
         throw Error(what + ": out of memory while analysing the " + size + " for factorization");
       if (common.status < 0)
         throw Error(what + ": CHOLMOD could not analyse the " + size + " (status " + std::to_string(common.status) +
                     ")");
+      impl_->triedNestedDissection = common.called_nd != 0;
+      switch (common.method[common.selected].ordering) {
+        case CHOLMOD_AMD:
+          impl_->ordering = "AMD";
+          break;
+        case CHOLMOD_METIS:
+          impl_->ordering = "METIS";
+          break;
+        case CHOLMOD_NESDIS:
+          impl_->ordering = "NESDIS";
+          break;
+        case CHOLMOD_NATURAL:
+          impl_->ordering = "natural";
+          break;
+        default:
+          impl_->ordering = "CHOLMOD ordering " + std::to_string(common.method[common.selected].ordering);
+      }
       solver.factorize(A);
+      impl_->numericMs = std::chrono::duration<double, std::milli>(Clock::now() - analysed).count();
       if (common.status == CHOLMOD_OUT_OF_MEMORY) throw Error(what + ": out of memory while factoring the " + size);
       if (common.status < 0)
         throw Error(what + ": CHOLMOD could not factor the " + size + " (status " + std::to_string(common.status) +
@@ -164,7 +196,11 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
     else
       run(impl_->simplicial);
 #else
+    const auto start = std::chrono::steady_clock::now();
     impl_->solver.compute(A);
+    impl_->ordering = "Eigen AMD";
+    impl_->analysisMs = 0;
+    impl_->numericMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 #endif
   } catch (const std::bad_alloc&) {
     throw Error(what + ": out of memory while factoring the " + size);
@@ -267,6 +303,10 @@ void SparseCholesky::solveInPlace(Eigen::MatrixXd& BX) const {
 Eigen::Index SparseCholesky::size() const { return impl_->n; }
 
 double SparseCholesky::factorNonZeros() const { return impl_->lnz; }
+std::string SparseCholesky::ordering() const { return impl_->ordering; }
+bool SparseCholesky::triedNestedDissection() const { return impl_->triedNestedDissection; }
+double SparseCholesky::analysisMilliseconds() const { return impl_->analysisMs; }
+double SparseCholesky::numericMilliseconds() const { return impl_->numericMs; }
 
 std::string SparseCholesky::backend() {
 #ifdef SKINNING_HAVE_CHOLMOD

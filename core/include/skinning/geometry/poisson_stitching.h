@@ -73,6 +73,8 @@ class PoissonStitching {
   Eigen::Index freeVertexCount() const { return Aff_.rows(); }
   double factorMilliseconds() const { return factorMs_; }
   double factorNonZeros() const { return cholesky_.factorNonZeros(); }
+  // The factorization of A_ff: its ordering and the times of its two phases.
+  const SparseCholesky& factorization() const { return cholesky_; }
 
  private:
   Eigen::MatrixXi F_;

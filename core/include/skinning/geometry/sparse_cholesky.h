@@ -28,6 +28,14 @@ class SparseCholesky {
   Eigen::Index size() const;
   // Non-zeros of the factor L (after factor()): what a solve streams, twice.
   double factorNonZeros() const;
+  // The last factor(): the fill-reducing ordering it used ("AMD", "METIS",
+  // "NESDIS", "natural"; "Eigen AMD" without CHOLMOD), whether the analysis also
+  // tried a nested dissection (METIS) ordering, and the milliseconds of the
+  // symbolic analysis (ordering included) and of the numeric factorization.
+  std::string ordering() const;
+  bool triedNestedDissection() const;
+  double analysisMilliseconds() const;
+  double numericMilliseconds() const;
   // "CHOLMOD simplicial LDL^T" or "Eigen SimplicialLDLT".
   static std::string backend();
 
