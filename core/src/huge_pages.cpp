@@ -1,9 +1,14 @@
 #include "skinning/huge_pages.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <unordered_map>
 
 #if defined(__linux__)
+#include <malloc.h>
 #include <sys/mman.h>
 #endif
 
@@ -23,20 +28,6 @@ void adviseHugePages(void* data, std::size_t bytes) {
 }
 
 void* adviseMalloc(std::size_t bytes) {
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  // A block of a few MiB (a factor's columns at tens of thousands of unknowns)
-  // is mostly not made of whole aligned huge pages: give it its own, rounded up
-  // to whole huge pages, so it faults in at a few 2 MiB pages instead of
-  // hundreds of 4 KiB ones.
-  constexpr std::size_t huge = std::size_t{2} << 20;
-  if (bytes >= kHugePageAlignedFrom && bytes < kHugePageMinimum) {
-    const std::size_t rounded = (bytes + huge - 1) & ~(huge - 1);
-    void* p = nullptr;
-    if (posix_memalign(&p, huge, rounded) != 0) return nullptr;
-    madvise(p, rounded, MADV_HUGEPAGE);
-    return p;
-  }
-#endif
   void* p = std::malloc(bytes);
   adviseHugePages(p, bytes);
   return p;
@@ -47,6 +38,111 @@ void* adviseCalloc(std::size_t count, std::size_t size) {
   void* p = std::calloc(count, size);
   if (p && size && count <= SIZE_MAX / size) adviseHugePages(p, count * size);
   return p;
+}
+
+namespace {
+
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+constexpr std::size_t kHugePage = std::size_t{2} << 20;
+
+// The blocks hugePageMalloc mapped itself: start -> mapped length (whole huge
+// pages) and the bytes asked for.
+struct Mapping {
+  std::size_t length, bytes;
+};
+std::mutex& mappingsMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+std::unordered_map<void*, Mapping>& mappings() {
+  static std::unordered_map<void*, Mapping> all;
+  return all;
+}
+
+bool ownMapping(std::size_t bytes) { return bytes >= kHugePageAlignedFrom && bytes < kHugePageMinimum; }
+
+// bytes rounded up to whole huge pages, mapped at a huge-page boundary (the
+// slop of the over-sized mapping given back), with the advice.
+void* mapHugePages(std::size_t bytes) {
+  const std::size_t length = (bytes + kHugePage - 1) & ~(kHugePage - 1);
+  void* base = mmap(nullptr, length + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (base == MAP_FAILED) return nullptr;
+  const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(base);
+  const std::uintptr_t aligned = (start + kHugePage - 1) & ~(kHugePage - 1);
+  if (aligned > start) munmap(base, aligned - start);
+  const std::size_t tail = start + length + kHugePage - (aligned + length);
+  if (tail > 0) munmap(reinterpret_cast<void*>(aligned + length), tail);
+  void* p = reinterpret_cast<void*>(aligned);
+  madvise(p, length, MADV_HUGEPAGE);
+  try {
+    std::lock_guard<std::mutex> lock(mappingsMutex());
+    mappings()[p] = {length, bytes};
+  } catch (...) {
+    munmap(p, length);
+    return nullptr;
+  }
+  return p;
+}
+
+// The mapping of p (and forgets it when `release`), or nothing.
+bool findMapping(void* p, Mapping& found, bool release) {
+  std::lock_guard<std::mutex> lock(mappingsMutex());
+  const auto it = mappings().find(p);
+  if (it == mappings().end()) return false;
+  found = it->second;
+  if (release) mappings().erase(it);
+  return true;
+}
+#endif
+
+}  // namespace
+
+void* hugePageMalloc(std::size_t bytes) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (ownMapping(bytes)) return mapHugePages(bytes);
+#endif
+  return adviseMalloc(bytes);
+}
+
+void* hugePageCalloc(std::size_t count, std::size_t size) {
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  if (size && count <= SIZE_MAX / size && ownMapping(count * size))
+    return mapHugePages(count * size);  // fresh anonymous pages read as zero
+#endif
+  return adviseCalloc(count, size);
+}
+
+void* hugePageRealloc(void* p, std::size_t bytes) {
+  if (!p) return hugePageMalloc(bytes);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  Mapping mapping{};
+  const bool mine = findMapping(p, mapping, false);
+  if (!mine && !ownMapping(bytes)) return std::realloc(p, bytes);
+  if (mine && ownMapping(bytes) && bytes <= mapping.length) {
+    std::lock_guard<std::mutex> lock(mappingsMutex());
+    mappings()[p].bytes = bytes;
+    return p;
+  }
+  void* q = hugePageMalloc(bytes);
+  if (!q) return nullptr;
+  std::memcpy(q, p, std::min(bytes, mine ? mapping.bytes : malloc_usable_size(p)));
+  hugePageFree(p);
+  return q;
+#else
+  return std::realloc(p, bytes);
+#endif
+}
+
+void hugePageFree(void* p) {
+  if (!p) return;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  Mapping mapping{};
+  if (findMapping(p, mapping, true)) {
+    munmap(p, mapping.length);
+    return;
+  }
+#endif
+  std::free(p);
 }
 
 }  // namespace skinning

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <numeric>
 #include <random>
@@ -181,6 +182,32 @@ TEST(WeightProblem, TimesFixedValuesIsTheProductWithTheOneHotMatrix) {
   const Eigen::MatrixXd got = timesFixedValues(Afc, split, K);
   EXPECT_EQ((got - expected).cwiseAbs().maxCoeff(), 0.0);  // dyadic values: exact sums in any order
   EXPECT_THROW(timesFixedValues(Eigen::SparseMatrix<double>(rows, fixed + 1), split, K), Error);
+}
+
+TEST(HugePages, TheCholmodAllocatorsKeepContentsAcrossReallocAndAlignMidSizedBlocks) {
+  const std::size_t mid = kHugePageAlignedFrom + 12345;  // mapped on its own huge pages
+  auto* zeroed = static_cast<unsigned char*>(hugePageCalloc(mid, 1));
+  ASSERT_NE(zeroed, nullptr);
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(zeroed) % (std::uintptr_t{2} << 20), 0u);
+  EXPECT_TRUE(std::all_of(zeroed, zeroed + mid, [](unsigned char c) { return c == 0; }));
+  for (std::size_t i = 0; i < mid; ++i) zeroed[i] = static_cast<unsigned char>(i % 251);
+  // Grow within its pages, then past them (a new mapping), then out of the range (malloc), then back.
+  const std::size_t sizes[] = {mid + 1000, std::size_t{3} << 20, kHugePageMinimum + 7, mid, 100};
+  std::size_t kept = mid;
+  unsigned char* block = zeroed;
+  for (const std::size_t size : sizes) {
+    block = static_cast<unsigned char*>(hugePageRealloc(block, size));
+    ASSERT_NE(block, nullptr) << size;
+    kept = std::min(kept, size);
+    for (std::size_t i = 0; i < kept; ++i) ASSERT_EQ(block[i], static_cast<unsigned char>(i % 251)) << size << " " << i;
+    for (std::size_t i = kept; i < size; ++i) block[i] = static_cast<unsigned char>(i % 251);
+    kept = size;
+  }
+  hugePageFree(block);
+  void* small = hugePageMalloc(64);  // an ordinary malloc block
+  ASSERT_NE(small, nullptr);
+  hugePageFree(small);
+  hugePageFree(nullptr);
 }
 
 TEST(HugePages, TheAllocatorsAndResizeLargeGiveOrdinaryMemory) {

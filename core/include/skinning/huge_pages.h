@@ -14,9 +14,9 @@
 namespace skinning {
 
 constexpr std::size_t kHugePageMinimum = std::size_t{8} << 20;
-// adviseMalloc gives blocks from this size up to kHugePageMinimum whole,
+// hugePageMalloc gives blocks from this size up to kHugePageMinimum whole,
 // aligned huge pages of their own.
-constexpr std::size_t kHugePageAlignedFrom = std::size_t{1} << 20;
+constexpr std::size_t kHugePageAlignedFrom = std::size_t{512} << 10;
 
 // Advises the whole 2 MiB pages inside [data, data + bytes). Never fails (the
 // advice is only a hint).
@@ -34,5 +34,17 @@ void resizeLarge(Dense& M, Eigen::Index rows, Eigen::Index cols) {
 // take allocator hooks (CHOLMOD's SuiteSparse_config). Free with std::free.
 void* adviseMalloc(std::size_t bytes);
 void* adviseCalloc(std::size_t count, std::size_t size);
+
+// An allocator family for CHOLMOD's hooks (its factor's columns and work
+// arrays): blocks of kHugePageAlignedFrom to kHugePageMinimum bytes get whole
+// huge pages mapped for them alone (mmap, so glibc's own thresholds do not
+// matter), which fault in at one 2 MiB page each instead of hundreds of 4 KiB
+// ones and go back to the kernel when freed; other blocks are adviseMalloc's.
+// Use the four together: hugePageFree and hugePageRealloc accept only what
+// these (or malloc) returned. Thread-safe.
+void* hugePageMalloc(std::size_t bytes);
+void* hugePageCalloc(std::size_t count, std::size_t size);
+void* hugePageRealloc(void* p, std::size_t bytes);
+void hugePageFree(void* p);
 
 }  // namespace skinning

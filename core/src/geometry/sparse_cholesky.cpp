@@ -89,13 +89,19 @@ void solveColumns(const cholmod_factor& L, Eigen::MatrixXd& BX, Eigen::Index fir
 }
 
 // CHOLMOD allocates the factor (up to a gigabyte at a million unknowns)
-// through SuiteSparse's hooks: when loading core, let them advise huge pages
-// (huge_pages.h), unless the host has installed hooks of its own.
+// through SuiteSparse's hooks: when loading core, let them use huge pages
+// (huge_pages.h), unless the host has installed hooks of its own (all four are
+// replaced together or none).
 const bool kHugePageHooks = [] {
-  if (SuiteSparse_config.malloc_func == static_cast<void* (*)(std::size_t)>(std::malloc))
-    SuiteSparse_config.malloc_func = adviseMalloc;
-  if (SuiteSparse_config.calloc_func == static_cast<void* (*)(std::size_t, std::size_t)>(std::calloc))
-    SuiteSparse_config.calloc_func = adviseCalloc;
+  if (SuiteSparse_config.malloc_func == static_cast<void* (*)(std::size_t)>(std::malloc) &&
+      SuiteSparse_config.calloc_func == static_cast<void* (*)(std::size_t, std::size_t)>(std::calloc) &&
+      SuiteSparse_config.realloc_func == static_cast<void* (*)(void*, std::size_t)>(std::realloc) &&
+      SuiteSparse_config.free_func == static_cast<void (*)(void*)>(std::free)) {
+    SuiteSparse_config.malloc_func = hugePageMalloc;
+    SuiteSparse_config.calloc_func = hugePageCalloc;
+    SuiteSparse_config.realloc_func = hugePageRealloc;
+    SuiteSparse_config.free_func = hugePageFree;
+  }
   return true;
 }();
 
