@@ -16,7 +16,8 @@
 #   BUILD     the project's build folder [build]
 #   DATA      the course data [../shared/data]
 #   WORK      scratch folder for weights and subdivided characters [/tmp/peer_compare]
-#   ROUNDS    [2]    REPS  repetitions per run [5; 1 for characters over 200k vertices]
+#   ROUNDS    [2]    REPS  repetitions per run [5; 1 for characters over 200k vertices;
+#             the project's side runs at least 2, for Google Benchmark's median]
 #   SETTINGS  "default notrim" [both]: glibc's defaults (dynamic mmap and trim
 #             thresholds), and no trimming (mmap threshold 32 MiB, trim
 #             threshold 4 GiB: freed memory stays with the process, so neither
@@ -70,7 +71,7 @@ ours() {
   local name=$1 dir=$2 op=$3 tunables=$4 reps=$5
   GLIBC_TUNABLES=$tunables SKINNING_SHARED_DATA=$(dirname "$dir") SKINNING_BENCH_DATASETS=$(basename "$dir") \
     taskset -c 0 "$BUILD/bin/bench_deformers" --benchmark_filter="^BM_Bind/$(basename "$dir")/$op/" \
-    --benchmark_repetitions="$reps" --benchmark_report_aggregates_only=true --benchmark_format=csv 2>>"$LOG" |
+    --benchmark_repetitions="$((reps > 2 ? reps : 2))" --benchmark_report_aggregates_only=true --benchmark_format=csv 2>>"$LOG" |
     tee -a "$LOG" | awk -F, '/_median"/ {t = $3; u = $5; gsub(/"/, "", u);
       if (u == "us") t /= 1e3; else if (u == "ns") t /= 1e6; else if (u == "s") t *= 1e3; print t}' | head -1
 }

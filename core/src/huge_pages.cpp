@@ -145,4 +145,13 @@ void hugePageFree(void* p) {
   std::free(p);
 }
 
+std::size_t hugePageBytesMapped() {
+  std::size_t bytes = 0;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  std::lock_guard<std::mutex> lock(mappingsMutex());
+  for (const auto& [start, mapping] : mappings()) bytes += mapping.length;
+#endif
+  return bytes;
+}
+
 }  // namespace skinning

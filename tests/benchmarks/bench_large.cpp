@@ -38,6 +38,7 @@
 #include "per_face_skinning.h"
 #include "skinning/geometry/sparse_weights.h"
 #include "skinning/geometry/subdivision.h"
+#include "skinning/huge_pages.h"
 #include "skinning/io/dmat.h"
 #include "skinning/io/npy.h"
 #include "skinning/io/obj.h"
@@ -211,9 +212,10 @@ void BM_Frame(benchmark::State& state, const Method& method, int subdivisions) {
 
 // ---- binds ---------------------------------------------------------------------
 
+// glibc's heap and mappings in use, and the huge pages CHOLMOD's blocks are mapped on.
 std::size_t heapInUse() {
   const struct mallinfo2 info = mallinfo2();
-  return info.uordblks + info.hblkhd;
+  return info.uordblks + info.hblkhd + hugePageBytesMapped();
 }
 
 void BM_Bind(benchmark::State& state, const Method& method, int subdivisions) {

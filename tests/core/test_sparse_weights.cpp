@@ -186,8 +186,10 @@ TEST(WeightProblem, TimesFixedValuesIsTheProductWithTheOneHotMatrix) {
 
 TEST(HugePages, TheCholmodAllocatorsKeepContentsAcrossReallocAndAlignMidSizedBlocks) {
   const std::size_t mid = kHugePageAlignedFrom + 12345;  // mapped on its own huge pages
+  const std::size_t mappedBefore = hugePageBytesMapped();
   auto* zeroed = static_cast<unsigned char*>(hugePageCalloc(mid, 1));
   ASSERT_NE(zeroed, nullptr);
+  EXPECT_EQ(hugePageBytesMapped() - mappedBefore, std::size_t{2} << 20);  // one whole huge page
   EXPECT_EQ(reinterpret_cast<std::uintptr_t>(zeroed) % (std::uintptr_t{2} << 20), 0u);
   EXPECT_TRUE(std::all_of(zeroed, zeroed + mid, [](unsigned char c) { return c == 0; }));
   for (std::size_t i = 0; i < mid; ++i) zeroed[i] = static_cast<unsigned char>(i % 251);
@@ -204,6 +206,7 @@ TEST(HugePages, TheCholmodAllocatorsKeepContentsAcrossReallocAndAlignMidSizedBlo
     kept = size;
   }
   hugePageFree(block);
+  EXPECT_EQ(hugePageBytesMapped(), mappedBefore);
   void* small = hugePageMalloc(64);  // an ordinary malloc block
   ASSERT_NE(small, nullptr);
   hugePageFree(small);

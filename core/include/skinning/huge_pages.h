@@ -30,6 +30,14 @@ void resizeLarge(Dense& M, Eigen::Index rows, Eigen::Index cols) {
   adviseHugePages(M.data(), static_cast<std::size_t>(M.size()) * sizeof(typename Dense::Scalar));
 }
 
+// v.reserve(n), then the advice for its storage: for a vector about to be
+// filled (resize or push_back after; its elements are then written first).
+template <class Vector>
+void reserveLarge(Vector& v, std::size_t n) {
+  v.reserve(n);
+  adviseHugePages(v.data(), v.capacity() * sizeof(typename Vector::value_type));
+}
+
 // malloc and calloc that advise huge pages for large blocks: for libraries that
 // take allocator hooks (CHOLMOD's SuiteSparse_config). Free with std::free.
 void* adviseMalloc(std::size_t bytes);
@@ -46,5 +54,8 @@ void* hugePageMalloc(std::size_t bytes);
 void* hugePageCalloc(std::size_t count, std::size_t size);
 void* hugePageRealloc(void* p, std::size_t bytes);
 void hugePageFree(void* p);
+// Bytes mapped by hugePageMalloc and not yet freed (whole huge pages), which
+// glibc's statistics (mallinfo2) do not see.
+std::size_t hugePageBytesMapped();
 
 }  // namespace skinning

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 
 #include "skinning/error.h"
+#include "skinning/huge_pages.h"
 #include "skinning/parallel.h"
 
 namespace skinning {
@@ -62,7 +63,9 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
   // Half the cotangent of the angle at each corner, the weight of the edge
   // opposite it (edge c joins corners c + 1 and c + 2); degenerate faces skipped.
   const Eigen::Index m = F.rows();
-  std::vector<double> weight(3 * static_cast<std::size_t>(m), 0.0);
+  std::vector<double> weight;
+  reserveLarge(weight, 3 * static_cast<std::size_t>(m));
+  weight.resize(3 * static_cast<std::size_t>(m), 0.0);
   std::vector<char> skipped(static_cast<std::size_t>(m), 0);
   parallelFor(m, 16384, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t f = b; f < e; ++f) {
@@ -131,7 +134,8 @@ LaplacianBlocks cotangentLaplacianBlocks(const Eigen::MatrixXd& V, const Eigen::
     const std::size_t rows = static_cast<std::size_t>(end - begin);
     const std::size_t bound = 2 * static_cast<std::size_t>(rowStart[end] - rowStart[begin]) + rows;
     out.ffLength.reserve(rows), out.fcLength.reserve(rows);
-    out.ffIndex.reserve(bound), out.ffValue.reserve(bound), out.fcIndex.reserve(bound), out.fcValue.reserve(bound);
+    reserveLarge(out.ffIndex, bound), reserveLarge(out.ffValue, bound);
+    out.fcIndex.reserve(bound), out.fcValue.reserve(bound);  // few entries: a vertex next to a held one
     for (std::int64_t r = begin; r < end; ++r) {
       const int v = rowVertex[r];
       const std::size_t ffBegin = out.ffIndex.size(), fcBegin = out.fcIndex.size();

@@ -11,6 +11,7 @@
 #include "skinning/error.h"
 #include "skinning/geometry/laplacian.h"
 #include "skinning/geometry/simd.h"
+#include "skinning/huge_pages.h"
 #include "skinning/parallel.h"
 
 namespace skinning {
@@ -54,8 +55,11 @@ void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
 
   // Gradients, areas and the faces that count.
   const std::vector<bool> degenerate = degenerateTriangles(rest.V, rest.F);
-  scaledGradients_.assign(9 * static_cast<std::size_t>(m), 0.0);
-  normals_.assign(3 * static_cast<std::size_t>(m), 0.0);
+  scaledGradients_.clear(), normals_.clear();
+  reserveLarge(scaledGradients_, 9 * static_cast<std::size_t>(m));
+  reserveLarge(normals_, 3 * static_cast<std::size_t>(m));
+  scaledGradients_.resize(9 * static_cast<std::size_t>(m), 0.0);
+  normals_.resize(3 * static_cast<std::size_t>(m), 0.0);
   areas_ = Eigen::VectorXd::Zero(m);
   degenerate_ = static_cast<int>(std::count(degenerate.begin(), degenerate.end(), true));
   // The faces that count: the rest mesh itself unless some are degenerate (no copy of V or F then).
@@ -133,6 +137,8 @@ void PoissonStitching::bind(const Mesh& rest, const std::vector<int>& fixed) {
     for (int c = 0; c < 3; ++c)
       if (areas_(f) > 0 && vertexIndex_(rest.F(f, c)) >= 0) ++rowStart_[vertexIndex_(rest.F(f, c)) + 1];
   for (std::size_t r = 0; r < freeVertices_.size(); ++r) rowStart_[r + 1] += rowStart_[r];
+  corners_.clear();
+  reserveLarge(corners_, static_cast<std::size_t>(rowStart_.back()));
   corners_.resize(static_cast<std::size_t>(rowStart_.back()));
   {
     std::vector<int> next(rowStart_.begin(), rowStart_.end() - 1);

@@ -123,14 +123,6 @@ struct Statements {
   std::vector<int> corners, begin{0}, lines;
 };
 
-// v.reserve(n) with the huge-page advice (huge_pages.h): the arrays are
-// written right after.
-template <class T>
-void reserveLarge(std::vector<T>& v, std::size_t n) {
-  v.reserve(n);
-  adviseHugePages(v.data(), v.capacity() * sizeof(T));
-}
-
 // Parses `reader`'s lines; `vertexOffset`: the `v` statements before this piece
 // (for the range check and relative indices).
 void parseStatements(TextReader& reader, long long vertexOffset, Statements& out) {
