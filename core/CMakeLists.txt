@@ -30,6 +30,7 @@ add_library(skinning_core SHARED
   src/io/mapped_file.cpp
   src/io/skeleton_io.cpp
   src/io/experiment_file.cpp
+  src/plugin/deformer.cpp
   src/plugin/parameters.cpp
   src/plugin/plugin_manager.cpp
   src/geometry/sparse_cholesky.cpp

@@ -123,6 +123,34 @@ PoseParameters sampleAnimation(const Character& c, double t, double D, bool loop
   return animation.sample(t, D, loop);
 }
 
+// Whether `dtype` (numpy.float64, numpy.float32, or anything numpy.dtype()
+// accepts for them, e.g. "float32") asks for single precision; Error otherwise.
+bool float32Requested(py::handle dtype) {
+  const py::dtype d = py::dtype::from_args(py::reinterpret_borrow<py::object>(dtype));
+  if (d.kind() == 'f' && (d.itemsize() == 4 || d.itemsize() == 8)) return d.itemsize() == 4;
+  throw Error("dtype must be numpy.float64 or numpy.float32, got " + py::str(d).cast<std::string>());
+}
+
+// The deformed vertices of `pose` as a new array: #V x 3 float64 (F-ordered), or
+// with float32 a C-ordered #V x 3 float32 array the deformer's float kernel
+// fills in place (Session::deform's float overload on a map of its buffer).
+// Releases the GIL while deforming.
+py::object deformedVertices(PySession& s, const PoseParameters& pose, bool float32) {
+  if (float32) {
+    const auto nV = static_cast<py::ssize_t>(s.session->character().mesh.vertexCount());
+    py::array_t<float, py::array::c_style> out({nV, py::ssize_t(3)});
+    Eigen::Map<PositionsF> V(out.mutable_data(), nV, 3);
+    s.locked([&](Session& session) { session.deform(pose, V); });
+    return std::move(out);
+  }
+  Eigen::MatrixXd V = s.locked([&](Session& session) {
+    Eigen::MatrixXd out;
+    session.deform(pose, out);
+    return out;
+  });
+  return py::cast(std::move(V));
+}
+
 std::shared_ptr<PluginManager> plugins() { return pluginManager(); }
 
 Character loadWith(const PluginManager& manager, const fs::path& path, const std::string& animation,
@@ -495,24 +523,25 @@ PYBIND11_MODULE(skinning, m) {
           "Measurements of the bound deformer (bind and the last deform).")
       .def(
           "deform",
-          [](PySession& s, py::object t, py::object duration, bool loop) {
+          [](PySession& s, py::object t, py::object duration, bool loop, py::object dtype) {
             const Character& c = s.session->character();
             const double D = durationOf(animationOf(c), duration);
             const double seconds = secondsArgument(t, "t");
-            Eigen::MatrixXd V = s.locked([&](Session& session) {
-              Eigen::MatrixXd out;
-              session.deform(sampleAnimation(c, seconds, D, loop), out);
-              return out;
-            });
-            return py::cast(std::move(V));
+            const bool float32 = float32Requested(dtype);
+            return deformedVertices(s, sampleAnimation(c, seconds, D, loop), float32);
           },
           py::arg("t"), py::arg("duration") = py::none(), py::arg("loop") = false,
+          py::arg("dtype") = py::module_::import("numpy").attr("float64"),
           "Deformed vertices, #V x 3 float64 (new F-ordered array), of the animation at t seconds for a total "
-          "duration (default: character.default_duration); t in [0, duration] unless loop. Releases the GIL.")
+          "duration (default: character.default_duration); t in [0, duration] unless loop. dtype=numpy.float32: "
+          "a new C-ordered #V x 3 float32 array that the deformer fills directly (lbs/dqs with "
+          "precision=float32 compute it in single-precision storage; others round their double result). Releases "
+          "the GIL.")
       .def(
           "deform_frames",
-          [](PySession& s, py::object times, py::object duration, bool loop) {
+          [](PySession& s, py::object times, py::object duration, bool loop, py::object dtype) {
             const Character& c = s.session->character();
+            const bool float32 = float32Requested(dtype);
             const double D = durationOf(animationOf(c), duration);
             const Eigen::MatrixXd T =
                 matrixArgument(py::module_::import("numpy").attr("asarray")(times, "float64").attr("reshape")(-1, 1),
@@ -520,6 +549,17 @@ PYBIND11_MODULE(skinning, m) {
             if (!T.allFinite()) throw Error("times must be finite");
             const auto n = static_cast<py::ssize_t>(T.rows());
             const auto nV = static_cast<py::ssize_t>(c.mesh.vertexCount());
+            if (float32) {  // each frame filled in place by the float deform
+              py::array_t<float, py::array::c_style> out({n, nV, py::ssize_t(3)});
+              float* data = out.mutable_data();
+              s.locked([&](Session& session) {
+                for (py::ssize_t i = 0; i < n; ++i) {
+                  Eigen::Map<PositionsF> V(data + i * nV * 3, nV, 3);
+                  session.deform(sampleAnimation(c, T(i, 0), D, loop), V);
+                }
+              });
+              return py::object(std::move(out));
+            }
             py::array_t<double> out({n, nV, py::ssize_t(3)});
             double* data = out.mutable_data();
             s.locked([&](Session& session) {
@@ -529,28 +569,27 @@ PYBIND11_MODULE(skinning, m) {
                 Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(data + i * nV * 3, nV, 3) = V;
               }
             });
-            return out;
+            return py::object(std::move(out));
           },
           py::arg("times"), py::arg("duration") = py::none(), py::arg("loop") = false,
-          "deform() at each of the times: n x #V x 3 float64 (new C-ordered array), one GIL release for all.")
+          py::arg("dtype") = py::module_::import("numpy").attr("float64"),
+          "deform() at each of the times: n x #V x 3 float64 (new C-ordered array), one GIL release for all; "
+          "dtype=numpy.float32 as for deform(), each frame written in place.")
       .def(
           "deform_pose",
-          [](PySession& s, py::object rotations, py::object translations, py::object world, py::object stretch) {
+          [](PySession& s, py::object rotations, py::object translations, py::object world, py::object stretch,
+             py::object dtype) {
             const int K = s.session->character().skeleton.boneCount();
             const PoseParameters pose =
                 call(false, [&] { return poseArgument(K, rotations, translations, world, stretch); });
-            Eigen::MatrixXd V = s.locked([&](Session& session) {
-              Eigen::MatrixXd out;
-              session.deform(pose, out);
-              return out;
-            });
-            return py::cast(std::move(V));
+            return deformedVertices(s, pose, float32Requested(dtype));
           },
           py::arg("rotations"), py::arg("translations") = py::none(), py::arg("world_translation") = py::none(),
-          py::arg("stretch") = py::none(),
+          py::arg("stretch") = py::none(), py::arg("dtype") = py::module_::import("numpy").attr("float64"),
           "Deformed vertices (#V x 3, new F-ordered array) for pose parameters: rotations K x 4 unit quaternions "
           "(x, y, z, w), each bone's rotation relative to its parent about its rest head (as a pose.dmat frame); "
-          "translations K x 3 head displacements; world_translation 3; stretch K x 3 x 3. Releases the GIL.")
+          "translations K x 3 head displacements; world_translation 3; stretch K x 3 x 3; dtype as for deform(). "
+          "Releases the GIL.")
       .def(
           "unposed_examples",
           [](PySession& s) { return s.locked([](Session& session) { return session.unposedExamples(); }); },

@@ -1,9 +1,12 @@
 #include "skinning/mesh.h"
 
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include <Eigen/Geometry>
+
+#include "skinning/error.h"
 
 namespace skinning {
 
@@ -57,6 +60,13 @@ Eigen::MatrixXd vertexNormals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
 double boundingBoxDiagonal(const Eigen::MatrixXd& V) {
   if (V.rows() == 0) return 0.0;
   return (V.colwise().maxCoeff() - V.colwise().minCoeff()).norm();
+}
+
+void roundPositions(const Eigen::MatrixXd& D, Eigen::Ref<PositionsF> V, const char* who) {
+  if (D.cols() != 3 || V.rows() != D.rows())
+    throw Error(std::string(who) + ": the float output is " + std::to_string(V.rows()) + " x 3, the positions " +
+                std::to_string(D.rows()) + " x " + std::to_string(D.cols()) + " (it must be #V x 3 already)");
+  V = D.cast<float>();
 }
 
 }  // namespace skinning

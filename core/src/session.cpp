@@ -427,6 +427,25 @@ std::vector<Eigen::MatrixXd> Session::unposedExamples() {
   return unposed;
 }
 
+namespace {
+
+// Error naming the deformer when V (#V x 3) holds a NaN or infinite coordinate.
+template <class Positions>
+void checkFinite(const Positions& V, const std::string& deformer) {
+  if (V.allFinite()) return;
+  const Eigen::Index n = V.rows();
+  Eigen::Index bad = 0, first = -1;
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!V.row(i).allFinite()) {
+      if (first < 0) first = i;
+      ++bad;
+    }
+  throw Error("deformer '" + deformer + "' returned NaN or infinite coordinates for " + std::to_string(bad) + " of " +
+              std::to_string(n) + " vertices (first: vertex " + std::to_string(first) + ")");
+}
+
+}  // namespace
+
 void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   Deformer& d = deformer();
   callPlugin("deformer", deformerMethod_.name, "deforming", [&] { d.deform(pose, V); });
@@ -434,17 +453,19 @@ void Session::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
   if (V.rows() != n || V.cols() != 3)
     throw Error("deformer '" + deformerMethod_.name + "' returned a " + std::to_string(V.rows()) + " x " +
                 std::to_string(V.cols()) + " matrix, expected " + std::to_string(n) + " x 3 (one row per vertex)");
-  if (!V.allFinite()) {
-    Eigen::Index bad = 0, first = -1;
-    for (Eigen::Index i = 0; i < n; ++i)
-      if (!V.row(i).allFinite()) {
-        if (first < 0) first = i;
-        ++bad;
-      }
-    throw Error("deformer '" + deformerMethod_.name + "' returned NaN or infinite coordinates for " +
-                std::to_string(bad) + " of " + std::to_string(n) + " vertices (first: vertex " + std::to_string(first) +
-                ")");
-  }
+  checkFinite(V, deformerMethod_.name);
+}
+
+void Session::deform(const PoseParameters& parameters, Eigen::Ref<PositionsF> V) { deform(pose(parameters), V); }
+
+void Session::deform(const SkeletonPose& pose, Eigen::Ref<PositionsF> V) {
+  Deformer& d = deformer();
+  const Eigen::Index n = character_->mesh.vertexCount();
+  if (V.rows() != n)
+    throw Error("deform: the float output is " + std::to_string(V.rows()) + " x 3, expected " + std::to_string(n) +
+                " x 3 (one row per vertex)");
+  callPlugin("deformer", deformerMethod_.name, "deforming", [&] { d.deformFloat(pose, V); });
+  checkFinite(V, deformerMethod_.name);
 }
 
 }  // namespace skinning

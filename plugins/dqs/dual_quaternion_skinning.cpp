@@ -14,13 +14,14 @@ void DualQuaternionSkinning::bind(const BindInput& input, const ProgressCallback
   bound_ = false;
   weights_ =
       bindWeights(input.weights, input.rest.vertexCount(), input.skeleton, options_.maxInfluences, "dqs", &report_);
-  rest_ = input.rest.V;
+  float_.bind(weights_, input.rest.V, options_.singlePrecision);
+  rest_ = options_.singlePrecision ? Eigen::MatrixXd() : input.rest.V;  // float32 keeps the float copy only
   degenerate_ = 0;
   bound_ = true;
   bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
-void DualQuaternionSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+void DualQuaternionSkinning::packPose(const SkeletonPose& pose) {
   stretchWarning_.check(pose, "dqs");
   if (!bound_) throw Error("dqs: deform() called before bind()");
   const int K = weights_.boneCount();
@@ -28,7 +29,27 @@ void DualQuaternionSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V
     throw Error("dqs: pose has " + std::to_string(pose.bones.size()) + " bones, the weights " + std::to_string(K));
   quaternions_.update(pose.bones, options_.hemisphereFix);  // keeps each rotation's sign; the sign table decides
   packBoneMatrices(pose.bones, matrices_);
-  degenerate_ = dualQuaternionBlend(weights_, quaternions_, matrices_, rest_, V);
+}
+
+void DualQuaternionSkinning::deform(const SkeletonPose& pose, Eigen::MatrixXd& V) {
+  packPose(pose);
+  if (!options_.singlePrecision) {
+    degenerate_ = dualQuaternionBlend(weights_, quaternions_, matrices_, rest_, V);
+    return;
+  }
+  float_.frame.resize(weights_.vertexCount(), 3);
+  degenerate_ = dualQuaternionBlend(weights_, float_.weights, quaternions_, matrices_, float_.rest, float_.frame);
+  V = float_.frame.cast<double>();
+}
+
+void DualQuaternionSkinning::deformFloat(const SkeletonPose& pose, Eigen::Ref<PositionsF> V) {
+  if (!options_.singlePrecision) {
+    deform(pose, float_.frame64);
+    roundPositions(float_.frame64, V, "dqs");
+    return;
+  }
+  packPose(pose);
+  degenerate_ = dualQuaternionBlend(weights_, float_.weights, quaternions_, matrices_, float_.rest, V);
 }
 
 Statistics DualQuaternionSkinning::statistics() const {
@@ -48,12 +69,14 @@ DeformerInfo DualQuaternionSkinning::info() {
                              "weight"),
       ParameterSpec::flag("hemisphere-fix", true,
                           "Negate a bone's dual quaternion whose rotation lies on the other hemisphere than the "
-                          "vertex's dominant bone (the double-cover fix); off shows the artifact")};
+                          "vertex's dominant bone (the double-cover fix); off shows the artifact"),
+      precisionParameter()};
   info.capabilities.needsExamples = false;
   info.create = [](const ParameterSet& p) {
     DualQuaternionOptions o;
     o.maxInfluences = static_cast<int>(p.integer("max-influences"));
     o.hemisphereFix = p.flag("hemisphere-fix");
+    o.singlePrecision = singlePrecision(p);
     return std::make_unique<DualQuaternionSkinning>(o);
   };
   return info;

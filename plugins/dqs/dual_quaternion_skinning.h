@@ -15,6 +15,12 @@
 //
 // A vertex whose weights are all zero keeps its rest position under the
 // primary root's transform (counted in "zero-weight vertices", warned at bind).
+//
+// precision=float32 keeps the weights and rest positions as floats and blends
+// into float frames (the same arithmetic in double, rounded once): half the
+// bytes per frame; deform() then widens the float frame, so every host sees
+// what float32 gives. float64 (the default) is the double kernel, and
+// deformFloat() rounds its result.
 #include "skinning/geometry/quaternion_blend.h"
 #include "skinning/geometry/sparse_weights.h"
 #include "skinning/plugin/registry.h"
@@ -22,8 +28,9 @@
 namespace skinning::plugins {
 
 struct DualQuaternionOptions {
-  int maxInfluences = 0;      // 0 keeps every non-zero weight
-  bool hemisphereFix = true;  // the double-cover fix described above
+  int maxInfluences = 0;         // 0 keeps every non-zero weight
+  bool hemisphereFix = true;     // the double-cover fix described above
+  bool singlePrecision = false;  // precision=float32, described above
 };
 
 class DualQuaternionSkinning : public Deformer {
@@ -34,6 +41,8 @@ class DualQuaternionSkinning : public Deformer {
   void bind(const BindInput& input, const ProgressCallback& progress = {}) override;
   // Throws Error before bind() or for a pose with the wrong bone count.
   void deform(const SkeletonPose& pose, Eigen::MatrixXd& V) override;
+  // V #V x 3 (not resized; Error otherwise).
+  void deformFloat(const SkeletonPose& pose, Eigen::Ref<PositionsF> V) override;
   // "influences per vertex", "zero-weight vertices", "degenerate blends" (blends
   // whose rotation part vanished in the last frame; only possible without the
   // hemisphere fix; those vertices follow their dominant bone), "bind ms".
@@ -42,10 +51,13 @@ class DualQuaternionSkinning : public Deformer {
   static DeformerInfo info();
 
  private:
+  void packPose(const SkeletonPose& pose);
+
   StretchWarning stretchWarning_;  // rotation-based: uses the rigid part of scaling joints
   DualQuaternionOptions options_;
-  Eigen::MatrixXd rest_;  // #V x 3
+  Eigen::MatrixXd rest_;  // #V x 3 (float64)
   SparseWeights weights_;
+  FloatBinding float_;  // float32: the weights and rest positions as floats; frame buffers
   SparseWeightReport report_;
   BoneQuaternions quaternions_;  // per frame: K unit dual quaternions and the K x K hemisphere signs
   BoneMatrices matrices_;        // per frame: K rigid transforms, for single-influence vertices

@@ -4,7 +4,9 @@
 // medians (the machines are shared and noisy).
 //
 //   BM_Deform/<dataset>/<method>  one deform() of a bound deformer (bind is done
-//                                 once, outside the timing loop), milliseconds
+//                                 once, outside the timing loop), milliseconds;
+//                                 the (precision=float32) methods time
+//                                 deformFloat() into a float buffer
 //   BM_Bind/<dataset>/<method>    one bind() (sparse weights, factorization,
 //                                 example unposing), milliseconds
 //
@@ -73,6 +75,9 @@ struct Method {
   const DeformerInfo info;
   std::vector<std::string> parameters;
   bool dense = false;  // bind with the dense weights
+  // Time deformFloat into a #V x 3 float buffer (the float32 kernels' own output,
+  // as the CLI's float32 .npy and Python's dtype=float32 use it), not deform().
+  bool floatOutput = false;
 };
 
 const std::vector<Method>& methods() {
@@ -81,7 +86,9 @@ const std::vector<Method>& methods() {
       {"lbs(max-influences=8)", plugins::LinearBlendSkinning::info(), {"max-influences=8"}},
       {"lbs[dense W]", plugins::LinearBlendSkinning::info(), {}, true},
       {"lbs(max-influences=8)[dense W]", plugins::LinearBlendSkinning::info(), {"max-influences=8"}, true},
+      {"lbs(precision=float32)", plugins::LinearBlendSkinning::info(), {"precision=float32"}, false, true},
       {"dqs", plugins::DualQuaternionSkinning::info(), {}},
+      {"dqs(precision=float32)", plugins::DualQuaternionSkinning::info(), {"precision=float32"}, false, true},
       {"dqs[dense W]", plugins::DualQuaternionSkinning::info(), {}, true},
       {"perface", plugins::PerFaceSkinning::info(), {}},
       {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
@@ -137,10 +144,18 @@ void BM_Deform(benchmark::State& state, const std::string& dataset, const Method
   deformer->bind(bindInput(*p, method));
   setWarningSink(previous);
   Eigen::MatrixXd V;
-  deformer->deform(p->pose, V);  // warm-up, sizes V
+  PositionsF F(p->character.mesh.vertexCount(), 3);
+  if (method.floatOutput)
+    deformer->deformFloat(p->pose, F);  // warm-up
+  else
+    deformer->deform(p->pose, V);  // warm-up, sizes V
   for (auto _ : state) {
-    deformer->deform(p->pose, V);
+    if (method.floatOutput)
+      deformer->deformFloat(p->pose, F);
+    else
+      deformer->deform(p->pose, V);
     benchmark::DoNotOptimize(V.data());
+    benchmark::DoNotOptimize(F.data());
     benchmark::ClobberMemory();
   }
   const Statistics s = deformer->statistics();

@@ -8,7 +8,11 @@
 //                                   triad a[i] = b[i] + s c[i] over 3 x 256 MB
 //   BM_Frame/<method>/<V>/threads:T one deform() of a bound deformer; counters:
 //                                   bytes a frame must stream at least (MB) and the
-//                                   time as a multiple of streaming them (x_bound)
+//                                   time as a multiple of streaming them (x_bound);
+//                                   the (precision=float32) methods time deformFloat
+//                                   against their halved bytes and report err/diag,
+//                                   their largest error against float64 over the
+//                                   bounding-box diagonal
 //   BM_Bind/<method>/<V>            one bind(); "mem B/v": heap bytes the bound
 //                                   deformer holds, per vertex
 //   BM_BindReference/<what>/<V>     the precompute libigl does for the same
@@ -137,11 +141,21 @@ double lbsBytes(const Level& l) {
   const double nnz = static_cast<double>(l.sparse.nonZeros());
   return 4.0 * n + 12.0 * nnz + 24.0 * n + 24.0 * n;
 }
+// The same with precision=float32 storage: row starts 4 B/v, bone 4 B + weight
+// 4 B per non-zero, rest positions 12 B/v, output 12 B/v: the halved bound.
+double lbsBytesFloat(const Level& l) {
+  const double n = static_cast<double>(l.character.mesh.vertexCount());
+  const double nnz = static_cast<double>(l.sparse.nonZeros());
+  return 4.0 * n + 8.0 * nnz + 12.0 * n + 12.0 * n;
+}
 
 struct Method {
   std::string label;
   DeformerInfo info;
   std::vector<std::string> parameters;
+  // precision=float32: BM_Frame times deformFloat into a float buffer, bounds it
+  // by lbsBytesFloat and reports its error against the float64 default.
+  bool floatOutput = false;
 };
 
 const std::vector<Method>& methods() {
@@ -150,6 +164,8 @@ const std::vector<Method>& methods() {
       {"dqs", plugins::DualQuaternionSkinning::info(), {}},
       {"perface", plugins::PerFaceSkinning::info(), {}},
       {"context(vertex)", plugins::ContextAwareDeformer::info(), {"mode=vertex"}},
+      {"lbs(precision=float32)", plugins::LinearBlendSkinning::info(), {"precision=float32"}, true},
+      {"dqs(precision=float32)", plugins::DualQuaternionSkinning::info(), {"precision=float32"}, true},
   };
   return all;
 }
@@ -186,13 +202,26 @@ void BM_Frame(benchmark::State& state, const Method& method, int subdivisions) {
   auto deformer = bound(method, *l);
   Threads t(threads);
   Eigen::MatrixXd V;
-  deformer->deform(l->pose, V);  // warm-up, sizes V
+  PositionsF F(l->character.mesh.vertexCount(), 3);
+  if (method.floatOutput)
+    deformer->deformFloat(l->pose, F);  // warm-up
+  else
+    deformer->deform(l->pose, V);  // warm-up, sizes V
   for (auto _ : state) {
-    deformer->deform(l->pose, V);
+    if (method.floatOutput)
+      deformer->deformFloat(l->pose, F);
+    else
+      deformer->deform(l->pose, V);
     benchmark::DoNotOptimize(V.data());
+    benchmark::DoNotOptimize(F.data());
     benchmark::ClobberMemory();
   }
-  double bytes = lbsBytes(*l);
+  double bytes = method.floatOutput ? lbsBytesFloat(*l) : lbsBytes(*l);
+  if (method.floatOutput) {  // max_i |V32_i - V64_i| / bounding-box diagonal, against the float64 default
+    bound(Method{method.label, method.info, {}}, *l)->deform(l->pose, V);
+    state.counters["err/diag"] =
+        (F.cast<double>() - V).rowwise().norm().maxCoeff() / boundingBoxDiagonal(l->character.mesh.V);
+  }
   if (method.label == "context(vertex)")  // + the displacement fields read, the corrected points written and read
     bytes += (static_cast<double>(l->character.examples.size()) + 2.0) * 24.0 *
              static_cast<double>(l->character.mesh.vertexCount());

@@ -19,6 +19,10 @@
 
 #include "run_process.h"
 #include "scratch_folder.h"
+#include "skinning/io/dmat.h"
+#include "skinning/io/npy.h"
+#include "skinning/plugin/plugin_manager.h"
+#include "skinning/session.h"
 #include "test_data.h"
 
 namespace fs = std::filesystem;
@@ -288,6 +292,55 @@ TEST(CliOutputs, AFrameFolderHoldsExactlyOneRun) {
   ASSERT_TRUE(succeeds(skinningCli({"skeleton", kDefault.string(), "--frames", "1", "--out-dir", dir.string()})));
   EXPECT_EQ(listing(dir),
             (std::vector<std::string>{"frame_0000.obj", "frame_0001.obj", "notes.txt", "skeleton_0000.obj"}));
+}
+
+// `deform --out FRAMES.npy --dtype float32`: each frame is what the float
+// deform of the same session gives (Session::deform into a float buffer), read
+// back exactly: the float kernel for precision=float32, the double result
+// rounded for the default. The weights are solved here and handed over as a
+// binary .dmat, so both sides blend the same ones. A deformer that returns NaN
+// writes nothing.
+TEST(CliOutputs, Float32FramesAreTheFloatDeformOfTheSameFrames) {
+  ScratchFolder s("cli");
+  skinning::PluginManager plugins;
+  plugins.loadDefaultPaths();
+  skinning::Session session(plugins.registry(), skinning::Character::load(kDefault));
+  session.selectHandles({"file", {}});
+  session.solveWeights({"harmonic", {}});
+  const fs::path weights = s / "W.dmat";
+  skinning::io::writeDmatBinary(weights, session.weights());
+  const skinning::Character& c = session.character();
+  const Eigen::Index n = c.mesh.vertexCount();
+  const std::vector<double> times = {0.0, 1.0, 2.0};  // --frames 3 over --duration 2
+  for (const std::string deformer : {"lbs", "dqs"}) {
+    for (const std::string precision : {"float32", "float64"}) {
+      SCOPED_TRACE(deformer + " precision=" + precision);
+      const fs::path out = s / (deformer + "_" + precision + ".npy");
+      ASSERT_TRUE(succeeds(skinningCli({"deform", kDefault.string(), "--weights", weights.string(), "--deformer",
+                                        deformer, "--param", "precision=" + precision, "--duration", "2", "--frames",
+                                        "3", "--out", out.string(), "--dtype", "float32"})));
+      const skinning::io::NpyArray file = skinning::io::readNpy(out);
+      ASSERT_EQ(file.shape, (std::vector<std::int64_t>{3, n, 3}));
+      EXPECT_EQ(fs::file_size(out), 128 + 3 * n * 3 * 4) << "a 128-byte header, then 4-byte floats";
+      session.bindDeformer({deformer, {"precision=" + precision}});
+      double largest = 0;
+      for (std::size_t f = 0; f < times.size(); ++f) {
+        skinning::PositionsF V(n, 3);
+        session.deform(c.animation->sample(times[f], 2.0), V);
+        for (Eigen::Index i = 0; i < n; ++i)
+          for (int k = 0; k < 3; ++k)
+            largest = std::max(largest, std::abs(file.values[(f * n + i) * 3 + k] - double(V(i, k))));
+      }
+      EXPECT_EQ(largest, 0.0) << "the file holds exactly the float deform's frames";
+    }
+  }
+  const fs::path bad = s / "nan.npy";
+  EXPECT_TRUE(
+      failsCleanly(skinningCli({"deform", kDefault.string(), "--deformer", "faulty", "--param", "fault=nan", "--param",
+                                "stage=deform", "--frames", "2", "--out", bad.string(), "--dtype", "float32"},
+                               withFaultyPlugin()),
+                   "deform", "returned NaN or infinite coordinates"));
+  EXPECT_FALSE(fs::exists(bad));
 }
 
 // A folder another run is writing to (its lock held here, as a running

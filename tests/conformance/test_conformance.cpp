@@ -675,6 +675,37 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
   expectFramesAreFinite(b);
 }
 
+// The float overload (Deformer's default, which rounds deform(), or a float
+// kernel) agrees with deform() to float rounding: within 1e-6 of the bounding-box
+// diagonal; it fills the host's #V x 3 buffer as it is and refuses one of
+// another size (an Error, the buffer left as it was).
+TEST_P(DeformerConformance, DeformFloatAgreesWithDeformToFloatRounding) {
+  SKIP_IF_NONE_LOADED("deformer");
+  const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
+  if (needsExamples() && !examples) GTEST_SKIP() << GetParam() << " needs examples: context-aware is not present";
+  Bound b = examples ? bindOnDataset(*examples, "context-aware") : bindOnTube();
+  const Animation& a = *b.character->animation;
+  const Eigen::Index n = b.character->mesh.vertexCount();
+  double largest = 0;
+  for (int l : {1, a.frameCount() - 1}) {
+    const SkeletonPose pose = forwardKinematics(b.character->skeleton, a.frame(l));
+    Eigen::MatrixXd V;
+    b.deformer->deform(pose, V);
+    PositionsF F = PositionsF::Zero(n, 3);
+    b.deformer->deformFloat(pose, F);
+    ASSERT_TRUE(F.allFinite()) << "frame " << l;
+    largest = std::max(largest, skinning::test::maxRowDistance(F.cast<double>(), V) / b.diagonal);
+  }
+  RecordProperty("float_error_over_diagonal", sci(largest));
+  EXPECT_LE(largest, 1e-6);
+  for (Eigen::Index rows : {n - 1, n + 1}) {
+    PositionsF wrong = PositionsF::Constant(rows, 3, 5.0f);
+    EXPECT_THROW(b.deformer->deformFloat(skinning::test::restPose(b.character->skeleton), wrong), Error)
+        << rows << " rows";
+    EXPECT_TRUE((wrong.array() == 5.0f).all()) << "a refused buffer is left as it was";
+  }
+}
+
 // Every declared corner binds and gives finite frames of the right shape. The
 // rest pose is reproduced at the corners too, except where a parameter switches
 // the rest shape out of the fit (context's include-rest=false), which only

@@ -10,7 +10,7 @@
 
 #include "skinning/animation.h"
 #include "skinning/character.h"
-#include "skinning/plugin/interfaces.h"
+#include "skinning/plugin/registry.h"
 #include "skinning/rotation.h"
 #include "skinning/synthetic.h"
 
@@ -154,6 +154,49 @@ inline double rigidMotionError(Deformer& deformer, const Mesh& rest, const Skele
   Eigen::MatrixXd V;
   deformer.deform(uniformPose(skeleton.boneCount(), T), V);
   return maxRowDistance(V, applyRigid(T, rest.V));
+}
+
+// The course characters under ../shared/data that the float32 tests run on
+// (those present).
+inline const char* const kCourseDatasets[] = {"hand",      "cylinder", "sphere", "context-aware",
+                                              "big_vegas", "doozy",    "mousey"};
+
+// A deformer with a float kernel (lbs, dqs) at precision=float32 against the
+// same at its default float64, both bound with W (#V x K) on c, at `frames`
+// poses spread over c's animation (the first frame to the last).
+struct PrecisionComparison {
+  double errorOverDiagonal = 0;  // max_i |V32_i - V64_i| over the frames / bounding-box diagonal
+  // Both 0 when the overloads agree: max |deformFloat - float(deform())| of the
+  // float64 deformer (the double result rounded), and max |deform() -
+  // double(deformFloat)| of the float32 one (the float result widened).
+  double roundingMismatch = 0;
+  double wideningMismatch = 0;
+};
+inline PrecisionComparison compareFloat32(const DeformerInfo& info, const Character& c, const Eigen::MatrixXd& W,
+                                          const Eigen::VectorXi& handles, int frames = 5) {
+  ParameterSet p64 = info.defaults(), p32 = info.defaults();
+  p32.assign("precision=float32");
+  auto d64 = info.create(p64), d32 = info.create(p32);
+  d64->bind({c.mesh, c.skeleton, W, handles, c.examples});
+  d32->bind({c.mesh, c.skeleton, W, handles, c.examples});
+  const Animation& a = *c.animation;
+  const Eigen::Index n = c.mesh.vertexCount();
+  PrecisionComparison r;
+  for (int f = 0; f < frames; ++f) {
+    const double last = std::max(1.0, a.frameCount() - 1.0);  // time in reference frames
+    const SkeletonPose pose = forwardKinematics(c.skeleton, a.sample(frames > 1 ? last * f / (frames - 1.0) : 0, last));
+    Eigen::MatrixXd V64, V32;
+    PositionsF F64(n, 3), F32(n, 3);
+    d64->deform(pose, V64);
+    d64->deformFloat(pose, F64);
+    d32->deform(pose, V32);
+    d32->deformFloat(pose, F32);
+    r.errorOverDiagonal = std::max(r.errorOverDiagonal, maxRowDistance(V32, V64) / boundingBoxDiagonal(c.mesh.V));
+    r.roundingMismatch =
+        std::max(r.roundingMismatch, static_cast<double>((F64 - V64.cast<float>()).cwiseAbs().maxCoeff()));
+    r.wideningMismatch = std::max(r.wideningMismatch, (V32 - F32.cast<double>()).cwiseAbs().maxCoeff());
+  }
+  return r;
 }
 
 // A tube bent at every joint about +z by `degrees` (local rotations).

@@ -53,13 +53,16 @@ int cmdDeform(const Arguments& args, PluginManager& plugins) {
     const std::vector<double> times = evenTimes(frames, duration);
     const auto started = std::chrono::steady_clock::now();
     double deformMs = 0;
-    io::writeNpyFrames(*out, frames, c.mesh.vertexCount(),
-                       dtype == "float32" ? io::NpyType::Float32 : io::NpyType::Float64,
-                       [&](std::int64_t i, Eigen::MatrixXd& frame) {
-                         const auto start = std::chrono::steady_clock::now();
-                         session.deform(c.animation->sample(times[static_cast<std::size_t>(i)], duration, loop), frame);
-                         deformMs += millisecondsSince(start);
-                       });
+    // float32: each frame deformed in single precision straight into the file's buffer.
+    const auto deformFrame = [&](std::int64_t i, auto&& frame) {
+      const auto start = std::chrono::steady_clock::now();
+      session.deform(c.animation->sample(times[static_cast<std::size_t>(i)], duration, loop), frame);
+      deformMs += millisecondsSince(start);
+    };
+    if (dtype == "float32")
+      io::writeNpyFramesFloat(*out, frames, c.mesh.vertexCount(), deformFrame);
+    else
+      io::writeNpyFrames(*out, frames, c.mesh.vertexCount(), io::NpyType::Float64, deformFrame);
     std::cout << "wrote " << *out << ": " << frames << " frames x " << c.mesh.vertexCount() << " vertices x 3 ("
               << dtype << ") over " << duration << " s; FK + deform " << std::fixed << std::setprecision(3)
               << deformMs / static_cast<double>(frames) << " ms per frame, " << millisecondsSince(started) / 1000.0
@@ -97,6 +100,8 @@ Command deformCommand() {
       "                ([--duration D | --rate R] [--loop] (--time T --out FILE.obj | --frames N --out-dir DIR |\n"
       "                --frames N --out FRAMES.npy [--dtype float64|float32]) | --pose POSE.dmat --out FILE.obj)\n"
       "  FRAMES.npy: every frame in one NumPy array (frames, vertices, 3), e.g. for numpy.load; float32 halves it\n"
+      "  and deforms each frame in single precision straight into the file's buffer (lbs and dqs: add\n"
+      "  --param precision=float32 for their float kernels)\n"
       "  --duration: total seconds (default: 30 reference frames per second, at least 2 s); --rate: reference frames "
       "per second",
       "deform the mesh along the animation or to one pose",

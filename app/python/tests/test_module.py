@@ -314,6 +314,42 @@ def test_deform_frames_matches_deform(hand, hand_lbs):
     assert np.array_equal(looped[0], hand_lbs.deform(2.5, loop=True))
 
 
+@pytest.mark.parametrize("deformer", ["lbs", "dqs"])
+def test_float32_frames_come_from_the_float_kernel(hand, hand_weights, deformer):
+    sessions = {}
+    for precision in ("float64", "float32"):
+        s = skinning.Session(hand)
+        s.set_handles(hand_weights[0])
+        s.set_weights(hand_weights[1])
+        s.bind(deformer, {"precision": precision})
+        sessions[precision] = s
+    s64, s32 = sessions["float64"], sessions["float32"]
+    V32 = s32.deform(0.5, dtype=np.float32)
+    # A new (#V, 3) C-ordered float32 array of its own, which the deformer filled.
+    assert V32.dtype == np.float32 and V32.shape == (hand.vertex_count, 3)
+    assert V32.flags.c_contiguous and V32.flags.owndata and V32.flags.writeable
+    # The double overload of a float32 deformer widens its float frame ...
+    assert np.array_equal(s32.deform(0.5), V32.astype(np.float64))
+    # ... which lies within 1e-6 of the bounding-box diagonal of the double path,
+    # and is not the double path rounded.
+    V64 = s64.deform(0.5)
+    diagonal = np.linalg.norm(hand.V.max(axis=0) - hand.V.min(axis=0))
+    error = np.max(np.linalg.norm(V32.astype(np.float64) - V64, axis=1)) / diagonal
+    assert 0 < error <= 1e-6
+    assert not np.array_equal(V32, V64.astype(np.float32))
+    # The default precision's float frames are its double ones rounded.
+    assert np.array_equal(s64.deform(0.5, dtype=np.float32), V64.astype(np.float32))
+    times = [0.0, 0.5, 1.25]
+    frames = s32.deform_frames(times, dtype=np.float32)
+    assert frames.dtype == np.float32 and frames.shape == (3, hand.vertex_count, 3) and frames.flags.c_contiguous
+    for i, t in enumerate(times):
+        assert np.array_equal(frames[i], s32.deform(t, dtype=np.float32))
+    rest = s32.deform_pose(rest_rotations(hand.bone_count), dtype="float32")
+    assert rest.dtype == np.float32 and np.max(np.abs(rest - hand.V)) <= 1e-6 * diagonal
+    with pytest.raises(skinning.Error, match="dtype must be numpy.float64 or numpy.float32"):
+        s32.deform(0.5, dtype=np.int32)
+
+
 def test_statistics_are_dicts_of_floats(hand_lbs):
     stats = hand_lbs.statistics()
     assert isinstance(stats, dict) and all(isinstance(v, float) for v in stats.values())

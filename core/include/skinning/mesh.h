@@ -10,6 +10,11 @@
 
 namespace skinning {
 
+// Vertex positions in single precision, #V x 3, row-major: x y z of a vertex
+// together, the layout of a C-order float32 .npy frame and of a numpy (#V, 3)
+// float32 array, so either can be filled in place (Deformer::deformFloat).
+using PositionsF = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
 struct Mesh {
   Eigen::MatrixXd V;
   Eigen::MatrixXi F;
@@ -33,5 +38,10 @@ Eigen::MatrixXd vertexNormals(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F
 
 // Length of the bounding-box diagonal of V (0 for an empty mesh).
 double boundingBoxDiagonal(const Eigen::MatrixXd& V);
+
+// V = D with each coordinate rounded to the nearest float. D #V x 3; V must
+// already be D.rows() x 3 (a view of a host's buffer): otherwise an Error naming
+// `who`, and V is left as it was.
+void roundPositions(const Eigen::MatrixXd& D, Eigen::Ref<PositionsF> V, const char* who);
 
 }  // namespace skinning

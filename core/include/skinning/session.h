@@ -96,6 +96,11 @@ class Session {
   SkeletonPose pose(const PoseParameters& parameters) const;
   void deform(const PoseParameters& parameters, Eigen::MatrixXd& V);
   void deform(const SkeletonPose& pose, Eigen::MatrixXd& V);
+  // The same in single precision (Deformer::deformFloat) into a buffer the host
+  // owns: V must already be #V x 3 (e.g. a float32 .npy frame or numpy array);
+  // another size is an Error before the deformer runs. Checked as above.
+  void deform(const PoseParameters& parameters, Eigen::Ref<PositionsF> V);
+  void deform(const SkeletonPose& pose, Eigen::Ref<PositionsF> V);
   const std::string& deformerName() const { return deformerMethod_.name; }
   const MethodChoice& deformerMethod() const { return deformerMethod_; }
   // The bound deformer's unposed examples (see Deformer), checked like deform().

@@ -48,10 +48,15 @@ using simd::v8d;
 // written to per-block arrays, then the normalization and the transform (about
 // 50 flops a vertex, with a square root and a division) run as one loop over
 // the block that the compiler vectorizes across vertices.
-SKINNING_SIMD_CLONES
-int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone, const double* w,
-              const double* dq, const double* signs, const double* M, const double* X, const double* Y, const double* Z,
-              double* OX, double* OY, double* OZ) {
+//
+// Real: the storage type of the weights, points and output (double or float);
+// everything is computed in double, the result rounded once to Real. Coordinate
+// c of point i is at X/Y/Z[kStride * i]: the columns of a column-major #V x 3
+// matrix (kStride 1), or x y z interleaved (kStride 3, X, Y, Z = P, P + 1, P + 2).
+template <class Real, int kStride>
+SKINNING_SIMD_CLONES int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, const int* bone,
+                                   const Real* w, const double* dq, const double* signs, const double* M, const Real* X,
+                                   const Real* Y, const Real* Z, Real* OX, Real* OY, Real* OZ) {
   constexpr int kBlock = 64;
   alignas(64) double qr[4][kBlock], qd[4][kBlock], px[kBlock], py[kBlock], pz[kBlock], ox[kBlock], oy[kBlock],
       oz[kBlock];
@@ -66,10 +71,10 @@ int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, con
       const int dominant = bone[j];
       if (e - j == 1 && w[j] == 1.0) {  // one bone (e.g. a handle vertex): its rigid transform, [R | t]
         const double* mat = M + 16 * static_cast<unsigned>(dominant);
-        const double x = X[i], y = Y[i], z = Z[i];
-        OX[i] = mat[0] * x + mat[3] * y + mat[6] * z + mat[9];
-        OY[i] = mat[1] * x + mat[4] * y + mat[7] * z + mat[10];
-        OZ[i] = mat[2] * x + mat[5] * y + mat[8] * z + mat[11];
+        const double x = X[kStride * i], y = Y[kStride * i], z = Z[kStride * i];
+        OX[kStride * i] = static_cast<Real>(mat[0] * x + mat[3] * y + mat[6] * z + mat[9]);
+        OY[kStride * i] = static_cast<Real>(mat[1] * x + mat[4] * y + mat[7] * z + mat[10]);
+        OZ[kStride * i] = static_cast<Real>(mat[2] * x + mat[5] * y + mat[8] * z + mat[11]);
         continue;
       }
       const double* s = signs + static_cast<std::ptrdiff_t>(dominant) * K;
@@ -95,9 +100,9 @@ int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, con
         qr[c][m] = q0[c];
         qd[c][m] = q0[4 + c];
       }
-      px[m] = X[i];
-      py[m] = Y[i];
-      pz[m] = Z[i];
+      px[m] = X[kStride * i];
+      py[m] = Y[kStride * i];
+      pz[m] = Z[kStride * i];
       target[m++] = static_cast<int>(i);
     }
     // x' = x + 2 v x (v x x + w x) + 2 (w dv - dw v + v x dv) for the normalized
@@ -118,9 +123,9 @@ int dqsKernel(Eigen::Index begin, Eigen::Index end, int K, const int* start, con
       oz[k] = z + 2.0 * (vx * cy - vy * cx) + 2.0 * tz;
     }
     for (int k = 0; k < m; ++k) {
-      OX[target[k]] = ox[k];
-      OY[target[k]] = oy[k];
-      OZ[target[k]] = oz[k];
+      OX[kStride * target[k]] = static_cast<Real>(ox[k]);
+      OY[kStride * target[k]] = static_cast<Real>(oy[k]);
+      OZ[kStride * target[k]] = static_cast<Real>(oz[k]);
     }
   }
   return degenerate;
@@ -131,14 +136,19 @@ void checkCounts(const SparseWeights& W, const BoneQuaternions& Q, const char* w
     throw Error(std::string(who) + ": " + std::to_string(Q.boneCount()) + " bone quaternions for weights of " +
                 std::to_string(W.boneCount()) + " bones");
 }
-}  // namespace
 
-int dualQuaternionBlend(const SparseWeights& W, const BoneQuaternions& Q, const BoneMatrices& rigid,
-                        const Eigen::MatrixXd& P, Eigen::MatrixXd& out) {
+void checkBlendInputs(const SparseWeights& W, const BoneQuaternions& Q, const BoneMatrices& rigid) {
   checkCounts(W, Q, "dualQuaternionBlend");
   if (static_cast<int>(rigid.size()) != W.boneCount())
     throw Error("dualQuaternionBlend: " + std::to_string(rigid.size()) + " bone matrices for " +
                 std::to_string(W.boneCount()) + " bones");
+}
+
+}  // namespace
+
+int dualQuaternionBlend(const SparseWeights& W, const BoneQuaternions& Q, const BoneMatrices& rigid,
+                        const Eigen::MatrixXd& P, Eigen::MatrixXd& out) {
+  checkBlendInputs(W, Q, rigid);
   const Eigen::Index n = W.vertexCount();
   if (P.rows() != n || P.cols() != 3)
     throw Error("dualQuaternionBlend: points are " + std::to_string(P.rows()) + " x " + std::to_string(P.cols()) +
@@ -146,9 +156,23 @@ int dualQuaternionBlend(const SparseWeights& W, const BoneQuaternions& Q, const 
   out.resize(n, 3);
   if (n == 0) return 0;
   return parallelSum(n, kVertexGrain, 0, [&](std::int64_t b, std::int64_t e) {
-    return dqsKernel(b, e, W.boneCount(), W.starts(), W.bones(), W.weights(), Q.data(), Q.signTable(),
-                     rigid.data()->value, P.col(0).data(), P.col(1).data(), P.col(2).data(), out.col(0).data(),
-                     out.col(1).data(), out.col(2).data());
+    return dqsKernel<double, 1>(b, e, W.boneCount(), W.starts(), W.bones(), W.weights(), Q.data(), Q.signTable(),
+                                rigid.data()->value, P.col(0).data(), P.col(1).data(), P.col(2).data(),
+                                out.col(0).data(), out.col(1).data(), out.col(2).data());
+  });
+}
+
+int dualQuaternionBlend(const SparseWeights& W, const std::vector<float>& weights, const BoneQuaternions& Q,
+                        const BoneMatrices& rigid, const PositionsF& P, Eigen::Ref<PositionsF> out) {
+  checkBlendInputs(W, Q, rigid);
+  checkFloatStorage(W, weights, P, out, "dualQuaternionBlend");
+  const Eigen::Index n = W.vertexCount();
+  if (n == 0) return 0;
+  const float* p = P.data();
+  float* o = out.data();
+  return parallelSum(n, kVertexGrain, 0, [&](std::int64_t b, std::int64_t e) {
+    return dqsKernel<float, 3>(b, e, W.boneCount(), W.starts(), W.bones(), weights.data(), Q.data(), Q.signTable(),
+                               rigid.data()->value, p, p + 1, p + 2, o, o + 1, o + 2);
   });
 }
 

@@ -287,7 +287,9 @@ struct Accumulator {
   }
 };
 
-__attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const int* bone, const double* w,
+// Weight: double, or float (each weight widened to double before it is used).
+template <class Weight>
+__attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const int* bone, const Weight* w,
                                                            const double* table) {
   Accumulator s0, s1, s2, s3;
   for (; j + 3 < e; j += 4) {
@@ -303,17 +305,22 @@ __attribute__((always_inline)) inline Accumulator blendRow(int j, int e, const i
   return s0;
 }
 
-SKINNING_SIMD_CLONES
-void linearBlendKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone, const double* w,
-                       const double* M, const double* X, const double* Y, const double* Z, double* OX, double* OY,
-                       double* OZ) {
+// Real: the storage type of the weights, points and output (double or float);
+// the blend and the transform are computed in double, the result rounded once
+// to Real. Coordinate c of point i is at X/Y/Z[kStride * i]: the columns of a
+// column-major #V x 3 matrix (kStride 1), or x y z interleaved (kStride 3, X, Y,
+// Z = P, P + 1, P + 2).
+template <class Real, int kStride>
+SKINNING_SIMD_CLONES void linearBlendKernel(Eigen::Index begin, Eigen::Index end, const int* start, const int* bone,
+                                            const Real* w, const double* M, const Real* X, const Real* Y, const Real* Z,
+                                            Real* OX, Real* OY, Real* OZ) {
   for (Eigen::Index i = begin; i < end; ++i) {
     const Accumulator s = blendRow(start[i], start[i + 1], bone, w, M);
     // Column-major [R | t]: a = R00 R10 R20 R01 R11 R21 R02 R12, b = R22 t0 t1 t2.
-    const double x = X[i], y = Y[i], z = Z[i];
-    OX[i] = s.a[0] * x + s.a[3] * y + s.a[6] * z + s.b[1];
-    OY[i] = s.a[1] * x + s.a[4] * y + s.a[7] * z + s.b[2];
-    OZ[i] = s.a[2] * x + s.a[5] * y + s.b[0] * z + s.b[3];
+    const double x = X[kStride * i], y = Y[kStride * i], z = Z[kStride * i];
+    OX[kStride * i] = static_cast<Real>(s.a[0] * x + s.a[3] * y + s.a[6] * z + s.b[1]);
+    OY[kStride * i] = static_cast<Real>(s.a[1] * x + s.a[4] * y + s.a[7] * z + s.b[2]);
+    OZ[kStride * i] = static_cast<Real>(s.a[2] * x + s.a[5] * y + s.b[0] * z + s.b[3]);
   }
 }
 
@@ -344,8 +351,58 @@ void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen:
   if (&out == &P) throw Error("linear blend: output must not alias the input points");
   out.resize(n, 3);
   parallelFor(n, kVertexGrain, [&](std::int64_t b, std::int64_t e) {
-    linearBlendKernel(b, e, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(), P.col(1).data(),
-                      P.col(2).data(), out.col(0).data(), out.col(1).data(), out.col(2).data());
+    linearBlendKernel<double, 1>(b, e, W.starts(), W.bones(), W.weights(), bones.data()->value, P.col(0).data(),
+                                 P.col(1).data(), P.col(2).data(), out.col(0).data(), out.col(1).data(),
+                                 out.col(2).data());
+  });
+}
+
+std::vector<float> floatWeights(const SparseWeights& W) {
+  return std::vector<float>(W.weights(), W.weights() + W.nonZeros());
+}
+
+ParameterSpec precisionParameter() {
+  return ParameterSpec::choice("precision", "float64", {"float64", "float32"},
+                               "Storage of the weights, rest positions and frames: float32 halves the bytes a frame "
+                               "streams (arithmetic stays in double; error <= 1e-6 of the bounding-box diagonal)");
+}
+
+bool singlePrecision(const ParameterSet& p) { return p.text("precision") == "float32"; }
+
+void FloatBinding::bind(const SparseWeights& W, const Eigen::MatrixXd& restPositions, bool single) {
+  weights = single ? floatWeights(W) : std::vector<float>();
+  rest = single ? PositionsF(restPositions.cast<float>()) : PositionsF();
+  frame = PositionsF();
+  frame64 = Eigen::MatrixXd();
+}
+
+void checkFloatStorage(const SparseWeights& W, const std::vector<float>& weights, const PositionsF& P,
+                       const Eigen::Ref<PositionsF>& out, const char* who) {
+  const Eigen::Index n = W.vertexCount();
+  if (static_cast<Eigen::Index>(weights.size()) != W.nonZeros())
+    throw Error(std::string(who) + ": " + std::to_string(weights.size()) + " float weights for " +
+                std::to_string(W.nonZeros()) + " non-zeros");
+  if (P.rows() != n)
+    throw Error(std::string(who) + ": expected " + std::to_string(n) + " x 3 points, got " + std::to_string(P.rows()) +
+                " x 3");
+  if (out.rows() != n)
+    throw Error(std::string(who) + ": the output is " + std::to_string(out.rows()) + " x 3, expected " +
+                std::to_string(n) + " x 3 (it is not resized)");
+  if (n > 1 && out.outerStride() != 3)
+    throw Error(std::string(who) + ": the output rows are " + std::to_string(out.outerStride()) +
+                " floats apart; the float kernels write contiguous rows of 3");
+  if (n > 0 && out.data() == P.data()) throw Error(std::string(who) + ": output must not alias the input points");
+}
+
+void linearBlend(const SparseWeights& W, const std::vector<float>& weights, const BoneMatrices& bones,
+                 const PositionsF& P, Eigen::Ref<PositionsF> out) {
+  checkBones(W, bones, "linear blend");
+  checkFloatStorage(W, weights, P, out, "linear blend");
+  const float* p = P.data();
+  float* o = out.data();
+  parallelFor(W.vertexCount(), kVertexGrain, [&](std::int64_t b, std::int64_t e) {
+    linearBlendKernel<float, 3>(b, e, W.starts(), W.bones(), weights.data(), bones.data()->value, p, p + 1, p + 2, o,
+                                o + 1, o + 2);
   });
 }
 

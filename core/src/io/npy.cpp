@@ -85,6 +85,20 @@ void writeNpyFrames(const std::filesystem::path& path, std::int64_t frames, Eige
   });
 }
 
+void writeNpyFramesFloat(const std::filesystem::path& path, std::int64_t frames, Eigen::Index rows,
+                         const std::function<void(std::int64_t, Eigen::Ref<PositionsF>)>& frame) {
+  if (frames < 0) throw Error(path.string() + ": negative frame count");
+  if (!littleEndian()) throw Error(".npy output is only implemented on little-endian machines");
+  writeFileAtomically(path, [&](std::ostream& out) {
+    out << npyHeader(NpyType::Float32, {frames, rows, 3});
+    PositionsF V(rows, 3);
+    for (std::int64_t i = 0; i < frames; ++i) {
+      frame(i, V);
+      out.write(reinterpret_cast<const char*>(V.data()), static_cast<std::streamsize>(V.size() * sizeof(float)));
+    }
+  });
+}
+
 NpyArray readNpy(const std::filesystem::path& path) {
   const std::string name = path.string();
   std::ifstream in(path, std::ios::binary);

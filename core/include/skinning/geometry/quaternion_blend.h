@@ -143,6 +143,13 @@ inline Eigen::Vector3d applyDualQuaternion(const double q[8], const Eigen::Vecto
 int dualQuaternionBlend(const SparseWeights& W, const BoneQuaternions& Q, const BoneMatrices& rigid,
                         const Eigen::MatrixXd& P, Eigen::MatrixXd& out);
 
+// The same with single-precision storage (the precision=float32 of dqs):
+// weights W's weights rounded to float (floatWeights in sparse_weights.h), P and
+// out #V x 3 row-major floats, out already #V x 3 (a view of the caller's
+// buffer, not resized). Computed in double, each coordinate rounded once.
+int dualQuaternionBlend(const SparseWeights& W, const std::vector<float>& weights, const BoneQuaternions& Q,
+                        const BoneMatrices& rigid, const PositionsF& P, Eigen::Ref<PositionsF> out);
+
 // The blended rotation of every vertex: out (#V x 4, row i = x y z w of r_i).
 // Returns the number of degenerate blends. Throws Error on a bone-count mismatch.
 int blendRotations(const SparseWeights& W, const BoneQuaternions& Q, Eigen::MatrixXd& out);

@@ -19,6 +19,8 @@
 #include <Eigen/Core>
 
 #include "skinning/animation.h"
+#include "skinning/mesh.h"
+#include "skinning/plugin/parameters.h"
 #include "skinning/rotation.h"
 #include "skinning/skeleton.h"
 
@@ -106,6 +108,43 @@ void packBoneMatrices(const SkeletonPose& pose, BoneMatrices& packed);
 // must not alias P). Single pass over the non-zeros, no allocation once out has
 // the right size.
 void linearBlend(const SparseWeights& W, const BoneMatrices& bones, const Eigen::MatrixXd& P, Eigen::MatrixXd& out);
+
+// Single-precision storage (the precision=float32 of lbs and dqs: half the
+// bytes a frame streams). weights: W's nonZeros() weights rounded to float
+// (floatWeights(W)), in W's order. P #V x 3 points and out #V x 3 (already that
+// size: it is a view of the caller's buffer and is not resized; must not alias
+// P), both row-major floats. The blend and the transform are computed in double
+// as above, each coordinate rounded to float once at the end. Throws Error for
+// sizes that do not match W.
+std::vector<float> floatWeights(const SparseWeights& W);
+void linearBlend(const SparseWeights& W, const std::vector<float>& weights, const BoneMatrices& bones,
+                 const PositionsF& P, Eigen::Ref<PositionsF> out);
+// The `precision` parameter of the deformers with a float kernel (lbs, dqs):
+// "float64" (the default: double storage, as before) or "float32" (weights,
+// rest positions and frames stored as floats, computed in double).
+ParameterSpec precisionParameter();
+// Whether `p` chose precision=float32.
+bool singlePrecision(const ParameterSet& p);
+
+// What a deformer with a float kernel keeps between frames: with float32 the
+// weights and rest positions as floats (what a frame streams), and the frame
+// buffers deform() and deformFloat() convert through, so that neither allocates
+// per frame.
+struct FloatBinding {
+  std::vector<float> weights;  // float32: the SparseWeights' nonZeros() weights, rounded
+  PositionsF rest;             // float32: #V x 3 rest positions, rounded
+  PositionsF frame;            // float32: deform()'s float frame, before it is widened
+  Eigen::MatrixXd frame64;     // float64: deformFloat()'s double frame, before it is rounded
+  // Fills weights and rest from W and the rest positions (#V x 3) when
+  // `single` (float32), else leaves them empty; empties the frame buffers.
+  void bind(const SparseWeights& W, const Eigen::MatrixXd& restPositions, bool single);
+};
+
+// The size checks of the float kernels (linearBlend, dualQuaternionBlend): Error
+// naming `who` when weights, P or out do not fit W, out's rows are not
+// contiguous (a block of a wider array), or out aliases P.
+void checkFloatStorage(const SparseWeights& W, const std::vector<float>& weights, const PositionsF& P,
+                       const Eigen::Ref<PositionsF>& out, const char* who);
 
 // The blended 3 x 4 affine transform sum_k w_ik [R_k | t_k] of vertex i.
 Eigen::Matrix<double, 3, 4> blendedTransform(const SparseWeights& W, const BoneMatrices& bones, Eigen::Index i);

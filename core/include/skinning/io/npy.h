@@ -17,6 +17,8 @@
 
 #include <Eigen/Core>
 
+#include "skinning/mesh.h"
+
 namespace skinning::io {
 
 enum class NpyType { Float64, Float32 };
@@ -36,6 +38,13 @@ void writeNpy(const std::filesystem::path& path, const Eigen::MatrixXd& M, NpyTy
 // (Error otherwise, and nothing is written).
 void writeNpyFrames(const std::filesystem::path& path, std::int64_t frames, Eigen::Index rows, NpyType type,
                     const std::function<void(std::int64_t, Eigen::MatrixXd&)>& frame);
+
+// The same as float32 ('<f4') frames filled in place: frame(i, V) writes frame
+// i into V, a #rows x 3 row-major float buffer (the layout of the frame in the
+// file), whose bytes are then written as they are: no double frame, no
+// conversion (e.g. Session::deform's float overload). All-or-nothing.
+void writeNpyFramesFloat(const std::filesystem::path& path, std::int64_t frames, Eigen::Index rows,
+                         const std::function<void(std::int64_t, Eigen::Ref<PositionsF>)>& frame);
 
 // An array read back: its shape and its values in C order, as doubles.
 struct NpyArray {

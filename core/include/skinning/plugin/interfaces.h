@@ -84,6 +84,15 @@ class Deformer {
   virtual void bind(const BindInput& input, const ProgressCallback& progress = {}) = 0;
   // V: resized to #V x 3 and filled with the deformed positions. Requires bind().
   virtual void deform(const SkeletonPose& pose, Eigen::MatrixXd& V) = 0;
+  // The same in single precision, into a buffer the host owns (PositionsF in
+  // mesh.h: row-major #V x 3 floats, e.g. a float32 .npy frame or numpy array,
+  // mapped without a copy). V must already be #V x 3: it cannot be resized, and
+  // any other size is an Error (V is then left as it was). The default runs
+  // deform() in double and rounds each coordinate to the nearest float, which is
+  // right for every deformer; a deformer with a float kernel (lbs, dqs with
+  // precision=float32) overrides it. A distinct name rather than an overload of
+  // deform(), so a deformer overriding only deform() does not hide it.
+  virtual void deformFloat(const SkeletonPose& pose, Eigen::Ref<PositionsF> V);
   // Deformers that learn from example shapes return them unposed (#V x 3 each,
   // in the order of BindInput::examples); others return nothing.
   virtual std::vector<Eigen::MatrixXd> unposedExamples() const { return {}; }

@@ -19,7 +19,7 @@
 // rotation.h) changes other than in comments or formatting, then record the new version's
 // fingerprint in core/abi/plugin_api.txt with `python3 tools/abi_fingerprint.py --update`.
 // ctest abi.plugin_api fails until both are done (docs/architecture.md, "Plugin API version").
-#define SKINNING_PLUGIN_API_VERSION 9
+#define SKINNING_PLUGIN_API_VERSION 10
 
 namespace skinning {
 
