@@ -128,7 +128,8 @@ PoseParameters sampleAnimation(const Character& c, double t, double D, bool loop
 bool float32Requested(py::handle dtype) {
   const py::dtype d = py::dtype::from_args(py::reinterpret_borrow<py::object>(dtype));
   if (d.kind() == 'f' && (d.itemsize() == 4 || d.itemsize() == 8)) return d.itemsize() == 4;
-  throw Error("dtype must be numpy.float64 or numpy.float32, got " + py::str(d).cast<std::string>());
+  throw Error("dtype must be numpy.float64 or numpy.float32, got " +
+              py::str(static_cast<py::handle>(d)).cast<std::string>());
 }
 
 // The deformed vertices of `pose` as a new array: #V x 3 float64 (F-ordered), or
@@ -141,7 +142,7 @@ py::object deformedVertices(PySession& s, const PoseParameters& pose, bool float
     py::array_t<float, py::array::c_style> out({nV, py::ssize_t(3)});
     Eigen::Map<PositionsF> V(out.mutable_data(), nV, 3);
     s.locked([&](Session& session) { session.deform(pose, V); });
-    return std::move(out);
+    return py::object(std::move(out));
   }
   Eigen::MatrixXd V = s.locked([&](Session& session) {
     Eigen::MatrixXd out;

@@ -490,18 +490,37 @@ class DeformerConformance : public PluginConformance<Deformer> {
     const Eigen::VectorXi* handles;
     std::unique_ptr<Deformer> deformer;
     double diagonal;
+    // Single-precision storage (a `precision` parameter set to float32, as lbs
+    // and dqs declare it): exact contracts hold to float rounding only.
+    bool singlePrecision = false;
   };
+  static bool singlePrecision(const ParameterSet* parameters) {
+    if (!parameters) return false;
+    for (const ParameterSpec& spec : parameters->specs())
+      if (spec.name == "precision" && spec.type == ParameterType::Choice)
+        return parameters->text("precision") == "float32";
+    return false;
+  }
+  double tolerance(const Bound& b) const { return b.singlePrecision ? 1e-6 : restTolerance(); }
   Bound bindOnTube(const ParameterSet* parameters = nullptr) const {
     const TubeCharacter& t = tube();
-    Bound b{&t.character(), &deformerWeights("tube", t.character(), t.tube.handles), &t.tube.handles,
-            parameters ? make(*parameters) : make(), boundingBoxDiagonal(t.character().mesh.V)};
+    Bound b{&t.character(),
+            &deformerWeights("tube", t.character(), t.tube.handles),
+            &t.tube.handles,
+            parameters ? make(*parameters) : make(),
+            boundingBoxDiagonal(t.character().mesh.V),
+            singlePrecision(parameters)};
     b.deformer->bind({b.character->mesh, b.character->skeleton, *b.weights, *b.handles, b.character->examples});
     return b;
   }
   Bound bindOnDataset(const Character& c, const std::string& name, const ParameterSet* parameters = nullptr) const {
     const Eigen::VectorXi& handles = skinning::test::referenceHandles(name);
-    Bound b{&c, &deformerWeights(name, c, handles), &handles, parameters ? make(*parameters) : make(),
-            boundingBoxDiagonal(c.mesh.V)};
+    Bound b{&c,
+            &deformerWeights(name, c, handles),
+            &handles,
+            parameters ? make(*parameters) : make(),
+            boundingBoxDiagonal(c.mesh.V),
+            singlePrecision(parameters)};
     b.deformer->bind({c.mesh, c.skeleton, *b.weights, handles, c.examples});
     return b;
   }
@@ -514,7 +533,7 @@ class DeformerConformance : public PluginConformance<Deformer> {
     ASSERT_TRUE(V.allFinite());
     const double error = skinning::test::maxRowDistance(V, b.character->mesh.V) / b.diagonal;
     RecordProperty("rest_error_over_diagonal", sci(error));
-    EXPECT_LE(error, restTolerance()) << "largest vertex error relative to the bounding-box diagonal";
+    EXPECT_LE(error, tolerance(b)) << "largest vertex error relative to the bounding-box diagonal";
   }
 
   // Root rotated about its head plus a world translation, every other bone at
@@ -710,7 +729,8 @@ TEST_P(DeformerConformance, DeformFloatAgreesWithDeformToFloatRounding) {
 // rest pose is reproduced at the corners too, except where a parameter switches
 // the rest shape out of the fit (context's include-rest=false), which only
 // needs finite frames; and deformers without examples (on the tube) move the
-// mesh rigidly under a rigid motion of the whole skeleton at every corner.
+// mesh rigidly under a rigid motion of the whole skeleton at every corner. A
+// corner with precision=float32 is held to 1e-6 of the diagonal there.
 TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
   SKIP_IF_NONE_LOADED("deformer");
   const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
@@ -727,7 +747,7 @@ TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
     ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
     EXPECT_LE(
         skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) / b.diagonal,
-        restTolerance())
+        tolerance(b))
         << "rigid motion of the whole skeleton";
   }
 }
