@@ -1,12 +1,9 @@
 #include <gtest/gtest.h>
 
-#include <iostream>
-#include <string>
-
 #include "deformer_fixtures.h"
+#include "float32_checks.h"
 #include "linear_blend_skinning.h"
 #include "skinning/synthetic.h"
-#include "test_data.h"
 
 using namespace skinning;
 using namespace skinning::test;
@@ -159,48 +156,12 @@ TEST(LinearBlendSkinning, DeclaresItsParameters) {
   EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-14);
 }
 
-// precision=float32 against the default on every course dataset: within 1e-6
-// of the bounding-box diagonal (single precision rounds at about 6e-8 of a
-// coordinate), but not equal (it really is the float kernel); and the float
-// overload of the default deformer is its double result rounded, exactly.
+// precision=float32: within 1e-6 of the diagonal of float64 on every course
+// dataset, and the float kernel against the written-out equation (float32_checks.h).
 TEST(LinearBlendSkinning, Float32StaysWithin1e6OfTheDiagonalOnEveryCourseDataset) {
-  int tested = 0;
-  for (const std::string name : kCourseDatasets) {
-    const Character* c = dataset(name);
-    if (!c) continue;
-    const Eigen::VectorXi& handles = referenceHandles(name);
-    const PrecisionComparison r =
-        compareFloat32(plugins::LinearBlendSkinning::info(), *c, solverWeights(*c, handles), handles);
-    RecordProperty(name + "_float32_error_over_diagonal", std::to_string(r.errorOverDiagonal));
-    std::cout << "lbs float32 " << name << ": max |V32 - V64| / diagonal = " << r.errorOverDiagonal << '\n';
-    EXPECT_LE(r.errorOverDiagonal, 1e-6) << name;
-    EXPECT_GT(r.errorOverDiagonal, 0.0) << name << ": float32 must run the float kernel";
-    EXPECT_EQ(r.roundingMismatch, 0.0) << name << ": deformFloat at float64 is deform() rounded";
-    EXPECT_EQ(r.wideningMismatch, 0.0) << name << ": deform() at float32 is deformFloat widened";
-    ++tested;
-  }
-  if (tested == 0) GTEST_SKIP() << "no course dataset in " << sharedDataDir();
+  expectFloat32NearFloat64OnCourseDatasets(plugins::LinearBlendSkinning::info());
 }
 
-// The float kernel against the written-out equation on the tube, and its size
-// checks: V is the host's buffer, never resized.
 TEST(LinearBlendSkinning, Float32FollowsTheReferenceAndRefusesAWrongSizedBuffer) {
-  Tube t;
-  ParameterSet p = plugins::LinearBlendSkinning::info().defaults();
-  p.assign("precision=float32");
-  auto d = plugins::LinearBlendSkinning::info().create(p);
-  const Eigen::Index n = t.c().mesh.vertexCount();
-  PositionsF V(n, 3);
-  EXPECT_THROW(d->deformFloat(restPose(t.c().skeleton), V), Error);  // before bind
-  d->bind(t.input());
-  PoseParameters pose = t.c().animation->frame(t.c().animation->frameCount() - 1);
-  pose.worldTranslation = Eigen::Vector3d(0.2, 0.1, -0.4);
-  const SkeletonPose posed = forwardKinematics(t.c().skeleton, pose);
-  d->deformFloat(posed, V);
-  const Eigen::MatrixXd expected = denseLbs(t.c().mesh.V, t.W, posed);
-  const double scale = expected.cwiseAbs().maxCoeff();
-  EXPECT_LE(maxRowDistance(V.cast<double>(), expected), 4e-7 * scale);
-  PositionsF wrong = PositionsF::Constant(n - 1, 3, 7.0f);
-  EXPECT_THROW(d->deformFloat(posed, wrong), Error);
-  EXPECT_TRUE((wrong.array() == 7.0f).all()) << "a refused buffer is left as it was";
+  expectFloat32FollowsReference(plugins::LinearBlendSkinning::info(), denseLbs);
 }
