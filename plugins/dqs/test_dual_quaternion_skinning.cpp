@@ -2,6 +2,7 @@
 
 #include "deformer_fixtures.h"
 #include "dual_quaternion_skinning.h"
+#include "float32_checks.h"
 #include "skinning/geometry/sparse_weights.h"
 #include "skinning/synthetic.h"
 
@@ -160,6 +161,8 @@ TEST(DualQuaternionSkinning, DeclaresItsParameters) {
   EXPECT_FALSE(info.capabilities.needsExamples);
   ParameterSet p = info.defaults();
   EXPECT_TRUE(p.flag("hemisphere-fix"));
+  EXPECT_EQ(p.text("precision"), "float64");
+  EXPECT_THROW(p.assign("precision=float16"), Error);
   p.assign("max-influences=4");
   Tube t;
   auto d = info.create(p);
@@ -167,4 +170,14 @@ TEST(DualQuaternionSkinning, DeclaresItsParameters) {
   Eigen::MatrixXd V;
   d->deform(restPose(t.c().skeleton), V);
   EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-14);
+}
+
+// precision=float32: within 1e-6 of the diagonal of float64 on every course
+// dataset, and the float kernel against the written-out equation (float32_checks.h).
+TEST(DualQuaternionSkinning, Float32StaysWithin1e6OfTheDiagonalOnEveryCourseDataset) {
+  expectFloat32NearFloat64OnCourseDatasets(plugins::DualQuaternionSkinning::info());
+}
+
+TEST(DualQuaternionSkinning, Float32FollowsTheReferenceAndRefusesAWrongSizedBuffer) {
+  expectFloat32FollowsReference(plugins::DualQuaternionSkinning::info(), denseDqs);
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "deformer_fixtures.h"
+#include "float32_checks.h"
 #include "linear_blend_skinning.h"
 #include "skinning/synthetic.h"
 
@@ -140,8 +141,10 @@ TEST(LinearBlendSkinning, DeclaresItsParameters) {
   const DeformerInfo info = plugins::LinearBlendSkinning::info();
   EXPECT_EQ(info.name, "lbs");
   EXPECT_FALSE(info.capabilities.needsExamples);
-  ASSERT_EQ(info.parameters.size(), 1u);
+  ASSERT_EQ(info.parameters.size(), 2u);
   EXPECT_EQ(info.parameters[0].name, "max-influences");
+  EXPECT_EQ(info.parameters[1].name, "precision");
+  EXPECT_EQ(info.defaults().text("precision"), "float64");
   ParameterSet p = info.defaults();
   EXPECT_THROW(p.assign("max-influences=-3"), Error);
   p.assign("max-influences=8");
@@ -151,4 +154,14 @@ TEST(LinearBlendSkinning, DeclaresItsParameters) {
   Eigen::MatrixXd V;
   deformer->deform(restPose(t.c().skeleton), V);
   EXPECT_LT(maxRowDistance(V, t.c().mesh.V), 1e-14);
+}
+
+// precision=float32: within 1e-6 of the diagonal of float64 on every course
+// dataset, and the float kernel against the written-out equation (float32_checks.h).
+TEST(LinearBlendSkinning, Float32StaysWithin1e6OfTheDiagonalOnEveryCourseDataset) {
+  expectFloat32NearFloat64OnCourseDatasets(plugins::LinearBlendSkinning::info());
+}
+
+TEST(LinearBlendSkinning, Float32FollowsTheReferenceAndRefusesAWrongSizedBuffer) {
+  expectFloat32FollowsReference(plugins::LinearBlendSkinning::info(), denseLbs);
 }

@@ -490,18 +490,37 @@ class DeformerConformance : public PluginConformance<Deformer> {
     const Eigen::VectorXi* handles;
     std::unique_ptr<Deformer> deformer;
     double diagonal;
+    // Single-precision storage (a `precision` parameter set to float32, as lbs
+    // and dqs declare it): exact contracts hold to float rounding only.
+    bool singlePrecision = false;
   };
+  static bool singlePrecision(const ParameterSet* parameters) {
+    if (!parameters) return false;
+    for (const ParameterSpec& spec : parameters->specs())
+      if (spec.name == "precision" && spec.type == ParameterType::Choice)
+        return parameters->text("precision") == "float32";
+    return false;
+  }
+  double tolerance(const Bound& b) const { return b.singlePrecision ? 1e-6 : restTolerance(); }
   Bound bindOnTube(const ParameterSet* parameters = nullptr) const {
     const TubeCharacter& t = tube();
-    Bound b{&t.character(), &deformerWeights("tube", t.character(), t.tube.handles), &t.tube.handles,
-            parameters ? make(*parameters) : make(), boundingBoxDiagonal(t.character().mesh.V)};
+    Bound b{&t.character(),
+            &deformerWeights("tube", t.character(), t.tube.handles),
+            &t.tube.handles,
+            parameters ? make(*parameters) : make(),
+            boundingBoxDiagonal(t.character().mesh.V),
+            singlePrecision(parameters)};
     b.deformer->bind({b.character->mesh, b.character->skeleton, *b.weights, *b.handles, b.character->examples});
     return b;
   }
   Bound bindOnDataset(const Character& c, const std::string& name, const ParameterSet* parameters = nullptr) const {
     const Eigen::VectorXi& handles = skinning::test::referenceHandles(name);
-    Bound b{&c, &deformerWeights(name, c, handles), &handles, parameters ? make(*parameters) : make(),
-            boundingBoxDiagonal(c.mesh.V)};
+    Bound b{&c,
+            &deformerWeights(name, c, handles),
+            &handles,
+            parameters ? make(*parameters) : make(),
+            boundingBoxDiagonal(c.mesh.V),
+            singlePrecision(parameters)};
     b.deformer->bind({c.mesh, c.skeleton, *b.weights, handles, c.examples});
     return b;
   }
@@ -514,7 +533,7 @@ class DeformerConformance : public PluginConformance<Deformer> {
     ASSERT_TRUE(V.allFinite());
     const double error = skinning::test::maxRowDistance(V, b.character->mesh.V) / b.diagonal;
     RecordProperty("rest_error_over_diagonal", sci(error));
-    EXPECT_LE(error, restTolerance()) << "largest vertex error relative to the bounding-box diagonal";
+    EXPECT_LE(error, tolerance(b)) << "largest vertex error relative to the bounding-box diagonal";
   }
 
   // Root rotated about its head plus a world translation, every other bone at
@@ -675,11 +694,43 @@ TEST_P(DeformerConformance, AnimationFramesAreFiniteOnContextAware) {
   expectFramesAreFinite(b);
 }
 
+// The float overload (Deformer's default, which rounds deform(), or a float
+// kernel) agrees with deform() to float rounding: within 1e-6 of the bounding-box
+// diagonal; it fills the host's #V x 3 buffer as it is and refuses one of
+// another size (an Error, the buffer left as it was).
+TEST_P(DeformerConformance, DeformFloatAgreesWithDeformToFloatRounding) {
+  SKIP_IF_NONE_LOADED("deformer");
+  const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
+  if (needsExamples() && !examples) GTEST_SKIP() << GetParam() << " needs examples: context-aware is not present";
+  Bound b = examples ? bindOnDataset(*examples, "context-aware") : bindOnTube();
+  const Animation& a = *b.character->animation;
+  const Eigen::Index n = b.character->mesh.vertexCount();
+  double largest = 0;
+  for (int l : {1, a.frameCount() - 1}) {
+    const SkeletonPose pose = forwardKinematics(b.character->skeleton, a.frame(l));
+    Eigen::MatrixXd V;
+    b.deformer->deform(pose, V);
+    PositionsF F = PositionsF::Zero(n, 3);
+    b.deformer->deformFloat(pose, F);
+    ASSERT_TRUE(F.allFinite()) << "frame " << l;
+    largest = std::max(largest, skinning::test::maxRowDistance(F.cast<double>(), V) / b.diagonal);
+  }
+  RecordProperty("float_error_over_diagonal", sci(largest));
+  EXPECT_LE(largest, 1e-6);
+  for (Eigen::Index rows : {n - 1, n + 1}) {
+    PositionsF wrong = PositionsF::Constant(rows, 3, 5.0f);
+    EXPECT_THROW(b.deformer->deformFloat(skinning::test::restPose(b.character->skeleton), wrong), Error)
+        << rows << " rows";
+    EXPECT_TRUE((wrong.array() == 5.0f).all()) << "a refused buffer is left as it was";
+  }
+}
+
 // Every declared corner binds and gives finite frames of the right shape. The
 // rest pose is reproduced at the corners too, except where a parameter switches
 // the rest shape out of the fit (context's include-rest=false), which only
 // needs finite frames; and deformers without examples (on the tube) move the
-// mesh rigidly under a rigid motion of the whole skeleton at every corner.
+// mesh rigidly under a rigid motion of the whole skeleton at every corner. A
+// corner with precision=float32 is held to 1e-6 of the diagonal there.
 TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
   SKIP_IF_NONE_LOADED("deformer");
   const Character* examples = needsExamples() ? skinning::test::dataset("context-aware") : nullptr;
@@ -696,7 +747,7 @@ TEST_P(DeformerConformance, EveryParameterCornerBindsAndDeforms) {
     ASSERT_EQ(V.rows(), b.character->mesh.vertexCount());
     EXPECT_LE(
         skinning::test::maxRowDistance(V, skinning::test::applyRigid(pose.bones[0], b.character->mesh.V)) / b.diagonal,
-        restTolerance())
+        tolerance(b))
         << "rigid motion of the whole skeleton";
   }
 }
