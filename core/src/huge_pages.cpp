@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <unordered_map>
 
@@ -59,12 +60,40 @@ std::unordered_map<void*, Mapping>& mappings() {
   return all;
 }
 
+// Freed mappings kept for the next block of the same length (up to
+// kSpareLimit bytes in all): their pages are already faulted in, as glibc keeps
+// freed heap memory for reuse. Guarded by mappingsMutex().
+constexpr std::size_t kSpareLimit = std::size_t{64} << 20;
+std::multimap<std::size_t, void*>& spares() {
+  static std::multimap<std::size_t, void*> all;
+  return all;
+}
+std::size_t spareBytes = 0;
+
 bool ownMapping(std::size_t bytes) { return bytes >= kHugePageAlignedFrom && bytes < kHugePageMinimum; }
 
-// bytes rounded up to whole huge pages, mapped at a huge-page boundary (the
-// slop of the over-sized mapping given back), with the advice.
-void* mapHugePages(std::size_t bytes) {
+// bytes rounded up to whole huge pages, at a huge-page boundary: a spare
+// mapping of that length (`fresh` false: its contents are old), or a new one
+// (the slop of the over-sized mapping given back), with the advice.
+void* mapHugePages(std::size_t bytes, bool& fresh) {
   const std::size_t length = (bytes + kHugePage - 1) & ~(kHugePage - 1);
+  {
+    std::lock_guard<std::mutex> lock(mappingsMutex());
+    const auto spare = spares().find(length);
+    if (spare != spares().end()) {
+      void* p = spare->second;
+      try {
+        mappings()[p] = {length, bytes};
+      } catch (...) {
+        return nullptr;
+      }
+      spares().erase(spare);
+      spareBytes -= length;
+      fresh = false;
+      return p;
+    }
+  }
+  fresh = true;
   void* base = mmap(nullptr, length + kHugePage, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
   if (base == MAP_FAILED) return nullptr;
   const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(base);
@@ -99,15 +128,20 @@ bool findMapping(void* p, Mapping& found, bool release) {
 
 void* hugePageMalloc(std::size_t bytes) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  if (ownMapping(bytes)) return mapHugePages(bytes);
+  bool fresh = true;
+  if (ownMapping(bytes)) return mapHugePages(bytes, fresh);
 #endif
   return adviseMalloc(bytes);
 }
 
 void* hugePageCalloc(std::size_t count, std::size_t size) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
-  if (size && count <= SIZE_MAX / size && ownMapping(count * size))
-    return mapHugePages(count * size);  // fresh anonymous pages read as zero
+  if (size && count <= SIZE_MAX / size && ownMapping(count * size)) {
+    bool fresh = true;
+    void* p = mapHugePages(count * size, fresh);
+    if (p && !fresh) std::memset(p, 0, count * size);  // fresh anonymous pages read as zero already
+    return p;
+  }
 #endif
   return adviseCalloc(count, size);
 }
@@ -138,6 +172,17 @@ void hugePageFree(void* p) {
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   Mapping mapping{};
   if (findMapping(p, mapping, true)) {
+    {
+      std::lock_guard<std::mutex> lock(mappingsMutex());
+      if (spareBytes + mapping.length <= kSpareLimit) {
+        try {
+          spares().emplace(mapping.length, p);
+          spareBytes += mapping.length;
+          return;
+        } catch (...) {  // no room to remember it: give it back
+        }
+      }
+    }
     munmap(p, mapping.length);
     return;
   }

@@ -15,7 +15,10 @@ void DualQuaternionSkinning::bind(const BindInput& input, const ProgressCallback
   weights_ =
       bindWeights(input.weights, input.rest.vertexCount(), input.skeleton, options_.maxInfluences, "dqs", &report_);
   float_.bind(weights_, input.rest.V, options_.singlePrecision);
-  rest_ = options_.singlePrecision ? Eigen::MatrixXd() : input.rest.V;  // float32 keeps the float copy only
+  if (options_.singlePrecision)
+    rest_.resize(0, 3);  // float32 keeps the float copy only
+  else
+    rest_ = input.rest.V;
   degenerate_ = 0;
   bound_ = true;
   bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -14,7 +14,10 @@ void LinearBlendSkinning::bind(const BindInput& input, const ProgressCallback&) 
   bound_ = false;
   weights_ = bindWeights(input.weights, input.rest.vertexCount(), input.skeleton, maxInfluences_, "lbs", &report_);
   float_.bind(weights_, input.rest.V, singlePrecision_);
-  rest_ = singlePrecision_ ? Eigen::MatrixXd() : input.rest.V;  // float32 keeps the float copy only
+  if (singlePrecision_)
+    rest_.resize(0, 3);  // float32 keeps the float copy only
+  else
+    rest_ = input.rest.V;
   bones_.assign(static_cast<std::size_t>(input.skeleton.boneCount()), PackedRow{});
   bound_ = true;
   bindMs_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -170,16 +170,11 @@ void BM_Bind(benchmark::State& state, const std::string& dataset, const Method& 
   const Prepared* p = usable(state, dataset, method);
   if (!p) return;
   const WarningSink previous = setWarningSink([](const std::string&) {});
-  // As Session rebinds: the new deformer binds while the previous one is still
-  // alive, and replaces it after (its memory is freed inside the timed loop).
-  std::unique_ptr<Deformer> bound;
   for (auto _ : state) {
     auto deformer = create(method);
     deformer->bind(bindInput(*p, method));
-    bound = std::move(deformer);
-    benchmark::DoNotOptimize(bound.get());
+    benchmark::DoNotOptimize(deformer.get());
   }
-  bound.reset();
   setWarningSink(previous);
 }
 

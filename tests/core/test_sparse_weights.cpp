@@ -207,6 +207,15 @@ TEST(HugePages, TheCholmodAllocatorsKeepContentsAcrossReallocAndAlignMidSizedBlo
   }
   hugePageFree(block);
   EXPECT_EQ(hugePageBytesMapped(), mappedBefore);
+  // A freed block is kept and handed out again: calloc still gives zeros, malloc the same pages.
+  auto* dirty = static_cast<unsigned char*>(hugePageMalloc(mid));
+  ASSERT_NE(dirty, nullptr);
+  std::memset(dirty, 0xAB, mid);
+  hugePageFree(dirty);
+  auto* again = static_cast<unsigned char*>(hugePageCalloc(mid, 1));
+  ASSERT_EQ(again, dirty);
+  EXPECT_TRUE(std::all_of(again, again + mid, [](unsigned char c) { return c == 0; }));
+  hugePageFree(again);
   void* small = hugePageMalloc(64);  // an ordinary malloc block
   ASSERT_NE(small, nullptr);
   hugePageFree(small);

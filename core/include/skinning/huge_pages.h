@@ -47,15 +47,17 @@ void* adviseCalloc(std::size_t count, std::size_t size);
 // arrays): blocks of kHugePageAlignedFrom to kHugePageMinimum bytes get whole
 // huge pages mapped for them alone (mmap, so glibc's own thresholds do not
 // matter), which fault in at one 2 MiB page each instead of hundreds of 4 KiB
-// ones and go back to the kernel when freed; other blocks are adviseMalloc's.
+// ones; freed, up to 64 MiB of them are kept for the next block of the same size
+// (faulted in already, as glibc keeps freed heap memory), the rest go back to
+// the kernel. Other blocks are adviseMalloc's.
 // Use the four together: hugePageFree and hugePageRealloc accept only what
 // these (or malloc) returned. Thread-safe.
 void* hugePageMalloc(std::size_t bytes);
 void* hugePageCalloc(std::size_t count, std::size_t size);
 void* hugePageRealloc(void* p, std::size_t bytes);
 void hugePageFree(void* p);
-// Bytes mapped by hugePageMalloc and not yet freed (whole huge pages), which
-// glibc's statistics (mallinfo2) do not see.
+// Bytes mapped by hugePageMalloc and not yet freed (whole huge pages; the kept
+// spares not included), which glibc's statistics (mallinfo2) do not see.
 std::size_t hugePageBytesMapped();
 
 }  // namespace skinning
