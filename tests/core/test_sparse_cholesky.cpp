@@ -107,3 +107,17 @@ TEST(SparseCholesky, OutOfMemoryInTheFactorizationIsAnErrorNamingTheSystemAndIts
   EXPECT_LT((solver.solve(A * x) - x).cwiseAbs().maxCoeff(), 1e-10);
 }
 #endif
+
+TEST(SparseCholesky, ReportsItsOrderingAndFactorNonZeros) {
+  // A tridiagonal matrix has no fill: its factor holds the diagonal and the
+  // sub-diagonal (2n - 1 entries), and AMD's fill is so low that CHOLMOD tries
+  // no other ordering.
+  const int n = 2000;
+  SparseCholesky solver;
+  solver.factor(tridiagonal(n, 4.0, -1.0), "test matrix");
+  EXPECT_EQ(solver.factorNonZeros(), 2.0 * n - 1);
+  EXPECT_EQ(solver.ordering(), SparseCholesky::backend().rfind("CHOLMOD", 0) == 0 ? "AMD" : "Eigen AMD");
+  EXPECT_FALSE(solver.triedNestedDissection());
+  EXPECT_GE(solver.analysisMilliseconds(), 0.0);
+  EXPECT_GT(solver.analysisMilliseconds() + solver.numericMilliseconds(), 0.0);
+}

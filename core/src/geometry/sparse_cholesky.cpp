@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <mutex>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include <Eigen/SparseCholesky>
@@ -105,6 +106,15 @@ const bool kHugePageHooks = [] {
   return true;
 }();
 
+// CHOLMOD's name of an ordering method (Common->method[i].ordering).
+std::string orderingName(int ordering) {
+  const std::pair<int, const char*> names[] = {
+      {CHOLMOD_AMD, "AMD"}, {CHOLMOD_METIS, "METIS"}, {CHOLMOD_NESDIS, "NESDIS"}, {CHOLMOD_NATURAL, "natural"}};
+  for (const auto& [code, name] : names)
+    if (code == ordering) return name;
+  return "CHOLMOD ordering " + std::to_string(ordering);
+}
+
 }  // namespace
 #endif
 
@@ -174,22 +184,7 @@ void SparseCholesky::factor(const Eigen::SparseMatrix<double>& A, const std::str
         throw Error(what + ": CHOLMOD could not analyse the " + size + " (status " + std::to_string(common.status) +
                     ")");
       impl_->triedNestedDissection = common.called_nd != 0;
-      switch (common.method[common.selected].ordering) {
-        case CHOLMOD_AMD:
-          impl_->ordering = "AMD";
-          break;
-        case CHOLMOD_METIS:
-          impl_->ordering = "METIS";
-          break;
-        case CHOLMOD_NESDIS:
-          impl_->ordering = "NESDIS";
-          break;
-        case CHOLMOD_NATURAL:
-          impl_->ordering = "natural";
-          break;
-        default:
-          impl_->ordering = "CHOLMOD ordering " + std::to_string(common.method[common.selected].ordering);
-      }
+      impl_->ordering = orderingName(common.method[common.selected].ordering);
       solver.factorize(A);
       impl_->numericMs = std::chrono::duration<double, std::milli>(Clock::now() - analysed).count();
       if (common.status == CHOLMOD_OUT_OF_MEMORY) throw Error(what + ": out of memory while factoring the " + size);
