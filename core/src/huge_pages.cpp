@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <unordered_map>
@@ -79,8 +80,9 @@ void* mapHugePages(std::size_t bytes, bool& fresh) {
   const std::size_t length = (bytes + kHugePage - 1) & ~(kHugePage - 1);
   {
     std::lock_guard<std::mutex> lock(mappingsMutex());
-    const auto spare = spares().find(length);
-    if (spare != spares().end()) {
+    const auto [first, last] = spares().equal_range(length);
+    if (first != last) {
+      const auto spare = std::prev(last);  // the last one freed: its pages are the likeliest in cache
       void* p = spare->second;
       try {
         mappings()[p] = {length, bytes};
