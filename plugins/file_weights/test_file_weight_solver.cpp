@@ -6,11 +6,14 @@
 #include "scratch_folder.h"
 #include "skinning/io/dmat.h"
 #include "skinning/synthetic.h"
+#include "test_data.h"
 
 using namespace skinning;
 namespace fs = std::filesystem;
 
 namespace {
+using skinning::test::errorOf;
+
 // Positive weights whose rows sum to 1 + 0.1 * (i % 3): a real exporter's rounding.
 Eigen::MatrixXd unnormalizedWeights(Eigen::Index n, int K) {
   Eigen::MatrixXd W(n, K);
@@ -18,15 +21,6 @@ Eigen::MatrixXd unnormalizedWeights(Eigen::Index n, int K) {
     for (int k = 0; k < K; ++k) W(i, k) = 1.0 + static_cast<double>((i + k) % 5);
   for (Eigen::Index i = 0; i < n; ++i) W.row(i) *= (1.0 + 0.1 * static_cast<double>(i % 3)) / W.row(i).sum();
   return W;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 }  // namespace
 

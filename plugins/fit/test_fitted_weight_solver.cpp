@@ -9,12 +9,14 @@
 #include "fitted_weight_solver.h"
 #include "skinning/parallel.h"
 #include "skinning/synthetic.h"
+#include "test_data.h"
 
 using namespace skinning;
 using plugins::FitOptions;
 using plugins::FittedWeightSolver;
 
 namespace {
+using skinning::test::errorOf;
 
 // Weights with `influences` non-zeros per vertex: the bones nearest to the
 // vertex along the tube's axis, with smooth positive values (rows sum to 1).
@@ -123,15 +125,6 @@ double bruteForceOptimum(const Eigen::MatrixXd& B, const Eigen::VectorXd& b, dou
     if (feasible) best = std::min(best, plugins::simplexObjective(B, b, lambda, prior, w.cwiseMax(0.0)));
   }
   return best;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
 }
 
 FitOptions exact(int maxInfluences = 4) {

@@ -73,4 +73,13 @@ Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles
   return session.weights();
 }
 
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
 }  // namespace skinning::test

@@ -6,6 +6,7 @@
 // shared. Tests that need one use SKINNING_REQUIRE_DATASET, which skips the test
 // with a clear message when ../shared is absent.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ const Eigen::VectorXi& referenceHandles(const std::string& name);
 // parameters: "key=value" each, as on the command line.
 Eigen::MatrixXd solverWeights(const Character& c, const Eigen::VectorXi& handles,
                               const std::string& solver = "harmonic", const std::vector<std::string>& parameters = {});
+
+// The message of the skinning::Error that f throws, or "" when it throws none.
+std::string errorOf(const std::function<void()>& f);
 
 }  // namespace skinning::test
 
